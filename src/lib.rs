@@ -1,0 +1,13 @@
+//! hoistopt: design tool for high-speed traction elevator hoisting systems.
+//!
+//! Layers: [`problem`] (file → validated SI [`problem::Problem`]), [`motion`] (jerk-limited profile),
+//! [`rope`] (catalogue, EN 81 safety factors), [`sim`] (Galerkin vibration simulator), [`comfort`]
+//! (ride-quality metrics), [`optimize`] (design search), [`report`] (output files).
+
+pub mod comfort;
+pub mod motion;
+pub mod optimize;
+pub mod problem;
+pub mod report;
+pub mod rope;
+pub mod sim;

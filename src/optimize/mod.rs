@@ -1,0 +1,1 @@
+//! Pending: see the issue that introduces this module.

@@ -1,0 +1,389 @@
+//! The problem file: a serde mirror of the TOML ([`raw`]) and its validated form ([`Problem`]).
+//!
+//! Everything inside [`Problem`] is in SI units (m, kg, s, N, rad only where stated). Units change only
+//! here, at the edge: the TOML file is already SI except `drive.groove_angle`, which is in degrees and is
+//! kept in degrees because the EN 81-50 tables are tabulated in degrees.
+//!
+//! [`Problem::from_toml_str`] parses and validates in one go and returns every problem found in the file
+//! at once ([`ProblemError::Invalid`]), each naming its TOML key path, the offending value with its unit
+//! and the rule it breaks.
+
+pub mod raw;
+mod validate;
+
+use crate::motion::Jerks;
+use crate::rope::{Catalogue, Rope};
+use serde::Serialize;
+use std::fmt;
+
+pub use validate::validate;
+
+/// Standard gravity [m/s²] (the value model.md uses).
+pub const G: f64 = 9.81;
+
+/// One validation failure: the TOML key path and a message stating value, unit and rule.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FieldError {
+    /// TOML key path, e.g. `design.jerk`.
+    pub key: String,
+    /// What is wrong, e.g. `[1.5, 0.3] m/s^3: lower bound above upper bound`.
+    pub message: String,
+}
+
+impl fmt::Display for FieldError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} = {}", self.key, self.message)
+    }
+}
+
+/// Why a problem file could not be turned into a [`Problem`].
+#[derive(Debug, thiserror::Error)]
+pub enum ProblemError {
+    /// The file is not valid TOML or does not match the schema (unknown key, wrong type).
+    #[error("{0}")]
+    Syntax(String),
+    /// The file parsed but some values are impossible; all of them are listed.
+    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
+    Invalid(Vec<FieldError>),
+}
+
+impl ProblemError {
+    /// The list of field errors (a syntax error becomes one entry with key `toml`).
+    pub fn field_errors(&self) -> Vec<FieldError> {
+        match self {
+            ProblemError::Syntax(msg) => vec![FieldError {
+                key: "toml".into(),
+                message: msg.clone(),
+            }],
+            ProblemError::Invalid(v) => v.clone(),
+        }
+    }
+}
+
+/// Hoistway geometry.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Hoistway {
+    /// Travel `H`, bottom to top landing [m].
+    pub travel: f64,
+    /// `l_top`: unstretched rope from the sheave departure point to the car hitch, car at the top landing [m].
+    pub top_span: f64,
+    /// `l_pit`: compensation rope hanging below the car with the car at the bottom landing [m].
+    pub pit_loop: f64,
+}
+
+/// The car (cabin without frame, and its rated load).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Car {
+    /// Cabin mass without frame and load [kg].
+    pub cabin_mass: f64,
+    /// Rated load [kg].
+    pub rated_load: f64,
+}
+
+/// Traction sheave groove (EN 81-50 5.12 table for `N_equiv(t)`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Groove {
+    /// Semi-circular groove without undercut.
+    U,
+    /// Semi-circular groove with undercut of the given angle [deg].
+    UUndercut {
+        /// Undercut angle β [deg].
+        angle_deg: f64,
+    },
+    /// V groove of the given angle [deg].
+    V {
+        /// V angle γ [deg].
+        angle_deg: f64,
+    },
+}
+
+/// Drive and sheave data.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Drive {
+    /// Rated speed `v_max` [m/s].
+    pub speed: f64,
+    /// Maximum acceleration and deceleration `a_max` [m/s²].
+    pub acceleration: f64,
+    /// Traction sheave pitch diameter `D_t` [m].
+    pub sheave_diameter: f64,
+    /// Groove type and angle.
+    pub groove: Groove,
+    /// Number of deflector pulleys with simple bends `N_ps` [-].
+    pub simple_bends: u32,
+    /// Number of pulleys with reverse bends `N_pr` [-].
+    pub reverse_bends: u32,
+    /// Mean deflector pulley diameter `D_p` [m].
+    pub pulley_diameter: f64,
+}
+
+/// Compensation (balance) rope and tension device.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Compensation {
+    /// Compensation rope mass per metre over total hoist-rope mass per metre [-] (1 = full compensation).
+    pub mass_ratio: f64,
+    /// Total downward pull of the tension device [N].
+    pub tension: f64,
+}
+
+/// Damping of the rope and the car.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Damping {
+    /// Kelvin–Voigt loss time `eta` of the rope [s].
+    pub rope_loss_time: f64,
+    /// Car damper, total over all ropes [N·s/m].
+    pub car: f64,
+}
+
+/// How the optimiser parametrises the jerks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JerkMode {
+    /// One jerk for all four corners.
+    Uniform,
+    /// Four independent corner jerks.
+    Corners,
+}
+
+/// The design space that `solve` searches.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignSpace {
+    /// Car-frame mass bounds `[lo, hi]` [kg].
+    pub frame_mass: [f64; 2],
+    /// Rope count bounds, inclusive [-].
+    pub rope_count: [u32; 2],
+    /// Rope ids to choose from (all present in the catalogue).
+    pub ropes: Vec<String>,
+    /// Jerk bounds `[lo, hi]` [m/s³].
+    pub jerk: [f64; 2],
+    /// Uniform or corner jerks.
+    pub jerk_mode: JerkMode,
+}
+
+/// One concrete design: what `solve` recommends and `simulate` evaluates.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Design {
+    /// Car-frame mass [kg].
+    pub frame_mass: f64,
+    /// Number of hoist ropes `n` [-].
+    pub rope_count: u32,
+    /// Rope id (key into the catalogue).
+    pub rope: String,
+    /// Corner jerks of the motion profile [m/s³].
+    pub jerks: Jerks,
+}
+
+/// Direction of travel of the car.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TravelDirection {
+    /// Bottom landing to top landing (span shortens).
+    Up,
+    /// Top landing to bottom landing (span lengthens).
+    Down,
+}
+
+impl TravelDirection {
+    /// `"up"` or `"down"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TravelDirection::Up => "up",
+            TravelDirection::Down => "down",
+        }
+    }
+}
+
+impl fmt::Display for TravelDirection {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// One load case: a direction and a fraction of the rated load.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Case {
+    /// Travel direction.
+    pub direction: TravelDirection,
+    /// Fraction of the rated load in the car [-], in `[0, 1.25]`.
+    pub load_fraction: f64,
+}
+
+impl Case {
+    /// The case label used in file names and tables, e.g. `up-1.00`.
+    pub fn label(&self) -> String {
+        format!("{}-{:.2}", self.direction, self.load_fraction)
+    }
+}
+
+/// Required rope safety factor rule.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "rule", rename_all = "lowercase")]
+pub enum SafetyRule {
+    /// EN 81-20 5.5.2.2 minimum and EN 81-50 5.12 `S_f`, whichever is larger.
+    En81,
+    /// A fixed minimum safety factor [-].
+    Minimum {
+        /// Required minimum S [-].
+        value: f64,
+    },
+}
+
+/// Comfort and safety limits.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Limits {
+    /// Max peak-to-peak Wk-weighted vertical vibration [m/s²].
+    pub vibration_pp: f64,
+    /// A95 peak-to-peak vertical vibration [m/s²].
+    pub vibration_a95: f64,
+    /// Max |car acceleration| [m/s²].
+    pub acceleration: f64,
+    /// Optional maximum trip (flight) time [s].
+    pub flight_time: Option<f64>,
+    /// Rope safety-factor rule.
+    pub safety_factor: SafetyRule,
+}
+
+/// What `solve` minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    /// Worst-case max peak-to-peak vibration.
+    Vibration,
+    /// Trip time subject to all limits.
+    FlightTime,
+    /// Car frame + hoist ropes + compensation mass subject to all limits.
+    MovingMass,
+}
+
+/// Numerical settings of the simulator.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ModelSettings {
+    /// Number of Galerkin modes `N` (1 to 32) [-].
+    pub modes: usize,
+    /// Fixed integration time step [s].
+    pub time_step: f64,
+    /// Settling time simulated after arrival [s].
+    pub tail: f64,
+}
+
+impl Default for ModelSettings {
+    fn default() -> Self {
+        ModelSettings {
+            modes: 8,
+            time_step: 0.002,
+            tail: 2.0,
+        }
+    }
+}
+
+/// Optimiser method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SolverMethod {
+    /// Global search (argmin) then clarabel-based local refinement.
+    Optimize,
+    /// Full grid of the design space.
+    Grid,
+}
+
+/// Optimiser settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SolverSettings {
+    /// Seed of every random choice [-].
+    pub seed: u64,
+    /// Search method.
+    pub method: SolverMethod,
+    /// Points per continuous axis for the grid method [-].
+    pub grid_points: usize,
+}
+
+/// A validated problem, SI units throughout.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Problem {
+    /// Optional title.
+    pub title: Option<String>,
+    /// Hoistway geometry.
+    pub hoistway: Hoistway,
+    /// Car.
+    pub car: Car,
+    /// Drive and sheave.
+    pub drive: Drive,
+    /// Compensation rope and tension device.
+    pub compensation: Compensation,
+    /// Damping.
+    pub damping: Damping,
+    /// Rope catalogue: built-ins plus the file's `[[rope]]` entries.
+    #[serde(skip)]
+    pub catalogue: Catalogue,
+    /// Design space for `solve`.
+    pub design: DesignSpace,
+    /// Optional reference design.
+    pub baseline: Option<Design>,
+    /// Load cases: every direction × every load fraction, directions first.
+    pub cases: Vec<Case>,
+    /// Limits.
+    pub limits: Limits,
+    /// Objective.
+    pub objective: Objective,
+    /// Simulator settings.
+    pub model: ModelSettings,
+    /// Optimiser settings.
+    pub solver: SolverSettings,
+}
+
+impl Problem {
+    /// Parse and validate a problem file's text.
+    pub fn from_toml_str(text: &str) -> Result<Problem, ProblemError> {
+        let raw: raw::RawProblem =
+            toml::from_str(text).map_err(|e| ProblemError::Syntax(format_toml_error(text, &e)))?;
+        validate(raw)
+    }
+
+    /// Look up a rope by id in this problem's catalogue.
+    pub fn rope(&self, id: &str) -> Option<&Rope> {
+        self.catalogue.get(id)
+    }
+
+    /// Suspended car mass (cabin + frame + load) per rope [kg], `m` of model.md.
+    pub fn per_rope_mass(&self, frame_mass: f64, rope_count: u32, load_fraction: f64) -> f64 {
+        (self.car.cabin_mass + frame_mass + load_fraction * self.car.rated_load) / rope_count as f64
+    }
+
+    /// The frame mass that makes the suspended mass per rope equal `m` [kg] (inverse of
+    /// [`Problem::per_rope_mass`]).
+    pub fn frame_mass_for_per_rope_mass(&self, m: f64, rope_count: u32, load_fraction: f64) -> f64 {
+        m * rope_count as f64 - self.car.cabin_mass - load_fraction * self.car.rated_load
+    }
+}
+
+/// Render a toml parse error with line and column (1-based).
+fn format_toml_error(text: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().trim().to_string();
+    match e.span() {
+        Some(span) => {
+            let (line, col) = line_col(text, span.start);
+            format!("line {line}, column {col}: {msg}")
+        }
+        None => msg,
+    }
+}
+
+/// 1-based line and column of a byte offset.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |s| s.chars().count()) + 1;
+    (line, col)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_col_is_one_based() {
+        // "ab\ncd": offset 4 is 'd', on line 2 column 2.
+        assert_eq!(line_col("ab\ncd", 4), (2, 2));
+        assert_eq!(line_col("ab\ncd", 0), (1, 1));
+    }
+}

@@ -1,0 +1,713 @@
+//! Raw TOML mirror → validated [`Problem`]. Every failure is collected (not just the first), each with
+//! its key path, value, unit and rule.
+
+use super::raw::*;
+use super::*;
+use crate::rope::{builtin, Rope};
+
+/// Highest number of Galerkin modes the simulator supports [-].
+pub const MAX_MODES: i64 = 32;
+/// Largest accepted integration step [s]: coarser steps cannot resolve even the first rope mode of a short
+/// span, and the comfort analysis resamples to at least 256 Hz anyway.
+pub const MAX_TIME_STEP_S: f64 = 0.02;
+/// Highest accepted load fraction [-] (EN 81-20 tests with 125 % of rated load).
+pub const MAX_LOAD_FRACTION: f64 = 1.25;
+/// EN 81-50 table range of undercut angles [deg].
+pub const UNDERCUT_ANGLE_RANGE_DEG: [f64; 2] = [75.0, 105.0];
+/// EN 81-50 table range of V-groove angles [deg].
+pub const V_ANGLE_RANGE_DEG: [f64; 2] = [35.0, 45.0];
+
+/// Collects field errors while validating.
+struct Errs(Vec<FieldError>);
+
+impl Errs {
+    fn push(&mut self, key: impl Into<String>, message: impl Into<String>) {
+        self.0.push(FieldError {
+            key: key.into(),
+            message: message.into(),
+        });
+    }
+
+    /// A required key; records "missing" when absent.
+    fn req<T: Clone>(&mut self, key: &str, v: &Option<T>, unit: &str) -> Option<T> {
+        if v.is_none() {
+            let u = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" [{unit}]")
+            };
+            self.push(key, format!("missing: this key is required{u}"));
+        }
+        v.clone()
+    }
+
+    /// A finite number; NaN and infinities are refused.
+    fn finite(&mut self, key: &str, x: f64, unit: &str) -> bool {
+        if !x.is_finite() {
+            self.push(
+                key,
+                format!("{} {unit}: must be a finite number", fmt_num(x)),
+            );
+            return false;
+        }
+        true
+    }
+
+    /// A finite, strictly positive number.
+    fn positive(&mut self, key: &str, x: f64, unit: &str) -> bool {
+        if !self.finite(key, x, unit) {
+            return false;
+        }
+        if x <= 0.0 {
+            self.push(key, format!("{} {unit}: must be positive", fmt_num(x)));
+            return false;
+        }
+        true
+    }
+
+    /// A finite, non-negative number.
+    fn non_negative(&mut self, key: &str, x: f64, unit: &str) -> bool {
+        if !self.finite(key, x, unit) {
+            return false;
+        }
+        if x < 0.0 {
+            self.push(key, format!("{} {unit}: must not be negative", fmt_num(x)));
+            return false;
+        }
+        true
+    }
+
+    /// A `[lo, hi]` pair of positive numbers with `lo <= hi`.
+    fn bounds(&mut self, key: &str, v: &[f64], unit: &str) -> Option<[f64; 2]> {
+        if v.len() != 2 {
+            self.push(
+                key,
+                format!("{} {unit}: must be a pair [lower, upper]", fmt_list(v)),
+            );
+            return None;
+        }
+        if v.iter().any(|x| !x.is_finite()) {
+            self.push(
+                key,
+                format!("{} {unit}: must be finite numbers", fmt_list(v)),
+            );
+            return None;
+        }
+        if v[0] <= 0.0 || v[1] <= 0.0 {
+            self.push(
+                key,
+                format!("{} {unit}: bounds must be positive", fmt_list(v)),
+            );
+            return None;
+        }
+        if v[0] > v[1] {
+            self.push(
+                key,
+                format!("{} {unit}: lower bound above upper bound", fmt_list(v)),
+            );
+            return None;
+        }
+        Some([v[0], v[1]])
+    }
+}
+
+/// Format a number compactly (`1.5`, `100`, `0.003`, `NaN`).
+pub(crate) fn fmt_num(x: f64) -> String {
+    if x.is_nan() {
+        "NaN".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf" } else { "-inf" }.into()
+    } else {
+        format!("{x}")
+    }
+}
+
+fn fmt_list(v: &[f64]) -> String {
+    format!(
+        "[{}]",
+        v.iter().map(|&x| fmt_num(x)).collect::<Vec<_>>().join(", ")
+    )
+}
+
+/// Validate the raw mirror into a [`Problem`], or return every field error found.
+pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
+    let mut e = Errs(Vec::new());
+
+    // [hoistway]
+    let hw = raw.hoistway.clone().unwrap_or_default();
+    if raw.hoistway.is_none() {
+        e.push("hoistway", "missing: the [hoistway] table is required");
+    }
+    let travel = e.req("hoistway.travel", &hw.travel, "m");
+    let top_span = e.req("hoistway.top_span", &hw.top_span, "m");
+    let pit_loop = hw.pit_loop.unwrap_or(0.0);
+    travel.map(|x| e.positive("hoistway.travel", x, "m"));
+    top_span.map(|x| e.positive("hoistway.top_span", x, "m"));
+    e.non_negative("hoistway.pit_loop", pit_loop, "m");
+
+    // [car]
+    let car = raw.car.clone().unwrap_or_default();
+    if raw.car.is_none() {
+        e.push("car", "missing: the [car] table is required");
+    }
+    let cabin_mass = e.req("car.cabin_mass", &car.cabin_mass, "kg");
+    let rated_load = e.req("car.rated_load", &car.rated_load, "kg");
+    cabin_mass.map(|x| e.positive("car.cabin_mass", x, "kg"));
+    rated_load.map(|x| e.positive("car.rated_load", x, "kg"));
+
+    // [drive]
+    let dr = raw.drive.clone().unwrap_or_default();
+    if raw.drive.is_none() {
+        e.push("drive", "missing: the [drive] table is required");
+    }
+    let speed = e.req("drive.speed", &dr.speed, "m/s");
+    let acceleration = e.req("drive.acceleration", &dr.acceleration, "m/s^2");
+    let sheave_diameter = e.req("drive.sheave_diameter", &dr.sheave_diameter, "m");
+    speed.map(|x| e.positive("drive.speed", x, "m/s"));
+    let acc_ok = acceleration.is_some_and(|x| e.positive("drive.acceleration", x, "m/s^2"));
+    if let Some(a) = acceleration.filter(|_| acc_ok) {
+        if a >= G {
+            e.push(
+                "drive.acceleration",
+                format!(
+                    "{} m/s^2: must be below g = {G} m/s^2 (the car would leave the ropes slack)",
+                    fmt_num(a)
+                ),
+            );
+        }
+    }
+    sheave_diameter.map(|x| e.positive("drive.sheave_diameter", x, "m"));
+    let groove = validate_groove(&mut e, &dr);
+    let simple_bends = count(&mut e, "drive.simple_bends", dr.simple_bends.unwrap_or(0));
+    let reverse_bends = count(&mut e, "drive.reverse_bends", dr.reverse_bends.unwrap_or(0));
+    let pulley_diameter = dr.pulley_diameter.or(sheave_diameter);
+    if let Some(dp) = dr.pulley_diameter {
+        e.positive("drive.pulley_diameter", dp, "m");
+    }
+
+    // [compensation], [damping]
+    let comp = raw.compensation.clone().unwrap_or_default();
+    let mass_ratio = comp.mass_ratio.unwrap_or(0.0);
+    let tension = comp.tension.unwrap_or(0.0);
+    e.non_negative("compensation.mass_ratio", mass_ratio, "");
+    e.non_negative("compensation.tension", tension, "N");
+    let damp = raw.damping.clone().unwrap_or_default();
+    let rope_loss_time = damp.rope_loss_time.unwrap_or(0.0);
+    let car_damping = damp.car.unwrap_or(0.0);
+    e.non_negative("damping.rope_loss_time", rope_loss_time, "s");
+    e.non_negative("damping.car", car_damping, "N s/m");
+
+    // [[rope]]
+    let catalogue = validate_ropes(&mut e, &raw.rope);
+
+    // [design]
+    let design = validate_design(&mut e, raw.design.as_ref(), &catalogue);
+
+    // [baseline]
+    let baseline = raw
+        .baseline
+        .as_ref()
+        .and_then(|b| validate_baseline(&mut e, b, &catalogue));
+
+    // [cases]
+    let cases = validate_cases(&mut e, raw.cases.as_ref());
+
+    // [limits]
+    let lim = raw.limits.clone().unwrap_or_default();
+    let vibration_pp = lim.vibration_pp.unwrap_or(0.30);
+    let vibration_a95 = lim.vibration_a95.unwrap_or(0.20);
+    let acc_limit = lim.acceleration.unwrap_or(1.5);
+    e.positive("limits.vibration_pp", vibration_pp, "m/s^2");
+    e.positive("limits.vibration_a95", vibration_a95, "m/s^2");
+    e.positive("limits.acceleration", acc_limit, "m/s^2");
+    if let Some(ft) = lim.flight_time {
+        e.positive("limits.flight_time", ft, "s");
+    }
+    let safety_factor = match &lim.safety_factor {
+        None => SafetyRule::En81,
+        Some(RawSafety::Rule(s)) if s.eq_ignore_ascii_case("en81") => SafetyRule::En81,
+        Some(RawSafety::Rule(s)) => {
+            e.push(
+                "limits.safety_factor",
+                format!("\"{s}\": must be \"en81\" or a number (the minimum safety factor)"),
+            );
+            SafetyRule::En81
+        }
+        Some(RawSafety::Number(x)) => {
+            if e.finite("limits.safety_factor", *x, "") && *x < 1.0 {
+                e.push(
+                    "limits.safety_factor",
+                    format!("{}: a safety factor must be at least 1", fmt_num(*x)),
+                );
+            }
+            SafetyRule::Minimum { value: *x }
+        }
+    };
+
+    // [objective]
+    let objective = match raw
+        .objective
+        .as_ref()
+        .and_then(|o| o.minimize.as_deref())
+        .unwrap_or("vibration")
+    {
+        "vibration" => Objective::Vibration,
+        "flight_time" => Objective::FlightTime,
+        "moving_mass" => Objective::MovingMass,
+        other => {
+            e.push(
+                "objective.minimize",
+                format!(
+                    "\"{other}\": must be one of \"vibration\", \"flight_time\", \"moving_mass\""
+                ),
+            );
+            Objective::Vibration
+        }
+    };
+
+    // [model]
+    let md = raw.model.clone().unwrap_or_default();
+    let defaults = ModelSettings::default();
+    let modes = md.modes.unwrap_or(defaults.modes as i64);
+    if !(1..=MAX_MODES).contains(&modes) {
+        e.push(
+            "model.modes",
+            format!("{modes}: must be between 1 and {MAX_MODES}"),
+        );
+    }
+    let time_step = md.time_step.unwrap_or(defaults.time_step);
+    if e.positive("model.time_step", time_step, "s") && time_step > MAX_TIME_STEP_S {
+        e.push(
+            "model.time_step",
+            format!(
+                "{} s: must not exceed {MAX_TIME_STEP_S} s (too coarse to resolve the rope's first mode)",
+                fmt_num(time_step)
+            ),
+        );
+    }
+    let tail = md.tail.unwrap_or(defaults.tail);
+    e.non_negative("model.tail", tail, "s");
+
+    // [solver]
+    let sv = raw.solver.clone().unwrap_or_default();
+    let seed = sv.seed.unwrap_or(1);
+    if seed < 0 {
+        e.push("solver.seed", format!("{seed}: must not be negative"));
+    }
+    let method = match sv.method.as_deref().unwrap_or("optimize") {
+        "optimize" => SolverMethod::Optimize,
+        "grid" => SolverMethod::Grid,
+        other => {
+            e.push(
+                "solver.method",
+                format!("\"{other}\": must be \"optimize\" or \"grid\""),
+            );
+            SolverMethod::Optimize
+        }
+    };
+    let grid_points = sv.grid_points.unwrap_or(9);
+    if !(2..=200).contains(&grid_points) {
+        e.push(
+            "solver.grid_points",
+            format!("{grid_points}: must be between 2 and 200"),
+        );
+    }
+
+    if !e.0.is_empty() {
+        return Err(ProblemError::Invalid(e.0));
+    }
+    // All `req` keys are present here (otherwise an error was recorded).
+    let sheave_diameter = sheave_diameter.unwrap_or_default();
+    Ok(Problem {
+        title: raw.title.clone(),
+        hoistway: Hoistway {
+            travel: travel.unwrap_or_default(),
+            top_span: top_span.unwrap_or_default(),
+            pit_loop,
+        },
+        car: Car {
+            cabin_mass: cabin_mass.unwrap_or_default(),
+            rated_load: rated_load.unwrap_or_default(),
+        },
+        drive: Drive {
+            speed: speed.unwrap_or_default(),
+            acceleration: acceleration.unwrap_or_default(),
+            sheave_diameter,
+            groove: groove.unwrap_or(Groove::U),
+            simple_bends,
+            reverse_bends,
+            pulley_diameter: pulley_diameter.unwrap_or(sheave_diameter),
+        },
+        compensation: Compensation {
+            mass_ratio,
+            tension,
+        },
+        damping: Damping {
+            rope_loss_time,
+            car: car_damping,
+        },
+        catalogue,
+        design: design.expect("design validated"),
+        baseline,
+        cases,
+        limits: Limits {
+            vibration_pp,
+            vibration_a95,
+            acceleration: acc_limit,
+            flight_time: lim.flight_time,
+            safety_factor,
+        },
+        objective,
+        model: ModelSettings {
+            modes: modes as usize,
+            time_step,
+            tail,
+        },
+        solver: SolverSettings {
+            seed: seed as u64,
+            method,
+            grid_points: grid_points as usize,
+        },
+    })
+}
+
+fn count(e: &mut Errs, key: &str, n: i64) -> u32 {
+    if n < 0 {
+        e.push(key, format!("{n}: must not be negative"));
+        return 0;
+    }
+    n as u32
+}
+
+fn validate_groove(e: &mut Errs, dr: &RawDrive) -> Option<Groove> {
+    let kind = dr.groove.as_deref().unwrap_or("u");
+    let angle = |e: &mut Errs, range: [f64; 2]| -> Option<f64> {
+        let a = e.req("drive.groove_angle", &dr.groove_angle, "deg")?;
+        if !e.finite("drive.groove_angle", a, "deg") {
+            return None;
+        }
+        if a < range[0] || a > range[1] {
+            e.push(
+                "drive.groove_angle",
+                format!(
+                    "{} deg: outside the EN 81-50 table for a \"{kind}\" groove ({} to {} deg)",
+                    fmt_num(a),
+                    range[0],
+                    range[1]
+                ),
+            );
+            return None;
+        }
+        Some(a)
+    };
+    match kind {
+        "u" => Some(Groove::U),
+        "u-undercut" => {
+            angle(e, UNDERCUT_ANGLE_RANGE_DEG).map(|a| Groove::UUndercut { angle_deg: a })
+        }
+        "v" => angle(e, V_ANGLE_RANGE_DEG).map(|a| Groove::V { angle_deg: a }),
+        other => {
+            e.push(
+                "drive.groove",
+                format!("\"{other}\": must be \"u\", \"u-undercut\" or \"v\""),
+            );
+            None
+        }
+    }
+}
+
+fn validate_ropes(e: &mut Errs, entries: &[RawRope]) -> Catalogue {
+    let mut cat = builtin();
+    let builtin_ids: Vec<String> = cat.keys().cloned().collect();
+    let mut seen: Vec<&str> = Vec::new();
+    for r in entries {
+        let base = format!("rope.{}", r.id);
+        if r.id.trim().is_empty() {
+            e.push("rope.id", "\"\": a rope id must not be empty");
+            continue;
+        }
+        if seen.contains(&r.id.as_str()) {
+            e.push(
+                format!("{base}.id"),
+                format!("\"{}\": defined twice in this file", r.id),
+            );
+            continue;
+        }
+        seen.push(&r.id);
+        let prior = cat.get(&r.id).cloned();
+        let is_builtin = builtin_ids.contains(&r.id);
+        let field = |e: &mut Errs, name: &str, v: Option<f64>, old: Option<f64>, unit: &str| {
+            let key = format!("{base}.{name}");
+            match v.or(old) {
+                None => {
+                    e.push(
+                        key,
+                        format!("missing [{unit}]: required for a rope that is not in the built-in catalogue"),
+                    );
+                    None
+                }
+                Some(x) => e.positive(&key, x, unit).then_some(x),
+            }
+        };
+        let d = field(
+            e,
+            "diameter",
+            r.diameter,
+            prior.as_ref().map(|p| p.diameter),
+            "m",
+        );
+        let rho = field(
+            e,
+            "linear_density",
+            r.linear_density,
+            prior.as_ref().map(|p| p.linear_density),
+            "kg/m",
+        );
+        let mbl = field(
+            e,
+            "breaking_load",
+            r.breaking_load,
+            prior.as_ref().map(|p| p.breaking_load),
+            "N",
+        );
+        let ea = field(
+            e,
+            "axial_stiffness",
+            r.axial_stiffness,
+            prior.as_ref().map(|p| p.axial_stiffness),
+            "N",
+        );
+        if let (Some(d), Some(rho), Some(mbl), Some(ea)) = (d, rho, mbl, ea) {
+            let source = if is_builtin {
+                "built-in figures overridden by the problem file".to_string()
+            } else {
+                "problem file".to_string()
+            };
+            cat.insert(
+                r.id.clone(),
+                Rope {
+                    id: r.id.clone(),
+                    diameter: d,
+                    linear_density: rho,
+                    breaking_load: mbl,
+                    axial_stiffness: ea,
+                    source,
+                },
+            );
+        }
+    }
+    cat
+}
+
+fn rope_known(e: &mut Errs, key: &str, id: &str, cat: &Catalogue) -> bool {
+    if cat.contains_key(id) {
+        return true;
+    }
+    e.push(
+        key,
+        format!("\"{id}\": unknown rope id (see `hoistopt ropes`, or add a [[rope]] entry)"),
+    );
+    false
+}
+
+fn validate_design(e: &mut Errs, d: Option<&RawDesign>, cat: &Catalogue) -> Option<DesignSpace> {
+    let Some(d) = d else {
+        e.push("design", "missing: the [design] table is required");
+        return None;
+    };
+    let frame_mass = e
+        .req("design.frame_mass", &d.frame_mass, "kg")
+        .and_then(|v| e.bounds("design.frame_mass", &v, "kg"));
+    let jerk = e
+        .req("design.jerk", &d.jerk, "m/s^3")
+        .and_then(|v| e.bounds("design.jerk", &v, "m/s^3"));
+    let rope_count = e.req("design.rope_count", &d.rope_count, "").and_then(|v| {
+        if v.len() != 2 {
+            e.push(
+                "design.rope_count",
+                format!("{v:?}: must be a pair [lower, upper]"),
+            );
+            return None;
+        }
+        if v[0] < 2 {
+            e.push(
+                "design.rope_count",
+                format!("{v:?}: at least two ropes are required (EN 81-20 5.5.2.2)"),
+            );
+            return None;
+        }
+        if v[0] > v[1] {
+            e.push(
+                "design.rope_count",
+                format!("{v:?}: lower bound above upper bound"),
+            );
+            return None;
+        }
+        if v[1] > 64 {
+            e.push(
+                "design.rope_count",
+                format!("{v:?}: more than 64 ropes is outside any traction sheave"),
+            );
+            return None;
+        }
+        Some([v[0] as u32, v[1] as u32])
+    });
+    let ropes = e.req("design.ropes", &d.ropes, "").and_then(|v| {
+        if v.is_empty() {
+            e.push("design.ropes", "[]: at least one rope type is required");
+            return None;
+        }
+        let ok = v.iter().enumerate().fold(true, |ok, (i, id)| {
+            rope_known(e, &format!("design.ropes[{i}]"), id, cat) && ok
+        });
+        ok.then_some(v)
+    });
+    let jerk_mode = match d.jerk_mode.as_deref().unwrap_or("uniform") {
+        "uniform" => Some(JerkMode::Uniform),
+        "corners" => Some(JerkMode::Corners),
+        other => {
+            e.push(
+                "design.jerk_mode",
+                format!("\"{other}\": must be \"uniform\" or \"corners\""),
+            );
+            None
+        }
+    };
+    Some(DesignSpace {
+        frame_mass: frame_mass?,
+        rope_count: rope_count?,
+        ropes: ropes?,
+        jerk: jerk?,
+        jerk_mode: jerk_mode?,
+    })
+}
+
+/// Validate one jerk or four corner jerks at `key`.
+pub(crate) fn validate_jerks(key: &str, j: &RawJerk) -> Result<Jerks, String> {
+    let v: Vec<f64> = match j {
+        RawJerk::One(x) => vec![*x; 4],
+        RawJerk::Four(v) => v.clone(),
+    };
+    let shown = match j {
+        RawJerk::One(x) => format!("{} m/s^3", fmt_num(*x)),
+        RawJerk::Four(v) => format!("{} m/s^3", fmt_list(v)),
+    };
+    let _ = key;
+    if v.len() != 4 {
+        return Err(format!(
+            "{shown}: give one jerk or four corner jerks [j1, j2, j3, j4]"
+        ));
+    }
+    if v.iter().any(|x| !x.is_finite() || *x <= 0.0) {
+        return Err(format!(
+            "{shown}: every jerk must be a positive finite number"
+        ));
+    }
+    Ok(Jerks([v[0], v[1], v[2], v[3]]))
+}
+
+fn validate_baseline(e: &mut Errs, b: &RawBaseline, cat: &Catalogue) -> Option<Design> {
+    let frame_mass = e.req("baseline.frame_mass", &b.frame_mass, "kg");
+    let rope_count = e.req("baseline.rope_count", &b.rope_count, "");
+    let rope = e.req("baseline.rope", &b.rope, "");
+    let jerk = e.req("baseline.jerk", &b.jerk, "m/s^3");
+    let fm_ok = frame_mass.is_some_and(|x| e.positive("baseline.frame_mass", x, "kg"));
+    let n_ok = rope_count.is_some_and(|n| {
+        if n < 2 {
+            e.push(
+                "baseline.rope_count",
+                format!("{n}: at least two ropes are required (EN 81-20 5.5.2.2)"),
+            );
+            false
+        } else {
+            true
+        }
+    });
+    let rope_ok = rope
+        .as_deref()
+        .is_some_and(|id| rope_known(e, "baseline.rope", id, cat));
+    let jerks = jerk.and_then(|j| match validate_jerks("baseline.jerk", &j) {
+        Ok(j) => Some(j),
+        Err(m) => {
+            e.push("baseline.jerk", m);
+            None
+        }
+    });
+    if fm_ok && n_ok && rope_ok {
+        Some(Design {
+            frame_mass: frame_mass?,
+            rope_count: rope_count? as u32,
+            rope: rope?,
+            jerks: jerks?,
+        })
+    } else {
+        None
+    }
+}
+
+fn validate_cases(e: &mut Errs, c: Option<&RawCases>) -> Vec<Case> {
+    let fractions = c
+        .and_then(|c| c.load_fractions.clone())
+        .unwrap_or_else(|| vec![0.0, 1.0]);
+    let directions = c
+        .and_then(|c| c.directions.clone())
+        .unwrap_or_else(|| vec!["up".into(), "down".into()]);
+    if fractions.is_empty() {
+        e.push(
+            "cases.load_fractions",
+            "[]: at least one load fraction is required",
+        );
+    }
+    if directions.is_empty() {
+        e.push("cases.directions", "[]: at least one direction is required");
+    }
+    let mut fr_ok = Vec::new();
+    for (i, &f) in fractions.iter().enumerate() {
+        let key = format!("cases.load_fractions[{i}]");
+        if !e.finite(&key, f, "") {
+            continue;
+        }
+        if !(0.0..=MAX_LOAD_FRACTION).contains(&f) {
+            e.push(
+                key,
+                format!(
+                    "{}: a load fraction must lie in [0, {MAX_LOAD_FRACTION}]",
+                    fmt_num(f)
+                ),
+            );
+            continue;
+        }
+        if fr_ok.contains(&f) {
+            e.push(key, format!("{}: listed twice", fmt_num(f)));
+            continue;
+        }
+        fr_ok.push(f);
+    }
+    let mut dirs = Vec::new();
+    for (i, d) in directions.iter().enumerate() {
+        let key = format!("cases.directions[{i}]");
+        let dir = match d.as_str() {
+            "up" => TravelDirection::Up,
+            "down" => TravelDirection::Down,
+            other => {
+                e.push(key, format!("\"{other}\": must be \"up\" or \"down\""));
+                continue;
+            }
+        };
+        if dirs.contains(&dir) {
+            e.push(key, format!("\"{d}\": listed twice"));
+            continue;
+        }
+        dirs.push(dir);
+    }
+    let mut cases = Vec::new();
+    for &direction in &dirs {
+        for &load_fraction in &fr_ok {
+            cases.push(Case {
+                direction,
+                load_fraction,
+            });
+        }
+    }
+    cases
+}

@@ -1,0 +1,1 @@
+//! EN 81 standards (pending).
