@@ -72,7 +72,7 @@ impl Jerks {
     }
 }
 
-/// Bound on `|s(T⁻) − H|` [m]: the polynomial end position differs from `H` only by rounding in the
+/// Bound on `|s(T⁻) − H|` \[m\]: the polynomial end position differs from `H` only by rounding in the
 /// accumulation of seven phase states (a few ulps of `H`, far below 1 nm for lift travels ≤ 10 km).
 /// [`Profile::state`] returns exactly `H` for `t ≥ T`.
 pub const END_DISTANCE_TOL_M: f64 = 1e-9;
@@ -102,7 +102,7 @@ pub enum MotionError {
         "travel = {travel} m, v_max = {v_max} m/s, a_max = {a_max} m/s^2: profile not representable in f64"
     )]
     Degenerate {
-        /// Travel [m].
+        /// Travel \[m\].
         travel: f64,
         /// Speed limit [m/s].
         v_max: f64,
@@ -114,9 +114,9 @@ pub enum MotionError {
 /// One phase of the profile.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Phase {
-    /// Start time [s] from departure.
+    /// Start time \[s\] from departure.
     pub start: f64,
-    /// Duration [s], ≥ 0 (0 when the phase is absent, e.g. no cruise on a short trip).
+    /// Duration \[s\], ≥ 0 (0 when the phase is absent, e.g. no cruise on a short trip).
     pub duration: f64,
     /// Jerk during the phase [m/s³], signed.
     pub jerk: f64,
@@ -125,7 +125,7 @@ pub struct Phase {
 /// Commanded kinematics at one instant, along the travel.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Kinematics {
-    /// Travel from the start landing [m], in `0..=H`.
+    /// Travel from the start landing \[m\], in `0..=H`.
     pub s: f64,
     /// Velocity along the travel [m/s], ≥ 0.
     pub v: f64,
@@ -149,7 +149,7 @@ impl Kinematics {
 /// A time-optimal jerk-limited rest-to-rest profile (see the module documentation).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Profile {
-    /// Travel H [m].
+    /// Travel H \[m\].
     travel: f64,
     /// Speed limit [m/s].
     v_max: f64,
@@ -162,7 +162,7 @@ pub struct Profile {
     /// State `(s [m], v [m/s], a [m/s²])` at the start of each phase.
     #[serde(skip)]
     starts: [[f64; 3]; 7],
-    /// Flight time T [s].
+    /// Flight time T \[s\].
     flight_time: f64,
     /// Peak velocity v_p [m/s].
     peak_velocity: f64,
@@ -178,11 +178,11 @@ pub struct Profile {
 struct Half {
     /// Peak acceleration [m/s²].
     a_peak: f64,
-    /// Duration of the rising ramp [s].
+    /// Duration of the rising ramp \[s\].
     t_rise: f64,
-    /// Duration of the constant-acceleration stretch [s].
+    /// Duration of the constant-acceleration stretch \[s\].
     t_const: f64,
-    /// Duration of the falling ramp [s].
+    /// Duration of the falling ramp \[s\].
     t_fall: f64,
 }
 
@@ -205,7 +205,7 @@ impl Half {
         }
     }
 
-    /// Distance covered [m] (integrates the three phases with [`advance`]).
+    /// Distance covered \[m\] (integrates the three phases with [`advance`]).
     fn distance(&self, j_rise: f64, j_fall: f64) -> f64 {
         let mut x = [0.0; 3];
         x = advance(x, j_rise, self.t_rise);
@@ -215,7 +215,7 @@ impl Half {
     }
 }
 
-/// Exact cubic step of the state `(s, v, a)` under constant jerk `j` for `dt` [s].
+/// Exact cubic step of the state `(s, v, a)` under constant jerk `j` for `dt` \[s\].
 fn advance([s, v, a]: [f64; 3], j: f64, dt: f64) -> [f64; 3] {
     [
         s + dt * (v + dt * (a / 2.0 + dt * j / 6.0)),
@@ -224,7 +224,7 @@ fn advance([s, v, a]: [f64; 3], j: f64, dt: f64) -> [f64; 3] {
     ]
 }
 
-/// Distance [m] of both halves at peak velocity `v_p` (no cruise); strictly increasing in `v_p`.
+/// Distance \[m\] of both halves at peak velocity `v_p` (no cruise); strictly increasing in `v_p`.
 fn both_halves_distance(v_p: f64, a_max: f64, [j1, j2, j3, j4]: [f64; 4]) -> f64 {
     // The deceleration half is the time reverse of an acceleration with ramps j4 then j3.
     Half::new(v_p, a_max, j1, j2).distance(j1, j2) + Half::new(v_p, a_max, j4, j3).distance(j4, j3)
@@ -261,7 +261,7 @@ fn bisect_peak(travel: f64, a_max: f64, j: [f64; 4], hi: f64) -> f64 {
 }
 
 impl Profile {
-    /// The time-optimal profile over `travel` [m] with speed limit `v_max` [m/s], acceleration and
+    /// The time-optimal profile over `travel` \[m\] with speed limit `v_max` [m/s], acceleration and
     /// deceleration limit `a_max` [m/s²] and corner jerks `jerks` [m/s³].
     pub fn new(travel: f64, v_max: f64, a_max: f64, jerks: Jerks) -> Result<Profile, MotionError> {
         let ok = |x: f64| x.is_finite() && x > 0.0;
@@ -311,7 +311,8 @@ impl Profile {
 
         let acc = Half::new(v_p, a_max, j[0], j[1]);
         let dec = Half::new(v_p, a_max, j[3], j[2]);
-        let t_cruise = ((travel - acc.distance(j[0], j[1]) - dec.distance(j[3], j[2])) / v_p).max(0.0);
+        let t_cruise =
+            ((travel - acc.distance(j[0], j[1]) - dec.distance(j[3], j[2])) / v_p).max(0.0);
         let spec = [
             (acc.t_rise, j[0]),
             (acc.t_const, 0.0),
@@ -357,7 +358,7 @@ impl Profile {
         })
     }
 
-    /// Travel H [m].
+    /// Travel H \[m\].
     pub fn travel(&self) -> f64 {
         self.travel
     }
@@ -377,7 +378,7 @@ impl Profile {
         self.jerks
     }
 
-    /// Flight time T [s]: departure at rest to arrival at rest.
+    /// Flight time T \[s\]: departure at rest to arrival at rest.
     pub fn flight_time(&self) -> f64 {
         self.flight_time
     }
@@ -402,7 +403,7 @@ impl Profile {
         self.peak_deceleration
     }
 
-    /// Index (0..7) of the phase containing `t` [s]; `None` outside `[0, T)` (and for NaN).
+    /// Index (0..7) of the phase containing `t` \[s\]; `None` outside `[0, T)` (and for NaN).
     /// Zero-duration phases are never returned.
     pub fn phase_at(&self, t: f64) -> Option<usize> {
         if !(t >= 0.0 && t < self.flight_time) {
@@ -414,7 +415,7 @@ impl Profile {
             .find(|&k| self.phases[k].duration > 0.0 && self.phases[k].start <= t)
     }
 
-    /// Commanded kinematics at time `t` [s]: the exact piecewise cubic inside `[0, T)`, rest at
+    /// Commanded kinematics at time `t` \[s\]: the exact piecewise cubic inside `[0, T)`, rest at
     /// `s = 0` before (and for NaN), rest at exactly `s = H` from `T` on. `s` is clamped to `[0, H]`
     /// and `v` to `≥ 0` to remove rounding-level excursions (≤ [`END_DISTANCE_TOL_M`]).
     pub fn state(&self, t: f64) -> Kinematics {
@@ -446,7 +447,11 @@ mod tests {
     fn seed_case_is_26_s() {
         // Seed paper / model.md: 108 m, 6 m/s, 1 m/s², 0.5 m/s³ ⇒ T = 108/6 + 6/1 + 1/0.5 = 26 s.
         let p = Profile::new(108.0, 6.0, 1.0, Jerks::uniform(0.5)).unwrap();
-        assert!((p.flight_time() - 26.0).abs() < 1e-12, "{}", p.flight_time());
+        assert!(
+            (p.flight_time() - 26.0).abs() < 1e-12,
+            "{}",
+            p.flight_time()
+        );
         assert_eq!(p.peak_velocity(), 6.0);
         assert_eq!(p.peak_acceleration(), 1.0);
         // Ramp durations a/j = 2 s, constant acceleration (v − a²/j)/a = 4 s, cruise 108/6 − 8 = 10 s.
