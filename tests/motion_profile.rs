@@ -414,3 +414,51 @@ fn no_admissible_profile_is_shorter_brute_force() {
         );
     }
 }
+
+#[test]
+fn property_extreme_ranges_still_valid() {
+    // Far outside lift practice (travel 1 µm..100 km, limits and jerks over six decades): the
+    // profile must still build, end at H (END_DISTANCE_TOL_M, rounding scales with H ≤ 1e5 m ⇒
+    // ~1e-10 m) and respect T ≥ H/v_max. Guards the solver against under/overflow paths.
+    let log = |lo: f64, hi: f64| (lo..hi).prop_map(|e: f64| 10f64.powf(e));
+    let strat = (
+        log(-6.0, 5.0),
+        log(-3.0, 3.0),
+        log(-3.0, 3.0),
+        [
+            log(-3.0, 3.0),
+            log(-3.0, 3.0),
+            log(-3.0, 3.0),
+            log(-3.0, 3.0),
+        ],
+    );
+    runner(1000, 23)
+        .run(&strat, |(h, v_max, a_max, j)| {
+            let p = Profile::new(h, v_max, a_max, Jerks(j)).unwrap();
+            prop_assert!(p.flight_time().is_finite());
+            prop_assert!(p.flight_time() >= h / v_max * (1.0 - LIMIT_REL_TOL));
+            // Integrate the phase table, resetting a at each phase start to its exact value
+            // (0, a_p, a_p, 0, 0, −a_d, −a_d): over a cruise of ~1e5 s a rounding residual of
+            // 1e-17 m/s² would otherwise grow to 1e-7 m in this check itself.
+            let (a_p, a_d) = (p.peak_acceleration(), p.peak_deceleration());
+            let a_start = [0.0, a_p, a_p, 0.0, 0.0, -a_d, -a_d];
+            let mut x = [0.0f64; 3];
+            for (ph, a0) in p.phases().iter().zip(a_start) {
+                prop_assert!(ph.duration >= 0.0);
+                x[2] = a0;
+                let d = ph.duration;
+                x = [
+                    x[0] + x[1] * d + x[2] * d * d / 2.0 + ph.jerk * d.powi(3) / 6.0,
+                    x[1] + x[2] * d + ph.jerk * d * d / 2.0,
+                    x[2] + ph.jerk * d,
+                ];
+            }
+            prop_assert!(
+                (x[0] - h).abs() <= END_DISTANCE_TOL_M,
+                "s(T-) {} vs {h}",
+                x[0]
+            );
+            Ok(())
+        })
+        .unwrap();
+}

@@ -330,12 +330,28 @@ impl Profile {
         }; 7];
         let mut starts = [[0.0; 3]; 7];
         let (mut t, mut x) = (0.0, [0.0; 3]);
+        // Acceleration at each phase start is known exactly; snapping to it stops a rounding-level
+        // residual (~1e-17 m/s²) from growing as a·τ²/2 over a long cruise. Likewise the cruise
+        // starts at exactly v_p, the speed its duration was computed with.
+        let a_start = [
+            0.0,
+            acc.a_peak,
+            acc.a_peak,
+            0.0,
+            0.0,
+            -dec.a_peak,
+            -dec.a_peak,
+        ];
         for (k, &(duration, jerk)) in spec.iter().enumerate() {
             phases[k] = Phase {
                 start: t,
                 duration,
                 jerk,
             };
+            x[2] = a_start[k];
+            if k == 3 {
+                x[1] = v_p;
+            }
             starts[k] = x;
             x = advance(x, jerk, duration);
             t += duration;
