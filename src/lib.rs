@@ -4,6 +4,7 @@
 //! [`rope`] (catalogue, EN 81 safety factors), [`sim`] (Galerkin vibration simulator), [`comfort`]
 //! (ride-quality metrics), [`optimize`] (design search), [`report`] (output files).
 
+pub mod cli;
 pub mod comfort;
 pub mod motion;
 pub mod optimize;

@@ -17,6 +17,7 @@ use serde::Serialize;
 use std::fmt;
 
 pub use validate::validate;
+pub(crate) use validate::validate_jerks;
 
 /// Standard gravity [m/s²] (the value model.md uses).
 pub const G: f64 = 9.81;
@@ -63,20 +64,20 @@ impl ProblemError {
 /// Hoistway geometry.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Hoistway {
-    /// Travel `H`, bottom to top landing [m].
+    /// Travel `H`, bottom to top landing \[m\].
     pub travel: f64,
-    /// `l_top`: unstretched rope from the sheave departure point to the car hitch, car at the top landing [m].
+    /// `l_top`: unstretched rope from the sheave departure point to the car hitch, car at the top landing \[m\].
     pub top_span: f64,
-    /// `l_pit`: compensation rope hanging below the car with the car at the bottom landing [m].
+    /// `l_pit`: compensation rope hanging below the car with the car at the bottom landing \[m\].
     pub pit_loop: f64,
 }
 
 /// The car (cabin without frame, and its rated load).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Car {
-    /// Cabin mass without frame and load [kg].
+    /// Cabin mass without frame and load \[kg\].
     pub cabin_mass: f64,
-    /// Rated load [kg].
+    /// Rated load \[kg\].
     pub rated_load: f64,
 }
 
@@ -86,14 +87,14 @@ pub struct Car {
 pub enum Groove {
     /// Semi-circular groove without undercut.
     U,
-    /// Semi-circular groove with undercut of the given angle [deg].
+    /// Semi-circular groove with undercut of the given angle \[deg\].
     UUndercut {
-        /// Undercut angle β [deg].
+        /// Undercut angle β \[deg\].
         angle_deg: f64,
     },
-    /// V groove of the given angle [deg].
+    /// V groove of the given angle \[deg\].
     V {
-        /// V angle γ [deg].
+        /// V angle γ \[deg\].
         angle_deg: f64,
     },
 }
@@ -105,7 +106,7 @@ pub struct Drive {
     pub speed: f64,
     /// Maximum acceleration and deceleration `a_max` [m/s²].
     pub acceleration: f64,
-    /// Traction sheave pitch diameter `D_t` [m].
+    /// Traction sheave pitch diameter `D_t` \[m\].
     pub sheave_diameter: f64,
     /// Groove type and angle.
     pub groove: Groove,
@@ -113,7 +114,7 @@ pub struct Drive {
     pub simple_bends: u32,
     /// Number of pulleys with reverse bends `N_pr` [-].
     pub reverse_bends: u32,
-    /// Mean deflector pulley diameter `D_p` [m].
+    /// Mean deflector pulley diameter `D_p` \[m\].
     pub pulley_diameter: f64,
 }
 
@@ -122,14 +123,14 @@ pub struct Drive {
 pub struct Compensation {
     /// Compensation rope mass per metre over total hoist-rope mass per metre [-] (1 = full compensation).
     pub mass_ratio: f64,
-    /// Total downward pull of the tension device [N].
+    /// Total downward pull of the tension device \[N\].
     pub tension: f64,
 }
 
 /// Damping of the rope and the car.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Damping {
-    /// Kelvin–Voigt loss time `eta` of the rope [s].
+    /// Kelvin–Voigt loss time `eta` of the rope \[s\].
     pub rope_loss_time: f64,
     /// Car damper, total over all ropes [N·s/m].
     pub car: f64,
@@ -148,7 +149,7 @@ pub enum JerkMode {
 /// The design space that `solve` searches.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DesignSpace {
-    /// Car-frame mass bounds `[lo, hi]` [kg].
+    /// Car-frame mass bounds `[lo, hi]` \[kg\].
     pub frame_mass: [f64; 2],
     /// Rope count bounds, inclusive [-].
     pub rope_count: [u32; 2],
@@ -163,7 +164,7 @@ pub struct DesignSpace {
 /// One concrete design: what `solve` recommends and `simulate` evaluates.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Design {
-    /// Car-frame mass [kg].
+    /// Car-frame mass \[kg\].
     pub frame_mass: f64,
     /// Number of hoist ropes `n` [-].
     pub rope_count: u32,
@@ -237,7 +238,7 @@ pub struct Limits {
     pub vibration_a95: f64,
     /// Max |car acceleration| [m/s²].
     pub acceleration: f64,
-    /// Optional maximum trip (flight) time [s].
+    /// Optional maximum trip (flight) time \[s\].
     pub flight_time: Option<f64>,
     /// Rope safety-factor rule.
     pub safety_factor: SafetyRule,
@@ -260,9 +261,9 @@ pub enum Objective {
 pub struct ModelSettings {
     /// Number of Galerkin modes `N` (1 to 32) [-].
     pub modes: usize,
-    /// Fixed integration time step [s].
+    /// Fixed integration time step \[s\].
     pub time_step: f64,
-    /// Settling time simulated after arrival [s].
+    /// Settling time simulated after arrival \[s\].
     pub tail: f64,
 }
 
@@ -312,7 +313,7 @@ pub struct Problem {
     pub compensation: Compensation,
     /// Damping.
     pub damping: Damping,
-    /// Rope catalogue: built-ins plus the file's `[[rope]]` entries.
+    /// Rope catalogue: built-ins plus the file's `[\[rope\]]` entries.
     #[serde(skip)]
     pub catalogue: Catalogue,
     /// Design space for `solve`.
@@ -344,12 +345,12 @@ impl Problem {
         self.catalogue.get(id)
     }
 
-    /// Suspended car mass (cabin + frame + load) per rope [kg], `m` of model.md.
+    /// Suspended car mass (cabin + frame + load) per rope \[kg\], `m` of model.md.
     pub fn per_rope_mass(&self, frame_mass: f64, rope_count: u32, load_fraction: f64) -> f64 {
         (self.car.cabin_mass + frame_mass + load_fraction * self.car.rated_load) / rope_count as f64
     }
 
-    /// The frame mass that makes the suspended mass per rope equal `m` [kg] (inverse of
+    /// The frame mass that makes the suspended mass per rope equal `m` \[kg\] (inverse of
     /// [`Problem::per_rope_mass`]).
     pub fn frame_mass_for_per_rope_mass(&self, m: f64, rope_count: u32, load_fraction: f64) -> f64 {
         m * rope_count as f64 - self.car.cabin_mass - load_fraction * self.car.rated_load

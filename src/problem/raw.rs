@@ -24,29 +24,29 @@ pub struct RawProblem {
     pub solver: Option<RawSolver>,
 }
 
-/// `[hoistway]`.
+/// `\[hoistway\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawHoistway {
-    /// [m]
+    /// \[m\]
     pub travel: Option<f64>,
-    /// [m]
+    /// \[m\]
     pub top_span: Option<f64>,
-    /// [m], default 0
+    /// \[m\], default 0
     pub pit_loop: Option<f64>,
 }
 
-/// `[car]`.
+/// `\[car\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawCar {
-    /// [kg]
+    /// \[kg\]
     pub cabin_mass: Option<f64>,
-    /// [kg]
+    /// \[kg\]
     pub rated_load: Option<f64>,
 }
 
-/// `[drive]`.
+/// `\[drive\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawDrive {
@@ -54,60 +54,60 @@ pub struct RawDrive {
     pub speed: Option<f64>,
     /// [m/s²]
     pub acceleration: Option<f64>,
-    /// [m]
+    /// \[m\]
     pub sheave_diameter: Option<f64>,
     /// "u" | "u-undercut" | "v"
     pub groove: Option<String>,
-    /// [deg]
+    /// \[deg\]
     pub groove_angle: Option<f64>,
     /// [-]
     pub simple_bends: Option<i64>,
     /// [-]
     pub reverse_bends: Option<i64>,
-    /// [m]
+    /// \[m\]
     pub pulley_diameter: Option<f64>,
 }
 
-/// `[compensation]`.
+/// `\[compensation\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawCompensation {
     /// [-]
     pub mass_ratio: Option<f64>,
-    /// [N]
+    /// \[N\]
     pub tension: Option<f64>,
 }
 
-/// `[damping]`.
+/// `\[damping\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawDamping {
-    /// [s]
+    /// \[s\]
     pub rope_loss_time: Option<f64>,
     /// [N s/m]
     pub car: Option<f64>,
 }
 
-/// One `[[rope]]` entry. For a built-in id the missing fields keep the built-in values.
+/// One `[\[rope\]]` entry. For a built-in id the missing fields keep the built-in values.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawRope {
     pub id: String,
-    /// [m]
+    /// \[m\]
     pub diameter: Option<f64>,
     /// [kg/m]
     pub linear_density: Option<f64>,
-    /// [N]
+    /// \[N\]
     pub breaking_load: Option<f64>,
-    /// [N]
+    /// \[N\]
     pub axial_stiffness: Option<f64>,
 }
 
-/// `[design]`.
+/// `\[design\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawDesign {
-    /// [kg]
+    /// \[kg\]
     pub frame_mass: Option<Vec<f64>>,
     /// [-]
     pub rope_count: Option<Vec<i64>>,
@@ -125,18 +125,18 @@ pub enum RawJerk {
     Four(Vec<f64>),
 }
 
-/// `[baseline]`.
+/// `\[baseline\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawBaseline {
-    /// [kg]
+    /// \[kg\]
     pub frame_mass: Option<f64>,
     pub rope_count: Option<i64>,
     pub rope: Option<String>,
     pub jerk: Option<RawJerk>,
 }
 
-/// `[cases]`.
+/// `\[cases\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawCases {
@@ -152,7 +152,7 @@ pub enum RawSafety {
     Rule(String),
 }
 
-/// `[limits]`.
+/// `\[limits\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawLimits {
@@ -162,30 +162,30 @@ pub struct RawLimits {
     pub vibration_a95: Option<f64>,
     /// [m/s²]
     pub acceleration: Option<f64>,
-    /// [s]
+    /// \[s\]
     pub flight_time: Option<f64>,
     pub safety_factor: Option<RawSafety>,
 }
 
-/// `[objective]`.
+/// `\[objective\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawObjective {
     pub minimize: Option<String>,
 }
 
-/// `[model]`.
+/// `\[model\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawModel {
     pub modes: Option<i64>,
-    /// [s]
+    /// \[s\]
     pub time_step: Option<f64>,
-    /// [s]
+    /// \[s\]
     pub tail: Option<f64>,
 }
 
-/// `[solver]`.
+/// `\[solver\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSolver {

@@ -7,14 +7,14 @@ use crate::rope::{builtin, Rope};
 
 /// Highest number of Galerkin modes the simulator supports [-].
 pub const MAX_MODES: i64 = 32;
-/// Largest accepted integration step [s]: coarser steps cannot resolve even the first rope mode of a short
+/// Largest accepted integration step \[s\]: coarser steps cannot resolve even the first rope mode of a short
 /// span, and the comfort analysis resamples to at least 256 Hz anyway.
 pub const MAX_TIME_STEP_S: f64 = 0.02;
 /// Highest accepted load fraction [-] (EN 81-20 tests with 125 % of rated load).
 pub const MAX_LOAD_FRACTION: f64 = 1.25;
-/// EN 81-50 table range of undercut angles [deg].
+/// EN 81-50 table range of undercut angles \[deg\].
 pub const UNDERCUT_ANGLE_RANGE_DEG: [f64; 2] = [75.0, 105.0];
-/// EN 81-50 table range of V-groove angles [deg].
+/// EN 81-50 table range of V-groove angles \[deg\].
 pub const V_ANGLE_RANGE_DEG: [f64; 2] = [35.0, 45.0];
 
 /// Collects field errors while validating.
@@ -135,9 +135,6 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
 
     // [hoistway]
     let hw = raw.hoistway.clone().unwrap_or_default();
-    if raw.hoistway.is_none() {
-        e.push("hoistway", "missing: the [hoistway] table is required");
-    }
     let travel = e.req("hoistway.travel", &hw.travel, "m");
     let top_span = e.req("hoistway.top_span", &hw.top_span, "m");
     let pit_loop = hw.pit_loop.unwrap_or(0.0);
@@ -147,9 +144,6 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
 
     // [car]
     let car = raw.car.clone().unwrap_or_default();
-    if raw.car.is_none() {
-        e.push("car", "missing: the [car] table is required");
-    }
     let cabin_mass = e.req("car.cabin_mass", &car.cabin_mass, "kg");
     let rated_load = e.req("car.rated_load", &car.rated_load, "kg");
     cabin_mass.map(|x| e.positive("car.cabin_mass", x, "kg"));
@@ -157,9 +151,6 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
 
     // [drive]
     let dr = raw.drive.clone().unwrap_or_default();
-    if raw.drive.is_none() {
-        e.push("drive", "missing: the [drive] table is required");
-    }
     let speed = e.req("drive.speed", &dr.speed, "m/s");
     let acceleration = e.req("drive.acceleration", &dr.acceleration, "m/s^2");
     let sheave_diameter = e.req("drive.sheave_diameter", &dr.sheave_diameter, "m");
@@ -583,7 +574,7 @@ fn validate_design(e: &mut Errs, d: Option<&RawDesign>, cat: &Catalogue) -> Opti
 }
 
 /// Validate one jerk or four corner jerks at `key`.
-pub(crate) fn validate_jerks(key: &str, j: &RawJerk) -> Result<Jerks, String> {
+pub(crate) fn validate_jerks(j: &RawJerk) -> Result<Jerks, String> {
     let v: Vec<f64> = match j {
         RawJerk::One(x) => vec![*x; 4],
         RawJerk::Four(v) => v.clone(),
@@ -592,7 +583,6 @@ pub(crate) fn validate_jerks(key: &str, j: &RawJerk) -> Result<Jerks, String> {
         RawJerk::One(x) => format!("{} m/s^3", fmt_num(*x)),
         RawJerk::Four(v) => format!("{} m/s^3", fmt_list(v)),
     };
-    let _ = key;
     if v.len() != 4 {
         return Err(format!(
             "{shown}: give one jerk or four corner jerks [j1, j2, j3, j4]"
@@ -626,7 +616,7 @@ fn validate_baseline(e: &mut Errs, b: &RawBaseline, cat: &Catalogue) -> Option<D
     let rope_ok = rope
         .as_deref()
         .is_some_and(|id| rope_known(e, "baseline.rope", id, cat));
-    let jerks = jerk.and_then(|j| match validate_jerks("baseline.jerk", &j) {
+    let jerks = jerk.and_then(|j| match validate_jerks(&j) {
         Ok(j) => Some(j),
         Err(m) => {
             e.push("baseline.jerk", m);

@@ -1,1 +1,111 @@
-//! Pending: see the issue that introduces this module.
+//! Output files: atomic writing, CSV time series and JSON documents shared by the commands.
+
+use std::fs;
+use std::io::{self, Write};
+use std::path::Path;
+
+/// Version of every JSON document this tool writes; bumped when a field changes meaning or is removed.
+pub const SCHEMA_VERSION: u32 = 1;
+/// The crate version, echoed in every output.
+pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Write `bytes` to `path` atomically: a temporary file in the same directory, flushed to disk, then
+/// renamed over the target. A crash leaves either the old file or the new one, never half of one.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path.file_name().ok_or_else(|| {
+        io::Error::new(io::ErrorKind::InvalidInput, "output path has no file name")
+    })?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_replaces_content_and_leaves_no_temp_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.txt");
+        write_atomic(&p, b"first").unwrap();
+        write_atomic(&p, b"second").unwrap();
+        assert_eq!(fs::read_to_string(&p).unwrap(), "second");
+        let names: Vec<_> = fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(names.len(), 1, "only the target file remains");
+    }
+}
+
+pub mod check;
+
+use crate::motion::Profile;
+use std::fmt::Write as _;
+
+/// The motion profile sampled every `dt` seconds (and at the end) as CSV:
+/// `t_s, travel_m, velocity_mps, accel_mps2, jerk_mps3` along the travel.
+pub fn profile_csv(profile: &Profile, dt: f64) -> String {
+    let mut o = String::from("t_s,travel_m,velocity_mps,accel_mps2,jerk_mps3\n");
+    let t_end = profile.flight_time();
+    let n = (t_end / dt).ceil() as usize;
+    for i in 0..=n {
+        let t = (i as f64 * dt).min(t_end);
+        let k = profile.state(t);
+        let _ = writeln!(o, "{t:.6},{:.9},{:.9},{:.9},{:.9}", k.s, k.v, k.a, k.j);
+    }
+    o
+}
+
+/// The phase table of a profile as text.
+pub fn profile_table(profile: &Profile) -> String {
+    const NAMES: [&str; 7] = [
+        "jerk up (j1)",
+        "constant acceleration",
+        "jerk down (j2)",
+        "cruise",
+        "jerk down (j3)",
+        "constant deceleration",
+        "jerk up (j4)",
+    ];
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{:<3} {:<22} {:>9} {:>11} {:>10}",
+        "#", "phase", "start_s", "duration_s", "jerk_mps3"
+    );
+    for (i, (p, name)) in profile.phases().iter().zip(NAMES).enumerate() {
+        let _ = writeln!(
+            o,
+            "{:<3} {:<22} {:>9.4} {:>11.4} {:>10.4}",
+            i + 1,
+            name,
+            p.start,
+            p.duration,
+            p.jerk
+        );
+    }
+    let _ = writeln!(
+        o,
+        "flight time {:.4} s, peak velocity {:.4} m/s, peak acceleration {:.4} m/s^2, peak deceleration {:.4} m/s^2",
+        profile.flight_time(),
+        profile.peak_velocity(),
+        profile.peak_acceleration(),
+        profile.peak_deceleration()
+    );
+    o
+}

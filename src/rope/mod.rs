@@ -3,7 +3,7 @@
 //! The built-in figures are *typical* values for lift ropes, derived from the usual design factors of
 //! EN 12385-5 style tables (see [`builtin`]); they are good enough for a first design but the engineer must
 //! take the real figures (minimum breaking load, mass per metre, modulus) from the supplier's datasheet
-//! and enter them as `[[rope]]` entries.
+//! and enter them as `[\[rope\]]` entries.
 
 pub mod standards;
 
@@ -15,13 +15,13 @@ use std::collections::BTreeMap;
 pub struct Rope {
     /// Catalogue id, e.g. `8x19S-FC-13`.
     pub id: String,
-    /// Nominal diameter `d` [m].
+    /// Nominal diameter `d` \[m\].
     pub diameter: f64,
     /// Linear density `rho` [kg/m].
     pub linear_density: f64,
-    /// Minimum breaking load `MBL` [N].
+    /// Minimum breaking load `MBL` \[N\].
     pub breaking_load: f64,
-    /// Axial stiffness `EA` [N].
+    /// Axial stiffness `EA` \[N\].
     pub axial_stiffness: f64,
     /// Where the figures come from.
     pub source: String,
@@ -44,7 +44,7 @@ struct Family {
     c: f64,
     /// Effective rope modulus on the metallic area [N/mm²].
     e: f64,
-    /// Nominal diameters offered [mm].
+    /// Nominal diameters offered \[mm\].
     sizes: &'static [f64],
     /// Source note.
     note: &'static str,
@@ -92,7 +92,7 @@ pub fn builtin() -> Catalogue {
                 id.clone(),
                 Rope {
                     id,
-                    diameter: d_mm * 1e-3,
+                    diameter: d_mm / 1000.0,
                     linear_density: fam.w * d2,
                     breaking_load: fam.k * d2 * fam.r0,
                     axial_stiffness: fam.e * fam.c * d2,

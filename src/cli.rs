@@ -1,0 +1,356 @@
+//! The command-line interface (clap derive). All printing and file access of the tool happens here or in
+//! [`crate::report`]; the physics modules stay pure.
+//!
+//! Exit codes: 0 success (and a feasible design for `solve`), 1 `solve` found no design meeting every
+//! constraint (the least-violating one is reported), 2 invalid input (problem file, flags), 3 a runtime
+//! failure (an output file could not be written, a simulation diverged).
+
+use crate::motion::{Jerks, Profile};
+use crate::problem::{Design, Problem, ProblemError};
+use crate::report::{write_atomic, SCHEMA_VERSION, TOOL_VERSION};
+use clap::{Args, Parser, Subcommand};
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// hoistopt: design tool for high-speed traction lifts (1:1 roping). SI units throughout: m, kg, s, N.
+#[derive(Debug, Parser)]
+#[command(name = "hoistopt", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Validate a problem file and summarise it (masses in kg, times in s). Exit 0 valid, 2 invalid.
+    Check {
+        /// Problem file (TOML, SI units).
+        file: PathBuf,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The jerk-limited motion profile of the baseline (or given) jerk: phases \[s\], jerk [m/s^3].
+    Profile {
+        /// Problem file (TOML, SI units).
+        file: PathBuf,
+        /// Jerk [m/s^3]: one value, or four corner jerks j1,j2,j3,j4.
+        #[arg(long, value_name = "J|j1,j2,j3,j4")]
+        jerk: Option<String>,
+        /// Write the sampled profile (t_s, travel_m, velocity_mps, accel_mps2, jerk_mps3) to this CSV file.
+        #[arg(long, value_name = "PATH")]
+        csv: Option<PathBuf>,
+        /// Sampling interval of the CSV \[s\].
+        #[arg(long, default_value_t = 0.01, value_name = "S")]
+        dt: f64,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the rope catalogue: diameter \[mm\], linear density [kg/m], breaking load \[kN\], EA \[MN\].
+    Ropes {
+        /// A problem file whose [\[rope\]] entries are added to the built-in catalogue.
+        file: Option<PathBuf>,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Design overrides shared by `simulate` and `sweep` (each replaces the `\[baseline\]` value).
+#[derive(Debug, Args, Clone, Default)]
+pub struct DesignArgs {
+    /// Car-frame mass \[kg\].
+    #[arg(long, value_name = "KG")]
+    pub frame_mass: Option<f64>,
+    /// Number of hoist ropes.
+    #[arg(long, value_name = "N")]
+    pub ropes: Option<u32>,
+    /// Rope id (see `hoistopt ropes`).
+    #[arg(long, value_name = "ID")]
+    pub rope: Option<String>,
+    /// Jerk [m/s^3]: one value, or four corner jerks j1,j2,j3,j4.
+    #[arg(long, value_name = "J|j1,j2,j3,j4")]
+    pub jerk: Option<String>,
+}
+
+/// A failure of a command, mapped to an exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Invalid input: exit code 2.
+    #[error("{0}")]
+    Input(String),
+    /// Runtime failure: exit code 3.
+    #[error("{0}")]
+    Runtime(String),
+}
+
+impl CliError {
+    fn code(&self) -> u8 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Runtime(_) => 3,
+        }
+    }
+}
+
+impl From<std::io::Error> for CliError {
+    fn from(e: std::io::Error) -> Self {
+        CliError::Runtime(e.to_string())
+    }
+}
+
+/// Parse the arguments, run the command, return the process exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.code())
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<u8, CliError> {
+    match cli.command {
+        Command::Check { file, json } => cmd_check(&file, json),
+        Command::Profile {
+            file,
+            jerk,
+            csv,
+            dt,
+            json,
+        } => cmd_profile(&file, jerk.as_deref(), csv.as_deref(), dt, json),
+        Command::Ropes { file, json } => cmd_ropes(file.as_deref(), json),
+    }
+}
+
+/// Read and validate a problem file; errors become one `CliError::Input` listing every problem.
+pub fn load_problem(path: &Path) -> Result<Problem, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", path.display())))?;
+    Problem::from_toml_str(&text).map_err(|e| CliError::Input(describe_problem_error(path, &e)))
+}
+
+fn describe_problem_error(path: &Path, e: &ProblemError) -> String {
+    match e {
+        ProblemError::Syntax(m) => format!("{}: {m}", path.display()),
+        ProblemError::Invalid(list) => {
+            let mut s = format!(
+                "{} is invalid ({} problem{}):",
+                path.display(),
+                list.len(),
+                if list.len() == 1 { "" } else { "s" }
+            );
+            for fe in list {
+                let _ = write!(s, "\n  {fe}");
+            }
+            s
+        }
+    }
+}
+
+/// Parse `--jerk`: one value or four comma-separated corner jerks [m/s³].
+pub fn parse_jerk_flag(s: &str) -> Result<Jerks, CliError> {
+    let vals: Result<Vec<f64>, _> = s.split(',').map(|p| p.trim().parse::<f64>()).collect();
+    let bad = || {
+        CliError::Input(format!(
+            "--jerk {s}: give one jerk or four corner jerks j1,j2,j3,j4 in m/s^3, all positive"
+        ))
+    };
+    let vals = vals.map_err(|_| bad())?;
+    let raw = match vals.len() {
+        1 => crate::problem::raw::RawJerk::One(vals[0]),
+        4 => crate::problem::raw::RawJerk::Four(vals),
+        _ => return Err(bad()),
+    };
+    crate::problem::validate_jerks(&raw).map_err(|m| CliError::Input(format!("--jerk {m}")))
+}
+
+/// The baseline design with the command-line overrides applied.
+pub fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, CliError> {
+    let base = problem.baseline.clone();
+    let missing = |what: &str| {
+        CliError::Input(format!(
+            "no [baseline] in the problem file and no --{what} given: state the design to evaluate"
+        ))
+    };
+    let frame_mass = args
+        .frame_mass
+        .or(base.as_ref().map(|b| b.frame_mass))
+        .ok_or_else(|| missing("frame-mass"))?;
+    if !(frame_mass.is_finite() && frame_mass > 0.0) {
+        return Err(CliError::Input(format!(
+            "--frame-mass {frame_mass} kg: must be positive"
+        )));
+    }
+    let rope_count = args
+        .ropes
+        .or(base.as_ref().map(|b| b.rope_count))
+        .ok_or_else(|| missing("ropes"))?;
+    if rope_count < 2 {
+        return Err(CliError::Input(format!(
+            "--ropes {rope_count}: at least two ropes are required (EN 81-20 5.5.2.2)"
+        )));
+    }
+    let rope = args
+        .rope
+        .clone()
+        .or(base.as_ref().map(|b| b.rope.clone()))
+        .ok_or_else(|| missing("rope"))?;
+    if problem.rope(&rope).is_none() {
+        return Err(CliError::Input(format!(
+            "--rope \"{rope}\": unknown rope id (see `hoistopt ropes`)"
+        )));
+    }
+    let jerks = match &args.jerk {
+        Some(s) => parse_jerk_flag(s)?,
+        None => base
+            .as_ref()
+            .map(|b| b.jerks)
+            .ok_or_else(|| missing("jerk"))?,
+    };
+    Ok(Design {
+        frame_mass,
+        rope_count,
+        rope,
+        jerks,
+    })
+}
+
+/// The motion profile of a jerk choice for this problem.
+pub fn profile_for(problem: &Problem, jerks: Jerks) -> Result<Profile, CliError> {
+    Profile::new(
+        problem.hoistway.travel,
+        problem.drive.speed,
+        problem.drive.acceleration,
+        jerks,
+    )
+    .map_err(|e| CliError::Input(format!("motion profile: {e}")))
+}
+
+fn cmd_check(path: &Path, json_out: bool) -> Result<u8, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", path.display())))?;
+    let problem = match Problem::from_toml_str(&text) {
+        Ok(p) => p,
+        Err(e) => {
+            if json_out {
+                let doc = json!({
+                    "schema_version": SCHEMA_VERSION,
+                    "tool_version": TOOL_VERSION,
+                    "valid": false,
+                    "errors": e.field_errors(),
+                });
+                println!("{doc}");
+                return Ok(2);
+            }
+            return Err(CliError::Input(describe_problem_error(path, &e)));
+        }
+    };
+    let summary = crate::report::check::summarize(&problem)
+        .map_err(|e| CliError::Input(format!("motion profile: {e}")))?;
+    if json_out {
+        let doc = json!({
+            "schema_version": SCHEMA_VERSION,
+            "tool_version": TOOL_VERSION,
+            "valid": true,
+            "errors": [],
+            "summary": summary,
+        });
+        println!("{doc}");
+    } else {
+        print!("{}", crate::report::check::render_text(&problem, &summary));
+    }
+    Ok(0)
+}
+
+fn cmd_profile(
+    path: &Path,
+    jerk: Option<&str>,
+    csv: Option<&Path>,
+    dt: f64,
+    json_out: bool,
+) -> Result<u8, CliError> {
+    let problem = load_problem(path)?;
+    let jerks = match jerk {
+        Some(s) => parse_jerk_flag(s)?,
+        None => problem.baseline.as_ref().map(|b| b.jerks).ok_or_else(|| {
+            CliError::Input("no [baseline] jerk in the problem file and no --jerk given".into())
+        })?,
+    };
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(CliError::Input(format!("--dt {dt} s: must be positive")));
+    }
+    let profile = profile_for(&problem, jerks)?;
+    if let Some(csv_path) = csv {
+        write_atomic(
+            csv_path,
+            crate::report::profile_csv(&profile, dt).as_bytes(),
+        )?;
+    }
+    if json_out {
+        let phases: Vec<_> = profile
+            .phases()
+            .iter()
+            .map(|p| json!({"start_s": p.start, "duration_s": p.duration, "jerk_mps3": p.jerk}))
+            .collect();
+        let doc = json!({
+            "schema_version": SCHEMA_VERSION,
+            "tool_version": TOOL_VERSION,
+            "travel_m": profile.travel(),
+            "jerks_mps3": jerks.0,
+            "flight_time_s": profile.flight_time(),
+            "peak_velocity_mps": profile.peak_velocity(),
+            "peak_accel_mps2": profile.peak_acceleration(),
+            "peak_decel_mps2": profile.peak_deceleration(),
+            "phases": phases,
+        });
+        println!("{doc}");
+    } else {
+        print!("{}", crate::report::profile_table(&profile));
+        if let Some(p) = csv {
+            println!("wrote {}", p.display());
+        }
+    }
+    Ok(0)
+}
+
+fn cmd_ropes(file: Option<&Path>, json_out: bool) -> Result<u8, CliError> {
+    let catalogue = match file {
+        Some(p) => load_problem(p)?.catalogue,
+        None => crate::rope::builtin(),
+    };
+    if json_out {
+        let ropes: Vec<_> = catalogue.values().collect();
+        let doc = json!({
+            "schema_version": SCHEMA_VERSION,
+            "tool_version": TOOL_VERSION,
+            "ropes": ropes,
+        });
+        println!("{doc}");
+        return Ok(0);
+    }
+    println!(
+        "{:<16} {:>6} {:>8} {:>9} {:>7}  source",
+        "id", "d_mm", "rho_kgm", "MBL_kN", "EA_MN"
+    );
+    for r in catalogue.values() {
+        println!(
+            "{:<16} {:>6.1} {:>8.3} {:>9.1} {:>7.2}  {}",
+            r.id,
+            r.diameter * 1e3,
+            r.linear_density,
+            r.breaking_load * 1e-3,
+            r.axial_stiffness * 1e-6,
+            r.source
+        );
+    }
+    println!(
+        "\nBuilt-in figures are typical values: take the real ones from the supplier's datasheet."
+    );
+    Ok(0)
+}

@@ -1,0 +1,110 @@
+//! The summary printed by `hoistopt check`.
+
+use crate::motion::MotionError;
+use crate::problem::Problem;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// What `check` reports about a valid problem.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckSummary {
+    /// Problem title, if any.
+    pub title: Option<String>,
+    /// Travel \[m\].
+    pub travel_m: f64,
+    /// Case labels (`up-1.00`, ...).
+    pub cases: Vec<String>,
+    /// Suspended mass per rope over the whole design space and every case: `[min, max]` \[kg\].
+    pub per_rope_mass_range_kg: [f64; 2],
+    /// Number of (rope type, rope count) combinations in the design space.
+    pub combinations: usize,
+    /// The baseline design, if any.
+    pub baseline: Option<BaselineSummary>,
+}
+
+/// Baseline figures shown by `check`.
+#[derive(Debug, Clone, Serialize)]
+pub struct BaselineSummary {
+    /// Flight time of the baseline jerk \[s\].
+    pub flight_time_s: f64,
+    /// Suspended mass per rope for each case, in case order \[kg\].
+    pub per_rope_mass_kg: Vec<f64>,
+}
+
+/// Summarise a valid problem.
+pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
+    let d = &p.design;
+    let (f_min, f_max) = p
+        .cases
+        .iter()
+        .map(|c| c.load_fraction)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), f| {
+            (a.min(f), b.max(f))
+        });
+    let lo = p.per_rope_mass(d.frame_mass[0], d.rope_count[1], f_min);
+    let hi = p.per_rope_mass(d.frame_mass[1], d.rope_count[0], f_max);
+    let baseline = match &p.baseline {
+        Some(b) => {
+            let profile = crate::motion::Profile::new(
+                p.hoistway.travel,
+                p.drive.speed,
+                p.drive.acceleration,
+                b.jerks,
+            )?;
+            Some(BaselineSummary {
+                flight_time_s: profile.flight_time(),
+                per_rope_mass_kg: p
+                    .cases
+                    .iter()
+                    .map(|c| p.per_rope_mass(b.frame_mass, b.rope_count, c.load_fraction))
+                    .collect(),
+            })
+        }
+        None => None,
+    };
+    Ok(CheckSummary {
+        title: p.title.clone(),
+        travel_m: p.hoistway.travel,
+        cases: p.cases.iter().map(|c| c.label()).collect(),
+        per_rope_mass_range_kg: [lo, hi],
+        combinations: d.ropes.len() * (d.rope_count[1] - d.rope_count[0] + 1) as usize,
+        baseline,
+    })
+}
+
+/// Render the summary as text.
+pub fn render_text(p: &Problem, s: &CheckSummary) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "valid: {}", s.title.as_deref().unwrap_or("(untitled)"));
+    let _ = writeln!(
+        o,
+        "  travel {:.1} m, {:.2} m/s, {:.2} m/s^2; cases: {}",
+        s.travel_m,
+        p.drive.speed,
+        p.drive.acceleration,
+        s.cases.join(", ")
+    );
+    let _ = writeln!(
+        o,
+        "  design space: {} combinations (rope type x count), per-rope suspended mass {:.1} to {:.1} kg",
+        s.combinations, s.per_rope_mass_range_kg[0], s.per_rope_mass_range_kg[1]
+    );
+    if let (Some(b), Some(bd)) = (&s.baseline, &p.baseline) {
+        let masses: Vec<String> = b
+            .per_rope_mass_kg
+            .iter()
+            .map(|m| format!("{m:.1}"))
+            .collect();
+        let _ = writeln!(
+            o,
+            "  baseline: {} x {}, frame {:.1} kg, jerks {:?} m/s^3, flight time {:.3} s, per-rope mass [{}] kg",
+            bd.rope_count,
+            bd.rope,
+            bd.frame_mass,
+            bd.jerks.0,
+            b.flight_time_s,
+            masses.join(", ")
+        );
+    }
+    o
+}

@@ -1,0 +1,161 @@
+//! End-to-end runs of the `hoistopt` binary in temporary directories: exit codes, messages and files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_hoistopt"))
+}
+
+fn problem(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("problems")
+        .join(name)
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn check_accepts_every_shipped_problem() {
+    for name in [
+        "seed-108m.toml",
+        "highrise-300m.toml",
+        "midrise-60m.toml",
+        "infeasible-tight.toml",
+    ] {
+        let o = run(&["check", problem(name).to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", stderr(&o));
+        assert!(stdout(&o).starts_with("valid:"), "{name}: {}", stdout(&o));
+    }
+}
+
+#[test]
+fn check_reports_every_error_and_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    let text = std::fs::read_to_string(problem("seed-108m.toml"))
+        .unwrap()
+        .replace("travel = 108.0", "travel = -108.0")
+        .replace("jerk = [0.3, 1.5]", "jerk = [1.5, 0.3]");
+    std::fs::write(&bad, text).unwrap();
+    let o = run(&["check", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("2 problems"), "{err}");
+    assert!(
+        err.contains("hoistway.travel = -108 m: must be positive"),
+        "{err}"
+    );
+    assert!(
+        err.contains("design.jerk = [1.5, 0.3] m/s^3: lower bound above upper bound"),
+        "{err}"
+    );
+
+    // The JSON form lists the same errors with their keys, still exit 2.
+    let o = run(&["check", bad.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(doc["valid"], false);
+    assert_eq!(doc["errors"][0]["key"], "hoistway.travel");
+    assert_eq!(doc["errors"][1]["key"], "design.jerk");
+}
+
+#[test]
+fn check_of_a_missing_file_exits_2_naming_it() {
+    let o = run(&["check", "/nonexistent/problem.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("/nonexistent/problem.toml"));
+}
+
+#[test]
+fn profile_json_of_the_seed_case_is_the_26_s_trip() {
+    let o = run(&[
+        "profile",
+        problem("seed-108m.toml").to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    // Seed paper: 108 m, 6 m/s, 1 m/s^2, 0.5 m/s^3 => T = H/v + v/a + a/j = 18 + 6 + 2 = 26 s.
+    let t = doc["flight_time_s"].as_f64().unwrap();
+    assert!((t - 26.0).abs() < 1e-9, "{t}");
+    assert_eq!(doc["schema_version"], 1);
+    assert_eq!(doc["phases"].as_array().unwrap().len(), 7);
+    assert!((doc["peak_velocity_mps"].as_f64().unwrap() - 6.0).abs() < 1e-12);
+}
+
+#[test]
+fn profile_csv_ends_at_the_travel_and_corner_jerks_are_accepted() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("p.csv");
+    let o = run(&[
+        "profile",
+        problem("seed-108m.toml").to_str().unwrap(),
+        "--jerk",
+        "0.5,1.0,0.8,0.6",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t_s,travel_m,velocity_mps,accel_mps2,jerk_mps3"
+    );
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    // Rest-to-rest: the last sample is at the top of the travel (108 m) at rest (CSV printed to 1e-9).
+    assert!(
+        (last[1] - 108.0).abs() < 1e-8 && last[2].abs() < 1e-8,
+        "{last:?}"
+    );
+}
+
+#[test]
+fn bad_jerk_flag_exits_2() {
+    let o = run(&[
+        "profile",
+        problem("seed-108m.toml").to_str().unwrap(),
+        "--jerk",
+        "0.5,-1,1,1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("positive"), "{}", stderr(&o));
+}
+
+#[test]
+fn ropes_lists_the_catalogue_and_the_problem_file_ropes() {
+    let o = run(&["ropes"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stdout(&o).contains("8x19S-FC-13"));
+    assert!(stdout(&o).contains("supplier"));
+    let o = run(&[
+        "ropes",
+        problem("seed-108m.toml").to_str().unwrap(),
+        "--json",
+    ]);
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let ids: Vec<&str> = doc["ropes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["id"].as_str().unwrap())
+        .collect();
+    assert!(ids.contains(&"seed-13") && ids.contains(&"8x19S-IWRC-16"));
+}

@@ -1,0 +1,257 @@
+//! The problem file from a user's point of view: every shipped problem parses, and each kind of mistake
+//! gets one clear message naming the key, the value with its unit and the rule.
+
+use hoistopt::problem::{Problem, ProblemError};
+
+/// A minimal valid problem; tests edit one line at a time.
+const VALID: &str = r#"
+[hoistway]
+travel = 108.0
+top_span = 5.0
+
+[car]
+cabin_mass = 800.0
+rated_load = 1000.0
+
+[drive]
+speed = 6.0
+acceleration = 1.0
+sheave_diameter = 0.64
+groove = "u-undercut"
+groove_angle = 95.0
+
+[design]
+frame_mass = [400.0, 1600.0]
+rope_count = [3, 10]
+ropes = ["8x19S-FC-12", "8x19S-FC-13"]
+jerk = [0.3, 1.5]
+
+[baseline]
+frame_mass = 540.0
+rope_count = 6
+rope = "8x19S-FC-13"
+jerk = 0.5
+"#;
+
+fn errors_of(text: &str) -> Vec<(String, String)> {
+    match Problem::from_toml_str(text) {
+        Ok(_) => panic!("expected the file to be refused:\n{text}"),
+        Err(ProblemError::Invalid(v)) => v.into_iter().map(|e| (e.key, e.message)).collect(),
+        Err(ProblemError::Syntax(m)) => vec![("toml".into(), m)],
+    }
+}
+
+/// Replace the first line starting with `from` by `to` (the whole line).
+fn edit(from: &str, to: &str) -> String {
+    let mut done = false;
+    let out: Vec<String> = VALID
+        .lines()
+        .map(|l| {
+            if !done && l.starts_with(from) {
+                done = true;
+                to.to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert!(done, "no line starts with {from}");
+    out.join("\n")
+}
+
+/// Assert exactly one error, on `key`, whose message contains every fragment.
+fn assert_one(text: &str, key: &str, fragments: &[&str]) {
+    let errs = errors_of(text);
+    assert_eq!(errs.len(), 1, "expected one error, got {errs:?}");
+    assert_eq!(errs[0].0, key, "{errs:?}");
+    for f in fragments {
+        assert!(errs[0].1.contains(f), "message {:?} lacks {f:?}", errs[0].1);
+    }
+}
+
+#[test]
+fn the_minimal_file_is_valid_and_defaults_apply() {
+    let p = Problem::from_toml_str(VALID).unwrap();
+    // Defaults documented in the README.
+    assert_eq!(p.hoistway.pit_loop, 0.0);
+    assert_eq!(p.model.modes, 8);
+    assert_eq!(p.model.time_step, 0.002);
+    assert_eq!(p.limits.vibration_pp, 0.30);
+    assert_eq!(p.limits.vibration_a95, 0.20);
+    assert_eq!(p.limits.acceleration, 1.5);
+    assert_eq!(p.drive.pulley_diameter, p.drive.sheave_diameter);
+    // Default cases: directions x load fractions = {up, down} x {0, 1}.
+    assert_eq!(p.cases.len(), 4);
+}
+
+#[test]
+fn every_shipped_problem_parses() {
+    let mut n = 0;
+    for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/problems")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            Problem::from_toml_str(&text)
+                .unwrap_or_else(|e| panic!("{} does not parse: {e}", path.display()));
+            n += 1;
+        }
+    }
+    assert!(
+        n >= 4,
+        "the issue asks for at least four shipped problems, found {n}"
+    );
+}
+
+#[test]
+fn non_positive_travel() {
+    assert_one(
+        &edit("travel", "travel = -5.0"),
+        "hoistway.travel",
+        &["-5 m", "positive"],
+    );
+}
+
+#[test]
+fn zero_mass() {
+    assert_one(
+        &edit("cabin_mass", "cabin_mass = 0.0"),
+        "car.cabin_mass",
+        &["0 kg", "positive"],
+    );
+}
+
+#[test]
+fn reversed_jerk_bounds() {
+    assert_one(
+        &edit("jerk = [", "jerk = [1.5, 0.3]"),
+        "design.jerk",
+        &["[1.5, 0.3] m/s^3", "lower bound above upper bound"],
+    );
+}
+
+#[test]
+fn single_rope() {
+    assert_one(
+        &edit("rope_count = 6", "rope_count = 1"),
+        "baseline.rope_count",
+        &["1", "at least two ropes"],
+    );
+}
+
+#[test]
+fn unknown_rope_id() {
+    assert_one(
+        &edit("rope = \"8x19S-FC-13\"", "rope = \"8x19-FC-13\""),
+        "baseline.rope",
+        &["\"8x19-FC-13\"", "unknown rope id"],
+    );
+}
+
+#[test]
+fn unknown_direction_and_load_fraction_out_of_range() {
+    let text = format!(
+        "{VALID}\n[cases]\nload_fractions = [0.0, 1.5]\ndirections = [\"up\", \"sideways\"]\n"
+    );
+    let errs = errors_of(&text);
+    assert_eq!(errs.len(), 2, "{errs:?}");
+    assert_eq!(errs[0].0, "cases.load_fractions[1]");
+    assert!(errs[0].1.contains("1.5") && errs[0].1.contains("[0, 1.25]"));
+    assert_eq!(errs[1].0, "cases.directions[1]");
+    assert!(errs[1].1.contains("\"sideways\""));
+}
+
+#[test]
+fn empty_case_list() {
+    let text = format!("{VALID}\n[cases]\ndirections = []\n");
+    assert_one(&text, "cases.directions", &["at least one direction"]);
+}
+
+#[test]
+fn nan_and_infinity() {
+    assert_one(
+        &edit("speed", "speed = nan"),
+        "drive.speed",
+        &["NaN", "finite"],
+    );
+    assert_one(
+        &edit("acceleration", "acceleration = inf"),
+        "drive.acceleration",
+        &["inf", "finite"],
+    );
+}
+
+#[test]
+fn acceleration_at_or_above_gravity() {
+    assert_one(
+        &edit("acceleration", "acceleration = 10.0"),
+        "drive.acceleration",
+        &["10 m/s^2", "below g"],
+    );
+}
+
+#[test]
+fn groove_angle_outside_the_en81_table() {
+    assert_one(
+        &edit("groove_angle", "groove_angle = 110.0"),
+        "drive.groove_angle",
+        &["110 deg", "EN 81-50", "75 to 105"],
+    );
+}
+
+#[test]
+fn unknown_key_is_refused_with_line_and_column() {
+    let text = edit("travel", "travle = 108.0");
+    let errs = errors_of(&text);
+    assert_eq!(errs.len(), 1);
+    assert_eq!(errs[0].0, "toml");
+    // Line 3 of VALID (it starts with an empty line and "[hoistway]").
+    assert!(errs[0].1.contains("line 3"), "{}", errs[0].1);
+    assert!(errs[0].1.contains("travle"), "{}", errs[0].1);
+}
+
+#[test]
+fn toml_syntax_error_shows_line_and_column() {
+    let text = edit("speed", "speed = 6.0.0");
+    let errs = errors_of(&text);
+    assert_eq!(errs[0].0, "toml");
+    assert!(errs[0].1.contains("line 11, column"), "{}", errs[0].1);
+}
+
+#[test]
+fn new_rope_missing_fields_and_negative_stiffness() {
+    let text = format!(
+        "{VALID}\n[[rope]]\nid = \"custom\"\ndiameter = 0.012\nlinear_density = 0.5\naxial_stiffness = -1.0\n"
+    );
+    let errs = errors_of(&text);
+    assert_eq!(errs.len(), 2, "{errs:?}");
+    assert_eq!(errs[0].0, "rope.custom.breaking_load");
+    assert!(errs[0].1.contains("missing") && errs[0].1.contains("[N]"));
+    assert_eq!(errs[1].0, "rope.custom.axial_stiffness");
+    assert!(errs[1].1.contains("-1 N") && errs[1].1.contains("positive"));
+}
+
+#[test]
+fn many_errors_are_reported_together() {
+    let text = edit("travel", "travel = 0.0")
+        .replace("speed = 6.0", "speed = -1.0")
+        .replace("jerk = 0.5", "jerk = [0.5, 0.5]");
+    let keys: Vec<String> = errors_of(&text).into_iter().map(|e| e.0).collect();
+    assert_eq!(keys, ["hoistway.travel", "drive.speed", "baseline.jerk"]);
+}
+
+#[test]
+fn missing_required_table() {
+    let text = VALID.replace("[car]\ncabin_mass = 800.0\nrated_load = 1000.0\n", "");
+    let keys: Vec<String> = errors_of(&text).into_iter().map(|e| e.0).collect();
+    assert_eq!(keys, ["car.cabin_mass", "car.rated_load"]);
+}
+
+#[test]
+fn built_in_rope_can_be_overridden_by_id() {
+    let text = format!("{VALID}\n[[rope]]\nid = \"8x19S-FC-13\"\nlinear_density = 0.45\n");
+    let p = Problem::from_toml_str(&text).unwrap();
+    let r = p.rope("8x19S-FC-13").unwrap();
+    assert_eq!(r.linear_density, 0.45);
+    // The other figures keep their built-in values.
+    assert_eq!(r.diameter, 0.013);
+}
