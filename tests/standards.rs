@@ -1,0 +1,207 @@
+//! EN 81 rope safety (src/rope/standards.rs) on small inline problems.
+
+use hoistopt::problem::{Problem, G};
+use hoistopt::rope::standards::*;
+
+/// Relative tolerance for results that are the same closed form evaluated in another order
+/// (only rounding differs).
+const REL_TOL: f64 = 1e-9;
+
+/// A minimal problem: 100 m travel, 5 m top span, 3 m pit loop, 1000 kg cabin, 1000 kg rated load,
+/// full compensation and a 4000 N tension device; a 13 mm test rope with round figures.
+fn problem(drive_extra: &str, limits: &str) -> Problem {
+    let text = format!(
+        r#"
+[hoistway]
+travel = 100.0
+top_span = 5.0
+pit_loop = 3.0
+
+[car]
+cabin_mass = 1000.0
+rated_load = 1000.0
+
+[drive]
+speed = 4.0
+acceleration = 1.0
+sheave_diameter = 0.52
+{drive_extra}
+
+[compensation]
+mass_ratio = 1.0
+tension = 4000.0
+
+[[rope]]
+id = "test-13"
+diameter = 0.013
+linear_density = 0.6
+breaking_load = 80000.0
+axial_stiffness = 5.0e6
+
+[design]
+frame_mass = [200.0, 1500.0]
+rope_count = [2, 8]
+ropes = ["test-13"]
+jerk = [0.5, 1.5]
+
+[limits]
+{limits}
+"#
+    );
+    Problem::from_toml_str(&text).expect("test problem is valid")
+}
+
+fn close(a: f64, b: f64, rel: f64) -> bool {
+    (a - b).abs() <= rel * b.abs().max(1e-300)
+}
+
+#[test]
+fn static_force_matches_hand_calculation() {
+    // By hand: g((1000 + 500 + 1000)/4 + 0.6*3) + 4000/4 + 0.6*g*(5 + 100)
+    //        = 9.81*626.8 + 1000 + 618.03 = 7766.938 N; S = 80000 / 7766.938 = 10.30007...
+    let p = problem("", "");
+    let rope = p.rope("test-13").unwrap().clone();
+    let t = static_rope_force(&p, &rope, 4, 500.0);
+    assert!(close(t, 7766.938, REL_TOL), "T_static = {t}");
+    let s = safety_factor(&p, &rope, 4, 500.0);
+    assert!(close(s, 80000.0 / 7766.938, REL_TOL), "S = {s}");
+}
+
+#[test]
+fn static_force_is_affine_in_frame_mass_with_slope_g_over_n() {
+    // T_static(frame) = T_static(0) + g frame / n exactly (formula of the issue).
+    let p = problem("", "");
+    let rope = p.rope("test-13").unwrap().clone();
+    for n in [2u32, 3, 6] {
+        let t0 = static_rope_force(&p, &rope, n, 0.0);
+        for frame in [100.0, 733.3, 1500.0] {
+            let t = static_rope_force(&p, &rope, n, frame);
+            assert!(close(t, t0 + G * frame / n as f64, REL_TOL));
+        }
+    }
+}
+
+#[test]
+fn safety_factor_at_max_frame_mass_equals_requirement() {
+    // max_frame_mass solves S(frame) = required; S is decreasing in frame, so a bit more frame fails.
+    for limits in ["", "safety_factor = 10.0", "safety_factor = 20.0"] {
+        let p = problem("", limits);
+        let rope = p.rope("test-13").unwrap().clone();
+        for n in [2u32, 3, 4, 8] {
+            let req = requirement(&p, &rope, n).required;
+            let m = max_frame_mass(&p, &rope, n);
+            let s = safety_factor(&p, &rope, n, m);
+            assert!(close(s, req, REL_TOL), "n={n}: S={s} required={req}");
+            assert!(safety_factor(&p, &rope, n, m + 1.0) < req);
+            assert!(safety_factor(&p, &rope, n, m - 1.0) > req);
+        }
+    }
+}
+
+#[test]
+fn en81_requirement_is_max_of_s_min_and_s_f_and_the_two_rope_rule() {
+    // D_t/d = 0.52/0.013 = 40, U groove: N_equiv = 1, S_f = 8.0834 (Python reference, see unit tests),
+    // so the EN 81-20 minimum governs: 16 with two ropes, 12 with three or more.
+    let p = problem("", "");
+    let rope = p.rope("test-13").unwrap().clone();
+    let r2 = requirement(&p, &rope, 2);
+    let r3 = requirement(&p, &rope, 3);
+    assert!(close(r2.d_ratio, 40.0, REL_TOL));
+    assert_eq!(r2.n_equiv, 1.0);
+    assert!(close(r2.s_f, 8.083425832330814, REL_TOL));
+    assert_eq!((r2.s_min, r2.required), (16.0, 16.0));
+    assert_eq!((r3.s_min, r3.required), (12.0, 12.0));
+    // Fewer than two ropes always fails, whatever the factor.
+    let one = assess(&p, &rope, 1, 0.0, None, None);
+    assert!(!one.pass);
+    assert!(one.failures.iter().any(|f| f.contains("at least 2")));
+}
+
+#[test]
+fn fixed_minimum_replaces_the_rule_but_s_min_and_s_f_are_reported() {
+    let p = problem("", "safety_factor = 10.0");
+    let rope = p.rope("test-13").unwrap().clone();
+    let r = requirement(&p, &rope, 2);
+    assert_eq!(r.required, 10.0);
+    assert_eq!(r.s_min, 16.0);
+    assert!(close(r.s_f, 8.083425832330814, REL_TOL));
+}
+
+#[test]
+fn n_equiv_adds_pulleys_with_kp() {
+    // V groove 40 deg: N_equiv(t) = 7.1 (table). D_p = 0.4 m: K_p = (0.52/0.4)^4 = 1.3^4 = 2.8561;
+    // one simple and one reverse bend: 2.8561 * (1 + 4) = 14.2805; total 21.3805.
+    let p = problem(
+        "groove = \"v\"\ngroove_angle = 40.0\nsimple_bends = 1\nreverse_bends = 1\npulley_diameter = 0.4",
+        "",
+    );
+    assert!(close(n_equiv(&p.drive), 21.3805, REL_TOL));
+    // S_f at D_t/d = 40 and N_equiv = 21.3805 exceeds both S_min values, so it governs.
+    let rope = p.rope("test-13").unwrap().clone();
+    let r = requirement(&p, &rope, 4);
+    assert!(r.s_f > 12.0);
+    assert_eq!(r.required, r.s_f);
+}
+
+#[test]
+fn groove_table_interpolates_through_the_problem_file() {
+    // Undercut 92.5 deg lies halfway between 90 (5.0) and 95 (6.7): 5.85.
+    let p = problem("groove = \"u-undercut\"\ngroove_angle = 92.5", "");
+    assert!(close(groove_n_equiv(&p.drive.groove), 5.85, REL_TOL));
+    // V 35 deg is the table end: 18.5.
+    let p = problem("groove = \"v\"\ngroove_angle = 35.0", "");
+    assert!(close(groove_n_equiv(&p.drive.groove), 18.5, REL_TOL));
+}
+
+#[test]
+fn s_f_reference_values_and_monotonicity() {
+    // Python reference values of the EN 81-50 formula (same expression, double precision):
+    // (40, 3.8) -> 13.136348463402076, (45, 2.5) -> 9.647668972071587, (35, 7.1) -> 20.622790485405698.
+    assert!(close(s_f(40.0, 3.8), 13.136348463402076, REL_TOL));
+    assert!(close(s_f(45.0, 2.5), 9.647668972071587, REL_TOL));
+    assert!(close(s_f(35.0, 7.1), 20.622790485405698, REL_TOL));
+    // EN 81-50 figure: S_f falls as D_t/d grows and rises with N_equiv.
+    for &n in &[1.0, 2.5, 5.0, 10.0, 20.0] {
+        let mut prev = f64::INFINITY;
+        for k in 0..=80 {
+            let r = 20.0 + k as f64;
+            let v = s_f(r, n);
+            assert!(v < prev, "S_f not decreasing at D_t/d = {r}, N = {n}");
+            prev = v;
+        }
+    }
+    for &r in &[25.0, 40.0, 60.0, 100.0] {
+        let mut prev = 0.0;
+        for k in 0..=40 {
+            let n = 1.0 + 0.5 * k as f64;
+            let v = s_f(r, n);
+            assert!(v > prev, "S_f not increasing at N = {n}, D_t/d = {r}");
+            prev = v;
+        }
+    }
+}
+
+#[test]
+fn assess_reports_each_broken_rule() {
+    let p = problem("", "");
+    let rope = p.rope("test-13").unwrap().clone();
+    // Four ropes, 500 kg frame: S = 10.3 < 12 fails; D_t/d = 40 passes; tensions given.
+    let r = assess(&p, &rope, 4, 500.0, Some(10_000.0), Some(-5.0));
+    assert!(!r.pass);
+    assert_eq!(r.failures.len(), 2, "{:?}", r.failures);
+    assert!(r.failures.iter().any(|f| f.contains("safety factor")));
+    assert!(r.failures.iter().any(|f| f.contains("slack")));
+    // dynamic_factor = MBL / max simulated tension = 80000 / 10000.
+    assert!(close(r.dynamic_factor.unwrap(), 8.0, REL_TOL));
+    // Eight ropes, frame at its bound: passes everything.
+    let m = max_frame_mass(&p, &rope, 8);
+    let ok = assess(&p, &rope, 8, m - 1e-6, None, Some(100.0));
+    assert!(ok.pass, "{:?}", ok.failures);
+    assert!(close(ok.max_frame_mass_kg, m, REL_TOL));
+    // A 0.5 m sheave with the 13 mm rope: D_t/d = 38.5 < 40 fails.
+    let mut small = problem("", "");
+    small.drive.sheave_diameter = 0.5;
+    small.drive.pulley_diameter = 0.5;
+    let r = assess(&small, &rope, 8, 0.0, None, None);
+    assert!(r.failures.iter().any(|f| f.contains("D_t/d")));
+}
