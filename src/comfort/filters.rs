@@ -103,9 +103,9 @@ impl Cascade {
 
     /// Complex response at `f_hz` [Hz].
     pub fn response(&self, f_hz: f64) -> Complex<f64> {
-        self.sections
-            .iter()
-            .fold(Complex::new(1.0, 0.0), |h, s| h * s.response(f_hz, self.fs_hz))
+        self.sections.iter().fold(Complex::new(1.0, 0.0), |h, s| {
+            h * s.response(f_hz, self.fs_hz)
+        })
     }
 
     /// Filter `x` forward in time; each section starts at rest at its first input value (see the module
@@ -172,7 +172,10 @@ mod tests {
             for &f in &[0.0, 3.0, 10.0, 25.0] {
                 let h = secs.iter().fold(1.0, |h, s| h * s.response(f).norm());
                 let want = 1.0 / (1.0 + (f / 10.0f64).powi(2 * order as i32)).sqrt();
-                assert!((h - want).abs() < EXACT_TOL, "order {order}, f {f}: {h} vs {want}");
+                assert!(
+                    (h - want).abs() < EXACT_TOL,
+                    "order {order}, f {f}: {h} vs {want}"
+                );
             }
         }
     }
@@ -185,9 +188,9 @@ mod tests {
         let c = Cascade::from_analog(&secs, fs);
         for &f in &[0.5, 5.0, 10.0, 40.0, 100.0] {
             let hd = c.response(f);
-            let ha = secs
-                .iter()
-                .fold(Complex::new(1.0, 0.0), |h, s| h * s.response(warped_frequency(f, fs)));
+            let ha = secs.iter().fold(Complex::new(1.0, 0.0), |h, s| {
+                h * s.response(warped_frequency(f, fs))
+            });
             assert!((hd - ha).norm() < EXACT_TOL * ha.norm().max(1e-12));
         }
     }

@@ -220,7 +220,9 @@ pub struct ComfortReport {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ComfortError {
     /// The slices have different lengths.
-    #[error("signal slices differ in length: t {t}, car_accel {a}, car_accel_vib {v}, velocity {vel}")]
+    #[error(
+        "signal slices differ in length: t {t}, car_accel {a}, car_accel_vib {v}, velocity {vel}"
+    )]
     LengthMismatch {
         /// Length of `t`.
         t: usize,
@@ -260,7 +262,8 @@ pub enum ComfortError {
 /// Check every setting; the first broken rule is returned.
 fn check_settings(s: &ComfortSettings) -> Result<(), ComfortError> {
     let bad = |name, value, rule: String| Err(ComfortError::Setting { name, value, rule });
-    if !(s.sample_rate_hz >= MIN_SAMPLE_RATE_HZ) || !s.sample_rate_hz.is_finite() {
+    let rate_ok = s.sample_rate_hz >= MIN_SAMPLE_RATE_HZ && s.sample_rate_hz.is_finite();
+    if !rate_ok {
         return bad(
             "sample_rate_hz",
             s.sample_rate_hz,
@@ -338,7 +341,11 @@ fn check_signal(sig: &RideSignal) -> Result<(), ComfortError> {
             return Err(ComfortError::NonFinite { name, index });
         }
     }
-    if let Some(i) = sig.t.windows(2).position(|w| !(w[1] > w[0])) {
+    if let Some(i) = sig
+        .t
+        .windows(2)
+        .position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+    {
         return Err(ComfortError::TimeNotIncreasing(i + 1));
     }
     Ok(())

@@ -98,7 +98,10 @@ mod tests {
         let p = half_cycle_peaks(&x);
         let vals: Vec<f64> = p.iter().map(|p| p.value).collect();
         assert_eq!(vals, vec![1.0, -2.0, 0.5, -3.0]);
-        assert_eq!(p.iter().map(|p| p.index).collect::<Vec<_>>(), vec![3, 7, 10, 12]);
+        assert_eq!(
+            p.iter().map(|p| p.index).collect::<Vec<_>>(),
+            vec![3, 7, 10, 12]
+        );
         assert_eq!(peak_to_peak(&p), vec![3.0, 2.5, 3.5]);
         // Region [0.65, 1.2] with t = index/10 holds peaks at 0.7, 1.0 and 1.2 -> pairs (2, 0.5), (0.5, 3).
         let t: Vec<f64> = (0..x.len()).map(|i| i as f64 / 10.0).collect();

@@ -91,11 +91,7 @@ impl WkParameters {
                 a: [1.0 / (w4 * w4), 1.0 / (self.q4 * w4), 1.0],
             },
             AnalogSection {
-                b: [
-                    step_gain / (w5 * w5),
-                    step_gain / (self.q5 * w5),
-                    step_gain,
-                ],
+                b: [step_gain / (w5 * w5), step_gain / (self.q5 * w5), step_gain],
                 a: [1.0 / (w6 * w6), 1.0 / (self.q6 * w6), 1.0],
             },
         ]
@@ -138,7 +134,10 @@ mod tests {
             (16.0, 0.768),
         ] {
             let got = wk_magnitude_analog(f);
-            assert!((got - w).abs() / w < TABLE_REL_TOL, "Wk({f}) = {got}, table {w}");
+            assert!(
+                (got - w).abs() / w < TABLE_REL_TOL,
+                "Wk({f}) = {got}, table {w}"
+            );
         }
     }
 

@@ -122,7 +122,8 @@ fn s_f_pole() -> f64 {
 /// `S_f = 10^(2.6834 − log10(695.85e6 N_equiv / (D_t/d)^8.567) / log10(77.09 (D_t/d)^−2.894))`.
 /// Returns `+∞` at or below the formula's pole `D_t/d ≈ 4.49`, or for a non-positive `N_equiv`.
 pub fn s_f(d_ratio: f64, n_equiv: f64) -> f64 {
-    if !(d_ratio > s_f_pole()) || !(n_equiv > 0.0) {
+    let in_domain = d_ratio > s_f_pole() && n_equiv > 0.0;
+    if !in_domain {
         return f64::INFINITY;
     }
     let num = (695.85e6 * n_equiv / d_ratio.powf(8.567)).log10();
@@ -243,7 +244,8 @@ pub fn assess(
     let req = requirement(problem, rope, rope_count);
     let factor = safety_factor(problem, rope, rope_count, frame_mass);
     let mut failures = Vec::new();
-    if !(factor >= req.required) {
+    let factor_ok = factor >= req.required;
+    if !factor_ok {
         let rule = match problem.limits.safety_factor {
             SafetyRule::En81 => "EN 81-20 5.5.2.2 / EN 81-50 5.12",
             SafetyRule::Minimum { .. } => "limits.safety_factor",
@@ -258,14 +260,16 @@ pub fn assess(
             "{rope_count} rope(s): at least {MIN_ROPE_COUNT} are required (EN 81-20 5.5.2.2)"
         ));
     }
-    if !(req.d_ratio >= MIN_D_RATIO) {
+    let d_ratio_ok = req.d_ratio >= MIN_D_RATIO;
+    if !d_ratio_ok {
         failures.push(format!(
             "D_t/d = {:.2} below {MIN_D_RATIO} (EN 81-20 5.5.2.1)",
             req.d_ratio
         ));
     }
     if let Some(t_min) = min_sim_tension {
-        if !(t_min > 0.0) {
+        let taut = t_min > 0.0;
+        if !taut {
             failures.push(format!(
                 "slack rope: minimum simulated tension {t_min:.1} N is not positive"
             ));

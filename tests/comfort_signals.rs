@@ -1,0 +1,336 @@
+//! Ride-quality analysis (src/comfort) on synthetic signals with known answers.
+
+use hoistopt::comfort::filters::warped_frequency;
+use hoistopt::comfort::*;
+use hoistopt::problem::{Limits, SafetyRule};
+use std::f64::consts::PI;
+
+/// The issue's acceptance tolerance for weighted sine amplitudes and tabulated weights.
+const ONE_PERCENT: f64 = 0.01;
+
+/// Worst deviation of the bilinear (K = 2 fs, no pre-warping) Wk filter from the analog magnitude over
+/// the one-third-octave bands 0.5..80 Hz at the default 2048 Hz: 0.78 % at 80 Hz, because the digital
+/// filter shows the analog response at f_a = fs/pi tan(pi f/fs) (80 Hz -> 80.4 Hz), where the 100 Hz
+/// band limit already rolls off. Computed independently in Python (|Wk(j 2 pi f_a)| / |Wk(j 2 pi f)|).
+const WARP_TOL_2048: f64 = 0.01;
+
+/// Rounding-level agreement of two evaluations of the same rational function.
+const EXACT_TOL: f64 = 1e-9;
+
+fn limits() -> Limits {
+    Limits {
+        vibration_pp: 0.30,
+        vibration_a95: 0.20,
+        acceleration: 1.5,
+        flight_time: None,
+        safety_factor: SafetyRule::En81,
+    }
+}
+
+/// Seven contiguous phases with the given durations [s], starting at t = 0.
+fn phases(d: [f64; 7]) -> [PhaseSpan; 7] {
+    let mut out = [PhaseSpan {
+        start: 0.0,
+        duration: 0.0,
+    }; 7];
+    let mut t = 0.0;
+    for i in 0..7 {
+        out[i] = PhaseSpan {
+            start: t,
+            duration: d[i],
+        };
+        t += d[i];
+    }
+    out
+}
+
+/// Samples of `f` on `[0, t_end]` at `fs` [Hz].
+fn sample(fs: f64, t_end: f64, f: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>) {
+    let n = (t_end * fs).round() as usize + 1;
+    let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
+    let x = t.iter().map(|&t| f(t)).collect();
+    (t, x)
+}
+
+/// One-third-octave band centres 0.5..80 Hz (IEC 61260 base-10: 10^(k/10)).
+fn third_octaves() -> Vec<f64> {
+    (-3..=19).map(|k| 10f64.powf(k as f64 / 10.0)).collect()
+}
+
+#[test]
+fn digital_wk_matches_analog_at_third_octaves() {
+    let wk = WkParameters::default();
+    let fs = ComfortSettings::default().sample_rate_hz;
+    let dig = wk.digital(fs);
+    for f in third_octaves() {
+        let a = wk.magnitude_analog(f);
+        let d = dig.response(f).norm();
+        assert!(
+            (d - a).abs() / a < WARP_TOL_2048,
+            "f = {f:.2} Hz: digital {d}, analog {a}"
+        );
+    }
+    // The deviation is the bilinear warping and nothing else: at 256 Hz (where it reaches tens of
+    // percent near 80 Hz) the digital magnitude equals the analog one at the warped frequency.
+    let dig256 = wk.digital(256.0);
+    for f in third_octaves() {
+        let d = dig256.response(f).norm();
+        let a = wk.magnitude_analog(warped_frequency(f, 256.0));
+        assert!((d - a).abs() < EXACT_TOL * a, "f = {f}: {d} vs {a}");
+    }
+}
+
+#[test]
+fn wk_reproduces_the_tabulated_weights() {
+    // ISO 2631-1:1997 Table 3, Wk: 0.482 @1, 0.531 @2, 1.039 @5, 1.036 @8, 0.768 @16 Hz (issue 4).
+    let dig = WkParameters::default().digital(ComfortSettings::default().sample_rate_hz);
+    for (f, w) in [
+        (1.0, 0.482),
+        (2.0, 0.531),
+        (5.0, 1.039),
+        (8.0, 1.036),
+        (16.0, 0.768),
+    ] {
+        let a = wk_magnitude_analog(f);
+        let d = dig.response(f).norm();
+        assert!((a - w).abs() / w < ONE_PERCENT, "analog Wk({f}) = {a}");
+        assert!((d - w).abs() / w < ONE_PERCENT, "digital Wk({f}) = {d}");
+    }
+}
+
+/// Phases for a vibration test: the first 5 s are one jerk phase (start-up transient of the 0.4 Hz
+/// high-pass, decaying as exp(-1.78 t): 1e-4 after 5 s), then a 14 s cruise, the only
+/// constant-acceleration region.
+fn cruise_only() -> [PhaseSpan; 7] {
+    phases([5.0, 0.0, 0.0, 14.0, 1.0, 0.0, 0.0])
+}
+
+fn vib_report(t: &[f64], vib: &[f64], ph: &[PhaseSpan; 7]) -> ComfortReport {
+    let z = vec![0.0; t.len()];
+    let sig = RideSignal {
+        t,
+        car_accel: &z,
+        car_accel_vib: vib,
+        velocity: &z,
+    };
+    evaluate_phases(&sig, ph, &limits(), &ComfortSettings::default()).expect("valid signal")
+}
+
+#[test]
+fn pure_sine_gives_twice_amplitude_times_wk() {
+    // p-p of a steady sine A sin(2 pi f t) after weighting is 2 A |Wk(f)| (analog |Wk|; the 2048 Hz
+    // digital filter differs by < 0.1 % below 16 Hz and the sampled peak by < 1 - cos(pi 16/2048)).
+    let a = 0.2;
+    for f in [1.0, 2.0, 5.0, 8.0, 16.0] {
+        let (t, x) = sample(2048.0, 20.0, |t| a * (2.0 * PI * f * t).sin());
+        let r = vib_report(&t, &x, &cruise_only());
+        let want = 2.0 * a * wk_magnitude_analog(f);
+        for (name, v) in [
+            ("max", r.vibration_pp_max_mps2),
+            ("a95", r.vibration_pp_a95_mps2),
+        ] {
+            assert!(
+                (v - want).abs() / want < ONE_PERCENT,
+                "f {f} Hz {name}: {v} vs {want}"
+            );
+        }
+        // 14 s cruise at f Hz holds about 2 f 14 half-cycles.
+        let expect = 28.0 * f;
+        assert!((r.vibration_pp_count as f64 - expect).abs() <= 2.0);
+        assert_eq!(r.analysis_rate_hz, 2048.0);
+    }
+}
+
+#[test]
+fn coarse_input_is_resampled_and_still_measured_within_one_percent() {
+    // 200 Hz input (coarser than 2048 Hz) is interpolated linearly; for a 5 Hz sine the sampled
+    // peaks lie within 1 - cos(pi 5/200) = 0.3 % of the true amplitude.
+    let a = 0.1;
+    let f = 5.0;
+    let (t, x) = sample(200.0, 20.0, |t| a * (2.0 * PI * f * t).sin());
+    let r = vib_report(&t, &x, &cruise_only());
+    let want = 2.0 * a * wk_magnitude_analog(f);
+    assert_eq!(r.analysis_rate_hz, 2048.0);
+    assert!((r.vibration_pp_max_mps2 - want).abs() / want < ONE_PERCENT);
+}
+
+/// A sine burst of amplitude `a` and frequency `f` on `[t0, t1]` with 0.5 s raised-cosine ramps.
+fn burst(t: f64, a: f64, f: f64, t0: f64, t1: f64) -> f64 {
+    const RAMP: f64 = 0.5;
+    if t <= t0 || t >= t1 {
+        return 0.0;
+    }
+    let w = if t < t0 + RAMP {
+        0.5 * (1.0 - (PI * (t - t0) / RAMP).cos())
+    } else if t > t1 - RAMP {
+        0.5 * (1.0 - (PI * (t1 - t) / RAMP).cos())
+    } else {
+        1.0
+    };
+    a * w * (2.0 * PI * f * (t - t0)).sin()
+}
+
+#[test]
+fn vibration_regions_follow_the_profile_phases() {
+    // Seven 4 s phases. Bursts: 0.05 @4 Hz in phase 1, 0.1 @4 Hz in phase 3 (cruise), 0.5 @5 Hz in
+    // phase 2 (a jerk phase). Constant-acceleration regions (1, 3, 5) see at most 2 * 0.1 |Wk(4)|; the
+    // whole trip sees 2 * 0.5 |Wk(5)|. The 2 s flat tops let the weighting settle (its slowest pole
+    // above 1 Hz decays by exp(-11.6 t)); 2 % covers that settling and the sampled-peak error.
+    const REGION_TOL: f64 = 0.02;
+    let ph = phases([4.0; 7]);
+    let sig = |big_in: (f64, f64)| {
+        move |t: f64| {
+            burst(t, 0.05, 4.0, 4.5, 7.5)
+                + burst(t, 0.1, 4.0, 12.5, 15.5)
+                + burst(t, 0.5, 5.0, big_in.0, big_in.1)
+        }
+    };
+    let (t, x) = sample(2048.0, 28.0, sig((8.5, 11.5)));
+    let r = vib_report(&t, &x, &ph);
+    let want_const = 2.0 * 0.1 * wk_magnitude_analog(4.0);
+    let want_trip = 2.0 * 0.5 * wk_magnitude_analog(5.0);
+    assert!(
+        (r.vibration_pp_max_mps2 - want_const).abs() / want_const < REGION_TOL,
+        "{} vs {want_const}",
+        r.vibration_pp_max_mps2
+    );
+    assert!((r.vibration_pp_max_trip_mps2 - want_trip).abs() / want_trip < REGION_TOL);
+    // The checks use the constant-region figures.
+    let c = &r.checks[0];
+    assert_eq!(c.name, "vibration_pp");
+    assert_eq!(c.value, r.vibration_pp_max_mps2);
+    assert!(c.pass && (c.margin - (0.30 - c.value)).abs() < 1e-15);
+    // Move the big burst into phase 5 (constant deceleration): now the constant regions see it.
+    let (t, x) = sample(2048.0, 28.0, sig((20.5, 23.5)));
+    let r = vib_report(&t, &x, &ph);
+    assert!((r.vibration_pp_max_mps2 - want_trip).abs() / want_trip < REGION_TOL);
+    assert!(!r.checks[0].pass && r.checks[0].margin < 0.0);
+    // A zero-duration phase 5 removes that region again (only phases with duration > 0 count).
+    let ph_short = phases([4.0, 4.0, 4.0, 4.0, 4.0, 0.0, 8.0]);
+    let r = vib_report(&t, &x, &ph_short);
+    assert!((r.vibration_pp_max_mps2 - want_const).abs() / want_const < REGION_TOL);
+}
+
+/// A smooth up-trip acceleration: raised-cosine ramps (4 s) to +1.0 (plateau 4 s), cruise 4 s, ramps
+/// to -0.8 (plateau 6 s). Phases 4, 4, 4, 4, 4, 6, 4 s; the velocity rises to 8 m/s and returns to 0.
+fn trip_accel(t: f64) -> f64 {
+    let ramp = |tau: f64| 0.5 * (1.0 - (PI * tau / 4.0).cos());
+    match t {
+        t if t < 4.0 => ramp(t),
+        t if t < 8.0 => 1.0,
+        t if t < 12.0 => 1.0 - ramp(t - 8.0),
+        t if t < 16.0 => 0.0,
+        t if t < 20.0 => -0.8 * ramp(t - 16.0),
+        t if t < 26.0 => -0.8,
+        t if t < 30.0 => -0.8 * (1.0 - ramp(t - 26.0)),
+        _ => 0.0,
+    }
+}
+
+fn motion_report(sign: f64) -> ComfortReport {
+    let fs = 500.0;
+    let (t, a) = sample(fs, 31.0, |t| sign * trip_accel(t));
+    // Commanded velocity by trapezoidal integration of the acceleration.
+    let mut v = vec![0.0; t.len()];
+    for i in 1..t.len() {
+        v[i] = v[i - 1] + 0.5 * (a[i] + a[i - 1]) / fs;
+    }
+    let z = vec![0.0; t.len()];
+    let sig = RideSignal {
+        t: &t,
+        car_accel: &a,
+        car_accel_vib: &z,
+        velocity: &v,
+    };
+    let ph = phases([4.0, 4.0, 4.0, 4.0, 4.0, 6.0, 4.0]);
+    evaluate_phases(&sig, &ph, &limits(), &ComfortSettings::default()).unwrap()
+}
+
+#[test]
+fn motion_metrics_follow_phases_and_ignore_direction() {
+    // Plateaus: 1.0 in acceleration, 0.8 in deceleration; the 10 Hz low-pass passes these
+    // 0.125 Hz shapes with gain 1 - 1e-8, so max and A95 (the plateau holds 33 % / 43 % of its
+    // phase's samples, more than 5 %) are the plateau values within 1e-3.
+    // Jerk of a raised-cosine ramp of height h over d: (pi h / 2d) sin(pi tau / d), peak pi/8 for
+    // h = 1, d = 4; both low-passes pass it unattenuated (gain 1 - 1e-7 at 0.125 Hz) -> 0.1 %.
+    // Velocity: 8 m/s over the 4 s cruise (13 % of the flight), so V95 = v_max.
+    const PLATEAU_TOL: f64 = 1e-3;
+    for sign in [1.0, -1.0] {
+        let r = motion_report(sign);
+        assert!(
+            (r.accel_max_mps2 - 1.0).abs() < PLATEAU_TOL,
+            "{}",
+            r.accel_max_mps2
+        );
+        assert!((r.accel_a95_mps2 - 1.0).abs() < PLATEAU_TOL);
+        assert!((r.decel_max_mps2 - 0.8).abs() < PLATEAU_TOL);
+        assert!((r.decel_a95_mps2 - 0.8).abs() < PLATEAU_TOL);
+        assert!(
+            (r.jerk_max_mps3 - PI / 8.0).abs() / (PI / 8.0) < 1e-3,
+            "{}",
+            r.jerk_max_mps3
+        );
+        assert!((r.velocity_max_mps - 8.0).abs() < PLATEAU_TOL);
+        assert!((r.v95_mps - r.velocity_max_mps).abs() < 1e-6);
+        let acc = &r.checks[2];
+        assert_eq!(acc.name, "acceleration");
+        assert_eq!(acc.value, r.accel_max_mps2.max(r.decel_max_mps2));
+        assert!(acc.pass);
+    }
+    // Direction independence: the down trip gives the same numbers (to rounding).
+    let (up, down) = (motion_report(1.0), motion_report(-1.0));
+    assert!((up.accel_max_mps2 - down.accel_max_mps2).abs() < 1e-12);
+    assert!((up.decel_a95_mps2 - down.decel_a95_mps2).abs() < 1e-12);
+}
+
+#[test]
+fn a95_of_a_uniform_ramp_is_its_95_percent_point() {
+    // |a| rising linearly 0 -> 1 over the whole 10 s acceleration phase is uniform on [0, 1], so the
+    // nearest-rank 95th percentile is 0.95; the 10 Hz Butterworth lags a ramp by sqrt(2)/(2 pi 10 Hz)
+    // = 0.0225 s, i.e. 0.00225 in value, and the drop after the phase cannot reach back (causal filter).
+    const LAG_TOL: f64 = 0.003;
+    let (t, a) = sample(2048.0, 12.0, |t| if t <= 10.0 { t / 10.0 } else { 0.0 });
+    let z = vec![0.0; t.len()];
+    let sig = RideSignal {
+        t: &t,
+        car_accel: &a,
+        car_accel_vib: &z,
+        velocity: &z,
+    };
+    let ph = phases([10.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0]);
+    let r = evaluate_phases(&sig, &ph, &limits(), &ComfortSettings::default()).unwrap();
+    assert!(
+        (r.accel_a95_mps2 - 0.95).abs() < LAG_TOL,
+        "{}",
+        r.accel_a95_mps2
+    );
+    assert!((r.accel_max_mps2 - 1.0).abs() < LAG_TOL);
+}
+
+#[test]
+fn report_serialises_with_the_issue_field_names() {
+    // Issue 4 "Output": these keys must appear in the comfort object.
+    let r = motion_report(1.0);
+    let j = serde_json::to_value(&r).unwrap();
+    for key in [
+        "vibration_pp_max_mps2",
+        "vibration_pp_a95_mps2",
+        "accel_max_mps2",
+        "accel_a95_mps2",
+        "decel_max_mps2",
+        "decel_a95_mps2",
+        "jerk_max_mps3",
+        "velocity_max_mps",
+        "v95_mps",
+        "checks",
+        "settings",
+    ] {
+        assert!(j.get(key).is_some(), "missing {key}");
+    }
+    let c = &j["checks"][0];
+    for key in ["name", "value", "limit", "margin", "pass"] {
+        assert!(c.get(key).is_some(), "missing checks[].{key}");
+    }
+    assert_eq!(j["settings"]["sample_rate_hz"], 2048.0);
+    assert_eq!(j["settings"]["percentile_convention"], "nearest-rank");
+}
