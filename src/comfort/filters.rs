@@ -24,7 +24,7 @@ pub struct AnalogSection {
 }
 
 impl AnalogSection {
-    /// Complex response `H(j 2π f)` at frequency `f_hz` [Hz].
+    /// Complex response `H(j 2π f)` at frequency `f_hz` \[Hz\].
     pub fn response(&self, f_hz: f64) -> Complex<f64> {
         let w = 2.0 * PI * f_hz;
         let num = Complex::new(self.b[2] - self.b[0] * w * w, self.b[1] * w);
@@ -32,7 +32,7 @@ impl AnalogSection {
         num / den
     }
 
-    /// Bilinear transform at sample rate `fs_hz` [Hz] with `K = 2 f_s` (no pre-warping).
+    /// Bilinear transform at sample rate `fs_hz` \[Hz\] with `K = 2 f_s` (no pre-warping).
     pub fn bilinear(&self, fs_hz: f64) -> Biquad {
         let k = 2.0 * fs_hz;
         let k2 = k * k;
@@ -51,7 +51,7 @@ impl AnalogSection {
     }
 }
 
-/// The frequency [Hz] whose analog response a bilinear (`K = 2 f_s`) digital filter shows at `f_hz`:
+/// The frequency \[Hz\] whose analog response a bilinear (`K = 2 f_s`) digital filter shows at `f_hz`:
 /// `f_a = (f_s / π) tan(π f / f_s)`.
 pub fn warped_frequency(f_hz: f64, fs_hz: f64) -> f64 {
     fs_hz / PI * (PI * f_hz / fs_hz).tan()
@@ -67,7 +67,7 @@ pub struct Biquad {
 }
 
 impl Biquad {
-    /// Complex response at frequency `f_hz` [Hz] for sample rate `fs_hz` [Hz].
+    /// Complex response at frequency `f_hz` \[Hz\] for sample rate `fs_hz` \[Hz\].
     pub fn response(&self, f_hz: f64, fs_hz: f64) -> Complex<f64> {
         let om = 2.0 * PI * f_hz / fs_hz;
         let z1 = Complex::new(om.cos(), -om.sin());
@@ -88,12 +88,12 @@ impl Biquad {
 pub struct Cascade {
     /// Sections, applied in order.
     pub sections: Vec<Biquad>,
-    /// Sample rate [Hz].
+    /// Sample rate \[Hz\].
     pub fs_hz: f64,
 }
 
 impl Cascade {
-    /// Digital cascade of analog sections by the bilinear transform at `fs_hz` [Hz].
+    /// Digital cascade of analog sections by the bilinear transform at `fs_hz` \[Hz\].
     pub fn from_analog(sections: &[AnalogSection], fs_hz: f64) -> Cascade {
         Cascade {
             sections: sections.iter().map(|s| s.bilinear(fs_hz)).collect(),
@@ -101,7 +101,7 @@ impl Cascade {
         }
     }
 
-    /// Complex response at `f_hz` [Hz].
+    /// Complex response at `f_hz` \[Hz\].
     pub fn response(&self, f_hz: f64) -> Complex<f64> {
         self.sections.iter().fold(Complex::new(1.0, 0.0), |h, s| {
             h * s.response(f_hz, self.fs_hz)
@@ -134,7 +134,7 @@ impl Cascade {
     }
 }
 
-/// Analog Butterworth low-pass of order `order` (1 to 8) and cut-off `fc_hz` [Hz] (−3 dB), as
+/// Analog Butterworth low-pass of order `order` (1 to 8) and cut-off `fc_hz` \[Hz\] (−3 dB), as
 /// second-order sections (plus one first-order section for an odd order). Poles
 /// `s_k = ω_c exp(jπ(2k + N − 1)/(2N))`.
 pub fn butterworth_lowpass(fc_hz: f64, order: u32) -> Vec<AnalogSection> {

@@ -1,7 +1,7 @@
 //! Ride-quality metrics of one trip, processed as a ride-quality analyser processes a measured car
 //! acceleration (ISO 18738-1 style), plus pass/fail checks against `[limits]`.
 //!
-//! **Input** ([`RideSignal`]): time `t` [s] on the motion profile's time base (departure at the start of
+//! **Input** ([`RideSignal`]): time `t` \[s\] on the motion profile's time base (departure at the start of
 //! phase 0), the car acceleration `a_car` [m/s²] (z up, gravity removed, model.md §5), the vibration
 //! acceleration `a_vib = a_car − a_cmd` [m/s²] and the commanded velocity [m/s] (z up).
 //!
@@ -47,7 +47,7 @@ use crate::problem::Limits;
 use filters::{butterworth_lowpass, Cascade};
 use serde::Serialize;
 
-/// Smallest analysis sample rate accepted [Hz] (issue 4; twice the 100 Hz band limit of `Wk` plus margin).
+/// Smallest analysis sample rate accepted \[Hz\] (issue 4; twice the 100 Hz band limit of `Wk` plus margin).
 pub const MIN_SAMPLE_RATE_HZ: f64 = 256.0;
 
 /// Relative spread of time steps below which an input counts as uniformly sampled [-]: float rounding of
@@ -95,17 +95,17 @@ pub enum JerkDerivative {
 /// Every setting of the ride-quality analysis (echoed in every report).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ComfortSettings {
-    /// Analysis sample rate [Hz], at least [`MIN_SAMPLE_RATE_HZ`]; coarser input is resampled to it.
+    /// Analysis sample rate \[Hz\], at least [`MIN_SAMPLE_RATE_HZ`]; coarser input is resampled to it.
     pub sample_rate_hz: f64,
     /// Resampling method for coarse or non-uniform input.
     pub resampling: Resampling,
-    /// Acceleration low-pass cut-off (−3 dB) [Hz].
+    /// Acceleration low-pass cut-off (−3 dB) \[Hz\].
     pub accel_lowpass_hz: f64,
     /// Order of the acceleration Butterworth low-pass [-].
     pub accel_lowpass_order: u32,
     /// Derivative used for jerk.
     pub jerk_derivative: JerkDerivative,
-    /// Jerk low-pass cut-off (−3 dB) [Hz].
+    /// Jerk low-pass cut-off (−3 dB) \[Hz\].
     pub jerk_lowpass_hz: f64,
     /// Order of the jerk Butterworth low-pass [-].
     pub jerk_lowpass_order: u32,
@@ -140,7 +140,7 @@ impl Default for ComfortSettings {
 /// One sampled trip (all slices of equal length).
 #[derive(Debug, Clone, Copy)]
 pub struct RideSignal<'a> {
-    /// Sample times [s], strictly increasing, on the profile's time base.
+    /// Sample times \[s\], strictly increasing, on the profile's time base.
     pub t: &'a [f64],
     /// Car acceleration, z up, gravity removed [m/s²].
     pub car_accel: &'a [f64],
@@ -153,14 +153,14 @@ pub struct RideSignal<'a> {
 /// Start time and duration of one motion-profile phase [s, s].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PhaseSpan {
-    /// Start time [s].
+    /// Start time \[s\].
     pub start: f64,
-    /// Duration [s], ≥ 0.
+    /// Duration \[s\], ≥ 0.
     pub duration: f64,
 }
 
 impl PhaseSpan {
-    /// End time [s].
+    /// End time \[s\].
     pub fn end(&self) -> f64 {
         self.start + self.duration
     }
@@ -208,7 +208,7 @@ pub struct ComfortReport {
     pub v95_mps: f64,
     /// Number of p-p values in the constant-acceleration regions [-].
     pub vibration_pp_count: usize,
-    /// Sample rate the analysis ran at [Hz].
+    /// Sample rate the analysis ran at \[Hz\].
     pub analysis_rate_hz: f64,
     /// Pass/fail checks.
     pub checks: Vec<Check>,
@@ -353,7 +353,7 @@ fn check_signal(sig: &RideSignal) -> Result<(), ComfortError> {
 
 /// The signal on the uniform analysis grid.
 struct Grid {
-    /// Sample times [s].
+    /// Sample times \[s\].
     t: Vec<f64>,
     /// Car acceleration [m/s²].
     a: Vec<f64>,
@@ -361,7 +361,7 @@ struct Grid {
     a_vib: Vec<f64>,
     /// Velocity [m/s].
     v: Vec<f64>,
-    /// Sample rate [Hz].
+    /// Sample rate \[Hz\].
     fs: f64,
 }
 
@@ -410,7 +410,7 @@ fn to_grid(sig: &RideSignal, fs_min: f64) -> Grid {
     }
 }
 
-/// Central-difference derivative on a uniform grid of step `dt` [s] (one-sided at the ends).
+/// Central-difference derivative on a uniform grid of step `dt` \[s\] (one-sided at the ends).
 fn derivative(x: &[f64], dt: f64) -> Vec<f64> {
     let n = x.len();
     (0..n)

@@ -53,7 +53,7 @@ pub fn half_cycle_peaks(x: &[f64]) -> Vec<Peak> {
 }
 
 /// Peak-to-peak values `|p_i| + |p_{i+1}|` of adjacent peaks whose sample times `t[index]` both lie in
-/// `[t0, t1]`. `t` is the time of every sample of the signal the peaks come from [s].
+/// `[t0, t1]`. `t` is the time of every sample of the signal the peaks come from \[s\].
 pub fn peak_to_peak_in(peaks: &[Peak], t: &[f64], t0: f64, t1: f64) -> Vec<f64> {
     let inside = |p: &Peak| t.get(p.index).is_some_and(|&tp| tp >= t0 && tp <= t1);
     peaks

@@ -21,26 +21,26 @@ use super::filters::{AnalogSection, Cascade};
 use serde::Serialize;
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
 
-/// Parameters of the `Wk` weighting (frequencies [Hz], quality factors [-]).
+/// Parameters of the `Wk` weighting (frequencies \[Hz\], quality factors [-]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct WkParameters {
-    /// Band-limiting high-pass corner `f1` [Hz].
+    /// Band-limiting high-pass corner `f1` \[Hz\].
     pub f1_hz: f64,
-    /// Band-limiting low-pass corner `f2` [Hz].
+    /// Band-limiting low-pass corner `f2` \[Hz\].
     pub f2_hz: f64,
     /// Quality factor of both band-limiting sections `Q1 = Q2` [-].
     pub q_band: f64,
-    /// a-v transition zero `f3` [Hz].
+    /// a-v transition zero `f3` \[Hz\].
     pub f3_hz: f64,
-    /// a-v transition pole `f4` [Hz].
+    /// a-v transition pole `f4` \[Hz\].
     pub f4_hz: f64,
     /// a-v transition quality factor `Q4` [-].
     pub q4: f64,
-    /// Upward-step zero `f5` [Hz].
+    /// Upward-step zero `f5` \[Hz\].
     pub f5_hz: f64,
     /// Upward-step zero quality factor `Q5` [-].
     pub q5: f64,
-    /// Upward-step pole `f6` [Hz].
+    /// Upward-step pole `f6` \[Hz\].
     pub f6_hz: f64,
     /// Upward-step pole quality factor `Q6` [-].
     pub q6: f64,
@@ -97,7 +97,7 @@ impl WkParameters {
         ]
     }
 
-    /// `|Wk(j 2π f)|` of the analog weighting at `f_hz` [Hz].
+    /// `|Wk(j 2π f)|` of the analog weighting at `f_hz` \[Hz\].
     pub fn magnitude_analog(&self, f_hz: f64) -> f64 {
         self.sections()
             .iter()
@@ -105,13 +105,13 @@ impl WkParameters {
             .product()
     }
 
-    /// The digital weighting filter at sample rate `fs_hz` [Hz] (bilinear transform, `K = 2 f_s`).
+    /// The digital weighting filter at sample rate `fs_hz` \[Hz\] (bilinear transform, `K = 2 f_s`).
     pub fn digital(&self, fs_hz: f64) -> Cascade {
         Cascade::from_analog(&self.sections(), fs_hz)
     }
 }
 
-/// `|Wk(j 2π f)|` of the analog ISO 2631-1 `Wk` transfer function at `f_hz` [Hz] (default parameters).
+/// `|Wk(j 2π f)|` of the analog ISO 2631-1 `Wk` transfer function at `f_hz` \[Hz\] (default parameters).
 pub fn wk_magnitude_analog(f_hz: f64) -> f64 {
     WkParameters::default().magnitude_analog(f_hz)
 }

@@ -141,9 +141,9 @@ pub fn s_min(rope_count: u32) -> f64 {
     }
 }
 
-/// Largest static force in one rope, car at the bottom landing with rated load, 1:1 roping [N]:
+/// Largest static force in one rope, car at the bottom landing with rated load, 1:1 roping \[N\]:
 /// `T_static = g ((cabin + frame + rated_load) / n + rho_c l_pit) + F / n + rho g (l_top + H)`.
-/// `frame_mass` [kg]; `rope_count` `n` [-].
+/// `frame_mass` \[kg\]; `rope_count` `n` [-].
 pub fn static_rope_force(problem: &Problem, rope: &Rope, rope_count: u32, frame_mass: f64) -> f64 {
     let n = rope_count as f64;
     let rho = rope.linear_density;
@@ -154,7 +154,7 @@ pub fn static_rope_force(problem: &Problem, rope: &Rope, rope_count: u32, frame_
     G * (m + rho_c * l_pit) + problem.compensation.tension / n + rho * G * l_max
 }
 
-/// Actual safety factor `S = MBL / T_static` [-] (see [`static_rope_force`]); `frame_mass` [kg].
+/// Actual safety factor `S = MBL / T_static` [-] (see [`static_rope_force`]); `frame_mass` \[kg\].
 pub fn safety_factor(problem: &Problem, rope: &Rope, rope_count: u32, frame_mass: f64) -> f64 {
     rope.breaking_load / static_rope_force(problem, rope, rope_count, frame_mass)
 }
@@ -193,7 +193,7 @@ pub fn requirement(problem: &Problem, rope: &Rope, rope_count: u32) -> Requireme
     }
 }
 
-/// Exact largest frame mass [kg] with `S >= required`: from `T_static(frame) = MBL / required`, since
+/// Exact largest frame mass \[kg\] with `S >= required`: from `T_static(frame) = MBL / required`, since
 /// `T_static` grows by `g / n` per kg of frame. May be negative or outside the design bounds (the caller
 /// decides); `-∞` when the requirement is infinite.
 pub fn max_frame_mass(problem: &Problem, rope: &Rope, rope_count: u32) -> f64 {
@@ -220,9 +220,9 @@ pub struct SafetyReport {
     pub d_ratio: f64,
     /// Dynamic margin `MBL / max simulated tension in one rope` [-], when a simulation was given.
     pub dynamic_factor: Option<f64>,
-    /// Largest frame mass meeting the required factor [kg] (see [`max_frame_mass`]).
+    /// Largest frame mass meeting the required factor \[kg\] (see [`max_frame_mass`]).
     pub max_frame_mass_kg: f64,
-    /// Smallest simulated tension in one rope over all cases [N], when given.
+    /// Smallest simulated tension in one rope over all cases \[N\], when given.
     pub min_tension_n: Option<f64>,
     /// All rules met.
     pub pass: bool,
@@ -232,7 +232,7 @@ pub struct SafetyReport {
 
 /// Assess one design: actual and required factors, the EN 81-20 rope-count and `D_t/d` rules and (when
 /// simulated tensions are given, [N per rope]) the dynamic margin and the no-slack rule.
-/// `frame_mass` [kg].
+/// `frame_mass` \[kg\].
 pub fn assess(
     problem: &Problem,
     rope: &Rope,
