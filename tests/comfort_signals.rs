@@ -334,3 +334,63 @@ fn report_serialises_with_the_issue_field_names() {
     assert_eq!(j["settings"]["sample_rate_hz"], 2048.0);
     assert_eq!(j["settings"]["percentile_convention"], "nearest-rank");
 }
+
+#[test]
+fn a_real_profile_drives_the_regions() {
+    // Seed case profile (108 m, 6 m/s, 1 m/s^2, 0.5 m/s^3: 26 s, phases 2/4/2/10/2/4/2 s). The car
+    // follows the command exactly (a_car = commanded acceleration, z up for an up trip) plus a 0.05
+    // m/s^2, 3 Hz vibration during the cruise only. Expected: accel/decel max = a_max = 1, jerk max
+    // from the vibration (below), v_max = V95 = 6, and the cruise p-p
+    // 2 * 0.05 |Wk(3)| within 2 % (settling of the burst's ramps, see vibration_regions test).
+    use hoistopt::motion::{Jerks, Profile};
+    let prof = Profile::new(108.0, 6.0, 1.0, Jerks::uniform(0.5)).unwrap();
+    let ph = PhaseSpan::of_profile(&prof);
+    assert!((ph[3].duration - 10.0).abs() < 1e-9);
+    let fs = 500.0;
+    let (t, a) = sample(fs, 28.0, |t| prof.state(t).a);
+    let v: Vec<f64> = t.iter().map(|&t| prof.state(t).v).collect();
+    let vib: Vec<f64> = t
+        .iter()
+        .map(|&t| burst(t, 0.05, 3.0, ph[3].start, ph[3].end()))
+        .collect();
+    let car: Vec<f64> = a.iter().zip(&vib).map(|(a, w)| a + w).collect();
+    let sig = RideSignal {
+        t: &t,
+        car_accel: &car,
+        car_accel_vib: &vib,
+        velocity: &v,
+    };
+    let r = evaluate(&sig, &prof, &limits(), &ComfortSettings::default()).unwrap();
+    // The 3 Hz vibration rides on the cruise, not on the acceleration plateaus: 0.1 % for the
+    // plateau values (10 Hz low-pass passes the profile shape; the vibration is outside the phases).
+    assert!(
+        (r.accel_max_mps2 - 1.0).abs() < 1e-3,
+        "{}",
+        r.accel_max_mps2
+    );
+    assert!(
+        (r.decel_max_mps2 - 1.0).abs() < 1e-3,
+        "{}",
+        r.decel_max_mps2
+    );
+    // The largest jerk is the vibration's: 2 pi f A through the 10 Hz and 5 Hz second-order
+    // Butterworth magnitudes 1/sqrt(1 + (f/fc)^4) = 0.99596 and 0.94029 at 3 Hz: 0.88268 m/s^3, larger
+    // than the profile's 0.5 (plus < 10 % filter overshoot). 1 %: digital vs analog filters and the
+    // central difference differ by < 1e-4 at 3 Hz, the burst ramps by less (flat top 9 s).
+    let h = |fc: f64| 1.0 / (1.0 + (3.0f64 / fc).powi(4)).sqrt();
+    let want_jerk = 2.0 * PI * 3.0 * 0.05 * h(10.0) * h(5.0);
+    assert!(
+        (r.jerk_max_mps3 - want_jerk).abs() / want_jerk < ONE_PERCENT,
+        "{} vs {want_jerk}",
+        r.jerk_max_mps3
+    );
+    assert!((r.velocity_max_mps - 6.0).abs() < 1e-9);
+    assert!((r.v95_mps - 6.0).abs() < 1e-9);
+    let want = 2.0 * 0.05 * wk_magnitude_analog(3.0);
+    assert!(
+        (r.vibration_pp_max_mps2 - want).abs() / want < 0.02,
+        "{} vs {want}",
+        r.vibration_pp_max_mps2
+    );
+    assert!(r.checks.iter().all(|c| c.pass));
+}

@@ -43,6 +43,7 @@ pub mod wk;
 
 pub use wk::{wk_magnitude_analog, WkParameters};
 
+use crate::motion::Profile;
 use crate::problem::Limits;
 use filters::{butterworth_lowpass, Cascade};
 use serde::Serialize;
@@ -160,6 +161,14 @@ pub struct PhaseSpan {
 }
 
 impl PhaseSpan {
+    /// The seven phase spans of a motion profile.
+    pub fn of_profile(profile: &Profile) -> [PhaseSpan; PHASES] {
+        profile.phases().map(|p| PhaseSpan {
+            start: p.start,
+            duration: p.duration,
+        })
+    }
+
     /// End time \[s\].
     pub fn end(&self) -> f64 {
         self.start + self.duration
@@ -452,6 +461,17 @@ fn check(name: &str, value: f64, limit: f64) -> Check {
         margin: limit - value,
         pass: value <= limit,
     }
+}
+
+/// Evaluate one trip of the given motion profile (see the module doc for the processing chain). The
+/// signal's time base must be the profile's (departure at `t = 0`).
+pub fn evaluate(
+    signal: &RideSignal,
+    profile: &Profile,
+    limits: &Limits,
+    settings: &ComfortSettings,
+) -> Result<ComfortReport, ComfortError> {
+    evaluate_phases(signal, &PhaseSpan::of_profile(profile), limits, settings)
 }
 
 /// Evaluate one trip given the seven phase spans of its motion profile (phases 0..3 accelerate, 3 is
