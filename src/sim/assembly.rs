@@ -198,14 +198,14 @@ pub fn solve_in_place(n: usize, mat: &mut [f64], rhs: &mut [f64]) -> bool {
         let (top, bottom) = mat.split_at_mut((col + 1) * n);
         let prow = &top[col * n..col * n + n];
         let rc = rhs[col];
-        for (ri, row) in bottom.chunks_exact_mut(n).enumerate() {
+        // Full-width row updates (the entries left of `col` are already zero in both rows): a fixed trip
+        // count of `n` vectorises cleanly, which beats skipping the zeros for the small `n` used here.
+        for (row, r) in bottom.chunks_exact_mut(n).zip(rhs[col + 1..].iter_mut()) {
             let factor = row[col] * inv;
-            if factor != 0.0 {
-                for c in col + 1..n {
-                    row[c] -= factor * prow[c];
-                }
-                rhs[col + 1 + ri] -= factor * rc;
+            for (x, &pv) in row.iter_mut().zip(prow) {
+                *x -= factor * pv;
             }
+            *r -= factor * rc;
         }
     }
     for col in (0..n).rev() {

@@ -99,6 +99,18 @@ impl GenAlpha {
     }
 }
 
+/// True when the running CPU has AVX2 and FMA.
+fn cpu_has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Why a step failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepFailure {
@@ -135,6 +147,8 @@ pub struct Integrator {
     dpred: Vec<f64>,
     /// Predicted velocity `q̇*` [m/s].
     vpred: Vec<f64>,
+    /// The CPU supports AVX2 and FMA (use the vectorised kernel).
+    fma: bool,
 }
 
 impl Integrator {
@@ -155,6 +169,7 @@ impl Integrator {
             rhs: z.clone(),
             dpred: z.clone(),
             vpred: z,
+            fma: cpu_has_fma(),
         }
     }
 
@@ -224,25 +239,22 @@ impl Integrator {
     /// Advance one step `h` to the new span state `st` (kinematics at `t_{n+1}`). No allocation.
     #[inline]
     pub fn step(&mut self, st: SpanState) -> Result<(), StepFailure> {
-        let n = self.g.n;
-        step_kernel(
-            n,
-            &self.g,
-            &self.sys,
-            &self.p,
-            self.h,
-            st,
-            Buffers {
-                q: &mut self.q,
-                qd: &mut self.qd,
-                qdd: &mut self.qdd,
-                acc: &mut self.acc,
-                jeff: &mut self.jeff,
-                rhs: &mut self.rhs,
-                dpred: &mut self.dpred,
-                vpred: &mut self.vpred,
-            },
-        )
+        let buf = Buffers {
+            q: &mut self.q,
+            qd: &mut self.qd,
+            qdd: &mut self.qdd,
+            acc: &mut self.acc,
+            jeff: &mut self.jeff,
+            rhs: &mut self.rhs,
+            dpred: &mut self.dpred,
+            vpred: &mut self.vpred,
+        };
+        #[cfg(target_arch = "x86_64")]
+        if self.fma {
+            // SAFETY: `self.fma` is set only when the running CPU reports AVX2 and FMA.
+            return unsafe { step_fma(&self.g, &self.sys, &self.p, self.h, st, buf) };
+        }
+        step_dispatch(&self.g, &self.sys, &self.p, self.h, st, buf)
     }
 
     /// Rope tension at the sheave `N(0, t)` [N] for the current state at span state `st`:
@@ -281,6 +293,42 @@ pub(crate) fn sheave_tension(
 #[inline(always)]
 pub(crate) fn car_tension(sys: &RopeSystem, st: SpanState, qd: &[f64], qdd: &[f64]) -> f64 {
     sys.m_e(st.l) * (G - st.a - qdd[0]) + sys.f - sys.c_car * qd[0]
+}
+
+/// Dispatch to a compile-time mode count for the common sizes (unrolled loops, no bounds checks).
+#[inline(always)]
+fn step_dispatch(
+    g: &Galerkin,
+    sys: &RopeSystem,
+    p: &GenAlpha,
+    h: f64,
+    st: SpanState,
+    buf: Buffers<'_>,
+) -> Result<(), StepFailure> {
+    match g.n {
+        4 => step_kernel(4, g, sys, p, h, st, buf),
+        6 => step_kernel(6, g, sys, p, h, st, buf),
+        8 => step_kernel(8, g, sys, p, h, st, buf),
+        10 => step_kernel(10, g, sys, p, h, st, buf),
+        12 => step_kernel(12, g, sys, p, h, st, buf),
+        16 => step_kernel(16, g, sys, p, h, st, buf),
+        n => step_kernel(n, g, sys, p, h, st, buf),
+    }
+}
+
+/// [`step_dispatch`] compiled with AVX2 + FMA (selected at run time; same arithmetic, fused
+/// multiply-adds).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn step_fma(
+    g: &Galerkin,
+    sys: &RopeSystem,
+    p: &GenAlpha,
+    h: f64,
+    st: SpanState,
+    buf: Buffers<'_>,
+) -> Result<(), StepFailure> {
+    step_dispatch(g, sys, p, h, st, buf)
 }
 
 /// Mutable state and work buffers of one step.
@@ -358,32 +406,40 @@ pub(crate) fn step_kernel(
     let k_s = ea / l;
     let k_e = ea * eta * v / (l * l);
 
-    // Effective matrix J = M + gp C + bp K.
+    // Effective matrix J = M + gp C + bp K. A is an arrow matrix (diagonal plus first row and column)
+    // and S is diagonal (closed forms, checked in `assembly`), so only B, D, E are summed densely.
     let (j_b, j_d, j_s, j_e) = (gp * c_b + bp * k_b, bp * k_d, gp * c_s + bp * k_s, bp * k_e);
     for idx in 0..n * n {
-        jeff[idx] = w_a * ga[idx] + j_b * gb[idx] + j_d * gd[idx] + j_s * gs[idx] + j_e * ge[idx];
+        jeff[idx] = j_b * gb[idx] + j_d * gd[idx] + j_e * ge[idx];
+    }
+    for i in 0..n {
+        jeff[i * n + i] += w_a * ga[i * n + i] + j_s * gs[i * n + i];
+    }
+    for i in 1..n {
+        jeff[i] += w_a * ga[i];
+        jeff[i * n] += w_a * ga[i * n];
     }
     jeff[0] += m_e + gp * sys.c_car;
 
     // rhs = f − C q̇* − K q*: C q̇* + K q* = B (c_b q̇* + k_b q*) + D (k_d q*) + S (c_s q̇* + k_s q*)
     //       + E (k_e q*) + e c_car q̇*_1.
     let g_a = G - a;
+    for i in 0..n {
+        let (dq, vq) = (dpred[i], vpred[i]);
+        qdd[i] = c_b * vq + k_b * dq; // scratch: B-weighted vector (qdd is overwritten below)
+        rhs[i] = w_a * g_a * b_vec[i] - gs[i * n + i] * (c_s * vq + k_s * dq);
+    }
     for j in 0..n {
-        let (rb, rd, rs, re) = (
+        let (rb, rd, re) = (
             &gb[j * n..j * n + n],
             &gd[j * n..j * n + n],
-            &gs[j * n..j * n + n],
             &ge[j * n..j * n + n],
         );
         let mut acc_j = 0.0;
         for i in 0..n {
-            let (dq, vq) = (dpred[i], vpred[i]);
-            acc_j += rb[i] * (c_b * vq + k_b * dq)
-                + rd[i] * (k_d * dq)
-                + rs[i] * (c_s * vq + k_s * dq)
-                + re[i] * (k_e * dq);
+            acc_j += rb[i] * qdd[i] + (k_d * rd[i] + k_e * re[i]) * dpred[i];
         }
-        rhs[j] = w_a * g_a * b_vec[j] - acc_j;
+        rhs[j] -= acc_j;
     }
     rhs[0] += m_e * g_a + sys.f - sys.c_car * vpred[0];
 
@@ -459,8 +515,8 @@ mod tests {
         assert!((nl - 390.0 * G).abs() < 1e-9 * nl);
         let n0 = it.sheave_tension(st);
         let sum: f64 = [1.0f64, 3.0, 5.0, 7.0].iter().map(|k| 1.0 / (k * k)).sum();
-        let series = 390.0 * G
-            + 0.58 * G * 50.0 * (0.5 + 0.5 * 8.0 / std::f64::consts::PI.powi(2) * sum);
+        let series =
+            390.0 * G + 0.58 * G * 50.0 * (0.5 + 0.5 * 8.0 / std::f64::consts::PI.powi(2) * sum);
         assert!((n0 - series).abs() < 1e-9 * n0, "{n0} vs {series}");
     }
 

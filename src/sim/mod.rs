@@ -38,3 +38,6 @@ impl RopeSystem {
         self.m + self.rho_c * (self.l_pit + self.l_top + self.travel - l)
     }
 }
+
+/// Default spectral radius at infinite frequency of the generalised-α scheme [-].
+pub const DEFAULT_RHO_INF: f64 = 0.9;
