@@ -1,16 +1,85 @@
-//! Longitudinal vibration simulator (model.md). WORK IN PROGRESS.
+//! Longitudinal vibration of the variable-length hoist rope and car (model.md, seed paper
+//! "Modeling and parameters analysis of longitudinal vibration of high-velocity elevator hoisting
+//! system").
+//!
+//! # Equation, coordinates, assumptions
+//!
+//! One rope of `n` carries `1/n` of the car (the per-rope system [`RopeSystem`], model.md §1). `x`
+//! points **down** from the sheave departure point (`x = 0`) to the car hitch (`x = l(t)`); the sheave
+//! surface follows the commanded motion exactly. Up trip `l = l_top + H − s(t)`, down trip
+//! `l = l_top + s(t)`, `v = dl/dt`, `a = dv/dt` (x down). With `N = EA (u_x + eta Du_x/Dt)`:
+//!
+//! ```text
+//! rope:   rho (a + D²u/Dt²) = ∂N/∂x + rho g            (0 < x < l)
+//! sheave: u = 0                                        (x = 0)
+//! car:    m_e (a + D²u/Dt²) = m_e g + F − N − c_car Du/Dt   (x = l)
+//! ```
+//!
+//! Galerkin on `ξ = x / l` with `φ_1 = ξ`, `φ_{k+1} = sin(kπξ)` ([`basis`]) gives
+//! `M q̈ + C q̇ + K q = f` with `M, C, K, f` scalar-weighted sums of seven constant arrays
+//! ([`assembly`]), integrated once. Time stepping is generalised-α ([`integrator`], which documents the
+//! α convention: Chung–Hulbert parameters from `rho_inf`, default [`DEFAULT_RHO_INF`], in the
+//! Arnold–Brüls form for time-varying matrices) with a fixed step and one dense LU with partial pivoting
+//! per step. The initial state is static equilibrium `K(0) q = f(0)`, `q̇ = 0`; the trip is followed by
+//! `tail` seconds at rest.
+//!
+//! # Outputs (model.md §5, z up)
+//!
+//! `a_car = −(a + q̈_1)`, `a_vib = −q̈_1`, `δ_qs = [(m_e (g − a) + F) l + rho (g − a) l²/2] / EA`,
+//! `d_dyn = −(q_1 − δ_qs)`.
+//!
+//! **Tension at the sheave.** With `u = Σ φ_i(x/l) q_i`, `u_x = (1/l) Σ φ_i'(ξ) q_i`. At fixed `x`,
+//! `∂ξ/∂t = −ξ v / l`, so
+//! `∂u_x/∂t = (1/l) Σ φ_i' q̇_i − (v/l²) Σ (φ_i' + ξ φ_i'') q_i` and `v ∂u_x/∂x = (v/l²) Σ φ_i'' q_i`:
+//!
+//! ```text
+//! Du_x/Dt = (1/l) Σ [ φ_i' q̇_i + (v/l) ((1 − ξ) φ_i'' − φ_i') q_i ]     (the kernel of E)
+//! ```
+//!
+//! At `ξ = 0` every `φ_i''(0) = 0` (`φ_1'' = 0`, `sin 0 = 0`), and with `p_i = φ_i'(0)` (`p_1 = 1`,
+//! `p_{k+1} = kπ`):
+//!
+//! ```text
+//! N(0, t) = (EA / l) [ p·q + eta (p·q̇ − (v / l) p·q) ]
+//! ```
+//!
+//! This is the series value the spec asks for. It converges like `1/N` in the rope-weight part: the
+//! static rope weight `rho g l` enters `N(0)` as `rho g l [1/2 + (4/π²) Σ_{odd k < N} 1/k²]`, i.e.
+//! 2.5 % of `rho g l` low at `N = 8` (0.3 % of the seed's sheave tension); the car share
+//! `m_e g + F` is exact. The **car-end tension** `N(l, t)` is taken from the car condition, which the
+//! Galerkin system satisfies exactly: `N(l) = m_e (g − a − q̈_1) + F − c_car q̇_1`. The rope is
+//! reported slack ([`Summary::slack`]) when either end tension drops below zero at any step.
+//!
+//! # Step and mode rule (applied by [`simulate`])
+//!
+//! [`simulate`] runs with `N_eff = max(N, N_min)` modes and step
+//! `h_eff = min(time_step, T_1,min / STEPS_PER_PERIOD)` ([`effective_settings`]), where `T_1,min` is
+//! the shortest first-mode period of the trip — the period at the shortest span `l_top`, from the
+//! generalised eigenproblem ([`modal_frequencies`]) — and [`STEPS_PER_PERIOD`] is chosen so that the
+//! generalised-α period error `≈ (ω h)²/12` stays below 0.2 %, and [`MIN_MODES`]… see
+//! [`effective_settings`] for the derivation and figures. [`simulate_system`] uses the settings
+//! exactly as given (for tests and benchmarks).
 
 pub mod assembly;
 pub mod basis;
 pub mod integrator;
 
-pub use assembly::{modal_frequencies, Galerkin, SpanState};
-pub use integrator::{GenAlpha, Integrator};
+pub use assembly::{modal_frequencies, Assembled, Galerkin, SpanState};
+pub use integrator::{GenAlpha, Integrator, StepFailure};
 
-/// Per-rope physical parameters of model.md §1.
+use crate::motion::{Kinematics, MotionError, Profile};
+use crate::problem::{Case, Design, ModelSettings, Problem, TravelDirection, G};
+
+/// Default spectral radius at infinite frequency of the generalised-α scheme [-].
+pub const DEFAULT_RHO_INF: f64 = 0.9;
+
+/// Highest supported number of Galerkin modes [-] (the problem file's limit).
+pub const MAX_MODES: usize = 32;
+
+/// Per-rope physical parameters of model.md §1 (every car-side quantity divided by the rope count).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RopeSystem {
-    /// Suspended car mass per rope `m` (cabin + frame + load) / n [kg].
+    /// Suspended car mass per rope `m` = (cabin + frame + load) / n [kg].
     pub m: f64,
     /// Rope linear density `rho` [kg/m].
     pub rho: f64,
@@ -18,13 +87,13 @@ pub struct RopeSystem {
     pub ea: f64,
     /// Kelvin–Voigt loss time `eta` [s].
     pub eta: f64,
-    /// Compensation linear density per hoist rope `rho_c` [kg/m].
+    /// Compensation linear density per hoist rope `rho_c = mass_ratio · rho` [kg/m].
     pub rho_c: f64,
     /// Travel `H` [m].
     pub travel: f64,
-    /// Span with the car at the top landing `l_top` [m].
+    /// Unstretched span sheave → car with the car at the top landing `l_top` [m].
     pub l_top: f64,
-    /// Compensation hanging below the car at the bottom landing `l_pit` [m].
+    /// Compensation rope hanging below the car with the car at the bottom landing `l_pit` [m].
     pub l_pit: f64,
     /// Tension-device pull per rope `F` [N].
     pub f: f64,
@@ -33,11 +102,515 @@ pub struct RopeSystem {
 }
 
 impl RopeSystem {
-    /// Effective car mass per rope `m_e = m + rho_c (l_pit + l_top + H − l)` at span `l` [kg].
+    /// The per-rope system of a problem, design and load case: `m = (cabin + frame +
+    /// load_fraction · rated) / n`, `rho_c = compensation.mass_ratio · rho`, `F = compensation.tension / n`,
+    /// `c_car = damping.car / n`, `eta = damping.rope_loss_time`, rope figures from
+    /// `problem.rope(&design.rope)`.
+    pub fn from_problem(
+        problem: &Problem,
+        design: &Design,
+        case: &Case,
+    ) -> Result<RopeSystem, SimError> {
+        let rope = problem
+            .rope(&design.rope)
+            .ok_or_else(|| SimError::UnknownRope(design.rope.clone()))?;
+        if design.rope_count == 0 {
+            return Err(SimError::InvalidSystem("rope count 0".into()));
+        }
+        let n = design.rope_count as f64;
+        let sys = RopeSystem {
+            m: problem.per_rope_mass(design.frame_mass, design.rope_count, case.load_fraction),
+            rho: rope.linear_density,
+            ea: rope.axial_stiffness,
+            eta: problem.damping.rope_loss_time,
+            rho_c: problem.compensation.mass_ratio * rope.linear_density,
+            travel: problem.hoistway.travel,
+            l_top: problem.hoistway.top_span,
+            l_pit: problem.hoistway.pit_loop,
+            f: problem.compensation.tension / n,
+            c_car: problem.damping.car / n,
+        };
+        sys.validate()?;
+        Ok(sys)
+    }
+
+    /// Effective car mass per rope `m_e = m + rho_c (l_pit + l_top + H − l)` at span `l` [m], in [kg].
     pub fn m_e(&self, l: f64) -> f64 {
         self.m + self.rho_c * (self.l_pit + self.l_top + self.travel - l)
     }
+
+    /// Longest span `l_top + H` (car at the bottom landing) [m].
+    pub fn l_bottom(&self) -> f64 {
+        self.l_top + self.travel
+    }
+
+    /// Check that every parameter is finite and physically possible.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let pos = [
+            ("m", self.m),
+            ("rho", self.rho),
+            ("ea", self.ea),
+            ("travel", self.travel),
+            ("l_top", self.l_top),
+        ];
+        let nonneg = [
+            ("eta", self.eta),
+            ("rho_c", self.rho_c),
+            ("l_pit", self.l_pit),
+            ("f", self.f),
+            ("c_car", self.c_car),
+        ];
+        for (name, x) in pos {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(SimError::InvalidSystem(format!(
+                    "{name} = {x}: must be positive and finite"
+                )));
+            }
+        }
+        for (name, x) in nonneg {
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(SimError::InvalidSystem(format!(
+                    "{name} = {x}: must be non-negative and finite"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Span kinematics (x down, model.md §2) from the commanded travel kinematics of a trip.
+    pub fn span_state(&self, k: &Kinematics, direction: TravelDirection) -> SpanState {
+        match direction {
+            TravelDirection::Up => SpanState {
+                l: self.l_top + self.travel - k.s,
+                v: -k.v,
+                a: -k.a,
+            },
+            TravelDirection::Down => SpanState {
+                l: self.l_top + k.s,
+                v: k.v,
+                a: k.a,
+            },
+        }
+    }
+
+    /// Quasi-static stretch `δ_qs = [(m_e (g − a) + F) l + rho (g − a) l²/2] / EA` [m] (model.md §5).
+    pub fn quasi_static_stretch(&self, st: SpanState) -> f64 {
+        let SpanState { l, a, .. } = st;
+        ((self.m_e(l) * (G - a) + self.f) * l + self.rho * (G - a) * l * l / 2.0) / self.ea
+    }
 }
 
-/// Default spectral radius at infinite frequency of the generalised-α scheme [-].
-pub const DEFAULT_RHO_INF: f64 = 0.9;
+/// Time series of one simulated case, sampled every step (index 0 is the initial static state).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Series {
+    /// Time from departure `t` [s].
+    pub t: Vec<f64>,
+    /// Commanded travel from the start landing `s` [m].
+    pub travel: Vec<f64>,
+    /// Unstretched span sheave → car `l` [m].
+    pub span: Vec<f64>,
+    /// Commanded car velocity, z up [m/s].
+    pub velocity: Vec<f64>,
+    /// Commanded car acceleration `a_cmd = −a`, z up [m/s²].
+    pub accel_cmd: Vec<f64>,
+    /// Car acceleration `a_car = −(a + q̈_1)`, z up [m/s²].
+    pub car_accel: Vec<f64>,
+    /// Car vibration acceleration `a_vib = −q̈_1`, z up [m/s²].
+    pub car_accel_vib: Vec<f64>,
+    /// Dynamic displacement `d_dyn = −(q_1 − δ_qs)`, z up [m].
+    pub disp_dyn: Vec<f64>,
+    /// Rope tension at the sheave `N(0, t)` per rope [N].
+    pub tension_sheave: Vec<f64>,
+}
+
+impl Series {
+    fn with_len(len: usize) -> Series {
+        let z = vec![0.0; len];
+        Series {
+            t: z.clone(),
+            travel: z.clone(),
+            span: z.clone(),
+            velocity: z.clone(),
+            accel_cmd: z.clone(),
+            car_accel: z.clone(),
+            car_accel_vib: z.clone(),
+            disp_dyn: z.clone(),
+            tension_sheave: z,
+        }
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+/// Summary figures of one case.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Summary {
+    /// Flight time of the profile `T` [s] (the tail is not included).
+    pub flight_time: f64,
+    /// Peak |car vibration acceleration| [m/s²].
+    pub peak_accel_vib: f64,
+    /// Peak |dynamic displacement| [m].
+    pub peak_disp_dyn: f64,
+    /// Maximum rope tension at the sheave per rope [N].
+    pub max_tension: f64,
+    /// Minimum rope tension at the sheave per rope [N].
+    pub min_tension: f64,
+    /// Minimum rope tension at the car per rope [N].
+    pub min_car_tension: f64,
+    /// The rope went slack (sheave or car-end tension below zero) at some step.
+    pub slack: bool,
+    /// Number of time steps taken [-].
+    pub steps: usize,
+}
+
+/// The result of one simulated case.
+#[derive(Debug, Clone)]
+pub struct Response {
+    /// Travel direction.
+    pub direction: TravelDirection,
+    /// The per-rope system simulated.
+    pub system: RopeSystem,
+    /// The motion profile.
+    pub profile: Profile,
+    /// Time series.
+    pub series: Series,
+    /// Summary figures.
+    pub summary: Summary,
+}
+
+/// Why a simulation failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A quantity became NaN or infinite (or the effective matrix singular) at time `t` [s].
+    #[error("simulation became non-finite at t = {t} s ({quantity})")]
+    NonFinite {
+        /// Time [s].
+        t: f64,
+        /// What became non-finite.
+        quantity: &'static str,
+    },
+    /// The design's rope id is not in the catalogue.
+    #[error("unknown rope id `{0}`")]
+    UnknownRope(String),
+    /// The motion profile could not be built.
+    #[error("motion profile: {0}")]
+    Motion(MotionError),
+    /// Bad numerical settings (modes, step, tail, rho_inf).
+    #[error("invalid model settings: {0}")]
+    InvalidSettings(String),
+    /// Bad physical parameters of the per-rope system.
+    #[error("invalid rope system: {0}")]
+    InvalidSystem(String),
+}
+
+impl From<MotionError> for SimError {
+    fn from(e: MotionError) -> SimError {
+        SimError::Motion(e)
+    }
+}
+
+/// Steps per shortest first-mode period in the automatic step rule of [`simulate`] [-].
+pub const STEPS_PER_PERIOD: f64 = 50.0;
+
+/// Fewest modes [`simulate`] uses [-].
+pub const MIN_MODES: usize = 8;
+
+/// The settings [`simulate`] actually runs with (see the module doc): modes `max(N, MIN_MODES)`
+/// capped at [`MAX_MODES`], step `min(time_step, T_1(l_top) / STEPS_PER_PERIOD)` with `T_1` the first
+/// natural period at the shortest span. Falls back to the given step if the eigenproblem fails.
+pub fn effective_settings(sys: &RopeSystem, settings: &ModelSettings) -> ModelSettings {
+    let modes = settings.modes.clamp(MIN_MODES, MAX_MODES);
+    let mut h = settings.time_step;
+    if let Some(w) = modal_frequencies(sys, sys.l_top, modes) {
+        let w1 = w[0];
+        if w1.is_finite() && w1 > 0.0 {
+            let t1 = 2.0 * std::f64::consts::PI / w1;
+            h = h.min(t1 / STEPS_PER_PERIOD);
+        }
+    }
+    ModelSettings {
+        modes,
+        time_step: h,
+        tail: settings.tail,
+    }
+}
+
+/// Simulate one case of a problem: builds the per-rope system and the profile
+/// (`Profile::new(travel, speed, acceleration, design.jerks)`), applies [`effective_settings`] and
+/// runs [`simulate_system`] with [`DEFAULT_RHO_INF`].
+pub fn simulate(
+    problem: &Problem,
+    design: &Design,
+    case: &Case,
+    settings: &ModelSettings,
+) -> Result<Response, SimError> {
+    let sys = RopeSystem::from_problem(problem, design, case)?;
+    let profile = Profile::new(
+        problem.hoistway.travel,
+        problem.drive.speed,
+        problem.drive.acceleration,
+        design.jerks,
+    )?;
+    let eff = effective_settings(&sys, settings);
+    simulate_system(&sys, &profile, case.direction, &eff, DEFAULT_RHO_INF)
+}
+
+/// Relative mismatch allowed between the profile's travel and the system's `H` (rounding only).
+const TRAVEL_MATCH_REL: f64 = 1e-9;
+
+fn check_inputs(
+    sys: &RopeSystem,
+    profile: &Profile,
+    settings: &ModelSettings,
+    rho_inf: f64,
+) -> Result<GenAlpha, SimError> {
+    sys.validate()?;
+    if !(1..=MAX_MODES).contains(&settings.modes) {
+        return Err(SimError::InvalidSettings(format!(
+            "modes = {}: must be between 1 and {MAX_MODES}",
+            settings.modes
+        )));
+    }
+    if !(settings.time_step.is_finite() && settings.time_step > 0.0) {
+        return Err(SimError::InvalidSettings(format!(
+            "time_step = {} s: must be positive and finite",
+            settings.time_step
+        )));
+    }
+    if !(settings.tail.is_finite() && settings.tail >= 0.0) {
+        return Err(SimError::InvalidSettings(format!(
+            "tail = {} s: must be non-negative and finite",
+            settings.tail
+        )));
+    }
+    if (profile.travel() - sys.travel).abs() > TRAVEL_MATCH_REL * sys.travel {
+        return Err(SimError::InvalidSettings(format!(
+            "profile travel {} m differs from the system travel {} m",
+            profile.travel(),
+            sys.travel
+        )));
+    }
+    GenAlpha::chung_hulbert(rho_inf).ok_or_else(|| {
+        SimError::InvalidSettings(format!("rho_inf = {rho_inf}: must be in [0, 1]"))
+    })
+}
+
+/// Number of steps to cover `[0, T + tail]` with step `h` (the last sample is at or just past the end).
+fn step_count(duration: f64, h: f64) -> usize {
+    // Tolerate rounding in duration / h so that an exact multiple does not gain a step.
+    const STEP_COUNT_SLACK: f64 = 1e-9;
+    ((duration / h - STEP_COUNT_SLACK).ceil().max(1.0)) as usize
+}
+
+/// Run the trip (plus `tail`) and call `observe(k, t, kinematics, span_state, integrator)` after the
+/// initial state (`k = 0`) and after every step `k = 1 ..= steps`. Settings are used exactly as
+/// given. Returns the number of steps. The loop itself allocates nothing.
+pub fn run_trip<F>(
+    sys: &RopeSystem,
+    profile: &Profile,
+    direction: TravelDirection,
+    settings: &ModelSettings,
+    rho_inf: f64,
+    mut observe: F,
+) -> Result<usize, SimError>
+where
+    F: FnMut(usize, f64, &Kinematics, SpanState, &Integrator) -> Result<(), SimError>,
+{
+    let params = check_inputs(sys, profile, settings, rho_inf)?;
+    let h = settings.time_step;
+    let steps = step_count(profile.flight_time() + settings.tail, h);
+    let mut it = Integrator::new(sys, settings.modes, h, params);
+    let k0 = profile.state(0.0);
+    let st0 = sys.span_state(&k0, direction);
+    // model.md §4: static equilibrium with v = a = 0 at the first landing.
+    it.set_static(SpanState::at_rest(st0.l))
+        .map_err(|e| non_finite(0.0, e))?;
+    observe(0, 0.0, &k0, st0, &it)?;
+    for k in 1..=steps {
+        let t = k as f64 * h;
+        let kin = profile.state(t);
+        let st = sys.span_state(&kin, direction);
+        it.step(st).map_err(|e| non_finite(t, e))?;
+        observe(k, t, &kin, st, &it)?;
+    }
+    Ok(steps)
+}
+
+fn non_finite(t: f64, e: StepFailure) -> SimError {
+    SimError::NonFinite {
+        t,
+        quantity: match e {
+            StepFailure::Singular => "effective matrix (zero pivot)",
+            StepFailure::NonFinite => "generalised accelerations q''",
+        },
+    }
+}
+
+/// Simulate one trip of the per-rope system with exactly the given settings and spectral radius
+/// `rho_inf`, recording every step (model.md §5 outputs) and the summary.
+pub fn simulate_system(
+    sys: &RopeSystem,
+    profile: &Profile,
+    direction: TravelDirection,
+    settings: &ModelSettings,
+    rho_inf: f64,
+) -> Result<Response, SimError> {
+    check_inputs(sys, profile, settings, rho_inf)?;
+    let steps = step_count(profile.flight_time() + settings.tail, settings.time_step);
+    let mut s = Series::with_len(steps + 1);
+    let mut min_car = f64::INFINITY;
+    let steps = run_trip(
+        sys,
+        profile,
+        direction,
+        settings,
+        rho_inf,
+        |k, t, kin, st, it| {
+            let q = it.q();
+            let qdd1 = it.qdd()[0];
+            let a_vib = -qdd1;
+            let d_dyn = -(q[0] - sys.quasi_static_stretch(st));
+            let n0 = it.sheave_tension(st);
+            let nl = it.car_tension(st);
+            if !(a_vib + d_dyn + n0 + nl).is_finite() {
+                return Err(SimError::NonFinite {
+                    t,
+                    quantity: "car acceleration, displacement or tension",
+                });
+            }
+            s.t[k] = t;
+            s.travel[k] = kin.s;
+            s.span[k] = st.l;
+            s.velocity[k] = -st.v;
+            s.accel_cmd[k] = -st.a;
+            s.car_accel[k] = -(st.a + qdd1);
+            s.car_accel_vib[k] = a_vib;
+            s.disp_dyn[k] = d_dyn;
+            s.tension_sheave[k] = n0;
+            min_car = min_car.min(nl);
+            Ok(())
+        },
+    )?;
+    let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let max_t = s.tension_sheave.iter().cloned().fold(f64::MIN, f64::max);
+    let min_t = s.tension_sheave.iter().cloned().fold(f64::MAX, f64::min);
+    let summary = Summary {
+        flight_time: profile.flight_time(),
+        peak_accel_vib: peak(&s.car_accel_vib),
+        peak_disp_dyn: peak(&s.disp_dyn),
+        max_tension: max_t,
+        min_tension: min_t,
+        min_car_tension: min_car,
+        slack: min_t < 0.0 || min_car < 0.0,
+        steps,
+    };
+    Ok(Response {
+        direction,
+        system: sys.clone(),
+        profile: profile.clone(),
+        series: s,
+        summary,
+    })
+}
+
+/// Free-vibration energy [J] of the state `(q, q̇)` about a reference motion `(q_ref, q̇_ref)` at span
+/// state `st`: `½ (q̇ − q̇_ref)ᵀ M (q̇ − q̇_ref) + ½ (q − q_ref)ᵀ (EA / l) S (q − q_ref)` — kinetic energy of
+/// the elastic motion plus strain energy of the deviation (with the quasi-static solution as reference
+/// this is the energy of the vibration alone).
+pub fn vibration_energy(
+    g: &Galerkin,
+    sys: &RopeSystem,
+    st: SpanState,
+    q: &[f64],
+    qd: &[f64],
+    q_ref: &[f64],
+    qd_ref: &[f64],
+) -> f64 {
+    let n = g.n;
+    let m_e = sys.m_e(st.l);
+    let mut e = 0.0;
+    for j in 0..n {
+        let (wj, dj) = (qd[j] - qd_ref[j], q[j] - q_ref[j]);
+        for i in 0..n {
+            let (wi, di) = (qd[i] - qd_ref[i], q[i] - q_ref[i]);
+            let idx = j * n + i;
+            let m = sys.rho * st.l * g.a[idx] + m_e * g.e_vec[j] * g.e_vec[i];
+            e += 0.5 * wj * m * wi + 0.5 * dj * (sys.ea / st.l * g.s[idx]) * di;
+        }
+    }
+    e
+}
+
+/// Quasi-static coordinates at span state `st`: the solution of `K q = f` (model.md §4 matrices with
+/// the current `l, v, a`) [m]. `None` if `K` is singular.
+pub fn quasi_static(g: &Galerkin, sys: &RopeSystem, st: SpanState) -> Option<Vec<f64>> {
+    let asm = g.assemble(sys, st);
+    let mut k = asm.k;
+    let mut q = asm.f;
+    assembly::solve_in_place(g.n, &mut k, &mut q).then_some(q)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::Jerks;
+
+    fn seed() -> RopeSystem {
+        RopeSystem {
+            m: 390.0,
+            rho: 0.58,
+            ea: 6e6,
+            eta: 0.0,
+            rho_c: 0.0,
+            travel: 108.0,
+            l_top: 5.0,
+            l_pit: 5.0,
+            f: 0.0,
+            c_car: 0.0,
+        }
+    }
+
+    #[test]
+    fn span_kinematics_follow_model_md() {
+        // model.md §2: up trip l = l_top + H − s, v = dl/dt = −ds/dt; down trip l = l_top + s.
+        let sys = seed();
+        let k = Kinematics {
+            s: 30.0,
+            v: 4.0,
+            a: 0.5,
+            j: 0.0,
+        };
+        let up = sys.span_state(&k, TravelDirection::Up);
+        assert_eq!((up.l, up.v, up.a), (83.0, -4.0, -0.5));
+        let dn = sys.span_state(&k, TravelDirection::Down);
+        assert_eq!((dn.l, dn.v, dn.a), (35.0, 4.0, 0.5));
+    }
+
+    #[test]
+    fn trip_series_starts_static_and_has_expected_length() {
+        // The initial state is static: d_dyn(0) = 0 (to rounding of q_1 ≈ 7e-2 m), a_vib(0) = 0, and the
+        // series covers T + tail with one sample per step plus the initial one.
+        let sys = seed();
+        let p = Profile::new(108.0, 6.0, 1.0, Jerks::uniform(0.5)).unwrap();
+        let set = ModelSettings {
+            modes: 4,
+            time_step: 0.01,
+            tail: 1.0,
+        };
+        let r = simulate_system(&sys, &p, TravelDirection::Up, &set, 0.9).unwrap();
+        assert_eq!(r.series.len(), 2701);
+        assert_eq!(r.summary.steps, 2700);
+        assert!(r.series.disp_dyn[0].abs() < 1e-15);
+        assert!(r.series.car_accel_vib[0].abs() < 1e-12);
+        assert!((r.series.t[2700] - 27.0).abs() < 1e-9);
+        assert!(!r.summary.slack);
+    }
+}
