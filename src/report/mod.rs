@@ -1,1 +1,4 @@
 //! Pending: see the issue that introduces this module.
+
+pub mod html;
+pub mod plot;
