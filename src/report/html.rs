@@ -104,10 +104,7 @@ fn render_blocks(md: &str, svgs: &[(String, String)]) -> String {
             if lang.is_empty() {
                 out.push_str("<pre><code>");
             } else {
-                out.push_str(&format!(
-                    "<pre><code class=\"language-{}\">",
-                    escape(lang)
-                ));
+                out.push_str(&format!("<pre><code class=\"language-{}\">", escape(lang)));
             }
             out.push_str(&code);
             out.push_str("</code></pre>\n");
@@ -222,7 +219,10 @@ fn heading(line: &str) -> Option<(usize, &str)> {
 
 /// `---`, `***` or `___` (three or more, nothing else).
 fn is_rule(line: &str) -> bool {
-    line.len() >= 3 && ["-", "*", "_"].iter().any(|c| line.chars().all(|x| x.to_string() == *c))
+    line.len() >= 3
+        && ["-", "*", "_"]
+            .iter()
+            .any(|c| line.chars().all(|x| x.to_string() == *c))
 }
 
 /// `![caption](name)` filling the whole (trimmed) line → (caption, name).
@@ -467,7 +467,12 @@ mod tests {
     fn separator_rows() {
         assert_eq!(
             separator_alignments("|---|:--|--:|:-:|"),
-            Some(vec![Align::Default, Align::Left, Align::Right, Align::Center])
+            Some(vec![
+                Align::Default,
+                Align::Left,
+                Align::Right,
+                Align::Center
+            ])
         );
         assert_eq!(separator_alignments("| a | b |"), None);
         assert_eq!(separator_alignments("| - | x |"), None);
@@ -483,7 +488,10 @@ mod tests {
     /// Image syntax must fill the line and have a simple name.
     #[test]
     fn image_lines() {
-        assert_eq!(image("![Motion profile](motion.svg)"), Some(("Motion profile", "motion.svg")));
+        assert_eq!(
+            image("![Motion profile](motion.svg)"),
+            Some(("Motion profile", "motion.svg"))
+        );
         assert_eq!(image("see ![a](b.svg)"), None);
         assert_eq!(image("![a](b.svg) trailing"), None);
     }

@@ -132,7 +132,10 @@ pub fn stacked_charts(title: &str, charts: &[Chart]) -> String {
     let x_range = union_extent(prepared.iter().map(|p| x_extent(p)));
     render(w, h, title, |root| {
         let body = root
-            .titled(title, (FONT, TITLE_FONT + 2.0).into_font().style(FontStyle::Bold))
+            .titled(
+                title,
+                (FONT, TITLE_FONT + 2.0).into_font().style(FontStyle::Bold),
+            )
             .map_err(|e| e.to_string())?;
         let mut rest = body;
         let n = charts.len();
@@ -195,7 +198,13 @@ pub fn heatmap(
     let best = finite.iter().find(|t| t.2 == lo).map(|t| (t.0, t.1));
 
     let text_px = |s: &str| (s.chars().count() as f64 * LABEL_CHAR_PX).ceil() as i32;
-    let left = 16 + y_labels.iter().map(|s| text_px(s)).max().unwrap_or(0).max(30);
+    let left = 16
+        + y_labels
+            .iter()
+            .map(|s| text_px(s))
+            .max()
+            .unwrap_or(0)
+            .max(30);
     let widest_value = finite
         .iter()
         .map(|t| text_px(&fmt_sig(t.2, 4)))
@@ -224,10 +233,7 @@ pub fn heatmap(
     let h = (grid_top + CELL_H * ny as i32 + BOTTOM).max(MIN_HEIGHT_PX as i32);
     render(w as u32, h as u32, title, |root| {
         let style = |size: f64, h: HPos, v: VPos| {
-            (FONT, size)
-                .into_font()
-                .color(&BLACK)
-                .pos(Pos::new(h, v))
+            (FONT, size).into_font().color(&BLACK).pos(Pos::new(h, v))
         };
         let draw_err = |e: DrawingAreaErrorKind<_>| e.to_string();
         root.draw(&Text::new(
@@ -312,11 +318,8 @@ pub fn heatmap(
                         .map_err(draw_err)?;
                     }
                 }
-                root.draw(&Rectangle::new(
-                    [(x0, y0), (x1, y1)],
-                    WHITE.stroke_width(1),
-                ))
-                .map_err(draw_err)?;
+                root.draw(&Rectangle::new([(x0, y0), (x1, y1)], WHITE.stroke_width(1)))
+                    .map_err(draw_err)?;
             }
         }
         if let Some((r, c)) = best {
@@ -352,8 +355,10 @@ pub fn heatmap(
                 BLACK.stroke_width(1),
             ))
             .map_err(draw_err)?;
-            for (value, y, v) in [(hi, grid_top, VPos::Top), (lo, grid_top + bar_h, VPos::Bottom)]
-            {
+            for (value, y, v) in [
+                (hi, grid_top, VPos::Top),
+                (lo, grid_top + bar_h, VPos::Bottom),
+            ] {
                 root.draw(&Text::new(
                     fmt_sig(value, 4),
                     (bar_x1 + 6, y),
@@ -554,7 +559,8 @@ fn apply_dashes(svg: &str) -> String {
         let sentinel = format!("stroke=\"#{r:02X}{g:02X}{b:02X}\"");
         if out.contains(&sentinel) {
             let RGBColor(r, g, b) = PALETTE[i % PALETTE.len()];
-            let real = format!("stroke=\"#{r:02X}{g:02X}{b:02X}\" stroke-dasharray=\"{DASH_ARRAY}\"");
+            let real =
+                format!("stroke=\"#{r:02X}{g:02X}{b:02X}\" stroke-dasharray=\"{DASH_ARRAY}\"");
             out = out.replace(&sentinel, &real);
         }
     }
@@ -797,7 +803,11 @@ fn colormap(t: f64) -> RGBColor {
         (59.0, 82.0, 139.0),
         (68.0, 1.0, 84.0),
     ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.5 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
     let s = t * (STOPS.len() - 1) as f64;
     let i = (s.floor() as usize).min(STOPS.len() - 2);
     let f = s - i as f64;
@@ -844,7 +854,10 @@ mod tests {
     #[test]
     fn decimate_output_is_subsequence() {
         let x: Vec<f64> = (0..5000).map(|i| i as f64 * 1e-3).collect();
-        let y: Vec<f64> = x.iter().map(|t| (37.0 * t).sin() * (3.0 * t).cos()).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|t| (37.0 * t).sin() * (3.0 * t).cos())
+            .collect();
         let (xd, yd) = decimate(&x, &y, 300);
         assert!(xd.len() <= 300);
         assert!(xd.windows(2).all(|w| w[0] < w[1]), "x strictly increasing");
