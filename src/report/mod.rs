@@ -53,6 +53,8 @@ mod tests {
 }
 
 pub mod check;
+pub mod html;
+pub mod plot;
 
 use crate::motion::Profile;
 use std::fmt::Write as _;
