@@ -24,9 +24,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 /// the decimated trace is visually identical to the full one.
 pub const MAX_POINTS_PER_LINE: usize = 2000;
 
-/// Smallest accepted chart width [px]; smaller requests are enlarged so the axes still fit.
+/// Smallest accepted chart width \[px\]; smaller requests are enlarged so the axes still fit.
 const MIN_WIDTH_PX: u32 = 240;
-/// Smallest accepted chart height [px]; smaller requests are enlarged so the axes still fit.
+/// Smallest accepted chart height \[px\]; smaller requests are enlarged so the axes still fit.
 const MIN_HEIGHT_PX: u32 = 160;
 /// Relative padding added above and below the y data range so traces do not touch the frame.
 const Y_PAD_FRACTION: f64 = 0.05;
@@ -38,12 +38,12 @@ const TITLE_FONT: f64 = 20.0;
 const DESC_FONT: f64 = 16.0;
 /// Plotters font size for tick labels and legend entries (≈ 12 px in the SVG).
 const LABEL_FONT: f64 = 15.0;
-/// Height of the legend strip under a panel title [px].
+/// Height of the legend strip under a panel title \[px\].
 const LEGEND_ROW_PX: i32 = 20;
-/// Generous advance width of one character of [`LABEL_FONT`] text [px] (≈ 0.66 em of the
+/// Generous advance width of one character of [`LABEL_FONT`] text \[px\] (≈ 0.66 em of the
 /// 12 px SVG font; DejaVu Sans digits are 0.64 em), used for legend and heat-map layout.
 const LABEL_CHAR_PX: f64 = 8.0;
-/// Generous advance width of one character of bold title text [px] (≈ 0.62 em of 17.7 px).
+/// Generous advance width of one character of bold title text \[px\] (≈ 0.62 em of 17.7 px).
 const TITLE_CHAR_PX: f64 = 11.0;
 
 /// Colour-blind-safe line palette (Okabe–Ito order, black last); line `i` uses entry `i % 8`.
@@ -83,9 +83,9 @@ pub struct Chart<'a> {
     pub y_label: String,
     /// Series to draw, in legend order.
     pub lines: Vec<Line<'a>>,
-    /// Total width of the chart [px].
+    /// Total width of the chart \[px\].
     pub width: u32,
-    /// Total height of the chart [px].
+    /// Total height of the chart \[px\].
     pub height: u32,
 }
 
@@ -710,7 +710,7 @@ fn legend_rows<'p>(entries: &[&'p Prepared], width: i32) -> Vec<Vec<&'p Prepared
     rows
 }
 
-/// Width of one legend entry: sample stroke, gap, text, spacing [px].
+/// Width of one legend entry: sample stroke, gap, text, spacing \[px\].
 fn legend_entry_px(e: &Prepared) -> i32 {
     28 + (e.label.chars().count() as f64 * LABEL_CHAR_PX).ceil() as i32 + 22
 }
