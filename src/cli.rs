@@ -5,8 +5,10 @@
 //! constraint (the least-violating one is reported), 2 invalid input (problem file, flags), 3 a runtime
 //! failure (an output file could not be written, a simulation diverged).
 
+use crate::comfort::ComfortSettings;
 use crate::motion::{Jerks, Profile};
-use crate::problem::{Design, Problem, ProblemError};
+use crate::optimize::evaluate::evaluate;
+use crate::problem::{Design, ModelSettings, Problem, ProblemError};
 use crate::report::{write_atomic, SCHEMA_VERSION, TOOL_VERSION};
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
@@ -48,6 +50,40 @@ enum Command {
         /// Print one JSON object instead of text.
         #[arg(long)]
         json: bool,
+    },
+    /// Simulate the baseline design (or the flags' overrides) in every load case of `[cases]`; writes
+    /// DIR/case-<direction>-<load>.csv (SI units, z up) and DIR/simulation.json.
+    Simulate {
+        /// Problem file (TOML, SI units).
+        file: PathBuf,
+        #[command(flatten)]
+        design: DesignArgs,
+        /// Number of Galerkin modes (1 to 32), overrides model.modes.
+        #[arg(long, value_name = "N")]
+        modes: Option<usize>,
+        /// Integration time step [s], overrides model.time_step.
+        #[arg(long, value_name = "S")]
+        time_step: Option<f64>,
+        /// Output directory (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+    /// Evaluate the baseline design for each value of a key (or the grid of two keys); writes
+    /// DIR/sweep.csv, DIR/sweep.md and SVG overlay plots. KEY is a numeric key path of the problem file
+    /// (baseline.frame_mass [kg], drive.speed [m/s], rope.<id>.linear_density [kg/m],
+    /// damping.rope_loss_time [s], ...) or per_rope_mass [kg] (sets the frame mass).
+    Sweep {
+        /// Problem file (TOML, SI units).
+        file: PathBuf,
+        /// KEY=V1,V2,... in the key's SI unit; give twice for a two-key grid.
+        #[arg(long = "set", value_name = "KEY=V1,V2,...", required = true)]
+        set: Vec<String>,
+        /// Case to evaluate, e.g. up-1.00 (default: every case of [cases]).
+        #[arg(long, value_name = "DIRECTION-LOAD")]
+        case: Option<String>,
+        /// Output directory (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
     },
     /// List the rope catalogue: diameter \[mm\], linear density [kg/m], breaking load \[kN\], EA \[MN\].
     Ropes {
@@ -125,6 +161,19 @@ fn run(cli: Cli) -> Result<u8, CliError> {
             json,
         } => cmd_profile(&file, jerk.as_deref(), csv.as_deref(), dt, json),
         Command::Ropes { file, json } => cmd_ropes(file.as_deref(), json),
+        Command::Simulate {
+            file,
+            design,
+            modes,
+            time_step,
+            out,
+        } => cmd_simulate(&file, &design, modes, time_step, &out),
+        Command::Sweep {
+            file,
+            set,
+            case,
+            out,
+        } => crate::report::sweep::run(&file, &set, case.as_deref(), &out),
     }
 }
 
@@ -351,6 +400,86 @@ fn cmd_ropes(file: Option<&Path>, json_out: bool) -> Result<u8, CliError> {
     }
     println!(
         "\nBuilt-in figures are typical values: take the real ones from the supplier's datasheet."
+    );
+    Ok(0)
+}
+
+/// The problem's model settings with the command-line overrides, validated like the file's keys.
+pub fn model_settings(
+    problem: &Problem,
+    modes: Option<usize>,
+    time_step: Option<f64>,
+) -> Result<ModelSettings, CliError> {
+    let mut m = problem.model;
+    if let Some(n) = modes {
+        if !(1..=32).contains(&n) {
+            return Err(CliError::Input(format!(
+                "--modes {n}: must be between 1 and 32"
+            )));
+        }
+        m.modes = n;
+    }
+    if let Some(dt) = time_step {
+        if !(dt.is_finite() && dt > 0.0 && dt <= crate::problem::MAX_TIME_STEP_S) {
+            return Err(CliError::Input(format!(
+                "--time-step {dt} s: must be positive and at most {} s",
+                crate::problem::MAX_TIME_STEP_S
+            )));
+        }
+        m.time_step = dt;
+    }
+    Ok(m)
+}
+
+pub(crate) fn create_dir(out: &Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| CliError::Runtime(format!("cannot create {}: {e}", out.display())))
+}
+
+pub(crate) fn write_file(path: &Path, text: &str) -> Result<(), CliError> {
+    write_atomic(path, text.as_bytes())
+        .map_err(|e| CliError::Runtime(format!("cannot write {}: {e}", path.display())))
+}
+
+fn cmd_simulate(
+    path: &Path,
+    args: &DesignArgs,
+    modes: Option<usize>,
+    time_step: Option<f64>,
+    out: &Path,
+) -> Result<u8, CliError> {
+    let problem = load_problem(path)?;
+    let design = design_from_args(&problem, args)?;
+    profile_for(&problem, design.jerks)?;
+    let settings = model_settings(&problem, modes, time_step)?;
+    let comfort = ComfortSettings::default();
+    let (ev, responses) = evaluate(&problem, &design, &settings, &comfort)
+        .map_err(|e| CliError::Runtime(format!("simulation failed: {e}")))?;
+    create_dir(out)?;
+    for (c, r) in ev.cases.iter().zip(&responses) {
+        let p = out.join(format!("case-{}.csv", c.label));
+        write_file(&p, &crate::report::series_csv(&r.series))?;
+    }
+    let doc = json!({
+        "schema_version": SCHEMA_VERSION,
+        "tool_version": TOOL_VERSION,
+        "title": problem.title,
+        "design": design,
+        "model": settings,
+        "rho_inf": crate::sim::DEFAULT_RHO_INF,
+        "comfort_settings": comfort,
+        "safety": ev.safety,
+        "cases": ev.cases,
+        "constraints": ev.constraints,
+        "feasible": ev.feasible,
+    });
+    let text = serde_json::to_string_pretty(&doc).expect("serialisable") + "\n";
+    write_file(&out.join("simulation.json"), &text)?;
+    print!("{}", crate::report::case_table(&ev));
+    println!(
+        "wrote {} case CSV files and simulation.json to {}",
+        ev.cases.len(),
+        out.display()
     );
     Ok(0)
 }

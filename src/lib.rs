@@ -12,3 +12,4 @@ pub mod problem;
 pub mod report;
 pub mod rope;
 pub mod sim;
+pub mod sweep;

@@ -1,1 +1,3 @@
-//! Pending: see the issue that introduces this module.
+//! Design search: evaluation of designs and the optimiser.
+
+pub mod evaluate;

@@ -16,8 +16,8 @@ use crate::rope::{Catalogue, Rope};
 use serde::Serialize;
 use std::fmt;
 
-pub use validate::validate;
 pub(crate) use validate::validate_jerks;
+pub use validate::{validate, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S};
 
 /// Standard gravity [m/s²] (the value model.md uses).
 pub const G: f64 = 9.81;

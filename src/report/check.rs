@@ -2,6 +2,7 @@
 
 use crate::motion::MotionError;
 use crate::problem::Problem;
+use crate::rope::standards::{self, SafetyReport};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -29,6 +30,8 @@ pub struct BaselineSummary {
     pub flight_time_s: f64,
     /// Suspended mass per rope for each case, in case order \[kg\].
     pub per_rope_mass_kg: Vec<f64>,
+    /// Static rope safety figures (no simulation: dynamic figures come from `simulate`).
+    pub safety: SafetyReport,
 }
 
 /// Summarise a valid problem.
@@ -51,7 +54,9 @@ pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
                 p.drive.acceleration,
                 b.jerks,
             )?;
+            let rope = p.rope(&b.rope).expect("validated baseline rope");
             Some(BaselineSummary {
+                safety: standards::assess(p, rope, b.rope_count, b.frame_mass, None, None),
                 flight_time_s: profile.flight_time(),
                 per_rope_mass_kg: p
                     .cases
@@ -104,6 +109,19 @@ pub fn render_text(p: &Problem, s: &CheckSummary) -> String {
             bd.jerks.0,
             b.flight_time_s,
             masses.join(", ")
+        );
+        let sf = &b.safety;
+        let _ = writeln!(
+            o,
+            "  baseline safety: S = {:.2}, required {:.2} (S_min {:.0}, S_f {:.2}, N_equiv {:.2}, D_t/d {:.1}), largest admissible frame {:.1} kg: {}",
+            sf.factor,
+            sf.required,
+            sf.s_min,
+            sf.s_f,
+            sf.n_equiv,
+            sf.d_ratio,
+            sf.max_frame_mass_kg,
+            if sf.pass { "pass".to_string() } else { format!("FAIL ({})", sf.failures.join("; ")) }
         );
     }
     o

@@ -55,6 +55,7 @@ mod tests {
 pub mod check;
 pub mod html;
 pub mod plot;
+pub mod sweep;
 
 use crate::motion::Profile;
 use std::fmt::Write as _;
@@ -108,6 +109,87 @@ pub fn profile_table(profile: &Profile) -> String {
         profile.peak_velocity(),
         profile.peak_acceleration(),
         profile.peak_deceleration()
+    );
+    o
+}
+
+/// Column header of every time-series CSV (SI units, z up).
+pub const SERIES_HEADER: &str = "t_s,travel_m,span_m,velocity_mps,accel_cmd_mps2,car_accel_mps2,car_accel_vib_mps2,car_disp_dyn_m,tension_sheave_n";
+
+/// A simulated trip as CSV with the columns of [`SERIES_HEADER`], one row per integration step.
+/// Precision: 1 µs, 1 µm, 1 µm/s, 1 µm/s², 1 nm, 1 mN — far below any effect the model resolves.
+pub fn series_csv(series: &crate::sim::Series) -> String {
+    let mut o = String::with_capacity(series.t.len() * 96 + 128);
+    o.push_str(SERIES_HEADER);
+    o.push('\n');
+    for i in 0..series.t.len() {
+        let _ = writeln!(
+            o,
+            "{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.9},{:.3}",
+            series.t[i],
+            series.travel[i],
+            series.span[i],
+            series.velocity[i],
+            series.accel_cmd[i],
+            series.car_accel[i],
+            series.car_accel_vib[i],
+            series.disp_dyn[i],
+            series.tension_sheave[i]
+        );
+    }
+    o
+}
+
+/// The one-line-per-case summary table printed by `simulate` (and echoed in reports).
+pub fn case_table(ev: &crate::optimize::evaluate::Evaluation) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{:<10} {:>8} {:>7} {:>9} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>5} {:>7}",
+        "case",
+        "m/rope",
+        "T_s",
+        "a_vib_pk",
+        "d_dyn_mm",
+        "pp_max",
+        "pp_A95",
+        "a_max",
+        "Tmax_kN",
+        "Tmin_kN",
+        "slack",
+        "comfort"
+    );
+    for c in &ev.cases {
+        let ok = c.comfort.checks.iter().all(|k| k.pass);
+        let _ = writeln!(
+            o,
+            "{:<10} {:>8.1} {:>7.3} {:>9.4} {:>8.3} {:>8.4} {:>8.4} {:>7.3} {:>8.3} {:>8.3} {:>5} {:>7}",
+            c.label,
+            c.per_rope_mass_kg,
+            c.flight_time_s,
+            c.peak_accel_vib_mps2,
+            c.peak_disp_dyn_m * 1e3,
+            c.comfort.vibration_pp_max_mps2,
+            c.comfort.vibration_pp_a95_mps2,
+            c.comfort.accel_max_mps2.max(c.comfort.decel_max_mps2),
+            c.max_tension_n * 1e-3,
+            c.min_tension_n * 1e-3,
+            if c.slack { "YES" } else { "no" },
+            if ok { "pass" } else { "FAIL" }
+        );
+    }
+    let s = &ev.safety;
+    let _ = writeln!(
+        o,
+        "safety: S = {:.2} (required {:.2} = max(S_min {:.0}, S_f {:.2}); N_equiv {:.2}, D_t/d {:.1}), dynamic MBL/T_max {:.2}: {}",
+        s.factor,
+        s.required,
+        s.s_min,
+        s.s_f,
+        s.n_equiv,
+        s.d_ratio,
+        s.dynamic_factor.unwrap_or(f64::NAN),
+        if s.pass { "pass" } else { "FAIL" }
     );
     o
 }

@@ -1,0 +1,337 @@
+//! Parameter sweeps: evaluate the baseline design of a problem for each value of one key (or the grid of
+//! two keys), the way the seed paper varies the suspended mass per rope and the rope's linear density.
+//!
+//! A key is any numeric key path of the problem file (`baseline.frame_mass`, `drive.speed`,
+//! `damping.rope_loss_time`, `rope.<id>.linear_density`, ...) or the derived `per_rope_mass`, which sets
+//! `baseline.frame_mass` so that the suspended mass per rope (cabin + frame + load) / n takes that value
+//! [kg] at the load fraction of the swept case. Values are written into the TOML document and the whole
+//! file is validated again, so a swept value gets exactly the errors a problem file would.
+
+use crate::problem::{FieldError, Problem, ProblemError};
+use toml::Value;
+
+/// The derived key that sets the suspended mass per rope [kg].
+pub const PER_ROPE_MASS: &str = "per_rope_mass";
+
+/// One swept key and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepAxis {
+    /// Key path, e.g. `rope.seed-13.linear_density`.
+    pub key: String,
+    /// Values, in the key's SI unit.
+    pub values: Vec<f64>,
+}
+
+/// Why a sweep specification was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SweepError {
+    /// `--set` is not `KEY=V1,V2,...` with numbers.
+    #[error("--set {0}")]
+    Syntax(String),
+    /// The key does not name a numeric value of the problem file.
+    #[error("--set {key}: {message}")]
+    UnknownKey {
+        /// The key.
+        key: String,
+        /// Why.
+        message: String,
+    },
+    /// A swept value makes the problem invalid.
+    #[error("{key} = {value}: {errors}")]
+    Invalid {
+        /// The swept key.
+        key: String,
+        /// The swept value.
+        value: f64,
+        /// The validation errors, one per line.
+        errors: String,
+    },
+}
+
+/// Parse `KEY=V1,V2,...`.
+pub fn parse_axis(spec: &str) -> Result<SweepAxis, SweepError> {
+    let (key, vals) = spec
+        .split_once('=')
+        .ok_or_else(|| SweepError::Syntax(format!("{spec}: expected KEY=V1,V2,...")))?;
+    let key = key.trim().to_string();
+    if key.is_empty() {
+        return Err(SweepError::Syntax(format!("{spec}: empty key")));
+    }
+    let mut values = Vec::new();
+    for v in vals.split(',') {
+        let x: f64 = v
+            .trim()
+            .parse()
+            .map_err(|_| SweepError::Syntax(format!("{spec}: \"{}\" is not a number", v.trim())))?;
+        if !x.is_finite() {
+            return Err(SweepError::Syntax(format!(
+                "{spec}: {x} is not a finite number"
+            )));
+        }
+        values.push(x);
+    }
+    Ok(SweepAxis { key, values })
+}
+
+/// Set `key` to `value` in a parsed problem document. `per_rope_mass` needs the rope count, cabin mass,
+/// rated load and load fraction to turn into a frame mass, so it is handled by [`apply`].
+fn set_key(doc: &mut Value, key: &str, value: f64) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts[0] == "rope" {
+        // rope.<id>.<field>: the id may itself contain dots, the field is the last part.
+        if parts.len() < 3 {
+            return Err("rope keys are rope.<id>.<field>".into());
+        }
+        let field = parts[parts.len() - 1];
+        let id = parts[1..parts.len() - 1].join(".");
+        if ![
+            "diameter",
+            "linear_density",
+            "breaking_load",
+            "axial_stiffness",
+        ]
+        .contains(&field)
+        {
+            return Err(format!(
+                "\"{field}\" is not a numeric rope field (diameter, linear_density, breaking_load, axial_stiffness)"
+            ));
+        }
+        let table = doc.as_table_mut().ok_or("the problem is not a table")?;
+        let ropes = table
+            .entry("rope")
+            .or_insert_with(|| Value::Array(Vec::new()))
+            .as_array_mut()
+            .ok_or("`rope` is not an array of tables")?;
+        let pos = ropes
+            .iter()
+            .position(|r| r.get("id").and_then(Value::as_str) == Some(id.as_str()));
+        let entry = match pos {
+            Some(i) => &mut ropes[i],
+            None => {
+                // A built-in rope not yet overridden in the file: add an override entry.
+                if !crate::rope::builtin().contains_key(&id) {
+                    return Err(format!(
+                        "no rope \"{id}\" in the file or the built-in catalogue"
+                    ));
+                }
+                let mut t = toml::map::Map::new();
+                t.insert("id".into(), Value::String(id.clone()));
+                ropes.push(Value::Table(t));
+                ropes.last_mut().expect("just pushed")
+            }
+        };
+        entry
+            .as_table_mut()
+            .ok_or("rope entry is not a table")?
+            .insert(field.into(), Value::Float(value));
+        return Ok(());
+    }
+    let mut cur = doc;
+    for (i, p) in parts.iter().enumerate() {
+        let last = i == parts.len() - 1;
+        let table = cur
+            .as_table_mut()
+            .ok_or_else(|| format!("\"{}\" is not a table", parts[..i].join(".")))?;
+        if last {
+            match table.get(*p) {
+                Some(Value::Float(_)) | Some(Value::Integer(_)) | None => {}
+                Some(Value::Array(a)) if a.iter().all(|x| x.is_float() || x.is_integer()) => {
+                    return Err("is a list; sweep a scalar key".into())
+                }
+                Some(_) => return Err("is not a numeric key".into()),
+            }
+            // Integer keys stay integers when the value is whole (rope_count, modes, ...).
+            let v = match table.get(*p) {
+                Some(Value::Integer(_)) if value.fract() == 0.0 => Value::Integer(value as i64),
+                _ if is_integer_key(key) => {
+                    if value.fract() != 0.0 {
+                        return Err(format!("{value}: must be a whole number"));
+                    }
+                    Value::Integer(value as i64)
+                }
+                _ => Value::Float(value),
+            };
+            table.insert((*p).into(), v);
+            return Ok(());
+        }
+        cur = table
+            .entry(*p)
+            .or_insert_with(|| Value::Table(toml::map::Map::new()));
+    }
+    unreachable!("the loop returns at the last part")
+}
+
+/// Keys whose values are counts.
+fn is_integer_key(key: &str) -> bool {
+    matches!(
+        key,
+        "baseline.rope_count"
+            | "drive.simple_bends"
+            | "drive.reverse_bends"
+            | "model.modes"
+            | "solver.seed"
+            | "solver.grid_points"
+    )
+}
+
+/// Build the problem with `assignments` applied to the document `text`, validated. `load_fraction` is
+/// the load fraction at which `per_rope_mass` is meant.
+pub fn apply(
+    text: &str,
+    assignments: &[(String, f64)],
+    load_fraction: f64,
+) -> Result<Problem, SweepError> {
+    let mut doc: Value = toml::from_str(text).map_err(|e| SweepError::Syntax(e.to_string()))?;
+    let mut per_rope = None;
+    for (key, value) in assignments {
+        if key == PER_ROPE_MASS {
+            per_rope = Some(*value);
+            continue;
+        }
+        set_key(&mut doc, key, *value).map_err(|m| unknown(key, m))?;
+    }
+    let invalid = |key: &str, value: f64, e: ProblemError| SweepError::Invalid {
+        key: key.into(),
+        value,
+        errors: e
+            .field_errors()
+            .iter()
+            .map(FieldError::to_string)
+            .collect::<Vec<_>>()
+            .join("; "),
+    };
+    let first = assignments.first().cloned().unwrap_or_default();
+    let text2 = toml::to_string(&doc).map_err(|e| SweepError::Syntax(e.to_string()))?;
+    let problem = Problem::from_toml_str(&text2).map_err(|e| invalid(&first.0, first.1, e))?;
+    let Some(m) = per_rope else {
+        return Ok(problem);
+    };
+    let b = problem.baseline.as_ref().ok_or_else(|| {
+        unknown(
+            PER_ROPE_MASS,
+            "needs a [baseline] (rope count) to turn into a frame mass".into(),
+        )
+    })?;
+    let frame = problem.frame_mass_for_per_rope_mass(m, b.rope_count, load_fraction);
+    set_key(&mut doc, "baseline.frame_mass", frame).map_err(|msg| unknown(PER_ROPE_MASS, msg))?;
+    let text3 = toml::to_string(&doc).map_err(|e| SweepError::Syntax(e.to_string()))?;
+    Problem::from_toml_str(&text3).map_err(|e| invalid(PER_ROPE_MASS, m, e))
+}
+
+fn unknown(key: &str, message: String) -> SweepError {
+    SweepError::UnknownKey {
+        key: key.into(),
+        message,
+    }
+}
+
+/// Check that a key names a numeric value of this problem file (or a derived key), before running.
+pub fn check_key(text: &str, key: &str) -> Result<(), SweepError> {
+    if key == PER_ROPE_MASS {
+        return Ok(());
+    }
+    let doc: Value = toml::from_str(text).map_err(|e| SweepError::Syntax(e.to_string()))?;
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts[0] == "rope" {
+        let mut d = doc.clone();
+        return set_key(&mut d, key, 1.0).map_err(|m| unknown(key, m));
+    }
+    // The key must exist in the file or be a documented optional numeric key.
+    const OPTIONAL_NUMERIC: [&str; 14] = [
+        "hoistway.pit_loop",
+        "drive.simple_bends",
+        "drive.reverse_bends",
+        "drive.pulley_diameter",
+        "drive.groove_angle",
+        "compensation.mass_ratio",
+        "compensation.tension",
+        "damping.rope_loss_time",
+        "damping.car",
+        "limits.flight_time",
+        "model.modes",
+        "model.time_step",
+        "model.tail",
+        "solver.seed",
+    ];
+    let mut cur = &doc;
+    for p in &parts {
+        match cur.get(p) {
+            Some(v) => cur = v,
+            None if OPTIONAL_NUMERIC.contains(&key) => return Ok(()),
+            None => {
+                return Err(unknown(
+                    key,
+                    "not a key of this problem file (use a numeric key path such as baseline.frame_mass, drive.speed, rope.<id>.linear_density, or per_rope_mass)".into(),
+                ))
+            }
+        }
+    }
+    match cur {
+        Value::Float(_) | Value::Integer(_) => Ok(()),
+        _ => Err(unknown(key, "is not a numeric key".into())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SEED: &str = include_str!("../problems/seed-108m.toml");
+
+    #[test]
+    fn per_rope_mass_sets_the_frame_mass() {
+        // 6 ropes at 390 kg per rope with 800 kg cabin and 1000 kg load: frame = 6*390 - 800 - 1000 = 540 kg.
+        let p = apply(SEED, &[(PER_ROPE_MASS.into(), 320.0)], 1.0).unwrap();
+        let b = p.baseline.clone().unwrap();
+        assert!((b.frame_mass - (6.0 * 320.0 - 1800.0)).abs() < 1e-9);
+        assert!((p.per_rope_mass(b.frame_mass, b.rope_count, 1.0) - 320.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn rope_field_of_a_file_rope_and_of_a_builtin_rope() {
+        let p = apply(SEED, &[("rope.seed-13.linear_density".into(), 0.75)], 1.0).unwrap();
+        assert_eq!(p.rope("seed-13").unwrap().linear_density, 0.75);
+        let p = apply(
+            SEED,
+            &[("rope.8x19S-FC-13.axial_stiffness".into(), 7.0e6)],
+            1.0,
+        )
+        .unwrap();
+        assert_eq!(p.rope("8x19S-FC-13").unwrap().axial_stiffness, 7.0e6);
+    }
+
+    #[test]
+    fn invalid_value_gets_the_problem_file_error() {
+        let e = apply(SEED, &[("drive.speed".into(), -1.0)], 1.0).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("drive.speed = -1 m/s: must be positive"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn bad_keys_and_values_are_refused() {
+        assert!(matches!(
+            check_key(SEED, "drive.sped"),
+            Err(SweepError::UnknownKey { .. })
+        ));
+        assert!(matches!(
+            check_key(SEED, "design.ropes"),
+            Err(SweepError::UnknownKey { .. })
+        ));
+        assert!(matches!(
+            check_key(SEED, "rope.nope.diameter"),
+            Err(SweepError::UnknownKey { .. })
+        ));
+        assert!(check_key(SEED, "damping.car").is_ok());
+        assert!(matches!(
+            parse_axis("drive.speed=1,x"),
+            Err(SweepError::Syntax(_))
+        ));
+        assert_eq!(
+            parse_axis("drive.speed=1,2.5").unwrap().values,
+            vec![1.0, 2.5]
+        );
+    }
+}
