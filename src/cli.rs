@@ -68,6 +68,19 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
+    /// Search the design space for rope type, rope count, frame mass [kg] and jerk [m/s^3]; writes the
+    /// design report (report.md, report.html, results.json, plots, CSVs). Exit 0 feasible, 1 when no
+    /// design meets every constraint (the least-violating one is reported), 2 invalid input.
+    Solve {
+        /// Problem file (TOML, SI units).
+        file: PathBuf,
+        /// Output directory (default reports/<problem file stem>/).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Add the wall time to the report (off by default: reports are byte-for-byte reproducible).
+        #[arg(long)]
+        timing: bool,
+    },
     /// Evaluate the baseline design for each value of a key (or the grid of two keys); writes
     /// DIR/sweep.csv, DIR/sweep.md and SVG overlay plots. KEY is a numeric key path of the problem file
     /// (baseline.frame_mass [kg], drive.speed [m/s], rope.<id>.linear_density [kg/m],
@@ -168,6 +181,7 @@ fn run(cli: Cli) -> Result<u8, CliError> {
             time_step,
             out,
         } => cmd_simulate(&file, &design, modes, time_step, &out),
+        Command::Solve { file, out, timing } => cmd_solve(&file, out.as_deref(), timing),
         Command::Sweep {
             file,
             set,
@@ -482,4 +496,90 @@ fn cmd_simulate(
         out.display()
     );
     Ok(0)
+}
+
+fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliError> {
+    use crate::optimize::solve::{solve, SolveStatus};
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    let problem = load_problem(path)?;
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "problem".into());
+    let out = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("reports").join(&stem));
+    let comfort = ComfortSettings::default();
+    let (combos, _) = crate::optimize::solve::screen(&problem);
+    let searched = combos.iter().filter(|c| c.bounds.is_some()).count() as u64;
+    // Hidden when stderr is not a terminal (indicatif's stderr target checks that itself).
+    let bar = ProgressBar::with_draw_target(Some(searched), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} combinations  {msg}")
+            .expect("valid template"),
+    );
+    let progress = |done: usize, best: f64| {
+        bar.set_position(done as u64);
+        if best.is_finite() {
+            bar.set_message(format!("best objective {best:.4}"));
+        }
+    };
+    let start = std::time::Instant::now();
+    let sol = solve(&problem, &comfort, &progress).map_err(|e| match e {
+        crate::optimize::solve::SolveError::NothingToSearch(m) => CliError::Input(format!(
+            "{}: no (rope, count) combination can meet the rope rules: {m}",
+            path.display()
+        )),
+        other => CliError::Runtime(other.to_string()),
+    })?;
+    bar.finish_and_clear();
+    let timing = timing.then(|| crate::report::design::Timing {
+        total_s: start.elapsed().as_secs_f64(),
+    });
+    let file_label = path.display().to_string();
+    let files = crate::report::design::render(&problem, &file_label, &sol, &comfort, timing);
+    create_dir(&out)?;
+    for (name, text) in &files {
+        write_file(&out.join(name), text)?;
+    }
+    let ev = sol.recommended_evaluation();
+    let d = &ev.design;
+    print!("{}", crate::report::case_table(ev));
+    let verdict = match sol.status {
+        SolveStatus::Feasible => "feasible",
+        SolveStatus::Infeasible => "INFEASIBLE (least-violating design)",
+    };
+    println!(
+        "recommended: {} x {}, frame {:.1} kg, jerks {:?} m/s^3, flight time {:.3} s, objective {:.5}: {verdict}",
+        d.rope_count, d.rope, d.frame_mass, d.jerks.0, ev.flight_time_s, ev.objective
+    );
+    if sol.status == SolveStatus::Infeasible {
+        let failed: Vec<String> = ev
+            .constraints
+            .iter()
+            .filter(|c| !c.pass)
+            .map(|c| {
+                format!(
+                    "{} = {:.4} {} (limit {:.4}{})",
+                    c.name,
+                    c.value,
+                    c.unit,
+                    c.limit,
+                    c.case
+                        .as_ref()
+                        .map(|k| format!(", case {k}"))
+                        .unwrap_or_default()
+                )
+            })
+            .collect();
+        println!("binding constraints: {}", failed.join("; "));
+    }
+    println!("wrote the design report to {}", out.display());
+    if let Some(t) = timing {
+        eprintln!("wall time {:.2} s", t.total_s);
+    }
+    Ok(match sol.status {
+        SolveStatus::Feasible => 0,
+        SolveStatus::Infeasible => 1,
+    })
 }

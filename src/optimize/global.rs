@@ -30,7 +30,13 @@ impl<E: Evaluator + ?Sized> CostFunction for Merit<'_, '_, E> {
     fn cost(&self, u: &Vec<f64>) -> Result<f64, Error> {
         let outside: f64 = u
             .iter()
-            .map(|&v| if v.is_nan() { 1.0 } else { (-v).max(v - 1.0).max(0.0) })
+            .map(|&v| {
+                if v.is_nan() {
+                    1.0
+                } else {
+                    (-v).max(v - 1.0).max(0.0)
+                }
+            })
             .sum();
         match self.tr.eval_one(&self.space.to_x(u)) {
             Some(i) => Ok(self.scale.merit(&self.tr.get(i)) + BOX_PENALTY * outside),

@@ -111,11 +111,7 @@ fn build_model<E: Evaluator + ?Sized>(
         }
     }
     let finite = df.iter().chain(dg.iter().flatten()).all(|v| v.is_finite());
-    finite.then_some(Model {
-        g: g0,
-        df,
-        dg,
-    })
+    finite.then_some(Model { g: g0, df, dg })
 }
 
 /// ℓ1 merit of a record, +inf when not finite.
@@ -216,7 +212,9 @@ fn solve_qp(
         }
     }
     let lambda = solver.solution.z[..p].iter().map(|z| z.max(0.0)).collect();
-    d.iter().all(|v| v.is_finite()).then_some(QpStep { d, lambda })
+    d.iter()
+        .all(|v| v.is_finite())
+        .then_some(QpStep { d, lambda })
 }
 
 /// Powell-damped BFGS update of `b` with step `s` and gradient change `y`.

@@ -53,6 +53,7 @@ mod tests {
 }
 
 pub mod check;
+pub mod design;
 pub mod html;
 pub mod plot;
 pub mod sweep;

@@ -1,0 +1,464 @@
+//! `solve`: the whole design search of a problem.
+//!
+//! 1. **Screen** every (rope, count) of the design space without simulating: a combination is dropped
+//!    when `D_t/d < 40` or when even the lightest frame of the bounds violates the required safety
+//!    factor. Otherwise the safety factor becomes the exact upper bound `max_frame_mass` on the frame
+//!    mass (S falls linearly with frame mass), and for a uniform jerk a flight-time limit becomes the
+//!    exact lower bound on the jerk (the trip time falls monotonically with the jerk).
+//! 2. **Search** each remaining combination ([`super::search_all`]: global stage, then the clarabel SQP
+//!    refinement; or the full grid) with comfort, slack and flight-time constraints as scaled
+//!    inequalities `g <= 0`. Evaluations use the problem's model settings (the same as the final run),
+//!    so the constraint boundary the search lands on is the one the report checks; only the ride-quality
+//!    analysis runs at the simulator's own sample rate instead of resampling to the report's 2048 Hz
+//!    ([`search_comfort`]: about 5x cheaper, metrics within 1e-4 relative of the final run's).
+//! 3. **Final**: the best design of every combination is evaluated again from scratch, and the
+//!    recommendation is the first of the ranking (feasible first, objective, then fewer ropes, then
+//!    lighter frame).
+//!
+//! The module never reads the clock or files; the caller times the stages if asked.
+
+use super::evaluate::{evaluate, Evaluation};
+use super::{
+    rank_results, search_all, Bounds, Combination, Method, Outcome, SearchResult, SearchSettings,
+    StageStatus, RANK_TIE_REL_TOL,
+};
+use crate::comfort::ComfortSettings;
+use crate::motion::{Jerks, Profile};
+use crate::problem::{Design, JerkMode, Objective, Problem, SolverMethod};
+use crate::rope::standards::{self, MIN_D_RATIO};
+use crate::sim::Response;
+use serde::Serialize;
+
+/// Relative width of the bisection bracket for the flight-time jerk bound [-].
+const JERK_BOUND_REL_TOL: f64 = 1e-12;
+/// Weight of the frame-mass tie-break added to a flight-time objective (relative to 1 s) [-]: the trip
+/// time does not depend on the frame mass, and among equal trips the lighter frame is preferred.
+const FLIGHT_TIME_TIE_BREAK_S: f64 = 1e-6;
+
+/// One (rope, count) combination after the search.
+#[derive(Debug, Clone, Serialize)]
+pub struct Candidate {
+    /// Rope id.
+    pub rope: String,
+    /// Rope count.
+    pub rope_count: u32,
+    /// Largest frame mass meeting the required safety factor \[kg\].
+    pub max_frame_mass_kg: f64,
+    /// Why the combination was dropped before simulating, if it was.
+    pub screened_reason: Option<String>,
+    /// Search statistics (absent for a screened combination).
+    pub search: Option<SearchSummary>,
+    /// Final evaluation of its best design at the full model settings.
+    #[serde(skip)]
+    pub evaluation: Option<Evaluation>,
+    /// Position in the ranking (1 = recommended), absent when screened.
+    pub rank: Option<usize>,
+    /// Why it lost to the recommended design (absent for the winner and screened ones).
+    pub why_lost: Option<String>,
+}
+
+/// What the report shows of one combination's search.
+#[derive(Debug, Clone, Serialize)]
+pub struct SearchSummary {
+    /// Distinct evaluations.
+    pub evaluations: usize,
+    /// Global stage status.
+    pub global_status: StageStatus,
+    /// Local stage status.
+    pub local_status: StageStatus,
+    /// Best objective found during the search, and whether that point was feasible.
+    pub objective: f64,
+    /// Feasible at the end of the search.
+    pub feasible: bool,
+    /// `(evaluations, best penalised objective)` convergence history.
+    pub history: Vec<(usize, f64)>,
+}
+
+/// Overall outcome.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveStatus {
+    /// A design meets every constraint.
+    Feasible,
+    /// Nothing meets every constraint; the least-violating design is recommended.
+    Infeasible,
+}
+
+/// The result of `solve`.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// Feasible or not.
+    pub status: SolveStatus,
+    /// Index into `candidates` of the recommended design.
+    pub recommended: usize,
+    /// Responses of the recommended design per case (for CSVs and plots).
+    pub recommended_responses: Vec<Response>,
+    /// Every combination, in design-space order (ropes as listed, then counts ascending).
+    pub candidates: Vec<Candidate>,
+    /// Baseline evaluation and responses, when the problem has a baseline.
+    pub baseline: Option<(Evaluation, Vec<Response>)>,
+    /// Settings the search used.
+    pub search_settings: SearchSettings,
+    /// Total distinct evaluations of the search (final runs not counted).
+    pub evaluations: usize,
+    /// Names of the constraints that bind (margin below 1 % of the limit, or violated) at the
+    /// recommended design.
+    pub binding: Vec<String>,
+}
+
+impl Solution {
+    /// The recommended candidate's evaluation.
+    pub fn recommended_evaluation(&self) -> &Evaluation {
+        self.candidates[self.recommended]
+            .evaluation
+            .as_ref()
+            .expect("the recommended candidate is evaluated")
+    }
+}
+
+/// Why `solve` could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// Every combination was screened out: nothing can be simulated.
+    #[error("no (rope, count) combination can meet the rope rules: {0}")]
+    NothingToSearch(String),
+    /// The search was set up wrongly (a bug, reported as a value).
+    #[error("optimiser: {0}")]
+    Optimizer(String),
+    /// The final evaluation of a design failed.
+    #[error("final evaluation: {0}")]
+    Evaluation(String),
+}
+
+/// Search settings from the problem's `[solver]` table and jerk mode.
+pub fn search_settings(problem: &Problem) -> SearchSettings {
+    let mut s = SearchSettings {
+        seed: problem.solver.seed,
+        ..SearchSettings::default()
+    };
+    if problem.design.jerk_mode == JerkMode::Corners {
+        // Five variables: a larger sample and budget (see the optimiser's module docs).
+        s.particles = 30;
+        s.max_evaluations = 200;
+    }
+    if problem.solver.method == SolverMethod::Grid {
+        s.method = Method::Grid {
+            points_per_axis: problem.solver.grid_points,
+        };
+    }
+    s
+}
+
+/// The design of a combination at the variables `x` (`[frame, jerk]` or `[frame, j1, j2, j3, j4]`).
+pub fn design_at(rope: &str, rope_count: u32, x: &[f64]) -> Design {
+    let jerks = if x.len() == 2 {
+        Jerks::uniform(x[1])
+    } else {
+        Jerks([x[1], x[2], x[3], x[4]])
+    };
+    Design {
+        frame_mass: x[0],
+        rope_count,
+        rope: rope.to_string(),
+        jerks,
+    }
+}
+
+/// The smallest uniform jerk in `[lo, hi]` whose trip meets `limit` [s], if any (bisection on the
+/// monotone flight time).
+fn min_jerk_for_flight_time(problem: &Problem, lo: f64, hi: f64, limit: f64) -> Option<f64> {
+    let t = |j: f64| {
+        Profile::new(
+            problem.hoistway.travel,
+            problem.drive.speed,
+            problem.drive.acceleration,
+            Jerks::uniform(j),
+        )
+        .map(|p| p.flight_time())
+        .unwrap_or(f64::INFINITY)
+    };
+    if t(hi) > limit {
+        return None;
+    }
+    if t(lo) <= limit {
+        return Some(lo);
+    }
+    let (mut a, mut b) = (lo, hi);
+    while (b - a) > JERK_BOUND_REL_TOL * b {
+        let m = 0.5 * (a + b);
+        if t(m) <= limit {
+            b = m;
+        } else {
+            a = m;
+        }
+    }
+    Some(b)
+}
+
+/// Screen the design space: one combination per (rope, count), with exact bounds or a reason.
+pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<f64>) {
+    let d = &problem.design;
+    let corners = d.jerk_mode == JerkMode::Corners;
+    let mut jerk_lo = d.jerk[0];
+    if let (Some(limit), false) = (problem.limits.flight_time, corners) {
+        if let Some(j) = min_jerk_for_flight_time(problem, d.jerk[0], d.jerk[1], limit) {
+            jerk_lo = j;
+        }
+        // Otherwise no jerk meets the limit: keep the bounds, the constraint stays a penalty and the
+        // least-violating design is reported.
+    }
+    let mut combos = Vec::new();
+    let mut max_frames = Vec::new();
+    for rope_id in &d.ropes {
+        let rope = problem.rope(rope_id).expect("validated rope id");
+        for n in d.rope_count[0]..=d.rope_count[1] {
+            let max_frame = standards::max_frame_mass(problem, rope, n);
+            let req = standards::requirement(problem, rope, n);
+            let reason = if req.d_ratio < MIN_D_RATIO {
+                Some(format!(
+                    "D_t/d = {:.1} is below {MIN_D_RATIO} (EN 81-20 5.5.2.3.1)",
+                    req.d_ratio
+                ))
+            } else if max_frame < d.frame_mass[0] {
+                let s = standards::safety_factor(problem, rope, n, d.frame_mass[0]);
+                Some(format!(
+                    "safety factor {s:.2} < required {:.2} even at the lightest frame {:.0} kg (largest admissible frame {max_frame:.0} kg)",
+                    req.required, d.frame_mass[0]
+                ))
+            } else {
+                None
+            };
+            let bounds = reason.is_none().then(|| {
+                let fm_hi = max_frame.min(d.frame_mass[1]);
+                if corners {
+                    Bounds {
+                        lo: vec![d.frame_mass[0], d.jerk[0], d.jerk[0], d.jerk[0], d.jerk[0]],
+                        hi: vec![fm_hi, d.jerk[1], d.jerk[1], d.jerk[1], d.jerk[1]],
+                    }
+                } else {
+                    Bounds {
+                        lo: vec![d.frame_mass[0], jerk_lo],
+                        hi: vec![fm_hi, d.jerk[1]],
+                    }
+                }
+            });
+            combos.push(Combination {
+                rope: rope_id.clone(),
+                rope_count: n,
+                bounds,
+                screened_reason: reason,
+            });
+            max_frames.push(max_frame);
+        }
+    }
+    (combos, max_frames)
+}
+
+/// The optimiser's view of an evaluation: objective and scaled constraints `g <= 0`.
+pub fn outcome_of(problem: &Problem, ev: &Evaluation, bounds: &Bounds) -> Outcome {
+    let mut objective = ev.objective;
+    if problem.objective == Objective::FlightTime {
+        let span = (bounds.hi[0] - bounds.lo[0]).max(f64::MIN_POSITIVE);
+        objective += FLIGHT_TIME_TIE_BREAK_S * (ev.design.frame_mass - bounds.lo[0]) / span;
+    }
+    Outcome {
+        objective,
+        constraints: ev
+            .constraints
+            .iter()
+            .map(|c| (c.name.clone(), c.scaled()))
+            .collect(),
+    }
+}
+
+/// The ride-quality settings used during the search: the report's settings at the lowest admissible
+/// analysis rate, so a simulated signal (500 Hz at the default step) is analysed as it is, unresampled.
+pub fn search_comfort(report: &ComfortSettings) -> ComfortSettings {
+    ComfortSettings {
+        sample_rate_hz: crate::comfort::MIN_SAMPLE_RATE_HZ,
+        ..report.clone()
+    }
+}
+
+/// Run the whole design search. `progress(done, best)` is called as combinations finish.
+pub fn solve(
+    problem: &Problem,
+    comfort: &ComfortSettings,
+    progress: &(dyn Fn(usize, f64) + Sync),
+) -> Result<Solution, SolveError> {
+    let settings = search_settings(problem);
+    let model = problem.model;
+    let (combos, max_frames) = screen(problem);
+    if combos.iter().all(|c| c.bounds.is_none()) {
+        let reasons: Vec<String> = combos
+            .iter()
+            .map(|c| {
+                format!(
+                    "{} x {}: {}",
+                    c.rope_count,
+                    c.rope,
+                    c.screened_reason.as_deref().unwrap_or("")
+                )
+            })
+            .collect();
+        return Err(SolveError::NothingToSearch(reasons.join("; ")));
+    }
+    let fast_comfort = search_comfort(comfort);
+    let fast_comfort = &fast_comfort;
+    let make_eval = |c: &Combination| {
+        let bounds = c.bounds.clone().expect("searched combinations have bounds");
+        let rope = c.rope.clone();
+        let n = c.rope_count;
+        super::FnEvaluator(move |x: &[f64]| {
+            let design = design_at(&rope, n, x);
+            match evaluate(problem, &design, &model, fast_comfort) {
+                Ok((ev, _)) => outcome_of(problem, &ev, &bounds),
+                // A failed simulation is an infeasible point, not a crash.
+                Err(_) => Outcome {
+                    objective: f64::NAN,
+                    constraints: vec![("simulation".into(), f64::INFINITY)],
+                },
+            }
+        })
+    };
+    let results: Vec<Option<SearchResult>> = search_all(&combos, make_eval, &settings, progress)
+        .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+
+    // Final runs of every combination's best design, from scratch.
+    let finals: Vec<Option<(Evaluation, Vec<Response>)>> = {
+        use rayon::prelude::*;
+        combos
+            .par_iter()
+            .zip(results.par_iter())
+            .map(|(c, r)| {
+                r.as_ref().map(|r| {
+                    let design = design_at(&c.rope, c.rope_count, &r.x);
+                    evaluate(problem, &design, &model, comfort)
+                        .map_err(|e| SolveError::Evaluation(e.to_string()))
+                })
+            })
+            .map(|o| o.transpose())
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    // Rank on the final evaluations (identical settings, so identical to the search's numbers).
+    let final_results: Vec<Option<SearchResult>> = results
+        .iter()
+        .zip(&finals)
+        .zip(&combos)
+        .map(|((r, f), c)| match (r, f) {
+            (Some(r), Some((ev, _))) => {
+                let mut r = r.clone();
+                r.outcome = outcome_of(problem, ev, c.bounds.as_ref().expect("searched"));
+                r.feasible = ev.feasible;
+                r.violation = r.outcome.violation();
+                Some(r)
+            }
+            _ => None,
+        })
+        .collect();
+    let order = rank_results(&combos, &final_results, RANK_TIE_REL_TOL);
+    let best = order[0];
+    let (best_ev, best_responses) = finals[best]
+        .clone()
+        .expect("ranked candidates are evaluated");
+    let status = if best_ev.feasible {
+        SolveStatus::Feasible
+    } else {
+        SolveStatus::Infeasible
+    };
+    let mut candidates: Vec<Candidate> = combos
+        .iter()
+        .zip(&results)
+        .zip(&finals)
+        .zip(&max_frames)
+        .map(|(((c, r), f), &mf)| Candidate {
+            rope: c.rope.clone(),
+            rope_count: c.rope_count,
+            max_frame_mass_kg: mf,
+            screened_reason: c.screened_reason.clone(),
+            search: r.as_ref().map(|r| SearchSummary {
+                evaluations: r.evaluations,
+                global_status: r.global_status,
+                local_status: r.local_status,
+                objective: r.outcome.objective,
+                feasible: r.feasible,
+                history: r.history.clone(),
+            }),
+            evaluation: f.as_ref().map(|(ev, _)| ev.clone()),
+            rank: None,
+            why_lost: None,
+        })
+        .collect();
+    for (pos, &i) in order.iter().enumerate() {
+        candidates[i].rank = Some(pos + 1);
+        if i != best {
+            candidates[i].why_lost = Some(why_lost(problem, &candidates[i], &best_ev));
+        }
+    }
+    let binding = best_ev
+        .constraints
+        .iter()
+        .filter(|c| !c.pass || c.margin.abs() <= 0.01 * c.limit.abs().max(1e-12))
+        .map(|c| c.name.clone())
+        .collect();
+    let baseline = match &problem.baseline {
+        Some(b) => Some(
+            evaluate(problem, b, &model, comfort)
+                .map_err(|e| SolveError::Evaluation(format!("baseline: {e}")))?,
+        ),
+        None => None,
+    };
+    let evaluations = results.iter().flatten().map(|r| r.evaluations).sum();
+    Ok(Solution {
+        status,
+        recommended: best,
+        recommended_responses: best_responses,
+        candidates,
+        baseline,
+        search_settings: settings,
+        evaluations,
+        binding,
+    })
+}
+
+/// One sentence on why a candidate lost to the recommended design.
+fn why_lost(problem: &Problem, c: &Candidate, best: &Evaluation) -> String {
+    let Some(ev) = &c.evaluation else {
+        return "not evaluated".into();
+    };
+    if !ev.feasible {
+        let failed: Vec<String> = ev
+            .constraints
+            .iter()
+            .filter(|k| !k.pass)
+            .map(|k| {
+                format!(
+                    "{} {:.4} vs limit {:.4} {}{}",
+                    k.name,
+                    k.value,
+                    k.limit,
+                    k.unit,
+                    k.case
+                        .as_ref()
+                        .map(|c| format!(" ({c})"))
+                        .unwrap_or_default()
+                )
+            })
+            .collect();
+        return format!("infeasible: {}", failed.join("; "));
+    }
+    let unit = super::evaluate::objective_unit(problem.objective);
+    let rel = (ev.objective - best.objective) / best.objective.abs().max(1e-300);
+    if rel.abs() <= RANK_TIE_REL_TOL {
+        format!(
+            "ties on the objective ({:.4} {unit}) but has {} ropes / a {:.0} kg frame (fewer ropes, then lighter frame win ties)",
+            ev.objective, ev.design.rope_count, ev.design.frame_mass
+        )
+    } else {
+        format!(
+            "objective {:.4} {unit} is {:.1} % worse",
+            ev.objective,
+            100.0 * rel
+        )
+    }
+}

@@ -1,0 +1,721 @@
+//! The design report of `solve`: `report.md`, `report.html` (self-contained), `results.json`, SVG plots
+//! and the CSV time series of the recommended design.
+
+use crate::comfort::ComfortSettings;
+use crate::optimize::evaluate::{objective_unit, Evaluation};
+use crate::optimize::solve::{Solution, SolveStatus};
+use crate::problem::{Objective, Problem};
+use crate::report::html::markdown_to_html;
+use crate::report::plot::{heatmap, line_chart, stacked_charts, Chart, Line};
+use crate::report::{series_csv, SCHEMA_VERSION, TOOL_VERSION};
+use crate::sim::Response;
+use serde_json::json;
+use std::fmt::Write as _;
+
+/// Wall-clock split of a solve, reported only when asked (`--timing`): timings differ run to run and
+/// would break the byte-for-byte determinism of the report.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Timing {
+    /// Screening, search (global + local) and final runs together \[s\].
+    pub total_s: f64,
+}
+
+/// Every file of the report, as (file name, contents).
+pub fn render(
+    problem: &Problem,
+    problem_file: &str,
+    sol: &Solution,
+    comfort: &ComfortSettings,
+    timing: Option<Timing>,
+) -> Vec<(String, String)> {
+    let rec = sol.recommended_evaluation();
+    let mut files: Vec<(String, String)> = Vec::new();
+    let mut svgs: Vec<(String, String)> = Vec::new();
+
+    // Plots.
+    let profile = &sol.recommended_responses[0].profile;
+    svgs.push(("profile.svg".into(), profile_plot(profile)));
+    for (i, c) in rec.cases.iter().enumerate() {
+        let r = &sol.recommended_responses[i];
+        let base = sol.baseline.as_ref().map(|(_, resp)| &resp[i]);
+        svgs.push((
+            format!("vibration-{}.svg", c.label),
+            vibration_plot(&c.label, r, base),
+        ));
+    }
+    let gov = governing_case(rec);
+    let r = &sol.recommended_responses[gov];
+    let label = &rec.cases[gov].label;
+    svgs.push((
+        "displacement-tension.svg".into(),
+        disp_tension_plot(label, r),
+    ));
+    svgs.push(("design-space.svg".into(), design_space_plot(problem, sol)));
+    svgs.push(("convergence.svg".into(), convergence_plot(sol)));
+
+    let md = report_md(problem, problem_file, sol, comfort, timing, gov);
+    files.push((
+        "report.html".into(),
+        markdown_to_html(
+            &format!("hoistopt design report: {}", title(problem, problem_file)),
+            &md,
+            &svgs,
+        ),
+    ));
+    files.push(("report.md".into(), md));
+    files.push((
+        "results.json".into(),
+        results_json(problem, problem_file, sol, comfort, timing),
+    ));
+    for (i, c) in rec.cases.iter().enumerate() {
+        files.push((
+            format!("case-{}.csv", c.label),
+            series_csv(&sol.recommended_responses[i].series),
+        ));
+    }
+    files.extend(svgs);
+    files
+}
+
+fn title(problem: &Problem, file: &str) -> String {
+    problem.title.clone().unwrap_or_else(|| file.to_string())
+}
+
+/// Index of the case that governs the vibration constraint (largest p-p).
+fn governing_case(ev: &Evaluation) -> usize {
+    let mut best = 0;
+    for (i, c) in ev.cases.iter().enumerate() {
+        if c.comfort.vibration_pp_max_mps2 > ev.cases[best].comfort.vibration_pp_max_mps2 {
+            best = i;
+        }
+    }
+    best
+}
+
+fn jerks_text(j: &crate::motion::Jerks) -> String {
+    if j.is_uniform() {
+        format!("{:.3} m/s^3", j.0[0])
+    } else {
+        format!(
+            "j1 {:.3}, j2 {:.3}, j3 {:.3}, j4 {:.3} m/s^3",
+            j.0[0], j.0[1], j.0[2], j.0[3]
+        )
+    }
+}
+
+fn objective_name(o: Objective) -> &'static str {
+    match o {
+        Objective::Vibration => "worst-case max peak-to-peak vibration",
+        Objective::FlightTime => "flight time",
+        Objective::MovingMass => "moving mass",
+    }
+}
+
+fn report_md(
+    problem: &Problem,
+    file: &str,
+    sol: &Solution,
+    comfort: &ComfortSettings,
+    timing: Option<Timing>,
+    gov: usize,
+) -> String {
+    let rec = sol.recommended_evaluation();
+    let d = &rec.design;
+    let unit = objective_unit(problem.objective);
+    let mut o = String::new();
+    let _ = writeln!(o, "# Design report: {}\n", title(problem, file));
+    let _ = writeln!(o, "Problem file: `{file}`. hoistopt {TOOL_VERSION}.\n");
+
+    // The recommendation in one sentence.
+    let _ = writeln!(o, "## Recommendation\n");
+    let worst_pp = rec
+        .cases
+        .iter()
+        .map(|c| c.comfort.vibration_pp_max_mps2)
+        .fold(0.0, f64::max);
+    match sol.status {
+        SolveStatus::Feasible => {
+            let _ = writeln!(
+                o,
+                "**Use {} ropes of type {} with a {:.0} kg car frame and jerk {}** (trip {:.2} s): it meets the \
+                 rope safety rules (S = {:.2}, required {:.2}) and every comfort limit in all {} load cases, with a \
+                 worst vibration of {:.3} m/s^2 peak-to-peak (limit {:.2}).\n",
+                d.rope_count,
+                d.rope,
+                d.frame_mass,
+                jerks_text(&d.jerks),
+                rec.flight_time_s,
+                rec.safety.factor,
+                rec.safety.required,
+                rec.cases.len(),
+                worst_pp,
+                problem.limits.vibration_pp
+            );
+        }
+        SolveStatus::Infeasible => {
+            let failed: Vec<String> = rec
+                .constraints
+                .iter()
+                .filter(|c| !c.pass)
+                .map(|c| c.name.clone())
+                .collect();
+            let _ = writeln!(
+                o,
+                "**No design in the design space meets every constraint.** The least-violating design is {} ropes \
+                 of type {} with a {:.0} kg car frame and jerk {}; it violates: **{}**. Relax these limits or widen \
+                 the design space.\n",
+                d.rope_count,
+                d.rope,
+                d.frame_mass,
+                jerks_text(&d.jerks),
+                failed.join(", ")
+            );
+        }
+    }
+    let _ = writeln!(
+        o,
+        "Objective: {} ({unit}). Binding constraints (margin within 1 % of the limit, or violated): {}.\n",
+        objective_name(problem.objective),
+        if sol.binding.is_empty() {
+            "none".to_string()
+        } else {
+            sol.binding.join(", ")
+        }
+    );
+
+    // Design table.
+    let _ = writeln!(o, "## Design\n");
+    let _ = writeln!(o, "| item | value |\n|---|---|");
+    let _ = writeln!(o, "| rope | {} |", d.rope);
+    let rope = problem.rope(&d.rope).expect("evaluated rope");
+    let _ = writeln!(
+        o,
+        "| rope data | d = {:.1} mm, {:.3} kg/m, MBL {:.1} kN, EA {:.2} MN ({}) |",
+        rope.diameter * 1e3,
+        rope.linear_density,
+        rope.breaking_load * 1e-3,
+        rope.axial_stiffness * 1e-6,
+        rope.source
+    );
+    let _ = writeln!(o, "| rope count | {} |", d.rope_count);
+    let _ = writeln!(o, "| car-frame mass | {:.1} kg |", d.frame_mass);
+    let _ = writeln!(o, "| jerk | {} |", jerks_text(&d.jerks));
+    let masses: Vec<String> = rec
+        .cases
+        .iter()
+        .map(|c| format!("{:.1} kg ({})", c.per_rope_mass_kg, c.label))
+        .collect();
+    let _ = writeln!(o, "| suspended mass per rope | {} |", masses.join(", "));
+    let _ = writeln!(o, "| flight time | {:.3} s |", rec.flight_time_s);
+    let _ = writeln!(
+        o,
+        "| moving mass (frame + ropes + compensation) | {:.1} kg |\n",
+        rec.moving_mass_kg
+    );
+
+    // Constraints.
+    let _ = writeln!(o, "## Constraints\n");
+    let _ = writeln!(
+        o,
+        "Worst case governs. Margin = limit - value for a maximum, value - limit for a minimum.\n"
+    );
+    let _ = writeln!(o, "| constraint | value | limit | margin | pass | governing case |\n|---|---|---|---|---|---|");
+    for c in &rec.constraints {
+        let sense = match c.sense {
+            crate::optimize::evaluate::Sense::Max => "<=",
+            crate::optimize::evaluate::Sense::Min => ">=",
+        };
+        let _ = writeln!(
+            o,
+            "| {} | {:.4} {} | {} {:.4} | {:.4} | {} | {} |",
+            c.name,
+            c.value,
+            c.unit,
+            sense,
+            c.limit,
+            c.margin,
+            if c.pass { "pass" } else { "**FAIL**" },
+            c.case.as_deref().unwrap_or("all")
+        );
+    }
+    let _ = writeln!(o);
+
+    // Baseline.
+    if let Some((b, _)) = &sol.baseline {
+        let _ = writeln!(o, "## Comparison with the baseline\n");
+        let _ = writeln!(o, "| quantity | baseline | recommended |\n|---|---|---|");
+        let bd = &b.design;
+        let _ = writeln!(
+            o,
+            "| rope | {} x {} | {} x {} |",
+            bd.rope_count, bd.rope, d.rope_count, d.rope
+        );
+        let _ = writeln!(
+            o,
+            "| frame mass | {:.1} kg | {:.1} kg |",
+            bd.frame_mass, d.frame_mass
+        );
+        let _ = writeln!(
+            o,
+            "| jerk | {} | {} |",
+            jerks_text(&bd.jerks),
+            jerks_text(&d.jerks)
+        );
+        let _ = writeln!(
+            o,
+            "| flight time | {:.3} s | {:.3} s |",
+            b.flight_time_s, rec.flight_time_s
+        );
+        let _ = writeln!(
+            o,
+            "| objective ({}) | {:.4} {unit} | {:.4} {unit} |",
+            objective_name(problem.objective),
+            b.objective,
+            rec.objective
+        );
+        for (name, f) in [
+            (
+                "max p-p vibration",
+                (|c: &crate::optimize::evaluate::CaseResult| c.comfort.vibration_pp_max_mps2)
+                    as fn(&_) -> f64,
+            ),
+            ("A95 p-p vibration", |c| c.comfort.vibration_pp_a95_mps2),
+            ("peak vibration acceleration (unweighted)", |c| {
+                c.peak_accel_vib_mps2
+            }),
+            ("max car acceleration", |c| {
+                c.comfort.accel_max_mps2.max(c.comfort.decel_max_mps2)
+            }),
+        ] {
+            let wb = b.cases.iter().map(f).fold(0.0, f64::max);
+            let wr = rec.cases.iter().map(f).fold(0.0, f64::max);
+            let _ = writeln!(o, "| worst {name} | {wb:.4} m/s^2 | {wr:.4} m/s^2 |");
+        }
+        let _ = writeln!(
+            o,
+            "| safety factor | {:.2} | {:.2} |",
+            b.safety.factor, rec.safety.factor
+        );
+        let _ = writeln!(
+            o,
+            "| moving mass | {:.1} kg | {:.1} kg |",
+            b.moving_mass_kg, rec.moving_mass_kg
+        );
+        let _ = writeln!(
+            o,
+            "| all constraints met | {} | {} |\n",
+            if b.feasible { "yes" } else { "no" },
+            if rec.feasible { "yes" } else { "no" }
+        );
+    }
+
+    // Ranking.
+    let _ = writeln!(o, "## Ranking of the (rope, count) combinations\n");
+    let _ = writeln!(
+        o,
+        "The best design of every combination, final run at full model settings.\n"
+    );
+    let _ = writeln!(o, "| rank | rope | count | frame [kg] | jerk | objective [{unit}] | feasible | why it lost |\n|---|---|---|---|---|---|---|---|");
+    let mut ranked: Vec<&crate::optimize::solve::Candidate> =
+        sol.candidates.iter().filter(|c| c.rank.is_some()).collect();
+    ranked.sort_by_key(|c| c.rank);
+    for c in &ranked {
+        let ev = c
+            .evaluation
+            .as_ref()
+            .expect("ranked candidates are evaluated");
+        let _ = writeln!(
+            o,
+            "| {} | {} | {} | {:.1} | {} | {:.4} | {} | {} |",
+            c.rank.unwrap_or(0),
+            c.rope,
+            c.rope_count,
+            ev.design.frame_mass,
+            jerks_text(&ev.design.jerks),
+            ev.objective,
+            if ev.feasible { "yes" } else { "no" },
+            c.why_lost.as_deref().unwrap_or("**recommended**")
+        );
+    }
+    let screened: Vec<_> = sol
+        .candidates
+        .iter()
+        .filter(|c| c.screened_reason.is_some())
+        .collect();
+    if !screened.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nDropped before simulating (rope rules alone rule them out):\n"
+        );
+        for c in screened {
+            let _ = writeln!(
+                o,
+                "- {} x {}: {}",
+                c.rope_count,
+                c.rope,
+                c.screened_reason.as_deref().unwrap_or("")
+            );
+        }
+    }
+    let _ = writeln!(o, "\n![Design-space map](design-space.svg)\n");
+
+    // Ride quality.
+    let _ = writeln!(o, "## Ride quality per case\n");
+    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s^2] | p-p A95 [m/s^2] | p-p max whole trip [m/s^2] | accel max / A95 [m/s^2] | decel max / A95 [m/s^2] | jerk max [m/s^3] | v max / V95 [m/s] | peak a_vib [m/s^2] | peak d_dyn [mm] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for c in &rec.cases {
+        let m = &c.comfort;
+        let _ = writeln!(
+            o,
+            "| {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.4} | {:.3} | {} |",
+            c.label,
+            c.per_rope_mass_kg,
+            m.vibration_pp_max_mps2,
+            m.vibration_pp_a95_mps2,
+            m.vibration_pp_max_trip_mps2,
+            m.accel_max_mps2,
+            m.accel_a95_mps2,
+            m.decel_max_mps2,
+            m.decel_a95_mps2,
+            m.jerk_max_mps3,
+            m.velocity_max_mps,
+            m.v95_mps,
+            c.peak_accel_vib_mps2,
+            c.peak_disp_dyn_m * 1e3,
+            if m.checks.iter().all(|k| k.pass) { "pass" } else { "**FAIL**" }
+        );
+    }
+    let _ = writeln!(
+        o,
+        "\nVibration: ISO 2631-1 Wk-weighted car vibration acceleration, peak-to-peak of adjacent half-cycle \
+         peaks over the constant-acceleration regions (zero-jerk phases including cruise); A95 = 95th percentile \
+         (nearest rank). Acceleration: 10 Hz low-pass of the car acceleration. See the README for the whole \
+         processing chain and which details are hoistopt's own choices.\n"
+    );
+    for c in &rec.cases {
+        let _ = writeln!(
+            o,
+            "![Vibration acceleration, {}](vibration-{}.svg)\n",
+            c.label, c.label
+        );
+    }
+
+    // Safety.
+    let s = &rec.safety;
+    let _ = writeln!(o, "## Rope safety (EN 81-20 5.5.2.2, EN 81-50 5.12)\n");
+    let _ = writeln!(o, "| figure | value |\n|---|---|");
+    let _ = writeln!(
+        o,
+        "| actual safety factor S = MBL / T_static | {:.3} |",
+        s.factor
+    );
+    let _ = writeln!(o, "| required | {:.3} |", s.required);
+    let _ = writeln!(
+        o,
+        "| S_min (EN 81-20: 16 for 2 ropes, 12 for 3 or more) | {:.0} |",
+        s.s_min
+    );
+    let _ = writeln!(o, "| S_f (EN 81-50 5.12) | {:.3} |", s.s_f);
+    let _ = writeln!(o, "| N_equiv | {:.3} |", s.n_equiv);
+    let _ = writeln!(o, "| D_t / d (at least 40) | {:.1} |", s.d_ratio);
+    let _ = writeln!(
+        o,
+        "| dynamic margin MBL / max simulated tension | {} |",
+        s.dynamic_factor.map_or("-".into(), |x| format!("{x:.3}"))
+    );
+    let _ = writeln!(
+        o,
+        "| smallest simulated rope tension | {} |",
+        s.min_tension_n
+            .map_or("-".into(), |x| format!("{:.1} N", x))
+    );
+    let _ = writeln!(
+        o,
+        "| largest admissible frame mass | {:.1} kg |",
+        s.max_frame_mass_kg
+    );
+    let _ = writeln!(
+        o,
+        "| verdict | {} |\n",
+        if s.pass {
+            "pass".to_string()
+        } else {
+            format!("**FAIL**: {}", s.failures.join("; "))
+        }
+    );
+    let _ = writeln!(
+        o,
+        "T_static is the static force in one rope with the car at the bottom landing carrying rated load: \
+         g ((cabin + frame + rated load) / n + rho_c l_pit) + F / n + rho g (l_top + H).\n"
+    );
+
+    // Plots.
+    let _ = writeln!(o, "## Motion and dynamics of the recommended design\n");
+    let _ = writeln!(o, "![Motion profile](profile.svg)\n");
+    let _ = writeln!(
+        o,
+        "Governing case {} (largest p-p vibration):\n\n![Dynamic displacement and sheave tension](displacement-tension.svg)\n",
+        rec.cases[gov].label
+    );
+    let _ = writeln!(o, "![Optimiser convergence](convergence.svg)\n");
+
+    // Reproduce.
+    let _ = writeln!(o, "## Settings (to reproduce)\n");
+    let m = &problem.model;
+    let _ = writeln!(o, "- command: `hoistopt solve {file}`");
+    let _ = writeln!(
+        o,
+        "- model: {} Galerkin modes, time step {} s, settling tail {} s, generalised-alpha rho_inf {}",
+        m.modes,
+        m.time_step,
+        m.tail,
+        crate::sim::DEFAULT_RHO_INF
+    );
+    let ss = &sol.search_settings;
+    let _ = writeln!(
+        o,
+        "- optimiser: {:?}, seed {}, {} sample points, {} Nelder-Mead starts x {} iterations, {} SQP iterations, at most {} evaluations per combination; {} evaluations in all",
+        ss.method, ss.seed, ss.particles, ss.starts, ss.iterations, ss.local_iterations, ss.max_evaluations, sol.evaluations
+    );
+    let _ = writeln!(
+        o,
+        "- ride quality: analysis rate {} Hz, acceleration low-pass {} Hz (order {}), jerk low-pass {} Hz, percentile {} (nearest rank)",
+        comfort.sample_rate_hz, comfort.accel_lowpass_hz, comfort.accel_lowpass_order, comfort.jerk_lowpass_hz, comfort.percentile
+    );
+    if let Some(t) = timing {
+        let _ = writeln!(o, "- wall time: {:.2} s", t.total_s);
+    }
+    let _ = writeln!(o);
+
+    // Assumptions.
+    let _ = writeln!(o, "## Model assumptions\n");
+    for a in [
+        "1:1 roping, traction drive; only the car-side rope span is modelled, per rope (every car-side mass, force and damper divided by the rope count).",
+        "Rigid sheave whose surface follows the commanded jerk-limited profile exactly (no creep, slip or drive compliance).",
+        "Rigid car (cabin + frame + load) at the lower end of the span; the hanging compensation rope moves with the car and adds to its mass; the tension device pulls with a constant force.",
+        "Linear-elastic rope with Kelvin-Voigt internal damping; optional viscous car damper relative to the commanded motion.",
+        "Axially moving string, Galerkin discretisation (phi_1 = xi, phi_k+1 = sin(k pi xi)), generalised-alpha time integration.",
+        "Rope figures of the built-in catalogue are typical values: check them against the supplier's datasheet before signing off.",
+    ] {
+        let _ = writeln!(o, "- {a}");
+    }
+    o
+}
+
+fn results_json(
+    problem: &Problem,
+    file: &str,
+    sol: &Solution,
+    comfort: &ComfortSettings,
+    timing: Option<Timing>,
+) -> String {
+    let rec = sol.recommended_evaluation();
+    let candidates: Vec<_> = sol
+        .candidates
+        .iter()
+        .map(|c| {
+            json!({
+                "rope": c.rope,
+                "rope_count": c.rope_count,
+                "max_frame_mass_kg": c.max_frame_mass_kg,
+                "screened_reason": c.screened_reason,
+                "rank": c.rank,
+                "why_lost": c.why_lost,
+                "design": c.evaluation.as_ref().map(|e| &e.design),
+                "objective": c.evaluation.as_ref().map(|e| e.objective),
+                "feasible": c.evaluation.as_ref().map(|e| e.feasible),
+                "flight_time_s": c.evaluation.as_ref().map(|e| e.flight_time_s),
+                "search": c.search,
+            })
+        })
+        .collect();
+    let doc = json!({
+        "schema_version": SCHEMA_VERSION,
+        "tool_version": TOOL_VERSION,
+        "problem_file": file,
+        "problem": problem,
+        "status": sol.status,
+        "objective": problem.objective,
+        "recommended": rec,
+        "constraints": rec.constraints,
+        "binding": sol.binding,
+        "candidates": candidates,
+        "baseline": sol.baseline.as_ref().map(|(e, _)| e),
+        "optimizer": {
+            "method": sol.search_settings.method,
+            "seed": sol.search_settings.seed,
+            "settings": sol.search_settings,
+            "evaluations": sol.evaluations,
+            "stage_statuses": sol.candidates.iter().filter_map(|c| c.search.as_ref().map(|s| json!({
+                "rope": c.rope, "rope_count": c.rope_count,
+                "global": s.global_status, "local": s.local_status, "evaluations": s.evaluations,
+            }))).collect::<Vec<_>>(),
+            "wall_time_s": timing.map(|t| t.total_s),
+        },
+        "model": problem.model,
+        "comfort_settings": comfort,
+    });
+    serde_json::to_string_pretty(&doc).expect("serialisable") + "\n"
+}
+
+fn profile_plot(p: &crate::motion::Profile) -> String {
+    let n = 1000;
+    let t_end = p.flight_time();
+    let t: Vec<f64> = (0..=n).map(|i| t_end * i as f64 / n as f64).collect();
+    let k: Vec<_> = t.iter().map(|&ti| p.state(ti)).collect();
+    let s: Vec<f64> = k.iter().map(|x| x.s).collect();
+    let v: Vec<f64> = k.iter().map(|x| x.v).collect();
+    let a: Vec<f64> = k.iter().map(|x| x.a).collect();
+    let j: Vec<f64> = k.iter().map(|x| x.j).collect();
+    fn mk<'a>(title: &str, y_label: &str, t: &'a [f64], y: &'a [f64]) -> Chart<'a> {
+        Chart {
+            title: title.into(),
+            x_label: "t [s]".into(),
+            y_label: y_label.into(),
+            lines: vec![Line {
+                label: title.into(),
+                x: t,
+                y,
+                dashed: false,
+            }],
+            width: 900,
+            height: 220,
+        }
+    }
+    stacked_charts(
+        "Motion profile of the recommended design (along the travel)",
+        &[
+            mk("travel", "s [m]", &t, &s),
+            mk("velocity", "v [m/s]", &t, &v),
+            mk("acceleration", "a [m/s^2]", &t, &a),
+            mk("jerk", "j [m/s^3]", &t, &j),
+        ],
+    )
+}
+
+fn vibration_plot(label: &str, rec: &Response, base: Option<&Response>) -> String {
+    let mut lines = vec![Line {
+        label: "recommended".into(),
+        x: &rec.series.t,
+        y: &rec.series.car_accel_vib,
+        dashed: false,
+    }];
+    if let Some(b) = base {
+        lines.push(Line {
+            label: "baseline".into(),
+            x: &b.series.t,
+            y: &b.series.car_accel_vib,
+            dashed: true,
+        });
+    }
+    line_chart(&Chart {
+        title: format!("Car vibration acceleration (unweighted), case {label}"),
+        x_label: "t [s]".into(),
+        y_label: "a_vib [m/s^2]".into(),
+        lines,
+        width: 900,
+        height: 380,
+    })
+}
+
+fn disp_tension_plot(label: &str, r: &Response) -> String {
+    let d_mm: Vec<f64> = r.series.disp_dyn.iter().map(|d| d * 1e3).collect();
+    let t_kn: Vec<f64> = r.series.tension_sheave.iter().map(|t| t * 1e-3).collect();
+    stacked_charts(
+        &format!("Governing case {label}"),
+        &[
+            Chart {
+                title: "dynamic displacement of the car".into(),
+                x_label: "t [s]".into(),
+                y_label: "d_dyn [mm]".into(),
+                lines: vec![Line {
+                    label: "d_dyn".into(),
+                    x: &r.series.t,
+                    y: &d_mm,
+                    dashed: false,
+                }],
+                width: 900,
+                height: 260,
+            },
+            Chart {
+                title: "rope tension at the sheave, per rope".into(),
+                x_label: "t [s]".into(),
+                y_label: "N(0,t) [kN]".into(),
+                lines: vec![Line {
+                    label: "tension".into(),
+                    x: &r.series.t,
+                    y: &t_kn,
+                    dashed: false,
+                }],
+                width: 900,
+                height: 260,
+            },
+        ],
+    )
+}
+
+fn design_space_plot(problem: &Problem, sol: &Solution) -> String {
+    let d = &problem.design;
+    let counts: Vec<u32> = (d.rope_count[0]..=d.rope_count[1]).collect();
+    let x_labels: Vec<String> = counts.iter().map(|n| format!("{n} ropes")).collect();
+    let y_labels: Vec<String> = d.ropes.clone();
+    let values: Vec<Vec<Option<f64>>> = d
+        .ropes
+        .iter()
+        .map(|r| {
+            counts
+                .iter()
+                .map(|&n| {
+                    sol.candidates
+                        .iter()
+                        .find(|c| &c.rope == r && c.rope_count == n)
+                        .and_then(|c| c.evaluation.as_ref())
+                        .filter(|e| e.feasible)
+                        .map(|e| e.objective)
+                })
+                .collect()
+        })
+        .collect();
+    heatmap(
+        &format!(
+            "Best feasible {} per combination [{}] (grey: infeasible or screened)",
+            objective_name(problem.objective),
+            objective_unit(problem.objective)
+        ),
+        &x_labels,
+        &y_labels,
+        &values,
+        objective_unit(problem.objective),
+    )
+}
+
+fn convergence_plot(sol: &Solution) -> String {
+    let hist: Vec<(String, Vec<f64>, Vec<f64>)> = sol
+        .candidates
+        .iter()
+        .filter_map(|c| {
+            c.search.as_ref().map(|s| {
+                (
+                    format!("{} x {}", c.rope_count, c.rope),
+                    s.history.iter().map(|h| h.0 as f64).collect(),
+                    s.history.iter().map(|h| h.1).collect(),
+                )
+            })
+        })
+        .collect();
+    line_chart(&Chart {
+        title: "Optimiser convergence: best penalised objective per combination".into(),
+        x_label: "evaluations".into(),
+        y_label: "penalised objective".into(),
+        lines: hist
+            .iter()
+            .map(|(l, x, y)| Line {
+                label: l.clone(),
+                x,
+                y,
+                dashed: false,
+            })
+            .collect(),
+        width: 900,
+        height: 420,
+    })
+}
