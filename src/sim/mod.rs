@@ -50,15 +50,21 @@
 //! Galerkin system satisfies exactly: `N(l) = m_e (g − a − q̈_1) + F − c_car q̇_1`. The rope is
 //! reported slack ([`Summary::slack`]) when either end tension drops below zero at any step.
 //!
-//! # Step and mode rule (applied by [`simulate`])
+//! # Automatic step rule (applied by [`simulate`])
 //!
-//! [`simulate`] runs with `N_eff = max(N, N_min)` modes and step
-//! `h_eff = min(time_step, T_1,min / STEPS_PER_PERIOD)` ([`effective_settings`]), where `T_1,min` is
-//! the shortest first-mode period of the trip — the period at the shortest span `l_top`, from the
-//! generalised eigenproblem ([`modal_frequencies`]) — and [`STEPS_PER_PERIOD`] is chosen so that the
-//! generalised-α period error `≈ (ω h)²/12` stays below 0.2 %, and [`MIN_MODES`]… see
-//! [`effective_settings`] for the derivation and figures. [`simulate_system`] uses the settings
-//! exactly as given (for tests and benchmarks).
+//! [`simulate`] keeps the requested modes (`N = 8` changes no peak by more than 0.01 % against
+//! `N = 16..24` on spans 3–500 m) but may shorten the step ([`effective_settings`]): the first mode
+//! at the shortest span `l_top` has the highest first-mode frequency `ω_1` of the trip, and the
+//! generalised-α phase drift `ω_1³ h² T_ring / 12` over the time `T_ring` the vibration rings (the whole
+//! trip if undamped, `3 / (ζ_1 ω_1)` if damped) is bounded by [`PHASE_TOL_RAD`]; at least
+//! [`STEPS_PER_PERIOD`] steps per first period. Measured against converged runs (`N = 24`,
+//! `h = 1.25e-4 s`): with a rope loss time of 3 ms the default `N = 8, h = 0.002 s` is within 0.25 % on
+//! the peak vibration acceleration and the `d_dyn` history for spans 3–500 m and 6–10 m/s, and the rule
+//! leaves the step alone; undamped up trips need the shorter step (seed: 8.7 % history error at 0.002 s).
+//! Known limit: on *undamped* up trips with long travel (≈ 500 m) the higher rope modes, excited at the
+//! bottom and pumped by the shortening span, dominate the peak car acceleration near the top at
+//! hundreds of hertz; resolving them needs steps of ~1e-4 s, which this rule does not impose.
+//! [`simulate_system`] uses the settings exactly as given (for tests and benchmarks).
 
 pub mod assembly;
 pub mod basis;
@@ -317,27 +323,63 @@ impl From<MotionError> for SimError {
     }
 }
 
-/// Steps per shortest first-mode period in the automatic step rule of [`simulate`] [-].
-pub const STEPS_PER_PERIOD: f64 = 50.0;
+/// Fewest steps per shortest first-mode period in the automatic step rule [-] (keeps the
+/// generalised-α period error `(ω h)²/12` below 0.1 %).
+pub const STEPS_PER_PERIOD: f64 = 80.0;
 
-/// Fewest modes [`simulate`] uses [-].
-pub const MIN_MODES: usize = 8;
+/// Accumulated first-mode phase error allowed by the automatic step rule [rad]. Calibrated on the
+/// undamped seed up trip (the worst case: the vibration rings for the whole trip while the span, and so
+/// the frequency, is smallest near the end), where it keeps the `d_dyn` history within about 1 % of a
+/// converged run (`h = 0.002` gives 8.7 %, `h = 0.001` 2.2 %, error ∝ h²).
+pub const PHASE_TOL_RAD: f64 = 0.1;
 
-/// The settings [`simulate`] actually runs with (see the module doc): modes `max(N, MIN_MODES)`
-/// capped at [`MAX_MODES`], step `min(time_step, T_1(l_top) / STEPS_PER_PERIOD)` with `T_1` the first
-/// natural period at the shortest span. Falls back to the given step if the eigenproblem fails.
-pub fn effective_settings(sys: &RopeSystem, settings: &ModelSettings) -> ModelSettings {
-    let modes = settings.modes.clamp(MIN_MODES, MAX_MODES);
+/// Number of e-folding times after which a damped free vibration is considered gone [-].
+pub const RING_DECAYS: f64 = 3.0;
+
+/// Smallest step the automatic rule may choose, as a fraction of the requested step [-] (bounds the
+/// cost for extreme, undamped, very stiff short spans).
+pub const MIN_STEP_FRACTION: f64 = 1.0 / 32.0;
+
+/// The settings [`simulate`] actually runs with. Modes are kept; the step is
+///
+/// ```text
+/// h = max(time_step / 32, min(time_step, T_1 / STEPS_PER_PERIOD, sqrt(12 PHASE_TOL / (ω_1³ T_ring))))
+/// ```
+///
+/// with `ω_1 = 2π / T_1` the first natural frequency at the shortest span `l_top` (the highest first-mode
+/// frequency of the trip, [`modal_frequencies`]) and `T_ring = min(T + tail, RING_DECAYS / (ζ_1 ω_1))`
+/// the time a free vibration rings, `ζ_1 = eta ω_1 / 2 + c_car / (2 m_e ω_1)` the first-mode damping
+/// ratio (Kelvin–Voigt: `c/k = eta`). Derivation: the generalised-α discrete frequency is
+/// `ω (1 − O((ω h)²/12))`, so the phase drifts by `Φ ≈ ω³ h² T_ring / 12` over the ringing time; bounding
+/// `Φ ≤ PHASE_TOL_RAD` bounds the error of the displacement history. With a few milliseconds of rope
+/// loss time the rule keeps the default `0.002 s` (ringing is short); undamped short spans get
+/// smaller steps. Falls back to `time_step` if the eigenproblem fails.
+pub fn effective_settings(
+    sys: &RopeSystem,
+    profile: &Profile,
+    settings: &ModelSettings,
+) -> ModelSettings {
     let mut h = settings.time_step;
-    if let Some(w) = modal_frequencies(sys, sys.l_top, modes) {
+    if let Some(w) = modal_frequencies(sys, sys.l_top, settings.modes.clamp(1, MAX_MODES)) {
         let w1 = w[0];
         if w1.is_finite() && w1 > 0.0 {
             let t1 = 2.0 * std::f64::consts::PI / w1;
-            h = h.min(t1 / STEPS_PER_PERIOD);
+            let zeta = sys.eta * w1 / 2.0 + sys.c_car / (2.0 * sys.m_e(sys.l_top) * w1);
+            let total = profile.flight_time() + settings.tail;
+            let ring = if zeta > 0.0 {
+                total.min(RING_DECAYS / (zeta * w1))
+            } else {
+                total
+            };
+            let h_phase = (12.0 * PHASE_TOL_RAD / (w1.powi(3) * ring)).sqrt();
+            h = h
+                .min(t1 / STEPS_PER_PERIOD)
+                .min(h_phase)
+                .max(settings.time_step * MIN_STEP_FRACTION);
         }
     }
     ModelSettings {
-        modes,
+        modes: settings.modes,
         time_step: h,
         tail: settings.tail,
     }
@@ -359,7 +401,7 @@ pub fn simulate(
         problem.drive.acceleration,
         design.jerks,
     )?;
-    let eff = effective_settings(&sys, settings);
+    let eff = effective_settings(&sys, &profile, settings);
     simulate_system(&sys, &profile, case.direction, &eff, DEFAULT_RHO_INF)
 }
 
