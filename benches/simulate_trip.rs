@@ -2,7 +2,12 @@
 //! generalised-α step for N = 4, 8, 16, 32 modes (`step_cost`).
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
-use hoistopt::sim::{GenAlpha, Integrator, RopeSystem, SpanState, DEFAULT_RHO_INF};
+use hoistopt::motion::{Jerks, Profile};
+use hoistopt::problem::{ModelSettings, TravelDirection};
+use hoistopt::sim::{
+    effective_settings, simulate_system, GenAlpha, Integrator, RopeSystem, SpanState,
+    DEFAULT_RHO_INF,
+};
 
 /// The seed-like per-rope system of the verification tests (108 m travel, 390 kg per rope).
 fn seed_system() -> RopeSystem {
@@ -18,6 +23,27 @@ fn seed_system() -> RopeSystem {
         f: 500.0,
         c_car: 0.0,
     }
+}
+
+fn simulate_trip(c: &mut Criterion) {
+    // The seed trip: 108 m, 6 m/s, 1 m/s², 0.5 m/s³ (26 s) plus the 2 s default tail, N = 8, h = 0.002 s
+    // (the automatic step rule keeps 0.002 s for this damped system).
+    let sys = seed_system();
+    let profile = Profile::new(108.0, 6.0, 1.0, Jerks::uniform(0.5)).unwrap();
+    let settings = effective_settings(&sys, &profile, &ModelSettings::default());
+    c.bench_function("simulate_trip", |b| {
+        b.iter(|| {
+            let r = simulate_system(
+                black_box(&sys),
+                &profile,
+                TravelDirection::Up,
+                &settings,
+                DEFAULT_RHO_INF,
+            )
+            .unwrap();
+            black_box(r.summary.peak_accel_vib)
+        })
+    });
 }
 
 fn step_cost(c: &mut Criterion) {
@@ -44,5 +70,5 @@ fn step_cost(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, step_cost);
+criterion_group!(benches, simulate_trip, step_cost);
 criterion_main!(benches);

@@ -440,9 +440,8 @@ fn check_inputs(
             sys.travel
         )));
     }
-    GenAlpha::chung_hulbert(rho_inf).ok_or_else(|| {
-        SimError::InvalidSettings(format!("rho_inf = {rho_inf}: must be in [0, 1]"))
-    })
+    GenAlpha::chung_hulbert(rho_inf)
+        .ok_or_else(|| SimError::InvalidSettings(format!("rho_inf = {rho_inf}: must be in [0, 1]")))
 }
 
 /// Number of steps to cover `[0, T + tail]` with step `h` (the last sample is at or just past the end).
