@@ -13,6 +13,9 @@
 //! f = rho l (g − a) b + (m_e (g − a) + F) e
 //! ```
 
+// Index loops mirror the matrix formulas (j: row / weighting function, i: column / trial function).
+#![allow(clippy::needless_range_loop)]
+
 use super::basis::{composite_rule, ddphi, dphi, phi};
 use super::RopeSystem;
 use crate::problem::G;
@@ -20,7 +23,7 @@ use crate::problem::G;
 /// Span kinematics in the x-down frame of model.md §2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpanState {
-    /// Unstretched span sheave → car `l` [m].
+    /// Unstretched span sheave → car `l` \[m\].
     pub l: f64,
     /// `v = dl/dt` [m/s] (negative on an up trip).
     pub v: f64,
@@ -149,13 +152,13 @@ impl Galerkin {
 pub struct Assembled {
     /// Number of modes.
     pub n: usize,
-    /// Mass matrix [kg].
+    /// Mass matrix \[kg\].
     pub m: Vec<f64>,
     /// Damping and gyroscopic matrix [N·s/m].
     pub c: Vec<f64>,
     /// Stiffness matrix [N/m].
     pub k: Vec<f64>,
-    /// Load vector [N].
+    /// Load vector \[N\].
     pub f: Vec<f64>,
 }
 
@@ -185,7 +188,7 @@ pub fn solve_in_place(n: usize, mat: &mut [f64], rhs: &mut [f64]) -> bool {
                 piv = r;
             }
         }
-        if !(best > tiny) {
+        if best.is_nan() || best <= tiny {
             return false;
         }
         if piv != col {
@@ -258,7 +261,7 @@ mod tests {
     const MATRIX_TOL: f64 = 1e-10;
 
     fn sign(k: usize) -> f64 {
-        if k % 2 == 0 {
+        if k.is_multiple_of(2) {
             1.0
         } else {
             -1.0

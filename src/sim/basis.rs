@@ -77,7 +77,7 @@ const POINTS_PER_PANEL: usize = 12;
 
 /// Composite Gauss–Legendre rule on `[0, 1]`: nodes and weights.
 ///
-/// `panels` panels of [`POINTS_PER_PANEL`] points each. The integrands of the Galerkin matrices are
+/// `panels` panels of `POINTS_PER_PANEL` (12) points each. The integrands of the Galerkin matrices are
 /// products of polynomials of degree ≤ 2 with `sin`/`cos` of frequency up to `2 (N−1) π`; with
 /// `panels ≥ N` every panel holds at most one period of the fastest factor, on which a 12-point rule is
 /// accurate to about machine precision (its error term scales as `(π / panels)^24 / 24!`).

@@ -37,6 +37,9 @@
 //! Gaussian elimination with partial pivoting on preallocated buffers; the effective matrix is a
 //! scalar-weighted sum of the constant Galerkin arrays (no allocation, no quadrature in the loop).
 
+// Index loops mirror the matrix formulas (j: row / weighting function, i: column / trial function).
+#![allow(clippy::needless_range_loop)]
+
 use super::assembly::{solve_in_place, Galerkin, SpanState};
 use super::RopeSystem;
 use crate::problem::G;
@@ -129,9 +132,9 @@ pub struct Integrator {
     g: Galerkin,
     /// Scheme parameters.
     p: GenAlpha,
-    /// Time step `h` [s].
+    /// Time step `h` \[s\].
     h: f64,
-    /// Generalised coordinates `q` [m].
+    /// Generalised coordinates `q` \[m\].
     q: Vec<f64>,
     /// `q̇` [m/s].
     qd: Vec<f64>,
@@ -143,7 +146,7 @@ pub struct Integrator {
     jeff: Vec<f64>,
     /// Right-hand side / solution buffer.
     rhs: Vec<f64>,
-    /// Predicted displacement `q*` [m].
+    /// Predicted displacement `q*` \[m\].
     dpred: Vec<f64>,
     /// Predicted velocity `q̇*` [m/s].
     vpred: Vec<f64>,
@@ -153,7 +156,7 @@ pub struct Integrator {
 
 impl Integrator {
     /// A new integrator at `q = q̇ = q̈ = 0` (call [`Integrator::set_static`] or
-    /// [`Integrator::set_state`] next). `n ≥ 1` modes, step `h > 0` [s].
+    /// [`Integrator::set_state`] next). `n ≥ 1` modes, step `h > 0` \[s\].
     pub fn new(sys: &RopeSystem, n: usize, h: f64, p: GenAlpha) -> Integrator {
         let z = vec![0.0; n];
         Integrator {
@@ -183,7 +186,7 @@ impl Integrator {
         &self.g
     }
 
-    /// Generalised coordinates `q` [m] (`q_1` is the car's elastic displacement, x down).
+    /// Generalised coordinates `q` \[m\] (`q_1` is the car's elastic displacement, x down).
     pub fn q(&self) -> &[f64] {
         &self.q
     }
@@ -257,14 +260,14 @@ impl Integrator {
         step_dispatch(&self.g, &self.sys, &self.p, self.h, st, buf)
     }
 
-    /// Rope tension at the sheave `N(0, t)` [N] for the current state at span state `st`:
+    /// Rope tension at the sheave `N(0, t)` \[N\] for the current state at span state `st`:
     /// `(EA / l) [ p·q + eta (p·q̇ − (v / l) p·q) ]` with `p_i = φ_i'(0)` (see the module doc of
     /// [`crate::sim`] for the derivation).
     pub fn sheave_tension(&self, st: SpanState) -> f64 {
         sheave_tension(&self.g, &self.sys, st, &self.q, &self.qd)
     }
 
-    /// Rope tension at the car `N(l, t)` [N] from the car condition of model.md §3:
+    /// Rope tension at the car `N(l, t)` \[N\] from the car condition of model.md §3:
     /// `m_e (g − a − q̈_1) + F − c_car q̇_1`.
     pub fn car_tension(&self, st: SpanState) -> f64 {
         car_tension(&self.sys, st, &self.qd, &self.qdd)

@@ -66,6 +66,9 @@
 //! hundreds of hertz; resolving them needs steps of ~1e-4 s, which this rule does not impose.
 //! [`simulate_system`] uses the settings exactly as given (for tests and benchmarks).
 
+// Index loops mirror the matrix formulas (j: row / weighting function, i: column / trial function).
+#![allow(clippy::needless_range_loop)]
+
 pub mod assembly;
 pub mod basis;
 pub mod integrator;
@@ -85,23 +88,23 @@ pub const MAX_MODES: usize = 32;
 /// Per-rope physical parameters of model.md §1 (every car-side quantity divided by the rope count).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RopeSystem {
-    /// Suspended car mass per rope `m` = (cabin + frame + load) / n [kg].
+    /// Suspended car mass per rope `m` = (cabin + frame + load) / n \[kg\].
     pub m: f64,
     /// Rope linear density `rho` [kg/m].
     pub rho: f64,
-    /// Rope axial stiffness `EA` [N].
+    /// Rope axial stiffness `EA` \[N\].
     pub ea: f64,
-    /// Kelvin–Voigt loss time `eta` [s].
+    /// Kelvin–Voigt loss time `eta` \[s\].
     pub eta: f64,
     /// Compensation linear density per hoist rope `rho_c = mass_ratio · rho` [kg/m].
     pub rho_c: f64,
-    /// Travel `H` [m].
+    /// Travel `H` \[m\].
     pub travel: f64,
-    /// Unstretched span sheave → car with the car at the top landing `l_top` [m].
+    /// Unstretched span sheave → car with the car at the top landing `l_top` \[m\].
     pub l_top: f64,
-    /// Compensation rope hanging below the car with the car at the bottom landing `l_pit` [m].
+    /// Compensation rope hanging below the car with the car at the bottom landing `l_pit` \[m\].
     pub l_pit: f64,
-    /// Tension-device pull per rope `F` [N].
+    /// Tension-device pull per rope `F` \[N\].
     pub f: f64,
     /// Car damper per rope `c_car` [N·s/m].
     pub c_car: f64,
@@ -140,12 +143,12 @@ impl RopeSystem {
         Ok(sys)
     }
 
-    /// Effective car mass per rope `m_e = m + rho_c (l_pit + l_top + H − l)` at span `l` [m], in [kg].
+    /// Effective car mass per rope `m_e = m + rho_c (l_pit + l_top + H − l)` at span `l` \[m\], in \[kg\].
     pub fn m_e(&self, l: f64) -> f64 {
         self.m + self.rho_c * (self.l_pit + self.l_top + self.travel - l)
     }
 
-    /// Longest span `l_top + H` (car at the bottom landing) [m].
+    /// Longest span `l_top + H` (car at the bottom landing) \[m\].
     pub fn l_bottom(&self) -> f64 {
         self.l_top + self.travel
     }
@@ -199,7 +202,7 @@ impl RopeSystem {
         }
     }
 
-    /// Quasi-static stretch `δ_qs = [(m_e (g − a) + F) l + rho (g − a) l²/2] / EA` [m] (model.md §5).
+    /// Quasi-static stretch `δ_qs = [(m_e (g − a) + F) l + rho (g − a) l²/2] / EA` \[m\] (model.md §5).
     pub fn quasi_static_stretch(&self, st: SpanState) -> f64 {
         let SpanState { l, a, .. } = st;
         ((self.m_e(l) * (G - a) + self.f) * l + self.rho * (G - a) * l * l / 2.0) / self.ea
@@ -209,11 +212,11 @@ impl RopeSystem {
 /// Time series of one simulated case, sampled every step (index 0 is the initial static state).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Series {
-    /// Time from departure `t` [s].
+    /// Time from departure `t` \[s\].
     pub t: Vec<f64>,
-    /// Commanded travel from the start landing `s` [m].
+    /// Commanded travel from the start landing `s` \[m\].
     pub travel: Vec<f64>,
-    /// Unstretched span sheave → car `l` [m].
+    /// Unstretched span sheave → car `l` \[m\].
     pub span: Vec<f64>,
     /// Commanded car velocity, z up [m/s].
     pub velocity: Vec<f64>,
@@ -223,9 +226,9 @@ pub struct Series {
     pub car_accel: Vec<f64>,
     /// Car vibration acceleration `a_vib = −q̈_1`, z up [m/s²].
     pub car_accel_vib: Vec<f64>,
-    /// Dynamic displacement `d_dyn = −(q_1 − δ_qs)`, z up [m].
+    /// Dynamic displacement `d_dyn = −(q_1 − δ_qs)`, z up \[m\].
     pub disp_dyn: Vec<f64>,
-    /// Rope tension at the sheave `N(0, t)` per rope [N].
+    /// Rope tension at the sheave `N(0, t)` per rope \[N\].
     pub tension_sheave: Vec<f64>,
 }
 
@@ -259,17 +262,17 @@ impl Series {
 /// Summary figures of one case.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Summary {
-    /// Flight time of the profile `T` [s] (the tail is not included).
+    /// Flight time of the profile `T` \[s\] (the tail is not included).
     pub flight_time: f64,
     /// Peak |car vibration acceleration| [m/s²].
     pub peak_accel_vib: f64,
-    /// Peak |dynamic displacement| [m].
+    /// Peak |dynamic displacement| \[m\].
     pub peak_disp_dyn: f64,
-    /// Maximum rope tension at the sheave per rope [N].
+    /// Maximum rope tension at the sheave per rope \[N\].
     pub max_tension: f64,
-    /// Minimum rope tension at the sheave per rope [N].
+    /// Minimum rope tension at the sheave per rope \[N\].
     pub min_tension: f64,
-    /// Minimum rope tension at the car per rope [N].
+    /// Minimum rope tension at the car per rope \[N\].
     pub min_car_tension: f64,
     /// The rope went slack (sheave or car-end tension below zero) at some step.
     pub slack: bool,
@@ -295,10 +298,10 @@ pub struct Response {
 /// Why a simulation failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
-    /// A quantity became NaN or infinite (or the effective matrix singular) at time `t` [s].
+    /// A quantity became NaN or infinite (or the effective matrix singular) at time `t` \[s\].
     #[error("simulation became non-finite at t = {t} s ({quantity})")]
     NonFinite {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
         /// What became non-finite.
         quantity: &'static str,
@@ -327,7 +330,7 @@ impl From<MotionError> for SimError {
 /// generalised-α period error `(ω h)²/12` below 0.1 %).
 pub const STEPS_PER_PERIOD: f64 = 80.0;
 
-/// Accumulated first-mode phase error allowed by the automatic step rule [rad]. Calibrated on the
+/// Accumulated first-mode phase error allowed by the automatic step rule \[rad\]. Calibrated on the
 /// undamped seed up trip (the worst case: the vibration rings for the whole trip while the span, and so
 /// the frequency, is smallest near the end), where it keeps the `d_dyn` history within about 1 % of a
 /// converged run (`h = 0.002` gives 8.7 %, `h = 0.001` 2.2 %, error ∝ h²).
@@ -562,7 +565,7 @@ pub fn simulate_system(
     })
 }
 
-/// Free-vibration energy [J] of the state `(q, q̇)` about a reference motion `(q_ref, q̇_ref)` at span
+/// Free-vibration energy \[J\] of the state `(q, q̇)` about a reference motion `(q_ref, q̇_ref)` at span
 /// state `st`: `½ (q̇ − q̇_ref)ᵀ M (q̇ − q̇_ref) + ½ (q − q_ref)ᵀ (EA / l) S (q − q_ref)` — kinetic energy of
 /// the elastic motion plus strain energy of the deviation (with the quasi-static solution as reference
 /// this is the energy of the vibration alone).
@@ -591,7 +594,7 @@ pub fn vibration_energy(
 }
 
 /// Quasi-static coordinates at span state `st`: the solution of `K q = f` (model.md §4 matrices with
-/// the current `l, v, a`) [m]. `None` if `K` is singular.
+/// the current `l, v, a`) \[m\]. `None` if `K` is singular.
 pub fn quasi_static(g: &Galerkin, sys: &RopeSystem, st: SpanState) -> Option<Vec<f64>> {
     let asm = g.assemble(sys, st);
     let mut k = asm.k;
