@@ -1,0 +1,187 @@
+//! `hoistopt solve` end to end: every shipped feasible problem gets a recommendation that, simulated
+//! again from scratch, meets every limit; the optimiser agrees with the grid on a small space; the result
+//! is deterministic; an infeasible problem exits 1 naming the binding constraints.
+
+use hoistopt::comfort::ComfortSettings;
+use hoistopt::optimize::evaluate::evaluate;
+use hoistopt::problem::{Design, Problem};
+use hoistopt::rope::standards;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn problem_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("problems")
+        .join(name)
+}
+
+/// Run `solve` into a fresh temp dir; returns (exit code, results.json, dir guard).
+fn solve(file: &Path) -> (i32, serde_json::Value, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_hoistopt"))
+        .args([
+            "solve",
+            file.to_str().unwrap(),
+            "--out",
+            dir.path().to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let code = out.status.code().unwrap();
+    let text = std::fs::read_to_string(dir.path().join("results.json")).unwrap_or_else(|_| {
+        panic!(
+            "no results.json; stderr: {}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    (code, serde_json::from_str(&text).unwrap(), dir)
+}
+
+fn design_of(v: &serde_json::Value) -> Design {
+    let j: Vec<f64> = v["jerks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    Design {
+        frame_mass: v["frame_mass"].as_f64().unwrap(),
+        rope_count: v["rope_count"].as_u64().unwrap() as u32,
+        rope: v["rope"].as_str().unwrap().to_string(),
+        jerks: hoistopt::motion::Jerks([j[0], j[1], j[2], j[3]]),
+    }
+}
+
+/// Re-simulate a design from scratch (full settings, no cache) and assert every limit of the problem.
+fn assert_meets_every_limit(p: &Problem, d: &Design) {
+    let (ev, _) = evaluate(p, d, &p.model, &ComfortSettings::default()).unwrap();
+    let lim = &p.limits;
+    for c in &ev.cases {
+        let m = &c.comfort;
+        assert!(
+            m.vibration_pp_max_mps2 <= lim.vibration_pp,
+            "{}: p-p {}",
+            c.label,
+            m.vibration_pp_max_mps2
+        );
+        assert!(
+            m.vibration_pp_a95_mps2 <= lim.vibration_a95,
+            "{}: A95 {}",
+            c.label,
+            m.vibration_pp_a95_mps2
+        );
+        assert!(
+            m.accel_max_mps2.max(m.decel_max_mps2) <= lim.acceleration,
+            "{}: accel",
+            c.label
+        );
+        assert!(
+            !c.slack && c.min_tension_n > 0.0 && c.min_car_tension_n > 0.0,
+            "{}: slack",
+            c.label
+        );
+    }
+    let rope = p.rope(&d.rope).unwrap();
+    let s = standards::safety_factor(p, rope, d.rope_count, d.frame_mass);
+    let req = standards::requirement(p, rope, d.rope_count);
+    assert!(s >= req.required, "S {s} < required {}", req.required);
+    assert!(req.d_ratio >= standards::MIN_D_RATIO && d.rope_count >= 2);
+    if let Some(ft) = lim.flight_time {
+        assert!(ev.flight_time_s <= ft);
+    }
+    assert!(ev.feasible);
+}
+
+#[test]
+fn every_shipped_feasible_problem_gets_a_design_that_meets_every_limit() {
+    for name in ["seed-108m.toml", "midrise-60m.toml", "highrise-300m.toml"] {
+        let path = problem_path(name);
+        let (code, res, _dir) = solve(&path);
+        assert_eq!(code, 0, "{name}: exit code");
+        assert_eq!(res["status"], "feasible", "{name}");
+        let p = Problem::from_toml_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let d = design_of(&res["recommended"]["design"]);
+        assert_meets_every_limit(&p, &d);
+        // The safety bound is exact: no candidate's frame exceeds the largest admissible frame mass.
+        for c in res["candidates"].as_array().unwrap() {
+            if let Some(fm) = c["design"]["frame_mass"].as_f64() {
+                assert!(
+                    fm <= c["max_frame_mass_kg"].as_f64().unwrap(),
+                    "{name}: {c}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn optimiser_is_within_one_percent_of_the_grid_on_a_small_space() {
+    // One rope and count, a narrow frame range: the jerk axis (oscillatory objective) decides.
+    let text = std::fs::read_to_string(problem_path("seed-108m.toml"))
+        .unwrap()
+        .replace("rope_count = [4, 8]", "rope_count = [6, 6]")
+        .replace(
+            "ropes = [\"seed-13\", \"8x19S-FC-12\", \"8x19S-FC-13\"]",
+            "ropes = [\"seed-13\"]",
+        )
+        .replace(
+            "frame_mass = [300.0, 1500.0]",
+            "frame_mass = [500.0, 600.0]",
+        )
+        .replace("directions = [\"up\", \"down\"]", "directions = [\"up\"]")
+        .replace("load_fractions = [0.0, 1.0]", "load_fractions = [1.0]");
+    let dir = tempfile::tempdir().unwrap();
+    let opt = dir.path().join("small.toml");
+    std::fs::write(&opt, &text).unwrap();
+    let grid = dir.path().join("small-grid.toml");
+    std::fs::write(
+        &grid,
+        text.replace("seed = 1", "seed = 1\nmethod = \"grid\"\ngrid_points = 13"),
+    )
+    .unwrap();
+    let (c1, r_opt, _d1) = solve(&opt);
+    let (c2, r_grid, _d2) = solve(&grid);
+    assert_eq!((c1, c2), (0, 0));
+    let f_opt = r_opt["recommended"]["objective"].as_f64().unwrap();
+    let f_grid = r_grid["recommended"]["objective"].as_f64().unwrap();
+    // Issue 5: within 1 % of the grid's best objective (or better).
+    assert!(f_opt <= f_grid * 1.01, "optimiser {f_opt} vs grid {f_grid}");
+}
+
+#[test]
+fn same_seed_gives_byte_identical_results() {
+    let path = problem_path("infeasible-tight.toml");
+    let (_, _, d1) = solve(&path);
+    let (_, _, d2) = solve(&path);
+    for f in [
+        "results.json",
+        "report.md",
+        "report.html",
+        "case-up-1.00.csv",
+    ] {
+        let a = std::fs::read(d1.path().join(f)).unwrap();
+        let b = std::fs::read(d2.path().join(f)).unwrap();
+        assert!(a == b, "{f} differs between two runs");
+    }
+}
+
+#[test]
+fn infeasible_problem_exits_1_and_names_the_binding_constraints() {
+    let (code, res, dir) = solve(&problem_path("infeasible-tight.toml"));
+    assert_eq!(code, 1);
+    assert_eq!(res["status"], "infeasible");
+    let failed: Vec<&str> = res["constraints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["pass"] == false)
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    // The file asks for a 24.5 s trip (below the 24.67 s minimum at the largest jerk) and a
+    // 0.02 m/s^2 ride: both must be reported as violated.
+    assert!(failed.contains(&"flight_time"), "{failed:?}");
+    assert!(failed.contains(&"vibration_pp"), "{failed:?}");
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(md.contains("No design in the design space meets every constraint"));
+    assert!(md.contains("flight_time"));
+}
