@@ -1,13 +1,31 @@
-//! Benchmarks of the vibration simulator: one seed trip (`simulate_trip`) and the cost of one
-//! generalised-α step for N = 4, 8, 16, 32 modes (`step_cost`).
+//! Benchmarks of the vibration simulator and of one design evaluation.
+//!
+//! - `simulate_trip`: the seed trip (108 m up, one case, N = 8) at the default step 0.002 s
+//!   (13 999 steps + the initial state), the issue-3 target (median ≤ 2 ms).
+//! - `simulate_trip_auto`: the same trip with the step [`effective_settings`] chooses for this system
+//!   (the 80-steps-per-first-period rule shortens it to about 1.5 ms: 18 279 steps); this is what
+//!   `hoistopt simulate` runs for the seed problem.
+//! - `step_cost/N`: one generalised-α step for N = 4, 8, 16, 32 modes (default kernel), and
+//!   `step_cost_portable/8` for the non-AVX2 fallback.
+//! - `comfort_evaluate`: the ride-quality analysis of one simulated case (500 Hz signal, analysed at
+//!   the search's 256 Hz).
+//! - `evaluate_design`: `optimize::evaluate::evaluate` of the seed problem's baseline with the search
+//!   settings (4 cases simulated in parallel, then comfort and safety checks) — the cost of one design
+//!   evaluation in `hoistopt solve`.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use hoistopt::comfort::{self, ComfortSettings, RideSignal};
 use hoistopt::motion::{Jerks, Profile};
-use hoistopt::problem::{ModelSettings, TravelDirection};
+use hoistopt::optimize::evaluate::evaluate;
+use hoistopt::optimize::solve::search_comfort;
+use hoistopt::problem::{ModelSettings, Problem, TravelDirection};
 use hoistopt::sim::{
-    effective_settings, simulate_system, GenAlpha, Integrator, RopeSystem, SpanState,
+    effective_settings, simulate_system, GenAlpha, Integrator, Kernel, RopeSystem, SpanState,
     DEFAULT_RHO_INF,
 };
+
+/// The seed problem file (108 m, 6 m/s, 6 ropes of 0.58 kg/m, baseline 540 kg frame, jerk 0.5).
+const SEED_TOML: &str = include_str!("../problems/seed-108m.toml");
 
 /// The seed-like per-rope system of the verification tests (108 m travel, 390 kg per rope).
 fn seed_system() -> RopeSystem {
@@ -25,50 +43,122 @@ fn seed_system() -> RopeSystem {
     }
 }
 
+fn seed_profile() -> Profile {
+    // 108 m, 6 m/s, 1 m/s², 0.5 m/s³: a 26 s trip, plus the 2 s default tail.
+    Profile::new(108.0, 6.0, 1.0, Jerks::uniform(0.5)).unwrap()
+}
+
 fn simulate_trip(c: &mut Criterion) {
-    // The seed trip: 108 m, 6 m/s, 1 m/s², 0.5 m/s³ (26 s) plus the 2 s default tail, N = 8, h = 0.002 s
-    // (the automatic step rule keeps 0.002 s for this damped system).
     let sys = seed_system();
-    let profile = Profile::new(108.0, 6.0, 1.0, Jerks::uniform(0.5)).unwrap();
-    let settings = effective_settings(&sys, &profile, &ModelSettings::default());
-    c.bench_function("simulate_trip", |b| {
-        b.iter(|| {
+    let profile = seed_profile();
+    let run = |settings: ModelSettings| {
+        move || {
             let r = simulate_system(
-                black_box(&sys),
-                &profile,
+                black_box(&seed_system()),
+                &seed_profile(),
                 TravelDirection::Up,
                 &settings,
                 DEFAULT_RHO_INF,
             )
             .unwrap();
             black_box(r.summary.peak_accel_vib)
+        }
+    };
+    // Default settings exactly (N = 8, h = 0.002 s, tail 2 s).
+    let default = ModelSettings::default();
+    c.bench_function("simulate_trip", |b| b.iter(run(default)));
+    let auto = effective_settings(&sys, &profile, &default);
+    c.bench_function("simulate_trip_auto", |b| b.iter(run(auto)));
+}
+
+fn step_bench(bch: &mut criterion::Bencher<'_>, n: usize, kernel: Kernel) {
+    let sys = seed_system();
+    let p = GenAlpha::chung_hulbert(DEFAULT_RHO_INF).unwrap();
+    let mut it = Integrator::new(&sys, n, 0.002, p);
+    assert!(it.set_kernel(kernel));
+    it.set_static(SpanState::at_rest(60.0)).unwrap();
+    // A moving span so that B, D, E all contribute (dense, non-symmetric effective matrix).
+    let mut l = 60.0;
+    bch.iter(|| {
+        l -= 6.0 * 0.002;
+        if l < 6.0 {
+            l = 110.0;
+        }
+        it.step(black_box(SpanState { l, v: -6.0, a: 0.0 }))
+            .unwrap();
+        black_box(it.q()[0])
+    })
+}
+
+fn step_cost(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step_cost");
+    for &n in &[4usize, 8, 16, 32] {
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |bch, &n| {
+            step_bench(bch, n, Kernel::detect())
+        });
+    }
+    group.finish();
+    for (name, k) in [
+        ("step_cost_portable/8", Kernel::Portable),
+        ("step_cost_avx2/8", Kernel::Avx2Fma),
+    ] {
+        if k.is_supported() {
+            c.bench_function(name, |bch| step_bench(bch, 8, k));
+        }
+    }
+}
+
+fn comfort_evaluate(c: &mut Criterion) {
+    // One seed case (up, full load) at the default 0.002 s step: a 500 Hz signal, analysed at 256 Hz.
+    let problem = Problem::from_toml_str(SEED_TOML).unwrap();
+    let sys = seed_system();
+    let profile = seed_profile();
+    let r = simulate_system(
+        &sys,
+        &profile,
+        TravelDirection::Up,
+        &ModelSettings::default(),
+        DEFAULT_RHO_INF,
+    )
+    .unwrap();
+    let s = &r.series;
+    let settings = search_comfort(&ComfortSettings::default());
+    c.bench_function("comfort_evaluate", |b| {
+        b.iter(|| {
+            let signal = RideSignal {
+                t: &s.t,
+                car_accel: &s.car_accel,
+                car_accel_vib: &s.car_accel_vib,
+                velocity: &s.velocity,
+            };
+            let rep = comfort::evaluate(&signal, &profile, &problem.limits, &settings).unwrap();
+            black_box(rep.vibration_pp_max_mps2)
         })
     });
 }
 
-fn step_cost(c: &mut Criterion) {
-    let sys = seed_system();
-    let mut group = c.benchmark_group("step_cost");
-    for &n in &[4usize, 8, 16, 32] {
-        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |bch, &n| {
-            let p = GenAlpha::chung_hulbert(DEFAULT_RHO_INF).unwrap();
-            let mut it = Integrator::new(&sys, n, 0.002, p);
-            it.set_static(SpanState::at_rest(60.0)).unwrap();
-            // A moving span so that B, D, E all contribute (dense, non-symmetric effective matrix).
-            let mut l = 60.0;
-            bch.iter(|| {
-                l -= 6.0 * 0.002;
-                if l < 6.0 {
-                    l = 110.0;
-                }
-                it.step(black_box(SpanState { l, v: -6.0, a: 0.0 }))
-                    .unwrap();
-                black_box(it.q()[0])
-            })
-        });
-    }
-    group.finish();
+fn evaluate_design(c: &mut Criterion) {
+    let problem = Problem::from_toml_str(SEED_TOML).unwrap();
+    let design = problem
+        .baseline
+        .clone()
+        .expect("seed problem has a baseline");
+    let settings = problem.model;
+    let comfort_settings = search_comfort(&ComfortSettings::default());
+    c.bench_function("evaluate_design", |b| {
+        b.iter(|| {
+            let (e, _) =
+                evaluate(black_box(&problem), &design, &settings, &comfort_settings).unwrap();
+            black_box(e.objective)
+        })
+    });
 }
 
-criterion_group!(benches, simulate_trip, step_cost);
+criterion_group!(
+    benches,
+    simulate_trip,
+    step_cost,
+    comfort_evaluate,
+    evaluate_design
+);
 criterion_main!(benches);

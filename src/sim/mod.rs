@@ -74,9 +74,9 @@ pub mod basis;
 pub mod integrator;
 
 pub use assembly::{modal_frequencies, Assembled, Galerkin, SpanState};
-pub use integrator::{GenAlpha, Integrator, StepFailure};
+pub use integrator::{GenAlpha, Integrator, Kernel, StepFailure};
 
-use crate::motion::{Kinematics, MotionError, Profile};
+use crate::motion::{Kinematics, MotionError, Phase, Profile};
 use crate::problem::{Case, Design, ModelSettings, Problem, TravelDirection, G};
 
 /// Default spectral radius at infinite frequency of the generalised-α scheme [-].
@@ -233,18 +233,20 @@ pub struct Series {
 }
 
 impl Series {
-    fn with_len(len: usize) -> Series {
-        let z = vec![0.0; len];
+    /// Empty series with room for exactly `len` samples (filled by `push` in the step loop, which then
+    /// never reallocates).
+    fn with_capacity(len: usize) -> Series {
+        let z = || Vec::with_capacity(len);
         Series {
-            t: z.clone(),
-            travel: z.clone(),
-            span: z.clone(),
-            velocity: z.clone(),
-            accel_cmd: z.clone(),
-            car_accel: z.clone(),
-            car_accel_vib: z.clone(),
-            disp_dyn: z.clone(),
-            tension_sheave: z,
+            t: z(),
+            travel: z(),
+            span: z(),
+            velocity: z(),
+            accel_cmd: z(),
+            car_accel: z(),
+            car_accel_vib: z(),
+            disp_dyn: z(),
+            tension_sheave: z(),
         }
     }
 
@@ -454,6 +456,98 @@ fn step_count(duration: f64, h: f64) -> usize {
     ((duration / h - STEP_COUNT_SLACK).ceil().max(1.0)) as usize
 }
 
+/// [`Profile::state`] evaluated at increasing times without searching the phases each call: the
+/// cursor remembers the current phase and moves forward only when `t` passes the start of the next
+/// phase of positive duration. Returns bit-for-bit what [`Profile::state`] returns (same phase choice,
+/// same cubic, same clamps; checked in the tests), for any `t`; decreasing `t` restarts the search.
+#[derive(Debug, Clone)]
+pub struct ProfileCursor {
+    /// The phases of the profile.
+    phases: [Phase; 7],
+    /// State `(s [m], v [m/s], a [m/s²])` at the start of each phase of positive duration.
+    starts: [[f64; 3]; 7],
+    /// Index of the first phase of positive duration (7 if none).
+    first: usize,
+    /// For each phase, the next phase of positive duration (7 if none).
+    next: [usize; 7],
+    /// Current phase.
+    k: usize,
+    /// Flight time `T` \[s\].
+    flight_time: f64,
+    /// Travel `H` \[m\].
+    travel: f64,
+}
+
+impl ProfileCursor {
+    /// A cursor at the start of `profile`.
+    pub fn new(profile: &Profile) -> ProfileCursor {
+        let phases = *profile.phases();
+        let mut starts = [[0.0; 3]; 7];
+        let mut next = [7usize; 7];
+        let mut following = 7;
+        for k in (0..7).rev() {
+            next[k] = following;
+            if phases[k].duration > 0.0 {
+                following = k;
+                // The phase's own start state: `Profile::state` at its start time picks phase `k`
+                // (later phases start strictly later) and the cubic at τ = 0 is the start state.
+                let st = profile.state(phases[k].start);
+                starts[k] = [st.s, st.v, st.a];
+            }
+        }
+        ProfileCursor {
+            phases,
+            starts,
+            first: following,
+            next,
+            k: following,
+            flight_time: profile.flight_time(),
+            travel: profile.travel(),
+        }
+    }
+
+    /// Commanded kinematics at `t` \[s\] (as [`Profile::state`]).
+    #[inline]
+    pub fn state(&mut self, t: f64) -> Kinematics {
+        let rest = |s| Kinematics {
+            s,
+            v: 0.0,
+            a: 0.0,
+            j: 0.0,
+        };
+        if t >= self.flight_time {
+            return rest(self.travel);
+        }
+        if !(t >= 0.0) || self.first == 7 {
+            return rest(0.0);
+        }
+        if self.k == 7 || self.phases[self.k].start > t {
+            self.k = self.first;
+        }
+        loop {
+            let nk = self.next[self.k];
+            if nk < 7 && self.phases[nk].start <= t {
+                self.k = nk;
+            } else {
+                break;
+            }
+        }
+        let phase = &self.phases[self.k];
+        let [s0, v0, a0] = self.starts[self.k];
+        let (j, dt) = (phase.jerk, t - phase.start);
+        // The exact cubic of `motion` (its `advance`), in the same operation order.
+        let s = s0 + dt * (v0 + dt * (a0 / 2.0 + dt * j / 6.0));
+        let v = v0 + dt * (a0 + dt * j / 2.0);
+        let a = a0 + dt * j;
+        Kinematics {
+            s: s.clamp(0.0, self.travel),
+            v: v.max(0.0),
+            a,
+            j,
+        }
+    }
+}
+
 /// Run the trip (plus `tail`) and call `observe(k, t, kinematics, span_state, integrator)` after the
 /// initial state (`k = 0`) and after every step `k = 1 ..= steps`. Settings are used exactly as
 /// given. Returns the number of steps. The loop itself allocates nothing.
@@ -472,7 +566,8 @@ where
     let h = settings.time_step;
     let steps = step_count(profile.flight_time() + settings.tail, h);
     let mut it = Integrator::new(sys, settings.modes, h, params);
-    let k0 = profile.state(0.0);
+    let mut cursor = ProfileCursor::new(profile);
+    let k0 = cursor.state(0.0);
     let st0 = sys.span_state(&k0, direction);
     // model.md §4: static equilibrium with v = a = 0 at the first landing.
     it.set_static(SpanState::at_rest(st0.l))
@@ -480,7 +575,7 @@ where
     observe(0, 0.0, &k0, st0, &it)?;
     for k in 1..=steps {
         let t = k as f64 * h;
-        let kin = profile.state(t);
+        let kin = cursor.state(t);
         let st = sys.span_state(&kin, direction);
         it.step(st).map_err(|e| non_finite(t, e))?;
         observe(k, t, &kin, st, &it)?;
@@ -509,7 +604,12 @@ pub fn simulate_system(
 ) -> Result<Response, SimError> {
     check_inputs(sys, profile, settings, rho_inf)?;
     let steps = step_count(profile.flight_time() + settings.tail, settings.time_step);
-    let mut s = Series::with_len(steps + 1);
+    let mut s = Series::with_capacity(steps + 1);
+    // Running extrema (the same folds as over the finished series, done while the data is hot).
+    let mut peak_vib = 0.0f64;
+    let mut peak_dyn = 0.0f64;
+    let mut max_t = f64::MIN;
+    let mut min_t = f64::MAX;
     let mut min_car = f64::INFINITY;
     let steps = run_trip(
         sys,
@@ -517,11 +617,12 @@ pub fn simulate_system(
         direction,
         settings,
         rho_inf,
-        |k, t, kin, st, it| {
-            let q = it.q();
+        #[inline(always)]
+        |_, t, kin, st, it| {
+            let q1 = it.q()[0];
             let qdd1 = it.qdd()[0];
             let a_vib = -qdd1;
-            let d_dyn = -(q[0] - sys.quasi_static_stretch(st));
+            let d_dyn = -(q1 - sys.quasi_static_stretch(st));
             let n0 = it.sheave_tension(st);
             let nl = it.car_tension(st);
             if !(a_vib + d_dyn + n0 + nl).is_finite() {
@@ -530,26 +631,27 @@ pub fn simulate_system(
                     quantity: "car acceleration, displacement or tension",
                 });
             }
-            s.t[k] = t;
-            s.travel[k] = kin.s;
-            s.span[k] = st.l;
-            s.velocity[k] = -st.v;
-            s.accel_cmd[k] = -st.a;
-            s.car_accel[k] = -(st.a + qdd1);
-            s.car_accel_vib[k] = a_vib;
-            s.disp_dyn[k] = d_dyn;
-            s.tension_sheave[k] = n0;
+            s.t.push(t);
+            s.travel.push(kin.s);
+            s.span.push(st.l);
+            s.velocity.push(-st.v);
+            s.accel_cmd.push(-st.a);
+            s.car_accel.push(-(st.a + qdd1));
+            s.car_accel_vib.push(a_vib);
+            s.disp_dyn.push(d_dyn);
+            s.tension_sheave.push(n0);
+            peak_vib = peak_vib.max(a_vib.abs());
+            peak_dyn = peak_dyn.max(d_dyn.abs());
+            max_t = max_t.max(n0);
+            min_t = min_t.min(n0);
             min_car = min_car.min(nl);
             Ok(())
         },
     )?;
-    let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let max_t = s.tension_sheave.iter().cloned().fold(f64::MIN, f64::max);
-    let min_t = s.tension_sheave.iter().cloned().fold(f64::MAX, f64::min);
     let summary = Summary {
         flight_time: profile.flight_time(),
-        peak_accel_vib: peak(&s.car_accel_vib),
-        peak_disp_dyn: peak(&s.disp_dyn),
+        peak_accel_vib: peak_vib,
+        peak_disp_dyn: peak_dyn,
         max_tension: max_t,
         min_tension: min_t,
         min_car_tension: min_car,
@@ -636,6 +738,80 @@ mod tests {
         assert_eq!((up.l, up.v, up.a), (83.0, -4.0, -0.5));
         let dn = sys.span_state(&k, TravelDirection::Down);
         assert_eq!((dn.l, dn.v, dn.a), (35.0, 4.0, 0.5));
+    }
+
+    #[test]
+    fn profile_cursor_is_bitwise_profile_state() {
+        // The cursor must return exactly Profile::state (it replaces it in the step loop): uniform and
+        // corner jerks, trips with and without cruise / constant acceleration, sampled at every step of
+        // a 1 ms grid past the end, then at decreasing and out-of-range times (restart, rest states).
+        let profiles = [
+            Profile::new(108.0, 6.0, 1.0, Jerks::uniform(0.5)).unwrap(),
+            Profile::new(500.0, 10.0, 1.2, Jerks([0.7, 1.3, 0.4, 0.9])).unwrap(),
+            Profile::new(3.0, 6.0, 1.0, Jerks::uniform(0.5)).unwrap(),
+            Profile::new(20.0, 6.0, 1.0, Jerks([0.3, 1.5, 1.5, 0.3])).unwrap(),
+        ];
+        for p in &profiles {
+            let mut c = ProfileCursor::new(p);
+            let steps = ((p.flight_time() + 1.0) / 1e-3) as usize;
+            for k in 0..=steps {
+                let t = k as f64 * 1e-3;
+                assert_eq!(c.state(t), p.state(t), "t = {t}");
+            }
+            for &t in &[
+                p.flight_time() * 0.3,
+                0.0,
+                -1.0,
+                f64::NAN,
+                1e9,
+                p.flight_time() * 0.9,
+            ] {
+                let (a, b) = (c.state(t), p.state(t));
+                assert!(a == b || (a.s.is_nan() && b.s.is_nan()), "t = {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn simulation_is_bitwise_deterministic() {
+        // Same inputs, same machine: every sample of every series must be identical (no threads, no
+        // uninitialised memory, no order-dependent reductions in the step loop).
+        let sys = RopeSystem {
+            eta: 0.003,
+            rho_c: 0.58,
+            f: 500.0,
+            ..seed()
+        };
+        let p = Profile::new(108.0, 6.0, 1.0, Jerks::uniform(0.5)).unwrap();
+        let set = ModelSettings::default();
+        let a = simulate_system(&sys, &p, TravelDirection::Up, &set, DEFAULT_RHO_INF).unwrap();
+        let b = simulate_system(&sys, &p, TravelDirection::Up, &set, DEFAULT_RHO_INF).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (sa, sb) = (&a.series, &b.series);
+        assert_eq!(bits(&sa.car_accel_vib), bits(&sb.car_accel_vib));
+        assert_eq!(bits(&sa.disp_dyn), bits(&sb.disp_dyn));
+        assert_eq!(bits(&sa.tension_sheave), bits(&sb.tension_sheave));
+        assert_eq!(bits(&sa.car_accel), bits(&sb.car_accel));
+        assert_eq!(sa.len(), 14001);
+        assert_eq!(
+            sa.t.capacity(),
+            14001,
+            "series must be allocated exactly once"
+        );
+        assert_eq!(
+            a.summary.peak_accel_vib.to_bits(),
+            b.summary.peak_accel_vib.to_bits()
+        );
+        // The running extrema equal the folds over the finished series.
+        let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert_eq!(a.summary.peak_accel_vib, peak(&sa.car_accel_vib));
+        assert_eq!(a.summary.peak_disp_dyn, peak(&sa.disp_dyn));
+        let max_t = sa.tension_sheave.iter().cloned().fold(f64::MIN, f64::max);
+        let min_t = sa.tension_sheave.iter().cloned().fold(f64::MAX, f64::min);
+        assert_eq!(
+            (a.summary.max_tension, a.summary.min_tension),
+            (max_t, min_t)
+        );
     }
 
     #[test]
