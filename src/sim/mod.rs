@@ -518,7 +518,8 @@ impl ProfileCursor {
         if t >= self.flight_time {
             return rest(self.travel);
         }
-        if !(t >= 0.0) || self.first == 7 {
+        // `t < 0` or NaN: rest at the start landing (as `Profile::state`).
+        if t.is_nan() || t < 0.0 || self.first == 7 {
             return rest(0.0);
         }
         if self.k == 7 || self.phases[self.k].start > t {
