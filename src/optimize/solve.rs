@@ -395,12 +395,15 @@ pub fn solve(
             candidates[i].why_lost = Some(why_lost(problem, &candidates[i], &best_ev));
         }
     }
-    let binding = best_ev
+    let mut binding: Vec<String> = best_ev
         .constraints
         .iter()
         .filter(|c| !c.pass || c.margin.abs() <= 0.01 * c.limit.abs().max(1e-12))
         .map(|c| c.name.clone())
         .collect();
+    if let Some(b) = &combos[best].bounds {
+        binding.extend(active_bounds(problem, b, &results[best].as_ref().expect("ranked").x));
+    }
     let baseline = match &problem.baseline {
         Some(b) => Some(
             evaluate(problem, b, &model, comfort)
@@ -419,6 +422,43 @@ pub fn solve(
         evaluations,
         binding,
     })
+}
+
+/// Relative distance to a bound below which a variable counts as sitting on it [-] (the local stage
+/// resolves about 1e-4 of each axis' range).
+const ACTIVE_BOUND_REL_TOL: f64 = 1e-6;
+
+/// Names of the design-space bounds the variables `x` sit on, e.g. `design.jerk (lower bound)`.
+fn active_bounds(problem: &Problem, b: &Bounds, x: &[f64]) -> Vec<String> {
+    let d = &problem.design;
+    let mut out = Vec::new();
+    for (i, &xi) in x.iter().enumerate() {
+        let span = (b.hi[i] - b.lo[i]).abs().max(f64::MIN_POSITIVE);
+        let (name, design_lo) = if i == 0 {
+            ("design.frame_mass", d.frame_mass[0])
+        } else {
+            ("design.jerk", d.jerk[0])
+        };
+        let corner = if x.len() > 2 && i > 0 {
+            format!(" j{i}")
+        } else {
+            String::new()
+        };
+        if (xi - b.lo[i]).abs() <= ACTIVE_BOUND_REL_TOL * span {
+            if i > 0 && b.lo[i] > design_lo {
+                out.push(format!("flight_time (jerk{corner} at the smallest jerk meeting the limit)"));
+            } else {
+                out.push(format!("{name}{corner} (lower bound)"));
+            }
+        } else if (xi - b.hi[i]).abs() <= ACTIVE_BOUND_REL_TOL * span {
+            if i == 0 && b.hi[0] < d.frame_mass[1] {
+                out.push("safety_factor (frame mass at the largest admissible value)".into());
+            } else {
+                out.push(format!("{name}{corner} (upper bound)"));
+            }
+        }
+    }
+    out
 }
 
 /// One sentence on why a candidate lost to the recommended design.

@@ -174,7 +174,7 @@ fn report_md(
     }
     let _ = writeln!(
         o,
-        "Objective: {} ({unit}). Binding constraints (margin within 1 % of the limit, or violated): {}.\n",
+        "Objective: {} ({unit}). Binding constraints and bounds (margin within 1 % of the limit, violated, or a design variable on its bound): {}.\n",
         objective_name(problem.objective),
         if sol.binding.is_empty() {
             "none".to_string()
