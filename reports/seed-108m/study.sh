@@ -29,6 +29,9 @@ hoistopt sweep "$P" --set rope.seed-13.linear_density=0.45,0.58,0.75 --set dampi
 # A finer mass sweep (up trip, rated load, damped), for the trend against per-rope mass.
 hoistopt sweep "$P" --set per_rope_mass=320,340,360,380,390,400,420,440,460,480,500,520,540,560,580,600 --set damping.rope_loss_time=0.003 --case up-1.00 --out "$OUT/mass-fine"
 
+# The jerk-phase duration tau = a/j against the natural period: the baseline jerk swept around 0.5 m/s^3.
+hoistopt sweep "$P" --set baseline.jerk=0.4,0.425,0.45,0.475,0.5,0.525,0.55,0.575,0.6,0.625,0.65,0.7,0.8 --set damping.rope_loss_time=0.003 --case up-1.00 --out "$OUT/jerk"
+
 # Tables quoted in study.md: per-phase peaks and frequencies (example 02), single-mode estimates
 # against the per-rope mass (example 03).
 cargo run --release --quiet --example 02_simulate_trip > "$OUT/phases.txt"
