@@ -36,16 +36,11 @@ pub enum SweepError {
         /// Why.
         message: String,
     },
-    /// A swept value makes the problem invalid.
-    #[error("{key} = {value}: {errors}")]
-    Invalid {
-        /// The swept key.
-        key: String,
-        /// The swept value.
-        value: f64,
-        /// The validation errors, one per line.
-        errors: String,
-    },
+    /// A swept value makes the problem invalid; the message lists the validation errors (each naming
+    /// its key, value, unit and rule), prefixed by the swept assignment when no error names it (a
+    /// derived key such as `per_rope_mass`).
+    #[error("{0}")]
+    Invalid(String),
 }
 
 /// Parse `KEY=V1,V2,...`.
@@ -190,19 +185,8 @@ pub fn apply(
         }
         set_key(&mut doc, key, *value).map_err(|m| unknown(key, m))?;
     }
-    let invalid = |key: &str, value: f64, e: ProblemError| SweepError::Invalid {
-        key: key.into(),
-        value,
-        errors: e
-            .field_errors()
-            .iter()
-            .map(FieldError::to_string)
-            .collect::<Vec<_>>()
-            .join("; "),
-    };
-    let first = assignments.first().cloned().unwrap_or_default();
     let text2 = toml::to_string(&doc).map_err(|e| SweepError::Syntax(e.to_string()))?;
-    let problem = Problem::from_toml_str(&text2).map_err(|e| invalid(&first.0, first.1, e))?;
+    let problem = Problem::from_toml_str(&text2).map_err(|e| invalid(assignments, e))?;
     let Some(m) = per_rope else {
         return Ok(problem);
     };
@@ -215,7 +199,30 @@ pub fn apply(
     let frame = problem.frame_mass_for_per_rope_mass(m, b.rope_count, load_fraction);
     set_key(&mut doc, "baseline.frame_mass", frame).map_err(|msg| unknown(PER_ROPE_MASS, msg))?;
     let text3 = toml::to_string(&doc).map_err(|e| SweepError::Syntax(e.to_string()))?;
-    Problem::from_toml_str(&text3).map_err(|e| invalid(PER_ROPE_MASS, m, e))
+    Problem::from_toml_str(&text3).map_err(|e| invalid(&[(PER_ROPE_MASS.to_string(), m)], e))
+}
+
+/// The validation errors of a swept problem; when none of them names a swept key, the assignments
+/// are named first so the user sees which value caused them.
+fn invalid(assignments: &[(String, f64)], e: ProblemError) -> SweepError {
+    let errs = e.field_errors();
+    let list = errs
+        .iter()
+        .map(FieldError::to_string)
+        .collect::<Vec<_>>()
+        .join("; ");
+    let named = errs
+        .iter()
+        .any(|fe| assignments.iter().any(|(k, _)| fe.key == *k));
+    if named {
+        SweepError::Invalid(list)
+    } else {
+        let set: Vec<String> = assignments
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect();
+        SweepError::Invalid(format!("{}: {list}", set.join(", ")))
+    }
 }
 
 fn unknown(key: &str, message: String) -> SweepError {

@@ -255,3 +255,14 @@ fn built_in_rope_can_be_overridden_by_id() {
     // The other figures keep their built-in values.
     assert_eq!(r.diameter, 0.013);
 }
+
+#[test]
+fn a_broken_rope_entry_is_reported_once_not_again_as_unknown_where_it_is_used() {
+    let text = format!(
+        "{VALID}\n[[rope]]\nid = \"mine\"\ndiameter = 0.012\nlinear_density = 0.0\nbreaking_load = 7e4\naxial_stiffness = 5e6\n"
+    )
+    .replace("rope = \"8x19S-FC-13\"", "rope = \"mine\"");
+    let errs = errors_of(&text);
+    assert_eq!(errs.len(), 1, "{errs:?}");
+    assert_eq!(errs[0].0, "rope.mine.linear_density");
+}

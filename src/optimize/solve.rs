@@ -402,7 +402,11 @@ pub fn solve(
         .map(|c| c.name.clone())
         .collect();
     if let Some(b) = &combos[best].bounds {
-        binding.extend(active_bounds(problem, b, &results[best].as_ref().expect("ranked").x));
+        binding.extend(active_bounds(
+            problem,
+            b,
+            &results[best].as_ref().expect("ranked").x,
+        ));
     }
     let baseline = match &problem.baseline {
         Some(b) => Some(
@@ -446,7 +450,9 @@ fn active_bounds(problem: &Problem, b: &Bounds, x: &[f64]) -> Vec<String> {
         };
         if (xi - b.lo[i]).abs() <= ACTIVE_BOUND_REL_TOL * span {
             if i > 0 && b.lo[i] > design_lo {
-                out.push(format!("flight_time (jerk{corner} at the smallest jerk meeting the limit)"));
+                out.push(format!(
+                    "flight_time (jerk{corner} at the smallest jerk meeting the limit)"
+                ));
             } else {
                 out.push(format!("{name}{corner} (lower bound)"));
             }

@@ -189,16 +189,20 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     e.non_negative("damping.car", car_damping, "N s/m");
 
     // [[rope]]
-    let catalogue = validate_ropes(&mut e, &raw.rope);
+    let (catalogue, broken_ropes) = validate_ropes(&mut e, &raw.rope);
 
     // [design]
-    let design = validate_design(&mut e, raw.design.as_ref(), &catalogue);
+    let known = KnownRopes {
+        catalogue: &catalogue,
+        broken: &broken_ropes,
+    };
+    let design = validate_design(&mut e, raw.design.as_ref(), &known);
 
     // [baseline]
     let baseline = raw
         .baseline
         .as_ref()
-        .and_then(|b| validate_baseline(&mut e, b, &catalogue));
+        .and_then(|b| validate_baseline(&mut e, b, &known));
 
     // [cases]
     let cases = validate_cases(&mut e, raw.cases.as_ref());
@@ -407,8 +411,16 @@ fn validate_groove(e: &mut Errs, dr: &RawDrive) -> Option<Groove> {
     }
 }
 
-fn validate_ropes(e: &mut Errs, entries: &[RawRope]) -> Catalogue {
+/// Rope ids that references may use: the catalogue, and the file's entries that failed validation
+/// (already reported once; a reference to them is not a second, misleading "unknown id").
+struct KnownRopes<'a> {
+    catalogue: &'a Catalogue,
+    broken: &'a [String],
+}
+
+fn validate_ropes(e: &mut Errs, entries: &[RawRope]) -> (Catalogue, Vec<String>) {
     let mut cat = builtin();
+    let mut broken = Vec::new();
     let builtin_ids: Vec<String> = cat.keys().cloned().collect();
     let mut seen: Vec<&str> = Vec::new();
     for r in entries {
@@ -468,31 +480,41 @@ fn validate_ropes(e: &mut Errs, entries: &[RawRope]) -> Catalogue {
             prior.as_ref().map(|p| p.axial_stiffness),
             "N",
         );
-        if let (Some(d), Some(rho), Some(mbl), Some(ea)) = (d, rho, mbl, ea) {
-            let source = if is_builtin {
-                "built-in figures overridden by the problem file".to_string()
-            } else {
-                "problem file".to_string()
-            };
-            cat.insert(
-                r.id.clone(),
-                Rope {
-                    id: r.id.clone(),
-                    diameter: d,
-                    linear_density: rho,
-                    breaking_load: mbl,
-                    axial_stiffness: ea,
-                    source,
-                },
-            );
-        }
+        let Some((d, rho, mbl, ea)) = d
+            .zip(rho)
+            .zip(mbl)
+            .zip(ea)
+            .map(|(((d, r), m), a)| (d, r, m, a))
+        else {
+            broken.push(r.id.clone());
+            continue;
+        };
+        let source = if is_builtin {
+            "built-in figures overridden by the problem file".to_string()
+        } else {
+            "problem file".to_string()
+        };
+        cat.insert(
+            r.id.clone(),
+            Rope {
+                id: r.id.clone(),
+                diameter: d,
+                linear_density: rho,
+                breaking_load: mbl,
+                axial_stiffness: ea,
+                source,
+            },
+        );
     }
-    cat
+    (cat, broken)
 }
 
-fn rope_known(e: &mut Errs, key: &str, id: &str, cat: &Catalogue) -> bool {
-    if cat.contains_key(id) {
+fn rope_known(e: &mut Errs, key: &str, id: &str, known: &KnownRopes) -> bool {
+    if known.catalogue.contains_key(id) {
         return true;
+    }
+    if known.broken.iter().any(|b| b == id) {
+        return false;
     }
     e.push(
         key,
@@ -501,7 +523,7 @@ fn rope_known(e: &mut Errs, key: &str, id: &str, cat: &Catalogue) -> bool {
     false
 }
 
-fn validate_design(e: &mut Errs, d: Option<&RawDesign>, cat: &Catalogue) -> Option<DesignSpace> {
+fn validate_design(e: &mut Errs, d: Option<&RawDesign>, cat: &KnownRopes) -> Option<DesignSpace> {
     let Some(d) = d else {
         e.push("design", "missing: the [design] table is required");
         return None;
@@ -596,7 +618,7 @@ pub(crate) fn validate_jerks(j: &RawJerk) -> Result<Jerks, String> {
     Ok(Jerks([v[0], v[1], v[2], v[3]]))
 }
 
-fn validate_baseline(e: &mut Errs, b: &RawBaseline, cat: &Catalogue) -> Option<Design> {
+fn validate_baseline(e: &mut Errs, b: &RawBaseline, cat: &KnownRopes) -> Option<Design> {
     let frame_mass = e.req("baseline.frame_mass", &b.frame_mass, "kg");
     let rope_count = e.req("baseline.rope_count", &b.rope_count, "");
     let rope = e.req("baseline.rope", &b.rope, "");
