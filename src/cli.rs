@@ -34,7 +34,7 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// The jerk-limited motion profile of the baseline (or given) jerk: phases \[s\], jerk [m/s^3].
+    /// The jerk-limited motion profile of the baseline (or given) jerk: phases [s], jerk [m/s^3].
     Profile {
         /// Problem file (TOML, SI units).
         file: PathBuf,
@@ -44,7 +44,7 @@ enum Command {
         /// Write the sampled profile (t_s, travel_m, velocity_mps, accel_mps2, jerk_mps3) to this CSV file.
         #[arg(long, value_name = "PATH")]
         csv: Option<PathBuf>,
-        /// Sampling interval of the CSV \[s\].
+        /// Sampling interval of the CSV [s].
         #[arg(long, default_value_t = 0.01, value_name = "S")]
         dt: f64,
         /// Print one JSON object instead of text.
@@ -98,9 +98,9 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
-    /// List the rope catalogue: diameter \[mm\], linear density [kg/m], breaking load \[kN\], EA \[MN\].
+    /// List the rope catalogue: diameter [mm], linear density [kg/m], breaking load [kN], EA [MN].
     Ropes {
-        /// A problem file whose [\[rope\]] entries are added to the built-in catalogue.
+        /// A problem file whose [[rope]] entries are added to the built-in catalogue.
         file: Option<PathBuf>,
         /// Print one JSON object instead of text.
         #[arg(long)]
@@ -108,10 +108,10 @@ enum Command {
     },
 }
 
-/// Design overrides shared by `simulate` and `sweep` (each replaces the `\[baseline\]` value).
+/// Design overrides shared by `simulate` and `sweep` (each replaces the `[baseline]` value).
 #[derive(Debug, Args, Clone, Default)]
 pub struct DesignArgs {
-    /// Car-frame mass \[kg\].
+    /// Car-frame mass [kg].
     #[arg(long, value_name = "KG")]
     pub frame_mass: Option<f64>,
     /// Number of hoist ropes.

@@ -4,13 +4,13 @@
 //! A key is any numeric key path of the problem file (`baseline.frame_mass`, `drive.speed`,
 //! `damping.rope_loss_time`, `rope.<id>.linear_density`, ...) or the derived `per_rope_mass`, which sets
 //! `baseline.frame_mass` so that the suspended mass per rope (cabin + frame + load) / n takes that value
-//! [kg] at the load fraction of the swept case. Values are written into the TOML document and the whole
+//! \[kg\] at the load fraction of the swept case. Values are written into the TOML document and the whole
 //! file is validated again, so a swept value gets exactly the errors a problem file would.
 
 use crate::problem::{FieldError, Problem, ProblemError};
 use toml::Value;
 
-/// The derived key that sets the suspended mass per rope [kg].
+/// The derived key that sets the suspended mass per rope \[kg\].
 pub const PER_ROPE_MASS: &str = "per_rope_mass";
 
 /// One swept key and its values.

@@ -20,19 +20,19 @@ pub struct CaseResult {
     pub load_fraction: f64,
     /// Case label, e.g. `up-1.00`.
     pub label: String,
-    /// Suspended car mass per rope (cabin + frame + load) / n [kg].
+    /// Suspended car mass per rope (cabin + frame + load) / n \[kg\].
     pub per_rope_mass_kg: f64,
-    /// Trip time of the profile [s].
+    /// Trip time of the profile \[s\].
     pub flight_time_s: f64,
     /// Peak |car vibration acceleration| (unweighted) [m/s²].
     pub peak_accel_vib_mps2: f64,
-    /// Peak |dynamic displacement| of the car [m].
+    /// Peak |dynamic displacement| of the car \[m\].
     pub peak_disp_dyn_m: f64,
-    /// Largest rope tension at the sheave, per rope [N].
+    /// Largest rope tension at the sheave, per rope \[N\].
     pub max_tension_n: f64,
-    /// Smallest rope tension at the sheave, per rope [N].
+    /// Smallest rope tension at the sheave, per rope \[N\].
     pub min_tension_n: f64,
-    /// Smallest rope tension at the car hitch, per rope [N].
+    /// Smallest rope tension at the car hitch, per rope \[N\].
     pub min_car_tension_n: f64,
     /// A rope went slack (tension at the sheave or the car below zero) during the case.
     pub slack: bool,
@@ -118,9 +118,9 @@ impl Constraint {
 pub struct Evaluation {
     /// The design.
     pub design: Design,
-    /// Trip time [s].
+    /// Trip time \[s\].
     pub flight_time_s: f64,
-    /// Moving mass: frame + hoist ropes (n ρ (l_top + H)) + compensation (n ρ_c (H + l_pit)) [kg].
+    /// Moving mass: frame + hoist ropes (n ρ (l_top + H)) + compensation (n ρ_c (H + l_pit)) \[kg\].
     pub moving_mass_kg: f64,
     /// Per-case results, in the problem's case order.
     pub cases: Vec<CaseResult>,
@@ -158,7 +158,7 @@ pub enum EvalError {
     },
 }
 
-/// Moving mass of a design [kg]: frame, hoist ropes over the longest car-side span, compensation ropes.
+/// Moving mass of a design \[kg\]: frame, hoist ropes over the longest car-side span, compensation ropes.
 pub fn moving_mass(problem: &Problem, design: &Design, rho: f64) -> f64 {
     let n = design.rope_count as f64;
     let h = &problem.hoistway;
@@ -364,7 +364,7 @@ pub fn objective_unit(objective: Objective) -> &'static str {
     }
 }
 
-/// Flight time of a jerk choice without simulating [s] (cheap; used for screening).
+/// Flight time of a jerk choice without simulating \[s\] (cheap; used for screening).
 pub fn flight_time(problem: &Problem, design: &Design) -> Option<f64> {
     Profile::new(
         problem.hoistway.travel,

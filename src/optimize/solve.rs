@@ -164,7 +164,7 @@ pub fn design_at(rope: &str, rope_count: u32, x: &[f64]) -> Design {
     }
 }
 
-/// The smallest uniform jerk in `[lo, hi]` whose trip meets `limit` [s], if any (bisection on the
+/// The smallest uniform jerk in `[lo, hi]` whose trip meets `limit` \[s\], if any (bisection on the
 /// monotone flight time).
 fn min_jerk_for_flight_time(problem: &Problem, lo: f64, hi: f64, limit: f64) -> Option<f64> {
     let t = |j: f64| {

@@ -6,7 +6,7 @@
 //! mass. Per rope
 //!
 //! ```text
-//! T_static = g ((cabin + frame + rated_load) / n + rho_c l_pit) + F / n + rho g (l_top + H)      [N]
+//! T_static = g ((cabin + frame + rated_load) / n + rho_c l_pit) + F / n + rho g (l_top + H)      \[N\]
 //! S        = MBL / T_static                                                                     [-]
 //! ```
 //!
