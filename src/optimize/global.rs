@@ -30,7 +30,13 @@ impl<E: Evaluator + ?Sized> CostFunction for Merit<'_, '_, E> {
     fn cost(&self, u: &Vec<f64>) -> Result<f64, Error> {
         let outside: f64 = u
             .iter()
-            .map(|&v| if v.is_nan() { 1.0 } else { (-v).max(v - 1.0).max(0.0) })
+            .map(|&v| {
+                if v.is_nan() {
+                    1.0
+                } else {
+                    (-v).max(v - 1.0).max(0.0)
+                }
+            })
             .sum();
         match self.tr.eval_one(&self.space.to_x(u)) {
             Some(i) => Ok(self.scale.merit(&self.tr.get(i)) + BOX_PENALTY * outside),
@@ -81,6 +87,43 @@ fn sample_minima(u: &[Vec<f64>], merit: &[f64], k: usize) -> Vec<usize> {
     minima
 }
 
+/// Up to `count` start points: the local minima `minima` (in the given order), then the best
+/// other points, each at least `min_dist` (Euclidean, normalised) from every start already
+/// chosen.
+fn choose_starts(
+    u: &[Vec<f64>],
+    merit: &[f64],
+    minima: &[usize],
+    count: usize,
+    min_dist: f64,
+) -> Vec<usize> {
+    let far = |starts: &[usize], i: usize| {
+        starts
+            .iter()
+            .all(|&s| dist2(&u[s], &u[i]) >= min_dist * min_dist)
+    };
+    let mut starts: Vec<usize> = Vec::new();
+    for &i in minima {
+        if starts.len() < count && far(&starts, i) {
+            starts.push(i);
+        }
+    }
+    let mut rest: Vec<usize> = (0..u.len()).filter(|i| !starts.contains(i)).collect();
+    rest.sort_by(|&a, &b| merit[a].total_cmp(&merit[b]).then(a.cmp(&b)));
+    for i in rest {
+        if starts.len() >= count {
+            break;
+        }
+        if starts
+            .iter()
+            .all(|&s| dist2(&u[s], &u[i]) >= min_dist * min_dist)
+        {
+            starts.push(i);
+        }
+    }
+    starts
+}
+
 /// Run the global stage under the tracker's current limit. Returns its status and the merit
 /// scale (fixed from the sample, reused by the local stage).
 pub(crate) fn run<E: Evaluator + ?Sized>(
@@ -107,18 +150,66 @@ pub(crate) fn run<E: Evaluator + ?Sized>(
     };
 
     // Sample points actually evaluated (the budget may cut the batch).
-    let (us, merits): (Vec<Vec<f64>>, Vec<f64>) = u_sample
+    let (mut us, mut merits): (Vec<Vec<f64>>, Vec<f64>) = u_sample
         .iter()
         .zip(&ids)
         .filter_map(|(u, id)| id.map(|i| (u.clone(), scale.merit(&tr.get(i)))))
         .unzip();
-    let starts: Vec<usize> = sample_minima(&us, &merits, 2 * n)
-        .into_iter()
-        .take(settings.starts)
-        .collect();
+    let spacing = (us.len().max(1) as f64).powf(-1.0 / n as f64);
+    let mut candidates = sample_minima(&us, &merits, 2 * n);
 
-    let edge = (0.5 * (sample_size as f64).powf(-1.0 / n as f64))
-        .clamp(SIMPLEX_EDGE_MIN, SIMPLEX_EDGE_MAX);
+    // 1-D scans along the oscillatory (jerk) axes through the best sample point: every slice at
+    // fixed frame mass crosses every valley of the residual vibration, so a stratified scan of
+    // `scan_points` values brackets each valley; the scan's discrete local minima become starts.
+    let best_sample =
+        (0..us.len()).min_by(|&a, &b| merits[a].total_cmp(&merits[b]).then(a.cmp(&b)));
+    if let Some(b0) = best_sample {
+        let centre = us[b0].clone();
+        let npts = settings.scan_points;
+        for &axis in &settings.scan_axes {
+            // Position of `axis` among the free axes (fixed or absent axes are not scanned).
+            let Some(k) = space.free.iter().position(|&f| f == axis) else {
+                continue;
+            };
+            if npts < 3 || tr.remaining() < npts {
+                break;
+            }
+            let mut line: Vec<Vec<f64>> = (0..npts)
+                .map(|q| {
+                    let mut u = centre.clone();
+                    u[k] = (q as f64 + rng.next_f64()) / npts as f64;
+                    u
+                })
+                .collect();
+            // The centre itself is a point of the line, in its place.
+            line.push(centre.clone());
+            line.sort_by(|a, b| a[k].total_cmp(&b[k]));
+            let xs: Vec<Vec<f64>> = line.iter().map(|u| space.to_x(u)).collect();
+            let ids = tr.eval_batch(&xs);
+            let vals: Vec<Option<f64>> = ids
+                .iter()
+                .map(|id| id.map(|i| scale.merit(&tr.get(i))))
+                .collect();
+            for q in 0..line.len() {
+                let Some(v) = vals[q] else { continue };
+                let left = q
+                    .checked_sub(1)
+                    .and_then(|l| vals[l])
+                    .unwrap_or(f64::INFINITY);
+                let right = vals.get(q + 1).copied().flatten().unwrap_or(f64::INFINITY);
+                if v < left && v <= right {
+                    us.push(line[q].clone());
+                    merits.push(v);
+                    candidates.push(us.len() - 1);
+                }
+            }
+        }
+    }
+    candidates.sort_by(|&a, &b| merits[a].total_cmp(&merits[b]).then(a.cmp(&b)));
+    candidates.dedup();
+    let starts = choose_starts(&us, &merits, &candidates, settings.starts, spacing);
+
+    let edge = (0.5 * spacing).clamp(SIMPLEX_EDGE_MIN, SIMPLEX_EDGE_MAX);
     let mut all_converged = settings.iterations > 0 && !starts.is_empty();
     for &s in &starts {
         // Seeded simplex: edge lengths edge·[0.75, 1.25), each pointing into the box.

@@ -28,6 +28,11 @@ use super::{Evaluator, SearchSettings, Space, StageStatus};
 
 /// Minimum ratio of actual to predicted merit decrease for accepting a step [-].
 const ETA: f64 = 0.1;
+/// Trust-region growth after a good step that reached the boundary of the region [-].
+const GROW: f64 = 2.0;
+/// Growth when the model predicted the decrease to within 10 % (the model is trustworthy
+/// further out: walking along a long curved valley) [-].
+const GROW_EXACT: f64 = 4.0;
 /// Largest trust-region half-width, fraction of each axis' range [-].
 const MAX_RADIUS: f64 = 0.5;
 /// A QP step component this close to a box bound is put exactly on it (normalised units; the
@@ -39,6 +44,21 @@ const PRED_REL_TOL: f64 = 1e-12;
 const B_MIN: f64 = 1e-8;
 /// Powell damping threshold [-].
 const DAMPING: f64 = 0.2;
+/// Merit penalty = max over iterations of RHO_FACTOR·max λ + RHO_MIN (capped at the QP's
+/// elastic weight): above the multipliers, as exactness of the ℓ1 merit requires, but not so far
+/// above that curvature of the constraints rejects good steps [-].
+const RHO_FACTOR: f64 = 2.0;
+const RHO_MIN: f64 = 0.1;
+/// Nearest cached points used per unknown Hessian entry in the regression model [-].
+const FIT_POINTS_PER_UNKNOWN: usize = 2;
+/// Points nearer than this many finite-difference steps are left out of the regression [-].
+const FIT_MIN_OFFSET: f64 = 5.0;
+/// Points farther than this (normalised ∞-norm) are left out of the regression [-].
+const FIT_MAX_DISTANCE: f64 = 0.25;
+/// Relative singular-value cut-off of the regression [-].
+const FIT_RCOND: f64 = 1e-8;
+/// Smallest eigenvalue of the model Hessian relative to the largest [-].
+const PD_FLOOR: f64 = 1e-4;
 
 /// Values and forward-difference gradients at one iterate.
 struct Model {
@@ -111,23 +131,19 @@ fn build_model<E: Evaluator + ?Sized>(
         }
     }
     let finite = df.iter().chain(dg.iter().flatten()).all(|v| v.is_finite());
-    finite.then_some(Model {
-        g: g0,
-        df,
-        dg,
-    })
+    finite.then_some(Model { g: g0, df, dg })
 }
 
-/// ℓ1 merit of a record, +inf when not finite.
-fn merit(r: &Record, scale: Scale, margin: f64) -> f64 {
-    let f = r.outcome.objective / scale.f_scale;
+/// ℓ1 merit `f/f_scale + rho Σ max(0, g + margin)` of a record, +inf when not finite.
+fn merit(r: &Record, f_scale: f64, rho: f64, margin: f64) -> f64 {
+    let f = r.outcome.objective / f_scale;
     let v: f64 = r
         .outcome
         .constraints
         .iter()
         .map(|(_, g)| (g + margin).max(0.0))
         .sum();
-    let phi = f + scale.rho * v;
+    let phi = f + rho * v;
     if phi.is_finite() {
         phi
     } else {
@@ -216,7 +232,9 @@ fn solve_qp(
         }
     }
     let lambda = solver.solution.z[..p].iter().map(|z| z.max(0.0)).collect();
-    d.iter().all(|v| v.is_finite()).then_some(QpStep { d, lambda })
+    d.iter()
+        .all(|v| v.is_finite())
+        .then_some(QpStep { d, lambda })
 }
 
 /// Powell-damped BFGS update of `b` with step `s` and gradient change `y`.
@@ -241,6 +259,103 @@ fn bfgs_update(b: &mut DMatrix<f64>, s: &DVector<f64>, y: &DVector<f64>) {
     if updated.iter().all(|v| v.is_finite()) {
         *b = updated;
     }
+}
+
+/// Regression Hessians of f̃ and of every g at `u` from cached points near it (model-based
+/// trust region): with the forward-difference gradient fixed, solve the least-squares problem
+/// `v(u+s) - v(u) - ∇vᵀs ≈ ½ sᵀ H s` for the m(m+1)/2 entries of each symmetric H over the
+/// [`FIT_POINTS_PER_UNKNOWN`]·m(m+1)/2 nearest records with ‖s‖∞ >= [`FIT_MIN_OFFSET`]·fd_step
+/// (nearer points carry only the gradient's own rounding). `None` when there are too few points
+/// or they do not determine H (rank-deficient design).
+fn fit_hessians<E: Evaluator + ?Sized>(
+    tr: &Tracker<'_, E>,
+    space: &Space,
+    u: &[f64],
+    md: &Model,
+    f_scale: f64,
+    f0: f64,
+    fd_step: f64,
+) -> Option<(DMatrix<f64>, Vec<DMatrix<f64>>)> {
+    let m = u.len();
+    let nq = m * (m + 1) / 2;
+    let want = FIT_POINTS_PER_UNKNOWN * nq;
+    let p = md.g.len();
+    let mut near: Vec<(f64, Vec<f64>, f64, Vec<f64>)> = tr.with_records(|records| {
+        records
+            .iter()
+            .filter_map(|r| {
+                let s: Vec<f64> = space.to_u(&r.x).iter().zip(u).map(|(a, b)| a - b).collect();
+                let dist = s.iter().fold(0.0_f64, |a, &b| a.max(b.abs()));
+                let f = r.outcome.objective / f_scale;
+                let g: Vec<f64> = r.outcome.constraints.iter().map(|(_, g)| *g).collect();
+                (dist >= FIT_MIN_OFFSET * fd_step
+                    && dist <= FIT_MAX_DISTANCE
+                    && f.is_finite()
+                    && g.len() == p
+                    && g.iter().all(|v| v.is_finite()))
+                .then_some((dist, s, f, g))
+            })
+            .collect()
+    });
+    if near.len() < nq + 1 {
+        return None;
+    }
+    near.sort_by(|a, b| a.0.total_cmp(&b.0));
+    near.truncate(want);
+    let rows = near.len();
+    let mut a = DMatrix::zeros(rows, nq);
+    let mut rhs = DMatrix::zeros(rows, 1 + p);
+    for (k, (_, s, f, g)) in near.iter().enumerate() {
+        let mut col = 0;
+        for i in 0..m {
+            for j in i..m {
+                a[(k, col)] = if i == j {
+                    0.5 * s[i] * s[i]
+                } else {
+                    s[i] * s[j]
+                };
+                col += 1;
+            }
+        }
+        let lin = |grad: &[f64]| grad.iter().zip(s).map(|(x, y)| x * y).sum::<f64>();
+        rhs[(k, 0)] = f - f0 - lin(&md.df);
+        for j in 0..p {
+            rhs[(k, 1 + j)] = g[j] - md.g[j] - lin(&md.dg[j]);
+        }
+    }
+    let svd = a.svd(true, true);
+    let smax = svd.singular_values.max();
+    if smax.is_nan() || smax <= 0.0 || svd.singular_values.min() < FIT_RCOND * smax {
+        return None;
+    }
+    let coef = svd.solve(&rhs, FIT_RCOND * smax).ok()?;
+    let unpack = |c: usize| {
+        let mut h = DMatrix::zeros(m, m);
+        let mut col = 0;
+        for i in 0..m {
+            for j in i..m {
+                h[(i, j)] = coef[(col, c)];
+                h[(j, i)] = coef[(col, c)];
+                col += 1;
+            }
+        }
+        h
+    };
+    let hf = unpack(0);
+    let hg: Vec<DMatrix<f64>> = (0..p).map(|j| unpack(1 + j)).collect();
+    let finite = hf.iter().chain(hg.iter().flatten()).all(|v| v.is_finite());
+    finite.then_some((hf, hg))
+}
+
+/// Symmetric positive-definite version of `h`: eigenvalues replaced by their magnitudes,
+/// floored at [`PD_FLOOR`] of the largest (and at [`B_MIN`]).
+fn make_pd(h: &DMatrix<f64>) -> DMatrix<f64> {
+    let sym = (h + h.transpose()) * 0.5;
+    let eig = sym.symmetric_eigen();
+    let top = eig.eigenvalues.amax();
+    let floor = (PD_FLOOR * top).max(B_MIN);
+    let vals = eig.eigenvalues.map(|l| l.abs().max(floor));
+    &eig.eigenvectors * DMatrix::from_diagonal(&vals) * eig.eigenvectors.transpose()
 }
 
 /// Run the local stage from the tracker's best point, under its current limit.
@@ -270,6 +385,7 @@ pub(crate) fn run<E: Evaluator + ?Sized>(
     let mut lambda: Vec<f64> = Vec::new();
     let mut delta = settings.trust_radius;
     let mut converged = false;
+    let mut rho_m = RHO_MIN;
 
     for _ in 0..settings.local_iterations {
         if model.is_none() {
@@ -287,19 +403,33 @@ pub(crate) fn run<E: Evaluator + ?Sized>(
             model = Some(new);
         }
         let Some(md) = model.as_ref() else { break };
-        let bm = b.get_or_insert_with(|| {
+        let bfgs = b.get_or_insert_with(|| {
             let norm = md.df.iter().map(|v| v * v).sum::<f64>().sqrt();
             DMatrix::identity(m, m) * (norm / delta).max(B_MIN)
         });
+        // Model Hessian: regression on nearby cached points when they determine it, else BFGS.
+        let f0 = cur.outcome.objective / scale.f_scale;
+        let fitted =
+            fit_hessians(tr, space, &u, md, scale.f_scale, f0, settings.fd_step).map(|(hf, hg)| {
+                let mut h = hf;
+                for (l, hj) in lambda.iter().zip(&hg) {
+                    h += hj * *l;
+                }
+                make_pd(&h)
+            });
+        let bm = fitted.as_ref().unwrap_or(bfgs);
         let Some(qp) = solve_qp(bm, md, &u, delta, scale.rho, margin) else {
             break;
         };
         lambda = qp.lambda;
+        // Merit penalty: above the multipliers (exactness), never above the QP's elastic weight.
+        let lam_max = lambda.iter().fold(0.0_f64, |a, &b| a.max(b));
+        rho_m = rho_m.max(RHO_FACTOR * lam_max + RHO_MIN).min(scale.rho);
         let d = DVector::from_column_slice(&qp.d);
         let step = d.amax();
-        let phi0 = merit(&cur, scale, margin);
-        let lin_viol = |d: &DVector<f64>| -> f64 {
-            md.g.iter()
+        let phi0 = merit(&cur, scale.f_scale, rho_m, margin);
+        let lin_viol = |g: &[f64], d: &DVector<f64>| -> f64 {
+            g.iter()
                 .zip(&md.dg)
                 .map(|(g, row)| {
                     let slope: f64 = row.iter().zip(d.iter()).map(|(a, c)| a * c).sum();
@@ -308,9 +438,12 @@ pub(crate) fn run<E: Evaluator + ?Sized>(
                 .sum()
         };
         let model_decrease = -(DVector::from_column_slice(&md.df).dot(&d))
-            - 0.5 * d.dot(&(&*bm * &d))
-            + scale.rho * (lin_viol(&DVector::zeros(m)) - lin_viol(&d));
-        if step < settings.tol || model_decrease <= PRED_REL_TOL * (1.0 + phi0.abs()) {
+            - 0.5 * d.dot(&(bm * &d))
+            + rho_m * (lin_viol(&md.g, &DVector::zeros(m)) - lin_viol(&md.g, &d));
+        // A short step still has to be taken when it restores feasibility.
+        if (step < settings.tol && cur.feasible)
+            || model_decrease <= PRED_REL_TOL * (1.0 + phi0.abs())
+        {
             converged = true;
             break;
         }
@@ -318,16 +451,59 @@ pub(crate) fn run<E: Evaluator + ?Sized>(
         let Some(i) = tr.eval_one(&space.to_x(&u_new)) else {
             break;
         };
-        let rec = tr.get(i);
-        let phi1 = merit(&rec, scale, margin);
-        let ratio = (phi0 - phi1) / model_decrease;
+        let mut rec = tr.get(i);
+        let mut phi1 = merit(&rec, scale.f_scale, rho_m, margin);
+        let mut ratio = (phi0 - phi1) / model_decrease;
+        let mut taken = step;
+        if !(phi1.is_finite() && ratio >= ETA) && tr.remaining() > 0 {
+            // Second-order correction (Nocedal & Wright §15.6, Fletcher's Sℓ1QP): re-solve with
+            // the constraints' curvature at the trial point folded into the constant term,
+            // g_j(u + d) - ∇g_jᵀd, to step onto the curved boundary (avoids the Maratos effect).
+            let g_trial: Vec<f64> = rec.outcome.constraints.iter().map(|(_, g)| *g).collect();
+            let soc_model = (g_trial.len() == md.g.len() && g_trial.iter().all(|g| g.is_finite()))
+                .then(|| Model {
+                    g: g_trial
+                        .iter()
+                        .zip(&md.dg)
+                        .map(|(gt, row)| {
+                            gt - row.iter().zip(d.iter()).map(|(a, c)| a * c).sum::<f64>()
+                        })
+                        .collect(),
+                    df: md.df.clone(),
+                    dg: md.dg.clone(),
+                });
+            let soc = soc_model.and_then(|sm| solve_qp(bm, &sm, &u, delta, scale.rho, margin));
+            if let Some(soc) = soc {
+                let u_soc: Vec<f64> = u.iter().zip(&soc.d).map(|(a, c)| a + c).collect();
+                if let Some(j) = tr.eval_one(&space.to_x(&u_soc)) {
+                    let rec2 = tr.get(j);
+                    let phi2 = merit(&rec2, scale.f_scale, rho_m, margin);
+                    let ratio2 = (phi0 - phi2) / model_decrease;
+                    if phi2.is_finite() && ratio2 >= ETA {
+                        rec = rec2;
+                        phi1 = phi2;
+                        ratio = ratio2;
+                        taken = soc.d.iter().fold(0.0_f64, |a, &b| a.max(b.abs()));
+                    }
+                }
+            }
+        }
         if phi1.is_finite() && ratio >= ETA {
             if ratio > 0.75 && step >= 0.9 * delta {
-                delta = (2.0 * delta).min(MAX_RADIUS);
+                let grow = if (ratio - 1.0).abs() < 0.1 {
+                    GROW_EXACT
+                } else {
+                    GROW
+                };
+                delta = (grow * delta).min(MAX_RADIUS);
             }
             prev = model.take().map(|md| (u.clone(), md));
             u = space.to_u(&rec.x);
             cur = rec;
+            if taken < settings.tol && cur.feasible {
+                converged = true;
+                break;
+            }
         } else {
             delta = 0.5 * step;
             if delta < settings.tol {

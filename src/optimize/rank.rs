@@ -24,7 +24,7 @@ pub struct RankKey {
     pub violation: f64,
     /// Number of hoist ropes [-].
     pub rope_count: u32,
-    /// Car-frame mass [kg].
+    /// Car-frame mass \[kg\].
     pub frame_mass: f64,
 }
 
