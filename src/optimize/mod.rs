@@ -166,7 +166,10 @@ impl Outcome {
 }
 
 /// The evaluation of one design; called from rayon threads, so it must be `Sync`. It should be
-/// a pure function of `x` (the search caches it).
+/// a pure function of `x` (the search caches it) and return the same constraint names in the
+/// same order at every `x` (the local stage differentiates them by position; if the list
+/// changes it stops refining). Failed simulations should return a NaN objective: such points
+/// count as infeasible and are never recommended.
 pub trait Evaluator: Sync {
     /// Evaluate the design `x` (same layout as [`Bounds`]).
     fn evaluate(&self, x: &[f64]) -> Outcome;
