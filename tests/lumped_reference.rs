@@ -440,16 +440,17 @@ fn tall_profile() -> Profile {
     Profile::new(500.0, 10.0, 1.2, Jerks::uniform(1.0)).unwrap()
 }
 
-/// Element length of the lumped reference \[m\]: 2 m, or 4 m with Kelvin–Voigt damping. With `eta > 0`
+/// Element length of the lumped reference \[m\]: 1 m, or 4 m with Kelvin–Voigt damping. With `eta > 0`
 /// the dashpots set the RK4 step (`h ∝ Δ²`, cost `∝ Δ⁻³`) and the vibration dies within a second, so
 /// 4 m already changes no figure by more than 0.05 % against 2 m; undamped trips ring to the end and
-/// the lumped chain's own `O(Δ²)` frequency error accumulates as phase (4 m gives 4.4 % history error
-/// on the undamped seed up trip, 2 m 0.08 %). [`lumped_reference_is_converged`] checks the choice.
+/// the lumped chain's own discretisation error accumulates as phase (undamped seed up trip: d_dyn
+/// history 4.4 % off the simulator at 4 m, 0.08–0.6 % at 2 m and 1 m; undamped 3 m span up trip: 2 m
+/// and 1 m differ by 1.2 % in history). [`lumped_reference_is_converged`] checks the choice.
 fn lumped_dl(sys: &RopeSystem) -> f64 {
     if sys.eta > 0.0 {
         4.0
     } else {
-        2.0
+        1.0
     }
 }
 
@@ -720,9 +721,9 @@ fn simulator_agrees_with_lumped_model_on_500m() {
 }
 
 /// KNOWN FAILURE (src/sim's documented limit). 500 m, 10 m/s, undamped, up: the simulator's default
-/// (N = 8, automatic step 5.14e-4 s) gives peak |a_vib| 4.558 m/s², the lumped model at the committed
-/// Δ = 2 m 4.473 (1.9 %), but the lumped peak is not converged there: Δ = 1 m 4.654 / 4.717 / 4.728
-/// (RK4 step refined ×1/×2/×4), Δ = 0.5 m 4.757 — i.e. about 4.2 % above the simulator. The d_dyn
+/// (N = 8, automatic step 5.14e-4 s) gives peak |a_vib| 4.558 m/s². The lumped peak converges slowly
+/// here (high-frequency content): Δ = 4 m 4.273, Δ = 2 m 4.473 / 4.612 / 4.620 (RK4 step ×1/×2/×4),
+/// Δ = 1 m 4.654 / 4.717 / 4.728, Δ = 0.5 m (×2) 4.757 — 4.2 % above the simulator. The d_dyn
 /// history agrees within 0.2 % throughout. Diagnosis: the simulator is the one that is wrong. The peak
 /// is set in the tail at the top landing (l = 5 m, t ≈ 59.3–59.6 s) by the undamped higher rope modes
 /// (second mode at 5 m ≈ 320 Hz, ω h ≈ 1 at 5.14e-4 s), which generalised-α damps and detunes; refining
