@@ -74,6 +74,9 @@
 //! **Outputs (model.md §5, z up).** `a_vib = a − ÿ_0` (car acceleration `−ÿ_0` minus the commanded
 //! `−a`), `d_dyn = −((y_0 − l) − δ_qs)` with `δ_qs = [(m_e (g − a) + F) l + rho (g − a) l²/2] / EA`.
 
+// Node loops mirror the chain equations (j: node index into y, yd, masses and tensions together).
+#![allow(clippy::needless_range_loop)]
+
 use hoistopt::motion::{Jerks, Profile};
 use hoistopt::problem::{ModelSettings, TravelDirection, G};
 use hoistopt::sim::{effective_settings, simulate_system, RopeSystem, DEFAULT_RHO_INF};
