@@ -110,10 +110,10 @@ enum Command {
 
 /// Design overrides shared by `simulate` and `sweep` (each replaces the `[baseline]` value).
 #[derive(Debug, Args, Clone, Default)]
-pub struct DesignArgs {
+pub(crate) struct DesignArgs {
     /// Car-frame mass [kg].
     #[arg(long, value_name = "KG")]
-    pub frame_mass: Option<f64>,
+    frame_mass: Option<f64>,
     /// Number of hoist ropes.
     #[arg(long, value_name = "N")]
     pub ropes: Option<u32>,
@@ -234,7 +234,7 @@ pub fn parse_jerk_flag(s: &str) -> Result<Jerks, CliError> {
 }
 
 /// The baseline design with the command-line overrides applied.
-pub fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, CliError> {
+pub(crate) fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, CliError> {
     let base = problem.baseline.clone();
     let missing = |what: &str| {
         CliError::Input(format!(
@@ -512,10 +512,17 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
     let comfort = ComfortSettings::default();
     let (combos, _) = crate::optimize::solve::screen(&problem);
     let searched = combos.iter().filter(|c| c.bounds.is_some()).count() as u64;
+    // First stage over every searched combination, then the refinement of the best few.
+    let refined = match problem.solver.method {
+        crate::problem::SolverMethod::Grid => 0,
+        crate::problem::SolverMethod::Optimize => {
+            searched.min(crate::optimize::solve::REFINED_COMBINATIONS as u64)
+        }
+    };
     // Hidden when stderr is not a terminal (indicatif's stderr target checks that itself).
-    let bar = ProgressBar::with_draw_target(Some(searched), ProgressDrawTarget::stderr());
+    let bar = ProgressBar::with_draw_target(Some(searched + refined), ProgressDrawTarget::stderr());
     bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} combinations  {msg}")
+        ProgressStyle::with_template("{bar:30} {pos}/{len} combination searches  {msg}")
             .expect("valid template"),
     );
     let progress = |done: usize, best: f64| {

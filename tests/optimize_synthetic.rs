@@ -474,3 +474,23 @@ fn evaluation_budget_is_never_exceeded() {
         }
     }
 }
+
+#[test]
+fn with_corners_a_corner_optimum_is_found_exactly() {
+    // f = x0 + x1 on a box: the minimum is the lower corner (closed form). With `corners` the corner
+    // is part of the global sample, so the result is that corner bit for bit, whatever the seed.
+    let e = FnEvaluator(|x: &[f64]| outcome(x[0] / 1000.0 + x[1], &[]));
+    let b = Bounds {
+        lo: vec![300.0, 0.3],
+        hi: vec![1500.0, 1.5],
+    };
+    for seed in 0..8 {
+        let settings = SearchSettings {
+            seed,
+            corners: true,
+            ..SearchSettings::default()
+        };
+        let r = search(&e, &b, &settings).unwrap();
+        assert_eq!(r.x, vec![300.0, 0.3], "seed {seed}");
+    }
+}

@@ -24,6 +24,8 @@ pub struct CaseResult {
     pub per_rope_mass_kg: f64,
     /// Trip time of the profile \[s\].
     pub flight_time_s: f64,
+    /// Integration step actually used (the simulator's step rule may shorten `model.time_step`) \[s\].
+    pub time_step_s: f64,
     /// Peak |car vibration acceleration| (unweighted) [m/s²].
     pub peak_accel_vib_mps2: f64,
     /// Peak |dynamic displacement| of the car \[m\].
@@ -208,6 +210,8 @@ pub fn evaluate_case(
             case.load_fraction,
         ),
         flight_time_s: sm.flight_time,
+        time_step_s: sim::effective_settings(&response.system, &response.profile, settings)
+            .time_step,
         peak_accel_vib_mps2: sm.peak_accel_vib,
         peak_disp_dyn_m: sm.peak_disp_dyn,
         max_tension_n: sm.max_tension,

@@ -12,6 +12,9 @@ use super::{Evaluator, SearchSettings, Space, StageStatus};
 /// than any merit slope inside the box can be offset by, so that Nelder–Mead walks back inside.
 const BOX_PENALTY: f64 = 10.0;
 
+/// Largest number of free axes whose `2^n` box corners are added to the global sample [-].
+const MAX_CORNER_DIMS: usize = 3;
+
 /// Bounds on the initial simplex edge, fraction of each axis' range [-].
 const SIMPLEX_EDGE_MIN: f64 = 0.01;
 const SIMPLEX_EDGE_MAX: f64 = 0.25;
@@ -134,7 +137,18 @@ pub(crate) fn run<E: Evaluator + ?Sized>(
     let n = space.dims();
     let mut rng = SplitMix64::new(settings.seed);
     let sample_size = settings.particles.min(tr.remaining().max(1));
-    let u_sample = latin_hypercube(sample_size, n, &mut rng);
+    let mut u_sample = latin_hypercube(sample_size, n, &mut rng);
+    // The box corners join the sample (up to MAX_CORNER_DIMS free axes): the smoothest profile and
+    // the lightest or heaviest admissible frame often bound the optimum, and a Latin hypercube never
+    // reaches a corner.
+    if settings.corners && n <= MAX_CORNER_DIMS {
+        for mask in 0..(1usize << n) {
+            if u_sample.len() >= tr.remaining() {
+                break;
+            }
+            u_sample.push((0..n).map(|k| ((mask >> k) & 1) as f64).collect());
+        }
+    }
     let x_sample: Vec<Vec<f64>> = u_sample.iter().map(|u| space.to_x(u)).collect();
     let ids = tr.eval_batch(&x_sample);
 

@@ -11,10 +11,11 @@
 //! # Method ([`search`])
 //! Work happens in normalised coordinates `u = (x - lo)/(hi - lo)` over the axes with `hi > lo`.
 //! 1. **Global** (`global.rs`): a Latin-hypercube sample of `particles` points (seeded
-//!    SplitMix64), then 1-D stratified scans of `scan_points` points along the jerk axes
-//!    (`scan_axes`) through the best sample point: the objective is oscillatory in the jerk (a
-//!    jerk phase lasting a whole number of natural periods cancels the residual vibration) and
-//!    every fixed-mass slice crosses every valley, so the scan brackets them all. The local
+//!    SplitMix64) plus, with [`SearchSettings::corners`], the box corners, then 1-D stratified scans of
+//!    `scan_points` points along the axes of `scan_axes` (the jerk axes by default) through the
+//!    best sample point: the objective is oscillatory in the jerk (a jerk phase lasting a whole
+//!    number of natural periods cancels the residual vibration) and in the frame mass (which moves
+//!    the natural frequency), so the scans bracket the valleys. The local
 //!    minima of the sample (better than their `2n` nearest sample neighbours) and of the scans
 //!    seed up to `starts` Nelder–Mead runs (`argmin::solver::neldermead::NelderMead`,
 //!    `iterations` iterations each, seeded starting simplices; further starts are the best other
@@ -231,10 +232,15 @@ pub struct SearchSettings {
     pub seed: u64,
     /// Latin-hypercube sample size of the global stage (default 12) [-].
     pub particles: usize,
-    /// Axes scanned in 1-D through the best sample point (default `[1, 2, 3, 4]`: the jerk axes
-    /// of the `[frame_mass, jerk…]` layout, along which the objective oscillates); axes that are
-    /// fixed or beyond the problem's dimension are skipped.
+    /// Axes scanned in 1-D through the best sample point (default `[1, 2, 3, 4, 0]`: the jerk axes
+    /// of the `[frame_mass, jerk…]` layout first, then the frame mass — the objective oscillates
+    /// along both, since the frame mass moves the natural frequency against the jerk-phase
+    /// duration); axes that are fixed or beyond the problem's dimension are skipped.
     pub scan_axes: Vec<usize>,
+    /// Add the `2^n` box corners to the global sample (up to three free axes; default false). On
+    /// engineering problems the optimum often sits on a bound (the smoothest admissible profile,
+    /// the lightest frame), which a Latin hypercube never reaches; `solve` turns this on.
+    pub corners: bool,
     /// Points per 1-D scan (default 12; below 3 disables the scans) [-].
     pub scan_points: usize,
     /// Maximum number of Nelder–Mead runs started from the sample's and scans' local minima (default 2) [-].
@@ -267,6 +273,7 @@ impl Default for SearchSettings {
             particles: 12,
             scan_axes: vec![1, 2, 3, 4],
             scan_points: 12,
+            corners: false,
             starts: 2,
             iterations: 8,
             local_iterations: 10,

@@ -5,9 +5,11 @@
 //!    factor. Otherwise the safety factor becomes the exact upper bound `max_frame_mass` on the frame
 //!    mass (S falls linearly with frame mass), and for a uniform jerk a flight-time limit becomes the
 //!    exact lower bound on the jerk (the trip time falls monotonically with the jerk).
-//! 2. **Search** each remaining combination ([`super::search_all`]: global stage, then the clarabel SQP
-//!    refinement; or the full grid) with comfort, slack and flight-time constraints as scaled
-//!    inequalities `g <= 0`. Evaluations use the problem's model settings (the same as the final run),
+//! 2. **Search** in two stages ([`super::search_all`]; or the full grid) with comfort, slack and
+//!    flight-time constraints as scaled inequalities `g <= 0`: first the global sample, box corners
+//!    and axis scans of every remaining combination, then the full search (Nelder–Mead starts and the
+//!    clarabel SQP refinement, same seed, the sample replayed from a memo) of the
+//!    [`REFINED_COMBINATIONS`] best. The others keep their first-stage best, which the report marks. Evaluations use the problem's model settings (the same as the final run),
 //!    so the constraint boundary the search lands on is the one the report checks; only the ride-quality
 //!    analysis runs at the simulator's own sample rate instead of resampling to the report's 2048 Hz
 //!    ([`search_comfort`]: about 5x cheaper, metrics within 1e-4 relative of the final run's).
@@ -28,6 +30,21 @@ use crate::problem::{Design, JerkMode, Objective, Problem, SolverMethod};
 use crate::rope::standards::{self, MIN_D_RATIO};
 use crate::sim::Response;
 use serde::Serialize;
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+
+/// Combinations that get the full search (Nelder–Mead and SQP refinement) after every combination's
+/// global sample and scans [-]: only the best few can win, so the refinement budget goes to them.
+pub const REFINED_COMBINATIONS: usize = 3;
+
+/// The first stage of a search: the global sample, box corners and axis scans only.
+fn first_stage_settings(full: &SearchSettings) -> SearchSettings {
+    SearchSettings {
+        starts: 0,
+        local_iterations: 0,
+        ..full.clone()
+    }
+}
 
 /// Relative width of the bisection bracket for the flight-time jerk bound [-].
 const JERK_BOUND_REL_TOL: f64 = 1e-12;
@@ -72,6 +89,8 @@ pub struct SearchSummary {
     pub feasible: bool,
     /// `(evaluations, best penalised objective)` convergence history.
     pub history: Vec<(usize, f64)>,
+    /// Whether the combination got the full search (refinement) or only the global sample and scans.
+    pub refined: bool,
 }
 
 /// Overall outcome.
@@ -99,7 +118,7 @@ pub struct Solution {
     pub baseline: Option<(Evaluation, Vec<Response>)>,
     /// Settings the search used.
     pub search_settings: SearchSettings,
-    /// Total distinct evaluations of the search (final runs not counted).
+    /// Distinct designs simulated by the search (every case each; final runs not counted).
     pub evaluations: usize,
     /// Names of the constraints that bind (margin below 1 % of the limit, or violated) at the
     /// recommended design.
@@ -134,6 +153,13 @@ pub enum SolveError {
 pub fn search_settings(problem: &Problem) -> SearchSettings {
     let mut s = SearchSettings {
         seed: problem.solver.seed,
+        // The vibration objective oscillates in the frame mass too (it moves the natural frequency
+        // against the jerk-phase duration), and the optimum often sits on a bound (smoothest
+        // profile, lightest frame): scan the frame axis after the jerk axes and sample the corners.
+        // A 21 x 21 grid of every combination of the seed problem finds nothing better than this.
+        scan_axes: vec![1, 2, 3, 4, 0],
+        corners: true,
+        max_evaluations: 100,
         ..SearchSettings::default()
     };
     if problem.design.jerk_mode == JerkMode::Corners {
@@ -305,24 +331,83 @@ pub fn solve(
     }
     let fast_comfort = search_comfort(comfort);
     let fast_comfort = &fast_comfort;
+    // One memo per combination, shared by both stages: the refinement replays the first stage's
+    // seeded sample from it instead of simulating it again.
+    let memos: BTreeMap<(String, u32), Mutex<BTreeMap<Vec<u64>, Outcome>>> = combos
+        .iter()
+        .map(|c| ((c.rope.clone(), c.rope_count), Mutex::new(BTreeMap::new())))
+        .collect();
+    let memos = &memos;
     let make_eval = |c: &Combination| {
         let bounds = c.bounds.clone().expect("searched combinations have bounds");
         let rope = c.rope.clone();
         let n = c.rope_count;
+        let memo = &memos[&(rope.clone(), n)];
         super::FnEvaluator(move |x: &[f64]| {
+            let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+            if let Some(o) = memo.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+                return o.clone();
+            }
             let design = design_at(&rope, n, x);
-            match evaluate(problem, &design, &model, fast_comfort) {
+            let outcome = match evaluate(problem, &design, &model, fast_comfort) {
                 Ok((ev, _)) => outcome_of(problem, &ev, &bounds),
                 // A failed simulation is an infeasible point, not a crash.
                 Err(_) => Outcome {
                     objective: f64::NAN,
                     constraints: vec![("simulation".into(), f64::INFINITY)],
                 },
-            }
+            };
+            memo.lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .insert(key, outcome.clone());
+            outcome
         })
     };
-    let results: Vec<Option<SearchResult>> = search_all(&combos, make_eval, &settings, progress)
-        .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+    let (results, refined) = match settings.method {
+        Method::Grid { .. } => {
+            let r = search_all(&combos, make_eval, &settings, progress)
+                .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            let refined = r.iter().map(Option::is_some).collect();
+            (r, refined)
+        }
+        Method::Search => {
+            // Stage 1: the global sample and scans of every combination.
+            let first = first_stage_settings(&settings);
+            let stage1 = search_all(&combos, make_eval, &first, progress)
+                .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            // Stage 2: the full search (same seed: the sample replays from the memo) of the
+            // most promising combinations.
+            let order = rank_results(&combos, &stage1, RANK_TIE_REL_TOL);
+            let chosen: Vec<usize> = order.into_iter().take(REFINED_COMBINATIONS).collect();
+            let stage2_combos: Vec<Combination> = combos
+                .iter()
+                .enumerate()
+                .map(|(i, c)| Combination {
+                    bounds: if chosen.contains(&i) {
+                        c.bounds.clone()
+                    } else {
+                        None
+                    },
+                    ..c.clone()
+                })
+                .collect();
+            let searched = combos.iter().filter(|c| c.bounds.is_some()).count();
+            let offset = |done: usize, best: f64| progress(searched + done, best);
+            let stage2 = search_all(&stage2_combos, make_eval, &settings, &offset)
+                .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            let refined: Vec<bool> = stage2.iter().map(Option::is_some).collect();
+            let merged = stage1
+                .into_iter()
+                .zip(stage2)
+                .map(|(a, b)| b.or(a))
+                .collect();
+            (merged, refined)
+        }
+    };
+    let simulated_points: usize = memos
+        .values()
+        .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()).len())
+        .sum();
 
     // Final runs of every combination's best design, from scratch.
     let finals: Vec<Option<(Evaluation, Vec<Response>)>> = {
@@ -371,7 +456,8 @@ pub fn solve(
         .zip(&results)
         .zip(&finals)
         .zip(&max_frames)
-        .map(|(((c, r), f), &mf)| Candidate {
+        .zip(&refined)
+        .map(|((((c, r), f), &mf), &refined)| Candidate {
             rope: c.rope.clone(),
             rope_count: c.rope_count,
             max_frame_mass_kg: mf,
@@ -383,6 +469,7 @@ pub fn solve(
                 objective: r.outcome.objective,
                 feasible: r.feasible,
                 history: r.history.clone(),
+                refined,
             }),
             evaluation: f.as_ref().map(|(ev, _)| ev.clone()),
             rank: None,
@@ -415,7 +502,7 @@ pub fn solve(
         ),
         None => None,
     };
-    let evaluations = results.iter().flatten().map(|r| r.evaluations).sum();
+    let evaluations = simulated_points;
     Ok(Solution {
         status,
         recommended: best,

@@ -334,7 +334,11 @@ fn report_md(
             jerks_text(&ev.design.jerks),
             ev.objective,
             if ev.feasible { "yes" } else { "no" },
-            c.why_lost.as_deref().unwrap_or("**recommended**")
+            match (&c.why_lost, c.search.as_ref().is_some_and(|s| s.refined)) {
+                (None, _) => "**recommended**".to_string(),
+                (Some(w), true) => w.clone(),
+                (Some(w), false) => format!("{w} (global sample and scans only, not refined)"),
+            }
         );
     }
     let screened: Vec<_> = sol
