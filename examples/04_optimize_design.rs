@@ -35,9 +35,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
 
-    let sol = solve(&problem, &ComfortSettings::default(), &|done, best| {
-        eprintln!("  {done} combination(s) searched, best objective so far {best:.4}");
-    })?;
+    let progress = |done: usize, best: f64| {
+        eprintln!("  {done} combination search(es) done, best objective so far {best:.4}");
+    };
+    let sol = solve(&problem, &ComfortSettings::default(), &progress, &|_| {})?;
     let ev = sol.recommended_evaluation();
     let d = &ev.design;
     println!(

@@ -532,7 +532,14 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
         }
     };
     let start = std::time::Instant::now();
-    let sol = solve(&problem, &comfort, &progress).map_err(|e| match e {
+    let marks = std::sync::Mutex::new(Vec::new());
+    let stage = |s: crate::optimize::solve::SolveStage| {
+        marks
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push((s, start.elapsed().as_secs_f64()));
+    };
+    let sol = solve(&problem, &comfort, &progress, &stage).map_err(|e| match e {
         crate::optimize::solve::SolveError::NothingToSearch(m) => CliError::Input(format!(
             "{}: no (rope, count) combination can meet the rope rules: {m}",
             path.display()
@@ -540,8 +547,23 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
         other => CliError::Runtime(other.to_string()),
     })?;
     bar.finish_and_clear();
-    let timing = timing.then(|| crate::report::design::Timing {
-        total_s: start.elapsed().as_secs_f64(),
+    let timing = timing.then(|| {
+        use crate::optimize::solve::SolveStage;
+        let marks = marks.lock().unwrap_or_else(|e| e.into_inner());
+        let at = |s: SolveStage| marks.iter().find(|m| m.0 == s).map_or(0.0, |m| m.1);
+        let (sc, gl, lo, fi) = (
+            at(SolveStage::Screening),
+            at(SolveStage::Global),
+            at(SolveStage::Local),
+            at(SolveStage::Final),
+        );
+        crate::report::design::Timing {
+            total_s: start.elapsed().as_secs_f64(),
+            screening_s: sc,
+            global_s: gl - sc,
+            local_s: if lo > 0.0 { lo - gl } else { 0.0 },
+            final_s: fi - lo.max(gl),
+        }
     });
     let file_label = path.display().to_string();
     let files = crate::report::design::render(&problem, &file_label, &sol, &comfort, timing);
@@ -583,7 +605,10 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
     }
     println!("wrote the design report to {}", out.display());
     if let Some(t) = timing {
-        eprintln!("wall time {:.2} s", t.total_s);
+        eprintln!(
+            "wall time {:.2} s: screening {:.3} s, global {:.2} s, local {:.2} s, final {:.2} s",
+            t.total_s, t.screening_s, t.global_s, t.local_s, t.final_s
+        );
     }
     Ok(match sol.status {
         SolveStatus::Feasible => 0,

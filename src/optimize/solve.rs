@@ -306,11 +306,27 @@ pub fn search_comfort(report: &ComfortSettings) -> ComfortSettings {
     }
 }
 
-/// Run the whole design search. `progress(done, best)` is called as combinations finish.
+/// A stage of [`solve`] that has just ended (the caller may time them; this module reads no clock).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveStage {
+    /// Screening by the rope rules (no simulation).
+    Screening,
+    /// Global sample, corners and scans of every combination (or the whole grid).
+    Global,
+    /// Full search of the best combinations.
+    Local,
+    /// Final runs at full settings, ranking and the baseline.
+    Final,
+}
+
+/// Run the whole design search. `progress(done, best)` is called as combination searches finish,
+/// `stage(s)` when a stage ends.
 pub fn solve(
     problem: &Problem,
     comfort: &ComfortSettings,
     progress: &(dyn Fn(usize, f64) + Sync),
+    stage: &dyn Fn(SolveStage),
 ) -> Result<Solution, SolveError> {
     let settings = search_settings(problem);
     let model = problem.model;
@@ -329,6 +345,7 @@ pub fn solve(
             .collect();
         return Err(SolveError::NothingToSearch(reasons.join("; ")));
     }
+    stage(SolveStage::Screening);
     let fast_comfort = search_comfort(comfort);
     let fast_comfort = &fast_comfort;
     // One memo per combination, shared by both stages: the refinement replays the first stage's
@@ -368,6 +385,7 @@ pub fn solve(
             let r = search_all(&combos, make_eval, &settings, progress)
                 .map_err(|e| SolveError::Optimizer(e.to_string()))?;
             let refined = r.iter().map(Option::is_some).collect();
+            stage(SolveStage::Global);
             (r, refined)
         }
         Method::Search => {
@@ -375,6 +393,7 @@ pub fn solve(
             let first = first_stage_settings(&settings);
             let stage1 = search_all(&combos, make_eval, &first, progress)
                 .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            stage(SolveStage::Global);
             // Stage 2: the full search (same seed: the sample replays from the memo) of the
             // most promising combinations.
             let order = rank_results(&combos, &stage1, RANK_TIE_REL_TOL);
@@ -396,6 +415,7 @@ pub fn solve(
             let stage2 = search_all(&stage2_combos, make_eval, &settings, &offset)
                 .map_err(|e| SolveError::Optimizer(e.to_string()))?;
             let refined: Vec<bool> = stage2.iter().map(Option::is_some).collect();
+            stage(SolveStage::Local);
             let merged = stage1
                 .into_iter()
                 .zip(stage2)
@@ -503,6 +523,7 @@ pub fn solve(
         None => None,
     };
     let evaluations = simulated_points;
+    stage(SolveStage::Final);
     Ok(Solution {
         status,
         recommended: best,

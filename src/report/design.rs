@@ -18,6 +18,14 @@ use std::fmt::Write as _;
 pub struct Timing {
     /// Screening, search (global + local) and final runs together \[s\].
     pub total_s: f64,
+    /// Screening by the rope rules \[s\].
+    pub screening_s: f64,
+    /// Global sample and scans of every combination (or the grid) \[s\].
+    pub global_s: f64,
+    /// Refinement of the best combinations \[s\].
+    pub local_s: f64,
+    /// Final runs, ranking and baseline \[s\].
+    pub final_s: f64,
 }
 
 /// Every file of the report, as (file name, contents).
@@ -486,7 +494,11 @@ fn report_md(
         comfort.sample_rate_hz, comfort.accel_lowpass_hz, comfort.accel_lowpass_order, comfort.jerk_lowpass_hz, comfort.percentile
     );
     if let Some(t) = timing {
-        let _ = writeln!(o, "- wall time: {:.2} s", t.total_s);
+        let _ = writeln!(
+            o,
+            "- wall time: {:.2} s (screening {:.3} s, global {:.2} s, local {:.2} s, final {:.2} s)",
+            t.total_s, t.screening_s, t.global_s, t.local_s, t.final_s
+        );
     }
     let _ = writeln!(o);
 
@@ -554,6 +566,7 @@ fn results_json(
                 "global": s.global_status, "local": s.local_status, "evaluations": s.evaluations,
             }))).collect::<Vec<_>>(),
             "wall_time_s": timing.map(|t| t.total_s),
+            "timing": timing,
         },
         "model": problem.model,
         "comfort_settings": comfort,
