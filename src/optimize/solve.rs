@@ -536,9 +536,9 @@ pub fn solve(
     })
 }
 
-/// Relative distance to a bound below which a variable counts as sitting on it [-] (the local stage
-/// resolves about 1e-4 of each axis' range).
-const ACTIVE_BOUND_REL_TOL: f64 = 1e-6;
+/// Distance to a bound, as a fraction of the axis' range, below which a variable counts as sitting on
+/// it [-]: the local stage stops within a few 1e-4 of each axis' range.
+const ACTIVE_BOUND_REL_TOL: f64 = 1e-3;
 
 /// Names of the design-space bounds the variables `x` sit on, e.g. `design.jerk (lower bound)`.
 fn active_bounds(problem: &Problem, b: &Bounds, x: &[f64]) -> Vec<String> {

@@ -238,7 +238,7 @@ fn report_md(
             "| {} | {:.4} {} | {} {:.4} | {:.4} | {} | {} |",
             c.name,
             c.value,
-            c.unit,
+            if c.unit == "-" { "" } else { c.unit },
             sense,
             c.limit,
             c.margin,
