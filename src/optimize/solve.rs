@@ -37,6 +37,9 @@ use std::sync::Mutex;
 /// global sample and scans [-]: only the best few can win, so the refinement budget goes to them.
 pub const REFINED_COMBINATIONS: usize = 3;
 
+/// Outcomes already simulated for one combination, keyed by the exact bits of the variables.
+type Memo = Mutex<BTreeMap<Vec<u64>, Outcome>>;
+
 /// The first stage of a search: the global sample, box corners and axis scans only.
 fn first_stage_settings(full: &SearchSettings) -> SearchSettings {
     SearchSettings {
@@ -350,7 +353,7 @@ pub fn solve(
     let fast_comfort = &fast_comfort;
     // One memo per combination, shared by both stages: the refinement replays the first stage's
     // seeded sample from it instead of simulating it again.
-    let memos: BTreeMap<(String, u32), Mutex<BTreeMap<Vec<u64>, Outcome>>> = combos
+    let memos: BTreeMap<(String, u32), Memo> = combos
         .iter()
         .map(|c| ((c.rope.clone(), c.rope_count), Mutex::new(BTreeMap::new())))
         .collect();
