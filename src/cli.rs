@@ -34,7 +34,7 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// The jerk-limited motion profile of the baseline (or given) jerk: phases \[s\], jerk [m/s^3].
+    /// The jerk-limited motion profile of the baseline (or given) jerk: phases [s], jerk [m/s^3].
     Profile {
         /// Problem file (TOML, SI units).
         file: PathBuf,
@@ -44,7 +44,7 @@ enum Command {
         /// Write the sampled profile (t_s, travel_m, velocity_mps, accel_mps2, jerk_mps3) to this CSV file.
         #[arg(long, value_name = "PATH")]
         csv: Option<PathBuf>,
-        /// Sampling interval of the CSV \[s\].
+        /// Sampling interval of the CSV [s].
         #[arg(long, default_value_t = 0.01, value_name = "S")]
         dt: f64,
         /// Print one JSON object instead of text.
@@ -98,9 +98,9 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
-    /// List the rope catalogue: diameter \[mm\], linear density [kg/m], breaking load \[kN\], EA \[MN\].
+    /// List the rope catalogue: diameter [mm], linear density [kg/m], breaking load [kN], EA [MN].
     Ropes {
-        /// A problem file whose [\[rope\]] entries are added to the built-in catalogue.
+        /// A problem file whose [[rope]] entries are added to the built-in catalogue.
         file: Option<PathBuf>,
         /// Print one JSON object instead of text.
         #[arg(long)]
@@ -108,12 +108,12 @@ enum Command {
     },
 }
 
-/// Design overrides shared by `simulate` and `sweep` (each replaces the `\[baseline\]` value).
+/// Design overrides shared by `simulate` and `sweep` (each replaces the `[baseline]` value).
 #[derive(Debug, Args, Clone, Default)]
-pub struct DesignArgs {
-    /// Car-frame mass \[kg\].
+pub(crate) struct DesignArgs {
+    /// Car-frame mass [kg].
     #[arg(long, value_name = "KG")]
-    pub frame_mass: Option<f64>,
+    frame_mass: Option<f64>,
     /// Number of hoist ropes.
     #[arg(long, value_name = "N")]
     pub ropes: Option<u32>,
@@ -234,7 +234,7 @@ pub fn parse_jerk_flag(s: &str) -> Result<Jerks, CliError> {
 }
 
 /// The baseline design with the command-line overrides applied.
-pub fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, CliError> {
+pub(crate) fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, CliError> {
     let base = problem.baseline.clone();
     let missing = |what: &str| {
         CliError::Input(format!(
@@ -512,10 +512,17 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
     let comfort = ComfortSettings::default();
     let (combos, _) = crate::optimize::solve::screen(&problem);
     let searched = combos.iter().filter(|c| c.bounds.is_some()).count() as u64;
+    // First stage over every searched combination, then the refinement of the best few.
+    let refined = match problem.solver.method {
+        crate::problem::SolverMethod::Grid => 0,
+        crate::problem::SolverMethod::Optimize => {
+            searched.min(crate::optimize::solve::REFINED_COMBINATIONS as u64)
+        }
+    };
     // Hidden when stderr is not a terminal (indicatif's stderr target checks that itself).
-    let bar = ProgressBar::with_draw_target(Some(searched), ProgressDrawTarget::stderr());
+    let bar = ProgressBar::with_draw_target(Some(searched + refined), ProgressDrawTarget::stderr());
     bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} combinations  {msg}")
+        ProgressStyle::with_template("{bar:30} {pos}/{len} combination searches  {msg}")
             .expect("valid template"),
     );
     let progress = |done: usize, best: f64| {
@@ -525,7 +532,14 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
         }
     };
     let start = std::time::Instant::now();
-    let sol = solve(&problem, &comfort, &progress).map_err(|e| match e {
+    let marks = std::sync::Mutex::new(Vec::new());
+    let stage = |s: crate::optimize::solve::SolveStage| {
+        marks
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push((s, start.elapsed().as_secs_f64()));
+    };
+    let sol = solve(&problem, &comfort, &progress, &stage).map_err(|e| match e {
         crate::optimize::solve::SolveError::NothingToSearch(m) => CliError::Input(format!(
             "{}: no (rope, count) combination can meet the rope rules: {m}",
             path.display()
@@ -533,8 +547,23 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
         other => CliError::Runtime(other.to_string()),
     })?;
     bar.finish_and_clear();
-    let timing = timing.then(|| crate::report::design::Timing {
-        total_s: start.elapsed().as_secs_f64(),
+    let timing = timing.then(|| {
+        use crate::optimize::solve::SolveStage;
+        let marks = marks.lock().unwrap_or_else(|e| e.into_inner());
+        let at = |s: SolveStage| marks.iter().find(|m| m.0 == s).map_or(0.0, |m| m.1);
+        let (sc, gl, lo, fi) = (
+            at(SolveStage::Screening),
+            at(SolveStage::Global),
+            at(SolveStage::Local),
+            at(SolveStage::Final),
+        );
+        crate::report::design::Timing {
+            total_s: start.elapsed().as_secs_f64(),
+            screening_s: sc,
+            global_s: gl - sc,
+            local_s: if lo > 0.0 { lo - gl } else { 0.0 },
+            final_s: fi - lo.max(gl),
+        }
     });
     let file_label = path.display().to_string();
     let files = crate::report::design::render(&problem, &file_label, &sol, &comfort, timing);
@@ -576,7 +605,10 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
     }
     println!("wrote the design report to {}", out.display());
     if let Some(t) = timing {
-        eprintln!("wall time {:.2} s", t.total_s);
+        eprintln!(
+            "wall time {:.2} s: screening {:.3} s, global {:.2} s, local {:.2} s, final {:.2} s",
+            t.total_s, t.screening_s, t.global_s, t.local_s, t.final_s
+        );
     }
     Ok(match sol.status {
         SolveStatus::Feasible => 0,

@@ -5,9 +5,11 @@
 //!    factor. Otherwise the safety factor becomes the exact upper bound `max_frame_mass` on the frame
 //!    mass (S falls linearly with frame mass), and for a uniform jerk a flight-time limit becomes the
 //!    exact lower bound on the jerk (the trip time falls monotonically with the jerk).
-//! 2. **Search** each remaining combination ([`super::search_all`]: global stage, then the clarabel SQP
-//!    refinement; or the full grid) with comfort, slack and flight-time constraints as scaled
-//!    inequalities `g <= 0`. Evaluations use the problem's model settings (the same as the final run),
+//! 2. **Search** in two stages ([`super::search_all`]; or the full grid) with comfort, slack and
+//!    flight-time constraints as scaled inequalities `g <= 0`: first the global sample, box corners
+//!    and axis scans of every remaining combination, then the full search (Nelder–Mead starts and the
+//!    clarabel SQP refinement, same seed, the sample replayed from a memo) of the
+//!    [`REFINED_COMBINATIONS`] best. The others keep their first-stage best, which the report marks. Evaluations use the problem's model settings (the same as the final run),
 //!    so the constraint boundary the search lands on is the one the report checks; only the ride-quality
 //!    analysis runs at the simulator's own sample rate instead of resampling to the report's 2048 Hz
 //!    ([`search_comfort`]: about 5x cheaper, metrics within 1e-4 relative of the final run's).
@@ -28,6 +30,24 @@ use crate::problem::{Design, JerkMode, Objective, Problem, SolverMethod};
 use crate::rope::standards::{self, MIN_D_RATIO};
 use crate::sim::Response;
 use serde::Serialize;
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+
+/// Combinations that get the full search (Nelder–Mead and SQP refinement) after every combination's
+/// global sample and scans [-]: only the best few can win, so the refinement budget goes to them.
+pub const REFINED_COMBINATIONS: usize = 3;
+
+/// Outcomes already simulated for one combination, keyed by the exact bits of the variables.
+type Memo = Mutex<BTreeMap<Vec<u64>, Outcome>>;
+
+/// The first stage of a search: the global sample, box corners and axis scans only.
+fn first_stage_settings(full: &SearchSettings) -> SearchSettings {
+    SearchSettings {
+        starts: 0,
+        local_iterations: 0,
+        ..full.clone()
+    }
+}
 
 /// Relative width of the bisection bracket for the flight-time jerk bound [-].
 const JERK_BOUND_REL_TOL: f64 = 1e-12;
@@ -72,6 +92,8 @@ pub struct SearchSummary {
     pub feasible: bool,
     /// `(evaluations, best penalised objective)` convergence history.
     pub history: Vec<(usize, f64)>,
+    /// Whether the combination got the full search (refinement) or only the global sample and scans.
+    pub refined: bool,
 }
 
 /// Overall outcome.
@@ -99,7 +121,7 @@ pub struct Solution {
     pub baseline: Option<(Evaluation, Vec<Response>)>,
     /// Settings the search used.
     pub search_settings: SearchSettings,
-    /// Total distinct evaluations of the search (final runs not counted).
+    /// Distinct designs simulated by the search (every case each; final runs not counted).
     pub evaluations: usize,
     /// Names of the constraints that bind (margin below 1 % of the limit, or violated) at the
     /// recommended design.
@@ -134,6 +156,13 @@ pub enum SolveError {
 pub fn search_settings(problem: &Problem) -> SearchSettings {
     let mut s = SearchSettings {
         seed: problem.solver.seed,
+        // The vibration objective oscillates in the frame mass too (it moves the natural frequency
+        // against the jerk-phase duration), and the optimum often sits on a bound (smoothest
+        // profile, lightest frame): scan the frame axis after the jerk axes and sample the corners.
+        // A 21 x 21 grid of every combination of the seed problem finds nothing better than this.
+        scan_axes: vec![1, 2, 3, 4, 0],
+        corners: true,
+        max_evaluations: 100,
         ..SearchSettings::default()
     };
     if problem.design.jerk_mode == JerkMode::Corners {
@@ -164,7 +193,7 @@ pub fn design_at(rope: &str, rope_count: u32, x: &[f64]) -> Design {
     }
 }
 
-/// The smallest uniform jerk in `[lo, hi]` whose trip meets `limit` [s], if any (bisection on the
+/// The smallest uniform jerk in `[lo, hi]` whose trip meets `limit` \[s\], if any (bisection on the
 /// monotone flight time).
 fn min_jerk_for_flight_time(problem: &Problem, lo: f64, hi: f64, limit: f64) -> Option<f64> {
     let t = |j: f64| {
@@ -280,11 +309,27 @@ pub fn search_comfort(report: &ComfortSettings) -> ComfortSettings {
     }
 }
 
-/// Run the whole design search. `progress(done, best)` is called as combinations finish.
+/// A stage of [`solve`] that has just ended (the caller may time them; this module reads no clock).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveStage {
+    /// Screening by the rope rules (no simulation).
+    Screening,
+    /// Global sample, corners and scans of every combination (or the whole grid).
+    Global,
+    /// Full search of the best combinations.
+    Local,
+    /// Final runs at full settings, ranking and the baseline.
+    Final,
+}
+
+/// Run the whole design search. `progress(done, best)` is called as combination searches finish,
+/// `stage(s)` when a stage ends.
 pub fn solve(
     problem: &Problem,
     comfort: &ComfortSettings,
     progress: &(dyn Fn(usize, f64) + Sync),
+    stage: &dyn Fn(SolveStage),
 ) -> Result<Solution, SolveError> {
     let settings = search_settings(problem);
     let model = problem.model;
@@ -303,26 +348,89 @@ pub fn solve(
             .collect();
         return Err(SolveError::NothingToSearch(reasons.join("; ")));
     }
+    stage(SolveStage::Screening);
     let fast_comfort = search_comfort(comfort);
     let fast_comfort = &fast_comfort;
+    // One memo per combination, shared by both stages: the refinement replays the first stage's
+    // seeded sample from it instead of simulating it again.
+    let memos: BTreeMap<(String, u32), Memo> = combos
+        .iter()
+        .map(|c| ((c.rope.clone(), c.rope_count), Mutex::new(BTreeMap::new())))
+        .collect();
+    let memos = &memos;
     let make_eval = |c: &Combination| {
         let bounds = c.bounds.clone().expect("searched combinations have bounds");
         let rope = c.rope.clone();
         let n = c.rope_count;
+        let memo = &memos[&(rope.clone(), n)];
         super::FnEvaluator(move |x: &[f64]| {
+            let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+            if let Some(o) = memo.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+                return o.clone();
+            }
             let design = design_at(&rope, n, x);
-            match evaluate(problem, &design, &model, fast_comfort) {
+            let outcome = match evaluate(problem, &design, &model, fast_comfort) {
                 Ok((ev, _)) => outcome_of(problem, &ev, &bounds),
                 // A failed simulation is an infeasible point, not a crash.
                 Err(_) => Outcome {
                     objective: f64::NAN,
                     constraints: vec![("simulation".into(), f64::INFINITY)],
                 },
-            }
+            };
+            memo.lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .insert(key, outcome.clone());
+            outcome
         })
     };
-    let results: Vec<Option<SearchResult>> = search_all(&combos, make_eval, &settings, progress)
-        .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+    let (results, refined) = match settings.method {
+        Method::Grid { .. } => {
+            let r = search_all(&combos, make_eval, &settings, progress)
+                .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            let refined = r.iter().map(Option::is_some).collect();
+            stage(SolveStage::Global);
+            (r, refined)
+        }
+        Method::Search => {
+            // Stage 1: the global sample and scans of every combination.
+            let first = first_stage_settings(&settings);
+            let stage1 = search_all(&combos, make_eval, &first, progress)
+                .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            stage(SolveStage::Global);
+            // Stage 2: the full search (same seed: the sample replays from the memo) of the
+            // most promising combinations.
+            let order = rank_results(&combos, &stage1, RANK_TIE_REL_TOL);
+            let chosen: Vec<usize> = order.into_iter().take(REFINED_COMBINATIONS).collect();
+            let stage2_combos: Vec<Combination> = combos
+                .iter()
+                .enumerate()
+                .map(|(i, c)| Combination {
+                    bounds: if chosen.contains(&i) {
+                        c.bounds.clone()
+                    } else {
+                        None
+                    },
+                    ..c.clone()
+                })
+                .collect();
+            let searched = combos.iter().filter(|c| c.bounds.is_some()).count();
+            let offset = |done: usize, best: f64| progress(searched + done, best);
+            let stage2 = search_all(&stage2_combos, make_eval, &settings, &offset)
+                .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            let refined: Vec<bool> = stage2.iter().map(Option::is_some).collect();
+            stage(SolveStage::Local);
+            let merged = stage1
+                .into_iter()
+                .zip(stage2)
+                .map(|(a, b)| b.or(a))
+                .collect();
+            (merged, refined)
+        }
+    };
+    let simulated_points: usize = memos
+        .values()
+        .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()).len())
+        .sum();
 
     // Final runs of every combination's best design, from scratch.
     let finals: Vec<Option<(Evaluation, Vec<Response>)>> = {
@@ -371,7 +479,8 @@ pub fn solve(
         .zip(&results)
         .zip(&finals)
         .zip(&max_frames)
-        .map(|(((c, r), f), &mf)| Candidate {
+        .zip(&refined)
+        .map(|((((c, r), f), &mf), &refined)| Candidate {
             rope: c.rope.clone(),
             rope_count: c.rope_count,
             max_frame_mass_kg: mf,
@@ -383,6 +492,7 @@ pub fn solve(
                 objective: r.outcome.objective,
                 feasible: r.feasible,
                 history: r.history.clone(),
+                refined,
             }),
             evaluation: f.as_ref().map(|(ev, _)| ev.clone()),
             rank: None,
@@ -395,12 +505,19 @@ pub fn solve(
             candidates[i].why_lost = Some(why_lost(problem, &candidates[i], &best_ev));
         }
     }
-    let binding = best_ev
+    let mut binding: Vec<String> = best_ev
         .constraints
         .iter()
         .filter(|c| !c.pass || c.margin.abs() <= 0.01 * c.limit.abs().max(1e-12))
         .map(|c| c.name.clone())
         .collect();
+    if let Some(b) = &combos[best].bounds {
+        binding.extend(active_bounds(
+            problem,
+            b,
+            &results[best].as_ref().expect("ranked").x,
+        ));
+    }
     let baseline = match &problem.baseline {
         Some(b) => Some(
             evaluate(problem, b, &model, comfort)
@@ -408,7 +525,8 @@ pub fn solve(
         ),
         None => None,
     };
-    let evaluations = results.iter().flatten().map(|r| r.evaluations).sum();
+    let evaluations = simulated_points;
+    stage(SolveStage::Final);
     Ok(Solution {
         status,
         recommended: best,
@@ -419,6 +537,45 @@ pub fn solve(
         evaluations,
         binding,
     })
+}
+
+/// Distance to a bound, as a fraction of the axis' range, below which a variable counts as sitting on
+/// it [-]: the local stage stops within a few 1e-4 of each axis' range.
+const ACTIVE_BOUND_REL_TOL: f64 = 1e-3;
+
+/// Names of the design-space bounds the variables `x` sit on, e.g. `design.jerk (lower bound)`.
+fn active_bounds(problem: &Problem, b: &Bounds, x: &[f64]) -> Vec<String> {
+    let d = &problem.design;
+    let mut out = Vec::new();
+    for (i, &xi) in x.iter().enumerate() {
+        let span = (b.hi[i] - b.lo[i]).abs().max(f64::MIN_POSITIVE);
+        let (name, design_lo) = if i == 0 {
+            ("design.frame_mass", d.frame_mass[0])
+        } else {
+            ("design.jerk", d.jerk[0])
+        };
+        let corner = if x.len() > 2 && i > 0 {
+            format!(" j{i}")
+        } else {
+            String::new()
+        };
+        if (xi - b.lo[i]).abs() <= ACTIVE_BOUND_REL_TOL * span {
+            if i > 0 && b.lo[i] > design_lo {
+                out.push(format!(
+                    "flight_time (jerk{corner} at the smallest jerk meeting the limit)"
+                ));
+            } else {
+                out.push(format!("{name}{corner} (lower bound)"));
+            }
+        } else if (xi - b.hi[i]).abs() <= ACTIVE_BOUND_REL_TOL * span {
+            if i == 0 && b.hi[0] < d.frame_mass[1] {
+                out.push("safety_factor (frame mass at the largest admissible value)".into());
+            } else {
+                out.push(format!("{name}{corner} (upper bound)"));
+            }
+        }
+    }
+    out
 }
 
 /// One sentence on why a candidate lost to the recommended design.

@@ -18,6 +18,14 @@ use std::fmt::Write as _;
 pub struct Timing {
     /// Screening, search (global + local) and final runs together \[s\].
     pub total_s: f64,
+    /// Screening by the rope rules \[s\].
+    pub screening_s: f64,
+    /// Global sample and scans of every combination (or the grid) \[s\].
+    pub global_s: f64,
+    /// Refinement of the best combinations \[s\].
+    pub local_s: f64,
+    /// Final runs, ranking and baseline \[s\].
+    pub final_s: f64,
 }
 
 /// Every file of the report, as (file name, contents).
@@ -174,7 +182,7 @@ fn report_md(
     }
     let _ = writeln!(
         o,
-        "Objective: {} ({unit}). Binding constraints (margin within 1 % of the limit, or violated): {}.\n",
+        "Objective: {} ({unit}). Binding constraints and bounds (margin within 1 % of the limit, violated, or a design variable on its bound): {}.\n",
         objective_name(problem.objective),
         if sol.binding.is_empty() {
             "none".to_string()
@@ -230,7 +238,7 @@ fn report_md(
             "| {} | {:.4} {} | {} {:.4} | {:.4} | {} | {} |",
             c.name,
             c.value,
-            c.unit,
+            if c.unit == "-" { "" } else { c.unit },
             sense,
             c.limit,
             c.margin,
@@ -334,7 +342,11 @@ fn report_md(
             jerks_text(&ev.design.jerks),
             ev.objective,
             if ev.feasible { "yes" } else { "no" },
-            c.why_lost.as_deref().unwrap_or("**recommended**")
+            match (&c.why_lost, c.search.as_ref().is_some_and(|s| s.refined)) {
+                (None, _) => "**recommended**".to_string(),
+                (Some(w), true) => w.clone(),
+                (Some(w), false) => format!("{w} (global sample and scans only, not refined)"),
+            }
         );
     }
     let screened: Vec<_> = sol
@@ -482,7 +494,11 @@ fn report_md(
         comfort.sample_rate_hz, comfort.accel_lowpass_hz, comfort.accel_lowpass_order, comfort.jerk_lowpass_hz, comfort.percentile
     );
     if let Some(t) = timing {
-        let _ = writeln!(o, "- wall time: {:.2} s", t.total_s);
+        let _ = writeln!(
+            o,
+            "- wall time: {:.2} s (screening {:.3} s, global {:.2} s, local {:.2} s, final {:.2} s)",
+            t.total_s, t.screening_s, t.global_s, t.local_s, t.final_s
+        );
     }
     let _ = writeln!(o);
 
@@ -550,6 +566,7 @@ fn results_json(
                 "global": s.global_status, "local": s.local_status, "evaluations": s.evaluations,
             }))).collect::<Vec<_>>(),
             "wall_time_s": timing.map(|t| t.total_s),
+            "timing": timing,
         },
         "model": problem.model,
         "comfort_settings": comfort,
