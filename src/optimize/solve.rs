@@ -162,6 +162,8 @@ pub fn search_settings(problem: &Problem) -> SearchSettings {
         // A 21 x 21 grid of every combination of the seed problem finds nothing better than this.
         scan_axes: vec![1, 2, 3, 4, 0],
         corners: true,
+        particles: 10,
+        scan_points: 10,
         max_evaluations: 100,
         ..SearchSettings::default()
     };
