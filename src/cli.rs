@@ -551,18 +551,23 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
         use crate::optimize::solve::SolveStage;
         let marks = marks.lock().unwrap_or_else(|e| e.into_inner());
         let at = |s: SolveStage| marks.iter().find(|m| m.0 == s).map_or(0.0, |m| m.1);
-        let (sc, gl, lo, fi) = (
+        let (sc, gl, lo, co, fi) = (
             at(SolveStage::Screening),
             at(SolveStage::Global),
             at(SolveStage::Local),
+            at(SolveStage::Corners),
             at(SolveStage::Final),
         );
+        // Stages that did not run (grid: no local stage; uniform: no corner stage) take no time.
+        let lo = lo.max(gl);
+        let co = co.max(lo);
         crate::report::design::Timing {
             total_s: start.elapsed().as_secs_f64(),
             screening_s: sc,
             global_s: gl - sc,
-            local_s: if lo > 0.0 { lo - gl } else { 0.0 },
-            final_s: fi - lo.max(gl),
+            local_s: lo - gl,
+            corners_s: co - lo,
+            final_s: fi - co,
         }
     });
     let file_label = path.display().to_string();
@@ -606,8 +611,8 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
     println!("wrote the design report to {}", out.display());
     if let Some(t) = timing {
         eprintln!(
-            "wall time {:.2} s: screening {:.3} s, global {:.2} s, local {:.2} s, final {:.2} s",
-            t.total_s, t.screening_s, t.global_s, t.local_s, t.final_s
+            "wall time {:.2} s: screening {:.3} s, global {:.2} s, local {:.2} s, corners {:.2} s, final {:.2} s",
+            t.total_s, t.screening_s, t.global_s, t.local_s, t.corners_s, t.final_s
         );
     }
     Ok(match sol.status {

@@ -149,6 +149,11 @@ pub(crate) fn run<E: Evaluator + ?Sized>(
             u_sample.push((0..n).map(|k| ((mask >> k) & 1) as f64).collect());
         }
     }
+    for x0 in &settings.initial {
+        if x0.len() == space.full_dims() && u_sample.len() < tr.remaining() {
+            u_sample.push(space.to_u(x0));
+        }
+    }
     let x_sample: Vec<Vec<f64>> = u_sample.iter().map(|u| space.to_x(u)).collect();
     let ids = tr.eval_batch(&x_sample);
 

@@ -241,6 +241,10 @@ pub struct SearchSettings {
     /// engineering problems the optimum often sits on a bound (the smoothest admissible profile,
     /// the lightest frame), which a Latin hypercube never reaches; `solve` turns this on.
     pub corners: bool,
+    /// Warm-start designs (variables' own units) added to the global sample, clamped into the box
+    /// (default none). `solve` passes the uniform-jerk optimum to the corner-jerk search, so that
+    /// the larger space never returns a worse design than the smaller one it contains.
+    pub initial: Vec<Vec<f64>>,
     /// Points per 1-D scan (default 12; below 3 disables the scans) [-].
     pub scan_points: usize,
     /// Maximum number of Nelder–Mead runs started from the sample's and scans' local minima (default 2) [-].
@@ -274,6 +278,7 @@ impl Default for SearchSettings {
             scan_axes: vec![1, 2, 3, 4],
             scan_points: 12,
             corners: false,
+            initial: Vec::new(),
             starts: 2,
             iterations: 8,
             local_iterations: 10,
@@ -418,6 +423,11 @@ impl Space {
     /// Number of free axes.
     pub(crate) fn dims(&self) -> usize {
         self.free.len()
+    }
+
+    /// Number of variables, free or fixed.
+    pub(crate) fn full_dims(&self) -> usize {
+        self.lo.len()
     }
 
     /// Design for normalised `u` (over the free axes), exactly `lo`/`hi` at `u <= 0`/`u >= 1`.

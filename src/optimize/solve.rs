@@ -9,9 +9,11 @@
 //!    flight-time constraints as scaled inequalities `g <= 0`: first the global sample, box corners
 //!    and axis scans of every remaining combination, then the full search (Nelder–Mead starts and the
 //!    clarabel SQP refinement, same seed, the sample replayed from a memo) of the
-//!    [`REFINED_COMBINATIONS`] best. The others keep their first-stage best, which the report marks. Evaluations use the problem's model settings (the same as the final run),
-//!    so the constraint boundary the search lands on is the one the report checks; only the ride-quality
-//!    analysis runs at the simulator's own sample rate instead of resampling to the report's 2048 Hz
+//!    [`REFINED_COMBINATIONS`] best. The others keep their first-stage best, which the report marks.
+//!    With `jerk_mode = "corners"` those best combinations then search the four corner jerks,
+//!    warm-started at their uniform-jerk optimum, so the larger space never does worse.
+//!    Evaluations use the problem's model settings (the same as the final run), so the constraint
+//!    boundary the search lands on is the one the report checks; only the ride-quality analysis runs at the simulator's own sample rate instead of resampling to the report's 2048 Hz
 //!    ([`search_comfort`]: about 5x cheaper, metrics within 1e-4 relative of the final run's).
 //! 3. **Final**: the best design of every combination is evaluated again from scratch, and the
 //!    recommendation is the first of the ranking (feasible first, objective, then fewer ropes, then
@@ -167,11 +169,6 @@ pub fn search_settings(problem: &Problem) -> SearchSettings {
         max_evaluations: 100,
         ..SearchSettings::default()
     };
-    if problem.design.jerk_mode == JerkMode::Corners {
-        // Five variables: a larger sample and budget (see the optimiser's module docs).
-        s.particles = 30;
-        s.max_evaluations = 200;
-    }
     if problem.solver.method == SolverMethod::Grid {
         s.method = Method::Grid {
             points_per_axis: problem.solver.grid_points,
@@ -226,12 +223,40 @@ fn min_jerk_for_flight_time(problem: &Problem, lo: f64, hi: f64, limit: f64) -> 
     Some(b)
 }
 
-/// Screen the design space: one combination per (rope, count), with exact bounds or a reason.
+/// Settings of the corner-jerk stage (five variables: a larger sample and budget, see the optimiser's
+/// module docs), warm-started at the uniform-jerk optimum `x_uniform` (`[frame, jerk]`).
+fn corner_settings(uniform: &SearchSettings, x_uniform: &[f64]) -> SearchSettings {
+    SearchSettings {
+        particles: 30,
+        max_evaluations: 200,
+        initial: vec![vec![
+            x_uniform[0],
+            x_uniform[1],
+            x_uniform[1],
+            x_uniform[1],
+            x_uniform[1],
+        ]],
+        ..uniform.clone()
+    }
+}
+
+/// The corner-jerk bounds of a combination from its uniform-jerk bounds: same frame-mass bounds (the
+/// safety bound), each corner jerk within `design.jerk` (a flight-time limit stays a constraint, since
+/// one soft corner can be bought with harder others).
+fn corner_bounds(problem: &Problem, uniform: &Bounds) -> Bounds {
+    let j = problem.design.jerk;
+    Bounds {
+        lo: vec![uniform.lo[0], j[0], j[0], j[0], j[0]],
+        hi: vec![uniform.hi[0], j[1], j[1], j[1], j[1]],
+    }
+}
+
+/// Screen the design space: one combination per (rope, count), with exact uniform-jerk bounds
+/// `[frame, jerk]` or a reason.
 pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<f64>) {
     let d = &problem.design;
-    let corners = d.jerk_mode == JerkMode::Corners;
     let mut jerk_lo = d.jerk[0];
-    if let (Some(limit), false) = (problem.limits.flight_time, corners) {
+    if let Some(limit) = problem.limits.flight_time {
         if let Some(j) = min_jerk_for_flight_time(problem, d.jerk[0], d.jerk[1], limit) {
             jerk_lo = j;
         }
@@ -261,16 +286,9 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<f64>) {
             };
             let bounds = reason.is_none().then(|| {
                 let fm_hi = max_frame.min(d.frame_mass[1]);
-                if corners {
-                    Bounds {
-                        lo: vec![d.frame_mass[0], d.jerk[0], d.jerk[0], d.jerk[0], d.jerk[0]],
-                        hi: vec![fm_hi, d.jerk[1], d.jerk[1], d.jerk[1], d.jerk[1]],
-                    }
-                } else {
-                    Bounds {
-                        lo: vec![d.frame_mass[0], jerk_lo],
-                        hi: vec![fm_hi, d.jerk[1]],
-                    }
+                Bounds {
+                    lo: vec![d.frame_mass[0], jerk_lo],
+                    hi: vec![fm_hi, d.jerk[1]],
                 }
             });
             combos.push(Combination {
@@ -321,6 +339,8 @@ pub enum SolveStage {
     Global,
     /// Full search of the best combinations.
     Local,
+    /// Corner-jerk search of the best combinations (`jerk_mode = "corners"` only).
+    Corners,
     /// Final runs at full settings, ranking and the baseline.
     Final,
 }
@@ -429,6 +449,43 @@ pub fn solve(
             (merged, refined)
         }
     };
+    // Corner jerks: the best combinations search the five-variable space, warm-started at their
+    // uniform-jerk optimum (so the larger space never does worse than the one it contains).
+    let mut results = results;
+    let mut refined = refined;
+    let mut searched_bounds: Vec<Option<Bounds>> =
+        combos.iter().map(|c| c.bounds.clone()).collect();
+    if problem.design.jerk_mode == JerkMode::Corners && settings.method == Method::Search {
+        use rayon::prelude::*;
+        let order = rank_results(&combos, &results, RANK_TIE_REL_TOL);
+        let chosen: Vec<usize> = order.into_iter().take(REFINED_COMBINATIONS).collect();
+        let corner_results: Vec<(usize, Result<SearchResult, SolveError>, Bounds)> = chosen
+            .par_iter()
+            .map(|&i| {
+                let c = &combos[i];
+                let uniform = c.bounds.as_ref().expect("ranked combinations have bounds");
+                let bounds = corner_bounds(problem, uniform);
+                let x_u = &results[i]
+                    .as_ref()
+                    .expect("ranked combinations have results")
+                    .x;
+                let s5 = corner_settings(&settings, x_u);
+                let c5 = Combination {
+                    bounds: Some(bounds.clone()),
+                    ..c.clone()
+                };
+                let r = super::search(&make_eval(&c5), &bounds, &s5)
+                    .map_err(|e| SolveError::Optimizer(e.to_string()));
+                (i, r, bounds)
+            })
+            .collect();
+        for (i, r, b) in corner_results {
+            results[i] = Some(r?);
+            refined[i] = true;
+            searched_bounds[i] = Some(b);
+        }
+        stage(SolveStage::Corners);
+    }
     let simulated_points: usize = memos
         .values()
         .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()).len())
@@ -454,11 +511,11 @@ pub fn solve(
     let final_results: Vec<Option<SearchResult>> = results
         .iter()
         .zip(&finals)
-        .zip(&combos)
-        .map(|((r, f), c)| match (r, f) {
+        .zip(&searched_bounds)
+        .map(|((r, f), b)| match (r, f) {
             (Some(r), Some((ev, _))) => {
                 let mut r = r.clone();
-                r.outcome = outcome_of(problem, ev, c.bounds.as_ref().expect("searched"));
+                r.outcome = outcome_of(problem, ev, b.as_ref().expect("searched"));
                 r.feasible = ev.feasible;
                 r.violation = r.outcome.violation();
                 Some(r)
@@ -513,7 +570,7 @@ pub fn solve(
         .filter(|c| !c.pass || c.margin.abs() <= 0.01 * c.limit.abs().max(1e-12))
         .map(|c| c.name.clone())
         .collect();
-    if let Some(b) = &combos[best].bounds {
+    if let Some(b) = &searched_bounds[best] {
         binding.extend(active_bounds(
             problem,
             b,

@@ -24,6 +24,8 @@ pub struct Timing {
     pub global_s: f64,
     /// Refinement of the best combinations \[s\].
     pub local_s: f64,
+    /// Corner-jerk search of the best combinations (`corners` mode) \[s\].
+    pub corners_s: f64,
     /// Final runs, ranking and baseline \[s\].
     pub final_s: f64,
 }
@@ -496,8 +498,8 @@ fn report_md(
     if let Some(t) = timing {
         let _ = writeln!(
             o,
-            "- wall time: {:.2} s (screening {:.3} s, global {:.2} s, local {:.2} s, final {:.2} s)",
-            t.total_s, t.screening_s, t.global_s, t.local_s, t.final_s
+            "- wall time: {:.2} s (screening {:.3} s, global {:.2} s, local {:.2} s, corners {:.2} s, final {:.2} s)",
+            t.total_s, t.screening_s, t.global_s, t.local_s, t.corners_s, t.final_s
         );
     }
     let _ = writeln!(o);
