@@ -185,3 +185,33 @@ fn infeasible_problem_exits_1_and_names_the_binding_constraints() {
     assert!(md.contains("No design in the design space meets every constraint"));
     assert!(md.contains("flight_time"));
 }
+
+#[test]
+fn corner_jerks_never_do_worse_than_one_jerk() {
+    // The corner-jerk space contains the uniform-jerk space (j1 = j2 = j3 = j4), and the corner search
+    // is warm-started at the uniform optimum: its objective can only be equal or lower.
+    let base = std::fs::read_to_string(problem_path("seed-108m.toml"))
+        .unwrap()
+        .replace(
+            "ropes = [\"seed-13\", \"8x19S-FC-12\", \"8x19S-FC-13\"]",
+            "ropes = [\"seed-13\"]",
+        )
+        .replace("rope_count = [4, 8]", "rope_count = [7, 8]")
+        .replace("directions = [\"up\", \"down\"]", "directions = [\"up\"]")
+        .replace("load_fractions = [0.0, 1.0]", "load_fractions = [1.0]");
+    let dir = tempfile::tempdir().unwrap();
+    let uniform = dir.path().join("uniform.toml");
+    let corners = dir.path().join("corners.toml");
+    std::fs::write(&uniform, &base).unwrap();
+    std::fs::write(
+        &corners,
+        base.replace("jerk_mode = \"uniform\"", "jerk_mode = \"corners\""),
+    )
+    .unwrap();
+    let (c1, r_u, _d1) = solve(&uniform);
+    let (c2, r_c, _d2) = solve(&corners);
+    assert_eq!((c1, c2), (0, 0));
+    let f_u = r_u["recommended"]["objective"].as_f64().unwrap();
+    let f_c = r_c["recommended"]["objective"].as_f64().unwrap();
+    assert!(f_c <= f_u, "corners {f_c} worse than uniform {f_u}");
+}
