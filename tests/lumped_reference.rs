@@ -723,20 +723,19 @@ fn simulator_agrees_with_lumped_model_on_500m() {
     assert_agree(&tall_cases());
 }
 
-/// KNOWN FAILURE (src/sim's documented limit). 500 m, 10 m/s, undamped, up: the simulator's default
-/// (N = 8, automatic step 5.14e-4 s) gives peak |a_vib| 4.558 m/s². The lumped peak converges slowly
-/// here (high-frequency content): Δ = 4 m 4.273, Δ = 2 m 4.473 / 4.612 / 4.620 (RK4 step ×1/×2/×4),
-/// Δ = 1 m 4.654 / 4.717 / 4.728, Δ = 0.5 m (×2) 4.757 — 4.2 % above the simulator. The d_dyn
-/// history agrees within 0.2 % throughout. Diagnosis: the simulator is the one that is wrong. The peak
-/// is set in the tail at the top landing (l = 5 m, t ≈ 59.3–59.6 s) by the undamped higher rope modes
-/// (second mode at 5 m ≈ 320 Hz, ω h ≈ 1 at 5.14e-4 s), which generalised-α damps and detunes; refining
-/// the simulator alone converges to the lumped value: N = 8 / 16 / 32 at h/4 give 4.739, N = 32 at h/8
-/// 4.762 ([`diagnose_500m_undamped_up`]). The step rule bounds only the first-mode phase error.
+/// 500 m, 10 m/s, undamped, up: the hardest case. The peak is set in the tail at the top landing
+/// (l = 5 m, t ≈ 59.3–59.6 s) by the undamped higher rope modes (second mode at 5 m ≈ 320 Hz), which
+/// the shortening span pumps. With the first-mode step rule alone (h = 5.14e-4 s) the simulator's peak
+/// was 4.558 m/s², 4.2 % below the lumped model, whose peak converges slowly here: Δ = 4 m 4.273,
+/// Δ = 2 m 4.473 / 4.612 / 4.620 (RK4 step ×1/×2/×4), Δ = 1 m 4.654 / 4.717 / 4.728, Δ = 0.5 m (×2)
+/// 4.757. The step rule now also resolves a lightly damped second mode (24 steps per period at
+/// l_top, `hoistopt::sim::SECOND_MODE_STEPS_PER_PERIOD`); this test holds it to 2 % of the Δ = 1 m,
+/// ×2 lumped run (within 0.6 % of the finest lumped value).
 #[test]
-#[ignore = "known failure: simulator peak a_vib 4.2 % below the converged lumped model on the undamped 500 m up trip (higher modes under-resolved by the step rule); see doc comment"]
 fn simulator_agrees_with_lumped_model_on_500m_undamped_up() {
     let case = tall_up_undamped();
-    let (c, _) = run_case(&case, 0.5, 2);
+    // Measured: step 1.295e-4 s, peak 4.7391 (sim) vs 4.7305 (lumped), history error 0.07 %.
+    let (c, _) = run_case(&case, 1.0, 2);
     assert!(
         c.peak_err < AGREEMENT_REL && c.hist_err < AGREEMENT_REL,
         "{c:?}"

@@ -61,9 +61,11 @@
 //! `h = 1.25e-4 s`): with a rope loss time of 3 ms the default `N = 8, h = 0.002 s` is within 0.25 % on
 //! the peak vibration acceleration and the `d_dyn` history for spans 3–500 m and 6–10 m/s, and the rule
 //! leaves the step alone; undamped up trips need the shorter step (seed: 8.7 % history error at 0.002 s).
-//! Known limit: on *undamped* up trips with long travel (≈ 500 m) the higher rope modes, excited at the
-//! bottom and pumped by the shortening span, dominate the peak car acceleration near the top at
-//! hundreds of hertz; resolving them needs steps of ~1e-4 s, which this rule does not impose.
+//! On *undamped* up trips with long travel (≈ 500 m) the higher rope modes, excited at the bottom and
+//! pumped by the shortening span, dominate the peak car acceleration near the top at hundreds of
+//! hertz: when the rope barely damps the second mode (`ζ_2 < LIGHT_DAMPING_ZETA`) the rule also puts
+//! [`SECOND_MODE_STEPS_PER_PERIOD`] steps in its period at `l_top` (500 m, 10 m/s: 4.2 % → 0.2 % against
+//! the converged lumped-mass model).
 //! [`simulate_system`] uses the settings exactly as given (for tests and benchmarks).
 
 // Index loops mirror the matrix formulas (j: row / weighting function, i: column / trial function).
@@ -341,6 +343,18 @@ pub const PHASE_TOL_RAD: f64 = 0.1;
 /// Number of e-folding times after which a damped free vibration is considered gone [-].
 pub const RING_DECAYS: f64 = 3.0;
 
+/// Fewest steps per period of the second mode at the shortest span, when that mode is lightly damped
+/// [-]. On long undamped up trips the shortening span pumps energy into the higher rope modes too, and
+/// the second one then sets the peak car acceleration after arrival (500 m, 10 m/s undamped: 4.2 % low
+/// at the first-mode rule's step, within 0.4 % of the converged lumped-mass model at 24 steps per
+/// second-mode period; `tests/lumped_reference.rs`).
+pub const SECOND_MODE_STEPS_PER_PERIOD: f64 = 24.0;
+
+/// Damping ratio below which the second mode counts as lightly damped [-]: above it the mode decays
+/// within about a period and needs no resolving. With Kelvin–Voigt damping `ζ₂ = eta ω₂ / 2`, so any
+/// rope loss time of a millisecond or more switches the second-mode criterion off at short spans.
+pub const LIGHT_DAMPING_ZETA: f64 = 0.1;
+
 /// Smallest step the automatic rule may choose, as a fraction of the requested step [-] (bounds the
 /// cost for extreme, undamped, very stiff short spans).
 pub const MIN_STEP_FRACTION: f64 = 1.0 / 32.0;
@@ -348,7 +362,8 @@ pub const MIN_STEP_FRACTION: f64 = 1.0 / 32.0;
 /// The settings [`simulate`] actually runs with. Modes are kept; the step is
 ///
 /// ```text
-/// h = max(time_step / 32, min(time_step, T_1 / STEPS_PER_PERIOD, sqrt(12 PHASE_TOL / (ω_1³ T_ring))))
+/// h = max(time_step / 32, min(time_step, T_1 / STEPS_PER_PERIOD, sqrt(12 PHASE_TOL / (ω_1³ T_ring)),
+///                             T_2 / SECOND_MODE_STEPS_PER_PERIOD  [only if ζ_2 < LIGHT_DAMPING_ZETA])))
 /// ```
 ///
 /// with `ω_1 = 2π / T_1` the first natural frequency at the shortest span `l_top` (the highest first-mode
@@ -377,10 +392,16 @@ pub fn effective_settings(
                 total
             };
             let h_phase = (12.0 * PHASE_TOL_RAD / (w1.powi(3) * ring)).sqrt();
-            h = h
-                .min(t1 / STEPS_PER_PERIOD)
-                .min(h_phase)
-                .max(settings.time_step * MIN_STEP_FRACTION);
+            h = h.min(t1 / STEPS_PER_PERIOD).min(h_phase);
+            // Second mode, when the rope barely damps it (the car damper is ignored: it acts where
+            // the second mode hardly moves, so this errs towards resolving).
+            if let Some(&w2) = w.get(1) {
+                let zeta2 = sys.eta * w2 / 2.0;
+                if w2.is_finite() && w2 > 0.0 && zeta2 < LIGHT_DAMPING_ZETA {
+                    h = h.min(2.0 * std::f64::consts::PI / w2 / SECOND_MODE_STEPS_PER_PERIOD);
+                }
+            }
+            h = h.max(settings.time_step * MIN_STEP_FRACTION);
         }
     }
     ModelSettings {
