@@ -159,3 +159,42 @@ fn ropes_lists_the_catalogue_and_the_problem_file_ropes() {
         .collect();
     assert!(ids.contains(&"seed-13") && ids.contains(&"8x19S-IWRC-16"));
 }
+
+#[test]
+fn check_warns_about_an_undamped_rope_and_an_unreachable_rated_speed() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("short.toml");
+    // 10 m of travel cannot reach 4 m/s at 1 m/s^2: even without jerk limits it needs v^2/a = 16 m.
+    std::fs::write(
+        &f,
+        "[hoistway]\ntravel = 10.0\ntop_span = 3.0\n[car]\ncabin_mass = 500.0\nrated_load = 500.0\n\
+         [drive]\nspeed = 4.0\nacceleration = 1.0\nsheave_diameter = 0.5\n\
+         [design]\nframe_mass = [300.0, 600.0]\nrope_count = [3, 5]\nropes = [\"8x19S-FC-10\"]\njerk = [0.5, 1.0]\n",
+    )
+    .unwrap();
+    let o = run(&["check", f.to_str().unwrap(), "--json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "valid, only warned: {}",
+        stderr(&o)
+    );
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let w: Vec<&str> = doc["summary"]["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_str().unwrap())
+        .collect();
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!(w[0].contains("no damping given"));
+    assert!(w[1].contains("too short to reach the rated speed"));
+    // The seed problem has damping and reaches 6 m/s: no warning.
+    let o = run(&[
+        "check",
+        problem("seed-108m.toml").to_str().unwrap(),
+        "--json",
+    ]);
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(doc["summary"]["warnings"].as_array().unwrap().len(), 0);
+}

@@ -21,6 +21,8 @@ pub struct CheckSummary {
     pub combinations: usize,
     /// The baseline design, if any.
     pub baseline: Option<BaselineSummary>,
+    /// Things that are valid but worth a second look (one sentence each).
+    pub warnings: Vec<String>,
 }
 
 /// Baseline figures shown by `check`.
@@ -67,7 +69,33 @@ pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
         }
         None => None,
     };
+    let mut warnings = Vec::new();
+    if p.damping.rope_loss_time == 0.0 && p.damping.car == 0.0 {
+        warnings.push(
+            "no damping given (damping.rope_loss_time = 0): the rope is modelled undamped, which is \
+             conservative but unrealistic (steel ropes have a loss time of a few ms), and the simulator's \
+             step rule then takes about four times more steps"
+                .to_string(),
+        );
+    }
+    // With the hardest jerk of the design space the profile reaches the highest speed it can.
+    let fastest = crate::motion::Profile::new(
+        p.hoistway.travel,
+        p.drive.speed,
+        p.drive.acceleration,
+        crate::motion::Jerks::uniform(d.jerk[1]),
+    )?;
+    if fastest.peak_velocity() < p.drive.speed {
+        warnings.push(format!(
+            "the travel {:.1} m is too short to reach the rated speed {:.2} m/s (at most {:.2} m/s with jerk {} m/s^3)",
+            p.hoistway.travel,
+            p.drive.speed,
+            fastest.peak_velocity(),
+            d.jerk[1]
+        ));
+    }
     Ok(CheckSummary {
+        warnings,
         title: p.title.clone(),
         travel_m: p.hoistway.travel,
         cases: p.cases.iter().map(|c| c.label()).collect(),
@@ -94,6 +122,9 @@ pub fn render_text(p: &Problem, s: &CheckSummary) -> String {
         "  design space: {} combinations (rope type x count), per-rope suspended mass {:.1} to {:.1} kg",
         s.combinations, s.per_rope_mass_range_kg[0], s.per_rope_mass_range_kg[1]
     );
+    for w in &s.warnings {
+        let _ = writeln!(o, "  warning: {w}");
+    }
     if let (Some(b), Some(bd)) = (&s.baseline, &p.baseline) {
         let masses: Vec<String> = b
             .per_rope_mass_kg
