@@ -193,6 +193,8 @@ fn report_md(
         }
     );
 
+    o.push_str(&inputs_md(problem));
+
     // Design table.
     let _ = writeln!(o, "## Design\n");
     let _ = writeln!(o, "| item | value |\n|---|---|");
@@ -516,6 +518,81 @@ fn report_md(
     ] {
         let _ = writeln!(o, "- {a}");
     }
+    o
+}
+
+/// The problem's inputs, so the report can be checked without the problem file.
+fn inputs_md(p: &Problem) -> String {
+    let mut o = String::new();
+    let h = &p.hoistway;
+    let dr = &p.drive;
+    let d = &p.design;
+    let l = &p.limits;
+    let groove = match dr.groove {
+        crate::problem::Groove::U => "U groove without undercut".to_string(),
+        crate::problem::Groove::UUndercut { angle_deg } => {
+            format!("U groove, undercut {angle_deg} deg")
+        }
+        crate::problem::Groove::V { angle_deg } => format!("V groove, {angle_deg} deg"),
+    };
+    let safety = match l.safety_factor {
+        crate::problem::SafetyRule::En81 => {
+            "EN 81-20 / EN 81-50 (max of S_min and S_f)".to_string()
+        }
+        crate::problem::SafetyRule::Minimum { value } => format!("minimum S = {value}"),
+    };
+    let cases: Vec<String> = p.cases.iter().map(|c| c.label()).collect();
+    let _ = writeln!(o, "## Inputs\n");
+    let _ = writeln!(o, "| input | value |\n|---|---|");
+    let _ = writeln!(
+        o,
+        "| hoistway | travel {} m, top span {} m, compensation loop at the bottom {} m; 1:1 roping |",
+        h.travel, h.top_span, h.pit_loop
+    );
+    let _ = writeln!(
+        o,
+        "| car | cabin {} kg, rated load {} kg |",
+        p.car.cabin_mass, p.car.rated_load
+    );
+    let _ = writeln!(
+        o,
+        "| drive | rated speed {} m/s, acceleration {} m/s^2; sheave D_t {} m, {groove}; {} simple and {} reverse bends over D_p {} m |",
+        dr.speed, dr.acceleration, dr.sheave_diameter, dr.simple_bends, dr.reverse_bends, dr.pulley_diameter
+    );
+    let _ = writeln!(
+        o,
+        "| compensation | mass ratio {}, tension device {} N |",
+        p.compensation.mass_ratio, p.compensation.tension
+    );
+    let _ = writeln!(
+        o,
+        "| damping | rope loss time {} s, car damper {} N s/m |",
+        p.damping.rope_loss_time, p.damping.car
+    );
+    let _ = writeln!(
+        o,
+        "| design space | ropes {}; {} to {} ropes; frame {} to {} kg; jerk {} to {} m/s^3 ({}) |",
+        d.ropes.join(", "),
+        d.rope_count[0],
+        d.rope_count[1],
+        d.frame_mass[0],
+        d.frame_mass[1],
+        d.jerk[0],
+        d.jerk[1],
+        match d.jerk_mode {
+            crate::problem::JerkMode::Uniform => "one jerk for all four corners",
+            crate::problem::JerkMode::Corners => "four independent corner jerks",
+        }
+    );
+    let _ = writeln!(o, "| load cases | {} |", cases.join(", "));
+    let _ = writeln!(
+        o,
+        "| limits | vibration p-p max {} m/s^2, A95 {} m/s^2; acceleration {} m/s^2; flight time {}; rope safety {safety} |\n",
+        l.vibration_pp,
+        l.vibration_a95,
+        l.acceleration,
+        l.flight_time.map_or("not limited".to_string(), |t| format!("{t} s"))
+    );
     o
 }
 
