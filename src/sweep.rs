@@ -121,39 +121,39 @@ fn set_key(doc: &mut Value, key: &str, value: f64) -> Result<(), String> {
             .insert(field.into(), Value::Float(value));
         return Ok(());
     }
+    let (last, parents) = parts.split_last().expect("split always yields one part");
     let mut cur = doc;
-    for (i, p) in parts.iter().enumerate() {
-        let last = i == parts.len() - 1;
-        let table = cur
+    for (i, p) in parents.iter().enumerate() {
+        cur = cur
             .as_table_mut()
-            .ok_or_else(|| format!("\"{}\" is not a table", parts[..i].join(".")))?;
-        if last {
-            match table.get(*p) {
-                Some(Value::Float(_)) | Some(Value::Integer(_)) | None => {}
-                Some(Value::Array(a)) if a.iter().all(|x| x.is_float() || x.is_integer()) => {
-                    return Err("is a list; sweep a scalar key".into())
-                }
-                Some(_) => return Err("is not a numeric key".into()),
-            }
-            // Integer keys stay integers when the value is whole (rope_count, modes, ...).
-            let v = match table.get(*p) {
-                Some(Value::Integer(_)) if value.fract() == 0.0 => Value::Integer(value as i64),
-                _ if is_integer_key(key) => {
-                    if value.fract() != 0.0 {
-                        return Err(format!("{value}: must be a whole number"));
-                    }
-                    Value::Integer(value as i64)
-                }
-                _ => Value::Float(value),
-            };
-            table.insert((*p).into(), v);
-            return Ok(());
-        }
-        cur = table
+            .ok_or_else(|| format!("\"{}\" is not a table", parts[..i].join(".")))?
             .entry(*p)
             .or_insert_with(|| Value::Table(toml::map::Map::new()));
     }
-    unreachable!("the loop returns at the last part")
+    let table = cur
+        .as_table_mut()
+        .ok_or_else(|| format!("\"{}\" is not a table", parents.join(".")))?;
+    let v = match table.get(*last) {
+        Some(Value::Array(a)) if a.iter().all(|x| x.is_float() || x.is_integer()) => {
+            return Err("is a list; sweep a scalar key".into())
+        }
+        Some(Value::Float(_)) | Some(Value::Integer(_)) | None => {
+            // Integer keys stay integers when the value is whole (rope_count, modes, ...).
+            if matches!(table.get(*last), Some(Value::Integer(_))) && value.fract() == 0.0 {
+                Value::Integer(value as i64)
+            } else if is_integer_key(key) {
+                if value.fract() != 0.0 {
+                    return Err(format!("{value}: must be a whole number"));
+                }
+                Value::Integer(value as i64)
+            } else {
+                Value::Float(value)
+            }
+        }
+        Some(_) => return Err("is not a numeric key".into()),
+    };
+    table.insert((*last).into(), v);
+    Ok(())
 }
 
 /// Keys whose values are counts.

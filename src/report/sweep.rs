@@ -278,20 +278,15 @@ pub fn run(file: &Path, sets: &[String], case: Option<&str>, out: &Path) -> Resu
                 .iter()
                 .filter(|p| s.is_none_or(|v| p.values[1] == v))
                 .collect();
-            let name = match (s, axes.get(1)) {
-                (Some(v), Some(a)) => format!("{} p-p max, {} = {v}", c.label(), short_key(&a.key)),
-                _ => format!("{} p-p max", c.label()),
-            };
             series.push((
-                name,
+                series_name(c, "p-p max", s, axes.get(1)),
                 pts.iter().map(|p| p.values[0]).collect(),
                 pts.iter()
                     .map(|p| p.evaluation.cases[ci].comfort.vibration_pp_max_mps2)
                     .collect(),
             ));
-            let name = name_peak(c, s, axes.get(1));
             series.push((
-                name,
+                series_name(c, "peak |a_vib| (unweighted)", s, axes.get(1)),
                 pts.iter().map(|p| p.values[0]).collect(),
                 pts.iter()
                     .map(|p| p.evaluation.cases[ci].peak_accel_vib_mps2)
@@ -330,10 +325,11 @@ pub fn run(file: &Path, sets: &[String], case: Option<&str>, out: &Path) -> Resu
     Ok(0)
 }
 
-fn name_peak(c: &Case, s: &Option<f64>, second: Option<&SweepAxis>) -> String {
+/// Legend of one metric line: case, metric and, in a two-key grid, the second key's value.
+fn series_name(c: &Case, metric: &str, s: &Option<f64>, second: Option<&SweepAxis>) -> String {
     match (s, second) {
-        (Some(v), Some(a)) => format!("{} peak |a_vib|, {} = {v}", c.label(), short_key(&a.key)),
-        _ => format!("{} peak |a_vib| (unweighted)", c.label()),
+        (Some(v), Some(a)) => format!("{} {metric}, {} = {v}", c.label(), short_key(&a.key)),
+        _ => format!("{} {metric}", c.label()),
     }
 }
 
