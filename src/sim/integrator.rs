@@ -41,7 +41,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::assembly::{solve_in_place, Galerkin, SpanState};
-use super::RopeSystem;
+use super::{RopeSystem, MAX_MODES};
 use crate::problem::G;
 
 /// Generalised-α parameters (Chung–Hulbert convention, see the module doc).
@@ -259,24 +259,32 @@ pub struct Integrator {
     qdd: Vec<f64>,
     /// Auxiliary α-acceleration [m/s²].
     acc: Vec<f64>,
-    /// Effective matrix buffer (`N × N`).
-    jeff: Vec<f64>,
-    /// Right-hand side / solution buffer.
-    rhs: Vec<f64>,
-    /// Predicted displacement `q*` \[m\].
-    dpred: Vec<f64>,
-    /// Predicted velocity `q̇*` [m/s].
-    vpred: Vec<f64>,
-    /// Scratch: three partial sums of the right-hand side and the inverse pivots (`4 N`).
-    work: Vec<f64>,
+    /// Factorised effective matrices of the steps being advanced.
+    plan: Plan,
     /// The kernel variant in use.
     kernel: Kernel,
 }
 
+/// Why [`Integrator::advance`] stopped early.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AdvanceError<E> {
+    /// Step `k` (index into the span states) failed; the state is the one after step `k − 1`.
+    Step(usize, StepFailure),
+    /// The observer returned an error after step `k`.
+    Observer(usize, E),
+}
+
 impl Integrator {
     /// A new integrator at `q = q̇ = q̈ = 0` (call [`Integrator::set_static`] or
-    /// [`Integrator::set_state`] next). `n ≥ 1` modes, step `h > 0` \[s\]. Uses [`Kernel::detect`].
+    /// [`Integrator::set_state`] next). `n` modes, step `h > 0` \[s\]. Uses [`Kernel::detect`].
+    ///
+    /// # Panics
+    /// If `n` is not in `1 ..= MAX_MODES` (callers validate `model.modes` first).
     pub fn new(sys: &RopeSystem, n: usize, h: f64, p: GenAlpha) -> Integrator {
+        assert!(
+            (1..=MAX_MODES).contains(&n),
+            "modes = {n}: the integrator supports 1 to {MAX_MODES}"
+        );
         let z = vec![0.0; n];
         let g = Galerkin::new(n);
         Integrator {
@@ -287,12 +295,8 @@ impl Integrator {
             q: z.clone(),
             qd: z.clone(),
             qdd: z.clone(),
-            acc: z.clone(),
-            jeff: vec![0.0; n * n],
-            rhs: z.clone(),
-            dpred: z.clone(),
-            vpred: z,
-            work: vec![0.0; 4 * n],
+            acc: z,
+            plan: Plan::new(n),
             kernel: Kernel::detect(),
         }
     }
@@ -380,33 +384,101 @@ impl Integrator {
     }
 
     /// Advance one step `h` to the new span state `st` (kinematics at `t_{n+1}`). No allocation.
-    #[inline]
+    /// For a run of steps [`Integrator::advance`] is faster and gives bit-for-bit the same states.
     pub fn step(&mut self, st: SpanState) -> Result<(), StepFailure> {
+        self.advance(&[st], |_, _| Ok::<(), ()>(()))
+            .map_err(|e| match e {
+                AdvanceError::Step(_, f) => f,
+                AdvanceError::Observer(..) => unreachable!("the observer never fails"),
+            })
+    }
+
+    /// Advance one step per span state of `sts` (kinematics at `t_{n+1}, t_{n+2}, …`), calling
+    /// `after(k, self)` after step `k`. No allocation.
+    ///
+    /// The effective matrix of a step depends only on its span state, not on `q`. The steps go in
+    /// groups of four: while the steps of one group are applied one after another (the
+    /// state-dependent chain: right-hand side and two triangular solves), the next group's matrices
+    /// are assembled and factorised, a quarter after each step — independent work the processor
+    /// overlaps with the chain. With AVX2 + FMA the four factorisations of a group run together, one
+    /// per vector lane. The arithmetic is exactly that of one [`Integrator::step`] after another.
+    pub fn advance<E>(
+        &mut self,
+        sts: &[SpanState],
+        mut after: impl FnMut(usize, &Integrator) -> Result<(), E>,
+    ) -> Result<(), AdvanceError<E>> {
+        let mut groups = sts.chunks(LANES);
+        let Some(mut cur) = groups.next() else {
+            return Ok(());
+        };
+        for phase in 0..PHASES {
+            let next = Next {
+                sts: cur,
+                phase,
+                grp: 0,
+            };
+            // Factorisation only: cannot fail (failures are recorded in the plan).
+            let _ = self.step_slot(None, Some(next));
+        }
+        let (mut grp, mut base) = (0, 0);
+        loop {
+            let upcoming = groups.next();
+            for s in 0..cur.len() {
+                if self.plan.failed[grp] == Some(s) {
+                    return Err(AdvanceError::Step(base + s, StepFailure::Singular));
+                }
+                let next = upcoming.map(|sts| Next {
+                    sts,
+                    phase: s,
+                    grp: 1 - grp,
+                });
+                self.step_slot(Some(grp * LANES + s), next)
+                    .map_err(|e| AdvanceError::Step(base + s, e))?;
+                after(base + s, self).map_err(|e| AdvanceError::Observer(base + s, e))?;
+            }
+            let Some(nx) = upcoming else {
+                return Ok(());
+            };
+            // A short group (the last) leaves phases of the next one to run.
+            for phase in cur.len()..PHASES {
+                let next = Next {
+                    sts: nx,
+                    phase,
+                    grp: 1 - grp,
+                };
+                let _ = self.step_slot(None, Some(next));
+            }
+            base += cur.len();
+            cur = nx;
+            grp = 1 - grp;
+        }
+    }
+
+    /// Apply plan slot `k` (if any) to the state, then run factorisation phase `next` (if any).
+    #[inline]
+    fn step_slot(&mut self, k: Option<usize>, next: Option<Next<'_>>) -> Result<(), StepFailure> {
         let ctx = Ctx {
             g: &self.g,
             tab: &self.tab,
             sys: &self.sys,
             c: &self.c,
         };
-        let buf = Buffers {
-            q: &mut self.q,
-            qd: &mut self.qd,
-            qdd: &mut self.qdd,
-            acc: &mut self.acc,
-            jeff: &mut self.jeff,
-            rhs: &mut self.rhs,
-            dpred: &mut self.dpred,
-            vpred: &mut self.vpred,
-            work: &mut self.work,
-        };
+        let k = k.map(|k| {
+            let state = State {
+                q: &mut self.q,
+                qd: &mut self.qd,
+                qdd: &mut self.qdd,
+                acc: &mut self.acc,
+            };
+            (k, state)
+        });
         #[cfg(target_arch = "x86_64")]
-        match self.kernel {
-            // SAFETY: a kernel is only ever selected after `Kernel::is_supported` confirmed the running
-            // CPU has its target features (`Kernel::detect`, `Integrator::set_kernel`).
-            Kernel::Avx2Fma => return unsafe { step_fma(ctx, st, buf) },
-            Kernel::Portable => {}
+        if self.kernel == Kernel::Avx2Fma {
+            // SAFETY: a kernel is only ever selected after `Kernel::is_supported` confirmed the
+            // running CPU has its target features (`Kernel::detect`, `Integrator::set_kernel`).
+            return unsafe { step_and_factor_fma(ctx, &mut self.plan, k, next) };
         }
-        step_dispatch::<Plain>(ctx, st, buf)
+        step_and_factor::<Plain>(ctx, &mut self.plan, k, next)
     }
 
     /// Rope tension at the sheave `N(0, t)` \[N\] for the current state at span state `st`:
@@ -456,6 +528,27 @@ pub(crate) fn car_tension(sys: &RopeSystem, st: SpanState, qd: &[f64], qdd: &[f6
 /// `f64::mul_add` is one instruction).
 trait MulAdd {
     fn mul_add(a: f64, b: f64, c: f64) -> f64;
+
+    /// Phase `phase` (of [`PHASES`]) of factorising the group `sts` (one to [`LANES`] steps) into
+    /// plan group `grp`. By default phase `s` factorises step `s` with the scalar kernel.
+    #[inline(always)]
+    fn factor_phase<const CAP: usize>(
+        n: usize,
+        ctx: Ctx<'_>,
+        sts: &[SpanState],
+        phase: usize,
+        plan: &mut Plan,
+        grp: usize,
+    ) where
+        Self: Sized,
+    {
+        if phase == 0 {
+            plan.failed[grp] = None;
+        }
+        if let Some(&st) = sts.get(phase) {
+            plan.factor_scalar::<Self, CAP>(n, ctx, st, grp, phase);
+        }
+    }
 }
 
 /// `a b + c` with two roundings (portable).
@@ -478,6 +571,28 @@ impl MulAdd for Fused {
     fn mul_add(a: f64, b: f64, c: f64) -> f64 {
         a.mul_add(b, c)
     }
+
+    /// The vectorised kernel: all steps of the group at once, one per lane (`lanes`).
+    #[inline(always)]
+    fn factor_phase<const CAP: usize>(
+        n: usize,
+        ctx: Ctx<'_>,
+        sts: &[SpanState],
+        phase: usize,
+        plan: &mut Plan,
+        grp: usize,
+    ) {
+        // SAFETY: `Fused` is only used inside functions compiled with AVX2 + FMA, which run only
+        // after `Kernel::is_supported` confirmed the CPU has both.
+        unsafe {
+            match phase {
+                0 => lanes::assemble::<CAP>(n, ctx, sts, plan, grp),
+                1 => lanes::eliminate::<CAP>(n, plan, true),
+                2 => lanes::eliminate::<CAP>(n, plan, false),
+                _ => lanes::store::<CAP>(n, ctx, sts, plan, grp),
+            }
+        }
+    }
 }
 
 /// Read-only inputs of one step.
@@ -489,423 +604,756 @@ struct Ctx<'a> {
     c: &'a Coeffs,
 }
 
-/// Dispatch to a compile-time mode count for the common sizes (unrolled loops, no bounds checks).
-#[inline(always)]
-fn step_dispatch<F: MulAdd>(
-    ctx: Ctx<'_>,
-    st: SpanState,
-    buf: Buffers<'_>,
-) -> Result<(), StepFailure> {
-    match ctx.g.n {
-        1 => step_const::<F, 1>(ctx, st, buf),
-        2 => step_const::<F, 2>(ctx, st, buf),
-        4 => step_const::<F, 4>(ctx, st, buf),
-        6 => step_const::<F, 6>(ctx, st, buf),
-        8 => step_const::<F, 8>(ctx, st, buf),
-        10 => step_const::<F, 10>(ctx, st, buf),
-        12 => step_const::<F, 12>(ctx, st, buf),
-        16 => step_const::<F, 16>(ctx, st, buf),
-        24 => step_const::<F, 24>(ctx, st, buf),
-        32 => step_const::<F, 32>(ctx, st, buf),
-        n => step_kernel::<F>(n, ctx, st, buf),
+/// The scalar weights of model.md §4 at one step's span state, as the right-hand side uses them.
+#[derive(Debug, Clone, Copy, Default)]
+struct Weights {
+    /// `2 rho v` (B in C) [kg/s].
+    c_b: f64,
+    /// `rho (a − 2 v²/l)` (B in K) [kg/s²].
+    k_b: f64,
+    /// `rho v²/l` (D in K) [kg/s²].
+    k_d: f64,
+    /// `EA eta v / l²` (E in K) [N/m].
+    k_e: f64,
+    /// `EA eta / l` (S in C) [N·s/m].
+    c_s: f64,
+    /// `EA / l` (S in K) [N/m].
+    k_s: f64,
+    /// `rho l (g − a)` (weight of `b` in f) \[N\].
+    wg: f64,
+    /// `m_e (g − a) + F` (car-end load in f) \[N\].
+    f_car: f64,
+}
+
+/// Factorised effective matrices and weights of the steps being advanced (state-independent, see
+/// [`Integrator::advance`]): two groups of [`LANES`] steps, one being applied while the next is
+/// factorised. Allocated once.
+#[derive(Debug, Clone)]
+struct Plan {
+    /// Per slot (`GROUPS × LANES`), column-major `N × N` (entry `(r, k)` at `k N + r`): `P J = L U`
+    /// with the multipliers of the unit lower triangle `L` below the diagonal and `U` on and above.
+    lu: Vec<f64>,
+    /// Per slot: `1 / U_kk` (`N`).
+    invd: Vec<f64>,
+    /// Per slot: row order of `P J` (row `j` is row `perm[j]` of `J`) (`N`).
+    perm: Vec<usize>,
+    /// Per slot: `P ≠ I`.
+    pivoted: [bool; GROUPS * LANES],
+    /// Per slot: the right-hand-side weights.
+    w: [Weights; GROUPS * LANES],
+    /// Per group: the first step (index in the group) whose effective matrix could not be factorised.
+    failed: [Option<usize>; GROUPS],
+    /// Work of the vectorised kernel between its phases: the group's matrices lane by lane
+    /// (`N × N`, row-major), then `1 / pivot`, |pivot| (`N` each), the singular threshold and the
+    /// no-exchange mask.
+    lane_work: Vec<Lane4>,
+    /// The group's step coefficients (vectorised kernel).
+    lane_co: [StepCoeffs; LANES],
+}
+
+/// Groups of steps in a [`Plan`]: the one being applied and the one being factorised.
+const GROUPS: usize = 2;
+
+/// Phases of factorising one group, interleaved with applying the [`LANES`] steps of the previous
+/// one (so the processor overlaps the independent factorisation with the state-dependent chain).
+const PHASES: usize = LANES;
+
+/// Steps factorised together by the vectorised kernel, one per lane of an AVX2 register.
+const LANES: usize = 4;
+
+/// Four f64, aligned for vector loads.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(align(32))]
+struct Lane4([f64; LANES]);
+
+impl Plan {
+    fn new(n: usize) -> Plan {
+        let slots = GROUPS * LANES;
+        Plan {
+            lu: vec![0.0; slots * n * n],
+            invd: vec![0.0; slots * n],
+            perm: vec![0; slots * n],
+            pivoted: [false; GROUPS * LANES],
+            w: [Weights::default(); GROUPS * LANES],
+            failed: [None; GROUPS],
+            lane_work: vec![Lane4::default(); n * n + 2 * n + 2],
+            lane_co: [StepCoeffs::default(); LANES],
+        }
+    }
+
+    /// Factorise step `s` of group `grp` (span state `st`) with the scalar kernel; records a
+    /// singular matrix.
+    #[inline(always)]
+    fn factor_scalar<F: MulAdd, const CAP: usize>(
+        &mut self,
+        n: usize,
+        ctx: Ctx<'_>,
+        st: SpanState,
+        grp: usize,
+        s: usize,
+    ) {
+        let (k, nn) = (grp * LANES + s, n * n);
+        let (lu, invd, perm) = (
+            &mut self.lu[k * nn..(k + 1) * nn],
+            &mut self.invd[k * n..(k + 1) * n],
+            &mut self.perm[k * n..(k + 1) * n],
+        );
+        match factor_step::<F, CAP>(n, ctx, st, lu, invd, perm) {
+            Ok((w, pivoted)) => {
+                self.w[k] = w;
+                self.pivoted[k] = pivoted;
+            }
+            Err(_) => {
+                let f = &mut self.failed[grp];
+                *f = Some(f.map_or(s, |x| x.min(s)));
+            }
+        }
     }
 }
 
-/// [`step_dispatch`] compiled with AVX2 + FMA (selected at run time; same formulas, fused
-/// multiply-adds).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn step_fma(ctx: Ctx<'_>, st: SpanState, buf: Buffers<'_>) -> Result<(), StepFailure> {
-    step_dispatch::<Fused>(ctx, st, buf)
+/// The coefficients of one step's effective matrix `J = w_a A + j_b B + j_d D + j_s S + j_e E +
+/// j_00 e eᵀ` and its right-hand-side weights.
+#[derive(Debug, Clone, Copy, Default)]
+struct StepCoeffs {
+    /// Right-hand-side weights.
+    w: Weights,
+    /// `rho l` (A) \[kg\].
+    w_a: f64,
+    /// `gp c_b + bp k_b` (B) \[kg\].
+    j_b: f64,
+    /// `bp k_d` (D) \[kg\].
+    j_d: f64,
+    /// `gp c_s + bp k_s` (S) \[kg\].
+    j_s: f64,
+    /// `bp k_e` (E) \[kg\].
+    j_e: f64,
+    /// `m_e + gp c_car` (car entry) \[kg\].
+    j_00: f64,
 }
 
-/// Mutable state and work buffers of one step.
-struct Buffers<'a> {
-    q: &'a mut [f64],
-    qd: &'a mut [f64],
-    qdd: &'a mut [f64],
-    acc: &'a mut [f64],
-    jeff: &'a mut [f64],
-    rhs: &'a mut [f64],
-    dpred: &'a mut [f64],
-    vpred: &'a mut [f64],
-    work: &'a mut [f64],
-}
-
-/// One generalised-α step (Arnold–Brüls form, see the module doc). `n` is passed separately so that
-/// callers with a compile-time `n` get fully unrolled loops after inlining.
+/// The scalar weights of model.md §4 at span state `st` (one division).
 #[inline(always)]
-fn step_kernel<F: MulAdd>(
+fn step_coeffs(sys: &RopeSystem, c: &Coeffs, st: SpanState) -> StepCoeffs {
+    let SpanState { l, v, a } = st;
+    let m_e = sys.m_e(l);
+    let (rho, ea, eta) = (sys.rho, sys.ea, sys.eta);
+    let inv_l = 1.0 / l;
+    let v_l = v * inv_l;
+    let w_a = rho * l;
+    let k_s = ea * inv_l;
+    let c_s = k_s * eta;
+    let w = Weights {
+        c_b: 2.0 * rho * v,
+        k_b: rho * (a - 2.0 * v * v_l),
+        k_d: rho * v * v_l,
+        k_e: c_s * v_l,
+        c_s,
+        k_s,
+        wg: w_a * (G - a),
+        f_car: m_e * (G - a) + sys.f,
+    };
+    let (gp, bp) = (c.gp, c.bp);
+    StepCoeffs {
+        w,
+        w_a,
+        j_b: gp * w.c_b + bp * w.k_b,
+        j_d: bp * w.k_d,
+        j_s: gp * c_s + bp * k_s,
+        j_e: bp * w.k_e,
+        j_00: m_e + gp * sys.c_car,
+    }
+}
+
+/// Assemble the effective matrix `J = M + gp C + bp K` at span state `st` and factorise it
+/// ([`lu_factor`]) into plan slot `(lu, invd, perm)`; return the right-hand-side weights and whether
+/// rows were swapped. State-independent. `CAP ≥ n` is the size of the stack matrix (`CAP = n` for the
+/// compile-time mode counts).
+#[inline(always)]
+fn factor_step<F: MulAdd, const CAP: usize>(
     n: usize,
     ctx: Ctx<'_>,
     st: SpanState,
-    buf: Buffers<'_>,
-) -> Result<(), StepFailure> {
+    lu: &mut [f64],
+    invd: &mut [f64],
+    perm: &mut [usize],
+) -> Result<(Weights, bool), StepFailure> {
     let Ctx { g, tab, sys, c } = ctx;
-    let Buffers {
-        q,
-        qd,
-        qdd,
-        acc,
-        jeff,
-        rhs,
-        dpred,
-        vpred,
-        work,
-    } = buf;
-    let (q, qd, qdd, acc) = (&mut q[..n], &mut qd[..n], &mut qdd[..n], &mut acc[..n]);
-    let (rhs, dpred, vpred) = (&mut rhs[..n], &mut dpred[..n], &mut vpred[..n]);
-    let jeff = &mut jeff[..n * n];
-    let (work_b, rest) = work[..4 * n].split_at_mut(n);
-    let (work_d, rest) = rest.split_at_mut(n);
-    let (work_e, invd) = rest.split_at_mut(n);
     let (gb, gd, ge) = (&g.b[..n * n], &g.d[..n * n], &g.e_mat[..n * n]);
-    let (bt, dt, et) = (&tab.bt[..n * n], &tab.dt[..n * n], &tab.et[..n * n]);
     let (a_diag, a_row, a_col) = (&tab.a_diag[..n], &tab.a_row[..n], &tab.a_col[..n]);
     let s_diag = &tab.s_diag[..n];
-    let b_vec = &g.b_vec[..n];
+    let co = step_coeffs(sys, c, st);
+    let StepCoeffs {
+        w_a,
+        j_b,
+        j_d,
+        j_s,
+        j_e,
+        ..
+    } = co;
 
-    let SpanState { l, v, a } = st;
-    let m_e = sys.m_e(l);
-    let (rho, ea, eta) = (sys.rho, sys.ea, sys.eta);
-
-    // Predictors (everything known at t_n): α_acc_{n+1} = cfac q̈_{n+1} + r_a.
-    for i in 0..n {
-        let r_a = F::mul_add(c.af, qdd[i], -c.am * acc[i]);
-        let d = F::mul_add(c.h, qd[i], q[i]);
-        dpred[i] = F::mul_add(c.hhb, r_a, F::mul_add(c.hh_half_mb, acc[i], d));
-        vpred[i] = F::mul_add(c.hg, r_a, F::mul_add(c.h_1mg, acc[i], qd[i]));
-        acc[i] = r_a; // temporarily holds r_a
-    }
-
-    // Scalar weights of model.md §4 (one division per step).
-    let inv_l = 1.0 / l;
-    let v_l = v * inv_l;
-    let w_a = rho * l;
-    let c_b = 2.0 * rho * v;
-    let k_s = ea * inv_l;
-    let c_s = k_s * eta;
-    let k_b = rho * (a - 2.0 * v * v_l);
-    let k_d = rho * v * v_l;
-    let k_e = c_s * v_l;
-
-    // Effective matrix J = M + gp C + bp K. A is an arrow matrix (diagonal plus first row and column)
-    // and S is diagonal (closed forms, checked in `assembly`), so only B, D, E are summed densely.
-    let (gp, bp) = (c.gp, c.bp);
-    let (j_b, j_d, j_s, j_e) = (gp * c_b + bp * k_b, bp * k_d, gp * c_s + bp * k_s, bp * k_e);
-    for idx in 0..n * n {
-        jeff[idx] = F::mul_add(j_e, ge[idx], F::mul_add(j_d, gd[idx], j_b * gb[idx]));
+    // Effective matrix. A is an arrow matrix (diagonal plus first row and column) and S is diagonal
+    // (closed forms, checked in `assembly`), so only B, D, E are summed densely.
+    let mut jm = [[0.0; CAP]; CAP];
+    for j in 0..n {
+        for i in 0..n {
+            let idx = j * n + i;
+            jm[j][i] = F::mul_add(j_e, ge[idx], F::mul_add(j_d, gd[idx], j_b * gb[idx]));
+        }
     }
     for i in 0..n {
-        jeff[i * n + i] += F::mul_add(w_a, a_diag[i], j_s * s_diag[i]);
+        jm[i][i] += F::mul_add(w_a, a_diag[i], j_s * s_diag[i]);
     }
     for i in 1..n {
-        jeff[i] = F::mul_add(w_a, a_row[i], jeff[i]);
-        jeff[i * n] = F::mul_add(w_a, a_col[i], jeff[i * n]);
+        jm[0][i] = F::mul_add(w_a, a_row[i], jm[0][i]);
+        jm[i][0] = F::mul_add(w_a, a_col[i], jm[i][0]);
     }
-    jeff[0] += m_e + gp * sys.c_car;
+    jm[0][0] += co.j_00;
 
-    // rhs = f − C q̇* − K q*: C q̇* + K q* = B (c_b q̇* + k_b q*) + D (k_d q*) + S (c_s q̇* + k_s q*)
-    //       + E (k_e q*) + e c_car q̇*_1. The three dense products are accumulated column by column
-    //       (contiguous columns of Bᵀ, Dᵀ, Eᵀ) in three independent sums.
-    work_b.fill(0.0);
-    work_d.fill(0.0);
-    work_e.fill(0.0);
-    for i in 0..n {
-        let (dq, vq) = (dpred[i], vpred[i]);
-        let (xb, xd, xe) = (F::mul_add(c_b, vq, k_b * dq), k_d * dq, k_e * dq);
-        let (cb, cd, ce) = (
-            &bt[i * n..i * n + n],
-            &dt[i * n..i * n + n],
-            &et[i * n..i * n + n],
+    let mut pm = [0usize; CAP];
+    let mut inv = [0.0; CAP];
+    let pivoted = lu_factor::<F, CAP>(n, &mut jm, lu, &mut inv, &mut pm)?;
+    invd[..n].copy_from_slice(&inv[..n]);
+    perm[..n].copy_from_slice(&pm[..n]);
+    Ok((co.w, pivoted))
+}
+
+/// [`factor_step`] for up to [`LANES`] steps at once, every operation vectorised across the steps
+/// (AVX2 + FMA), *without* row exchanges, in [`PHASES`] phases. Compiled only for x86-64.
+///
+/// For each step the kernel checks that partial pivoting would have exchanged no rows (every
+/// diagonal pivot at least as large in magnitude as the entries below it, and above the singular
+/// threshold): then the arithmetic — the same operations in the same order, fused multiply-adds as in
+/// the `Fused` scalar kernel — and so the factors are bit for bit those of [`factor_step`]. The other
+/// steps (a matrix that needs pivoting, or a singular one) go to [`factor_step`].
+#[cfg(target_arch = "x86_64")]
+mod lanes {
+    use super::{
+        step_coeffs, Ctx, Fused, Lane4, Plan, SpanState, StepCoeffs, LANES, MAX_MODES,
+        SINGULAR_PIVOT_REL,
+    };
+    use std::arch::x86_64::*;
+
+    /// Load four lanes.
+    #[inline(always)]
+    fn ld(x: &Lane4) -> __m256d {
+        // SAFETY: `Lane4` is four f64 aligned to 32 bytes; only inlined into AVX functions.
+        unsafe { _mm256_load_pd(x.0.as_ptr()) }
+    }
+
+    /// Store four lanes.
+    #[inline(always)]
+    fn st(x: &mut Lane4, v: __m256d) {
+        // SAFETY: as in `ld`.
+        unsafe { _mm256_store_pd(x.0.as_mut_ptr(), v) }
+    }
+
+    /// `|x|` per lane.
+    #[inline(always)]
+    fn abs(x: __m256d) -> __m256d {
+        // SAFETY: only inlined into functions compiled with AVX2.
+        unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), x) }
+    }
+
+    /// Transpose a 4 × 4 block: result `s` is `(v[0][s], v[1][s], v[2][s], v[3][s])`.
+    #[inline(always)]
+    fn transpose4(v: [__m256d; 4]) -> [__m256d; 4] {
+        // SAFETY: only inlined into functions compiled with AVX2.
+        unsafe {
+            let t0 = _mm256_unpacklo_pd(v[0], v[1]); // v0_0 v1_0 v0_2 v1_2
+            let t1 = _mm256_unpackhi_pd(v[0], v[1]); // v0_1 v1_1 v0_3 v1_3
+            let t2 = _mm256_unpacklo_pd(v[2], v[3]); // v2_0 v3_0 v2_2 v3_2
+            let t3 = _mm256_unpackhi_pd(v[2], v[3]); // v2_1 v3_1 v2_3 v3_3
+            [
+                _mm256_permute2f128_pd::<0x20>(t0, t2),
+                _mm256_permute2f128_pd::<0x20>(t1, t3),
+                _mm256_permute2f128_pd::<0x31>(t0, t2),
+                _mm256_permute2f128_pd::<0x31>(t1, t3),
+            ]
+        }
+    }
+
+    /// Offsets in `Plan::lane_work` after the `n × n` matrix: `1 / pivot`, |pivot|, threshold, mask.
+    fn offsets(n: usize) -> (usize, usize, usize, usize) {
+        let nn = n * n;
+        (nn, nn + n, nn + 2 * n, nn + 2 * n + 1)
+    }
+
+    /// The elimination is split between phases 1 and 2 at this column (the first quarter of the
+    /// columns holds about half of the `(n − col)²` work).
+    #[inline(always)]
+    fn split(n: usize) -> usize {
+        n.div_ceil(4)
+    }
+
+    /// The mode count as a compile-time constant where the kernel was instantiated for it
+    /// (`CAP = n`, see `with_const_modes`), else the runtime `n ≤ MAX_MODES`.
+    #[inline(always)]
+    fn modes<const CAP: usize>(n: usize) -> usize {
+        if CAP == MAX_MODES {
+            n
+        } else {
+            CAP
+        }
+    }
+
+    /// Phase 0: step coefficients, the effective matrices, the singular thresholds; resets the
+    /// group's failure record.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    pub(super) fn assemble<const CAP: usize>(
+        n: usize,
+        ctx: Ctx<'_>,
+        sts: &[SpanState],
+        plan: &mut Plan,
+        grp: usize,
+    ) {
+        let n = modes::<CAP>(n);
+        let Ctx { g, tab, sys, c } = ctx;
+        let nn = n * n;
+        let (gb, gd, ge) = (&g.b[..nn], &g.d[..nn], &g.e_mat[..nn]);
+        let (a_diag, a_row, a_col) = (&tab.a_diag[..n], &tab.a_row[..n], &tab.a_col[..n]);
+        let s_diag = &tab.s_diag[..n];
+        plan.failed[grp] = None;
+        let m = sts.len().clamp(1, LANES);
+        // Unused lanes repeat the last step (computed, never written).
+        let co: [StepCoeffs; LANES] = [0, 1, 2, 3].map(|s| step_coeffs(sys, c, sts[s.min(m - 1)]));
+        plan.lane_co = co;
+        let set = |x: [f64; LANES]| _mm256_setr_pd(x[0], x[1], x[2], x[3]);
+        let w_a = set(co.map(|x| x.w_a));
+        let j_b = set(co.map(|x| x.j_b));
+        let j_d = set(co.map(|x| x.j_d));
+        let j_s = set(co.map(|x| x.j_s));
+        let j_e = set(co.map(|x| x.j_e));
+        let j_00 = set(co.map(|x| x.j_00));
+
+        let (_, _, o_tiny, o_mask) = offsets(n);
+        let work = &mut plan.lane_work[..nn + 2 * n + 2];
+        for (idx, x) in work[..nn].iter_mut().enumerate() {
+            let bd = _mm256_mul_pd(j_b, _mm256_set1_pd(gb[idx]));
+            let dd = _mm256_fmadd_pd(j_d, _mm256_set1_pd(gd[idx]), bd);
+            st(x, _mm256_fmadd_pd(j_e, _mm256_set1_pd(ge[idx]), dd));
+        }
+        for i in 0..n {
+            let sd = _mm256_mul_pd(j_s, _mm256_set1_pd(s_diag[i]));
+            let d = _mm256_fmadd_pd(w_a, _mm256_set1_pd(a_diag[i]), sd);
+            let x = _mm256_add_pd(ld(&work[i * n + i]), d);
+            st(&mut work[i * n + i], x);
+        }
+        for i in 1..n {
+            let r = _mm256_fmadd_pd(w_a, _mm256_set1_pd(a_row[i]), ld(&work[i]));
+            st(&mut work[i], r);
+            let c = _mm256_fmadd_pd(w_a, _mm256_set1_pd(a_col[i]), ld(&work[i * n]));
+            st(&mut work[i * n], c);
+        }
+        let x = _mm256_add_pd(ld(&work[0]), j_00);
+        st(&mut work[0], x);
+
+        // Largest |entry| per step (running maxima in four interleaved chains; NaN skipped, as
+        // in `lu_factor`).
+        let mut acc = [_mm256_setzero_pd(); 4];
+        for (idx, x) in work[..nn].iter().enumerate() {
+            acc[idx % 4] = _mm256_max_pd(abs(ld(x)), acc[idx % 4]);
+        }
+        let scale = _mm256_max_pd(_mm256_max_pd(acc[0], acc[1]), _mm256_max_pd(acc[2], acc[3]));
+        st(
+            &mut work[o_tiny],
+            _mm256_mul_pd(scale, _mm256_set1_pd(SINGULAR_PIVOT_REL)),
         );
-        for j in 0..n {
-            work_b[j] = F::mul_add(cb[j], xb, work_b[j]);
-            work_d[j] = F::mul_add(cd[j], xd, work_d[j]);
-            work_e[j] = F::mul_add(ce[j], xe, work_e[j]);
+        st(
+            &mut work[o_mask],
+            _mm256_castsi256_pd(_mm256_set1_epi64x(-1)),
+        );
+    }
+
+    /// Phases 1 and 2: elimination of columns `lo .. hi` (no row exchanges), with the check that
+    /// partial pivoting would have kept every diagonal pivot.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    pub(super) fn eliminate<const CAP: usize>(n: usize, plan: &mut Plan, first_half: bool) {
+        let n = modes::<CAP>(n);
+        let (lo, hi) = if first_half {
+            (0, split(n))
+        } else {
+            (split(n), n)
+        };
+        let (o_inv, o_piv, _, o_mask) = offsets(n);
+        let work = &mut plan.lane_work[..n * n + 2 * n + 2];
+        let mut ok = ld(&work[o_mask]);
+        for col in lo..hi {
+            let p = ld(&work[col * n + col]);
+            let d = abs(p);
+            st(&mut work[o_piv + col], d);
+            for r in col + 1..n {
+                // False for NaN as well: such a step goes to the pivoting path.
+                ok = _mm256_and_pd(
+                    ok,
+                    _mm256_cmp_pd::<_CMP_LE_OQ>(abs(ld(&work[r * n + col])), d),
+                );
+            }
+            let inv = _mm256_div_pd(_mm256_set1_pd(1.0), p);
+            st(&mut work[o_inv + col], inv);
+            let (top, bottom) = work[..n * n].split_at_mut((col + 1) * n);
+            let prow = &top[col * n..col * n + n];
+            for row in bottom.chunks_exact_mut(n) {
+                let factor = _mm256_mul_pd(ld(&row[col]), inv);
+                for k in col + 1..n {
+                    // fma(−factor, u, x), one rounding, as `F::mul_add(-factor, u, x)`.
+                    let x = _mm256_fnmadd_pd(factor, ld(&prow[k]), ld(&row[k]));
+                    st(&mut row[k], x);
+                }
+                st(&mut row[col], factor);
+            }
+        }
+        st(&mut work[o_mask], ok);
+    }
+
+    /// Phase 3: the singular-pivot check, then the factors of every step into its plan slot
+    /// (column-major); the steps that failed a check are factorised again by [`factor_step`].
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    pub(super) fn store<const CAP: usize>(
+        n: usize,
+        ctx: Ctx<'_>,
+        sts: &[SpanState],
+        plan: &mut Plan,
+        grp: usize,
+    ) {
+        let n = modes::<CAP>(n);
+        let (o_inv, o_piv, o_tiny, o_mask) = offsets(n);
+        let nn = n * n;
+        let m = sts.len().clamp(1, LANES);
+        let base = grp * LANES;
+        let work = &plan.lane_work[..nn + 2 * n + 2];
+        let tiny = ld(&work[o_tiny]);
+        let mut ok = ld(&work[o_mask]);
+        for p in &work[o_piv..o_piv + n] {
+            ok = _mm256_and_pd(ok, _mm256_cmp_pd::<_CMP_GT_OQ>(ld(p), tiny));
+        }
+        let mask = _mm256_movemask_pd(ok);
+
+        let slots = &mut plan.lu[base * nn..(base + m) * nn];
+        // Column `col` of step `s`'s factors is lane `s` of rows `0 .. n` of column `col`: 4 × 4
+        // transposes, then one vector store per step; the remainder rows one by one.
+        let mut lane = Lane4::default();
+        for col in 0..n {
+            let mut r0 = 0;
+            while r0 + 4 <= n {
+                let at = |r: usize| ld(&work[r * n + col]);
+                let t = transpose4([at(r0), at(r0 + 1), at(r0 + 2), at(r0 + 3)]);
+                for (slot, &v) in slots.chunks_exact_mut(nn).zip(&t) {
+                    let out = &mut slot[col * n + r0..col * n + r0 + 4];
+                    // SAFETY: `out` is four f64 (unaligned store).
+                    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), v) };
+                }
+                r0 += 4;
+            }
+            for r in r0..n {
+                st(&mut lane, ld(&work[r * n + col]));
+                for (slot, &x) in slots.chunks_exact_mut(nn).zip(&lane.0) {
+                    slot[col * n + r] = x;
+                }
+            }
+        }
+        let invs = &mut plan.invd[base * n..(base + m) * n];
+        for (col, v) in work[o_inv..o_inv + n].iter().enumerate() {
+            for (inv, &x) in invs.chunks_exact_mut(n).zip(&v.0) {
+                inv[col] = x;
+            }
+        }
+        for (s, &st) in sts.iter().take(m).enumerate() {
+            if mask & (1 << s) != 0 {
+                plan.pivoted[base + s] = false;
+                plan.w[base + s] = plan.lane_co[s].w;
+            } else {
+                plan.factor_scalar::<Fused, CAP>(n, ctx, st, grp, s);
+            }
         }
     }
-    let wg = w_a * (G - a);
-    for j in 0..n {
-        let sj = F::mul_add(c_s, vpred[j], k_s * dpred[j]);
-        rhs[j] = F::mul_add(-s_diag[j], sj, wg * b_vec[j]) - (work_b[j] + work_d[j] + work_e[j]);
-    }
-    rhs[0] += m_e * (G - a) + sys.f - sys.c_car * vpred[0];
-
-    if !lu_solve::<F>(n, jeff, rhs, invd) {
-        return Err(StepFailure::Singular);
-    }
-    let mut finite = true;
-    for i in 0..n {
-        let x = rhs[i];
-        finite &= x.is_finite();
-        qdd[i] = x;
-        acc[i] = F::mul_add(c.cfac, x, acc[i]);
-        q[i] = F::mul_add(bp, x, dpred[i]);
-        qd[i] = F::mul_add(gp, x, vpred[i]);
-    }
-    if finite {
-        Ok(())
-    } else {
-        Err(StepFailure::NonFinite)
-    }
 }
 
-/// The first `N` entries of `s` as an array (panics only on a buffer shorter than `N`, which the
-/// integrator never builds).
+/// Factorise the leading `n × n` block of `jm` (destroyed): Gaussian elimination with partial
+/// pivoting, `P J = L U`. Writes column-major `n × n` into `lu` (entry `(r, k)` at `k n + r`) the multipliers of the unit lower
+/// triangle `L` below the diagonal and `U` on and above it; `invd = 1 / diag(U)`, `perm` the row
+/// order of `P J` (row `j` is row `perm[j]` of `J`). Returns whether rows were swapped; `Err` for a
+/// vanishing or NaN pivot (relative to the largest entry, [`SINGULAR_PIVOT_REL`]).
+///
+/// Row updates start at the vector-aligned column `col & !3` instead of `col + 1`: entries left of the
+/// pivot column are never read again, and whole 4-wide chunks vectorise cleanly; the multipliers are
+/// kept apart in `lower` (rows swapped with `jm`'s) and merged at the end.
 #[inline(always)]
-fn arr<const N: usize>(s: &[f64]) -> [f64; N] {
-    s[..N].try_into().expect("buffer of N entries")
-}
-
-/// The first `N × N` entries of the row-major `s` as a matrix of rows.
-#[inline(always)]
-fn mat<const N: usize>(s: &[f64]) -> &[[f64; N]; N] {
-    let (rows, _) = s[..N * N].as_chunks::<N>();
-    rows.try_into().expect("buffer of N rows")
-}
-
-/// [`step_kernel`] for a compile-time mode count `N`: the same formulas and operation order, on
-/// stack arrays (state copied in and out), so the compiler sees fixed trip counts and no possible
-/// aliasing between buffers and vectorises every loop.
-#[inline(always)]
-fn step_const<F: MulAdd, const N: usize>(
-    ctx: Ctx<'_>,
-    st: SpanState,
-    buf: Buffers<'_>,
-) -> Result<(), StepFailure> {
-    let Ctx { g, tab, sys, c } = ctx;
-    let (q0, qd0, qdd0, acc0) = (
-        arr::<N>(buf.q),
-        arr::<N>(buf.qd),
-        arr::<N>(buf.qdd),
-        arr::<N>(buf.acc),
-    );
-    let (gb, gd, ge) = (mat::<N>(&g.b), mat::<N>(&g.d), mat::<N>(&g.e_mat));
-    let (bt, dt, et) = (mat::<N>(&tab.bt), mat::<N>(&tab.dt), mat::<N>(&tab.et));
-    let (a_diag, a_row, a_col) = (
-        arr::<N>(&tab.a_diag),
-        arr::<N>(&tab.a_row),
-        arr::<N>(&tab.a_col),
-    );
-    let (s_diag, b_vec) = (arr::<N>(&tab.s_diag), arr::<N>(&g.b_vec));
-
-    let SpanState { l, v, a } = st;
-    let m_e = sys.m_e(l);
-    let (rho, ea, eta) = (sys.rho, sys.ea, sys.eta);
-
-    // Predictors (everything known at t_n): α_acc_{n+1} = cfac q̈_{n+1} + r_a.
-    let mut dpred = [0.0; N];
-    let mut vpred = [0.0; N];
-    let mut r_a = [0.0; N];
-    for i in 0..N {
-        r_a[i] = F::mul_add(c.af, qdd0[i], -c.am * acc0[i]);
-        let d = F::mul_add(c.h, qd0[i], q0[i]);
-        dpred[i] = F::mul_add(c.hhb, r_a[i], F::mul_add(c.hh_half_mb, acc0[i], d));
-        vpred[i] = F::mul_add(c.hg, r_a[i], F::mul_add(c.h_1mg, acc0[i], qd0[i]));
-    }
-
-    // Scalar weights of model.md §4 (one division per step).
-    let inv_l = 1.0 / l;
-    let v_l = v * inv_l;
-    let w_a = rho * l;
-    let c_b = 2.0 * rho * v;
-    let k_s = ea * inv_l;
-    let c_s = k_s * eta;
-    let k_b = rho * (a - 2.0 * v * v_l);
-    let k_d = rho * v * v_l;
-    let k_e = c_s * v_l;
-
-    // Effective matrix J = M + gp C + bp K (B, D, E dense; A arrow; S diagonal).
-    let (gp, bp) = (c.gp, c.bp);
-    let (j_b, j_d, j_s, j_e) = (gp * c_b + bp * k_b, bp * k_d, gp * c_s + bp * k_s, bp * k_e);
-    let mut jeff = [[0.0; N]; N];
-    for j in 0..N {
-        for i in 0..N {
-            jeff[j][i] = F::mul_add(j_e, ge[j][i], F::mul_add(j_d, gd[j][i], j_b * gb[j][i]));
-        }
-    }
-    for i in 0..N {
-        jeff[i][i] += F::mul_add(w_a, a_diag[i], j_s * s_diag[i]);
-    }
-    for i in 1..N {
-        jeff[0][i] = F::mul_add(w_a, a_row[i], jeff[0][i]);
-        jeff[i][0] = F::mul_add(w_a, a_col[i], jeff[i][0]);
-    }
-    jeff[0][0] += m_e + gp * sys.c_car;
-
-    // rhs = f − C q̇* − K q* (see `step_kernel`), dense parts column by column in three sums.
-    let mut wb = [0.0; N];
-    let mut wd = [0.0; N];
-    let mut we = [0.0; N];
-    for i in 0..N {
-        let (dq, vq) = (dpred[i], vpred[i]);
-        let (xb, xd, xe) = (F::mul_add(c_b, vq, k_b * dq), k_d * dq, k_e * dq);
-        for j in 0..N {
-            wb[j] = F::mul_add(bt[i][j], xb, wb[j]);
-            wd[j] = F::mul_add(dt[i][j], xd, wd[j]);
-            we[j] = F::mul_add(et[i][j], xe, we[j]);
-        }
-    }
-    let wg = w_a * (G - a);
-    let mut rhs = [0.0; N];
-    for j in 0..N {
-        let sj = F::mul_add(c_s, vpred[j], k_s * dpred[j]);
-        rhs[j] = F::mul_add(-s_diag[j], sj, wg * b_vec[j]) - (wb[j] + wd[j] + we[j]);
-    }
-    rhs[0] += m_e * (G - a) + sys.f - sys.c_car * vpred[0];
-
-    if !lu_solve_const::<F, N>(&mut jeff, &mut rhs) {
-        return Err(StepFailure::Singular);
-    }
-    let mut finite = true;
-    for i in 0..N {
-        let x = rhs[i];
-        finite &= x.is_finite();
-        buf.qdd[i] = x;
-        buf.acc[i] = F::mul_add(c.cfac, x, r_a[i]);
-        buf.q[i] = F::mul_add(bp, x, dpred[i]);
-        buf.qd[i] = F::mul_add(gp, x, vpred[i]);
-    }
-    if finite {
-        Ok(())
-    } else {
-        Err(StepFailure::NonFinite)
-    }
-}
-
-/// [`lu_solve`] for a compile-time size `N` on a stack matrix (same algorithm and operation order).
-#[inline(always)]
-fn lu_solve_const<F: MulAdd, const N: usize>(mat: &mut [[f64; N]; N], rhs: &mut [f64; N]) -> bool {
-    let mut lanes = [0.0f64; N];
-    for row in mat.iter() {
-        for k in 0..N {
+fn lu_factor<F: MulAdd, const CAP: usize>(
+    n: usize,
+    jm: &mut [[f64; CAP]; CAP],
+    lu: &mut [f64],
+    invd: &mut [f64; CAP],
+    perm: &mut [usize; CAP],
+) -> Result<bool, StepFailure> {
+    // Largest |entry| in independent lanes, one per column (a single running maximum would be one
+    // long compare chain); NaN entries are skipped, as by `f64::max`.
+    let mut lanes = [0.0f64; CAP];
+    for row in &jm[..n] {
+        for k in 0..n {
             let x = row[k].abs();
             if x > lanes[k] {
                 lanes[k] = x;
             }
         }
     }
-    let scale = lanes.iter().fold(0.0f64, |m, &x| m.max(x));
+    let scale = lanes[..n].iter().fold(0.0f64, |m, &x| m.max(x));
     let tiny = scale * SINGULAR_PIVOT_REL;
-    let mut invd = [0.0; N];
-    for col in 0..N {
-        let mut piv = col;
-        let mut best = mat[col][col].abs();
-        for r in col + 1..N {
-            let v = mat[r][col].abs();
-            if v > best {
-                best = v;
-                piv = r;
-            }
-        }
-        if best.is_nan() || best <= tiny {
-            return false;
-        }
-        if piv != col {
-            mat.swap(col, piv);
-            rhs.swap(col, piv);
-        }
-        let inv = 1.0 / mat[col][col];
-        invd[col] = inv;
-        let c0 = col & !3;
-        let prow = mat[col];
-        let rc = rhs[col];
-        for r in col + 1..N {
-            let factor = mat[r][col] * inv;
-            for k in c0..N {
-                mat[r][k] = F::mul_add(-factor, prow[k], mat[r][k]);
-            }
-            rhs[r] = F::mul_add(-factor, rc, rhs[r]);
-        }
+    for (j, p) in perm[..n].iter_mut().enumerate() {
+        *p = j;
     }
-    for col in (0..N).rev() {
-        let x = rhs[col] * invd[col];
-        rhs[col] = x;
-        for r in 0..col {
-            rhs[r] = F::mul_add(-mat[r][col], x, rhs[r]);
-        }
-    }
-    true
-}
-
-/// Pivot magnitude below which the effective matrix is treated as singular (relative to its largest
-/// entry), as in [`super::assembly::solve_in_place`].
-const SINGULAR_PIVOT_REL: f64 = 1e-14;
-
-/// Solve `mat x = rhs` in place: Gaussian elimination with partial pivoting (row-major `n × n`,
-/// destroyed), then column-oriented back substitution with the stored inverse pivots (`invd`, length
-/// `n`, scratch). `rhs` becomes the solution. Returns `false` for a vanishing or NaN pivot.
-///
-/// Row updates start at the vector-aligned column `col & !3` instead of `col`: entries left of the
-/// pivot column are never read again, and whole 4-wide chunks vectorise cleanly.
-#[inline(always)]
-fn lu_solve<F: MulAdd>(n: usize, mat: &mut [f64], rhs: &mut [f64], invd: &mut [f64]) -> bool {
-    let mat = &mut mat[..n * n];
-    let rhs = &mut rhs[..n];
-    let invd = &mut invd[..n];
-    // Largest |entry| in 8 independent lanes (a single running maximum is a 4-cycle dependency chain
-    // per entry); NaN entries are skipped as by `f64::max`.
-    let mut lanes = [0.0f64; 8];
-    let mut chunks = mat.chunks_exact(8);
-    for ch in &mut chunks {
-        for k in 0..8 {
-            let x = ch[k].abs();
-            if x > lanes[k] {
-                lanes[k] = x;
-            }
-        }
-    }
-    for (k, &x) in chunks.remainder().iter().enumerate() {
-        if x.abs() > lanes[k] {
-            lanes[k] = x.abs();
-        }
-    }
-    let scale = lanes.iter().fold(0.0f64, |m, &x| m.max(x));
-    let tiny = scale * SINGULAR_PIVOT_REL;
+    let mut lower = [[0.0f64; CAP]; CAP];
+    let mut pivoted = false;
     for col in 0..n {
         // Partial pivoting: largest |entry| in this column at or below the diagonal.
         let mut piv = col;
-        let mut best = mat[col * n + col].abs();
+        let mut best = jm[col][col].abs();
         for r in col + 1..n {
-            let v = mat[r * n + col].abs();
-            if v > best {
-                best = v;
+            let x = jm[r][col].abs();
+            if x > best {
+                best = x;
                 piv = r;
             }
         }
         if best.is_nan() || best <= tiny {
-            return false;
+            return Err(StepFailure::Singular);
         }
-        let c0 = col & !3;
         if piv != col {
-            for c in c0..n {
-                mat.swap(col * n + c, piv * n + c);
-            }
-            rhs.swap(col, piv);
+            jm.swap(col, piv);
+            lower.swap(col, piv);
+            perm.swap(col, piv);
+            pivoted = true;
         }
-        let inv = 1.0 / mat[col * n + col];
+        let inv = 1.0 / jm[col][col];
         invd[col] = inv;
-        let (top, bottom) = mat.split_at_mut((col + 1) * n);
-        let prow = &top[col * n + c0..col * n + n];
-        let rc = rhs[col];
-        for (row, r) in bottom.chunks_exact_mut(n).zip(rhs[col + 1..].iter_mut()) {
-            let factor = row[col] * inv;
-            for (x, &pv) in row[c0..].iter_mut().zip(prow) {
-                *x = F::mul_add(-factor, pv, *x);
+        let c0 = col & !3;
+        let prow = jm[col];
+        for r in col + 1..n {
+            let factor = jm[r][col] * inv;
+            for k in c0..n {
+                jm[r][k] = F::mul_add(-factor, prow[k], jm[r][k]);
             }
-            *r = F::mul_add(-factor, rc, *r);
+            lower[r][col] = factor;
+        }
+    }
+    for (k, out) in lu[..n * n].chunks_exact_mut(n).enumerate() {
+        for (r, x) in out.iter_mut().enumerate() {
+            *x = if k < r { lower[r][k] } else { jm[r][k] };
+        }
+    }
+    Ok(pivoted)
+}
+
+/// Solve `J x = rhs` in place with the factors of [`lu_factor`] stored column-major in `lu`
+/// (`perm`: the row order, when rows were swapped).
+#[inline(always)]
+fn lu_solve_factored<F: MulAdd, const CAP: usize>(
+    n: usize,
+    lu: &[f64],
+    invd: &[f64],
+    perm: Option<&[usize]>,
+    rhs: &mut [f64; CAP],
+) {
+    let (lu, invd) = (&lu[..n * n], &invd[..n]);
+    if let Some(perm) = perm {
+        let orig = *rhs;
+        for (x, &p) in rhs.iter_mut().zip(&perm[..n]) {
+            *x = orig[p];
+        }
+    }
+    for col in 0..n {
+        let rc = rhs[col];
+        for r in col + 1..n {
+            rhs[r] = F::mul_add(-lu[col * n + r], rc, rhs[r]);
         }
     }
     for col in (0..n).rev() {
         let x = rhs[col] * invd[col];
         rhs[col] = x;
         for r in 0..col {
-            rhs[r] = F::mul_add(-mat[r * n + col], x, rhs[r]);
+            rhs[r] = F::mul_add(-lu[col * n + r], x, rhs[r]);
         }
     }
-    true
 }
+
+/// The state `q, q̇, q̈, α_acc` of the integrator.
+struct State<'a> {
+    q: &'a mut [f64],
+    qd: &'a mut [f64],
+    qdd: &'a mut [f64],
+    acc: &'a mut [f64],
+}
+
+/// Advance the state by one prepared step (plan slot `k`): predictors, right-hand side
+/// `f − C q̇* − K q*`, the two triangular solves with the stored factors, and the update. This is the
+/// only state-dependent part of a step. Works on stack copies of the state (`CAP ≥ n`), so that the
+/// compiler sees no aliasing between the state and the plan.
+#[inline(always)]
+fn apply_step<F: MulAdd, const CAP: usize>(
+    n: usize,
+    ctx: Ctx<'_>,
+    plan: &Plan,
+    k: usize,
+    state: State<'_>,
+) -> Result<(), StepFailure> {
+    let Ctx { g, tab, sys, c } = ctx;
+    let nn = n * n;
+    let lu = &plan.lu[k * nn..(k + 1) * nn];
+    let invd = &plan.invd[k * n..(k + 1) * n];
+    let w = plan.w[k];
+    let load = |s: &[f64]| {
+        let mut x = [0.0; CAP];
+        x[..n].copy_from_slice(&s[..n]);
+        x
+    };
+    let (q, qd, qdd, acc) = (
+        load(state.q),
+        load(state.qd),
+        load(state.qdd),
+        load(state.acc),
+    );
+    let (bt, dt, et) = (&tab.bt[..nn], &tab.dt[..nn], &tab.et[..nn]);
+    let s_diag = &tab.s_diag[..n];
+    let b_vec = &g.b_vec[..n];
+
+    // Predictors (everything known at t_n): α_acc_{n+1} = cfac q̈_{n+1} + r_a.
+    let mut dpred = [0.0; CAP];
+    let mut vpred = [0.0; CAP];
+    let mut r_a = [0.0; CAP];
+    for i in 0..n {
+        r_a[i] = F::mul_add(c.af, qdd[i], -c.am * acc[i]);
+        let d = F::mul_add(c.h, qd[i], q[i]);
+        dpred[i] = F::mul_add(c.hhb, r_a[i], F::mul_add(c.hh_half_mb, acc[i], d));
+        vpred[i] = F::mul_add(c.hg, r_a[i], F::mul_add(c.h_1mg, acc[i], qd[i]));
+    }
+
+    // rhs = f − C q̇* − K q*: C q̇* + K q* = B (c_b q̇* + k_b q*) + D (k_d q*) + S (c_s q̇* + k_s q*)
+    //       + E (k_e q*) + e c_car q̇*_1. The three dense products are accumulated column by column
+    //       (contiguous columns of Bᵀ, Dᵀ, Eᵀ) in three independent sums.
+    let mut wb = [0.0; CAP];
+    let mut wd = [0.0; CAP];
+    let mut we = [0.0; CAP];
+    for i in 0..n {
+        let (dq, vq) = (dpred[i], vpred[i]);
+        let (xb, xd, xe) = (F::mul_add(w.c_b, vq, w.k_b * dq), w.k_d * dq, w.k_e * dq);
+        let (cb, cd, ce) = (
+            &bt[i * n..i * n + n],
+            &dt[i * n..i * n + n],
+            &et[i * n..i * n + n],
+        );
+        for j in 0..n {
+            wb[j] = F::mul_add(cb[j], xb, wb[j]);
+            wd[j] = F::mul_add(cd[j], xd, wd[j]);
+            we[j] = F::mul_add(ce[j], xe, we[j]);
+        }
+    }
+    let mut rhs = [0.0; CAP];
+    for j in 0..n {
+        let sj = F::mul_add(w.c_s, vpred[j], w.k_s * dpred[j]);
+        rhs[j] = F::mul_add(-s_diag[j], sj, w.wg * b_vec[j]) - (wb[j] + wd[j] + we[j]);
+    }
+    rhs[0] += w.f_car - sys.c_car * vpred[0];
+
+    // Solve P J x = P rhs: row order, then L (unit lower) forward and U backward.
+    let perm = plan.pivoted[k].then(|| &plan.perm[k * n..(k + 1) * n]);
+    lu_solve_factored::<F, CAP>(n, lu, invd, perm, &mut rhs);
+
+    let (gp, bp) = (c.gp, c.bp);
+    let mut finite = true;
+    for i in 0..n {
+        let x = rhs[i];
+        finite &= x.is_finite();
+        state.qdd[i] = x;
+        state.acc[i] = F::mul_add(c.cfac, x, r_a[i]);
+        state.q[i] = F::mul_add(bp, x, dpred[i]);
+        state.qd[i] = F::mul_add(gp, x, vpred[i]);
+    }
+    if finite {
+        Ok(())
+    } else {
+        Err(StepFailure::NonFinite)
+    }
+}
+
+/// Call the generic kernel `$f::<F, CAP>(n, args…)` with `CAP = n` a compile-time constant for the
+/// common mode counts (after inlining every loop has a fixed trip count: fully unrolled, no bounds
+/// checks), and `CAP = MAX_MODES` with the runtime `n` otherwise.
+macro_rules! with_const_modes {
+    ($f:ident::<$F:ty>($n:expr $(, $arg:expr)*)) => {
+        match $n {
+            1 => $f::<$F, 1>(1 $(, $arg)*),
+            2 => $f::<$F, 2>(2 $(, $arg)*),
+            4 => $f::<$F, 4>(4 $(, $arg)*),
+            6 => $f::<$F, 6>(6 $(, $arg)*),
+            8 => $f::<$F, 8>(8 $(, $arg)*),
+            10 => $f::<$F, 10>(10 $(, $arg)*),
+            12 => $f::<$F, 12>(12 $(, $arg)*),
+            16 => $f::<$F, 16>(16 $(, $arg)*),
+            24 => $f::<$F, 24>(24 $(, $arg)*),
+            32 => $f::<$F, 32>(32 $(, $arg)*),
+            n => $f::<$F, MAX_MODES>(n $(, $arg)*),
+        }
+    };
+}
+
+/// [`MulAdd::factor_phase`] for a mode count (see [`with_const_modes`]).
+#[inline(always)]
+fn factor_phase_n<F: MulAdd, const CAP: usize>(
+    n: usize,
+    ctx: Ctx<'_>,
+    next: Next<'_>,
+    plan: &mut Plan,
+) {
+    F::factor_phase::<CAP>(n, ctx, next.sts, next.phase, plan, next.grp)
+}
+
+/// A phase of factorising the next group: its span states, the phase and the plan group.
+#[derive(Clone, Copy)]
+struct Next<'a> {
+    sts: &'a [SpanState],
+    phase: usize,
+    grp: usize,
+}
+
+/// Apply plan slot `k` to the state ([`apply_step`]), then run one phase of factorising the next
+/// group, if any — independent work placed right after the state-dependent chain so the processor
+/// overlaps the two.
+#[inline(always)]
+fn step_and_factor<F: MulAdd>(
+    ctx: Ctx<'_>,
+    plan: &mut Plan,
+    k: Option<(usize, State<'_>)>,
+    next: Option<Next<'_>>,
+) -> Result<(), StepFailure> {
+    let n = ctx.g.n;
+    let r = match k {
+        Some((k, state)) => with_const_modes!(apply_step::<F>(n, ctx, plan, k, state)),
+        None => Ok(()),
+    };
+    if let Some(next) = next {
+        with_const_modes!(factor_phase_n::<F>(n, ctx, next, plan));
+    }
+    r
+}
+
+/// [`step_and_factor`] compiled with AVX2 + FMA (selected at run time; same formulas, fused
+/// multiply-adds, the factorisation vectorised across steps).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn step_and_factor_fma(
+    ctx: Ctx<'_>,
+    plan: &mut Plan,
+    k: Option<(usize, State<'_>)>,
+    next: Option<Next<'_>>,
+) -> Result<(), StepFailure> {
+    step_and_factor::<Fused>(ctx, plan, k, next)
+}
+
+/// Pivot magnitude below which the effective matrix is treated as singular (relative to its largest
+/// entry), as in [`super::assembly::solve_in_place`].
+const SINGULAR_PIVOT_REL: f64 = 1e-14;
 
 #[cfg(test)]
 mod tests {
@@ -983,7 +1431,7 @@ mod tests {
     }
 
     #[test]
-    fn lu_solve_matches_reference_solver_and_needs_pivoting() {
+    fn lu_factors_solve_manufactured_systems_and_pivot() {
         // Manufactured solution: b = M x for a known x, on a non-symmetric 8×8 with a zero leading entry
         // (forces a row swap) and a 5×5 (partial last vector chunk); x recovered to rounding, 1e-12
         // relative (condition numbers here are O(10)).
@@ -1002,19 +1450,26 @@ mod tests {
             let b: Vec<f64> = (0..n)
                 .map(|r| (0..n).map(|c| m0[r * n + c] * x[c]).sum())
                 .collect();
-            let (mut m1, mut r1) = (m0.clone(), b.clone());
-            let mut invd = vec![0.0; n];
-            assert!(lu_solve::<Plain>(n, &mut m1, &mut r1, &mut invd));
+            let mut m1 = [[0.0; 8]; 8];
+            for r in 0..n {
+                m1[r][..n].copy_from_slice(&m0[r * n..r * n + n]);
+            }
+            let (mut invd, mut perm, mut r1) = ([0.0; 8], [0; 8], [0.0; 8]);
+            r1[..n].copy_from_slice(&b);
+            let mut flat = vec![0.0; n * n];
+            let pivoted =
+                lu_factor::<Plain, 8>(n, &mut m1, &mut flat, &mut invd, &mut perm).unwrap();
+            assert!(pivoted, "a zero leading entry needs a row swap");
+            lu_solve_factored::<Plain, 8>(n, &flat, &invd, Some(&perm), &mut r1);
             for i in 0..n {
                 assert!((r1[i] - x[i]).abs() < 1e-12 * x[i].abs(), "n={n} i={i}");
             }
         }
-        let mut sing = [1.0, 2.0, 2.0, 4.0];
-        let mut r = [1.0, 1.0];
-        let mut invd = [0.0; 2];
-        assert!(!lu_solve::<Plain>(2, &mut sing, &mut r, &mut invd));
-        let mut nan = [f64::NAN, 1.0, 1.0, 1.0];
-        assert!(!lu_solve::<Plain>(2, &mut nan, &mut r, &mut invd));
+        let (mut invd, mut perm, mut flat) = ([0.0; 2], [0; 2], [0.0; 4]);
+        let mut sing = [[1.0, 2.0], [2.0, 4.0]];
+        assert!(lu_factor::<Plain, 2>(2, &mut sing, &mut flat, &mut invd, &mut perm).is_err());
+        let mut nan = [[f64::NAN, 1.0], [1.0, 1.0]];
+        assert!(lu_factor::<Plain, 2>(2, &mut nan, &mut flat, &mut invd, &mut perm).is_err());
     }
 
     #[test]
@@ -1029,6 +1484,280 @@ mod tests {
         assert!((p.alpha_f - 0.9 / 1.9).abs() < 1e-15);
         assert!(GenAlpha::chung_hulbert(1.1).is_none());
         assert!(GenAlpha::hht(0.5).is_none());
+    }
+
+    /// Residual of the equation of motion `M q̈ + C q̇ + K q − f` at span state `st`, relative to the
+    /// largest term (the Arnold–Brüls form satisfies it at every step, to rounding).
+    fn motion_residual(it: &Integrator, st: SpanState) -> f64 {
+        let n = it.modes();
+        let asm = it.galerkin().assemble(&it.sys, st);
+        let (q, qd, qdd) = (it.q(), it.qd(), it.qdd());
+        let (mut worst, mut scale) = (0.0f64, 0.0f64);
+        for j in 0..n {
+            let mut r = -asm.f[j];
+            scale = scale.max(asm.f[j].abs());
+            for i in 0..n {
+                let terms = [
+                    asm.m[j * n + i] * qdd[i],
+                    asm.c[j * n + i] * qd[i],
+                    asm.k[j * n + i] * q[i],
+                ];
+                for t in terms {
+                    r += t;
+                    scale = scale.max(t.abs());
+                }
+            }
+            worst = worst.max(r.abs());
+        }
+        worst / scale
+    }
+
+    #[test]
+    fn every_step_satisfies_the_equation_of_motion_with_and_without_row_exchanges() {
+        // A system whose effective matrix needs row exchanges when the span moves fast: light car,
+        // soft rope and a long step make the transport term 2 rho v B dominate, and B_10 = 1/π
+        // exceeds B_00 = 1/6 (closed forms in `assembly`). Steps alternate between such a state and
+        // a span at rest (no exchange), so every group of four mixes both. Each step's q̈ must
+        // satisfy M q̈ + C q̇ + K q = f at its span state (the scheme's defining equation) to 1e-12
+        // of the largest term, on both kernels.
+        const RESIDUAL_REL: f64 = 1e-12;
+        let s = RopeSystem {
+            m: 1e-3,
+            rho: 1.0,
+            ea: 1.0,
+            eta: 0.0,
+            rho_c: 0.0,
+            travel: 10.0,
+            l_top: 1.0,
+            l_pit: 1.0,
+            f: 0.0,
+            c_car: 0.0,
+        };
+        let h = 0.1;
+        let p = GenAlpha::chung_hulbert(0.9).unwrap();
+        let fast = SpanState {
+            l: 1.0,
+            v: -100.0,
+            a: 0.0,
+        };
+        // Check the premise: partial pivoting exchanges rows for the fast state, not at rest.
+        let it = Integrator::new(&s, 8, h, p);
+        let c = Coeffs::new(&p, h);
+        let exchanges = |st: SpanState| {
+            let asm = it.galerkin().assemble(&s, st);
+            let mut jm = [[0.0; 8]; 8];
+            for j in 0..8 {
+                for i in 0..8 {
+                    let k = j * 8 + i;
+                    jm[j][i] = asm.m[k] + c.gp * asm.c[k] + c.bp * asm.k[k];
+                }
+            }
+            let (mut lu, mut invd, mut perm) = ([0.0; 64], [0.0; 8], [0; 8]);
+            lu_factor::<Plain, 8>(8, &mut jm, &mut lu, &mut invd, &mut perm).unwrap()
+        };
+        assert!(exchanges(fast));
+        assert!(!exchanges(SpanState::at_rest(1.0)));
+
+        let sts: Vec<SpanState> = (0..13)
+            .map(|k| {
+                if k % 2 == 0 {
+                    fast
+                } else {
+                    SpanState::at_rest(1.0)
+                }
+            })
+            .collect();
+        for kernel in [Kernel::Portable, Kernel::Avx2Fma] {
+            let mut it = Integrator::new(&s, 8, h, p);
+            if !it.set_kernel(kernel) {
+                continue;
+            }
+            it.set_static(SpanState::at_rest(1.0)).unwrap();
+            let mut steps = 0;
+            it.advance(&sts, |k, it| {
+                let r = motion_residual(it, sts[k]);
+                assert!(r < RESIDUAL_REL, "{kernel:?} step {k}: residual {r:e}");
+                steps += 1;
+                Ok::<(), ()>(())
+            })
+            .unwrap();
+            assert_eq!(steps, sts.len());
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn vectorised_factors_are_bitwise_the_scalar_fused_factors() {
+        // The lane kernel claims the exact operations of `factor_step::<Fused>` for steps that need
+        // no row exchange, and hands the others to it: compare the plan slots bit for bit with the
+        // scalar kernel's factors, on a group mixing exchange and no-exchange steps and on a short
+        // group, for a compile-time and a runtime mode count.
+        if !Kernel::Avx2Fma.is_supported() {
+            return;
+        }
+        let s = RopeSystem {
+            m: 1e-3,
+            rho: 1.0,
+            ea: 1.0,
+            eta: 0.01,
+            rho_c: 0.5,
+            travel: 10.0,
+            l_top: 1.0,
+            l_pit: 1.0,
+            f: 3.0,
+            c_car: 0.5,
+        };
+        let p = GenAlpha::chung_hulbert(0.9).unwrap();
+        let fast = |l: f64| SpanState {
+            l,
+            v: -100.0,
+            a: 0.3,
+        };
+        for &n in &[8usize, 7] {
+            let it = Integrator::new(&s, n, 0.1, p);
+            let ctx = Ctx {
+                g: &it.g,
+                tab: &it.tab,
+                sys: &it.sys,
+                c: &it.c,
+            };
+            for sts in [
+                vec![
+                    fast(1.0),
+                    SpanState::at_rest(2.0),
+                    fast(3.0),
+                    SpanState::at_rest(4.0),
+                ],
+                vec![
+                    SpanState {
+                        l: 5.0,
+                        v: 1.0,
+                        a: -0.2,
+                    },
+                    fast(1.5),
+                ],
+            ] {
+                let mut plan = Plan::new(n);
+                for phase in 0..PHASES {
+                    let next = Next {
+                        sts: &sts,
+                        phase,
+                        grp: 1,
+                    };
+                    // SAFETY: AVX2 + FMA support checked above.
+                    unsafe { step_and_factor_fma(ctx, &mut plan, None, Some(next)) }.unwrap();
+                }
+                assert_eq!(plan.failed[1], None);
+                // Both paths are exercised: the fast spans need row exchanges, the others not.
+                let exchanged: Vec<bool> =
+                    (0..sts.len()).map(|k| plan.pivoted[LANES + k]).collect();
+                assert!(
+                    exchanged.contains(&true) && exchanged.contains(&false),
+                    "{exchanged:?}"
+                );
+                for (k, &st) in sts.iter().enumerate() {
+                    let (mut lu, mut invd, mut perm) = (vec![0.0; n * n], vec![0.0; n], vec![0; n]);
+                    let (w, pivoted) =
+                        scalar_fused::<MAX_MODES>(n, ctx, st, &mut lu, &mut invd, &mut perm);
+                    let slot = LANES + k;
+                    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(&plan.lu[slot * n * n..(slot + 1) * n * n]),
+                        bits(&lu),
+                        "n={n} step {k}"
+                    );
+                    assert_eq!(bits(&plan.invd[slot * n..(slot + 1) * n]), bits(&invd));
+                    assert_eq!(plan.pivoted[slot], pivoted);
+                    if pivoted {
+                        assert_eq!(&plan.perm[slot * n..(slot + 1) * n], &perm[..]);
+                    }
+                    assert_eq!(plan.w[slot].k_s.to_bits(), w.k_s.to_bits());
+                }
+            }
+        }
+    }
+
+    /// `factor_step::<Fused>` in an AVX2 + FMA context, for the test above.
+    #[cfg(target_arch = "x86_64")]
+    fn scalar_fused<const CAP: usize>(
+        n: usize,
+        ctx: Ctx<'_>,
+        st: SpanState,
+        lu: &mut [f64],
+        invd: &mut [f64],
+        perm: &mut [usize],
+    ) -> (Weights, bool) {
+        #[target_feature(enable = "avx2,fma")]
+        fn run<const CAP: usize>(
+            n: usize,
+            ctx: Ctx<'_>,
+            st: SpanState,
+            lu: &mut [f64],
+            invd: &mut [f64],
+            perm: &mut [usize],
+        ) -> (Weights, bool) {
+            factor_step::<Fused, CAP>(n, ctx, st, lu, invd, perm).unwrap()
+        }
+        // SAFETY: the caller checked AVX2 + FMA support.
+        unsafe { run::<CAP>(n, ctx, st, lu, invd, perm) }
+    }
+
+    #[test]
+    fn advance_is_bitwise_step_by_step() {
+        // `advance` factorises groups ahead (vectorised across steps on AVX2) while it applies the
+        // previous group; the arithmetic is defined to be that of single steps, so the states must
+        // agree bit for bit, for any number of steps (short last groups included).
+        let s = RopeSystem {
+            eta: 0.003,
+            rho_c: 0.58,
+            f: 500.0,
+            c_car: 100.0,
+            ..sys()
+        };
+        let p = GenAlpha::chung_hulbert(0.9).unwrap();
+        for &n in &[3usize, 8, 20] {
+            let sts: Vec<SpanState> = (0..23)
+                .map(|k| SpanState {
+                    l: 100.0 - 0.012 * k as f64,
+                    v: -6.0,
+                    a: -1.0,
+                })
+                .collect();
+            let mut one = Integrator::new(&s, n, 0.002, p);
+            one.set_static(SpanState::at_rest(100.0)).unwrap();
+            let mut many = one.clone();
+            let mut states = Vec::new();
+            many.advance(&sts, |_, it| {
+                states.push((it.q().to_vec(), it.qdd().to_vec()));
+                Ok::<(), ()>(())
+            })
+            .unwrap();
+            for (k, &st) in sts.iter().enumerate() {
+                one.step(st).unwrap();
+                assert_eq!(one.q(), &states[k].0[..], "n={n} step {k}");
+                assert_eq!(one.qdd(), &states[k].1[..], "n={n} step {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn singular_step_is_reported_at_its_index_after_the_earlier_steps() {
+        // A NaN span in the middle of a run: the steps before it are applied and observed, the
+        // failure names its index, and the state is the one after the last good step.
+        let s = sys();
+        let p = GenAlpha::chung_hulbert(0.9).unwrap();
+        let mut it = Integrator::new(&s, 8, 0.002, p);
+        it.set_static(SpanState::at_rest(50.0)).unwrap();
+        let mut sts = vec![SpanState::at_rest(50.0); 10];
+        sts[6].l = f64::NAN;
+        let mut seen = 0;
+        let r = it.advance(&sts, |_, _| {
+            seen += 1;
+            Ok::<(), ()>(())
+        });
+        assert_eq!(r, Err(AdvanceError::Step(6, StepFailure::Singular)));
+        assert_eq!(seen, 6);
+        assert!(it.q().iter().all(|x| x.is_finite()));
     }
 
     #[test]

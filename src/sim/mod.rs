@@ -76,7 +76,7 @@ pub mod basis;
 pub mod integrator;
 
 pub use assembly::{modal_frequencies, Assembled, Galerkin, SpanState};
-pub use integrator::{GenAlpha, Integrator, Kernel, StepFailure};
+pub use integrator::{AdvanceError, GenAlpha, Integrator, Kernel, StepFailure};
 
 use crate::motion::{Kinematics, MotionError, Phase, Profile};
 use crate::problem::{Case, Design, ModelSettings, Problem, TravelDirection, G};
@@ -570,6 +570,9 @@ impl ProfileCursor {
     }
 }
 
+/// Steps whose kinematics [`run_trip`] computes ahead at once (a few kB, reused).
+const TRIP_BLOCK_STEPS: usize = 256;
+
 /// Run the trip (plus `tail`) and call `observe(k, t, kinematics, span_state, integrator)` after the
 /// initial state (`k = 0`) and after every step `k = 1 ..= steps`. Settings are used exactly as
 /// given. Returns the number of steps. The loop itself allocates nothing.
@@ -595,12 +598,31 @@ where
     it.set_static(SpanState::at_rest(st0.l))
         .map_err(|e| non_finite(0.0, e))?;
     observe(0, 0.0, &k0, st0, &it)?;
-    for k in 1..=steps {
-        let t = k as f64 * h;
-        let kin = cursor.state(t);
-        let st = sys.span_state(&kin, direction);
-        it.step(st).map_err(|e| non_finite(t, e))?;
-        observe(k, t, &kin, st, &it)?;
+    // Blocks of steps: the commanded kinematics of a block first, then the integrator advances
+    // through it (`Integrator::advance` overlaps the factorisations with the state chain).
+    let cap = TRIP_BLOCK_STEPS;
+    let mut kins: Vec<(f64, Kinematics)> = Vec::with_capacity(cap);
+    let mut sts: Vec<SpanState> = Vec::with_capacity(cap);
+    let mut first = 1;
+    while first <= steps {
+        let last = (first + cap - 1).min(steps);
+        kins.clear();
+        sts.clear();
+        for k in first..=last {
+            let t = k as f64 * h;
+            let kin = cursor.state(t);
+            sts.push(sys.span_state(&kin, direction));
+            kins.push((t, kin));
+        }
+        it.advance(&sts, |i, it| {
+            let (t, kin) = &kins[i];
+            observe(first + i, *t, kin, sts[i], it)
+        })
+        .map_err(|e| match e {
+            AdvanceError::Step(i, f) => non_finite(kins[i].0, f),
+            AdvanceError::Observer(_, e) => e,
+        })?;
+        first = last + 1;
     }
     Ok(steps)
 }
