@@ -5,8 +5,9 @@
 //! - `simulate_trip_auto`: the same trip with the step [`effective_settings`] chooses for this system
 //!   (the 80-steps-per-first-period rule shortens it to about 1.5 ms: 18 279 steps); this is what
 //!   `hoistopt simulate` runs for the seed problem.
-//! - `step_cost/N`: one generalised-α step for N = 4, 8, 16, 32 modes (default kernel), and
-//!   `step_cost_portable/8` for the non-AVX2 fallback.
+//! - `step_cost/N`: 1000 generalised-α steps of [`Integrator::advance`] (a moving span) for
+//!   N = 4, 8, 16, 32 modes with the default kernel; `step_cost_portable/8`, `step_cost_avx2/8`,
+//!   `step_cost_avx512/8` for each kernel the CPU supports. Divide by 1000 for the cost per step.
 //! - `comfort_evaluate`: the ride-quality analysis of one simulated case (500 Hz signal, analysed at
 //!   the search's 256 Hz).
 //! - `evaluate_design`: `optimize::evaluate::evaluate` of the seed problem's baseline with the search
@@ -71,20 +72,32 @@ fn simulate_trip(c: &mut Criterion) {
     c.bench_function("simulate_trip_auto", |b| b.iter(run(auto)));
 }
 
+/// Steps per iteration of the `step_cost` benchmarks (the reported time divided by this is the cost
+/// of one step inside a trip).
+const STEPS_PER_ITER: usize = 1000;
+
 fn step_bench(bch: &mut criterion::Bencher<'_>, n: usize, kernel: Kernel) {
     let sys = seed_system();
     let p = GenAlpha::chung_hulbert(DEFAULT_RHO_INF).unwrap();
     let mut it = Integrator::new(&sys, n, 0.002, p);
     assert!(it.set_kernel(kernel));
     it.set_static(SpanState::at_rest(60.0)).unwrap();
-    // A moving span so that B, D, E all contribute (dense, non-symmetric effective matrix).
-    let mut l = 60.0;
+    // A moving span so that B, D, E all contribute (dense, non-symmetric effective matrix): 6 m/s up
+    // from 60 m, then back (12 m per 1000 steps).
+    let mut l0 = 60.0;
     bch.iter(|| {
-        l -= 6.0 * 0.002;
-        if l < 6.0 {
-            l = 110.0;
+        if l0 < 20.0 {
+            l0 = 60.0;
         }
-        it.step(black_box(SpanState { l, v: -6.0, a: 0.0 }))
+        let sts: Vec<SpanState> = (1..=STEPS_PER_ITER)
+            .map(|k| SpanState {
+                l: l0 - 6.0 * 0.002 * k as f64,
+                v: -6.0,
+                a: 0.0,
+            })
+            .collect();
+        l0 -= 6.0 * 0.002 * STEPS_PER_ITER as f64;
+        it.advance(black_box(&sts), |_, _| Ok::<(), ()>(()))
             .unwrap();
         black_box(it.q()[0])
     })
@@ -101,6 +114,7 @@ fn step_cost(c: &mut Criterion) {
     for (name, k) in [
         ("step_cost_portable/8", Kernel::Portable),
         ("step_cost_avx2/8", Kernel::Avx2Fma),
+        ("step_cost_avx512/8", Kernel::Avx512),
     ] {
         if k.is_supported() {
             c.bench_function(name, |bch| step_bench(bch, 8, k));

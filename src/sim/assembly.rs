@@ -115,6 +115,23 @@ impl Galerkin {
         }
     }
 
+    /// [`Galerkin::new`] for `n` modes, computed once per `n` per process and then cloned (the
+    /// quadrature is a noticeable share of a short simulation; the arrays depend on `n` only).
+    pub fn cached(n: usize) -> Galerkin {
+        use std::collections::HashMap;
+        use std::sync::{Arc, Mutex, OnceLock};
+        static CACHE: OnceLock<Mutex<HashMap<usize, Arc<Galerkin>>>> = OnceLock::new();
+        let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+        let found = cache
+            .lock()
+            .map(|mut m| Arc::clone(m.entry(n).or_insert_with(|| Arc::new(Galerkin::new(n)))));
+        match found {
+            Ok(g) => (*g).clone(),
+            // A poisoned lock (a panic elsewhere while holding it): compute afresh.
+            Err(_) => Galerkin::new(n),
+        }
+    }
+
     /// Assemble `M, C, K, f` of model.md §4 for the system at span state `st` (allocates; for set-up,
     /// tests and diagnostics — the integrator assembles its effective matrix in place).
     pub fn assemble(&self, sys: &RopeSystem, st: SpanState) -> Assembled {
@@ -265,6 +282,15 @@ mod tests {
             1.0
         } else {
             -1.0
+        }
+    }
+
+    #[test]
+    fn cached_arrays_are_the_computed_ones() {
+        // The cache must hand out exactly what the quadrature computes, for every n asked, also on a
+        // second call (served from the cache).
+        for n in [1usize, 8, 5, 8] {
+            assert_eq!(Galerkin::cached(n), Galerkin::new(n), "n={n}");
         }
     }
 

@@ -33,9 +33,22 @@
 //! equations at `n` and `n+1` by `alpha_f`, `1 − alpha_f` and add); it stays second-order accurate for
 //! time-varying coefficients and gives the car acceleration `q̈_1` consistent with the equation at every
 //! output time. Each step solves one dense non-symmetric system
-//! `(M + h gamma c C + h² beta c K) q̈_{n+1} = f − C q̇* − K q*`, `c = (1 − alpha_f)/(1 − alpha_m)`, by
-//! Gaussian elimination with partial pivoting on preallocated buffers; the effective matrix is a
-//! scalar-weighted sum of the constant Galerkin arrays (no allocation, no quadrature in the loop).
+//! `J q̈_{n+1} = f − C q̇* − K q*`, `J = M + h gamma c C + h² beta c K`, `c = (1 − alpha_f)/(1 − alpha_m)`,
+//! by Gaussian elimination with partial pivoting; the effective matrix is a scalar-weighted sum of
+//! the constant Galerkin arrays (no allocation, no quadrature in the loop).
+//!
+//! # How a run of steps is computed
+//!
+//! `J` depends on the span state `(l, v, a)` of its step only, never on `q`. [`Integrator::advance`]
+//! therefore takes the steps in groups of eight: while one group is applied step after step (the
+//! state-dependent part: predictors, right-hand side, forward substitution with `L`, backward with
+//! `U' = D⁻¹ U`), the next group's eight matrices are assembled and factorised in eight phases
+//! interleaved with those steps, so the processor overlaps the independent work with the serial
+//! chain. With AVX2 + FMA or AVX-512 the eight factorisations run together, one per vector lane,
+//! without row exchanges; a step whose matrix would need one (partial pivoting choosing another row)
+//! or is singular is factorised again by the scalar kernel, so the factors are bit for bit those of
+//! the scalar fused kernel in every case (checked in the tests). The kernels differ only in the
+//! rounding of `a b + c` ([`Kernel`]).
 
 // Index loops mirror the matrix formulas (j: row / weighting function, i: column / trial function).
 #![allow(clippy::needless_range_loop)]
@@ -110,12 +123,18 @@ pub enum Kernel {
     Portable,
     /// Compiled with AVX2 and FMA; chosen at run time when the CPU reports both.
     Avx2Fma,
+    /// As [`Kernel::Avx2Fma`] with the factorisations vectorised over eight steps in AVX-512
+    /// registers instead of two AVX2 registers; bit for bit the same results. Chosen at run time
+    /// when the CPU reports AVX-512F as well.
+    Avx512,
 }
 
 impl Kernel {
     /// The fastest kernel the running CPU supports.
     pub fn detect() -> Kernel {
-        if Kernel::Avx2Fma.is_supported() {
+        if Kernel::Avx512.is_supported() {
+            Kernel::Avx512
+        } else if Kernel::Avx2Fma.is_supported() {
             Kernel::Avx2Fma
         } else {
             Kernel::Portable
@@ -127,7 +146,20 @@ impl Kernel {
         match self {
             Kernel::Portable => true,
             Kernel::Avx2Fma => cpu_has_fma(),
+            Kernel::Avx512 => cpu_has_fma() && cpu_has_avx512(),
         }
+    }
+}
+
+/// True when the running CPU has AVX-512F.
+fn cpu_has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 
@@ -286,7 +318,7 @@ impl Integrator {
             "modes = {n}: the integrator supports 1 to {MAX_MODES}"
         );
         let z = vec![0.0; n];
-        let g = Galerkin::new(n);
+        let g = Galerkin::cached(n);
         Integrator {
             sys: sys.clone(),
             tab: Tables::new(&g),
@@ -417,22 +449,22 @@ impl Integrator {
                 phase,
                 grp: 0,
             };
-            // Factorisation only: cannot fail (failures are recorded in the plan).
+            // Factorisation only: cannot fail (a singular matrix is recorded in the group).
             let _ = self.step_slot(None, Some(next));
         }
-        let (mut grp, mut base) = (0, 0);
+        let (mut g, mut base) = (0, 0);
         loop {
             let upcoming = groups.next();
             for s in 0..cur.len() {
-                if self.plan.failed[grp] == Some(s) {
+                if self.plan.groups[g].failed == Some(s) {
                     return Err(AdvanceError::Step(base + s, StepFailure::Singular));
                 }
                 let next = upcoming.map(|sts| Next {
                     sts,
                     phase: s,
-                    grp: 1 - grp,
+                    grp: 1 - g,
                 });
-                self.step_slot(Some(grp * LANES + s), next)
+                self.step_slot(Some((g, s)), next)
                     .map_err(|e| AdvanceError::Step(base + s, e))?;
                 after(base + s, self).map_err(|e| AdvanceError::Observer(base + s, e))?;
             }
@@ -444,19 +476,24 @@ impl Integrator {
                 let next = Next {
                     sts: nx,
                     phase,
-                    grp: 1 - grp,
+                    grp: 1 - g,
                 };
                 let _ = self.step_slot(None, Some(next));
             }
             base += cur.len();
             cur = nx;
-            grp = 1 - grp;
+            g = 1 - g;
         }
     }
 
-    /// Apply plan slot `k` (if any) to the state, then run factorisation phase `next` (if any).
+    /// Apply step `s` of plan group `g` (if any) to the state, then run factorisation phase `next`
+    /// (if any).
     #[inline]
-    fn step_slot(&mut self, k: Option<usize>, next: Option<Next<'_>>) -> Result<(), StepFailure> {
+    fn step_slot(
+        &mut self,
+        k: Option<(usize, usize)>,
+        next: Option<Next<'_>>,
+    ) -> Result<(), StepFailure> {
         let ctx = Ctx {
             g: &self.g,
             tab: &self.tab,
@@ -472,11 +509,15 @@ impl Integrator {
             };
             (k, state)
         });
+        // SAFETY (both): a kernel is only ever selected after `Kernel::is_supported` confirmed
+        // the running CPU has its target features (`Kernel::detect`, `Integrator::set_kernel`).
         #[cfg(target_arch = "x86_64")]
-        if self.kernel == Kernel::Avx2Fma {
-            // SAFETY: a kernel is only ever selected after `Kernel::is_supported` confirmed the
-            // running CPU has its target features (`Kernel::detect`, `Integrator::set_kernel`).
-            return unsafe { step_and_factor_fma(ctx, &mut self.plan, k, next) };
+        match self.kernel {
+            Kernel::Avx512 => {
+                return unsafe { step_and_factor_avx512(ctx, &mut self.plan, k, next) }
+            }
+            Kernel::Avx2Fma => return unsafe { step_and_factor_fma(ctx, &mut self.plan, k, next) },
+            Kernel::Portable => {}
         }
         step_and_factor::<Plain>(ctx, &mut self.plan, k, next)
     }
@@ -486,7 +527,8 @@ impl Integrator {
     /// [`crate::sim`] for the derivation).
     #[inline]
     pub fn sheave_tension(&self, st: SpanState) -> f64 {
-        sheave_tension(&self.g, &self.sys, st, &self.q, &self.qd)
+        let (pq, pqd) = sheave_products(&self.g.dphi0, &self.q, &self.qd);
+        self.sys.ea / st.l * (pq + self.sys.eta * (pqd - st.v / st.l * pq))
     }
 
     /// Rope tension at the car `N(l, t)` \[N\] from the car condition of model.md §3:
@@ -497,24 +539,17 @@ impl Integrator {
     }
 }
 
-/// Sheave tension from the series (see [`Integrator::sheave_tension`]).
+/// `(p·q, p·q̇)` with `p_i = φ_i'(0)`: the slope of the displacement and velocity fields at the
+/// sheave (times `l`), for [`Integrator::sheave_tension`].
 #[inline(always)]
-pub(crate) fn sheave_tension(
-    g: &Galerkin,
-    sys: &RopeSystem,
-    st: SpanState,
-    q: &[f64],
-    qd: &[f64],
-) -> f64 {
-    let n = g.n;
-    let (p, q, qd) = (&g.dphi0[..n], &q[..n], &qd[..n]);
+fn sheave_products(p: &[f64], q: &[f64], qd: &[f64]) -> (f64, f64) {
     let mut pq = 0.0;
     let mut pqd = 0.0;
-    for i in 0..n {
-        pq += p[i] * q[i];
-        pqd += p[i] * qd[i];
+    for ((&p, &q), &qd) in p.iter().zip(q).zip(qd) {
+        pq += p * q;
+        pqd += p * qd;
     }
-    sys.ea / st.l * (pq + sys.eta * (pqd - st.v / st.l * pq))
+    (pq, pqd)
 }
 
 /// Car-end tension from the car condition (see [`Integrator::car_tension`]).
@@ -524,29 +559,28 @@ pub(crate) fn car_tension(sys: &RopeSystem, st: SpanState, qd: &[f64], qdd: &[f6
 }
 
 /// Multiply-add `a b + c` as the kernel variant computes it: rounded twice ([`Plain`]) or fused
-/// ([`Fused`], one rounding; only used inside functions compiled with the `fma` target feature, where
-/// `f64::mul_add` is one instruction).
+/// ([`Fused`], [`Fused512`]: one rounding; only used inside functions compiled with the `fma` target
+/// feature, where `f64::mul_add` is one instruction).
 trait MulAdd {
     fn mul_add(a: f64, b: f64, c: f64) -> f64;
 
     /// Phase `phase` (of [`PHASES`]) of factorising the group `sts` (one to [`LANES`] steps) into
-    /// plan group `grp`. By default phase `s` factorises step `s` with the scalar kernel.
+    /// `grp`. By default phase `s` factorises step `s` alone with the scalar kernel.
     #[inline(always)]
     fn factor_phase<const CAP: usize>(
         n: usize,
         ctx: Ctx<'_>,
         sts: &[SpanState],
         phase: usize,
-        plan: &mut Plan,
-        grp: usize,
+        grp: &mut Group,
     ) where
         Self: Sized,
     {
         if phase == 0 {
-            plan.failed[grp] = None;
+            grp.failed = None;
         }
         if let Some(&st) = sts.get(phase) {
-            plan.factor_scalar::<Self, CAP>(n, ctx, st, grp, phase);
+            grp.factor_scalar::<Self, CAP>(n, ctx, st, phase);
         }
     }
 }
@@ -561,7 +595,7 @@ impl MulAdd for Plain {
     }
 }
 
-/// Fused `a b + c` (one rounding).
+/// Fused `a b + c` (one rounding), factorisations vectorised with AVX2.
 #[cfg(target_arch = "x86_64")]
 struct Fused;
 
@@ -572,26 +606,42 @@ impl MulAdd for Fused {
         a.mul_add(b, c)
     }
 
-    /// The vectorised kernel: all steps of the group at once, one per lane (`lanes`).
     #[inline(always)]
     fn factor_phase<const CAP: usize>(
         n: usize,
         ctx: Ctx<'_>,
         sts: &[SpanState],
         phase: usize,
-        plan: &mut Plan,
-        grp: usize,
+        grp: &mut Group,
     ) {
         // SAFETY: `Fused` is only used inside functions compiled with AVX2 + FMA, which run only
         // after `Kernel::is_supported` confirmed the CPU has both.
-        unsafe {
-            match phase {
-                0 => lanes::assemble::<CAP>(n, ctx, sts, plan, grp),
-                1 => lanes::eliminate::<CAP>(n, plan, true),
-                2 => lanes::eliminate::<CAP>(n, plan, false),
-                _ => lanes::store::<CAP>(n, ctx, sts, plan, grp),
-            }
-        }
+        unsafe { lanes::phase_avx2::<CAP>(n, ctx, sts, phase, grp) }
+    }
+}
+
+/// Fused `a b + c` (one rounding), factorisations vectorised with AVX-512.
+#[cfg(target_arch = "x86_64")]
+struct Fused512;
+
+#[cfg(target_arch = "x86_64")]
+impl MulAdd for Fused512 {
+    #[inline(always)]
+    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+
+    #[inline(always)]
+    fn factor_phase<const CAP: usize>(
+        n: usize,
+        ctx: Ctx<'_>,
+        sts: &[SpanState],
+        phase: usize,
+        grp: &mut Group,
+    ) {
+        // SAFETY: `Fused512` is only used inside functions compiled with AVX-512F + AVX2 + FMA,
+        // which run only after `Kernel::is_supported` confirmed the CPU has them.
+        unsafe { lanes::phase_avx512::<CAP>(n, ctx, sts, phase, grp) }
     }
 }
 
@@ -625,88 +675,152 @@ struct Weights {
     f_car: f64,
 }
 
-/// Factorised effective matrices and weights of the steps being advanced (state-independent, see
-/// [`Integrator::advance`]): two groups of [`LANES`] steps, one being applied while the next is
-/// factorised. Allocated once.
-#[derive(Debug, Clone)]
-struct Plan {
-    /// Per slot (`GROUPS × LANES`), column-major `N × N` (entry `(r, k)` at `k N + r`): `P J = L U`
-    /// with the multipliers of the unit lower triangle `L` below the diagonal and `U` on and above.
-    lu: Vec<f64>,
-    /// Per slot: `1 / U_kk` (`N`).
-    invd: Vec<f64>,
-    /// Per slot: row order of `P J` (row `j` is row `perm[j]` of `J`) (`N`).
-    perm: Vec<usize>,
-    /// Per slot: `P ≠ I`.
-    pivoted: [bool; GROUPS * LANES],
-    /// Per slot: the right-hand-side weights.
-    w: [Weights; GROUPS * LANES],
-    /// Per group: the first step (index in the group) whose effective matrix could not be factorised.
-    failed: [Option<usize>; GROUPS],
-    /// Work of the vectorised kernel between its phases: the group's matrices lane by lane
-    /// (`N × N`, row-major), then `1 / pivot`, |pivot| (`N` each), the singular threshold and the
-    /// no-exchange mask.
-    lane_work: Vec<Lane4>,
-    /// The group's step coefficients (vectorised kernel).
-    lane_co: [StepCoeffs; LANES],
-}
+/// Steps per group: factorised together, one per vector lane (eight f64: one AVX-512 register or
+/// two AVX2 registers), while the previous group is applied.
+const LANES: usize = 8;
 
-/// Groups of steps in a [`Plan`]: the one being applied and the one being factorised.
-const GROUPS: usize = 2;
-
-/// Phases of factorising one group, interleaved with applying the [`LANES`] steps of the previous
-/// one (so the processor overlaps the independent factorisation with the state-dependent chain).
+/// Phases of factorising one group, one after each step of the previous group is applied (so the
+/// processor can overlap the independent factorisation with the state-dependent chain): assembly,
+/// then the elimination in column ranges of about equal work, the last one with the final checks.
 const PHASES: usize = LANES;
 
-/// Steps factorised together by the vectorised kernel, one per lane of an AVX2 register.
-const LANES: usize = 4;
-
-/// Four f64, aligned for vector loads.
+/// Eight f64 (one per step of a group), aligned for vector loads.
 #[derive(Debug, Clone, Copy, Default)]
-#[repr(align(32))]
-struct Lane4([f64; LANES]);
+#[repr(C, align(64))]
+struct Lane8([f64; LANES]);
 
-impl Plan {
-    fn new(n: usize) -> Plan {
-        let slots = GROUPS * LANES;
-        Plan {
-            lu: vec![0.0; slots * n * n],
-            invd: vec![0.0; slots * n],
-            perm: vec![0; slots * n],
-            pivoted: [false; GROUPS * LANES],
-            w: [Weights::default(); GROUPS * LANES],
-            failed: [None; GROUPS],
-            lane_work: vec![Lane4::default(); n * n + 2 * n + 2],
-            lane_co: [StepCoeffs::default(); LANES],
+/// Lane `s` of a `Lane8` array as a strided view: entry `i` is `x[i].0[s]`.
+#[derive(Clone, Copy)]
+struct LaneView<'a> {
+    /// The array's f64, from lane `s` of entry 0 on.
+    flat: &'a [f64],
+}
+
+impl<'a> LaneView<'a> {
+    #[inline(always)]
+    fn new(x: &'a [Lane8], s: usize) -> LaneView<'a> {
+        assert!(s < LANES);
+        // SAFETY: `Lane8` is `repr(C)` around `[f64; LANES]` with no padding (size 64 = 8 × 8), so
+        // `x` is `LANES * x.len()` contiguous, initialised f64.
+        let all = unsafe { std::slice::from_raw_parts(x.as_ptr().cast::<f64>(), LANES * x.len()) };
+        LaneView { flat: &all[s..] }
+    }
+
+    /// `x[i].0[s]`.
+    #[inline(always)]
+    fn get(self, i: usize) -> f64 {
+        // The entry is at `LANES i` (in bounds for `i < x.len()` since `s < LANES`); indexing by a
+        // constant stride from a per-lane base lets the compiler address it with a displacement.
+        self.flat[LANES * i]
+    }
+}
+
+/// The factorised effective matrices and right-hand-side weights of one group of up to [`LANES`]
+/// steps (state-independent, see [`Integrator::advance`]), lane `s` for step `s`.
+#[derive(Debug, Clone)]
+struct Group {
+    /// `N × N` row-major: `P J = L U` with the multipliers of the unit lower triangle `L` below the
+    /// diagonal and `U` on and above it.
+    lu: Vec<Lane8>,
+    /// `1 / U_kk` (`N`).
+    invd: Vec<Lane8>,
+    /// `|U_kk|` (`N`), kept between the phases of the vectorised kernel.
+    pivot: Vec<Lane8>,
+    /// Singular-pivot threshold per step (vectorised kernel).
+    tiny: Lane8,
+    /// Steps whose pivots have all passed the no-exchange test so far (bit `s`).
+    ok: u8,
+    /// Per step (`N` each): row order of `P J` (row `j` is row `perm[j]` of `J`), when exchanged.
+    perm: Vec<usize>,
+    /// Per step: rows were exchanged.
+    pivoted: [bool; LANES],
+    /// Per step: the right-hand-side weights.
+    w: [Weights; LANES],
+    /// Per step: the effective-matrix coefficients (vectorised kernel).
+    co: [StepCoeffs; LANES],
+    /// Column boundaries of the elimination phases `1 ..`: phase `p` eliminates columns
+    /// `bounds[p − 1] .. bounds[p]`, the last phase up to `N`.
+    bounds: [usize; PHASES],
+    /// The first step (index in the group) whose effective matrix could not be factorised.
+    failed: Option<usize>,
+}
+
+impl Group {
+    fn new(n: usize) -> Group {
+        // Work of eliminating column `col`: (n − col − 1) rows × (n − col) entries.
+        let work = |col: usize| ((n - col - 1) * (n - col)) as f64;
+        let total: f64 = (0..n).map(work).sum();
+        let mut bounds = [0usize; PHASES];
+        let (mut col, mut done) = (0, 0.0);
+        for (p, b) in bounds.iter_mut().enumerate().skip(1) {
+            let target = total * p as f64 / (PHASES - 1) as f64;
+            while col < n && done + 0.5 * work(col) < target {
+                done += work(col);
+                col += 1;
+            }
+            *b = col;
+        }
+        Group {
+            lu: vec![Lane8::default(); n * n],
+            invd: vec![Lane8::default(); n],
+            pivot: vec![Lane8::default(); n],
+            tiny: Lane8::default(),
+            ok: 0,
+            perm: vec![0; LANES * n],
+            pivoted: [false; LANES],
+            w: [Weights::default(); LANES],
+            co: [StepCoeffs::default(); LANES],
+            bounds,
+            failed: None,
         }
     }
 
-    /// Factorise step `s` of group `grp` (span state `st`) with the scalar kernel; records a
-    /// singular matrix.
+    /// Factorise step `s` (span state `st`) with the scalar kernel ([`factor_step`]) into lane `s`;
+    /// records a singular matrix.
     #[inline(always)]
     fn factor_scalar<F: MulAdd, const CAP: usize>(
         &mut self,
         n: usize,
         ctx: Ctx<'_>,
         st: SpanState,
-        grp: usize,
         s: usize,
     ) {
-        let (k, nn) = (grp * LANES + s, n * n);
-        let (lu, invd, perm) = (
-            &mut self.lu[k * nn..(k + 1) * nn],
-            &mut self.invd[k * n..(k + 1) * n],
-            &mut self.perm[k * n..(k + 1) * n],
-        );
-        match factor_step::<F, CAP>(n, ctx, st, lu, invd, perm) {
-            Ok((w, pivoted)) => {
-                self.w[k] = w;
-                self.pivoted[k] = pivoted;
+        match factor_step::<F, CAP>(n, ctx, st) {
+            Ok(f) => {
+                // U's rows divided by their pivots (`U' = D⁻¹ U`, see `lu_solve_factored`).
+                for r in 0..n {
+                    for k in 0..n {
+                        self.lu[r * n + k].0[s] = if k > r {
+                            f.lu[r][k] * f.invd[r]
+                        } else {
+                            f.lu[r][k]
+                        };
+                    }
+                }
+                for k in 0..n {
+                    self.invd[k].0[s] = f.invd[k];
+                }
+                self.perm[s * n..(s + 1) * n].copy_from_slice(&f.perm[..n]);
+                self.pivoted[s] = f.pivoted;
+                self.w[s] = f.w;
             }
             Err(_) => {
-                let f = &mut self.failed[grp];
-                *f = Some(f.map_or(s, |x| x.min(s)));
+                self.failed = Some(self.failed.map_or(s, |x| x.min(s)));
             }
+        }
+    }
+}
+
+/// The two groups of an [`Integrator`]: one being applied, the next being factorised.
+#[derive(Debug, Clone)]
+struct Plan {
+    groups: [Group; 2],
+}
+
+impl Plan {
+    fn new(n: usize) -> Plan {
+        Plan {
+            groups: [Group::new(n), Group::new(n)],
         }
     }
 }
@@ -764,19 +878,29 @@ fn step_coeffs(sys: &RopeSystem, c: &Coeffs, st: SpanState) -> StepCoeffs {
     }
 }
 
+/// One step's factorised effective matrix from the scalar kernel.
+struct Factors<const CAP: usize> {
+    /// Row-major: `L` multipliers below the diagonal, `U` on and above it.
+    lu: [[f64; CAP]; CAP],
+    /// `1 / U_kk`.
+    invd: [f64; CAP],
+    /// Row order of `P J`.
+    perm: [usize; CAP],
+    /// Rows were exchanged.
+    pivoted: bool,
+    /// Right-hand-side weights.
+    w: Weights,
+}
+
 /// Assemble the effective matrix `J = M + gp C + bp K` at span state `st` and factorise it
-/// ([`lu_factor`]) into plan slot `(lu, invd, perm)`; return the right-hand-side weights and whether
-/// rows were swapped. State-independent. `CAP ≥ n` is the size of the stack matrix (`CAP = n` for the
+/// ([`lu_factor`]). State-independent. `CAP ≥ n` is the size of the stack matrix (`CAP = n` for the
 /// compile-time mode counts).
 #[inline(always)]
 fn factor_step<F: MulAdd, const CAP: usize>(
     n: usize,
     ctx: Ctx<'_>,
     st: SpanState,
-    lu: &mut [f64],
-    invd: &mut [f64],
-    perm: &mut [usize],
-) -> Result<(Weights, bool), StepFailure> {
+) -> Result<Factors<CAP>, StepFailure> {
     let Ctx { g, tab, sys, c } = ctx;
     let (gb, gd, ge) = (&g.b[..n * n], &g.d[..n * n], &g.e_mat[..n * n]);
     let (a_diag, a_row, a_col) = (&tab.a_diag[..n], &tab.a_row[..n], &tab.a_col[..n]);
@@ -809,289 +933,38 @@ fn factor_step<F: MulAdd, const CAP: usize>(
     }
     jm[0][0] += co.j_00;
 
-    let mut pm = [0usize; CAP];
-    let mut inv = [0.0; CAP];
-    let pivoted = lu_factor::<F, CAP>(n, &mut jm, lu, &mut inv, &mut pm)?;
-    invd[..n].copy_from_slice(&inv[..n]);
-    perm[..n].copy_from_slice(&pm[..n]);
-    Ok((co.w, pivoted))
+    let mut perm = [0usize; CAP];
+    let mut invd = [0.0; CAP];
+    let pivoted = lu_factor::<F, CAP>(n, &mut jm, &mut invd, &mut perm)?;
+    Ok(Factors {
+        lu: jm,
+        invd,
+        perm,
+        pivoted,
+        w: co.w,
+    })
 }
 
-/// [`factor_step`] for up to [`LANES`] steps at once, every operation vectorised across the steps
-/// (AVX2 + FMA), *without* row exchanges, in [`PHASES`] phases. Compiled only for x86-64.
-///
-/// For each step the kernel checks that partial pivoting would have exchanged no rows (every
-/// diagonal pivot at least as large in magnitude as the entries below it, and above the singular
-/// threshold): then the arithmetic — the same operations in the same order, fused multiply-adds as in
-/// the `Fused` scalar kernel — and so the factors are bit for bit those of [`factor_step`]. The other
-/// steps (a matrix that needs pivoting, or a singular one) go to [`factor_step`].
-#[cfg(target_arch = "x86_64")]
-mod lanes {
-    use super::{
-        step_coeffs, Ctx, Fused, Lane4, Plan, SpanState, StepCoeffs, LANES, MAX_MODES,
-        SINGULAR_PIVOT_REL,
-    };
-    use std::arch::x86_64::*;
-
-    /// Load four lanes.
-    #[inline(always)]
-    fn ld(x: &Lane4) -> __m256d {
-        // SAFETY: `Lane4` is four f64 aligned to 32 bytes; only inlined into AVX functions.
-        unsafe { _mm256_load_pd(x.0.as_ptr()) }
-    }
-
-    /// Store four lanes.
-    #[inline(always)]
-    fn st(x: &mut Lane4, v: __m256d) {
-        // SAFETY: as in `ld`.
-        unsafe { _mm256_store_pd(x.0.as_mut_ptr(), v) }
-    }
-
-    /// `|x|` per lane.
-    #[inline(always)]
-    fn abs(x: __m256d) -> __m256d {
-        // SAFETY: only inlined into functions compiled with AVX2.
-        unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), x) }
-    }
-
-    /// Transpose a 4 × 4 block: result `s` is `(v[0][s], v[1][s], v[2][s], v[3][s])`.
-    #[inline(always)]
-    fn transpose4(v: [__m256d; 4]) -> [__m256d; 4] {
-        // SAFETY: only inlined into functions compiled with AVX2.
-        unsafe {
-            let t0 = _mm256_unpacklo_pd(v[0], v[1]); // v0_0 v1_0 v0_2 v1_2
-            let t1 = _mm256_unpackhi_pd(v[0], v[1]); // v0_1 v1_1 v0_3 v1_3
-            let t2 = _mm256_unpacklo_pd(v[2], v[3]); // v2_0 v3_0 v2_2 v3_2
-            let t3 = _mm256_unpackhi_pd(v[2], v[3]); // v2_1 v3_1 v2_3 v3_3
-            [
-                _mm256_permute2f128_pd::<0x20>(t0, t2),
-                _mm256_permute2f128_pd::<0x20>(t1, t3),
-                _mm256_permute2f128_pd::<0x31>(t0, t2),
-                _mm256_permute2f128_pd::<0x31>(t1, t3),
-            ]
-        }
-    }
-
-    /// Offsets in `Plan::lane_work` after the `n × n` matrix: `1 / pivot`, |pivot|, threshold, mask.
-    fn offsets(n: usize) -> (usize, usize, usize, usize) {
-        let nn = n * n;
-        (nn, nn + n, nn + 2 * n, nn + 2 * n + 1)
-    }
-
-    /// The elimination is split between phases 1 and 2 at this column (the first quarter of the
-    /// columns holds about half of the `(n − col)²` work).
-    #[inline(always)]
-    fn split(n: usize) -> usize {
-        n.div_ceil(4)
-    }
-
-    /// The mode count as a compile-time constant where the kernel was instantiated for it
-    /// (`CAP = n`, see `with_const_modes`), else the runtime `n ≤ MAX_MODES`.
-    #[inline(always)]
-    fn modes<const CAP: usize>(n: usize) -> usize {
-        if CAP == MAX_MODES {
-            n
-        } else {
-            CAP
-        }
-    }
-
-    /// Phase 0: step coefficients, the effective matrices, the singular thresholds; resets the
-    /// group's failure record.
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
-    pub(super) fn assemble<const CAP: usize>(
-        n: usize,
-        ctx: Ctx<'_>,
-        sts: &[SpanState],
-        plan: &mut Plan,
-        grp: usize,
-    ) {
-        let n = modes::<CAP>(n);
-        let Ctx { g, tab, sys, c } = ctx;
-        let nn = n * n;
-        let (gb, gd, ge) = (&g.b[..nn], &g.d[..nn], &g.e_mat[..nn]);
-        let (a_diag, a_row, a_col) = (&tab.a_diag[..n], &tab.a_row[..n], &tab.a_col[..n]);
-        let s_diag = &tab.s_diag[..n];
-        plan.failed[grp] = None;
-        let m = sts.len().clamp(1, LANES);
-        // Unused lanes repeat the last step (computed, never written).
-        let co: [StepCoeffs; LANES] = [0, 1, 2, 3].map(|s| step_coeffs(sys, c, sts[s.min(m - 1)]));
-        plan.lane_co = co;
-        let set = |x: [f64; LANES]| _mm256_setr_pd(x[0], x[1], x[2], x[3]);
-        let w_a = set(co.map(|x| x.w_a));
-        let j_b = set(co.map(|x| x.j_b));
-        let j_d = set(co.map(|x| x.j_d));
-        let j_s = set(co.map(|x| x.j_s));
-        let j_e = set(co.map(|x| x.j_e));
-        let j_00 = set(co.map(|x| x.j_00));
-
-        let (_, _, o_tiny, o_mask) = offsets(n);
-        let work = &mut plan.lane_work[..nn + 2 * n + 2];
-        for (idx, x) in work[..nn].iter_mut().enumerate() {
-            let bd = _mm256_mul_pd(j_b, _mm256_set1_pd(gb[idx]));
-            let dd = _mm256_fmadd_pd(j_d, _mm256_set1_pd(gd[idx]), bd);
-            st(x, _mm256_fmadd_pd(j_e, _mm256_set1_pd(ge[idx]), dd));
-        }
-        for i in 0..n {
-            let sd = _mm256_mul_pd(j_s, _mm256_set1_pd(s_diag[i]));
-            let d = _mm256_fmadd_pd(w_a, _mm256_set1_pd(a_diag[i]), sd);
-            let x = _mm256_add_pd(ld(&work[i * n + i]), d);
-            st(&mut work[i * n + i], x);
-        }
-        for i in 1..n {
-            let r = _mm256_fmadd_pd(w_a, _mm256_set1_pd(a_row[i]), ld(&work[i]));
-            st(&mut work[i], r);
-            let c = _mm256_fmadd_pd(w_a, _mm256_set1_pd(a_col[i]), ld(&work[i * n]));
-            st(&mut work[i * n], c);
-        }
-        let x = _mm256_add_pd(ld(&work[0]), j_00);
-        st(&mut work[0], x);
-
-        // Largest |entry| per step (running maxima in four interleaved chains; NaN skipped, as
-        // in `lu_factor`).
-        let mut acc = [_mm256_setzero_pd(); 4];
-        for (idx, x) in work[..nn].iter().enumerate() {
-            acc[idx % 4] = _mm256_max_pd(abs(ld(x)), acc[idx % 4]);
-        }
-        let scale = _mm256_max_pd(_mm256_max_pd(acc[0], acc[1]), _mm256_max_pd(acc[2], acc[3]));
-        st(
-            &mut work[o_tiny],
-            _mm256_mul_pd(scale, _mm256_set1_pd(SINGULAR_PIVOT_REL)),
-        );
-        st(
-            &mut work[o_mask],
-            _mm256_castsi256_pd(_mm256_set1_epi64x(-1)),
-        );
-    }
-
-    /// Phases 1 and 2: elimination of columns `lo .. hi` (no row exchanges), with the check that
-    /// partial pivoting would have kept every diagonal pivot.
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
-    pub(super) fn eliminate<const CAP: usize>(n: usize, plan: &mut Plan, first_half: bool) {
-        let n = modes::<CAP>(n);
-        let (lo, hi) = if first_half {
-            (0, split(n))
-        } else {
-            (split(n), n)
-        };
-        let (o_inv, o_piv, _, o_mask) = offsets(n);
-        let work = &mut plan.lane_work[..n * n + 2 * n + 2];
-        let mut ok = ld(&work[o_mask]);
-        for col in lo..hi {
-            let p = ld(&work[col * n + col]);
-            let d = abs(p);
-            st(&mut work[o_piv + col], d);
-            for r in col + 1..n {
-                // False for NaN as well: such a step goes to the pivoting path.
-                ok = _mm256_and_pd(
-                    ok,
-                    _mm256_cmp_pd::<_CMP_LE_OQ>(abs(ld(&work[r * n + col])), d),
-                );
-            }
-            let inv = _mm256_div_pd(_mm256_set1_pd(1.0), p);
-            st(&mut work[o_inv + col], inv);
-            let (top, bottom) = work[..n * n].split_at_mut((col + 1) * n);
-            let prow = &top[col * n..col * n + n];
-            for row in bottom.chunks_exact_mut(n) {
-                let factor = _mm256_mul_pd(ld(&row[col]), inv);
-                for k in col + 1..n {
-                    // fma(−factor, u, x), one rounding, as `F::mul_add(-factor, u, x)`.
-                    let x = _mm256_fnmadd_pd(factor, ld(&prow[k]), ld(&row[k]));
-                    st(&mut row[k], x);
-                }
-                st(&mut row[col], factor);
-            }
-        }
-        st(&mut work[o_mask], ok);
-    }
-
-    /// Phase 3: the singular-pivot check, then the factors of every step into its plan slot
-    /// (column-major); the steps that failed a check are factorised again by [`factor_step`].
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
-    pub(super) fn store<const CAP: usize>(
-        n: usize,
-        ctx: Ctx<'_>,
-        sts: &[SpanState],
-        plan: &mut Plan,
-        grp: usize,
-    ) {
-        let n = modes::<CAP>(n);
-        let (o_inv, o_piv, o_tiny, o_mask) = offsets(n);
-        let nn = n * n;
-        let m = sts.len().clamp(1, LANES);
-        let base = grp * LANES;
-        let work = &plan.lane_work[..nn + 2 * n + 2];
-        let tiny = ld(&work[o_tiny]);
-        let mut ok = ld(&work[o_mask]);
-        for p in &work[o_piv..o_piv + n] {
-            ok = _mm256_and_pd(ok, _mm256_cmp_pd::<_CMP_GT_OQ>(ld(p), tiny));
-        }
-        let mask = _mm256_movemask_pd(ok);
-
-        let slots = &mut plan.lu[base * nn..(base + m) * nn];
-        // Column `col` of step `s`'s factors is lane `s` of rows `0 .. n` of column `col`: 4 × 4
-        // transposes, then one vector store per step; the remainder rows one by one.
-        let mut lane = Lane4::default();
-        for col in 0..n {
-            let mut r0 = 0;
-            while r0 + 4 <= n {
-                let at = |r: usize| ld(&work[r * n + col]);
-                let t = transpose4([at(r0), at(r0 + 1), at(r0 + 2), at(r0 + 3)]);
-                for (slot, &v) in slots.chunks_exact_mut(nn).zip(&t) {
-                    let out = &mut slot[col * n + r0..col * n + r0 + 4];
-                    // SAFETY: `out` is four f64 (unaligned store).
-                    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), v) };
-                }
-                r0 += 4;
-            }
-            for r in r0..n {
-                st(&mut lane, ld(&work[r * n + col]));
-                for (slot, &x) in slots.chunks_exact_mut(nn).zip(&lane.0) {
-                    slot[col * n + r] = x;
-                }
-            }
-        }
-        let invs = &mut plan.invd[base * n..(base + m) * n];
-        for (col, v) in work[o_inv..o_inv + n].iter().enumerate() {
-            for (inv, &x) in invs.chunks_exact_mut(n).zip(&v.0) {
-                inv[col] = x;
-            }
-        }
-        for (s, &st) in sts.iter().take(m).enumerate() {
-            if mask & (1 << s) != 0 {
-                plan.pivoted[base + s] = false;
-                plan.w[base + s] = plan.lane_co[s].w;
-            } else {
-                plan.factor_scalar::<Fused, CAP>(n, ctx, st, grp, s);
-            }
-        }
-    }
-}
-
-/// Factorise the leading `n × n` block of `jm` (destroyed): Gaussian elimination with partial
-/// pivoting, `P J = L U`. Writes column-major `n × n` into `lu` (entry `(r, k)` at `k n + r`) the multipliers of the unit lower
-/// triangle `L` below the diagonal and `U` on and above it; `invd = 1 / diag(U)`, `perm` the row
-/// order of `P J` (row `j` is row `perm[j]` of `J`). Returns whether rows were swapped; `Err` for a
-/// vanishing or NaN pivot (relative to the largest entry, [`SINGULAR_PIVOT_REL`]).
+/// Factorise the leading `n × n` block of `lu` in place: Gaussian elimination with partial
+/// pivoting, `P J = L U`, the multipliers of the unit lower triangle `L` below the diagonal and `U`
+/// on and above it; `invd = 1 / diag(U)`, `perm` the row order of `P J` (row `j` is row `perm[j]` of
+/// `J`). Returns whether rows were swapped; `Err` for a vanishing or NaN pivot (relative to the
+/// largest entry, [`SINGULAR_PIVOT_REL`]).
 ///
 /// Row updates start at the vector-aligned column `col & !3` instead of `col + 1`: entries left of the
 /// pivot column are never read again, and whole 4-wide chunks vectorise cleanly; the multipliers are
-/// kept apart in `lower` (rows swapped with `jm`'s) and merged at the end.
+/// kept apart in `lower` (rows swapped along) and merged at the end.
 #[inline(always)]
 fn lu_factor<F: MulAdd, const CAP: usize>(
     n: usize,
-    jm: &mut [[f64; CAP]; CAP],
-    lu: &mut [f64],
+    lu: &mut [[f64; CAP]; CAP],
     invd: &mut [f64; CAP],
     perm: &mut [usize; CAP],
 ) -> Result<bool, StepFailure> {
     // Largest |entry| in independent lanes, one per column (a single running maximum would be one
     // long compare chain); NaN entries are skipped, as by `f64::max`.
     let mut lanes = [0.0f64; CAP];
-    for row in &jm[..n] {
+    for row in &lu[..n] {
         for k in 0..n {
             let x = row[k].abs();
             if x > lanes[k] {
@@ -1109,9 +982,9 @@ fn lu_factor<F: MulAdd, const CAP: usize>(
     for col in 0..n {
         // Partial pivoting: largest |entry| in this column at or below the diagonal.
         let mut piv = col;
-        let mut best = jm[col][col].abs();
+        let mut best = lu[col][col].abs();
         for r in col + 1..n {
-            let x = jm[r][col].abs();
+            let x = lu[r][col].abs();
             if x > best {
                 best = x;
                 piv = r;
@@ -1121,42 +994,41 @@ fn lu_factor<F: MulAdd, const CAP: usize>(
             return Err(StepFailure::Singular);
         }
         if piv != col {
-            jm.swap(col, piv);
+            lu.swap(col, piv);
             lower.swap(col, piv);
             perm.swap(col, piv);
             pivoted = true;
         }
-        let inv = 1.0 / jm[col][col];
+        let inv = 1.0 / lu[col][col];
         invd[col] = inv;
         let c0 = col & !3;
-        let prow = jm[col];
+        let prow = lu[col];
         for r in col + 1..n {
-            let factor = jm[r][col] * inv;
+            let factor = lu[r][col] * inv;
             for k in c0..n {
-                jm[r][k] = F::mul_add(-factor, prow[k], jm[r][k]);
+                lu[r][k] = F::mul_add(-factor, prow[k], lu[r][k]);
             }
             lower[r][col] = factor;
         }
     }
-    for (k, out) in lu[..n * n].chunks_exact_mut(n).enumerate() {
-        for (r, x) in out.iter_mut().enumerate() {
-            *x = if k < r { lower[r][k] } else { jm[r][k] };
-        }
+    for r in 1..n {
+        lu[r][..r].copy_from_slice(&lower[r][..r]);
     }
     Ok(pivoted)
 }
 
-/// Solve `J x = rhs` in place with the factors of [`lu_factor`] stored column-major in `lu`
-/// (`perm`: the row order, when rows were swapped).
+/// Solve `J x = rhs` in place with the factors of [`lu_factor`]: `lu(r, k)` the multipliers of `L`
+/// below the diagonal and `U' = D⁻¹ U` (`U`'s rows divided by their pivots, unit diagonal) above it,
+/// `invd(k) = 1 / U_kk`, `perm` the row order when rows were exchanged. With `U'` the backward
+/// substitution is one multiply-add per column on the dependency chain.
 #[inline(always)]
 fn lu_solve_factored<F: MulAdd, const CAP: usize>(
     n: usize,
-    lu: &[f64],
-    invd: &[f64],
+    lu: impl Fn(usize, usize) -> f64,
+    invd: impl Fn(usize) -> f64,
     perm: Option<&[usize]>,
     rhs: &mut [f64; CAP],
 ) {
-    let (lu, invd) = (&lu[..n * n], &invd[..n]);
     if let Some(perm) = perm {
         let orig = *rhs;
         for (x, &p) in rhs.iter_mut().zip(&perm[..n]) {
@@ -1166,14 +1038,407 @@ fn lu_solve_factored<F: MulAdd, const CAP: usize>(
     for col in 0..n {
         let rc = rhs[col];
         for r in col + 1..n {
-            rhs[r] = F::mul_add(-lu[col * n + r], rc, rhs[r]);
+            rhs[r] = F::mul_add(-lu(r, col), rc, rhs[r]);
         }
     }
-    for col in (0..n).rev() {
-        let x = rhs[col] * invd[col];
-        rhs[col] = x;
+    for (k, x) in rhs[..n].iter_mut().enumerate() {
+        *x *= invd(k);
+    }
+    for col in (1..n).rev() {
+        let x = rhs[col];
         for r in 0..col {
-            rhs[r] = F::mul_add(-lu[col * n + r], x, rhs[r]);
+            rhs[r] = F::mul_add(-lu(r, col), x, rhs[r]);
+        }
+    }
+}
+
+/// [`factor_step`] for up to [`LANES`] steps at once, every operation vectorised across the steps,
+/// *without* row exchanges, in [`PHASES`] phases; one body, compiled for AVX2 (two registers per
+/// lane vector) and for AVX-512 (one). x86-64 only.
+///
+/// For each step the kernel checks that partial pivoting would have exchanged no rows (every
+/// diagonal pivot at least as large in magnitude as the entries below it, and above the singular
+/// threshold): then the arithmetic — the same operations in the same order, fused multiply-adds as in
+/// the scalar `Fused` kernel — and so the factors are bit for bit those of [`factor_step`]. The other
+/// steps (a matrix that needs pivoting, or a singular one) go to [`factor_step`].
+#[cfg(target_arch = "x86_64")]
+mod lanes {
+    use super::{
+        step_coeffs, Ctx, Fused, Group, Lane8, SpanState, StepCoeffs, LANES, MAX_MODES, PHASES,
+        SINGULAR_PIVOT_REL,
+    };
+    use std::arch::x86_64::*;
+
+    /// Eight f64 lanes and the operations the kernel needs (IEEE, lane by lane).
+    trait Simd: Copy {
+        fn ld(x: &Lane8) -> Self;
+        fn st(self, x: &mut Lane8);
+        fn splat(x: f64) -> Self;
+        fn add(self, b: Self) -> Self;
+        fn mul(self, b: Self) -> Self;
+        fn div(self, b: Self) -> Self;
+        /// `self b + c`, one rounding.
+        fn fmadd(self, b: Self, c: Self) -> Self;
+        /// `c − self b`, one rounding (= `fma(−self, b, c)`).
+        fn fnmadd(self, b: Self, c: Self) -> Self;
+        /// `self` if `self > b`, else `b` (so a NaN `self` gives `b`).
+        fn max(self, b: Self) -> Self;
+        fn abs(self) -> Self;
+        /// Bit `s` set where `self <= b` (false for NaN).
+        fn le(self, b: Self) -> u8;
+        /// Bit `s` set where `self > b` (false for NaN).
+        fn gt(self, b: Self) -> u8;
+    }
+
+    /// Two AVX2 registers.
+    #[derive(Clone, Copy)]
+    struct Avx2([__m256d; 2]);
+
+    // SAFETY (all methods): only inlined into functions compiled with AVX2 + FMA (`phase_avx2`);
+    // `Lane8` is eight f64 aligned to 64 bytes, so both halves are 32-byte aligned.
+    impl Simd for Avx2 {
+        #[inline(always)]
+        fn ld(x: &Lane8) -> Self {
+            let p = x.0.as_ptr();
+            unsafe { Avx2([_mm256_load_pd(p), _mm256_load_pd(p.add(4))]) }
+        }
+        #[inline(always)]
+        fn st(self, x: &mut Lane8) {
+            let p = x.0.as_mut_ptr();
+            unsafe {
+                _mm256_store_pd(p, self.0[0]);
+                _mm256_store_pd(p.add(4), self.0[1]);
+            }
+        }
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            unsafe { Avx2([_mm256_set1_pd(x); 2]) }
+        }
+        #[inline(always)]
+        fn add(self, b: Self) -> Self {
+            unsafe {
+                Avx2([
+                    _mm256_add_pd(self.0[0], b.0[0]),
+                    _mm256_add_pd(self.0[1], b.0[1]),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn mul(self, b: Self) -> Self {
+            unsafe {
+                Avx2([
+                    _mm256_mul_pd(self.0[0], b.0[0]),
+                    _mm256_mul_pd(self.0[1], b.0[1]),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn div(self, b: Self) -> Self {
+            unsafe {
+                Avx2([
+                    _mm256_div_pd(self.0[0], b.0[0]),
+                    _mm256_div_pd(self.0[1], b.0[1]),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn fmadd(self, b: Self, c: Self) -> Self {
+            unsafe {
+                Avx2([
+                    _mm256_fmadd_pd(self.0[0], b.0[0], c.0[0]),
+                    _mm256_fmadd_pd(self.0[1], b.0[1], c.0[1]),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn fnmadd(self, b: Self, c: Self) -> Self {
+            unsafe {
+                Avx2([
+                    _mm256_fnmadd_pd(self.0[0], b.0[0], c.0[0]),
+                    _mm256_fnmadd_pd(self.0[1], b.0[1], c.0[1]),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn max(self, b: Self) -> Self {
+            unsafe {
+                Avx2([
+                    _mm256_max_pd(self.0[0], b.0[0]),
+                    _mm256_max_pd(self.0[1], b.0[1]),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            unsafe {
+                let m = _mm256_set1_pd(-0.0);
+                Avx2([
+                    _mm256_andnot_pd(m, self.0[0]),
+                    _mm256_andnot_pd(m, self.0[1]),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn le(self, b: Self) -> u8 {
+            unsafe {
+                let lo = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(self.0[0], b.0[0]));
+                let hi = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(self.0[1], b.0[1]));
+                (lo | hi << 4) as u8
+            }
+        }
+        #[inline(always)]
+        fn gt(self, b: Self) -> u8 {
+            unsafe {
+                let lo = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0[0], b.0[0]));
+                let hi = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0[1], b.0[1]));
+                (lo | hi << 4) as u8
+            }
+        }
+    }
+
+    /// One AVX-512 register.
+    #[derive(Clone, Copy)]
+    struct Avx512(__m512d);
+
+    // SAFETY (all methods): only inlined into functions compiled with AVX-512F (`phase_avx512`);
+    // `Lane8` is eight f64 aligned to 64 bytes.
+    impl Simd for Avx512 {
+        #[inline(always)]
+        fn ld(x: &Lane8) -> Self {
+            unsafe { Avx512(_mm512_load_pd(x.0.as_ptr())) }
+        }
+        #[inline(always)]
+        fn st(self, x: &mut Lane8) {
+            unsafe { _mm512_store_pd(x.0.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            unsafe { Avx512(_mm512_set1_pd(x)) }
+        }
+        #[inline(always)]
+        fn add(self, b: Self) -> Self {
+            unsafe { Avx512(_mm512_add_pd(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn mul(self, b: Self) -> Self {
+            unsafe { Avx512(_mm512_mul_pd(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn div(self, b: Self) -> Self {
+            unsafe { Avx512(_mm512_div_pd(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn fmadd(self, b: Self, c: Self) -> Self {
+            unsafe { Avx512(_mm512_fmadd_pd(self.0, b.0, c.0)) }
+        }
+        #[inline(always)]
+        fn fnmadd(self, b: Self, c: Self) -> Self {
+            unsafe { Avx512(_mm512_fnmadd_pd(self.0, b.0, c.0)) }
+        }
+        #[inline(always)]
+        fn max(self, b: Self) -> Self {
+            unsafe { Avx512(_mm512_max_pd(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            unsafe { Avx512(_mm512_abs_pd(self.0)) }
+        }
+        #[inline(always)]
+        fn le(self, b: Self) -> u8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, b.0) }
+        }
+        #[inline(always)]
+        fn gt(self, b: Self) -> u8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, b.0) }
+        }
+    }
+
+    /// The mode count as a compile-time constant where the kernel was instantiated for it
+    /// (`CAP = n`, see `with_const_modes`), else the runtime `n ≤ MAX_MODES`.
+    #[inline(always)]
+    fn modes<const CAP: usize>(n: usize) -> usize {
+        if CAP == MAX_MODES {
+            n
+        } else {
+            CAP
+        }
+    }
+
+    /// Phase `phase` with AVX2 + FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn phase_avx2<const CAP: usize>(
+        n: usize,
+        ctx: Ctx<'_>,
+        sts: &[SpanState],
+        phase: usize,
+        grp: &mut Group,
+    ) {
+        phase_body::<Avx2, CAP>(modes::<CAP>(n), ctx, sts, phase, grp)
+    }
+
+    /// Phase `phase` with AVX-512F.
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    pub(super) fn phase_avx512<const CAP: usize>(
+        n: usize,
+        ctx: Ctx<'_>,
+        sts: &[SpanState],
+        phase: usize,
+        grp: &mut Group,
+    ) {
+        phase_body::<Avx512, CAP>(modes::<CAP>(n), ctx, sts, phase, grp)
+    }
+
+    /// Phase 0 assembles, phases `1 .. PHASES` eliminate their column ranges, the last one also
+    /// finishes.
+    #[inline(always)]
+    fn phase_body<V: Simd, const CAP: usize>(
+        n: usize,
+        ctx: Ctx<'_>,
+        sts: &[SpanState],
+        phase: usize,
+        grp: &mut Group,
+    ) {
+        if phase == 0 {
+            assemble::<V>(n, ctx, sts, grp);
+        } else if phase < PHASES - 1 {
+            let (lo, hi) = (grp.bounds[phase - 1], grp.bounds[phase]);
+            eliminate::<V>(n, grp, lo, hi);
+        } else {
+            eliminate::<V>(n, grp, grp.bounds[PHASES - 2], n);
+            finish::<V, CAP>(n, ctx, sts, grp);
+        }
+    }
+
+    /// Phase 0: step coefficients, the effective matrices, the singular thresholds; resets the
+    /// group's checks.
+    #[inline(always)]
+    fn assemble<V: Simd>(n: usize, ctx: Ctx<'_>, sts: &[SpanState], grp: &mut Group) {
+        let Ctx { g, tab, sys, c } = ctx;
+        let nn = n * n;
+        let (gb, gd, ge) = (&g.b[..nn], &g.d[..nn], &g.e_mat[..nn]);
+        let (a_diag, a_row, a_col) = (&tab.a_diag[..n], &tab.a_row[..n], &tab.a_col[..n]);
+        let s_diag = &tab.s_diag[..n];
+        grp.failed = None;
+        grp.ok = u8::MAX;
+        let m = sts.len().clamp(1, LANES);
+        // Unused lanes repeat the last step (computed, never used).
+        let mut co = [StepCoeffs::default(); LANES];
+        for (s, x) in co.iter_mut().enumerate() {
+            *x = step_coeffs(sys, c, sts[s.min(m - 1)]);
+        }
+        grp.co = co;
+        // (No closures around intrinsics: a closure does not inherit the caller's target features,
+        // so they would not be inlined.)
+        let mut lanes = [Lane8::default(); 6];
+        for (s, x) in co.iter().enumerate() {
+            for (l, v) in lanes
+                .iter_mut()
+                .zip([x.w_a, x.j_b, x.j_d, x.j_s, x.j_e, x.j_00])
+            {
+                l.0[s] = v;
+            }
+        }
+        let [w_a, j_b, j_d, j_s, j_e, j_00] = [
+            V::ld(&lanes[0]),
+            V::ld(&lanes[1]),
+            V::ld(&lanes[2]),
+            V::ld(&lanes[3]),
+            V::ld(&lanes[4]),
+            V::ld(&lanes[5]),
+        ];
+
+        let lu = &mut grp.lu[..nn];
+        for (idx, x) in lu.iter_mut().enumerate() {
+            let bd = j_b.mul(V::splat(gb[idx]));
+            let dd = j_d.fmadd(V::splat(gd[idx]), bd);
+            j_e.fmadd(V::splat(ge[idx]), dd).st(x);
+        }
+        for i in 0..n {
+            let d = w_a.fmadd(V::splat(a_diag[i]), j_s.mul(V::splat(s_diag[i])));
+            V::ld(&lu[i * n + i]).add(d).st(&mut lu[i * n + i]);
+        }
+        for i in 1..n {
+            w_a.fmadd(V::splat(a_row[i]), V::ld(&lu[i])).st(&mut lu[i]);
+            w_a.fmadd(V::splat(a_col[i]), V::ld(&lu[i * n]))
+                .st(&mut lu[i * n]);
+        }
+        V::ld(&lu[0]).add(j_00).st(&mut lu[0]);
+
+        // Largest |entry| per step, in four interleaved running maxima (NaN skipped, as in
+        // `lu_factor`).
+        let mut acc = [V::splat(0.0); 4];
+        for (idx, x) in lu.iter().enumerate() {
+            acc[idx % 4] = V::ld(x).abs().max(acc[idx % 4]);
+        }
+        let scale = acc[0].max(acc[1]).max(acc[2].max(acc[3]));
+        scale.mul(V::splat(SINGULAR_PIVOT_REL)).st(&mut grp.tiny);
+    }
+
+    /// Elimination of columns `lo .. hi` (no row exchanges), with the check that partial pivoting
+    /// would have kept every diagonal pivot.
+    #[inline(always)]
+    fn eliminate<V: Simd>(n: usize, grp: &mut Group, lo: usize, hi: usize) {
+        let Group {
+            lu,
+            invd,
+            pivot,
+            ok,
+            ..
+        } = grp;
+        let lu = &mut lu[..n * n];
+        for col in lo..hi {
+            let p = V::ld(&lu[col * n + col]);
+            let d = p.abs();
+            d.st(&mut pivot[col]);
+            for r in col + 1..n {
+                // False for NaN as well: such a step goes to the pivoting path.
+                *ok &= V::ld(&lu[r * n + col]).abs().le(d);
+            }
+            let inv = V::splat(1.0).div(p);
+            inv.st(&mut invd[col]);
+            let (top, bottom) = lu.split_at_mut((col + 1) * n);
+            let prow = &top[col * n..col * n + n];
+            for row in bottom.chunks_exact_mut(n) {
+                let factor = V::ld(&row[col]).mul(inv);
+                for k in col + 1..n {
+                    // fma(−factor, u, x), one rounding, as `F::mul_add(-factor, u, x)`.
+                    factor
+                        .fnmadd(V::ld(&prow[k]), V::ld(&row[k]))
+                        .st(&mut row[k]);
+                }
+                factor.st(&mut row[col]);
+            }
+        }
+    }
+
+    /// Last phase: the singular-pivot check; the steps that failed a check are factorised again by
+    /// the scalar kernel (into their lanes).
+    #[inline(always)]
+    fn finish<V: Simd, const CAP: usize>(
+        n: usize,
+        ctx: Ctx<'_>,
+        sts: &[SpanState],
+        grp: &mut Group,
+    ) {
+        let tiny = V::ld(&grp.tiny);
+        let mut ok = grp.ok;
+        for p in &grp.pivot[..n] {
+            ok &= V::ld(p).gt(tiny);
+        }
+        // U's rows divided by their pivots (`U' = D⁻¹ U`, as `Group::factor_scalar`).
+        for r in 0..n {
+            let inv = V::ld(&grp.invd[r]);
+            for x in &mut grp.lu[r * n + r + 1..r * n + n] {
+                V::ld(x).mul(inv).st(x);
+            }
+        }
+        for (s, &st) in sts.iter().take(LANES).enumerate() {
+            if ok & (1 << s) != 0 {
+                grp.pivoted[s] = false;
+                grp.w[s] = grp.co[s].w;
+            } else {
+                grp.factor_scalar::<Fused, CAP>(n, ctx, st, s);
+            }
         }
     }
 }
@@ -1186,7 +1451,7 @@ struct State<'a> {
     acc: &'a mut [f64],
 }
 
-/// Advance the state by one prepared step (plan slot `k`): predictors, right-hand side
+/// Advance the state by one prepared step (step `s` of group `grp`): predictors, right-hand side
 /// `f − C q̇* − K q*`, the two triangular solves with the stored factors, and the update. This is the
 /// only state-dependent part of a step. Works on stack copies of the state (`CAP ≥ n`), so that the
 /// compiler sees no aliasing between the state and the plan.
@@ -1194,19 +1459,18 @@ struct State<'a> {
 fn apply_step<F: MulAdd, const CAP: usize>(
     n: usize,
     ctx: Ctx<'_>,
-    plan: &Plan,
-    k: usize,
+    grp: &Group,
+    s: usize,
     state: State<'_>,
 ) -> Result<(), StepFailure> {
     let Ctx { g, tab, sys, c } = ctx;
     let nn = n * n;
-    let lu = &plan.lu[k * nn..(k + 1) * nn];
-    let invd = &plan.invd[k * n..(k + 1) * n];
-    let w = plan.w[k];
-    let load = |s: &[f64]| {
-        let mut x = [0.0; CAP];
-        x[..n].copy_from_slice(&s[..n]);
-        x
+    let (lu, invd) = (&grp.lu[..nn], &grp.invd[..n]);
+    let w = grp.w[s];
+    let load = |x: &[f64]| {
+        let mut y = [0.0; CAP];
+        y[..n].copy_from_slice(&x[..n]);
+        y
     };
     let (q, qd, qdd, acc) = (
         load(state.q),
@@ -1231,10 +1495,11 @@ fn apply_step<F: MulAdd, const CAP: usize>(
 
     // rhs = f − C q̇* − K q*: C q̇* + K q* = B (c_b q̇* + k_b q*) + D (k_d q*) + S (c_s q̇* + k_s q*)
     //       + E (k_e q*) + e c_car q̇*_1. The three dense products are accumulated column by column
-    //       (contiguous columns of Bᵀ, Dᵀ, Eᵀ) in three independent sums.
-    let mut wb = [0.0; CAP];
-    let mut wd = [0.0; CAP];
-    let mut we = [0.0; CAP];
+    //       (contiguous columns of Bᵀ, Dᵀ, Eᵀ), even and odd columns apart: six independent sums
+    //       of half the length (a shorter dependency chain).
+    let mut wb = [[0.0; CAP]; 2];
+    let mut wd = [[0.0; CAP]; 2];
+    let mut we = [[0.0; CAP]; 2];
     for i in 0..n {
         let (dq, vq) = (dpred[i], vpred[i]);
         let (xb, xd, xe) = (F::mul_add(w.c_b, vq, w.k_b * dq), w.k_d * dq, w.k_e * dq);
@@ -1243,22 +1508,25 @@ fn apply_step<F: MulAdd, const CAP: usize>(
             &dt[i * n..i * n + n],
             &et[i * n..i * n + n],
         );
+        let h = i % 2;
         for j in 0..n {
-            wb[j] = F::mul_add(cb[j], xb, wb[j]);
-            wd[j] = F::mul_add(cd[j], xd, wd[j]);
-            we[j] = F::mul_add(ce[j], xe, we[j]);
+            wb[h][j] = F::mul_add(cb[j], xb, wb[h][j]);
+            wd[h][j] = F::mul_add(cd[j], xd, wd[h][j]);
+            we[h][j] = F::mul_add(ce[j], xe, we[h][j]);
         }
     }
     let mut rhs = [0.0; CAP];
     for j in 0..n {
         let sj = F::mul_add(w.c_s, vpred[j], w.k_s * dpred[j]);
-        rhs[j] = F::mul_add(-s_diag[j], sj, w.wg * b_vec[j]) - (wb[j] + wd[j] + we[j]);
+        let dense = (wb[0][j] + wb[1][j]) + (wd[0][j] + wd[1][j]) + (we[0][j] + we[1][j]);
+        rhs[j] = F::mul_add(-s_diag[j], sj, w.wg * b_vec[j]) - dense;
     }
     rhs[0] += w.f_car - sys.c_car * vpred[0];
 
-    // Solve P J x = P rhs: row order, then L (unit lower) forward and U backward.
-    let perm = plan.pivoted[k].then(|| &plan.perm[k * n..(k + 1) * n]);
-    lu_solve_factored::<F, CAP>(n, lu, invd, perm, &mut rhs);
+    // Solve P J x = P rhs: row order, then L (unit lower) forward and U' backward.
+    let perm = grp.pivoted[s].then(|| &grp.perm[s * n..(s + 1) * n]);
+    let (lu, invd) = (LaneView::new(lu, s), LaneView::new(invd, s));
+    lu_solve_factored::<F, CAP>(n, |r, k| lu.get(r * n + k), |k| invd.get(k), perm, &mut rhs);
 
     let (gp, bp) = (c.gp, c.bp);
     let mut finite = true;
@@ -1304,9 +1572,9 @@ fn factor_phase_n<F: MulAdd, const CAP: usize>(
     n: usize,
     ctx: Ctx<'_>,
     next: Next<'_>,
-    plan: &mut Plan,
+    grp: &mut Group,
 ) {
-    F::factor_phase::<CAP>(n, ctx, next.sts, next.phase, plan, next.grp)
+    F::factor_phase::<CAP>(n, ctx, next.sts, next.phase, grp)
 }
 
 /// A phase of factorising the next group: its span states, the phase and the plan group.
@@ -1317,23 +1585,27 @@ struct Next<'a> {
     grp: usize,
 }
 
-/// Apply plan slot `k` to the state ([`apply_step`]), then run one phase of factorising the next
-/// group, if any — independent work placed right after the state-dependent chain so the processor
-/// overlaps the two.
+/// Apply step `s` of plan group `g` to the state ([`apply_step`]), then run one phase of
+/// factorising the next group, if any — independent work placed right after the state-dependent
+/// chain so the processor can overlap the two.
 #[inline(always)]
 fn step_and_factor<F: MulAdd>(
     ctx: Ctx<'_>,
     plan: &mut Plan,
-    k: Option<(usize, State<'_>)>,
+    k: Option<((usize, usize), State<'_>)>,
     next: Option<Next<'_>>,
 ) -> Result<(), StepFailure> {
     let n = ctx.g.n;
     let r = match k {
-        Some((k, state)) => with_const_modes!(apply_step::<F>(n, ctx, plan, k, state)),
+        Some(((g, s), state)) => {
+            let grp = &plan.groups[g];
+            with_const_modes!(apply_step::<F>(n, ctx, grp, s, state))
+        }
         None => Ok(()),
     };
     if let Some(next) = next {
-        with_const_modes!(factor_phase_n::<F>(n, ctx, next, plan));
+        let grp = &mut plan.groups[next.grp];
+        with_const_modes!(factor_phase_n::<F>(n, ctx, next, grp));
     }
     r
 }
@@ -1345,10 +1617,22 @@ fn step_and_factor<F: MulAdd>(
 fn step_and_factor_fma(
     ctx: Ctx<'_>,
     plan: &mut Plan,
-    k: Option<(usize, State<'_>)>,
+    k: Option<((usize, usize), State<'_>)>,
     next: Option<Next<'_>>,
 ) -> Result<(), StepFailure> {
     step_and_factor::<Fused>(ctx, plan, k, next)
+}
+
+/// [`step_and_factor`] compiled with AVX-512F (bit for bit the AVX2 + FMA kernel's arithmetic).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn step_and_factor_avx512(
+    ctx: Ctx<'_>,
+    plan: &mut Plan,
+    k: Option<((usize, usize), State<'_>)>,
+    next: Option<Next<'_>>,
+) -> Result<(), StepFailure> {
+    step_and_factor::<Fused512>(ctx, plan, k, next)
 }
 
 /// Pivot magnitude below which the effective matrix is treated as singular (relative to its largest
@@ -1381,9 +1665,10 @@ mod tests {
 
     #[test]
     fn portable_and_vectorised_kernels_agree() {
-        // The portable fallback is what non-AVX2 CPUs run; check it against the default kernel on a
-        // damped moving span (dense non-symmetric effective matrix) for several mode counts,
-        // including ones without a compile-time specialisation (3, 7, 20).
+        // The portable fallback is what CPUs without AVX2 run; check the vectorised kernels against
+        // it on a damped moving span (dense non-symmetric effective matrix) for several mode
+        // counts, including ones without a compile-time specialisation (3, 7, 20). The AVX2 and
+        // AVX-512 kernels do the same fused operations, so they must agree bit for bit.
         let s = RopeSystem {
             eta: 0.003,
             rho_c: 0.58,
@@ -1392,42 +1677,53 @@ mod tests {
             ..sys()
         };
         let p = GenAlpha::chung_hulbert(0.9).unwrap();
+        let sts: Vec<SpanState> = (0..2000)
+            .map(|k| SpanState {
+                l: 100.0 - 6.0 * 0.002 * (k + 1) as f64,
+                v: -6.0,
+                a: if k < 500 { -1.0 } else { 0.0 },
+            })
+            .collect();
         for &n in &[1usize, 3, 4, 7, 8, 16, 20, 32] {
-            let mut fast = Integrator::new(&s, n, 0.002, p);
-            let mut slow = fast.clone();
-            assert!(slow.set_kernel(Kernel::Portable));
-            assert_eq!(slow.kernel(), Kernel::Portable);
-            let st0 = SpanState::at_rest(100.0);
-            fast.set_static(st0).unwrap();
-            slow.set_static(st0).unwrap();
-            let mut l = 100.0;
-            for k in 0..2000 {
-                l -= 6.0 * 0.002;
-                let st = SpanState {
-                    l,
-                    v: -6.0,
-                    a: if k < 500 { -1.0 } else { 0.0 },
-                };
-                fast.step(st).unwrap();
-                slow.step(st).unwrap();
-            }
-            let scale = fast.q().iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            for (a, b) in fast.q().iter().zip(slow.q()) {
-                assert!(
-                    (a - b).abs() <= KERNEL_AGREEMENT_REL * scale,
-                    "n={n}: {a} vs {b}"
-                );
-            }
-            let qdd_scale = fast.qdd().iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            for (a, b) in fast.qdd().iter().zip(slow.qdd()) {
-                assert!((a - b).abs() <= KERNEL_AGREEMENT_REL * qdd_scale, "n={n}");
+            let run = |kernel: Kernel| {
+                let mut it = Integrator::new(&s, n, 0.002, p);
+                if !it.set_kernel(kernel) {
+                    return None;
+                }
+                it.set_static(SpanState::at_rest(100.0)).unwrap();
+                it.advance(&sts, |_, _| Ok::<(), ()>(())).unwrap();
+                Some((it.q().to_vec(), it.qdd().to_vec()))
+            };
+            let (q0, qdd0) = run(Kernel::Portable).unwrap();
+            let scale = q0.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let qdd_scale = qdd0.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let avx2 = run(Kernel::Avx2Fma);
+            for (kernel, r) in [
+                (Kernel::Avx2Fma, &avx2),
+                (Kernel::Avx512, &run(Kernel::Avx512)),
+            ] {
+                let Some((q, qdd)) = r else { continue };
+                for (a, b) in q.iter().zip(&q0) {
+                    assert!(
+                        (a - b).abs() <= KERNEL_AGREEMENT_REL * scale,
+                        "{kernel:?} n={n}: {a} vs {b}"
+                    );
+                }
+                for (a, b) in qdd.iter().zip(&qdd0) {
+                    assert!((a - b).abs() <= KERNEL_AGREEMENT_REL * qdd_scale, "n={n}");
+                }
+                if let Some(avx2) = &avx2 {
+                    assert_eq!(&avx2.0, q, "{kernel:?} n={n}: not bitwise the AVX2 kernel");
+                    assert_eq!(&avx2.1, qdd);
+                }
             }
         }
-        // On x86-64 with AVX2 + FMA the vectorised kernel must be the default.
-        assert_eq!(
-            Integrator::new(&s, 8, 0.002, p).kernel() == Kernel::Avx2Fma,
-            Kernel::Avx2Fma.is_supported()
-        );
+        // The default is the fastest kernel the CPU supports.
+        let best = [Kernel::Avx512, Kernel::Avx2Fma, Kernel::Portable]
+            .into_iter()
+            .find(|k| k.is_supported())
+            .unwrap();
+        assert_eq!(Integrator::new(&s, 8, 0.002, p).kernel(), best);
     }
 
     #[test]
@@ -1456,20 +1752,26 @@ mod tests {
             }
             let (mut invd, mut perm, mut r1) = ([0.0; 8], [0; 8], [0.0; 8]);
             r1[..n].copy_from_slice(&b);
-            let mut flat = vec![0.0; n * n];
-            let pivoted =
-                lu_factor::<Plain, 8>(n, &mut m1, &mut flat, &mut invd, &mut perm).unwrap();
+            let pivoted = lu_factor::<Plain, 8>(n, &mut m1, &mut invd, &mut perm).unwrap();
             assert!(pivoted, "a zero leading entry needs a row swap");
-            lu_solve_factored::<Plain, 8>(n, &flat, &invd, Some(&perm), &mut r1);
+            // The solver takes U with its rows divided by the pivots.
+            let lu = |r: usize, k: usize| {
+                if k > r {
+                    m1[r][k] * invd[r]
+                } else {
+                    m1[r][k]
+                }
+            };
+            lu_solve_factored::<Plain, 8>(n, lu, |k| invd[k], Some(&perm), &mut r1);
             for i in 0..n {
                 assert!((r1[i] - x[i]).abs() < 1e-12 * x[i].abs(), "n={n} i={i}");
             }
         }
-        let (mut invd, mut perm, mut flat) = ([0.0; 2], [0; 2], [0.0; 4]);
+        let (mut invd, mut perm) = ([0.0; 2], [0; 2]);
         let mut sing = [[1.0, 2.0], [2.0, 4.0]];
-        assert!(lu_factor::<Plain, 2>(2, &mut sing, &mut flat, &mut invd, &mut perm).is_err());
+        assert!(lu_factor::<Plain, 2>(2, &mut sing, &mut invd, &mut perm).is_err());
         let mut nan = [[f64::NAN, 1.0], [1.0, 1.0]];
-        assert!(lu_factor::<Plain, 2>(2, &mut nan, &mut flat, &mut invd, &mut perm).is_err());
+        assert!(lu_factor::<Plain, 2>(2, &mut nan, &mut invd, &mut perm).is_err());
     }
 
     #[test]
@@ -1552,8 +1854,8 @@ mod tests {
                     jm[j][i] = asm.m[k] + c.gp * asm.c[k] + c.bp * asm.k[k];
                 }
             }
-            let (mut lu, mut invd, mut perm) = ([0.0; 64], [0.0; 8], [0; 8]);
-            lu_factor::<Plain, 8>(8, &mut jm, &mut lu, &mut invd, &mut perm).unwrap()
+            let (mut invd, mut perm) = ([0.0; 8], [0; 8]);
+            lu_factor::<Plain, 8>(8, &mut jm, &mut invd, &mut perm).unwrap()
         };
         assert!(exchanges(fast));
         assert!(!exchanges(SpanState::at_rest(1.0)));
@@ -1588,13 +1890,12 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn vectorised_factors_are_bitwise_the_scalar_fused_factors() {
-        // The lane kernel claims the exact operations of `factor_step::<Fused>` for steps that need
-        // no row exchange, and hands the others to it: compare the plan slots bit for bit with the
-        // scalar kernel's factors, on a group mixing exchange and no-exchange steps and on a short
-        // group, for a compile-time and a runtime mode count.
-        if !Kernel::Avx2Fma.is_supported() {
-            return;
-        }
+        // The lane kernels claim the exact operations of the scalar fused kernel (`factor_step`)
+        // for steps that need no row exchange, and hand the others to it: compare every step's
+        // factors, pivots and weights bit for bit, on a group mixing exchange and no-exchange steps
+        // and on a short group, for a compile-time and a runtime mode count. (`f64::mul_add` is
+        // correctly rounded with or without FMA hardware, so the scalar reference needs no target
+        // feature.)
         let s = RopeSystem {
             m: 1e-3,
             rho: 1.0,
@@ -1613,93 +1914,78 @@ mod tests {
             v: -100.0,
             a: 0.3,
         };
-        for &n in &[8usize, 7] {
-            let it = Integrator::new(&s, n, 0.1, p);
-            let ctx = Ctx {
-                g: &it.g,
-                tab: &it.tab,
-                sys: &it.sys,
-                c: &it.c,
-            };
-            for sts in [
-                vec![
-                    fast(1.0),
-                    SpanState::at_rest(2.0),
-                    fast(3.0),
-                    SpanState::at_rest(4.0),
-                ],
-                vec![
-                    SpanState {
-                        l: 5.0,
-                        v: 1.0,
-                        a: -0.2,
-                    },
-                    fast(1.5),
-                ],
-            ] {
-                let mut plan = Plan::new(n);
-                for phase in 0..PHASES {
-                    let next = Next {
-                        sts: &sts,
-                        phase,
-                        grp: 1,
-                    };
-                    // SAFETY: AVX2 + FMA support checked above.
-                    unsafe { step_and_factor_fma(ctx, &mut plan, None, Some(next)) }.unwrap();
-                }
-                assert_eq!(plan.failed[1], None);
-                // Both paths are exercised: the fast spans need row exchanges, the others not.
-                let exchanged: Vec<bool> =
-                    (0..sts.len()).map(|k| plan.pivoted[LANES + k]).collect();
-                assert!(
-                    exchanged.contains(&true) && exchanged.contains(&false),
-                    "{exchanged:?}"
-                );
-                for (k, &st) in sts.iter().enumerate() {
-                    let (mut lu, mut invd, mut perm) = (vec![0.0; n * n], vec![0.0; n], vec![0; n]);
-                    let (w, pivoted) =
-                        scalar_fused::<MAX_MODES>(n, ctx, st, &mut lu, &mut invd, &mut perm);
-                    let slot = LANES + k;
-                    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(
-                        bits(&plan.lu[slot * n * n..(slot + 1) * n * n]),
-                        bits(&lu),
-                        "n={n} step {k}"
-                    );
-                    assert_eq!(bits(&plan.invd[slot * n..(slot + 1) * n]), bits(&invd));
-                    assert_eq!(plan.pivoted[slot], pivoted);
-                    if pivoted {
-                        assert_eq!(&plan.perm[slot * n..(slot + 1) * n], &perm[..]);
+        let slow = |l: f64| SpanState { l, v: 1.0, a: -0.2 };
+        for kernel in [Kernel::Avx2Fma, Kernel::Avx512] {
+            if !kernel.is_supported() {
+                continue;
+            }
+            for &n in &[8usize, 7] {
+                let it = Integrator::new(&s, n, 0.1, p);
+                let ctx = Ctx {
+                    g: &it.g,
+                    tab: &it.tab,
+                    sys: &it.sys,
+                    c: &it.c,
+                };
+                let mixed: Vec<SpanState> = (0..LANES)
+                    .map(|k| {
+                        let l = 1.0 + k as f64;
+                        if k % 3 == 0 {
+                            fast(l)
+                        } else {
+                            slow(l)
+                        }
+                    })
+                    .collect();
+                for sts in [mixed, vec![slow(5.0), fast(1.5), slow(3.0)]] {
+                    let mut plan = Plan::new(n);
+                    for phase in 0..PHASES {
+                        let next = Next {
+                            sts: &sts,
+                            phase,
+                            grp: 1,
+                        };
+                        // SAFETY: the kernel's CPU support was checked above.
+                        let r = unsafe {
+                            match kernel {
+                                Kernel::Avx512 => {
+                                    step_and_factor_avx512(ctx, &mut plan, None, Some(next))
+                                }
+                                _ => step_and_factor_fma(ctx, &mut plan, None, Some(next)),
+                            }
+                        };
+                        r.unwrap();
                     }
-                    assert_eq!(plan.w[slot].k_s.to_bits(), w.k_s.to_bits());
+                    let grp = &plan.groups[1];
+                    assert_eq!(grp.failed, None);
+                    // Both paths are exercised: the fast spans need row exchanges, the others not.
+                    let exchanged = &grp.pivoted[..sts.len()];
+                    assert!(exchanged.contains(&true) && exchanged.contains(&false));
+                    let mut reference = Group::new(n);
+                    for (k, &st) in sts.iter().enumerate() {
+                        reference.factor_scalar::<Fused, MAX_MODES>(n, ctx, st, k);
+                        let lane = |g: &Group| {
+                            let lu: Vec<u64> = g.lu.iter().map(|x| x.0[k].to_bits()).collect();
+                            let inv: Vec<u64> = g.invd.iter().map(|x| x.0[k].to_bits()).collect();
+                            (
+                                lu,
+                                inv,
+                                g.pivoted[k],
+                                g.w[k].k_s.to_bits(),
+                                g.w[k].f_car.to_bits(),
+                            )
+                        };
+                        assert_eq!(lane(grp), lane(&reference), "{kernel:?} n={n} step {k}");
+                        if grp.pivoted[k] {
+                            assert_eq!(
+                                &grp.perm[k * n..(k + 1) * n],
+                                &reference.perm[k * n..(k + 1) * n]
+                            );
+                        }
+                    }
                 }
             }
         }
-    }
-
-    /// `factor_step::<Fused>` in an AVX2 + FMA context, for the test above.
-    #[cfg(target_arch = "x86_64")]
-    fn scalar_fused<const CAP: usize>(
-        n: usize,
-        ctx: Ctx<'_>,
-        st: SpanState,
-        lu: &mut [f64],
-        invd: &mut [f64],
-        perm: &mut [usize],
-    ) -> (Weights, bool) {
-        #[target_feature(enable = "avx2,fma")]
-        fn run<const CAP: usize>(
-            n: usize,
-            ctx: Ctx<'_>,
-            st: SpanState,
-            lu: &mut [f64],
-            invd: &mut [f64],
-            perm: &mut [usize],
-        ) -> (Weights, bool) {
-            factor_step::<Fused, CAP>(n, ctx, st, lu, invd, perm).unwrap()
-        }
-        // SAFETY: the caller checked AVX2 + FMA support.
-        unsafe { run::<CAP>(n, ctx, st, lu, invd, perm) }
     }
 
     #[test]
