@@ -1366,11 +1366,20 @@ mod lanes {
 
         // Largest |entry| per step, in four interleaved running maxima (NaN skipped, as in
         // `lu_factor`).
-        let mut acc = [V::splat(0.0); 4];
-        for (idx, x) in lu.iter().enumerate() {
-            acc[idx % 4] = V::ld(x).abs().max(acc[idx % 4]);
+        // (Four named accumulators: an array indexed at run time would live in memory.)
+        let (mut m0, mut m1, mut m2, mut m3) =
+            (V::splat(0.0), V::splat(0.0), V::splat(0.0), V::splat(0.0));
+        let mut quads = lu.chunks_exact(4);
+        for q in &mut quads {
+            m0 = V::ld(&q[0]).abs().max(m0);
+            m1 = V::ld(&q[1]).abs().max(m1);
+            m2 = V::ld(&q[2]).abs().max(m2);
+            m3 = V::ld(&q[3]).abs().max(m3);
         }
-        let scale = acc[0].max(acc[1]).max(acc[2].max(acc[3]));
+        for x in quads.remainder() {
+            m0 = V::ld(x).abs().max(m0);
+        }
+        let scale = m0.max(m1).max(m2.max(m3));
         scale.mul(V::splat(SINGULAR_PIVOT_REL)).st(&mut grp.tiny);
     }
 
