@@ -1094,6 +1094,14 @@ mod lanes {
     #[derive(Clone, Copy)]
     struct Avx2([__m256d; 2]);
 
+    /// An AVX2 intrinsic applied to both halves of its `Avx2` operands.
+    macro_rules! halves {
+        ($f:ident($($x:expr),*)) => {
+            // SAFETY: see the `impl` below.
+            unsafe { Avx2([$f($($x.0[0]),*), $f($($x.0[1]),*)]) }
+        };
+    }
+
     // SAFETY (all methods): only inlined into functions compiled with AVX2 + FMA (`phase_avx2`);
     // `Lane8` is eight f64 aligned to 64 bytes, so both halves are 32-byte aligned.
     impl Simd for Avx2 {
@@ -1116,67 +1124,32 @@ mod lanes {
         }
         #[inline(always)]
         fn add(self, b: Self) -> Self {
-            unsafe {
-                Avx2([
-                    _mm256_add_pd(self.0[0], b.0[0]),
-                    _mm256_add_pd(self.0[1], b.0[1]),
-                ])
-            }
+            halves!(_mm256_add_pd(self, b))
         }
         #[inline(always)]
         fn mul(self, b: Self) -> Self {
-            unsafe {
-                Avx2([
-                    _mm256_mul_pd(self.0[0], b.0[0]),
-                    _mm256_mul_pd(self.0[1], b.0[1]),
-                ])
-            }
+            halves!(_mm256_mul_pd(self, b))
         }
         #[inline(always)]
         fn div(self, b: Self) -> Self {
-            unsafe {
-                Avx2([
-                    _mm256_div_pd(self.0[0], b.0[0]),
-                    _mm256_div_pd(self.0[1], b.0[1]),
-                ])
-            }
+            halves!(_mm256_div_pd(self, b))
         }
         #[inline(always)]
         fn fmadd(self, b: Self, c: Self) -> Self {
-            unsafe {
-                Avx2([
-                    _mm256_fmadd_pd(self.0[0], b.0[0], c.0[0]),
-                    _mm256_fmadd_pd(self.0[1], b.0[1], c.0[1]),
-                ])
-            }
+            halves!(_mm256_fmadd_pd(self, b, c))
         }
         #[inline(always)]
         fn fnmadd(self, b: Self, c: Self) -> Self {
-            unsafe {
-                Avx2([
-                    _mm256_fnmadd_pd(self.0[0], b.0[0], c.0[0]),
-                    _mm256_fnmadd_pd(self.0[1], b.0[1], c.0[1]),
-                ])
-            }
+            halves!(_mm256_fnmadd_pd(self, b, c))
         }
         #[inline(always)]
         fn max(self, b: Self) -> Self {
-            unsafe {
-                Avx2([
-                    _mm256_max_pd(self.0[0], b.0[0]),
-                    _mm256_max_pd(self.0[1], b.0[1]),
-                ])
-            }
+            halves!(_mm256_max_pd(self, b))
         }
         #[inline(always)]
         fn abs(self) -> Self {
-            unsafe {
-                let m = _mm256_set1_pd(-0.0);
-                Avx2([
-                    _mm256_andnot_pd(m, self.0[0]),
-                    _mm256_andnot_pd(m, self.0[1]),
-                ])
-            }
+            let m = Avx2::splat(-0.0);
+            halves!(_mm256_andnot_pd(m, self))
         }
         #[inline(always)]
         fn le(self, b: Self) -> u8 {
