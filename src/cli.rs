@@ -455,6 +455,17 @@ pub(crate) fn write_file(path: &Path, text: &str) -> Result<(), CliError> {
         .map_err(|e| CliError::Runtime(format!("cannot write {}: {e}", path.display())))
 }
 
+/// Print `check`'s warnings about valid but doubtful inputs (no damping, an unreachable rated speed)
+/// to stderr, so that `simulate` and `solve` do not run on them silently.
+fn warn_about_inputs(problem: &Problem) {
+    // A profile error here is reported by the command itself, with its context.
+    if let Ok(summary) = crate::report::check::summarize(problem) {
+        for w in &summary.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+}
+
 fn cmd_simulate(
     path: &Path,
     args: &DesignArgs,
@@ -463,6 +474,7 @@ fn cmd_simulate(
     out: &Path,
 ) -> Result<u8, CliError> {
     let problem = load_problem(path)?;
+    warn_about_inputs(&problem);
     let design = design_from_args(&problem, args)?;
     profile_for(&problem, design.jerks)?;
     let settings = model_settings(&problem, modes, time_step)?;
@@ -502,6 +514,7 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
     use crate::optimize::solve::{solve, SolveStatus};
     use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
     let problem = load_problem(path)?;
+    warn_about_inputs(&problem);
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())

@@ -198,3 +198,111 @@ fn check_warns_about_an_undamped_rope_and_an_unreachable_rated_speed() {
     let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(doc["summary"]["warnings"].as_array().unwrap().len(), 0);
 }
+
+#[test]
+fn simulate_writes_one_csv_per_case_and_the_summary_json() {
+    // Issue 3's CLI contract on the seed problem with every override flag: the four case files with
+    // exactly the specified columns, simulation.json with the design, settings and per-case
+    // summary, a table line per case on stdout, and no input warning for this damped problem.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim");
+    let o = run(&[
+        "simulate",
+        problem("seed-108m.toml").to_str().unwrap(),
+        "--frame-mass",
+        "600",
+        "--ropes",
+        "7",
+        "--jerk",
+        "0.6",
+        "--modes",
+        "4",
+        "--time-step",
+        "0.004",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning:"), "{}", stderr(&o));
+    let table = stdout(&o);
+    for label in ["up-0.00", "up-1.00", "down-0.00", "down-1.00"] {
+        assert_eq!(
+            table.lines().filter(|l| l.starts_with(label)).count(),
+            1,
+            "{table}"
+        );
+        let csv = std::fs::read_to_string(out.join(format!("case-{label}.csv"))).unwrap();
+        let mut lines = csv.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "t_s,travel_m,span_m,velocity_mps,accel_cmd_mps2,car_accel_mps2,car_accel_vib_mps2,car_disp_dyn_m,tension_sheave_n"
+        );
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        // Starts at rest at the first landing, ends at rest at the other after the 2 s tail; the
+        // travel is the seed's 108 m (printed to 1e-6 m).
+        let (first, last) = (&rows[0], &rows[rows.len() - 1]);
+        assert_eq!((first[0], first[1], first[3]), (0.0, 0.0, 0.0));
+        assert!((last[1] - 108.0).abs() < 1e-6 && last[3] == 0.0, "{last:?}");
+        assert!(last[0] >= 25.666 + 2.0 - 0.004, "{last:?}");
+    }
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("simulation.json")).unwrap())
+            .unwrap();
+    for key in ["schema_version", "tool_version", "design", "model", "cases"] {
+        assert!(doc.get(key).is_some(), "{key}");
+    }
+    assert_eq!(doc["design"]["rope_count"], 7);
+    assert_eq!(doc["design"]["frame_mass"], 600.0);
+    assert_eq!(doc["model"]["modes"], 4);
+    let cases = doc["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 4);
+    for c in cases {
+        // Per-rope mass (800 kg cabin + 600 kg frame + load fraction x 1000 kg) / 7 ropes; flight
+        // time H/v + v/a + a/j = 18 + 6 + 1/0.6 s for a profile that reaches the rated speed.
+        let lf = c["load_fraction"].as_f64().unwrap();
+        let m = c["per_rope_mass_kg"].as_f64().unwrap();
+        assert!((m - (1400.0 + 1000.0 * lf) / 7.0).abs() < 1e-9, "{c}");
+        let t = c["flight_time_s"].as_f64().unwrap();
+        assert!((t - (24.0 + 1.0 / 0.6)).abs() < 1e-9, "{c}");
+        for key in [
+            "direction",
+            "peak_accel_vib_mps2",
+            "peak_disp_dyn_m",
+            "max_tension_n",
+            "min_tension_n",
+        ] {
+            assert!(c.get(key).is_some(), "{key} in {c}");
+        }
+        assert_eq!(c["slack"], false);
+    }
+}
+
+#[test]
+fn simulate_warns_about_an_undamped_rope() {
+    // The warning `check` gives (no damping) also reaches `simulate`'s stderr; the run still
+    // succeeds (exit 0): the input is valid, only doubtful.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("undamped.toml");
+    let text = std::fs::read_to_string(problem("seed-108m.toml"))
+        .unwrap()
+        .replace("rope_loss_time = 0.003", "rope_loss_time = 0.0");
+    std::fs::write(&f, text).unwrap();
+    let out = dir.path().join("sim");
+    let o = run(&[
+        "simulate",
+        f.to_str().unwrap(),
+        "--modes",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: no damping given"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(out.join("simulation.json").exists());
+}
