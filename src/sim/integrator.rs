@@ -595,55 +595,48 @@ impl MulAdd for Plain {
     }
 }
 
-/// Fused `a b + c` (one rounding), factorisations vectorised with AVX2.
-#[cfg(target_arch = "x86_64")]
-struct Fused;
+/// A fused-multiply-add kernel variant (one rounding in `a b + c`) whose factorisations run in the
+/// lane kernel `lanes::$phase`.
+macro_rules! fused_variant {
+    ($(#[$doc:meta])* $name:ident, $phase:ident) => {
+        $(#[$doc])*
+        #[cfg(target_arch = "x86_64")]
+        struct $name;
 
-#[cfg(target_arch = "x86_64")]
-impl MulAdd for Fused {
-    #[inline(always)]
-    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-        a.mul_add(b, c)
-    }
+        #[cfg(target_arch = "x86_64")]
+        impl MulAdd for $name {
+            #[inline(always)]
+            fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+                a.mul_add(b, c)
+            }
 
-    #[inline(always)]
-    fn factor_phase<const CAP: usize>(
-        n: usize,
-        ctx: Ctx<'_>,
-        sts: &[SpanState],
-        phase: usize,
-        grp: &mut Group,
-    ) {
-        // SAFETY: `Fused` is only used inside functions compiled with AVX2 + FMA, which run only
-        // after `Kernel::is_supported` confirmed the CPU has both.
-        unsafe { lanes::phase_avx2::<CAP>(n, ctx, sts, phase, grp) }
-    }
+            #[inline(always)]
+            fn factor_phase<const CAP: usize>(
+                n: usize,
+                ctx: Ctx<'_>,
+                sts: &[SpanState],
+                phase: usize,
+                grp: &mut Group,
+            ) {
+                // SAFETY: the variant is only used inside functions compiled with the target
+                // features of its lane kernel, which run only after `Kernel::is_supported`
+                // confirmed the CPU has them.
+                unsafe { lanes::$phase::<CAP>(n, ctx, sts, phase, grp) }
+            }
+        }
+    };
 }
 
-/// Fused `a b + c` (one rounding), factorisations vectorised with AVX-512.
-#[cfg(target_arch = "x86_64")]
-struct Fused512;
-
-#[cfg(target_arch = "x86_64")]
-impl MulAdd for Fused512 {
-    #[inline(always)]
-    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-        a.mul_add(b, c)
-    }
-
-    #[inline(always)]
-    fn factor_phase<const CAP: usize>(
-        n: usize,
-        ctx: Ctx<'_>,
-        sts: &[SpanState],
-        phase: usize,
-        grp: &mut Group,
-    ) {
-        // SAFETY: `Fused512` is only used inside functions compiled with AVX-512F + AVX2 + FMA,
-        // which run only after `Kernel::is_supported` confirmed the CPU has them.
-        unsafe { lanes::phase_avx512::<CAP>(n, ctx, sts, phase, grp) }
-    }
-}
+fused_variant!(
+    /// Fused `a b + c`, factorisations vectorised with AVX2 (two registers per eight lanes).
+    Fused,
+    phase_avx2
+);
+fused_variant!(
+    /// Fused `a b + c`, factorisations vectorised with AVX-512.
+    Fused512,
+    phase_avx512
+);
 
 /// Read-only inputs of one step.
 #[derive(Clone, Copy)]
