@@ -83,20 +83,15 @@ fn step_bench(bch: &mut criterion::Bencher<'_>, n: usize, kernel: Kernel) {
     assert!(it.set_kernel(kernel));
     it.set_static(SpanState::at_rest(60.0)).unwrap();
     // A moving span so that B, D, E all contribute (dense, non-symmetric effective matrix): 6 m/s up
-    // from 60 m, then back (12 m per 1000 steps).
-    let mut l0 = 60.0;
+    // from 60 m to 48 m, the same 1000 span states every iteration (built outside the timed loop).
+    let sts: Vec<SpanState> = (1..=STEPS_PER_ITER)
+        .map(|k| SpanState {
+            l: 60.0 - 6.0 * 0.002 * k as f64,
+            v: -6.0,
+            a: 0.0,
+        })
+        .collect();
     bch.iter(|| {
-        if l0 < 20.0 {
-            l0 = 60.0;
-        }
-        let sts: Vec<SpanState> = (1..=STEPS_PER_ITER)
-            .map(|k| SpanState {
-                l: l0 - 6.0 * 0.002 * k as f64,
-                v: -6.0,
-                a: 0.0,
-            })
-            .collect();
-        l0 -= 6.0 * 0.002 * STEPS_PER_ITER as f64;
         it.advance(black_box(&sts), |_, _| Ok::<(), ()>(()))
             .unwrap();
         black_box(it.q()[0])

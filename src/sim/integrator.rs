@@ -429,11 +429,12 @@ impl Integrator {
     /// `after(k, self)` after step `k`. No allocation.
     ///
     /// The effective matrix of a step depends only on its span state, not on `q`. The steps go in
-    /// groups of four: while the steps of one group are applied one after another (the
+    /// groups of [`LANES`] (eight): while the steps of one group are applied one after another (the
     /// state-dependent chain: right-hand side and two triangular solves), the next group's matrices
-    /// are assembled and factorised, a quarter after each step — independent work the processor
-    /// overlaps with the chain. With AVX2 + FMA the four factorisations of a group run together, one
-    /// per vector lane. The arithmetic is exactly that of one [`Integrator::step`] after another.
+    /// are assembled and factorised, one of [`PHASES`] slices after each step — independent work the
+    /// processor overlaps with the chain. With AVX2 + FMA or AVX-512 the eight factorisations of a
+    /// group run together, one per vector lane (see the module doc). The arithmetic is exactly that
+    /// of one [`Integrator::step`] after another.
     pub fn advance<E>(
         &mut self,
         sts: &[SpanState],
@@ -679,41 +680,16 @@ const PHASES: usize = LANES;
 
 /// Eight f64 (one per step of a group), aligned for vector loads.
 #[derive(Debug, Clone, Copy, Default)]
-#[repr(C, align(64))]
+#[repr(align(64))]
 struct Lane8([f64; LANES]);
-
-/// Lane `s` of a `Lane8` array as a strided view: entry `i` is `x[i].0[s]`.
-#[derive(Clone, Copy)]
-struct LaneView<'a> {
-    /// The array's f64, from lane `s` of entry 0 on.
-    flat: &'a [f64],
-}
-
-impl<'a> LaneView<'a> {
-    #[inline(always)]
-    fn new(x: &'a [Lane8], s: usize) -> LaneView<'a> {
-        assert!(s < LANES);
-        // SAFETY: `Lane8` is `repr(C)` around `[f64; LANES]` with no padding (size 64 = 8 × 8), so
-        // `x` is `LANES * x.len()` contiguous, initialised f64.
-        let all = unsafe { std::slice::from_raw_parts(x.as_ptr().cast::<f64>(), LANES * x.len()) };
-        LaneView { flat: &all[s..] }
-    }
-
-    /// `x[i].0[s]`.
-    #[inline(always)]
-    fn get(self, i: usize) -> f64 {
-        // The entry is at `LANES i` (in bounds for `i < x.len()` since `s < LANES`); indexing by a
-        // constant stride from a per-lane base lets the compiler address it with a displacement.
-        self.flat[LANES * i]
-    }
-}
 
 /// The factorised effective matrices and right-hand-side weights of one group of up to [`LANES`]
 /// steps (state-independent, see [`Integrator::advance`]), lane `s` for step `s`.
 #[derive(Debug, Clone)]
 struct Group {
     /// `N × N` row-major: `P J = L U` with the multipliers of the unit lower triangle `L` below the
-    /// diagonal and `U` on and above it.
+    /// diagonal, `U` on it and, once the group is complete, `U' = D⁻¹ U` (rows divided by their
+    /// pivots) above it — what `lu_solve_factored` takes.
     lu: Vec<Lane8>,
     /// `1 / U_kk` (`N`).
     invd: Vec<Lane8>,
@@ -1500,8 +1476,13 @@ fn apply_step<F: MulAdd, const CAP: usize>(
 
     // Solve P J x = P rhs: row order, then L (unit lower) forward and U' backward.
     let perm = grp.pivoted[s].then(|| &grp.perm[s * n..(s + 1) * n]);
-    let (lu, invd) = (LaneView::new(lu, s), LaneView::new(invd, s));
-    lu_solve_factored::<F, CAP>(n, |r, k| lu.get(r * n + k), |k| invd.get(k), perm, &mut rhs);
+    lu_solve_factored::<F, CAP>(
+        n,
+        |r, k| lu[r * n + k].0[s],
+        |k| invd[k].0[s],
+        perm,
+        &mut rhs,
+    );
 
     let (gp, bp) = (c.gp, c.bp);
     let mut finite = true;

@@ -575,7 +575,8 @@ const TRIP_BLOCK_STEPS: usize = 256;
 
 /// Run the trip (plus `tail`) and call `observe(k, t, kinematics, span_state, integrator)` after the
 /// initial state (`k = 0`) and after every step `k = 1 ..= steps`. Settings are used exactly as
-/// given. Returns the number of steps. The loop itself allocates nothing.
+/// given. Returns the number of steps. The step loop allocates nothing (its two block buffers are
+/// allocated once before it).
 pub fn run_trip<F>(
     sys: &RopeSystem,
     profile: &Profile,
@@ -600,12 +601,11 @@ where
     observe(0, 0.0, &k0, st0, &it)?;
     // Blocks of steps: the commanded kinematics of a block first, then the integrator advances
     // through it (`Integrator::advance` overlaps the factorisations with the state chain).
-    let cap = TRIP_BLOCK_STEPS;
-    let mut kins: Vec<(f64, Kinematics)> = Vec::with_capacity(cap);
-    let mut sts: Vec<SpanState> = Vec::with_capacity(cap);
+    let mut kins: Vec<(f64, Kinematics)> = Vec::with_capacity(TRIP_BLOCK_STEPS);
+    let mut sts: Vec<SpanState> = Vec::with_capacity(TRIP_BLOCK_STEPS);
     let mut first = 1;
     while first <= steps {
-        let last = (first + cap - 1).min(steps);
+        let last = (first + TRIP_BLOCK_STEPS - 1).min(steps);
         kins.clear();
         sts.clear();
         for k in first..=last {
