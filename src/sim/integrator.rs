@@ -429,9 +429,9 @@ impl Integrator {
     /// `after(k, self)` after step `k`. No allocation.
     ///
     /// The effective matrix of a step depends only on its span state, not on `q`. The steps go in
-    /// groups of [`LANES`] (eight): while the steps of one group are applied one after another (the
+    /// groups of eight: while the steps of one group are applied one after another (the
     /// state-dependent chain: right-hand side and two triangular solves), the next group's matrices
-    /// are assembled and factorised, one of [`PHASES`] slices after each step — independent work the
+    /// are assembled and factorised, one of eight slices after each step — independent work the
     /// processor overlaps with the chain. With AVX2 + FMA or AVX-512 the eight factorisations of a
     /// group run together, one per vector lane (see the module doc). The arithmetic is exactly that
     /// of one [`Integrator::step`] after another.
