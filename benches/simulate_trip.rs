@@ -10,14 +10,14 @@
 //!   `step_cost_avx512/8` for each kernel the CPU supports. Divide by 1000 for the cost per step.
 //! - `comfort_evaluate`: the ride-quality analysis of one simulated case (500 Hz signal, analysed at
 //!   the search's 256 Hz).
-//! - `evaluate_design`: `optimize::evaluate::evaluate` of the seed problem's baseline with the search
+//! - `evaluate_design`: `assess::evaluate` of the seed problem's baseline with the search
 //!   settings (4 cases simulated in parallel, then comfort and safety checks) — the cost of one design
 //!   evaluation in `hoistopt solve`.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use hoistopt::assess::evaluate;
 use hoistopt::comfort::{self, ComfortSettings, RideSignal};
 use hoistopt::motion::{Jerks, Profile};
-use hoistopt::optimize::evaluate::evaluate;
 use hoistopt::optimize::solve::search_comfort;
 use hoistopt::problem::{ModelSettings, Problem, TravelDirection};
 use hoistopt::sim::{
@@ -140,7 +140,8 @@ fn comfort_evaluate(c: &mut Criterion) {
                 car_accel_vib: &s.car_accel_vib,
                 velocity: &s.velocity,
             };
-            let rep = comfort::evaluate(&signal, &profile, &problem.limits, &settings).unwrap();
+            let rep =
+                comfort::evaluate(&signal, &profile, &problem.limits.comfort(), &settings).unwrap();
             black_box(rep.vibration_pp_max_mps2)
         })
     });

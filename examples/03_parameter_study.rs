@@ -8,8 +8,8 @@
 //! frequency with the car at the bottom landing, the vibration the first jerk phase drives while it lasts
 //! (amplitude j / w1) and the residual it leaves, a |sin(w1 tau/2) / (w1 tau/2)| with tau = a / j.
 
+use hoistopt::assess::evaluate;
 use hoistopt::comfort::ComfortSettings;
-use hoistopt::optimize::evaluate::evaluate;
 use hoistopt::problem::{Case, TravelDirection};
 use hoistopt::sim::{modal_frequencies, RopeSystem};
 use hoistopt::sweep::{apply, PER_ROPE_MASS};

@@ -5,11 +5,13 @@
 //! constraint (the least-violating one is reported), 2 invalid input (problem file, flags), 3 a runtime
 //! failure (an output file could not be written, a simulation diverged).
 
+use crate::assess::evaluate;
 use crate::comfort::ComfortSettings;
 use crate::motion::{Jerks, Profile};
-use crate::optimize::evaluate::evaluate;
 use crate::problem::{Design, ModelSettings, Problem, ProblemError};
-use crate::report::{write_atomic, SCHEMA_VERSION, TOOL_VERSION};
+use crate::report::{
+    create_dir, write_atomic, write_file, ReportError, SCHEMA_VERSION, TOOL_VERSION,
+};
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -145,6 +147,15 @@ impl CliError {
     }
 }
 
+impl From<ReportError> for CliError {
+    fn from(e: ReportError) -> Self {
+        match e {
+            ReportError::Input(m) => CliError::Input(m),
+            ReportError::Runtime(m) => CliError::Runtime(m),
+        }
+    }
+}
+
 impl From<std::io::Error> for CliError {
     fn from(e: std::io::Error) -> Self {
         CliError::Runtime(e.to_string())
@@ -187,7 +198,12 @@ fn run(cli: Cli) -> Result<u8, CliError> {
             set,
             case,
             out,
-        } => crate::report::sweep::run(&file, &set, case.as_deref(), &out),
+        } => Ok(crate::report::sweep::run(
+            &file,
+            &set,
+            case.as_deref(),
+            &out,
+        )?),
     }
 }
 
@@ -254,9 +270,10 @@ pub(crate) fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<D
         .ropes
         .or(base.as_ref().map(|b| b.rope_count))
         .ok_or_else(|| missing("ropes"))?;
-    if rope_count < 2 {
+    if rope_count < crate::rope::standards::MIN_ROPE_COUNT {
         return Err(CliError::Input(format!(
-            "--ropes {rope_count}: at least two ropes are required (EN 81-20 5.5.2.2)"
+            "--ropes {rope_count}: at least {} ropes are required (EN 81-20 5.5.2.2)",
+            crate::rope::standards::MIN_ROPE_COUNT
         )));
     }
     let rope = args
@@ -426,9 +443,10 @@ pub fn model_settings(
 ) -> Result<ModelSettings, CliError> {
     let mut m = problem.model;
     if let Some(n) = modes {
-        if !(1..=32).contains(&n) {
+        if !(1..=crate::problem::MAX_MODES).contains(&(n as i64)) {
             return Err(CliError::Input(format!(
-                "--modes {n}: must be between 1 and 32"
+                "--modes {n}: must be between 1 and {}",
+                crate::problem::MAX_MODES
             )));
         }
         m.modes = n;
@@ -443,16 +461,6 @@ pub fn model_settings(
         m.time_step = dt;
     }
     Ok(m)
-}
-
-pub(crate) fn create_dir(out: &Path) -> Result<(), CliError> {
-    std::fs::create_dir_all(out)
-        .map_err(|e| CliError::Runtime(format!("cannot create {}: {e}", out.display())))
-}
-
-pub(crate) fn write_file(path: &Path, text: &str) -> Result<(), CliError> {
-    write_atomic(path, text.as_bytes())
-        .map_err(|e| CliError::Runtime(format!("cannot write {}: {e}", path.display())))
 }
 
 /// Print `check`'s warnings about valid but doubtful inputs (no damping, an unreachable rated speed)

@@ -1,11 +1,16 @@
 //! hoistopt: design tool for high-speed traction elevator hoisting systems.
 //!
-//! Layers: [`problem`] (file → validated SI [`problem::Problem`]), [`motion`] (jerk-limited profile),
-//! [`rope`] (catalogue, EN 81 safety factors), [`sim`] (Galerkin vibration simulator), [`comfort`]
-//! (ride-quality metrics), [`optimize`] (design search), [`report`] (output files).
+//! Layers, each depending only on the ones before it: [`problem`] (file → validated SI
+//! [`problem::Problem`], [`sweep`] key assignments), the physics ([`consts`], [`motion`] jerk-limited
+//! profile, [`rope`] catalogue and EN 81 safety factors, [`sim`] Galerkin vibration simulator,
+//! [`comfort`] ride-quality metrics), [`assess`] (the evaluation of one design over every load case,
+//! shared by simulate, sweep and solve), [`optimize`] (design search), [`report`] (output files),
+//! [`cli`] (commands, exit codes).
 
+pub mod assess;
 pub mod cli;
 pub mod comfort;
+pub mod consts;
 pub mod motion;
 pub mod optimize;
 pub mod problem;

@@ -2,7 +2,6 @@
 
 use hoistopt::comfort::filters::warped_frequency;
 use hoistopt::comfort::*;
-use hoistopt::problem::{Limits, SafetyRule};
 use std::f64::consts::PI;
 
 /// The acceptance tolerance for weighted sine amplitudes and tabulated weights.
@@ -17,13 +16,11 @@ const WARP_TOL_2048: f64 = 0.01;
 /// Rounding-level agreement of two evaluations of the same rational function.
 const EXACT_TOL: f64 = 1e-9;
 
-fn limits() -> Limits {
-    Limits {
+fn limits() -> ComfortLimits {
+    ComfortLimits {
         vibration_pp: 0.30,
         vibration_a95: 0.20,
         acceleration: 1.5,
-        flight_time: None,
-        safety_factor: SafetyRule::En81,
     }
 }
 

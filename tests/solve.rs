@@ -2,8 +2,8 @@
 //! again from scratch, meets every limit; the optimiser agrees with the grid on a small space; the result
 //! is deterministic; an infeasible problem exits 1 naming the binding constraints.
 
+use hoistopt::assess::evaluate;
 use hoistopt::comfort::ComfortSettings;
-use hoistopt::optimize::evaluate::evaluate;
 use hoistopt::problem::{Design, Problem};
 use hoistopt::rope::standards;
 use std::path::{Path, PathBuf};
@@ -82,8 +82,8 @@ fn assert_meets_every_limit(p: &Problem, d: &Design) {
         );
     }
     let rope = p.rope(&d.rope).unwrap();
-    let s = standards::safety_factor(p, rope, d.rope_count, d.frame_mass);
-    let req = standards::requirement(p, rope, d.rope_count);
+    let s = standards::safety_factor(&p.installation(), rope, d.rope_count, d.frame_mass);
+    let req = standards::requirement(&p.installation(), rope, d.rope_count);
     assert!(s >= req.required, "S {s} < required {}", req.required);
     assert!(req.d_ratio >= standards::MIN_D_RATIO && d.rope_count >= 2);
     if let Some(ft) = lim.flight_time {

@@ -61,9 +61,9 @@ fn static_force_matches_hand_calculation() {
     //        = 9.81*626.8 + 1000 + 618.03 = 7766.938 N; S = 80000 / 7766.938 = 10.30007...
     let p = problem("", "");
     let rope = p.rope("test-13").unwrap().clone();
-    let t = static_rope_force(&p, &rope, 4, 500.0);
+    let t = static_rope_force(&p.installation(), &rope, 4, 500.0);
     assert!(close(t, 7766.938, REL_TOL), "T_static = {t}");
-    let s = safety_factor(&p, &rope, 4, 500.0);
+    let s = safety_factor(&p.installation(), &rope, 4, 500.0);
     assert!(close(s, 80000.0 / 7766.938, REL_TOL), "S = {s}");
 }
 
@@ -73,9 +73,9 @@ fn static_force_is_affine_in_frame_mass_with_slope_g_over_n() {
     let p = problem("", "");
     let rope = p.rope("test-13").unwrap().clone();
     for n in [2u32, 3, 6] {
-        let t0 = static_rope_force(&p, &rope, n, 0.0);
+        let t0 = static_rope_force(&p.installation(), &rope, n, 0.0);
         for frame in [100.0, 733.3, 1500.0] {
-            let t = static_rope_force(&p, &rope, n, frame);
+            let t = static_rope_force(&p.installation(), &rope, n, frame);
             assert!(close(t, t0 + G * frame / n as f64, REL_TOL));
         }
     }
@@ -88,12 +88,12 @@ fn safety_factor_at_max_frame_mass_equals_requirement() {
         let p = problem("", limits);
         let rope = p.rope("test-13").unwrap().clone();
         for n in [2u32, 3, 4, 8] {
-            let req = requirement(&p, &rope, n).required;
-            let m = max_frame_mass(&p, &rope, n);
-            let s = safety_factor(&p, &rope, n, m);
+            let req = requirement(&p.installation(), &rope, n).required;
+            let m = max_frame_mass(&p.installation(), &rope, n);
+            let s = safety_factor(&p.installation(), &rope, n, m);
             assert!(close(s, req, REL_TOL), "n={n}: S={s} required={req}");
-            assert!(safety_factor(&p, &rope, n, m + 1.0) < req);
-            assert!(safety_factor(&p, &rope, n, m - 1.0) > req);
+            assert!(safety_factor(&p.installation(), &rope, n, m + 1.0) < req);
+            assert!(safety_factor(&p.installation(), &rope, n, m - 1.0) > req);
         }
     }
 }
@@ -104,15 +104,15 @@ fn en81_requirement_is_max_of_s_min_and_s_f_and_the_two_rope_rule() {
     // so the EN 81-20 minimum governs: 16 with two ropes, 12 with three or more.
     let p = problem("", "");
     let rope = p.rope("test-13").unwrap().clone();
-    let r2 = requirement(&p, &rope, 2);
-    let r3 = requirement(&p, &rope, 3);
+    let r2 = requirement(&p.installation(), &rope, 2);
+    let r3 = requirement(&p.installation(), &rope, 3);
     assert!(close(r2.d_ratio, 40.0, REL_TOL));
     assert_eq!(r2.n_equiv, 1.0);
     assert!(close(r2.s_f, 8.083425832330814, REL_TOL));
     assert_eq!((r2.s_min, r2.required), (16.0, 16.0));
     assert_eq!((r3.s_min, r3.required), (12.0, 12.0));
     // Fewer than two ropes always fails, whatever the factor.
-    let one = assess(&p, &rope, 1, 0.0, None, None);
+    let one = assess(&p.installation(), &rope, 1, 0.0, None, None);
     assert!(!one.pass);
     assert!(one.failures.iter().any(|f| f.contains("at least 2")));
 }
@@ -121,7 +121,7 @@ fn en81_requirement_is_max_of_s_min_and_s_f_and_the_two_rope_rule() {
 fn fixed_minimum_replaces_the_rule_but_s_min_and_s_f_are_reported() {
     let p = problem("", "safety_factor = 10.0");
     let rope = p.rope("test-13").unwrap().clone();
-    let r = requirement(&p, &rope, 2);
+    let r = requirement(&p.installation(), &rope, 2);
     assert_eq!(r.required, 10.0);
     assert_eq!(r.s_min, 16.0);
     assert!(close(r.s_f, 8.083425832330814, REL_TOL));
@@ -135,10 +135,10 @@ fn n_equiv_adds_pulleys_with_kp() {
         "groove = \"v\"\ngroove_angle = 40.0\nsimple_bends = 1\nreverse_bends = 1\npulley_diameter = 0.4",
         "",
     );
-    assert!(close(n_equiv(&p.drive), 21.3805, REL_TOL));
+    assert!(close(n_equiv(&p.drive.sheave()), 21.3805, REL_TOL));
     // S_f at D_t/d = 40 and N_equiv = 21.3805 exceeds both S_min values, so it governs.
     let rope = p.rope("test-13").unwrap().clone();
-    let r = requirement(&p, &rope, 4);
+    let r = requirement(&p.installation(), &rope, 4);
     assert!(r.s_f > 12.0);
     assert_eq!(r.required, r.s_f);
 }
@@ -186,7 +186,14 @@ fn assess_reports_each_broken_rule() {
     let p = problem("", "");
     let rope = p.rope("test-13").unwrap().clone();
     // Four ropes, 500 kg frame: S = 10.3 < 12 fails; D_t/d = 40 passes; tensions given.
-    let r = assess(&p, &rope, 4, 500.0, Some(10_000.0), Some(-5.0));
+    let r = assess(
+        &p.installation(),
+        &rope,
+        4,
+        500.0,
+        Some(10_000.0),
+        Some(-5.0),
+    );
     assert!(!r.pass);
     assert_eq!(r.failures.len(), 2, "{:?}", r.failures);
     assert!(r.failures.iter().any(|f| f.contains("safety factor")));
@@ -194,14 +201,14 @@ fn assess_reports_each_broken_rule() {
     // dynamic_factor = MBL / max simulated tension = 80000 / 10000.
     assert!(close(r.dynamic_factor.unwrap(), 8.0, REL_TOL));
     // Eight ropes, frame at its bound: passes everything.
-    let m = max_frame_mass(&p, &rope, 8);
-    let ok = assess(&p, &rope, 8, m - 1e-6, None, Some(100.0));
+    let m = max_frame_mass(&p.installation(), &rope, 8);
+    let ok = assess(&p.installation(), &rope, 8, m - 1e-6, None, Some(100.0));
     assert!(ok.pass, "{:?}", ok.failures);
     assert!(close(ok.max_frame_mass_kg, m, REL_TOL));
     // A 0.5 m sheave with the 13 mm rope: D_t/d = 38.5 < 40 fails.
     let mut small = problem("", "");
     small.drive.sheave_diameter = 0.5;
     small.drive.pulley_diameter = 0.5;
-    let r = assess(&small, &rope, 8, 0.0, None, None);
+    let r = assess(&small.installation(), &rope, 8, 0.0, None, None);
     assert!(r.failures.iter().any(|f| f.contains("D_t/d")));
 }

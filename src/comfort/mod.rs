@@ -44,11 +44,10 @@ pub mod wk;
 pub use wk::{wk_magnitude_analog, WkParameters};
 
 use crate::motion::Profile;
-use crate::problem::Limits;
 use filters::{butterworth_lowpass, Cascade};
 use serde::Serialize;
 
-/// Smallest analysis sample rate accepted \[Hz\] (issue 4; twice the 100 Hz band limit of `Wk` plus margin).
+/// Smallest analysis sample rate accepted \[Hz\] (twice the 100 Hz upper band limit of ISO 2631-1 `Wk`, plus margin).
 pub const MIN_SAMPLE_RATE_HZ: f64 = 256.0;
 
 /// Relative spread of time steps below which an input counts as uniformly sampled [-]: float rounding of
@@ -463,12 +462,24 @@ fn check(name: &str, value: f64, limit: f64) -> Check {
     }
 }
 
+/// The ride-quality limits the checks compare against.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ComfortLimits {
+    /// Max peak-to-peak Wk-weighted vertical vibration in the constant-acceleration and cruise
+    /// regions [m/s²].
+    pub vibration_pp: f64,
+    /// A95 of the peak-to-peak vertical vibration in those regions [m/s²].
+    pub vibration_a95: f64,
+    /// Max |car acceleration| [m/s²].
+    pub acceleration: f64,
+}
+
 /// Evaluate one trip of the given motion profile (see the module doc for the processing chain). The
 /// signal's time base must be the profile's (departure at `t = 0`).
 pub fn evaluate(
     signal: &RideSignal,
     profile: &Profile,
-    limits: &Limits,
+    limits: &ComfortLimits,
     settings: &ComfortSettings,
 ) -> Result<ComfortReport, ComfortError> {
     evaluate_phases(signal, &PhaseSpan::of_profile(profile), limits, settings)
@@ -479,7 +490,7 @@ pub fn evaluate(
 pub fn evaluate_phases(
     signal: &RideSignal,
     phases: &[PhaseSpan; PHASES],
-    limits: &Limits,
+    limits: &ComfortLimits,
     settings: &ComfortSettings,
 ) -> Result<ComfortReport, ComfortError> {
     check_settings(settings)?;
@@ -606,12 +617,10 @@ mod tests {
 
     #[test]
     fn bad_settings_and_signals_are_errors_not_panics() {
-        let lim = Limits {
+        let lim = ComfortLimits {
             vibration_pp: 0.3,
             vibration_a95: 0.2,
             acceleration: 1.5,
-            flight_time: None,
-            safety_factor: crate::problem::SafetyRule::En81,
         };
         let ph = [PhaseSpan {
             start: 0.0,

@@ -120,7 +120,7 @@ pub fn wk_magnitude_analog(f_hz: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// The acceptance tolerance for the tabulated weights (ISO 2631-1 prints 3 digits).
+    /// Relative tolerance against the tabulated ISO 2631-1 weights (printed to 3 significant digits) [-].
     const TABLE_REL_TOL: f64 = 0.01;
 
     #[test]

@@ -1,4 +1,4 @@
-//! Jerk-limited rest-to-rest motion profile (seven phases), issue 2 §3.
+//! Jerk-limited rest-to-rest motion profile (seven phases), docs/model.md §2.
 //!
 //! # Equation
 //!
@@ -45,7 +45,7 @@
 //! `s` is measured along the travel from the start landing (0) to the destination (H) whatever the
 //! direction; the simulator applies the direction. Rest-to-rest: `s = v = a = 0` at `t ≤ 0` and
 //! `s = H, v = a = 0` at `t ≥ T`. The same `a_max` bounds acceleration and deceleration
-//! (`drive.acceleration` of the problem file). Source: issue 2 §3, model.md §2, seed paper (26 s trip
+//! (`drive.acceleration` of the problem file). Source: docs/model.md §2, seed paper (26 s trip
 //! for 108 m, 6 m/s, 1 m/s², 0.5 m/s³).
 
 use serde::Serialize;

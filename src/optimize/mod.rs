@@ -66,7 +66,6 @@
 //! collected in index order; the cache is a `BTreeMap`; argmin's Nelder–Mead and clarabel are
 //! deterministic. The same seed and evaluator give a bit-identical [`SearchResult`].
 
-pub mod evaluate;
 pub mod solve;
 
 mod driver;
@@ -232,10 +231,10 @@ pub struct SearchSettings {
     pub seed: u64,
     /// Latin-hypercube sample size of the global stage (default 12) [-].
     pub particles: usize,
-    /// Axes scanned in 1-D through the best sample point (default `[1, 2, 3, 4, 0]`: the jerk axes
-    /// of the `[frame_mass, jerk…]` layout first, then the frame mass — the objective oscillates
-    /// along both, since the frame mass moves the natural frequency against the jerk-phase
-    /// duration); axes that are fixed or beyond the problem's dimension are skipped.
+    /// Axes scanned in 1-D through the best sample point (default `[1, 2, 3, 4]`: the jerk axes of
+    /// the `[frame_mass, jerk…]` layout; `solve` appends the frame-mass axis 0, since the frame mass
+    /// moves the natural frequency against the jerk-phase duration and the objective oscillates
+    /// along it too); axes that are fixed or beyond the problem's dimension are skipped.
     pub scan_axes: Vec<usize>,
     /// Add the `2^n` box corners to the global sample (up to three free axes; default false). On
     /// engineering problems the optimum often sits on a bound (the smoothest admissible profile,

@@ -2,7 +2,7 @@
 //!
 //! Order: feasible candidates first, by objective; objectives within [`RANK_TIE_REL_TOL`] of a
 //! tie group's best count as equal, and inside a group the fewer ropes, then the lighter frame,
-//! win (issue 5: "ties broken towards fewer ropes, then lighter frame"). Infeasible candidates
+//! win (fewer ropes is the cheaper installation; see the README's `solve` section). Infeasible candidates
 //! follow, by summed violation, then objective. Groups are formed greedily along the objective
 //! order (each group starts at its best member), which keeps the order total and deterministic.
 

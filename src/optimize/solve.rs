@@ -21,11 +21,11 @@
 //!
 //! The module never reads the clock or files; the caller times the stages if asked.
 
-use super::evaluate::{evaluate, Evaluation};
 use super::{
     rank_results, search_all, Bounds, Combination, Method, Outcome, SearchResult, SearchSettings,
     StageStatus, RANK_TIE_REL_TOL,
 };
+use crate::assess::{evaluate, Evaluation};
 use crate::comfort::ComfortSettings;
 use crate::motion::{Jerks, Profile};
 use crate::problem::{Design, JerkMode, Objective, Problem, SolverMethod};
@@ -263,20 +263,21 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<f64>) {
         // Otherwise no jerk meets the limit: keep the bounds, the constraint stays a penalty and the
         // least-violating design is reported.
     }
+    let inst = problem.installation();
     let mut combos = Vec::new();
     let mut max_frames = Vec::new();
     for rope_id in &d.ropes {
         let rope = problem.rope(rope_id).expect("validated rope id");
         for n in d.rope_count[0]..=d.rope_count[1] {
-            let max_frame = standards::max_frame_mass(problem, rope, n);
-            let req = standards::requirement(problem, rope, n);
+            let max_frame = standards::max_frame_mass(&inst, rope, n);
+            let req = standards::requirement(&inst, rope, n);
             let reason = if req.d_ratio < MIN_D_RATIO {
                 Some(format!(
                     "D_t/d = {:.1} is below {MIN_D_RATIO} (EN 81-20 5.5.2.3.1)",
                     req.d_ratio
                 ))
             } else if max_frame < d.frame_mass[0] {
-                let s = standards::safety_factor(problem, rope, n, d.frame_mass[0]);
+                let s = standards::safety_factor(&inst, rope, n, d.frame_mass[0]);
                 Some(format!(
                     "safety factor {s:.2} < required {:.2} even at the lightest frame {:.0} kg (largest admissible frame {max_frame:.0} kg)",
                     req.required, d.frame_mass[0]
@@ -663,7 +664,7 @@ fn why_lost(problem: &Problem, c: &Candidate, best: &Evaluation) -> String {
             .collect();
         return format!("infeasible: {}", failed.join("; "));
     }
-    let unit = super::evaluate::objective_unit(problem.objective);
+    let unit = crate::assess::objective_unit(problem.objective);
     let rel = (ev.objective - best.objective) / best.objective.abs().max(1e-300);
     if rel.abs() <= RANK_TIE_REL_TOL {
         format!(

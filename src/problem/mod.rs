@@ -11,7 +11,9 @@
 pub mod raw;
 mod validate;
 
+use crate::comfort::ComfortLimits;
 use crate::motion::Jerks;
+use crate::rope::standards::{Installation, Sheave};
 use crate::rope::{Catalogue, Rope};
 use serde::Serialize;
 use std::fmt;
@@ -19,8 +21,8 @@ use std::fmt;
 pub(crate) use validate::validate_jerks;
 pub use validate::{validate, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S};
 
-/// Standard gravity [m/s²] (the value model.md uses).
-pub const G: f64 = 9.81;
+pub use crate::consts::G;
+pub use crate::rope::standards::{Groove, SafetyRule};
 
 /// One validation failure: the TOML key path and a message stating value, unit and rule.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -81,24 +83,6 @@ pub struct Car {
     pub rated_load: f64,
 }
 
-/// Traction sheave groove (EN 81-50 5.12 table for `N_equiv(t)`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
-pub enum Groove {
-    /// Semi-circular groove without undercut.
-    U,
-    /// Semi-circular groove with undercut of the given angle \[deg\].
-    UUndercut {
-        /// Undercut angle β \[deg\].
-        angle_deg: f64,
-    },
-    /// V groove of the given angle \[deg\].
-    V {
-        /// V angle γ \[deg\].
-        angle_deg: f64,
-    },
-}
-
 /// Drive and sheave data.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Drive {
@@ -116,6 +100,19 @@ pub struct Drive {
     pub reverse_bends: u32,
     /// Mean deflector pulley diameter `D_p` \[m\].
     pub pulley_diameter: f64,
+}
+
+impl Drive {
+    /// The sheave and pulley figures of EN 81-50 5.12.
+    pub fn sheave(&self) -> Sheave {
+        Sheave {
+            sheave_diameter: self.sheave_diameter,
+            groove: self.groove,
+            simple_bends: self.simple_bends,
+            reverse_bends: self.reverse_bends,
+            pulley_diameter: self.pulley_diameter,
+        }
+    }
 }
 
 /// Compensation (balance) rope and tension device.
@@ -216,19 +213,6 @@ impl Case {
     }
 }
 
-/// Required rope safety factor rule.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "rule", rename_all = "lowercase")]
-pub enum SafetyRule {
-    /// EN 81-20 5.5.2.2 minimum and EN 81-50 5.12 `S_f`, whichever is larger.
-    En81,
-    /// A fixed minimum safety factor [-].
-    Minimum {
-        /// Required minimum S [-].
-        value: f64,
-    },
-}
-
 /// Comfort and safety limits.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Limits {
@@ -242,6 +226,17 @@ pub struct Limits {
     pub flight_time: Option<f64>,
     /// Rope safety-factor rule.
     pub safety_factor: SafetyRule,
+}
+
+impl Limits {
+    /// The ride-quality limits of [`crate::comfort`].
+    pub fn comfort(&self) -> ComfortLimits {
+        ComfortLimits {
+            vibration_pp: self.vibration_pp,
+            vibration_a95: self.vibration_a95,
+            acceleration: self.acceleration,
+        }
+    }
 }
 
 /// What `solve` minimises.
@@ -348,6 +343,22 @@ impl Problem {
     /// Suspended car mass (cabin + frame + load) per rope \[kg\], `m` of model.md.
     pub fn per_rope_mass(&self, frame_mass: f64, rope_count: u32, load_fraction: f64) -> f64 {
         (self.car.cabin_mass + frame_mass + load_fraction * self.car.rated_load) / rope_count as f64
+    }
+
+    /// The rope-safety parameters of this installation ([`crate::rope::standards`]).
+    pub fn installation(&self) -> Installation {
+        let d = &self.drive;
+        Installation {
+            cabin_mass: self.car.cabin_mass,
+            rated_load: self.car.rated_load,
+            travel: self.hoistway.travel,
+            top_span: self.hoistway.top_span,
+            pit_loop: self.hoistway.pit_loop,
+            compensation_mass_ratio: self.compensation.mass_ratio,
+            compensation_tension: self.compensation.tension,
+            sheave: d.sheave(),
+            rule: self.limits.safety_factor,
+        }
     }
 
     /// The frame mass that makes the suspended mass per rope equal `m` \[kg\] (inverse of

@@ -3,6 +3,7 @@
 
 use super::raw::*;
 use super::*;
+use crate::rope::standards::MIN_ROPE_COUNT;
 use crate::rope::{builtin, Rope};
 
 /// Highest number of Galerkin modes the simulator supports [-].
@@ -542,10 +543,10 @@ fn validate_design(e: &mut Errs, d: Option<&RawDesign>, cat: &KnownRopes) -> Opt
             );
             return None;
         }
-        if v[0] < 2 {
+        if v[0] < i64::from(MIN_ROPE_COUNT) {
             e.push(
                 "design.rope_count",
-                format!("{v:?}: at least two ropes are required (EN 81-20 5.5.2.2)"),
+                format!("{v:?}: at least {MIN_ROPE_COUNT} ropes are required (EN 81-20 5.5.2.2)"),
             );
             return None;
         }
@@ -625,10 +626,10 @@ fn validate_baseline(e: &mut Errs, b: &RawBaseline, cat: &KnownRopes) -> Option<
     let jerk = e.req("baseline.jerk", &b.jerk, "m/s^3");
     let fm_ok = frame_mass.is_some_and(|x| e.positive("baseline.frame_mass", x, "kg"));
     let n_ok = rope_count.is_some_and(|n| {
-        if n < 2 {
+        if n < i64::from(MIN_ROPE_COUNT) {
             e.push(
                 "baseline.rope_count",
-                format!("{n}: at least two ropes are required (EN 81-20 5.5.2.2)"),
+                format!("{n}: at least {MIN_ROPE_COUNT} ropes are required (EN 81-20 5.5.2.2)"),
             );
             false
         } else {

@@ -58,7 +58,14 @@ pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
             )?;
             let rope = p.rope(&b.rope).expect("validated baseline rope");
             Some(BaselineSummary {
-                safety: standards::assess(p, rope, b.rope_count, b.frame_mass, None, None),
+                safety: standards::assess(
+                    &p.installation(),
+                    rope,
+                    b.rope_count,
+                    b.frame_mass,
+                    None,
+                    None,
+                ),
                 flight_time_s: profile.flight_time(),
                 per_rope_mass_kg: p
                     .cases

@@ -1,8 +1,8 @@
 //! The design report of `solve`: `report.md`, `report.html` (self-contained), `results.json`, SVG plots
 //! and the CSV time series of the recommended design.
 
+use crate::assess::{objective_unit, Evaluation};
 use crate::comfort::ComfortSettings;
-use crate::optimize::evaluate::{objective_unit, Evaluation};
 use crate::optimize::solve::{Solution, SolveStatus};
 use crate::problem::{Objective, Problem};
 use crate::report::html::markdown_to_html;
@@ -234,8 +234,8 @@ fn report_md(
     let _ = writeln!(o, "| constraint | value | limit | margin | pass | governing case |\n|---|---|---|---|---|---|");
     for c in &rec.constraints {
         let sense = match c.sense {
-            crate::optimize::evaluate::Sense::Max => "<=",
-            crate::optimize::evaluate::Sense::Min => ">=",
+            crate::assess::Sense::Max => "<=",
+            crate::assess::Sense::Min => ">=",
         };
         let _ = writeln!(
             o,
@@ -288,8 +288,7 @@ fn report_md(
         for (name, f) in [
             (
                 "max p-p vibration",
-                (|c: &crate::optimize::evaluate::CaseResult| c.comfort.vibration_pp_max_mps2)
-                    as fn(&_) -> f64,
+                (|c: &crate::assess::CaseResult| c.comfort.vibration_pp_max_mps2) as fn(&_) -> f64,
             ),
             ("A95 p-p vibration", |c| c.comfort.vibration_pp_a95_mps2),
             ("peak vibration acceleration (unweighted)", |c| {

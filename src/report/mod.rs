@@ -9,6 +9,29 @@ pub const SCHEMA_VERSION: u32 = 1;
 /// The crate version, echoed in every output.
 pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
 
+/// Why a report could not be produced.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// The request is invalid (a sweep specification, a case label, an invalid swept value).
+    #[error("{0}")]
+    Input(String),
+    /// A runtime failure: a file could not be written, a simulation failed.
+    #[error("{0}")]
+    Runtime(String),
+}
+
+/// Create an output directory (and its parents); the error names the directory.
+pub fn create_dir(out: &Path) -> Result<(), ReportError> {
+    fs::create_dir_all(out)
+        .map_err(|e| ReportError::Runtime(format!("cannot create {}: {e}", out.display())))
+}
+
+/// [`write_atomic`] a text file; the error names the file.
+pub fn write_file(path: &Path, text: &str) -> Result<(), ReportError> {
+    write_atomic(path, text.as_bytes())
+        .map_err(|e| ReportError::Runtime(format!("cannot write {}: {e}", path.display())))
+}
+
 /// Write `bytes` to `path` atomically: a temporary file in the same directory, flushed to disk, then
 /// renamed over the target. A crash leaves either the old file or the new one, never half of one.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
@@ -142,7 +165,7 @@ pub fn series_csv(series: &crate::sim::Series) -> String {
 }
 
 /// The one-line-per-case summary table printed by `simulate` (and echoed in reports).
-pub fn case_table(ev: &crate::optimize::evaluate::Evaluation) -> String {
+pub fn case_table(ev: &crate::assess::Evaluation) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,

@@ -1,11 +1,11 @@
 //! `hoistopt sweep`: run a parameter sweep ([`crate::sweep`]) and write `sweep.csv`, `sweep.md` and the
 //! overlay plots.
 
-use crate::cli::{create_dir, write_file, CliError};
+use crate::assess::{evaluate, CaseResult, Evaluation};
 use crate::comfort::ComfortSettings;
-use crate::optimize::evaluate::{evaluate, CaseResult, Evaluation};
 use crate::problem::Case;
 use crate::report::plot::{line_chart, Chart, Line};
+use crate::report::{create_dir, write_file, ReportError};
 use crate::sim::Response;
 use crate::sweep::{apply, check_key, parse_axis, SweepAxis, PER_ROPE_MASS};
 use rayon::prelude::*;
@@ -27,13 +27,13 @@ pub fn sweep_points(
     text: &str,
     axes: &[SweepAxis],
     case: Option<&str>,
-) -> Result<(Vec<Case>, Vec<SweepPoint>), CliError> {
-    let input = |e: crate::sweep::SweepError| CliError::Input(e.to_string());
+) -> Result<(Vec<Case>, Vec<SweepPoint>), ReportError> {
+    let input = |e: crate::sweep::SweepError| ReportError::Input(e.to_string());
     for a in axes {
         check_key(text, &a.key).map_err(input)?;
     }
     let base = crate::problem::Problem::from_toml_str(text)
-        .map_err(|e| CliError::Input(format!("the problem file is invalid:\n{e}")))?;
+        .map_err(|e| ReportError::Input(format!("the problem file is invalid:\n{e}")))?;
     let cases: Vec<Case> = match case {
         None => base.cases.clone(),
         Some(label) => {
@@ -45,7 +45,7 @@ pub fn sweep_points(
                 .collect();
             if found.is_empty() {
                 let known: Vec<String> = base.cases.iter().map(|c| c.label()).collect();
-                return Err(CliError::Input(format!(
+                return Err(ReportError::Input(format!(
                     "--case {label}: not a case of this problem (cases: {})",
                     known.join(", ")
                 )));
@@ -79,7 +79,7 @@ pub fn sweep_points(
             let mut p = apply(text, &assignments, load_fraction).map_err(input)?;
             p.cases = cases.clone();
             if p.baseline.is_none() {
-                return Err(CliError::Input(
+                return Err(ReportError::Input(
                     "sweep evaluates the [baseline] design: the problem file has none".into(),
                 ));
             }
@@ -93,14 +93,14 @@ pub fn sweep_points(
         .map(|(p, vals)| {
             let design = p.baseline.clone().expect("checked above");
             let (evaluation, responses) = evaluate(p, &design, &p.model, &comfort)
-                .map_err(|e| CliError::Runtime(format!("{vals:?}: simulation failed: {e}")))?;
+                .map_err(|e| ReportError::Runtime(format!("{vals:?}: simulation failed: {e}")))?;
             Ok(SweepPoint {
                 values: vals.clone(),
                 evaluation,
                 responses,
             })
         })
-        .collect::<Result<Vec<_>, CliError>>()?;
+        .collect::<Result<Vec<_>, ReportError>>()?;
     Ok((cases, points))
 }
 
@@ -189,19 +189,24 @@ pub fn key_unit(key: &str) -> &'static str {
 }
 
 /// Run `hoistopt sweep`.
-pub fn run(file: &Path, sets: &[String], case: Option<&str>, out: &Path) -> Result<u8, CliError> {
+pub fn run(
+    file: &Path,
+    sets: &[String],
+    case: Option<&str>,
+    out: &Path,
+) -> Result<u8, ReportError> {
     if sets.len() > 2 {
-        return Err(CliError::Input(format!(
+        return Err(ReportError::Input(format!(
             "--set given {} times: a sweep varies one key or a grid of two",
             sets.len()
         )));
     }
     let axes: Vec<SweepAxis> = sets
         .iter()
-        .map(|s| parse_axis(s).map_err(|e| CliError::Input(e.to_string())))
+        .map(|s| parse_axis(s).map_err(|e| ReportError::Input(e.to_string())))
         .collect::<Result<_, _>>()?;
     let text = std::fs::read_to_string(file)
-        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", file.display())))?;
+        .map_err(|e| ReportError::Input(format!("cannot read {}: {e}", file.display())))?;
     let (cases, points) = sweep_points(&text, &axes, case)?;
     create_dir(out)?;
     write_file(&out.join("sweep.csv"), &sweep_csv(&axes, &points))?;

@@ -26,13 +26,87 @@
 //! reported). Independently of the factor, EN 81-20 requires at least two ropes and `D_t / d >= 40`, and
 //! the ropes must never go slack (minimum simulated tension > 0), which [`assess`] checks.
 //!
-//! Sources: the issue text (EN 81-20:2020 5.5.2.2, EN 81-50:2020 5.12 and its tables for `N_equiv(t)`).
+//! Sources: EN 81-20:2020 5.5.2.2 (rope count, `S_min`), 5.5.2.1 (`D_t/d`), EN 81-50:2020 5.12 and its
+//! tables for `N_equiv(t)`; docs/model.md §1 for the static rope force.
+//!
+//! The module takes its own parameter types ([`Installation`], [`Sheave`], [`SafetyRule`], [`Groove`]);
+//! the validated problem builds them (`Problem::installation`).
 //! The formula is valid for `D_t/d` above its pole `77.09^(1/2.894) ≈ 4.49`; below that [`s_f`] returns
 //! `+∞` (the continuous extension: no factor is enough).
 
-use crate::problem::{Drive, Groove, Problem, SafetyRule, G};
+use crate::consts::G;
 use crate::rope::Rope;
 use serde::Serialize;
+
+/// Traction sheave groove (EN 81-50 5.12 table for `N_equiv(t)`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Groove {
+    /// Semi-circular groove without undercut.
+    U,
+    /// Semi-circular groove with undercut of the given angle \[deg\].
+    UUndercut {
+        /// Undercut angle β \[deg\].
+        angle_deg: f64,
+    },
+    /// V groove of the given angle \[deg\].
+    V {
+        /// V angle γ \[deg\].
+        angle_deg: f64,
+    },
+}
+
+/// Required rope safety factor rule.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "rule", rename_all = "lowercase")]
+pub enum SafetyRule {
+    /// EN 81-20 5.5.2.2 minimum and EN 81-50 5.12 `S_f`, whichever is larger.
+    En81,
+    /// A fixed minimum safety factor [-].
+    Minimum {
+        /// Required minimum S [-].
+        value: f64,
+    },
+}
+
+/// The traction sheave and deflector pulleys the ropes bend over (EN 81-50 5.12).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sheave {
+    /// Traction sheave pitch diameter `D_t` \[m\].
+    pub sheave_diameter: f64,
+    /// Groove type and angle.
+    pub groove: Groove,
+    /// Number of deflector pulleys with simple bends `N_ps` [-].
+    pub simple_bends: u32,
+    /// Number of pulleys with reverse bends `N_pr` [-].
+    pub reverse_bends: u32,
+    /// Mean deflector pulley diameter `D_p` \[m\].
+    pub pulley_diameter: f64,
+}
+
+/// Everything the static rope force and the required factor depend on, besides the rope, the rope count
+/// and the frame mass (1:1 roping, docs/model.md §1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Installation {
+    /// Cabin mass without frame and load \[kg\].
+    pub cabin_mass: f64,
+    /// Rated load \[kg\].
+    pub rated_load: f64,
+    /// Travel `H` \[m\].
+    pub travel: f64,
+    /// `l_top`: rope from the sheave to the car hitch, car at the top landing \[m\].
+    pub top_span: f64,
+    /// `l_pit`: compensation rope below the car, car at the bottom landing \[m\].
+    pub pit_loop: f64,
+    /// Compensation rope mass per metre over hoist-rope mass per metre [-].
+    pub compensation_mass_ratio: f64,
+    /// Total downward pull of the tension device `F` \[N\].
+    pub compensation_tension: f64,
+    /// Sheave and pulleys.
+    pub sheave: Sheave,
+    /// Required safety-factor rule.
+    pub rule: SafetyRule,
+}
 
 /// Smallest admissible ratio of traction-sheave pitch diameter to rope diameter `D_t / d` (EN 81-20
 /// 5.5.2.1) [-].
@@ -106,7 +180,7 @@ pub fn groove_n_equiv(groove: &Groove) -> f64 {
 
 /// Equivalent number of pulleys `N_equiv = N_equiv(t) + K_p (N_ps + 4 N_pr)` with
 /// `K_p = (D_t / D_p)^4` (EN 81-50 5.12) [-].
-pub fn n_equiv(drive: &Drive) -> f64 {
+pub fn n_equiv(drive: &Sheave) -> f64 {
     let k_p = (drive.sheave_diameter / drive.pulley_diameter).powi(4);
     let bends = drive.simple_bends as f64 + 4.0 * drive.reverse_bends as f64;
     groove_n_equiv(&drive.groove) + k_p * bends
@@ -144,19 +218,24 @@ pub fn s_min(rope_count: u32) -> f64 {
 /// Largest static force in one rope, car at the bottom landing with rated load, 1:1 roping \[N\]:
 /// `T_static = g ((cabin + frame + rated_load) / n + rho_c l_pit) + F / n + rho g (l_top + H)`.
 /// `frame_mass` \[kg\]; `rope_count` `n` [-].
-pub fn static_rope_force(problem: &Problem, rope: &Rope, rope_count: u32, frame_mass: f64) -> f64 {
+pub fn static_rope_force(
+    inst: &Installation,
+    rope: &Rope,
+    rope_count: u32,
+    frame_mass: f64,
+) -> f64 {
     let n = rope_count as f64;
     let rho = rope.linear_density;
-    let rho_c = problem.compensation.mass_ratio * rho;
-    let l_pit = problem.hoistway.pit_loop;
-    let l_max = problem.hoistway.top_span + problem.hoistway.travel;
-    let m = problem.per_rope_mass(frame_mass, rope_count, 1.0);
-    G * (m + rho_c * l_pit) + problem.compensation.tension / n + rho * G * l_max
+    let rho_c = inst.compensation_mass_ratio * rho;
+    let l_pit = inst.pit_loop;
+    let l_max = inst.top_span + inst.travel;
+    let m = (inst.cabin_mass + frame_mass + inst.rated_load) / n;
+    G * (m + rho_c * l_pit) + inst.compensation_tension / n + rho * G * l_max
 }
 
 /// Actual safety factor `S = MBL / T_static` [-] (see [`static_rope_force`]); `frame_mass` \[kg\].
-pub fn safety_factor(problem: &Problem, rope: &Rope, rope_count: u32, frame_mass: f64) -> f64 {
-    rope.breaking_load / static_rope_force(problem, rope, rope_count, frame_mass)
+pub fn safety_factor(inst: &Installation, rope: &Rope, rope_count: u32, frame_mass: f64) -> f64 {
+    rope.breaking_load / static_rope_force(inst, rope, rope_count, frame_mass)
 }
 
 /// The required safety factor and the figures it is made of.
@@ -175,12 +254,12 @@ pub struct Requirement {
 }
 
 /// The required safety factor for this rope and count under `limits.safety_factor`.
-pub fn requirement(problem: &Problem, rope: &Rope, rope_count: u32) -> Requirement {
-    let d_ratio = problem.drive.sheave_diameter / rope.diameter;
-    let n_eq = n_equiv(&problem.drive);
+pub fn requirement(inst: &Installation, rope: &Rope, rope_count: u32) -> Requirement {
+    let d_ratio = inst.sheave.sheave_diameter / rope.diameter;
+    let n_eq = n_equiv(&inst.sheave);
     let sf = s_f(d_ratio, n_eq);
     let smin = s_min(rope_count);
-    let required = match problem.limits.safety_factor {
+    let required = match inst.rule {
         SafetyRule::En81 => smin.max(sf),
         SafetyRule::Minimum { value } => value,
     };
@@ -196,10 +275,10 @@ pub fn requirement(problem: &Problem, rope: &Rope, rope_count: u32) -> Requireme
 /// Exact largest frame mass \[kg\] with `S >= required`: from `T_static(frame) = MBL / required`, since
 /// `T_static` grows by `g / n` per kg of frame. May be negative or outside the design bounds (the caller
 /// decides); `-∞` when the requirement is infinite.
-pub fn max_frame_mass(problem: &Problem, rope: &Rope, rope_count: u32) -> f64 {
-    let req = requirement(problem, rope, rope_count).required;
+pub fn max_frame_mass(inst: &Installation, rope: &Rope, rope_count: u32) -> f64 {
+    let req = requirement(inst, rope, rope_count).required;
     let t_allowed = rope.breaking_load / req;
-    let t_at_zero = static_rope_force(problem, rope, rope_count, 0.0);
+    let t_at_zero = static_rope_force(inst, rope, rope_count, 0.0);
     (t_allowed - t_at_zero) * rope_count as f64 / G
 }
 
@@ -234,19 +313,19 @@ pub struct SafetyReport {
 /// simulated tensions are given, [N per rope]) the dynamic margin and the no-slack rule.
 /// `frame_mass` \[kg\].
 pub fn assess(
-    problem: &Problem,
+    inst: &Installation,
     rope: &Rope,
     rope_count: u32,
     frame_mass: f64,
     max_sim_tension: Option<f64>,
     min_sim_tension: Option<f64>,
 ) -> SafetyReport {
-    let req = requirement(problem, rope, rope_count);
-    let factor = safety_factor(problem, rope, rope_count, frame_mass);
+    let req = requirement(inst, rope, rope_count);
+    let factor = safety_factor(inst, rope, rope_count, frame_mass);
     let mut failures = Vec::new();
     let factor_ok = factor >= req.required;
     if !factor_ok {
-        let rule = match problem.limits.safety_factor {
+        let rule = match inst.rule {
             SafetyRule::En81 => "EN 81-20 5.5.2.2 / EN 81-50 5.12",
             SafetyRule::Minimum { .. } => "limits.safety_factor",
         };
@@ -283,7 +362,7 @@ pub fn assess(
         n_equiv: req.n_equiv,
         d_ratio: req.d_ratio,
         dynamic_factor: max_sim_tension.map(|t| rope.breaking_load / t),
-        max_frame_mass_kg: max_frame_mass(problem, rope, rope_count),
+        max_frame_mass_kg: max_frame_mass(inst, rope, rope_count),
         min_tension_n: min_sim_tension,
         pass: failures.is_empty(),
         failures,
@@ -301,7 +380,8 @@ mod tests {
     #[test]
     fn s_f_matches_python_reference_values() {
         // Reference values: Python 3 `10**(2.6834 - log10(695.85e6*N/r**8.567)/log10(77.09*r**-2.894))`.
-        // (40, 1) -> 8.083425832330814 (issue: "about 8.1"); (25, 10) -> 49.543100111494965 ("about 49.5").
+        // (40, 1) -> 8.083425832330814 (EN 81-50 figure: about 8.1);
+        // (25, 10) -> 49.543100111494965 (figure: about 49.5).
         for (r, n, want) in [
             (40.0, 1.0, 8.083425832330814),
             (25.0, 10.0, 49.543100111494965),

@@ -1,12 +1,16 @@
-//! Evaluation of one design over every load case of the problem: simulate each case (in parallel), turn
-//! each trip into ride-quality metrics, check the rope safety rules, and list every constraint with its
+//! The assessment pipeline: evaluation of one design over every load case of the problem. Simulate each
+//! case (in parallel, [`crate::sim`]), turn each trip into ride-quality metrics ([`crate::comfort`]),
+//! check the rope safety rules ([`crate::rope::standards`]), and list every constraint with its
 //! governing (worst) case. `simulate`, `solve` and `sweep` all go through [`evaluate`], so a number in a
 //! report always comes from the same chain.
+//!
+//! Layer: between the physics and the search (`optimize`) and the reports; it builds the
+//! physics modules' own parameter types from the validated [`Problem`].
 
 use crate::comfort::{self, ComfortError, ComfortReport, ComfortSettings, RideSignal};
 use crate::motion::Profile;
 use crate::problem::{Case, Design, ModelSettings, Objective, Problem, TravelDirection};
-use crate::rope::standards::{self, SafetyReport, MIN_D_RATIO};
+use crate::rope::standards::{self, SafetyReport, MIN_D_RATIO, MIN_ROPE_COUNT};
 use crate::sim::{self, Response, SimError};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -192,7 +196,7 @@ pub fn evaluate_case(
     let comfort = comfort::evaluate(
         &signal,
         &response.profile,
-        &problem.limits,
+        &problem.limits.comfort(),
         comfort_settings,
     )
     .map_err(|source| EvalError::Comfort {
@@ -262,7 +266,7 @@ pub fn evaluate(
     let (neg_min, min_case) = worst(&cases, |c| -c.min_tension_n.min(c.min_car_tension_n));
     let min_tension = -neg_min;
     let safety = standards::assess(
-        problem,
+        &problem.installation(),
         rope,
         design.rope_count,
         design.frame_mass,
@@ -284,7 +288,7 @@ pub fn evaluate(
             "rope_count",
             None,
             design.rope_count as f64,
-            2.0,
+            f64::from(MIN_ROPE_COUNT),
             "-",
             Sense::Min,
         ),

@@ -1,0 +1,71 @@
+//! Regression: `src/` cites standards clauses, docs/model.md sections or the paper, never the
+//! development process ("issue 2 §3", "the issue text", "the spec asks").
+
+use std::path::{Path, PathBuf};
+
+/// Every `.rs` file under `dir`, sorted (deterministic failure messages).
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// Files whose citations are owned by another change in flight: src/sim is being rewritten by the
+/// coupled-simulator work, which replaces its own module docs. Remove entries as they are fixed.
+const PENDING: &[&str] = &["src/sim/mod.rs"];
+
+/// `issue`/`issues` as a word, or `the spec`/`the specification` (not `the spectral ...`).
+fn cites_process(line: &str) -> bool {
+    let l = line.to_lowercase();
+    let words: Vec<&str> = l
+        .split(|c: char| !c.is_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .collect();
+    words.iter().any(|w| *w == "issue" || *w == "issues")
+        || words
+            .windows(2)
+            .any(|w| w[0] == "the" && (w[1] == "spec" || w[1] == "specification"))
+}
+
+#[test]
+fn the_matcher_catches_the_known_phrasings() {
+    assert!(cites_process("//! seven phases, issue 2 §3."));
+    assert!(cites_process("/// This is the series value the spec asks for."));
+    assert!(cites_process("// Sources: the issue text"));
+    assert!(!cites_process("//! From the spectral radius at infinite frequency"));
+}
+
+#[test]
+fn src_cites_no_development_process() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    rust_files(&root.join("src"), &mut files);
+    assert!(files.len() > 20, "found only {} source files", files.len());
+    let mut hits = Vec::new();
+    for f in &files {
+        let rel = f
+            .strip_prefix(root)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        if PENDING.contains(&rel.as_str()) {
+            continue;
+        }
+        let text = std::fs::read_to_string(f).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            if cites_process(line) {
+                hits.push(format!("{rel}:{}: {}", i + 1, line.trim()));
+            }
+        }
+    }
+    assert!(hits.is_empty(), "process citations:\n{}", hits.join("\n"));
+}
