@@ -39,9 +39,13 @@ fn cites_process(line: &str) -> bool {
 #[test]
 fn the_matcher_catches_the_known_phrasings() {
     assert!(cites_process("//! seven phases, issue 2 §3."));
-    assert!(cites_process("/// This is the series value the spec asks for."));
+    assert!(cites_process(
+        "/// This is the series value the spec asks for."
+    ));
     assert!(cites_process("// Sources: the issue text"));
-    assert!(!cites_process("//! From the spectral radius at infinite frequency"));
+    assert!(!cites_process(
+        "//! From the spectral radius at infinite frequency"
+    ));
 }
 
 #[test]
