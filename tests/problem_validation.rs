@@ -134,7 +134,7 @@ fn single_rope() {
     assert_one(
         &edit("rope_count = 6", "rope_count = 1"),
         "baseline.rope_count",
-        &["1", "at least two ropes"],
+        &["1", "at least 2 ropes"],
     );
 }
 
