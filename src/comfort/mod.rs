@@ -2,7 +2,7 @@
 //! acceleration (ISO 18738-1 style), plus pass/fail checks against `[limits]`.
 //!
 //! **Input** ([`RideSignal`]): time `t` \[s\] on the motion profile's time base (departure at the start of
-//! phase 0), the car acceleration `a_car` [m/s²] (z up, gravity removed, model.md §5), the vibration
+//! phase 0), the car acceleration `a_car` [m/s²] (z up, gravity removed, docs/model.md §5), the vibration
 //! acceleration `a_vib = a_car − a_cmd` [m/s²] and the commanded velocity [m/s] (z up).
 //!
 //! **Processing chain** (every number is a field of [`ComfortSettings`], echoed in the report):

@@ -2,7 +2,7 @@
 //!
 //! # Equation
 //!
-//! The drive commands the travel `s(t)`, `0 ≤ s ≤ H` (model.md §2), as a piecewise-cubic polynomial
+//! The drive commands the travel `s(t)`, `0 ≤ s ≤ H` (docs/model.md §2), as a piecewise-cubic polynomial
 //! whose third derivative, the jerk, is piecewise constant over seven phases:
 //!
 //! | phase | jerk  | what happens                              |
@@ -45,7 +45,7 @@
 //! `s` is measured along the travel from the start landing (0) to the destination (H) whatever the
 //! direction; the simulator applies the direction. Rest-to-rest: `s = v = a = 0` at `t ≤ 0` and
 //! `s = H, v = a = 0` at `t ≥ T`. The same `a_max` bounds acceleration and deceleration
-//! (`drive.acceleration` of the problem file). Source: issue 2 §3, model.md §2, seed paper (26 s trip
+//! (`drive.acceleration` of the problem file). Source: docs/model.md §2, seed paper (26 s trip
 //! for 108 m, 6 m/s, 1 m/s², 0.5 m/s³).
 
 use serde::Serialize;

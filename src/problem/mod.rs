@@ -19,7 +19,7 @@ use std::fmt;
 pub(crate) use validate::validate_jerks;
 pub use validate::{validate, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S};
 
-/// Standard gravity [m/s²] (the value model.md uses).
+/// Standard gravity [m/s²] (the value docs/model.md uses).
 pub const G: f64 = 9.81;
 
 /// One validation failure: the TOML key path and a message stating value, unit and rule.
@@ -345,7 +345,7 @@ impl Problem {
         self.catalogue.get(id)
     }
 
-    /// Suspended car mass (cabin + frame + load) per rope \[kg\], `m` of model.md.
+    /// Suspended car mass (cabin + frame + load) per rope \[kg\], `m` of docs/model.md §1.
     pub fn per_rope_mass(&self, frame_mass: f64, rope_count: u32, load_fraction: f64) -> f64 {
         (self.car.cabin_mass + frame_mass + load_fraction * self.car.rated_load) / rope_count as f64
     }

@@ -11,7 +11,7 @@
 //! ```
 //!
 //! with `rho_c = mass_ratio * rho` the compensation mass per metre per hoist rope and `F` the total pull of
-//! the tension device (model.md §1). `T_static` is affine in the frame mass, so the largest admissible
+//! the tension device (docs/model.md §1). `T_static` is affine in the frame mass, so the largest admissible
 //! frame mass for a (rope, count) pair follows exactly from `T_static <= MBL / S_required`
 //! ([`max_frame_mass`]).
 //!
