@@ -2,7 +2,7 @@
 //!
 //! # Equation
 //!
-//! The drive commands the travel `s(t)`, `0 ≤ s ≤ H` (model.md §2), as a piecewise-cubic polynomial
+//! The drive commands the travel `s(t)`, `0 ≤ s ≤ H` (docs/model.md §2), as a piecewise-cubic polynomial
 //! whose third derivative, the jerk, is piecewise constant over seven phases:
 //!
 //! | phase | jerk  | what happens                              |

@@ -340,7 +340,7 @@ impl Problem {
         self.catalogue.get(id)
     }
 
-    /// Suspended car mass (cabin + frame + load) per rope \[kg\], `m` of model.md.
+    /// Suspended car mass (cabin + frame + load) per rope \[kg\], `m` of docs/model.md §1.
     pub fn per_rope_mass(&self, frame_mass: f64, rope_count: u32, load_fraction: f64) -> f64 {
         (self.car.cabin_mass + frame_mass + load_fraction * self.car.rated_load) / rope_count as f64
     }
