@@ -153,6 +153,14 @@ fn set_key(doc: &mut Value, key: &str, value: f64) -> Result<(), String> {
         Some(_) => return Err("is not a numeric key".into()),
     };
     table.insert((*last).into(), v);
+    // `counterweight.balance` and `counterweight.mass` exclude each other: setting one replaces the other.
+    if parents == ["counterweight"] {
+        match *last {
+            "balance" => table.remove("mass"),
+            "mass" => table.remove("balance"),
+            _ => None,
+        };
+    }
     Ok(())
 }
 
@@ -244,7 +252,7 @@ pub fn check_key(text: &str, key: &str) -> Result<(), SweepError> {
         return set_key(&mut d, key, 1.0).map_err(|m| unknown(key, m));
     }
     // The key must exist in the file or be a documented optional numeric key.
-    const OPTIONAL_NUMERIC: [&str; 14] = [
+    const OPTIONAL_NUMERIC: [&str; 17] = [
         "hoistway.pit_loop",
         "drive.simple_bends",
         "drive.reverse_bends",
@@ -252,6 +260,9 @@ pub fn check_key(text: &str, key: &str) -> Result<(), SweepError> {
         "drive.groove_angle",
         "compensation.mass_ratio",
         "compensation.tension",
+        "counterweight.balance",
+        "counterweight.mass",
+        "counterweight.top_span",
         "damping.rope_loss_time",
         "damping.car",
         "limits.flight_time",
@@ -340,5 +351,21 @@ mod tests {
             parse_axis("drive.speed=1,2.5").unwrap().values,
             vec![1.0, 2.5]
         );
+    }
+
+    #[test]
+    fn counterweight_balance_replaces_a_fixed_mass() {
+        // balance and mass exclude each other; setting one drops the other, so the sweep stays valid.
+        let mut doc: Value = toml::from_str(SEED).unwrap();
+        let cw: Value = toml::from_str("mass = 2300.0\ntop_span = 4.0").unwrap();
+        doc.as_table_mut()
+            .unwrap()
+            .insert("counterweight".into(), cw);
+        let text = toml::to_string(&doc).unwrap();
+        assert!(check_key(&text, "counterweight.balance").is_ok());
+        let p = apply(&text, &[("counterweight.balance".into(), 0.4)], 1.0).unwrap();
+        assert_eq!(p.counterweight.unwrap().balance(), Some(0.4));
+        let p = apply(&text, &[("counterweight.mass".into(), 2100.0)], 1.0).unwrap();
+        assert_eq!(p.counterweight.unwrap().mass_kg(&p.car, 0.0), 2100.0);
     }
 }

@@ -266,3 +266,65 @@ fn a_broken_rope_entry_is_reported_once_not_again_as_unknown_where_it_is_used() 
     assert_eq!(errs.len(), 1, "{errs:?}");
     assert_eq!(errs[0].0, "rope.mine.linear_density");
 }
+
+/// `VALID` with a `[counterweight]` table of the given body appended.
+fn with_counterweight(body: &str) -> String {
+    format!("{VALID}\n[counterweight]\n{body}\n")
+}
+
+#[test]
+fn counterweight_balance_gives_cabin_frame_and_q_load() {
+    // M_cwt = cabin + frame + q Q = 800 + 540 + 0.45 * 1000 = 1790 kg (the definition, exact).
+    let p = Problem::from_toml_str(&with_counterweight("balance = 0.45\ntop_span = 4.0")).unwrap();
+    let cw = p.counterweight.clone().expect("counterweight parsed");
+    assert_eq!(cw.top_span, 4.0);
+    assert_eq!(cw.balance(), Some(0.45));
+    assert!((cw.mass_kg(&p.car, 540.0) - 1790.0).abs() < 1e-9);
+    // A design balance ratio overrides the file's: 800 + 300 + 0.5 * 1000 = 1600 kg.
+    assert!((cw.mass_for_balance(&p.car, 300.0, 0.5) - 1600.0).abs() < 1e-9);
+    // A fixed mass does not follow the frame.
+    let p = Problem::from_toml_str(&with_counterweight("mass = 2300.0\ntop_span = 4.0")).unwrap();
+    let cw = p.counterweight.unwrap();
+    assert_eq!(cw.mass_kg(&p.car, 300.0), 2300.0);
+    assert_eq!(cw.mass_kg(&p.car, 900.0), 2300.0);
+    assert_eq!(cw.balance(), None);
+    // Without the table there is no counterweight.
+    assert!(Problem::from_toml_str(VALID)
+        .unwrap()
+        .counterweight
+        .is_none());
+}
+
+#[test]
+fn counterweight_mistakes() {
+    assert_one(
+        &with_counterweight("balance = 0.45\nmass = 2300.0\ntop_span = 4.0"),
+        "counterweight.mass",
+        &["2300 kg", "not both"],
+    );
+    assert_one(
+        &with_counterweight("top_span = 4.0"),
+        "counterweight.balance",
+        &["missing", "counterweight.mass"],
+    );
+    assert_one(
+        &with_counterweight("balance = 1.2\ntop_span = 4.0"),
+        "counterweight.balance",
+        &["1.2", "[0, 1]"],
+    );
+    assert_one(
+        &with_counterweight("mass = -10.0\ntop_span = 4.0"),
+        "counterweight.mass",
+        &["-10 kg", "positive"],
+    );
+    assert_one(
+        &with_counterweight("balance = 0.45"),
+        "counterweight.top_span",
+        &["missing", "[m]"],
+    );
+    assert_one(
+        &with_counterweight("balance = 0.45\ntop_span = 0.0"),
+        "counterweight.top_span",
+        &["0 m", "positive"],
+    );
+}

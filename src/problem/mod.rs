@@ -127,6 +127,58 @@ pub struct Compensation {
     pub tension: f64,
 }
 
+/// How the counterweight mass is set.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum CounterweightMass {
+    /// `M_cwt = cabin + frame + q * rated_load` with the balance ratio `q` [-].
+    Balance {
+        /// Balance ratio `q` [-], in `[0, 1]`.
+        q: f64,
+    },
+    /// A fixed counterweight mass.
+    Fixed {
+        /// Counterweight mass \[kg\].
+        mass_kg: f64,
+    },
+}
+
+/// The counterweight on the other side of the traction sheave (1:1 roping, model.md section 8.1).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Counterweight {
+    /// Balance ratio or fixed mass.
+    pub mass: CounterweightMass,
+    /// `l_wtop`: unstretched span from the sheave departure point to the counterweight hitch with the
+    /// counterweight at its top (car at the bottom landing) \[m\].
+    pub top_span: f64,
+}
+
+impl Counterweight {
+    /// Counterweight mass `M_cwt` \[kg\] for a car-frame mass \[kg\]: `cabin + frame + q * rated_load`
+    /// with the file's balance ratio, or the fixed mass.
+    pub fn mass_kg(&self, car: &Car, frame_mass: f64) -> f64 {
+        match self.mass {
+            CounterweightMass::Balance { q } => self.mass_for_balance(car, frame_mass, q),
+            CounterweightMass::Fixed { mass_kg } => mass_kg,
+        }
+    }
+
+    /// Counterweight mass \[kg\] for a frame mass \[kg\] and a design balance ratio `q` [-]
+    /// (`cabin + frame + q * rated_load`), whatever the file sets: what `solve` uses when `q` is a
+    /// design variable.
+    pub fn mass_for_balance(&self, car: &Car, frame_mass: f64, q: f64) -> f64 {
+        car.cabin_mass + frame_mass + q * car.rated_load
+    }
+
+    /// The balance ratio of the file, when the mass is given by one [-].
+    pub fn balance(&self) -> Option<f64> {
+        match self.mass {
+            CounterweightMass::Balance { q } => Some(q),
+            CounterweightMass::Fixed { .. } => None,
+        }
+    }
+}
+
 /// Damping of the rope and the car.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Damping {
@@ -311,6 +363,8 @@ pub struct Problem {
     pub drive: Drive,
     /// Compensation rope and tension device.
     pub compensation: Compensation,
+    /// Counterweight, when the file has a `[counterweight]` table.
+    pub counterweight: Option<Counterweight>,
     /// Damping.
     pub damping: Damping,
     /// Rope catalogue: built-ins plus the file's `[\[rope\]]` entries.

@@ -12,6 +12,7 @@ pub struct RawProblem {
     pub car: Option<RawCar>,
     pub drive: Option<RawDrive>,
     pub compensation: Option<RawCompensation>,
+    pub counterweight: Option<RawCounterweight>,
     pub damping: Option<RawDamping>,
     #[serde(default)]
     pub rope: Vec<RawRope>,
@@ -76,6 +77,20 @@ pub struct RawCompensation {
     pub mass_ratio: Option<f64>,
     /// \[N\]
     pub tension: Option<f64>,
+}
+
+/// `\[counterweight\]`: the counterweight hanging on the other side of the traction sheave (1:1 roping).
+/// Exactly one of `balance` and `mass` is given.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCounterweight {
+    /// Balance ratio `q` [-], in `[0, 1]`: counterweight mass = cabin + frame + `q` * rated load.
+    pub balance: Option<f64>,
+    /// Fixed counterweight mass \[kg\], > 0 (instead of `balance`).
+    pub mass: Option<f64>,
+    /// `l_wtop` \[m\], > 0: unstretched span from the sheave departure point to the counterweight hitch with
+    /// the counterweight at its top (car at the bottom landing).
+    pub top_span: Option<f64>,
 }
 
 /// `\[damping\]`.

@@ -182,6 +182,10 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     let tension = comp.tension.unwrap_or(0.0);
     e.non_negative("compensation.mass_ratio", mass_ratio, "");
     e.non_negative("compensation.tension", tension, "N");
+    let counterweight = raw
+        .counterweight
+        .as_ref()
+        .and_then(|c| validate_counterweight(&mut e, c));
     let damp = raw.damping.clone().unwrap_or_default();
     let rope_loss_time = damp.rope_loss_time.unwrap_or(0.0);
     let car_damping = damp.car.unwrap_or(0.0);
@@ -337,6 +341,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             mass_ratio,
             tension,
         },
+        counterweight,
         damping: Damping {
             rope_loss_time,
             car: car_damping,
@@ -363,6 +368,59 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             method,
             grid_points: grid_points as usize,
         },
+    })
+}
+
+/// Largest accepted balance ratio `q` [-]: a counterweight heavier than the fully loaded car inverts
+/// the machine's duty and is outside every source's range (0.4 to 0.5 is usual).
+pub const MAX_BALANCE: f64 = 1.0;
+
+fn validate_counterweight(e: &mut Errs, c: &RawCounterweight) -> Option<Counterweight> {
+    let top_span = e.req("counterweight.top_span", &c.top_span, "m");
+    let span_ok = top_span.is_some_and(|x| e.positive("counterweight.top_span", x, "m"));
+    let mass = match (c.balance, c.mass) {
+        (Some(q), Some(m)) => {
+            e.push(
+                "counterweight.mass",
+                format!(
+                    "{} kg: give either counterweight.balance ({}) or counterweight.mass, not both",
+                    fmt_num(m),
+                    fmt_num(q)
+                ),
+            );
+            None
+        }
+        (None, None) => {
+            e.push(
+                "counterweight.balance",
+                "missing: give counterweight.balance (q [-], counterweight = cabin + frame + q * rated_load) or counterweight.mass [kg]",
+            );
+            None
+        }
+        (Some(q), None) => {
+            if !e.finite("counterweight.balance", q, "") {
+                None
+            } else if !(0.0..=MAX_BALANCE).contains(&q) {
+                e.push(
+                    "counterweight.balance",
+                    format!(
+                        "{}: the balance ratio q must lie in [0, {MAX_BALANCE}] (counterweight = cabin + frame + q * rated_load)",
+                        fmt_num(q)
+                    ),
+                );
+                None
+            } else {
+                Some(CounterweightMass::Balance { q })
+            }
+        }
+        (None, Some(m)) => e
+            .positive("counterweight.mass", m, "kg")
+            .then_some(CounterweightMass::Fixed { mass_kg: m }),
+    };
+    let mass = mass?;
+    span_ok.then(|| Counterweight {
+        mass,
+        top_span: top_span.unwrap_or_default(),
     })
 }
 

@@ -564,6 +564,15 @@ fn inputs_md(p: &Problem) -> String {
         "| compensation | mass ratio {}, tension device {} N |",
         p.compensation.mass_ratio, p.compensation.tension
     );
+    if let Some(cw) = &p.counterweight {
+        let mass = match cw.mass {
+            crate::problem::CounterweightMass::Balance { q } => {
+                format!("cabin + frame + {q} x rated load")
+            }
+            crate::problem::CounterweightMass::Fixed { mass_kg } => format!("{mass_kg} kg"),
+        };
+        let _ = writeln!(o, "| counterweight | {mass}; top span {} m |", cw.top_span);
+    }
     let _ = writeln!(
         o,
         "| damping | rope loss time {} s, car damper {} N s/m |",
