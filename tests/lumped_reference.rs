@@ -1,6 +1,7 @@
-//! Independent lumped-mass check of the Galerkin vibration simulator (issue 3: "peak vibration
-//! acceleration and the dynamic-displacement history must agree within 2 %" with an independent
-//! lumped-mass simulation of the same physics, spans 3–500 m, speeds up to 10 m/s).
+//! Independent lumped-mass check of the Galerkin vibration simulator: peak vibration acceleration and
+//! the dynamic-displacement history against an independent lumped-mass simulation of the same physics,
+//! spans 3–500 m, speeds up to 10 m/s (docs/model.md §6.6), and a two-chain extension with the
+//! counterweight side and the drive (docs/model.md §8, second part of this file).
 //!
 //! Nothing here uses `hoistopt::sim` internals: only [`Profile`] (the commanded motion), the
 //! [`RopeSystem`] parameter record and [`simulate_system`] / [`effective_settings`] (the system under
@@ -82,9 +83,15 @@ use hoistopt::problem::{ModelSettings, TravelDirection, G};
 use hoistopt::sim::{effective_settings, simulate_system, RopeSystem, DEFAULT_RHO_INF};
 use std::f64::consts::PI;
 
-/// Agreement required by issue 3 between the simulator and an independent lumped-mass model [-]:
-/// relative difference of the peak |a_vib|, and max |Δ d_dyn| over the trip relative to the peak |d_dyn|.
+/// Agreement the simulator must reach with the lumped-mass model, at most [-]: relative difference of
+/// the peak |a_vib|, and max |Δ d_dyn| over the trip relative to the peak |d_dyn|. Each case below holds
+/// a tighter tolerance, about 3x what it shows.
 const AGREEMENT_REL: f64 = 0.02;
+
+/// Smallest per-case tolerance [-]: the simulator's own discretisation changes no peak by more than
+/// 0.01 % between `N = 8` and `N = 16..24` (`src/sim` module doc), so agreement figures below that are
+/// not a property to hold at 3x.
+const AGREEMENT_FLOOR: f64 = 1e-4;
 
 /// Commanded span kinematics in the x-down frame (model.md §2): span `l` \[m\], `v = dl/dt` [m/s],
 /// `a = dv/dt` [m/s²].
@@ -408,6 +415,18 @@ struct Case {
     sys: RopeSystem,
     profile: Profile,
     dir: TravelDirection,
+    /// Observed peak and history errors [-] (simulator at its default settings through the step rule
+    /// against the lumped chain at [`lumped_dl`]); the tolerances are 3x these, at least
+    /// [`AGREEMENT_FLOOR`].
+    seen: (f64, f64),
+}
+
+impl Case {
+    /// Tolerances `(peak, history)` of this case [-].
+    fn tol(&self) -> (f64, f64) {
+        let t = |x: f64| (3.0 * x).clamp(AGREEMENT_FLOOR, AGREEMENT_REL);
+        (t(self.seen.0), t(self.seen.1))
+    }
 }
 
 /// Seed-like per-rope system (brief: 108 m, l_top 5 m, 390 kg, 0.58 kg/m, 6 MN, F = 333 N,
@@ -481,33 +500,41 @@ fn run_case(case: &Case, dl: f64, refine: usize) -> (Comparison, ModelSettings) 
     (compare(&avib, &ddyn, &lum), eff)
 }
 
-/// Assert issue 3's 2 % agreement on every case (figures in the panic message).
+/// Assert each case's agreement (figures in the panic message).
 fn assert_agree(cases: &[Case]) {
     let mut report = String::new();
     let mut ok = true;
     for case in cases {
         let (c, eff) = run_case(case, lumped_dl(&case.sys), 1);
+        let (tp, th) = case.tol();
         report += &format!(
-            "{}: h = {:.3e} s, peak |a_vib| sim {:.5} lumped {:.5} ({:.3} %), d_dyn history {:.3} %\n",
+            "{}: h = {:.3e} s, peak |a_vib| sim {:.5} lumped {:.5} ({:.2e}, tol {tp:.1e}), d_dyn history {:.2e} (tol {th:.1e})\n",
             case.name,
             eff.time_step,
             c.peak_sim,
             c.peak_lumped,
-            100.0 * c.peak_err,
-            100.0 * c.hist_err
+            c.peak_err,
+            c.hist_err
         );
-        ok &= c.peak_err < AGREEMENT_REL && c.hist_err < AGREEMENT_REL;
+        ok &= c.peak_err < tp && c.hist_err < th;
     }
     println!("{report}");
-    assert!(ok, "disagreement beyond 2 %:\n{report}");
+    assert!(ok, "disagreement beyond tolerance:\n{report}");
 }
 
-fn case(name: &'static str, sys: RopeSystem, profile: Profile, dir: TravelDirection) -> Case {
+fn case(
+    name: &'static str,
+    sys: RopeSystem,
+    profile: Profile,
+    dir: TravelDirection,
+    seen: (f64, f64),
+) -> Case {
     Case {
         name,
         sys,
         profile,
         dir,
+        seen,
     }
 }
 
@@ -620,30 +647,35 @@ fn seed_cases() -> Vec<Case> {
             seed_sys(0.003, 0.0, 5.0),
             seed_profile(),
             Up,
+            (4.78e-05, 2.29e-04),
         ),
         case(
             "seed down, eta 3 ms",
             seed_sys(0.003, 0.0, 5.0),
             seed_profile(),
             Down,
+            (3.37e-05, 1.93e-04),
         ),
         case(
             "seed up, undamped",
             seed_sys(0.0, 0.0, 5.0),
             seed_profile(),
             Up,
+            (1.46e-03, 2.02e-03),
         ),
         case(
             "seed down, undamped",
             seed_sys(0.0, 0.0, 5.0),
             seed_profile(),
             Down,
+            (1.04e-04, 7.04e-05),
         ),
         case(
             "seed up, car damper 2000 N s/m only",
             seed_sys(0.0, 2000.0, 5.0),
             seed_profile(),
             Up,
+            (3.52e-06, 6.55e-06),
         ),
     ]
 }
@@ -656,24 +688,28 @@ fn short_span_cases() -> Vec<Case> {
             seed_sys(0.003, 0.0, 3.0),
             seed_profile(),
             Up,
+            (2.36e-06, 1.80e-04),
         ),
         case(
             "3 m span down, eta 3 ms",
             seed_sys(0.003, 0.0, 3.0),
             seed_profile(),
             Down,
+            (1.79e-05, 1.96e-04),
         ),
         case(
             "3 m span up, undamped",
             seed_sys(0.0, 0.0, 3.0),
             seed_profile(),
             Up,
+            (2.39e-03, 4.99e-03),
         ),
         case(
             "3 m span down, undamped",
             seed_sys(0.0, 0.0, 3.0),
             seed_profile(),
             Down,
+            (1.48e-05, 1.44e-04),
         ),
     ]
 }
@@ -681,14 +717,27 @@ fn short_span_cases() -> Vec<Case> {
 fn tall_cases() -> Vec<Case> {
     use TravelDirection::{Down, Up};
     vec![
-        case("500 m up, eta 3 ms", tall_sys(0.003), tall_profile(), Up),
+        case(
+            "500 m up, eta 3 ms",
+            tall_sys(0.003),
+            tall_profile(),
+            Up,
+            (2.13e-06, 9.92e-05),
+        ),
         case(
             "500 m down, eta 3 ms",
             tall_sys(0.003),
             tall_profile(),
             Down,
+            (4.09e-06, 4.99e-05),
         ),
-        case("500 m down, undamped", tall_sys(0.0), tall_profile(), Down),
+        case(
+            "500 m down, undamped",
+            tall_sys(0.0),
+            tall_profile(),
+            Down,
+            (2.24e-04, 7.75e-05),
+        ),
     ]
 }
 
@@ -699,24 +748,25 @@ fn tall_up_undamped() -> Case {
         tall_sys(0.0),
         tall_profile(),
         TravelDirection::Up,
+        (1.82e-03, 7.00e-04),
     )
 }
 
-/// Issue 3: peak |a_vib| and the d_dyn history within 2 % of the lumped model (seed-like system:
+/// Peak |a_vib| and the d_dyn history against the lumped model (seed-like system:
 /// 108 m, 6 m/s, l_top 5 m), with rope damping, without any damping, and with a car damper only.
 #[test]
 fn simulator_agrees_with_lumped_model_on_seed_cases() {
     assert_agree(&seed_cases());
 }
 
-/// Issue 3: the same on the shortest span of the range (3 m top span), up and down, with and without
+/// The same on the shortest span of the range (3 m top span), up and down, with and without
 /// rope damping.
 #[test]
 fn simulator_agrees_with_lumped_model_on_short_span() {
     assert_agree(&short_span_cases());
 }
 
-/// Issue 3: the same on 500 m travel at 10 m/s (damped up and down, undamped down; the undamped up
+/// The same on 500 m travel at 10 m/s (damped up and down, undamped down; the undamped up
 /// trip is [`simulator_agrees_with_lumped_model_on_500m_undamped_up`]).
 #[test]
 fn simulator_agrees_with_lumped_model_on_500m() {
@@ -734,12 +784,10 @@ fn simulator_agrees_with_lumped_model_on_500m() {
 #[test]
 fn simulator_agrees_with_lumped_model_on_500m_undamped_up() {
     let case = tall_up_undamped();
-    // Measured: step 1.295e-4 s, peak 4.7391 (sim) vs 4.7305 (lumped), history error 0.07 %.
+    // Observed: step 1.295e-4 s, peak 4.7391 (sim) vs 4.7305 (lumped), history error 0.07 %.
     let (c, _) = run_case(&case, 1.0, 2);
-    assert!(
-        c.peak_err < AGREEMENT_REL && c.hist_err < AGREEMENT_REL,
-        "{c:?}"
-    );
+    let (tp, th) = case.tol();
+    assert!(c.peak_err < tp && c.hist_err < th, "{c:?}");
 }
 
 /// Diagnosis of the failing case (slow, ~30 s): the simulator refined to N = 16 and a quarter of its
@@ -774,7 +822,7 @@ fn diagnose_500m_undamped_up() {
 
 /// The lumped reference is converged at the committed settings: halving `Δ` or halving the RK4 step
 /// changes neither the peak |a_vib| nor the d_dyn history (max difference relative to the peak
-/// |d_dyn|) by more than 1 % — half of issue 3's 2 % budget — on every committed case.
+/// |d_dyn|) by more than 1 % — half of the 2 % agreement budget — on every committed case.
 #[test]
 #[ignore = "slow convergence check (~40 s in release)"]
 fn lumped_reference_is_converged() {
@@ -816,4 +864,1020 @@ fn lumped_reference_is_converged() {
     }
     println!("{report}");
     assert!(ok, "lumped model not converged:\n{report}");
+}
+
+// =================================================================================================
+// Two chains on one sheave: the counterweight side and the drive (docs/model.md §8)
+// =================================================================================================
+//
+// Each span is a chain as above, in its own material coordinate `p` (unstretched rope measured from
+// its end mass) and its own x-down frame, hanging from one sheave. The sheave is re-derived here in
+// the same material terms, independently of the Galerkin form of §8.4:
+//
+// **Rim and departure points.** `w` is the rope paid out to the car side beyond the command (taken in
+// from the counterweight side), `δ = e sin(θ + φ_e)`, `θ = s / R`, the downward displacement of both
+// departure points by the runout. The departure point of the car span is the material point
+// `p = l + w`, that of the counterweight span `p = l_w − w`, both at height `y = δ`: the top element of
+// each chain has the unstretched length `L = l + w − (n−1)Δ` (car) or `L = l_w − w − (n−1)Δ`, changing at
+// `V = v + ẇ` (car) or `V = v_w − ẇ`. Its strain is `ε = (y_{n−1} − δ)/L − 1`, its strain rate
+// `ε̇ = (ẏ_{n−1} − δ̇)/L − (y_{n−1} − δ) V / L²`, and the material at the departure point moves at
+// `u_dep = δ̇ + V (1 + ε)` (from `y(p_dep(t), t) = δ`, `∂y/∂p = −(1 + ε)`).
+//
+// **Departure tension.** The upper half of the top element (mass `rho L / 2`) moves with the departure
+// material, acceleration `V̇ (1 + ε) + V ε̇ + δ̈`; it gains rope from the sheave at `u_dep` (no momentum
+// jump) and hands `rho V / 2` of it per second to the top node's cell at the element middle, where the
+// material moves at `(ẏ_{n−1} + u_dep)/2`. Its momentum balance gives the tension at the departure point
+//
+//   N_dep = N_top + R + rho (L/2) (g − V̇ (1 + ε) − V ε̇ − δ̈),    R = rho V (u_dep − ẏ_{n−1}) / 4,
+//
+// the same `R` the top node's cell receives. (Without this half-element the rim would miss
+// `rho g L / 2` of rope weight, which jumps at every remesh and would kick the sheave.) At rest
+// `N_dep = (m_e + rho l) g + F` exactly, as the continuum.
+//
+// **Rim.** Per rope, `m_s (a + ẅ) = N_dep,c − N_dep,w + F_m` with `F_m = F_ff − K_p ẇ − K_i w + F_r` and
+// the feed-forward `F_ff = m_s a − [M_c*(g − a) + F] + [M_w*(g − a_w) + F_w]` of §8.3 (a control law:
+// the drive computes it from the command). `V̇ = a + ẅ` (car), `a_w − ẅ` (counterweight), so `ẅ`
+// appears on both sides and is solved for explicitly:
+//
+//   (m_s + rho L_c (1+ε_c)/2 + rho L_w (1+ε_w)/2) ẅ = −m_s a + N'_c − N'_w + F_m,
+//   N'_c = N_top,c + R_c + rho (L_c/2)(g − a (1+ε_c) − V_c ε̇_c − δ̈),   N'_w likewise with a_w.
+//
+// A locked sheave keeps `w = ẇ = 0`. Remeshing and the static initial state are those of the single
+// chain, measured from the departure point at `y = δ(0)`. Outputs: `a_vib = a − ÿ_0` (car, z up, which
+// includes `ẅ + δ̈`), both departure tensions and their ratio.
+
+use nalgebra::DMatrix;
+
+/// One span's end of the two-chain model, per rope.
+#[derive(Debug, Clone, Copy)]
+struct SpanEnd {
+    /// End mass without hanging compensation rope (`m` or `m_w`) \[kg\].
+    m: f64,
+    /// Span at which no compensation rope would hang below the end mass: `m_e = m + rho_c (l_ref − l)`
+    /// (`l_pit + l_top + H` car side, `l_pit + l_wtop + H` counterweight side) \[m\].
+    l_ref: f64,
+    /// Tension-device pull on this branch \[N\].
+    f: f64,
+    /// Damper on the end mass relative to its commanded motion [N s/m].
+    c: f64,
+}
+
+/// The sheave of the two-chain model.
+#[derive(Debug, Clone, Copy)]
+enum Sheave {
+    /// The rim follows the command exactly (`w ≡ 0`).
+    Locked,
+    /// PI speed loop with gains `K_p` [N s/m] and `K_i` [N/m] per rope.
+    Loop { k_p: f64, k_i: f64 },
+}
+
+/// One torque-ripple harmonic as a rim force per rope.
+#[derive(Debug, Clone, Copy)]
+struct Harmonic {
+    /// Order per sheave revolution [-].
+    order: f64,
+    /// Rim-force amplitude per rope \[N\].
+    amp: f64,
+    /// Phase \[rad\].
+    phase: f64,
+}
+
+/// Per-rope parameters of the two-chain model.
+#[derive(Debug, Clone)]
+struct TwoSystem {
+    /// Rope linear density [kg/m], axial stiffness \[N\], loss time \[s\], compensation density [kg/m].
+    rho: f64,
+    ea: f64,
+    eta: f64,
+    rho_c: f64,
+    /// Gravity [m/s²] (0 in the linear checks).
+    g: f64,
+    /// Travel \[m\], car span at the top landing \[m\], counterweight span at its top \[m\].
+    travel: f64,
+    l_top: f64,
+    l_wtop: f64,
+    car: SpanEnd,
+    cwt: SpanEnd,
+    /// Reflected sheave mass `J / (n R²)` \[kg\].
+    m_s: f64,
+    sheave: Sheave,
+    /// Sheave pitch radius \[m\], runout \[m\] and its phase \[rad\].
+    radius: f64,
+    ecc: f64,
+    ecc_phase: f64,
+    ripple: Vec<Harmonic>,
+}
+
+/// Drive-side commanded quantities at one instant.
+#[derive(Debug, Clone, Copy)]
+struct DriveKin {
+    /// `δ` \[m\], `δ̇` [m/s], `δ̈` [m/s²] (down).
+    d: f64,
+    dd: f64,
+    ddd: f64,
+    /// Ripple rim force `F_r` \[N\] and feed-forward `F_ff` \[N\].
+    f_r: f64,
+    f_ff: f64,
+}
+
+/// Commanded kinematics of both spans and the drive.
+#[derive(Debug, Clone, Copy)]
+struct TwoKin {
+    car: Span,
+    cwt: Span,
+    drive: DriveKin,
+}
+
+impl TwoSystem {
+    fn m_e(&self, end: &SpanEnd, l: f64) -> f64 {
+        end.m + self.rho_c * (end.l_ref - l)
+    }
+
+    /// Rigid-system mass of a span `M* = m_e + rho l` \[kg\].
+    fn m_star(&self, end: &SpanEnd, l: f64) -> f64 {
+        self.m_e(end, l) + self.rho * l
+    }
+
+    /// Commanded kinematics at `t` (docs/model.md §2, §8.1, §8.3).
+    fn kin(&self, profile: &Profile, dir: TravelDirection, t: f64) -> TwoKin {
+        let k = profile.state(t);
+        let car = match dir {
+            TravelDirection::Up => Span {
+                l: self.l_top + self.travel - k.s,
+                v: -k.v,
+                a: -k.a,
+            },
+            TravelDirection::Down => Span {
+                l: self.l_top + k.s,
+                v: k.v,
+                a: k.a,
+            },
+        };
+        self.kin_at(car, k.s, k.v, k.a)
+    }
+
+    /// Kinematics from the car span and the commanded travel `s` \[m\], `ṡ` [m/s], `s̈` [m/s²].
+    fn kin_at(&self, car: Span, s: f64, sd: f64, sdd: f64) -> TwoKin {
+        let cwt = Span {
+            l: self.l_top + self.travel + self.l_wtop - car.l,
+            v: -car.v,
+            a: -car.a,
+        };
+        let r = self.radius;
+        let (th, thd, thdd) = (s / r, sd / r, sdd / r);
+        let (sn, cs) = (th + self.ecc_phase).sin_cos();
+        let f_r = self
+            .ripple
+            .iter()
+            .map(|h| h.amp * (h.order * th + h.phase).sin())
+            .sum();
+        let g = self.g;
+        let f_ff = self.m_s * car.a - (self.m_star(&self.car, car.l) * (g - car.a) + self.car.f)
+            + (self.m_star(&self.cwt, cwt.l) * (g - cwt.a) + self.cwt.f);
+        TwoKin {
+            car,
+            cwt,
+            drive: DriveKin {
+                d: self.ecc * sn,
+                dd: self.ecc * cs * thd,
+                ddd: -self.ecc * sn * thd * thd + self.ecc * cs * thdd,
+                f_r,
+                f_ff,
+            },
+        }
+    }
+
+    /// Loop gains of docs/model.md §8.3 from the bandwidth `f_b` \[Hz\] and damping `ζ_b` [-], with
+    /// `M_tot = m_s + M_c* + M_w*` at the departure span `l0` (car side) \[m\].
+    fn speed_loop(&self, l0: f64, f_b: f64, zeta: f64) -> Sheave {
+        let lw0 = self.l_top + self.travel + self.l_wtop - l0;
+        let m_tot = self.m_s + self.m_star(&self.car, l0) + self.m_star(&self.cwt, lw0);
+        let wb = 2.0 * PI * f_b;
+        Sheave::Loop {
+            k_p: 2.0 * zeta * m_tot * wb,
+            k_i: m_tot * wb * wb,
+        }
+    }
+}
+
+/// The top element of a chain (module comment above).
+#[derive(Debug, Clone, Copy)]
+struct Top {
+    /// Unstretched length `L` \[m\], its rate `V` [m/s].
+    len: f64,
+    vel: f64,
+    /// Strain `ε` and elastic strain rate `ε̇` [-, 1/s].
+    eps: f64,
+    deps: f64,
+    /// Tension of the top element `N_top` \[N\].
+    n_top: f64,
+    /// Material velocity at the departure point `u_dep` [m/s].
+    u_dep: f64,
+    /// Momentum flux `R` \[N\].
+    flux: f64,
+}
+
+/// Chain of one span: nodes `0 … n−1` (0 = end mass), positions \[m\] and velocities [m/s], x down.
+#[derive(Debug, Clone)]
+struct Chain {
+    end: SpanEnd,
+    n: usize,
+}
+
+/// The two-chain model with its state `x = (y_car, y_cwt, w)`, `xd` = their rates.
+struct TwoChain {
+    sys: TwoSystem,
+    /// Element length `Δ` \[m\].
+    dl: f64,
+    car: Chain,
+    cwt: Chain,
+    x: Vec<f64>,
+    xd: Vec<f64>,
+    /// RK4 buffers and an acceleration buffer for the outputs.
+    scratch: Vec<Vec<f64>>,
+    acc: Vec<f64>,
+}
+
+/// Everything the derivative evaluation yields besides the accelerations.
+#[derive(Debug, Clone, Copy)]
+struct TwoOut {
+    /// Car acceleration `ÿ_0` (x down) [m/s²].
+    car_acc: f64,
+    /// Departure tensions per rope \[N\].
+    n_car: f64,
+    n_cwt: f64,
+}
+
+impl TwoChain {
+    /// Both chains in static equilibrium at the commanded state `k` (velocities and accelerations
+    /// ignored), rim at `w = 0`, element length `dl` \[m\].
+    fn new_static(sys: &TwoSystem, dl: f64, k: &TwoKin) -> TwoChain {
+        let mut x = vec![];
+        let mut nodes = [0usize; 2];
+        for (side, (end, l)) in [(sys.car, k.car.l), (sys.cwt, k.cwt.l)]
+            .into_iter()
+            .enumerate()
+        {
+            let n = 1 + ((l / dl - (SPLIT_AT - 1.0)).floor().max(0.0) as usize);
+            let len = |e: usize| if e < n { dl } else { l - (n - 1) as f64 * dl };
+            let mass = |j: usize| {
+                if j == 0 {
+                    sys.m_e(&end, l) + sys.rho * len(1) / 2.0
+                } else {
+                    sys.rho * (len(j) + len(j + 1)) / 2.0
+                }
+            };
+            let mut tension = vec![0.0; n + 1];
+            tension[1] = mass(0) * sys.g + end.f;
+            for e in 1..n {
+                tension[e + 1] = tension[e] + mass(e) * sys.g;
+            }
+            let mut y = vec![0.0; n + 1];
+            y[n] = k.drive.d;
+            for e in (1..=n).rev() {
+                y[e - 1] = y[e] + len(e) * (1.0 + tension[e] / sys.ea);
+            }
+            y.truncate(n);
+            x.extend(y);
+            nodes[side] = n;
+        }
+        x.push(0.0);
+        let xd = vec![0.0; x.len()];
+        TwoChain {
+            sys: sys.clone(),
+            dl,
+            car: Chain {
+                end: sys.car,
+                n: nodes[0],
+            },
+            cwt: Chain {
+                end: sys.cwt,
+                n: nodes[1],
+            },
+            x,
+            xd,
+            scratch: vec![],
+            acc: vec![],
+        }
+    }
+
+    /// The rim coordinate `w` \[m\].
+    fn w(&self) -> f64 {
+        self.x[self.car.n + self.cwt.n]
+    }
+
+    /// Top element of a chain with node states `y`, `yd`, commanded span `sp`, rim pay-out `ws`
+    /// (`+w` car, `−w` counterweight) and its rate `wsd`.
+    fn top(&self, y: &[f64], yd: &[f64], sp: Span, ws: f64, wsd: f64, dr: &DriveKin) -> Top {
+        let s = &self.sys;
+        let n = y.len();
+        let len = sp.l + ws - (n - 1) as f64 * self.dl;
+        let vel = sp.v + wsd;
+        let rel = y[n - 1] - dr.d;
+        let eps = rel / len - 1.0;
+        let deps = (yd[n - 1] - dr.dd) / len - rel * vel / (len * len);
+        let u_dep = dr.dd + vel * (1.0 + eps);
+        Top {
+            len,
+            vel,
+            eps,
+            deps,
+            n_top: s.ea * (eps + s.eta * deps),
+            u_dep,
+            flux: s.rho * vel * (u_dep - yd[n - 1]) / 4.0,
+        }
+    }
+
+    /// Lumped mass of node `j` of a chain of `n` nodes with top-element length `top_len` \[kg\].
+    fn node_mass(&self, end: &SpanEnd, l: f64, n: usize, top_len: f64, j: usize) -> f64 {
+        let s = &self.sys;
+        let len = |e: usize| if e < n { self.dl } else { top_len };
+        if j == 0 {
+            s.m_e(end, l) + s.rho * len(1) / 2.0
+        } else {
+            s.rho * (len(j) + len(j + 1)) / 2.0
+        }
+    }
+
+    /// Node accelerations `out` of one chain.
+    fn chain_accel(
+        &self,
+        end: &SpanEnd,
+        sp: Span,
+        y: &[f64],
+        yd: &[f64],
+        top: &Top,
+        out: &mut [f64],
+    ) {
+        let s = &self.sys;
+        let n = y.len();
+        let dl = self.dl;
+        let mass = |j: usize| self.node_mass(end, sp.l, n, top.len, j);
+        let tension = |e: usize| -> f64 {
+            if e < n {
+                let eps = (y[e - 1] - y[e]) / dl - 1.0;
+                let deps = (yd[e - 1] - yd[e]) / dl;
+                s.ea * (eps + s.eta * deps)
+            } else {
+                top.n_top
+            }
+        };
+        let mut n_below = tension(1);
+        let m0 = mass(0);
+        let mut f0 = m0 * s.g + end.f - n_below - end.c * (yd[0] - sp.v);
+        if n == 1 {
+            f0 += top.flux;
+        }
+        out[0] = f0 / m0;
+        for j in 1..n {
+            let n_above = tension(j + 1);
+            let mj = mass(j);
+            let mut fj = mj * s.g + n_below - n_above;
+            if j == n - 1 {
+                fj += top.flux;
+            }
+            out[j] = fj / mj;
+            n_below = n_above;
+        }
+    }
+
+    /// Accelerations `acc` of the state `(x, xd)` at commanded kinematics `k`, and the outputs.
+    fn accel(&self, k: &TwoKin, x: &[f64], xd: &[f64], acc: &mut [f64]) -> TwoOut {
+        let s = &self.sys;
+        let (nc, nw) = (self.car.n, self.cwt.n);
+        let (w, wd) = (x[nc + nw], xd[nc + nw]);
+        let dr = &k.drive;
+        let (yc, yw) = (&x[..nc], &x[nc..nc + nw]);
+        let (ydc, ydw) = (&xd[..nc], &xd[nc..nc + nw]);
+        let tc = self.top(yc, ydc, k.car, w, wd, dr);
+        let tw = self.top(yw, ydw, k.cwt, -w, -wd, dr);
+        let (ac, rest) = acc.split_at_mut(nc);
+        let (aw, ar) = rest.split_at_mut(nw);
+        self.chain_accel(&self.car.end, k.car, yc, ydc, &tc, ac);
+        self.chain_accel(&self.cwt.end, k.cwt, yw, ydw, &tw, aw);
+        // N' of the module comment: the departure tension without its ẅ term.
+        let n_part = |t: &Top, a: f64| {
+            t.n_top
+                + t.flux
+                + s.rho * t.len / 2.0 * (s.g - a * (1.0 + t.eps) - t.vel * t.deps - dr.ddd)
+        };
+        let (npc, npw) = (n_part(&tc, k.car.a), n_part(&tw, k.cwt.a));
+        let (hc, hw) = (
+            s.rho * tc.len / 2.0 * (1.0 + tc.eps),
+            s.rho * tw.len / 2.0 * (1.0 + tw.eps),
+        );
+        let wdd = match s.sheave {
+            Sheave::Locked => 0.0,
+            Sheave::Loop { k_p, k_i } => {
+                let f_m = dr.f_ff - k_p * wd - k_i * w + dr.f_r;
+                (-s.m_s * k.car.a + npc - npw + f_m) / (s.m_s + hc + hw)
+            }
+        };
+        ar[0] = wdd;
+        TwoOut {
+            car_acc: ac[0],
+            n_car: npc - hc * wdd,
+            n_cwt: npw + hw * wdd,
+        }
+    }
+
+    /// Largest stable RK4 step \[s\]: the element bound of the single chain, and the rim on the loop
+    /// spring, the two stiffest top elements and the loop damping.
+    fn max_step(&self) -> f64 {
+        let s = &self.sys;
+        let c = (s.ea / s.rho).sqrt();
+        let w = OMEGA_BOUND * c / self.dl;
+        let mut lam = w.max(s.eta * w * w);
+        if let Sheave::Loop { k_p, k_i } = s.sheave {
+            let k_top = 2.0 * s.ea / (MERGE_BELOW * self.dl);
+            let w_rim = ((k_i + k_top) / s.m_s).sqrt();
+            lam = lam.max(w_rim).max((k_p + s.eta * k_top) / s.m_s);
+        }
+        RK4_LAMBDA_H / lam
+    }
+
+    /// One RK4 step from `t` to `t + h` (kinematics from `kin`), then remesh.
+    fn step<K: Fn(f64) -> TwoKin>(&mut self, t: f64, h: f64, kin: &K) {
+        let m = self.x.len();
+        let mut b = std::mem::take(&mut self.scratch);
+        b.resize(10, vec![]);
+        for v in b.iter_mut() {
+            v.resize(m, 0.0);
+        }
+        let [k1x, k1v, k2x, k2v, k3x, k3v, k4x, k4v, xs, vs] = &mut b[..] else {
+            unreachable!()
+        };
+        let (k0, kh, k4) = (kin(t), kin(t + 0.5 * h), kin(t + h));
+        k1x.copy_from_slice(&self.xd);
+        self.accel(&k0, &self.x, &self.xd, k1v);
+        for i in 0..m {
+            xs[i] = self.x[i] + 0.5 * h * k1x[i];
+            vs[i] = self.xd[i] + 0.5 * h * k1v[i];
+        }
+        k2x.copy_from_slice(vs);
+        self.accel(&kh, xs, vs, k2v);
+        for i in 0..m {
+            xs[i] = self.x[i] + 0.5 * h * k2x[i];
+            vs[i] = self.xd[i] + 0.5 * h * k2v[i];
+        }
+        k3x.copy_from_slice(vs);
+        self.accel(&kh, xs, vs, k3v);
+        for i in 0..m {
+            xs[i] = self.x[i] + h * k3x[i];
+            vs[i] = self.xd[i] + h * k3v[i];
+        }
+        k4x.copy_from_slice(vs);
+        self.accel(&k4, xs, vs, k4v);
+        for i in 0..m {
+            self.x[i] += h / 6.0 * (k1x[i] + 2.0 * k2x[i] + 2.0 * k3x[i] + k4x[i]);
+            self.xd[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+        }
+        self.scratch = b;
+        self.remesh(&k4);
+    }
+
+    /// Insert or absorb the top node of each chain (as [`Lumped::remesh`], from the departure point at
+    /// `y = δ` with the span `l ± w`).
+    fn remesh(&mut self, k: &TwoKin) {
+        let (w, wd) = (self.w(), self.xd[self.car.n + self.cwt.n]);
+        for side in 0..2 {
+            let (off, n, sp, ws, wsd) = if side == 0 {
+                (0, self.car.n, k.car, w, wd)
+            } else {
+                (self.car.n, self.cwt.n, k.cwt, -w, -wd)
+            };
+            let y = &self.x[off..off + n];
+            let yd = &self.xd[off..off + n];
+            let top = self.top(y, yd, sp, ws, wsd, &k.drive);
+            let (yt, ydt) = (y[n - 1], yd[n - 1]);
+            if top.len >= SPLIT_AT * self.dl {
+                let f = self.dl / top.len;
+                let grad = self.sys.rho * (self.sys.g - sp.a) / self.sys.ea;
+                let eps_lower = top.eps + grad * (self.dl - top.len) / 2.0;
+                self.x.insert(off + n, yt - self.dl * (1.0 + eps_lower));
+                self.xd.insert(off + n, ydt * (1.0 - f) + top.u_dep * f);
+                if side == 0 {
+                    self.car.n += 1;
+                } else {
+                    self.cwt.n += 1;
+                }
+            } else if n >= 2 && top.len < MERGE_BELOW * self.dl {
+                self.x.remove(off + n - 1);
+                self.xd.remove(off + n - 1);
+                if side == 0 {
+                    self.car.n -= 1;
+                } else {
+                    self.cwt.n -= 1;
+                }
+            }
+        }
+    }
+
+    /// Tops of both chains of the state `(x, xd)` at kinematics `k`.
+    fn tops(&self, k: &TwoKin, x: &[f64], xd: &[f64]) -> [Top; 2] {
+        let (nc, nw) = (self.car.n, self.cwt.n);
+        let (w, wd) = (x[nc + nw], xd[nc + nw]);
+        [
+            self.top(&x[..nc], &xd[..nc], k.car, w, wd, &k.drive),
+            self.top(&x[nc..nc + nw], &xd[nc..nc + nw], k.cwt, -w, -wd, &k.drive),
+        ]
+    }
+
+    /// Inertia of every coordinate of the current state: node masses, then the rim's
+    /// `m_s + rho L_c (1+ε_c)/2 + rho L_w (1+ε_w)/2` \[kg\].
+    fn masses(&self, k: &TwoKin) -> Vec<f64> {
+        let [tc, tw] = self.tops(k, &self.x, &self.xd);
+        let s = &self.sys;
+        let mut m: Vec<f64> = (0..self.car.n)
+            .map(|j| self.node_mass(&self.car.end, k.car.l, self.car.n, tc.len, j))
+            .collect();
+        m.extend(
+            (0..self.cwt.n).map(|j| self.node_mass(&self.cwt.end, k.cwt.l, self.cwt.n, tw.len, j)),
+        );
+        m.push(
+            s.m_s + s.rho * tc.len / 2.0 * (1.0 + tc.eps) + s.rho * tw.len / 2.0 * (1.0 + tw.eps),
+        );
+        m
+    }
+
+    /// Mechanical energy of the current state \[J\] for a system without gravity and tension devices
+    /// (`g = F = F_w = 0`, so no potential but the strain and the loop spring): kinetic energy of the
+    /// nodes, of the upper top half-elements (moving at `u_dep`) and of the rim, strain energy
+    /// `EA L ε² / 2` of every element, loop spring `K_i w² / 2`.
+    fn energy(&self, k: &TwoKin) -> f64 {
+        let s = &self.sys;
+        let tops = self.tops(k, &self.x, &self.xd);
+        let (nc, nw) = (self.car.n, self.cwt.n);
+        let w = self.x[nc + nw];
+        let mut e = 0.0;
+        for (side, (chain, sp)) in [(&self.car, k.car), (&self.cwt, k.cwt)]
+            .into_iter()
+            .enumerate()
+        {
+            let off = if side == 0 { 0 } else { nc };
+            let (y, yd) = (&self.x[off..off + chain.n], &self.xd[off..off + chain.n]);
+            let t = &tops[side];
+            for j in 0..chain.n {
+                e += 0.5 * self.node_mass(&chain.end, sp.l, chain.n, t.len, j) * yd[j] * yd[j];
+            }
+            for el in 1..chain.n {
+                let eps = (y[el - 1] - y[el]) / self.dl - 1.0;
+                e += 0.5 * s.ea * self.dl * eps * eps;
+            }
+            e += 0.5 * s.ea * t.len * t.eps * t.eps + 0.25 * s.rho * t.len * t.u_dep * t.u_dep;
+        }
+        let wd = self.xd[nc + nw];
+        e += 0.5 * s.m_s * wd * wd;
+        if let Sheave::Loop { k_i, .. } = s.sheave {
+            e += 0.5 * k_i * w * w;
+        }
+        e
+    }
+
+    /// Outputs of the current state at commanded kinematics `k`.
+    fn outputs(&mut self, k: &TwoKin) -> TwoOut {
+        let mut acc = std::mem::take(&mut self.acc);
+        acc.resize(self.x.len(), 0.0);
+        let o = self.accel(k, &self.x, &self.xd, &mut acc);
+        self.acc = acc;
+        o
+    }
+}
+
+/// Sampled outputs of a two-chain run.
+#[derive(Debug, Default)]
+struct TwoSeries {
+    /// Car vibration acceleration `a_vib` (z up) [m/s²].
+    a_vib: Vec<f64>,
+    /// Departure tensions per rope \[N\].
+    n_car: Vec<f64>,
+    n_cwt: Vec<f64>,
+    /// Rim displacement `w` \[m\].
+    w: Vec<f64>,
+}
+
+impl TwoSeries {
+    fn max_traction_ratio(&self) -> f64 {
+        self.n_car
+            .iter()
+            .zip(&self.n_cwt)
+            .fold(0.0f64, |m, (a, b)| m.max((a / b).max(b / a)))
+    }
+}
+
+/// Run the two-chain model over the sample times `ts` (increasing, `ts[0] = 0`), each interval split
+/// into RK4 steps of at most the stable step divided by `refine`.
+fn run_two(
+    sys: &TwoSystem,
+    profile: &Profile,
+    dir: TravelDirection,
+    dl: f64,
+    ts: &[f64],
+    refine: usize,
+) -> TwoSeries {
+    let kin = |t: f64| sys.kin(profile, dir, t);
+    let mut c = TwoChain::new_static(sys, dl, &kin(0.0));
+    let h_max = c.max_step() / refine as f64;
+    let mut out = TwoSeries::default();
+    let mut record = |c: &mut TwoChain, t: f64| {
+        let k = kin(t);
+        let o = c.outputs(&k);
+        out.a_vib.push(k.car.a - o.car_acc);
+        out.n_car.push(o.n_car);
+        out.n_cwt.push(o.n_cwt);
+        out.w.push(c.w());
+    };
+    record(&mut c, ts[0]);
+    for win in ts.windows(2) {
+        let (t0, t1) = (win[0], win[1]);
+        let sub = ((t1 - t0) / h_max).ceil().max(1.0) as usize;
+        let h = (t1 - t0) / sub as f64;
+        for s in 0..sub {
+            c.step(t0 + s as f64 * h, h, &kin);
+        }
+        record(&mut c, t1);
+    }
+    out
+}
+
+/// Top impedance of a string of length `l` \[m\] with an end mass `m` \[kg\] at angular frequency `w`
+/// [rad/s] (docs/model.md §8.7.2): dynamic tension at the top per unit top displacement [N/m].
+fn top_impedance(w: f64, l: f64, m: f64, rho: f64, ea: f64) -> f64 {
+    let k = w * (rho / ea).sqrt();
+    let t = (k * l).tan();
+    ea * k * (ea * k * t + m * w * w) / (ea * k - m * w * w * t)
+}
+
+/// The lowest `count` roots [Hz] of the fixed-length frequency equation of docs/model.md §8.7.2,
+/// `m_s ω² − K_i + Z(ω; l, m) + Z(ω; l_w, m_w) = 0`, by bisection between the poles of `Z` (the natural
+/// frequencies of each span with its top held, `β tan β = rho l / m`): the left side increases between
+/// consecutive poles (a lossless driving-point impedance) from −∞ to +∞, so each interval, and
+/// `[0, first pole)`, holds exactly one root.
+#[allow(clippy::too_many_arguments)]
+fn frequency_equation_roots(
+    l: f64,
+    m: f64,
+    lw: f64,
+    mw: f64,
+    m_s: f64,
+    k_i: f64,
+    rho: f64,
+    ea: f64,
+    count: usize,
+) -> Vec<f64> {
+    let c = (ea / rho).sqrt();
+    let mut poles: Vec<f64> = (0..count)
+        .flat_map(|k| {
+            [
+                beta_root(rho * l / m, k) * c / l,
+                beta_root(rho * lw / mw, k) * c / lw,
+            ]
+        })
+        .collect();
+    poles.sort_by(f64::total_cmp);
+    let d = |w: f64| {
+        m_s * w * w - k_i + top_impedance(w, l, m, rho, ea) + top_impedance(w, lw, mw, rho, ea)
+    };
+    let mut roots = vec![];
+    let mut lo_pole = 0.0;
+    for &p in poles.iter().take(count) {
+        let (mut lo, mut hi) = (lo_pole * (1.0 + 1e-12) + 1e-9, p * (1.0 - 1e-12));
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if d(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        roots.push(0.5 * (lo + hi) / (2.0 * PI));
+        lo_pole = p;
+    }
+    roots
+}
+
+/// The fixed-length example of docs/model.md §8.7.2 as a two-chain system without gravity (the chain
+/// is then linear about its unstretched rest state): `EA` 6 MN, `rho` 0.58 kg/m, spans 60 and 56 m, end
+/// masses 420 and 360 kg, `m_s` 61 kg, `K_i` 5e5 N/m, `K_p` 0, no damping.
+fn example_872() -> (TwoSystem, TwoKin) {
+    let sys = TwoSystem {
+        rho: 0.58,
+        ea: 6e6,
+        eta: 0.0,
+        rho_c: 0.0,
+        g: 0.0,
+        travel: 100.0,
+        l_top: 5.0,
+        l_wtop: 11.0,
+        car: SpanEnd {
+            m: 420.0,
+            l_ref: 0.0,
+            f: 0.0,
+            c: 0.0,
+        },
+        cwt: SpanEnd {
+            m: 360.0,
+            l_ref: 0.0,
+            f: 0.0,
+            c: 0.0,
+        },
+        m_s: 61.0,
+        sheave: Sheave::Loop { k_p: 0.0, k_i: 5e5 },
+        radius: 0.32,
+        ecc: 0.0,
+        ecc_phase: 0.0,
+        ripple: vec![],
+    };
+    let k = sys.kin_at(
+        Span {
+            l: 60.0,
+            v: 0.0,
+            a: 0.0,
+        },
+        0.0,
+        0.0,
+        0.0,
+    );
+    assert_eq!(k.cwt.l, 56.0);
+    (sys, k)
+}
+
+/// docs/model.md §8.7.2: the published roots 2.10464, 2.59521, 14.382 Hz, (1) from the frequency
+/// equation solved by bisection here, to the printed digits, and (2) from an eigen-analysis of the
+/// two-chain model itself: its position Jacobian `J = ∂ẍ/∂x` at rest, by central differences of the
+/// model's own force evaluation, gives the stiffness `K = −diag(M) J`, which must be symmetric
+/// (reciprocal rim–rope coupling: observed asymmetry 1e-9 relative), and `ω² = eig(M^−½ K M^−½)`.
+/// With `Δ = 0.25 m` the chain's dispersion error is `(k Δ)²/24`, at most 3e-6 for the rim mode
+/// (wavelength 224 m). Observed relative errors against the bisection roots: 6.0e-8, 1.3e-7, 7.9e-7
+/// (and 7.8e-6 for the fourth root, 27.757 Hz, the car span's second mode); tolerance 2.5e-6 on the
+/// three published roots.
+#[test]
+fn two_chain_fixed_length_frequencies_match_frequency_equation() {
+    // Bisection roots against the published five/six digits (rounding: half a unit in the last digit).
+    let published = [2.10464, 2.59521, 14.382];
+    let roots = frequency_equation_roots(60.0, 420.0, 56.0, 360.0, 61.0, 5e5, 0.58, 6e6, 4);
+    for (r, p) in roots.iter().zip(published) {
+        let half_ulp = if p > 10.0 { 5e-4 } else { 5e-6 };
+        assert!((r - p).abs() <= half_ulp, "root {r} Hz vs published {p} Hz");
+    }
+    // The two-chain model's own linearisation.
+    let (sys, k) = example_872();
+    let c = TwoChain::new_static(&sys, 0.25, &k);
+    let m = c.x.len();
+    let mass = c.masses(&k);
+    let mut jac = DMatrix::<f64>::zeros(m, m);
+    let (mut ap, mut am) = (vec![0.0; m], vec![0.0; m]);
+    const FD_STEP_M: f64 = 1e-6;
+    for i in 0..m {
+        let mut x = c.x.clone();
+        x[i] += FD_STEP_M;
+        c.accel(&k, &x, &c.xd, &mut ap);
+        x[i] -= 2.0 * FD_STEP_M;
+        c.accel(&k, &x, &c.xd, &mut am);
+        for r in 0..m {
+            jac[(r, i)] = (ap[r] - am[r]) / (2.0 * FD_STEP_M);
+        }
+    }
+    let stiff = DMatrix::from_fn(m, m, |r, i| -mass[r] * jac[(r, i)]);
+    let scale = stiff.amax();
+    let asym = (&stiff - stiff.transpose()).amax() / scale;
+    // Observed 2e-10 (finite-difference rounding); symmetric to 1e-8.
+    assert!(asym < 1e-8, "stiffness asymmetry {asym:e}");
+    let a = DMatrix::from_fn(m, m, |r, i| {
+        0.5 * (stiff[(r, i)] + stiff[(i, r)]) / (mass[r] * mass[i]).sqrt()
+    });
+    let mut w2: Vec<f64> = a.symmetric_eigen().eigenvalues.iter().copied().collect();
+    w2.sort_by(f64::total_cmp);
+    let freqs: Vec<f64> = w2.iter().take(4).map(|x| x.sqrt() / (2.0 * PI)).collect();
+    let errs: Vec<f64> = freqs
+        .iter()
+        .zip(&roots)
+        .map(|(f, r)| (f / r - 1.0).abs())
+        .collect();
+    println!(
+        "two-chain eigen-analysis {freqs:?} Hz, bisection {roots:?} Hz, relative errors {errs:?}"
+    );
+    const EIGEN_REL_TOL: f64 = 2.5e-6;
+    assert!(
+        errs.iter().take(3).all(|&e| e < EIGEN_REL_TOL),
+        "eigen {freqs:?} vs bisection {roots:?}: {errs:?}"
+    );
+}
+
+/// Seed-like two-chain system per rope (6 ropes): car as [`seed_sys`] (390 kg, `F` the car branch's
+/// half of a 2000 N device pull), counterweight `P + 0.45 Q` = 1340 + 450 kg, `l_wtop` 4 m, `J` 60 kg m²
+/// on `R` 0.32 m (`m_s = 97.66 kg`), with the given sheave, runout `e` \[m\] and rope loss time \[s\].
+fn seed_two(eta: f64, sheave: Option<(f64, f64)>, ecc: f64, ripple: Vec<Harmonic>) -> TwoSystem {
+    let n = 6.0;
+    let (l_pit, l_top, l_wtop, travel) = (2.0, 5.0, 4.0, 108.0);
+    let mut sys = TwoSystem {
+        rho: 0.58,
+        ea: 6e6,
+        eta,
+        rho_c: 0.58,
+        g: G,
+        travel,
+        l_top,
+        l_wtop,
+        car: SpanEnd {
+            m: 390.0,
+            l_ref: l_pit + l_top + travel,
+            f: 1000.0 / n,
+            c: 0.0,
+        },
+        cwt: SpanEnd {
+            m: (800.0 + 540.0 + 0.45 * 1000.0) / n,
+            l_ref: l_pit + l_wtop + travel,
+            f: 1000.0 / n,
+            c: 0.0,
+        },
+        m_s: 60.0 / (n * 0.32 * 0.32),
+        sheave: Sheave::Locked,
+        radius: 0.32,
+        ecc,
+        ecc_phase: 0.5,
+        ripple,
+    };
+    if let Some((f_b, zeta)) = sheave {
+        // Loop gains from the up-trip departure (car at the bottom).
+        sys.sheave = sys.speed_loop(l_top + travel, f_b, zeta);
+    }
+    sys
+}
+
+/// docs/model.md §8.7.3 for the two-chain model: at rest (any span, runout phase giving `δ(0) ≠ 0`,
+/// compensation rope and tension device on both branches) every node and the rim are in equilibrium,
+/// each departure tension is `(m_e + rho l) g + F` of its side and each end mass hangs at its span's
+/// closed-form static stretch `[(m_e g + F) l + rho g l²/2] / EA` below the departure point. Exact up
+/// to rounding (the element tensions are the continuum's at the element middles and the top
+/// half-element completes the rope weight). What remains is the rounding of strains taken from
+/// positions of size `l`: `ε_mach l / Δ`, which scales a tension error as `EA ε_mach l / Δ`, a node
+/// acceleration as `EA ε_mach l / (rho Δ²)` (1.3e-7 m/s² for the 112 m counterweight span at Δ = 1 m)
+/// and a stretch, summed over `l / Δ` elements, as `ε_mach l √(l / Δ)`. Observed worst: tension
+/// 0.07, stretch 0.42, acceleration 0.51 of these scales; tolerance 1.5 of them.
+#[test]
+fn two_chain_static_equilibrium() {
+    const ROUNDING_FACTOR: f64 = 1.5;
+    let sys = seed_two(0.003, Some((3.0, 0.7)), 5e-5, vec![]);
+    let mut worst = [0.0f64; 3];
+    for (l, dl) in [(5.0, 1.0), (60.0, 1.0), (113.0, 4.0), (113.0, 0.7)] {
+        let k = sys.kin_at(Span { l, v: 0.0, a: 0.0 }, 0.0, 0.0, 0.0);
+        let mut c = TwoChain::new_static(&sys, dl, &k);
+        let o = c.outputs(&k);
+        let amax = c.acc.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        let scale = sys.ea * f64::EPSILON * k.car.l.max(k.cwt.l) / (sys.rho * dl * dl);
+        worst[2] = worst[2].max(amax / scale);
+        assert!(
+            amax < ROUNDING_FACTOR * scale,
+            "l = {l}, Δ = {dl}: max |acc| {amax:e} against the rounding scale {scale:e}"
+        );
+        for (side, (end, sp, n_dep, y0)) in [
+            (sys.car, k.car, o.n_car, c.x[0]),
+            (sys.cwt, k.cwt, o.n_cwt, c.x[c.car.n]),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let m_e = sys.m_e(&end, sp.l);
+            let exact_n = (m_e + sys.rho * sp.l) * G + end.f;
+            let en = (n_dep - exact_n).abs() / (sys.ea * f64::EPSILON * sp.l / dl);
+            let exact_s = ((m_e * G + end.f) * sp.l + sys.rho * G * sp.l * sp.l / 2.0) / sys.ea;
+            let es = (y0 - k.drive.d - sp.l - exact_s).abs()
+                / (f64::EPSILON * sp.l * (sp.l / dl).sqrt());
+            worst[0] = worst[0].max(en);
+            worst[1] = worst[1].max(es);
+            assert!(
+                en < ROUNDING_FACTOR,
+                "side {side}, l = {l}: N {n_dep} vs {exact_n}"
+            );
+            assert!(
+                es < ROUNDING_FACTOR,
+                "side {side}, l = {l}: stretch error {es} scales"
+            );
+        }
+    }
+    println!(
+        "static, in rounding scales: tension {:.2}, stretch {:.2}, acceleration {:.2}",
+        worst[0], worst[1], worst[2]
+    );
+}
+
+/// docs/model.md §8.7.5 for the two-chain model: fixed length, no damping, `K_p = 0`, no runout or
+/// ripple, no gravity or tension device (so the energy has no potential terms but strain and the loop
+/// spring), released from a smooth state (the whole system shifted with the rim by `w_0`, car side down
+/// and counterweight side up, plus a car-side mode-like shape of `2 w_0`): the total energy of both
+/// chains, the rim and the loop spring stays constant over 5 s (about 10 periods of the lowest mode).
+/// The model is nonlinear only through the moving departure points (the rope crossing the sheave
+/// carries its strain energy, and the rim feels `N_top`, the linear part of `−∂U/∂w`), so the relative
+/// drift must be first order in the amplitude and vanish with it: observed 4.92e-6 at `w_0` = 1 mm and
+/// 2.39e-6 at 0.5 mm (ratio 2.06; RK4 at a quarter of its stable step adds nothing visible).
+/// Tolerances: drift 1.5e-5 at 1 mm, ratio within 2 ± 0.2.
+#[test]
+fn two_chain_energy_is_conserved_at_fixed_length() {
+    const ENERGY_REL_TOL: f64 = 1.5e-5;
+    const RATIO_TOL: f64 = 0.2;
+    let drift = |w0: f64| {
+        let (sys, k) = example_872();
+        let dl = 1.0;
+        let mut c = TwoChain::new_static(&sys, dl, &k);
+        let (nc, nw) = (c.car.n, c.cwt.n);
+        for j in 0..nc {
+            let x = 60.0 - j as f64 * dl;
+            c.x[j] += w0 + 2.0 * w0 * (0.3 * x / 60.0).sin();
+        }
+        for j in nc..nc + nw {
+            c.x[j] -= w0;
+        }
+        c.x[nc + nw] = w0;
+        let e0 = c.energy(&k);
+        let h = c.max_step() / 4.0;
+        let kin = |_t: f64| k;
+        let (mut t, mut drift) = (0.0, 0.0f64);
+        while t < 5.0 {
+            c.step(t, h, &kin);
+            t += h;
+            drift = drift.max((c.energy(&k) / e0 - 1.0).abs());
+        }
+        drift
+    };
+    let (d1, d2) = (drift(1e-3), drift(0.5e-3));
+    println!(
+        "energy drift {d1:e} at 1 mm, {d2:e} at 0.5 mm (ratio {:.3})",
+        d1 / d2
+    );
+    assert!(d1 < ENERGY_REL_TOL, "energy drift {d1:e}");
+    assert!(
+        (d1 / d2 - 2.0).abs() < RATIO_TOL,
+        "drift not first order: {d1:e}, {d2:e}"
+    );
+}
+
+/// docs/model.md §8.7.1 for the two-chain model. (1) With the sheave held (`w ≡ 0`) its car chain is
+/// the single chain above: stepped side by side with the same steps over the seed trip, up and down,
+/// the car accelerations agree to rounding (observed 2e-13 of the peak; tolerance 1e-11). (Run on
+/// different sample grids, the two can differ by 1e-6 where a span crosses a remesh threshold exactly
+/// at a sample instant and rounding decides the step of the remesh.) (2) A speed loop of very high
+/// bandwidth (100 Hz) converges to the held sheave: on the seed up trip with rope damping the peak
+/// `a_vib` moves by 2.2e-4 relative, its history by 2.1e-3 of the peak and the maximum traction ratio
+/// by 5.3e-7 (rim compliance `1 / K_i` of 3e-9 m/N, peak `w` 9e-8 m); tolerances 7e-4, 6.5e-3, 1.6e-6.
+#[test]
+fn two_chain_locked_sheave_reproduces_single_chain() {
+    const SAME_CHAIN_TOL: f64 = 1e-11;
+    let sys1 = seed_sys(0.003, 0.0, 5.0);
+    let profile = seed_profile();
+    let mut two = seed_two(0.003, None, 0.0, vec![]);
+    two.car.f = sys1.f;
+    let dl = 4.0;
+    for dir in [TravelDirection::Up, TravelDirection::Down] {
+        let kin1 = |t: f64| trip_span(&sys1, &profile, dir, t);
+        let kin2 = |t: f64| two.kin(&profile, dir, t);
+        let mut c1 = Lumped::new_static(&sys1, dl, kin1(0.0).l);
+        let mut c2 = TwoChain::new_static(&two, dl, &kin2(0.0));
+        let h = c1.max_step();
+        let (mut t, mut diff, mut pk) = (0.0, 0.0f64, 0.0f64);
+        while t < 28.0 {
+            c1.step(t, h, &kin1);
+            c2.step(t, h, &kin2);
+            t += h;
+            let a1 = c1.car_accel(kin1(t));
+            let a2 = c2.outputs(&kin2(t)).car_acc;
+            diff = diff.max((a1 - a2).abs());
+            pk = pk.max((kin1(t).a - a1).abs());
+        }
+        println!(
+            "{dir:?}: held sheave vs single chain {:e} of the peak a_vib",
+            diff / pk
+        );
+        assert!(diff / pk < SAME_CHAIN_TOL, "{dir:?}: {:e}", diff / pk);
+    }
+    let h = 0.002;
+    let ts: Vec<f64> = (0..=(28.0 / h) as usize).map(|k| k as f64 * h).collect();
+    let dir = TravelDirection::Up;
+    let held = run_two(&two, &profile, dir, dl, &ts, 1);
+    let mut stiff = two.clone();
+    stiff.sheave = stiff.speed_loop(113.0, 100.0, 0.7);
+    let fast = run_two(&stiff, &profile, dir, dl, &ts, 1);
+    let (pe, he) = (
+        (peak(&fast.a_vib) / peak(&held.a_vib) - 1.0).abs(),
+        rel_history(&fast.a_vib, &held.a_vib),
+    );
+    let re = (fast.max_traction_ratio() / held.max_traction_ratio() - 1.0).abs();
+    println!(
+        "100 Hz loop vs held sheave: peak {pe:e}, history {he:e}, traction ratio {re:e}, peak w {:e} m",
+        peak(&fast.w)
+    );
+    assert!(
+        pe < 7e-4 && he < 6.5e-3 && re < 1.6e-6,
+        "peak {pe:e}, history {he:e}, traction ratio {re:e}"
+    );
+}
+
+/// `max |a − b| / max |b|` over two equally sampled series.
+fn rel_history(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let d = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    d / peak(b)
 }
