@@ -363,6 +363,145 @@ pub fn evaluate(
     ))
 }
 
+/// Largest number of simulated time steps of one run, summed over its cases (`simulate`: one
+/// design; `sweep`: every point, whose responses are held together) [-]. A step keeps about
+/// [`SERIES_BYTES_PER_STEP`] bytes of time series in memory and writes about
+/// [`CSV_BYTES_PER_STEP`] bytes of case CSV, so the limit is about 1.4 GB of memory and 1.9 GB of CSV.
+pub const MAX_RUN_STEPS: f64 = 2.0e7;
+/// Above this many steps per run a warning is given [-] (about 100 MB of CSV; the seed problem's
+/// four cases take 5.6e4 steps at the default 2 ms step).
+pub const WARN_RUN_STEPS: f64 = 1.0e6;
+/// Largest estimated number of simulated steps of a whole `solve` [-]: at roughly 1e7 steps per
+/// second and core, about 1.5 h on two cores.
+pub const MAX_SOLVE_STEPS: f64 = 1.0e11;
+/// Above this estimated number of `solve` steps a warning is given [-] (a few minutes).
+pub const WARN_SOLVE_STEPS: f64 = 5.0e9;
+/// Time-series memory per step and case \[B\]: nine `f64` columns.
+pub const SERIES_BYTES_PER_STEP: f64 = 72.0;
+/// Case-CSV bytes per step and case \[B\]: nine formatted columns.
+pub const CSV_BYTES_PER_STEP: f64 = 96.0;
+
+/// The estimated work of simulating one design in every case of a problem.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Work {
+    /// Time steps summed over the cases [-].
+    pub steps: f64,
+    /// Number of cases [-].
+    pub cases: usize,
+    /// Simulated time per case: flight time plus `model.tail` (longest case) \[s\].
+    pub duration_s: f64,
+    /// Smallest integration step of the cases (the step rule may shorten `model.time_step`) \[s\].
+    pub time_step_s: f64,
+}
+
+/// Whether an estimated amount of work may run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum WorkVerdict {
+    /// Within the warning threshold.
+    Fine,
+    /// Runs, but the message says how much it costs.
+    Warn(String),
+    /// Exceeds a documented limit: refused before simulating (exit 2).
+    Refuse(String),
+}
+
+/// Estimate the steps of simulating `design` in every case (no simulation: the profile and the
+/// step rule of [`sim::effective_settings`] only).
+pub fn estimate_work(
+    problem: &Problem,
+    design: &Design,
+    settings: &ModelSettings,
+) -> Result<Work, EvalError> {
+    let profile = Profile::new(
+        problem.hoistway.travel,
+        problem.drive.speed,
+        problem.drive.acceleration,
+        design.jerks,
+    )
+    .map_err(|e| EvalError::Sim {
+        case: "all".into(),
+        source: SimError::Motion(e),
+    })?;
+    let duration_s = profile.flight_time() + settings.tail;
+    let mut steps = 0.0;
+    let mut time_step_s = settings.time_step;
+    for case in &problem.cases {
+        let sys = sim::RopeSystem::from_problem(problem, design, case).map_err(|source| {
+            EvalError::Sim {
+                case: case.label(),
+                source,
+            }
+        })?;
+        let h = sim::effective_settings(&sys, &profile, settings).time_step;
+        time_step_s = time_step_s.min(h);
+        steps += (duration_s / h).ceil() + 1.0;
+    }
+    Ok(Work {
+        steps,
+        cases: problem.cases.len(),
+        duration_s,
+        time_step_s,
+    })
+}
+
+/// `what` runs `work` `repeats` times (1 for `simulate`, the number of points for `sweep`): refuse
+/// above [`MAX_RUN_STEPS`], warn above [`WARN_RUN_STEPS`]. The message names the keys that set
+/// the work and the limit.
+pub fn judge_run(what: &str, work: &Work, repeats: usize, settings: &ModelSettings) -> WorkVerdict {
+    let total = work.steps * repeats as f64;
+    let detail = format!(
+        "{what} would simulate {total:.3e} time steps ({} x {} case(s) x ({:.3} s of trip + model.tail) / \
+         {:.3e} s step; model.time_step = {} s, model.tail = {} s): about {:.2} GB of time series in \
+         memory and {:.2} GB of case CSV",
+        repeats,
+        work.cases,
+        work.duration_s,
+        work.time_step_s,
+        settings.time_step,
+        settings.tail,
+        total * SERIES_BYTES_PER_STEP / 1e9,
+        total * CSV_BYTES_PER_STEP / 1e9,
+    );
+    if !(total <= MAX_RUN_STEPS) {
+        WorkVerdict::Refuse(format!(
+            "{detail}, above the limit of {MAX_RUN_STEPS:.0e} steps: raise model.time_step, shorten \
+             model.tail or the trip (hoistway.travel, drive.speed, drive.acceleration, jerk)"
+        ))
+    } else if total > WARN_RUN_STEPS {
+        WorkVerdict::Warn(format!(
+            "{detail} (warning above {WARN_RUN_STEPS:.0e} steps)"
+        ))
+    } else {
+        WorkVerdict::Fine
+    }
+}
+
+/// `solve` simulates about `evaluations` designs of `work` each: refuse above
+/// [`MAX_SOLVE_STEPS`] in total or [`MAX_RUN_STEPS`] per design, warn above [`WARN_SOLVE_STEPS`].
+pub fn judge_solve(work: &Work, evaluations: usize, settings: &ModelSettings) -> WorkVerdict {
+    if let WorkVerdict::Refuse(m) = judge_run("each design of solve", work, 1, settings) {
+        return WorkVerdict::Refuse(m);
+    }
+    let total = work.steps * evaluations as f64;
+    let detail = format!(
+        "solve would simulate about {total:.3e} time steps ({evaluations} designs x {:.3e} steps; \
+         model.time_step = {} s, model.tail = {} s, solver.grid_points and the design space set \
+         the number of designs)",
+        work.steps, settings.time_step, settings.tail
+    );
+    if !(total <= MAX_SOLVE_STEPS) {
+        WorkVerdict::Refuse(format!(
+            "{detail}, above the limit of {MAX_SOLVE_STEPS:.0e} steps"
+        ))
+    } else if total > WARN_SOLVE_STEPS {
+        WorkVerdict::Warn(format!(
+            "{detail} (warning above {WARN_SOLVE_STEPS:.0e} steps)"
+        ))
+    } else {
+        WorkVerdict::Fine
+    }
+}
+
 /// Unit of the objective of a problem.
 pub fn objective_unit(objective: Objective) -> &'static str {
     match objective {

@@ -5,18 +5,19 @@
 //! constraint (the least-violating one is reported), 2 invalid input (problem file, flags), 3 a runtime
 //! failure (an output file could not be written, a simulation diverged).
 
-use crate::assess::evaluate;
+use crate::assess::{estimate_work, evaluate, judge_run, judge_solve, WorkVerdict};
 use crate::comfort::ComfortSettings;
 use crate::motion::{Jerks, Profile};
 use crate::problem::{Design, ModelSettings, Problem, ProblemError};
-use crate::report::{
-    create_dir, write_atomic, write_file, ReportError, SCHEMA_VERSION, TOOL_VERSION,
-};
+use crate::report::{publish_set, write_file, ReportError, SCHEMA_VERSION, TOOL_VERSION};
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// Largest number of rows `profile --csv` writes [-] (about 0.6 GB).
+pub const MAX_PROFILE_ROWS: f64 = 1.0e7;
 
 /// hoistopt: design tool for high-speed traction lifts (1:1 roping). SI units throughout: m, kg, s, N.
 #[derive(Debug, Parser)]
@@ -165,12 +166,41 @@ impl From<std::io::Error> for CliError {
 /// Parse the arguments, run the command, return the process exit code.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    match run(cli) {
-        Ok(code) => ExitCode::from(code),
-        Err(e) => {
+    // A panic is a bug, but it must still end as a runtime failure (exit 3), not an abort.
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(cli))) {
+        Ok(Ok(code)) => ExitCode::from(code),
+        Ok(Err(e)) => {
             eprintln!("error: {e}");
             ExitCode::from(e.code())
         }
+        Err(_) => {
+            eprintln!("error: internal error (a panic, reported above); no output was completed");
+            ExitCode::from(3)
+        }
+    }
+}
+
+/// Apply a work verdict: a refusal becomes an input error (exit 2), a warning goes to stderr.
+fn enforce(verdict: WorkVerdict) -> Result<(), CliError> {
+    match verdict {
+        WorkVerdict::Fine => Ok(()),
+        WorkVerdict::Warn(m) => {
+            eprintln!("warning: {m}");
+            Ok(())
+        }
+        WorkVerdict::Refuse(m) => Err(CliError::Input(m)),
+    }
+}
+
+/// Check the estimated work of `solve` on this problem.
+fn judge_solve_work(problem: &Problem) -> WorkVerdict {
+    match crate::optimize::solve::costliest_design(problem, &problem.model) {
+        Some((_, work)) => judge_solve(
+            &work,
+            crate::optimize::solve::estimated_evaluations(problem),
+            &problem.model,
+        ),
+        None => WorkVerdict::Fine,
     }
 }
 
@@ -331,8 +361,33 @@ fn cmd_check(path: &Path, json_out: bool) -> Result<u8, CliError> {
             return Err(CliError::Input(describe_problem_error(path, &e)));
         }
     };
-    let summary = crate::report::check::summarize(&problem)
+    let mut summary = crate::report::check::summarize(&problem)
         .map_err(|e| CliError::Input(format!("motion profile: {e}")))?;
+    let mut verdicts = vec![judge_solve_work(&problem)];
+    if let Some(b) = &problem.baseline {
+        if let Ok(w) = estimate_work(&problem, b, &problem.model) {
+            verdicts.push(judge_run("simulate", &w, 1, &problem.model));
+        }
+    }
+    for v in verdicts {
+        match v {
+            WorkVerdict::Fine => {}
+            WorkVerdict::Warn(m) => summary.warnings.push(m),
+            WorkVerdict::Refuse(m) => {
+                if json_out {
+                    let doc = json!({
+                        "schema_version": SCHEMA_VERSION,
+                        "tool_version": TOOL_VERSION,
+                        "valid": false,
+                        "errors": [{"key": "model.time_step", "message": m}],
+                    });
+                    println!("{doc}");
+                    return Ok(2);
+                }
+                return Err(CliError::Input(format!("{}: {m}", path.display())));
+            }
+        }
+    }
     if json_out {
         let doc = json!({
             "schema_version": SCHEMA_VERSION,
@@ -366,11 +421,16 @@ fn cmd_profile(
         return Err(CliError::Input(format!("--dt {dt} s: must be positive")));
     }
     let profile = profile_for(&problem, jerks)?;
+    let rows = profile.flight_time() / dt;
+    if csv.is_some() && !(rows <= MAX_PROFILE_ROWS) {
+        return Err(CliError::Input(format!(
+            "--dt {dt} s: the {:.3} s profile would take {rows:.3e} CSV rows, above the limit of \
+             {MAX_PROFILE_ROWS:.0e}",
+            profile.flight_time()
+        )));
+    }
     if let Some(csv_path) = csv {
-        write_atomic(
-            csv_path,
-            crate::report::profile_csv(&profile, dt).as_bytes(),
-        )?;
+        write_file(csv_path, &crate::report::profile_csv(&profile, dt))?;
     }
     if json_out {
         let phases: Vec<_> = profile
@@ -486,14 +546,23 @@ fn cmd_simulate(
     let design = design_from_args(&problem, args)?;
     profile_for(&problem, design.jerks)?;
     let settings = model_settings(&problem, modes, time_step)?;
+    let work = estimate_work(&problem, &design, &settings)
+        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+    enforce(judge_run("simulate", &work, 1, &settings))?;
     let comfort = ComfortSettings::default();
     let (ev, responses) = evaluate(&problem, &design, &settings, &comfort)
         .map_err(|e| CliError::Runtime(format!("simulation failed: {e}")))?;
-    create_dir(out)?;
-    for (c, r) in ev.cases.iter().zip(&responses) {
-        let p = out.join(format!("case-{}.csv", c.label));
-        write_file(&p, &crate::report::series_csv(&r.series))?;
-    }
+    let mut files: Vec<(String, String)> = ev
+        .cases
+        .iter()
+        .zip(&responses)
+        .map(|(c, r)| {
+            (
+                format!("case-{}.csv", c.label),
+                crate::report::series_csv(&r.series),
+            )
+        })
+        .collect();
     let doc = json!({
         "schema_version": SCHEMA_VERSION,
         "tool_version": TOOL_VERSION,
@@ -508,7 +577,10 @@ fn cmd_simulate(
         "feasible": ev.feasible,
     });
     let text = serde_json::to_string_pretty(&doc).expect("serialisable") + "\n";
-    write_file(&out.join("simulation.json"), &text)?;
+    files.push(("simulation.json".into(), text));
+    publish_set(out, &files, &|n| {
+        n == "simulation.json" || (n.starts_with("case-") && n.ends_with(".csv"))
+    })?;
     print!("{}", crate::report::case_table(&ev));
     println!(
         "wrote {} case CSV files and simulation.json to {}",
@@ -516,6 +588,13 @@ fn cmd_simulate(
         out.display()
     );
     Ok(0)
+}
+
+/// Names `solve` writes into its report directory (every run's set is replaced whole).
+fn is_report_file(n: &str) -> bool {
+    matches!(n, "report.md" | "report.html" | "results.json")
+        || n.ends_with(".svg")
+        || n.ends_with(".csv")
 }
 
 fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliError> {
@@ -530,6 +609,7 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
     let out = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| Path::new("reports").join(&stem));
+    enforce(judge_solve_work(&problem))?;
     let comfort = ComfortSettings::default();
     let (combos, _) = crate::optimize::solve::screen(&problem);
     let searched = combos.iter().filter(|c| c.bounds.is_some()).count() as u64;
@@ -593,10 +673,7 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
     });
     let file_label = path.display().to_string();
     let files = crate::report::design::render(&problem, &file_label, &sol, &comfort, timing);
-    create_dir(&out)?;
-    for (name, text) in &files {
-        write_file(&out.join(name), text)?;
-    }
+    publish_set(&out, &files, &is_report_file)?;
     let ev = sol.recommended_evaluation();
     let d = &ev.design;
     print!("{}", crate::report::case_table(ev));

@@ -119,24 +119,24 @@ fn optimiser_is_within_one_percent_of_the_grid_on_a_small_space() {
     // One rope and count, a narrow frame range: the jerk axis (oscillatory objective) decides.
     let text = std::fs::read_to_string(problem_path("seed-108m.toml"))
         .unwrap()
-        .replace("rope_count = [4, 8]", "rope_count = [6, 6]")
-        .replace(
+        .edit("rope_count = [4, 8]", "rope_count = [6, 6]")
+        .edit(
             "ropes = [\"seed-13\", \"8x19S-FC-12\", \"8x19S-FC-13\"]",
             "ropes = [\"seed-13\"]",
         )
-        .replace(
+        .edit(
             "frame_mass = [300.0, 1500.0]",
             "frame_mass = [500.0, 600.0]",
         )
-        .replace("directions = [\"up\", \"down\"]", "directions = [\"up\"]")
-        .replace("load_fractions = [0.0, 1.0]", "load_fractions = [1.0]");
+        .edit("directions = [\"up\", \"down\"]", "directions = [\"up\"]")
+        .edit("load_fractions = [0.0, 1.0]", "load_fractions = [1.0]");
     let dir = tempfile::tempdir().unwrap();
     let opt = dir.path().join("small.toml");
     std::fs::write(&opt, &text).unwrap();
     let grid = dir.path().join("small-grid.toml");
     std::fs::write(
         &grid,
-        text.replace("seed = 1", "seed = 1\nmethod = \"grid\"\ngrid_points = 13"),
+        text.edit("seed = 1", "seed = 1\nmethod = \"grid\"\ngrid_points = 13"),
     )
     .unwrap();
     let (c1, r_opt, _d1) = solve(&opt);
@@ -192,20 +192,20 @@ fn corner_jerks_never_do_worse_than_one_jerk() {
     // is warm-started at the uniform optimum: its objective can only be equal or lower.
     let base = std::fs::read_to_string(problem_path("seed-108m.toml"))
         .unwrap()
-        .replace(
+        .edit(
             "ropes = [\"seed-13\", \"8x19S-FC-12\", \"8x19S-FC-13\"]",
             "ropes = [\"seed-13\"]",
         )
-        .replace("rope_count = [4, 8]", "rope_count = [7, 8]")
-        .replace("directions = [\"up\", \"down\"]", "directions = [\"up\"]")
-        .replace("load_fractions = [0.0, 1.0]", "load_fractions = [1.0]");
+        .edit("rope_count = [4, 8]", "rope_count = [7, 8]")
+        .edit("directions = [\"up\", \"down\"]", "directions = [\"up\"]")
+        .edit("load_fractions = [0.0, 1.0]", "load_fractions = [1.0]");
     let dir = tempfile::tempdir().unwrap();
     let uniform = dir.path().join("uniform.toml");
     let corners = dir.path().join("corners.toml");
     std::fs::write(&uniform, &base).unwrap();
     std::fs::write(
         &corners,
-        base.replace("jerk_mode = \"uniform\"", "jerk_mode = \"corners\""),
+        base.edit("jerk_mode = \"uniform\"", "jerk_mode = \"corners\""),
     )
     .unwrap();
     let (c1, r_u, _d1) = solve(&uniform);
@@ -214,4 +214,17 @@ fn corner_jerks_never_do_worse_than_one_jerk() {
     let f_u = r_u["recommended"]["objective"].as_f64().unwrap();
     let f_c = r_c["recommended"]["objective"].as_f64().unwrap();
     assert!(f_c <= f_u, "corners {f_c} worse than uniform {f_u}");
+}
+
+/// `str::replace` that asserts the text to replace is there: a test case built by editing a shipped
+/// problem file must not silently stop applying its edit when the file changes.
+trait Edit {
+    fn edit(&self, from: &str, to: &str) -> String;
+}
+
+impl Edit for str {
+    fn edit(&self, from: &str, to: &str) -> String {
+        assert!(self.contains(from), "the problem text has no {from:?}");
+        self.replace(from, to)
+    }
 }

@@ -25,10 +25,10 @@ use super::{
     rank_results, search_all, Bounds, Combination, Method, Outcome, SearchResult, SearchSettings,
     StageStatus, RANK_TIE_REL_TOL,
 };
-use crate::assess::{evaluate, Evaluation};
+use crate::assess::{estimate_work, evaluate, Evaluation, Work};
 use crate::comfort::ComfortSettings;
 use crate::motion::{Jerks, Profile};
-use crate::problem::{Design, JerkMode, Objective, Problem, SolverMethod};
+use crate::problem::{Design, JerkMode, ModelSettings, Objective, Problem, SolverMethod};
 use crate::rope::standards::{self, MIN_D_RATIO};
 use crate::sim::Response;
 use serde::Serialize;
@@ -175,6 +175,57 @@ pub fn search_settings(problem: &Problem) -> SearchSettings {
         };
     }
     s
+}
+
+/// An upper estimate of the number of designs `solve` simulates (every case each) [-]: the search
+/// budget of every searched combination (grid: every grid point), plus the corner-jerk stage of the
+/// refined combinations, plus one final run per combination and the baseline.
+pub fn estimated_evaluations(problem: &Problem) -> usize {
+    let (combos, _) = screen(problem);
+    let searched = combos.iter().filter(|c| c.bounds.is_some()).count();
+    let settings = search_settings(problem);
+    let per_combination = match problem.solver.method {
+        SolverMethod::Grid => {
+            let axes = match problem.design.jerk_mode {
+                JerkMode::Uniform => 2,
+                JerkMode::Corners => 5,
+            };
+            problem.solver.grid_points.saturating_pow(axes)
+        }
+        SolverMethod::Optimize => settings.max_evaluations,
+    };
+    let corners = match (problem.solver.method, problem.design.jerk_mode) {
+        (SolverMethod::Optimize, JerkMode::Corners) => {
+            searched.min(REFINED_COMBINATIONS)
+                * corner_settings(&settings, &[0.0, 0.0]).max_evaluations
+        }
+        _ => 0,
+    };
+    searched
+        .saturating_mul(per_combination)
+        .saturating_add(corners)
+        .saturating_add(combos.len() + 1)
+}
+
+/// The design of the design space whose simulation takes the most steps: the lowest jerk (longest
+/// trip), the lightest frame and the most ropes (highest rope frequencies, shortest automatic step),
+/// for each rope type; `None` when no design can be built.
+pub fn costliest_design(problem: &Problem, settings: &ModelSettings) -> Option<(Design, Work)> {
+    let d = &problem.design;
+    d.ropes
+        .iter()
+        .filter_map(|rope| {
+            let design = Design {
+                frame_mass: d.frame_mass[0],
+                rope_count: d.rope_count[1],
+                rope: rope.clone(),
+                jerks: Jerks::uniform(d.jerk[0]),
+            };
+            estimate_work(problem, &design, settings)
+                .ok()
+                .map(|w| (design, w))
+        })
+        .max_by(|a, b| a.1.steps.total_cmp(&b.1.steps))
 }
 
 /// The design of a combination at the variables `x` (`[frame, jerk]` or `[frame, j1, j2, j3, j4]`).

@@ -8,6 +8,7 @@
 //! at once ([`ProblemError::Invalid`]), each naming its TOML key path, the offending value with its unit
 //! and the rule it breaks.
 
+pub mod plausible;
 pub mod raw;
 mod validate;
 
@@ -379,6 +380,10 @@ pub struct Problem {
     pub model: ModelSettings,
     /// Optimiser settings.
     pub solver: SolverSettings,
+    /// Valid but unusual values ([`plausible`]): key and a message naming the value, its unit, the
+    /// usual range and the likely unit slip. `check`, `simulate` and `solve` print them.
+    #[serde(skip)]
+    pub warnings: Vec<FieldError>,
 }
 
 impl Problem {
@@ -428,10 +433,38 @@ fn format_toml_error(text: &str, e: &toml::de::Error) -> String {
     match e.span() {
         Some(span) => {
             let (line, col) = line_col(text, span.start);
-            format!("line {line}, column {col}: {msg}")
+            let unit = key_at(text, span.start)
+                .and_then(|k| plausible::range_of(&k).map(|r| (k, r.unit)))
+                .filter(|_| msg.contains("invalid type"))
+                .map(|(k, u)| {
+                    if u == "-" {
+                        format!(" ({k} is a plain number)")
+                    } else {
+                        format!(" ({k} is a number in {u}, without the unit)")
+                    }
+                })
+                .unwrap_or_default();
+            format!("line {line}, column {col}: {msg}{unit}")
         }
         None => msg,
     }
+}
+
+/// The key path (`table.key`) of the `key = value` line holding byte `offset`, if any.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(text.len());
+    let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
+    let name = text[start..end].split_once('=')?.0.trim();
+    if name.is_empty() || name.starts_with('[') {
+        return None;
+    }
+    let table = text[..start].lines().rev().find_map(|l| {
+        let t = l.trim();
+        t.starts_with('[')
+            .then(|| t.trim_matches(|c| c == '[' || c == ']').trim().to_string())
+    })?;
+    Some(format!("{table}.{name}"))
 }
 
 /// 1-based line and column of a byte offset.

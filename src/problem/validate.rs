@@ -318,7 +318,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     }
     // All `req` keys are present here (otherwise an error was recorded).
     let sheave_diameter = sheave_diameter.unwrap_or_default();
-    Ok(Problem {
+    let mut problem = Problem {
         title: raw.title.clone(),
         hoistway: Hoistway {
             travel: travel.unwrap_or_default(),
@@ -369,7 +369,14 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             method,
             grid_points: grid_points as usize,
         },
-    })
+        warnings: Vec::new(),
+    };
+    let (refused, warnings) = plausible::screen(&problem);
+    if !refused.is_empty() {
+        return Err(ProblemError::Invalid(refused));
+    }
+    problem.warnings = warnings;
+    Ok(problem)
 }
 
 /// Largest accepted balance ratio `q` [-]: a counterweight heavier than the fully loaded car inverts
@@ -750,6 +757,22 @@ fn validate_cases(e: &mut Errs, c: Option<&RawCases>) -> Vec<Case> {
         }
         if fr_ok.contains(&f) {
             e.push(key, format!("{}: listed twice", fmt_num(f)));
+            continue;
+        }
+        // Case labels (file names, tables) show two decimals: two fractions with the same label
+        // would overwrite each other's outputs.
+        let label = |x: f64| format!("{x:.2}");
+        if let Some(&other) = fr_ok.iter().find(|&&o| label(o) == label(f)) {
+            e.push(
+                key,
+                format!(
+                    "{}: same case label as {} (labels show two decimals, e.g. up-{}): give load \
+                     fractions at least 0.01 apart",
+                    fmt_num(f),
+                    fmt_num(other),
+                    label(f)
+                ),
+            );
             continue;
         }
         fr_ok.push(f);

@@ -76,7 +76,7 @@ pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
         }
         None => None,
     };
-    let mut warnings = Vec::new();
+    let mut warnings: Vec<String> = p.warnings.iter().map(|w| w.to_string()).collect();
     if p.damping.rope_loss_time == 0.0 && p.damping.car == 0.0 {
         warnings.push(
             "no damping given (damping.rope_loss_time = 0): the rope is modelled undamped, which is \

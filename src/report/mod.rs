@@ -32,6 +32,94 @@ pub fn write_file(path: &Path, text: &str) -> Result<(), ReportError> {
         .map_err(|e| ReportError::Runtime(format!("cannot write {}: {e}", path.display())))
 }
 
+/// Write a whole output set into the directory `out`, replacing the previous run's set.
+///
+/// The files are written (and flushed) into a fresh hidden staging directory beside `out`; only when
+/// every file is written is the staging directory renamed to `out` (the previous `out` is moved
+/// aside first and then deleted). So `out` holds exactly one run, whole: a failure while writing
+/// (disk full) leaves the previous `out` untouched and removes the staging directory. Entries of the
+/// previous `out` for which `is_ours(name)` is false (files this tool never writes) are carried
+/// over into the new set.
+pub fn publish_set(
+    out: &Path,
+    files: &[(String, String)],
+    is_ours: &dyn Fn(&str) -> bool,
+) -> Result<(), ReportError> {
+    let runtime = |what: &str, p: &Path, e: io::Error| {
+        ReportError::Runtime(format!("cannot {what} {}: {e}", p.display()))
+    };
+    let out_abs = if out.file_name().is_some() {
+        out.to_path_buf()
+    } else {
+        // `.` or `..`: name the directory itself.
+        out.canonicalize().map_err(|e| runtime("resolve", out, e))?
+    };
+    let parent = out_abs
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+        .to_path_buf();
+    let name = out_abs
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    if out_abs.exists() && !out_abs.is_dir() {
+        return Err(ReportError::Runtime(format!(
+            "cannot write the output set to {}: it exists and is not a directory",
+            out_abs.display()
+        )));
+    }
+    fs::create_dir_all(&parent).map_err(|e| runtime("create", &parent, e))?;
+    let pid = std::process::id();
+    let staging = parent.join(format!(".{name}.staging-{pid}"));
+    let old = parent.join(format!(".{name}.old-{pid}"));
+    let _ = fs::remove_dir_all(&staging);
+    fs::create_dir(&staging).map_err(|e| runtime("create", &staging, e))?;
+    let written = (|| {
+        for (file, text) in files {
+            let p = staging.join(file);
+            let mut f =
+                fs::File::create(&p).map_err(|e| runtime("write", &out_abs.join(file), e))?;
+            f.write_all(text.as_bytes())
+                .and_then(|_| f.sync_all())
+                .map_err(|e| runtime("write", &out_abs.join(file), e))?;
+        }
+        if out_abs.is_dir() {
+            let entries = fs::read_dir(&out_abs).map_err(|e| runtime("read", &out_abs, e))?;
+            for entry in entries.flatten() {
+                let n = entry.file_name().to_string_lossy().into_owned();
+                if !is_ours(&n) && !files.iter().any(|(f, _)| *f == n) {
+                    fs::rename(entry.path(), staging.join(&n))
+                        .map_err(|e| runtime("keep", &entry.path(), e))?;
+                }
+            }
+        }
+        Ok(())
+    })();
+    if let Err(e) = written {
+        let _ = fs::remove_dir_all(&staging);
+        return Err(e);
+    }
+    let had_old = out_abs.exists();
+    if had_old {
+        if let Err(e) = fs::rename(&out_abs, &old) {
+            let _ = fs::remove_dir_all(&staging);
+            return Err(runtime("replace", &out_abs, e));
+        }
+    }
+    if let Err(e) = fs::rename(&staging, &out_abs) {
+        if had_old {
+            let _ = fs::rename(&old, &out_abs);
+        }
+        let _ = fs::remove_dir_all(&staging);
+        return Err(runtime("create", &out_abs, e));
+    }
+    if had_old {
+        let _ = fs::remove_dir_all(&old);
+    }
+    Ok(())
+}
+
 /// Write `bytes` to `path` atomically: a temporary file in the same directory, flushed to disk, then
 /// renamed over the target. A crash leaves either the old file or the new one, never half of one.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {

@@ -1,7 +1,9 @@
 //! `hoistopt sweep`: run a parameter sweep ([`crate::sweep`]) and write `sweep.csv`, `sweep.md` and the
 //! overlay plots.
 
-use crate::assess::{evaluate, CaseResult, Evaluation};
+use crate::assess::{
+    estimate_work, evaluate, judge_run, CaseResult, Evaluation, Work, WorkVerdict,
+};
 use crate::comfort::ComfortSettings;
 use crate::problem::Case;
 use crate::report::plot::{line_chart, Chart, Line};
@@ -86,6 +88,26 @@ pub fn sweep_points(
             Ok(p)
         })
         .collect::<Result<Vec<_>, _>>()?;
+    let mut total = Work {
+        steps: 0.0,
+        cases: cases.len(),
+        duration_s: 0.0,
+        time_step_s: f64::INFINITY,
+    };
+    for p in &problems {
+        let design = p.baseline.as_ref().expect("checked above");
+        let w =
+            estimate_work(p, design, &p.model).map_err(|e| ReportError::Input(e.to_string()))?;
+        total.steps += w.steps;
+        total.duration_s = total.duration_s.max(w.duration_s);
+        total.time_step_s = total.time_step_s.min(w.time_step_s);
+    }
+    let what = format!("sweep ({} points)", problems.len());
+    match judge_run(&what, &total, 1, &problems[0].model) {
+        WorkVerdict::Fine => {}
+        WorkVerdict::Warn(m) => eprintln!("warning: {m}"),
+        WorkVerdict::Refuse(m) => return Err(ReportError::Input(m)),
+    }
     let comfort = ComfortSettings::default();
     let points = problems
         .par_iter()

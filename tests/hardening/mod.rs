@@ -1,0 +1,44 @@
+/// Shared by the hardening tests: the seed problem with edits that must apply, and the binary.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn seed_text() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/seed-108m.toml"))
+        .unwrap()
+}
+
+/// Replace the line starting with `from` (after leading spaces) by `to`; panics when no line does,
+/// so a test cannot silently stop applying its edit when the shipped file changes.
+pub fn set_line(text: &str, from: &str, to: &str) -> String {
+    let mut done = false;
+    let out: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if !done && l.trim_start().starts_with(from) {
+                done = true;
+                to.to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert!(done, "no line starts with {from:?}");
+    out.join("\n") + "\n"
+}
+
+pub fn write(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("p.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+pub fn run(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hoistopt"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+pub fn text(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr)
+}
