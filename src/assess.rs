@@ -70,8 +70,13 @@ pub struct Constraint {
     pub limit: f64,
     /// Margin: `limit - value` for a maximum, `value - limit` for a minimum; negative = violated.
     pub margin: f64,
-    /// Whether the constraint holds.
+    /// Whether the constraint holds (true for a constraint that is not evaluated, so that it does
+    /// not bind).
     pub pass: bool,
+    /// False when the constraint cannot be evaluated: the vibration checks of a trip with no
+    /// constant-acceleration or cruise region (the regions they are defined on); reports say
+    /// "not evaluated" instead of a pass at 0.
+    pub evaluated: bool,
     /// Unit of value, limit and margin.
     pub unit: &'static str,
     /// Sense of the constraint.
@@ -96,6 +101,7 @@ impl Constraint {
             _ => margin >= 0.0,
         };
         Constraint {
+            evaluated: true,
             name: name.into(),
             case,
             value,
@@ -341,6 +347,15 @@ pub fn evaluate(
             Sense::Max,
         ));
     }
+    if !responses.iter().any(|r| has_constant_region(&r.profile)) {
+        for c in constraints
+            .iter_mut()
+            .filter(|c| c.name.starts_with("vibration_"))
+        {
+            c.evaluated = false;
+            c.pass = true;
+        }
+    }
     let feasible = constraints.iter().all(|c| c.pass);
     let moving_mass_kg = moving_mass(problem, design, rope.linear_density);
     let objective = match problem.objective {
@@ -462,7 +477,7 @@ pub fn judge_run(what: &str, work: &Work, repeats: usize, settings: &ModelSettin
         total * SERIES_BYTES_PER_STEP / 1e9,
         total * CSV_BYTES_PER_STEP / 1e9,
     );
-    if !(total <= MAX_RUN_STEPS) {
+    if total.is_nan() || total > MAX_RUN_STEPS {
         WorkVerdict::Refuse(format!(
             "{detail}, above the limit of {MAX_RUN_STEPS:.0e} steps: raise model.time_step, shorten \
              model.tail or the trip (hoistway.travel, drive.speed, drive.acceleration, jerk)"
@@ -489,7 +504,7 @@ pub fn judge_solve(work: &Work, evaluations: usize, settings: &ModelSettings) ->
          the number of designs)",
         work.steps, settings.time_step, settings.tail
     );
-    if !(total <= MAX_SOLVE_STEPS) {
+    if total.is_nan() || total > MAX_SOLVE_STEPS {
         WorkVerdict::Refuse(format!(
             "{detail}, above the limit of {MAX_SOLVE_STEPS:.0e} steps"
         ))
@@ -500,6 +515,14 @@ pub fn judge_solve(work: &Work, evaluations: usize, settings: &ModelSettings) ->
     } else {
         WorkVerdict::Fine
     }
+}
+
+/// Whether a profile has a constant-acceleration, cruise or constant-deceleration phase (phases 1, 3
+/// and 5 of positive duration), the regions the vibration checks are defined on.
+pub fn has_constant_region(profile: &Profile) -> bool {
+    [1usize, 3, 5]
+        .iter()
+        .any(|&i| profile.phases()[i].duration > 0.0)
 }
 
 /// Unit of the objective of a problem.

@@ -422,7 +422,7 @@ fn cmd_profile(
     }
     let profile = profile_for(&problem, jerks)?;
     let rows = profile.flight_time() / dt;
-    if csv.is_some() && !(rows <= MAX_PROFILE_ROWS) {
+    if csv.is_some() && (rows.is_nan() || rows > MAX_PROFILE_ROWS) {
         return Err(CliError::Input(format!(
             "--dt {dt} s: the {:.3} s profile would take {rows:.3e} CSV rows, above the limit of \
              {MAX_PROFILE_ROWS:.0e}",

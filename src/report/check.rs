@@ -92,6 +92,28 @@ pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
         p.drive.acceleration,
         crate::motion::Jerks::uniform(d.jerk[1]),
     )?;
+    let no_region = |prof: &crate::motion::Profile| !crate::assess::has_constant_region(prof);
+    if no_region(&fastest) {
+        warnings.push(format!(
+            "no trip of the design space (travel {} m, jerk up to {} m/s^3) has a constant-acceleration \
+             or cruise region: the vibration checks (limits.vibration_pp, limits.vibration_a95) are not evaluated",
+            p.hoistway.travel, d.jerk[1]
+        ));
+    } else if let Some(b) = &p.baseline {
+        let prof = crate::motion::Profile::new(
+            p.hoistway.travel,
+            p.drive.speed,
+            p.drive.acceleration,
+            b.jerks,
+        )?;
+        if no_region(&prof) {
+            warnings.push(format!(
+                "the baseline trip (travel {} m, jerks {:?} m/s^3) has no constant-acceleration or cruise \
+                 region: its vibration checks (limits.vibration_pp, limits.vibration_a95) are not evaluated",
+                p.hoistway.travel, b.jerks.0
+            ));
+        }
+    }
     if fastest.peak_velocity() < p.drive.speed {
         warnings.push(format!(
             "the travel {:.1} m is too short to reach the rated speed {:.2} m/s (at most {:.2} m/s with jerk {} m/s^3)",

@@ -246,7 +246,13 @@ fn report_md(
             sense,
             c.limit,
             c.margin,
-            if c.pass { "pass" } else { "**FAIL**" },
+            if !c.evaluated {
+                "not evaluated"
+            } else if c.pass {
+                "pass"
+            } else {
+                "**FAIL**"
+            },
             c.case.as_deref().unwrap_or("all")
         );
     }

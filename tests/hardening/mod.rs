@@ -1,3 +1,4 @@
+#![allow(dead_code)] // each test file uses only some of the helpers
 /// Shared by the hardening tests: the seed problem with edits that must apply, and the binary.
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
