@@ -1,31 +1,64 @@
-//! The constant Galerkin matrices of model.md §4 and the assembly of `M, C, K, f` from them.
+//! The equations of motion: the constant Galerkin arrays of model.md §4, the coefficients that make
+//! `M, C, K, f` of one span (§4) and of two spans coupled through the sheave (§8.4) from them, and
+//! the tensions at the sheave and at the car (§8.5, §3). This is the only place the equations of
+//! motion are written; the integrator ([`super::integrator`]) sums what this module describes.
+//!
+//! # One span (model.md §4)
 //!
 //! Storage: dense row-major `N × N`, entry `(j, i)` at `j * N + i` — row `j` is the weighting function
-//! `φ_j`, column `i` the trial function `φ_i`, so `(M q)_j = Σ_i M[j][i] q_i`.
-//!
-//! The seven constant arrays are integrated once with a composite Gauss–Legendre rule
-//! ([`super::basis::composite_rule`]); the time-varying matrices are scalar-weighted sums of them:
+//! `φ_j`, column `i` the trial function `φ_i`. The seven constant arrays are integrated once with a
+//! composite Gauss–Legendre rule ([`super::basis::composite_rule`]); the time-varying matrices are
+//! scalar-weighted sums of them:
 //!
 //! ```text
 //! M = rho l A + m_e e eᵀ
 //! C = 2 rho v B + (EA eta / l) S + c_car e eᵀ
 //! K = rho (a − 2 v²/l) B + rho (v²/l) D + (EA / l) S + (EA eta v / l²) E
-//! f = rho l (g − a) b + (m_e (g − a) + F) e
+//! f = rho l (g − a − δ̈) b + (m_e (g − a − δ̈) + F − c_car δ̇) e
 //! ```
+//!
+//! (`δ = 0` for a rigid sheave; with eccentricity `δ` moves the departure point, a base excitation.)
+//!
+//! # Two spans and the sheave (model.md §8.4)
+//!
+//! The rim displacement `w` is one more trial function on each side, uniform in `x`: `ψ = σ` with
+//! `σ = +1` on the car side (rope paid out to the car) and `σ = −1` on the counterweight side. On the
+//! extended basis `(φ_1 … φ_N, ψ)` the arrays above gain one row and column: `A_ψi = σ b_i`,
+//! `A_ψψ = 1`, `B_ψi = σ β1_i` with `β1_i = ∫ (1 − ξ) φ_i'`, `D_ψi = σ β2_i` with
+//! `β2_i = ∫ (1 − ξ)² φ_i''`, `b_ψ = e_ψ = σ`, and zero elsewhere (`ψ' = 0`). Each side's `M, C, K, f` of
+//! §4 on its extended basis, plus the sheave `m_s ẅ + K_p ẇ + K_i w = F_ff − m_s a + F_r` on the
+//! shared `w`, is exactly the system of §8.4: the `ψ` rows are the sheave row (weighting with the
+//! rigid shift), the `ψ` columns the coupling `h = rho l b + m_e e` (and `c_car e`), and the `ψ`
+//! loads `M*(g − a − δ̈) + F − c_car δ̇` of the two sides with the feed-forward `F_ff` leave
+//! `−(M_c* − M_w*) δ̈ − c_car δ̇ + F_r` on the sheave row. The unknowns are ordered `(q, w, p)`: the
+//! car side occupies rows `0 ..= N`, the counterweight side `N ..= 2N`, sharing row `N` (`w`).
+//!
+//! # Tension at the sheave (model.md §8.5)
+//!
+//! The `ψ` row of a side, divided by `σ`, is the rope tension at its departure point:
+//!
+//! ```text
+//! N(0) = M*(g − a − δ̈ − ẅ_s) + F − c_car (ẇ_s + δ̇ + q̇_1) − hᵀ q̈
+//!        − rho [ 2 v β1ᵀ q̇ + ( (a − 2 v²/l) β1ᵀ + (v²/l) β2ᵀ ) q ],    M* = m_e + rho l,  w_s = σ w
+//! ```
+//!
+//! exact in statics (`(m_e + rho l) g + F` at rest), unlike the series slope `EA u_x(0)`, which
+//! converges like `1/N` (2.5 % of `rho g l` low at `N = 8`).
 
 // Index loops mirror the matrix formulas (j: row / weighting function, i: column / trial function).
 #![allow(clippy::needless_range_loop)]
 
 use super::basis::{composite_rule, ddphi, dphi, phi};
+use super::integrator::{Assembled, Coefficients, Family};
 use super::RopeSystem;
 use crate::problem::G;
 
 /// Span kinematics in the x-down frame of model.md §2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpanState {
-    /// Unstretched span sheave → car `l` \[m\].
+    /// Unstretched span departure point → end mass `l` \[m\].
     pub l: f64,
-    /// `v = dl/dt` [m/s] (negative on an up trip).
+    /// `v = dl/dt` [m/s] (negative on an up trip for the car side).
     pub v: f64,
     /// `a = dv/dt` [m/s²].
     pub a: f64,
@@ -38,7 +71,18 @@ impl SpanState {
     }
 }
 
-/// The constant Galerkin arrays for `N` modes (model.md §4 table), all dimensionless.
+/// Base excitation of the departure point by the sheave eccentricity (model.md §8.1): `δ̇` [m/s]
+/// and `δ̈` [m/s²], down.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Excitation {
+    /// `δ̇` [m/s].
+    pub vel: f64,
+    /// `δ̈` [m/s²].
+    pub acc: f64,
+}
+
+/// The constant Galerkin arrays for `N` modes (model.md §4 table, §8.4 coupling vectors), all
+/// dimensionless.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Galerkin {
     /// Number of modes `N`.
@@ -57,8 +101,12 @@ pub struct Galerkin {
     pub b_vec: Vec<f64>,
     /// `e_j = φ_j(1)` = `(1, 0, …, 0)`.
     pub e_vec: Vec<f64>,
-    /// `φ_i'(0)` (slope of each basis function at the sheave), for the sheave tension.
+    /// `φ_i'(0)` (slope of each basis function at the sheave).
     pub dphi0: Vec<f64>,
+    /// `β1_i = ∫ (1 − ξ) φ_i'` (model.md §8.4).
+    pub beta1: Vec<f64>,
+    /// `β2_i = ∫ (1 − ξ)² φ_i''` (model.md §8.4).
+    pub beta2: Vec<f64>,
 }
 
 /// Quadrature panels per mode: `panels = PANELS_PER_MODE * N` keeps at most half a period of the
@@ -77,7 +125,7 @@ impl Galerkin {
             vec![0.0; nn],
             vec![0.0; nn],
         );
-        let mut b_vec = vec![0.0; n];
+        let (mut b_vec, mut beta1, mut beta2) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let mut p = vec![0.0; n];
         let mut dp = vec![0.0; n];
         let mut ddp = vec![0.0; n];
@@ -90,6 +138,8 @@ impl Galerkin {
             let r = 1.0 - xi;
             for j in 0..n {
                 b_vec[j] += w * p[j];
+                beta1[j] += w * r * dp[j];
+                beta2[j] += w * r * r * ddp[j];
                 for i in 0..n {
                     let k = j * n + i;
                     a[k] += w * p[j] * p[i];
@@ -112,6 +162,8 @@ impl Galerkin {
             b_vec,
             e_vec,
             dphi0,
+            beta1,
+            beta2,
         }
     }
 
@@ -132,110 +184,360 @@ impl Galerkin {
         }
     }
 
-    /// Assemble `M, C, K, f` of model.md §4 for the system at span state `st` (allocates; for set-up,
-    /// tests and diagnostics — the integrator assembles its effective matrix in place).
+    /// `M, C, K, f` of model.md §4 for one span at span state `st` (allocates; for set-up, tests and
+    /// diagnostics — the integrator assembles its effective matrix itself from the same family).
     pub fn assemble(&self, sys: &RopeSystem, st: SpanState) -> Assembled {
+        let mut co = Coefficients::default();
+        span_coefficients(sys, st, Excitation::default(), 0, &mut co);
+        self.single_family().assemble(&co)
+    }
+
+    /// The extended arrays of one side (model.md §8.4; see the module doc): local size `N + 1`
+    /// with `ψ = sigma` last when `rim`, else the `N × N` arrays of §4. Returns the six matrices of
+    /// [`SpanSlot`] order `A, B, D, S, E, e eᵀ` and the two loads `b, e`.
+    fn side_arrays(&self, sigma: f64, rim: bool) -> ([Vec<f64>; 6], [Vec<f64>; 2]) {
         let n = self.n;
-        let SpanState { l, v, a } = st;
-        let m_e = sys.m_e(l);
-        let (rho, ea, eta) = (sys.rho, sys.ea, sys.eta);
-        let mut m = vec![0.0; n * n];
-        let mut c = vec![0.0; n * n];
-        let mut k = vec![0.0; n * n];
-        for idx in 0..n * n {
-            m[idx] = rho * l * self.a[idx];
-            c[idx] = 2.0 * rho * v * self.b[idx] + ea * eta / l * self.s[idx];
-            k[idx] = rho * (a - 2.0 * v * v / l) * self.b[idx]
-                + rho * v * v / l * self.d[idx]
-                + ea / l * self.s[idx]
-                + ea * eta * v / (l * l) * self.e_mat[idx];
-        }
-        for j in 0..n {
+        let m = if rim { n + 1 } else { n };
+        let pad = |src: &[f64]| {
+            let mut x = vec![0.0; m * m];
+            for j in 0..n {
+                x[j * m..j * m + n].copy_from_slice(&src[j * n..j * n + n]);
+            }
+            x
+        };
+        let (mut a, mut b, mut d) = (pad(&self.a), pad(&self.b), pad(&self.d));
+        let (s, e_mat) = (pad(&self.s), pad(&self.e_mat));
+        let mut ev = self.e_vec.clone();
+        let mut bv = self.b_vec.clone();
+        if rim {
             for i in 0..n {
-                let ee = self.e_vec[j] * self.e_vec[i];
-                m[j * n + i] += m_e * ee;
-                c[j * n + i] += sys.c_car * ee;
+                a[n * m + i] = sigma * self.b_vec[i];
+                a[i * m + n] = sigma * self.b_vec[i];
+                b[n * m + i] = sigma * self.beta1[i];
+                d[n * m + i] = sigma * self.beta2[i];
+            }
+            a[n * m + n] = 1.0;
+            ev.push(sigma);
+            bv.push(sigma);
+        }
+        let mut ee = vec![0.0; m * m];
+        for j in 0..m {
+            for i in 0..m {
+                ee[j * m + i] = ev[j] * ev[i];
             }
         }
-        let f = (0..n)
-            .map(|j| rho * l * (G - a) * self.b_vec[j] + (m_e * (G - a) + sys.f) * self.e_vec[j])
-            .collect();
-        Assembled { n, m, c, k, f }
+        ([a, b, d, s, e_mat, ee], [bv, ev])
+    }
+
+    /// Add one side to `fam`: local index `k` of the side goes to `map[k]`, its coefficients sit at
+    /// slots `base ..` ([`SpanSlot`]).
+    fn add_side(&self, fam: &mut Family, sigma: f64, rim: bool, map: &[usize], base: usize) {
+        let dim = fam.dim();
+        let m = map.len();
+        let (mats, loads) = self.side_arrays(sigma, rim);
+        let embed = |x: &[f64]| {
+            let mut y = vec![0.0; dim * dim];
+            for j in 0..m {
+                for i in 0..m {
+                    y[map[j] * dim + map[i]] = x[j * m + i];
+                }
+            }
+            y
+        };
+        let s = |k: SpanSlot| Some(base + k as usize);
+        use SpanSlot::*;
+        fam.add(&embed(&mats[0]), s(AMass), None, None);
+        fam.add(&embed(&mats[1]), None, s(BDamp), s(BStiff));
+        fam.add(&embed(&mats[2]), None, None, s(DStiff));
+        fam.add(&embed(&mats[3]), None, s(SDamp), s(SStiff));
+        fam.add(&embed(&mats[4]), None, None, s(EStiff));
+        fam.add(&embed(&mats[5]), s(EeMass), s(EeDamp), None);
+        for (y, slot) in loads.iter().zip([LoadB, LoadE]) {
+            let mut v = vec![0.0; dim];
+            for k in 0..m {
+                v[map[k]] = y[k];
+            }
+            fam.add_load(&v, base + slot as usize);
+        }
+    }
+
+    /// The family of one span with a rigid sheave (model.md §4): size `N`, slots `0 ..`
+    /// ([`span_coefficients`] with `base = 0`).
+    pub fn single_family(&self) -> Family {
+        let mut fam = Family::new(self.n);
+        let map: Vec<usize> = (0..self.n).collect();
+        self.add_side(&mut fam, 1.0, false, &map, 0);
+        fam
+    }
+
+    /// The family of two spans coupled through the sheave (model.md §8.4): size `2N + 1`,
+    /// unknowns `(q, w, p)`; car-side slots from 0, counterweight side from [`SPAN_SLOTS`], sheave
+    /// slots [`SheaveSlot`] ([`coupled_coefficients`]).
+    pub fn coupled_family(&self) -> Family {
+        let n = self.n;
+        let mut fam = Family::new(2 * n + 1);
+        let car: Vec<usize> = (0..=n).collect();
+        let cwt: Vec<usize> = (n + 1..=2 * n).chain([n]).collect();
+        self.add_side(&mut fam, 1.0, true, &car, 0);
+        self.add_side(&mut fam, -1.0, true, &cwt, SPAN_SLOTS);
+        let dim = 2 * n + 1;
+        let mut unit = vec![0.0; dim * dim];
+        unit[n * dim + n] = 1.0;
+        use SheaveSlot::*;
+        fam.add(
+            &unit,
+            Some(Mass as usize),
+            Some(Damp as usize),
+            Some(Stiff as usize),
+        );
+        let mut e = vec![0.0; dim];
+        e[n] = 1.0;
+        fam.add_load(&e, Load as usize);
+        fam
     }
 }
 
-/// `M, C, K` (row-major `N × N`) and `f` (length `N`) at one instant: units kg, N·s/m, N/m and N.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Assembled {
-    /// Number of modes.
-    pub n: usize,
-    /// Mass matrix \[kg\].
-    pub m: Vec<f64>,
-    /// Damping and gyroscopic matrix [N·s/m].
-    pub c: Vec<f64>,
-    /// Stiffness matrix [N/m].
-    pub k: Vec<f64>,
-    /// Load vector \[N\].
-    pub f: Vec<f64>,
+/// Coefficient slots of one span, relative to its base.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpanSlot {
+    /// `rho l` (A in M) \[kg\].
+    AMass = 0,
+    /// `2 rho v` (B in C) [kg/s].
+    BDamp,
+    /// `rho (a − 2 v²/l)` (B in K) [kg/s²].
+    BStiff,
+    /// `rho v²/l` (D in K) [kg/s²].
+    DStiff,
+    /// `EA eta / l` (S in C) [N·s/m].
+    SDamp,
+    /// `EA / l` (S in K) [N/m].
+    SStiff,
+    /// `EA eta v / l²` (E in K) [N/m].
+    EStiff,
+    /// `m_e` (e eᵀ in M) \[kg\].
+    EeMass,
+    /// `c_car` (e eᵀ in C) [N·s/m].
+    EeDamp,
+    /// `rho l (g − a − δ̈)` (weight of `b` in f) \[N\].
+    LoadB,
+    /// `m_e (g − a − δ̈) + F − c_car δ̇` (weight of `e` in f) \[N\].
+    LoadE,
 }
 
-/// Pivot magnitude below which a matrix is treated as singular (relative to the largest entry).
-const SINGULAR_PIVOT_REL: f64 = 1e-14;
+/// Slots per span.
+pub const SPAN_SLOTS: usize = 11;
 
-/// Solve the dense system `mat x = rhs` in place by Gaussian elimination with partial pivoting.
-/// `mat` (row-major `n × n`) is destroyed; `rhs` becomes the solution. Returns `false` if a pivot
-/// vanishes (singular or non-finite matrix). No allocation.
+/// Coefficient slots of the sheave row (absolute).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SheaveSlot {
+    /// `m_s` \[kg\].
+    Mass = 2 * SPAN_SLOTS as isize,
+    /// `K_p` [N·s/m].
+    Damp,
+    /// `K_i` [N/m].
+    Stiff,
+    /// `F_ff − m_s a + F_r` \[N\].
+    Load,
+}
+
+/// The §4 coefficients of one span (`sys` at `st`, departure point excited by `exc`) into slots
+/// `base ..` of `co` ([`SpanSlot`]).
 #[inline(always)]
-pub fn solve_in_place(n: usize, mat: &mut [f64], rhs: &mut [f64]) -> bool {
-    let mat = &mut mat[..n * n];
-    let rhs = &mut rhs[..n];
-    let mut scale = 0.0f64;
-    for x in mat.iter() {
-        scale = scale.max(x.abs());
+pub fn span_coefficients(
+    sys: &RopeSystem,
+    st: SpanState,
+    exc: Excitation,
+    base: usize,
+    co: &mut Coefficients,
+) {
+    let SpanState { l, v, a } = st;
+    let m_e = sys.m_e(l);
+    let (rho, ea, eta) = (sys.rho, sys.ea, sys.eta);
+    let inv_l = 1.0 / l;
+    let v_l = v * inv_l;
+    let k_s = ea * inv_l;
+    let c_s = k_s * eta;
+    let gl = G - a - exc.acc;
+    let x = &mut co.0[base..base + SPAN_SLOTS];
+    x[SpanSlot::AMass as usize] = rho * l;
+    x[SpanSlot::BDamp as usize] = 2.0 * rho * v;
+    x[SpanSlot::BStiff as usize] = rho * (a - 2.0 * v * v_l);
+    x[SpanSlot::DStiff as usize] = rho * v * v_l;
+    x[SpanSlot::SDamp as usize] = c_s;
+    x[SpanSlot::SStiff as usize] = k_s;
+    x[SpanSlot::EStiff as usize] = c_s * v_l;
+    x[SpanSlot::EeMass as usize] = m_e;
+    x[SpanSlot::EeDamp as usize] = sys.c_car;
+    x[SpanSlot::LoadB as usize] = rho * l * gl;
+    x[SpanSlot::LoadE as usize] = m_e * gl + sys.f - sys.c_car * exc.vel;
+}
+
+/// The drive of the coupled model per rope (model.md §8.1, §8.3).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Drive {
+    /// Reflected sheave mass per rope `m_s = J / (n R²)` \[kg\].
+    pub m_s: f64,
+    /// Speed-loop proportional gain per rope `K_p` [N·s/m].
+    pub k_p: f64,
+    /// Speed-loop integral gain per rope `K_i` [N/m].
+    pub k_i: f64,
+    /// Sheave pitch radius `R` \[m\].
+    pub radius: f64,
+    /// Eccentricity `e` \[m\].
+    pub eccentricity: f64,
+    /// Eccentricity phase `φ_e` \[rad\].
+    pub eccentricity_phase: f64,
+    /// Torque-ripple harmonics as rim forces per rope.
+    pub ripple: Vec<RippleForce>,
+}
+
+/// One torque-ripple harmonic `A sin(k θ + φ)` as a rim force per rope.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RippleForce {
+    /// Order `k` per sheave revolution [-].
+    pub order: f64,
+    /// Amplitude `A = ripple T_rated / (R n)` \[N\].
+    pub amplitude: f64,
+    /// Phase `φ` \[rad\].
+    pub phase: f64,
+}
+
+impl Drive {
+    /// Departure-point excitation `δ̇, δ̈` from the commanded travel `s` \[m\], speed `ṡ` [m/s] and
+    /// acceleration `s̈` [m/s²]: `δ = e sin(θ + φ_e)`, `θ = s / R` (model.md §8.4).
+    pub fn excitation(&self, s: f64, sd: f64, sdd: f64) -> Excitation {
+        if self.eccentricity == 0.0 {
+            return Excitation::default();
+        }
+        let (sin, cos) = (s / self.radius + self.eccentricity_phase).sin_cos();
+        let w = sd / self.radius;
+        let e = self.eccentricity;
+        Excitation {
+            vel: e * cos * w,
+            acc: -e * sin * w * w + e * cos * sdd / self.radius,
+        }
     }
-    let tiny = scale * SINGULAR_PIVOT_REL;
-    for col in 0..n {
-        // Partial pivoting: largest |entry| in this column at or below the diagonal.
-        let mut piv = col;
-        let mut best = mat[col * n + col].abs();
-        for r in col + 1..n {
-            let v = mat[r * n + col].abs();
-            if v > best {
-                best = v;
-                piv = r;
-            }
-        }
-        if best.is_nan() || best <= tiny {
-            return false;
-        }
-        if piv != col {
-            for c in 0..n {
-                mat.swap(col * n + c, piv * n + c);
-            }
-            rhs.swap(col, piv);
-        }
-        let inv = 1.0 / mat[col * n + col];
-        let (top, bottom) = mat.split_at_mut((col + 1) * n);
-        let prow = &top[col * n..col * n + n];
-        let rc = rhs[col];
-        // Full-width row updates (the entries left of `col` are already zero in both rows): a fixed trip
-        // count of `n` vectorises cleanly, which beats skipping the zeros for the small `n` used here.
-        for (row, r) in bottom.chunks_exact_mut(n).zip(rhs[col + 1..].iter_mut()) {
-            let factor = row[col] * inv;
-            for (x, &pv) in row.iter_mut().zip(prow) {
-                *x -= factor * pv;
-            }
-            *r -= factor * rc;
-        }
+
+    /// Eccentricity displacement `δ = e sin(s / R + φ_e)` \[m\] at commanded travel `s` \[m\].
+    pub fn displacement(&self, s: f64) -> f64 {
+        self.eccentricity * (s / self.radius + self.eccentricity_phase).sin()
     }
-    for col in (0..n).rev() {
-        let mut acc = rhs[col];
-        for c in col + 1..n {
-            acc -= mat[col * n + c] * rhs[c];
-        }
-        rhs[col] = acc / mat[col * n + col];
+
+    /// Torque ripple as a rim force per rope `F_r = Σ A_k sin(k θ + φ_k)` \[N\] at travel `s` \[m\].
+    pub fn ripple_force(&self, s: f64) -> f64 {
+        let theta = s / self.radius;
+        self.ripple
+            .iter()
+            .map(|r| r.amplitude * (r.order * theta + r.phase).sin())
+            .sum()
     }
-    true
+}
+
+/// The coefficients of the coupled family ([`Galerkin::coupled_family`]): each side's §4
+/// coefficients with the departure points excited by `exc`, and the sheave row with the
+/// feed-forward `F_ff = m_s a − [M_c*(g − a) + F] + [M_w*(g − a_w) + F_w]` (model.md §8.3) and the
+/// ripple force `f_r` \[N\].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn coupled_coefficients(
+    car: &RopeSystem,
+    cst: SpanState,
+    cwt: &RopeSystem,
+    wst: SpanState,
+    drive: &Drive,
+    exc: Excitation,
+    f_r: f64,
+    co: &mut Coefficients,
+) {
+    span_coefficients(car, cst, exc, 0, co);
+    span_coefficients(cwt, wst, exc, SPAN_SLOTS, co);
+    let ff = drive.m_s * cst.a - quasi_static_load(car, cst) + quasi_static_load(cwt, wst);
+    co.0[SheaveSlot::Mass as usize] = drive.m_s;
+    co.0[SheaveSlot::Damp as usize] = drive.k_p;
+    co.0[SheaveSlot::Stiff as usize] = drive.k_i;
+    co.0[SheaveSlot::Load as usize] = ff - drive.m_s * cst.a + f_r;
+}
+
+/// The quasi-static tension at the departure point `M*(g − a) + F` \[N\], `M* = m_e + rho l`: the
+/// load the feed-forward takes (model.md §8.3).
+#[inline(always)]
+pub fn quasi_static_load(sys: &RopeSystem, st: SpanState) -> f64 {
+    (sys.m_e(st.l) + sys.rho * st.l) * (G - st.a) + sys.f
+}
+
+/// Motion of the rim as one side sees it: `w_s = σ w` and its rates \[m, m/s, m/s²\].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Rim {
+    /// `w_s` \[m\].
+    pub w: f64,
+    /// `ẇ_s` [m/s].
+    pub wd: f64,
+    /// `ẅ_s` [m/s²].
+    pub wdd: f64,
+}
+
+/// Tension at the departure point per rope `N(0)` \[N\] by the equilibrium form of model.md §8.5
+/// (see the module doc), for the side state `q, q̇, q̈` of `sys` at `st`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn sheave_tension(
+    g: &Galerkin,
+    sys: &RopeSystem,
+    st: SpanState,
+    exc: Excitation,
+    rim: Rim,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> f64 {
+    let SpanState { l, v, a } = st;
+    let m_e = sys.m_e(l);
+    let rho_l = sys.rho * l;
+    let (mut hq, mut b1q, mut b1qd, mut b2q) = (0.0, 0.0, 0.0, 0.0);
+    for i in 0..g.n {
+        hq += (rho_l * g.b_vec[i] + m_e * g.e_vec[i]) * qdd[i];
+        b1q += g.beta1[i] * q[i];
+        b1qd += g.beta1[i] * qd[i];
+        b2q += g.beta2[i] * q[i];
+    }
+    let m_star = m_e + rho_l;
+    m_star * (G - a - exc.acc - rim.wdd) + sys.f
+        - sys.c_car * (rim.wd + exc.vel + qd[0])
+        - hq
+        - sys.rho * (2.0 * v * b1qd + (a - 2.0 * v * v / l) * b1q + v * v / l * b2q)
+}
+
+/// The series value of the tension at the sheave for a rigid sheave, `EA u_x(0) + EA eta Du_x/Dt(0)
+/// = (EA / l) [ p·q + eta (p·q̇ − (v / l) p·q) ]` with `p_i = φ_i'(0)` \[N\] (converges like `1/N`;
+/// [`sheave_tension`] is the exact-in-statics form).
+pub fn series_sheave_tension(
+    g: &Galerkin,
+    sys: &RopeSystem,
+    st: SpanState,
+    q: &[f64],
+    qd: &[f64],
+) -> f64 {
+    let (mut pq, mut pqd) = (0.0, 0.0);
+    for i in 0..g.n {
+        pq += g.dphi0[i] * q[i];
+        pqd += g.dphi0[i] * qd[i];
+    }
+    sys.ea / st.l * (pq + sys.eta * (pqd - st.v / st.l * pq))
+}
+
+/// Tension at the end mass per rope `N(l)` \[N\] from its condition (model.md §3 with the rim and
+/// the eccentricity, §8.2): `m_e (g − a − δ̈ − ẅ_s − q̈_1) + F − c_car (q̇_1 + ẇ_s + δ̇)`.
+#[inline(always)]
+pub fn car_tension(
+    sys: &RopeSystem,
+    st: SpanState,
+    exc: Excitation,
+    rim: Rim,
+    qd: &[f64],
+    qdd: &[f64],
+) -> f64 {
+    sys.m_e(st.l) * (G - st.a - exc.acc - rim.wdd - qdd[0]) + sys.f
+        - sys.c_car * (qd[0] + rim.wd + exc.vel)
 }
 
 /// Natural angular frequencies [rad/s] of the fixed span `l` (no motion, no damping), ascending: the
@@ -244,7 +546,6 @@ pub fn solve_in_place(n: usize, mat: &mut [f64], rhs: &mut [f64]) -> bool {
 ///
 /// Returns `None` if `M` is not positive definite (bad parameters).
 pub fn modal_frequencies(sys: &RopeSystem, l: f64, n: usize) -> Option<Vec<f64>> {
-    use nalgebra::DMatrix;
     let g = Galerkin::new(n);
     let asm = g.assemble(
         &RopeSystem {
@@ -254,8 +555,14 @@ pub fn modal_frequencies(sys: &RopeSystem, l: f64, n: usize) -> Option<Vec<f64>>
         },
         SpanState::at_rest(l),
     );
-    let m = DMatrix::from_row_slice(n, n, &asm.m);
-    let k = DMatrix::from_row_slice(n, n, &asm.k);
+    symmetric_frequencies(n, &asm.m, &asm.k)
+}
+
+/// `√λ` of `K x = λ M x` for symmetric `M` (positive definite) and `K`, ascending [rad/s].
+pub fn symmetric_frequencies(n: usize, m: &[f64], k: &[f64]) -> Option<Vec<f64>> {
+    use nalgebra::DMatrix;
+    let m = DMatrix::from_row_slice(n, n, m);
+    let k = DMatrix::from_row_slice(n, n, k);
     let chol = m.cholesky()?;
     let linv = chol.l().try_inverse()?;
     let sym = &linv * k * linv.transpose();
@@ -350,25 +657,5 @@ mod tests {
             }
             assert!((g.e_mat[j * n] + g.e_vec[j]).abs() < MATRIX_TOL);
         }
-    }
-
-    #[test]
-    fn solver_matches_known_solution() {
-        // A non-symmetric 4×4 system that needs pivoting (zero leading entry); x = (1, −2, 3, 0.5).
-        let m0 = [
-            0.0, 2.0, 1.0, -1.0, 3.0, 1.0, 0.0, 2.0, 1.0, -1.0, 4.0, 0.0, 2.0, 0.0, 1.0, 5.0,
-        ];
-        let x = [1.0, -2.0, 3.0, 0.5];
-        let mut rhs: Vec<f64> = (0..4)
-            .map(|r| (0..4).map(|c| m0[r * 4 + c] * x[c]).sum())
-            .collect();
-        let mut m = m0;
-        assert!(solve_in_place(4, &mut m, &mut rhs));
-        for c in 0..4 {
-            assert!((rhs[c] - x[c]).abs() < 1e-13);
-        }
-        let mut sing = [1.0, 2.0, 2.0, 4.0];
-        let mut r = [1.0, 1.0];
-        assert!(!solve_in_place(2, &mut sing, &mut r));
     }
 }

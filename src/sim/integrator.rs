@@ -1,4 +1,16 @@
-//! Generalised-α time integration (Chung & Hulbert 1993) of `M(t) q̈ + C(t) q̇ + K(t) q = f(t)`.
+//! Generalised-α time integration (Chung & Hulbert 1993) of a linear system with time-varying
+//! matrices, `M(t) x'' + C(t) x' + K(t) x = f(t)`, of any size `n ≤ MAX_DIM`.
+//!
+//! The integrator knows nothing of what the system models. It takes an **affine matrix family**
+//! ([`Family`]): constant matrices `P_k` and load vectors `y_r`, built once, and per step a set of
+//! scalar [`Coefficients`] such that
+//!
+//! ```text
+//! M = Σ_k μ_k P_k,   C = Σ_k γ_k P_k,   K = Σ_k κ_k P_k,   f = Σ_r φ_r y_r
+//! ```
+//!
+//! (a term may enter any of `M`, `C`, `K`; its slots say which). Each constant matrix is stored by
+//! its structure, found once: a dense block, a diagonal or a list of entries.
 //!
 //! # α convention
 //!
@@ -19,43 +31,289 @@
 //!
 //! Because `M, C, K, f` change every step, the scheme is used in the form of Arnold & Brüls (2007,
 //! "Convergence of the generalized-α scheme for constrained mechanical systems", Multibody Syst. Dyn.
-//! 18): the equation of motion holds exactly at every `t_{n+1}` with the true acceleration `q̈_{n+1}`,
+//! 18): the equation of motion holds exactly at every `t_{n+1}` with the true acceleration `x''_{n+1}`,
 //! and an auxiliary acceleration-like vector `α_acc` carries the α-weighting:
 //!
 //! ```text
-//! M_{n+1} q̈_{n+1} + C_{n+1} q̇_{n+1} + K_{n+1} q_{n+1} = f_{n+1}
-//! (1 − alpha_m) α_acc_{n+1} + alpha_m α_acc_n = (1 − alpha_f) q̈_{n+1} + alpha_f q̈_n
-//! q_{n+1} = q_n + h q̇_n + h² [ (1/2 − beta) α_acc_n + beta α_acc_{n+1} ]
-//! q̇_{n+1} = q̇_n + h [ (1 − gamma) α_acc_n + gamma α_acc_{n+1} ]
+//! M_{n+1} x''_{n+1} + C_{n+1} x'_{n+1} + K_{n+1} x_{n+1} = f_{n+1}
+//! (1 − alpha_m) α_acc_{n+1} + alpha_m α_acc_n = (1 − alpha_f) x''_{n+1} + alpha_f x''_n
+//! x_{n+1}  = x_n + h x'_n + h² [ (1/2 − beta) α_acc_n + beta α_acc_{n+1} ]
+//! x'_{n+1} = x'_n + h [ (1 − gamma) α_acc_n + gamma α_acc_{n+1} ]
 //! ```
 //!
-//! For constant matrices this produces exactly the Chung–Hulbert sequence `q_n, q̇_n` (multiply the
-//! equations at `n` and `n+1` by `alpha_f`, `1 − alpha_f` and add); it stays second-order accurate for
-//! time-varying coefficients and gives the car acceleration `q̈_1` consistent with the equation at every
-//! output time. Each step solves one dense non-symmetric system
-//! `J q̈_{n+1} = f − C q̇* − K q*`, `J = M + h gamma c C + h² beta c K`, `c = (1 − alpha_f)/(1 − alpha_m)`,
-//! by Gaussian elimination with partial pivoting; the effective matrix is a scalar-weighted sum of
-//! the constant Galerkin arrays (no allocation, no quadrature in the loop).
+//! For constant matrices this produces exactly the Chung–Hulbert sequence `x_n, x'_n`; it stays
+//! second-order accurate for time-varying coefficients and gives accelerations consistent with the
+//! equation at every output time. Each step solves one dense non-symmetric system
+//! `J x''_{n+1} = f − C x'* − K x*`, `J = M + h gamma c C + h² beta c K`,
+//! `c = (1 − alpha_f)/(1 − alpha_m)`, by Gaussian elimination with partial pivoting
+//! ([`super::linalg`]); `J` is the family's sum with the weights `μ_k + h gamma c γ_k + h² beta c κ_k`.
 //!
 //! # How a run of steps is computed
 //!
-//! `J` depends on the span state `(l, v, a)` of its step only, never on `q`. [`Integrator::advance`]
-//! therefore takes the steps in groups of eight: while one group is applied step after step (the
+//! `J` depends on the step's coefficients only, never on the state. [`Solver::advance`] therefore
+//! takes the steps in groups of eight: while one group is applied step after step (the
 //! state-dependent part: predictors, right-hand side, forward substitution with `L`, backward with
 //! `U' = D⁻¹ U`), the next group's eight matrices are assembled and factorised in eight phases
 //! interleaved with those steps, so the processor overlaps the independent work with the serial
-//! chain. With AVX2 + FMA or AVX-512 the eight factorisations run together, one per vector lane,
-//! without row exchanges; a step whose matrix would need one (partial pivoting choosing another row)
-//! or is singular is factorised again by the scalar kernel, so the factors are bit for bit those of
-//! the scalar fused kernel in every case (checked in the tests). The kernels differ only in the
-//! rounding of `a b + c` ([`Kernel`]).
+//! chain. With AVX2 + FMA or AVX-512 the eight factorisations run together, one per vector lane
+//! (a batched LU), without row exchanges; a step whose matrix would need one (partial pivoting
+//! choosing another row) or is singular is factorised again by the scalar kernel, so the factors are
+//! bit for bit those of the scalar fused kernel in every case (checked in the tests). The kernels
+//! differ only in the rounding of `a b + c` ([`Kernel`]). The vector code is reachable only through
+//! CPU-feature tokens ([`Avx2FmaToken`], [`Avx512Token`]), which exist only where the running CPU
+//! has the features.
 
-// Index loops mirror the matrix formulas (j: row / weighting function, i: column / trial function).
+// Index loops mirror the matrix formulas (j: row, i: column).
 #![allow(clippy::needless_range_loop)]
 
-use super::assembly::{solve_in_place, Galerkin, SpanState};
-use super::{RopeSystem, MAX_MODES};
-use crate::problem::G;
+use super::linalg::{lu_factor, lu_solve_factored, MulAdd, Plain, SINGULAR_PIVOT_REL};
+
+/// Largest system the kernels take [-]: two spans of the problem file's highest mode count
+/// ([`crate::problem::MAX_MODES`]) and the sheave coordinate.
+pub const MAX_DIM: usize = 2 * crate::problem::MAX_MODES as usize + 1;
+
+/// Coefficient slots per step [-] (the coupled two-span model uses 26).
+pub const MAX_COEFFS: usize = 32;
+
+/// Entries of a constant matrix smaller than this fraction of its largest entry are structural
+/// zeros [-]: quadrature rounding (about 1e-16 relative) of entries that vanish in closed form.
+const STRUCTURAL_ZERO_REL: f64 = 1e-12;
+
+/// The scalar coefficients of one step: slot values, laid out by whoever builds the [`Family`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients(pub [f64; MAX_COEFFS]);
+
+impl Default for Coefficients {
+    fn default() -> Coefficients {
+        Coefficients([0.0; MAX_COEFFS])
+    }
+}
+
+/// How a constant matrix of a [`Family`] is stored (chosen from its non-zero entries).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Pattern {
+    /// A dense block: rows `r0 .. r0 + rows`, columns `c0 .. c0 + cols`; `data` row-major,
+    /// `t` its transpose (row-major `cols × rows`).
+    Dense {
+        /// First row.
+        r0: usize,
+        /// First column.
+        c0: usize,
+        /// Rows of the block.
+        rows: usize,
+        /// Columns of the block.
+        cols: usize,
+        /// Entries, row-major.
+        data: Vec<f64>,
+        /// The transpose, row-major.
+        t: Vec<f64>,
+    },
+    /// A diagonal matrix (`n` entries).
+    Diagonal(Vec<f64>),
+    /// Isolated entries `(row, column, value)`.
+    Sparse(Vec<(usize, usize, f64)>),
+}
+
+/// One constant matrix of a [`Family`] and the coefficient slots that weight it in `M`, `C`, `K`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Term {
+    /// The matrix.
+    pub pattern: Pattern,
+    /// Slot of its weight in `M`, if it enters `M`.
+    pub mass: Option<usize>,
+    /// Slot of its weight in `C`.
+    pub damping: Option<usize>,
+    /// Slot of its weight in `K`.
+    pub stiffness: Option<usize>,
+}
+
+/// An affine family of `n × n` systems (see the module doc), built once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Family {
+    n: usize,
+    terms: Vec<Term>,
+    loads: Vec<(Vec<f64>, usize)>,
+}
+
+/// `M, C, K` (row-major `n × n`) and `f` (length `n`) of one step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assembled {
+    /// Size `n`.
+    pub n: usize,
+    /// Mass matrix.
+    pub m: Vec<f64>,
+    /// Damping matrix.
+    pub c: Vec<f64>,
+    /// Stiffness matrix.
+    pub k: Vec<f64>,
+    /// Load vector.
+    pub f: Vec<f64>,
+}
+
+impl Family {
+    /// An empty family of size `n` (`1 ≤ n ≤ MAX_DIM`).
+    ///
+    /// # Panics
+    /// If `n` is outside `1 ..= MAX_DIM` (callers check sizes first).
+    pub fn new(n: usize) -> Family {
+        assert!(
+            (1..=MAX_DIM).contains(&n),
+            "system size {n}: 1 to {MAX_DIM}"
+        );
+        Family {
+            n,
+            terms: Vec::new(),
+            loads: Vec::new(),
+        }
+    }
+
+    /// Size `n`.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    /// The terms.
+    pub fn terms(&self) -> &[Term] {
+        &self.terms
+    }
+
+    /// Add the constant matrix `p` (row-major `n × n`) weighted by the coefficients in the given
+    /// slots (`None`: it does not enter that matrix). Entries below [`STRUCTURAL_ZERO_REL`] of the
+    /// largest are dropped; the storage follows the rest. A zero matrix adds nothing.
+    ///
+    /// # Panics
+    /// If `p` has fewer than `n²` entries or a slot is `MAX_COEFFS` or more.
+    pub fn add(
+        &mut self,
+        p: &[f64],
+        mass: Option<usize>,
+        damping: Option<usize>,
+        stiffness: Option<usize>,
+    ) {
+        let n = self.n;
+        assert!(
+            p.len() >= n * n,
+            "matrix of {} entries for n = {n}",
+            p.len()
+        );
+        for s in [mass, damping, stiffness].into_iter().flatten() {
+            assert!(s < MAX_COEFFS, "slot {s}");
+        }
+        let scale = p[..n * n].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let nz = |r: usize, c: usize| p[r * n + c].abs() > STRUCTURAL_ZERO_REL * scale;
+        let entries: Vec<(usize, usize, f64)> = (0..n * n)
+            .filter(|&k| nz(k / n, k % n))
+            .map(|k| (k / n, k % n, p[k]))
+            .collect();
+        if entries.is_empty() {
+            return;
+        }
+        let pattern = if entries.iter().all(|&(r, c, _)| r == c) {
+            let mut d = vec![0.0; n];
+            for &(r, _, v) in &entries {
+                d[r] = v;
+            }
+            Pattern::Diagonal(d)
+        } else {
+            let r0 = entries.iter().map(|e| e.0).min().unwrap_or(0);
+            let r1 = entries.iter().map(|e| e.0).max().unwrap_or(0) + 1;
+            let c0 = entries.iter().map(|e| e.1).min().unwrap_or(0);
+            let c1 = entries.iter().map(|e| e.1).max().unwrap_or(0) + 1;
+            let (rows, cols) = (r1 - r0, c1 - c0);
+            // Dense when at least half the block is filled (a dense row of the block costs one
+            // vector operation per entry; a sparse entry a scalar one).
+            if 2 * entries.len() >= rows * cols {
+                let mut data = vec![0.0; rows * cols];
+                let mut t = vec![0.0; rows * cols];
+                for &(r, c, v) in &entries {
+                    data[(r - r0) * cols + (c - c0)] = v;
+                    t[(c - c0) * rows + (r - r0)] = v;
+                }
+                Pattern::Dense {
+                    r0,
+                    c0,
+                    rows,
+                    cols,
+                    data,
+                    t,
+                }
+            } else {
+                Pattern::Sparse(entries)
+            }
+        };
+        self.terms.push(Term {
+            pattern,
+            mass,
+            damping,
+            stiffness,
+        });
+    }
+
+    /// Add the load vector `y` (length `n`) weighted by slot `slot`.
+    ///
+    /// # Panics
+    /// If `y` is shorter than `n` or the slot is `MAX_COEFFS` or more.
+    pub fn add_load(&mut self, y: &[f64], slot: usize) {
+        assert!(y.len() >= self.n && slot < MAX_COEFFS);
+        self.loads.push((y[..self.n].to_vec(), slot));
+    }
+
+    /// `M, C, K, f` for the coefficients `c` (allocates; for set-up, tests and diagnostics).
+    pub fn assemble(&self, c: &Coefficients) -> Assembled {
+        let n = self.n;
+        let (mut m, mut cm, mut k) = (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]);
+        for t in &self.terms {
+            for (dst, slot) in [
+                (&mut m, t.mass),
+                (&mut cm, t.damping),
+                (&mut k, t.stiffness),
+            ] {
+                if let Some(s) = slot {
+                    t.pattern.add_scaled(n, c.0[s], dst);
+                }
+            }
+        }
+        let mut f = vec![0.0; n];
+        for (y, s) in &self.loads {
+            for j in 0..n {
+                f[j] += c.0[*s] * y[j];
+            }
+        }
+        Assembled { n, m, c: cm, k, f }
+    }
+}
+
+impl Pattern {
+    /// `dst += w P` (row-major `n × n`).
+    fn add_scaled(&self, n: usize, w: f64, dst: &mut [f64]) {
+        match self {
+            Pattern::Dense {
+                r0,
+                c0,
+                rows,
+                cols,
+                data,
+                ..
+            } => {
+                for r in 0..*rows {
+                    for c in 0..*cols {
+                        dst[(r0 + r) * n + c0 + c] += w * data[r * cols + c];
+                    }
+                }
+            }
+            Pattern::Diagonal(d) => {
+                for i in 0..n {
+                    dst[i * n + i] += w * d[i];
+                }
+            }
+            Pattern::Sparse(e) => {
+                for &(r, c, v) in e {
+                    dst[r * n + c] += w * v;
+                }
+            }
+        }
+    }
+}
 
 /// Generalised-α parameters (Chung–Hulbert convention, see the module doc).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,8 +373,9 @@ impl GenAlpha {
     }
 }
 
-/// Which compiled variant of the step kernel an [`Integrator`] runs. Both evaluate the same formulas in
-/// the same order; the vectorised one fuses multiply-adds, so the two agree to rounding, not bitwise.
+/// Which compiled variant of the step kernel a [`Solver`] runs. All evaluate the same formulas in
+/// the same order; the vectorised ones fuse multiply-adds, so they agree with the portable one to
+/// rounding, not bitwise.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kernel {
     /// Plain Rust for any CPU (the compiler's baseline target features, SSE2 on x86-64).
@@ -143,35 +402,76 @@ impl Kernel {
 
     /// True when the running CPU can execute this kernel.
     pub fn is_supported(self) -> bool {
-        match self {
-            Kernel::Portable => true,
-            Kernel::Avx2Fma => cpu_has_fma(),
-            Kernel::Avx512 => cpu_has_fma() && cpu_has_avx512(),
+        Dispatch::new(self).is_some()
+    }
+}
+
+/// Proof that the running CPU has AVX2 and FMA (only [`Avx2FmaToken::new`] makes one).
+#[derive(Debug, Clone, Copy)]
+pub struct Avx2FmaToken(());
+
+impl Avx2FmaToken {
+    /// A token if the running CPU has AVX2 and FMA.
+    pub fn new() -> Option<Avx2FmaToken> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let ok = std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma");
+            ok.then_some(Avx2FmaToken(()))
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            None
         }
     }
 }
 
-/// True when the running CPU has AVX-512F.
-fn cpu_has_avx512() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx512f")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+/// Proof that the running CPU has AVX-512F, AVX2 and FMA (only [`Avx512Token::new`] makes one).
+#[derive(Debug, Clone, Copy)]
+pub struct Avx512Token(());
+
+impl Avx512Token {
+    /// A token if the running CPU has AVX-512F, AVX2 and FMA.
+    pub fn new() -> Option<Avx512Token> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let ok =
+                std::arch::is_x86_feature_detected!("avx512f") && Avx2FmaToken::new().is_some();
+            ok.then_some(Avx512Token(()))
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            None
+        }
     }
 }
 
-/// True when the running CPU has AVX2 and FMA.
-fn cpu_has_fma() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+/// The kernel in use, with the proof of its CPU features.
+#[derive(Debug, Clone, Copy)]
+enum Dispatch {
+    Portable,
+    // The tokens are only read on x86-64 (the only target with vector kernels).
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    Avx2(Avx2FmaToken),
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    Avx512(Avx512Token),
+}
+
+impl Dispatch {
+    fn new(k: Kernel) -> Option<Dispatch> {
+        match k {
+            Kernel::Portable => Some(Dispatch::Portable),
+            Kernel::Avx2Fma => Avx2FmaToken::new().map(Dispatch::Avx2),
+            Kernel::Avx512 => Avx512Token::new().map(Dispatch::Avx512),
+        }
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+
+    fn kernel(self) -> Kernel {
+        match self {
+            Dispatch::Portable => Kernel::Portable,
+            Dispatch::Avx2(_) => Kernel::Avx2Fma,
+            Dispatch::Avx512(_) => Kernel::Avx512,
+        }
     }
 }
 
@@ -228,173 +528,118 @@ impl Coeffs {
     }
 }
 
-/// Layouts of the constant Galerkin arrays tuned for the step kernel (built once per integrator).
+/// The integrator state and its preallocated work buffers for one [`Family`].
 #[derive(Debug, Clone)]
-struct Tables {
-    /// `Bᵀ`, `Dᵀ`, `Eᵀ` row-major (row `i` = column `i` of the original), so that the right-hand side
-    /// `Σ_i B_ji x_i` is a sum of contiguous columns scaled by `x_i` (vectorises over `j`).
-    bt: Vec<f64>,
-    /// `Dᵀ`.
-    dt: Vec<f64>,
-    /// `Eᵀ`.
-    et: Vec<f64>,
-    /// Diagonal of `A`.
-    a_diag: Vec<f64>,
-    /// First row of `A` (`A_1i`).
-    a_row: Vec<f64>,
-    /// First column of `A` (`A_j1`).
-    a_col: Vec<f64>,
-    /// Diagonal of `S` (`S` is diagonal: closed form checked in `assembly`).
-    s_diag: Vec<f64>,
-}
-
-impl Tables {
-    fn new(g: &Galerkin) -> Tables {
-        let n = g.n;
-        let tr = |m: &[f64]| {
-            let mut t = vec![0.0; n * n];
-            for j in 0..n {
-                for i in 0..n {
-                    t[i * n + j] = m[j * n + i];
-                }
-            }
-            t
-        };
-        Tables {
-            bt: tr(&g.b),
-            dt: tr(&g.d),
-            et: tr(&g.e_mat),
-            a_diag: (0..n).map(|i| g.a[i * n + i]).collect(),
-            a_row: g.a[..n].to_vec(),
-            a_col: (0..n).map(|j| g.a[j * n]).collect(),
-            s_diag: (0..n).map(|i| g.s[i * n + i]).collect(),
-        }
-    }
-}
-
-/// The integrator state and its preallocated work buffers for one rope system and `N` modes.
-#[derive(Debug, Clone)]
-pub struct Integrator {
-    /// The per-rope system.
-    sys: RopeSystem,
-    /// Constant Galerkin arrays.
-    g: Galerkin,
-    /// Kernel layouts of the Galerkin arrays.
-    tab: Tables,
+pub struct Solver {
+    /// The system family.
+    fam: Family,
     /// Scheme coefficients for `h` and the parameters.
     c: Coeffs,
-    /// Generalised coordinates `q` \[m\].
+    /// Coordinates `x`.
     q: Vec<f64>,
-    /// `q̇` [m/s].
+    /// `x'`.
     qd: Vec<f64>,
-    /// `q̈` [m/s²].
+    /// `x''`.
     qdd: Vec<f64>,
-    /// Auxiliary α-acceleration [m/s²].
+    /// Auxiliary α-acceleration.
     acc: Vec<f64>,
     /// Factorised effective matrices of the steps being advanced.
     plan: Plan,
     /// The kernel variant in use.
-    kernel: Kernel,
+    kernel: Dispatch,
 }
 
-/// Why [`Integrator::advance`] stopped early.
+/// Why [`Solver::advance`] stopped early.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AdvanceError<E> {
-    /// Step `k` (index into the span states) failed; the state is the one after step `k − 1`.
+    /// Step `k` (index into the coefficient sets) failed; the state is the one after step `k − 1`.
     Step(usize, StepFailure),
     /// The observer returned an error after step `k`.
     Observer(usize, E),
 }
 
-impl Integrator {
-    /// A new integrator at `q = q̇ = q̈ = 0` (call [`Integrator::set_static`] or
-    /// [`Integrator::set_state`] next). `n` modes, step `h > 0` \[s\]. Uses [`Kernel::detect`].
-    ///
-    /// # Panics
-    /// If `n` is not in `1 ..= MAX_MODES` (callers validate `model.modes` first).
-    pub fn new(sys: &RopeSystem, n: usize, h: f64, p: GenAlpha) -> Integrator {
-        assert!(
-            (1..=MAX_MODES).contains(&n),
-            "modes = {n}: the integrator supports 1 to {MAX_MODES}"
-        );
+impl Solver {
+    /// A new integrator of the family `fam` at `x = x' = x'' = 0` (call [`Solver::set_static`] or
+    /// [`Solver::set_state`] next), step `h > 0`. Uses [`Kernel::detect`].
+    pub fn new(fam: Family, h: f64, p: GenAlpha) -> Solver {
+        let n = fam.n;
         let z = vec![0.0; n];
-        let g = Galerkin::cached(n);
-        Integrator {
-            sys: sys.clone(),
-            tab: Tables::new(&g),
-            g,
+        let plan = Plan::new(n, fam.terms.len());
+        Solver {
+            fam,
             c: Coeffs::new(&p, h),
             q: z.clone(),
             qd: z.clone(),
             qdd: z.clone(),
             acc: z,
-            plan: Plan::new(n),
-            kernel: Kernel::detect(),
+            plan,
+            kernel: Dispatch::new(Kernel::detect()).unwrap_or(Dispatch::Portable),
         }
     }
 
     /// The kernel variant in use.
     pub fn kernel(&self) -> Kernel {
-        self.kernel
+        self.kernel.kernel()
     }
 
     /// Select the kernel variant (for tests and benchmarks). Returns `false`, and keeps the current
     /// one, if the running CPU does not support `k`.
     pub fn set_kernel(&mut self, k: Kernel) -> bool {
-        if k.is_supported() {
-            self.kernel = k;
-            true
-        } else {
-            false
+        match Dispatch::new(k) {
+            Some(d) => {
+                self.kernel = d;
+                true
+            }
+            None => false,
         }
     }
 
-    /// Number of modes `N`.
-    pub fn modes(&self) -> usize {
-        self.g.n
+    /// The family.
+    pub fn family(&self) -> &Family {
+        &self.fam
     }
 
-    /// The constant Galerkin arrays.
-    pub fn galerkin(&self) -> &Galerkin {
-        &self.g
-    }
-
-    /// Generalised coordinates `q` \[m\] (`q_1` is the car's elastic displacement, x down).
+    /// Coordinates `x`.
     #[inline]
     pub fn q(&self) -> &[f64] {
         &self.q
     }
 
-    /// `q̇` [m/s].
+    /// `x'`.
     #[inline]
     pub fn qd(&self) -> &[f64] {
         &self.qd
     }
 
-    /// `q̈` [m/s²] (satisfies the equation of motion at the current time).
+    /// `x''` (satisfies the equation of motion at the current time).
     #[inline]
     pub fn qdd(&self) -> &[f64] {
         &self.qdd
     }
 
-    /// Static equilibrium at span state `st`: `K q = f`, `q̇ = 0`, then `q̈` from the equation of motion
-    /// (zero when `v = a = 0`). model.md §4 initial state.
-    pub fn set_static(&mut self, st: SpanState) -> Result<(), StepFailure> {
-        let asm = self.g.assemble(&self.sys, st);
+    /// Static equilibrium for the coefficients `co`: `K x = f`, `x' = 0`, then `x''` from the
+    /// equation of motion.
+    pub fn set_static(&mut self, co: &Coefficients) -> Result<(), StepFailure> {
+        let asm = self.fam.assemble(co);
         let mut k = asm.k;
         let mut q = asm.f;
-        if !solve_in_place(self.g.n, &mut k, &mut q) {
+        if !super::linalg::solve_in_place(self.fam.n, &mut k, &mut q) {
             return Err(StepFailure::Singular);
         }
-        let qd = vec![0.0; self.g.n];
-        self.set_state(st, &q, &qd)
+        let qd = vec![0.0; self.fam.n];
+        self.set_state(co, &q, &qd)
     }
 
-    /// Set `q`, `q̇` at span state `st` and compute the consistent `q̈ = M⁻¹ (f − C q̇ − K q)`; the
-    /// auxiliary acceleration starts equal to `q̈`.
-    pub fn set_state(&mut self, st: SpanState, q: &[f64], qd: &[f64]) -> Result<(), StepFailure> {
-        let n = self.g.n;
-        let asm = self.g.assemble(&self.sys, st);
+    /// Set `x`, `x'` for the coefficients `co` and compute the consistent `x'' = M⁻¹ (f − C x' −
+    /// K x)`; the auxiliary acceleration starts equal to `x''`.
+    pub fn set_state(
+        &mut self,
+        co: &Coefficients,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Result<(), StepFailure> {
+        let n = self.fam.n;
+        let asm = self.fam.assemble(co);
         self.q.copy_from_slice(&q[..n]);
         self.qd.copy_from_slice(&qd[..n]);
         let mut r = asm.f.clone();
@@ -404,7 +649,7 @@ impl Integrator {
             }
         }
         let mut m = asm.m;
-        if !solve_in_place(n, &mut m, &mut r) {
+        if !super::linalg::solve_in_place(n, &mut m, &mut r) {
             return Err(StepFailure::Singular);
         }
         if r.iter().any(|x| !x.is_finite()) {
@@ -415,38 +660,37 @@ impl Integrator {
         Ok(())
     }
 
-    /// Advance one step `h` to the new span state `st` (kinematics at `t_{n+1}`). No allocation.
-    /// For a run of steps [`Integrator::advance`] is faster and gives bit-for-bit the same states.
-    pub fn step(&mut self, st: SpanState) -> Result<(), StepFailure> {
-        self.advance(&[st], |_, _| Ok::<(), ()>(()))
+    /// Advance one step `h` to the coefficients `co` (at `t_{n+1}`). No allocation. For a run of
+    /// steps [`Solver::advance`] is faster and gives bit-for-bit the same states.
+    pub fn step(&mut self, co: &Coefficients) -> Result<(), StepFailure> {
+        self.advance(std::slice::from_ref(co), |_, _| Ok::<(), ()>(()))
             .map_err(|e| match e {
                 AdvanceError::Step(_, f) => f,
                 AdvanceError::Observer(..) => unreachable!("the observer never fails"),
             })
     }
 
-    /// Advance one step per span state of `sts` (kinematics at `t_{n+1}, t_{n+2}, …`), calling
+    /// Advance one step per coefficient set of `cos` (at `t_{n+1}, t_{n+2}, …`), calling
     /// `after(k, self)` after step `k`. No allocation.
     ///
-    /// The effective matrix of a step depends only on its span state, not on `q`. The steps go in
-    /// groups of eight: while the steps of one group are applied one after another (the
-    /// state-dependent chain: right-hand side and two triangular solves), the next group's matrices
-    /// are assembled and factorised, one of eight slices after each step — independent work the
-    /// processor overlaps with the chain. With AVX2 + FMA or AVX-512 the eight factorisations of a
-    /// group run together, one per vector lane (see the module doc). The arithmetic is exactly that
-    /// of one [`Integrator::step`] after another.
+    /// The steps go in groups of eight: while the steps of one group are applied one after another
+    /// (the state-dependent chain: right-hand side and two triangular solves), the next group's
+    /// matrices are assembled and factorised, one of eight slices after each step — independent work
+    /// the processor overlaps with the chain. With AVX2 + FMA or AVX-512 the eight factorisations of
+    /// a group run together, one per vector lane (see the module doc). The arithmetic is exactly that
+    /// of one [`Solver::step`] after another.
     pub fn advance<E>(
         &mut self,
-        sts: &[SpanState],
-        mut after: impl FnMut(usize, &Integrator) -> Result<(), E>,
+        cos: &[Coefficients],
+        mut after: impl FnMut(usize, &Solver) -> Result<(), E>,
     ) -> Result<(), AdvanceError<E>> {
-        let mut groups = sts.chunks(LANES);
+        let mut groups = cos.chunks(LANES);
         let Some(mut cur) = groups.next() else {
             return Ok(());
         };
         for phase in 0..PHASES {
             let next = Next {
-                sts: cur,
+                cos: cur,
                 phase,
                 grp: 0,
             };
@@ -460,8 +704,8 @@ impl Integrator {
                 if self.plan.groups[g].failed == Some(s) {
                     return Err(AdvanceError::Step(base + s, StepFailure::Singular));
                 }
-                let next = upcoming.map(|sts| Next {
-                    sts,
+                let next = upcoming.map(|cos| Next {
+                    cos,
                     phase: s,
                     grp: 1 - g,
                 });
@@ -475,7 +719,7 @@ impl Integrator {
             // A short group (the last) leaves phases of the next one to run.
             for phase in cur.len()..PHASES {
                 let next = Next {
-                    sts: nx,
+                    cos: nx,
                     phase,
                     grp: 1 - g,
                 };
@@ -496,9 +740,7 @@ impl Integrator {
         next: Option<Next<'_>>,
     ) -> Result<(), StepFailure> {
         let ctx = Ctx {
-            g: &self.g,
-            tab: &self.tab,
-            sys: &self.sys,
+            fam: &self.fam,
             c: &self.c,
         };
         let k = k.map(|k| {
@@ -510,96 +752,56 @@ impl Integrator {
             };
             (k, state)
         });
-        // SAFETY (both): a kernel is only ever selected after `Kernel::is_supported` confirmed
-        // the running CPU has its target features (`Kernel::detect`, `Integrator::set_kernel`).
-        #[cfg(target_arch = "x86_64")]
         match self.kernel {
-            Kernel::Avx512 => {
-                return unsafe { step_and_factor_avx512(ctx, &mut self.plan, k, next) }
-            }
-            Kernel::Avx2Fma => return unsafe { step_and_factor_fma(ctx, &mut self.plan, k, next) },
-            Kernel::Portable => {}
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the token proves the running CPU has AVX-512F, AVX2 and FMA.
+            Dispatch::Avx512(tok) => unsafe {
+                step_and_factor_avx512(tok, ctx, &mut self.plan, k, next)
+            },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the token proves the running CPU has AVX2 and FMA.
+            Dispatch::Avx2(tok) => unsafe {
+                step_and_factor_fma(tok, ctx, &mut self.plan, k, next)
+            },
+            _ => step_and_factor::<Plain>((), ctx, &mut self.plan, k, next),
         }
-        step_and_factor::<Plain>(ctx, &mut self.plan, k, next)
-    }
-
-    /// Rope tension at the sheave `N(0, t)` \[N\] for the current state at span state `st`:
-    /// `(EA / l) [ p·q + eta (p·q̇ − (v / l) p·q) ]` with `p_i = φ_i'(0)` (see the module doc of
-    /// [`crate::sim`] for the derivation).
-    #[inline]
-    pub fn sheave_tension(&self, st: SpanState) -> f64 {
-        let (pq, pqd) = sheave_products(&self.g.dphi0, &self.q, &self.qd);
-        self.sys.ea / st.l * (pq + self.sys.eta * (pqd - st.v / st.l * pq))
-    }
-
-    /// Rope tension at the car `N(l, t)` \[N\] from the car condition of model.md §3:
-    /// `m_e (g − a − q̈_1) + F − c_car q̇_1`.
-    #[inline]
-    pub fn car_tension(&self, st: SpanState) -> f64 {
-        car_tension(&self.sys, st, &self.qd, &self.qdd)
     }
 }
 
-/// `(p·q, p·q̇)` with `p_i = φ_i'(0)`: the slope of the displacement and velocity fields at the
-/// sheave (times `l`), for [`Integrator::sheave_tension`].
-#[inline(always)]
-fn sheave_products(p: &[f64], q: &[f64], qd: &[f64]) -> (f64, f64) {
-    let mut pq = 0.0;
-    let mut pqd = 0.0;
-    for ((&p, &q), &qd) in p.iter().zip(q).zip(qd) {
-        pq += p * q;
-        pqd += p * qd;
-    }
-    (pq, pqd)
-}
+/// A kernel variant: its multiply-add and how it factorises a group (by default one step per
+/// phase with the scalar LU). `Token` proves the CPU features the variant needs.
+trait Variant: MulAdd + Sized {
+    /// Proof of the CPU features.
+    type Token: Copy;
 
-/// Car-end tension from the car condition (see [`Integrator::car_tension`]).
-#[inline(always)]
-pub(crate) fn car_tension(sys: &RopeSystem, st: SpanState, qd: &[f64], qdd: &[f64]) -> f64 {
-    sys.m_e(st.l) * (G - st.a - qdd[0]) + sys.f - sys.c_car * qd[0]
-}
-
-/// Multiply-add `a b + c` as the kernel variant computes it: rounded twice ([`Plain`]) or fused
-/// ([`Fused`], [`Fused512`]: one rounding; only used inside functions compiled with the `fma` target
-/// feature, where `f64::mul_add` is one instruction).
-trait MulAdd {
-    fn mul_add(a: f64, b: f64, c: f64) -> f64;
-
-    /// Phase `phase` (of [`PHASES`]) of factorising the group `sts` (one to [`LANES`] steps) into
+    /// Phase `phase` (of [`PHASES`]) of factorising the group `cos` (one to [`LANES`] steps) into
     /// `grp`. By default phase `s` factorises step `s` alone with the scalar kernel.
     #[inline(always)]
     fn factor_phase<const CAP: usize>(
+        _tok: Self::Token,
         n: usize,
         ctx: Ctx<'_>,
-        sts: &[SpanState],
+        cos: &[Coefficients],
         phase: usize,
         grp: &mut Group,
-    ) where
-        Self: Sized,
-    {
+    ) {
         if phase == 0 {
             grp.failed = None;
         }
-        if let Some(&st) = sts.get(phase) {
-            grp.factor_scalar::<Self, CAP>(n, ctx, st, phase);
+        if let Some(co) = cos.get(phase) {
+            grp.factor_scalar::<Self, CAP>(n, ctx, co, phase);
         }
     }
 }
 
-/// `a b + c` with two roundings (portable).
-struct Plain;
-
-impl MulAdd for Plain {
-    #[inline(always)]
-    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-        a * b + c
-    }
+impl Variant for Plain {
+    type Token = ();
 }
 
 /// A fused-multiply-add kernel variant (one rounding in `a b + c`) whose factorisations run in the
 /// lane kernel `lanes::$phase`.
 macro_rules! fused_variant {
-    ($(#[$doc:meta])* $name:ident, $phase:ident) => {
+    ($(#[$doc:meta])* $name:ident, $tok:ty, $phase:ident) => {
         $(#[$doc])*
         #[cfg(target_arch = "x86_64")]
         struct $name;
@@ -610,19 +812,23 @@ macro_rules! fused_variant {
             fn mul_add(a: f64, b: f64, c: f64) -> f64 {
                 a.mul_add(b, c)
             }
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        impl Variant for $name {
+            type Token = $tok;
 
             #[inline(always)]
             fn factor_phase<const CAP: usize>(
+                tok: $tok,
                 n: usize,
                 ctx: Ctx<'_>,
-                sts: &[SpanState],
+                cos: &[Coefficients],
                 phase: usize,
                 grp: &mut Group,
             ) {
-                // SAFETY: the variant is only used inside functions compiled with the target
-                // features of its lane kernel, which run only after `Kernel::is_supported`
-                // confirmed the CPU has them.
-                unsafe { lanes::$phase::<CAP>(n, ctx, sts, phase, grp) }
+                // SAFETY: the token proves the CPU features of the lane kernel.
+                unsafe { lanes::$phase::<CAP>(tok, n, ctx, cos, phase, grp) }
             }
         }
     };
@@ -630,43 +836,22 @@ macro_rules! fused_variant {
 
 fused_variant!(
     /// Fused `a b + c`, factorisations vectorised with AVX2 (two registers per eight lanes).
-    Fused,
+    FusedAvx2,
+    Avx2FmaToken,
     phase_avx2
 );
 fused_variant!(
     /// Fused `a b + c`, factorisations vectorised with AVX-512.
-    Fused512,
+    FusedAvx512,
+    Avx512Token,
     phase_avx512
 );
 
 /// Read-only inputs of one step.
 #[derive(Clone, Copy)]
 struct Ctx<'a> {
-    g: &'a Galerkin,
-    tab: &'a Tables,
-    sys: &'a RopeSystem,
+    fam: &'a Family,
     c: &'a Coeffs,
-}
-
-/// The scalar weights of model.md §4 at one step's span state, as the right-hand side uses them.
-#[derive(Debug, Clone, Copy, Default)]
-struct Weights {
-    /// `2 rho v` (B in C) [kg/s].
-    c_b: f64,
-    /// `rho (a − 2 v²/l)` (B in K) [kg/s²].
-    k_b: f64,
-    /// `rho v²/l` (D in K) [kg/s²].
-    k_d: f64,
-    /// `EA eta v / l²` (E in K) [N/m].
-    k_e: f64,
-    /// `EA eta / l` (S in C) [N·s/m].
-    c_s: f64,
-    /// `EA / l` (S in K) [N/m].
-    k_s: f64,
-    /// `rho l (g − a)` (weight of `b` in f) \[N\].
-    wg: f64,
-    /// `m_e (g − a) + F` (car-end load in f) \[N\].
-    f_car: f64,
 }
 
 /// Steps per group: factorised together, one per vector lane (eight f64: one AVX-512 register or
@@ -683,39 +868,39 @@ const PHASES: usize = LANES;
 #[repr(align(64))]
 struct Lane8([f64; LANES]);
 
-/// The factorised effective matrices and right-hand-side weights of one group of up to [`LANES`]
-/// steps (state-independent, see [`Integrator::advance`]), lane `s` for step `s`.
+/// The factorised effective matrices and right-hand-side coefficients of one group of up to
+/// [`LANES`] steps (state-independent, see [`Solver::advance`]), lane `s` for step `s`.
 #[derive(Debug, Clone)]
 struct Group {
-    /// `N × N` row-major: `P J = L U` with the multipliers of the unit lower triangle `L` below the
+    /// `n × n` row-major: `P J = L U` with the multipliers of the unit lower triangle `L` below the
     /// diagonal, `U` on it and, once the group is complete, `U' = D⁻¹ U` (rows divided by their
     /// pivots) above it — what `lu_solve_factored` takes.
     lu: Vec<Lane8>,
-    /// `1 / U_kk` (`N`).
+    /// `1 / U_kk` (`n`).
     invd: Vec<Lane8>,
-    /// `|U_kk|` (`N`), kept between the phases of the vectorised kernel.
+    /// `|U_kk|` (`n`), kept between the phases of the vectorised kernel.
     pivot: Vec<Lane8>,
     /// Singular-pivot threshold per step (vectorised kernel).
     tiny: Lane8,
     /// Steps whose pivots have all passed the no-exchange test so far (bit `s`).
     ok: u8,
-    /// Per step (`N` each): row order of `P J` (row `j` is row `perm[j]` of `J`), when exchanged.
+    /// Per step (`n` each): row order of `P J` (row `j` is row `perm[j]` of `J`), when exchanged.
     perm: Vec<usize>,
     /// Per step: rows were exchanged.
     pivoted: [bool; LANES],
-    /// Per step: the right-hand-side weights.
-    w: [Weights; LANES],
-    /// Per step: the effective-matrix coefficients (vectorised kernel).
-    co: [StepCoeffs; LANES],
+    /// Per step: the coefficients (the right-hand side uses them).
+    co: [Coefficients; LANES],
+    /// Per term: the weight `μ + gp γ + bp κ` of each lane (vectorised kernel).
+    jw: Vec<Lane8>,
     /// Column boundaries of the elimination phases `1 ..`: phase `p` eliminates columns
-    /// `bounds[p − 1] .. bounds[p]`, the last phase up to `N`.
+    /// `bounds[p − 1] .. bounds[p]`, the last phase up to `n`.
     bounds: [usize; PHASES],
     /// The first step (index in the group) whose effective matrix could not be factorised.
     failed: Option<usize>,
 }
 
 impl Group {
-    fn new(n: usize) -> Group {
+    fn new(n: usize, terms: usize) -> Group {
         // Work of eliminating column `col`: (n − col − 1) rows × (n − col) entries.
         let work = |col: usize| ((n - col - 1) * (n - col)) as f64;
         let total: f64 = (0..n).map(work).sum();
@@ -737,24 +922,24 @@ impl Group {
             ok: 0,
             perm: vec![0; LANES * n],
             pivoted: [false; LANES],
-            w: [Weights::default(); LANES],
-            co: [StepCoeffs::default(); LANES],
+            co: [Coefficients::default(); LANES],
+            jw: vec![Lane8::default(); terms],
             bounds,
             failed: None,
         }
     }
 
-    /// Factorise step `s` (span state `st`) with the scalar kernel ([`factor_step`]) into lane `s`;
-    /// records a singular matrix.
+    /// Factorise step `s` (coefficients `co`) with the scalar kernel ([`factor_step`]) into lane
+    /// `s`; records a singular matrix.
     #[inline(always)]
     fn factor_scalar<F: MulAdd, const CAP: usize>(
         &mut self,
         n: usize,
         ctx: Ctx<'_>,
-        st: SpanState,
+        co: &Coefficients,
         s: usize,
     ) {
-        match factor_step::<F, CAP>(n, ctx, st) {
+        match factor_step::<F, CAP>(n, ctx, co) {
             Ok(f) => {
                 // U's rows divided by their pivots (`U' = D⁻¹ U`, see `lu_solve_factored`).
                 for r in 0..n {
@@ -771,7 +956,7 @@ impl Group {
                 }
                 self.perm[s * n..(s + 1) * n].copy_from_slice(&f.perm[..n]);
                 self.pivoted[s] = f.pivoted;
-                self.w[s] = f.w;
+                self.co[s] = *co;
             }
             Err(_) => {
                 self.failed = Some(self.failed.map_or(s, |x| x.min(s)));
@@ -780,71 +965,25 @@ impl Group {
     }
 }
 
-/// The two groups of an [`Integrator`]: one being applied, the next being factorised.
+/// The two groups of a [`Solver`]: one being applied, the next being factorised.
 #[derive(Debug, Clone)]
 struct Plan {
     groups: [Group; 2],
 }
 
 impl Plan {
-    fn new(n: usize) -> Plan {
+    fn new(n: usize, terms: usize) -> Plan {
         Plan {
-            groups: [Group::new(n), Group::new(n)],
+            groups: [Group::new(n, terms), Group::new(n, terms)],
         }
     }
 }
 
-/// The coefficients of one step's effective matrix `J = w_a A + j_b B + j_d D + j_s S + j_e E +
-/// j_00 e eᵀ` and its right-hand-side weights.
-#[derive(Debug, Clone, Copy, Default)]
-struct StepCoeffs {
-    /// Right-hand-side weights.
-    w: Weights,
-    /// `rho l` (A) \[kg\].
-    w_a: f64,
-    /// `gp c_b + bp k_b` (B) \[kg\].
-    j_b: f64,
-    /// `bp k_d` (D) \[kg\].
-    j_d: f64,
-    /// `gp c_s + bp k_s` (S) \[kg\].
-    j_s: f64,
-    /// `bp k_e` (E) \[kg\].
-    j_e: f64,
-    /// `m_e + gp c_car` (car entry) \[kg\].
-    j_00: f64,
-}
-
-/// The scalar weights of model.md §4 at span state `st` (one division).
+/// Weight of a term in the effective matrix `J = M + gp C + bp K`: `μ + gp γ + bp κ`.
 #[inline(always)]
-fn step_coeffs(sys: &RopeSystem, c: &Coeffs, st: SpanState) -> StepCoeffs {
-    let SpanState { l, v, a } = st;
-    let m_e = sys.m_e(l);
-    let (rho, ea, eta) = (sys.rho, sys.ea, sys.eta);
-    let inv_l = 1.0 / l;
-    let v_l = v * inv_l;
-    let w_a = rho * l;
-    let k_s = ea * inv_l;
-    let c_s = k_s * eta;
-    let w = Weights {
-        c_b: 2.0 * rho * v,
-        k_b: rho * (a - 2.0 * v * v_l),
-        k_d: rho * v * v_l,
-        k_e: c_s * v_l,
-        c_s,
-        k_s,
-        wg: w_a * (G - a),
-        f_car: m_e * (G - a) + sys.f,
-    };
-    let (gp, bp) = (c.gp, c.bp);
-    StepCoeffs {
-        w,
-        w_a,
-        j_b: gp * w.c_b + bp * w.k_b,
-        j_d: bp * w.k_d,
-        j_s: gp * c_s + bp * k_s,
-        j_e: bp * w.k_e,
-        j_00: m_e + gp * sys.c_car,
-    }
+fn j_weight(t: &Term, c: &Coeffs, co: &Coefficients) -> f64 {
+    let get = |s: Option<usize>| s.map_or(0.0, |s| co.0[s]);
+    get(t.mass) + c.gp * get(t.damping) + c.bp * get(t.stiffness)
 }
 
 /// One step's factorised effective matrix from the scalar kernel.
@@ -857,193 +996,96 @@ struct Factors<const CAP: usize> {
     perm: [usize; CAP],
     /// Rows were exchanged.
     pivoted: bool,
-    /// Right-hand-side weights.
-    w: Weights,
 }
 
-/// Assemble the effective matrix `J = M + gp C + bp K` at span state `st` and factorise it
-/// ([`lu_factor`]). State-independent. `CAP ≥ n` is the size of the stack matrix (`CAP = n` for the
-/// compile-time mode counts).
+/// Assemble the effective matrix `J = Σ_k (μ_k + gp γ_k + bp κ_k) P_k` for the coefficients `co`
+/// and factorise it ([`lu_factor`]). State-independent. `CAP ≥ n` is the size of the stack matrix
+/// (`CAP = n` for the compile-time sizes). The terms are summed in order, each with one
+/// multiply-add per entry (the lane kernel does the same operations).
 #[inline(always)]
 fn factor_step<F: MulAdd, const CAP: usize>(
     n: usize,
     ctx: Ctx<'_>,
-    st: SpanState,
+    co: &Coefficients,
 ) -> Result<Factors<CAP>, StepFailure> {
-    let Ctx { g, tab, sys, c } = ctx;
-    let (gb, gd, ge) = (&g.b[..n * n], &g.d[..n * n], &g.e_mat[..n * n]);
-    let (a_diag, a_row, a_col) = (&tab.a_diag[..n], &tab.a_row[..n], &tab.a_col[..n]);
-    let s_diag = &tab.s_diag[..n];
-    let co = step_coeffs(sys, c, st);
-    let StepCoeffs {
-        w_a,
-        j_b,
-        j_d,
-        j_s,
-        j_e,
-        ..
-    } = co;
-
-    // Effective matrix. A is an arrow matrix (diagonal plus first row and column) and S is diagonal
-    // (closed forms, checked in `assembly`), so only B, D, E are summed densely.
     let mut jm = [[0.0; CAP]; CAP];
-    for j in 0..n {
-        for i in 0..n {
-            let idx = j * n + i;
-            jm[j][i] = F::mul_add(j_e, ge[idx], F::mul_add(j_d, gd[idx], j_b * gb[idx]));
+    for t in &ctx.fam.terms {
+        let w = j_weight(t, ctx.c, co);
+        match &t.pattern {
+            Pattern::Dense {
+                r0,
+                c0,
+                rows,
+                cols,
+                data,
+                ..
+            } => {
+                if *rows == n && *cols == n {
+                    for j in 0..n {
+                        for i in 0..n {
+                            jm[j][i] = F::mul_add(w, data[j * n + i], jm[j][i]);
+                        }
+                    }
+                } else {
+                    for r in 0..*rows {
+                        for c in 0..*cols {
+                            let x = &mut jm[r0 + r][c0 + c];
+                            *x = F::mul_add(w, data[r * cols + c], *x);
+                        }
+                    }
+                }
+            }
+            Pattern::Diagonal(d) => {
+                for i in 0..n {
+                    jm[i][i] = F::mul_add(w, d[i], jm[i][i]);
+                }
+            }
+            Pattern::Sparse(e) => {
+                for &(r, c, v) in e {
+                    jm[r][c] = F::mul_add(w, v, jm[r][c]);
+                }
+            }
         }
     }
-    for i in 0..n {
-        jm[i][i] += F::mul_add(w_a, a_diag[i], j_s * s_diag[i]);
-    }
-    for i in 1..n {
-        jm[0][i] = F::mul_add(w_a, a_row[i], jm[0][i]);
-        jm[i][0] = F::mul_add(w_a, a_col[i], jm[i][0]);
-    }
-    jm[0][0] += co.j_00;
-
     let mut perm = [0usize; CAP];
     let mut invd = [0.0; CAP];
-    let pivoted = lu_factor::<F, CAP>(n, &mut jm, &mut invd, &mut perm)?;
+    let pivoted =
+        lu_factor::<F, CAP>(n, &mut jm, &mut invd, &mut perm).map_err(|_| StepFailure::Singular)?;
     Ok(Factors {
         lu: jm,
         invd,
         perm,
         pivoted,
-        w: co.w,
     })
 }
 
-/// Factorise the leading `n × n` block of `lu` in place: Gaussian elimination with partial
-/// pivoting, `P J = L U`, the multipliers of the unit lower triangle `L` below the diagonal and `U`
-/// on and above it; `invd = 1 / diag(U)`, `perm` the row order of `P J` (row `j` is row `perm[j]` of
-/// `J`). Returns whether rows were swapped; `Err` for a vanishing or NaN pivot (relative to the
-/// largest entry, [`SINGULAR_PIVOT_REL`]).
-///
-/// Row updates start at the vector-aligned column `col & !3` instead of `col + 1`: entries left of the
-/// pivot column are never read again, and whole 4-wide chunks vectorise cleanly; the multipliers are
-/// kept apart in `lower` (rows swapped along) and merged at the end.
-#[inline(always)]
-fn lu_factor<F: MulAdd, const CAP: usize>(
-    n: usize,
-    lu: &mut [[f64; CAP]; CAP],
-    invd: &mut [f64; CAP],
-    perm: &mut [usize; CAP],
-) -> Result<bool, StepFailure> {
-    // Largest |entry| in independent lanes, one per column (a single running maximum would be one
-    // long compare chain); NaN entries are skipped, as by `f64::max`.
-    let mut lanes = [0.0f64; CAP];
-    for row in &lu[..n] {
-        for k in 0..n {
-            let x = row[k].abs();
-            if x > lanes[k] {
-                lanes[k] = x;
-            }
-        }
-    }
-    let scale = lanes[..n].iter().fold(0.0f64, |m, &x| m.max(x));
-    let tiny = scale * SINGULAR_PIVOT_REL;
-    for (j, p) in perm[..n].iter_mut().enumerate() {
-        *p = j;
-    }
-    let mut lower = [[0.0f64; CAP]; CAP];
-    let mut pivoted = false;
-    for col in 0..n {
-        // Partial pivoting: largest |entry| in this column at or below the diagonal.
-        let mut piv = col;
-        let mut best = lu[col][col].abs();
-        for r in col + 1..n {
-            let x = lu[r][col].abs();
-            if x > best {
-                best = x;
-                piv = r;
-            }
-        }
-        if best.is_nan() || best <= tiny {
-            return Err(StepFailure::Singular);
-        }
-        if piv != col {
-            lu.swap(col, piv);
-            lower.swap(col, piv);
-            perm.swap(col, piv);
-            pivoted = true;
-        }
-        let inv = 1.0 / lu[col][col];
-        invd[col] = inv;
-        let c0 = col & !3;
-        let prow = lu[col];
-        for r in col + 1..n {
-            let factor = lu[r][col] * inv;
-            for k in c0..n {
-                lu[r][k] = F::mul_add(-factor, prow[k], lu[r][k]);
-            }
-            lower[r][col] = factor;
-        }
-    }
-    for r in 1..n {
-        lu[r][..r].copy_from_slice(&lower[r][..r]);
-    }
-    Ok(pivoted)
-}
-
-/// Solve `J x = rhs` in place with the factors of [`lu_factor`]: `lu(r, k)` the multipliers of `L`
-/// below the diagonal and `U' = D⁻¹ U` (`U`'s rows divided by their pivots, unit diagonal) above it,
-/// `invd(k) = 1 / U_kk`, `perm` the row order when rows were exchanged. With `U'` the backward
-/// substitution is one multiply-add per column on the dependency chain.
-#[inline(always)]
-fn lu_solve_factored<F: MulAdd, const CAP: usize>(
-    n: usize,
-    lu: impl Fn(usize, usize) -> f64,
-    invd: impl Fn(usize) -> f64,
-    perm: Option<&[usize]>,
-    rhs: &mut [f64; CAP],
-) {
-    if let Some(perm) = perm {
-        let orig = *rhs;
-        for (x, &p) in rhs.iter_mut().zip(&perm[..n]) {
-            *x = orig[p];
-        }
-    }
-    for col in 0..n {
-        let rc = rhs[col];
-        for r in col + 1..n {
-            rhs[r] = F::mul_add(-lu(r, col), rc, rhs[r]);
-        }
-    }
-    for (k, x) in rhs[..n].iter_mut().enumerate() {
-        *x *= invd(k);
-    }
-    for col in (1..n).rev() {
-        let x = rhs[col];
-        for r in 0..col {
-            rhs[r] = F::mul_add(-lu(r, col), x, rhs[r]);
-        }
-    }
-}
-
-/// [`factor_step`] for up to [`LANES`] steps at once, every operation vectorised across the steps,
-/// *without* row exchanges, in [`PHASES`] phases; one body, compiled for AVX2 (two registers per
-/// lane vector) and for AVX-512 (one). x86-64 only.
+/// The batched LU: [`factor_step`] for up to [`LANES`] steps at once, every operation vectorised
+/// across the steps, *without* row exchanges, in [`PHASES`] phases; one body, compiled for AVX2 (two
+/// registers per lane vector) and for AVX-512 (one). x86-64 only.
 ///
 /// For each step the kernel checks that partial pivoting would have exchanged no rows (every
 /// diagonal pivot at least as large in magnitude as the entries below it, and above the singular
 /// threshold): then the arithmetic — the same operations in the same order, fused multiply-adds as in
-/// the scalar `Fused` kernel — and so the factors are bit for bit those of [`factor_step`]. The other
+/// the scalar fused kernel — and so the factors are bit for bit those of [`factor_step`]. The other
 /// steps (a matrix that needs pivoting, or a singular one) go to [`factor_step`].
 #[cfg(target_arch = "x86_64")]
 mod lanes {
     use super::{
-        step_coeffs, Ctx, Fused, Group, Lane8, SpanState, StepCoeffs, LANES, MAX_MODES, PHASES,
-        SINGULAR_PIVOT_REL,
+        j_weight, Avx2FmaToken, Avx512Token, Coefficients, Ctx, FusedAvx2, Group, Lane8, Pattern,
+        LANES, MAX_DIM, PHASES, SINGULAR_PIVOT_REL,
     };
     use std::arch::x86_64::*;
 
     /// Eight f64 lanes and the operations the kernel needs (IEEE, lane by lane).
+    ///
+    /// Every value of a `Simd` type comes from [`Simd::ld`] or [`Simd::splat`], which take the
+    /// token proving the CPU features, so the safe methods below are sound.
     trait Simd: Copy {
-        fn ld(x: &Lane8) -> Self;
+        /// Proof of the CPU features.
+        type Token: Copy;
+        fn ld(tok: Self::Token, x: &Lane8) -> Self;
         fn st(self, x: &mut Lane8);
-        fn splat(x: f64) -> Self;
-        fn add(self, b: Self) -> Self;
+        fn splat(tok: Self::Token, x: f64) -> Self;
         fn mul(self, b: Self) -> Self;
         fn div(self, b: Self) -> Self;
         /// `self b + c`, one rounding.
@@ -1071,11 +1113,12 @@ mod lanes {
         };
     }
 
-    // SAFETY (all methods): only inlined into functions compiled with AVX2 + FMA (`phase_avx2`);
-    // `Lane8` is eight f64 aligned to 64 bytes, so both halves are 32-byte aligned.
+    // SAFETY (all methods): an `Avx2` value exists only after an `Avx2FmaToken` proved AVX2 + FMA
+    // (`ld`, `splat`); `Lane8` is eight f64 aligned to 64 bytes, so both halves are 32-byte aligned.
     impl Simd for Avx2 {
+        type Token = Avx2FmaToken;
         #[inline(always)]
-        fn ld(x: &Lane8) -> Self {
+        fn ld(_tok: Avx2FmaToken, x: &Lane8) -> Self {
             let p = x.0.as_ptr();
             unsafe { Avx2([_mm256_load_pd(p), _mm256_load_pd(p.add(4))]) }
         }
@@ -1088,12 +1131,8 @@ mod lanes {
             }
         }
         #[inline(always)]
-        fn splat(x: f64) -> Self {
+        fn splat(_tok: Avx2FmaToken, x: f64) -> Self {
             unsafe { Avx2([_mm256_set1_pd(x); 2]) }
-        }
-        #[inline(always)]
-        fn add(self, b: Self) -> Self {
-            halves!(_mm256_add_pd(self, b))
         }
         #[inline(always)]
         fn mul(self, b: Self) -> Self {
@@ -1117,7 +1156,7 @@ mod lanes {
         }
         #[inline(always)]
         fn abs(self) -> Self {
-            let m = Avx2::splat(-0.0);
+            let m = Avx2(unsafe { [_mm256_set1_pd(-0.0); 2] });
             halves!(_mm256_andnot_pd(m, self))
         }
         #[inline(always)]
@@ -1142,11 +1181,12 @@ mod lanes {
     #[derive(Clone, Copy)]
     struct Avx512(__m512d);
 
-    // SAFETY (all methods): only inlined into functions compiled with AVX-512F (`phase_avx512`);
-    // `Lane8` is eight f64 aligned to 64 bytes.
+    // SAFETY (all methods): an `Avx512` value exists only after an `Avx512Token` proved AVX-512F
+    // (`ld`, `splat`); `Lane8` is eight f64 aligned to 64 bytes.
     impl Simd for Avx512 {
+        type Token = Avx512Token;
         #[inline(always)]
-        fn ld(x: &Lane8) -> Self {
+        fn ld(_tok: Avx512Token, x: &Lane8) -> Self {
             unsafe { Avx512(_mm512_load_pd(x.0.as_ptr())) }
         }
         #[inline(always)]
@@ -1154,12 +1194,8 @@ mod lanes {
             unsafe { _mm512_store_pd(x.0.as_mut_ptr(), self.0) }
         }
         #[inline(always)]
-        fn splat(x: f64) -> Self {
+        fn splat(_tok: Avx512Token, x: f64) -> Self {
             unsafe { Avx512(_mm512_set1_pd(x)) }
-        }
-        #[inline(always)]
-        fn add(self, b: Self) -> Self {
-            unsafe { Avx512(_mm512_add_pd(self.0, b.0)) }
         }
         #[inline(always)]
         fn mul(self, b: Self) -> Self {
@@ -1195,11 +1231,11 @@ mod lanes {
         }
     }
 
-    /// The mode count as a compile-time constant where the kernel was instantiated for it
-    /// (`CAP = n`, see `with_const_modes`), else the runtime `n ≤ MAX_MODES`.
+    /// The system size as a compile-time constant where the kernel was instantiated for it
+    /// (`CAP = n`, see `with_const_dims`), else the runtime `n ≤ MAX_DIM`.
     #[inline(always)]
-    fn modes<const CAP: usize>(n: usize) -> usize {
-        if CAP == MAX_MODES {
+    fn dims<const CAP: usize>(n: usize) -> usize {
+        if CAP == MAX_DIM {
             n
         } else {
             CAP
@@ -1209,126 +1245,138 @@ mod lanes {
     /// Phase `phase` with AVX2 + FMA.
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn phase_avx2<const CAP: usize>(
+        tok: Avx2FmaToken,
         n: usize,
         ctx: Ctx<'_>,
-        sts: &[SpanState],
+        cos: &[Coefficients],
         phase: usize,
         grp: &mut Group,
     ) {
-        phase_body::<Avx2, CAP>(modes::<CAP>(n), ctx, sts, phase, grp)
+        phase_body::<Avx2, CAP>(tok, dims::<CAP>(n), ctx, cos, phase, grp)
     }
 
     /// Phase `phase` with AVX-512F.
     #[target_feature(enable = "avx512f,avx2,fma")]
     pub(super) fn phase_avx512<const CAP: usize>(
+        tok: Avx512Token,
         n: usize,
         ctx: Ctx<'_>,
-        sts: &[SpanState],
+        cos: &[Coefficients],
         phase: usize,
         grp: &mut Group,
     ) {
-        phase_body::<Avx512, CAP>(modes::<CAP>(n), ctx, sts, phase, grp)
+        phase_body::<Avx512, CAP>(tok, dims::<CAP>(n), ctx, cos, phase, grp)
     }
 
     /// Phase 0 assembles, phases `1 .. PHASES` eliminate their column ranges, the last one also
     /// finishes.
     #[inline(always)]
     fn phase_body<V: Simd, const CAP: usize>(
+        tok: V::Token,
         n: usize,
         ctx: Ctx<'_>,
-        sts: &[SpanState],
+        cos: &[Coefficients],
         phase: usize,
         grp: &mut Group,
     ) {
         if phase == 0 {
-            assemble::<V>(n, ctx, sts, grp);
+            assemble::<V>(tok, n, ctx, cos, grp);
         } else if phase < PHASES - 1 {
             let (lo, hi) = (grp.bounds[phase - 1], grp.bounds[phase]);
-            eliminate::<V>(n, grp, lo, hi);
+            eliminate::<V>(tok, n, grp, lo, hi);
         } else {
-            eliminate::<V>(n, grp, grp.bounds[PHASES - 2], n);
-            finish::<V, CAP>(n, ctx, sts, grp);
+            eliminate::<V>(tok, n, grp, grp.bounds[PHASES - 2], n);
+            finish::<V, CAP>(tok, n, ctx, cos, grp);
         }
     }
 
-    /// Phase 0: step coefficients, the effective matrices, the singular thresholds; resets the
-    /// group's checks.
+    /// Phase 0: the effective matrices from the family's terms (in the order and with the
+    /// operations of `factor_step`), the singular thresholds; resets the group's checks.
     #[inline(always)]
-    fn assemble<V: Simd>(n: usize, ctx: Ctx<'_>, sts: &[SpanState], grp: &mut Group) {
-        let Ctx { g, tab, sys, c } = ctx;
+    fn assemble<V: Simd>(
+        tok: V::Token,
+        n: usize,
+        ctx: Ctx<'_>,
+        cos: &[Coefficients],
+        grp: &mut Group,
+    ) {
         let nn = n * n;
-        let (gb, gd, ge) = (&g.b[..nn], &g.d[..nn], &g.e_mat[..nn]);
-        let (a_diag, a_row, a_col) = (&tab.a_diag[..n], &tab.a_row[..n], &tab.a_col[..n]);
-        let s_diag = &tab.s_diag[..n];
         grp.failed = None;
         grp.ok = u8::MAX;
-        let m = sts.len().clamp(1, LANES);
+        let m = cos.len().clamp(1, LANES);
         // Unused lanes repeat the last step (computed, never used).
-        let mut co = [StepCoeffs::default(); LANES];
-        for (s, x) in co.iter_mut().enumerate() {
-            *x = step_coeffs(sys, c, sts[s.min(m - 1)]);
+        for s in 0..LANES {
+            grp.co[s] = cos[s.min(m - 1)];
         }
-        grp.co = co;
-        // (No closures around intrinsics: a closure does not inherit the caller's target features,
-        // so they would not be inlined.)
-        let mut lanes = [Lane8::default(); 6];
-        for (s, x) in co.iter().enumerate() {
-            for (l, v) in lanes
-                .iter_mut()
-                .zip([x.w_a, x.j_b, x.j_d, x.j_s, x.j_e, x.j_00])
-            {
-                l.0[s] = v;
+        for (t, jw) in ctx.fam.terms.iter().zip(grp.jw.iter_mut()) {
+            for s in 0..LANES {
+                jw.0[s] = j_weight(t, ctx.c, &grp.co[s]);
             }
         }
-        let [w_a, j_b, j_d, j_s, j_e, j_00] = [
-            V::ld(&lanes[0]),
-            V::ld(&lanes[1]),
-            V::ld(&lanes[2]),
-            V::ld(&lanes[3]),
-            V::ld(&lanes[4]),
-            V::ld(&lanes[5]),
-        ];
-
         let lu = &mut grp.lu[..nn];
-        for (idx, x) in lu.iter_mut().enumerate() {
-            let bd = j_b.mul(V::splat(gb[idx]));
-            let dd = j_d.fmadd(V::splat(gd[idx]), bd);
-            j_e.fmadd(V::splat(ge[idx]), dd).st(x);
+        let zero = V::splat(tok, 0.0);
+        for x in lu.iter_mut() {
+            zero.st(x);
         }
-        for i in 0..n {
-            let d = w_a.fmadd(V::splat(a_diag[i]), j_s.mul(V::splat(s_diag[i])));
-            V::ld(&lu[i * n + i]).add(d).st(&mut lu[i * n + i]);
+        // (No closures around intrinsics: a closure does not inherit the caller's target features,
+        // so they would not be inlined.)
+        for (t, jw) in ctx.fam.terms.iter().zip(grp.jw.iter()) {
+            let w = V::ld(tok, jw);
+            match &t.pattern {
+                Pattern::Dense {
+                    r0,
+                    c0,
+                    rows,
+                    cols,
+                    data,
+                    ..
+                } => {
+                    for r in 0..*rows {
+                        let row = &mut lu[(r0 + r) * n + c0..(r0 + r) * n + c0 + cols];
+                        for (x, &p) in row.iter_mut().zip(&data[r * cols..r * cols + cols]) {
+                            w.fmadd(V::splat(tok, p), V::ld(tok, x)).st(x);
+                        }
+                    }
+                }
+                Pattern::Diagonal(d) => {
+                    for i in 0..n {
+                        let x = &mut lu[i * n + i];
+                        w.fmadd(V::splat(tok, d[i]), V::ld(tok, x)).st(x);
+                    }
+                }
+                Pattern::Sparse(e) => {
+                    for &(r, c, p) in e {
+                        let x = &mut lu[r * n + c];
+                        w.fmadd(V::splat(tok, p), V::ld(tok, x)).st(x);
+                    }
+                }
+            }
         }
-        for i in 1..n {
-            w_a.fmadd(V::splat(a_row[i]), V::ld(&lu[i])).st(&mut lu[i]);
-            w_a.fmadd(V::splat(a_col[i]), V::ld(&lu[i * n]))
-                .st(&mut lu[i * n]);
-        }
-        V::ld(&lu[0]).add(j_00).st(&mut lu[0]);
 
         // Largest |entry| per step, in four interleaved running maxima (NaN skipped, as in
         // `lu_factor`).
         // (Four named accumulators: an array indexed at run time would live in memory.)
-        let (mut m0, mut m1, mut m2, mut m3) =
-            (V::splat(0.0), V::splat(0.0), V::splat(0.0), V::splat(0.0));
+        let (mut m0, mut m1, mut m2, mut m3) = (zero, zero, zero, zero);
         let mut quads = lu.chunks_exact(4);
         for q in &mut quads {
-            m0 = V::ld(&q[0]).abs().max(m0);
-            m1 = V::ld(&q[1]).abs().max(m1);
-            m2 = V::ld(&q[2]).abs().max(m2);
-            m3 = V::ld(&q[3]).abs().max(m3);
+            m0 = V::ld(tok, &q[0]).abs().max(m0);
+            m1 = V::ld(tok, &q[1]).abs().max(m1);
+            m2 = V::ld(tok, &q[2]).abs().max(m2);
+            m3 = V::ld(tok, &q[3]).abs().max(m3);
         }
         for x in quads.remainder() {
-            m0 = V::ld(x).abs().max(m0);
+            m0 = V::ld(tok, x).abs().max(m0);
         }
         let scale = m0.max(m1).max(m2.max(m3));
-        scale.mul(V::splat(SINGULAR_PIVOT_REL)).st(&mut grp.tiny);
+        scale
+            .mul(V::splat(tok, SINGULAR_PIVOT_REL))
+            .st(&mut grp.tiny);
     }
 
     /// Elimination of columns `lo .. hi` (no row exchanges), with the check that partial pivoting
     /// would have kept every diagonal pivot.
     #[inline(always)]
-    fn eliminate<V: Simd>(n: usize, grp: &mut Group, lo: usize, hi: usize) {
+    fn eliminate<V: Simd>(tok: V::Token, n: usize, grp: &mut Group, lo: usize, hi: usize) {
         let Group {
             lu,
             invd,
@@ -1338,23 +1386,23 @@ mod lanes {
         } = grp;
         let lu = &mut lu[..n * n];
         for col in lo..hi {
-            let p = V::ld(&lu[col * n + col]);
+            let p = V::ld(tok, &lu[col * n + col]);
             let d = p.abs();
             d.st(&mut pivot[col]);
             for r in col + 1..n {
                 // False for NaN as well: such a step goes to the pivoting path.
-                *ok &= V::ld(&lu[r * n + col]).abs().le(d);
+                *ok &= V::ld(tok, &lu[r * n + col]).abs().le(d);
             }
-            let inv = V::splat(1.0).div(p);
+            let inv = V::splat(tok, 1.0).div(p);
             inv.st(&mut invd[col]);
             let (top, bottom) = lu.split_at_mut((col + 1) * n);
             let prow = &top[col * n..col * n + n];
             for row in bottom.chunks_exact_mut(n) {
-                let factor = V::ld(&row[col]).mul(inv);
+                let factor = V::ld(tok, &row[col]).mul(inv);
                 for k in col + 1..n {
                     // fma(−factor, u, x), one rounding, as `F::mul_add(-factor, u, x)`.
                     factor
-                        .fnmadd(V::ld(&prow[k]), V::ld(&row[k]))
+                        .fnmadd(V::ld(tok, &prow[k]), V::ld(tok, &row[k]))
                         .st(&mut row[k]);
                 }
                 factor.st(&mut row[col]);
@@ -1366,35 +1414,35 @@ mod lanes {
     /// the scalar kernel (into their lanes).
     #[inline(always)]
     fn finish<V: Simd, const CAP: usize>(
+        tok: V::Token,
         n: usize,
         ctx: Ctx<'_>,
-        sts: &[SpanState],
+        cos: &[Coefficients],
         grp: &mut Group,
     ) {
-        let tiny = V::ld(&grp.tiny);
+        let tiny = V::ld(tok, &grp.tiny);
         let mut ok = grp.ok;
         for p in &grp.pivot[..n] {
-            ok &= V::ld(p).gt(tiny);
+            ok &= V::ld(tok, p).gt(tiny);
         }
         // U's rows divided by their pivots (`U' = D⁻¹ U`, as `Group::factor_scalar`).
         for r in 0..n {
-            let inv = V::ld(&grp.invd[r]);
+            let inv = V::ld(tok, &grp.invd[r]);
             for x in &mut grp.lu[r * n + r + 1..r * n + n] {
-                V::ld(x).mul(inv).st(x);
+                V::ld(tok, x).mul(inv).st(x);
             }
         }
-        for (s, &st) in sts.iter().take(LANES).enumerate() {
+        for (s, co) in cos.iter().take(LANES).enumerate() {
             if ok & (1 << s) != 0 {
                 grp.pivoted[s] = false;
-                grp.w[s] = grp.co[s].w;
             } else {
-                grp.factor_scalar::<Fused, CAP>(n, ctx, st, s);
+                grp.factor_scalar::<FusedAvx2, CAP>(n, ctx, co, s);
             }
         }
     }
 }
 
-/// The state `q, q̇, q̈, α_acc` of the integrator.
+/// The state `x, x', x'', α_acc` of the integrator.
 struct State<'a> {
     q: &'a mut [f64],
     qd: &'a mut [f64],
@@ -1403,9 +1451,9 @@ struct State<'a> {
 }
 
 /// Advance the state by one prepared step (step `s` of group `grp`): predictors, right-hand side
-/// `f − C q̇* − K q*`, the two triangular solves with the stored factors, and the update. This is the
-/// only state-dependent part of a step. Works on stack copies of the state (`CAP ≥ n`), so that the
-/// compiler sees no aliasing between the state and the plan.
+/// `f − C x'* − K x*`, the two triangular solves with the stored factors, and the update. This is
+/// the only state-dependent part of a step. Works on stack copies of the state (`CAP ≥ n`), so that
+/// the compiler sees no aliasing between the state and the plan.
 #[inline(always)]
 fn apply_step<F: MulAdd, const CAP: usize>(
     n: usize,
@@ -1414,10 +1462,10 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     s: usize,
     state: State<'_>,
 ) -> Result<(), StepFailure> {
-    let Ctx { g, tab, sys, c } = ctx;
+    let Ctx { fam, c } = ctx;
     let nn = n * n;
     let (lu, invd) = (&grp.lu[..nn], &grp.invd[..n]);
-    let w = grp.w[s];
+    let co = &grp.co[s];
     let load = |x: &[f64]| {
         let mut y = [0.0; CAP];
         y[..n].copy_from_slice(&x[..n]);
@@ -1429,11 +1477,8 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         load(state.qdd),
         load(state.acc),
     );
-    let (bt, dt, et) = (&tab.bt[..nn], &tab.dt[..nn], &tab.et[..nn]);
-    let s_diag = &tab.s_diag[..n];
-    let b_vec = &g.b_vec[..n];
 
-    // Predictors (everything known at t_n): α_acc_{n+1} = cfac q̈_{n+1} + r_a.
+    // Predictors (everything known at t_n): α_acc_{n+1} = cfac x''_{n+1} + r_a.
     let mut dpred = [0.0; CAP];
     let mut vpred = [0.0; CAP];
     let mut r_a = [0.0; CAP];
@@ -1444,35 +1489,72 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         vpred[i] = F::mul_add(c.hg, r_a[i], F::mul_add(c.h_1mg, acc[i], qd[i]));
     }
 
-    // rhs = f − C q̇* − K q*: C q̇* + K q* = B (c_b q̇* + k_b q*) + D (k_d q*) + S (c_s q̇* + k_s q*)
-    //       + E (k_e q*) + e c_car q̇*_1. The three dense products are accumulated column by column
-    //       (contiguous columns of Bᵀ, Dᵀ, Eᵀ), even and odd columns apart: six independent sums
-    //       of half the length (a shorter dependency chain).
-    let mut wb = [[0.0; CAP]; 2];
-    let mut wd = [[0.0; CAP]; 2];
-    let mut we = [[0.0; CAP]; 2];
-    for i in 0..n {
-        let (dq, vq) = (dpred[i], vpred[i]);
-        let (xb, xd, xe) = (F::mul_add(w.c_b, vq, w.k_b * dq), w.k_d * dq, w.k_e * dq);
-        let (cb, cd, ce) = (
-            &bt[i * n..i * n + n],
-            &dt[i * n..i * n + n],
-            &et[i * n..i * n + n],
-        );
-        let h = i % 2;
+    // rhs = f − Σ_k P_k (γ_k x'* + κ_k x*). The dense products are accumulated column by column
+    // (contiguous columns of the stored transposes) into four independent sums (a short
+    // dependency chain); diagonal and sparse terms go straight into the right-hand side.
+    let mut rhs = [0.0; CAP];
+    for (y, slot) in &fam.loads {
+        let w = co.0[*slot];
         for j in 0..n {
-            wb[h][j] = F::mul_add(cb[j], xb, wb[h][j]);
-            wd[h][j] = F::mul_add(cd[j], xd, wd[h][j]);
-            we[h][j] = F::mul_add(ce[j], xe, we[h][j]);
+            rhs[j] = F::mul_add(w, y[j], rhs[j]);
         }
     }
-    let mut rhs = [0.0; CAP];
-    for j in 0..n {
-        let sj = F::mul_add(w.c_s, vpred[j], w.k_s * dpred[j]);
-        let dense = (wb[0][j] + wb[1][j]) + (wd[0][j] + wd[1][j]) + (we[0][j] + we[1][j]);
-        rhs[j] = F::mul_add(-s_diag[j], sj, w.wg * b_vec[j]) - dense;
+    let mut accs = [[0.0; CAP]; 4];
+    let mut dense = 0usize;
+    for t in &fam.terms {
+        if t.damping.is_none() && t.stiffness.is_none() {
+            continue;
+        }
+        let gw = t.damping.map_or(0.0, |k| co.0[k]);
+        let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
+        let mut x = [0.0; CAP];
+        for i in 0..n {
+            x[i] = F::mul_add(gw, vpred[i], kw * dpred[i]);
+        }
+        match &t.pattern {
+            Pattern::Dense {
+                r0,
+                c0,
+                rows,
+                cols,
+                t: tr,
+                ..
+            } => {
+                let base = 2 * (dense % 2);
+                dense += 1;
+                if *rows == n && *cols == n {
+                    for i in 0..n {
+                        let (xi, col) = (x[i], &tr[i * n..i * n + n]);
+                        let a = &mut accs[base + i % 2];
+                        for j in 0..n {
+                            a[j] = F::mul_add(col[j], xi, a[j]);
+                        }
+                    }
+                } else {
+                    for i in 0..*cols {
+                        let (xi, col) = (x[c0 + i], &tr[i * rows..i * rows + rows]);
+                        let a = &mut accs[base + i % 2];
+                        for j in 0..*rows {
+                            a[r0 + j] = F::mul_add(col[j], xi, a[r0 + j]);
+                        }
+                    }
+                }
+            }
+            Pattern::Diagonal(d) => {
+                for i in 0..n {
+                    rhs[i] = F::mul_add(-d[i], x[i], rhs[i]);
+                }
+            }
+            Pattern::Sparse(e) => {
+                for &(r, k, v) in e {
+                    rhs[r] = F::mul_add(-v, x[k], rhs[r]);
+                }
+            }
+        }
     }
-    rhs[0] += w.f_car - sys.c_car * vpred[0];
+    for j in 0..n {
+        rhs[j] -= (accs[0][j] + accs[1][j]) + (accs[2][j] + accs[3][j]);
+    }
 
     // Solve P J x = P rhs: row order, then L (unit lower) forward and U' backward.
     let perm = grp.pivoted[s].then(|| &grp.perm[s * n..(s + 1) * n]);
@@ -1502,41 +1584,37 @@ fn apply_step<F: MulAdd, const CAP: usize>(
 }
 
 /// Call the generic kernel `$f::<F, CAP>(n, args…)` with `CAP = n` a compile-time constant for the
-/// common mode counts (after inlining every loop has a fixed trip count: fully unrolled, no bounds
-/// checks), and `CAP = MAX_MODES` with the runtime `n` otherwise.
-macro_rules! with_const_modes {
+/// common sizes (one span of 4, 8 or 16 modes, two spans and the sheave at 8 modes: after inlining
+/// every loop has a fixed trip count), and `CAP = MAX_DIM` with the runtime `n` otherwise.
+macro_rules! with_const_dims {
     ($f:ident::<$F:ty>($n:expr $(, $arg:expr)*)) => {
         match $n {
             1 => $f::<$F, 1>(1 $(, $arg)*),
-            2 => $f::<$F, 2>(2 $(, $arg)*),
             4 => $f::<$F, 4>(4 $(, $arg)*),
-            6 => $f::<$F, 6>(6 $(, $arg)*),
             8 => $f::<$F, 8>(8 $(, $arg)*),
-            10 => $f::<$F, 10>(10 $(, $arg)*),
-            12 => $f::<$F, 12>(12 $(, $arg)*),
             16 => $f::<$F, 16>(16 $(, $arg)*),
-            24 => $f::<$F, 24>(24 $(, $arg)*),
-            32 => $f::<$F, 32>(32 $(, $arg)*),
-            n => $f::<$F, MAX_MODES>(n $(, $arg)*),
+            17 => $f::<$F, 17>(17 $(, $arg)*),
+            n => $f::<$F, MAX_DIM>(n $(, $arg)*),
         }
     };
 }
 
-/// [`MulAdd::factor_phase`] for a mode count (see [`with_const_modes`]).
+/// [`Variant::factor_phase`] for a size (see [`with_const_dims`]).
 #[inline(always)]
-fn factor_phase_n<F: MulAdd, const CAP: usize>(
+fn factor_phase_n<F: Variant, const CAP: usize>(
     n: usize,
+    tok: F::Token,
     ctx: Ctx<'_>,
     next: Next<'_>,
     grp: &mut Group,
 ) {
-    F::factor_phase::<CAP>(n, ctx, next.sts, next.phase, grp)
+    F::factor_phase::<CAP>(tok, n, ctx, next.cos, next.phase, grp)
 }
 
-/// A phase of factorising the next group: its span states, the phase and the plan group.
+/// A phase of factorising the next group: its coefficient sets, the phase and the plan group.
 #[derive(Clone, Copy)]
 struct Next<'a> {
-    sts: &'a [SpanState],
+    cos: &'a [Coefficients],
     phase: usize,
     grp: usize,
 }
@@ -1545,59 +1623,63 @@ struct Next<'a> {
 /// factorising the next group, if any — independent work placed right after the state-dependent
 /// chain so the processor can overlap the two.
 #[inline(always)]
-fn step_and_factor<F: MulAdd>(
+fn step_and_factor<F: Variant>(
+    tok: F::Token,
     ctx: Ctx<'_>,
     plan: &mut Plan,
     k: Option<((usize, usize), State<'_>)>,
     next: Option<Next<'_>>,
 ) -> Result<(), StepFailure> {
-    let n = ctx.g.n;
+    let n = ctx.fam.n;
     let r = match k {
         Some(((g, s), state)) => {
             let grp = &plan.groups[g];
-            with_const_modes!(apply_step::<F>(n, ctx, grp, s, state))
+            with_const_dims!(apply_step::<F>(n, ctx, grp, s, state))
         }
         None => Ok(()),
     };
     if let Some(next) = next {
         let grp = &mut plan.groups[next.grp];
-        with_const_modes!(factor_phase_n::<F>(n, ctx, next, grp));
+        with_const_dims!(factor_phase_n::<F>(n, tok, ctx, next, grp));
     }
     r
 }
 
-/// [`step_and_factor`] compiled with AVX2 + FMA (selected at run time; same formulas, fused
-/// multiply-adds, the factorisation vectorised across steps).
+/// [`step_and_factor`] compiled with AVX2 + FMA (same formulas, fused multiply-adds, the
+/// factorisation vectorised across steps); the token proves the features.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn step_and_factor_fma(
+    tok: Avx2FmaToken,
     ctx: Ctx<'_>,
     plan: &mut Plan,
     k: Option<((usize, usize), State<'_>)>,
     next: Option<Next<'_>>,
 ) -> Result<(), StepFailure> {
-    step_and_factor::<Fused>(ctx, plan, k, next)
+    step_and_factor::<FusedAvx2>(tok, ctx, plan, k, next)
 }
 
 /// [`step_and_factor`] compiled with AVX-512F (bit for bit the AVX2 + FMA kernel's arithmetic).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
 fn step_and_factor_avx512(
+    tok: Avx512Token,
     ctx: Ctx<'_>,
     plan: &mut Plan,
     k: Option<((usize, usize), State<'_>)>,
     next: Option<Next<'_>>,
 ) -> Result<(), StepFailure> {
-    step_and_factor::<Fused512>(ctx, plan, k, next)
+    step_and_factor::<FusedAvx512>(tok, ctx, plan, k, next)
 }
-
-/// Pivot magnitude below which the effective matrix is treated as singular (relative to its largest
-/// entry), as in [`super::assembly::solve_in_place`].
-const SINGULAR_PIVOT_REL: f64 = 1e-14;
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::assembly::{span_coefficients, Excitation, Galerkin, SpanState};
+    use crate::sim::{Integrator, RopeSystem};
+
+    // The tests drive the integrator with the rope family of `assembly` (a real non-symmetric,
+    // time-varying system); the integrator itself sees only matrices and coefficients.
 
     fn sys() -> RopeSystem {
         RopeSystem {
@@ -1614,6 +1696,26 @@ mod tests {
         }
     }
 
+    fn coeffs(s: &RopeSystem, st: SpanState) -> Coefficients {
+        let mut co = Coefficients::default();
+        span_coefficients(s, st, Excitation::default(), 0, &mut co);
+        co
+    }
+
+    /// The vector kernels the CPU supports; for each one it lacks, say so (the caller then checks
+    /// the portable path alone).
+    fn vector_kernels(test: &str) -> Vec<Kernel> {
+        let mut v = Vec::new();
+        for k in [Kernel::Avx2Fma, Kernel::Avx512] {
+            if k.is_supported() {
+                v.push(k);
+            } else {
+                eprintln!("{test}: this CPU lacks the features of {k:?}; only the portable path ran for it");
+            }
+        }
+        v
+    }
+
     /// Portable and AVX2/FMA kernels differ only by fused-multiply-add rounding: after 2000 steps of
     /// a moving span the states agree to this relative tolerance (rounding grows slowly through a
     /// stable recursion; observed ~1e-13).
@@ -1622,9 +1724,9 @@ mod tests {
     #[test]
     fn portable_and_vectorised_kernels_agree() {
         // The portable fallback is what CPUs without AVX2 run; check the vectorised kernels against
-        // it on a damped moving span (dense non-symmetric effective matrix) for several mode
-        // counts, including ones without a compile-time specialisation (3, 7, 20). The AVX2 and
-        // AVX-512 kernels do the same fused operations, so they must agree bit for bit.
+        // it on a damped moving span (dense non-symmetric effective matrix) for several sizes,
+        // including ones without a compile-time specialisation (3, 7, 20). The AVX2 and AVX-512
+        // kernels do the same fused operations, so they must agree bit for bit.
         let s = RopeSystem {
             eta: 0.003,
             rho_c: 0.58,
@@ -1640,25 +1742,21 @@ mod tests {
                 a: if k < 500 { -1.0 } else { 0.0 },
             })
             .collect();
+        let vk = vector_kernels("portable_and_vectorised_kernels_agree");
         for &n in &[1usize, 3, 4, 7, 8, 16, 20, 32] {
             let run = |kernel: Kernel| {
                 let mut it = Integrator::new(&s, n, 0.002, p);
-                if !it.set_kernel(kernel) {
-                    return None;
-                }
+                assert!(it.set_kernel(kernel));
                 it.set_static(SpanState::at_rest(100.0)).unwrap();
                 it.advance(&sts, |_, _| Ok::<(), ()>(())).unwrap();
-                Some((it.q().to_vec(), it.qdd().to_vec()))
+                (it.q().to_vec(), it.qdd().to_vec())
             };
-            let (q0, qdd0) = run(Kernel::Portable).unwrap();
+            let (q0, qdd0) = run(Kernel::Portable);
+            assert!(q0.iter().chain(&qdd0).all(|x| x.is_finite()));
             let scale = q0.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             let qdd_scale = qdd0.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            let avx2 = run(Kernel::Avx2Fma);
-            for (kernel, r) in [
-                (Kernel::Avx2Fma, &avx2),
-                (Kernel::Avx512, &run(Kernel::Avx512)),
-            ] {
-                let Some((q, qdd)) = r else { continue };
+            let runs: Vec<_> = vk.iter().map(|&k| (k, run(k))).collect();
+            for (kernel, (q, qdd)) in &runs {
                 for (a, b) in q.iter().zip(&q0) {
                     assert!(
                         (a - b).abs() <= KERNEL_AGREEMENT_REL * scale,
@@ -1668,10 +1766,11 @@ mod tests {
                 for (a, b) in qdd.iter().zip(&qdd0) {
                     assert!((a - b).abs() <= KERNEL_AGREEMENT_REL * qdd_scale, "n={n}");
                 }
-                if let Some(avx2) = &avx2 {
-                    assert_eq!(&avx2.0, q, "{kernel:?} n={n}: not bitwise the AVX2 kernel");
-                    assert_eq!(&avx2.1, qdd);
-                }
+                assert_eq!(
+                    q, &runs[0].1 .0,
+                    "{kernel:?} n={n}: not bitwise the AVX2 kernel"
+                );
+                assert_eq!(qdd, &runs[0].1 .1);
             }
         }
         // The default is the fastest kernel the CPU supports.
@@ -1683,51 +1782,85 @@ mod tests {
     }
 
     #[test]
-    fn lu_factors_solve_manufactured_systems_and_pivot() {
-        // Manufactured solution: b = M x for a known x, on a non-symmetric 8×8 with a zero leading entry
-        // (forces a row swap) and a 5×5 (partial last vector chunk); x recovered to rounding, 1e-12
-        // relative (condition numbers here are O(10)).
-        for &n in &[5usize, 8] {
-            let m0: Vec<f64> = (0..n * n)
-                .map(|k| {
-                    let (r, c) = (k / n, k % n);
-                    if r == 0 && c == 0 {
-                        0.0
-                    } else {
-                        ((r * 7 + c * 3) % 11) as f64 - 5.0 + if r == c { 9.0 } else { 0.0 }
-                    }
-                })
-                .collect();
-            let x: Vec<f64> = (0..n).map(|i| 1.0 + i as f64 * 0.5).collect();
-            let b: Vec<f64> = (0..n)
-                .map(|r| (0..n).map(|c| m0[r * n + c] * x[c]).sum())
-                .collect();
-            let mut m1 = [[0.0; 8]; 8];
-            for r in 0..n {
-                m1[r][..n].copy_from_slice(&m0[r * n..r * n + n]);
-            }
-            let (mut invd, mut perm, mut r1) = ([0.0; 8], [0; 8], [0.0; 8]);
-            r1[..n].copy_from_slice(&b);
-            let pivoted = lu_factor::<Plain, 8>(n, &mut m1, &mut invd, &mut perm).unwrap();
-            assert!(pivoted, "a zero leading entry needs a row swap");
-            // The solver takes U with its rows divided by the pivots.
-            let lu = |r: usize, k: usize| {
-                if k > r {
-                    m1[r][k] * invd[r]
-                } else {
-                    m1[r][k]
-                }
-            };
-            lu_solve_factored::<Plain, 8>(n, lu, |k| invd[k], Some(&perm), &mut r1);
+    fn family_storage_reproduces_the_dense_matrices() {
+        // The family stores each constant matrix by its structure (dense block, diagonal, entries);
+        // assembled back it must equal the dense weighted sum to rounding (1e-12 of the largest
+        // entry; dropped structural zeros are below 1e-12 relative by definition), for the one-span
+        // (A arrow, S diagonal, e eᵀ one entry) and the coupled family (blocks at offsets).
+        let g = Galerkin::new(6);
+        let s = RopeSystem {
+            eta: 0.003,
+            c_car: 50.0,
+            rho_c: 0.58,
+            ..sys()
+        };
+        let st = SpanState {
+            l: 40.0,
+            v: -5.0,
+            a: 0.7,
+        };
+        let co = coeffs(&s, st);
+        let asm = g.single_family().assemble(&co);
+        let n = 6;
+        let m_e = s.m_e(40.0);
+        for j in 0..n {
             for i in 0..n {
-                assert!((r1[i] - x[i]).abs() < 1e-12 * x[i].abs(), "n={n} i={i}");
+                let k = j * n + i;
+                let ee = g.e_vec[j] * g.e_vec[i];
+                let m = s.rho * 40.0 * g.a[k] + m_e * ee;
+                let k_ = s.rho * (0.7 - 2.0 * 25.0 / 40.0) * g.b[k]
+                    + s.rho * 25.0 / 40.0 * g.d[k]
+                    + s.ea / 40.0 * g.s[k]
+                    + s.ea * s.eta * -5.0 / 1600.0 * g.e_mat[k];
+                assert!((asm.m[k] - m).abs() < 1e-12 * 1e3, "M[{j},{i}]");
+                assert!((asm.k[k] - k_).abs() < 1e-12 * 1e6, "K[{j},{i}]");
             }
         }
-        let (mut invd, mut perm) = ([0.0; 2], [0; 2]);
-        let mut sing = [[1.0, 2.0], [2.0, 4.0]];
-        assert!(lu_factor::<Plain, 2>(2, &mut sing, &mut invd, &mut perm).is_err());
-        let mut nan = [[f64::NAN, 1.0], [1.0, 1.0]];
-        assert!(lu_factor::<Plain, 2>(2, &mut nan, &mut invd, &mut perm).is_err());
+        let kinds: Vec<&str> = g
+            .single_family()
+            .terms()
+            .iter()
+            .map(|t| match t.pattern {
+                Pattern::Dense { .. } => "dense",
+                Pattern::Diagonal(_) => "diag",
+                Pattern::Sparse(_) => "sparse",
+            })
+            .collect();
+        assert_eq!(
+            kinds,
+            ["sparse", "dense", "dense", "diag", "dense", "sparse"]
+        );
+        // Coupled: M is symmetric (model.md §8.4).
+        let fam = g.coupled_family();
+        let mut co = Coefficients::default();
+        span_coefficients(&s, st, Excitation::default(), 0, &mut co);
+        let sw = RopeSystem {
+            m: 300.0,
+            c_car: 0.0,
+            ..s.clone()
+        };
+        span_coefficients(
+            &sw,
+            SpanState {
+                l: 70.0,
+                v: 5.0,
+                a: -0.7,
+            },
+            Excitation::default(),
+            11,
+            &mut co,
+        );
+        co.0[22] = 61.0;
+        let asm = fam.assemble(&co);
+        let d = 2 * n + 1;
+        for j in 0..d {
+            for i in 0..d {
+                assert!(
+                    (asm.m[j * d + i] - asm.m[i * d + j]).abs() < 1e-12 * 1e3,
+                    "M[{j},{i}]"
+                );
+            }
+        }
     }
 
     #[test]
@@ -1744,11 +1877,11 @@ mod tests {
         assert!(GenAlpha::hht(0.5).is_none());
     }
 
-    /// Residual of the equation of motion `M q̈ + C q̇ + K q − f` at span state `st`, relative to the
-    /// largest term (the Arnold–Brüls form satisfies it at every step, to rounding).
-    fn motion_residual(it: &Integrator, st: SpanState) -> f64 {
-        let n = it.modes();
-        let asm = it.galerkin().assemble(&it.sys, st);
+    /// Residual of the equation of motion `M x'' + C x' + K x − f` for the coefficients `co`,
+    /// relative to the largest term (the Arnold–Brüls form satisfies it at every step, to rounding).
+    fn motion_residual(it: &Solver, co: &Coefficients) -> f64 {
+        let asm = it.family().assemble(co);
+        let n = asm.n;
         let (q, qd, qdd) = (it.q(), it.qd(), it.qdd());
         let (mut worst, mut scale) = (0.0f64, 0.0f64);
         for j in 0..n {
@@ -1770,89 +1903,11 @@ mod tests {
         worst / scale
     }
 
-    #[test]
-    fn every_step_satisfies_the_equation_of_motion_with_and_without_row_exchanges() {
-        // A system whose effective matrix needs row exchanges when the span moves fast: light car,
-        // soft rope and a long step make the transport term 2 rho v B dominate, and B_10 = 1/π
-        // exceeds B_00 = 1/6 (closed forms in `assembly`). Steps alternate between such a state and
-        // a span at rest (no exchange), so every group of four mixes both. Each step's q̈ must
-        // satisfy M q̈ + C q̇ + K q = f at its span state (the scheme's defining equation) to 1e-12
-        // of the largest term, on both kernels.
-        const RESIDUAL_REL: f64 = 1e-12;
-        let s = RopeSystem {
-            m: 1e-3,
-            rho: 1.0,
-            ea: 1.0,
-            eta: 0.0,
-            rho_c: 0.0,
-            travel: 10.0,
-            l_top: 1.0,
-            l_pit: 1.0,
-            f: 0.0,
-            c_car: 0.0,
-        };
-        let h = 0.1;
-        let p = GenAlpha::chung_hulbert(0.9).unwrap();
-        let fast = SpanState {
-            l: 1.0,
-            v: -100.0,
-            a: 0.0,
-        };
-        // Check the premise: partial pivoting exchanges rows for the fast state, not at rest.
-        let it = Integrator::new(&s, 8, h, p);
-        let c = Coeffs::new(&p, h);
-        let exchanges = |st: SpanState| {
-            let asm = it.galerkin().assemble(&s, st);
-            let mut jm = [[0.0; 8]; 8];
-            for j in 0..8 {
-                for i in 0..8 {
-                    let k = j * 8 + i;
-                    jm[j][i] = asm.m[k] + c.gp * asm.c[k] + c.bp * asm.k[k];
-                }
-            }
-            let (mut invd, mut perm) = ([0.0; 8], [0; 8]);
-            lu_factor::<Plain, 8>(8, &mut jm, &mut invd, &mut perm).unwrap()
-        };
-        assert!(exchanges(fast));
-        assert!(!exchanges(SpanState::at_rest(1.0)));
-
-        let sts: Vec<SpanState> = (0..13)
-            .map(|k| {
-                if k % 2 == 0 {
-                    fast
-                } else {
-                    SpanState::at_rest(1.0)
-                }
-            })
-            .collect();
-        for kernel in [Kernel::Portable, Kernel::Avx2Fma] {
-            let mut it = Integrator::new(&s, 8, h, p);
-            if !it.set_kernel(kernel) {
-                continue;
-            }
-            it.set_static(SpanState::at_rest(1.0)).unwrap();
-            let mut steps = 0;
-            it.advance(&sts, |k, it| {
-                let r = motion_residual(it, sts[k]);
-                assert!(r < RESIDUAL_REL, "{kernel:?} step {k}: residual {r:e}");
-                steps += 1;
-                Ok::<(), ()>(())
-            })
-            .unwrap();
-            assert_eq!(steps, sts.len());
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn vectorised_factors_are_bitwise_the_scalar_fused_factors() {
-        // The lane kernels claim the exact operations of the scalar fused kernel (`factor_step`)
-        // for steps that need no row exchange, and hand the others to it: compare every step's
-        // factors, pivots and weights bit for bit, on a group mixing exchange and no-exchange steps
-        // and on a short group, for a compile-time and a runtime mode count. (`f64::mul_add` is
-        // correctly rounded with or without FMA hardware, so the scalar reference needs no target
-        // feature.)
-        let s = RopeSystem {
+    /// A system whose effective matrix needs row exchanges when the span moves fast: light car,
+    /// soft rope and a long step make the transport term 2 rho v B dominate, and B_10 = 1/π exceeds
+    /// B_00 = 1/6 (closed forms in `assembly`).
+    fn pivoting_system() -> RopeSystem {
+        RopeSystem {
             m: 1e-3,
             rho: 1.0,
             ea: 1.0,
@@ -1863,73 +1918,144 @@ mod tests {
             l_pit: 1.0,
             f: 3.0,
             c_car: 0.5,
+        }
+    }
+
+    #[test]
+    fn every_step_satisfies_the_equation_of_motion_with_and_without_row_exchanges() {
+        // Steps alternate between a fast state (row exchanges) and a span at rest (none), so every
+        // group mixes both. Each step's x'' must satisfy M x'' + C x' + K x = f at its coefficients
+        // (the scheme's defining equation) to 1e-12 of the largest term (observed ~1e-16), on every
+        // kernel.
+        const RESIDUAL_REL: f64 = 1e-12;
+        let s = RopeSystem {
+            eta: 0.0,
+            rho_c: 0.0,
+            f: 0.0,
+            c_car: 0.0,
+            ..pivoting_system()
         };
+        let h = 0.1;
         let p = GenAlpha::chung_hulbert(0.9).unwrap();
-        let fast = |l: f64| SpanState {
-            l,
-            v: -100.0,
-            a: 0.3,
+        let fast = coeffs(
+            &s,
+            SpanState {
+                l: 1.0,
+                v: -100.0,
+                a: 0.0,
+            },
+        );
+        let rest = coeffs(&s, SpanState::at_rest(1.0));
+        let fam = Galerkin::new(8).single_family();
+        let c = Coeffs::new(&p, h);
+        let ctx = Ctx { fam: &fam, c: &c };
+        // Check the premise: partial pivoting exchanges rows for the fast state, not at rest.
+        assert!(factor_step::<Plain, 8>(8, ctx, &fast).unwrap().pivoted);
+        assert!(!factor_step::<Plain, 8>(8, ctx, &rest).unwrap().pivoted);
+        let cos: Vec<Coefficients> = (0..13)
+            .map(|k| if k % 2 == 0 { fast } else { rest })
+            .collect();
+        let mut kernels = vec![Kernel::Portable];
+        kernels.extend(vector_kernels(
+            "every_step_satisfies_the_equation_of_motion",
+        ));
+        for kernel in kernels {
+            let mut it = Solver::new(fam.clone(), h, p);
+            assert!(it.set_kernel(kernel));
+            it.set_static(&rest).unwrap();
+            let mut steps = 0;
+            it.advance(&cos, |k, it| {
+                let r = motion_residual(it, &cos[k]);
+                assert!(r < RESIDUAL_REL, "{kernel:?} step {k}: residual {r:e}");
+                steps += 1;
+                Ok::<(), ()>(())
+            })
+            .unwrap();
+            assert_eq!(steps, cos.len());
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn vectorised_factors_are_bitwise_the_scalar_fused_factors() {
+        // The lane kernels claim the exact operations of the scalar fused kernel (`factor_step`)
+        // for steps that need no row exchange, and hand the others to it: compare every step's
+        // factors, pivots and coefficients bit for bit, on a group mixing exchange and no-exchange
+        // steps and on a short group, for a compile-time and a runtime size, one span and two.
+        // (`f64::mul_add` is correctly rounded with or without FMA hardware, so the scalar
+        // reference needs no target feature.) Without the CPU features the test says so and checks
+        // the scalar factors against the portable solve instead (`every_step_satisfies…`).
+        let s = pivoting_system();
+        let p = GenAlpha::chung_hulbert(0.9).unwrap();
+        let fast = |l: f64| {
+            coeffs(
+                &s,
+                SpanState {
+                    l,
+                    v: -100.0,
+                    a: 0.3,
+                },
+            )
         };
-        let slow = |l: f64| SpanState { l, v: 1.0, a: -0.2 };
-        for kernel in [Kernel::Avx2Fma, Kernel::Avx512] {
-            if !kernel.is_supported() {
-                continue;
-            }
-            for &n in &[8usize, 7] {
-                let it = Integrator::new(&s, n, 0.1, p);
-                let ctx = Ctx {
-                    g: &it.g,
-                    tab: &it.tab,
-                    sys: &it.sys,
-                    c: &it.c,
-                };
-                let mixed: Vec<SpanState> = (0..LANES)
-                    .map(|k| {
-                        let l = 1.0 + k as f64;
-                        if k % 3 == 0 {
-                            fast(l)
-                        } else {
-                            slow(l)
-                        }
-                    })
-                    .collect();
-                for sts in [mixed, vec![slow(5.0), fast(1.5), slow(3.0)]] {
-                    let mut plan = Plan::new(n);
+        let slow = |l: f64| coeffs(&s, SpanState { l, v: 1.0, a: -0.2 });
+        let c = Coeffs::new(&p, 0.1);
+        let kernels = vector_kernels("vectorised_factors_are_bitwise_the_scalar_fused_factors");
+        for &n in &[8usize, 7] {
+            let fam = Galerkin::new(n).single_family();
+            let ctx = Ctx { fam: &fam, c: &c };
+            let mixed: Vec<Coefficients> = (0..LANES)
+                .map(|k| {
+                    let l = 1.0 + k as f64;
+                    if k % 3 == 0 {
+                        fast(l)
+                    } else {
+                        slow(l)
+                    }
+                })
+                .collect();
+            for cos in [mixed, vec![slow(5.0), fast(1.5), slow(3.0)]] {
+                for &kernel in &kernels {
+                    let mut plan = Plan::new(n, fam.terms.len());
                     for phase in 0..PHASES {
                         let next = Next {
-                            sts: &sts,
+                            cos: &cos,
                             phase,
                             grp: 1,
                         };
-                        // SAFETY: the kernel's CPU support was checked above.
-                        let r = unsafe {
-                            match kernel {
-                                Kernel::Avx512 => {
-                                    step_and_factor_avx512(ctx, &mut plan, None, Some(next))
-                                }
-                                _ => step_and_factor_fma(ctx, &mut plan, None, Some(next)),
-                            }
+                        let r = match kernel {
+                            // SAFETY: `vector_kernels` returned only supported kernels.
+                            Kernel::Avx512 => unsafe {
+                                step_and_factor_avx512(
+                                    Avx512Token::new().unwrap(),
+                                    ctx,
+                                    &mut plan,
+                                    None,
+                                    Some(next),
+                                )
+                            },
+                            _ => unsafe {
+                                step_and_factor_fma(
+                                    Avx2FmaToken::new().unwrap(),
+                                    ctx,
+                                    &mut plan,
+                                    None,
+                                    Some(next),
+                                )
+                            },
                         };
                         r.unwrap();
                     }
                     let grp = &plan.groups[1];
                     assert_eq!(grp.failed, None);
-                    // Both paths are exercised: the fast spans need row exchanges, the others not.
-                    let exchanged = &grp.pivoted[..sts.len()];
+                    let exchanged = &grp.pivoted[..cos.len()];
                     assert!(exchanged.contains(&true) && exchanged.contains(&false));
-                    let mut reference = Group::new(n);
-                    for (k, &st) in sts.iter().enumerate() {
-                        reference.factor_scalar::<Fused, MAX_MODES>(n, ctx, st, k);
+                    let mut reference = Group::new(n, fam.terms.len());
+                    for (k, co) in cos.iter().enumerate() {
+                        reference.factor_scalar::<FusedAvx2, MAX_DIM>(n, ctx, co, k);
                         let lane = |g: &Group| {
                             let lu: Vec<u64> = g.lu.iter().map(|x| x.0[k].to_bits()).collect();
                             let inv: Vec<u64> = g.invd.iter().map(|x| x.0[k].to_bits()).collect();
-                            (
-                                lu,
-                                inv,
-                                g.pivoted[k],
-                                g.w[k].k_s.to_bits(),
-                                g.w[k].f_car.to_bits(),
-                            )
+                            (lu, inv, g.pivoted[k], g.co[k])
                         };
                         assert_eq!(lane(grp), lane(&reference), "{kernel:?} n={n} step {k}");
                         if grp.pivoted[k] {
@@ -1946,9 +2072,9 @@ mod tests {
 
     #[test]
     fn advance_is_bitwise_step_by_step() {
-        // `advance` factorises groups ahead (vectorised across steps on AVX2) while it applies the
-        // previous group; the arithmetic is defined to be that of single steps, so the states must
-        // agree bit for bit, for any number of steps (short last groups included).
+        // `advance` factorises groups ahead (vectorised across steps where the CPU allows) while it
+        // applies the previous group; the arithmetic is defined to be that of single steps, so the
+        // states must agree bit for bit, for any number of steps (short last groups included).
         let s = RopeSystem {
             eta: 0.003,
             rho_c: 0.58,
@@ -2000,31 +2126,6 @@ mod tests {
         assert_eq!(r, Err(AdvanceError::Step(6, StepFailure::Singular)));
         assert_eq!(seen, 6);
         assert!(it.q().iter().all(|x| x.is_finite()));
-    }
-
-    #[test]
-    fn static_state_is_preserved_at_rest() {
-        // At rest, the static solution is an equilibrium: stepping must not move it (to rounding).
-        let s = sys();
-        let st = SpanState::at_rest(50.0);
-        let mut it = Integrator::new(&s, 8, 0.002, GenAlpha::chung_hulbert(0.9).unwrap());
-        it.set_static(st).unwrap();
-        let q0 = it.q().to_vec();
-        for _ in 0..1000 {
-            it.step(st).unwrap();
-        }
-        for (a, b) in q0.iter().zip(it.q()) {
-            assert!((a - b).abs() < 1e-12 * q0[0].abs());
-        }
-        // Static car-end tension = m_e g + F; sheave tension = that + rho g l minus the O(1/N) series
-        // truncation of the rope-weight term (1 − (8/π²) Σ_{odd k < N} 1/k²)/2 ≈ 2.5 % of rho g l at N=8.
-        let nl = it.car_tension(st);
-        assert!((nl - 390.0 * G).abs() < 1e-9 * nl);
-        let n0 = it.sheave_tension(st);
-        let sum: f64 = [1.0f64, 3.0, 5.0, 7.0].iter().map(|k| 1.0 / (k * k)).sum();
-        let series =
-            390.0 * G + 0.58 * G * 50.0 * (0.5 + 0.5 * 8.0 / std::f64::consts::PI.powi(2) * sum);
-        assert!((n0 - series).abs() < 1e-9 * n0, "{n0} vs {series}");
     }
 
     #[test]

@@ -74,9 +74,12 @@
 pub mod assembly;
 pub mod basis;
 pub mod integrator;
+pub mod linalg;
 
-pub use assembly::{modal_frequencies, Assembled, Galerkin, SpanState};
-pub use integrator::{AdvanceError, GenAlpha, Integrator, Kernel, StepFailure};
+pub use assembly::{modal_frequencies, Excitation, Galerkin, SpanState};
+pub use integrator::{
+    AdvanceError, Assembled, Coefficients, Family, GenAlpha, Kernel, Solver, StepFailure,
+};
 
 use crate::motion::{Kinematics, MotionError, Phase, Profile};
 use crate::problem::{Case, Design, ModelSettings, Problem, TravelDirection, G};
@@ -84,8 +87,9 @@ use crate::problem::{Case, Design, ModelSettings, Problem, TravelDirection, G};
 /// Default spectral radius at infinite frequency of the generalised-α scheme [-].
 pub const DEFAULT_RHO_INF: f64 = 0.9;
 
-/// Highest supported number of Galerkin modes [-] (the problem file's limit).
-pub const MAX_MODES: usize = 32;
+/// Highest supported number of Galerkin modes per span [-] (the problem file's limit,
+/// [`crate::problem::MAX_MODES`]).
+pub const MAX_MODES: usize = crate::problem::MAX_MODES as usize;
 
 /// Per-rope physical parameters of model.md §1 (every car-side quantity divided by the rope count).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -208,6 +212,150 @@ impl RopeSystem {
     pub fn quasi_static_stretch(&self, st: SpanState) -> f64 {
         let SpanState { l, a, .. } = st;
         ((self.m_e(l) * (G - a) + self.f) * l + self.rho * (G - a) * l * l / 2.0) / self.ea
+    }
+}
+
+/// One span with a rigid sheave: the family of model.md §4 ([`Galerkin::single_family`]) and its
+/// [`Solver`], driven by span states (for tests, benchmarks and diagnostics; [`run_trip`] drives the
+/// solver directly).
+#[derive(Debug, Clone)]
+pub struct Integrator {
+    sys: RopeSystem,
+    g: Galerkin,
+    solver: Solver,
+    buf: Vec<Coefficients>,
+}
+
+impl Integrator {
+    /// A new integrator at `q = q̇ = q̈ = 0`, `n` modes, step `h > 0` \[s\].
+    ///
+    /// # Panics
+    /// If `n` is not in `1 ..= MAX_MODES` (callers validate `model.modes` first).
+    pub fn new(sys: &RopeSystem, n: usize, h: f64, p: GenAlpha) -> Integrator {
+        assert!(
+            (1..=MAX_MODES).contains(&n),
+            "modes = {n}: the integrator supports 1 to {MAX_MODES}"
+        );
+        let g = Galerkin::cached(n);
+        let solver = Solver::new(g.single_family(), h, p);
+        Integrator {
+            sys: sys.clone(),
+            g,
+            solver,
+            buf: Vec::new(),
+        }
+    }
+
+    fn coeffs(&self, st: SpanState) -> Coefficients {
+        let mut co = Coefficients::default();
+        assembly::span_coefficients(&self.sys, st, Excitation::default(), 0, &mut co);
+        co
+    }
+
+    /// The kernel variant in use.
+    pub fn kernel(&self) -> Kernel {
+        self.solver.kernel()
+    }
+
+    /// Select the kernel variant; `false` (and no change) if the CPU does not support it.
+    pub fn set_kernel(&mut self, k: Kernel) -> bool {
+        self.solver.set_kernel(k)
+    }
+
+    /// Number of modes `N`.
+    pub fn modes(&self) -> usize {
+        self.g.n
+    }
+
+    /// The constant Galerkin arrays.
+    pub fn galerkin(&self) -> &Galerkin {
+        &self.g
+    }
+
+    /// The per-rope system.
+    pub fn system(&self) -> &RopeSystem {
+        &self.sys
+    }
+
+    /// The solver.
+    pub fn solver(&self) -> &Solver {
+        &self.solver
+    }
+
+    /// Generalised coordinates `q` \[m\] (`q_1` is the car's elastic displacement, x down).
+    pub fn q(&self) -> &[f64] {
+        self.solver.q()
+    }
+
+    /// `q̇` [m/s].
+    pub fn qd(&self) -> &[f64] {
+        self.solver.qd()
+    }
+
+    /// `q̈` [m/s²].
+    pub fn qdd(&self) -> &[f64] {
+        self.solver.qdd()
+    }
+
+    /// Static equilibrium at span state `st` (model.md §4 initial state).
+    pub fn set_static(&mut self, st: SpanState) -> Result<(), StepFailure> {
+        let co = self.coeffs(st);
+        self.solver.set_static(&co)
+    }
+
+    /// Set `q`, `q̇` at span state `st` with the consistent `q̈`.
+    pub fn set_state(&mut self, st: SpanState, q: &[f64], qd: &[f64]) -> Result<(), StepFailure> {
+        let co = self.coeffs(st);
+        self.solver.set_state(&co, q, qd)
+    }
+
+    /// Advance one step to span state `st`.
+    pub fn step(&mut self, st: SpanState) -> Result<(), StepFailure> {
+        let co = self.coeffs(st);
+        self.solver.step(&co)
+    }
+
+    /// Advance one step per span state ([`Solver::advance`]).
+    pub fn advance<E>(
+        &mut self,
+        sts: &[SpanState],
+        after: impl FnMut(usize, &Solver) -> Result<(), E>,
+    ) -> Result<(), AdvanceError<E>> {
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        buf.extend(sts.iter().map(|&st| self.coeffs(st)));
+        let r = self.solver.advance(&buf, after);
+        self.buf = buf;
+        r
+    }
+
+    /// Rope tension at the sheave per rope \[N\] at span state `st`, by the equilibrium form of
+    /// model.md §8.5 ([`assembly::sheave_tension`]).
+    pub fn sheave_tension(&self, st: SpanState) -> f64 {
+        let s = &self.solver;
+        assembly::sheave_tension(
+            &self.g,
+            &self.sys,
+            st,
+            Excitation::default(),
+            assembly::Rim::default(),
+            s.q(),
+            s.qd(),
+            s.qdd(),
+        )
+    }
+
+    /// Rope tension at the car per rope \[N\] from the car condition of model.md §3.
+    pub fn car_tension(&self, st: SpanState) -> f64 {
+        let s = &self.solver;
+        assembly::car_tension(
+            &self.sys,
+            st,
+            Excitation::default(),
+            assembly::Rim::default(),
+            s.qd(),
+            s.qdd(),
+        )
     }
 }
 
@@ -571,11 +719,11 @@ impl ProfileCursor {
 }
 
 /// Steps whose kinematics [`run_trip`] computes ahead at once (a few kB, reused).
-const TRIP_BLOCK_STEPS: usize = 256;
+const TRIP_BLOCK_STEPS: usize = 64;
 
-/// Run the trip (plus `tail`) and call `observe(k, t, kinematics, span_state, integrator)` after the
+/// Run the trip (plus `tail`) and call `observe(k, t, kinematics, span_state, solver)` after the
 /// initial state (`k = 0`) and after every step `k = 1 ..= steps`. Settings are used exactly as
-/// given. Returns the number of steps. The step loop allocates nothing (its two block buffers are
+/// given. Returns the number of steps. The step loop allocates nothing (its block buffers are
 /// allocated once before it).
 pub fn run_trip<F>(
     sys: &RopeSystem,
@@ -586,35 +734,45 @@ pub fn run_trip<F>(
     mut observe: F,
 ) -> Result<usize, SimError>
 where
-    F: FnMut(usize, f64, &Kinematics, SpanState, &Integrator) -> Result<(), SimError>,
+    F: FnMut(usize, f64, &Kinematics, SpanState, &Solver) -> Result<(), SimError>,
 {
     let params = check_inputs(sys, profile, settings, rho_inf)?;
     let h = settings.time_step;
     let steps = step_count(profile.flight_time() + settings.tail, h);
-    let mut it = Integrator::new(sys, settings.modes, h, params);
+    let g = Galerkin::cached(settings.modes);
+    let mut it = Solver::new(g.single_family(), h, params);
     let mut cursor = ProfileCursor::new(profile);
     let k0 = cursor.state(0.0);
     let st0 = sys.span_state(&k0, direction);
+    let coeffs = |st: SpanState| {
+        let mut co = Coefficients::default();
+        assembly::span_coefficients(sys, st, Excitation::default(), 0, &mut co);
+        co
+    };
     // model.md §4: static equilibrium with v = a = 0 at the first landing.
-    it.set_static(SpanState::at_rest(st0.l))
+    it.set_static(&coeffs(SpanState::at_rest(st0.l)))
         .map_err(|e| non_finite(0.0, e))?;
     observe(0, 0.0, &k0, st0, &it)?;
     // Blocks of steps: the commanded kinematics of a block first, then the integrator advances
-    // through it (`Integrator::advance` overlaps the factorisations with the state chain).
+    // through it (`Solver::advance` overlaps the factorisations with the state chain).
     let mut kins: Vec<(f64, Kinematics)> = Vec::with_capacity(TRIP_BLOCK_STEPS);
     let mut sts: Vec<SpanState> = Vec::with_capacity(TRIP_BLOCK_STEPS);
+    let mut cos: Vec<Coefficients> = Vec::with_capacity(TRIP_BLOCK_STEPS);
     let mut first = 1;
     while first <= steps {
         let last = (first + TRIP_BLOCK_STEPS - 1).min(steps);
         kins.clear();
         sts.clear();
+        cos.clear();
         for k in first..=last {
             let t = k as f64 * h;
             let kin = cursor.state(t);
-            sts.push(sys.span_state(&kin, direction));
+            let st = sys.span_state(&kin, direction);
+            sts.push(st);
+            cos.push(coeffs(st));
             kins.push((t, kin));
         }
-        it.advance(&sts, |i, it| {
+        it.advance(&cos, |i, it| {
             let (t, kin) = &kins[i];
             observe(first + i, *t, kin, sts[i], it)
         })
@@ -655,6 +813,7 @@ pub fn simulate_system(
     let mut max_t = f64::MIN;
     let mut min_t = f64::MAX;
     let mut min_car = f64::INFINITY;
+    let g = Galerkin::cached(settings.modes);
     let steps = run_trip(
         sys,
         profile,
@@ -667,8 +826,15 @@ pub fn simulate_system(
             let qdd1 = it.qdd()[0];
             let a_vib = -qdd1;
             let d_dyn = -(q1 - sys.quasi_static_stretch(st));
-            let n0 = it.sheave_tension(st);
-            let nl = it.car_tension(st);
+            let n0 = assembly::series_sheave_tension(&g, sys, st, it.q(), it.qd());
+            let nl = assembly::car_tension(
+                sys,
+                st,
+                Excitation::default(),
+                assembly::Rim::default(),
+                it.qd(),
+                it.qdd(),
+            );
             if !(a_vib + d_dyn + n0 + nl).is_finite() {
                 return Err(SimError::NonFinite {
                     t,
@@ -745,7 +911,7 @@ pub fn quasi_static(g: &Galerkin, sys: &RopeSystem, st: SpanState) -> Option<Vec
     let asm = g.assemble(sys, st);
     let mut k = asm.k;
     let mut q = asm.f;
-    assembly::solve_in_place(g.n, &mut k, &mut q).then_some(q)
+    linalg::solve_in_place(g.n, &mut k, &mut q).then_some(q)
 }
 
 #[cfg(test)]
@@ -856,6 +1022,35 @@ mod tests {
             (a.summary.max_tension, a.summary.min_tension),
             (max_t, min_t)
         );
+    }
+
+    #[test]
+    fn static_state_is_preserved_at_rest_and_its_tensions_are_exact() {
+        // At rest the static solution is an equilibrium: stepping must not move it (1e-12 of q_1,
+        // observed ~1e-15). Car-end tension = m_e g + F and, by the equilibrium form of model.md
+        // §8.5, sheave tension = (m_e + rho l) g + F (model.md §8.7 check 3), both to 1e-9
+        // relative (observed ~1e-16: exact in statics).
+        let s = RopeSystem {
+            f: 333.0,
+            rho_c: 0.58,
+            ..seed()
+        };
+        let st = SpanState::at_rest(50.0);
+        let mut it = Integrator::new(&s, 8, 0.002, GenAlpha::chung_hulbert(0.9).unwrap());
+        it.set_static(st).unwrap();
+        let q0 = it.q().to_vec();
+        for _ in 0..1000 {
+            it.step(st).unwrap();
+        }
+        for (a, b) in q0.iter().zip(it.q()) {
+            assert!((a - b).abs() < 1e-12 * q0[0].abs());
+        }
+        let m_e = s.m_e(50.0);
+        let nl = it.car_tension(st);
+        assert!((nl - (m_e * G + 333.0)).abs() < 1e-9 * nl);
+        let n0 = it.sheave_tension(st);
+        let exact = (m_e + 0.58 * 50.0) * G + 333.0;
+        assert!((n0 - exact).abs() < 1e-9 * n0, "{n0} vs {exact}");
     }
 
     #[test]
