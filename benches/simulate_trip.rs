@@ -1,7 +1,9 @@
 //! Benchmarks of the vibration simulator and of one design evaluation.
 //!
 //! - `simulate_trip`: the seed trip (108 m up, one case, N = 8) at the default step 0.002 s
-//!   (13 999 steps + the initial state), the issue-3 target (median ≤ 2 ms).
+//!   (13 999 steps + the initial state), the reference figure of the performance section.
+//! - `simulate_trip_coupled`: the same trip with the counterweight side and the coupled drive
+//!   (N = 8 per span and the sheave: 17 unknowns), the same step.
 //! - `simulate_trip_auto`: the same trip with the step [`effective_settings`] chooses for this system
 //!   (the 80-steps-per-first-period rule shortens it to about 1.5 ms: 18 279 steps); this is what
 //!   `hoistopt simulate` runs for the seed problem.
@@ -19,10 +21,11 @@ use hoistopt::comfort::{self, ComfortSettings, RideSignal};
 use hoistopt::motion::{Jerks, Profile};
 use hoistopt::optimize::evaluate::evaluate;
 use hoistopt::optimize::solve::search_comfort;
+use hoistopt::problem::{Machine, Ripple};
 use hoistopt::problem::{ModelSettings, Problem, TravelDirection};
 use hoistopt::sim::{
-    effective_settings, simulate_system, GenAlpha, Integrator, Kernel, RopeSystem, SpanState,
-    DEFAULT_RHO_INF,
+    effective_settings, simulate_model, simulate_system, Drive, GenAlpha, Integrator, Kernel,
+    Model, RopeSystem, SpanState, DEFAULT_RHO_INF,
 };
 
 /// The seed problem file (108 m, 6 m/s, 6 ropes of 0.58 kg/m, baseline 540 kg frame, jerk 0.5).
@@ -68,6 +71,43 @@ fn simulate_trip(c: &mut Criterion) {
     // Default settings exactly (N = 8, h = 0.002 s, tail 2 s).
     let default = ModelSettings::default();
     c.bench_function("simulate_trip", |b| b.iter(run(default)));
+    // The same trip with the counterweight side (balance 0.45: (800 + 540 + 450) kg / 6 ropes, top
+    // span 4 m) and the coupled drive (J 60 kg m², R 0.32 m, 3 Hz loop, 0.05 mm eccentricity, 1 %
+    // sixth-order ripple of 3500 N m): 2N + 1 = 17 unknowns per step.
+    let car = seed_system();
+    let cwt = car.counterweight_side((800.0 + 540.0 + 450.0) / 6.0, 4.0);
+    let machine = Machine {
+        inertia: 60.0,
+        speed_loop: 3.0,
+        speed_loop_damping: 0.7,
+        eccentricity: 5e-5,
+        eccentricity_phase: 0.0,
+        rated_torque: 3500.0,
+        ripple: vec![Ripple {
+            order: 6.0,
+            amplitude: 0.01,
+            phase: 0.0,
+        }],
+    };
+    let drive = Drive::from_machine(&machine, 6.0, 0.32, &car, car.l_bottom(), &cwt, cwt.l_top);
+    let model = Model {
+        car,
+        cwt: Some(cwt),
+        drive: Some(drive),
+    };
+    c.bench_function("simulate_trip_coupled", |b| {
+        b.iter(|| {
+            let r = simulate_model(
+                black_box(&model),
+                &seed_profile(),
+                TravelDirection::Up,
+                &default,
+                DEFAULT_RHO_INF,
+            )
+            .unwrap();
+            black_box(r.summary.peak_accel_vib)
+        })
+    });
     let auto = effective_settings(&sys, &profile, &default);
     c.bench_function("simulate_trip_auto", |b| b.iter(run(auto)));
 }

@@ -498,6 +498,8 @@ fn cmd_simulate(
         "cases": ev.cases,
         "constraints": ev.constraints,
         "feasible": ev.feasible,
+        "drive": if problem.machine.is_some() { "coupled" } else { "rigid" },
+        "machine": machine_json(&problem, &ev, &responses),
     });
     let text = serde_json::to_string_pretty(&doc).expect("serialisable") + "\n";
     write_file(&out.join("simulation.json"), &text)?;
@@ -508,6 +510,48 @@ fn cmd_simulate(
         out.display()
     );
     Ok(0)
+}
+
+/// The machine settings of `simulation.json` with the derived per-rope drive figures of every case
+/// (`m_s`, `K_p`, `K_i`; the gains follow each case's departure masses); `null` for a rigid sheave.
+fn machine_json(
+    problem: &Problem,
+    ev: &crate::optimize::evaluate::Evaluation,
+    responses: &[crate::sim::Response],
+) -> serde_json::Value {
+    let Some(m) = &problem.machine else {
+        return serde_json::Value::Null;
+    };
+    let derived: Vec<serde_json::Value> = ev
+        .cases
+        .iter()
+        .zip(responses)
+        .filter_map(|(c, r)| {
+            r.drive.as_ref().map(|d| {
+                json!({
+                    "case": c.label,
+                    "m_s_kg": d.m_s,
+                    "K_p_n_s_per_m": d.k_p,
+                    "K_i_n_per_m": d.k_i,
+                })
+            })
+        })
+        .collect();
+    json!({
+        "inertia_kg_m2": m.inertia,
+        "speed_loop_hz": m.speed_loop,
+        "speed_loop_damping": m.speed_loop_damping,
+        "eccentricity_m": m.eccentricity,
+        "eccentricity_phase_deg": m.eccentricity_phase.to_degrees(),
+        "rated_torque_n_m": m.rated_torque,
+        "ripple": m.ripple.iter().map(|r| json!({
+            "order": r.order,
+            "amplitude": r.amplitude,
+            "phase_deg": r.phase.to_degrees(),
+        })).collect::<Vec<_>>(),
+        "m_s_kg": derived.first().map(|d| d["m_s_kg"].clone()),
+        "per_case": derived,
+    })
 }
 
 fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliError> {

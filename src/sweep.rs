@@ -121,6 +121,30 @@ fn set_key(doc: &mut Value, key: &str, value: f64) -> Result<(), String> {
             .insert(field.into(), Value::Float(value));
         return Ok(());
     }
+    if parts.len() == 4 && parts[0] == "machine" && parts[1] == "ripple" {
+        // machine.ripple.<index>.<field>: a harmonic of [[machine.ripple]] (index from 0).
+        let field = parts[3];
+        if !["order", "amplitude", "phase"].contains(&field) {
+            return Err(format!(
+                "\"{field}\" is not a ripple field (order, amplitude, phase)"
+            ));
+        }
+        let i: usize = parts[2]
+            .parse()
+            .map_err(|_| format!("\"{}\": the ripple index must be a whole number", parts[2]))?;
+        let list = doc
+            .get_mut("machine")
+            .and_then(|m| m.get_mut("ripple"))
+            .and_then(Value::as_array_mut)
+            .ok_or("the file has no [[machine.ripple]]")?;
+        let n = list.len();
+        let entry = list
+            .get_mut(i)
+            .and_then(Value::as_table_mut)
+            .ok_or_else(|| format!("ripple index {i}: the file has {n} harmonics"))?;
+        entry.insert(field.into(), Value::Float(value));
+        return Ok(());
+    }
     let (last, parents) = parts.split_last().expect("split always yields one part");
     let mut cur = doc;
     for (i, p) in parents.iter().enumerate() {

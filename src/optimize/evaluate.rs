@@ -36,6 +36,18 @@ pub struct CaseResult {
     pub min_tension_n: f64,
     /// Smallest rope tension at the car hitch, per rope \[N\].
     pub min_car_tension_n: f64,
+    /// Peak |rim displacement| of the coupled drive \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_rim_disp_m: Option<f64>,
+    /// Largest counterweight-side rope tension at the sheave, per rope \[N\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_tension_cwt_n: Option<f64>,
+    /// Smallest counterweight-side rope tension at the sheave, per rope \[N\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_tension_cwt_n: Option<f64>,
+    /// Largest ratio of the two sheave tensions over the trip [-].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_traction_ratio: Option<f64>,
     /// A rope went slack (tension at the sheave or the car below zero) during the case.
     pub slack: bool,
     /// Ride-quality metrics and their checks.
@@ -210,13 +222,16 @@ pub fn evaluate_case(
             case.load_fraction,
         ),
         flight_time_s: sm.flight_time,
-        time_step_s: sim::effective_settings(&response.system, &response.profile, settings)
-            .time_step,
+        time_step_s: sm.time_step,
         peak_accel_vib_mps2: sm.peak_accel_vib,
         peak_disp_dyn_m: sm.peak_disp_dyn,
         max_tension_n: sm.max_tension,
         min_tension_n: sm.min_tension,
         min_car_tension_n: sm.min_car_tension,
+        peak_rim_disp_m: sm.peak_rim_disp,
+        max_tension_cwt_n: sm.max_tension_cwt,
+        min_tension_cwt_n: sm.min_tension_cwt,
+        max_traction_ratio: sm.max_traction_ratio,
         slack: sm.slack,
         comfort,
     };

@@ -17,7 +17,9 @@ use serde::Serialize;
 use std::fmt;
 
 pub(crate) use validate::validate_jerks;
-pub use validate::{validate, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S};
+pub use validate::{
+    validate, DEFAULT_SPEED_LOOP_DAMPING, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S,
+};
 
 /// Standard gravity [m/s²] (the value model.md uses).
 pub const G: f64 = 9.81;
@@ -125,6 +127,37 @@ pub struct Compensation {
     pub mass_ratio: f64,
     /// Total downward pull of the tension device \[N\].
     pub tension: f64,
+}
+
+/// One torque-ripple harmonic of the machine, `amplitude · T_rated · sin(order · θ + phase)`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Ripple {
+    /// Harmonic order per sheave revolution [-].
+    pub order: f64,
+    /// Amplitude as a fraction of the rated torque [-].
+    pub amplitude: f64,
+    /// Phase \[rad\] (the file gives degrees).
+    pub phase: f64,
+}
+
+/// The traction machine of the coupled drive (model.md section 8): sheave and rotor inertia, speed
+/// loop, sheave eccentricity and torque ripple.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Machine {
+    /// Sheave + rotor inertia on the sheave shaft `J` \[kg m²\] (gearless).
+    pub inertia: f64,
+    /// Speed-loop bandwidth `f_b` \[Hz\].
+    pub speed_loop: f64,
+    /// Speed-loop damping ratio `zeta_b` [-].
+    pub speed_loop_damping: f64,
+    /// Sheave eccentricity / radial runout `e` \[m\].
+    pub eccentricity: f64,
+    /// Eccentricity phase `φ_e` \[rad\] (the file gives degrees).
+    pub eccentricity_phase: f64,
+    /// Rated torque `T_rated` \[N m\] (0 when no ripple is given).
+    pub rated_torque: f64,
+    /// Torque-ripple harmonics.
+    pub ripple: Vec<Ripple>,
 }
 
 /// Damping of the rope and the car.
@@ -330,6 +363,9 @@ pub struct Problem {
     pub model: ModelSettings,
     /// Optimiser settings.
     pub solver: SolverSettings,
+    /// The traction machine of the coupled drive, when the file has a `[machine]` table (model.md
+    /// section 8; absent: rigid sheave).
+    pub machine: Option<Machine>,
 }
 
 impl Problem {

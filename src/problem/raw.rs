@@ -22,6 +22,7 @@ pub struct RawProblem {
     pub objective: Option<RawObjective>,
     pub model: Option<RawModel>,
     pub solver: Option<RawSolver>,
+    pub machine: Option<RawMachine>,
 }
 
 /// `\[hoistway\]`.
@@ -192,4 +193,37 @@ pub struct RawSolver {
     pub seed: Option<i64>,
     pub method: Option<String>,
     pub grid_points: Option<i64>,
+}
+
+/// `\[machine\]`: the coupled drive (sheave inertia, speed loop, eccentricity, torque ripple).
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMachine {
+    /// \[kg m²\]
+    pub inertia: Option<f64>,
+    /// \[Hz\]
+    pub speed_loop: Option<f64>,
+    /// [-], default 0.7
+    pub speed_loop_damping: Option<f64>,
+    /// \[m\], default 0
+    pub eccentricity: Option<f64>,
+    /// \[deg\], default 0
+    pub eccentricity_phase: Option<f64>,
+    /// \[N m\], required when ripple is given
+    pub rated_torque: Option<f64>,
+    /// `[[machine.ripple]]`
+    #[serde(default)]
+    pub ripple: Vec<RawRipple>,
+}
+
+/// `[[machine.ripple]]`: one torque-ripple harmonic.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRipple {
+    /// per sheave revolution [-]
+    pub order: Option<f64>,
+    /// fraction of rated torque [-]
+    pub amplitude: Option<f64>,
+    /// \[deg\], default 0
+    pub phase: Option<f64>,
 }

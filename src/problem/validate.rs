@@ -260,6 +260,13 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
         }
     };
 
+    // [machine]
+    let has_counterweight = true; // COUNTERWEIGHT-MERGE: raw.counterweight.is_some()
+    let machine = raw
+        .machine
+        .as_ref()
+        .and_then(|m| validate_machine(&mut e, m, has_counterweight));
+
     // [model]
     let md = raw.model.clone().unwrap_or_default();
     let defaults = ModelSettings::default();
@@ -363,6 +370,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             method,
             grid_points: grid_points as usize,
         },
+        machine,
     })
 }
 
@@ -722,4 +730,69 @@ fn validate_cases(e: &mut Errs, c: Option<&RawCases>) -> Vec<Case> {
         }
     }
     cases
+}
+
+/// Default speed-loop damping ratio `zeta_b` [-] (a well-damped PI loop).
+pub const DEFAULT_SPEED_LOOP_DAMPING: f64 = 0.7;
+
+/// `[machine]`: every key checked (key, value with unit, rule).
+fn validate_machine(e: &mut Errs, m: &RawMachine, has_counterweight: bool) -> Option<Machine> {
+    let before = e.0.len();
+    if !has_counterweight {
+        e.push(
+            "machine",
+            "the coupled drive needs the counterweight side: add a [counterweight] table",
+        );
+    }
+    let inertia = e.req("machine.inertia", &m.inertia, "kg m^2");
+    if let Some(j) = inertia {
+        e.positive("machine.inertia", j, "kg m^2");
+    }
+    let f_b = e.req("machine.speed_loop", &m.speed_loop, "Hz");
+    if let Some(f) = f_b {
+        e.positive("machine.speed_loop", f, "Hz");
+    }
+    let zeta = m.speed_loop_damping.unwrap_or(DEFAULT_SPEED_LOOP_DAMPING);
+    e.non_negative("machine.speed_loop_damping", zeta, "");
+    let ecc = m.eccentricity.unwrap_or(0.0);
+    e.non_negative("machine.eccentricity", ecc, "m");
+    let phase = m.eccentricity_phase.unwrap_or(0.0);
+    e.finite("machine.eccentricity_phase", phase, "deg");
+    let rated = m.rated_torque.unwrap_or(0.0);
+    if let Some(t) = m.rated_torque {
+        e.positive("machine.rated_torque", t, "N m");
+    } else if !m.ripple.is_empty() {
+        e.push(
+            "machine.rated_torque",
+            "missing: required when [[machine.ripple]] is given [N m]",
+        );
+    }
+    let mut ripple = Vec::new();
+    for (i, r) in m.ripple.iter().enumerate() {
+        let key = |k: &str| format!("machine.ripple[{i}].{k}");
+        let order = e.req(&key("order"), &r.order, "");
+        if let Some(o) = order {
+            e.positive(&key("order"), o, "per revolution");
+        }
+        let amp = e.req(&key("amplitude"), &r.amplitude, "");
+        if let Some(a) = amp {
+            e.non_negative(&key("amplitude"), a, "of rated torque");
+        }
+        let ph = r.phase.unwrap_or(0.0);
+        e.finite(&key("phase"), ph, "deg");
+        ripple.push(Ripple {
+            order: order.unwrap_or(0.0),
+            amplitude: amp.unwrap_or(0.0),
+            phase: ph.to_radians(),
+        });
+    }
+    (e.0.len() == before).then(|| Machine {
+        inertia: inertia.unwrap_or_default(),
+        speed_loop: f_b.unwrap_or_default(),
+        speed_loop_damping: zeta,
+        eccentricity: ecc,
+        eccentricity_phase: phase.to_radians(),
+        rated_torque: rated,
+        ripple,
+    })
 }

@@ -569,6 +569,36 @@ fn inputs_md(p: &Problem) -> String {
         "| damping | rope loss time {} s, car damper {} N s/m |",
         p.damping.rope_loss_time, p.damping.car
     );
+    match &p.machine {
+        None => {
+            let _ = writeln!(o, "| machine | none: rigid sheave |");
+        }
+        Some(m) => {
+            let ripple: Vec<String> = m
+                .ripple
+                .iter()
+                .map(|r| {
+                    format!(
+                        "order {} amplitude {} phase {} deg",
+                        r.order,
+                        r.amplitude,
+                        r.phase.to_degrees()
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                o,
+                "| machine | inertia {} kg m^2, speed loop {} Hz with damping {}, eccentricity {} m at {} deg, rated torque {} N m, ripple: {} |",
+                m.inertia,
+                m.speed_loop,
+                m.speed_loop_damping,
+                m.eccentricity,
+                m.eccentricity_phase.to_degrees(),
+                m.rated_torque,
+                if ripple.is_empty() { "none".to_string() } else { ripple.join("; ") }
+            );
+        }
+    }
     let _ = writeln!(
         o,
         "| design space | ropes {}; {} to {} ropes; frame {} to {} kg; jerk {} to {} m/s^3 ({}) |",

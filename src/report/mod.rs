@@ -117,14 +117,32 @@ pub fn profile_table(profile: &Profile) -> String {
 /// Column header of every time-series CSV (SI units, z up).
 pub const SERIES_HEADER: &str = "t_s,travel_m,span_m,velocity_mps,accel_cmd_mps2,car_accel_mps2,car_accel_vib_mps2,car_disp_dyn_m,tension_sheave_n";
 
-/// A simulated trip as CSV with the columns of [`SERIES_HEADER`], one row per integration step.
-/// Precision: 1 µs, 1 µm, 1 µm/s, 1 µm/s², 1 nm, 1 mN — far below any effect the model resolves.
+/// Columns added after [`SERIES_HEADER`] when the model has them: the rim displacement (coupled
+/// drive), the counterweight-side sheave tension and the traction ratio (with a counterweight).
+pub const SERIES_EXTRA_COLUMNS: [&str; 3] = ["rim_disp_m", "tension_cwt_n", "traction_ratio"];
+
+/// A simulated trip as CSV with the columns of [`SERIES_HEADER`], then those of
+/// [`SERIES_EXTRA_COLUMNS`] the series has, one row per integration step.
+/// Precision: 1 µs, 1 µm, 1 µm/s, 1 µm/s², 1 nm, 1 mN, 1e-9 of the ratio — far below any effect the
+/// model resolves.
 pub fn series_csv(series: &crate::sim::Series) -> String {
-    let mut o = String::with_capacity(series.t.len() * 96 + 128);
+    let extra: Vec<(&str, &[f64], usize)> = [
+        (SERIES_EXTRA_COLUMNS[0], &series.rim_disp[..], 12),
+        (SERIES_EXTRA_COLUMNS[1], &series.tension_cwt[..], 3),
+        (SERIES_EXTRA_COLUMNS[2], &series.traction_ratio[..], 9),
+    ]
+    .into_iter()
+    .filter(|(_, v, _)| !v.is_empty())
+    .collect();
+    let mut o = String::with_capacity(series.t.len() * (96 + 24 * extra.len()) + 160);
     o.push_str(SERIES_HEADER);
+    for (name, _, _) in &extra {
+        o.push(',');
+        o.push_str(name);
+    }
     o.push('\n');
     for i in 0..series.t.len() {
-        let _ = writeln!(
+        let _ = write!(
             o,
             "{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.9},{:.3}",
             series.t[i],
@@ -137,6 +155,10 @@ pub fn series_csv(series: &crate::sim::Series) -> String {
             series.disp_dyn[i],
             series.tension_sheave[i]
         );
+        for (_, v, digits) in &extra {
+            let _ = write!(o, ",{:.*}", *digits, v[i]);
+        }
+        o.push('\n');
     }
     o
 }

@@ -403,6 +403,42 @@ pub struct RippleForce {
 }
 
 impl Drive {
+    /// The drive of `machine` for a departure with the car side `car` at span `l0` and the
+    /// counterweight side `cwt` at `lw0` \[m\], `n` ropes, sheave pitch radius `radius` \[m\]
+    /// (model.md §8.1, §8.3): `m_s = J / (n R²)`, `M_tot = m_s + M_c* + M_w*` at departure,
+    /// `K_i = M_tot ω_b²`, `K_p = 2 ζ_b M_tot ω_b` with `ω_b = 2π f_b`, ripple amplitudes
+    /// `A_k = ripple_k T_rated / (R n)`.
+    pub fn from_machine(
+        machine: &crate::problem::Machine,
+        n: f64,
+        radius: f64,
+        car: &RopeSystem,
+        l0: f64,
+        cwt: &RopeSystem,
+        lw0: f64,
+    ) -> Drive {
+        let m_s = machine.inertia / (n * radius * radius);
+        let m_tot = m_s + car.m_e(l0) + car.rho * l0 + cwt.m_e(lw0) + cwt.rho * lw0;
+        let w_b = 2.0 * std::f64::consts::PI * machine.speed_loop;
+        Drive {
+            m_s,
+            k_p: 2.0 * machine.speed_loop_damping * m_tot * w_b,
+            k_i: m_tot * w_b * w_b,
+            radius,
+            eccentricity: machine.eccentricity,
+            eccentricity_phase: machine.eccentricity_phase,
+            ripple: machine
+                .ripple
+                .iter()
+                .map(|r| RippleForce {
+                    order: r.order,
+                    amplitude: r.amplitude * machine.rated_torque / (radius * n),
+                    phase: r.phase,
+                })
+                .collect(),
+        }
+    }
+
     /// Departure-point excitation `δ̇, δ̈` from the commanded travel `s` \[m\], speed `ṡ` [m/s] and
     /// acceleration `s̈` [m/s²]: `δ = e sin(θ + φ_e)`, `θ = s / R` (model.md §8.4).
     pub fn excitation(&self, s: f64, sd: f64, sdd: f64) -> Excitation {
@@ -505,24 +541,6 @@ pub fn sheave_tension(
         - sys.c_car * (rim.wd + exc.vel + qd[0])
         - hq
         - sys.rho * (2.0 * v * b1qd + (a - 2.0 * v * v / l) * b1q + v * v / l * b2q)
-}
-
-/// The series value of the tension at the sheave for a rigid sheave, `EA u_x(0) + EA eta Du_x/Dt(0)
-/// = (EA / l) [ p·q + eta (p·q̇ − (v / l) p·q) ]` with `p_i = φ_i'(0)` \[N\] (converges like `1/N`;
-/// [`sheave_tension`] is the exact-in-statics form).
-pub fn series_sheave_tension(
-    g: &Galerkin,
-    sys: &RopeSystem,
-    st: SpanState,
-    q: &[f64],
-    qd: &[f64],
-) -> f64 {
-    let (mut pq, mut pqd) = (0.0, 0.0);
-    for i in 0..g.n {
-        pq += g.dphi0[i] * q[i];
-        pqd += g.dphi0[i] * qd[i];
-    }
-    sys.ea / st.l * (pq + sys.eta * (pqd - st.v / st.l * pq))
 }
 
 /// Tension at the end mass per rope `N(l)` \[N\] from its condition (model.md §3 with the rim and

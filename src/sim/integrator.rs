@@ -133,7 +133,22 @@ pub struct Family {
     n: usize,
     terms: Vec<Term>,
     loads: Vec<(Vec<f64>, usize)>,
+    /// Terms stored as a dense block covering the whole matrix, in order (summed first, in one
+    /// pass per entry, when the effective matrix is assembled).
+    full: Vec<usize>,
+    /// The other terms, in order.
+    rest: Vec<usize>,
+    /// Full dense terms that enter `C` or `K` (at most [`MAX_STACKED`]).
+    stacked: Vec<usize>,
+    /// Their transposes, one after the other (`n × n` each, row `i` = column `i`).
+    stack_t: Vec<f64>,
 }
+
+/// Full dense terms entering `C` or `K` whose products the right-hand side fuses [-].
+const MAX_STACKED: usize = 4;
+
+/// Full dense terms the effective-matrix assembly sums in one pass [-] (more go with the others).
+const MAX_FULL: usize = 8;
 
 /// `M, C, K` (row-major `n × n`) and `f` (length `n`) of one step.
 #[derive(Debug, Clone, PartialEq)]
@@ -164,6 +179,10 @@ impl Family {
             n,
             terms: Vec::new(),
             loads: Vec::new(),
+            full: Vec::new(),
+            rest: Vec::new(),
+            stacked: Vec::new(),
+            stack_t: Vec::new(),
         }
     }
 
@@ -241,6 +260,20 @@ impl Family {
                 Pattern::Sparse(entries)
             }
         };
+        let k = self.terms.len();
+        let full = self.full.len() < MAX_FULL
+            && matches!(pattern, Pattern::Dense { rows, cols, .. } if rows == n && cols == n);
+        if full {
+            self.full.push(k);
+            if (damping.is_some() || stiffness.is_some()) && self.stacked.len() < MAX_STACKED {
+                if let Pattern::Dense { t, .. } = &pattern {
+                    self.stacked.push(k);
+                    self.stack_t.extend_from_slice(t);
+                }
+            }
+        } else {
+            self.rest.push(k);
+        }
         self.terms.push(Term {
             pattern,
             mass,
@@ -752,18 +785,26 @@ impl Solver {
             };
             (k, state)
         });
-        match self.kernel {
+        let small = CONST_DIMS.contains(&self.fam.n);
+        let plan = &mut self.plan;
+        match (self.kernel, small) {
+            // SAFETY (all four): the token proves the running CPU has the kernel's features.
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: the token proves the running CPU has AVX-512F, AVX2 and FMA.
-            Dispatch::Avx512(tok) => unsafe {
-                step_and_factor_avx512(tok, ctx, &mut self.plan, k, next)
+            (Dispatch::Avx512(tok), true) => unsafe {
+                step_and_factor_avx512(tok, ctx, plan, k, next)
             },
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: the token proves the running CPU has AVX2 and FMA.
-            Dispatch::Avx2(tok) => unsafe {
-                step_and_factor_fma(tok, ctx, &mut self.plan, k, next)
+            (Dispatch::Avx512(tok), false) => unsafe {
+                step_and_factor_avx512_big(tok, ctx, plan, k, next)
             },
-            _ => step_and_factor::<Plain>((), ctx, &mut self.plan, k, next),
+            #[cfg(target_arch = "x86_64")]
+            (Dispatch::Avx2(tok), true) => unsafe { step_and_factor_fma(tok, ctx, plan, k, next) },
+            #[cfg(target_arch = "x86_64")]
+            (Dispatch::Avx2(tok), false) => unsafe {
+                step_and_factor_fma_big(tok, ctx, plan, k, next)
+            },
+            (_, true) => step_and_factor::<Plain, true>((), ctx, plan, k, next),
+            (_, false) => step_and_factor_portable_big(ctx, plan, k, next),
         }
     }
 }
@@ -1000,8 +1041,8 @@ struct Factors<const CAP: usize> {
 
 /// Assemble the effective matrix `J = Σ_k (μ_k + gp γ_k + bp κ_k) P_k` for the coefficients `co`
 /// and factorise it ([`lu_factor`]). State-independent. `CAP ≥ n` is the size of the stack matrix
-/// (`CAP = n` for the compile-time sizes). The terms are summed in order, each with one
-/// multiply-add per entry (the lane kernel does the same operations).
+/// (`CAP = n` for the compile-time sizes). The full dense terms are summed first, then the others,
+/// each in order with one multiply-add per entry (the lane kernel does the same operations).
 #[inline(always)]
 fn factor_step<F: MulAdd, const CAP: usize>(
     n: usize,
@@ -1009,7 +1050,9 @@ fn factor_step<F: MulAdd, const CAP: usize>(
     co: &Coefficients,
 ) -> Result<Factors<CAP>, StepFailure> {
     let mut jm = [[0.0; CAP]; CAP];
-    for t in &ctx.fam.terms {
+    let fam = ctx.fam;
+    for &k in fam.full.iter().chain(&fam.rest) {
+        let t = &fam.terms[k];
         let w = j_weight(t, ctx.c, co);
         match &t.pattern {
             Pattern::Dense {
@@ -1072,7 +1115,7 @@ fn factor_step<F: MulAdd, const CAP: usize>(
 mod lanes {
     use super::{
         j_weight, Avx2FmaToken, Avx512Token, Coefficients, Ctx, FusedAvx2, Group, Lane8, Pattern,
-        LANES, MAX_DIM, PHASES, SINGULAR_PIVOT_REL,
+        LANES, MAX_DIM, MAX_FULL, PHASES, SINGULAR_PIVOT_REL,
     };
     use std::arch::x86_64::*;
 
@@ -1315,13 +1358,29 @@ mod lanes {
         }
         let lu = &mut grp.lu[..nn];
         let zero = V::splat(tok, 0.0);
-        for x in lu.iter_mut() {
-            zero.st(x);
+        let fam = ctx.fam;
+        // The full dense terms in one pass per entry (one store each), then the others.
+        let nf = fam.full.len();
+        let mut ws = [zero; MAX_FULL];
+        let mut ds: [&[f64]; MAX_FULL] = [&[]; MAX_FULL];
+        for (s, &k) in fam.full.iter().enumerate() {
+            ws[s] = V::ld(tok, &grp.jw[k]);
+            if let Pattern::Dense { data, .. } = &fam.terms[k].pattern {
+                ds[s] = &data[..nn];
+            }
+        }
+        for (idx, x) in lu.iter_mut().enumerate() {
+            let mut acc = zero;
+            for s in 0..nf {
+                acc = ws[s].fmadd(V::splat(tok, ds[s][idx]), acc);
+            }
+            acc.st(x);
         }
         // (No closures around intrinsics: a closure does not inherit the caller's target features,
         // so they would not be inlined.)
-        for (t, jw) in ctx.fam.terms.iter().zip(grp.jw.iter()) {
-            let w = V::ld(tok, jw);
+        for &k in &fam.rest {
+            let t = &fam.terms[k];
+            let w = V::ld(tok, &grp.jw[k]);
             match &t.pattern {
                 Pattern::Dense {
                     r0,
@@ -1499,10 +1558,39 @@ fn apply_step<F: MulAdd, const CAP: usize>(
             rhs[j] = F::mul_add(w, y[j], rhs[j]);
         }
     }
-    let mut accs = [[0.0; CAP]; 4];
-    let mut dense = 0usize;
-    for t in &fam.terms {
-        if t.damping.is_none() && t.stiffness.is_none() {
+    // The full dense terms: columns of their stored transposes scaled by x, into four named
+    // accumulators (registers; a short dependency chain).
+    let (mut a0, mut a1, mut a2, mut a3) = ([0.0; CAP], [0.0; CAP], [0.0; CAP], [0.0; CAP]);
+    for (si, &k) in fam.stacked.iter().enumerate() {
+        let t = &fam.terms[k];
+        let gw = t.damping.map_or(0.0, |k| co.0[k]);
+        let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
+        let mut x = [0.0; CAP];
+        for i in 0..n {
+            x[i] = F::mul_add(gw, vpred[i], kw * dpred[i]);
+        }
+        let tt = &fam.stack_t[si * nn..(si + 1) * nn];
+        let mut i = 0;
+        while i < n {
+            let col = &tt[i * n..i * n + n];
+            let acc = match i % 4 {
+                0 => &mut a0,
+                1 => &mut a1,
+                2 => &mut a2,
+                _ => &mut a3,
+            };
+            for j in 0..n {
+                acc[j] = F::mul_add(col[j], x[i], acc[j]);
+            }
+            i += 1;
+        }
+    }
+    for j in 0..n {
+        rhs[j] -= (a0[j] + a1[j]) + (a2[j] + a3[j]);
+    }
+    // The other terms that enter C or K.
+    for (idx, t) in fam.terms.iter().enumerate() {
+        if (t.damping.is_none() && t.stiffness.is_none()) || fam.stacked.contains(&idx) {
             continue;
         }
         let gw = t.damping.map_or(0.0, |k| co.0[k]);
@@ -1520,23 +1608,10 @@ fn apply_step<F: MulAdd, const CAP: usize>(
                 t: tr,
                 ..
             } => {
-                let base = 2 * (dense % 2);
-                dense += 1;
-                if *rows == n && *cols == n {
-                    for i in 0..n {
-                        let (xi, col) = (x[i], &tr[i * n..i * n + n]);
-                        let a = &mut accs[base + i % 2];
-                        for j in 0..n {
-                            a[j] = F::mul_add(col[j], xi, a[j]);
-                        }
-                    }
-                } else {
-                    for i in 0..*cols {
-                        let (xi, col) = (x[c0 + i], &tr[i * rows..i * rows + rows]);
-                        let a = &mut accs[base + i % 2];
-                        for j in 0..*rows {
-                            a[r0 + j] = F::mul_add(col[j], xi, a[r0 + j]);
-                        }
+                for i in 0..*cols {
+                    let (xi, col) = (x[c0 + i], &tr[i * rows..i * rows + rows]);
+                    for j in 0..*rows {
+                        rhs[r0 + j] = F::mul_add(-col[j], xi, rhs[r0 + j]);
                     }
                 }
             }
@@ -1551,9 +1626,6 @@ fn apply_step<F: MulAdd, const CAP: usize>(
                 }
             }
         }
-    }
-    for j in 0..n {
-        rhs[j] -= (accs[0][j] + accs[1][j]) + (accs[2][j] + accs[3][j]);
     }
 
     // Solve P J x = P rhs: row order, then L (unit lower) forward and U' backward.
@@ -1583,9 +1655,14 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     }
 }
 
-/// Call the generic kernel `$f::<F, CAP>(n, args…)` with `CAP = n` a compile-time constant for the
-/// common sizes (one span of 4, 8 or 16 modes, two spans and the sheave at 8 modes: after inlining
-/// every loop has a fixed trip count), and `CAP = MAX_DIM` with the runtime `n` otherwise.
+/// System sizes with a compile-time specialisation of the kernels: one span of 1, 4, 8 or 16 modes,
+/// two spans and the sheave at 8 modes.
+const CONST_DIMS: [usize; 5] = [1, 4, 8, 16, 17];
+
+/// Call the generic kernel `$f::<F, CAP>(n, args…)` with `CAP = n` a compile-time constant (after
+/// inlining every loop has a fixed trip count), `n` one of [`CONST_DIMS`]. Other sizes run the
+/// `CAP = MAX_DIM` instance, compiled in a function of its own (`step_and_factor` with
+/// `SMALL = false`) so that its large stack arrays do not enlarge the frame of the common sizes.
 macro_rules! with_const_dims {
     ($f:ident::<$F:ty>($n:expr $(, $arg:expr)*)) => {
         match $n {
@@ -1594,7 +1671,7 @@ macro_rules! with_const_dims {
             8 => $f::<$F, 8>(8 $(, $arg)*),
             16 => $f::<$F, 16>(16 $(, $arg)*),
             17 => $f::<$F, 17>(17 $(, $arg)*),
-            n => $f::<$F, MAX_DIM>(n $(, $arg)*),
+            n => unreachable!("size {n}: the caller routes sizes outside CONST_DIMS elsewhere"),
         }
     };
 }
@@ -1621,9 +1698,9 @@ struct Next<'a> {
 
 /// Apply step `s` of plan group `g` to the state ([`apply_step`]), then run one phase of
 /// factorising the next group, if any — independent work placed right after the state-dependent
-/// chain so the processor can overlap the two.
+/// chain so the processor can overlap the two. `SMALL`: the size is one of [`CONST_DIMS`].
 #[inline(always)]
-fn step_and_factor<F: Variant>(
+fn step_and_factor<F: Variant, const SMALL: bool>(
     tok: F::Token,
     ctx: Ctx<'_>,
     plan: &mut Plan,
@@ -1634,43 +1711,86 @@ fn step_and_factor<F: Variant>(
     let r = match k {
         Some(((g, s), state)) => {
             let grp = &plan.groups[g];
-            with_const_dims!(apply_step::<F>(n, ctx, grp, s, state))
+            if SMALL {
+                with_const_dims!(apply_step::<F>(n, ctx, grp, s, state))
+            } else {
+                apply_step::<F, MAX_DIM>(n, ctx, grp, s, state)
+            }
         }
         None => Ok(()),
     };
     if let Some(next) = next {
         let grp = &mut plan.groups[next.grp];
-        with_const_dims!(factor_phase_n::<F>(n, tok, ctx, next, grp));
+        if SMALL {
+            with_const_dims!(factor_phase_n::<F>(n, tok, ctx, next, grp));
+        } else {
+            factor_phase_n::<F, MAX_DIM>(n, tok, ctx, next, grp);
+        }
     }
     r
 }
 
-/// [`step_and_factor`] compiled with AVX2 + FMA (same formulas, fused multiply-adds, the
-/// factorisation vectorised across steps); the token proves the features.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn step_and_factor_fma(
-    tok: Avx2FmaToken,
+/// [`step_and_factor`] of the portable kernel for the other sizes (its own frame).
+#[inline(never)]
+fn step_and_factor_portable_big(
     ctx: Ctx<'_>,
     plan: &mut Plan,
     k: Option<((usize, usize), State<'_>)>,
     next: Option<Next<'_>>,
 ) -> Result<(), StepFailure> {
-    step_and_factor::<FusedAvx2>(tok, ctx, plan, k, next)
+    step_and_factor::<Plain, false>((), ctx, plan, k, next)
 }
 
-/// [`step_and_factor`] compiled with AVX-512F (bit for bit the AVX2 + FMA kernel's arithmetic).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-fn step_and_factor_avx512(
-    tok: Avx512Token,
-    ctx: Ctx<'_>,
-    plan: &mut Plan,
-    k: Option<((usize, usize), State<'_>)>,
-    next: Option<Next<'_>>,
-) -> Result<(), StepFailure> {
-    step_and_factor::<FusedAvx512>(tok, ctx, plan, k, next)
+/// The fused kernels, compiled with their target features, for the sizes of [`CONST_DIMS`]
+/// (`$small`) and the others (`$big`); the token proves the features.
+macro_rules! fused_entry {
+    ($(#[$doc:meta])* $small:ident, $big:ident, $variant:ty, $tok:ty, $features:literal) => {
+        $(#[$doc])*
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        fn $small(
+            tok: $tok,
+            ctx: Ctx<'_>,
+            plan: &mut Plan,
+            k: Option<((usize, usize), State<'_>)>,
+            next: Option<Next<'_>>,
+        ) -> Result<(), StepFailure> {
+            step_and_factor::<$variant, true>(tok, ctx, plan, k, next)
+        }
+
+        /// As the kernel above, for the sizes outside `CONST_DIMS`.
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        #[inline(never)]
+        fn $big(
+            tok: $tok,
+            ctx: Ctx<'_>,
+            plan: &mut Plan,
+            k: Option<((usize, usize), State<'_>)>,
+            next: Option<Next<'_>>,
+        ) -> Result<(), StepFailure> {
+            step_and_factor::<$variant, false>(tok, ctx, plan, k, next)
+        }
+    };
 }
+
+fused_entry!(
+    /// [`step_and_factor`] compiled with AVX2 + FMA (same formulas, fused multiply-adds, the
+    /// factorisation vectorised across steps).
+    step_and_factor_fma,
+    step_and_factor_fma_big,
+    FusedAvx2,
+    Avx2FmaToken,
+    "avx2,fma"
+);
+fused_entry!(
+    /// [`step_and_factor`] compiled with AVX-512F (bit for bit the AVX2 + FMA kernel's arithmetic).
+    step_and_factor_avx512,
+    step_and_factor_avx512_big,
+    FusedAvx512,
+    Avx512Token,
+    "avx512f,avx2,fma"
+);
 
 #[cfg(test)]
 mod tests {
@@ -1826,10 +1946,7 @@ mod tests {
                 Pattern::Sparse(_) => "sparse",
             })
             .collect();
-        assert_eq!(
-            kinds,
-            ["sparse", "dense", "dense", "diag", "dense", "sparse"]
-        );
+        assert_eq!(kinds, ["sparse", "dense", "dense", "diag", "dense", "diag"]);
         // Coupled: M is symmetric (model.md §8.4).
         let fam = g.coupled_family();
         let mut co = Coefficients::default();
@@ -2022,26 +2139,39 @@ mod tests {
                             phase,
                             grp: 1,
                         };
-                        let r = match kernel {
-                            // SAFETY: `vector_kernels` returned only supported kernels.
-                            Kernel::Avx512 => unsafe {
-                                step_and_factor_avx512(
+                        let small = CONST_DIMS.contains(&n);
+                        // SAFETY: `vector_kernels` returned only supported kernels.
+                        let r = unsafe {
+                            match (kernel, small) {
+                                (Kernel::Avx512, true) => step_and_factor_avx512(
                                     Avx512Token::new().unwrap(),
                                     ctx,
                                     &mut plan,
                                     None,
                                     Some(next),
-                                )
-                            },
-                            _ => unsafe {
-                                step_and_factor_fma(
+                                ),
+                                (Kernel::Avx512, false) => step_and_factor_avx512_big(
+                                    Avx512Token::new().unwrap(),
+                                    ctx,
+                                    &mut plan,
+                                    None,
+                                    Some(next),
+                                ),
+                                (_, true) => step_and_factor_fma(
                                     Avx2FmaToken::new().unwrap(),
                                     ctx,
                                     &mut plan,
                                     None,
                                     Some(next),
-                                )
-                            },
+                                ),
+                                (_, false) => step_and_factor_fma_big(
+                                    Avx2FmaToken::new().unwrap(),
+                                    ctx,
+                                    &mut plan,
+                                    None,
+                                    Some(next),
+                                ),
+                            }
                         };
                         r.unwrap();
                     }

@@ -1,54 +1,47 @@
-//! Longitudinal vibration of the variable-length hoist rope and car (model.md, seed paper
-//! "Modeling and parameters analysis of longitudinal vibration of high-velocity elevator hoisting
-//! system").
+//! Longitudinal vibration of the variable-length hoist ropes, the car, the counterweight and the
+//! traction drive (docs/model.md; seed paper "Modeling and parameters analysis of longitudinal
+//! vibration of high-velocity elevator hoisting system").
 //!
 //! # Equation, coordinates, assumptions
 //!
-//! One rope of `n` carries `1/n` of the car (the per-rope system [`RopeSystem`], model.md §1). `x`
-//! points **down** from the sheave departure point (`x = 0`) to the car hitch (`x = l(t)`); the sheave
-//! surface follows the commanded motion exactly. Up trip `l = l_top + H − s(t)`, down trip
-//! `l = l_top + s(t)`, `v = dl/dt`, `a = dv/dt` (x down). With `N = EA (u_x + eta Du_x/Dt)`:
+//! One rope of `n` carries `1/n` of the car (the per-rope system [`RopeSystem`], docs/model.md §1). `x`
+//! points **down** from the sheave departure point (`x = 0`) to the car hitch (`x = l(t)`). Up trip
+//! `l = l_top + H − s(t)`, down trip `l = l_top + s(t)`, `v = dl/dt`, `a = dv/dt` (x down). With
+//! `N = EA (u_x + eta Du_x/Dt)`:
 //!
 //! ```text
 //! rope:   rho (a + D²u/Dt²) = ∂N/∂x + rho g            (0 < x < l)
-//! sheave: u = 0                                        (x = 0)
+//! sheave: u = w + δ                                    (x = 0; w = δ = 0 for a rigid sheave)
 //! car:    m_e (a + D²u/Dt²) = m_e g + F − N − c_car Du/Dt   (x = l)
 //! ```
 //!
 //! Galerkin on `ξ = x / l` with `φ_1 = ξ`, `φ_{k+1} = sin(kπξ)` ([`basis`]) gives
-//! `M q̈ + C q̇ + K q = f` with `M, C, K, f` scalar-weighted sums of seven constant arrays
-//! ([`assembly`]), integrated once. Time stepping is generalised-α ([`integrator`], which documents the
-//! α convention: Chung–Hulbert parameters from `rho_inf`, default [`DEFAULT_RHO_INF`], in the
-//! Arnold–Brüls form for time-varying matrices) with a fixed step and one dense LU with partial pivoting
-//! per step. The initial state is static equilibrium `K(0) q = f(0)`, `q̇ = 0`; the trip is followed by
-//! `tail` seconds at rest.
+//! `M q̈ + C q̇ + K q = f` with `M, C, K, f` scalar-weighted sums of constant arrays ([`assembly`],
+//! the only place the equations are written), integrated once. Three models
+//! ([`Model`], docs/model.md §8):
 //!
-//! # Outputs (model.md §5, z up)
+//! - the car side alone with a rigid sheave (§§1–7);
+//! - with a counterweight, its span as a second, independent system (`l_w = l_w0 − d s`, the same
+//!   rope, end mass `m_w = M_cwt / n`, no damper), so both sheave tensions and their ratio exist;
+//! - with a machine, the coupled drive (§8.4): the rim displacement `w` on a PI speed loop
+//!   (`K_i = M_tot ω_b²`, `K_p = 2 ζ_b M_tot ω_b`) with load and inertia feed-forward, sheave inertia
+//!   `m_s = J / (n R²)`, eccentricity `δ = e sin(s/R + φ_e)` moving both departure points, torque
+//!   ripple `F_r`; one system of `2N + 1` unknowns.
 //!
-//! `a_car = −(a + q̈_1)`, `a_vib = −q̈_1`, `δ_qs = [(m_e (g − a) + F) l + rho (g − a) l²/2] / EA`,
-//! `d_dyn = −(q_1 − δ_qs)`.
+//! Each side's compensation pull is half the tension device's (it hangs in the loop). Time stepping
+//! is generalised-α ([`integrator`], which documents the α convention: Chung–Hulbert parameters from
+//! `rho_inf`, default [`DEFAULT_RHO_INF`], in the Arnold–Brüls form for time-varying matrices) with a
+//! fixed step and one dense LU with partial pivoting per step ([`linalg`]). The initial state is each
+//! side's static equilibrium, `q̇ = 0`, `w = ẇ = 0`; the trip is followed by `tail` seconds at rest.
 //!
-//! **Tension at the sheave.** With `u = Σ φ_i(x/l) q_i`, `u_x = (1/l) Σ φ_i'(ξ) q_i`. At fixed `x`,
-//! `∂ξ/∂t = −ξ v / l`, so
-//! `∂u_x/∂t = (1/l) Σ φ_i' q̇_i − (v/l²) Σ (φ_i' + ξ φ_i'') q_i` and `v ∂u_x/∂x = (v/l²) Σ φ_i'' q_i`:
+//! # Outputs (docs/model.md §5, §8.6, z up)
 //!
-//! ```text
-//! Du_x/Dt = (1/l) Σ [ φ_i' q̇_i + (v/l) ((1 − ξ) φ_i'' − φ_i') q_i ]     (the kernel of E)
-//! ```
-//!
-//! At `ξ = 0` every `φ_i''(0) = 0` (`φ_1'' = 0`, `sin 0 = 0`), and with `p_i = φ_i'(0)` (`p_1 = 1`,
-//! `p_{k+1} = kπ`):
-//!
-//! ```text
-//! N(0, t) = (EA / l) [ p·q + eta (p·q̇ − (v / l) p·q) ]
-//! ```
-//!
-//! This is the series value the spec asks for. It converges like `1/N` in the rope-weight part: the
-//! static rope weight `rho g l` enters `N(0)` as `rho g l [1/2 + (4/π²) Σ_{odd k < N} 1/k²]`, i.e.
-//! 2.5 % of `rho g l` low at `N = 8` (0.3 % of the seed's sheave tension); the car share
-//! `m_e g + F` is exact. The **car-end tension** `N(l, t)` is taken from the car condition, which the
-//! Galerkin system satisfies exactly: `N(l) = m_e (g − a − q̈_1) + F − c_car q̇_1`. The rope is
-//! reported slack ([`Summary::slack`]) when either end tension drops below zero at any step.
+//! `a_car = −(a + ẅ + δ̈ + q̈_1)`, `a_vib = −(ẅ + δ̈ + q̈_1)`,
+//! `δ_qs = [(m_e (g − a) + F) l + rho (g − a) l²/2] / EA`, `d_dyn = −(w + δ + q_1 − δ_qs)`. The
+//! tensions at the sheave of both sides use the equilibrium form of §8.5 ([`assembly::sheave_tension`],
+//! exact in statics; the series slope `EA u_x(0)` would be 2.5 % of `rho g l` low at `N = 8`), the
+//! car-end tension the car condition. The rope is reported slack ([`Summary::slack`]) when a tension
+//! at either end of either side drops below zero at any step.
 //!
 //! # Automatic step rule (applied by [`simulate`])
 //!
@@ -76,7 +69,7 @@ pub mod basis;
 pub mod integrator;
 pub mod linalg;
 
-pub use assembly::{modal_frequencies, Excitation, Galerkin, SpanState};
+pub use assembly::{modal_frequencies, Drive, Excitation, Galerkin, Rim, RippleForce, SpanState};
 pub use integrator::{
     AdvanceError, Assembled, Coefficients, Family, GenAlpha, Kernel, Solver, StepFailure,
 };
@@ -118,7 +111,9 @@ pub struct RopeSystem {
 
 impl RopeSystem {
     /// The per-rope system of a problem, design and load case: `m = (cabin + frame +
-    /// load_fraction · rated) / n`, `rho_c = compensation.mass_ratio · rho`, `F = compensation.tension / n`,
+    /// load_fraction · rated) / n`, `rho_c = compensation.mass_ratio · rho`,
+    /// `F = compensation.tension / (2 n)` (the pit tension device hangs in the compensation loop, so
+    /// the car branch carries half its pull, model.md §8.1),
     /// `c_car = damping.car / n`, `eta = damping.rope_loss_time`, rope figures from
     /// `problem.rope(&design.rope)`.
     pub fn from_problem(
@@ -142,11 +137,23 @@ impl RopeSystem {
             travel: problem.hoistway.travel,
             l_top: problem.hoistway.top_span,
             l_pit: problem.hoistway.pit_loop,
-            f: problem.compensation.tension / n,
+            f: problem.compensation.tension / (2.0 * n),
             c_car: problem.damping.car / n,
         };
         sys.validate()?;
         Ok(sys)
+    }
+
+    /// The counterweight side of `car` (model.md §8.1): end mass `m_w = M_cwt / n` \[kg\], the same
+    /// rope and compensation, span `l_wtop` with the counterweight at its top, the other half of the
+    /// compensation pull, no damper.
+    pub fn counterweight_side(&self, m_w: f64, l_wtop: f64) -> RopeSystem {
+        RopeSystem {
+            m: m_w,
+            l_top: l_wtop,
+            c_car: 0.0,
+            ..self.clone()
+        }
     }
 
     /// Effective car mass per rope `m_e = m + rho_c (l_pit + l_top + H − l)` at span `l` \[m\], in \[kg\].
@@ -378,8 +385,18 @@ pub struct Series {
     pub car_accel_vib: Vec<f64>,
     /// Dynamic displacement `d_dyn = −(q_1 − δ_qs)`, z up \[m\].
     pub disp_dyn: Vec<f64>,
-    /// Rope tension at the sheave `N(0, t)` per rope \[N\].
+    /// Rope tension at the sheave `N(0, t)` per rope, car side, equilibrium form of model.md §8.5
+    /// \[N\].
     pub tension_sheave: Vec<f64>,
+    /// Rim displacement beyond the command `w` (rope paid out to the car side) \[m\]; empty with a
+    /// rigid sheave.
+    pub rim_disp: Vec<f64>,
+    /// Counterweight-side rope tension at the sheave `N_w(0, t)` per rope \[N\]; empty without a
+    /// counterweight.
+    pub tension_cwt: Vec<f64>,
+    /// Traction ratio: the larger over the smaller of the two sheave tensions [-] (infinite if the
+    /// smaller is not positive); empty without a counterweight.
+    pub traction_ratio: Vec<f64>,
 }
 
 impl Series {
@@ -397,6 +414,9 @@ impl Series {
             car_accel_vib: z(),
             disp_dyn: z(),
             tension_sheave: z(),
+            rim_disp: Vec::new(),
+            tension_cwt: Vec::new(),
+            traction_ratio: Vec::new(),
         }
     }
 
@@ -430,6 +450,17 @@ pub struct Summary {
     pub slack: bool,
     /// Number of time steps taken [-].
     pub steps: usize,
+    /// Time step used \[s\].
+    pub time_step: f64,
+    /// Peak |rim displacement| `w` \[m\] (coupled drive only).
+    pub peak_rim_disp: Option<f64>,
+    /// Maximum counterweight-side tension at the sheave per rope \[N\] (with a counterweight).
+    pub max_tension_cwt: Option<f64>,
+    /// Minimum counterweight-side tension at the sheave per rope \[N\] (with a counterweight).
+    pub min_tension_cwt: Option<f64>,
+    /// Maximum traction ratio over the trip, larger over smaller sheave tension [-] (with a
+    /// counterweight).
+    pub max_traction_ratio: Option<f64>,
 }
 
 /// The result of one simulated case.
@@ -437,8 +468,12 @@ pub struct Summary {
 pub struct Response {
     /// Travel direction.
     pub direction: TravelDirection,
-    /// The per-rope system simulated.
+    /// The per-rope system simulated (car side).
     pub system: RopeSystem,
+    /// The counterweight side, when simulated.
+    pub counterweight: Option<RopeSystem>,
+    /// The coupled drive, when simulated (`None`: rigid sheave).
+    pub drive: Option<Drive>,
     /// The motion profile.
     pub profile: Profile,
     /// Time series.
@@ -559,24 +594,83 @@ pub fn effective_settings(
     }
 }
 
-/// Simulate one case of a problem: builds the per-rope system and the profile
-/// (`Profile::new(travel, speed, acceleration, design.jerks)`), applies [`effective_settings`] and
-/// runs [`simulate_system`] with [`DEFAULT_RHO_INF`].
+/// The counterweight of a problem for a design: mass `M_cwt` \[kg\] and `l_wtop` \[m\].
+fn counterweight_of(problem: &Problem, design: &Design) -> Option<(f64, f64)> {
+    // COUNTERWEIGHT-MERGE
+    let _ = (problem, design);
+    None
+}
+
+/// The model of one case of a problem: the car side ([`RopeSystem::from_problem`]), the
+/// counterweight side when the problem has a counterweight, and the coupled drive when it has a
+/// machine ([`Drive::from_machine`], gains from the departure spans of the case's direction).
+pub fn model_for(problem: &Problem, design: &Design, case: &Case) -> Result<Model, SimError> {
+    let car = RopeSystem::from_problem(problem, design, case)?;
+    let n = design.rope_count as f64;
+    let cwt =
+        counterweight_of(problem, design).map(|(m, l_wtop)| car.counterweight_side(m / n, l_wtop));
+    let drive = match (&problem.machine, &cwt) {
+        (None, _) => None,
+        (Some(_), None) => {
+            return Err(SimError::InvalidSystem(
+                "a machine needs the counterweight side".into(),
+            ))
+        }
+        (Some(m), Some(w)) => {
+            let (l0, lw0) = match case.direction {
+                TravelDirection::Up => (car.l_bottom(), w.l_top),
+                TravelDirection::Down => (car.l_top, w.l_bottom()),
+            };
+            Some(Drive::from_machine(
+                m,
+                n,
+                problem.drive.sheave_diameter / 2.0,
+                &car,
+                l0,
+                w,
+                lw0,
+            ))
+        }
+    };
+    Ok(Model { car, cwt, drive })
+}
+
+/// [`effective_settings`] for a model: the smaller of the steps the rule gives the car side and
+/// the counterweight side.
+pub fn effective_model_settings(
+    model: &Model,
+    profile: &Profile,
+    settings: &ModelSettings,
+) -> ModelSettings {
+    let mut eff = effective_settings(&model.car, profile, settings);
+    if let Some(w) = &model.cwt {
+        eff.time_step = eff
+            .time_step
+            .min(effective_settings(w, profile, settings).time_step);
+    }
+    eff
+}
+
+/// Simulate one case of a problem: builds the model ([`model_for`]) and the profile
+/// (`Profile::new(travel, speed, acceleration, design.jerks)`), applies
+/// [`effective_model_settings`] and runs [`simulate_model`] with [`DEFAULT_RHO_INF`].
 pub fn simulate(
     problem: &Problem,
     design: &Design,
     case: &Case,
     settings: &ModelSettings,
 ) -> Result<Response, SimError> {
-    let sys = RopeSystem::from_problem(problem, design, case)?;
+    let model = model_for(problem, design, case)?;
     let profile = Profile::new(
         problem.hoistway.travel,
         problem.drive.speed,
         problem.drive.acceleration,
         design.jerks,
     )?;
-    let eff = effective_settings(&sys, &profile, settings);
-    simulate_system(&sys, &profile, case.direction, &eff, DEFAULT_RHO_INF)
+    let eff = effective_model_settings(&model, &profile, settings);
+    let mut r = simulate_model(&model, &profile, case.direction, &eff, DEFAULT_RHO_INF)?;
+    r.summary.time_step = eff.time_step;
+    Ok(r)
 }
 
 /// Relative mismatch allowed between the profile's travel and the system's `H` (rounding only).
@@ -795,8 +889,343 @@ fn non_finite(t: f64, e: StepFailure) -> SimError {
     }
 }
 
-/// Simulate one trip of the per-rope system with exactly the given settings and spectral radius
-/// `rho_inf`, recording every step (model.md §5 outputs) and the summary.
+/// What is simulated: the car side, optionally the counterweight side and the coupled drive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// Car side (per rope).
+    pub car: RopeSystem,
+    /// Counterweight side (model.md §8.1); `None`: the car side alone (model.md §§1–7).
+    pub cwt: Option<RopeSystem>,
+    /// Coupled drive (model.md §8.3); `None`: rigid sheave. Requires `cwt`.
+    pub drive: Option<Drive>,
+}
+
+impl Model {
+    /// The car side alone with a rigid sheave (model.md §§1–7).
+    pub fn car_only(car: &RopeSystem) -> Model {
+        Model {
+            car: car.clone(),
+            cwt: None,
+            drive: None,
+        }
+    }
+}
+
+/// One step's state as the outputs see it (car side, rim, eccentricity, counterweight tensions).
+#[derive(Debug, Clone, Copy)]
+pub struct StepView<'a> {
+    /// Car-side span state.
+    pub cst: SpanState,
+    /// Counterweight-side span state (meaningless without a counterweight).
+    pub wst: SpanState,
+    /// Departure-point excitation `δ̇, δ̈`.
+    pub exc: Excitation,
+    /// Eccentricity displacement `δ` \[m\].
+    pub delta: f64,
+    /// Rim motion, car-side view (`w, ẇ, ẅ`).
+    pub rim: Rim,
+    /// Car-side coordinates `q` \[m\].
+    pub q: &'a [f64],
+    /// `q̇` [m/s].
+    pub qd: &'a [f64],
+    /// `q̈` [m/s²].
+    pub qdd: &'a [f64],
+    /// Counterweight side: tension at the sheave and at the counterweight per rope \[N\].
+    pub cwt: Option<(f64, f64)>,
+}
+
+fn opposite(d: TravelDirection) -> TravelDirection {
+    match d {
+        TravelDirection::Up => TravelDirection::Down,
+        TravelDirection::Down => TravelDirection::Up,
+    }
+}
+
+fn check_drive(d: &Drive) -> Result<(), SimError> {
+    let pos = [("m_s", d.m_s), ("k_i", d.k_i), ("radius", d.radius)];
+    let nonneg = [("k_p", d.k_p), ("eccentricity", d.eccentricity)];
+    for (name, x) in pos {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(SimError::InvalidSystem(format!(
+                "drive {name} = {x}: must be positive and finite"
+            )));
+        }
+    }
+    for (name, x) in nonneg {
+        if !(x.is_finite() && x >= 0.0) {
+            return Err(SimError::InvalidSystem(format!(
+                "drive {name} = {x}: must be non-negative and finite"
+            )));
+        }
+    }
+    if d.ripple
+        .iter()
+        .any(|r| !(r.order.is_finite() && r.amplitude.is_finite() && r.phase.is_finite()))
+    {
+        return Err(SimError::InvalidSystem(
+            "drive ripple: non-finite harmonic".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Run a trip of `model` (plus `tail`) and call `observe(k, t, kinematics, view)` after the initial
+/// state (`k = 0`) and after every step. The car side alone runs one `N`-mode solver; with a
+/// counterweight and a rigid sheave the two sides are independent and run two (in lock-step); with
+/// the coupled drive one solver of `2N + 1` unknowns `(q, w, p)` ([`Galerkin::coupled_family`]).
+/// Initial state: each side in static equilibrium, `w = ẇ = 0` (model.md §8.4). Settings are used
+/// exactly as given; returns the number of steps.
+pub fn run_model<F>(
+    model: &Model,
+    profile: &Profile,
+    direction: TravelDirection,
+    settings: &ModelSettings,
+    rho_inf: f64,
+    mut observe: F,
+) -> Result<usize, SimError>
+where
+    F: FnMut(usize, f64, &Kinematics, &StepView<'_>) -> Result<(), SimError>,
+{
+    let params = check_inputs(&model.car, profile, settings, rho_inf)?;
+    let car = &model.car;
+    let (cw, dr) = match (&model.cwt, &model.drive) {
+        (None, None) => {
+            return run_trip(
+                car,
+                profile,
+                direction,
+                settings,
+                rho_inf,
+                |k, t, kin, st, it| {
+                    let view = StepView {
+                        cst: st,
+                        wst: st,
+                        exc: Excitation::default(),
+                        delta: 0.0,
+                        rim: Rim::default(),
+                        q: it.q(),
+                        qd: it.qd(),
+                        qdd: it.qdd(),
+                        cwt: None,
+                    };
+                    observe(k, t, kin, &view)
+                },
+            )
+        }
+        (None, Some(_)) => {
+            return Err(SimError::InvalidSystem(
+                "a coupled drive needs the counterweight side".into(),
+            ))
+        }
+        (Some(cw), dr) => (cw, dr.as_ref()),
+    };
+    cw.validate()?;
+    if let Some(d) = dr {
+        check_drive(d)?;
+    }
+    let n = settings.modes;
+    let h = settings.time_step;
+    let steps = step_count(profile.flight_time() + settings.tail, h);
+    let g = Galerkin::cached(n);
+    let dirw = opposite(direction);
+    let mut cursor = ProfileCursor::new(profile);
+    let k0 = cursor.state(0.0);
+    let (c0, w0) = (car.span_state(&k0, direction), cw.span_state(&k0, dirw));
+    let cwt_tensions = |wst: SpanState, exc, rim: Rim, p: &[f64], pd: &[f64], pdd: &[f64]| {
+        let side = Rim {
+            w: -rim.w,
+            wd: -rim.wd,
+            wdd: -rim.wdd,
+        };
+        (
+            assembly::sheave_tension(&g, cw, wst, exc, side, p, pd, pdd),
+            assembly::car_tension(cw, wst, exc, side, pd, pdd),
+        )
+    };
+    let mut kins: Vec<(f64, Kinematics)> = Vec::with_capacity(TRIP_BLOCK_STEPS);
+    let mut sts: Vec<(SpanState, SpanState, Excitation)> = Vec::with_capacity(TRIP_BLOCK_STEPS);
+    let mut cos: Vec<Coefficients> = Vec::with_capacity(TRIP_BLOCK_STEPS);
+    let mut cos_w: Vec<Coefficients> = Vec::with_capacity(TRIP_BLOCK_STEPS);
+    let mut tw: Vec<(f64, f64)> = Vec::with_capacity(TRIP_BLOCK_STEPS);
+    let err = |kins: &[(f64, Kinematics)], e: AdvanceError<SimError>| match e {
+        AdvanceError::Step(i, f) => non_finite(kins[i].0, f),
+        AdvanceError::Observer(_, e) => e,
+    };
+    match dr {
+        None => {
+            // Two independent sides on a rigid sheave.
+            let side = |sys: &RopeSystem, st: SpanState| {
+                let mut co = Coefficients::default();
+                assembly::span_coefficients(sys, st, Excitation::default(), 0, &mut co);
+                co
+            };
+            let mut ic = Solver::new(g.single_family(), h, params);
+            let mut iw = Solver::new(g.single_family(), h, params);
+            ic.set_static(&side(car, SpanState::at_rest(c0.l)))
+                .map_err(|e| non_finite(0.0, e))?;
+            iw.set_static(&side(cw, SpanState::at_rest(w0.l)))
+                .map_err(|e| non_finite(0.0, e))?;
+            let exc0 = Excitation::default();
+            let t0 = cwt_tensions(w0, exc0, Rim::default(), iw.q(), iw.qd(), iw.qdd());
+            let view = StepView {
+                cst: c0,
+                wst: w0,
+                exc: exc0,
+                delta: 0.0,
+                rim: Rim::default(),
+                q: ic.q(),
+                qd: ic.qd(),
+                qdd: ic.qdd(),
+                cwt: Some(t0),
+            };
+            observe(0, 0.0, &k0, &view)?;
+            let mut first = 1;
+            while first <= steps {
+                let last = (first + TRIP_BLOCK_STEPS - 1).min(steps);
+                kins.clear();
+                sts.clear();
+                cos.clear();
+                cos_w.clear();
+                tw.clear();
+                for k in first..=last {
+                    let t = k as f64 * h;
+                    let kin = cursor.state(t);
+                    let (cst, wst) = (car.span_state(&kin, direction), cw.span_state(&kin, dirw));
+                    cos.push(side(car, cst));
+                    cos_w.push(side(cw, wst));
+                    sts.push((cst, wst, exc0));
+                    kins.push((t, kin));
+                }
+                iw.advance(&cos_w, |i, it| {
+                    tw.push(cwt_tensions(
+                        sts[i].1,
+                        exc0,
+                        Rim::default(),
+                        it.q(),
+                        it.qd(),
+                        it.qdd(),
+                    ));
+                    Ok(())
+                })
+                .map_err(|e| err(&kins, e))?;
+                ic.advance(&cos, |i, it| {
+                    let (t, kin) = &kins[i];
+                    let view = StepView {
+                        cst: sts[i].0,
+                        wst: sts[i].1,
+                        exc: exc0,
+                        delta: 0.0,
+                        rim: Rim::default(),
+                        q: it.q(),
+                        qd: it.qd(),
+                        qdd: it.qdd(),
+                        cwt: Some(tw[i]),
+                    };
+                    observe(first + i, *t, kin, &view)
+                })
+                .map_err(|e| err(&kins, e))?;
+                first = last + 1;
+            }
+        }
+        Some(d) => {
+            let coupled = |kin: &Kinematics, cst, wst, ripple: bool| {
+                let exc = d.excitation(kin.s, kin.v, kin.a);
+                let f_r = if ripple { d.ripple_force(kin.s) } else { 0.0 };
+                let mut co = Coefficients::default();
+                assembly::coupled_coefficients(car, cst, cw, wst, d, exc, f_r, &mut co);
+                (co, exc)
+            };
+            let mut it = Solver::new(g.coupled_family(), h, params);
+            // Static equilibrium of each side with the brake holding the sheave (no excitation):
+            // the feed-forward balances the sheave row, so w = 0 to rounding.
+            let rest = Kinematics {
+                s: k0.s,
+                v: 0.0,
+                a: 0.0,
+                j: 0.0,
+            };
+            let (co_rest, _) = coupled(
+                &rest,
+                SpanState::at_rest(c0.l),
+                SpanState::at_rest(w0.l),
+                false,
+            );
+            it.set_static(&co_rest).map_err(|e| non_finite(0.0, e))?;
+            let mut x0 = it.q().to_vec();
+            x0[n] = 0.0;
+            let (co0, exc0) = coupled(&k0, c0, w0, true);
+            it.set_state(&co0, &x0, &vec![0.0; 2 * n + 1])
+                .map_err(|e| non_finite(0.0, e))?;
+            let view_of = |it: &Solver, cst, wst, exc: Excitation, delta| {
+                let (x, xd, xdd) = (it.q(), it.qd(), it.qdd());
+                let rim = Rim {
+                    w: x[n],
+                    wd: xd[n],
+                    wdd: xdd[n],
+                };
+                let p = n + 1..2 * n + 1;
+                let tw = cwt_tensions(wst, exc, rim, &x[p.clone()], &xd[p.clone()], &xdd[p]);
+                (rim, tw, cst, wst, exc, delta)
+            };
+            {
+                let (rim, tw0, cst, wst, exc, delta) =
+                    view_of(&it, c0, w0, exc0, d.displacement(k0.s));
+                let view = StepView {
+                    cst,
+                    wst,
+                    exc,
+                    delta,
+                    rim,
+                    q: &it.q()[..n],
+                    qd: &it.qd()[..n],
+                    qdd: &it.qdd()[..n],
+                    cwt: Some(tw0),
+                };
+                observe(0, 0.0, &k0, &view)?;
+            }
+            let mut first = 1;
+            while first <= steps {
+                let last = (first + TRIP_BLOCK_STEPS - 1).min(steps);
+                kins.clear();
+                sts.clear();
+                cos.clear();
+                for k in first..=last {
+                    let t = k as f64 * h;
+                    let kin = cursor.state(t);
+                    let (cst, wst) = (car.span_state(&kin, direction), cw.span_state(&kin, dirw));
+                    let (co, exc) = coupled(&kin, cst, wst, true);
+                    cos.push(co);
+                    sts.push((cst, wst, exc));
+                    kins.push((t, kin));
+                }
+                it.advance(&cos, |i, it| {
+                    let (t, kin) = &kins[i];
+                    let (cst, wst, exc) = sts[i];
+                    let (rim, tw, cst, wst, exc, delta) =
+                        view_of(it, cst, wst, exc, d.displacement(kin.s));
+                    let view = StepView {
+                        cst,
+                        wst,
+                        exc,
+                        delta,
+                        rim,
+                        q: &it.q()[..n],
+                        qd: &it.qd()[..n],
+                        qdd: &it.qdd()[..n],
+                        cwt: Some(tw),
+                    };
+                    observe(first + i, *t, kin, &view)
+                })
+                .map_err(|e| err(&kins, e))?;
+                first = last + 1;
+            }
+        }
+    }
+    Ok(steps)
+}
+
+/// Simulate one trip of the per-rope car side alone with exactly the given settings and spectral
+/// radius `rho_inf` ([`simulate_model`] of [`Model::car_only`]).
 pub fn simulate_system(
     sys: &RopeSystem,
     profile: &Profile,
@@ -804,37 +1233,57 @@ pub fn simulate_system(
     settings: &ModelSettings,
     rho_inf: f64,
 ) -> Result<Response, SimError> {
+    simulate_model(&Model::car_only(sys), profile, direction, settings, rho_inf)
+}
+
+/// Simulate one trip of `model` with exactly the given settings and spectral radius `rho_inf`,
+/// recording every step (model.md §5 and §8.6 outputs) and the summary.
+///
+/// Outputs (z up): `a_car = −(a + ẅ + δ̈ + q̈_1)`, `a_vib = −(ẅ + δ̈ + q̈_1)`,
+/// `d_dyn = −(w + δ + q_1 − δ_qs)` (the car's displacement relative to the commanded motion less the
+/// quasi-static stretch), both sheave tensions by the equilibrium form (model.md §8.5).
+pub fn simulate_model(
+    model: &Model,
+    profile: &Profile,
+    direction: TravelDirection,
+    settings: &ModelSettings,
+    rho_inf: f64,
+) -> Result<Response, SimError> {
+    let sys = &model.car;
     check_inputs(sys, profile, settings, rho_inf)?;
     let steps = step_count(profile.flight_time() + settings.tail, settings.time_step);
     let mut s = Series::with_capacity(steps + 1);
+    if model.cwt.is_some() {
+        s.tension_cwt.reserve_exact(steps + 1);
+        s.traction_ratio.reserve_exact(steps + 1);
+    }
+    if model.drive.is_some() {
+        s.rim_disp.reserve_exact(steps + 1);
+    }
+    let coupled = model.drive.is_some();
     // Running extrema (the same folds as over the finished series, done while the data is hot).
     let mut peak_vib = 0.0f64;
     let mut peak_dyn = 0.0f64;
     let mut max_t = f64::MIN;
     let mut min_t = f64::MAX;
     let mut min_car = f64::INFINITY;
+    let (mut peak_w, mut max_tw, mut min_tw, mut max_ratio) = (0.0f64, f64::MIN, f64::MAX, 0.0f64);
+    let mut min_cwt_end = f64::INFINITY;
     let g = Galerkin::cached(settings.modes);
-    let steps = run_trip(
-        sys,
+    let steps = run_model(
+        model,
         profile,
         direction,
         settings,
         rho_inf,
         #[inline(always)]
-        |_, t, kin, st, it| {
-            let q1 = it.q()[0];
-            let qdd1 = it.qdd()[0];
-            let a_vib = -qdd1;
-            let d_dyn = -(q1 - sys.quasi_static_stretch(st));
-            let n0 = assembly::series_sheave_tension(&g, sys, st, it.q(), it.qd());
-            let nl = assembly::car_tension(
-                sys,
-                st,
-                Excitation::default(),
-                assembly::Rim::default(),
-                it.qd(),
-                it.qdd(),
-            );
+        |_, t, kin, v| {
+            let st = v.cst;
+            let (q1, qdd1) = (v.q[0], v.qdd[0]);
+            let a_vib = -(v.rim.wdd + v.exc.acc + qdd1);
+            let d_dyn = -(v.rim.w + v.delta + q1 - sys.quasi_static_stretch(st));
+            let n0 = assembly::sheave_tension(&g, sys, st, v.exc, v.rim, v.q, v.qd, v.qdd);
+            let nl = assembly::car_tension(sys, st, v.exc, v.rim, v.qd, v.qdd);
             if !(a_vib + d_dyn + n0 + nl).is_finite() {
                 return Err(SimError::NonFinite {
                     t,
@@ -846,7 +1295,7 @@ pub fn simulate_system(
             s.span.push(st.l);
             s.velocity.push(-st.v);
             s.accel_cmd.push(-st.a);
-            s.car_accel.push(-(st.a + qdd1));
+            s.car_accel.push(a_vib - st.a);
             s.car_accel_vib.push(a_vib);
             s.disp_dyn.push(d_dyn);
             s.tension_sheave.push(n0);
@@ -855,9 +1304,30 @@ pub fn simulate_system(
             max_t = max_t.max(n0);
             min_t = min_t.min(n0);
             min_car = min_car.min(nl);
+            if coupled {
+                s.rim_disp.push(v.rim.w);
+                peak_w = peak_w.max(v.rim.w.abs());
+            }
+            if let Some((nw, nwl)) = v.cwt {
+                if !(nw + nwl).is_finite() {
+                    return Err(SimError::NonFinite {
+                        t,
+                        quantity: "counterweight-side tension",
+                    });
+                }
+                let (lo, hi) = (n0.min(nw), n0.max(nw));
+                let ratio = if lo > 0.0 { hi / lo } else { f64::INFINITY };
+                s.tension_cwt.push(nw);
+                s.traction_ratio.push(ratio);
+                max_tw = max_tw.max(nw);
+                min_tw = min_tw.min(nw);
+                max_ratio = max_ratio.max(ratio);
+                min_cwt_end = min_cwt_end.min(nwl);
+            }
             Ok(())
         },
     )?;
+    let has_cwt = model.cwt.is_some();
     let summary = Summary {
         flight_time: profile.flight_time(),
         peak_accel_vib: peak_vib,
@@ -865,12 +1335,19 @@ pub fn simulate_system(
         max_tension: max_t,
         min_tension: min_t,
         min_car_tension: min_car,
-        slack: min_t < 0.0 || min_car < 0.0,
+        slack: min_t < 0.0 || min_car < 0.0 || (has_cwt && (min_tw < 0.0 || min_cwt_end < 0.0)),
         steps,
+        time_step: settings.time_step,
+        peak_rim_disp: coupled.then_some(peak_w),
+        max_tension_cwt: has_cwt.then_some(max_tw),
+        min_tension_cwt: has_cwt.then_some(min_tw),
+        max_traction_ratio: has_cwt.then_some(max_ratio),
     };
     Ok(Response {
         direction,
         system: sys.clone(),
+        counterweight: model.cwt.clone(),
+        drive: model.drive.clone(),
         profile: profile.clone(),
         series: s,
         summary,
