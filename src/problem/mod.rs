@@ -21,7 +21,7 @@ pub use validate::{
     validate, DEFAULT_SPEED_LOOP_DAMPING, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S,
 };
 
-/// Standard gravity [m/s²] (the value model.md uses).
+/// Standard gravity [m/s²] (the value docs/model.md uses).
 pub const G: f64 = 9.81;
 
 /// One validation failure: the TOML key path and a message stating value, unit and rule.
@@ -158,6 +158,57 @@ pub struct Machine {
     pub rated_torque: f64,
     /// Torque-ripple harmonics.
     pub ripple: Vec<Ripple>,
+
+/// How the counterweight mass is set.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum CounterweightMass {
+    /// `M_cwt = cabin + frame + q * rated_load` with the balance ratio `q` [-].
+    Balance {
+        /// Balance ratio `q` [-], in `[0, 1]`.
+        q: f64,
+    },
+    /// A fixed counterweight mass.
+    Fixed {
+        /// Counterweight mass \[kg\].
+        mass_kg: f64,
+    },
+}
+
+/// The counterweight on the other side of the traction sheave (1:1 roping, model.md section 8.1).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Counterweight {
+    /// Balance ratio or fixed mass.
+    pub mass: CounterweightMass,
+    /// `l_wtop`: unstretched span from the sheave departure point to the counterweight hitch with the
+    /// counterweight at its top (car at the bottom landing) \[m\].
+    pub top_span: f64,
+}
+
+impl Counterweight {
+    /// Counterweight mass `M_cwt` \[kg\] for a car-frame mass \[kg\]: `cabin + frame + q * rated_load`
+    /// with the file's balance ratio, or the fixed mass.
+    pub fn mass_kg(&self, car: &Car, frame_mass: f64) -> f64 {
+        match self.mass {
+            CounterweightMass::Balance { q } => self.mass_for_balance(car, frame_mass, q),
+            CounterweightMass::Fixed { mass_kg } => mass_kg,
+        }
+    }
+
+    /// Counterweight mass \[kg\] for a frame mass \[kg\] and a design balance ratio `q` [-]
+    /// (`cabin + frame + q * rated_load`), whatever the file sets: what `solve` uses when `q` is a
+    /// design variable.
+    pub fn mass_for_balance(&self, car: &Car, frame_mass: f64, q: f64) -> f64 {
+        car.cabin_mass + frame_mass + q * car.rated_load
+    }
+
+    /// The balance ratio of the file, when the mass is given by one [-].
+    pub fn balance(&self) -> Option<f64> {
+        match self.mass {
+            CounterweightMass::Balance { q } => Some(q),
+            CounterweightMass::Fixed { .. } => None,
+        }
+    }
 }
 
 /// Damping of the rope and the car.
@@ -344,6 +395,8 @@ pub struct Problem {
     pub drive: Drive,
     /// Compensation rope and tension device.
     pub compensation: Compensation,
+    /// Counterweight, when the file has a `[counterweight]` table.
+    pub counterweight: Option<Counterweight>,
     /// Damping.
     pub damping: Damping,
     /// Rope catalogue: built-ins plus the file's `[\[rope\]]` entries.
@@ -381,7 +434,7 @@ impl Problem {
         self.catalogue.get(id)
     }
 
-    /// Suspended car mass (cabin + frame + load) per rope \[kg\], `m` of model.md.
+    /// Suspended car mass (cabin + frame + load) per rope \[kg\], `m` of docs/model.md §1.
     pub fn per_rope_mass(&self, frame_mass: f64, rope_count: u32, load_fraction: f64) -> f64 {
         (self.car.cabin_mass + frame_mass + load_fraction * self.car.rated_load) / rope_count as f64
     }

@@ -596,9 +596,10 @@ pub fn effective_settings(
 
 /// The counterweight of a problem for a design: mass `M_cwt` \[kg\] and `l_wtop` \[m\].
 fn counterweight_of(problem: &Problem, design: &Design) -> Option<(f64, f64)> {
-    // COUNTERWEIGHT-MERGE
-    let _ = (problem, design);
-    None
+    problem
+        .counterweight
+        .as_ref()
+        .map(|c| (c.mass_kg(&problem.car, design.frame_mass), c.top_span))
 }
 
 /// The model of one case of a problem: the car side ([`RopeSystem::from_problem`]), the
