@@ -292,7 +292,10 @@ fn simulate_writes_one_csv_per_case_and_the_summary_json() {
     }
     // m_s = J / (n R²) = 60 / (7 × 0.32²) kg per rope (docs/model.md 8.1).
     let m_s = doc["machine"]["m_s_kg"].as_f64().unwrap();
-    assert!((m_s - 60.0 / (7.0 * 0.32 * 0.32)).abs() < 1e-9 * m_s, "{m_s}");
+    assert!(
+        (m_s - 60.0 / (7.0 * 0.32 * 0.32)).abs() < 1e-9 * m_s,
+        "{m_s}"
+    );
 }
 
 #[test]

@@ -158,6 +158,7 @@ pub struct Machine {
     pub rated_torque: f64,
     /// Torque-ripple harmonics.
     pub ripple: Vec<Ripple>,
+}
 
 /// How the counterweight mass is set.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -142,6 +142,15 @@ pub struct Family {
     stacked: Vec<usize>,
     /// Their transposes, one after the other (`n × n` each, row `i` = column `i`).
     stack_t: Vec<f64>,
+    /// Diagonal terms that enter `C` or `K`.
+    diag_terms: Vec<usize>,
+    /// Their diagonals, one after the other (`n` each).
+    diag_t: Vec<f64>,
+    /// The other terms that enter `C` or `K` (neither stacked nor diagonal).
+    others_ck: Vec<usize>,
+    /// The load vectors, one after the other (`n` each), and their slots.
+    load_t: Vec<f64>,
+    load_slots: Vec<usize>,
 }
 
 /// Full dense terms entering `C` or `K` whose products the right-hand side fuses [-].
@@ -183,6 +192,11 @@ impl Family {
             rest: Vec::new(),
             stacked: Vec::new(),
             stack_t: Vec::new(),
+            diag_terms: Vec::new(),
+            diag_t: Vec::new(),
+            others_ck: Vec::new(),
+            load_t: Vec::new(),
+            load_slots: Vec::new(),
         }
     }
 
@@ -274,6 +288,14 @@ impl Family {
         } else {
             self.rest.push(k);
         }
+        if damping.is_some() || stiffness.is_some() {
+            if let Pattern::Diagonal(d) = &pattern {
+                self.diag_terms.push(k);
+                self.diag_t.extend_from_slice(d);
+            } else if !self.stacked.contains(&k) {
+                self.others_ck.push(k);
+            }
+        }
         self.terms.push(Term {
             pattern,
             mass,
@@ -289,6 +311,8 @@ impl Family {
     pub fn add_load(&mut self, y: &[f64], slot: usize) {
         assert!(y.len() >= self.n && slot < MAX_COEFFS);
         self.loads.push((y[..self.n].to_vec(), slot));
+        self.load_t.extend_from_slice(&y[..self.n]);
+        self.load_slots.push(slot);
     }
 
     /// `M, C, K, f` for the coefficients `c` (allocates; for set-up, tests and diagnostics).
@@ -1552,8 +1576,9 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     // (contiguous columns of the stored transposes) into four independent sums (a short
     // dependency chain); diagonal and sparse terms go straight into the right-hand side.
     let mut rhs = [0.0; CAP];
-    for (y, slot) in &fam.loads {
-        let w = co.0[*slot];
+    for (l, &slot) in fam.load_slots.iter().enumerate() {
+        let w = co.0[slot];
+        let y = &fam.load_t[l * n..l * n + n];
         for j in 0..n {
             rhs[j] = F::mul_add(w, y[j], rhs[j]);
         }
@@ -1588,11 +1613,20 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     for j in 0..n {
         rhs[j] -= (a0[j] + a1[j]) + (a2[j] + a3[j]);
     }
-    // The other terms that enter C or K.
-    for (idx, t) in fam.terms.iter().enumerate() {
-        if (t.damping.is_none() && t.stiffness.is_none()) || fam.stacked.contains(&idx) {
-            continue;
+    // Diagonal terms.
+    for (di, &k) in fam.diag_terms.iter().enumerate() {
+        let t = &fam.terms[k];
+        let gw = t.damping.map_or(0.0, |k| co.0[k]);
+        let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
+        let d = &fam.diag_t[di * n..di * n + n];
+        for i in 0..n {
+            let x = F::mul_add(gw, vpred[i], kw * dpred[i]);
+            rhs[i] = F::mul_add(-d[i], x, rhs[i]);
         }
+    }
+    // The other terms that enter C or K.
+    for &k in &fam.others_ck {
+        let t = &fam.terms[k];
         let gw = t.damping.map_or(0.0, |k| co.0[k]);
         let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
         let mut x = [0.0; CAP];
