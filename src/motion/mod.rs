@@ -1,4 +1,4 @@
-//! Jerk-limited rest-to-rest motion profile (seven phases), issue 2 §3.
+//! Jerk-limited rest-to-rest motion profile (seven phases), docs/model.md §2.
 //!
 //! # Equation
 //!
