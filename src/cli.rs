@@ -524,7 +524,7 @@ fn cmd_simulate(
 /// (`m_s`, `K_p`, `K_i`; the gains follow each case's departure masses); `null` for a rigid sheave.
 fn machine_json(
     problem: &Problem,
-    ev: &crate::optimize::evaluate::Evaluation,
+    ev: &crate::assess::Evaluation,
     responses: &[crate::sim::Response],
 ) -> serde_json::Value {
     let Some(m) = &problem.machine else {
