@@ -233,9 +233,12 @@ fn simulate_writes_one_csv_per_case_and_the_summary_json() {
         );
         let csv = std::fs::read_to_string(out.join(format!("case-{label}.csv"))).unwrap();
         let mut lines = csv.lines();
+        // The seed problem has a counterweight and a machine (the coupled drive), so the rim
+        // displacement, the counterweight-side tension and the traction ratio follow the nine
+        // columns every model has.
         assert_eq!(
             lines.next().unwrap(),
-            "t_s,travel_m,span_m,velocity_mps,accel_cmd_mps2,car_accel_mps2,car_accel_vib_mps2,car_disp_dyn_m,tension_sheave_n"
+            "t_s,travel_m,span_m,velocity_mps,accel_cmd_mps2,car_accel_mps2,car_accel_vib_mps2,car_disp_dyn_m,tension_sheave_n,rim_disp_m,tension_cwt_n,traction_ratio"
         );
         let rows: Vec<Vec<f64>> = lines
             .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
@@ -272,11 +275,27 @@ fn simulate_writes_one_csv_per_case_and_the_summary_json() {
             "peak_disp_dyn_m",
             "max_tension_n",
             "min_tension_n",
+            "peak_rim_disp_m",
+            "max_tension_cwt_n",
+            "min_tension_cwt_n",
+            "max_traction_ratio",
         ] {
             assert!(c.get(key).is_some(), "{key} in {c}");
         }
         assert_eq!(c["slack"], false);
+        // Traction ratio: larger over smaller sheave tension, at least 1.
+        assert!(c["max_traction_ratio"].as_f64().unwrap() >= 1.0);
     }
+    assert_eq!(doc["drive"], "coupled");
+    for key in ["inertia_kg_m2", "speed_loop_hz", "m_s_kg", "per_case"] {
+        assert!(doc["machine"].get(key).is_some(), "machine.{key}");
+    }
+    // m_s = J / (n R²) = 60 / (7 × 0.32²) kg per rope (docs/model.md 8.1).
+    let m_s = doc["machine"]["m_s_kg"].as_f64().unwrap();
+    assert!(
+        (m_s - 60.0 / (7.0 * 0.32 * 0.32)).abs() < 1e-9 * m_s,
+        "{m_s}"
+    );
 }
 
 #[test]
