@@ -84,20 +84,13 @@ enum Command {
     /// Evaluate the baseline design for each value of a key (or the grid of two keys); writes
     /// DIR/sweep.csv, DIR/sweep.md and SVG overlay plots. KEY is a numeric key path of the problem file
     /// (baseline.frame_mass [kg], drive.speed [m/s], rope.<id>.linear_density [kg/m],
-    /// damping.rope_loss_time [s], ...) or per_rope_mass [kg] (sets the frame mass).
-    Sweep {
-        /// Problem file (TOML, SI units).
-        file: PathBuf,
-        /// KEY=V1,V2,... in the key's SI unit; give twice for a two-key grid.
-        #[arg(long = "set", value_name = "KEY=V1,V2,...", required = true)]
-        set: Vec<String>,
-        /// Case to evaluate, e.g. up-1.00 (default: every case of [cases]).
-        #[arg(long, value_name = "DIRECTION-LOAD")]
-        case: Option<String>,
-        /// Output directory (created if missing).
-        #[arg(long, value_name = "DIR")]
-        out: PathBuf,
-    },
+    /// damping.rope_loss_time [s], ...) or per_rope_mass [kg] (sets the frame mass). With --shard I/N
+    /// only shard I of N of the grid is computed, into DIR/sweep-shard-I-of-N.bin; `hoistopt sweep
+    /// merge` joins the shards into the report a single run writes.
+    Sweep(SweepArgs),
+    /// Print the JSON Schema of the problem file (every key with its unit, range, default and
+    /// description), for TOML editors; the repository ships it as problem.schema.json.
+    Schema,
     /// List the rope catalogue: diameter [mm], linear density [kg/m], breaking load [kN], EA [MN].
     Ropes {
         /// A problem file whose [[rope]] entries are added to the built-in catalogue.
@@ -108,12 +101,51 @@ enum Command {
     },
 }
 
+/// `hoistopt sweep FILE --set ... --out DIR [--shard I/N]`, or `hoistopt sweep merge DIR... --out DIR`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    /// Problem file (TOML, SI units).
+    #[arg(required = true)]
+    file: Option<PathBuf>,
+    /// KEY=V1,V2,... in the key's SI unit; give twice for a two-key grid.
+    #[arg(long = "set", value_name = "KEY=V1,V2,...", required = true)]
+    set: Vec<String>,
+    /// Case to evaluate, e.g. up-1.00 (default: every case of [cases]).
+    #[arg(long, value_name = "DIRECTION-LOAD")]
+    case: Option<String>,
+    /// Compute only shard I of N of the grid (points k with k mod N = I - 1, in the order of a single
+    /// run) and write it to DIR/sweep-shard-I-of-N.bin.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR", required = true)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+enum SweepCommand {
+    /// Join the shard files (sweep-shard-I-of-N.bin) found in the directories into DIR/sweep.csv,
+    /// sweep.md and the plots, byte for byte what the unsharded sweep writes. Every shard 1..N must be
+    /// there exactly once.
+    Merge {
+        /// Directories holding the shard files.
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// Output directory (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+}
+
 /// Design overrides shared by `simulate` and `sweep` (each replaces the `[baseline]` value).
 #[derive(Debug, Args, Clone, Default)]
-pub(crate) struct DesignArgs {
+pub struct DesignArgs {
     /// Car-frame mass [kg].
     #[arg(long, value_name = "KG")]
-    frame_mass: Option<f64>,
+    pub frame_mass: Option<f64>,
     /// Number of hoist ropes.
     #[arg(long, value_name = "N")]
     pub ropes: Option<u32>,
@@ -174,6 +206,10 @@ fn run(cli: Cli) -> Result<u8, CliError> {
             json,
         } => cmd_profile(&file, jerk.as_deref(), csv.as_deref(), dt, json),
         Command::Ropes { file, json } => cmd_ropes(file.as_deref(), json),
+        Command::Schema => {
+            print!("{}", crate::problem::schema::json_schema_text());
+            Ok(0)
+        }
         Command::Simulate {
             file,
             design,
@@ -182,12 +218,16 @@ fn run(cli: Cli) -> Result<u8, CliError> {
             out,
         } => cmd_simulate(&file, &design, modes, time_step, &out),
         Command::Solve { file, out, timing } => cmd_solve(&file, out.as_deref(), timing),
-        Command::Sweep {
-            file,
-            set,
-            case,
-            out,
-        } => crate::report::sweep::run(&file, &set, case.as_deref(), &out),
+        Command::Sweep(args) => match args.merge {
+            Some(SweepCommand::Merge { dirs, out }) => crate::report::sweep::merge(&dirs, &out),
+            None => crate::report::sweep::run(
+                args.file.as_deref().expect("clap requires FILE"),
+                &args.set,
+                args.case.as_deref(),
+                args.shard.as_deref(),
+                args.out.as_deref().expect("clap requires --out"),
+            ),
+        },
     }
 }
 
@@ -234,7 +274,7 @@ pub fn parse_jerk_flag(s: &str) -> Result<Jerks, CliError> {
 }
 
 /// The baseline design with the command-line overrides applied.
-pub(crate) fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, CliError> {
+pub fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, CliError> {
     let base = problem.baseline.clone();
     let missing = |what: &str| {
         CliError::Input(format!(
@@ -356,23 +396,7 @@ fn cmd_profile(
         )?;
     }
     if json_out {
-        let phases: Vec<_> = profile
-            .phases()
-            .iter()
-            .map(|p| json!({"start_s": p.start, "duration_s": p.duration, "jerk_mps3": p.jerk}))
-            .collect();
-        let doc = json!({
-            "schema_version": SCHEMA_VERSION,
-            "tool_version": TOOL_VERSION,
-            "travel_m": profile.travel(),
-            "jerks_mps3": jerks.0,
-            "flight_time_s": profile.flight_time(),
-            "peak_velocity_mps": profile.peak_velocity(),
-            "peak_accel_mps2": profile.peak_acceleration(),
-            "peak_decel_mps2": profile.peak_deceleration(),
-            "phases": phases,
-        });
-        println!("{doc}");
+        println!("{}", crate::report::profile_summary(&profile, &jerks));
     } else {
         print!("{}", crate::report::profile_table(&profile));
         if let Some(p) = csv {
@@ -486,19 +510,7 @@ fn cmd_simulate(
         let p = out.join(format!("case-{}.csv", c.label));
         write_file(&p, &crate::report::series_csv(&r.series))?;
     }
-    let doc = json!({
-        "schema_version": SCHEMA_VERSION,
-        "tool_version": TOOL_VERSION,
-        "title": problem.title,
-        "design": design,
-        "model": settings,
-        "rho_inf": crate::sim::DEFAULT_RHO_INF,
-        "comfort_settings": comfort,
-        "safety": ev.safety,
-        "cases": ev.cases,
-        "constraints": ev.constraints,
-        "feasible": ev.feasible,
-    });
+    let doc = crate::report::simulation_summary(&problem, &design, &settings, &comfort, &ev);
     let text = serde_json::to_string_pretty(&doc).expect("serialisable") + "\n";
     write_file(&out.join("simulation.json"), &text)?;
     print!("{}", crate::report::case_table(&ev));

@@ -43,6 +43,43 @@ pub enum SweepError {
     Invalid(String),
 }
 
+/// One shard of a sweep's grid: `index` of `count`, 1-based as written on the command line (`3/8`).
+///
+/// The grid's points, numbered 0, 1, ... in the order a single run evaluates them (the first key
+/// slowest), are dealt round-robin: point k belongs to shard `k % count + 1`. Neighbouring values of a
+/// key cost about the same to simulate, so dealing them out balances the shards better than cutting
+/// the grid into blocks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, 1 to `count`.
+    pub index: usize,
+    /// How many shards the grid is split into.
+    pub count: usize,
+}
+
+impl Shard {
+    /// Whether grid point `k` (0-based) belongs to this shard.
+    pub fn contains(&self, k: usize) -> bool {
+        k % self.count + 1 == self.index
+    }
+}
+
+/// Parse `I/N` (1 <= I <= N).
+pub fn parse_shard(spec: &str) -> Result<Shard, SweepError> {
+    let bad = || {
+        SweepError::Syntax(format!(
+            "--shard {spec}: expected I/N with whole numbers 1 <= I <= N (e.g. 3/8)"
+        ))
+    };
+    let (i, n) = spec.split_once('/').ok_or_else(bad)?;
+    let index: usize = i.trim().parse().map_err(|_| bad())?;
+    let count: usize = n.trim().parse().map_err(|_| bad())?;
+    if count == 0 || index == 0 || index > count {
+        return Err(bad());
+    }
+    Ok(Shard { index, count })
+}
+
 /// Parse `KEY=V1,V2,...`.
 pub fn parse_axis(spec: &str) -> Result<SweepAxis, SweepError> {
     let (key, vals) = spec
@@ -176,6 +213,16 @@ pub fn apply(
     assignments: &[(String, f64)],
     load_fraction: f64,
 ) -> Result<Problem, SweepError> {
+    apply_with_text(text, assignments, load_fraction).map(|(p, _)| p)
+}
+
+/// [`apply`], also returning the problem document with the assignments written in (TOML), so that
+/// further assignments can start from it.
+pub fn apply_with_text(
+    text: &str,
+    assignments: &[(String, f64)],
+    load_fraction: f64,
+) -> Result<(Problem, String), SweepError> {
     let mut doc: Value = toml::from_str(text).map_err(|e| SweepError::Syntax(e.to_string()))?;
     let mut per_rope = None;
     for (key, value) in assignments {
@@ -188,7 +235,7 @@ pub fn apply(
     let text2 = toml::to_string(&doc).map_err(|e| SweepError::Syntax(e.to_string()))?;
     let problem = Problem::from_toml_str(&text2).map_err(|e| invalid(assignments, e))?;
     let Some(m) = per_rope else {
-        return Ok(problem);
+        return Ok((problem, text2));
     };
     let b = problem.baseline.as_ref().ok_or_else(|| {
         unknown(
@@ -199,7 +246,9 @@ pub fn apply(
     let frame = problem.frame_mass_for_per_rope_mass(m, b.rope_count, load_fraction);
     set_key(&mut doc, "baseline.frame_mass", frame).map_err(|msg| unknown(PER_ROPE_MASS, msg))?;
     let text3 = toml::to_string(&doc).map_err(|e| SweepError::Syntax(e.to_string()))?;
-    Problem::from_toml_str(&text3).map_err(|e| invalid(&[(PER_ROPE_MASS.to_string(), m)], e))
+    let problem = Problem::from_toml_str(&text3)
+        .map_err(|e| invalid(&[(PER_ROPE_MASS.to_string(), m)], e))?;
+    Ok((problem, text3))
 }
 
 /// The validation errors of a swept problem; when none of them names a swept key, the assignments
@@ -315,6 +364,22 @@ mod tests {
             msg.contains("drive.speed = -1 m/s: must be positive"),
             "{msg}"
         );
+    }
+
+    #[test]
+    fn shards_deal_the_grid_round_robin_and_cover_it_once() {
+        // 10 points over 4 shards: shard 1 gets 0, 4, 8; every point belongs to exactly one shard.
+        let shards: Vec<Shard> = (1..=4)
+            .map(|i| parse_shard(&format!("{i}/4")).unwrap())
+            .collect();
+        let first: Vec<usize> = (0..10).filter(|&k| shards[0].contains(k)).collect();
+        assert_eq!(first, vec![0, 4, 8]);
+        for k in 0..10 {
+            assert_eq!(shards.iter().filter(|s| s.contains(k)).count(), 1);
+        }
+        for bad in ["0/4", "5/4", "1/0", "x/4", "3", "-1/4"] {
+            assert!(parse_shard(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]

@@ -33,6 +33,7 @@ use crate::rope::standards::{self, MIN_D_RATIO};
 use crate::sim::Response;
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 /// Combinations that get the full search (Nelder–Mead and SQP refinement) after every combination's
@@ -152,6 +153,9 @@ pub enum SolveError {
     /// The final evaluation of a design failed.
     #[error("final evaluation: {0}")]
     Evaluation(String),
+    /// The caller's cancel flag was raised ([`solve_cancellable`]); no result.
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// Search settings from the problem's `[solver]` table and jerk mode.
@@ -353,6 +357,21 @@ pub fn solve(
     progress: &(dyn Fn(usize, f64) + Sync),
     stage: &dyn Fn(SolveStage),
 ) -> Result<Solution, SolveError> {
+    solve_cancellable(problem, comfort, progress, stage, &AtomicBool::new(false))
+}
+
+/// [`solve`] with a cancel hook: once `cancel` is raised (from another thread, e.g. a Ctrl-C handler)
+/// every further evaluation returns at once without simulating, the running searches wind down, and
+/// the call returns [`SolveError::Cancelled`] instead of a result. A flag that is never raised changes
+/// nothing: the checks only read it.
+pub fn solve_cancellable(
+    problem: &Problem,
+    comfort: &ComfortSettings,
+    progress: &(dyn Fn(usize, f64) + Sync),
+    stage: &dyn Fn(SolveStage),
+    cancel: &AtomicBool,
+) -> Result<Solution, SolveError> {
+    let cancelled = || cancel.load(Ordering::Relaxed);
     let settings = search_settings(problem);
     let model = problem.model;
     let (combos, max_frames) = screen(problem);
@@ -386,6 +405,13 @@ pub fn solve(
         let n = c.rope_count;
         let memo = &memos[&(rope.clone(), n)];
         super::FnEvaluator(move |x: &[f64]| {
+            if cancelled() {
+                // Nothing after a cancel is kept: any outcome ends the search quickly.
+                return Outcome {
+                    objective: f64::NAN,
+                    constraints: vec![("cancelled".into(), f64::INFINITY)],
+                };
+            }
             let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
             if let Some(o) = memo.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
                 return o.clone();
@@ -409,6 +435,9 @@ pub fn solve(
         Method::Grid { .. } => {
             let r = search_all(&combos, make_eval, &settings, progress)
                 .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            if cancelled() {
+                return Err(SolveError::Cancelled);
+            }
             let refined = r.iter().map(Option::is_some).collect();
             stage(SolveStage::Global);
             (r, refined)
@@ -418,6 +447,9 @@ pub fn solve(
             let first = first_stage_settings(&settings);
             let stage1 = search_all(&combos, make_eval, &first, progress)
                 .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            if cancelled() {
+                return Err(SolveError::Cancelled);
+            }
             stage(SolveStage::Global);
             // Stage 2: the full search (same seed: the sample replays from the memo) of the
             // most promising combinations.
@@ -485,6 +517,9 @@ pub fn solve(
             searched_bounds[i] = Some(b);
         }
         stage(SolveStage::Corners);
+    }
+    if cancelled() {
+        return Err(SolveError::Cancelled);
     }
     let simulated_points: usize = memos
         .values()

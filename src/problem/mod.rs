@@ -9,6 +9,7 @@
 //! and the rule it breaks.
 
 pub mod raw;
+pub mod schema;
 mod validate;
 
 use crate::motion::Jerks;

@@ -1,195 +1,341 @@
 //! Serde mirror of the problem TOML, exactly as written in the file (no defaults filled in, no units
 //! converted). Unknown keys are refused (`deny_unknown_fields`). See the README for every key.
+//!
+//! The same types generate the problem file's JSON Schema ([`super::schema`]): each field's doc comment
+//! is its description, and its `schemars` attributes carry the unit (`x-unit`), the default and the
+//! accepted range the validation enforces.
 
+use super::validate::{
+    DEFAULT_ACCELERATION_LIMIT, DEFAULT_GRID_POINTS, DEFAULT_SEED, DEFAULT_VIBRATION_A95,
+    DEFAULT_VIBRATION_PP, MAX_GRID_POINTS, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S,
+    MIN_GRID_POINTS,
+};
+use super::{ModelSettings, G};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// The whole file.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+/// A hoistopt problem file: one traction lift (1:1 roping), its design space and its limits. SI units
+/// throughout (m, kg, s, N) except `drive.groove_angle` in degrees.
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(title = "hoistopt problem file")]
 pub struct RawProblem {
+    /// Free text shown in reports.
+    #[schemars(extend("x-unit" = "-"))]
     pub title: Option<String>,
+    /// The hoistway.
+    #[schemars(required)]
     pub hoistway: Option<RawHoistway>,
+    /// The car.
+    #[schemars(required)]
     pub car: Option<RawCar>,
+    /// The drive: rated motion and traction sheave.
+    #[schemars(required)]
     pub drive: Option<RawDrive>,
+    /// Compensation ropes and pit tension device.
     pub compensation: Option<RawCompensation>,
+    /// Rope and car damping.
     pub damping: Option<RawDamping>,
+    /// Rope catalogue entries: a built-in id overrides only the fields given, a new id needs all four
+    /// figures.
     #[serde(default)]
     pub rope: Vec<RawRope>,
+    /// The design space searched by `solve`.
+    #[schemars(required)]
     pub design: Option<RawDesign>,
+    /// Reference design (used by `simulate`, `profile`, `sweep`; compared in reports).
     pub baseline: Option<RawBaseline>,
+    /// Load cases evaluated.
     pub cases: Option<RawCases>,
+    /// Ride-comfort, trip-time and rope-safety limits.
     pub limits: Option<RawLimits>,
+    /// What `solve` minimises.
     pub objective: Option<RawObjective>,
+    /// Simulator settings.
     pub model: Option<RawModel>,
+    /// Optimiser settings.
     pub solver: Option<RawSolver>,
 }
 
 /// `\[hoistway\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawHoistway {
-    /// \[m\]
+    /// Travel H, bottom to top landing \[m\].
+    #[schemars(required, extend("x-unit" = "m", "exclusiveMinimum" = 0.0))]
     pub travel: Option<f64>,
-    /// \[m\]
+    /// Unstretched rope from the sheave departure point to the car hitch with the car at the top
+    /// landing, l_top \[m\].
+    #[schemars(required, extend("x-unit" = "m", "exclusiveMinimum" = 0.0))]
     pub top_span: Option<f64>,
-    /// \[m\], default 0
+    /// Compensation rope hanging below the car with the car at the bottom landing, l_pit \[m\].
+    #[schemars(extend("x-unit" = "m", "minimum" = 0.0, "default" = 0.0))]
     pub pit_loop: Option<f64>,
 }
 
 /// `\[car\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawCar {
-    /// \[kg\]
+    /// Car without frame and load \[kg\].
+    #[schemars(required, extend("x-unit" = "kg", "exclusiveMinimum" = 0.0))]
     pub cabin_mass: Option<f64>,
-    /// \[kg\]
+    /// Rated load \[kg\].
+    #[schemars(required, extend("x-unit" = "kg", "exclusiveMinimum" = 0.0))]
     pub rated_load: Option<f64>,
 }
 
 /// `\[drive\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawDrive {
-    /// [m/s]
+    /// Rated speed v_max [m/s].
+    #[schemars(required, extend("x-unit" = "m/s", "exclusiveMinimum" = 0.0))]
     pub speed: Option<f64>,
-    /// [m/s²]
+    /// Rated acceleration a_max, the same for deceleration, below g [m/s²].
+    #[schemars(
+        required,
+        extend("x-unit" = "m/s^2", "exclusiveMinimum" = 0.0, "exclusiveMaximum" = G)
+    )]
     pub acceleration: Option<f64>,
-    /// \[m\]
+    /// Traction sheave pitch diameter D_t \[m\].
+    #[schemars(required, extend("x-unit" = "m", "exclusiveMinimum" = 0.0))]
     pub sheave_diameter: Option<f64>,
-    /// "u" | "u-undercut" | "v"
+    /// Groove: "u" (no undercut), "u-undercut" or "v".
+    #[schemars(extend("x-unit" = "-", "default" = "u", "enum" = ["u", "u-undercut", "v"]))]
     pub groove: Option<String>,
-    /// \[deg\]
+    /// Undercut angle (75 to 105) or V angle (35 to 45), the EN 81-50 table ranges; required for a
+    /// "u-undercut" or "v" groove \[deg\].
+    #[schemars(extend("x-unit" = "deg", "minimum" = 35.0, "maximum" = 105.0))]
     pub groove_angle: Option<f64>,
-    /// [-]
+    /// Deflector pulleys with simple bends N_ps [-].
+    #[schemars(extend("x-unit" = "-", "minimum" = 0, "default" = 0))]
     pub simple_bends: Option<i64>,
-    /// [-]
+    /// Pulleys with reverse bends N_pr [-].
+    #[schemars(extend("x-unit" = "-", "minimum" = 0, "default" = 0))]
     pub reverse_bends: Option<i64>,
-    /// \[m\]
+    /// Mean deflector pulley diameter D_p; defaults to the sheave diameter \[m\].
+    #[schemars(extend("x-unit" = "m", "exclusiveMinimum" = 0.0))]
     pub pulley_diameter: Option<f64>,
 }
 
 /// `\[compensation\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawCompensation {
-    /// [-]
+    /// Compensation rope mass per metre over the total hoist rope mass per metre (1 = full
+    /// compensation) [-].
+    #[schemars(extend("x-unit" = "-", "minimum" = 0.0, "default" = 0.0))]
     pub mass_ratio: Option<f64>,
-    /// \[N\]
+    /// Total downward pull of the pit tension device \[N\].
+    #[schemars(extend("x-unit" = "N", "minimum" = 0.0, "default" = 0.0))]
     pub tension: Option<f64>,
 }
 
 /// `\[damping\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawDamping {
-    /// \[s\]
+    /// Kelvin-Voigt loss time eta of the rope (0 = undamped, conservative) \[s\].
+    #[schemars(extend("x-unit" = "s", "minimum" = 0.0, "default" = 0.0))]
     pub rope_loss_time: Option<f64>,
-    /// [N s/m]
+    /// Car damper (guide shoes, isolation pads), total over all ropes [N s/m].
+    #[schemars(extend("x-unit" = "N s/m", "minimum" = 0.0, "default" = 0.0))]
     pub car: Option<f64>,
 }
 
 /// One `[\[rope\]]` entry. For a built-in id the missing fields keep the built-in values.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawRope {
+    /// Catalogue id (see `hoistopt ropes`); a built-in id overrides only the fields given.
+    #[schemars(extend("x-unit" = "-", "minLength" = 1))]
     pub id: String,
-    /// \[m\]
+    /// Nominal diameter d; defaults to the built-in value \[m\].
+    #[schemars(extend("x-unit" = "m", "exclusiveMinimum" = 0.0))]
     pub diameter: Option<f64>,
-    /// [kg/m]
+    /// Linear density rho; defaults to the built-in value [kg/m].
+    #[schemars(extend("x-unit" = "kg/m", "exclusiveMinimum" = 0.0))]
     pub linear_density: Option<f64>,
-    /// \[N\]
+    /// Minimum breaking load MBL; defaults to the built-in value \[N\].
+    #[schemars(extend("x-unit" = "N", "exclusiveMinimum" = 0.0))]
     pub breaking_load: Option<f64>,
-    /// \[N\]
+    /// Axial stiffness EA; defaults to the built-in value \[N\].
+    #[schemars(extend("x-unit" = "N", "exclusiveMinimum" = 0.0))]
     pub axial_stiffness: Option<f64>,
 }
 
 /// `\[design\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawDesign {
-    /// \[kg\]
+    /// Car-frame mass bounds [lower, upper], positive \[kg\].
+    #[schemars(
+        required,
+        extend("x-unit" = "kg", "minItems" = 2, "maxItems" = 2, "items" = {"type": "number", "exclusiveMinimum": 0.0})
+    )]
     pub frame_mass: Option<Vec<f64>>,
-    /// [-]
+    /// Rope count bounds [lower, upper], inclusive, lower at least 2 (EN 81-20 5.5.2.2) [-].
+    #[schemars(
+        required,
+        extend("x-unit" = "-", "minItems" = 2, "maxItems" = 2, "items" = {"type": "integer", "minimum": 2})
+    )]
     pub rope_count: Option<Vec<i64>>,
+    /// Rope ids to choose from (at least one).
+    #[schemars(required, extend("x-unit" = "-", "minItems" = 1))]
     pub ropes: Option<Vec<String>>,
-    /// [m/s³]
+    /// Jerk bounds [lower, upper], positive [m/s³].
+    #[schemars(
+        required,
+        extend("x-unit" = "m/s^3", "minItems" = 2, "maxItems" = 2, "items" = {"type": "number", "exclusiveMinimum": 0.0})
+    )]
     pub jerk: Option<Vec<f64>>,
+    /// "uniform" (one jerk) or "corners" (four independent corner jerks).
+    #[schemars(extend("x-unit" = "-", "default" = "uniform", "enum" = ["uniform", "corners"]))]
     pub jerk_mode: Option<String>,
 }
 
 /// One jerk or four corner jerks [m/s³].
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(untagged)]
 pub enum RawJerk {
-    One(f64),
-    Four(Vec<f64>),
+    /// One jerk for every corner of the profile [m/s³].
+    One(#[schemars(extend("exclusiveMinimum" = 0.0))] f64),
+    /// Four corner jerks [j1, j2, j3, j4] [m/s³].
+    Four(
+        #[schemars(extend("minItems" = 4, "maxItems" = 4, "items" = {"type": "number", "exclusiveMinimum": 0.0}))]
+         Vec<f64>,
+    ),
 }
 
 /// `\[baseline\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawBaseline {
-    /// \[kg\]
+    /// Car-frame mass of the reference design \[kg\].
+    #[schemars(required, extend("x-unit" = "kg", "exclusiveMinimum" = 0.0))]
     pub frame_mass: Option<f64>,
+    /// Number of hoist ropes, at least 2 (EN 81-20 5.5.2.2) [-].
+    #[schemars(required, extend("x-unit" = "-", "minimum" = 2))]
     pub rope_count: Option<i64>,
+    /// Rope id of the reference design.
+    #[schemars(required, extend("x-unit" = "-"))]
     pub rope: Option<String>,
+    /// One jerk, or four corner jerks [j1, j2, j3, j4] [m/s³].
+    #[schemars(required, extend("x-unit" = "m/s^3"))]
     pub jerk: Option<RawJerk>,
 }
 
 /// `\[cases\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawCases {
+    /// Fractions of rated load to evaluate, each in [0, 1.25], none twice [-].
+    #[schemars(extend(
+        "x-unit" = "-",
+        "default" = [0.0, 1.0],
+        "minItems" = 1,
+        "uniqueItems" = true,
+        "items" = {"type": "number", "minimum": 0.0, "maximum": MAX_LOAD_FRACTION}
+    ))]
     pub load_fractions: Option<Vec<f64>>,
+    /// Travel directions to evaluate, "up" and/or "down".
+    #[schemars(extend(
+        "x-unit" = "-",
+        "default" = ["up", "down"],
+        "minItems" = 1,
+        "uniqueItems" = true,
+        "items" = {"type": "string", "enum": ["up", "down"]}
+    ))]
     pub directions: Option<Vec<String>>,
 }
 
 /// "en81" or a number.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(untagged)]
 pub enum RawSafety {
-    Number(f64),
-    Rule(String),
+    /// A minimum safety factor, at least 1 [-].
+    Number(#[schemars(extend("minimum" = 1.0))] f64),
+    /// "en81": the larger of the EN 81-20 minimum and the EN 81-50 S_f.
+    Rule(#[schemars(extend("enum" = ["en81"]))] String),
 }
 
 /// `\[limits\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawLimits {
-    /// [m/s²]
+    /// Maximum peak-to-peak Wk-weighted vertical vibration (GB/T 10058-2009) [m/s²].
+    #[schemars(extend("x-unit" = "m/s^2", "exclusiveMinimum" = 0.0, "default" = DEFAULT_VIBRATION_PP))]
     pub vibration_pp: Option<f64>,
-    /// [m/s²]
+    /// A95 of the peak-to-peak vibration (GB/T 10058-2009) [m/s²].
+    #[schemars(extend("x-unit" = "m/s^2", "exclusiveMinimum" = 0.0, "default" = DEFAULT_VIBRATION_A95))]
     pub vibration_a95: Option<f64>,
-    /// [m/s²]
+    /// Maximum car acceleration magnitude (10 Hz low-pass) [m/s²].
+    #[schemars(extend("x-unit" = "m/s^2", "exclusiveMinimum" = 0.0, "default" = DEFAULT_ACCELERATION_LIMIT))]
     pub acceleration: Option<f64>,
-    /// \[s\]
+    /// Optional maximum trip time; none by default \[s\].
+    #[schemars(extend("x-unit" = "s", "exclusiveMinimum" = 0.0))]
     pub flight_time: Option<f64>,
+    /// "en81" (the larger of the EN 81-20 minimum and EN 81-50 S_f) or a number (the minimum safety
+    /// factor) [-].
+    #[schemars(extend("x-unit" = "-", "default" = "en81"))]
     pub safety_factor: Option<RawSafety>,
 }
 
 /// `\[objective\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawObjective {
+    /// What `solve` minimises: "vibration", "flight_time" or "moving_mass".
+    #[schemars(extend(
+        "x-unit" = "-",
+        "default" = "vibration",
+        "enum" = ["vibration", "flight_time", "moving_mass"]
+    ))]
     pub minimize: Option<String>,
 }
 
 /// `\[model\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawModel {
+    /// Galerkin modes N [-].
+    #[schemars(extend(
+        "x-unit" = "-",
+        "minimum" = 1,
+        "maximum" = MAX_MODES,
+        "default" = ModelSettings::default().modes
+    ))]
     pub modes: Option<i64>,
-    /// \[s\]
+    /// Integration step \[s\].
+    #[schemars(extend(
+        "x-unit" = "s",
+        "exclusiveMinimum" = 0.0,
+        "maximum" = MAX_TIME_STEP_S,
+        "default" = ModelSettings::default().time_step
+    ))]
     pub time_step: Option<f64>,
-    /// \[s\]
+    /// Settling time simulated after arrival \[s\].
+    #[schemars(extend("x-unit" = "s", "minimum" = 0.0, "default" = ModelSettings::default().tail))]
     pub tail: Option<f64>,
 }
 
 /// `\[solver\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawSolver {
+    /// Seed of every random choice of the optimiser [-].
+    #[schemars(extend("x-unit" = "-", "minimum" = 0, "default" = DEFAULT_SEED))]
     pub seed: Option<i64>,
+    /// "optimize" (global search and local refinement) or "grid" (full grid).
+    #[schemars(extend("x-unit" = "-", "default" = "optimize", "enum" = ["optimize", "grid"]))]
     pub method: Option<String>,
+    /// Points per continuous axis for the grid method [-].
+    #[schemars(extend(
+        "x-unit" = "-",
+        "minimum" = MIN_GRID_POINTS,
+        "maximum" = MAX_GRID_POINTS,
+        "default" = DEFAULT_GRID_POINTS
+    ))]
     pub grid_points: Option<i64>,
 }

@@ -16,6 +16,20 @@ pub const MAX_LOAD_FRACTION: f64 = 1.25;
 pub const UNDERCUT_ANGLE_RANGE_DEG: [f64; 2] = [75.0, 105.0];
 /// EN 81-50 table range of V-groove angles \[deg\].
 pub const V_ANGLE_RANGE_DEG: [f64; 2] = [35.0, 45.0];
+/// Default `limits.vibration_pp` [m/s²] (GB/T 10058-2009).
+pub const DEFAULT_VIBRATION_PP: f64 = 0.30;
+/// Default `limits.vibration_a95` [m/s²] (GB/T 10058-2009).
+pub const DEFAULT_VIBRATION_A95: f64 = 0.20;
+/// Default `limits.acceleration` [m/s²].
+pub const DEFAULT_ACCELERATION_LIMIT: f64 = 1.5;
+/// Default `solver.seed` [-].
+pub const DEFAULT_SEED: i64 = 1;
+/// Default `solver.grid_points` [-].
+pub const DEFAULT_GRID_POINTS: i64 = 9;
+/// Fewest accepted `solver.grid_points` [-].
+pub const MIN_GRID_POINTS: i64 = 2;
+/// Most accepted `solver.grid_points` [-].
+pub const MAX_GRID_POINTS: i64 = 200;
 
 /// Collects field errors while validating.
 struct Errs(Vec<FieldError>);
@@ -209,9 +223,9 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
 
     // [limits]
     let lim = raw.limits.clone().unwrap_or_default();
-    let vibration_pp = lim.vibration_pp.unwrap_or(0.30);
-    let vibration_a95 = lim.vibration_a95.unwrap_or(0.20);
-    let acc_limit = lim.acceleration.unwrap_or(1.5);
+    let vibration_pp = lim.vibration_pp.unwrap_or(DEFAULT_VIBRATION_PP);
+    let vibration_a95 = lim.vibration_a95.unwrap_or(DEFAULT_VIBRATION_A95);
+    let acc_limit = lim.acceleration.unwrap_or(DEFAULT_ACCELERATION_LIMIT);
     e.positive("limits.vibration_pp", vibration_pp, "m/s^2");
     e.positive("limits.vibration_a95", vibration_a95, "m/s^2");
     e.positive("limits.acceleration", acc_limit, "m/s^2");
@@ -285,7 +299,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
 
     // [solver]
     let sv = raw.solver.clone().unwrap_or_default();
-    let seed = sv.seed.unwrap_or(1);
+    let seed = sv.seed.unwrap_or(DEFAULT_SEED);
     if seed < 0 {
         e.push("solver.seed", format!("{seed}: must not be negative"));
     }
@@ -300,11 +314,11 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             SolverMethod::Optimize
         }
     };
-    let grid_points = sv.grid_points.unwrap_or(9);
-    if !(2..=200).contains(&grid_points) {
+    let grid_points = sv.grid_points.unwrap_or(DEFAULT_GRID_POINTS);
+    if !(MIN_GRID_POINTS..=MAX_GRID_POINTS).contains(&grid_points) {
         e.push(
             "solver.grid_points",
-            format!("{grid_points}: must be between 2 and 200"),
+            format!("{grid_points}: must be between {MIN_GRID_POINTS} and {MAX_GRID_POINTS}"),
         );
     }
 

@@ -56,23 +56,97 @@ pub mod check;
 pub mod design;
 pub mod html;
 pub mod plot;
+pub mod shard;
 pub mod sweep;
 
 use crate::motion::Profile;
+use serde_json::json;
 use std::fmt::Write as _;
 
-/// The motion profile sampled every `dt` seconds (and at the end) as CSV:
-/// `t_s, travel_m, velocity_mps, accel_mps2, jerk_mps3` along the travel.
-pub fn profile_csv(profile: &Profile, dt: f64) -> String {
-    let mut o = String::from("t_s,travel_m,velocity_mps,accel_mps2,jerk_mps3\n");
+/// Columns of the sampled motion profile (`hoistopt profile --csv`) with their CSV decimals.
+pub const PROFILE_COLUMNS: [(&str, usize); 5] = [
+    ("t_s", 6),
+    ("travel_m", 9),
+    ("velocity_mps", 9),
+    ("accel_mps2", 9),
+    ("jerk_mps3", 9),
+];
+
+/// The motion profile sampled every `dt` seconds (and at the end), in the order of
+/// [`PROFILE_COLUMNS`]: time \[s\], travel \[m\], velocity [m/s], acceleration [m/s²], jerk [m/s³].
+pub fn profile_samples(profile: &Profile, dt: f64) -> [Vec<f64>; 5] {
     let t_end = profile.flight_time();
     let n = (t_end / dt).ceil() as usize;
+    let mut cols: [Vec<f64>; 5] = Default::default();
     for i in 0..=n {
         let t = (i as f64 * dt).min(t_end);
         let k = profile.state(t);
-        let _ = writeln!(o, "{t:.6},{:.9},{:.9},{:.9},{:.9}", k.s, k.v, k.a, k.j);
+        for (c, x) in cols.iter_mut().zip([t, k.s, k.v, k.a, k.j]) {
+            c.push(x);
+        }
+    }
+    cols
+}
+
+/// The motion profile sampled every `dt` seconds (and at the end) as CSV with the columns of
+/// [`PROFILE_COLUMNS`] along the travel.
+pub fn profile_csv(profile: &Profile, dt: f64) -> String {
+    let names: Vec<&str> = PROFILE_COLUMNS.iter().map(|c| c.0).collect();
+    let mut o = names.join(",") + "\n";
+    let cols = profile_samples(profile, dt);
+    for i in 0..cols[0].len() {
+        for (j, (c, (_, d))) in cols.iter().zip(PROFILE_COLUMNS).enumerate() {
+            if j > 0 {
+                o.push(',');
+            }
+            let _ = write!(o, "{:.*}", d, c[i]);
+        }
+        o.push('\n');
     }
     o
+}
+
+/// The summary `hoistopt profile --json` prints: flight time, peaks and the seven phases.
+pub fn profile_summary(profile: &Profile, jerks: &crate::motion::Jerks) -> serde_json::Value {
+    let phases: Vec<_> = profile
+        .phases()
+        .iter()
+        .map(|p| json!({"start_s": p.start, "duration_s": p.duration, "jerk_mps3": p.jerk}))
+        .collect();
+    json!({
+        "schema_version": SCHEMA_VERSION,
+        "tool_version": TOOL_VERSION,
+        "travel_m": profile.travel(),
+        "jerks_mps3": jerks.0,
+        "flight_time_s": profile.flight_time(),
+        "peak_velocity_mps": profile.peak_velocity(),
+        "peak_accel_mps2": profile.peak_acceleration(),
+        "peak_decel_mps2": profile.peak_deceleration(),
+        "phases": phases,
+    })
+}
+
+/// `simulation.json`: the design, settings, safety, per-case results and constraints of a simulation.
+pub fn simulation_summary(
+    problem: &crate::problem::Problem,
+    design: &crate::problem::Design,
+    settings: &crate::problem::ModelSettings,
+    comfort: &crate::comfort::ComfortSettings,
+    ev: &crate::optimize::evaluate::Evaluation,
+) -> serde_json::Value {
+    json!({
+        "schema_version": SCHEMA_VERSION,
+        "tool_version": TOOL_VERSION,
+        "title": problem.title,
+        "design": design,
+        "model": settings,
+        "rho_inf": crate::sim::DEFAULT_RHO_INF,
+        "comfort_settings": comfort,
+        "safety": ev.safety,
+        "cases": ev.cases,
+        "constraints": ev.constraints,
+        "feasible": ev.feasible,
+    })
 }
 
 /// The phase table of a profile as text.
@@ -114,29 +188,85 @@ pub fn profile_table(profile: &Profile) -> String {
     o
 }
 
-/// Column header of every time-series CSV (SI units, z up).
-pub const SERIES_HEADER: &str = "t_s,travel_m,span_m,velocity_mps,accel_cmd_mps2,car_accel_mps2,car_accel_vib_mps2,car_disp_dyn_m,tension_sheave_n";
+/// One column of the time-series CSV: its name (with the unit), the decimals it is printed with, and
+/// the series it reads. The CSV writer and the Python package's arrays both come from
+/// [`SERIES_COLUMNS`].
+#[derive(Clone, Copy)]
+pub struct SeriesColumn {
+    /// Column name, e.g. `car_accel_vib_mps2`.
+    pub name: &'static str,
+    /// Decimals printed in the CSV.
+    pub decimals: usize,
+    /// The values of this column, one per integration step.
+    pub values: fn(&crate::sim::Series) -> &[f64],
+}
 
-/// A simulated trip as CSV with the columns of [`SERIES_HEADER`], one row per integration step.
-/// Precision: 1 µs, 1 µm, 1 µm/s, 1 µm/s², 1 nm, 1 mN — far below any effect the model resolves.
+/// The columns of every time-series CSV (SI units, z up). Precision: 1 µs, 1 µm, 1 µm/s, 1 µm/s²,
+/// 1 nm, 1 mN — far below any effect the model resolves.
+pub const SERIES_COLUMNS: [SeriesColumn; 9] = [
+    SeriesColumn {
+        name: "t_s",
+        decimals: 6,
+        values: |s| &s.t,
+    },
+    SeriesColumn {
+        name: "travel_m",
+        decimals: 6,
+        values: |s| &s.travel,
+    },
+    SeriesColumn {
+        name: "span_m",
+        decimals: 6,
+        values: |s| &s.span,
+    },
+    SeriesColumn {
+        name: "velocity_mps",
+        decimals: 6,
+        values: |s| &s.velocity,
+    },
+    SeriesColumn {
+        name: "accel_cmd_mps2",
+        decimals: 6,
+        values: |s| &s.accel_cmd,
+    },
+    SeriesColumn {
+        name: "car_accel_mps2",
+        decimals: 6,
+        values: |s| &s.car_accel,
+    },
+    SeriesColumn {
+        name: "car_accel_vib_mps2",
+        decimals: 6,
+        values: |s| &s.car_accel_vib,
+    },
+    SeriesColumn {
+        name: "car_disp_dyn_m",
+        decimals: 9,
+        values: |s| &s.disp_dyn,
+    },
+    SeriesColumn {
+        name: "tension_sheave_n",
+        decimals: 3,
+        values: |s| &s.tension_sheave,
+    },
+];
+
+/// A simulated trip as CSV with the columns of [`SERIES_COLUMNS`], one row per integration step.
 pub fn series_csv(series: &crate::sim::Series) -> String {
-    let mut o = String::with_capacity(series.t.len() * 96 + 128);
-    o.push_str(SERIES_HEADER);
+    let cols: Vec<&[f64]> = SERIES_COLUMNS.iter().map(|c| (c.values)(series)).collect();
+    let n = series.t.len();
+    let mut o = String::with_capacity(n * 96 + 128);
+    let names: Vec<&str> = SERIES_COLUMNS.iter().map(|c| c.name).collect();
+    o.push_str(&names.join(","));
     o.push('\n');
-    for i in 0..series.t.len() {
-        let _ = writeln!(
-            o,
-            "{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.9},{:.3}",
-            series.t[i],
-            series.travel[i],
-            series.span[i],
-            series.velocity[i],
-            series.accel_cmd[i],
-            series.car_accel[i],
-            series.car_accel_vib[i],
-            series.disp_dyn[i],
-            series.tension_sheave[i]
-        );
+    for i in 0..n {
+        for (j, (c, v)) in SERIES_COLUMNS.iter().zip(&cols).enumerate() {
+            if j > 0 {
+                o.push(',');
+            }
+            let _ = write!(o, "{:.*}", c.decimals, v[i]);
+        }
+        o.push('\n');
     }
     o
 }

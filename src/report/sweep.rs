@@ -1,13 +1,19 @@
 //! `hoistopt sweep`: run a parameter sweep ([`crate::sweep`]) and write `sweep.csv`, `sweep.md` and the
-//! overlay plots.
+//! overlay plots; or, with `--shard I/N`, only shard I of the grid into a shard file
+//! ([`crate::report::shard`]), which `hoistopt sweep merge` joins into the same report.
+//!
+//! Both ways go through [`PointRecord`]: a point's rows rendered once and the curves it plots, so the
+//! report rendered from merged shards is byte for byte the one a single run writes.
 
 use crate::cli::{create_dir, write_file, CliError};
 use crate::comfort::ComfortSettings;
 use crate::optimize::evaluate::{evaluate, CaseResult, Evaluation};
 use crate::problem::Case;
 use crate::report::plot::{line_chart, Chart, Line};
+use crate::report::shard::{decode, encode, ShardHeader};
+use crate::report::TOOL_VERSION;
 use crate::sim::Response;
-use crate::sweep::{apply, check_key, parse_axis, SweepAxis, PER_ROPE_MASS};
+use crate::sweep::{apply, check_key, parse_axis, parse_shard, Shard, SweepAxis, PER_ROPE_MASS};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -22,12 +28,25 @@ pub struct SweepPoint {
     pub responses: Vec<Response>,
 }
 
-/// Run a sweep over the product of the axes; `case` restricts the problem to one case label.
+/// The evaluated points of a sweep (or of one shard of it).
+pub struct SweepRun {
+    /// The evaluated cases.
+    pub cases: Vec<Case>,
+    /// Points in the whole grid.
+    pub grid_len: usize,
+    /// The evaluated points with their grid index, in grid order.
+    pub points: Vec<(usize, SweepPoint)>,
+}
+
+/// Run a sweep over the product of the axes; `case` restricts the problem to one case label, `shard`
+/// to the grid points of one shard (every point is still validated, so each shard refuses a bad sweep
+/// alike).
 pub fn sweep_points(
     text: &str,
     axes: &[SweepAxis],
     case: Option<&str>,
-) -> Result<(Vec<Case>, Vec<SweepPoint>), CliError> {
+    shard: Option<Shard>,
+) -> Result<SweepRun, CliError> {
     let input = |e: crate::sweep::SweepError| CliError::Input(e.to_string());
     for a in axes {
         check_key(text, &a.key).map_err(input)?;
@@ -87,21 +106,31 @@ pub fn sweep_points(
         })
         .collect::<Result<Vec<_>, _>>()?;
     let comfort = ComfortSettings::default();
-    let points = problems
+    let selected: Vec<usize> = (0..grid.len())
+        .filter(|&k| shard.is_none_or(|s| s.contains(k)))
+        .collect();
+    let points = selected
         .par_iter()
-        .zip(grid.par_iter())
-        .map(|(p, vals)| {
+        .map(|&k| {
+            let (p, vals) = (&problems[k], &grid[k]);
             let design = p.baseline.clone().expect("checked above");
             let (evaluation, responses) = evaluate(p, &design, &p.model, &comfort)
                 .map_err(|e| CliError::Runtime(format!("{vals:?}: simulation failed: {e}")))?;
-            Ok(SweepPoint {
-                values: vals.clone(),
-                evaluation,
-                responses,
-            })
+            Ok((
+                k,
+                SweepPoint {
+                    values: vals.clone(),
+                    evaluation,
+                    responses,
+                },
+            ))
         })
         .collect::<Result<Vec<_>, CliError>>()?;
-    Ok((cases, points))
+    Ok(SweepRun {
+        cases,
+        grid_len: grid.len(),
+        points,
+    })
 }
 
 /// Header of `sweep.csv` after the key columns.
@@ -140,8 +169,69 @@ fn csv_row(o: &mut String, vals: &[f64], ev: &Evaluation, c: &CaseResult) {
     );
 }
 
+/// What the sweep's report needs of one point: its `sweep.csv` and `sweep.md` rows, rendered, and per
+/// case the curves and metrics it plots.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointRecord {
+    /// Position of the point in the grid (0-based, the order of a single run).
+    pub index: usize,
+    /// The key values of this point, in axis order.
+    pub values: Vec<f64>,
+    /// Its rows of `sweep.csv` (one per case).
+    pub csv_rows: String,
+    /// Its rows of the table in `sweep.md` (one per case).
+    pub md_rows: String,
+    /// Per case, in case order.
+    pub cases: Vec<CaseCurves>,
+}
+
+/// The plotted data of one point in one case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseCurves {
+    /// Maximum Wk-weighted peak-to-peak vibration [m/s²].
+    pub pp_max: f64,
+    /// Peak unweighted vibration acceleration [m/s²].
+    pub peak_vib: f64,
+    /// Time from departure \[s\].
+    pub t: Vec<f64>,
+    /// Car vibration acceleration [m/s²].
+    pub vib: Vec<f64>,
+    /// Car dynamic displacement \[m\].
+    pub disp: Vec<f64>,
+}
+
+impl PointRecord {
+    /// The record of an evaluated point.
+    pub fn new(index: usize, p: &SweepPoint) -> PointRecord {
+        let mut csv_rows = String::new();
+        for c in &p.evaluation.cases {
+            csv_row(&mut csv_rows, &p.values, &p.evaluation, c);
+        }
+        let cases = p
+            .evaluation
+            .cases
+            .iter()
+            .zip(&p.responses)
+            .map(|(c, r)| CaseCurves {
+                pp_max: c.comfort.vibration_pp_max_mps2,
+                peak_vib: c.peak_accel_vib_mps2,
+                t: r.series.t.clone(),
+                vib: r.series.car_accel_vib.clone(),
+                disp: r.series.disp_dyn.clone(),
+            })
+            .collect();
+        PointRecord {
+            index,
+            values: p.values.clone(),
+            csv_rows,
+            md_rows: md_rows(p),
+            cases,
+        }
+    }
+}
+
 /// Render `sweep.csv`.
-pub fn sweep_csv(axes: &[SweepAxis], points: &[SweepPoint]) -> String {
+pub fn sweep_csv(axes: &[SweepAxis], points: &[PointRecord]) -> String {
     let mut o = String::new();
     for a in axes {
         let _ = write!(o, "{},", a.key);
@@ -149,9 +239,7 @@ pub fn sweep_csv(axes: &[SweepAxis], points: &[SweepPoint]) -> String {
     o.push_str(CSV_COLUMNS);
     o.push('\n');
     for p in points {
-        for c in &p.evaluation.cases {
-            csv_row(&mut o, &p.values, &p.evaluation, c);
-        }
+        o.push_str(&p.csv_rows);
     }
     o
 }
@@ -188,8 +276,14 @@ pub fn key_unit(key: &str) -> &'static str {
     }
 }
 
-/// Run `hoistopt sweep`.
-pub fn run(file: &Path, sets: &[String], case: Option<&str>, out: &Path) -> Result<u8, CliError> {
+/// Run `hoistopt sweep`: the whole grid into the report, or with `shard` one shard into its shard file.
+pub fn run(
+    file: &Path,
+    sets: &[String],
+    case: Option<&str>,
+    shard: Option<&str>,
+    out: &Path,
+) -> Result<u8, CliError> {
     if sets.len() > 2 {
         return Err(CliError::Input(format!(
             "--set given {} times: a sweep varies one key or a grid of two",
@@ -200,17 +294,218 @@ pub fn run(file: &Path, sets: &[String], case: Option<&str>, out: &Path) -> Resu
         .iter()
         .map(|s| parse_axis(s).map_err(|e| CliError::Input(e.to_string())))
         .collect::<Result<_, _>>()?;
+    let shard = shard
+        .map(|s| parse_shard(s).map_err(|e| CliError::Input(e.to_string())))
+        .transpose()?;
     let text = std::fs::read_to_string(file)
         .map_err(|e| CliError::Input(format!("cannot read {}: {e}", file.display())))?;
-    let (cases, points) = sweep_points(&text, &axes, case)?;
+    let SweepRun {
+        cases,
+        grid_len,
+        points,
+    } = sweep_points(&text, &axes, case, shard)?;
+    let records: Vec<PointRecord> = points
+        .iter()
+        .map(|(k, p)| PointRecord::new(*k, p))
+        .collect();
+    let labels: Vec<String> = cases.iter().map(Case::label).collect();
+    let file_label = file.display().to_string();
     create_dir(out)?;
-    write_file(&out.join("sweep.csv"), &sweep_csv(&axes, &points))?;
+    let Some(shard) = shard else {
+        render(out, &file_label, &axes, &labels, &records)?;
+        println!(
+            "{} point(s) x {} case(s): wrote sweep.csv, sweep.md and plots to {}",
+            records.len(),
+            cases.len(),
+            out.display()
+        );
+        return Ok(0);
+    };
+    let header = ShardHeader {
+        tool_version: TOOL_VERSION.to_string(),
+        file_label,
+        problem_text: text,
+        axes,
+        case_labels: labels,
+        index: shard.index,
+        count: shard.count,
+        grid_len,
+    };
+    let name = shard_file_name(shard.index, shard.count);
+    crate::report::write_atomic(&out.join(&name), &encode(&header, &records)).map_err(|e| {
+        CliError::Runtime(format!("cannot write {}: {e}", out.join(&name).display()))
+    })?;
+    println!(
+        "shard {}/{}: {} of {} point(s) x {} case(s): wrote {}",
+        shard.index,
+        shard.count,
+        records.len(),
+        grid_len,
+        cases.len(),
+        out.join(&name).display()
+    );
+    Ok(0)
+}
+
+/// Name of the file shard `index` of `count` writes in its output directory.
+pub fn shard_file_name(index: usize, count: usize) -> String {
+    format!("sweep-shard-{index}-of-{count}.bin")
+}
+
+/// Run `hoistopt sweep merge DIR... --out DIR`: read every shard file in the directories, check they
+/// are the shards of one sweep, each once and none missing, and write the report a single run writes.
+pub fn merge(dirs: &[std::path::PathBuf], out: &Path) -> Result<u8, CliError> {
+    let input = CliError::Input;
+    let mut files = Vec::new();
+    for d in dirs {
+        let entries = std::fs::read_dir(d)
+            .map_err(|e| input(format!("cannot read directory {}: {e}", d.display())))?;
+        let mut found: Vec<std::path::PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with("sweep-shard-") && n.ends_with(".bin"))
+            })
+            .collect();
+        found.sort();
+        files.extend(found);
+    }
+    if files.is_empty() {
+        return Err(input(format!(
+            "no shard files (sweep-shard-I-of-N.bin) in {}",
+            dirs.iter()
+                .map(|d| d.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    let mut first: Option<(std::path::PathBuf, ShardHeader)> = None;
+    let mut seen: Vec<Option<std::path::PathBuf>> = Vec::new();
+    let mut records = Vec::new();
+    for f in &files {
+        let bytes =
+            std::fs::read(f).map_err(|e| input(format!("cannot read {}: {e}", f.display())))?;
+        let (h, recs) = decode(&bytes).map_err(|m| input(format!("{}: {m}", f.display())))?;
+        match &first {
+            None => {
+                if h.count == 0 || h.index == 0 || h.index > h.count {
+                    return Err(input(format!(
+                        "{}: corrupt (shard {}/{})",
+                        f.display(),
+                        h.index,
+                        h.count
+                    )));
+                }
+                seen = vec![None; h.count];
+                first = Some((f.clone(), h.clone()));
+            }
+            Some((f0, h0)) => {
+                let same = |what: &str, ok: bool| {
+                    if ok {
+                        Ok(())
+                    } else {
+                        Err(input(format!(
+                            "{} and {} are not shards of the same sweep: their {what} differ",
+                            f0.display(),
+                            f.display()
+                        )))
+                    }
+                };
+                same("hoistopt versions", h.tool_version == h0.tool_version)?;
+                same(
+                    "problem files",
+                    h.file_label == h0.file_label && h.problem_text == h0.problem_text,
+                )?;
+                same("--set keys and values", h.axes == h0.axes)?;
+                same("cases", h.case_labels == h0.case_labels)?;
+                same(
+                    "shard counts",
+                    h.count == h0.count && h.grid_len == h0.grid_len,
+                )?;
+                if h.index == 0 || h.index > h.count {
+                    return Err(input(format!(
+                        "{}: corrupt (shard {}/{})",
+                        f.display(),
+                        h.index,
+                        h.count
+                    )));
+                }
+            }
+        }
+        let slot = &mut seen[h.index - 1];
+        if let Some(other) = slot {
+            return Err(input(format!(
+                "shard {}/{} given twice: {} and {}",
+                h.index,
+                h.count,
+                other.display(),
+                f.display()
+            )));
+        }
+        *slot = Some(f.clone());
+        let shard = Shard {
+            index: h.index,
+            count: h.count,
+        };
+        if recs
+            .iter()
+            .any(|r| r.index >= h.grid_len || !shard.contains(r.index))
+        {
+            return Err(input(format!(
+                "{}: corrupt (a point outside its shard)",
+                f.display()
+            )));
+        }
+        records.extend(recs);
+    }
+    let (_, h) = first.expect("at least one shard file");
+    let missing: Vec<String> = seen
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_none())
+        .map(|(i, _)| format!("{}/{}", i + 1, h.count))
+        .collect();
+    if !missing.is_empty() {
+        return Err(input(format!(
+            "missing shard(s) {}: run them, or give the directories that hold them",
+            missing.join(", ")
+        )));
+    }
+    records.sort_by_key(|r| r.index);
+    if records.len() != h.grid_len || records.iter().enumerate().any(|(i, r)| r.index != i) {
+        return Err(input(format!(
+            "the shards hold {} point(s) of a {}-point grid",
+            records.len(),
+            h.grid_len
+        )));
+    }
+    create_dir(out)?;
+    render(out, &h.file_label, &h.axes, &h.case_labels, &records)?;
+    println!(
+        "merged {} shard(s): {} point(s) x {} case(s): wrote sweep.csv, sweep.md and plots to {}",
+        h.count,
+        records.len(),
+        h.case_labels.len(),
+        out.display()
+    );
+    Ok(0)
+}
+
+/// Write `sweep.csv`, the plots and `sweep.md` of a sweep's points (in grid order) into `out`.
+fn render(
+    out: &Path,
+    file_label: &str,
+    axes: &[SweepAxis],
+    cases: &[String],
+    points: &[PointRecord],
+) -> Result<(), CliError> {
+    write_file(&out.join("sweep.csv"), &sweep_csv(axes, points))?;
     let mut images = Vec::new();
-    for (ci, c) in cases.iter().enumerate() {
-        let label = c.label();
+    for (ci, label) in cases.iter().enumerate() {
         let labels: Vec<String> = points
             .iter()
-            .map(|p| point_label(&axes, &p.values))
+            .map(|p| point_label(axes, &p.values))
             .collect();
         let vib = line_chart(&Chart {
             title: format!("Car vibration acceleration, case {label}"),
@@ -221,8 +516,8 @@ pub fn run(file: &Path, sets: &[String], case: Option<&str>, out: &Path) -> Resu
                 .zip(&labels)
                 .map(|(p, l)| Line {
                     label: l.clone(),
-                    x: &p.responses[ci].series.t,
-                    y: &p.responses[ci].series.car_accel_vib,
+                    x: &p.cases[ci].t,
+                    y: &p.cases[ci].vib,
                     dashed: false,
                 })
                 .collect(),
@@ -231,14 +526,7 @@ pub fn run(file: &Path, sets: &[String], case: Option<&str>, out: &Path) -> Resu
         });
         let disp_mm: Vec<Vec<f64>> = points
             .iter()
-            .map(|p| {
-                p.responses[ci]
-                    .series
-                    .disp_dyn
-                    .iter()
-                    .map(|d| d * 1e3)
-                    .collect()
-            })
+            .map(|p| p.cases[ci].disp.iter().map(|d| d * 1e3).collect())
             .collect();
         let disp = line_chart(&Chart {
             title: format!("Car dynamic displacement, case {label}"),
@@ -250,7 +538,7 @@ pub fn run(file: &Path, sets: &[String], case: Option<&str>, out: &Path) -> Resu
                 .zip(&disp_mm)
                 .map(|((p, l), d)| Line {
                     label: l.clone(),
-                    x: &p.responses[ci].series.t,
+                    x: &p.cases[ci].t,
                     y: d,
                     dashed: false,
                 })
@@ -274,23 +562,19 @@ pub fn run(file: &Path, sets: &[String], case: Option<&str>, out: &Path) -> Resu
     };
     for (ci, c) in cases.iter().enumerate() {
         for s in &second {
-            let pts: Vec<&SweepPoint> = points
+            let pts: Vec<&PointRecord> = points
                 .iter()
                 .filter(|p| s.is_none_or(|v| p.values[1] == v))
                 .collect();
             series.push((
                 series_name(c, "p-p max", s, axes.get(1)),
                 pts.iter().map(|p| p.values[0]).collect(),
-                pts.iter()
-                    .map(|p| p.evaluation.cases[ci].comfort.vibration_pp_max_mps2)
-                    .collect(),
+                pts.iter().map(|p| p.cases[ci].pp_max).collect(),
             ));
             series.push((
                 series_name(c, "peak |a_vib| (unweighted)", s, axes.get(1)),
                 pts.iter().map(|p| p.values[0]).collect(),
-                pts.iter()
-                    .map(|p| p.evaluation.cases[ci].peak_accel_vib_mps2)
-                    .collect(),
+                pts.iter().map(|p| p.cases[ci].peak_vib).collect(),
             ));
         }
     }
@@ -314,35 +598,28 @@ pub fn run(file: &Path, sets: &[String], case: Option<&str>, out: &Path) -> Resu
     write_file(&out.join(&metrics_name), &metrics)?;
     write_file(
         &out.join("sweep.md"),
-        &sweep_md(file, &axes, &points, &images, &metrics_name),
-    )?;
-    println!(
-        "{} point(s) x {} case(s): wrote sweep.csv, sweep.md and plots to {}",
-        points.len(),
-        cases.len(),
-        out.display()
-    );
-    Ok(0)
+        &sweep_md(file_label, axes, points, &images, &metrics_name),
+    )
 }
 
 /// Legend of one metric line: case, metric and, in a two-key grid, the second key's value.
-fn series_name(c: &Case, metric: &str, s: &Option<f64>, second: Option<&SweepAxis>) -> String {
+fn series_name(case: &str, metric: &str, s: &Option<f64>, second: Option<&SweepAxis>) -> String {
     match (s, second) {
-        (Some(v), Some(a)) => format!("{} {metric}, {} = {v}", c.label(), short_key(&a.key)),
-        _ => format!("{} {metric}", c.label()),
+        (Some(v), Some(a)) => format!("{case} {metric}, {} = {v}", short_key(&a.key)),
+        _ => format!("{case} {metric}"),
     }
 }
 
 fn sweep_md(
-    file: &Path,
+    file_label: &str,
     axes: &[SweepAxis],
-    points: &[SweepPoint],
+    points: &[PointRecord],
     images: &[(String, String, String)],
     metrics: &str,
 ) -> String {
     let mut o = String::new();
     let keys: Vec<&str> = axes.iter().map(|a| a.key.as_str()).collect();
-    let _ = writeln!(o, "# Sweep of {} ({})\n", keys.join(" x "), file.display());
+    let _ = writeln!(o, "# Sweep of {} ({file_label})\n", keys.join(" x "));
     let _ = writeln!(
         o,
         "Baseline design evaluated for each value; every other input as in the problem file. \
@@ -358,30 +635,37 @@ fn sweep_md(
     let cols = header.matches('|').count() - 1;
     let _ = writeln!(o, "|{}", "---|".repeat(cols));
     for p in points {
-        for c in &p.evaluation.cases {
-            let mut row = String::from("|");
-            for v in &p.values {
-                let _ = write!(row, " {v} |");
-            }
-            let _ = writeln!(
-                o,
-                "{row} {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.3} | {:.3} | {:.2} |",
-                c.label,
-                c.per_rope_mass_kg,
-                c.comfort.vibration_pp_max_mps2,
-                c.comfort.vibration_pp_a95_mps2,
-                c.peak_accel_vib_mps2,
-                c.peak_disp_dyn_m * 1e3,
-                c.max_tension_n * 1e-3,
-                p.evaluation.safety.factor
-            );
-        }
+        o.push_str(&p.md_rows);
     }
     let _ = writeln!(o, "\n![Vibration against the swept key]({metrics})\n");
     for (label, vib, disp) in images {
         let _ = writeln!(o, "## Case {label}\n");
         let _ = writeln!(o, "![Vibration acceleration, {label}]({vib})\n");
         let _ = writeln!(o, "![Dynamic displacement, {label}]({disp})\n");
+    }
+    o
+}
+
+/// The rows of one point in the table of `sweep.md`.
+fn md_rows(p: &SweepPoint) -> String {
+    let mut o = String::new();
+    for c in &p.evaluation.cases {
+        let mut row = String::from("|");
+        for v in &p.values {
+            let _ = write!(row, " {v} |");
+        }
+        let _ = writeln!(
+            o,
+            "{row} {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.3} | {:.3} | {:.2} |",
+            c.label,
+            c.per_rope_mass_kg,
+            c.comfort.vibration_pp_max_mps2,
+            c.comfort.vibration_pp_a95_mps2,
+            c.peak_accel_vib_mps2,
+            c.peak_disp_dyn_m * 1e3,
+            c.max_tension_n * 1e-3,
+            p.evaluation.safety.factor
+        );
     }
     o
 }
