@@ -7,8 +7,8 @@
 
 use super::validate::{
     DEFAULT_ACCELERATION_LIMIT, DEFAULT_GRID_POINTS, DEFAULT_SEED, DEFAULT_VIBRATION_A95,
-    DEFAULT_VIBRATION_PP, MAX_GRID_POINTS, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S,
-    MIN_GRID_POINTS,
+    DEFAULT_VIBRATION_PP, MAX_BALANCE, MAX_GRID_POINTS, MAX_LOAD_FRACTION, MAX_MODES,
+    MAX_TIME_STEP_S, MIN_GRID_POINTS,
 };
 use super::{ModelSettings, G};
 use schemars::JsonSchema;
@@ -34,6 +34,8 @@ pub struct RawProblem {
     pub drive: Option<RawDrive>,
     /// Compensation ropes and pit tension device.
     pub compensation: Option<RawCompensation>,
+    /// The counterweight (optional).
+    pub counterweight: Option<RawCounterweight>,
     /// Rope and car damping.
     pub damping: Option<RawDamping>,
     /// Rope catalogue entries: a built-in id overrides only the fields given, a new id needs all four
@@ -130,6 +132,23 @@ pub struct RawCompensation {
     /// Total downward pull of the pit tension device \[N\].
     #[schemars(extend("x-unit" = "N", "minimum" = 0.0, "default" = 0.0))]
     pub tension: Option<f64>,
+}
+
+/// `\[counterweight\]`: the counterweight hanging on the other side of the traction sheave (1:1 roping).
+/// Exactly one of `balance` and `mass` is given.
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawCounterweight {
+    /// Balance ratio `q` [-], in `[0, 1]`: counterweight mass = cabin + frame + `q` * rated load.
+    #[schemars(extend("x-unit" = "-", "minimum" = 0.0, "maximum" = MAX_BALANCE))]
+    pub balance: Option<f64>,
+    /// Fixed counterweight mass \[kg\], > 0 (instead of `balance`).
+    #[schemars(extend("x-unit" = "kg", "exclusiveMinimum" = 0.0))]
+    pub mass: Option<f64>,
+    /// `l_wtop` \[m\], > 0: unstretched span from the sheave departure point to the counterweight hitch with
+    /// the counterweight at its top (car at the bottom landing).
+    #[schemars(required, extend("x-unit" = "m", "exclusiveMinimum" = 0.0))]
+    pub top_span: Option<f64>,
 }
 
 /// `\[damping\]`.
