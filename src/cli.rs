@@ -143,8 +143,8 @@ enum SweepCommand {
 /// Design overrides shared by `simulate` and `sweep` (each replaces the `[baseline]` value).
 #[derive(Debug, Args, Clone, Default)]
 pub struct DesignArgs {
-    /// Car-frame mass [kg].
-    #[arg(long, value_name = "KG")]
+    /// Car-frame mass, in kg.
+    #[arg(long, value_name = "KG", help = "Car-frame mass [kg].")]
     pub frame_mass: Option<f64>,
     /// Number of hoist ropes.
     #[arg(long, value_name = "N")]
