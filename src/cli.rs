@@ -5,11 +5,13 @@
 //! constraint (the least-violating one is reported), 2 invalid input (problem file, flags), 3 a runtime
 //! failure (an output file could not be written, a simulation diverged).
 
+use crate::assess::evaluate;
 use crate::comfort::ComfortSettings;
 use crate::motion::{Jerks, Profile};
-use crate::optimize::evaluate::evaluate;
 use crate::problem::{Design, ModelSettings, Problem, ProblemError};
-use crate::report::{write_atomic, SCHEMA_VERSION, TOOL_VERSION};
+use crate::report::{
+    create_dir, write_atomic, write_file, ReportError, SCHEMA_VERSION, TOOL_VERSION,
+};
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -177,6 +179,15 @@ impl CliError {
     }
 }
 
+impl From<ReportError> for CliError {
+    fn from(e: ReportError) -> Self {
+        match e {
+            ReportError::Input(m) => CliError::Input(m),
+            ReportError::Runtime(m) => CliError::Runtime(m),
+        }
+    }
+}
+
 impl From<std::io::Error> for CliError {
     fn from(e: std::io::Error) -> Self {
         CliError::Runtime(e.to_string())
@@ -219,14 +230,16 @@ fn run(cli: Cli) -> Result<u8, CliError> {
         } => cmd_simulate(&file, &design, modes, time_step, &out),
         Command::Solve { file, out, timing } => cmd_solve(&file, out.as_deref(), timing),
         Command::Sweep(args) => match args.merge {
-            Some(SweepCommand::Merge { dirs, out }) => crate::report::sweep::merge(&dirs, &out),
-            None => crate::report::sweep::run(
+            Some(SweepCommand::Merge { dirs, out }) => {
+                Ok(crate::report::sweep::merge(&dirs, &out)?)
+            }
+            None => Ok(crate::report::sweep::run(
                 args.file.as_deref().expect("clap requires FILE"),
                 &args.set,
                 args.case.as_deref(),
                 args.shard.as_deref(),
                 args.out.as_deref().expect("clap requires --out"),
-            ),
+            )?),
         },
     }
 }
@@ -294,9 +307,10 @@ pub fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, 
         .ropes
         .or(base.as_ref().map(|b| b.rope_count))
         .ok_or_else(|| missing("ropes"))?;
-    if rope_count < 2 {
+    if rope_count < crate::rope::standards::MIN_ROPE_COUNT {
         return Err(CliError::Input(format!(
-            "--ropes {rope_count}: at least two ropes are required (EN 81-20 5.5.2.2)"
+            "--ropes {rope_count}: at least {} ropes are required (EN 81-20 5.5.2.2)",
+            crate::rope::standards::MIN_ROPE_COUNT
         )));
     }
     let rope = args
@@ -450,9 +464,10 @@ pub fn model_settings(
 ) -> Result<ModelSettings, CliError> {
     let mut m = problem.model;
     if let Some(n) = modes {
-        if !(1..=32).contains(&n) {
+        if !(1..=crate::problem::MAX_MODES).contains(&(n as i64)) {
             return Err(CliError::Input(format!(
-                "--modes {n}: must be between 1 and 32"
+                "--modes {n}: must be between 1 and {}",
+                crate::problem::MAX_MODES
             )));
         }
         m.modes = n;
@@ -467,16 +482,6 @@ pub fn model_settings(
         m.time_step = dt;
     }
     Ok(m)
-}
-
-pub(crate) fn create_dir(out: &Path) -> Result<(), CliError> {
-    std::fs::create_dir_all(out)
-        .map_err(|e| CliError::Runtime(format!("cannot create {}: {e}", out.display())))
-}
-
-pub(crate) fn write_file(path: &Path, text: &str) -> Result<(), CliError> {
-    write_atomic(path, text.as_bytes())
-        .map_err(|e| CliError::Runtime(format!("cannot write {}: {e}", path.display())))
 }
 
 /// Print `check`'s warnings about valid but doubtful inputs (no damping, an unreachable rated speed)

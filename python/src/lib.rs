@@ -5,9 +5,9 @@
 //! columns come from [`hoistopt::report::SERIES_COLUMNS`], the summaries from the functions that write
 //! `simulation.json` and `results.json`.
 
+use hoistopt::assess::evaluate;
 use hoistopt::cli::{design_from_args, profile_for, DesignArgs};
 use hoistopt::comfort::ComfortSettings;
-use hoistopt::optimize::evaluate::evaluate;
 use hoistopt::optimize::solve::{solve_cancellable, SolveError};
 use hoistopt::problem::{FieldError, Problem, ProblemError};
 use numpy::IntoPyArray;

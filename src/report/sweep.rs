@@ -5,13 +5,13 @@
 //! Both ways go through [`PointRecord`]: a point's rows rendered once and the curves it plots, so the
 //! report rendered from merged shards is byte for byte the one a single run writes.
 
-use crate::cli::{create_dir, write_file, CliError};
+use crate::assess::{evaluate, CaseResult, Evaluation};
 use crate::comfort::ComfortSettings;
-use crate::optimize::evaluate::{evaluate, CaseResult, Evaluation};
 use crate::problem::Case;
 use crate::report::plot::{line_chart, Chart, Line};
 use crate::report::shard::{decode, encode, ShardHeader};
 use crate::report::TOOL_VERSION;
+use crate::report::{create_dir, write_file, ReportError};
 use crate::sim::Response;
 use crate::sweep::{apply, check_key, parse_axis, parse_shard, Shard, SweepAxis, PER_ROPE_MASS};
 use rayon::prelude::*;
@@ -46,13 +46,13 @@ pub fn sweep_points(
     axes: &[SweepAxis],
     case: Option<&str>,
     shard: Option<Shard>,
-) -> Result<SweepRun, CliError> {
-    let input = |e: crate::sweep::SweepError| CliError::Input(e.to_string());
+) -> Result<SweepRun, ReportError> {
+    let input = |e: crate::sweep::SweepError| ReportError::Input(e.to_string());
     for a in axes {
         check_key(text, &a.key).map_err(input)?;
     }
     let base = crate::problem::Problem::from_toml_str(text)
-        .map_err(|e| CliError::Input(format!("the problem file is invalid:\n{e}")))?;
+        .map_err(|e| ReportError::Input(format!("the problem file is invalid:\n{e}")))?;
     let cases: Vec<Case> = match case {
         None => base.cases.clone(),
         Some(label) => {
@@ -64,7 +64,7 @@ pub fn sweep_points(
                 .collect();
             if found.is_empty() {
                 let known: Vec<String> = base.cases.iter().map(|c| c.label()).collect();
-                return Err(CliError::Input(format!(
+                return Err(ReportError::Input(format!(
                     "--case {label}: not a case of this problem (cases: {})",
                     known.join(", ")
                 )));
@@ -98,7 +98,7 @@ pub fn sweep_points(
             let mut p = apply(text, &assignments, load_fraction).map_err(input)?;
             p.cases = cases.clone();
             if p.baseline.is_none() {
-                return Err(CliError::Input(
+                return Err(ReportError::Input(
                     "sweep evaluates the [baseline] design: the problem file has none".into(),
                 ));
             }
@@ -115,7 +115,7 @@ pub fn sweep_points(
             let (p, vals) = (&problems[k], &grid[k]);
             let design = p.baseline.clone().expect("checked above");
             let (evaluation, responses) = evaluate(p, &design, &p.model, &comfort)
-                .map_err(|e| CliError::Runtime(format!("{vals:?}: simulation failed: {e}")))?;
+                .map_err(|e| ReportError::Runtime(format!("{vals:?}: simulation failed: {e}")))?;
             Ok((
                 k,
                 SweepPoint {
@@ -125,7 +125,7 @@ pub fn sweep_points(
                 },
             ))
         })
-        .collect::<Result<Vec<_>, CliError>>()?;
+        .collect::<Result<Vec<_>, ReportError>>()?;
     Ok(SweepRun {
         cases,
         grid_len: grid.len(),
@@ -283,22 +283,22 @@ pub fn run(
     case: Option<&str>,
     shard: Option<&str>,
     out: &Path,
-) -> Result<u8, CliError> {
+) -> Result<u8, ReportError> {
     if sets.len() > 2 {
-        return Err(CliError::Input(format!(
+        return Err(ReportError::Input(format!(
             "--set given {} times: a sweep varies one key or a grid of two",
             sets.len()
         )));
     }
     let axes: Vec<SweepAxis> = sets
         .iter()
-        .map(|s| parse_axis(s).map_err(|e| CliError::Input(e.to_string())))
+        .map(|s| parse_axis(s).map_err(|e| ReportError::Input(e.to_string())))
         .collect::<Result<_, _>>()?;
     let shard = shard
-        .map(|s| parse_shard(s).map_err(|e| CliError::Input(e.to_string())))
+        .map(|s| parse_shard(s).map_err(|e| ReportError::Input(e.to_string())))
         .transpose()?;
     let text = std::fs::read_to_string(file)
-        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", file.display())))?;
+        .map_err(|e| ReportError::Input(format!("cannot read {}: {e}", file.display())))?;
     let SweepRun {
         cases,
         grid_len,
@@ -333,7 +333,7 @@ pub fn run(
     };
     let name = shard_file_name(shard.index, shard.count);
     crate::report::write_atomic(&out.join(&name), &encode(&header, &records)).map_err(|e| {
-        CliError::Runtime(format!("cannot write {}: {e}", out.join(&name).display()))
+        ReportError::Runtime(format!("cannot write {}: {e}", out.join(&name).display()))
     })?;
     println!(
         "shard {}/{}: {} of {} point(s) x {} case(s): wrote {}",
@@ -354,8 +354,8 @@ pub fn shard_file_name(index: usize, count: usize) -> String {
 
 /// Run `hoistopt sweep merge DIR... --out DIR`: read every shard file in the directories, check they
 /// are the shards of one sweep, each once and none missing, and write the report a single run writes.
-pub fn merge(dirs: &[std::path::PathBuf], out: &Path) -> Result<u8, CliError> {
-    let input = CliError::Input;
+pub fn merge(dirs: &[std::path::PathBuf], out: &Path) -> Result<u8, ReportError> {
+    let input = ReportError::Input;
     let mut files = Vec::new();
     for d in dirs {
         let entries = std::fs::read_dir(d)
@@ -499,7 +499,7 @@ fn render(
     axes: &[SweepAxis],
     cases: &[String],
     points: &[PointRecord],
-) -> Result<(), CliError> {
+) -> Result<(), ReportError> {
     write_file(&out.join("sweep.csv"), &sweep_csv(axes, points))?;
     let mut images = Vec::new();
     for (ci, label) in cases.iter().enumerate() {
