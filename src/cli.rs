@@ -87,20 +87,13 @@ enum Command {
     /// Evaluate the baseline design for each value of a key (or the grid of two keys); writes
     /// DIR/sweep.csv, DIR/sweep.md and SVG overlay plots. KEY is a numeric key path of the problem file
     /// (baseline.frame_mass [kg], drive.speed [m/s], rope.<id>.linear_density [kg/m],
-    /// damping.rope_loss_time [s], ...) or per_rope_mass [kg] (sets the frame mass).
-    Sweep {
-        /// Problem file (TOML, SI units).
-        file: PathBuf,
-        /// KEY=V1,V2,... in the key's SI unit; give twice for a two-key grid.
-        #[arg(long = "set", value_name = "KEY=V1,V2,...", required = true)]
-        set: Vec<String>,
-        /// Case to evaluate, e.g. up-1.00 (default: every case of [cases]).
-        #[arg(long, value_name = "DIRECTION-LOAD")]
-        case: Option<String>,
-        /// Output directory (created if missing).
-        #[arg(long, value_name = "DIR")]
-        out: PathBuf,
-    },
+    /// damping.rope_loss_time [s], ...) or per_rope_mass [kg] (sets the frame mass). With --shard I/N
+    /// only shard I of N of the grid is computed, into DIR/sweep-shard-I-of-N.bin; `hoistopt sweep
+    /// merge` joins the shards into the report a single run writes.
+    Sweep(SweepArgs),
+    /// Print the JSON Schema of the problem file (every key with its unit, range, default and
+    /// description), for TOML editors; the repository ships it as problem.schema.json.
+    Schema,
     /// List the rope catalogue: diameter [mm], linear density [kg/m], breaking load [kN], EA [MN].
     Ropes {
         /// A problem file whose [[rope]] entries are added to the built-in catalogue.
@@ -111,12 +104,51 @@ enum Command {
     },
 }
 
+/// `hoistopt sweep FILE --set ... --out DIR [--shard I/N]`, or `hoistopt sweep merge DIR... --out DIR`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    /// Problem file (TOML, SI units).
+    #[arg(required = true)]
+    file: Option<PathBuf>,
+    /// KEY=V1,V2,... in the key's SI unit; give twice for a two-key grid.
+    #[arg(long = "set", value_name = "KEY=V1,V2,...", required = true)]
+    set: Vec<String>,
+    /// Case to evaluate, e.g. up-1.00 (default: every case of [cases]).
+    #[arg(long, value_name = "DIRECTION-LOAD")]
+    case: Option<String>,
+    /// Compute only shard I of N of the grid (points k with k mod N = I - 1, in the order of a single
+    /// run) and write it to DIR/sweep-shard-I-of-N.bin.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR", required = true)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+enum SweepCommand {
+    /// Join the shard files (sweep-shard-I-of-N.bin) found in the directories into DIR/sweep.csv,
+    /// sweep.md and the plots, byte for byte what the unsharded sweep writes. Every shard 1..N must be
+    /// there exactly once.
+    Merge {
+        /// Directories holding the shard files.
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// Output directory (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+}
+
 /// Design overrides shared by `simulate` and `sweep` (each replaces the `[baseline]` value).
 #[derive(Debug, Args, Clone, Default)]
-pub(crate) struct DesignArgs {
-    /// Car-frame mass [kg].
-    #[arg(long, value_name = "KG")]
-    frame_mass: Option<f64>,
+pub struct DesignArgs {
+    /// Car-frame mass, in kg.
+    #[arg(long, value_name = "KG", help = "Car-frame mass [kg].")]
+    pub frame_mass: Option<f64>,
     /// Number of hoist ropes.
     #[arg(long, value_name = "N")]
     pub ropes: Option<u32>,
@@ -215,6 +247,10 @@ fn run(cli: Cli) -> Result<u8, CliError> {
             json,
         } => cmd_profile(&file, jerk.as_deref(), csv.as_deref(), dt, json),
         Command::Ropes { file, json } => cmd_ropes(file.as_deref(), json),
+        Command::Schema => {
+            print!("{}", crate::problem::schema::json_schema_text());
+            Ok(0)
+        }
         Command::Simulate {
             file,
             design,
@@ -223,17 +259,18 @@ fn run(cli: Cli) -> Result<u8, CliError> {
             out,
         } => cmd_simulate(&file, &design, modes, time_step, &out),
         Command::Solve { file, out, timing } => cmd_solve(&file, out.as_deref(), timing),
-        Command::Sweep {
-            file,
-            set,
-            case,
-            out,
-        } => Ok(crate::report::sweep::run(
-            &file,
-            &set,
-            case.as_deref(),
-            &out,
-        )?),
+        Command::Sweep(args) => match args.merge {
+            Some(SweepCommand::Merge { dirs, out }) => {
+                Ok(crate::report::sweep::merge(&dirs, &out)?)
+            }
+            None => Ok(crate::report::sweep::run(
+                args.file.as_deref().expect("clap requires FILE"),
+                &args.set,
+                args.case.as_deref(),
+                args.shard.as_deref(),
+                args.out.as_deref().expect("clap requires --out"),
+            )?),
+        },
     }
 }
 
@@ -280,7 +317,7 @@ pub fn parse_jerk_flag(s: &str) -> Result<Jerks, CliError> {
 }
 
 /// The baseline design with the command-line overrides applied.
-pub(crate) fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, CliError> {
+pub fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, CliError> {
     let base = problem.baseline.clone();
     let missing = |what: &str| {
         CliError::Input(format!(
@@ -433,23 +470,7 @@ fn cmd_profile(
         write_file(csv_path, &crate::report::profile_csv(&profile, dt))?;
     }
     if json_out {
-        let phases: Vec<_> = profile
-            .phases()
-            .iter()
-            .map(|p| json!({"start_s": p.start, "duration_s": p.duration, "jerk_mps3": p.jerk}))
-            .collect();
-        let doc = json!({
-            "schema_version": SCHEMA_VERSION,
-            "tool_version": TOOL_VERSION,
-            "travel_m": profile.travel(),
-            "jerks_mps3": jerks.0,
-            "flight_time_s": profile.flight_time(),
-            "peak_velocity_mps": profile.peak_velocity(),
-            "peak_accel_mps2": profile.peak_acceleration(),
-            "peak_decel_mps2": profile.peak_deceleration(),
-            "phases": phases,
-        });
-        println!("{doc}");
+        println!("{}", crate::report::profile_summary(&profile, &jerks));
     } else {
         print!("{}", crate::report::profile_table(&profile));
         if let Some(p) = csv {
@@ -563,21 +584,8 @@ fn cmd_simulate(
             )
         })
         .collect();
-    let doc = json!({
-        "schema_version": SCHEMA_VERSION,
-        "tool_version": TOOL_VERSION,
-        "title": problem.title,
-        "design": design,
-        "model": settings,
-        "rho_inf": crate::sim::DEFAULT_RHO_INF,
-        "comfort_settings": comfort,
-        "safety": ev.safety,
-        "cases": ev.cases,
-        "constraints": ev.constraints,
-        "feasible": ev.feasible,
-        "drive": if problem.machine.is_some() { "coupled" } else { "rigid" },
-        "machine": machine_json(&problem, &ev, &responses),
-    });
+    let doc =
+        crate::report::simulation_summary(&problem, &design, &settings, &comfort, &ev, &responses);
     let text = serde_json::to_string_pretty(&doc).expect("serialisable") + "\n";
     files.push(("simulation.json".into(), text));
     publish_set(out, &files, &|n| {
@@ -597,48 +605,6 @@ fn is_report_file(n: &str) -> bool {
     matches!(n, "report.md" | "report.html" | "results.json")
         || n.ends_with(".svg")
         || n.ends_with(".csv")
-}
-
-/// The machine settings of `simulation.json` with the derived per-rope drive figures of every case
-/// (`m_s`, `K_p`, `K_i`; the gains follow each case's departure masses); `null` for a rigid sheave.
-fn machine_json(
-    problem: &Problem,
-    ev: &crate::assess::Evaluation,
-    responses: &[crate::sim::Response],
-) -> serde_json::Value {
-    let Some(m) = &problem.machine else {
-        return serde_json::Value::Null;
-    };
-    let derived: Vec<serde_json::Value> = ev
-        .cases
-        .iter()
-        .zip(responses)
-        .filter_map(|(c, r)| {
-            r.drive.as_ref().map(|d| {
-                json!({
-                    "case": c.label,
-                    "m_s_kg": d.m_s,
-                    "K_p_n_s_per_m": d.k_p,
-                    "K_i_n_per_m": d.k_i,
-                })
-            })
-        })
-        .collect();
-    json!({
-        "inertia_kg_m2": m.inertia,
-        "speed_loop_hz": m.speed_loop,
-        "speed_loop_damping": m.speed_loop_damping,
-        "eccentricity_m": m.eccentricity,
-        "eccentricity_phase_deg": m.eccentricity_phase.to_degrees(),
-        "rated_torque_n_m": m.rated_torque,
-        "ripple": m.ripple.iter().map(|r| json!({
-            "order": r.order,
-            "amplitude": r.amplitude,
-            "phase_deg": r.phase.to_degrees(),
-        })).collect::<Vec<_>>(),
-        "m_s_kg": derived.first().map(|d| d["m_s_kg"].clone()),
-        "per_case": derived,
-    })
 }
 
 fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliError> {

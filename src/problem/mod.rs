@@ -10,6 +10,7 @@
 
 pub mod plausible;
 pub mod raw;
+pub mod schema;
 mod validate;
 
 use crate::comfort::ComfortLimits;
