@@ -211,7 +211,7 @@ impl Family {
     }
 
     /// Add the constant matrix `p` (row-major `n × n`) weighted by the coefficients in the given
-    /// slots (`None`: it does not enter that matrix). Entries below [`STRUCTURAL_ZERO_REL`] of the
+    /// slots (`None`: it does not enter that matrix). Entries below `STRUCTURAL_ZERO_REL` (1e-12) of the
     /// largest are dropped; the storage follows the rest. A zero matrix adds nothing.
     ///
     /// # Panics

@@ -31,7 +31,7 @@ impl MulAdd for Plain {
 /// Solve the dense system `mat x = rhs` in place by Gaussian elimination with partial pivoting.
 /// `mat` (row-major `n × n`) is destroyed; `rhs` becomes the solution. Returns `false` if a pivot
 /// vanishes (singular or non-finite matrix, [`SINGULAR_PIVOT_REL`]). No allocation. For set-up and
-/// diagnostics; the time step uses [`lu_factor`] / [`lu_solve_factored`].
+/// diagnostics; the time step uses `lu_factor` / `lu_solve_factored`.
 pub fn solve_in_place(n: usize, mat: &mut [f64], rhs: &mut [f64]) -> bool {
     let mat = &mut mat[..n * n];
     let rhs = &mut rhs[..n];
