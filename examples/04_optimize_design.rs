@@ -20,14 +20,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .replace("rope_count = [4, 8]", "rope_count = [6, 7]");
     let problem = Problem::from_toml_str(&text)?;
 
-    // Screening alone needs no simulation: the safety factor bounds the frame mass exactly.
-    let (combos, max_frames) = screen(&problem);
-    for (c, mf) in combos.iter().zip(&max_frames) {
+    // Screening alone needs no simulation: traction (EN 81-50 5.11) bounds the frame mass from below
+    // and the rope safety factor from above, both exactly.
+    let (combos, windows) = screen(&problem);
+    for (c, w) in combos.iter().zip(&windows) {
         println!(
-            "{} x {}: largest admissible frame {:.1} kg{}",
+            "{} x {}: frame window [{}, {:.1}] kg{}",
             c.rope_count,
             c.rope,
-            mf,
+            w.traction_min_kg
+                .map_or("-".to_string(), |m| format!("{m:.1}")),
+            w.safety_max_kg,
             c.screened_reason
                 .as_deref()
                 .map(|r| format!(" (dropped: {r})"))

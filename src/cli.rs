@@ -495,6 +495,7 @@ fn cmd_simulate(
         "rho_inf": crate::sim::DEFAULT_RHO_INF,
         "comfort_settings": comfort,
         "safety": ev.safety,
+        "traction": ev.traction,
         "cases": ev.cases,
         "constraints": ev.constraints,
         "feasible": ev.feasible,

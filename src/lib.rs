@@ -1,7 +1,7 @@
 //! hoistopt: design tool for high-speed traction elevator hoisting systems.
 //!
 //! Layers: [`problem`] (file → validated SI [`problem::Problem`]), [`motion`] (jerk-limited profile),
-//! [`rope`] (catalogue, EN 81 safety factors), [`sim`] (Galerkin vibration simulator), [`comfort`]
+//! [`rope`] (catalogue, EN 81 safety factors), [`traction`] (EN 81-50 5.11 traction), [`sim`] (Galerkin vibration simulator), [`comfort`]
 //! (ride-quality metrics), [`optimize`] (design search), [`report`] (output files).
 
 pub mod cli;
@@ -13,3 +13,4 @@ pub mod report;
 pub mod rope;
 pub mod sim;
 pub mod sweep;
+pub mod traction;

@@ -252,12 +252,17 @@ pub fn check_key(text: &str, key: &str) -> Result<(), SweepError> {
         return set_key(&mut d, key, 1.0).map_err(|m| unknown(key, m));
     }
     // The key must exist in the file or be a documented optional numeric key.
-    const OPTIONAL_NUMERIC: [&str; 17] = [
+    const OPTIONAL_NUMERIC: [&str; 22] = [
         "hoistway.pit_loop",
         "drive.simple_bends",
         "drive.reverse_bends",
         "drive.pulley_diameter",
         "drive.groove_angle",
+        "drive.wrap_angle",
+        "drive.seat_angle",
+        "drive.undercut_angle",
+        "drive.braking_deceleration",
+        "car.travelling_cable",
         "compensation.mass_ratio",
         "compensation.tension",
         "counterweight.balance",

@@ -267,9 +267,14 @@ fn a_broken_rope_entry_is_reported_once_not_again_as_unknown_where_it_is_used() 
     assert_eq!(errs[0].0, "rope.mine.linear_density");
 }
 
-/// `VALID` with a `[counterweight]` table of the given body appended.
+/// `VALID` with a `[counterweight]` table of the given body appended (and the wrap and seat angles the
+/// traction check then needs).
 fn with_counterweight(body: &str) -> String {
-    format!("{VALID}\n[counterweight]\n{body}\n")
+    let text = VALID.replace(
+        "groove_angle = 95.0",
+        "groove_angle = 95.0\nwrap_angle = 180.0\nseat_angle = 30.0",
+    );
+    format!("{text}\n[counterweight]\n{body}\n")
 }
 
 #[test]
@@ -327,4 +332,88 @@ fn counterweight_mistakes() {
         "counterweight.top_span",
         &["0 m", "positive"],
     );
+}
+
+/// `VALID` with a counterweight and the traction keys a U-undercut groove needs, plus `extra` lines in
+/// `[drive]`.
+fn with_traction(drive_extra: &str) -> String {
+    let text = VALID.replace(
+        "groove_angle = 95.0",
+        &format!("groove_angle = 95.0\nwrap_angle = 180.0\nseat_angle = 30.0\n{drive_extra}"),
+    );
+    format!("{text}\n[counterweight]\nbalance = 0.45\ntop_span = 4.0\n")
+}
+
+#[test]
+fn traction_keys_are_read_with_their_defaults() {
+    let p = Problem::from_toml_str(&with_traction("")).unwrap();
+    assert_eq!(p.drive.wrap_angle_deg, Some(180.0));
+    // EN 81-50 5.11.2.2.2 minimum retardation is the default.
+    assert_eq!(p.drive.braking_deceleration, 0.5);
+    assert_eq!(
+        p.drive.stall_protection,
+        hoistopt::problem::StallProtection::RopeSlip
+    );
+    assert_eq!(p.car.travelling_cable, 0.0);
+    assert_eq!(
+        p.drive.groove,
+        hoistopt::problem::Groove::UUndercut {
+            angle_deg: 95.0,
+            seat_angle_deg: Some(30.0)
+        }
+    );
+}
+
+#[test]
+fn traction_key_mistakes() {
+    // A counterweight needs the wrap angle (no default: it moves the verdict both ways).
+    let no_wrap = with_traction("").replace("wrap_angle = 180.0\n", "");
+    assert_one(&no_wrap, "drive.wrap_angle", &["missing", "[deg]"]);
+    let no_seat = with_traction("").replace("seat_angle = 30.0\n", "");
+    assert_one(&no_seat, "drive.seat_angle", &["missing", "[deg]"]);
+    assert_one(
+        &with_traction("").replace("seat_angle = 30.0", "seat_angle = 20.0"),
+        "drive.seat_angle",
+        &["20 deg", "at least 25"],
+    );
+    assert_one(
+        &with_traction("").replace("wrap_angle = 180.0", "wrap_angle = 400.0"),
+        "drive.wrap_angle",
+        &["400 deg", "(0, 360]"],
+    );
+    assert_one(
+        &with_traction("hardened = true"),
+        "drive.hardened",
+        &["V grooves only"],
+    );
+    assert_one(
+        &with_traction("braking_deceleration = 0.3"),
+        "drive.braking_deceleration",
+        &["0.3 m/s^2", "at least 0.5"],
+    );
+    assert_one(
+        &with_traction("stall_protection = \"brake\""),
+        "drive.stall_protection",
+        &["\"brake\"", "rope-slip"],
+    );
+    assert_one(
+        &with_traction("").replace("[car]\n", "[car]\ntravelling_cable = -1.0\n"),
+        "car.travelling_cable",
+        &["-1 kg/m", "negative"],
+    );
+    // An unhardened V groove must be undercut (EN 81-50 5.11.2.3.1.2).
+    let v = with_traction("")
+        .replace("groove = \"u-undercut\"", "groove = \"v\"")
+        .replace("groove_angle = 95.0", "groove_angle = 40.0")
+        .replace("seat_angle = 30.0\n", "");
+    assert_one(&v, "drive.undercut_angle", &["missing", "undercut"]);
+    assert!(
+        Problem::from_toml_str(&v.replace("wrap_angle", "undercut_angle = 90.0\nwrap_angle"))
+            .is_ok()
+    );
+    assert!(
+        Problem::from_toml_str(&v.replace("wrap_angle", "hardened = true\nwrap_angle")).is_ok()
+    );
+    // Without a counterweight the traction keys are not required.
+    assert!(Problem::from_toml_str(VALID).is_ok());
 }

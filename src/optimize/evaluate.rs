@@ -7,7 +7,9 @@ use crate::comfort::{self, ComfortError, ComfortReport, ComfortSettings, RideSig
 use crate::motion::Profile;
 use crate::problem::{Case, Design, ModelSettings, Objective, Problem, TravelDirection};
 use crate::rope::standards::{self, SafetyReport, MIN_D_RATIO};
+use crate::rope::Rope;
 use crate::sim::{self, Response, SimError};
+use crate::traction::{self, ConditionResult, TractionInput};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -128,6 +130,8 @@ pub struct Evaluation {
     pub cases: Vec<CaseResult>,
     /// Rope safety figures.
     pub safety: SafetyReport,
+    /// Static traction check (EN 81-50 5.11), when the problem has a counterweight.
+    pub traction: Option<TractionReport>,
     /// Every constraint at its governing case.
     pub constraints: Vec<Constraint>,
     /// The objective of the problem (unit depends on `objective.minimize`).
@@ -150,6 +154,9 @@ pub enum EvalError {
         /// The simulator's error.
         source: SimError,
     },
+    /// The traction check could not be made (a groove angle it needs is missing).
+    #[error("traction: {0}")]
+    Traction(String),
     /// The ride-quality analysis refused the simulated signal or the settings.
     #[error("case {case}: ride-quality analysis: {source}")]
     Comfort {
@@ -158,6 +165,121 @@ pub enum EvalError {
         /// The analysis error.
         source: ComfortError,
     },
+}
+
+/// Positions over the travel at which loading and braking traction are evaluated [-].
+pub const TRACTION_POSITIONS: usize = traction::MIN_POSITIONS;
+
+/// The traction check's inputs for a (rope, count, frame mass) of the problem, 1:1 roping, when the
+/// problem has a counterweight: `P` = cabin + frame, `M_cwt` from `[counterweight]` (or from the balance
+/// ratio `balance` when given), compensation `mass_ratio n rho` per metre, the tension device's whole
+/// pull `W` (half on each branch).
+pub fn traction_input(
+    problem: &Problem,
+    rope: &Rope,
+    rope_count: u32,
+    frame_mass: f64,
+    balance: Option<f64>,
+) -> Option<TractionInput> {
+    let cw = problem.counterweight.as_ref()?;
+    let wrap = problem.drive.wrap_angle_deg?;
+    let (m_cwt, per_frame) = match (balance, cw.balance()) {
+        (Some(q), _) => (cw.mass_for_balance(&problem.car, frame_mass, q), 1.0),
+        (None, Some(_)) => (cw.mass_kg(&problem.car, frame_mass), 1.0),
+        (None, None) => (cw.mass_kg(&problem.car, frame_mass), 0.0),
+    };
+    let n = rope_count as f64;
+    Some(TractionInput {
+        car_mass: problem.car.cabin_mass + frame_mass,
+        rated_load: problem.car.rated_load,
+        counterweight_mass: m_cwt,
+        counterweight_per_frame: per_frame,
+        rope_count,
+        rope_density: rope.linear_density,
+        compensation_density: problem.compensation.mass_ratio * n * rope.linear_density,
+        tension_device_pull: problem.compensation.tension,
+        travelling_cable_density: problem.car.travelling_cable,
+        travel: problem.hoistway.travel,
+        car_top_span: problem.hoistway.top_span,
+        counterweight_top_span: cw.top_span,
+        pit_loop: problem.hoistway.pit_loop,
+        rated_speed: problem.drive.speed,
+        roping: traction::Roping::OneToOne,
+        groove: problem.drive.groove,
+        wrap_angle: wrap.to_radians(),
+        braking_deceleration: problem.drive.braking_deceleration,
+        stall_protection: problem.drive.stall_protection,
+        positions: TRACTION_POSITIONS,
+        gravity: crate::problem::G,
+    })
+}
+
+/// Dynamic traction margin: the largest simulated sheave-tension ratio against the emergency-braking
+/// `e^(f α)`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DynamicTraction {
+    /// Largest simulated `traction_ratio` over every case [-].
+    pub max_ratio: f64,
+    /// Case where it occurs.
+    pub case: String,
+    /// Emergency-braking `e^(f α)` [-].
+    pub e_f_alpha: f64,
+    /// `e^(f α) / max_ratio − 1` [-].
+    pub margin: f64,
+    /// `max_ratio <= e^(f α)`.
+    pub pass: bool,
+}
+
+/// The `traction` object of reports: the four static conditions, the exact smallest frame mass that
+/// passes all of them, and the dynamic margin (when simulated with a counterweight side).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TractionReport {
+    /// `loading`, `braking-loaded-down`, `braking-empty-up`, `stalled`, each at its worst position.
+    pub conditions: Vec<ConditionResult>,
+    /// Smallest frame mass passing every traction condition \[kg\] (0 when any frame passes; `null`
+    /// when none does).
+    pub min_frame_mass_kg: Option<f64>,
+    /// Dynamic margin, when simulated with a counterweight side.
+    pub dynamic: Option<DynamicTraction>,
+    /// Every applicable static condition holds.
+    pub pass: bool,
+}
+
+/// The exact traction window of frame masses `[lo, hi]` \[kg\] for a (rope, count) (and balance ratio),
+/// with the conditions that set each end; `None` without a counterweight.
+pub fn traction_window(
+    problem: &Problem,
+    rope: &Rope,
+    rope_count: u32,
+    balance: Option<f64>,
+) -> Option<Result<traction::FrameWindow, traction::TractionError>> {
+    traction_input(problem, rope, rope_count, 0.0, balance).map(|t| traction::frame_window(&t))
+}
+
+/// The static traction report of a design, `None` without a counterweight.
+pub fn traction_report(
+    problem: &Problem,
+    rope: &Rope,
+    design: &Design,
+) -> Option<Result<TractionReport, traction::TractionError>> {
+    let input = traction_input(problem, rope, design.rope_count, design.frame_mass, None)?;
+    let run = || {
+        let check = traction::check(&input)?;
+        let window =
+            traction_window(problem, rope, design.rope_count, None).expect("same counterweight")?;
+        let min_frame = if window.lo > window.hi {
+            None
+        } else {
+            Some(window.lo.max(0.0))
+        };
+        Ok(TractionReport {
+            conditions: check.conditions,
+            min_frame_mass_kg: min_frame,
+            dynamic: None,
+            pass: check.pass,
+        })
+    };
+    Some(run())
 }
 
 /// Moving mass of a design \[kg\]: frame, hoist ropes over the longest car-side span, compensation ropes.
@@ -270,6 +392,10 @@ pub fn evaluate(
         Some(min_tension),
     );
 
+    let traction = traction_report(problem, rope, design)
+        .transpose()
+        .map_err(|e| EvalError::Traction(e.to_string()))?;
+
     let lim = &problem.limits;
     let mut constraints = vec![
         Constraint::new(
@@ -298,6 +424,16 @@ pub fn evaluate(
         ),
         Constraint::new("no_slack", min_case, min_tension, 0.0, "N", Sense::Min),
     ];
+    if let Some(r) = safety.pulley_d_ratio {
+        constraints.push(Constraint::new(
+            "pulley_d_ratio",
+            None,
+            r,
+            MIN_D_RATIO,
+            "-",
+            Sense::Min,
+        ));
+    }
     let (v, c) = worst(&cases, |c| c.comfort.vibration_pp_max_mps2);
     constraints.push(Constraint::new(
         "vibration_pp",
@@ -327,6 +463,9 @@ pub fn evaluate(
         "m/s^2",
         Sense::Max,
     ));
+    if let Some(t) = &traction {
+        constraints.extend(traction_constraints(t));
+    }
     if let Some(ft) = lim.flight_time {
         constraints.push(Constraint::new(
             "flight_time",
@@ -351,12 +490,42 @@ pub fn evaluate(
             moving_mass_kg,
             cases,
             safety,
+            traction,
             constraints,
             objective,
             feasible,
         },
         responses,
     ))
+}
+
+/// One constraint per applicable traction condition, named `traction:<condition>`: the worst ratio
+/// against `e^(f α)` (at most for loading and braking, at least for stalled).
+pub fn traction_constraints(t: &TractionReport) -> Vec<Constraint> {
+    t.conditions
+        .iter()
+        .filter(|c| c.applicable)
+        .map(|c| {
+            let sense = match c.sense {
+                traction::Rule::AtMost => Sense::Max,
+                traction::Rule::AtLeast => Sense::Min,
+            };
+            let mut k = Constraint::new(
+                &format!("traction:{}", c.name),
+                None,
+                c.ratio,
+                c.e_f_alpha,
+                "-",
+                sense,
+            );
+            // An infinite ratio (a slack side) fails with a finite scaled violation.
+            if !k.margin.is_finite() {
+                k.margin = -k.limit.abs();
+                k.pass = false;
+            }
+            k
+        })
+        .collect()
 }
 
 /// Unit of the objective of a problem.

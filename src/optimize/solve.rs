@@ -66,6 +66,8 @@ pub struct Candidate {
     pub rope_count: u32,
     /// Largest frame mass meeting the required safety factor \[kg\].
     pub max_frame_mass_kg: f64,
+    /// The frame-mass window `[traction minimum, safety maximum]` of the combination.
+    pub frame_window: FrameWindow,
     /// Why the combination was dropped before simulating, if it was.
     pub screened_reason: Option<String>,
     /// Search statistics (absent for a screened combination).
@@ -251,9 +253,55 @@ fn corner_bounds(problem: &Problem, uniform: &Bounds) -> Bounds {
     }
 }
 
+/// Frame mass added above the exact traction minimum for the search's lower bound \[kg\]: at the exact
+/// minimum the governing ratio equals `e^(f α)` and rounding may put it a few 1e-16 on the failing side.
+pub const TRACTION_BOUND_SLACK_KG: f64 = 1e-6;
+
+/// The frame-mass window of one (rope, count): `[traction minimum, rope-safety maximum]` \[kg\], and
+/// the traction conditions setting the traction ends (exact, see [`crate::traction::frame_window`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrameWindow {
+    /// Smallest frame mass passing every traction condition \[kg\] (`None` without a counterweight,
+    /// 0 when any frame passes).
+    pub traction_min_kg: Option<f64>,
+    /// Condition setting `traction_min_kg`.
+    pub traction_min_condition: Option<String>,
+    /// Largest frame mass passing every traction condition \[kg\] (finite only with a fixed
+    /// counterweight).
+    pub traction_max_kg: Option<f64>,
+    /// Condition setting `traction_max_kg`.
+    pub traction_max_condition: Option<String>,
+    /// Largest frame mass meeting the required rope safety factor \[kg\].
+    pub safety_max_kg: f64,
+}
+
+/// The traction and rope-safety window of a (rope, count).
+pub fn frame_window(problem: &Problem, rope: &crate::rope::Rope, n: u32) -> FrameWindow {
+    let safety_max_kg = standards::max_frame_mass(problem, rope, n);
+    // Validation guarantees the groove angles the traction check needs when a counterweight is given.
+    let tw = super::evaluate::traction_window(problem, rope, n, None).and_then(Result::ok);
+    let (min, min_c, max, max_c) = match tw {
+        None => (None, None, None, None),
+        Some(w) => (
+            Some(w.lo.max(0.0)),
+            w.lo_condition.map(str::to_string),
+            w.hi.is_finite().then_some(w.hi),
+            w.hi_condition.map(str::to_string),
+        ),
+    };
+    FrameWindow {
+        traction_min_kg: min,
+        traction_min_condition: min_c,
+        traction_max_kg: max,
+        traction_max_condition: max_c,
+        safety_max_kg,
+    }
+}
+
 /// Screen the design space: one combination per (rope, count), with exact uniform-jerk bounds
-/// `[frame, jerk]` or a reason.
-pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<f64>) {
+/// `[frame, jerk]` or a reason. The frame bounds are the design bounds cut to the traction window
+/// (minimum from EN 81-50 5.11) and the rope-safety maximum.
+pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<FrameWindow>) {
     let d = &problem.design;
     let mut jerk_lo = d.jerk[0];
     if let Some(limit) = problem.limits.flight_time {
@@ -264,16 +312,29 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<f64>) {
         // least-violating design is reported.
     }
     let mut combos = Vec::new();
-    let mut max_frames = Vec::new();
+    let mut windows = Vec::new();
     for rope_id in &d.ropes {
         let rope = problem.rope(rope_id).expect("validated rope id");
         for n in d.rope_count[0]..=d.rope_count[1] {
-            let max_frame = standards::max_frame_mass(problem, rope, n);
+            let w = frame_window(problem, rope, n);
+            let max_frame = w.safety_max_kg;
             let req = standards::requirement(problem, rope, n);
+            let t_min = w.traction_min_kg.map(|m| m + TRACTION_BOUND_SLACK_KG);
+            let fm_lo = t_min.map_or(d.frame_mass[0], |m| m.max(d.frame_mass[0]));
+            let fm_hi = w
+                .traction_max_kg
+                .map_or(max_frame, |m| m.min(max_frame))
+                .min(d.frame_mass[1]);
+            let tmin_name = w.traction_min_condition.as_deref().unwrap_or("traction");
+            let p_ratio = standards::pulley_d_ratio(problem, rope);
             let reason = if req.d_ratio < MIN_D_RATIO {
                 Some(format!(
                     "D_t/d = {:.1} is below {MIN_D_RATIO} (EN 81-20 5.5.2.3.1)",
                     req.d_ratio
+                ))
+            } else if let Some(r) = p_ratio.filter(|&r| r < MIN_D_RATIO) {
+                Some(format!(
+                    "D_p/d = {r:.1} of the deflector pulleys is below {MIN_D_RATIO} (EN 81-20 5.5.2.3)"
                 ))
             } else if max_frame < d.frame_mass[0] {
                 let s = standards::safety_factor(problem, rope, n, d.frame_mass[0]);
@@ -281,15 +342,36 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<f64>) {
                     "safety factor {s:.2} < required {:.2} even at the lightest frame {:.0} kg (largest admissible frame {max_frame:.0} kg)",
                     req.required, d.frame_mass[0]
                 ))
+            } else if let (Some(tm), true) = (w.traction_min_kg, fm_lo > fm_hi) {
+                if w.traction_max_kg.is_some_and(|m| m < tm) {
+                    Some(format!(
+                        "no frame mass passes every traction condition (EN 81-50 5.11): {tmin_name} needs at least {tm:.0} kg, {} allows at most {:.0} kg",
+                        w.traction_max_condition.as_deref().unwrap_or("traction"),
+                        w.traction_max_kg.unwrap_or(f64::NAN)
+                    ))
+                } else if tm > max_frame {
+                    Some(format!(
+                        "traction ({tmin_name}, EN 81-50 5.11) needs a frame of at least {tm:.0} kg, but the rope safety factor allows at most {max_frame:.0} kg"
+                    ))
+                } else if tm > d.frame_mass[1] {
+                    Some(format!(
+                        "traction ({tmin_name}, EN 81-50 5.11) needs a frame of at least {tm:.0} kg, above design.frame_mass's upper bound {:.0} kg",
+                        d.frame_mass[1]
+                    ))
+                } else {
+                    Some(format!(
+                        "traction ({}, EN 81-50 5.11) allows at most {:.0} kg, below design.frame_mass's lower bound {:.0} kg",
+                        w.traction_max_condition.as_deref().unwrap_or("traction"),
+                        w.traction_max_kg.unwrap_or(f64::NAN),
+                        d.frame_mass[0]
+                    ))
+                }
             } else {
                 None
             };
-            let bounds = reason.is_none().then(|| {
-                let fm_hi = max_frame.min(d.frame_mass[1]);
-                Bounds {
-                    lo: vec![d.frame_mass[0], jerk_lo],
-                    hi: vec![fm_hi, d.jerk[1]],
-                }
+            let bounds = reason.is_none().then(|| Bounds {
+                lo: vec![fm_lo, jerk_lo],
+                hi: vec![fm_hi, d.jerk[1]],
             });
             combos.push(Combination {
                 rope: rope_id.clone(),
@@ -297,10 +379,10 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<f64>) {
                 bounds,
                 screened_reason: reason,
             });
-            max_frames.push(max_frame);
+            windows.push(w);
         }
     }
-    (combos, max_frames)
+    (combos, windows)
 }
 
 /// The optimiser's view of an evaluation: objective and scaled constraints `g <= 0`.
@@ -355,7 +437,7 @@ pub fn solve(
 ) -> Result<Solution, SolveError> {
     let settings = search_settings(problem);
     let model = problem.model;
-    let (combos, max_frames) = screen(problem);
+    let (combos, windows) = screen(problem);
     if combos.iter().all(|c| c.bounds.is_none()) {
         let reasons: Vec<String> = combos
             .iter()
@@ -537,12 +619,13 @@ pub fn solve(
         .iter()
         .zip(&results)
         .zip(&finals)
-        .zip(&max_frames)
+        .zip(&windows)
         .zip(&refined)
-        .map(|((((c, r), f), &mf), &refined)| Candidate {
+        .map(|((((c, r), f), w), &refined)| Candidate {
             rope: c.rope.clone(),
             rope_count: c.rope_count,
-            max_frame_mass_kg: mf,
+            max_frame_mass_kg: w.safety_max_kg,
+            frame_window: w.clone(),
             screened_reason: c.screened_reason.clone(),
             search: r.as_ref().map(|r| SearchSummary {
                 evaluations: r.evaluations,
@@ -573,6 +656,7 @@ pub fn solve(
     if let Some(b) = &searched_bounds[best] {
         binding.extend(active_bounds(
             problem,
+            &windows[best],
             b,
             &results[best].as_ref().expect("ranked").x,
         ));
@@ -603,7 +687,7 @@ pub fn solve(
 const ACTIVE_BOUND_REL_TOL: f64 = 1e-3;
 
 /// Names of the design-space bounds the variables `x` sit on, e.g. `design.jerk (lower bound)`.
-fn active_bounds(problem: &Problem, b: &Bounds, x: &[f64]) -> Vec<String> {
+fn active_bounds(problem: &Problem, w: &FrameWindow, b: &Bounds, x: &[f64]) -> Vec<String> {
     let d = &problem.design;
     let mut out = Vec::new();
     for (i, &xi) in x.iter().enumerate() {
@@ -623,12 +707,24 @@ fn active_bounds(problem: &Problem, b: &Bounds, x: &[f64]) -> Vec<String> {
                 out.push(format!(
                     "flight_time (jerk{corner} at the smallest jerk meeting the limit)"
                 ));
+            } else if i == 0 && b.lo[0] > design_lo {
+                out.push(format!(
+                    "traction:{} (frame mass at the smallest value passing it, EN 81-50 5.11)",
+                    w.traction_min_condition.as_deref().unwrap_or("traction")
+                ));
             } else {
                 out.push(format!("{name}{corner} (lower bound)"));
             }
         } else if (xi - b.hi[i]).abs() <= ACTIVE_BOUND_REL_TOL * span {
             if i == 0 && b.hi[0] < d.frame_mass[1] {
-                out.push("safety_factor (frame mass at the largest admissible value)".into());
+                if w.traction_max_kg.is_some_and(|t| t < w.safety_max_kg) {
+                    out.push(format!(
+                        "traction:{} (frame mass at the largest value passing it, EN 81-50 5.11)",
+                        w.traction_max_condition.as_deref().unwrap_or("traction")
+                    ));
+                } else {
+                    out.push("safety_factor (frame mass at the largest admissible value)".into());
+                }
             } else {
                 out.push(format!("{name}{corner} (upper bound)"));
             }

@@ -13,6 +13,7 @@ mod validate;
 
 use crate::motion::Jerks;
 use crate::rope::{Catalogue, Rope};
+pub use crate::traction::{Groove, StallProtection};
 use serde::Serialize;
 use std::fmt;
 
@@ -79,24 +80,8 @@ pub struct Car {
     pub cabin_mass: f64,
     /// Rated load \[kg\].
     pub rated_load: f64,
-}
-
-/// Traction sheave groove (EN 81-50 5.12 table for `N_equiv(t)`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
-pub enum Groove {
-    /// Semi-circular groove without undercut.
-    U,
-    /// Semi-circular groove with undercut of the given angle \[deg\].
-    UUndercut {
-        /// Undercut angle β \[deg\].
-        angle_deg: f64,
-    },
-    /// V groove of the given angle \[deg\].
-    V {
-        /// V angle γ \[deg\].
-        angle_deg: f64,
-    },
+    /// Travelling-cable mass per metre carried by the car [kg/m] (0 = none).
+    pub travelling_cable: f64,
 }
 
 /// Drive and sheave data.
@@ -108,8 +93,14 @@ pub struct Drive {
     pub acceleration: f64,
     /// Traction sheave pitch diameter `D_t` \[m\].
     pub sheave_diameter: f64,
-    /// Groove type and angle.
+    /// Groove type and angles.
     pub groove: Groove,
+    /// Wrap angle `α` of the ropes on the traction sheave \[deg\] (required with a counterweight).
+    pub wrap_angle_deg: Option<f64>,
+    /// Emergency-braking retardation of the traction check [m/s²].
+    pub braking_deceleration: f64,
+    /// How a stalled counterweight is made safe (EN 81-20 5.5.3 c)).
+    pub stall_protection: StallProtection,
     /// Number of deflector pulleys with simple bends `N_ps` [-].
     pub simple_bends: u32,
     /// Number of pulleys with reverse bends `N_pr` [-].

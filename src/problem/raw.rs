@@ -45,6 +45,8 @@ pub struct RawCar {
     pub cabin_mass: Option<f64>,
     /// \[kg\]
     pub rated_load: Option<f64>,
+    /// Travelling-cable mass per metre carried by the car [kg/m], ≥ 0 (default 0 = none).
+    pub travelling_cable: Option<f64>,
 }
 
 /// `\[drive\]`.
@@ -67,6 +69,22 @@ pub struct RawDrive {
     pub reverse_bends: Option<i64>,
     /// \[m\]
     pub pulley_diameter: Option<f64>,
+    /// Wrap angle `α` on the traction sheave \[deg\], in (0, 360] (single wrap ≤ 180, double wrap ≤ 360);
+    /// required with `[counterweight]`.
+    pub wrap_angle: Option<f64>,
+    /// Seat angle `γ` of a U or undercut-U groove \[deg\], ≥ 25; required for those grooves with
+    /// `[counterweight]`.
+    pub seat_angle: Option<f64>,
+    /// V grooves only: the groove is hardened (default false).
+    pub hardened: Option<bool>,
+    /// Undercut angle `β` of an unhardened V groove \[deg\], in (0, 105]; required for it with
+    /// `[counterweight]`.
+    pub undercut_angle: Option<f64>,
+    /// Emergency-braking retardation of the traction check [m/s²], ≥ 0.5 and < g (default 0.5).
+    pub braking_deceleration: Option<f64>,
+    /// `"rope-slip"` (default: the stalled traction check applies) or `"safety-device"` (EN 81-20
+    /// 5.5.3 c): the stalled check does not apply).
+    pub stall_protection: Option<String>,
 }
 
 /// `\[compensation\]`.

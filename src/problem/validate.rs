@@ -4,6 +4,7 @@
 use super::raw::*;
 use super::*;
 use crate::rope::{builtin, Rope};
+use crate::traction::{MAX_UNDERCUT_ANGLE_DEG, MIN_BRAKING_DECELERATION, MIN_SEAT_ANGLE_DEG};
 
 /// Highest number of Galerkin modes the simulator supports [-].
 pub const MAX_MODES: i64 = 32;
@@ -148,6 +149,8 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     let rated_load = e.req("car.rated_load", &car.rated_load, "kg");
     cabin_mass.map(|x| e.positive("car.cabin_mass", x, "kg"));
     rated_load.map(|x| e.positive("car.rated_load", x, "kg"));
+    let travelling_cable = car.travelling_cable.unwrap_or(0.0);
+    e.non_negative("car.travelling_cable", travelling_cable, "kg/m");
 
     // [drive]
     let dr = raw.drive.clone().unwrap_or_default();
@@ -168,7 +171,9 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
         }
     }
     sheave_diameter.map(|x| e.positive("drive.sheave_diameter", x, "m"));
-    let groove = validate_groove(&mut e, &dr);
+    let has_counterweight = raw.counterweight.is_some();
+    let groove = validate_groove(&mut e, &dr, has_counterweight);
+    let traction = validate_traction_drive(&mut e, &dr, has_counterweight);
     let simple_bends = count(&mut e, "drive.simple_bends", dr.simple_bends.unwrap_or(0));
     let reverse_bends = count(&mut e, "drive.reverse_bends", dr.reverse_bends.unwrap_or(0));
     let pulley_diameter = dr.pulley_diameter.or(sheave_diameter);
@@ -327,12 +332,18 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
         car: Car {
             cabin_mass: cabin_mass.unwrap_or_default(),
             rated_load: rated_load.unwrap_or_default(),
+            travelling_cable,
         },
         drive: Drive {
             speed: speed.unwrap_or_default(),
             acceleration: acceleration.unwrap_or_default(),
             sheave_diameter,
-            groove: groove.unwrap_or(Groove::U),
+            groove: groove.unwrap_or(Groove::U {
+                seat_angle_deg: None,
+            }),
+            wrap_angle_deg: traction.wrap_angle_deg,
+            braking_deceleration: traction.braking_deceleration,
+            stall_protection: traction.stall_protection,
             simple_bends,
             reverse_bends,
             pulley_diameter: pulley_diameter.unwrap_or(sheave_diameter),
@@ -432,7 +443,7 @@ fn count(e: &mut Errs, key: &str, n: i64) -> u32 {
     n as u32
 }
 
-fn validate_groove(e: &mut Errs, dr: &RawDrive) -> Option<Groove> {
+fn validate_groove(e: &mut Errs, dr: &RawDrive, has_counterweight: bool) -> Option<Groove> {
     let kind = dr.groove.as_deref().unwrap_or("u");
     let angle = |e: &mut Errs, range: [f64; 2]| -> Option<f64> {
         let a = e.req("drive.groove_angle", &dr.groove_angle, "deg")?;
@@ -453,12 +464,130 @@ fn validate_groove(e: &mut Errs, dr: &RawDrive) -> Option<Groove> {
         }
         Some(a)
     };
-    match kind {
-        "u" => Some(Groove::U),
-        "u-undercut" => {
-            angle(e, UNDERCUT_ANGLE_RANGE_DEG).map(|a| Groove::UUndercut { angle_deg: a })
+    // The seat angle γ of a U groove: required by the traction check (with a counterweight).
+    let seat = |e: &mut Errs, undercut: f64| -> Result<Option<f64>, ()> {
+        let Some(g) = dr.seat_angle else {
+            if has_counterweight {
+                e.push(
+                    "drive.seat_angle",
+                    format!("missing [deg]: the seat angle gamma of the \"{kind}\" groove is required by the traction check (with [counterweight])"),
+                );
+                return Err(());
+            }
+            return Ok(None);
+        };
+        if !e.finite("drive.seat_angle", g, "deg") {
+            return Err(());
         }
-        "v" => angle(e, V_ANGLE_RANGE_DEG).map(|a| Groove::V { angle_deg: a }),
+        if !(MIN_SEAT_ANGLE_DEG..180.0).contains(&g) {
+            e.push(
+                "drive.seat_angle",
+                format!(
+                    "{} deg: the seat angle gamma must be at least {MIN_SEAT_ANGLE_DEG} deg (EN 81-50 5.11.2.3.1.1) and below 180 deg",
+                    fmt_num(g)
+                ),
+            );
+            return Err(());
+        }
+        if g + undercut >= 180.0 {
+            e.push(
+                "drive.seat_angle",
+                format!(
+                    "{} deg: seat angle plus undercut angle ({} deg) must stay below 180 deg (the groove would have no friction factor)",
+                    fmt_num(g),
+                    fmt_num(undercut)
+                ),
+            );
+            return Err(());
+        }
+        Ok(Some(g))
+    };
+    let not_for_u = |e: &mut Errs| {
+        if let Some(h) = dr.hardened {
+            e.push(
+                "drive.hardened",
+                format!("{h}: applies to V grooves only (drive.groove = \"{kind}\")"),
+            );
+        }
+        if let Some(b) = dr.undercut_angle {
+            e.push(
+                "drive.undercut_angle",
+                format!(
+                    "{} deg: the undercut of an unhardened V groove; a U groove's undercut is drive.groove_angle with groove = \"u-undercut\"",
+                    fmt_num(b)
+                ),
+            );
+        }
+    };
+    match kind {
+        "u" => {
+            not_for_u(e);
+            seat(e, 0.0).ok().map(|s| Groove::U { seat_angle_deg: s })
+        }
+        "u-undercut" => {
+            not_for_u(e);
+            let a = angle(e, UNDERCUT_ANGLE_RANGE_DEG);
+            let s = seat(e, a.unwrap_or(0.0)).ok();
+            Some(Groove::UUndercut {
+                angle_deg: a?,
+                seat_angle_deg: s?,
+            })
+        }
+        "v" => {
+            if let Some(g) = dr.seat_angle {
+                e.push(
+                    "drive.seat_angle",
+                    format!(
+                        "{} deg: the seat angle belongs to U grooves; a V groove's angle is drive.groove_angle",
+                        fmt_num(g)
+                    ),
+                );
+            }
+            let a = angle(e, V_ANGLE_RANGE_DEG);
+            let hardened = dr.hardened.unwrap_or(false);
+            let undercut = match (hardened, dr.undercut_angle) {
+                (true, Some(b)) => {
+                    e.push(
+                        "drive.undercut_angle",
+                        format!(
+                            "{} deg: applies to an unhardened V groove only (a hardened V groove uses mu / sin(gamma/2))",
+                            fmt_num(b)
+                        ),
+                    );
+                    return None;
+                }
+                (true, None) => None,
+                (false, None) if has_counterweight => {
+                    e.push(
+                        "drive.undercut_angle",
+                        "missing [deg]: an unhardened V groove must be undercut (EN 81-50 5.11.2.3.1.2); give its undercut angle beta, or drive.hardened = true",
+                    );
+                    return None;
+                }
+                (false, None) => None,
+                (false, Some(b)) => {
+                    if !e.finite("drive.undercut_angle", b, "deg") {
+                        return None;
+                    }
+                    if !(b > 0.0 && b <= MAX_UNDERCUT_ANGLE_DEG) {
+                        e.push(
+                            "drive.undercut_angle",
+                            format!(
+                                "{} deg: the undercut angle beta must lie in (0, {MAX_UNDERCUT_ANGLE_DEG}] deg (EN 81-50 5.11.2.3.1)",
+                                fmt_num(b)
+                            ),
+                        );
+                        return None;
+                    }
+                    Some(b)
+                }
+            };
+            a.map(|a| Groove::V {
+                angle_deg: a,
+                hardened,
+                undercut_angle_deg: undercut,
+            })
+        }
         other => {
             e.push(
                 "drive.groove",
@@ -466,6 +595,80 @@ fn validate_groove(e: &mut Errs, dr: &RawDrive) -> Option<Groove> {
             );
             None
         }
+    }
+}
+
+/// The drive's traction inputs other than the groove.
+struct TractionDrive {
+    wrap_angle_deg: Option<f64>,
+    braking_deceleration: f64,
+    stall_protection: StallProtection,
+}
+
+/// Largest wrap angle: a double wrap [deg].
+pub const MAX_WRAP_ANGLE_DEG: f64 = 360.0;
+
+fn validate_traction_drive(e: &mut Errs, dr: &RawDrive, has_counterweight: bool) -> TractionDrive {
+    let wrap_angle_deg = match dr.wrap_angle {
+        None => {
+            if has_counterweight {
+                e.push(
+                    "drive.wrap_angle",
+                    "missing [deg]: the wrap angle on the traction sheave is required with [counterweight] (no default: it moves the traction verdict both ways); single wrap <= 180, double wrap <= 360",
+                );
+            }
+            None
+        }
+        Some(a) => {
+            if e.finite("drive.wrap_angle", a, "deg") && !(a > 0.0 && a <= MAX_WRAP_ANGLE_DEG) {
+                e.push(
+                    "drive.wrap_angle",
+                    format!(
+                        "{} deg: the wrap angle must lie in (0, {MAX_WRAP_ANGLE_DEG}] deg (single wrap <= 180, double wrap <= 360)",
+                        fmt_num(a)
+                    ),
+                );
+            }
+            Some(a)
+        }
+    };
+    let braking_deceleration = dr.braking_deceleration.unwrap_or(MIN_BRAKING_DECELERATION);
+    if e.finite("drive.braking_deceleration", braking_deceleration, "m/s^2") {
+        if braking_deceleration < MIN_BRAKING_DECELERATION {
+            e.push(
+                "drive.braking_deceleration",
+                format!(
+                    "{} m/s^2: must be at least {MIN_BRAKING_DECELERATION} m/s^2 (EN 81-50 5.11.2.2.2; 0.8 with reduced-stroke buffers)",
+                    fmt_num(braking_deceleration)
+                ),
+            );
+        } else if braking_deceleration >= G {
+            e.push(
+                "drive.braking_deceleration",
+                format!(
+                    "{} m/s^2: must be below g = {G} m/s^2 (the ropes would go slack)",
+                    fmt_num(braking_deceleration)
+                ),
+            );
+        }
+    }
+    let stall_protection = match dr.stall_protection.as_deref().unwrap_or("rope-slip") {
+        "rope-slip" => StallProtection::RopeSlip,
+        "safety-device" => StallProtection::SafetyDevice,
+        other => {
+            e.push(
+                "drive.stall_protection",
+                format!(
+                    "\"{other}\": must be \"rope-slip\" or \"safety-device\" (EN 81-20 5.5.3 c))"
+                ),
+            );
+            StallProtection::RopeSlip
+        }
+    };
+    TractionDrive {
+        wrap_angle_deg,
+        braking_deceleration,
+        stall_protection,
     }
 }
 

@@ -1,6 +1,7 @@
 //! The summary printed by `hoistopt check`.
 
 use crate::motion::MotionError;
+use crate::optimize::evaluate::{traction_report, TractionReport};
 use crate::problem::Problem;
 use crate::rope::standards::{self, SafetyReport};
 use serde::Serialize;
@@ -23,6 +24,9 @@ pub struct CheckSummary {
     pub baseline: Option<BaselineSummary>,
     /// Things that are valid but worth a second look (one sentence each).
     pub warnings: Vec<String>,
+    /// Static traction check of the baseline (EN 81-50 5.11), when the problem has a counterweight and a
+    /// baseline.
+    pub traction: Option<TractionReport>,
 }
 
 /// Baseline figures shown by `check`.
@@ -69,6 +73,11 @@ pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
         }
         None => None,
     };
+    let traction = p.baseline.as_ref().and_then(|b| {
+        let rope = p.rope(&b.rope).expect("validated baseline rope");
+        // Validation guarantees every groove angle the check needs when a counterweight is given.
+        traction_report(p, rope, b).and_then(Result::ok)
+    });
     let mut warnings = Vec::new();
     if p.damping.rope_loss_time == 0.0 && p.damping.car == 0.0 {
         warnings.push(
@@ -102,6 +111,7 @@ pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
         per_rope_mass_range_kg: [lo, hi],
         combinations: d.ropes.len() * (d.rope_count[1] - d.rope_count[0] + 1) as usize,
         baseline,
+        traction,
     })
 }
 
@@ -153,6 +163,32 @@ pub fn render_text(p: &Problem, s: &CheckSummary) -> String {
             sf.d_ratio,
             sf.max_frame_mass_kg,
             if sf.pass { "pass".to_string() } else { format!("FAIL ({})", sf.failures.join("; ")) }
+        );
+    }
+    if let Some(t) = &s.traction {
+        for c in &t.conditions {
+            let rule = match c.sense {
+                crate::traction::Rule::AtMost => "<=",
+                crate::traction::Rule::AtLeast => ">=",
+            };
+            let verdict = if !c.applicable {
+                "not applicable (safety device)"
+            } else if c.pass {
+                "pass"
+            } else {
+                "FAIL"
+            };
+            let _ = writeln!(
+                o,
+                "  baseline traction {}: ratio {:.3} {rule} e^(f alpha) {:.3} at {:.1} m, margin {:+.3}: {verdict}",
+                c.name, c.ratio, c.e_f_alpha, c.worst_position_m, c.margin
+            );
+        }
+        let _ = writeln!(
+            o,
+            "  baseline traction: smallest frame passing every condition {}",
+            t.min_frame_mass_kg
+                .map_or("none".to_string(), |m| format!("{m:.1} kg"))
         );
     }
     o

@@ -148,7 +148,7 @@ fn report_md(
             let _ = writeln!(
                 o,
                 "**Use {} ropes of type {} with a {:.0} kg car frame and jerk {}** (trip {:.2} s): it meets the \
-                 rope safety rules (S = {:.2}, required {:.2}) and every comfort limit in all {} load cases, with a \
+                 rope safety rules (S = {:.2}, required {:.2}){} and every comfort limit in all {} load cases, with a \
                  worst vibration of {:.3} m/s^2 peak-to-peak (limit {:.2}).\n",
                 d.rope_count,
                 d.rope,
@@ -157,6 +157,14 @@ fn report_md(
                 rec.flight_time_s,
                 rec.safety.factor,
                 rec.safety.required,
+                match &rec.traction {
+                    Some(t) => format!(
+                        ", traction (EN 81-50 5.11; smallest admissible frame {})",
+                        t.min_frame_mass_kg
+                            .map_or("none".to_string(), |m| format!("{m:.0} kg"))
+                    ),
+                    None => String::new(),
+                },
                 rec.cases.len(),
                 worst_pp,
                 problem.limits.vibration_pp
@@ -252,6 +260,10 @@ fn report_md(
     }
     let _ = writeln!(o);
 
+    if let Some(t) = &rec.traction {
+        o.push_str(&traction_md(t));
+    }
+
     // Baseline.
     if let Some((b, _)) = &sol.baseline {
         let _ = writeln!(o, "## Comparison with the baseline\n");
@@ -327,7 +339,8 @@ fn report_md(
         o,
         "The best design of every combination, final run at full model settings.\n"
     );
-    let _ = writeln!(o, "| rank | rope | count | frame [kg] | jerk | objective [{unit}] | feasible | why it lost |\n|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "Frame window: the smallest frame mass passing every traction condition (EN 81-50 5.11) and the largest meeting the rope safety factor; the search stays inside it.\n");
+    let _ = writeln!(o, "| rank | rope | count | frame [kg] | frame window [kg] | jerk | objective [{unit}] | feasible | why it lost |\n|---|---|---|---|---|---|---|---|---|");
     let mut ranked: Vec<&crate::optimize::solve::Candidate> =
         sol.candidates.iter().filter(|c| c.rank.is_some()).collect();
     ranked.sort_by_key(|c| c.rank);
@@ -338,11 +351,12 @@ fn report_md(
             .expect("ranked candidates are evaluated");
         let _ = writeln!(
             o,
-            "| {} | {} | {} | {:.1} | {} | {:.4} | {} | {} |",
+            "| {} | {} | {} | {:.1} | {} | {} | {:.4} | {} | {} |",
             c.rank.unwrap_or(0),
             c.rope,
             c.rope_count,
             ev.design.frame_mass,
+            window_text(&c.frame_window),
             jerks_text(&ev.design.jerks),
             ev.objective,
             if ev.feasible { "yes" } else { "no" },
@@ -521,6 +535,99 @@ fn report_md(
     o
 }
 
+/// `[traction min (condition), safety max]` of a frame window.
+fn window_text(w: &crate::optimize::solve::FrameWindow) -> String {
+    let lo = match (&w.traction_min_kg, &w.traction_min_condition) {
+        (Some(m), Some(c)) => format!("{m:.1} ({c})"),
+        (Some(m), None) => format!("{m:.1}"),
+        (None, _) => "-".to_string(),
+    };
+    let hi = match (&w.traction_max_kg, &w.traction_max_condition) {
+        (Some(t), Some(c)) if *t < w.safety_max_kg => format!("{t:.1} ({c})"),
+        _ => format!("{:.1} (safety)", w.safety_max_kg),
+    };
+    format!("[{lo}, {hi}]")
+}
+
+/// The traction table (EN 81-50 5.11) of one design.
+pub(crate) fn traction_md(t: &crate::optimize::evaluate::TractionReport) -> String {
+    use crate::traction::Rule;
+    let mut o = String::new();
+    let _ = writeln!(o, "## Traction (EN 81-50 5.11)\n");
+    let _ = writeln!(
+        o,
+        "1:1 roping, machine above. Each condition at its worst of {} car positions over the travel (stalled: car at the top, counterweight on its buffers). Margin = e^(f alpha) / ratio - 1 for <=, ratio / e^(f alpha) - 1 for >=.\n",
+        crate::optimize::evaluate::TRACTION_POSITIONS
+    );
+    let _ = writeln!(o, "| condition | position | load | a [m/s^2] | mu | f | alpha [deg] | e^(f alpha) | T_car [N] | T_cwt [N] | ratio | rule | margin | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for c in &t.conditions {
+        let position = match c.position {
+            crate::traction::Landing::Bottom => "bottom",
+            crate::traction::Landing::Top => "top",
+        };
+        let rule = match c.sense {
+            Rule::AtMost => "<=",
+            Rule::AtLeast => ">=",
+        };
+        let verdict = if !c.applicable {
+            "not applicable (safety device)"
+        } else if c.pass {
+            "pass"
+        } else {
+            "**FAIL**"
+        };
+        let _ = writeln!(
+            o,
+            "| {} | {position} (worst at {:.1} m) | {:.2} Q | {} | {:.4} | {:.5} | {:.2} | {:.4} | {:.1} | {:.1} | {:.4} | {rule} | {:+.4} | {verdict} |",
+            c.name,
+            c.worst_position_m,
+            c.load_fraction,
+            c.deceleration_mps2,
+            c.mu,
+            c.f,
+            c.wrap_angle_deg,
+            c.e_f_alpha,
+            c.t_car_n,
+            c.t_cwt_n,
+            c.ratio,
+            c.margin
+        );
+    }
+    let _ = writeln!(
+        o,
+        "\nSmallest frame mass passing every traction condition: {}.\n",
+        t.min_frame_mass_kg
+            .map_or("none".to_string(), |m| format!("{m:.1} kg"))
+    );
+    o
+}
+
+/// The groove in words, with every angle the file gives.
+pub(crate) fn groove_text(g: &crate::problem::Groove) -> String {
+    use crate::problem::Groove;
+    let seat = |s: Option<f64>| s.map(|x| format!(", seat {x} deg")).unwrap_or_default();
+    match *g {
+        Groove::U { seat_angle_deg } => {
+            format!("U groove without undercut{}", seat(seat_angle_deg))
+        }
+        Groove::UUndercut {
+            angle_deg,
+            seat_angle_deg,
+        } => format!("U groove, undercut {angle_deg} deg{}", seat(seat_angle_deg)),
+        Groove::V {
+            angle_deg,
+            hardened,
+            undercut_angle_deg,
+        } => format!(
+            "V groove, {angle_deg} deg, {}{}",
+            if hardened { "hardened" } else { "not hardened" },
+            undercut_angle_deg
+                .map(|b| format!(", undercut {b} deg"))
+                .unwrap_or_default()
+        ),
+    }
+}
+
 /// The problem's inputs, so the report can be checked without the problem file.
 fn inputs_md(p: &Problem) -> String {
     let mut o = String::new();
@@ -528,13 +635,7 @@ fn inputs_md(p: &Problem) -> String {
     let dr = &p.drive;
     let d = &p.design;
     let l = &p.limits;
-    let groove = match dr.groove {
-        crate::problem::Groove::U => "U groove without undercut".to_string(),
-        crate::problem::Groove::UUndercut { angle_deg } => {
-            format!("U groove, undercut {angle_deg} deg")
-        }
-        crate::problem::Groove::V { angle_deg } => format!("V groove, {angle_deg} deg"),
-    };
+    let groove = groove_text(&dr.groove);
     let safety = match l.safety_factor {
         crate::problem::SafetyRule::En81 => {
             "EN 81-20 / EN 81-50 (max of S_min and S_f)".to_string()
@@ -551,13 +652,25 @@ fn inputs_md(p: &Problem) -> String {
     );
     let _ = writeln!(
         o,
-        "| car | cabin {} kg, rated load {} kg |",
-        p.car.cabin_mass, p.car.rated_load
+        "| car | cabin {} kg, rated load {} kg; travelling cable {} kg/m |",
+        p.car.cabin_mass, p.car.rated_load, p.car.travelling_cable
     );
     let _ = writeln!(
         o,
         "| drive | rated speed {} m/s, acceleration {} m/s^2; sheave D_t {} m, {groove}; {} simple and {} reverse bends over D_p {} m |",
         dr.speed, dr.acceleration, dr.sheave_diameter, dr.simple_bends, dr.reverse_bends, dr.pulley_diameter
+    );
+    let _ = writeln!(
+        o,
+        "| traction | wrap angle {}; emergency braking {} m/s^2; stalled counterweight: {} |",
+        dr.wrap_angle_deg
+            .map_or("not given".to_string(), |a| format!("{a} deg")),
+        dr.braking_deceleration,
+        match dr.stall_protection {
+            crate::problem::StallProtection::RopeSlip => "ropes slip (checked)",
+            crate::problem::StallProtection::SafetyDevice =>
+                "electric safety device (stalled check not applicable)",
+        }
     );
     let _ = writeln!(
         o,
@@ -621,6 +734,7 @@ fn results_json(
                 "rope": c.rope,
                 "rope_count": c.rope_count,
                 "max_frame_mass_kg": c.max_frame_mass_kg,
+                "frame_window": c.frame_window,
                 "screened_reason": c.screened_reason,
                 "rank": c.rank,
                 "why_lost": c.why_lost,
@@ -641,6 +755,7 @@ fn results_json(
         "objective": problem.objective,
         "recommended": rec,
         "constraints": rec.constraints,
+        "traction": rec.traction,
         "binding": sol.binding,
         "candidates": candidates,
         "baseline": sol.baseline.as_ref().map(|(e, _)| e),

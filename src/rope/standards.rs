@@ -98,9 +98,10 @@ fn interpolate(table: &[(f64, f64)], angle_deg: f64) -> f64 {
 /// the nearest end of the table).
 pub fn groove_n_equiv(groove: &Groove) -> f64 {
     match *groove {
-        Groove::U => U_GROOVE_N_EQUIV,
-        Groove::UUndercut { angle_deg } => interpolate(&UNDERCUT_TABLE, angle_deg),
-        Groove::V { angle_deg } => interpolate(&V_TABLE, angle_deg),
+        Groove::U { .. } => U_GROOVE_N_EQUIV,
+        Groove::UUndercut { angle_deg, .. } => interpolate(&UNDERCUT_TABLE, angle_deg),
+        // An undercut V groove is read from the V row by its V angle (the undercut row would be unsafe).
+        Groove::V { angle_deg, .. } => interpolate(&V_TABLE, angle_deg),
     }
 }
 
@@ -152,6 +153,13 @@ pub fn static_rope_force(problem: &Problem, rope: &Rope, rope_count: u32, frame_
     let l_max = problem.hoistway.top_span + problem.hoistway.travel;
     let m = problem.per_rope_mass(frame_mass, rope_count, 1.0);
     G * (m + rho_c * l_pit) + problem.compensation.tension / n + rho * G * l_max
+}
+
+/// `D_p / d` of the deflector pulleys [-] (EN 81-20 5.5.2.3 asks for at least 40, as for the sheave),
+/// `None` when the drive has no pulleys (`simple_bends + reverse_bends = 0`).
+pub fn pulley_d_ratio(problem: &Problem, rope: &Rope) -> Option<f64> {
+    let d = &problem.drive;
+    (d.simple_bends + d.reverse_bends > 0).then(|| d.pulley_diameter / rope.diameter)
 }
 
 /// Actual safety factor `S = MBL / T_static` [-] (see [`static_rope_force`]); `frame_mass` \[kg\].
@@ -218,6 +226,8 @@ pub struct SafetyReport {
     pub n_equiv: f64,
     /// `D_t / d` [-].
     pub d_ratio: f64,
+    /// `D_p / d` of the deflector pulleys [-], when the drive has any (`simple_bends + reverse_bends > 0`).
+    pub pulley_d_ratio: Option<f64>,
     /// Dynamic margin `MBL / max simulated tension in one rope` [-], when a simulation was given.
     pub dynamic_factor: Option<f64>,
     /// Largest frame mass meeting the required factor \[kg\] (see [`max_frame_mass`]).
@@ -267,6 +277,12 @@ pub fn assess(
             req.d_ratio
         ));
     }
+    let p_ratio = pulley_d_ratio(problem, rope);
+    if let Some(r) = p_ratio.filter(|&r| r < MIN_D_RATIO) {
+        failures.push(format!(
+            "D_p/d = {r:.2} of the deflector pulleys below {MIN_D_RATIO} (EN 81-20 5.5.2.3)"
+        ));
+    }
     if let Some(t_min) = min_sim_tension {
         let taut = t_min > 0.0;
         if !taut {
@@ -282,6 +298,7 @@ pub fn assess(
         s_f: req.s_f,
         n_equiv: req.n_equiv,
         d_ratio: req.d_ratio,
+        pulley_d_ratio: p_ratio,
         dynamic_factor: max_sim_tension.map(|t| rope.breaking_load / t),
         max_frame_mass_kg: max_frame_mass(problem, rope, rope_count),
         min_tension_n: min_sim_tension,
