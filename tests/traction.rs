@@ -471,7 +471,7 @@ jerk = 0.5
 
 #[test]
 fn the_problem_file_feeds_the_same_check_and_solve_bounds_the_frame() {
-    use hoistopt::optimize::evaluate::traction_report;
+    use hoistopt::assess::traction_report;
     use hoistopt::problem::Problem;
     let p = Problem::from_toml_str(SEED_LIKE_PROBLEM).unwrap();
     let b = p.baseline.clone().unwrap();

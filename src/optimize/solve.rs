@@ -21,11 +21,11 @@
 //!
 //! The module never reads the clock or files; the caller times the stages if asked.
 
-use super::evaluate::{evaluate, Evaluation};
 use super::{
     rank_results, search_all, Bounds, Combination, Method, Outcome, SearchResult, SearchSettings,
     StageStatus, RANK_TIE_REL_TOL,
 };
+use crate::assess::{evaluate, Evaluation};
 use crate::comfort::ComfortSettings;
 use crate::motion::{Jerks, Profile};
 use crate::problem::{Design, JerkMode, Objective, Problem, SolverMethod};
@@ -277,9 +277,9 @@ pub struct FrameWindow {
 
 /// The traction and rope-safety window of a (rope, count).
 pub fn frame_window(problem: &Problem, rope: &crate::rope::Rope, n: u32) -> FrameWindow {
-    let safety_max_kg = standards::max_frame_mass(problem, rope, n);
+    let safety_max_kg = standards::max_frame_mass(&problem.installation(), rope, n);
     // Validation guarantees the groove angles the traction check needs when a counterweight is given.
-    let tw = super::evaluate::traction_window(problem, rope, n, None).and_then(Result::ok);
+    let tw = crate::assess::traction_window(problem, rope, n, None).and_then(Result::ok);
     let (min, min_c, max, max_c) = match tw {
         None => (None, None, None, None),
         Some(w) => (
@@ -311,6 +311,7 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<FrameWindow>) {
         // Otherwise no jerk meets the limit: keep the bounds, the constraint stays a penalty and the
         // least-violating design is reported.
     }
+    let inst = problem.installation();
     let mut combos = Vec::new();
     let mut windows = Vec::new();
     for rope_id in &d.ropes {
@@ -318,7 +319,7 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<FrameWindow>) {
         for n in d.rope_count[0]..=d.rope_count[1] {
             let w = frame_window(problem, rope, n);
             let max_frame = w.safety_max_kg;
-            let req = standards::requirement(problem, rope, n);
+            let req = standards::requirement(&inst, rope, n);
             let t_min = w.traction_min_kg.map(|m| m + TRACTION_BOUND_SLACK_KG);
             let fm_lo = t_min.map_or(d.frame_mass[0], |m| m.max(d.frame_mass[0]));
             let fm_hi = w
@@ -326,7 +327,7 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<FrameWindow>) {
                 .map_or(max_frame, |m| m.min(max_frame))
                 .min(d.frame_mass[1]);
             let tmin_name = w.traction_min_condition.as_deref().unwrap_or("traction");
-            let p_ratio = standards::pulley_d_ratio(problem, rope);
+            let p_ratio = standards::pulley_d_ratio(&inst.sheave, rope);
             let reason = if req.d_ratio < MIN_D_RATIO {
                 Some(format!(
                     "D_t/d = {:.1} is below {MIN_D_RATIO} (EN 81-20 5.5.2.3.1)",
@@ -337,7 +338,7 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<FrameWindow>) {
                     "D_p/d = {r:.1} of the deflector pulleys is below {MIN_D_RATIO} (EN 81-20 5.5.2.3)"
                 ))
             } else if max_frame < d.frame_mass[0] {
-                let s = standards::safety_factor(problem, rope, n, d.frame_mass[0]);
+                let s = standards::safety_factor(&inst, rope, n, d.frame_mass[0]);
                 Some(format!(
                     "safety factor {s:.2} < required {:.2} even at the lightest frame {:.0} kg (largest admissible frame {max_frame:.0} kg)",
                     req.required, d.frame_mass[0]
@@ -759,7 +760,7 @@ fn why_lost(problem: &Problem, c: &Candidate, best: &Evaluation) -> String {
             .collect();
         return format!("infeasible: {}", failed.join("; "));
     }
-    let unit = super::evaluate::objective_unit(problem.objective);
+    let unit = crate::assess::objective_unit(problem.objective);
     let rel = (ev.objective - best.objective) / best.objective.abs().max(1e-300);
     if rel.abs() <= RANK_TIE_REL_TOL {
         format!(

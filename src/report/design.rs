@@ -1,8 +1,8 @@
 //! The design report of `solve`: `report.md`, `report.html` (self-contained), `results.json`, SVG plots
 //! and the CSV time series of the recommended design.
 
+use crate::assess::{objective_unit, Evaluation};
 use crate::comfort::ComfortSettings;
-use crate::optimize::evaluate::{objective_unit, Evaluation};
 use crate::optimize::solve::{Solution, SolveStatus};
 use crate::problem::{Objective, Problem};
 use crate::report::html::markdown_to_html;
@@ -242,8 +242,8 @@ fn report_md(
     let _ = writeln!(o, "| constraint | value | limit | margin | pass | governing case |\n|---|---|---|---|---|---|");
     for c in &rec.constraints {
         let sense = match c.sense {
-            crate::optimize::evaluate::Sense::Max => "<=",
-            crate::optimize::evaluate::Sense::Min => ">=",
+            crate::assess::Sense::Max => "<=",
+            crate::assess::Sense::Min => ">=",
         };
         let _ = writeln!(
             o,
@@ -300,8 +300,7 @@ fn report_md(
         for (name, f) in [
             (
                 "max p-p vibration",
-                (|c: &crate::optimize::evaluate::CaseResult| c.comfort.vibration_pp_max_mps2)
-                    as fn(&_) -> f64,
+                (|c: &crate::assess::CaseResult| c.comfort.vibration_pp_max_mps2) as fn(&_) -> f64,
             ),
             ("A95 p-p vibration", |c| c.comfort.vibration_pp_a95_mps2),
             ("peak vibration acceleration (unweighted)", |c| {
@@ -550,14 +549,14 @@ fn window_text(w: &crate::optimize::solve::FrameWindow) -> String {
 }
 
 /// The traction table (EN 81-50 5.11) of one design.
-pub(crate) fn traction_md(t: &crate::optimize::evaluate::TractionReport) -> String {
+pub(crate) fn traction_md(t: &crate::assess::TractionReport) -> String {
     use crate::traction::Rule;
     let mut o = String::new();
     let _ = writeln!(o, "## Traction (EN 81-50 5.11)\n");
     let _ = writeln!(
         o,
         "1:1 roping, machine above. Each condition at its worst of {} car positions over the travel (stalled: car at the top, counterweight on its buffers). Margin = e^(f alpha) / ratio - 1 for <=, ratio / e^(f alpha) - 1 for >=.\n",
-        crate::optimize::evaluate::TRACTION_POSITIONS
+        crate::assess::TRACTION_POSITIONS
     );
     let _ = writeln!(o, "| condition | position | load | a [m/s^2] | mu | f | alpha [deg] | e^(f alpha) | T_car [N] | T_cwt [N] | ratio | rule | margin | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &t.conditions {
