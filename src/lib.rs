@@ -3,7 +3,7 @@
 //! Layers, each depending only on the ones before it: [`problem`] (file → validated SI
 //! [`problem::Problem`], [`sweep`] key assignments), the physics ([`consts`], [`motion`] jerk-limited
 //! profile, [`rope`] catalogue and EN 81 safety factors, [`sim`] Galerkin vibration simulator,
-//! [`comfort`] ride-quality metrics), [`assess`] (the evaluation of one design over every load case,
+//! [`comfort`] ride-quality metrics, [`traction`] EN 81-50 5.11 traction), [`assess`] (the evaluation of one design over every load case,
 //! shared by simulate, sweep and solve), [`optimize`] (design search), [`report`] (output files),
 //! [`cli`] (commands, exit codes).
 
@@ -18,3 +18,4 @@ pub mod report;
 pub mod rope;
 pub mod sim;
 pub mod sweep;
+pub mod traction;

@@ -17,6 +17,7 @@ use crate::comfort::ComfortLimits;
 use crate::motion::Jerks;
 use crate::rope::standards::{Installation, Sheave};
 use crate::rope::{Catalogue, Rope};
+pub use crate::traction::StallProtection;
 use serde::Serialize;
 use std::fmt;
 
@@ -85,6 +86,8 @@ pub struct Car {
     pub cabin_mass: f64,
     /// Rated load \[kg\].
     pub rated_load: f64,
+    /// Travelling-cable mass per metre carried by the car [kg/m] (0 = none).
+    pub travelling_cable: f64,
 }
 
 /// Drive and sheave data.
@@ -96,8 +99,14 @@ pub struct Drive {
     pub acceleration: f64,
     /// Traction sheave pitch diameter `D_t` \[m\].
     pub sheave_diameter: f64,
-    /// Groove type and angle.
+    /// Groove type and angles.
     pub groove: Groove,
+    /// Wrap angle `α` of the ropes on the traction sheave \[deg\] (required with a counterweight).
+    pub wrap_angle_deg: Option<f64>,
+    /// Emergency-braking retardation of the traction check [m/s²].
+    pub braking_deceleration: f64,
+    /// How a stalled counterweight is made safe (EN 81-20 5.5.3 c)).
+    pub stall_protection: StallProtection,
     /// Number of deflector pulleys with simple bends `N_ps` [-].
     pub simple_bends: u32,
     /// Number of pulleys with reverse bends `N_pr` [-].

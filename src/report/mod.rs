@@ -256,6 +256,7 @@ pub fn simulation_summary(
         "rho_inf": crate::sim::DEFAULT_RHO_INF,
         "comfort_settings": comfort,
         "safety": ev.safety,
+        "traction": ev.traction,
         "cases": ev.cases,
         "constraints": ev.constraints,
         "feasible": ev.feasible,
