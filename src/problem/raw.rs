@@ -87,6 +87,7 @@ pub struct RawCar {
     #[schemars(required, extend("x-unit" = "kg", "exclusiveMinimum" = 0.0))]
     pub rated_load: Option<f64>,
     /// Travelling-cable mass per metre carried by the car [kg/m], ≥ 0 (default 0 = none).
+    #[schemars(extend("x-unit" = "kg/m", "minimum" = 0.0, "default" = 0.0))]
     pub travelling_cable: Option<f64>,
 }
 
@@ -124,19 +125,25 @@ pub struct RawDrive {
     pub pulley_diameter: Option<f64>,
     /// Wrap angle `α` on the traction sheave \[deg\], in (0, 360] (single wrap ≤ 180, double wrap ≤ 360);
     /// required with `[counterweight]`.
+    #[schemars(extend("x-unit" = "deg", "exclusiveMinimum" = 0.0, "maximum" = 360.0))]
     pub wrap_angle: Option<f64>,
     /// Seat angle `γ` of a U or undercut-U groove \[deg\], ≥ 25; required for those grooves with
     /// `[counterweight]`.
+    #[schemars(extend("x-unit" = "deg", "minimum" = 25.0, "exclusiveMaximum" = 180.0))]
     pub seat_angle: Option<f64>,
     /// V grooves only: the groove is hardened (default false).
+    #[schemars(extend("x-unit" = "-", "default" = false))]
     pub hardened: Option<bool>,
     /// Undercut angle `β` of an unhardened V groove \[deg\], in (0, 105]; required for it with
     /// `[counterweight]`.
+    #[schemars(extend("x-unit" = "deg", "exclusiveMinimum" = 0.0, "maximum" = 105.0))]
     pub undercut_angle: Option<f64>,
     /// Emergency-braking retardation of the traction check [m/s²], ≥ 0.5 and < g (default 0.5).
+    #[schemars(extend("x-unit" = "m/s^2", "minimum" = 0.5, "exclusiveMaximum" = G, "default" = 0.5))]
     pub braking_deceleration: Option<f64>,
     /// `"rope-slip"` (default: the stalled traction check applies) or `"safety-device"` (EN 81-20
     /// 5.5.3 c): the stalled check does not apply).
+    #[schemars(extend("x-unit" = "-", "default" = "rope-slip", "enum" = ["rope-slip", "safety-device"]))]
     pub stall_protection: Option<String>,
 }
 
