@@ -621,6 +621,8 @@ pub fn solve_cancellable(
     let mut refined = refined;
     let mut searched_bounds: Vec<Option<Bounds>> =
         combos.iter().map(|c| c.bounds.clone()).collect();
+    // The uniform-jerk optimum of each corner-searched combination, as a corner-jerk point.
+    let mut uniform_x: Vec<Option<Vec<f64>>> = vec![None; combos.len()];
     if problem.design.jerk_mode == JerkMode::Corners && settings.method == Method::Search {
         use rayon::prelude::*;
         let order = rank_results(&combos, &results, RANK_TIE_REL_TOL);
@@ -646,6 +648,8 @@ pub fn solve_cancellable(
             })
             .collect();
         for (i, r, b) in corner_results {
+            let x_u = &results[i].as_ref().expect("ranked combinations have results").x;
+            uniform_x[i] = Some(vec![x_u[0], x_u[1], x_u[1], x_u[1], x_u[1]]);
             results[i] = Some(r?);
             refined[i] = true;
             searched_bounds[i] = Some(b);
@@ -660,21 +664,53 @@ pub fn solve_cancellable(
         .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()).len())
         .sum();
 
-    // Final runs of every combination's best design, from scratch.
+    // Final runs of every combination's best design, from scratch. The search ranks at the search's
+    // analysis rate, the final run at the report's: the two differ by a few 1e-6 of the objective,
+    // so a corner-jerk winner can lose to its own warm start at the final settings. Both are run
+    // and the better one kept, so the corner space never does worse than the uniform one it holds.
     let finals: Vec<Option<(Evaluation, Vec<Response>)>> = {
         use rayon::prelude::*;
-        combos
+        let run = |c: &Combination, x: &[f64]| {
+            let design = design_at(&c.rope, c.rope_count, x);
+            evaluate(problem, &design, &model, comfort)
+                .map_err(|e| SolveError::Evaluation(e.to_string()))
+        };
+        let runs: Vec<Option<(FinalRun, Option<Vec<f64>>)>> = combos
             .par_iter()
             .zip(results.par_iter())
-            .map(|(c, r)| {
-                r.as_ref().map(|r| {
-                    let design = design_at(&c.rope, c.rope_count, &r.x);
-                    evaluate(problem, &design, &model, comfort)
-                        .map_err(|e| SolveError::Evaluation(e.to_string()))
+            .zip(uniform_x.par_iter())
+            .map(|((c, r), u)| {
+                let Some(r) = r else { return Ok(None) };
+                let corner = run(c, &r.x)?;
+                let Some(u) = u else {
+                    return Ok(Some((corner, None)));
+                };
+                let uniform = run(c, u)?;
+                let uniform_better = match (uniform.0.feasible, corner.0.feasible) {
+                    (true, false) => true,
+                    (false, true) => false,
+                    (true, true) => uniform.0.objective < corner.0.objective,
+                    // Both infeasible: the corner search's own ranking (violation first) stands.
+                    (false, false) => false,
+                };
+                Ok(Some(if uniform_better {
+                    (uniform, Some(u.clone()))
+                } else {
+                    (corner, None)
+                }))
+            })
+            .collect::<Result<Vec<_>, SolveError>>()?;
+        runs.into_iter()
+            .zip(results.iter_mut())
+            .map(|(run, r)| {
+                run.map(|(f, x)| {
+                    if let (Some(x), Some(r)) = (x, r.as_mut()) {
+                        r.x = x;
+                    }
+                    f
                 })
             })
-            .map(|o| o.transpose())
-            .collect::<Result<Vec<_>, _>>()?
+            .collect()
     };
     // Rank on the final evaluations (identical settings, so identical to the search's numbers).
     let final_results: Vec<Option<SearchResult>> = results
@@ -768,6 +804,9 @@ pub fn solve_cancellable(
         binding,
     })
 }
+
+/// A final run: the evaluation of one design and its responses.
+type FinalRun = (Evaluation, Vec<Response>);
 
 /// Distance to a bound, as a fraction of the axis' range, below which a variable counts as sitting on
 /// it [-]: the local stage stops within a few 1e-4 of each axis' range.
