@@ -154,7 +154,7 @@ pub struct Family {
 }
 
 /// Full dense terms entering `C` or `K` whose products the right-hand side fuses [-].
-const MAX_STACKED: usize = 4;
+const MAX_STACKED: usize = 8;
 
 /// Full dense terms the effective-matrix assembly sums in one pass [-] (more go with the others).
 const MAX_FULL: usize = 8;
@@ -1642,10 +1642,11 @@ fn apply_step<F: MulAdd, const CAP: usize>(
                 t: tr,
                 ..
             } => {
-                for i in 0..*cols {
-                    let (xi, col) = (x[c0 + i], &tr[i * rows..i * rows + rows]);
-                    for j in 0..*rows {
-                        rhs[r0 + j] = F::mul_add(-col[j], xi, rhs[r0 + j]);
+                // Slices of the block's rows and columns: no index checks in the inner loop.
+                let out = &mut rhs[*r0..*r0 + *rows];
+                for (&xi, col) in x[*c0..*c0 + *cols].iter().zip(tr.chunks_exact(*rows)) {
+                    for (o, &cj) in out.iter_mut().zip(col) {
+                        *o = F::mul_add(-cj, xi, *o);
                     }
                 }
             }
