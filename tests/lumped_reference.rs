@@ -79,8 +79,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use hoistopt::motion::{Jerks, Profile};
+use hoistopt::problem::Problem;
 use hoistopt::problem::{ModelSettings, TravelDirection, G};
-use hoistopt::sim::{effective_settings, simulate_system, RopeSystem, DEFAULT_RHO_INF};
+use hoistopt::sim::{effective_settings, simulate, simulate_system, RopeSystem, DEFAULT_RHO_INF};
 use std::f64::consts::PI;
 
 /// Agreement the simulator must reach with the lumped-mass model, at most [-]: relative difference of
@@ -1880,4 +1881,458 @@ fn rel_history(a: &[f64], b: &[f64]) -> f64 {
         .zip(b)
         .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     d / peak(b)
+}
+
+// -------------------------------------------------------------------------------------------------
+// The two-chain reference against the Galerkin coupled simulator (docs/model.md §8)
+// -------------------------------------------------------------------------------------------------
+
+/// The coupled drive of a comparison trip (the `[machine]` keys).
+#[derive(Debug, Clone)]
+struct MachineSpec {
+    /// Sheave + rotor inertia \[kg m²\], speed-loop bandwidth \[Hz\] and damping [-].
+    inertia: f64,
+    speed_loop: f64,
+    damping: f64,
+    /// Runout \[m\] and its phase \[deg\].
+    ecc: f64,
+    ecc_phase_deg: f64,
+    /// Rated torque \[N m\] and ripple harmonics `(order, fraction of rated torque, phase [deg])`.
+    rated_torque: f64,
+    ripple: Vec<(f64, f64, f64)>,
+}
+
+/// One comparison trip, written once and turned both into problem-file text for the simulator and into
+/// the per-rope parameters of the two-chain model.
+#[derive(Debug, Clone)]
+struct Trip {
+    name: &'static str,
+    /// Travel \[m\], speed [m/s], acceleration [m/s²], jerk [m/s³].
+    travel: f64,
+    speed: f64,
+    accel: f64,
+    jerk: f64,
+    /// Top spans of the car and the counterweight sides \[m\].
+    top_span: f64,
+    cwt_top_span: f64,
+    /// Rope count, frame mass \[kg\], load fraction [-], balance ratio [-].
+    ropes: u32,
+    frame: f64,
+    load: f64,
+    balance: f64,
+    dir: TravelDirection,
+    /// Rope loss time \[s\], car damper (whole car) [N s/m].
+    eta: f64,
+    car_damper: f64,
+    machine: Option<MachineSpec>,
+    /// Observed relative errors (peak a_vib, a_vib history, max traction ratio) [-]: tolerances 3x.
+    seen: (f64, f64, f64),
+}
+
+/// Fixed parts of every comparison problem (seed-like car, rope, limits).
+const CABIN_KG: f64 = 800.0;
+const RATED_KG: f64 = 1000.0;
+const PIT_LOOP_M: f64 = 2.0;
+/// Total pull of the pit tension device \[N\] (each branch carries half).
+const DEVICE_PULL_N: f64 = 4000.0;
+const SHEAVE_DIAMETER_M: f64 = 0.64;
+
+impl Trip {
+    fn toml(&self) -> String {
+        let dir = self.dir.as_str();
+        let mut t = format!(
+            r#"title = "{name}"
+[hoistway]
+travel = {travel:?}
+top_span = {top:?}
+pit_loop = {pit:?}
+[car]
+cabin_mass = {cabin:?}
+rated_load = {rated:?}
+[drive]
+speed = {speed:?}
+acceleration = {accel:?}
+sheave_diameter = {sd:?}
+groove = "u-undercut"
+groove_angle = 95.0
+wrap_angle = 180.0
+seat_angle = 30.0
+[compensation]
+mass_ratio = 1.0
+tension = {pull:?}
+[damping]
+rope_loss_time = {eta:?}
+car = {cd:?}
+[[rope]]
+id = "ref-13"
+diameter = 0.013
+linear_density = 0.58
+breaking_load = 75.4e3
+axial_stiffness = 6.0e6
+[design]
+frame_mass = [300.0, 1500.0]
+rope_count = [4, 8]
+ropes = ["ref-13"]
+jerk = [0.3, 1.5]
+jerk_mode = "uniform"
+[baseline]
+frame_mass = {frame:?}
+rope_count = {n}
+rope = "ref-13"
+jerk = {jerk:?}
+[cases]
+load_fractions = [{load:?}]
+directions = ["{dir}"]
+[limits]
+vibration_pp = 0.30
+vibration_a95 = 0.20
+acceleration = 1.5
+flight_time = 120.0
+safety_factor = "en81"
+[objective]
+minimize = "vibration"
+[model]
+modes = 8
+time_step = 0.002
+tail = 2.0
+[solver]
+seed = 1
+[counterweight]
+balance = {q:?}
+top_span = {wtop:?}
+"#,
+            name = self.name,
+            travel = self.travel,
+            top = self.top_span,
+            pit = PIT_LOOP_M,
+            cabin = CABIN_KG,
+            rated = RATED_KG,
+            speed = self.speed,
+            accel = self.accel,
+            sd = SHEAVE_DIAMETER_M,
+            pull = DEVICE_PULL_N,
+            eta = self.eta,
+            cd = self.car_damper,
+            frame = self.frame,
+            n = self.ropes,
+            jerk = self.jerk,
+            load = self.load,
+            q = self.balance,
+            wtop = self.cwt_top_span,
+        );
+        if let Some(m) = &self.machine {
+            t += &format!(
+                "[machine]\ninertia = {:?}\nspeed_loop = {:?}\nspeed_loop_damping = {:?}\n\
+                 eccentricity = {:?}\neccentricity_phase = {:?}\nrated_torque = {:?}\n",
+                m.inertia, m.speed_loop, m.damping, m.ecc, m.ecc_phase_deg, m.rated_torque
+            );
+            for (order, amp, phase) in &m.ripple {
+                t += &format!(
+                    "[[machine.ripple]]\norder = {order:?}\namplitude = {amp:?}\nphase = {phase:?}\n"
+                );
+            }
+        }
+        t
+    }
+
+    /// The same trip as per-rope parameters of the two-chain model (docs/model.md §1, §8.1, §8.3).
+    fn two_system(&self) -> TwoSystem {
+        let n = self.ropes as f64;
+        let (rho, h) = (0.58, self.travel);
+        let r = SHEAVE_DIAMETER_M / 2.0;
+        let mut sys = TwoSystem {
+            rho,
+            ea: 6e6,
+            eta: self.eta,
+            rho_c: rho,
+            g: G,
+            travel: h,
+            l_top: self.top_span,
+            l_wtop: self.cwt_top_span,
+            car: SpanEnd {
+                m: (CABIN_KG + self.frame + self.load * RATED_KG) / n,
+                l_ref: PIT_LOOP_M + self.top_span + h,
+                f: DEVICE_PULL_N / (2.0 * n),
+                c: self.car_damper / n,
+            },
+            cwt: SpanEnd {
+                m: (CABIN_KG + self.frame + self.balance * RATED_KG) / n,
+                l_ref: PIT_LOOP_M + self.cwt_top_span + h,
+                f: DEVICE_PULL_N / (2.0 * n),
+                c: 0.0,
+            },
+            m_s: 0.0,
+            sheave: Sheave::Locked,
+            radius: r,
+            ecc: 0.0,
+            ecc_phase: 0.0,
+            ripple: vec![],
+        };
+        if let Some(m) = &self.machine {
+            sys.m_s = m.inertia / (n * r * r);
+            sys.ecc = m.ecc;
+            sys.ecc_phase = m.ecc_phase_deg.to_radians();
+            sys.ripple = m
+                .ripple
+                .iter()
+                .map(|&(order, amp, phase)| Harmonic {
+                    order,
+                    amp: amp * m.rated_torque / (r * n),
+                    phase: phase.to_radians(),
+                })
+                .collect();
+            let l0 = match self.dir {
+                TravelDirection::Up => self.top_span + h,
+                TravelDirection::Down => self.top_span,
+            };
+            sys.sheave = sys.speed_loop(l0, m.speed_loop, m.damping);
+        }
+        sys
+    }
+
+    fn profile(&self) -> Profile {
+        Profile::new(
+            self.travel,
+            self.speed,
+            self.accel,
+            Jerks::uniform(self.jerk),
+        )
+        .unwrap()
+    }
+}
+
+/// Agreement of the simulator with the two-chain reference on one trip [-].
+#[derive(Debug, Clone, Copy)]
+struct CoupledComparison {
+    peak_sim: f64,
+    peak_lumped: f64,
+    peak_err: f64,
+    hist_err: f64,
+    ratio_sim: f64,
+    ratio_lumped: f64,
+    ratio_err: f64,
+}
+
+/// Run a trip through the public simulator (`Problem::from_toml_str`, `simulate` with the file's
+/// settings) and the two-chain reference (element length `dl` \[m\], RK4 step refined by `refine`)
+/// on the simulator's own sample times.
+fn compare_trip(trip: &Trip, dl: f64, refine: usize) -> CoupledComparison {
+    let text = trip.toml();
+    let p = Problem::from_toml_str(&text).unwrap_or_else(|e| panic!("{}: {e}\n{text}", trip.name));
+    let design = p.baseline.clone().unwrap();
+    let r = simulate(&p, &design, &p.cases[0], &p.model).unwrap();
+    let s = &r.series;
+    let lum = run_two(
+        &trip.two_system(),
+        &trip.profile(),
+        trip.dir,
+        dl,
+        &s.t,
+        refine,
+    );
+    let (ps, pl) = (peak(&s.car_accel_vib), peak(&lum.a_vib));
+    let ratio_sim = r.summary.max_traction_ratio.unwrap();
+    let ratio_lumped = lum.max_traction_ratio();
+    CoupledComparison {
+        peak_sim: ps,
+        peak_lumped: pl,
+        peak_err: (ps / pl - 1.0).abs(),
+        hist_err: rel_history(&s.car_accel_vib, &lum.a_vib),
+        ratio_sim,
+        ratio_lumped,
+        ratio_err: (ratio_sim / ratio_lumped - 1.0).abs(),
+    }
+}
+
+/// Required agreement with the two-chain reference, at most: peak a_vib, a_vib history (max
+/// difference over the trip relative to the peak), maximum traction ratio [-].
+const COUPLED_AGREEMENT: (f64, f64, f64) = (0.01, 0.02, 0.002);
+
+/// Element length of the two-chain reference on the comparison trips \[m\] (all have a rope loss time
+/// of 3 ms, like [`lumped_dl`]).
+const COUPLED_DL_M: f64 = 4.0;
+
+fn seed_trip(name: &'static str, dir: TravelDirection, load: f64) -> Trip {
+    Trip {
+        name,
+        travel: 108.0,
+        speed: 6.0,
+        accel: 1.0,
+        jerk: 0.5,
+        top_span: 5.0,
+        cwt_top_span: 4.0,
+        ropes: 6,
+        frame: 540.0,
+        load,
+        balance: 0.45,
+        dir,
+        eta: 0.003,
+        car_damper: 0.0,
+        machine: None,
+        seen: (0.0, 0.0, 0.0),
+    }
+}
+
+fn machine(f_b: f64, ecc: f64, ecc_phase_deg: f64, ripple: Vec<(f64, f64, f64)>) -> MachineSpec {
+    MachineSpec {
+        inertia: 60.0,
+        speed_loop: f_b,
+        damping: 0.7,
+        ecc,
+        ecc_phase_deg,
+        rated_torque: 6000.0,
+        ripple,
+    }
+}
+
+/// The comparison trips: up and down, loaded and empty, sheave held (counterweight only) and speed
+/// loops of 0.5–10 Hz, with and without runout and ripple, travel 20–500 m. `seen`: the figures
+/// observed against the simulator (peak a_vib, a_vib history, max traction ratio, relative); the
+/// reference's own discretisation error is of the same order (halving its element length changes
+/// them by up to 4.1e-4, 2.5e-3 and 5.5e-6, [`two_chain_reference_is_converged`]).
+fn coupled_trips() -> Vec<Trip> {
+    use TravelDirection::{Down, Up};
+    vec![
+        Trip {
+            seen: (9.35e-6, 5.36e-4, 4.72e-7),
+            ..seed_trip("seed up, rated load, counterweight, rigid sheave", Up, 1.0)
+        },
+        Trip {
+            machine: Some(machine(3.0, 5e-5, 0.0, vec![])),
+            seen: (5.48e-4, 7.39e-4, 7.68e-7),
+            ..seed_trip("seed up, rated load, 3 Hz loop, 0.05 mm runout", Up, 1.0)
+        },
+        Trip {
+            machine: Some(machine(1.5, 0.0, 0.0, vec![(6.0, 0.01, 0.0)])),
+            car_damper: 2000.0,
+            seen: (2.39e-4, 1.40e-3, 1.38e-6),
+            ..seed_trip(
+                "seed down, empty, 1.5 Hz loop, 1 % 6th-order ripple, car damper",
+                Down,
+                0.0,
+            )
+        },
+        Trip {
+            machine: Some(machine(5.0, 2e-5, 0.0, vec![(6.0, 0.01, 0.0)])),
+            seen: (2.53e-4, 7.35e-4, 1.64e-7),
+            ..seed_trip(
+                "seed down, half load, 5 Hz loop, runout and ripple",
+                Down,
+                0.5,
+            )
+        },
+        Trip {
+            travel: 20.0,
+            speed: 2.5,
+            accel: 0.8,
+            jerk: 0.8,
+            top_span: 4.0,
+            cwt_top_span: 3.0,
+            machine: Some(machine(
+                10.0,
+                3e-5,
+                90.0,
+                vec![(6.0, 0.02, 30.0), (12.0, 0.01, 0.0)],
+            )),
+            seen: (1.60e-4, 1.59e-3, 7.03e-6),
+            ..seed_trip(
+                "20 m up, empty, 10 Hz loop, runout and two ripple orders",
+                Up,
+                0.0,
+            )
+        },
+        Trip {
+            travel: 500.0,
+            speed: 10.0,
+            accel: 1.2,
+            jerk: 1.0,
+            machine: Some(machine(0.5, 3e-5, 45.0, vec![])),
+            seen: (9.29e-5, 8.03e-4, 1.01e-5),
+            ..seed_trip(
+                "500 m down, rated load, 10 m/s, 0.5 Hz loop, runout",
+                Down,
+                1.0,
+            )
+        },
+    ]
+}
+
+/// Compare every trip and assert each one's tolerances (3x its observed figures, at most
+/// [`COUPLED_AGREEMENT`]).
+fn assert_coupled_agree(trips: &[Trip]) {
+    let mut report = String::new();
+    let mut ok = true;
+    for trip in trips {
+        let c = compare_trip(trip, COUPLED_DL_M, 1);
+        let t = |seen: f64, cap: f64| (3.0 * seen).min(cap);
+        let tol = (
+            t(trip.seen.0, COUPLED_AGREEMENT.0),
+            t(trip.seen.1, COUPLED_AGREEMENT.1),
+            t(trip.seen.2, COUPLED_AGREEMENT.2),
+        );
+        report += &format!(
+            "{}: peak a_vib sim {:.5} lumped {:.5} ({:.2e}, tol {:.1e}); history {:.2e} (tol {:.1e}); \
+             max traction ratio sim {:.6} lumped {:.6} ({:.2e}, tol {:.1e})\n",
+            trip.name,
+            c.peak_sim,
+            c.peak_lumped,
+            c.peak_err,
+            tol.0,
+            c.hist_err,
+            tol.1,
+            c.ratio_sim,
+            c.ratio_lumped,
+            c.ratio_err,
+            tol.2
+        );
+        ok &= c.peak_err < tol.0 && c.hist_err < tol.1 && c.ratio_err < tol.2;
+    }
+    println!("{report}");
+    assert!(ok, "coupled simulator vs two-chain reference:\n{report}");
+}
+
+/// docs/model.md §8 against the independent two-chain reference, through the public API (problem
+/// text with `[counterweight]` and `[machine]`, `simulate`): the seed trips (held sheave, 3 Hz loop
+/// with runout, 1.5 Hz loop with ripple and car damper, 5 Hz loop with both).
+#[test]
+fn coupled_simulator_agrees_with_two_chain_reference_on_seed_trips() {
+    assert_coupled_agree(&coupled_trips()[..4]);
+}
+
+/// The same on the ends of the travel range: 20 m with a 10 Hz loop, 500 m at 10 m/s with a 0.5 Hz
+/// loop.
+#[test]
+fn coupled_simulator_agrees_with_two_chain_reference_on_20m_and_500m() {
+    assert_coupled_agree(&coupled_trips()[4..]);
+}
+
+/// The two-chain reference is converged at [`COUPLED_DL_M`] on every comparison trip: halving the
+/// element length changes the peak a_vib, the a_vib history and the maximum traction ratio by less than
+/// a third of the agreement required of the simulator (slow: about 2 min in release).
+#[test]
+#[ignore = "slow convergence check (~2 min in release)"]
+fn two_chain_reference_is_converged() {
+    let mut report = String::new();
+    let mut ok = true;
+    for trip in coupled_trips() {
+        let (sys, profile) = (trip.two_system(), trip.profile());
+        let h = 0.002;
+        let ts: Vec<f64> = (0..=((profile.flight_time() + 2.0) / h).ceil() as usize)
+            .map(|k| k as f64 * h)
+            .collect();
+        let coarse = run_two(&sys, &profile, trip.dir, COUPLED_DL_M, &ts, 1);
+        let fine = run_two(&sys, &profile, trip.dir, COUPLED_DL_M / 2.0, &ts, 1);
+        let pe = (peak(&coarse.a_vib) / peak(&fine.a_vib) - 1.0).abs();
+        let he = rel_history(&coarse.a_vib, &fine.a_vib);
+        let re = (coarse.max_traction_ratio() / fine.max_traction_ratio() - 1.0).abs();
+        report += &format!(
+            "{}: Δ/2 changes peak {pe:.2e}, history {he:.2e}, traction ratio {re:.2e}\n",
+            trip.name
+        );
+        ok &= pe < COUPLED_AGREEMENT.0 / 3.0
+            && he < COUPLED_AGREEMENT.1 / 3.0
+            && re < COUPLED_AGREEMENT.2 / 3.0;
+    }
+    println!("{report}");
+    assert!(ok, "two-chain reference not converged:\n{report}");
 }

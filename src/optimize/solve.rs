@@ -648,7 +648,10 @@ pub fn solve_cancellable(
             })
             .collect();
         for (i, r, b) in corner_results {
-            let x_u = &results[i].as_ref().expect("ranked combinations have results").x;
+            let x_u = &results[i]
+                .as_ref()
+                .expect("ranked combinations have results")
+                .x;
             uniform_x[i] = Some(vec![x_u[0], x_u[1], x_u[1], x_u[1], x_u[1]]);
             results[i] = Some(r?);
             refined[i] = true;
