@@ -536,20 +536,20 @@ pub fn evaluate(
 /// Largest number of simulated time steps of one run, summed over its cases (`simulate`: one
 /// design; `sweep`: every point, whose responses are held together) [-]. A step keeps about
 /// [`SERIES_BYTES_PER_STEP`] bytes of time series in memory and writes about
-/// [`CSV_BYTES_PER_STEP`] bytes of case CSV, so the limit is about 1.4 GB of memory and 1.9 GB of CSV.
+/// [`CSV_BYTES_PER_STEP`] bytes of case CSV, so the limit is about 1.9 GB of memory and 2.6 GB of CSV.
 pub const MAX_RUN_STEPS: f64 = 2.0e7;
-/// Above this many steps per run a warning is given [-] (about 100 MB of CSV; the seed problem's
-/// four cases take 5.6e4 steps at the default 2 ms step).
+/// Above this many steps per run a warning is given [-] (about 130 MB of CSV; the seed problem's
+/// four cases take 9.2e4 steps (the step rule shortens the 2 ms default on the 4 m counterweight span)).
 pub const WARN_RUN_STEPS: f64 = 1.0e6;
 /// Largest estimated number of simulated steps of a whole `solve` [-]: at roughly 1e7 steps per
 /// second and core, about 1.5 h on two cores.
 pub const MAX_SOLVE_STEPS: f64 = 1.0e11;
 /// Above this estimated number of `solve` steps a warning is given [-] (a few minutes).
 pub const WARN_SOLVE_STEPS: f64 = 5.0e9;
-/// Time-series memory per step and case \[B\]: nine `f64` columns.
-pub const SERIES_BYTES_PER_STEP: f64 = 72.0;
-/// Case-CSV bytes per step and case \[B\]: nine formatted columns.
-pub const CSV_BYTES_PER_STEP: f64 = 96.0;
+/// Time-series memory per step and case \[B\]: at most twelve `f64` columns (the coupled drive's).
+pub const SERIES_BYTES_PER_STEP: f64 = 96.0;
+/// Case-CSV bytes per step and case \[B\]: at most twelve formatted columns.
+pub const CSV_BYTES_PER_STEP: f64 = 128.0;
 
 /// The estimated work of simulating one design in every case of a problem.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -576,7 +576,7 @@ pub enum WorkVerdict {
 }
 
 /// Estimate the steps of simulating `design` in every case (no simulation: the profile and the
-/// step rule of [`sim::effective_settings`] only).
+/// step rule of [`sim::effective_model_settings`] only: both spans when there is a counterweight).
 pub fn estimate_work(
     problem: &Problem,
     design: &Design,
@@ -596,13 +596,11 @@ pub fn estimate_work(
     let mut steps = 0.0;
     let mut time_step_s = settings.time_step;
     for case in &problem.cases {
-        let sys = sim::RopeSystem::from_problem(problem, design, case).map_err(|source| {
-            EvalError::Sim {
-                case: case.label(),
-                source,
-            }
+        let model = sim::model_for(problem, design, case).map_err(|source| EvalError::Sim {
+            case: case.label(),
+            source,
         })?;
-        let h = sim::effective_settings(&sys, &profile, settings).time_step;
+        let h = sim::effective_model_settings(&model, &profile, settings).time_step;
         time_step_s = time_step_s.min(h);
         steps += (duration_s / h).ceil() + 1.0;
     }

@@ -40,7 +40,7 @@ fn the_estimate_counts_steps_and_the_thresholds_apply() {
     let mut p = Problem::from_toml_str(&seed_text()).unwrap();
     let d = p.baseline.clone().unwrap();
     // The estimate (no simulation) against the samples a real run records: equal up to the
-    // rounding of the last step of each case (observed: equal to within 4 samples of 8.3e4).
+    // rounding of the last step of each case (observed: equal to within 4 samples of 9.2e4, both spans of the seed problem).
     let w = estimate_work(&p, &d, &p.model).unwrap();
     assert_eq!(w.cases, 4);
     let (_, responses) = evaluate(
