@@ -43,7 +43,7 @@
 //! N(0, t) = (EA / l) [ p·q + eta (p·q̇ − (v / l) p·q) ]
 //! ```
 //!
-//! This is the series value the spec asks for. It converges like `1/N` in the rope-weight part: the
+//! This is the series value `EA u_x(0)` (docs/model.md §8.5 gives the exact equilibrium form). It converges like `1/N` in the rope-weight part: the
 //! static rope weight `rho g l` enters `N(0)` as `rho g l [1/2 + (4/π²) Σ_{odd k < N} 1/k²]`, i.e.
 //! 2.5 % of `rho g l` low at `N = 8` (0.3 % of the seed's sheave tension); the car share
 //! `m_e g + F` is exact. The **car-end tension** `N(l, t)` is taken from the car condition, which the
