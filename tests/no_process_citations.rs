@@ -19,10 +19,6 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// Files whose citations are owned by another change in flight: src/sim is being rewritten by the
-/// coupled-simulator work, which replaces its own module docs. Remove entries as they are fixed.
-const PENDING: &[&str] = &["src/sim/mod.rs"];
-
 /// `issue`/`issues` as a word, or `the spec`/`the specification` (not `the spectral ...`).
 fn cites_process(line: &str) -> bool {
     let l = line.to_lowercase();
@@ -61,9 +57,6 @@ fn src_cites_no_development_process() {
             .unwrap()
             .to_string_lossy()
             .replace('\\', "/");
-        if PENDING.contains(&rel.as_str()) {
-            continue;
-        }
         let text = std::fs::read_to_string(f).unwrap();
         for (i, line) in text.lines().enumerate() {
             if cites_process(line) {
