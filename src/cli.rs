@@ -650,13 +650,8 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
             .unwrap_or_else(|e| e.into_inner())
             .push((s, start.elapsed().as_secs_f64()));
     };
-    let sol = solve(&problem, &comfort, &progress, &stage).map_err(|e| match e {
-        crate::optimize::solve::SolveError::NothingToSearch(m) => CliError::Input(format!(
-            "{}: no (rope, count) combination can meet the rope rules: {m}",
-            path.display()
-        )),
-        other => CliError::Runtime(other.to_string()),
-    })?;
+    let sol = solve(&problem, &comfort, &progress, &stage)
+        .map_err(|e| CliError::Runtime(e.to_string()))?;
     bar.finish_and_clear();
     let timing = timing.then(|| {
         use crate::optimize::solve::SolveStage;

@@ -333,13 +333,6 @@ fn solve<'py>(
     let files = match result {
         Ok(f) => f,
         Err(SolveError::Cancelled) => return Err(Cancelled::new_err("solve cancelled")),
-        Err(SolveError::NothingToSearch(m)) => {
-            return Err(problem_error(
-                py,
-                format!("no (rope, count) combination can meet the rope rules: {m}"),
-                &[(Some("design".into()), m)],
-            ))
-        }
         Err(e) => return Err(runtime(e)),
     };
     if let Some(dir) = out {

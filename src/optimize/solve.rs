@@ -4,7 +4,9 @@
 //!    when `D_t/d < 40` or when even the lightest frame of the bounds violates the required safety
 //!    factor. Otherwise the safety factor becomes the exact upper bound `max_frame_mass` on the frame
 //!    mass (S falls linearly with frame mass), and for a uniform jerk a flight-time limit becomes the
-//!    exact lower bound on the jerk (the trip time falls monotonically with the jerk).
+//!    exact lower bound on the jerk (the trip time falls monotonically with the jerk). When the
+//!    rules close every combination, each is evaluated once at the lightest frame and the lowest
+//!    jerk, and the least violating of them is reported as an infeasible result.
 //! 2. **Search** in two stages ([`super::search_all`]; or the full grid) with comfort, slack and
 //!    flight-time constraints as scaled inequalities `g <= 0`: first the global sample, box corners
 //!    and axis scans of every remaining combination, then the full search (Nelder–Mead starts and the
@@ -146,9 +148,6 @@ impl Solution {
 /// Why `solve` could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {
-    /// Every combination was screened out: nothing can be simulated.
-    #[error("no (rope, count) combination can meet the rope rules: {0}")]
-    NothingToSearch(String),
     /// The search was set up wrongly (a bug, reported as a value).
     #[error("optimiser: {0}")]
     Optimizer(String),
@@ -353,19 +352,59 @@ pub fn frame_window(problem: &Problem, rope: &crate::rope::Rope, n: u32) -> Fram
     }
 }
 
+/// The smallest uniform jerk of the search: `design.jerk`'s lower bound, raised to the smallest jerk
+/// meeting `limits.flight_time` when one does (otherwise the limit stays a penalty and the
+/// least-violating design is reported).
+fn lowest_jerk(problem: &Problem) -> f64 {
+    let d = &problem.design;
+    problem
+        .limits
+        .flight_time
+        .and_then(|limit| min_jerk_for_flight_time(problem, d.jerk[0], d.jerk[1], limit))
+        .unwrap_or(d.jerk[0])
+}
+
+/// The point at which a combination closed by the rope rules is evaluated when every combination is:
+/// the lightest frame of the design space (the highest safety factor, the rule that closes most
+/// combinations) and the lowest admissible uniform jerk. Returns one unsearched result per
+/// combination (outcome filled in by the final run) and the point as degenerate bounds.
+fn screened_points(
+    problem: &Problem,
+    combos: &[Combination],
+) -> (Vec<Option<SearchResult>>, Vec<Option<Bounds>>) {
+    let x = vec![problem.design.frame_mass[0], lowest_jerk(problem)];
+    combos
+        .iter()
+        .map(|_| {
+            let r = SearchResult {
+                x: x.clone(),
+                outcome: Outcome {
+                    objective: f64::NAN,
+                    constraints: Vec::new(),
+                },
+                feasible: false,
+                violation: f64::INFINITY,
+                violated: Vec::new(),
+                evaluations: 0,
+                global_status: StageStatus::Skipped,
+                local_status: StageStatus::Skipped,
+                history: Vec::new(),
+            };
+            let b = Bounds {
+                lo: x.clone(),
+                hi: x.clone(),
+            };
+            (Some(r), Some(b))
+        })
+        .unzip()
+}
+
 /// Screen the design space: one combination per (rope, count), with exact uniform-jerk bounds
 /// `[frame, jerk]` or a reason. The frame bounds are the design bounds cut to the traction window
 /// (minimum from EN 81-50 5.11) and the rope-safety maximum.
 pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<FrameWindow>) {
     let d = &problem.design;
-    let mut jerk_lo = d.jerk[0];
-    if let Some(limit) = problem.limits.flight_time {
-        if let Some(j) = min_jerk_for_flight_time(problem, d.jerk[0], d.jerk[1], limit) {
-            jerk_lo = j;
-        }
-        // Otherwise no jerk meets the limit: keep the bounds, the constraint stays a penalty and the
-        // least-violating design is reported.
-    }
+    let jerk_lo = lowest_jerk(problem);
     let inst = problem.installation();
     let mut combos = Vec::new();
     let mut windows = Vec::new();
@@ -509,20 +548,9 @@ pub fn solve_cancellable(
     let settings = search_settings(problem);
     let model = problem.model;
     let (combos, windows) = screen(problem);
-    if combos.iter().all(|c| c.bounds.is_none()) {
-        let reasons: Vec<String> = combos
-            .iter()
-            .map(|c| {
-                format!(
-                    "{} x {}: {}",
-                    c.rope_count,
-                    c.rope,
-                    c.screened_reason.as_deref().unwrap_or("")
-                )
-            })
-            .collect();
-        return Err(SolveError::NothingToSearch(reasons.join("; ")));
-    }
+    // When the rope rules close every combination there is nothing to search: each combination is
+    // evaluated once at its least-violating point instead, and the result is infeasible.
+    let all_screened = combos.iter().all(|c| c.bounds.is_none());
     stage(SolveStage::Screening);
     let fast_comfort = search_comfort(comfort);
     let fast_comfort = &fast_comfort;
@@ -565,7 +593,14 @@ pub fn solve_cancellable(
             outcome
         })
     };
+    let mut searched_bounds: Vec<Option<Bounds>> =
+        combos.iter().map(|c| c.bounds.clone()).collect();
     let (results, refined) = match settings.method {
+        _ if all_screened => {
+            let (points, bounds) = screened_points(problem, &combos);
+            searched_bounds = bounds;
+            (points, vec![false; combos.len()])
+        }
         Method::Grid { .. } => {
             let r = search_all(&combos, make_eval, &settings, progress)
                 .map_err(|e| SolveError::Optimizer(e.to_string()))?;
@@ -619,9 +654,10 @@ pub fn solve_cancellable(
     // uniform-jerk optimum (so the larger space never does worse than the one it contains).
     let mut results = results;
     let mut refined = refined;
-    let mut searched_bounds: Vec<Option<Bounds>> =
-        combos.iter().map(|c| c.bounds.clone()).collect();
-    if problem.design.jerk_mode == JerkMode::Corners && settings.method == Method::Search {
+    if problem.design.jerk_mode == JerkMode::Corners
+        && settings.method == Method::Search
+        && !all_screened
+    {
         use rayon::prelude::*;
         let order = rank_results(&combos, &results, RANK_TIE_REL_TOL);
         let chosen: Vec<usize> = order.into_iter().take(REFINED_COMBINATIONS).collect();
@@ -697,7 +733,7 @@ pub fn solve_cancellable(
     let (best_ev, best_responses) = finals[best]
         .clone()
         .expect("ranked candidates are evaluated");
-    let status = if best_ev.feasible {
+    let status = if best_ev.feasible && !all_screened {
         SolveStatus::Feasible
     } else {
         SolveStatus::Infeasible
@@ -714,7 +750,7 @@ pub fn solve_cancellable(
             max_frame_mass_kg: w.safety_max_kg,
             frame_window: w.clone(),
             screened_reason: c.screened_reason.clone(),
-            search: r.as_ref().map(|r| SearchSummary {
+            search: r.as_ref().filter(|_| !all_screened).map(|r| SearchSummary {
                 evaluations: r.evaluations,
                 global_status: r.global_status,
                 local_status: r.local_status,
@@ -740,7 +776,7 @@ pub fn solve_cancellable(
         .filter(|c| !c.pass || c.margin.abs() <= 0.01 * c.limit.abs().max(1e-12))
         .map(|c| c.name.clone())
         .collect();
-    if let Some(b) = &searched_bounds[best] {
+    if let (Some(b), false) = (&searched_bounds[best], all_screened) {
         binding.extend(active_bounds(
             problem,
             &windows[best],

@@ -366,6 +366,10 @@ fn report_md(
             ev.objective,
             if ev.feasible { "yes" } else { "no" },
             match (&c.why_lost, c.search.as_ref().is_some_and(|s| s.refined)) {
+                _ if c.screened_reason.is_some() => format!(
+                    "{} (closed by the rope rules; evaluated at the lightest frame only)",
+                    c.why_lost.as_deref().unwrap_or("least violating")
+                ),
                 (None, _) => "**recommended**".to_string(),
                 (Some(w), true) => w.clone(),
                 (Some(w), false) => format!("{w} (global sample and scans only, not refined)"),
@@ -380,7 +384,7 @@ fn report_md(
     if !screened.is_empty() {
         let _ = writeln!(
             o,
-            "\nDropped before simulating (rope rules alone rule them out):\n"
+            "\nClosed by the rope rules (the rule per combination; not searched):\n"
         );
         for c in screened {
             let _ = writeln!(
