@@ -3,7 +3,9 @@
 //!
 //! Exit codes: 0 success (and a feasible design for `solve`), 1 `solve` found no design meeting every
 //! constraint (the least-violating one is reported), 2 invalid input (problem file, flags), 3 a runtime
-//! failure (an output file could not be written, a simulation diverged).
+//! failure (an output file could not be written, a simulation diverged), 130 interrupted (SIGINT, and
+//! SIGTERM or SIGHUP): the run ends at once and leaves no output of its own, or, when the interrupt
+//! comes while an output set is being published, the whole set.
 
 use crate::assess::{estimate_work, evaluate, judge_run, judge_solve, WorkVerdict};
 use crate::comfort::ComfortSettings;
@@ -15,6 +17,10 @@ use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// Exit code of a run ended by SIGINT, SIGTERM or SIGHUP (128 + SIGINT's number, the shell's
+/// convention for Ctrl-C).
+pub const EXIT_INTERRUPTED: i32 = 130;
 
 /// Largest number of rows `profile --csv` writes [-] (about 0.6 GB).
 pub const MAX_PROFILE_ROWS: f64 = 1.0e7;
@@ -198,6 +204,14 @@ impl From<std::io::Error> for CliError {
 /// Parse the arguments, run the command, return the process exit code.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    // SIGINT, SIGTERM, SIGHUP: end with 130 at once, but never in the middle of writing an output set
+    // (the handler waits for the output lock; no staging directory or temporary file outlives it).
+    // Without a handler (it could not be installed) the signal's default action applies.
+    let _ = ctrlc::set_handler(|| {
+        let _writing = crate::report::hold_outputs();
+        eprintln!("interrupted: exit {EXIT_INTERRUPTED}, no partial output left");
+        std::process::exit(EXIT_INTERRUPTED);
+    });
     // A panic is a bug, but it must still end as a runtime failure (exit 3), not an abort.
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(cli))) {
         Ok(Ok(code)) => ExitCode::from(code),

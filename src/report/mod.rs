@@ -3,6 +3,7 @@
 use std::fs;
 use std::io::{self, Write};
 use std::path::Path;
+use std::sync::{Mutex, MutexGuard};
 
 /// Version of every JSON document this tool writes; bumped when a field changes meaning or is removed.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -18,6 +19,17 @@ pub enum ReportError {
     /// A runtime failure: a file could not be written, a simulation failed.
     #[error("{0}")]
     Runtime(String),
+}
+
+/// Held while an output set or file is being written ([`publish_set`], [`write_atomic`]).
+static OUTPUT_LOCK: Mutex<()> = Mutex::new(());
+
+/// Take the output lock: while it is held no output set or file is being written, and none starts.
+/// An interrupt handler takes it before ending the process, so an interrupt during a write waits for
+/// the set to be complete, and an interrupt before it leaves nothing (no staging directory, no
+/// temporary file).
+pub fn hold_outputs() -> MutexGuard<'static, ()> {
+    OUTPUT_LOCK.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// Create an output directory (and its parents); the error names the directory.
@@ -45,6 +57,7 @@ pub fn publish_set(
     files: &[(String, String)],
     is_ours: &dyn Fn(&str) -> bool,
 ) -> Result<(), ReportError> {
+    let _writing = hold_outputs();
     let runtime = |what: &str, p: &Path, e: io::Error| {
         ReportError::Runtime(format!("cannot {what} {}: {e}", p.display()))
     };
@@ -123,6 +136,7 @@ pub fn publish_set(
 /// Write `bytes` to `path` atomically: a temporary file in the same directory, flushed to disk, then
 /// renamed over the target. A crash leaves either the old file or the new one, never half of one.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let _writing = hold_outputs();
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())

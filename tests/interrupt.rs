@@ -1,0 +1,65 @@
+//! Regression: SIGINT during `solve` leaves either no output or the whole set, and no staging
+//! directory or temporary file; the exit code is 130 (128 + SIGINT, the shell's convention).
+#![cfg(unix)]
+
+use std::path::Path;
+use std::process::Command;
+use std::time::Duration;
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn sigint_during_solve_leaves_nothing_half_made() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let problem = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/seed-108m.toml");
+    let child = Command::new(env!("CARGO_BIN_EXE_hoistopt"))
+        .arg("solve")
+        .arg(&problem)
+        .arg("--out")
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The seed problem's search takes minutes; 1 s in, it is in the middle of simulating.
+    std::thread::sleep(Duration::from_secs(1));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    // Interrupted (130), unless the run had already ended (0 feasible, 1 infeasible).
+    let code = o.status.code();
+    assert!(matches!(code, Some(130 | 0 | 1)), "{code:?}: {err}");
+    // Beside the output directory: nothing but it (no `.out.staging-<pid>`, `.out.old-<pid>`).
+    let beside = names(dir.path());
+    assert!(beside.is_empty() || beside == ["out"], "{beside:?}");
+    if code == Some(130) {
+        assert!(err.contains("interrupted"), "{err}");
+        assert!(beside.is_empty(), "an interrupted run published {beside:?}");
+    } else {
+        let inside = names(&out);
+        for name in [
+            "report.md",
+            "report.html",
+            "results.json",
+            "design-space.svg",
+        ] {
+            assert!(
+                inside.iter().any(|n| n == name),
+                "{name} missing: {inside:?}"
+            );
+        }
+        assert!(!inside.iter().any(|n| n.starts_with('.')), "{inside:?}");
+    }
+}
