@@ -68,3 +68,42 @@ fn a_failed_write_leaves_the_previous_set_and_nothing_half_made() {
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "not a directory");
     assert_eq!(names(dir.path()), ["out", "p.toml"]);
 }
+
+#[test]
+fn a_reused_sweep_directory_holds_only_the_new_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    // An earlier sweep of another case (its plots), its table, and a file of the user's.
+    std::fs::write(out.join("vibration-down-0.50.svg"), "stale").unwrap();
+    std::fs::write(out.join("sweep.md"), "stale").unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let f = write(dir.path(), &seed_text());
+    let o = run(&[
+        "sweep".as_ref(),
+        f.as_os_str(),
+        "--set".as_ref(),
+        "baseline.frame_mass=500,600".as_ref(),
+        "--case".as_ref(),
+        "up-1.00".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_eq!(
+        names(&out),
+        [
+            "displacement-up-1.00.svg",
+            "metrics.svg",
+            "notes.txt",
+            "sweep.csv",
+            "sweep.md",
+            "vibration-up-1.00.svg"
+        ]
+    );
+    assert_ne!(
+        std::fs::read_to_string(out.join("sweep.md")).unwrap(),
+        "stale"
+    );
+    assert_eq!(names(dir.path()), ["out", "p.toml"]);
+}

@@ -13,7 +13,7 @@ use crate::problem::Case;
 use crate::report::plot::{line_chart, Chart, Line};
 use crate::report::shard::{decode, encode, ShardHeader};
 use crate::report::TOOL_VERSION;
-use crate::report::{create_dir, write_file, ReportError};
+use crate::report::{create_dir, publish_set, ReportError};
 use crate::sim::Response;
 use crate::sweep::{apply, check_key, parse_axis, parse_shard, Shard, SweepAxis, PER_ROPE_MASS};
 use rayon::prelude::*;
@@ -332,9 +332,12 @@ pub fn run(
         .collect();
     let labels: Vec<String> = cases.iter().map(Case::label).collect();
     let file_label = file.display().to_string();
-    create_dir(out)?;
     let Some(shard) = shard else {
-        render(out, &file_label, &axes, &labels, &records)?;
+        publish_set(
+            out,
+            &render(&file_label, &axes, &labels, &records),
+            &is_sweep_file,
+        )?;
         println!(
             "{} point(s) x {} case(s): wrote sweep.csv, sweep.md and plots to {}",
             records.len(),
@@ -354,6 +357,7 @@ pub fn run(
         grid_len,
     };
     let name = shard_file_name(shard.index, shard.count);
+    create_dir(out)?;
     crate::report::write_atomic(&out.join(&name), &encode(&header, &records)).map_err(|e| {
         ReportError::Runtime(format!("cannot write {}: {e}", out.join(&name).display()))
     })?;
@@ -502,8 +506,11 @@ pub fn merge(dirs: &[std::path::PathBuf], out: &Path) -> Result<u8, ReportError>
             h.grid_len
         )));
     }
-    create_dir(out)?;
-    render(out, &h.file_label, &h.axes, &h.case_labels, &records)?;
+    publish_set(
+        out,
+        &render(&h.file_label, &h.axes, &h.case_labels, &records),
+        &is_sweep_file,
+    )?;
     println!(
         "merged {} shard(s): {} point(s) x {} case(s): wrote sweep.csv, sweep.md and plots to {}",
         h.count,
@@ -514,15 +521,20 @@ pub fn merge(dirs: &[std::path::PathBuf], out: &Path) -> Result<u8, ReportError>
     Ok(0)
 }
 
-/// Write `sweep.csv`, the plots and `sweep.md` of a sweep's points (in grid order) into `out`.
+/// Names a sweep report writes (`sweep.csv`, `sweep.md`, the SVG plots): an earlier report's are
+/// replaced whole by the next ([`publish_set`]); shard files and other files stay.
+fn is_sweep_file(name: &str) -> bool {
+    matches!(name, "sweep.csv" | "sweep.md") || name.ends_with(".svg")
+}
+
+/// `sweep.csv`, the plots and `sweep.md` of a sweep's points (in grid order), as (file name, text).
 fn render(
-    out: &Path,
     file_label: &str,
     axes: &[SweepAxis],
     cases: &[String],
     points: &[PointRecord],
-) -> Result<(), ReportError> {
-    write_file(&out.join("sweep.csv"), &sweep_csv(axes, points))?;
+) -> Vec<(String, String)> {
+    let mut files = vec![("sweep.csv".to_string(), sweep_csv(axes, points))];
     let mut images = Vec::new();
     for (ci, label) in cases.iter().enumerate() {
         let labels: Vec<String> = points
@@ -570,8 +582,8 @@ fn render(
         });
         let vib_name = format!("vibration-{label}.svg");
         let disp_name = format!("displacement-{label}.svg");
-        write_file(&out.join(&vib_name), &vib)?;
-        write_file(&out.join(&disp_name), &disp)?;
+        files.push((vib_name.clone(), vib));
+        files.push((disp_name.clone(), disp));
         images.push((label.clone(), vib_name, disp_name));
     }
     // Metric against the first key (one line per case, and per value of a second key).
@@ -617,11 +629,10 @@ fn render(
         width: 900,
         height: 420,
     });
-    write_file(&out.join(&metrics_name), &metrics)?;
-    write_file(
-        &out.join("sweep.md"),
-        &sweep_md(file_label, axes, points, &images, &metrics_name),
-    )
+    let md = sweep_md(file_label, axes, points, &images, &metrics_name);
+    files.push((metrics_name, metrics));
+    files.push(("sweep.md".to_string(), md));
+    files
 }
 
 /// Legend of one metric line: case, metric and, in a two-key grid, the second key's value.
