@@ -1,20 +1,33 @@
-//! Every shipped problem simulates (issue 3, test 6): the baseline design — or, for a problem without
-//! one, the lightest corner of its design space — in every load case, with physically sane results.
+//! Every shipped problem simulates: the baseline design — or, for a problem without one, the lightest
+//! corner of its design space — in every load case, and each run meets facts computed independently
+//! of the simulator: the static sheave tension, the trip time of the motion profile's closed form, the
+//! number of samples, a bound on the vibration.
 
 use hoistopt::motion::Jerks;
 use hoistopt::problem::{Design, Problem, TravelDirection};
 use hoistopt::sim::simulate;
 
-/// Rest-to-rest: the car ends at the far landing (the profile's end tolerance is 1e-9 m).
-const TRAVEL_END_TOL_M: f64 = 1e-6;
-/// The trip starts in static equilibrium, so the dynamic displacement starts at zero (round-off of the
-/// static solve on a stretch of a few cm).
-const D_DYN_START_TOL_M: f64 = 1e-9;
+/// Standard gravity as docs/model.md §1 writes it [m/s²].
+const G: f64 = 9.81;
+/// Relative error of the static sheave tension against the closed form (observed: at most 2.0e-16
+/// over the 14 shipped runs, round-off; 3x).
+const STATIC_TENSION_REL_TOL: f64 = 6e-16;
+/// Error of the profile's trip time against the closed form [s] (observed: at most 7.1e-15 s, the
+/// round-off of a 50 s sum; about 3x).
+const FLIGHT_TIME_TOL_S: f64 = 2e-14;
+
+/// Rest-to-rest: the car ends at the far landing, and the span runs between `l_top + H` and `l_top`
+/// (observed: exactly 0 in all 14 shipped runs; a few ulps of a 300 m length allowed) [m].
+const TRAVEL_END_TOL_M: f64 = 1e-12;
+/// The trip starts in static equilibrium, so the dynamic displacement starts at zero (observed: at
+/// most 8.3e-16 m, round-off of the static solve on a stretch of a few cm; 3x) [m].
+const D_DYN_START_TOL_M: f64 = 2.5e-15;
 
 #[test]
 fn every_shipped_problem_simulates_in_every_case() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/problems");
     let mut n = 0;
+    let mut timed = 0;
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|e| e != "toml") {
@@ -44,8 +57,62 @@ fn every_shipped_problem_simulates_in_every_case() {
                     "{name}: non-finite output"
                 );
             }
-            // Rest-to-rest: the distance travelled ends at H whatever the direction.
+            // At rest (t = 0) the sheave tension per rope is the weight of everything it carries plus
+            // the tension device's pull (model.md §8.5 with a = 0 and every rate zero):
+            // N(0) = (m_e + rho l) g + F, m = (cabin + frame + load) / n, m_e = m + rho_c l_c,
+            // l_c = l_pit + (l_top + H - l), F = compensation.tension / (2 n) (the pit device hangs in
+            // the loop, half its pull on the car branch, model.md §8.1).
+            let rope = p.rope(&d.rope).unwrap();
+            let ropes = f64::from(d.rope_count);
             let h = p.hoistway.travel;
+            let l0 = s.span[0];
+            let l_c = p.hoistway.pit_loop + (p.hoistway.top_span + h - l0);
+            let m_e = p.per_rope_mass(d.frame_mass, d.rope_count, case.load_fraction)
+                + p.compensation.mass_ratio * rope.linear_density * l_c;
+            let n0 = (m_e + rope.linear_density * l0) * G + p.compensation.tension / (2.0 * ropes);
+            let rel = (s.tension_sheave[0] - n0).abs() / n0;
+            assert!(
+                rel < STATIC_TENSION_REL_TOL,
+                "{name}: N(0) = {} N, closed form {n0} N",
+                s.tension_sheave[0]
+            );
+            // Trip time: a uniform jerk profile reaching both the acceleration and the rated speed
+            // takes T = H/v + v/a + a/j (three jerk phases of a/j each and the cruise; e.g. Peters,
+            // "Ideal lift kinematics", 1995).
+            let (v, a) = (p.drive.speed, p.drive.acceleration);
+            let t = r.profile.flight_time();
+            let j = d.jerks.0[0];
+            if d.jerks.0.iter().all(|&x| x == j) && v >= a * a / j && h >= v * v / a + v * a / j {
+                let closed = h / v + v / a + a / j;
+                assert!(
+                    (t - closed).abs() < FLIGHT_TIME_TOL_S,
+                    "{name}: flight time {t} s, closed form {closed} s"
+                );
+                timed += 1;
+            }
+            // Samples: every step of [0, T + tail] plus the initial state (the last at or just past
+            // the end), one CSV row each below the header.
+            let dt = r.summary.time_step;
+            let steps = r.summary.steps;
+            let cover = (t + p.model.tail) / dt;
+            assert!(
+                steps as f64 >= cover - 1e-6 && (steps as f64) < cover + 1.0,
+                "{name}: {steps} steps of {dt} s for {} s",
+                t + p.model.tail
+            );
+            assert_eq!(s.t.len(), steps + 1, "{name}");
+            let rows = hoistopt::report::series_csv(s).lines().count() - 1;
+            assert_eq!(rows, steps + 1, "{name}: CSV rows");
+            // Vibration: the response of a mode to a change of the commanded acceleration by `a`
+            // over a jerk ramp never exceeds `a` (undamped: `a |sinc|` of the ramp); a trip has four
+            // such changes, so even in the worst superposition |a_vib| stays below 4 a. It is also
+            // positive: the jerk phases excite the rope. (Observed: 0.04 to 0.31 a.)
+            let peak = s.car_accel_vib.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            assert!(
+                peak.is_finite() && peak > 0.0 && peak < 4.0 * a,
+                "{name}: peak a_vib {peak}"
+            );
+            // Rest-to-rest: the distance travelled ends at H whatever the direction.
             let end = *s.travel.last().unwrap();
             assert!(
                 (end - h).abs() < TRAVEL_END_TOL_M,
@@ -56,11 +123,11 @@ fn every_shipped_problem_simulates_in_every_case() {
             let (lt, lb) = (p.hoistway.top_span, p.hoistway.top_span + h);
             match case.direction {
                 TravelDirection::Up => assert!(
-                    (l0 - lb).abs() < 1e-9 && (l1 - lt).abs() < TRAVEL_END_TOL_M,
+                    (l0 - lb).abs() < TRAVEL_END_TOL_M && (l1 - lt).abs() < TRAVEL_END_TOL_M,
                     "{name}"
                 ),
                 TravelDirection::Down => assert!(
-                    (l0 - lt).abs() < 1e-9 && (l1 - lb).abs() < TRAVEL_END_TOL_M,
+                    (l0 - lt).abs() < TRAVEL_END_TOL_M && (l1 - lb).abs() < TRAVEL_END_TOL_M,
                     "{name}"
                 ),
             }
@@ -78,4 +145,5 @@ fn every_shipped_problem_simulates_in_every_case() {
         n >= 12,
         "expected at least 12 (problem, case) pairs, got {n}"
     );
+    assert!(timed >= 4, "only {timed} runs had a closed-form trip time");
 }
