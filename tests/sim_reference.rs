@@ -231,8 +231,10 @@ fn quasi_static_limit_keeps_dynamic_displacement_tiny() {
     assert!(r.summary.peak_disp_dyn > 100.0 * bound);
 }
 
-/// Mean free-vibration energy [J] over `[t0, t1]` of an undamped trip (quasi-static reference).
-fn energy_trend(dir: TravelDirection) -> (f64, f64, f64, f64) {
+/// Free-vibration energy of an undamped trip (quasi-static reference) over two windows of its cruise:
+/// the first 2 s (after 0.2 s) and the last 2 s. Returns, per window, the mean energy [J] and the mean
+/// first natural frequency `ω_1(l(t))` [rad/s] (each sample at its own span).
+fn energy_trend(dir: TravelDirection) -> [(f64, f64); 2] {
     let sys = seed(0.0);
     let p = seed_profile();
     let cruise = p.phases()[3];
@@ -240,64 +242,83 @@ fn energy_trend(dir: TravelDirection) -> (f64, f64, f64, f64) {
     let g = Galerkin::new(8);
     let h = 0.001;
     let window = 2.0;
-    let (mut e_start, mut n_start, mut e_end, mut n_end) = (0.0, 0, 0.0, 0);
+    // (sum of E, sum of ω, samples) per window.
+    let mut acc = [(0.0, 0.0, 0usize); 2];
     let mut prev: Option<Vec<f64>> = None;
-    let (mut l_start, mut l_end) = (0.0, 0.0);
     run_trip(&sys, &p, dir, &settings(8, h), 1.0, |_, t, _, st, it| {
         let qs = quasi_static(&g, &sys, st).unwrap();
         if let Some(pq) = &prev {
             let qsd: Vec<f64> = qs.iter().zip(pq).map(|(a, b)| (a - b) / h).collect();
-            let e = vibration_energy(&g, &sys, st, it.q(), it.qd(), &qs, &qsd);
-            if t > t0 + 0.2 && t < t0 + 0.2 + window {
-                e_start += e;
-                n_start += 1;
-                l_start = st.l;
-            }
-            if t > t1 - window && t < t1 {
-                e_end += e;
-                n_end += 1;
-                l_end = st.l;
+            let w = if t > t0 + 0.2 && t < t0 + 0.2 + window {
+                Some(0)
+            } else if t > t1 - window && t < t1 {
+                Some(1)
+            } else {
+                None
+            };
+            if let Some(w) = w {
+                acc[w].0 += vibration_energy(&g, &sys, st, it.q(), it.qd(), &qs, &qsd);
+                acc[w].1 += modal_frequencies(&sys, st.l, 8).unwrap()[0];
+                acc[w].2 += 1;
             }
         }
         prev = Some(qs);
         Ok(())
     })
     .unwrap();
-    (
-        e_start / n_start as f64,
-        e_end / n_end as f64,
-        l_start,
-        l_end,
-    )
+    acc.map(|(e, om, n)| (e / n as f64, om / n as f64))
 }
 
-/// Tolerance on the adiabatic-invariant prediction of the energy ratio [-]: the invariant E/ω holds to
-/// O(v/c, ω̇/ω²) ≈ 1e-2 here; 15 % leaves room for the averaging windows.
-const ADIABATIC_TOL: f64 = 0.15;
+/// Tolerance on the exponent `k` of `E ∝ ω^k` against the adiabatic invariant's `k = 1` [-]: observed
+/// k = 1.153 up and 1.157 down (a departure of 0.155, see the test); about 3x.
+const ADIABATIC_K_TOL: f64 = 0.5;
+/// Tolerance on the difference of the up and down trips' exponents [-]: observed 0.0034; 3x.
+const ADIABATIC_REVERSIBLE_TOL: f64 = 0.01;
 
 #[test]
 fn free_vibration_energy_grows_up_and_decays_down() {
     // model.md §6.4: without damping, free-vibration energy grows while the span shortens and decays while
     // it lengthens. During the cruise (a = 0) nothing forces the car, so the change is the parametric
-    // (slowly varying) effect; for a slowly varying oscillator the adiabatic invariant E/ω is constant, so
-    // E_end/E_start ≈ ω(l_end)/ω(l_start) (about √(l_start/l_end)).
+    // (slowly varying) effect; for a slowly varying oscillator the adiabatic invariant E/ω is constant
+    // (Landau & Lifshitz, Mechanics §49), i.e. E ∝ ω^k with k = 1, and a slow change is reversible:
+    // the down trip (spans lengthening) undoes the up trip's change with the same k.
+    //
+    // ω is each window's mean over its samples. With ω at the windows' end spans instead (as this test
+    // once did) the comparison is biased: in 2 s of cruise at 6 m/s the span changes by 12 m, and ω at
+    // the end span differs from the window mean by +5.4 % (up) and −4.6 % (down) in the ratio. That bias
+    // turned a symmetric departure (E ratio / ω ratio = 1.064 up, 0.940 down) into 1.009 up and 0.899
+    // down: the "10 % gap of the down trip". What remains once the bias is removed is the same in both
+    // directions, k = 1.155: a reversible, span-dependent effect, not an averaging artefact. The likely
+    // cause (not verified here): E/ω is the invariant of a fixed-mass oscillator, while here rope is
+    // paid out over the sheave and m_e changes with l, so the energy measured in the span also changes
+    // with the mode's shape (the mass ratio rho l / m_e). Hence a bound on k of 3x its observed
+    // departure from 1, and a tight one on reversibility.
+    let mut k = Vec::new();
     for dir in [TravelDirection::Up, TravelDirection::Down] {
-        let (e0, e1, l0, l1) = energy_trend(dir);
-        let sys = seed(0.0);
-        let w0 = modal_frequencies(&sys, l0, 8).unwrap()[0];
-        let w1 = modal_frequencies(&sys, l1, 8).unwrap()[0];
+        let [(e0, w0), (e1, w1)] = energy_trend(dir);
         let ratio = e1 / e0;
-        let expect = w1 / w0;
-        eprintln!("{dir:?}: l {l0:.1} -> {l1:.1} m, E ratio {ratio:.4}, ω ratio {expect:.4}");
+        k.push(ratio.ln() / (w1 / w0).ln());
+        eprintln!(
+            "{dir:?}: E ratio {ratio:.4}, mean ω ratio {:.4}, k = {:.4}",
+            w1 / w0,
+            k.last().unwrap()
+        );
         match dir {
             TravelDirection::Up => assert!(ratio > 1.0, "up: E ratio {ratio}"),
             TravelDirection::Down => assert!(ratio < 1.0, "down: E ratio {ratio}"),
         }
         assert!(
-            (ratio / expect - 1.0).abs() < ADIABATIC_TOL,
-            "{dir:?}: E ratio {ratio} vs ω ratio {expect}"
+            (k.last().unwrap() - 1.0).abs() < ADIABATIC_K_TOL,
+            "{dir:?}: E ∝ ω^{}",
+            k.last().unwrap()
         );
     }
+    assert!(
+        (k[0] - k[1]).abs() < ADIABATIC_REVERSIBLE_TOL,
+        "up k = {}, down k = {}",
+        k[0],
+        k[1]
+    );
 }
 
 /// Convergence tolerance of check 5 [-] (issue 3: 1 %).
