@@ -1,4 +1,4 @@
-//! Verification of the vibration simulator against model.md §6 and issue 3's list.
+//! Verification of the vibration simulator against model.md §6: closed forms, limits and convergence.
 
 use hoistopt::motion::{Jerks, Profile};
 use hoistopt::problem::{ModelSettings, TravelDirection, G};
@@ -95,8 +95,9 @@ fn peak_frequency(x: &[f64], h: f64, w_lo: f64, w_hi: f64) -> f64 {
     0.5 * (a + b)
 }
 
-/// Frequency tolerance of check 1 [-] (issue 3: 0.5 % at N = 8).
-const FREQ_TOL: f64 = 0.005;
+/// Relative frequency tolerance at N = 8 against the transcendental roots [-]: observed at most
+/// 3.3e-4 (ω2; ω1 at most 1.8e-5); 3x.
+const FREQ_TOL: f64 = 1e-3;
 
 #[test]
 fn fixed_length_frequencies_match_transcendental_roots() {
@@ -161,8 +162,9 @@ fn fixed_length_frequencies_match_transcendental_roots() {
     }
 }
 
-/// Static stretch tolerance of check 2 [-] (issue 3: 1e-9 relative).
-const STATIC_TOL: f64 = 1e-9;
+/// Relative static stretch tolerance against the closed form [-]: observed at most 8.4e-15 (N = 32;
+/// d_dyn(0) of the trip 4.6e-15 of the stretch), round-off; 3x.
+const STATIC_TOL: f64 = 2.5e-14;
 
 #[test]
 fn static_stretch_matches_closed_form() {
@@ -321,13 +323,17 @@ fn free_vibration_energy_grows_up_and_decays_down() {
     );
 }
 
-/// Convergence tolerance of check 5 [-] (issue 3: 1 %).
-const CONVERGENCE_TOL: f64 = 0.01;
+/// Relative change of the peak a_vib from the default resolution (N = 8, h = 2 ms) to N = 16,
+/// h = 0.5 ms [-]: observed 1.5e-4 up, 1.5e-5 down; about 3x.
+const CONVERGENCE_TOL: f64 = 5e-4;
+/// Successive error ratios of the time integration when h halves: 4 for a second-order method
+/// (observed 4.01 and 4.05); ±0.15 is 3x the larger departure.
+const ORDER_RATIO_TOL: f64 = 0.15;
 
 #[test]
 fn seed_trip_converges_and_time_integration_is_second_order() {
-    // Issue 3 check 5, on the seed trip with a rope loss time of 3 ms: the default (N = 8, h = 0.002 s)
-    // peak vibration acceleration is within 1 % of the run with 2N modes and h/4.
+    // On the seed trip with a rope loss time of 3 ms: the default (N = 8, h = 0.002 s) peak vibration
+    // acceleration is within CONVERGENCE_TOL of the run with 2N modes and h/4.
     let sys = seed(0.003);
     let p = seed_profile();
     for dir in [TravelDirection::Up, TravelDirection::Down] {
@@ -341,8 +347,7 @@ fn seed_trip_converges_and_time_integration_is_second_order() {
         assert!(rel < CONVERGENCE_TOL, "{dir:?}: {rel}");
     }
     // Observed order: max |d_dyn − d_dyn,ref| over the trip for h, h/2, h/4 against h/32 (same N, so
-    // only the time discretisation differs). Second order ⇒ successive error ratios ≈ 4; accept
-    // ratios in [3, 5.5] (order 1.6 to 2.5).
+    // only the time discretisation differs). Second order ⇒ successive error ratios ≈ 4.
     let n = 8;
     let hs = [0.004, 0.002, 0.001];
     let h_ref = 0.004 / 32.0;
@@ -378,6 +383,9 @@ fn seed_trip_converges_and_time_integration_is_second_order() {
     eprintln!("errors for h = {hs:?}: {errs:?}");
     for w in errs.windows(2) {
         let ratio = w[0] / w[1];
-        assert!((3.0..5.5).contains(&ratio), "error ratios {errs:?}");
+        assert!(
+            (ratio - 4.0).abs() < ORDER_RATIO_TOL,
+            "error ratios {errs:?}"
+        );
     }
 }
