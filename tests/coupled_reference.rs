@@ -64,11 +64,15 @@ fn fixed_length_frequencies_match_the_frequency_equation() {
     // model.md §8.7 check 2, its worked example: EA 6 MN, rho 0.58 kg/m, spans 60 and 56 m, end
     // masses 420 and 360 kg, m_s 61 kg, K_i 5e5 N/m, K_p = 0, v = a = 0, undamped. The spec's roots
     // are 2.10464 Hz, 2.59521 Hz and 14.382 Hz; the Galerkin system's generalised eigenvalues
-    // (M, K of the coupled family at rest) must match them to 1e-4 relative at N = 16 per span
-    // (observed: 2.4e-7, 1.2e-6, 3.1e-6 at N = 16; Galerkin frequencies converge from above).
+    // (M, K of the coupled family at rest) must match them at N = 16 per span (observed: -6.4e-7,
+    // -1.6e-6, +7.6e-6 against the quoted digits). The quoted roots are rounded, so
+    // the tolerance per mode is one unit of the last quoted digit (4.8e-6, 3.9e-6, 7.0e-5 relative):
+    // no comparison with them can be tighter than their rounding (3x the observed error would be).
     // The frequency equation itself is also solved here by bisection between its poles, as an
     // independent check of the quoted digits.
-    const FREQ_TOL: f64 = 1e-4;
+    let spec = [2.10464, 2.59521, 14.382];
+    let last_digit = [1e-5, 1e-5, 1e-3];
+    let freq_tol = |k: usize| last_digit[k] / spec[k];
     let (ea, rho) = (6e6, 0.58);
     let side = |m: f64, l: f64| RopeSystem {
         m,
@@ -119,10 +123,9 @@ fn fixed_length_frequencies_match_the_frequency_equation() {
         prev = cur;
         f += df;
     }
-    let spec = [2.10464, 2.59521, 14.382];
-    for (r, s) in roots.iter().zip(spec) {
+    for (k, (r, s)) in roots.iter().zip(spec).enumerate() {
         assert!(
-            ((r - s) / s).abs() < FREQ_TOL,
+            ((r - s) / s).abs() < freq_tol(k),
             "frequency equation root {r} Hz vs {s} Hz"
         );
     }
@@ -148,7 +151,7 @@ fn fixed_length_frequencies_match_the_frequency_equation() {
     for (k, s) in spec.iter().enumerate() {
         let e = (hz[k] - s) / s;
         eprintln!("mode {k}: {} Hz vs {s} Hz ({e:+.2e})", hz[k]);
-        assert!(e.abs() < FREQ_TOL, "mode {k}: {} Hz vs {s} Hz", hz[k]);
+        assert!(e.abs() < freq_tol(k), "mode {k}: {} Hz vs {s} Hz", hz[k]);
     }
 }
 
