@@ -4,11 +4,11 @@ use hoistopt::problem::{Problem, G};
 use hoistopt::rope::standards::*;
 
 /// Relative tolerance for results that are the same closed form evaluated in another order
-/// (only rounding differs).
-const REL_TOL: f64 = 1e-9;
+/// (only rounding differs): observed at most 3.3e-16; 3x.
+const REL_TOL: f64 = 1e-15;
 
 /// Relative tolerance against values computed by hand to 4 decimals (rounding of the last digit:
-/// up to 0.5e-4 / 9.6 = 5e-6; observed agreement about 1e-6, see the test).
+/// up to 0.5e-4 / 9.6 = 5e-6, so no tighter bound is possible; observed at most 3.9e-6).
 const HAND_REL_TOL: f64 = 6e-6;
 
 /// A minimal problem: 100 m travel, 5 m top span, 3 m pit loop, 1000 kg cabin, 1000 kg rated load,
