@@ -13,8 +13,9 @@ const ONE_PERCENT: f64 = 0.01;
 /// band limit already rolls off. Computed independently in Python (|Wk(j 2 pi f_a)| / |Wk(j 2 pi f)|).
 const WARP_TOL_2048: f64 = 0.01;
 
-/// Rounding-level agreement of two evaluations of the same rational function.
-const EXACT_TOL: f64 = 1e-9;
+/// Rounding-level agreement of two evaluations of the same rational function (observed at most 6.6e-13
+/// relative, near 80 Hz at 256 Hz; 3x).
+const EXACT_TOL: f64 = 2e-12;
 
 fn limits() -> ComfortLimits {
     ComfortLimits {
@@ -172,8 +173,9 @@ fn vibration_regions_follow_the_profile_phases() {
     // Seven 4 s phases. Bursts: 0.05 @4 Hz in phase 1, 0.1 @4 Hz in phase 3 (cruise), 0.5 @5 Hz in
     // phase 2 (a jerk phase). Constant-acceleration regions (1, 3, 5) see at most 2 * 0.1 |Wk(4)|; the
     // whole trip sees 2 * 0.5 |Wk(5)|. The 2 s flat tops let the weighting settle (its slowest pole
-    // above 1 Hz decays by exp(-11.6 t)); 2 % covers that settling and the sampled-peak error.
-    const REGION_TOL: f64 = 0.02;
+    // above 1 Hz decays by exp(-11.6 t)); the settling and the sampled-peak error leave at most
+    // 1.8e-3 relative (observed); 3x.
+    const REGION_TOL: f64 = 5.5e-3;
     let ph = phases([4.0; 7]);
     let sig = |big_in: (f64, f64)| {
         move |t: f64| {
@@ -251,7 +253,10 @@ fn motion_metrics_follow_phases_and_ignore_direction() {
     // Jerk of a raised-cosine ramp of height h over d: (pi h / 2d) sin(pi tau / d), peak pi/8 for
     // h = 1, d = 4; both low-passes pass it unattenuated (gain 1 - 1e-7 at 0.125 Hz) -> 0.1 %.
     // Velocity: 8 m/s over the 4 s cruise (13 % of the flight), so V95 = v_max.
-    const PLATEAU_TOL: f64 = 1e-3;
+    // Observed: at most 1.6e-5 (accel max; decel max 1.3e-5, the A95s and v_max at rounding level),
+    // jerk 4.4e-7 relative; 3x each.
+    const PLATEAU_TOL: f64 = 5e-5;
+    const JERK_REL_TOL: f64 = 1.5e-6;
     for sign in [1.0, -1.0] {
         let r = motion_report(sign);
         assert!(
@@ -263,7 +268,7 @@ fn motion_metrics_follow_phases_and_ignore_direction() {
         assert!((r.decel_max_mps2 - 0.8).abs() < PLATEAU_TOL);
         assert!((r.decel_a95_mps2 - 0.8).abs() < PLATEAU_TOL);
         assert!(
-            (r.jerk_max_mps3 - PI / 8.0).abs() / (PI / 8.0) < 1e-3,
+            (r.jerk_max_mps3 - PI / 8.0).abs() / (PI / 8.0) < JERK_REL_TOL,
             "{}",
             r.jerk_max_mps3
         );
@@ -285,7 +290,10 @@ fn a95_of_a_uniform_ramp_is_its_95_percent_point() {
     // |a| rising linearly 0 -> 1 over the whole 10 s acceleration phase is uniform on [0, 1], so the
     // nearest-rank 95th percentile is 0.95; the 10 Hz Butterworth lags a ramp by sqrt(2)/(2 pi 10 Hz)
     // = 0.0225 s, i.e. 0.00225 in value, and the drop after the phase cannot reach back (causal filter).
-    const LAG_TOL: f64 = 0.003;
+    // So A95 = 0.95 - lag and the maximum (at the phase's end) 1 - lag; observed residuals 1.9e-13
+    // (the ramp response's transient has decayed long before); 3x.
+    const LAG_TOL: f64 = 6e-13;
+    let lag = 2f64.sqrt() / (2.0 * PI * 10.0) * 0.1;
     let (t, a) = sample(2048.0, 12.0, |t| if t <= 10.0 { t / 10.0 } else { 0.0 });
     let z = vec![0.0; t.len()];
     let sig = RideSignal {
@@ -297,11 +305,11 @@ fn a95_of_a_uniform_ramp_is_its_95_percent_point() {
     let ph = phases([10.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0]);
     let r = evaluate_phases(&sig, &ph, &limits(), &ComfortSettings::default()).unwrap();
     assert!(
-        (r.accel_a95_mps2 - 0.95).abs() < LAG_TOL,
+        (r.accel_a95_mps2 - (0.95 - lag)).abs() < LAG_TOL,
         "{}",
         r.accel_a95_mps2
     );
-    assert!((r.accel_max_mps2 - 1.0).abs() < LAG_TOL);
+    assert!((r.accel_max_mps2 - (1.0 - lag)).abs() < LAG_TOL);
 }
 
 #[test]
