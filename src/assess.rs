@@ -576,7 +576,8 @@ pub enum WorkVerdict {
 }
 
 /// Estimate the steps of simulating `design` in every case (no simulation: the profile and the
-/// step rule of [`sim::effective_settings`] only).
+/// step rule of [`sim::effective_model_settings`] only: the smaller step of the car and the
+/// counterweight side).
 pub fn estimate_work(
     problem: &Problem,
     design: &Design,
@@ -596,13 +597,11 @@ pub fn estimate_work(
     let mut steps = 0.0;
     let mut time_step_s = settings.time_step;
     for case in &problem.cases {
-        let sys = sim::RopeSystem::from_problem(problem, design, case).map_err(|source| {
-            EvalError::Sim {
-                case: case.label(),
-                source,
-            }
+        let model = sim::model_for(problem, design, case).map_err(|source| EvalError::Sim {
+            case: case.label(),
+            source,
         })?;
-        let h = sim::effective_settings(&sys, &profile, settings).time_step;
+        let h = sim::effective_model_settings(&model, &profile, settings).time_step;
         time_step_s = time_step_s.min(h);
         steps += (duration_s / h).ceil() + 1.0;
     }

@@ -14,7 +14,7 @@ const ONE_PERCENT: f64 = 0.01;
 const WARP_TOL_2048: f64 = 0.01;
 
 /// Rounding-level agreement of two evaluations of the same rational function (observed at most 6.6e-13
-/// relative, near 80 Hz at 256 Hz; 3x).
+/// relative; 3x).
 const EXACT_TOL: f64 = 2e-12;
 
 fn limits() -> ComfortLimits {

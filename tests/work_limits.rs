@@ -40,7 +40,8 @@ fn the_estimate_counts_steps_and_the_thresholds_apply() {
     let mut p = Problem::from_toml_str(&seed_text()).unwrap();
     let d = p.baseline.clone().unwrap();
     // The estimate (no simulation) against the samples a real run records: equal up to the
-    // rounding of the last step of each case (observed: equal to within 4 samples of 8.3e4).
+    // rounding of the last step of each case, at most one per case (observed: equal, 91864 samples;
+    // the counterweight side's shorter step counts since the estimate uses the model's step rule).
     let w = estimate_work(&p, &d, &p.model).unwrap();
     assert_eq!(w.cases, 4);
     let (_, responses) = evaluate(
