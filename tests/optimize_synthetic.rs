@@ -10,12 +10,15 @@ use hoistopt::optimize::{
     Outcome, SearchResult, SearchSettings, StageStatus, RANK_TIE_REL_TOL,
 };
 
-/// Required accuracy of the optimum's location and value on smooth problems [-] (issue brief).
+/// Required accuracy of the optimum's location and value on smooth problems [-]: observed at most
+/// 4.3e-4 (the product constraint), 2.3x.
 const OPTIMUM_REL_TOL: f64 = 1e-3;
 /// Active constraints must end within this of the boundary, on the feasible side [-]: the local
-/// stage aims at g = -constraint_margin (1e-6) and clarabel solves to ~1e-8.
-const BOUNDARY_TOL: f64 = 1e-5;
-/// The search must be within this of the fine grid's best objective (issue 5) [-].
+/// stage aims at g = -constraint_margin (1e-6) and clarabel solves to ~1e-8 (observed: g from
+/// -1.003e-6 to -4.4e-8); 3x.
+const BOUNDARY_TOL: f64 = 3e-6;
+/// The search must be within this of the fine grid's best objective [-] (a requirement on the
+/// search, not a measured figure: the tests count the seeds that meet it).
 const GRID_REL_TOL: f64 = 0.01;
 
 fn outcome(f: f64, constraints: &[(&str, f64)]) -> Outcome {
