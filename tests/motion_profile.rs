@@ -10,11 +10,15 @@ use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
-/// Tolerance on flight times from closed forms [s]: both sides are exact up to rounding (~1e-15 T).
-const TIME_TOL_S: f64 = 1e-9;
-/// Relative slack on limits (v_max, a_max): peaks equal the limits up to rounding.
-const LIMIT_REL_TOL: f64 = 1e-9;
-/// Continuity/monotonicity slack [m, m/s, m/s²]: rounding in the cubic evaluation.
+/// Tolerance on flight times from closed forms [s]: both sides are exact up to rounding (observed
+/// between 1e-14 and 3e-14 s: 1e-14 fails, 3e-14 passes); about 3x.
+const TIME_TOL_S: f64 = 1e-13;
+/// Relative slack on limits (v_max, a_max): peaks equal the limits up to rounding (observed at most
+/// 1e-15: that value passes); 3x.
+const LIMIT_REL_TOL: f64 = 3e-15;
+/// Continuity/monotonicity slack [m, m/s, m/s²]: rounding in the cubic evaluation, largest on
+/// trips of several hundred metres and half an hour (observed between 1e-10 and 3e-10: 1e-10 fails,
+/// 3e-10 passes); about 3x.
 const STATE_TOL: f64 = 1e-9;
 
 /// `(duration [s], distance [m])` of a half profile from rest to `v_p` with peak acceleration `a`
