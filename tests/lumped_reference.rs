@@ -1814,7 +1814,7 @@ fn two_chain_energy_is_conserved_at_fixed_length() {
 
 /// docs/model.md §8.7.1 for the two-chain model. (1) With the sheave held (`w ≡ 0`) its car chain is
 /// the single chain above: stepped side by side with the same steps over the seed trip, up and down,
-/// the car accelerations agree to rounding (observed 2e-13 of the peak; tolerance 1e-11). (Run on
+/// the car accelerations agree to rounding (observed 1.4e-13 up, 1.7e-13 down of the peak; tolerance 5e-13). (Run on
 /// different sample grids, the two can differ by 1e-6 where a span crosses a remesh threshold exactly
 /// at a sample instant and rounding decides the step of the remesh.) (2) A speed loop of very high
 /// bandwidth (100 Hz) converges to the held sheave: on the seed up trip with rope damping the peak
@@ -1822,7 +1822,7 @@ fn two_chain_energy_is_conserved_at_fixed_length() {
 /// by 5.3e-7 (rim compliance `1 / K_i` of 3e-9 m/N, peak `w` 9e-8 m); tolerances 7e-4, 6.5e-3, 1.6e-6.
 #[test]
 fn two_chain_locked_sheave_reproduces_single_chain() {
-    const SAME_CHAIN_TOL: f64 = 1e-11;
+    const SAME_CHAIN_TOL: f64 = 5e-13;
     let sys1 = seed_sys(0.003, 0.0, 5.0);
     let profile = seed_profile();
     let mut two = seed_two(0.003, None, 0.0, vec![]);
