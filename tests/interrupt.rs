@@ -1,5 +1,6 @@
-//! Regression: SIGINT during `solve` leaves either no output or the whole set, and no staging
-//! directory or temporary file; the exit code is 130 (128 + SIGINT, the shell's convention).
+//! Regression: SIGINT during `solve` and SIGTERM during `sweep` leave either no new output (the
+//! previous set untouched) or the whole new set, and no staging directory or temporary file; the exit
+//! code is 130 (128 + SIGINT, the shell's convention, for every handled signal).
 #![cfg(unix)]
 
 use std::path::Path;
@@ -61,5 +62,55 @@ fn sigint_during_solve_leaves_nothing_half_made() {
             );
         }
         assert!(!inside.iter().any(|n| n.starts_with('.')), "{inside:?}");
+    }
+}
+
+#[test]
+fn sigterm_during_sweep_leaves_the_previous_set_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("sweep.md"), "previous").unwrap();
+    let problem = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/seed-108m.toml");
+    // Eight frame masses x four cases: several seconds of simulation; 1 s in, it is mid-way.
+    let child = Command::new(env!("CARGO_BIN_EXE_hoistopt"))
+        .arg("sweep")
+        .arg(&problem)
+        .args([
+            "--set",
+            "baseline.frame_mass=400,450,500,550,600,650,700,750",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(1));
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let code = o.status.code();
+    assert!(
+        matches!(code, Some(130 | 0)),
+        "{code:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(names(dir.path()), ["out"], "no staging entries beside out");
+    let inside = names(&out);
+    if code == Some(130) {
+        // The previous set is untouched.
+        assert_eq!(inside, ["sweep.md"]);
+        assert_eq!(
+            std::fs::read_to_string(out.join("sweep.md")).unwrap(),
+            "previous"
+        );
+    } else {
+        for name in ["sweep.csv", "sweep.md", "metrics.svg"] {
+            assert!(inside.iter().any(|n| n == name), "{name}: {inside:?}");
+        }
     }
 }
