@@ -541,10 +541,11 @@ fn case(
 /// Static car stretch of the lumped chain equals model.md §6.2's closed form
 /// `[(m_e g + F) l + rho g l²/2] / EA`: the element tensions are the continuum tension at the element
 /// middles and the midpoint rule integrates the linear tension exactly, so only rounding remains
-/// (1e-12 relative: a few hundred additions of O(1e-16) relative rounding).
+/// (a few hundred additions of O(1e-16) relative rounding: observed at most 1.0e-13 relative;
+/// tolerance 3e-13).
 #[test]
 fn lumped_static_stretch_is_exact() {
-    const STATIC_REL_TOL: f64 = 1e-12;
+    const STATIC_REL_TOL: f64 = 3e-13;
     let sys = tall_sys(0.003);
     for (l, dl) in [
         (3.0, 4.0),
@@ -584,11 +585,11 @@ fn beta_root(r: f64, k: usize) -> f64 {
 /// Fixed length (no motion, no damping): the car released with the continuum mode shape
 /// `sin(β x / l)` (x from the sheave) oscillates at `ω = β c / l`, `β tan β = rho l / m_e`
 /// (model.md §6.1). With `Δ = l / 50` the chain's dispersion error `(β Δ / l)² / 24` is below 2e-4 for
-/// the second mode; tolerance 0.1 %. The frequency is measured from a least-squares fit of 40
-/// zero crossings of the car displacement.
+/// the second mode (observed at most 2.7e-4, second mode; tolerance 8e-4). The frequency is measured
+/// from a least-squares fit of 40 zero crossings of the car displacement.
 #[test]
 fn lumped_fixed_length_frequencies_match_transcendental_roots() {
-    const FREQ_REL_TOL: f64 = 1e-3;
+    const FREQ_REL_TOL: f64 = 8e-4;
     let c_wave = (6e6f64 / 0.58).sqrt();
     for l in [5.0, 100.0, 500.0] {
         for ratio in [0.01, 1.0, 2.0] {
