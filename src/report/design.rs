@@ -382,10 +382,12 @@ fn report_md(
         .filter(|c| c.screened_reason.is_some())
         .collect();
     if !screened.is_empty() {
-        let _ = writeln!(
-            o,
-            "\nClosed by the rope rules (the rule per combination; not searched):\n"
-        );
+        let heading = if screened.len() == sol.candidates.len() {
+            "Closed by the rope rules (the rule per combination; each evaluated once, not searched):"
+        } else {
+            "Dropped before simulating (rope rules alone rule them out):"
+        };
+        let _ = writeln!(o, "\n{heading}\n");
         for c in screened {
             let _ = writeln!(
                 o,
