@@ -576,7 +576,8 @@ pub enum WorkVerdict {
 }
 
 /// Estimate the steps of simulating `design` in every case (no simulation: the profile and the
-/// step rule of [`sim::effective_model_settings`] only: both spans when there is a counterweight).
+/// step rule of [`sim::effective_model_settings`] only: the smaller step of the car and the
+/// counterweight side).
 pub fn estimate_work(
     problem: &Problem,
     design: &Design,
