@@ -74,7 +74,8 @@ pub enum Sense {
 #[derive(Debug, Clone, Serialize)]
 pub struct Constraint {
     /// Constraint name (`safety_factor`, `rope_count`, `d_ratio`, `no_slack`, `vibration_pp`,
-    /// `vibration_a95`, `acceleration`, `flight_time`).
+    /// `vibration_a95`, `acceleration`, `flight_time`, `pulley_d_ratio`, `traction:<condition>`,
+    /// `traction:dynamic`).
     pub name: String,
     /// Governing case label, or `None` for a case-independent constraint.
     pub case: Option<String>,
@@ -236,8 +237,14 @@ pub fn traction_input(
     })
 }
 
-/// Dynamic traction margin: the largest simulated sheave-tension ratio against the emergency-braking
-/// `e^(f α)`.
+/// Dynamic traction margin (beyond EN 81): the largest simulated sheave-tension ratio of every trip
+/// against the emergency-braking `e^(f α)`.
+///
+/// The limit is the one of the braking conditions (EN 81-50 5.11.2.2.2; both braking conditions share
+/// `mu = 0.1 / (1 + v/10)` at the rated rope speed and the groove's `f`): during a trip the ropes move,
+/// and the braking `mu` is the standard's friction for a moving rope. It is below the loading `mu`
+/// (0.1, ropes at rest), so for the acceleration and run-in phases, where the rope is slow, it errs on
+/// the safe side.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DynamicTraction {
     /// Largest simulated `traction_ratio` over every case [-].
@@ -417,9 +424,12 @@ pub fn evaluate(
         Some(min_tension),
     );
 
-    let traction = traction_report(problem, rope, design)
+    let mut traction = traction_report(problem, rope, design)
         .transpose()
         .map_err(|e| EvalError::Traction(e.to_string()))?;
+    if let Some(t) = traction.as_mut() {
+        t.dynamic = dynamic_traction(t, &cases);
+    }
 
     let lim = &problem.limits;
     let mut constraints = vec![
@@ -490,6 +500,11 @@ pub fn evaluate(
     ));
     if let Some(t) = &traction {
         constraints.extend(traction_constraints(t));
+        if lim.dynamic_traction {
+            if let Some(d) = &t.dynamic {
+                constraints.push(dynamic_traction_constraint(d));
+            }
+        }
     }
     if let Some(ft) = lim.flight_time {
         constraints.push(Constraint::new(
@@ -707,6 +722,53 @@ pub fn traction_constraints(t: &TractionReport) -> Vec<Constraint> {
             k
         })
         .collect()
+}
+
+/// The dynamic traction margin of simulated cases: the largest `max_traction_ratio` over the cases
+/// against the braking conditions' `e^(f α)` ([`DynamicTraction`]); `None` when no case simulated the
+/// counterweight side or the report has no braking condition. A slack side (infinite ratio) fails
+/// with margin −1.
+pub fn dynamic_traction(t: &TractionReport, cases: &[CaseResult]) -> Option<DynamicTraction> {
+    let braking = traction::Condition::BrakingLoadedDown.name();
+    let e_f_alpha = t.conditions.iter().find(|c| c.name == braking)?.e_f_alpha;
+    let (max_ratio, case) = cases
+        .iter()
+        .filter_map(|c| c.max_traction_ratio.map(|r| (r, &c.label)))
+        .fold(None::<(f64, &String)>, |best, x| match best {
+            Some(b) if x.0 <= b.0 => Some(b),
+            _ => Some(x),
+        })?;
+    let margin = if max_ratio.is_finite() {
+        e_f_alpha / max_ratio - 1.0
+    } else {
+        -1.0
+    };
+    Some(DynamicTraction {
+        max_ratio,
+        case: case.clone(),
+        e_f_alpha,
+        margin,
+        pass: max_ratio <= e_f_alpha,
+    })
+}
+
+/// The optional constraint `traction:dynamic` (`limits.dynamic_traction`): largest simulated ratio at
+/// most the braking `e^(f α)`, at its governing case.
+pub fn dynamic_traction_constraint(d: &DynamicTraction) -> Constraint {
+    let mut k = Constraint::new(
+        "traction:dynamic",
+        Some(d.case.clone()),
+        d.max_ratio,
+        d.e_f_alpha,
+        "-",
+        Sense::Max,
+    );
+    // A slack side (infinite ratio) fails with a finite scaled violation.
+    if !k.margin.is_finite() {
+        k.margin = -k.limit.abs();
+        k.pass = false;
+    }
+    k
 }
 
 /// Unit of the objective of a problem.

@@ -322,6 +322,9 @@ pub struct Limits {
     pub flight_time: Option<f64>,
     /// Rope safety-factor rule.
     pub safety_factor: SafetyRule,
+    /// Require the dynamic traction margin (largest simulated sheave-tension ratio against the
+    /// emergency-braking `e^(f α)`) as the constraint `traction:dynamic`.
+    pub dynamic_traction: bool,
 }
 
 impl Limits {

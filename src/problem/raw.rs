@@ -325,6 +325,11 @@ pub struct RawLimits {
     /// factor) [-].
     #[schemars(extend("x-unit" = "-", "default" = "en81"))]
     pub safety_factor: Option<RawSafety>,
+    /// Also require the largest simulated sheave-tension ratio of every trip to stay within the
+    /// emergency-braking `e^(f α)` (constraint `traction:dynamic`, beyond EN 81); needs
+    /// `[counterweight]` (default false) [-].
+    #[schemars(extend("x-unit" = "-", "default" = false))]
+    pub dynamic_traction: Option<bool>,
 }
 
 /// `\[objective\]`.

@@ -242,6 +242,13 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     if let Some(ft) = lim.flight_time {
         e.positive("limits.flight_time", ft, "s");
     }
+    let dynamic_traction = lim.dynamic_traction.unwrap_or(false);
+    if dynamic_traction && raw.counterweight.is_none() {
+        e.push(
+            "limits.dynamic_traction",
+            "true: the simulated traction ratio needs the counterweight side: add a [counterweight] table or set it to false",
+        );
+    }
     let safety_factor = match &lim.safety_factor {
         None => SafetyRule::En81,
         Some(RawSafety::Rule(s)) if s.eq_ignore_ascii_case("en81") => SafetyRule::En81,
@@ -389,6 +396,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             acceleration: acc_limit,
             flight_time: lim.flight_time,
             safety_factor,
+            dynamic_traction,
         },
         objective,
         model: ModelSettings {

@@ -604,6 +604,17 @@ pub(crate) fn traction_md(t: &crate::assess::TractionReport) -> String {
         t.min_frame_mass_kg
             .map_or("none".to_string(), |m| format!("{m:.1} kg"))
     );
+    if let Some(d) = &t.dynamic {
+        let _ = writeln!(
+            o,
+            "Dynamic traction margin (beyond EN 81): the largest simulated ratio of the two sheave tensions over every trip is {:.4} (case {}), against the emergency-braking e^(f alpha) = {:.4}: margin {:+.4}, {}.\n",
+            d.max_ratio,
+            d.case,
+            d.e_f_alpha,
+            d.margin,
+            if d.pass { "pass" } else { "**FAIL**" }
+        );
+    }
     o
 }
 
@@ -744,11 +755,16 @@ fn inputs_md(p: &Problem) -> String {
     let _ = writeln!(o, "| load cases | {} |", cases.join(", "));
     let _ = writeln!(
         o,
-        "| limits | vibration p-p max {} m/s^2, A95 {} m/s^2; acceleration {} m/s^2; flight time {}; rope safety {safety} |\n",
+        "| limits | vibration p-p max {} m/s^2, A95 {} m/s^2; acceleration {} m/s^2; flight time {}; rope safety {safety}; dynamic traction {} |\n",
         l.vibration_pp,
         l.vibration_a95,
         l.acceleration,
-        l.flight_time.map_or("not limited".to_string(), |t| format!("{t} s"))
+        l.flight_time.map_or("not limited".to_string(), |t| format!("{t} s")),
+        if l.dynamic_traction {
+            "required (largest simulated ratio <= braking e^(f alpha))"
+        } else {
+            "reported only"
+        }
     );
     o
 }
