@@ -392,6 +392,18 @@ pub fn evaluate(
     settings: &ModelSettings,
     comfort_settings: &ComfortSettings,
 ) -> Result<(Evaluation, Vec<Response>), EvalError> {
+    // A balance ratio chosen by `solve` replaces the file's counterweight for every check.
+    let with_q;
+    let problem = match (design.balance, &problem.counterweight) {
+        (Some(q), Some(cw)) => {
+            with_q = Problem {
+                counterweight: Some(cw.with_balance(q)),
+                ..problem.clone()
+            };
+            &with_q
+        }
+        _ => problem,
+    };
     let rope = problem
         .rope(&design.rope)
         .ok_or_else(|| EvalError::UnknownRope(design.rope.clone()))?;

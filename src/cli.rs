@@ -365,6 +365,7 @@ pub fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, 
         rope_count,
         rope,
         jerks,
+        balance: None,
     })
 }
 

@@ -303,6 +303,7 @@ fn parallel_driver_is_deterministic_and_equals_sequential_searches() {
         .map(|n| Combination {
             rope: "R8".into(),
             rope_count: n,
+            balance: None,
             bounds: if n == 7 {
                 None
             } else {

@@ -26,6 +26,7 @@ fn every_shipped_problem_simulates_in_every_case() {
             rope_count: p.design.rope_count[0],
             rope: p.design.ropes[0].clone(),
             jerks: Jerks::uniform(p.design.jerk[0]),
+            balance: None,
         });
         for case in &p.cases {
             let r = simulate(&p, &d, case, &p.model)

@@ -49,6 +49,7 @@ fn design_of(v: &serde_json::Value) -> Design {
         rope_count: v["rope_count"].as_u64().unwrap() as u32,
         rope: v["rope"].as_str().unwrap().to_string(),
         jerks: hoistopt::motion::Jerks([j[0], j[1], j[2], j[3]]),
+        balance: v["balance"].as_f64(),
     }
 }
 

@@ -15,6 +15,9 @@ pub struct Combination {
     pub rope: String,
     /// Number of hoist ropes [-].
     pub rope_count: u32,
+    /// Counterweight balance ratio `q` of this combination (one value of `design.balance`'s grid),
+    /// `None` for the file's counterweight [-].
+    pub balance: Option<f64>,
     /// Bounds of the continuous variables; `None` = screened out before any simulation.
     pub bounds: Option<Bounds>,
     /// Why the combination was screened out (`None` when it is searched).

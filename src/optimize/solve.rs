@@ -40,6 +40,38 @@ use std::sync::Mutex;
 /// global sample and scans [-]: only the best few can win, so the refinement budget goes to them.
 pub const REFINED_COMBINATIONS: usize = 3;
 
+/// Values of the balance ratio `q` searched over `design.balance = [lo, hi]`, evenly spaced, ends included
+/// [-]: each value is its own combination with its exact frame window (the traction minimum depends on
+/// `q`), so the traction bound stays exact; 0.025 steps over the usual 0.40 to 0.50.
+pub const BALANCE_GRID_POINTS: usize = 5;
+
+/// The balance ratios `solve` searches: `[None]` (the file's counterweight) without `design.balance`,
+/// else [`BALANCE_GRID_POINTS`] values over its bounds (one when they are equal).
+pub fn balance_values(problem: &Problem) -> Vec<Option<f64>> {
+    match problem.design.balance {
+        None => vec![None],
+        Some([lo, hi]) if lo == hi => vec![Some(lo)],
+        Some([lo, hi]) => {
+            let k = BALANCE_GRID_POINTS - 1;
+            (0..=k)
+                .map(|i| {
+                    Some(if i == k {
+                        hi
+                    } else {
+                        lo + (hi - lo) * i as f64 / k as f64
+                    })
+                })
+                .collect()
+        }
+    }
+}
+
+/// Combinations refined per stage: [`REFINED_COMBINATIONS`] per searched balance ratio, so that each
+/// value of `q` gets the refinement budget of a problem with that `q` fixed [-].
+fn refined_count(problem: &Problem) -> usize {
+    REFINED_COMBINATIONS * balance_values(problem).len()
+}
+
 /// Outcomes already simulated for one combination, keyed by the exact bits of the variables.
 type Memo = Mutex<BTreeMap<Vec<u64>, Outcome>>;
 
@@ -65,6 +97,10 @@ pub struct Candidate {
     pub rope: String,
     /// Rope count.
     pub rope_count: u32,
+    /// Counterweight balance ratio `q` of the combination (`design.balance`), absent for the file's
+    /// counterweight [-].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub balance: Option<f64>,
     /// Largest frame mass meeting the required safety factor \[kg\].
     pub max_frame_mass_kg: f64,
     /// The frame-mass window `[traction minimum, safety maximum]` of the combination.
@@ -202,7 +238,7 @@ pub fn estimated_evaluations(problem: &Problem) -> usize {
     };
     let corners = match (problem.solver.method, problem.design.jerk_mode) {
         (SolverMethod::Optimize, JerkMode::Corners) => {
-            searched.min(REFINED_COMBINATIONS)
+            searched.min(refined_count(problem))
                 * corner_settings(&settings, &[0.0, 0.0]).max_evaluations
         }
         _ => 0,
@@ -226,6 +262,7 @@ pub fn costliest_design(problem: &Problem, settings: &ModelSettings) -> Option<(
                 rope_count: d.rope_count[1],
                 rope: rope.clone(),
                 jerks: Jerks::uniform(d.jerk[0]),
+                balance: None,
             };
             estimate_work(problem, &design, settings)
                 .ok()
@@ -234,8 +271,9 @@ pub fn costliest_design(problem: &Problem, settings: &ModelSettings) -> Option<(
         .max_by(|a, b| a.1.steps.total_cmp(&b.1.steps))
 }
 
-/// The design of a combination at the variables `x` (`[frame, jerk]` or `[frame, j1, j2, j3, j4]`).
-pub fn design_at(rope: &str, rope_count: u32, x: &[f64]) -> Design {
+/// The design of a combination at the variables `x` (`[frame, jerk]` or `[frame, j1, j2, j3, j4]`), with
+/// the combination's balance ratio.
+pub fn design_at(rope: &str, rope_count: u32, balance: Option<f64>, x: &[f64]) -> Design {
     let jerks = if x.len() == 2 {
         Jerks::uniform(x[1])
     } else {
@@ -246,6 +284,7 @@ pub fn design_at(rope: &str, rope_count: u32, x: &[f64]) -> Design {
         rope_count,
         rope: rope.to_string(),
         jerks,
+        balance,
     }
 }
 
@@ -330,11 +369,17 @@ pub struct FrameWindow {
     pub safety_max_kg: f64,
 }
 
-/// The traction and rope-safety window of a (rope, count).
-pub fn frame_window(problem: &Problem, rope: &crate::rope::Rope, n: u32) -> FrameWindow {
+/// The traction and rope-safety window of a (rope, count, balance ratio): the rope safety factor reads
+/// the car side only, the traction minimum depends on the counterweight too.
+pub fn frame_window(
+    problem: &Problem,
+    rope: &crate::rope::Rope,
+    n: u32,
+    balance: Option<f64>,
+) -> FrameWindow {
     let safety_max_kg = standards::max_frame_mass(&problem.installation(), rope, n);
     // Validation guarantees the groove angles the traction check needs when a counterweight is given.
-    let tw = crate::assess::traction_window(problem, rope, n, None).and_then(Result::ok);
+    let tw = crate::assess::traction_window(problem, rope, n, balance).and_then(Result::ok);
     let (min, min_c, max, max_c) = match tw {
         None => (None, None, None, None),
         Some(w) => (
@@ -369,10 +414,13 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<FrameWindow>) {
     let inst = problem.installation();
     let mut combos = Vec::new();
     let mut windows = Vec::new();
+    let balances = balance_values(problem);
     for rope_id in &d.ropes {
         let rope = problem.rope(rope_id).expect("validated rope id");
-        for n in d.rope_count[0]..=d.rope_count[1] {
-            let w = frame_window(problem, rope, n);
+        for (n, balance) in
+            (d.rope_count[0]..=d.rope_count[1]).flat_map(|n| balances.iter().map(move |&q| (n, q)))
+        {
+            let w = frame_window(problem, rope, n, balance);
             let max_frame = w.safety_max_kg;
             let req = standards::requirement(&inst, rope, n);
             let t_min = w.traction_min_kg.map(|m| m + TRACTION_BOUND_SLACK_KG);
@@ -432,6 +480,7 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<FrameWindow>) {
             combos.push(Combination {
                 rope: rope_id.clone(),
                 rope_count: n,
+                balance,
                 bounds,
                 screened_reason: reason,
             });
@@ -528,16 +577,18 @@ pub fn solve_cancellable(
     let fast_comfort = &fast_comfort;
     // One memo per combination, shared by both stages: the refinement replays the first stage's
     // seeded sample from it instead of simulating it again.
-    let memos: BTreeMap<(String, u32), Memo> = combos
+    let memo_key = |c: &Combination| (c.rope.clone(), c.rope_count, c.balance.map(f64::to_bits));
+    let memos: BTreeMap<(String, u32, Option<u64>), Memo> = combos
         .iter()
-        .map(|c| ((c.rope.clone(), c.rope_count), Mutex::new(BTreeMap::new())))
+        .map(|c| (memo_key(c), Mutex::new(BTreeMap::new())))
         .collect();
     let memos = &memos;
     let make_eval = |c: &Combination| {
         let bounds = c.bounds.clone().expect("searched combinations have bounds");
         let rope = c.rope.clone();
         let n = c.rope_count;
-        let memo = &memos[&(rope.clone(), n)];
+        let balance = c.balance;
+        let memo = &memos[&memo_key(c)];
         super::FnEvaluator(move |x: &[f64]| {
             if cancelled() {
                 // Nothing after a cancel is kept: any outcome ends the search quickly.
@@ -550,7 +601,7 @@ pub fn solve_cancellable(
             if let Some(o) = memo.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
                 return o.clone();
             }
-            let design = design_at(&rope, n, x);
+            let design = design_at(&rope, n, balance, x);
             let outcome = match evaluate(problem, &design, &model, fast_comfort) {
                 Ok((ev, _)) => outcome_of(problem, &ev, &bounds),
                 // A failed simulation is an infeasible point, not a crash.
@@ -588,7 +639,7 @@ pub fn solve_cancellable(
             // Stage 2: the full search (same seed: the sample replays from the memo) of the
             // most promising combinations.
             let order = rank_results(&combos, &stage1, RANK_TIE_REL_TOL);
-            let chosen: Vec<usize> = order.into_iter().take(REFINED_COMBINATIONS).collect();
+            let chosen: Vec<usize> = order.into_iter().take(refined_count(problem)).collect();
             let stage2_combos: Vec<Combination> = combos
                 .iter()
                 .enumerate()
@@ -624,7 +675,7 @@ pub fn solve_cancellable(
     if problem.design.jerk_mode == JerkMode::Corners && settings.method == Method::Search {
         use rayon::prelude::*;
         let order = rank_results(&combos, &results, RANK_TIE_REL_TOL);
-        let chosen: Vec<usize> = order.into_iter().take(REFINED_COMBINATIONS).collect();
+        let chosen: Vec<usize> = order.into_iter().take(refined_count(problem)).collect();
         let corner_results: Vec<(usize, Result<SearchResult, SolveError>, Bounds)> = chosen
             .par_iter()
             .map(|&i| {
@@ -668,7 +719,7 @@ pub fn solve_cancellable(
             .zip(results.par_iter())
             .map(|(c, r)| {
                 r.as_ref().map(|r| {
-                    let design = design_at(&c.rope, c.rope_count, &r.x);
+                    let design = design_at(&c.rope, c.rope_count, c.balance, &r.x);
                     evaluate(problem, &design, &model, comfort)
                         .map_err(|e| SolveError::Evaluation(e.to_string()))
                 })
@@ -711,6 +762,7 @@ pub fn solve_cancellable(
         .map(|((((c, r), f), w), &refined)| Candidate {
             rope: c.rope.clone(),
             rope_count: c.rope_count,
+            balance: c.balance,
             max_frame_mass_kg: w.safety_max_kg,
             frame_window: w.clone(),
             screened_reason: c.screened_reason.clone(),

@@ -211,6 +211,14 @@ impl Counterweight {
         car.cabin_mass + frame_mass + q * car.rated_load
     }
 
+    /// This counterweight with the balance ratio `q` [-] (counterweight = cabin + frame + q * rated load).
+    pub fn with_balance(&self, q: f64) -> Counterweight {
+        Counterweight {
+            mass: CounterweightMass::Balance { q },
+            ..self.clone()
+        }
+    }
+
     /// The balance ratio of the file, when the mass is given by one [-].
     pub fn balance(&self) -> Option<f64> {
         match self.mass {
@@ -252,6 +260,9 @@ pub struct DesignSpace {
     pub jerk: [f64; 2],
     /// Uniform or corner jerks.
     pub jerk_mode: JerkMode,
+    /// Counterweight balance ratio bounds `[lo, hi]` chosen by `solve` instead of
+    /// `counterweight.balance` [-].
+    pub balance: Option<[f64; 2]>,
 }
 
 /// One concrete design: what `solve` recommends and `simulate` evaluates.
@@ -265,6 +276,10 @@ pub struct Design {
     pub rope: String,
     /// Corner jerks of the motion profile [m/s³].
     pub jerks: Jerks,
+    /// Counterweight balance ratio `q` chosen by `solve` (`design.balance`), replacing the file's
+    /// `counterweight.balance`; `None` keeps the file's counterweight [-].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub balance: Option<f64>,
 }
 
 /// Direction of travel of the car.

@@ -238,6 +238,16 @@ pub struct RawDesign {
     /// "uniform" (one jerk) or "corners" (four independent corner jerks).
     #[schemars(extend("x-unit" = "-", "default" = "uniform", "enum" = ["uniform", "corners"]))]
     pub jerk_mode: Option<String>,
+    /// Counterweight balance ratio bounds [lower, upper] in [0, 1] [-]: `solve` chooses `q` (counterweight =
+    /// cabin + frame + q * rated load) instead of `counterweight.balance`; needs `[counterweight]`
+    /// without `mass`.
+    #[schemars(extend(
+        "x-unit" = "-",
+        "minItems" = 2,
+        "maxItems" = 2,
+        "items" = {"type": "number", "minimum": 0.0, "maximum": MAX_BALANCE}
+    ))]
+    pub balance: Option<Vec<f64>>,
 }
 
 /// One jerk or four corner jerks [m/s³].

@@ -220,7 +220,12 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
         catalogue: &catalogue,
         broken: &broken_ropes,
     };
-    let design = validate_design(&mut e, raw.design.as_ref(), &known);
+    let design = validate_design(
+        &mut e,
+        raw.design.as_ref(),
+        &known,
+        raw.counterweight.as_ref(),
+    );
 
     // [baseline]
     let baseline = raw
@@ -822,7 +827,60 @@ fn rope_known(e: &mut Errs, key: &str, id: &str, known: &KnownRopes) -> bool {
     false
 }
 
-fn validate_design(e: &mut Errs, d: Option<&RawDesign>, cat: &KnownRopes) -> Option<DesignSpace> {
+/// `design.balance = [lo, hi]`: `0 <= lo <= hi <= MAX_BALANCE`, with a `[counterweight]` that is not a
+/// fixed `mass`.
+fn validate_balance_bounds(
+    e: &mut Errs,
+    v: &[f64],
+    cw: Option<&RawCounterweight>,
+) -> Option<[f64; 2]> {
+    let key = "design.balance";
+    match cw {
+        None => {
+            e.push(
+                key,
+                format!(
+                    "{}: the balance ratio needs a counterweight: add a [counterweight] table (top_span, no mass)",
+                    fmt_list(v)
+                ),
+            );
+            return None;
+        }
+        Some(c) if c.mass.is_some() => {
+            e.push(
+                key,
+                format!(
+                    "{}: a fixed counterweight.mass leaves no balance ratio to choose: remove counterweight.mass (or design.balance)",
+                    fmt_list(v)
+                ),
+            );
+            return None;
+        }
+        Some(_) => {}
+    }
+    let ok = v.len() == 2
+        && v.iter()
+            .all(|x| x.is_finite() && (0.0..=MAX_BALANCE).contains(x))
+        && v[0] <= v[1];
+    if !ok {
+        e.push(
+            key,
+            format!(
+                "{}: must be a pair [lower, upper] with 0 <= lower <= upper <= {MAX_BALANCE} (counterweight = cabin + frame + q * rated_load)",
+                fmt_list(v)
+            ),
+        );
+        return None;
+    }
+    Some([v[0], v[1]])
+}
+
+fn validate_design(
+    e: &mut Errs,
+    d: Option<&RawDesign>,
+    cat: &KnownRopes,
+    cw: Option<&RawCounterweight>,
+) -> Option<DesignSpace> {
     let Some(d) = d else {
         e.push("design", "missing: the [design] table is required");
         return None;
@@ -885,12 +943,17 @@ fn validate_design(e: &mut Errs, d: Option<&RawDesign>, cat: &KnownRopes) -> Opt
             None
         }
     };
+    let balance = match &d.balance {
+        None => Some(None),
+        Some(v) => validate_balance_bounds(e, v, cw).map(Some),
+    };
     Some(DesignSpace {
         frame_mass: frame_mass?,
         rope_count: rope_count?,
         ropes: ropes?,
         jerk: jerk?,
         jerk_mode: jerk_mode?,
+        balance: balance?,
     })
 }
 
@@ -950,6 +1013,7 @@ fn validate_baseline(e: &mut Errs, b: &RawBaseline, cat: &KnownRopes) -> Option<
             rope_count: rope_count? as u32,
             rope: rope?,
             jerks: jerks?,
+            balance: None,
         })
     } else {
         None

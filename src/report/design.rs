@@ -219,6 +219,12 @@ fn report_md(
     );
     let _ = writeln!(o, "| rope count | {} |", d.rope_count);
     let _ = writeln!(o, "| car-frame mass | {:.1} kg |", d.frame_mass);
+    if let Some(q) = d.balance {
+        let _ = writeln!(
+            o,
+            "| counterweight balance q | {q:.4} (counterweight = cabin + frame + q x rated load, chosen from design.balance) |"
+        );
+    }
     let _ = writeln!(o, "| jerk | {} |", jerks_text(&d.jerks));
     let masses: Vec<String> = rec
         .cases
@@ -359,7 +365,7 @@ fn report_md(
             "| {} | {} | {} | {:.1} | {} | {} | {:.4} | {} | {} |",
             c.rank.unwrap_or(0),
             c.rope,
-            c.rope_count,
+            count_text(c),
             ev.design.frame_mass,
             window_text(&c.frame_window),
             jerks_text(&ev.design.jerks),
@@ -386,7 +392,7 @@ fn report_md(
             let _ = writeln!(
                 o,
                 "- {} x {}: {}",
-                c.rope_count,
+                count_text(c),
                 c.rope,
                 c.screened_reason.as_deref().unwrap_or("")
             );
@@ -538,6 +544,14 @@ fn report_md(
         let _ = writeln!(o, "- {a}");
     }
     o
+}
+
+/// The rope count of a candidate, with its balance ratio when `solve` chose one (`8 (q 0.450)`).
+fn count_text(c: &crate::optimize::solve::Candidate) -> String {
+    match c.balance {
+        Some(q) => format!("{} (q {q:.3})", c.rope_count),
+        None => c.rope_count.to_string(),
+    }
 }
 
 /// `[traction min (condition), safety max]` of a frame window.
@@ -739,7 +753,7 @@ fn inputs_md(p: &Problem) -> String {
     }
     let _ = writeln!(
         o,
-        "| design space | ropes {}; {} to {} ropes; frame {} to {} kg; jerk {} to {} m/s^3 ({}) |",
+        "| design space | ropes {}; {} to {} ropes; frame {} to {} kg; jerk {} to {} m/s^3 ({}){} |",
         d.ropes.join(", "),
         d.rope_count[0],
         d.rope_count[1],
@@ -750,6 +764,13 @@ fn inputs_md(p: &Problem) -> String {
         match d.jerk_mode {
             crate::problem::JerkMode::Uniform => "one jerk for all four corners",
             crate::problem::JerkMode::Corners => "four independent corner jerks",
+        },
+        match d.balance {
+            Some([lo, hi]) => format!(
+                "; counterweight balance q {lo} to {hi} ({} values, replacing counterweight.balance)",
+                crate::optimize::solve::balance_values(p).len()
+            ),
+            None => String::new(),
         }
     );
     let _ = writeln!(o, "| load cases | {} |", cases.join(", "));
@@ -784,6 +805,7 @@ fn results_json(
             json!({
                 "rope": c.rope,
                 "rope_count": c.rope_count,
+                "balance": c.balance,
                 "max_frame_mass_kg": c.max_frame_mass_kg,
                 "frame_window": c.frame_window,
                 "screened_reason": c.screened_reason,
@@ -936,12 +958,14 @@ fn design_space_plot(problem: &Problem, sol: &Solution) -> String {
             counts
                 .iter()
                 .map(|&n| {
+                    // The best over the balance ratios of the combination.
                     sol.candidates
                         .iter()
-                        .find(|c| &c.rope == r && c.rope_count == n)
-                        .and_then(|c| c.evaluation.as_ref())
+                        .filter(|c| &c.rope == r && c.rope_count == n)
+                        .filter_map(|c| c.evaluation.as_ref())
                         .filter(|e| e.feasible)
                         .map(|e| e.objective)
+                        .reduce(f64::min)
                 })
                 .collect()
         })

@@ -1,0 +1,134 @@
+//! `design.balance`: `solve` chooses the counterweight balance ratio `q`. On a problem where traction
+//! sets the frame mass, a range of `q` never does worse than a fixed `q` inside it, and the chosen `q`
+//! follows the traction physics.
+
+use hoistopt::comfort::ComfortSettings;
+use hoistopt::optimize::solve::{balance_values, frame_window, solve};
+use hoistopt::problem::Problem;
+
+/// The seed problem without compensation ropes (traction then binds in emergency braking of the empty
+/// car going up, whose counterweight side a lighter counterweight relieves), rigid sheave, 6 ropes of
+/// the seed rope, minimum moving mass, one load case, few modes (only the bound matters here).
+fn problem_with(balance: &str, ratio: f64, n: i64) -> Problem {
+    let text = include_str!("../problems/seed-108m.toml");
+    let mut doc: toml::Table = toml::from_str(text).unwrap();
+    doc.remove("machine");
+    let t = |doc: &mut toml::Table, k: &str| doc[k].as_table().unwrap().clone();
+    let mut comp = t(&mut doc, "compensation");
+    comp.insert("mass_ratio".into(), ratio.into());
+    doc.insert("compensation".into(), comp.into());
+    let mut d = t(&mut doc, "design");
+    d.insert("ropes".into(), vec!["seed-13"].into());
+    d.insert("rope_count".into(), vec![n, n].into());
+    doc.insert("design".into(), d.into());
+    let mut c = t(&mut doc, "cases");
+    c.insert("load_fractions".into(), vec![1.0].into());
+    c.insert("directions".into(), vec!["up"].into());
+    doc.insert("cases".into(), c.into());
+    let mut m = t(&mut doc, "model");
+    m.insert("modes".into(), 4.into());
+    doc.insert("model".into(), m.into());
+    let mut o = t(&mut doc, "objective");
+    o.insert("minimize".into(), "moving_mass".into());
+    doc.insert("objective".into(), o.into());
+    let text = toml::to_string(&doc).unwrap();
+    let text = text.replacen("[design]\n", &format!("[design]\n{balance}\n"), 1);
+    Problem::from_toml_str(&text).unwrap()
+}
+
+/// The test problem: half compensation, 6 ropes (traction minimum 614 to 787 kg over q 0.40 to 0.50,
+/// safety maximum 1237 kg).
+fn problem(balance: &str) -> Problem {
+    problem_with(balance, 0.5, 6)
+}
+
+/// The recommended frame sits on the traction bound: the search stops within 1e-3 of the axis range
+/// of a bound (the optimiser's ACTIVE_BOUND_REL_TOL); the frame axis spans about 900 kg here.
+const ON_BOUND_KG: f64 = 1.0;
+
+#[test]
+fn a_range_of_balance_ratios_never_does_worse_than_a_fixed_one_inside_it() {
+    let run = |b: &str| {
+        let p = problem(b);
+        let s = solve(&p, &ComfortSettings::default(), &|_, _| {}, &|_| {}).unwrap();
+        let ev = s.recommended_evaluation().clone();
+        (p, s, ev)
+    };
+    let (pw, sw, wide) = run("balance = [0.40, 0.50]");
+    let (pf, _, fixed) = run("balance = [0.45, 0.45]");
+    assert!(wide.feasible && fixed.feasible);
+    // Never worse: every fixed q of the grid is one of the wide search's combinations, searched with
+    // the same seed and refinement budget; ties within the ranking tolerance may pick the lighter
+    // frame, so the bound is (1 + RANK_TIE_REL_TOL).
+    assert!(
+        wide.objective <= fixed.objective * (1.0 + hoistopt::optimize::RANK_TIE_REL_TOL),
+        "wide {} vs fixed {}",
+        wide.objective,
+        fixed.objective
+    );
+    // Traction sets the frame mass (moving-mass objective: the lightest admissible frame), so the
+    // chosen q is the one of the grid with the smallest traction minimum: braking with the loaded car
+    // down needs a heavy counterweight, braking with the empty car up a light one; they cross between
+    // 0.425 (614 kg) and 0.45 (635 kg).
+    let rope = pw.rope("seed-13").unwrap();
+    let q = wide
+        .design
+        .balance
+        .expect("the recommended design carries q");
+    let best_q = balance_values(&pw)
+        .into_iter()
+        .map(|q| {
+            (
+                q.unwrap(),
+                frame_window(&pw, rope, 6, q).traction_min_kg.unwrap(),
+            )
+        })
+        .fold(
+            (f64::NAN, f64::INFINITY),
+            |b, x| if x.1 < b.1 { x } else { b },
+        );
+    assert_eq!(q, best_q.0);
+    assert!(
+        (wide.design.frame_mass - best_q.1).abs() < ON_BOUND_KG,
+        "{:?}",
+        wide.design
+    );
+    let fixed_min = frame_window(&pf, rope, 6, Some(0.45))
+        .traction_min_kg
+        .unwrap();
+    assert!((fixed.design.frame_mass - fixed_min).abs() < ON_BOUND_KG);
+    assert!(
+        wide.objective < fixed.objective - 10.0,
+        "614 against 635 kg of frame"
+    );
+    assert!(
+        sw.binding
+            .iter()
+            .any(|b| b.starts_with("traction:braking-loaded-down")),
+        "{:?}",
+        sw.binding
+    );
+}
+
+#[test]
+fn balance_range_is_validated() {
+    let text = include_str!("../problems/seed-108m.toml");
+    let bad = |edit: &str, cw: &str| {
+        let t = text
+            .replacen("[design]\n", &format!("[design]\n{edit}\n"), 1)
+            .replacen("balance = 0.45 ", cw, 1);
+        Problem::from_toml_str(&t).unwrap_err().to_string()
+    };
+    let m = bad("balance = [0.5, 0.4]", "balance = 0.45 ");
+    assert!(
+        m.contains("design.balance") && m.contains("lower <= upper"),
+        "{m}"
+    );
+    let m = bad("balance = [0.4, 1.2]", "balance = 0.45 ");
+    assert!(m.contains("design.balance"), "{m}");
+    let m = bad("balance = [0.4, 0.5]", "mass = 2000.0 ");
+    assert!(
+        m.contains("design.balance") && m.contains("counterweight.mass"),
+        "{m}"
+    );
+}
