@@ -18,8 +18,47 @@ pub const PER_ROPE_MASS: &str = "per_rope_mass";
 pub struct SweepAxis {
     /// Key path, e.g. `rope.seed-13.linear_density`.
     pub key: String,
-    /// Values, in the key's SI unit.
+    /// Values, in the key's SI unit; for a word or true/false key the positions 0, 1, ... of
+    /// `choices` (used as the plots' x values).
     pub values: Vec<f64>,
+    /// The words or booleans of a non-numeric key (`drive.groove=u-undercut,v`), `None` for numbers.
+    pub choices: Option<Vec<SetValue>>,
+}
+
+/// A value written into the problem file by `--set`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SetValue {
+    /// A number, in the key's SI unit.
+    Number(f64),
+    /// A word (`drive.groove=v`, `drive.stall_protection=safety-device`).
+    Text(String),
+    /// `true` or `false` (`drive.hardened=true`).
+    Bool(bool),
+}
+
+impl std::fmt::Display for SetValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SetValue::Number(x) => write!(f, "{x}"),
+            SetValue::Text(s) => f.write_str(s),
+            SetValue::Bool(b) => write!(f, "{b}"),
+        }
+    }
+}
+
+impl SweepAxis {
+    /// The value written at the axis value `v` (a number, or the choice at position `v`).
+    pub fn value(&self, v: f64) -> SetValue {
+        match &self.choices {
+            Some(c) => c.get(v as usize).cloned().unwrap_or(SetValue::Number(v)),
+            None => SetValue::Number(v),
+        }
+    }
+
+    /// How the axis value `v` is printed in tables and legends.
+    pub fn label(&self, v: f64) -> String {
+        self.value(v).to_string()
+    }
 }
 
 /// Why a sweep specification was refused.
@@ -80,7 +119,17 @@ pub fn parse_shard(spec: &str) -> Result<Shard, SweepError> {
     Ok(Shard { index, count })
 }
 
-/// Parse `KEY=V1,V2,...`.
+/// Keys that take a word or `true`/`false` and may be set by `--set` when the file leaves them out.
+pub const OPTIONAL_CHOICE: [&str; 6] = [
+    "drive.groove",
+    "drive.hardened",
+    "drive.stall_protection",
+    "limits.dynamic_traction",
+    "limits.safety_factor",
+    "objective.minimize",
+];
+
+/// Parse `KEY=V1,V2,...`: all numbers, or all words / `true` / `false` (a choice axis).
 pub fn parse_axis(spec: &str) -> Result<SweepAxis, SweepError> {
     let (key, vals) = spec
         .split_once('=')
@@ -89,12 +138,33 @@ pub fn parse_axis(spec: &str) -> Result<SweepAxis, SweepError> {
     if key.is_empty() {
         return Err(SweepError::Syntax(format!("{spec}: empty key")));
     }
+    let words: Vec<&str> = vals.split(',').map(str::trim).collect();
+    if words.iter().all(|w| w.parse::<f64>().is_err()) {
+        if let Some(w) = words.iter().find(|w| w.is_empty()) {
+            return Err(SweepError::Syntax(format!("{spec}: empty value \"{w}\"")));
+        }
+        let choices: Vec<SetValue> = words
+            .iter()
+            .map(|w| match *w {
+                "true" => SetValue::Bool(true),
+                "false" => SetValue::Bool(false),
+                _ => SetValue::Text(w.to_string()),
+            })
+            .collect();
+        return Ok(SweepAxis {
+            key,
+            values: (0..choices.len()).map(|i| i as f64).collect(),
+            choices: Some(choices),
+        });
+    }
     let mut values = Vec::new();
     for v in vals.split(',') {
-        let x: f64 = v
-            .trim()
-            .parse()
-            .map_err(|_| SweepError::Syntax(format!("{spec}: \"{}\" is not a number", v.trim())))?;
+        let x: f64 = v.trim().parse().map_err(|_| {
+            SweepError::Syntax(format!(
+                "{spec}: \"{}\" is not a number (give all numbers, or all words / true / false)",
+                v.trim()
+            ))
+        })?;
         if !x.is_finite() {
             return Err(SweepError::Syntax(format!(
                 "{spec}: {x} is not a finite number"
@@ -102,12 +172,20 @@ pub fn parse_axis(spec: &str) -> Result<SweepAxis, SweepError> {
         }
         values.push(x);
     }
-    Ok(SweepAxis { key, values })
+    Ok(SweepAxis {
+        key,
+        values,
+        choices: None,
+    })
 }
 
 /// Set `key` to `value` in a parsed problem document. `per_rope_mass` needs the rope count, cabin mass,
 /// rated load and load fraction to turn into a frame mass, so it is handled by [`apply`].
-fn set_key(doc: &mut Value, key: &str, value: f64) -> Result<(), String> {
+fn set_key(doc: &mut Value, key: &str, value: &SetValue) -> Result<(), String> {
+    let value = match value {
+        SetValue::Number(x) => *x,
+        other => return set_choice(doc, key, other),
+    };
     let parts: Vec<&str> = key.split('.').collect();
     if parts[0] == "rope" {
         // rope.<id>.<field>: the id may itself contain dots, the field is the last part.
@@ -225,6 +303,43 @@ fn set_key(doc: &mut Value, key: &str, value: f64) -> Result<(), String> {
     Ok(())
 }
 
+/// Set a word or boolean key (`drive.groove`, `drive.hardened`, ...): the file's value there, if any,
+/// must not be a number or a table.
+fn set_choice(doc: &mut Value, key: &str, value: &SetValue) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts[0] == "rope" || parts[0] == "machine" && parts.get(1) == Some(&"ripple") {
+        return Err(format!("\"{value}\": this key takes numbers"));
+    }
+    let (last, parents) = parts.split_last().expect("split always yields one part");
+    let mut cur = doc;
+    for (i, p) in parents.iter().enumerate() {
+        cur = cur
+            .as_table_mut()
+            .ok_or_else(|| format!("\"{}\" is not a table", parts[..i].join(".")))?
+            .entry(*p)
+            .or_insert_with(|| Value::Table(toml::map::Map::new()));
+    }
+    let table = cur
+        .as_table_mut()
+        .ok_or_else(|| format!("\"{}\" is not a table", parents.join(".")))?;
+    match table.get(*last) {
+        Some(Value::Float(_)) | Some(Value::Integer(_)) if key != "limits.safety_factor" => {
+            return Err(format!("\"{value}\": this key takes numbers"))
+        }
+        Some(Value::Table(_)) | Some(Value::Array(_)) => {
+            return Err("is a table or list; sweep a scalar key".into())
+        }
+        _ => {}
+    }
+    let v = match value {
+        SetValue::Text(s) => Value::String(s.clone()),
+        SetValue::Bool(b) => Value::Boolean(*b),
+        SetValue::Number(x) => Value::Float(*x),
+    };
+    table.insert((*last).into(), v);
+    Ok(())
+}
+
 /// Keys whose values are counts.
 fn is_integer_key(key: &str) -> bool {
     matches!(
@@ -255,14 +370,30 @@ pub fn apply_with_text(
     assignments: &[(String, f64)],
     load_fraction: f64,
 ) -> Result<(Problem, String), SweepError> {
+    let a: Vec<(String, SetValue)> = assignments
+        .iter()
+        .map(|(k, v)| (k.clone(), SetValue::Number(*v)))
+        .collect();
+    apply_values(text, &a, load_fraction)
+}
+
+/// [`apply_with_text`] with numbers, words or booleans.
+pub fn apply_values(
+    text: &str,
+    assignments: &[(String, SetValue)],
+    load_fraction: f64,
+) -> Result<(Problem, String), SweepError> {
     let mut doc: Value = toml::from_str(text).map_err(|e| SweepError::Syntax(e.to_string()))?;
     let mut per_rope = None;
     for (key, value) in assignments {
         if key == PER_ROPE_MASS {
-            per_rope = Some(*value);
+            match value {
+                SetValue::Number(x) => per_rope = Some(*x),
+                other => return Err(unknown(key, format!("\"{other}\": must be a number [kg]"))),
+            }
             continue;
         }
-        set_key(&mut doc, key, *value).map_err(|m| unknown(key, m))?;
+        set_key(&mut doc, key, value).map_err(|m| unknown(key, m))?;
     }
     let text2 = toml::to_string(&doc).map_err(|e| SweepError::Syntax(e.to_string()))?;
     let problem = Problem::from_toml_str(&text2).map_err(|e| invalid(assignments, e))?;
@@ -276,16 +407,17 @@ pub fn apply_with_text(
         )
     })?;
     let frame = problem.frame_mass_for_per_rope_mass(m, b.rope_count, load_fraction);
-    set_key(&mut doc, "baseline.frame_mass", frame).map_err(|msg| unknown(PER_ROPE_MASS, msg))?;
+    set_key(&mut doc, "baseline.frame_mass", &SetValue::Number(frame))
+        .map_err(|msg| unknown(PER_ROPE_MASS, msg))?;
     let text3 = toml::to_string(&doc).map_err(|e| SweepError::Syntax(e.to_string()))?;
     let problem = Problem::from_toml_str(&text3)
-        .map_err(|e| invalid(&[(PER_ROPE_MASS.to_string(), m)], e))?;
+        .map_err(|e| invalid(&[(PER_ROPE_MASS.to_string(), SetValue::Number(m))], e))?;
     Ok((problem, text3))
 }
 
 /// The validation errors of a swept problem; when none of them names a swept key, the assignments
 /// are named first so the user sees which value caused them.
-fn invalid(assignments: &[(String, f64)], e: ProblemError) -> SweepError {
+fn invalid(assignments: &[(String, SetValue)], e: ProblemError) -> SweepError {
     let errs = e.field_errors();
     let list = errs
         .iter()
@@ -313,6 +445,33 @@ fn unknown(key: &str, message: String) -> SweepError {
     }
 }
 
+/// Check that a key names a word or true/false value of this problem file (or one of
+/// [`OPTIONAL_CHOICE`]), before running a choice axis.
+pub fn check_choice_key(text: &str, key: &str) -> Result<(), SweepError> {
+    let doc: Value = toml::from_str(text).map_err(|e| SweepError::Syntax(e.to_string()))?;
+    let mut cur = &doc;
+    for p in key.split('.') {
+        match cur.get(p) {
+            Some(v) => cur = v,
+            None if OPTIONAL_CHOICE.contains(&key) => return Ok(()),
+            None => {
+                return Err(unknown(
+                    key,
+                    format!(
+                        "not a word or true/false key of this problem file (such as {})",
+                        OPTIONAL_CHOICE.join(", ")
+                    ),
+                ))
+            }
+        }
+    }
+    match cur {
+        Value::String(_) | Value::Boolean(_) => Ok(()),
+        _ if key == "limits.safety_factor" => Ok(()),
+        _ => Err(unknown(key, "takes numbers, not words".into())),
+    }
+}
+
 /// Check that a key names a numeric value of this problem file (or a derived key), before running.
 pub fn check_key(text: &str, key: &str) -> Result<(), SweepError> {
     if key == PER_ROPE_MASS {
@@ -322,7 +481,7 @@ pub fn check_key(text: &str, key: &str) -> Result<(), SweepError> {
     let parts: Vec<&str> = key.split('.').collect();
     if parts[0] == "rope" {
         let mut d = doc.clone();
-        return set_key(&mut d, key, 1.0).map_err(|m| unknown(key, m));
+        return set_key(&mut d, key, &SetValue::Number(1.0)).map_err(|m| unknown(key, m));
     }
     // The key must exist in the file or be a documented optional numeric key.
     const OPTIONAL_NUMERIC: [&str; 22] = [

@@ -151,7 +151,11 @@ pub fn decode(bytes: &[u8]) -> Result<(ShardHeader, Vec<PointRecord>), String> {
     for _ in 0..n_axes {
         let key = r.str()?;
         let values = r.f64s()?;
-        axes.push(SweepAxis { key, values });
+        axes.push(SweepAxis {
+            key,
+            values,
+            choices: None,
+        });
     }
     let n_cases = r.len(8)?;
     let case_labels = (0..n_cases).map(|_| r.str()).collect::<Result<_, _>>()?;
@@ -213,6 +217,7 @@ mod tests {
             axes: vec![SweepAxis {
                 key: "drive.speed".into(),
                 values: vec![1.0, 0.1 + 0.2],
+                choices: None,
             }],
             case_labels: vec!["up-1.00".into()],
             index: 2,

@@ -15,7 +15,10 @@ use crate::report::shard::{decode, encode, ShardHeader};
 use crate::report::TOOL_VERSION;
 use crate::report::{create_dir, write_file, ReportError};
 use crate::sim::Response;
-use crate::sweep::{apply, check_key, parse_axis, parse_shard, Shard, SweepAxis, PER_ROPE_MASS};
+use crate::sweep::{
+    apply_values, check_choice_key, check_key, parse_axis, parse_shard, SetValue, Shard, SweepAxis,
+    PER_ROPE_MASS,
+};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -24,6 +27,8 @@ use std::path::Path;
 pub struct SweepPoint {
     /// The key values of this point, in axis order.
     pub values: Vec<f64>,
+    /// The key values as printed (the word of a choice axis), in axis order.
+    pub labels: Vec<String>,
     /// The evaluation of the baseline design with these values.
     pub evaluation: Evaluation,
     /// The simulated responses, in case order.
@@ -51,7 +56,16 @@ pub fn sweep_points(
 ) -> Result<SweepRun, ReportError> {
     let input = |e: crate::sweep::SweepError| ReportError::Input(e.to_string());
     for a in axes {
-        check_key(text, &a.key).map_err(input)?;
+        match a.choices {
+            Some(_) => check_choice_key(text, &a.key).map_err(input)?,
+            None => check_key(text, &a.key).map_err(input)?,
+        }
+    }
+    if shard.is_some() && axes.iter().any(|a| a.choices.is_some()) {
+        return Err(ReportError::Input(
+            "--shard: shard files hold numeric keys only; sweep a word or true/false key without --shard"
+                .into(),
+        ));
     }
     let base = crate::problem::Problem::from_toml_str(text)
         .map_err(|e| ReportError::Input(format!("the problem file is invalid:\n{e}")))?;
@@ -92,12 +106,12 @@ pub fn sweep_points(
     let problems = grid
         .iter()
         .map(|vals| {
-            let assignments: Vec<(String, f64)> = axes
+            let assignments: Vec<(String, SetValue)> = axes
                 .iter()
-                .map(|a| a.key.clone())
-                .zip(vals.iter().copied())
+                .zip(vals)
+                .map(|(a, &v)| (a.key.clone(), a.value(v)))
                 .collect();
-            let mut p = apply(text, &assignments, load_fraction).map_err(input)?;
+            let (mut p, _) = apply_values(text, &assignments, load_fraction).map_err(input)?;
             p.cases = cases.clone();
             if p.baseline.is_none() {
                 return Err(ReportError::Input(
@@ -142,6 +156,7 @@ pub fn sweep_points(
                 k,
                 SweepPoint {
                     values: vals.clone(),
+                    labels: axes.iter().zip(vals).map(|(a, &v)| a.label(v)).collect(),
                     evaluation,
                     responses,
                 },
@@ -158,7 +173,7 @@ pub fn sweep_points(
 /// Header of `sweep.csv` after the key columns.
 const CSV_COLUMNS: &str = "case,per_rope_mass_kg,frame_mass_kg,flight_time_s,vibration_pp_max_mps2,vibration_pp_a95_mps2,vibration_pp_max_trip_mps2,vibration_pp_a95_trip_mps2,accel_max_mps2,accel_a95_mps2,decel_max_mps2,decel_a95_mps2,jerk_max_mps3,velocity_max_mps,v95_mps,peak_accel_vib_mps2,peak_disp_dyn_m,max_tension_n,min_tension_n,safety_factor,safety_required,slack";
 
-fn csv_row(o: &mut String, vals: &[f64], ev: &Evaluation, c: &CaseResult) {
+fn csv_row(o: &mut String, vals: &[String], ev: &Evaluation, c: &CaseResult) {
     for v in vals {
         let _ = write!(o, "{v},");
     }
@@ -227,7 +242,7 @@ impl PointRecord {
     pub fn new(index: usize, p: &SweepPoint) -> PointRecord {
         let mut csv_rows = String::new();
         for c in &p.evaluation.cases {
-            csv_row(&mut csv_rows, &p.values, &p.evaluation, c);
+            csv_row(&mut csv_rows, &p.labels, &p.evaluation, c);
         }
         let cases = p
             .evaluation
@@ -269,7 +284,7 @@ pub fn sweep_csv(axes: &[SweepAxis], points: &[PointRecord]) -> String {
 fn point_label(axes: &[SweepAxis], vals: &[f64]) -> String {
     axes.iter()
         .zip(vals)
-        .map(|(a, v)| format!("{} = {v}", short_key(&a.key)))
+        .map(|(a, &v)| format!("{} = {}", short_key(&a.key), a.label(v)))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -627,7 +642,7 @@ fn render(
 /// Legend of one metric line: case, metric and, in a two-key grid, the second key's value.
 fn series_name(case: &str, metric: &str, s: &Option<f64>, second: Option<&SweepAxis>) -> String {
     match (s, second) {
-        (Some(v), Some(a)) => format!("{case} {metric}, {} = {v}", short_key(&a.key)),
+        (Some(v), Some(a)) => format!("{case} {metric}, {} = {}", short_key(&a.key), a.label(*v)),
         _ => format!("{case} {metric}"),
     }
 }
@@ -673,7 +688,7 @@ fn md_rows(p: &SweepPoint) -> String {
     let mut o = String::new();
     for c in &p.evaluation.cases {
         let mut row = String::from("|");
-        for v in &p.values {
+        for v in &p.labels {
             let _ = write!(row, " {v} |");
         }
         let _ = writeln!(
