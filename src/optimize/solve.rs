@@ -4,7 +4,10 @@
 //!    when `D_t/d < 40` or when even the lightest frame of the bounds violates the required safety
 //!    factor. Otherwise the safety factor becomes the exact upper bound `max_frame_mass` on the frame
 //!    mass (S falls linearly with frame mass), and for a uniform jerk a flight-time limit becomes the
-//!    exact lower bound on the jerk (the trip time falls monotonically with the jerk).
+//!    exact lower bound on the jerk (the trip time falls monotonically with the jerk). The traction
+//!    rules give the exact lower bound of the frame mass. With `design.balance = [lo, hi]` every
+//!    (rope, count) is a combination at each of [`BALANCE_GRID_POINTS`] balance ratios `q`, each
+//!    with its own traction window; the refinement below then takes [`REFINED_COMBINATIONS`] per `q`.
 //! 2. **Search** in two stages ([`super::search_all`]; or the full grid) with comfort, slack and
 //!    flight-time constraints as scaled inequalities `g <= 0`: first the global sample, box corners
 //!    and axis scans of every remaining combination, then the full search (Nelder–Mead starts and the
