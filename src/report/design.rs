@@ -219,6 +219,12 @@ fn report_md(
     );
     let _ = writeln!(o, "| rope count | {} |", d.rope_count);
     let _ = writeln!(o, "| car-frame mass | {:.1} kg |", d.frame_mass);
+    if let Some(q) = d.balance {
+        let _ = writeln!(
+            o,
+            "| counterweight balance q | {q:.4} (counterweight = cabin + frame + q x rated load, chosen from design.balance) |"
+        );
+    }
     let _ = writeln!(o, "| jerk | {} |", jerks_text(&d.jerks));
     let masses: Vec<String> = rec
         .cases
@@ -359,7 +365,7 @@ fn report_md(
             "| {} | {} | {} | {:.1} | {} | {} | {:.4} | {} | {} |",
             c.rank.unwrap_or(0),
             c.rope,
-            c.rope_count,
+            count_text(c),
             ev.design.frame_mass,
             window_text(&c.frame_window),
             jerks_text(&ev.design.jerks),
@@ -392,7 +398,7 @@ fn report_md(
             let _ = writeln!(
                 o,
                 "- {} x {}: {}",
-                c.rope_count,
+                count_text(c),
                 c.rope,
                 c.screened_reason.as_deref().unwrap_or("")
             );
@@ -546,6 +552,14 @@ fn report_md(
     o
 }
 
+/// The rope count of a candidate, with its balance ratio when `solve` chose one (`8 (q 0.450)`).
+fn count_text(c: &crate::optimize::solve::Candidate) -> String {
+    match c.balance {
+        Some(q) => format!("{} (q {q:.3})", c.rope_count),
+        None => c.rope_count.to_string(),
+    }
+}
+
 /// `[traction min (condition), safety max]` of a frame window.
 fn window_text(w: &crate::optimize::solve::FrameWindow) -> String {
     let lo = match (&w.traction_min_kg, &w.traction_min_condition) {
@@ -610,6 +624,17 @@ pub(crate) fn traction_md(t: &crate::assess::TractionReport) -> String {
         t.min_frame_mass_kg
             .map_or("none".to_string(), |m| format!("{m:.1} kg"))
     );
+    if let Some(d) = &t.dynamic {
+        let _ = writeln!(
+            o,
+            "Dynamic traction margin (beyond EN 81): the largest simulated ratio of the two sheave tensions over every trip is {:.4} (case {}), against the emergency-braking e^(f alpha) = {:.4}: margin {:+.4}, {}.\n",
+            d.max_ratio,
+            d.case,
+            d.e_f_alpha,
+            d.margin,
+            if d.pass { "pass" } else { "**FAIL**" }
+        );
+    }
     o
 }
 
@@ -734,7 +759,7 @@ fn inputs_md(p: &Problem) -> String {
     }
     let _ = writeln!(
         o,
-        "| design space | ropes {}; {} to {} ropes; frame {} to {} kg; jerk {} to {} m/s^3 ({}) |",
+        "| design space | ropes {}; {} to {} ropes; frame {} to {} kg; jerk {} to {} m/s^3 ({}){} |",
         d.ropes.join(", "),
         d.rope_count[0],
         d.rope_count[1],
@@ -745,16 +770,28 @@ fn inputs_md(p: &Problem) -> String {
         match d.jerk_mode {
             crate::problem::JerkMode::Uniform => "one jerk for all four corners",
             crate::problem::JerkMode::Corners => "four independent corner jerks",
+        },
+        match d.balance {
+            Some([lo, hi]) => format!(
+                "; counterweight balance q {lo} to {hi} ({} values, replacing counterweight.balance)",
+                crate::optimize::solve::balance_values(p).len()
+            ),
+            None => String::new(),
         }
     );
     let _ = writeln!(o, "| load cases | {} |", cases.join(", "));
     let _ = writeln!(
         o,
-        "| limits | vibration p-p max {} m/s^2, A95 {} m/s^2; acceleration {} m/s^2; flight time {}; rope safety {safety} |\n",
+        "| limits | vibration p-p max {} m/s^2, A95 {} m/s^2; acceleration {} m/s^2; flight time {}; rope safety {safety}; dynamic traction {} |\n",
         l.vibration_pp,
         l.vibration_a95,
         l.acceleration,
-        l.flight_time.map_or("not limited".to_string(), |t| format!("{t} s"))
+        l.flight_time.map_or("not limited".to_string(), |t| format!("{t} s")),
+        if l.dynamic_traction {
+            "required (largest simulated ratio <= braking e^(f alpha))"
+        } else {
+            "reported only"
+        }
     );
     o
 }
@@ -774,6 +811,7 @@ fn results_json(
             json!({
                 "rope": c.rope,
                 "rope_count": c.rope_count,
+                "balance": c.balance,
                 "max_frame_mass_kg": c.max_frame_mass_kg,
                 "frame_window": c.frame_window,
                 "screened_reason": c.screened_reason,
@@ -926,12 +964,14 @@ fn design_space_plot(problem: &Problem, sol: &Solution) -> String {
             counts
                 .iter()
                 .map(|&n| {
+                    // The best over the balance ratios of the combination.
                     sol.candidates
                         .iter()
-                        .find(|c| &c.rope == r && c.rope_count == n)
-                        .and_then(|c| c.evaluation.as_ref())
+                        .filter(|c| &c.rope == r && c.rope_count == n)
+                        .filter_map(|c| c.evaluation.as_ref())
                         .filter(|e| e.feasible)
                         .map(|e| e.objective)
+                        .reduce(f64::min)
                 })
                 .collect()
         })
