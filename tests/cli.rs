@@ -201,7 +201,7 @@ fn check_warns_about_an_undamped_rope_and_an_unreachable_rated_speed() {
 
 #[test]
 fn simulate_writes_one_csv_per_case_and_the_summary_json() {
-    // Issue 3's CLI contract on the seed problem with every override flag: the four case files with
+    // The README's `simulate` contract on the seed problem with every override flag: the four case files with
     // exactly the specified columns, simulation.json with the design, settings and per-case
     // summary, a table line per case on stdout, and no input warning for this damped problem.
     let dir = tempfile::tempdir().unwrap();

@@ -4,7 +4,8 @@ use hoistopt::comfort::filters::warped_frequency;
 use hoistopt::comfort::*;
 use std::f64::consts::PI;
 
-/// The issue's acceptance tolerance for weighted sine amplitudes and tabulated weights.
+/// Acceptance tolerance for weighted sine amplitudes and tabulated weights: ISO 2631-1's Wk table is
+/// given to three digits, and the bilinear filter warps by up to 0.78 % at 80 Hz.
 const ONE_PERCENT: f64 = 0.01;
 
 /// Worst deviation of the bilinear (K = 2 fs, no pre-warping) Wk filter from the analog magnitude over
@@ -80,7 +81,7 @@ fn digital_wk_matches_analog_at_third_octaves() {
 
 #[test]
 fn wk_reproduces_the_tabulated_weights() {
-    // ISO 2631-1:1997 Table 3, Wk: 0.482 @1, 0.531 @2, 1.039 @5, 1.036 @8, 0.768 @16 Hz (issue 4).
+    // ISO 2631-1:1997 Table 3, Wk: 0.482 @1, 0.531 @2, 1.039 @5, 1.036 @8, 0.768 @16 Hz.
     let dig = WkParameters::default().digital(ComfortSettings::default().sample_rate_hz);
     for (f, w) in [
         (1.0, 0.482),
@@ -314,7 +315,7 @@ fn a95_of_a_uniform_ramp_is_its_95_percent_point() {
 
 #[test]
 fn report_serialises_with_the_issue_field_names() {
-    // Issue 4 "Output": these keys must appear in the comfort object.
+    // The README's `comfort` object: these keys must appear in it.
     let r = motion_report(1.0);
     let j = serde_json::to_value(&r).unwrap();
     for key in [

@@ -1,4 +1,4 @@
-//! Integration tests of the jerk-limited motion profile (issue 2 §3).
+//! Integration tests of the seven-phase jerk-limited motion profile (`src/motion/mod.rs`).
 //!
 //! Expected values come from closed forms derived in `src/motion/mod.rs` (module doc) and re-derived
 //! here independently: a half profile (rest → v_p) with ramp jerks `jr`, `jf`, peak acceleration `a`

@@ -98,7 +98,7 @@ fn every_shipped_problem_parses() {
     }
     assert!(
         n >= 4,
-        "the issue asks for at least four shipped problems, found {n}"
+        "the README lists at least four shipped problems, found {n}"
     );
 }
 

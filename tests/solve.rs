@@ -118,8 +118,7 @@ fn every_shipped_feasible_problem_gets_a_design_that_meets_every_limit() {
 #[test]
 fn optimiser_is_within_one_percent_of_the_grid_on_a_small_space() {
     // One rope and count, a narrow frame range: the jerk axis (oscillatory objective) decides.
-    let text = std::fs::read_to_string(problem_path("seed-108m.toml"))
-        .unwrap()
+    let text = without_machine(&std::fs::read_to_string(problem_path("seed-108m.toml")).unwrap())
         .edit("rope_count = [4, 8]", "rope_count = [6, 6]")
         .edit(
             "ropes = [\"seed-13\", \"8x19S-FC-12\", \"8x19S-FC-13\"]",
@@ -145,7 +144,7 @@ fn optimiser_is_within_one_percent_of_the_grid_on_a_small_space() {
     assert_eq!((c1, c2), (0, 0));
     let f_opt = r_opt["recommended"]["objective"].as_f64().unwrap();
     let f_grid = r_grid["recommended"]["objective"].as_f64().unwrap();
-    // Issue 5: within 1 % of the grid's best objective (or better).
+    // The optimiser's accuracy requirement: within 1 % of the grid's best objective (or better).
     assert!(f_opt <= f_grid * 1.01, "optimiser {f_opt} vs grid {f_grid}");
 }
 
@@ -191,8 +190,7 @@ fn infeasible_problem_exits_1_and_names_the_binding_constraints() {
 fn corner_jerks_never_do_worse_than_one_jerk() {
     // The corner-jerk space contains the uniform-jerk space (j1 = j2 = j3 = j4), and the corner search
     // is warm-started at the uniform optimum: its objective can only be equal or lower.
-    let base = std::fs::read_to_string(problem_path("seed-108m.toml"))
-        .unwrap()
+    let base = without_machine(&std::fs::read_to_string(problem_path("seed-108m.toml")).unwrap())
         .edit(
             "ropes = [\"seed-13\", \"8x19S-FC-12\", \"8x19S-FC-13\"]",
             "ropes = [\"seed-13\"]",
@@ -215,6 +213,20 @@ fn corner_jerks_never_do_worse_than_one_jerk() {
     let f_u = r_u["recommended"]["objective"].as_f64().unwrap();
     let f_c = r_c["recommended"]["objective"].as_f64().unwrap();
     assert!(f_c <= f_u, "corners {f_c} worse than uniform {f_u}");
+}
+
+/// The problem text without its `[machine]` table (and ripple harmonics): the rigid sheave. The
+/// optimiser's properties tested with it (grid agreement, corner jerks) do not depend on the drive
+/// model, and the rigid sheave costs about a tenth of the coupled drive per trip (benchmarks).
+fn without_machine(text: &str) -> String {
+    let start = text
+        .find("\n[machine]")
+        .expect("the problem text has a [machine] table");
+    let end = start
+        + text[start..]
+            .find("\n[damping]")
+            .expect("[damping] follows [machine] in the problem text");
+    format!("{}{}", &text[..start], &text[end..])
 }
 
 /// `str::replace` that asserts the text to replace is there: a test case built by editing a shipped

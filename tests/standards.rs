@@ -73,7 +73,7 @@ fn static_force_matches_hand_calculation() {
 
 #[test]
 fn static_force_is_affine_in_frame_mass_with_slope_g_over_n() {
-    // T_static(frame) = T_static(0) + g frame / n exactly (formula of the issue).
+    // T_static(frame) = T_static(0) + g frame / n exactly (EN 81-50 5.12: the static tension is linear in the suspended mass).
     let p = problem("", "");
     let rope = p.rope("test-13").unwrap().clone();
     for n in [2u32, 3, 6] {
