@@ -539,12 +539,23 @@ fn report_md(
 
     // Assumptions.
     let _ = writeln!(o, "## Model assumptions\n");
+    let spans = if problem.counterweight.is_some() {
+        "1:1 roping, traction drive; the car-side and the counterweight-side rope spans are modelled, per rope (every mass, force and damper divided by the rope count); the counterweight has no damper and no guide friction."
+    } else {
+        "1:1 roping, traction drive; only the car-side rope span is modelled, per rope (every car-side mass, force and damper divided by the rope count)."
+    };
+    let sheave = if problem.machine.is_some() {
+        "Coupled drive (docs/model.md section 8): sheave + rotor inertia on an ideal PI speed loop with load and inertia feed-forward, sheave runout and torque-ripple harmonics; no current loop, torque saturation, creep or slip on the sheave, no machine-frame compliance."
+    } else {
+        "Rigid sheave whose surface follows the commanded jerk-limited profile exactly (no creep, slip or drive compliance)."
+    };
     for a in [
-        "1:1 roping, traction drive; only the car-side rope span is modelled, per rope (every car-side mass, force and damper divided by the rope count).",
-        "Rigid sheave whose surface follows the commanded jerk-limited profile exactly (no creep, slip or drive compliance).",
-        "Rigid car (cabin + frame + load) at the lower end of the span; the hanging compensation rope moves with the car and adds to its mass; the tension device pulls with a constant force.",
+        spans,
+        sheave,
+        "Rigid car (cabin + frame + load) at the lower end of the span; the hanging compensation rope moves with the car and adds to its mass; the tension device pulls with a constant force, half of it on each branch of the compensation loop.",
         "Linear-elastic rope with Kelvin-Voigt internal damping; optional viscous car damper relative to the commanded motion.",
         "Axially moving string, Galerkin discretisation (phi_1 = xi, phi_k+1 = sin(k pi xi)), generalised-alpha time integration.",
+        "Traction checked by EN 81-50 5.11 for 1:1 roping with the machine above; the travelling cable enters the traction check but not the simulation.",
         "Rope figures of the built-in catalogue are typical values: check them against the supplier's datasheet before signing off.",
     ] {
         let _ = writeln!(o, "- {a}");
