@@ -94,21 +94,28 @@ def solve(
         return _native.solve(problem, target, token)
     # Main thread: run the native solve in a worker and wait here, where Python delivers Ctrl-C.
     box: Dict[str, Any] = {}
+    # The worker signals its end through an Event, not through Thread.join: a KeyboardInterrupt that
+    # lands inside Thread.join can leave the thread's internal lock held, and a later join then never
+    # returns (a race of CPython's threading module); Event.wait restores its lock on interruption.
+    done = threading.Event()
 
     def work() -> None:
         try:
             box["result"] = _native.solve(problem, target, token)
         except BaseException as e:  # handed to the caller below
             box["error"] = e
+        finally:
+            done.set()
 
     worker = threading.Thread(target=work, name="hoistopt-solve", daemon=True)
     worker.start()
     try:
-        while worker.is_alive():
-            worker.join(0.05)
+        while not done.wait(0.05):
+            pass
     except KeyboardInterrupt:
         token.cancel()
-        worker.join()
+        while not done.wait(0.05):
+            pass
         raise Cancelled("solve interrupted (Ctrl-C)") from None
     if "error" in box:
         raise box["error"]
