@@ -192,9 +192,13 @@ def test_solve_releases_the_gil_and_a_thread_solve_cancels():
 
 
 def test_ctrl_c_stops_a_solve_in_the_main_thread():
+    # The child restores Python's own Ctrl-C handler: a process started in the background of a
+    # non-interactive shell (as CI scripts often are) inherits SIGINT as ignored, and Python then
+    # installs no KeyboardInterrupt handler at all.
     code = textwrap.dedent(
         f"""
-        import sys, time, hoistopt
+        import signal, sys, time, hoistopt
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         p = hoistopt.load({str(SEED)!r})
         print("ready", flush=True)
         t0 = time.monotonic()
