@@ -45,8 +45,9 @@
 //! second-order accurate for time-varying coefficients and gives accelerations consistent with the
 //! equation at every output time. Each step solves one dense non-symmetric system
 //! `J x''_{n+1} = f − C x'* − K x*`, `J = M + h gamma c C + h² beta c K`,
-//! `c = (1 − alpha_f)/(1 − alpha_m)`, by Gaussian elimination with partial pivoting
-//! ([`super::linalg`]); `J` is the family's sum with the weights `μ_k + h gamma c γ_k + h² beta c κ_k`.
+//! `c = (1 − alpha_f)/(1 − alpha_m)`, by Gaussian elimination with threshold partial pivoting
+//! ([`super::linalg`]), inside the envelope of the family's sparsity pattern (two spans meet only in
+//! the sheave row and column: a third of the dense work at 2 × 8 modes); `J` is the family's sum with the weights `μ_k + h gamma c γ_k + h² beta c κ_k`.
 //!
 //! # How a run of steps is computed
 //!
@@ -56,8 +57,8 @@
 //! `U' = D⁻¹ U`), the next group's eight matrices are assembled and factorised in eight phases
 //! interleaved with those steps, so the processor overlaps the independent work with the serial
 //! chain. With AVX2 + FMA or AVX-512 the eight factorisations run together, one per vector lane
-//! (a batched LU), without row exchanges; a step whose matrix would need one (partial pivoting
-//! choosing another row) or is singular is factorised again by the scalar kernel, so the factors are
+//! (a batched LU), without row exchanges; a step whose matrix would need one (the threshold rule
+//! rejecting a diagonal pivot) or is singular is factorised again by the scalar kernel, so the factors are
 //! bit for bit those of the scalar fused kernel in every case (checked in the tests). The kernels
 //! differ only in the rounding of `a b + c` ([`Kernel`]). The vector code is reachable only through
 //! CPU-feature tokens ([`Avx2FmaToken`], [`Avx512Token`]), which exist only where the running CPU
@@ -66,7 +67,7 @@
 // Index loops mirror the matrix formulas (j: row, i: column).
 #![allow(clippy::needless_range_loop)]
 
-use super::linalg::{lu_factor, lu_solve_factored, MulAdd, Plain, SINGULAR_PIVOT_REL};
+use super::linalg::{lu_factor, lu_solve_factored, Envelope, MulAdd, Plain, SINGULAR_PIVOT_REL};
 
 /// Largest system the kernels take [-]: two spans of the problem file's highest mode count
 /// ([`crate::problem::MAX_MODES`]) and the sheave coordinate.
@@ -313,6 +314,40 @@ impl Family {
         self.loads.push((y[..self.n].to_vec(), slot));
         self.load_t.extend_from_slice(&y[..self.n]);
         self.load_slots.push(slot);
+    }
+
+    /// The [`Envelope`] of the effective matrices' pattern: the union of the terms' stored entries
+    /// (a dense block counts its non-zero entries), eliminated symbolically. Allocates.
+    pub fn envelope(&self) -> Envelope {
+        let n = self.n;
+        let mut nz = vec![false; n * n];
+        for t in &self.terms {
+            match &t.pattern {
+                Pattern::Dense {
+                    r0,
+                    c0,
+                    rows,
+                    cols,
+                    data,
+                    ..
+                } => {
+                    for r in 0..*rows {
+                        for c in 0..*cols {
+                            if data[r * cols + c] != 0.0 {
+                                nz[(r0 + r) * n + c0 + c] = true;
+                            }
+                        }
+                    }
+                }
+                Pattern::Diagonal(_) => {}
+                Pattern::Sparse(e) => {
+                    for &(r, c, _) in e {
+                        nz[r * n + c] = true;
+                    }
+                }
+            }
+        }
+        Envelope::from_pattern(n, |r, c| nz[r * n + c])
     }
 
     /// `M, C, K, f` for the coefficients `c` (allocates; for set-up, tests and diagnostics).
@@ -621,7 +656,7 @@ impl Solver {
     pub fn new(fam: Family, h: f64, p: GenAlpha) -> Solver {
         let n = fam.n;
         let z = vec![0.0; n];
-        let plan = Plan::new(n, fam.terms.len());
+        let plan = Plan::new(&fam.envelope(), fam.terms.len());
         Solver {
             fam,
             c: Coeffs::new(&p, h),
@@ -962,12 +997,15 @@ struct Group {
     bounds: [usize; PHASES],
     /// The first step (index in the group) whose effective matrix could not be factorised.
     failed: Option<usize>,
+    /// Where the factors can be non-zero (the family's pattern, symbolically eliminated).
+    env: Envelope,
 }
 
 impl Group {
-    fn new(n: usize, terms: usize) -> Group {
-        // Work of eliminating column `col`: (n − col − 1) rows × (n − col) entries.
-        let work = |col: usize| ((n - col - 1) * (n - col)) as f64;
+    fn new(env: &Envelope, terms: usize) -> Group {
+        let n = env.dim();
+        // Work of eliminating column `col` inside the envelope: rows below × entries right.
+        let work = |col: usize| env.column_work(col) as f64;
         let total: f64 = (0..n).map(work).sum();
         let mut bounds = [0usize; PHASES];
         let (mut col, mut done) = (0, 0.0);
@@ -991,6 +1029,7 @@ impl Group {
             jw: vec![Lane8::default(); terms],
             bounds,
             failed: None,
+            env: env.clone(),
         }
     }
 
@@ -1004,7 +1043,7 @@ impl Group {
         co: &Coefficients,
         s: usize,
     ) {
-        match factor_step::<F, CAP>(n, ctx, co) {
+        match factor_step::<F, CAP>(n, ctx, co, &self.env) {
             Ok(f) => {
                 // U's rows divided by their pivots (`U' = D⁻¹ U`, see `lu_solve_factored`).
                 for r in 0..n {
@@ -1037,9 +1076,9 @@ struct Plan {
 }
 
 impl Plan {
-    fn new(n: usize, terms: usize) -> Plan {
+    fn new(env: &Envelope, terms: usize) -> Plan {
         Plan {
-            groups: [Group::new(n, terms), Group::new(n, terms)],
+            groups: [Group::new(env, terms), Group::new(env, terms)],
         }
     }
 }
@@ -1072,6 +1111,7 @@ fn factor_step<F: MulAdd, const CAP: usize>(
     n: usize,
     ctx: Ctx<'_>,
     co: &Coefficients,
+    env: &Envelope,
 ) -> Result<Factors<CAP>, StepFailure> {
     let mut jm = [[0.0; CAP]; CAP];
     let fam = ctx.fam;
@@ -1116,8 +1156,8 @@ fn factor_step<F: MulAdd, const CAP: usize>(
     }
     let mut perm = [0usize; CAP];
     let mut invd = [0.0; CAP];
-    let pivoted =
-        lu_factor::<F, CAP>(n, &mut jm, &mut invd, &mut perm).map_err(|_| StepFailure::Singular)?;
+    let pivoted = lu_factor::<F, CAP>(n, &mut jm, &mut invd, &mut perm, Some(env))
+        .map_err(|_| StepFailure::Singular)?;
     Ok(Factors {
         lu: jm,
         invd,
@@ -1130,13 +1170,14 @@ fn factor_step<F: MulAdd, const CAP: usize>(
 /// across the steps, *without* row exchanges, in [`PHASES`] phases; one body, compiled for AVX2 (two
 /// registers per lane vector) and for AVX-512 (one). x86-64 only.
 ///
-/// For each step the kernel checks that partial pivoting would have exchanged no rows (every
-/// diagonal pivot at least as large in magnitude as the entries below it, and above the singular
-/// threshold): then the arithmetic — the same operations in the same order, fused multiply-adds as in
+/// For each step the kernel checks that threshold partial pivoting would have exchanged no rows
+/// (every diagonal pivot at least [`super::linalg::PIVOT_THRESHOLD`] times the magnitude of every
+/// entry below it, and above the singular threshold): then the arithmetic — the same operations in the same order, fused multiply-adds as in
 /// the scalar fused kernel — and so the factors are bit for bit those of [`factor_step`]. The other
 /// steps (a matrix that needs pivoting, or a singular one) go to [`factor_step`].
 #[cfg(target_arch = "x86_64")]
 mod lanes {
+    use super::super::linalg::{column_bounds, PIVOT_THRESHOLD};
     use super::{
         j_weight, Avx2FmaToken, Avx512Token, Coefficients, Ctx, FusedAvx2, Group, Lane8, Pattern,
         LANES, MAX_DIM, MAX_FULL, PHASES, SINGULAR_PIVOT_REL,
@@ -1456,33 +1497,55 @@ mod lanes {
             .st(&mut grp.tiny);
     }
 
-    /// Elimination of columns `lo .. hi` (no row exchanges), with the check that partial pivoting
+    /// Elimination of columns `lo .. hi` (no row exchanges), with the check that threshold pivoting
     /// would have kept every diagonal pivot.
     #[inline(always)]
     fn eliminate<V: Simd>(tok: V::Token, n: usize, grp: &mut Group, lo: usize, hi: usize) {
+        if grp.env.is_dense() {
+            eliminate_in::<V, false>(tok, n, grp, lo, hi);
+        } else {
+            eliminate_in::<V, true>(tok, n, grp, lo, hi);
+        }
+    }
+
+    /// [`eliminate`] inside the group's envelope (`ENV`) or dense; the skipped entries are exact
+    /// zeros, so the factors are the same bit for bit.
+    #[inline(always)]
+    fn eliminate_in<V: Simd, const ENV: bool>(
+        tok: V::Token,
+        n: usize,
+        grp: &mut Group,
+        lo: usize,
+        hi: usize,
+    ) {
         let Group {
             lu,
             invd,
             pivot,
             ok,
+            env,
             ..
         } = grp;
         let lu = &mut lu[..n * n];
+        let thr = V::splat(tok, PIVOT_THRESHOLD);
         for col in lo..hi {
+            let (r_end, k_end) = column_bounds::<ENV>(env, n, col);
             let p = V::ld(tok, &lu[col * n + col]);
             let d = p.abs();
             d.st(&mut pivot[col]);
-            for r in col + 1..n {
-                // False for NaN as well: such a step goes to the pivoting path.
-                *ok &= V::ld(tok, &lu[r * n + col]).abs().le(d);
+            for r in col + 1..r_end {
+                // The threshold rule of `lu_factor`: `PIVOT_THRESHOLD |a_rc| ≤ |a_cc|` (rounding is
+                // monotone, so this is its test on the column maximum). False for NaN as well: such a
+                // step goes to the pivoting path.
+                *ok &= V::ld(tok, &lu[r * n + col]).abs().mul(thr).le(d);
             }
             let inv = V::splat(tok, 1.0).div(p);
             inv.st(&mut invd[col]);
             let (top, bottom) = lu.split_at_mut((col + 1) * n);
             let prow = &top[col * n..col * n + n];
-            for row in bottom.chunks_exact_mut(n) {
+            for row in bottom[..(r_end - col - 1) * n].chunks_exact_mut(n) {
                 let factor = V::ld(tok, &row[col]).mul(inv);
-                for k in col + 1..n {
+                for k in col + 1..k_end {
                     // fma(−factor, u, x), one rounding, as `F::mul_add(-factor, u, x)`.
                     factor
                         .fnmadd(V::ld(tok, &prow[k]), V::ld(tok, &row[k]))
@@ -1670,6 +1733,7 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         |r, k| lu[r * n + k].0[s],
         |k| invd[k].0[s],
         perm,
+        Some(&grp.env),
         &mut rhs,
     );
 
@@ -1830,7 +1894,9 @@ fused_entry!(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::assembly::{span_coefficients, Excitation, Galerkin, SpanState};
+    use crate::sim::assembly::{
+        span_coefficients, Excitation, Galerkin, SheaveSlot, SpanState, SPAN_SLOTS,
+    };
     use crate::sim::{Integrator, RopeSystem};
 
     // The tests drive the integrator with the rope family of `assembly` (a real non-symmetric,
@@ -2055,9 +2121,8 @@ mod tests {
         worst / scale
     }
 
-    /// A system whose effective matrix needs row exchanges when the span moves fast: light car,
-    /// soft rope and a long step make the transport term 2 rho v B dominate, and B_10 = 1/π exceeds
-    /// B_00 = 1/6 (closed forms in `assembly`).
+    /// A light, soft, fast-moving span: the transport term 2 rho v B dominates its effective matrix
+    /// (dense and far from symmetric).
     fn pivoting_system() -> RopeSystem {
         RopeSystem {
             m: 1e-3,
@@ -2071,6 +2136,27 @@ mod tests {
             f: 3.0,
             c_car: 0.5,
         }
+    }
+
+    /// Slot of the [`with_kick`] term (unused by the rope families, which take at most 26).
+    const KICK: usize = MAX_COEFFS - 1;
+
+    /// `fam` plus a damping term at (1, 0) weighted by slot [`KICK`]: with the weight of [`kick`],
+    /// `J_10 = gp 1e4` outweighs `J_00` (O(1–10) for the systems here) far beyond the pivot
+    /// threshold, so row 1 must become the pivot of column 0; with weight 0 the term is absent.
+    /// Inside the first span's block, so the envelope of a two-span family is unchanged.
+    fn with_kick(mut fam: Family) -> Family {
+        let n = fam.dim();
+        let mut p = vec![0.0; n * n];
+        p[n] = 1.0;
+        fam.add(&p, None, Some(KICK), None);
+        fam
+    }
+
+    /// `co` with the [`with_kick`] term switched on.
+    fn kick(mut co: Coefficients) -> Coefficients {
+        co.0[KICK] = 1e4;
+        co
     }
 
     #[test]
@@ -2089,21 +2175,29 @@ mod tests {
         };
         let h = 0.1;
         let p = GenAlpha::chung_hulbert(0.9).unwrap();
-        let fast = coeffs(
+        let fast = kick(coeffs(
             &s,
             SpanState {
                 l: 1.0,
                 v: -100.0,
                 a: 0.0,
             },
-        );
+        ));
         let rest = coeffs(&s, SpanState::at_rest(1.0));
-        let fam = Galerkin::new(8).single_family();
+        let fam = with_kick(Galerkin::new(8).single_family());
         let c = Coeffs::new(&p, h);
         let ctx = Ctx { fam: &fam, c: &c };
-        // Check the premise: partial pivoting exchanges rows for the fast state, not at rest.
-        assert!(factor_step::<Plain, 8>(8, ctx, &fast).unwrap().pivoted);
-        assert!(!factor_step::<Plain, 8>(8, ctx, &rest).unwrap().pivoted);
+        // Check the premise: pivoting exchanges rows for the kicked fast state, not at rest.
+        assert!(
+            factor_step::<Plain, 8>(8, ctx, &fast, &Envelope::dense(8))
+                .unwrap()
+                .pivoted
+        );
+        assert!(
+            !factor_step::<Plain, 8>(8, ctx, &rest, &Envelope::dense(8))
+                .unwrap()
+                .pivoted
+        );
         let cos: Vec<Coefficients> = (0..13)
             .map(|k| if k % 2 == 0 { fast } else { rest })
             .collect();
@@ -2140,34 +2234,53 @@ mod tests {
         let s = pivoting_system();
         let p = GenAlpha::chung_hulbert(0.9).unwrap();
         let fast = |l: f64| {
-            coeffs(
+            kick(coeffs(
                 &s,
                 SpanState {
                     l,
                     v: -100.0,
                     a: 0.3,
                 },
-            )
+            ))
         };
         let slow = |l: f64| coeffs(&s, SpanState { l, v: 1.0, a: -0.2 });
+        // Two spans on one sheave: the car side as above, the counterweight side (slots from 11) in
+        // the opposite motion on a span 2 m longer, the reflected sheave mass in slot 22.
+        let two = |car: Coefficients, l: f64, v: f64| {
+            let mut co = car;
+            let st = SpanState {
+                l: l + 2.0,
+                v: -v,
+                a: 0.1,
+            };
+            span_coefficients(&s, st, Excitation::default(), SPAN_SLOTS, &mut co);
+            co.0[SheaveSlot::Mass as usize] = 61.0;
+            co
+        };
         let c = Coeffs::new(&p, 0.1);
         let kernels = vector_kernels("vectorised_factors_are_bitwise_the_scalar_fused_factors");
-        for &n in &[8usize, 7] {
-            let fam = Galerkin::new(n).single_family();
+        for (n, coupled) in [(8usize, false), (7, false), (17, true), (9, true)] {
+            let g = Galerkin::new(if coupled { n / 2 } else { n });
+            let fam = with_kick(if coupled {
+                g.coupled_family()
+            } else {
+                g.single_family()
+            });
+            assert_eq!(fam.dim(), n);
+            // The coupled matrices are two blocks sharing the sheave row and column: not dense.
+            assert_eq!(fam.envelope().is_dense(), !coupled, "n={n}");
             let ctx = Ctx { fam: &fam, c: &c };
-            let mixed: Vec<Coefficients> = (0..LANES)
-                .map(|k| {
-                    let l = 1.0 + k as f64;
-                    if k % 3 == 0 {
-                        fast(l)
-                    } else {
-                        slow(l)
-                    }
-                })
-                .collect();
-            for cos in [mixed, vec![slow(5.0), fast(1.5), slow(3.0)]] {
+            let at = |fast_lane: bool, l: f64| match (fast_lane, coupled) {
+                (true, false) => fast(l),
+                (false, false) => slow(l),
+                (true, true) => two(fast(l), l, -100.0),
+                (false, true) => two(slow(l), l, 1.0),
+            };
+            let mixed: Vec<Coefficients> =
+                (0..LANES).map(|k| at(k % 3 == 0, 1.0 + k as f64)).collect();
+            for cos in [mixed, vec![at(false, 5.0), at(true, 1.5), at(false, 3.0)]] {
                 for &kernel in &kernels {
-                    let mut plan = Plan::new(n, fam.terms.len());
+                    let mut plan = Plan::new(&fam.envelope(), fam.terms.len());
                     for phase in 0..PHASES {
                         let next = Next {
                             cos: &cos,
@@ -2213,16 +2326,24 @@ mod tests {
                     let grp = &plan.groups[1];
                     assert_eq!(grp.failed, None);
                     let exchanged = &grp.pivoted[..cos.len()];
-                    assert!(exchanged.contains(&true) && exchanged.contains(&false));
-                    let mut reference = Group::new(n, fam.terms.len());
+                    assert!(
+                        exchanged.contains(&true) && exchanged.contains(&false),
+                        "n={n} {exchanged:?}"
+                    );
+                    let mut reference = Group::new(&fam.envelope(), fam.terms.len());
+                    // Elimination inside the envelope skips exact zeros only: the dense
+                    // elimination gives the same bits.
+                    let mut dense = Group::new(&Envelope::dense(n), fam.terms.len());
                     for (k, co) in cos.iter().enumerate() {
                         reference.factor_scalar::<FusedAvx2, MAX_DIM>(n, ctx, co, k);
+                        dense.factor_scalar::<FusedAvx2, MAX_DIM>(n, ctx, co, k);
                         let lane = |g: &Group| {
                             let lu: Vec<u64> = g.lu.iter().map(|x| x.0[k].to_bits()).collect();
                             let inv: Vec<u64> = g.invd.iter().map(|x| x.0[k].to_bits()).collect();
                             (lu, inv, g.pivoted[k], g.co[k])
                         };
                         assert_eq!(lane(grp), lane(&reference), "{kernel:?} n={n} step {k}");
+                        assert_eq!(lane(&dense), lane(&reference), "dense n={n} step {k}");
                         if grp.pivoted[k] {
                             assert_eq!(
                                 &grp.perm[k * n..(k + 1) * n],

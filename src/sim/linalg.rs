@@ -2,6 +2,12 @@
 //! systems of any size (`N` for one span, `2N + 1` for two spans and the sheave).
 //!
 //! Storage is row-major. Nothing here knows what the matrices mean.
+//!
+//! A family of matrices with a fixed sparsity pattern (two blocks that meet in one shared row and
+//! column, say) is eliminated inside its [`Envelope`]: the rows and columns that elimination without
+//! row exchanges can make non-zero, found once from the pattern by symbolic fill. Entries outside it
+//! are exact zeros in every step, so skipping them changes no bit of the factors; the factorisation
+//! returns to the dense loops from the first row exchange on.
 
 // Index loops mirror the elimination formulas.
 #![allow(clippy::needless_range_loop)]
@@ -9,6 +15,15 @@
 /// Pivot magnitude below which a matrix is treated as singular, relative to its largest entry [-]
 /// (a few hundred ulps of headroom over the rounding of an elimination of the sizes used here).
 pub const SINGULAR_PIVOT_REL: f64 = 1e-14;
+
+/// Threshold of the partial pivoting of the LU factorisation [-]: the diagonal entry stays the pivot while
+/// its magnitude is at least this fraction of the column's largest below it. Threshold pivoting
+/// (Duff, Erisman & Reid, *Direct Methods for Sparse Matrices*, 1986, §7.8; 0.1 is the default of
+/// MA48 and UMFPACK) bounds each elimination step's element growth by `1 + 1/0.1 = 11` and keeps a
+/// sparsity pattern intact: the sheave row of the two-span matrices outweighs the modal diagonals
+/// (its mass carries both spans), and plain partial pivoting exchanged rows in about 80 % of the
+/// coupled seed trip's steps.
+pub const PIVOT_THRESHOLD: f64 = 0.1;
 
 /// Multiply-add `a b + c` as a kernel variant computes it: rounded twice ([`Plain`]) or once (the
 /// fused variants of the integrator; `f64::mul_add` is correctly rounded on every CPU, one
@@ -78,12 +93,131 @@ pub fn solve_in_place(n: usize, mat: &mut [f64], rhs: &mut [f64]) -> bool {
     true
 }
 
+/// Where the LU factors of a sparsity pattern, eliminated in order without row exchanges, can be
+/// non-zero (the symbolic fill of the pattern), as one range per column of `L` and per row of `U`.
+///
+/// Ranges, not index lists: for the block patterns of the simulator (one dense block; two blocks
+/// sharing one row and column) the envelope is exact, and the loops stay contiguous.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Envelope {
+    /// Per column `c`: one past the last row `r > c` with `L(r, c)` structurally non-zero (`≥ c + 1`).
+    lower_end: Vec<usize>,
+    /// Per row `c`: one past the last column `k > c` with `U(c, k)` structurally non-zero (`≥ c + 1`).
+    upper_end: Vec<usize>,
+    /// Per column `c`: the first row `r ≤ c` with `U(r, c)` structurally non-zero (`≤ c`).
+    upper_start: Vec<usize>,
+    /// Every range is the dense one.
+    dense: bool,
+}
+
+impl Envelope {
+    /// The envelope of a dense `n × n` matrix.
+    pub fn dense(n: usize) -> Envelope {
+        Envelope {
+            lower_end: vec![n; n],
+            upper_end: vec![n; n],
+            upper_start: vec![0; n],
+            dense: true,
+        }
+    }
+
+    /// The envelope of the `n × n` pattern `nz(row, column)` (the diagonal always counts as
+    /// non-zero): symbolic Gaussian elimination in order, `O(n³)` booleans, for set-up.
+    pub fn from_pattern(n: usize, nz: impl Fn(usize, usize) -> bool) -> Envelope {
+        let mut f: Vec<bool> = (0..n * n)
+            .map(|k| k / n == k % n || nz(k / n, k % n))
+            .collect();
+        for c in 0..n {
+            for r in c + 1..n {
+                if f[r * n + c] {
+                    for k in c + 1..n {
+                        if f[c * n + k] {
+                            f[r * n + k] = true;
+                        }
+                    }
+                }
+            }
+        }
+        let lower_end: Vec<usize> = (0..n)
+            .map(|c| {
+                (c + 1..n)
+                    .rev()
+                    .find(|&r| f[r * n + c])
+                    .map_or(c + 1, |r| r + 1)
+            })
+            .collect();
+        let upper_end: Vec<usize> = (0..n)
+            .map(|c| {
+                (c + 1..n)
+                    .rev()
+                    .find(|&k| f[c * n + k])
+                    .map_or(c + 1, |k| k + 1)
+            })
+            .collect();
+        let upper_start: Vec<usize> = (0..n)
+            .map(|c| (0..=c).find(|&r| f[r * n + c]).unwrap_or(c))
+            .collect();
+        let dense = (0..n)
+            .all(|c| upper_start[c] == 0 && (c + 1 == n || lower_end[c] == n && upper_end[c] == n));
+        Envelope {
+            lower_end,
+            upper_end,
+            upper_start,
+            dense,
+        }
+    }
+
+    /// Size `n`.
+    pub fn dim(&self) -> usize {
+        self.lower_end.len()
+    }
+
+    /// Every range is the dense one (elimination inside the envelope is the dense elimination).
+    pub fn is_dense(&self) -> bool {
+        self.dense
+    }
+
+    /// One past the last row of column `c` of `L` that can be non-zero.
+    #[inline(always)]
+    pub fn lower_end(&self, c: usize) -> usize {
+        self.lower_end[c]
+    }
+
+    /// One past the last column of row `c` of `U` that can be non-zero.
+    #[inline(always)]
+    pub fn upper_end(&self, c: usize) -> usize {
+        self.upper_end[c]
+    }
+
+    /// The first row of column `c` of `U` that can be non-zero.
+    #[inline(always)]
+    pub fn upper_start(&self, c: usize) -> usize {
+        self.upper_start[c]
+    }
+
+    /// Multiply-adds of eliminating column `c` inside the envelope [-].
+    pub fn column_work(&self, c: usize) -> usize {
+        (self.lower_end[c] - c - 1) * (self.upper_end[c] - c)
+    }
+}
+
+/// The bounds of elimination column `c`: `(one past the last row of L, one past the last column of
+/// U)`, the envelope's when `ENV` (a compile-time choice, so the dense instance has constant bounds).
+#[inline(always)]
+pub(crate) fn column_bounds<const ENV: bool>(env: &Envelope, n: usize, c: usize) -> (usize, usize) {
+    if ENV {
+        (env.lower_end(c), env.upper_end(c))
+    } else {
+        (n, n)
+    }
+}
+
 /// The matrix was singular (a vanishing or NaN pivot).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Singular;
 
 /// Factorise the leading `n × n` block of `lu` in place (`CAP ≥ n`): Gaussian elimination with
-/// partial pivoting, `P J = L U`, the multipliers of the unit lower triangle `L` below the diagonal
+/// threshold partial pivoting ([`PIVOT_THRESHOLD`]), `P J = L U`, the multipliers of the unit lower triangle `L` below the diagonal
 /// and `U` on and above it; `invd = 1 / diag(U)`, `perm` the row order of `P J` (row `j` is row
 /// `perm[j]` of `J`). Returns whether rows were exchanged; `Err` for a vanishing or NaN pivot
 /// (relative to the largest entry, [`SINGULAR_PIVOT_REL`]).
@@ -91,12 +225,32 @@ pub struct Singular;
 /// Row updates start at the vector-aligned column `col & !3` instead of `col + 1`: entries left of the
 /// pivot column are never read again, and whole 4-wide chunks vectorise cleanly; the multipliers are
 /// kept apart in `lower` (rows exchanged along) and merged at the end.
+///
+/// `env` is the envelope of `lu`'s pattern ([`Envelope`], `None`: dense): the elimination stays inside
+/// it until the first row exchange and is dense from there on; the factors are those of the dense
+/// elimination, bit for bit.
 #[inline(always)]
 pub(crate) fn lu_factor<F: MulAdd, const CAP: usize>(
     n: usize,
     lu: &mut [[f64; CAP]; CAP],
     invd: &mut [f64; CAP],
     perm: &mut [usize; CAP],
+    env: Option<&Envelope>,
+) -> Result<bool, Singular> {
+    match env {
+        Some(e) if !e.is_dense() => lu_factor_in::<F, CAP, true>(n, lu, invd, perm, e),
+        _ => lu_factor_in::<F, CAP, false>(n, lu, invd, perm, &Envelope::dense(0)),
+    }
+}
+
+/// [`lu_factor`] inside the envelope (`ENV`) or dense.
+#[inline(always)]
+fn lu_factor_in<F: MulAdd, const CAP: usize, const ENV: bool>(
+    n: usize,
+    lu: &mut [[f64; CAP]; CAP],
+    invd: &mut [f64; CAP],
+    perm: &mut [usize; CAP],
+    env: &Envelope,
 ) -> Result<bool, Singular> {
     // Largest |entry| in independent lanes, one per column (a single running maximum would be one
     // long compare chain); NaN entries are skipped, as by `f64::max`.
@@ -129,6 +283,10 @@ pub(crate) fn lu_factor<F: MulAdd, const CAP: usize>(
         if best.is_nan() || best <= tiny {
             return Err(Singular);
         }
+        let diag = lu[col][col].abs();
+        if diag > tiny && PIVOT_THRESHOLD * best <= diag {
+            piv = col;
+        }
         if piv != col {
             lu.swap(col, piv);
             lower.swap(col, piv);
@@ -139,9 +297,15 @@ pub(crate) fn lu_factor<F: MulAdd, const CAP: usize>(
         invd[col] = inv;
         let c0 = col & !3;
         let prow = lu[col];
-        for r in col + 1..n {
+        // Inside the envelope until the first exchange (which breaks the pattern), dense after.
+        let (r_end, k_end) = if pivoted {
+            (n, n)
+        } else {
+            column_bounds::<ENV>(env, n, col)
+        };
+        for r in col + 1..r_end {
             let factor = lu[r][col] * inv;
-            for k in c0..n {
+            for k in c0..k_end {
                 lu[r][k] = F::mul_add(-factor, prow[k], lu[r][k]);
             }
             lower[r][col] = factor;
@@ -157,12 +321,33 @@ pub(crate) fn lu_factor<F: MulAdd, const CAP: usize>(
 /// below the diagonal and `U' = D⁻¹ U` (`U`'s rows divided by their pivots, unit diagonal) above it,
 /// `invd(k) = 1 / U_kk`, `perm` the row order when rows were exchanged. With `U'` the backward
 /// substitution is one multiply-add per column on the dependency chain.
+///
+/// `env`: the envelope the factors were computed in ([`lu_factor`]), used when no rows were
+/// exchanged (`perm` is `None`); `None` or an exchange: dense loops. Skipped entries are exact zeros,
+/// so the result is that of the dense loops, bit for bit.
 #[inline(always)]
 pub(crate) fn lu_solve_factored<F: MulAdd, const CAP: usize>(
     n: usize,
     lu: impl Fn(usize, usize) -> f64,
     invd: impl Fn(usize) -> f64,
     perm: Option<&[usize]>,
+    env: Option<&Envelope>,
+    rhs: &mut [f64; CAP],
+) {
+    match (perm, env) {
+        (None, Some(e)) if !e.is_dense() => lu_solve_in::<F, CAP, true>(n, lu, invd, None, e, rhs),
+        _ => lu_solve_in::<F, CAP, false>(n, lu, invd, perm, &Envelope::dense(0), rhs),
+    }
+}
+
+/// [`lu_solve_factored`] inside the envelope (`ENV`) or dense.
+#[inline(always)]
+fn lu_solve_in<F: MulAdd, const CAP: usize, const ENV: bool>(
+    n: usize,
+    lu: impl Fn(usize, usize) -> f64,
+    invd: impl Fn(usize) -> f64,
+    perm: Option<&[usize]>,
+    env: &Envelope,
     rhs: &mut [f64; CAP],
 ) {
     if let Some(perm) = perm {
@@ -173,7 +358,8 @@ pub(crate) fn lu_solve_factored<F: MulAdd, const CAP: usize>(
     }
     for col in 0..n {
         let rc = rhs[col];
-        for r in col + 1..n {
+        let r_end = column_bounds::<ENV>(env, n, col).0;
+        for r in col + 1..r_end {
             rhs[r] = F::mul_add(-lu(r, col), rc, rhs[r]);
         }
     }
@@ -182,7 +368,8 @@ pub(crate) fn lu_solve_factored<F: MulAdd, const CAP: usize>(
     }
     for col in (1..n).rev() {
         let x = rhs[col];
-        for r in 0..col {
+        let r0 = if ENV { env.upper_start(col) } else { 0 };
+        for r in r0..col {
             rhs[r] = F::mul_add(-lu(r, col), x, rhs[r]);
         }
     }
@@ -240,7 +427,7 @@ mod tests {
             }
             let (mut invd, mut perm, mut r1) = ([0.0; 17], [0; 17], [0.0; 17]);
             r1[..n].copy_from_slice(&b);
-            let pivoted = lu_factor::<Plain, 17>(n, &mut m1, &mut invd, &mut perm).unwrap();
+            let pivoted = lu_factor::<Plain, 17>(n, &mut m1, &mut invd, &mut perm, None).unwrap();
             assert!(pivoted, "a zero leading entry needs a row exchange");
             let lu = |r: usize, k: usize| {
                 if k > r {
@@ -249,15 +436,75 @@ mod tests {
                     m1[r][k]
                 }
             };
-            lu_solve_factored::<Plain, 17>(n, lu, |k| invd[k], Some(&perm), &mut r1);
+            lu_solve_factored::<Plain, 17>(n, lu, |k| invd[k], Some(&perm), None, &mut r1);
             for i in 0..n {
                 assert!((r1[i] - x[i]).abs() < 1e-12 * x[i].abs(), "n={n} i={i}");
             }
         }
         let (mut invd, mut perm) = ([0.0; 2], [0; 2]);
         let mut sing = [[1.0, 2.0], [2.0, 4.0]];
-        assert!(lu_factor::<Plain, 2>(2, &mut sing, &mut invd, &mut perm).is_err());
+        assert!(lu_factor::<Plain, 2>(2, &mut sing, &mut invd, &mut perm, None).is_err());
         let mut nan = [[f64::NAN, 1.0], [1.0, 1.0]];
-        assert!(lu_factor::<Plain, 2>(2, &mut nan, &mut invd, &mut perm).is_err());
+        assert!(lu_factor::<Plain, 2>(2, &mut nan, &mut invd, &mut perm, None).is_err());
+    }
+
+    #[test]
+    fn envelope_of_two_blocks_sharing_a_row_and_column() {
+        // Blocks A = rows/columns 0..=3 and B = 3..=6 share index 3 (the sheave row and column of
+        // the two-span model). Elimination in order fills nothing outside the blocks (hand
+        // elimination: column c < 3 touches rows/columns c..=3 only; column 3 touches B), so
+        // L's columns end at 4 for c < 3 and at 7 after, U's columns of B start at row 3.
+        let n = 7;
+        let inside = |r: usize, c: usize| (r <= 3 && c <= 3) || (r >= 3 && c >= 3);
+        let e = Envelope::from_pattern(n, inside);
+        assert!(!e.is_dense());
+        for c in 0..n {
+            let end = if c < 3 { 4 } else { 7 };
+            assert_eq!((e.lower_end(c), e.upper_end(c)), (end, end), "column {c}");
+            assert_eq!(e.upper_start(c), if c <= 3 { 0 } else { 3 }, "column {c}");
+        }
+        // Work: Σ (end − c − 1)(end − c) = 3·4 + 2·3 + 1·2 (A) + 3·4 + 2·3 + 1·2 + 0 (B) = 40,
+        // against Σ m(m + 1), m < 7, = 112 dense.
+        assert_eq!((0..n).map(|c| e.column_work(c)).sum::<usize>(), 40);
+        let d = Envelope::dense(n);
+        assert_eq!((0..n).map(|c| d.column_work(c)).sum::<usize>(), 112);
+        assert!(Envelope::from_pattern(n, |_, _| true).is_dense());
+        // A tridiagonal pattern has no fill: bandwidth one.
+        let t = Envelope::from_pattern(5, |r, c| r.abs_diff(c) <= 1);
+        assert!((0..4).all(|c| t.lower_end(c) == c + 2 && t.upper_end(c) == c + 2));
+
+        // The factors inside the envelope are the dense factors bit for bit, with and without a row
+        // exchange (a zero leading entry forces one at column 0; from then on it runs dense).
+        for lead in [9.0, 0.0] {
+            let mut m = [[0.0f64; 7]; 7];
+            for r in 0..n {
+                for c in 0..n {
+                    if inside(r, c) {
+                        m[r][c] =
+                            ((r * 5 + c * 3) % 7) as f64 - 3.0 + if r == c { 9.0 } else { 0.0 };
+                    }
+                }
+            }
+            m[0][0] = lead;
+            let (mut a, mut b) = (m, m);
+            let (mut ia, mut pa, mut ib, mut pb) = ([0.0; 7], [0; 7], [0.0; 7], [0; 7]);
+            let xa = lu_factor::<Plain, 7>(n, &mut a, &mut ia, &mut pa, Some(&e)).unwrap();
+            let xb = lu_factor::<Plain, 7>(n, &mut b, &mut ib, &mut pb, None).unwrap();
+            assert_eq!(xa, lead == 0.0);
+            assert_eq!((xa, pa), (xb, pb));
+            let bits =
+                |m: &[[f64; 7]; 7]| m.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b));
+            assert_eq!(ia.map(f64::to_bits), ib.map(f64::to_bits));
+            let mut ra = [1.0, -2.0, 0.5, 3.0, -1.0, 2.0, 0.25];
+            let mut rb = ra;
+            let lu = |m: [[f64; 7]; 7], inv: [f64; 7]| {
+                move |r: usize, k: usize| if k > r { m[r][k] * inv[r] } else { m[r][k] }
+            };
+            let perm = xa.then_some(&pa[..]);
+            lu_solve_factored::<Plain, 7>(n, lu(a, ia), |k| ia[k], perm, Some(&e), &mut ra);
+            lu_solve_factored::<Plain, 7>(n, lu(b, ib), |k| ib[k], perm, None, &mut rb);
+            assert_eq!(ra.map(f64::to_bits), rb.map(f64::to_bits));
+        }
     }
 }
