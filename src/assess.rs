@@ -701,7 +701,7 @@ pub fn judge_solve(work: &Work, evaluations: usize, settings: &ModelSettings) ->
 /// Whether a profile has a constant-acceleration, cruise or constant-deceleration phase (phases 1, 3
 /// and 5 of positive duration), the regions the vibration checks are defined on.
 pub fn has_constant_region(profile: &Profile) -> bool {
-    [1usize, 3, 5]
+    comfort::CONSTANT_REGION_PHASES
         .iter()
         .any(|&i| profile.phases()[i].duration > 0.0)
 }

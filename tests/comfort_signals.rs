@@ -104,15 +104,49 @@ fn cruise_only() -> [PhaseSpan; 7] {
     phases([5.0, 0.0, 0.0, 14.0, 1.0, 0.0, 0.0])
 }
 
+/// The report of a pure vibration with no commanded motion (`a_cmd ≡ 0`): the car acceleration is the
+/// vibration itself, so the analyser's figures and the residual ones must be the same numbers.
 fn vib_report(t: &[f64], vib: &[f64], ph: &[PhaseSpan; 7]) -> ComfortReport {
     let z = vec![0.0; t.len()];
     let sig = RideSignal {
         t,
-        car_accel: &z,
+        car_accel: vib,
         car_accel_vib: vib,
         velocity: &z,
     };
-    evaluate_phases(&sig, ph, &limits(), &ComfortSettings::default()).expect("valid signal")
+    let r =
+        evaluate_phases(&sig, ph, &limits(), &ComfortSettings::default()).expect("valid signal");
+    assert_same_bits(&r);
+    r
+}
+
+/// With `a_car = a_vib` sample for sample, both chains run the same filter on the same data: every
+/// analyser figure equals its residual counterpart bit for bit.
+fn assert_same_bits(r: &ComfortReport) {
+    for (name, a, b) in [
+        (
+            "max",
+            r.vibration_pp_max_mps2,
+            r.vibration_pp_residual_max_mps2,
+        ),
+        (
+            "a95",
+            r.vibration_pp_a95_mps2,
+            r.vibration_pp_residual_a95_mps2,
+        ),
+        (
+            "max trip",
+            r.vibration_pp_max_trip_mps2,
+            r.vibration_pp_residual_max_trip_mps2,
+        ),
+        (
+            "a95 trip",
+            r.vibration_pp_a95_trip_mps2,
+            r.vibration_pp_residual_a95_trip_mps2,
+        ),
+    ] {
+        assert_eq!(a.to_bits(), b.to_bits(), "{name}: {a} vs residual {b}");
+    }
 }
 
 #[test]
@@ -392,11 +426,270 @@ fn a_real_profile_drives_the_regions() {
     );
     assert!((r.velocity_max_mps - 6.0).abs() < 1e-9);
     assert!((r.v95_mps - 6.0).abs() < 1e-9);
+    // The residual (a_vib alone) is the burst's: 2 * 0.05 |Wk(3)| within 2 % (settling of the burst's
+    // ramps, see the region test).
     let want = 2.0 * 0.05 * wk_magnitude_analog(3.0);
     assert!(
-        (r.vibration_pp_max_mps2 - want).abs() / want < 0.02,
+        (r.vibration_pp_residual_max_mps2 - want).abs() / want < 0.02,
         "{} vs {want}",
+        r.vibration_pp_residual_max_mps2
+    );
+    // The analyser's figure weights a_car: the burst plus the jerk corners' Wk transients that ride into
+    // the cruise, so it is larger (observed 0.0880 against 0.0765) and equals the independent analog
+    // Wk + RK4 reference of the same continuous a_car (see the next test).
+    // The reference runs at the 2048 Hz analysis rate on the continuous signal; the crate sees the
+    // 500 Hz samples interpolated linearly to 2048 Hz, an error of at most h^2/8 |a''| = 8.9e-6 m/s^2
+    // for the 3 Hz burst (1e-4 of the figure): observed 9.7e-5 relative; 3x.
+    const RESAMPLED_REF_TOL: f64 = 3e-4;
+    let (_, regions) = seed_profile();
+    let fa = r.analysis_rate_hz;
+    let n = (28.0 * fa).round() as usize + 1;
+    let y = wk_analog_response(fa, n, |t| {
+        prof.state(t).a + burst(t, 0.05, 3.0, ph[3].start, ph[3].end())
+    });
+    let (want_car, _) = region_pp(&y, fa, &regions);
+    assert!(r.vibration_pp_max_mps2 > r.vibration_pp_residual_max_mps2);
+    assert!(
+        (r.vibration_pp_max_mps2 - want_car).abs() / want_car < RESAMPLED_REF_TOL,
+        "{} vs {want_car}",
         r.vibration_pp_max_mps2
     );
     assert!(r.checks.iter().all(|c| c.pass));
+}
+
+/// Agreement of the crate's digital `Wk` chain with the analog RK4 reference on a smooth trip signal
+/// (relative): the bilinear transform warps the sub-10 Hz content that dominates by
+/// (pi f/fs)^2/3 < 1e-4 at 2048 Hz, RK4 at h = 1/(16 fs) is far more accurate, and the input is sampled
+/// at the same instants. Observed 3.9e-7 (the seed profile alone, max and A95); 3x.
+const REF_TOL: f64 = 1.2e-6;
+
+/// One analog second-order section `(b2 s² + b1 s + b0) / (s² + a1 s + a0)` in controllable canonical
+/// form: state `(x1, x2)`, `x1' = x2`, `x2' = u − a0 x1 − a1 x2`,
+/// `y = (b0 − b2 a0) x1 + (b1 − b2 a1) x2 + b2 u`.
+#[derive(Clone, Copy)]
+struct Section {
+    b: [f64; 3],
+    a: [f64; 2],
+}
+
+/// ISO 2631-1:1997 Annex A `Wk` written out from the standard's formulas with its Table A.2 values,
+/// each factor multiplied through to monic form (an independent transcription, not the crate's):
+/// `H_h = s²/(s² + ω1/Q1 s + ω1²)`, `H_l = ω2²/(s² + ω2/Q2 s + ω2²)`,
+/// `H_t = (ω4²/ω3 s + ω4²)/(s² + ω4/Q4 s + ω4²)`, `H_s = (s² + ω5/Q5 s + ω5²)/(s² + ω6/Q6 s + ω6²)`.
+fn wk_sections_iso() -> [Section; 4] {
+    let w = |f: f64| 2.0 * PI * f;
+    let (w1, w2, w3, w4, w5, w6) = (w(0.4), w(100.0), w(12.5), w(12.5), w(2.37), w(3.35));
+    let q12 = 1.0 / 2f64.sqrt();
+    let (q4, q5, q6) = (0.63, 0.91, 0.91);
+    [
+        Section {
+            b: [1.0, 0.0, 0.0],
+            a: [w1 / q12, w1 * w1],
+        },
+        Section {
+            b: [0.0, 0.0, w2 * w2],
+            a: [w2 / q12, w2 * w2],
+        },
+        Section {
+            b: [0.0, w4 * w4 / w3, w4 * w4],
+            a: [w4 / q4, w4 * w4],
+        },
+        Section {
+            b: [1.0, w5 / q5, w5 * w5],
+            a: [w6 / q6, w6 * w6],
+        },
+    ]
+}
+
+/// State derivative of the analog `Wk` cascade (8 states) for input `u`, and its output.
+fn wk_rates(secs: &[Section; 4], x: &[f64; 8], u: f64) -> ([f64; 8], f64) {
+    let mut dx = [0.0; 8];
+    let mut y = u;
+    for (k, s) in secs.iter().enumerate() {
+        let (x1, x2) = (x[2 * k], x[2 * k + 1]);
+        let [b2, b1, b0] = s.b;
+        let [a1, a0] = s.a;
+        dx[2 * k] = x2;
+        dx[2 * k + 1] = y - a0 * x1 - a1 * x2;
+        y = (b0 - b2 * a0) * x1 + (b1 - b2 * a1) * x2 + b2 * y;
+    }
+    (dx, y)
+}
+
+/// The analog `Wk` response to the continuous input `u(t)`, started at rest (`u(0) = 0`), by classical
+/// RK4 with `SUBSTEPS` steps per output sample; returned at `t_k = k / fs`, `k = 0..n`. RK4 with
+/// h = 1/(16 fs) puts h |λ| ≤ 0.02 for the fastest (100 Hz) pole: its error is far below the
+/// tolerances below.
+fn wk_analog_response(fs: f64, n: usize, u: impl Fn(f64) -> f64) -> Vec<f64> {
+    const SUBSTEPS: usize = 16;
+    let secs = wk_sections_iso();
+    let h = 1.0 / (fs * SUBSTEPS as f64);
+    let mut x = [0.0; 8];
+    let mut out = Vec::with_capacity(n);
+    let add = |x: &[f64; 8], d: &[f64; 8], c: f64| {
+        let mut r = *x;
+        for i in 0..8 {
+            r[i] += c * d[i];
+        }
+        r
+    };
+    for k in 0..n {
+        let t0 = k as f64 / fs;
+        out.push(wk_rates(&secs, &x, u(t0)).1);
+        for m in 0..SUBSTEPS {
+            let t = t0 + m as f64 * h;
+            let (k1, _) = wk_rates(&secs, &x, u(t));
+            let (k2, _) = wk_rates(&secs, &add(&x, &k1, h / 2.0), u(t + h / 2.0));
+            let (k3, _) = wk_rates(&secs, &add(&x, &k2, h / 2.0), u(t + h / 2.0));
+            let (k4, _) = wk_rates(&secs, &add(&x, &k3, h), u(t + h));
+            for i in 0..8 {
+                x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+    }
+    out
+}
+
+/// Max and nearest-rank A95 of the half-cycle p-p values of `y` (samples at `k / fs`) whose two peaks
+/// both lie in one of the `regions` [s, s]: the definition in the README ("peaks" and "regions" rows),
+/// written out directly: a half-cycle runs between two sign changes, its peak is its largest `|y|`.
+fn region_pp(y: &[f64], fs: f64, regions: &[(f64, f64)]) -> (f64, f64) {
+    // (index, value) of the peak of every complete half-cycle.
+    let mut peaks: Vec<(usize, f64)> = Vec::new();
+    let mut seg: Option<(f64, usize, f64, bool)> = None; // (sign, peak index, peak, complete)
+    for (i, &v) in y.iter().enumerate() {
+        if v == 0.0 {
+            continue;
+        }
+        seg = Some(match seg {
+            None => (v.signum(), i, v, false),
+            Some((s, j, p, c)) if s == v.signum() => {
+                if v.abs() > p.abs() {
+                    (s, i, v, c)
+                } else {
+                    (s, j, p, c)
+                }
+            }
+            Some((_, j, p, c)) => {
+                if c {
+                    peaks.push((j, p));
+                }
+                (v.signum(), i, v, true)
+            }
+        });
+    }
+    let inside = |i: usize| {
+        let t = i as f64 / fs;
+        regions.iter().any(|&(a, b)| t >= a && t <= b)
+    };
+    let mut pp: Vec<f64> = Vec::new();
+    for w in peaks.windows(2) {
+        // Both peaks in the same region.
+        let t0 = w[0].0 as f64 / fs;
+        let t1 = w[1].0 as f64 / fs;
+        if inside(w[0].0)
+            && inside(w[1].0)
+            && regions
+                .iter()
+                .any(|&(a, b)| t0 >= a && t0 <= b && t1 >= a && t1 <= b)
+        {
+            pp.push(w[0].1.abs() + w[1].1.abs());
+        }
+    }
+    pp.sort_by(|a, b| a.total_cmp(b));
+    let max = pp.last().copied().unwrap_or(0.0);
+    let rank = ((95.0 * pp.len() as f64) / 100.0).ceil() as usize;
+    let a95 = if pp.is_empty() {
+        0.0
+    } else {
+        pp[rank.clamp(1, pp.len()) - 1]
+    };
+    (max, a95)
+}
+
+/// The seed trip (108 m, 6 m/s, 1 m/s², jerk 0.5 m/s³: phases 2/4/2/10/2/4/2 s) and its zero-jerk
+/// regions.
+fn seed_profile() -> (hoistopt::motion::Profile, Vec<(f64, f64)>) {
+    use hoistopt::motion::{Jerks, Profile};
+    let prof = Profile::new(108.0, 6.0, 1.0, Jerks::uniform(0.5)).unwrap();
+    let ph = PhaseSpan::of_profile(&prof);
+    let regions = [1usize, 3, 5]
+        .iter()
+        .map(|&i| (ph[i].start, ph[i].end()))
+        .collect();
+    (prof, regions)
+}
+
+#[test]
+fn the_vibration_metric_weights_the_car_acceleration_not_the_residual() {
+    // A car that follows its command exactly: a_car = a_cmd, a_vib ≡ 0. An analyser on the car floor
+    // sees the profile itself through Wk: each jerk corner starts a transient of the 0.4 Hz high-pass
+    // (the ramp j t through s²/(s² + √2 ω1 s + ω1²) leaves j/ω_d e^(−ζ ω1 t) sin(ω_d t), peak
+    // ≈ 0.46 j/ω_d ≈ 0.13 m/s² before the other factors) that reaches into the constant regions, so
+    // vibration_pp > 0, while the residual has nothing to weight and is exactly 0.
+    // Expected value: the analog Wk (transcribed from ISO 2631-1 Annex A) integrated by RK4 on the
+    // continuous profile acceleration, peaks and regions counted by a separate direct implementation.
+    // Tolerance: REF_TOL (observed 3.9e-7 relative for both max and A95).
+    let (prof, regions) = seed_profile();
+    let fs = 2048.0;
+    let (t, a) = sample(fs, 28.0, |t| prof.state(t).a);
+    let v: Vec<f64> = t.iter().map(|&t| prof.state(t).v).collect();
+    let z = vec![0.0; t.len()];
+    let sig = RideSignal {
+        t: &t,
+        car_accel: &a,
+        car_accel_vib: &z,
+        velocity: &v,
+    };
+    let r = evaluate(&sig, &prof, &limits(), &ComfortSettings::default()).unwrap();
+    let y = wk_analog_response(fs, t.len(), |t| prof.state(t).a);
+    let (want_max, want_a95) = region_pp(&y, fs, &regions);
+    // The transients leave few half-cycles in the regions (observed six p-p values): A95 of six
+    // values by nearest rank is the maximum.
+    assert_eq!(r.vibration_pp_count, 6);
+    // Order of magnitude: 0.13 m/s^2 from the high-pass times the 0.5 low-frequency gain of the upward
+    // step, less the part of the swing before the corner: a few hundredths (observed 0.0488).
+    assert!(
+        want_max > 0.02,
+        "the reference sees the jerk transients: {want_max}"
+    );
+    assert!(
+        (r.vibration_pp_max_mps2 - want_max).abs() / want_max < REF_TOL,
+        "{} vs {want_max}",
+        r.vibration_pp_max_mps2
+    );
+    assert!(
+        (r.vibration_pp_a95_mps2 - want_a95).abs() / want_a95 < REF_TOL,
+        "{} vs {want_a95}",
+        r.vibration_pp_a95_mps2
+    );
+    // The check and the residual: the check uses the analyser's figure; the residual is exactly 0.
+    assert_eq!(r.checks[0].value, r.vibration_pp_max_mps2);
+    assert_eq!(r.checks[1].value, r.vibration_pp_a95_mps2);
+    for x in [
+        r.vibration_pp_residual_max_mps2,
+        r.vibration_pp_residual_a95_mps2,
+        r.vibration_pp_residual_max_trip_mps2,
+        r.vibration_pp_residual_a95_trip_mps2,
+    ] {
+        assert_eq!(x, 0.0);
+    }
+}
+
+#[test]
+fn a_constant_velocity_signal_gives_the_same_figure_in_both_metrics() {
+    // Cruise only (a_cmd ≡ 0): a_car = a_vib, a 0.08 m/s^2 burst at 4 Hz. Both metrics run the same
+    // chain on the same samples and agree bit for bit; the figure is the steady-sine value
+    // 2 A |Wk(4 Hz)| within the burst's settling and sampled-peak error (as in the region test: 0.5 s
+    // raised-cosine ramps, 12 s flat top; observed 6.3e-4 relative; 3x).
+    const SINE_TOL: f64 = 1.9e-3;
+    let (t, x) = sample(2048.0, 20.0, |t| burst(t, 0.08, 4.0, 5.5, 18.5));
+    let r = vib_report(&t, &x, &cruise_only());
+    assert_same_bits(&r);
+    let want = 2.0 * 0.08 * wk_magnitude_analog(4.0);
+    assert!(
+        (r.vibration_pp_max_mps2 - want).abs() / want < SINE_TOL,
+        "{} vs {want}",
+        r.vibration_pp_max_mps2
+    );
 }

@@ -16,13 +16,31 @@
 //!    filtered acceleration, low-pass filtered again (Butterworth `jerk_lowpass_order`, default 2, at
 //!    `jerk_lowpass_hz`, default 5 Hz); `jerk_max` is the maximum `|jerk|` over the trip. Velocity: maximum
 //!    `|v|` and the nearest-rank percentile (V95) of `|v|` over the trip samples.
-//! 3. *Vibration*: `a_vib` weighted by ISO 2631-1 `Wk` ([`wk`], bilinear transform at the analysis rate);
-//!    half-cycle peaks and peak-to-peak values ([`peaks`]); maximum and A95 of the p-p values over the
-//!    constant-acceleration regions (profile phases 1, 3, 5 with positive duration: constant
-//!    acceleration, cruise, constant deceleration) and, for reference, over the whole trip.
-//! 4. *Checks*: `vibration_pp` (constant-region max p-p vs `limits.vibration_pp`), `vibration_a95`
-//!    (constant-region A95 vs `limits.vibration_a95`), `acceleration` (`max(accel_max, decel_max)` vs
-//!    `limits.acceleration`); pass when `value <= limit`, margin `limit − value`.
+//! 3. *Vibration*: the car acceleration `a_car` weighted by ISO 2631-1 `Wk` ([`wk`], bilinear transform
+//!    at the analysis rate); half-cycle peaks and peak-to-peak values ([`peaks`]); maximum and A95 of
+//!    the p-p values over the constant-acceleration regions (profile phases 1, 3, 5 with positive
+//!    duration: constant acceleration, cruise, constant deceleration, [`CONSTANT_REGION_PHASES`]) and,
+//!    for reference, over the whole trip. This is the figure an analyser on the car floor reports: it
+//!    sees only `a_car`, so the commanded motion's own content above the `Wk` high-pass (0.4 Hz,
+//!    second order) counts. Each jerk corner of the profile is a step in `da/dt`; the high-pass turns it
+//!    into a decaying transient (time constant `1/(ζ ω1)` = 0.56 s for `Q1 = 1/√2`) that reaches into
+//!    the following constant-acceleration region, and that transient is part of the measured p-p.
+//!    The same chain applied to the residual `a_vib = a_car − a_cmd` gives the `*_residual_*` figures:
+//!    the vibration of the rope–car system alone, for diagnosis (neither checked nor optimised). With
+//!    `a_cmd ≡ 0` (a constant-velocity signal) both coincide.
+//! 4. *Checks*: `vibration_pp` (constant-region max p-p of `Wk(a_car)` vs `limits.vibration_pp`),
+//!    `vibration_a95` (its constant-region A95 vs `limits.vibration_a95`), `acceleration`
+//!    (`max(accel_max, decel_max)` vs `limits.acceleration`); pass when `value <= limit`, margin
+//!    `limit − value`.
+//!
+//! **Region boundaries.** The regions are the commanded profile's zero-jerk phases exactly, from the
+//! jerk corner that starts each to the one that ends it, with no settling guard: ISO 18738-1 (as its
+//! published summaries describe it) takes the vibration regions from the measured motion, not from a
+//! filter-settling rule, and the open analyser code we read (an ISO 18738 / GB/T 24474 tool that
+//! thresholds the integrated velocity at 5 % and 95 % of its maximum) evaluates the measured
+//! acceleration from the boundary on, without a guard either. A guard would hide exactly the transient
+//! an analyser shows, so none is applied. Such a 95 %-velocity boundary starts the cruise region inside
+//! the last jerk phase, earlier than ours: its cruise region contains ours.
 //!
 //! Every filter runs forward in time (causal, like a real-time analyser) and starts in the steady state
 //! of a signal at rest at its first sample ([`filters`]); the simulated car starts at rest, so there is
@@ -33,7 +51,8 @@
 //! summary and common analyser practice but are not checked against its text): the 10 Hz filter's type
 //! and order, the jerk filter (5 Hz, Butterworth order 2) and the central-difference derivative, the
 //! nearest-rank percentile convention, taking the motion phases and constant-acceleration regions
-//! directly from the commanded profile (ISO 18738 finds boundaries from the measured signal), overlapping
+//! directly from the commanded profile (ISO 18738 finds boundaries from the measured signal; for a car
+//! that follows its command the two differ by the drive's lag and the ride's ripple), overlapping
 //! adjacent p-p pairs, assigning a half-cycle to a region by the time of its peak, V95 as a percentile of
 //! `|v|` over the flight, and metrics of an empty region reported as 0.
 
@@ -59,6 +78,10 @@ const MAX_BUTTERWORTH_ORDER: u32 = 8;
 
 /// Number of motion-profile phases.
 const PHASES: usize = 7;
+
+/// The profile phases whose p-p values are the constant-acceleration regions: constant acceleration,
+/// cruise, constant deceleration (the zero-jerk phases), taken without a settling guard at their edges.
+pub const CONSTANT_REGION_PHASES: [usize; 3] = [1, 3, 5];
 
 /// Percentile convention used for A95 and V95.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -192,14 +215,24 @@ pub struct Check {
 /// Ride-quality metrics of one trip.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ComfortReport {
-    /// Max Wk-weighted peak-to-peak vibration over the constant-acceleration regions [m/s²].
+    /// Max peak-to-peak of the Wk-weighted car acceleration `a_car` over the constant-acceleration
+    /// regions [m/s²] (what an analyser on the car floor measures; checked and optimised).
     pub vibration_pp_max_mps2: f64,
-    /// A95 of the Wk-weighted peak-to-peak vibration over the constant-acceleration regions [m/s²].
+    /// A95 of the Wk-weighted `a_car` peak-to-peak over the constant-acceleration regions [m/s²].
     pub vibration_pp_a95_mps2: f64,
-    /// Max Wk-weighted peak-to-peak vibration over the whole trip [m/s²] (reference).
+    /// Max Wk-weighted `a_car` peak-to-peak over the whole trip [m/s²] (reference).
     pub vibration_pp_max_trip_mps2: f64,
-    /// A95 of the Wk-weighted peak-to-peak vibration over the whole trip [m/s²] (reference).
+    /// A95 of the Wk-weighted `a_car` peak-to-peak over the whole trip [m/s²] (reference).
     pub vibration_pp_a95_trip_mps2: f64,
+    /// Max Wk-weighted peak-to-peak of the residual `a_car − a_cmd` over the constant-acceleration
+    /// regions [m/s²] (diagnosis: the part not caused by the commanded motion itself).
+    pub vibration_pp_residual_max_mps2: f64,
+    /// A95 of the Wk-weighted residual peak-to-peak over the constant-acceleration regions [m/s²].
+    pub vibration_pp_residual_a95_mps2: f64,
+    /// Max Wk-weighted residual peak-to-peak over the whole trip [m/s²].
+    pub vibration_pp_residual_max_trip_mps2: f64,
+    /// A95 of the Wk-weighted residual peak-to-peak over the whole trip [m/s²].
+    pub vibration_pp_residual_a95_trip_mps2: f64,
     /// Max |filtered acceleration| in the acceleration phase [m/s²].
     pub accel_max_mps2: f64,
     /// A95 of |filtered acceleration| in the acceleration phase [m/s²].
@@ -214,7 +247,7 @@ pub struct ComfortReport {
     pub velocity_max_mps: f64,
     /// V95: percentile of |velocity| over the trip [m/s].
     pub v95_mps: f64,
-    /// Number of p-p values in the constant-acceleration regions [-].
+    /// Number of `a_car` p-p values in the constant-acceleration regions [-].
     pub vibration_pp_count: usize,
     /// Sample rate the analysis ran at \[Hz\].
     pub analysis_rate_hz: f64,
@@ -451,6 +484,50 @@ fn max_and_percentile(v: &[f64], p: f64) -> (f64, f64) {
     (max, peaks::percentile_nearest_rank(v, p).unwrap_or(0.0))
 }
 
+/// Peak-to-peak statistics of one Wk-weighted signal.
+struct VibrationStats {
+    /// Max p-p over the constant-acceleration regions [m/s²].
+    max: f64,
+    /// A95 of the p-p values over those regions [m/s²].
+    a95: f64,
+    /// Max p-p over the whole trip [m/s²].
+    max_trip: f64,
+    /// A95 of the p-p values over the whole trip [m/s²].
+    a95_trip: f64,
+    /// Number of p-p values in the constant-acceleration regions [-].
+    count: usize,
+}
+
+/// Half-cycle p-p statistics of the weighted signal `a_w` (samples at times `t` \[s\]) over the
+/// constant-acceleration regions (phases 1, 3, 5 of positive duration) and over `trip` \[s, s\], with
+/// the `p`-th nearest-rank percentile.
+fn vibration_stats(
+    a_w: &[f64],
+    t: &[f64],
+    phases: &[PhaseSpan; PHASES],
+    trip: (f64, f64),
+    p: f64,
+) -> VibrationStats {
+    let pk = peaks::half_cycle_peaks(a_w);
+    let mut pp_const = Vec::new();
+    for &i in &CONSTANT_REGION_PHASES {
+        let ph = phases[i];
+        if ph.duration > 0.0 {
+            pp_const.extend(peaks::peak_to_peak_in(&pk, t, ph.start, ph.end()));
+        }
+    }
+    let pp_trip = peaks::peak_to_peak_in(&pk, t, trip.0, trip.1);
+    let (max, a95) = max_and_percentile(&pp_const, p);
+    let (max_trip, a95_trip) = max_and_percentile(&pp_trip, p);
+    VibrationStats {
+        max,
+        a95,
+        max_trip,
+        a95_trip,
+        count: pp_const.len(),
+    }
+}
+
 /// A check `value <= limit`.
 fn check(name: &str, value: f64, limit: f64) -> Check {
     Check {
@@ -520,23 +597,14 @@ pub fn evaluate_phases(
     let (jerk_max, _) = max_and_percentile(&magnitudes_in(&g.t, &jerk, trip.0, trip.1), p);
     let (velocity_max, v95) = max_and_percentile(&magnitudes_in(&g.t, &g.v, trip.0, trip.1), p);
 
-    // Vibration.
-    let a_w = settings.wk.digital(fs).filter(&g.a_vib);
-    let pk = peaks::half_cycle_peaks(&a_w);
-    let mut pp_const = Vec::new();
-    for &i in &[1usize, 3, 5] {
-        let ph = phases[i];
-        if ph.duration > 0.0 {
-            pp_const.extend(peaks::peak_to_peak_in(&pk, &g.t, ph.start, ph.end()));
-        }
-    }
-    let pp_trip = peaks::peak_to_peak_in(&pk, &g.t, trip.0, trip.1);
-    let (pp_max, pp_a95) = max_and_percentile(&pp_const, p);
-    let (pp_max_trip, pp_a95_trip) = max_and_percentile(&pp_trip, p);
+    // Vibration: the analyser's figure from the car acceleration, the residual for diagnosis.
+    let wk = settings.wk.digital(fs);
+    let car = vibration_stats(&wk.filter(&g.a), &g.t, phases, trip, p);
+    let residual = vibration_stats(&wk.filter(&g.a_vib), &g.t, phases, trip, p);
 
     let checks = vec![
-        check("vibration_pp", pp_max, limits.vibration_pp),
-        check("vibration_a95", pp_a95, limits.vibration_a95),
+        check("vibration_pp", car.max, limits.vibration_pp),
+        check("vibration_a95", car.a95, limits.vibration_a95),
         check(
             "acceleration",
             accel_max.max(decel_max),
@@ -544,10 +612,14 @@ pub fn evaluate_phases(
         ),
     ];
     Ok(ComfortReport {
-        vibration_pp_max_mps2: pp_max,
-        vibration_pp_a95_mps2: pp_a95,
-        vibration_pp_max_trip_mps2: pp_max_trip,
-        vibration_pp_a95_trip_mps2: pp_a95_trip,
+        vibration_pp_max_mps2: car.max,
+        vibration_pp_a95_mps2: car.a95,
+        vibration_pp_max_trip_mps2: car.max_trip,
+        vibration_pp_a95_trip_mps2: car.a95_trip,
+        vibration_pp_residual_max_mps2: residual.max,
+        vibration_pp_residual_a95_mps2: residual.a95,
+        vibration_pp_residual_max_trip_mps2: residual.max_trip,
+        vibration_pp_residual_a95_trip_mps2: residual.a95_trip,
         accel_max_mps2: accel_max,
         accel_a95_mps2: accel_a95,
         decel_max_mps2: decel_max,
@@ -555,7 +627,7 @@ pub fn evaluate_phases(
         jerk_max_mps3: jerk_max,
         velocity_max_mps: velocity_max,
         v95_mps: v95,
-        vibration_pp_count: pp_const.len(),
+        vibration_pp_count: car.count,
         analysis_rate_hz: fs,
         checks,
         settings: settings.clone(),

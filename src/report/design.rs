@@ -408,17 +408,19 @@ fn report_md(
 
     // Ride quality.
     let _ = writeln!(o, "## Ride quality per case\n");
-    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s^2] | p-p A95 [m/s^2] | p-p max whole trip [m/s^2] | accel max / A95 [m/s^2] | decel max / A95 [m/s^2] | jerk max [m/s^3] | v max / V95 [m/s] | peak a_vib [m/s^2] | peak d_dyn [mm] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s^2] | p-p A95 [m/s^2] | p-p max whole trip [m/s^2] | residual p-p max / A95 [m/s^2] | accel max / A95 [m/s^2] | decel max / A95 [m/s^2] | jerk max [m/s^3] | v max / V95 [m/s] | peak a_vib [m/s^2] | peak d_dyn [mm] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &rec.cases {
         let m = &c.comfort;
         let _ = writeln!(
             o,
-            "| {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.4} | {:.3} | {} |",
+            "| {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.4} / {:.4} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.4} | {:.3} | {} |",
             c.label,
             c.per_rope_mass_kg,
             m.vibration_pp_max_mps2,
             m.vibration_pp_a95_mps2,
             m.vibration_pp_max_trip_mps2,
+            m.vibration_pp_residual_max_mps2,
+            m.vibration_pp_residual_a95_mps2,
             m.accel_max_mps2,
             m.accel_a95_mps2,
             m.decel_max_mps2,
@@ -433,9 +435,11 @@ fn report_md(
     }
     let _ = writeln!(
         o,
-        "\nVibration: ISO 2631-1 Wk-weighted car vibration acceleration, peak-to-peak of adjacent half-cycle \
-         peaks over the constant-acceleration regions (zero-jerk phases including cruise); A95 = 95th percentile \
-         (nearest rank). Acceleration: 10 Hz low-pass of the car acceleration. See the README for the whole \
+        "\nVibration: ISO 2631-1 Wk-weighted car acceleration a_car (what an analyser on the car floor \
+         measures, including the profile's jerk transients), peak-to-peak of adjacent half-cycle peaks over \
+         the constant-acceleration regions (zero-jerk phases including cruise, from jerk corner to jerk \
+         corner); A95 = 95th percentile (nearest rank). Residual: the same chain on a_vib = a_car - a_cmd, \
+         the rope-car vibration alone (diagnosis, not checked). Acceleration: 10 Hz low-pass of the car acceleration. See the README for the whole \
          processing chain and which details are hoistopt's own choices.\n"
     );
     for c in &rec.cases {

@@ -475,7 +475,7 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "{:<10} {:>8} {:>7} {:>9} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>5} {:>7}",
+        "{:<10} {:>8} {:>7} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>5} {:>7}",
         "case",
         "m/rope",
         "T_s",
@@ -483,6 +483,7 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
         "d_dyn_mm",
         "pp_max",
         "pp_A95",
+        "pp_resid",
         "a_max",
         "Tmax_kN",
         "Tmin_kN",
@@ -493,7 +494,7 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
         let ok = c.comfort.checks.iter().all(|k| k.pass);
         let _ = writeln!(
             o,
-            "{:<10} {:>8.1} {:>7.3} {:>9.4} {:>8.3} {:>8.4} {:>8.4} {:>7.3} {:>8.3} {:>8.3} {:>5} {:>7}",
+            "{:<10} {:>8.1} {:>7.3} {:>9.4} {:>8.3} {:>8.4} {:>8.4} {:>8.4} {:>7.3} {:>8.3} {:>8.3} {:>5} {:>7}",
             c.label,
             c.per_rope_mass_kg,
             c.flight_time_s,
@@ -501,6 +502,7 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
             c.peak_disp_dyn_m * 1e3,
             c.comfort.vibration_pp_max_mps2,
             c.comfort.vibration_pp_a95_mps2,
+            c.comfort.vibration_pp_residual_max_mps2,
             c.comfort.accel_max_mps2.max(c.comfort.decel_max_mps2),
             c.max_tension_n * 1e-3,
             c.min_tension_n * 1e-3,

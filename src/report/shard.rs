@@ -11,7 +11,7 @@ use crate::report::sweep::{CaseCurves, PointRecord};
 use crate::sweep::SweepAxis;
 
 /// First bytes of a shard file (the trailing digit is the format version).
-const MAGIC: &[u8] = b"hoistopt sweep shard 1\n";
+const MAGIC: &[u8] = b"hoistopt sweep shard 2\n";
 
 /// The header of a shard: what must agree between the shards of one sweep.
 #[derive(Debug, Clone, PartialEq)]

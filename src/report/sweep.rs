@@ -171,7 +171,7 @@ pub fn sweep_points(
 }
 
 /// Header of `sweep.csv` after the key columns.
-const CSV_COLUMNS: &str = "case,per_rope_mass_kg,frame_mass_kg,flight_time_s,vibration_pp_max_mps2,vibration_pp_a95_mps2,vibration_pp_max_trip_mps2,vibration_pp_a95_trip_mps2,accel_max_mps2,accel_a95_mps2,decel_max_mps2,decel_a95_mps2,jerk_max_mps3,velocity_max_mps,v95_mps,peak_accel_vib_mps2,peak_disp_dyn_m,max_tension_n,min_tension_n,safety_factor,safety_required,slack";
+const CSV_COLUMNS: &str = "case,per_rope_mass_kg,frame_mass_kg,flight_time_s,vibration_pp_max_mps2,vibration_pp_a95_mps2,vibration_pp_max_trip_mps2,vibration_pp_a95_trip_mps2,accel_max_mps2,accel_a95_mps2,decel_max_mps2,decel_a95_mps2,jerk_max_mps3,velocity_max_mps,v95_mps,peak_accel_vib_mps2,peak_disp_dyn_m,max_tension_n,min_tension_n,safety_factor,safety_required,slack,vibration_pp_residual_max_mps2,vibration_pp_residual_a95_mps2,vibration_pp_residual_max_trip_mps2,vibration_pp_residual_a95_trip_mps2";
 
 fn csv_row(o: &mut String, vals: &[String], ev: &Evaluation, c: &CaseResult) {
     for v in vals {
@@ -180,7 +180,7 @@ fn csv_row(o: &mut String, vals: &[String], ev: &Evaluation, c: &CaseResult) {
     let m = &c.comfort;
     let _ = writeln!(
         o,
-        "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.9},{:.3},{:.3},{:.4},{:.4},{}",
+        "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.9},{:.3},{:.3},{:.4},{:.4},{},{:.6},{:.6},{:.6},{:.6}",
         c.label,
         c.per_rope_mass_kg,
         ev.design.frame_mass,
@@ -202,7 +202,11 @@ fn csv_row(o: &mut String, vals: &[String], ev: &Evaluation, c: &CaseResult) {
         c.min_tension_n,
         ev.safety.factor,
         ev.safety.required,
-        c.slack
+        c.slack,
+        m.vibration_pp_residual_max_mps2,
+        m.vibration_pp_residual_a95_mps2,
+        m.vibration_pp_residual_max_trip_mps2,
+        m.vibration_pp_residual_a95_trip_mps2
     );
 }
 
@@ -671,14 +675,16 @@ fn sweep_md(
     let _ = writeln!(
         o,
         "Baseline design evaluated for each value; every other input as in the problem file. \
-         p-p values are ISO 2631-1 Wk-weighted peak-to-peak vibration over the constant-acceleration \
-         regions; peak |a_vib| is the unweighted peak vibration acceleration.\n"
+         p-p values are ISO 2631-1 Wk-weighted peak-to-peak car acceleration over the \
+         constant-acceleration regions (what an analyser measures); residual p-p is the same for the \
+         vibration a_vib = a_car - a_cmd alone (diagnosis); peak |a_vib| is the unweighted peak \
+         vibration acceleration.\n"
     );
     let mut header = String::from("|");
     for a in axes {
         let _ = write!(header, " {} [{}] |", a.key, key_unit(&a.key));
     }
-    header.push_str(" case | m/rope [kg] | p-p max [m/s^2] | A95 [m/s^2] | peak a_vib [m/s^2] | peak d_dyn [mm] | T_max [kN] | S [-] |");
+    header.push_str(" case | m/rope [kg] | p-p max [m/s^2] | A95 [m/s^2] | peak a_vib [m/s^2] | peak d_dyn [mm] | T_max [kN] | S [-] | residual p-p max [m/s^2] |");
     let _ = writeln!(o, "{header}");
     let cols = header.matches('|').count() - 1;
     let _ = writeln!(o, "|{}", "---|".repeat(cols));
@@ -704,7 +710,7 @@ fn md_rows(p: &SweepPoint) -> String {
         }
         let _ = writeln!(
             o,
-            "{row} {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.3} | {:.3} | {:.2} |",
+            "{row} {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.3} | {:.3} | {:.2} | {:.4} |",
             c.label,
             c.per_rope_mass_kg,
             c.comfort.vibration_pp_max_mps2,
@@ -712,7 +718,8 @@ fn md_rows(p: &SweepPoint) -> String {
             c.peak_accel_vib_mps2,
             c.peak_disp_dyn_m * 1e3,
             c.max_tension_n * 1e-3,
-            p.evaluation.safety.factor
+            p.evaluation.safety.factor,
+            c.comfort.vibration_pp_residual_max_mps2
         );
     }
     o
