@@ -327,7 +327,8 @@ impl Case {
 /// Comfort and safety limits.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Limits {
-    /// Max peak-to-peak Wk-weighted vertical vibration [m/s²].
+    /// Max peak-to-peak Wk-weighted vertical vibration (of the car acceleration, as an analyser
+    /// measures it) [m/s²].
     pub vibration_pp: f64,
     /// A95 peak-to-peak vertical vibration [m/s²].
     pub vibration_a95: f64,

@@ -229,7 +229,7 @@ pub struct PointRecord {
 /// The plotted data of one point in one case.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CaseCurves {
-    /// Maximum Wk-weighted peak-to-peak vibration [m/s²].
+    /// Maximum peak-to-peak of the Wk-weighted car acceleration [m/s²].
     pub pp_max: f64,
     /// Peak unweighted vibration acceleration [m/s²].
     pub peak_vib: f64,
