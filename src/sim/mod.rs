@@ -68,11 +68,13 @@ pub mod assembly;
 pub mod basis;
 pub mod integrator;
 pub mod linalg;
+pub mod modes;
 
 pub use assembly::{modal_frequencies, Drive, Excitation, Galerkin, Rim, RippleForce, SpanState};
 pub use integrator::{
     AdvanceError, Assembled, Coefficients, Family, GenAlpha, Kernel, Solver, StepFailure,
 };
+pub use modes::{campbell, frozen_frequencies, Campbell, Crossing, ExcitationLine};
 
 use crate::motion::{Kinematics, MotionError, Phase, Profile};
 use crate::problem::{Case, Design, ModelSettings, Problem, TravelDirection, G};

@@ -1,0 +1,389 @@
+//! Natural frequencies of the frozen system along the travel and the Campbell diagram built from
+//! them (docs/model.md §8.9).
+//!
+//! # Equation
+//!
+//! At each car position the system is *frozen*: the spans are held at their lengths there, the
+//! transport speed and acceleration are set to zero (`v = a = 0`) and every damper is dropped
+//! (`eta = 0`, `c_car = 0`, `K_p = 0`). What remains is `M ẍ + K x = 0` with the matrices of
+//! [`super::assembly`] (the one home of the equations), symmetric, and its natural frequencies are
+//! `f = √λ / 2π` of `K x = λ M x`, solved as the symmetric eigenproblem of `L⁻¹ K L⁻ᵀ`, `M = L Lᵀ`
+//! ([`symmetric_frequencies`]). Per model:
+//!
+//! - car side alone (model.md §4): `M = rho l A + m_e e eᵀ`, `K = (EA / l) S`, `N × N`;
+//! - two spans on a rigid sheave: the two spans are independent, the spectrum is the union of both
+//!   spans' spectra (counterweight span with end mass `m_ew`);
+//! - coupled drive (model.md §8.4): the `2N + 1` unknowns `(q, w, p)`, the sheave row with mass
+//!   `m_s + M_c* + M_w*` and the couplings `h_c`, `h_w`. The speed loop enters as follows: the
+//!   proportional gain `K_p` multiplies `ẇ`, it is a damper and drops out of the undamped system;
+//!   the integral gain `K_i` multiplies `w`, it is a spring from the rim to the commanded position
+//!   (the loop spring of model.md §8.7.5) and stays in `K`. With `K_i > 0` (always so for a drive
+//!   built from a machine, `K_i = M_tot ω_b²`) the system has no rigid-body mode: its lowest mode
+//!   is the whole system swinging on the loop spring, near the loop bandwidth `f_b`. A free sheave
+//!   (`K_i = 0`) would add a rigid-body mode at zero frequency; eigenvalues below
+//!   [`RIGID_BODY_REL_EIG`] of the largest are taken as such modes and skipped, so the frequencies
+//!   reported are always the lowest non-trivial ones.
+//!
+//! # Coordinates
+//!
+//! The car position `z` \[m\] is the height of the car above the bottom landing, `0 ≤ z ≤ H`. The
+//! car-side span is `l = l_top + H − z`, the counterweight span `l_w = l_wtop + z` (model.md §8.1:
+//! `l + l_w` is constant, the counterweight is at its top when the car is at the bottom).
+//!
+//! # Assumptions
+//!
+//! The transport terms dropped by freezing are of relative size `rho v² / EA` (seed case:
+//! `0.58 · 6² / 6·10⁶ ≈ 3·10⁻⁶`) and `rho a l / EA`, negligible against the stiffness; the
+//! frequencies are those of the fixed-length system (model.md §6.1, §8.7.2) at each position. The
+//! Galerkin series converges from above (Rayleigh–Ritz): with `N = 8` the first three frequencies are
+//! within a fraction of a per cent of the exact ones (`tests/campbell.rs`).
+//!
+//! # Excitation lines
+//!
+//! The sheave turns at `f_rot = v / (π D)` at rated speed `v` with pitch diameter `D`; the runout
+//! excites at `f_rot` (order 1), a torque-ripple harmonic of order `k` per revolution at `k f_rot`.
+//! Where a natural frequency equals an excitation frequency (a *crossing*, found by linear
+//! interpolation between neighbouring positions) the drive excites a resonance while the car passes
+//! that position at rated speed.
+
+use super::assembly::{
+    coupled_coefficients, symmetric_frequencies, Drive, Excitation, Galerkin, SpanState,
+};
+use super::{Coefficients, Model, RopeSystem, SimError};
+
+/// Number of natural frequencies reported per position [-].
+pub const CAMPBELL_MODES: usize = 3;
+
+/// Eigenvalues `λ = ω²` below this fraction of the largest are rigid-body modes [-]: the rounding of
+/// the symmetric eigensolver is a few machine epsilons of the largest eigenvalue (`≈ 1e-15`), while
+/// the softest physical mode, the loop mode at a bandwidth of 0.01 Hz on a 5 m span with `N = 32`,
+/// still sits at `≈ 1e-10` of it.
+pub const RIGID_BODY_REL_EIG: f64 = 1e-12;
+
+/// Number of car positions of the Campbell diagram, evenly spaced over the travel (both landings
+/// included) [-]: 2 m steps on a 100 m travel, enough to place a crossing by linear interpolation
+/// well within the spacing (the frequencies are smooth in `z`).
+pub const CAMPBELL_POSITIONS: usize = 61;
+
+/// The rope system with every damper removed (the frozen, undamped system).
+fn undamped(sys: &RopeSystem) -> RopeSystem {
+    RopeSystem {
+        eta: 0.0,
+        c_car: 0.0,
+        ..sys.clone()
+    }
+}
+
+/// Positive natural frequencies \[Hz\], ascending, of the symmetric pencil `(K, M)` of size `n`,
+/// rigid-body modes ([`RIGID_BODY_REL_EIG`]) skipped.
+fn pencil_hz(n: usize, m: &[f64], k: &[f64]) -> Result<Vec<f64>, SimError> {
+    let w = symmetric_frequencies(n, m, k).ok_or_else(|| {
+        SimError::InvalidSystem("frozen system: mass matrix not positive definite".into())
+    })?;
+    let lam_max = w.iter().map(|x| x * x).fold(0.0, f64::max);
+    Ok(w.into_iter()
+        .filter(|x| x * x > RIGID_BODY_REL_EIG * lam_max)
+        .map(|x| x / (2.0 * std::f64::consts::PI))
+        .collect())
+}
+
+/// Frequencies \[Hz\] of one span `sys` frozen at length `l` \[m\] (all `N` of them, ascending).
+fn span_hz(g: &Galerkin, sys: &RopeSystem, l: f64) -> Result<Vec<f64>, SimError> {
+    let asm = g.assemble(&undamped(sys), SpanState::at_rest(l));
+    pencil_hz(g.n, &asm.m, &asm.k)
+}
+
+/// Frequencies \[Hz\] of the coupled system (model.md §8.4) frozen at spans `l`, `l_w` \[m\]:
+/// `K_p` dropped, `K_i` kept as the loop spring (see the module doc).
+fn coupled_hz(
+    g: &Galerkin,
+    car: &RopeSystem,
+    cwt: &RopeSystem,
+    drive: &Drive,
+    l: f64,
+    lw: f64,
+) -> Result<Vec<f64>, SimError> {
+    let frozen_drive = Drive {
+        k_p: 0.0,
+        ..drive.clone()
+    };
+    let mut co = Coefficients::default();
+    coupled_coefficients(
+        &undamped(car),
+        SpanState::at_rest(l),
+        &undamped(cwt),
+        SpanState::at_rest(lw),
+        &frozen_drive,
+        Excitation::default(),
+        0.0,
+        &mut co,
+    );
+    let asm = g.coupled_family().assemble(&co);
+    pencil_hz(asm.n, &asm.m, &asm.k)
+}
+
+/// The lowest [`CAMPBELL_MODES`] natural frequencies \[Hz\] (fewer only if the model has fewer
+/// degrees of freedom, e.g. one mode on one span) of the frozen `model` with `modes` Galerkin modes
+/// per span, at every car position `z` \[m\] of `positions` (height above the bottom landing,
+/// `0 ≤ z ≤ H`), in the order given. See the module doc for what is frozen and how the speed loop
+/// enters.
+///
+/// Errors: a position outside the travel or not finite, `modes` outside `1 ..= MAX_MODES`, a system
+/// that fails [`RopeSystem::validate`], a coupled drive without a counterweight side, or a mass matrix
+/// that is not positive definite.
+pub fn frozen_frequencies(
+    model: &Model,
+    modes: usize,
+    positions: &[f64],
+) -> Result<Vec<Vec<f64>>, SimError> {
+    if !(1..=super::MAX_MODES).contains(&modes) {
+        return Err(SimError::InvalidSettings(format!(
+            "modes = {modes}: must be between 1 and {}",
+            super::MAX_MODES
+        )));
+    }
+    let car = &model.car;
+    car.validate()?;
+    if let Some(w) = &model.cwt {
+        w.validate()?;
+    }
+    let g = Galerkin::cached(modes);
+    positions
+        .iter()
+        .map(|&z| {
+            if !(z.is_finite() && (0.0..=car.travel).contains(&z)) {
+                return Err(SimError::InvalidSettings(format!(
+                    "car position {z} m: must lie within the travel 0 ..= {} m",
+                    car.travel
+                )));
+            }
+            let l = car.l_top + car.travel - z;
+            let mut f = match (&model.cwt, &model.drive) {
+                (None, None) => span_hz(&g, car, l)?,
+                (None, Some(_)) => {
+                    return Err(SimError::InvalidSystem(
+                        "a coupled drive needs the counterweight side".into(),
+                    ))
+                }
+                (Some(w), None) => {
+                    let mut f = span_hz(&g, car, l)?;
+                    f.extend(span_hz(&g, w, w.l_top + z)?);
+                    f.sort_by(|a, b| a.total_cmp(b));
+                    f
+                }
+                (Some(w), Some(d)) => coupled_hz(&g, car, w, d, l, w.l_top + z)?,
+            };
+            f.truncate(CAMPBELL_MODES);
+            Ok(f)
+        })
+        .collect()
+}
+
+/// `count ≥ 2` car positions evenly spaced from the bottom landing (`0`) to the top (`travel`) \[m\].
+pub fn travel_positions(travel: f64, count: usize) -> Vec<f64> {
+    let n = count.max(2);
+    (0..n).map(|i| travel * i as f64 / (n - 1) as f64).collect()
+}
+
+/// One excitation line of the Campbell diagram: a constant frequency at rated speed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ExcitationLine {
+    /// Order per sheave revolution `k` [-] (1: the runout; a torque-ripple order otherwise).
+    pub order: f64,
+    /// What excites at this order: `"eccentricity"`, `"ripple"`, or `"rotation"` (order 1 without a
+    /// runout in the model).
+    pub source: &'static str,
+    /// Frequency `k f_rot` \[Hz\].
+    pub frequency_hz: f64,
+}
+
+/// Where a natural frequency equals an excitation frequency.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Crossing {
+    /// Mode number, 1 for the lowest [-].
+    pub mode: usize,
+    /// Order of the excitation line [-].
+    pub order: f64,
+    /// Car position `z` (height above the bottom landing) \[m\].
+    pub position_m: f64,
+    /// The excitation frequency there \[Hz\].
+    pub frequency_hz: f64,
+}
+
+/// The Campbell diagram of a frozen model along the travel.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Campbell {
+    /// Car positions `z` \[m\] (height above the bottom landing), ascending.
+    pub positions_m: Vec<f64>,
+    /// The lowest natural frequencies at each position \[Hz\] ([`frozen_frequencies`]).
+    pub frequencies_hz: Vec<Vec<f64>>,
+    /// Sheave rotation frequency at rated speed `f_rot = v / (π D)` \[Hz\].
+    pub rotation_hz: f64,
+    /// The excitation lines: order 1 (rotation), then every torque-ripple order of the drive.
+    pub excitations: Vec<ExcitationLine>,
+    /// Every crossing of a mode with an excitation line, by mode, then line, then position.
+    pub crossings: Vec<Crossing>,
+}
+
+/// The Campbell diagram of `model` ([`frozen_frequencies`] with `modes` modes per span at
+/// `positions` \[m\], ascending) with the excitation lines at rated speed `speed` [m/s] of a sheave
+/// of pitch diameter `sheave_diameter` \[m\]: order 1 and the torque-ripple orders of the drive (a
+/// rigid sheave has no ripple in the model; its rotation line is still drawn, as the order a runout
+/// would excite).
+pub fn campbell(
+    model: &Model,
+    modes: usize,
+    positions: &[f64],
+    speed: f64,
+    sheave_diameter: f64,
+) -> Result<Campbell, SimError> {
+    if !(speed.is_finite() && speed > 0.0 && sheave_diameter.is_finite() && sheave_diameter > 0.0) {
+        return Err(SimError::InvalidSettings(format!(
+            "speed {speed} m/s and sheave diameter {sheave_diameter} m: must be positive and finite"
+        )));
+    }
+    if positions.windows(2).any(|p| p[1] <= p[0]) {
+        return Err(SimError::InvalidSettings(
+            "Campbell positions must be strictly ascending".into(),
+        ));
+    }
+    let frequencies_hz = frozen_frequencies(model, modes, positions)?;
+    let rotation_hz = speed / (std::f64::consts::PI * sheave_diameter);
+    let eccentric = model.drive.as_ref().is_some_and(|d| d.eccentricity > 0.0);
+    let mut excitations = vec![ExcitationLine {
+        order: 1.0,
+        source: if eccentric {
+            "eccentricity"
+        } else {
+            "rotation"
+        },
+        frequency_hz: rotation_hz,
+    }];
+    if let Some(d) = &model.drive {
+        for r in &d.ripple {
+            if !excitations.iter().any(|e| e.order == r.order) && r.order > 0.0 {
+                excitations.push(ExcitationLine {
+                    order: r.order,
+                    source: "ripple",
+                    frequency_hz: r.order * rotation_hz,
+                });
+            }
+        }
+    }
+    let count = frequencies_hz.iter().map(Vec::len).min().unwrap_or(0);
+    let mut crossings = Vec::new();
+    for mode in 0..count {
+        let f: Vec<f64> = frequencies_hz.iter().map(|x| x[mode]).collect();
+        for e in &excitations {
+            for z in crossings_of(positions, &f, e.frequency_hz) {
+                crossings.push(Crossing {
+                    mode: mode + 1,
+                    order: e.order,
+                    position_m: z,
+                    frequency_hz: e.frequency_hz,
+                });
+            }
+        }
+    }
+    Ok(Campbell {
+        positions_m: positions.to_vec(),
+        frequencies_hz,
+        rotation_hz,
+        excitations,
+        crossings,
+    })
+}
+
+/// Abscissae where the piecewise-linear curve `(x, y)` equals `level`: linear interpolation inside
+/// every interval whose end values lie on opposite sides, and every sample exactly at the level
+/// (once), ascending.
+pub fn crossings_of(x: &[f64], y: &[f64], level: f64) -> Vec<f64> {
+    let n = x.len().min(y.len());
+    let mut out = Vec::new();
+    for i in 0..n {
+        let d0 = y[i] - level;
+        if d0 == 0.0 {
+            out.push(x[i]);
+            continue;
+        }
+        if i + 1 < n {
+            let d1 = y[i + 1] - level;
+            if d0 * d1 < 0.0 {
+                out.push(x[i] + (x[i + 1] - x[i]) * d0 / (d0 - d1));
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crossings_interpolate_linearly_and_count_grid_hits_once() {
+        // A line from (0, 0) to (10, 10) crosses the level 2.5 at x = 2.5 exactly (linear
+        // interpolation is exact on a line); a V touching the level at a sample is one crossing.
+        let x = [0.0, 10.0];
+        assert_eq!(crossings_of(&x, &[0.0, 10.0], 2.5), vec![2.5]);
+        let x = [0.0, 1.0, 2.0];
+        assert_eq!(crossings_of(&x, &[3.0, 1.0, 3.0], 1.0), vec![1.0]);
+        assert_eq!(crossings_of(&x, &[3.0, 1.0, 3.0], 2.0), vec![0.5, 1.5]);
+        assert!(crossings_of(&x, &[3.0, 1.0, 3.0], 0.5).is_empty());
+    }
+
+    fn seed_like() -> RopeSystem {
+        RopeSystem {
+            m: 390.0,
+            rho: 0.58,
+            ea: 6.0e6,
+            eta: 0.003,
+            rho_c: 0.0,
+            travel: 108.0,
+            l_top: 5.0,
+            l_pit: 5.0,
+            f: 0.0,
+            c_car: 1000.0,
+        }
+    }
+
+    #[test]
+    fn a_free_sheave_adds_one_rigid_body_mode_that_is_skipped() {
+        // With K_i = 0 the coupled system turns freely (the rigid shift of both spans and the rim has
+        // no stiffness): exactly one of the 2N + 1 eigenvalues is zero to rounding and is skipped,
+        // and the lowest reported frequency is that of a flexible mode.
+        let car = seed_like();
+        let cwt = car.counterweight_side(360.0, 4.0);
+        let drive = Drive {
+            m_s: 61.0,
+            k_p: 3000.0,
+            k_i: 0.0,
+            radius: 0.32,
+            eccentricity: 0.0,
+            eccentricity_phase: 0.0,
+            ripple: vec![],
+        };
+        let free = Model {
+            car: car.clone(),
+            cwt: Some(cwt.clone()),
+            drive: Some(drive.clone()),
+        };
+        let f = frozen_frequencies(&free, 8, &[50.0]).unwrap();
+        assert_eq!(f[0].len(), CAMPBELL_MODES);
+        assert!(f[0][0] > 0.5, "lowest non-trivial {:?}", f[0]);
+        let g = Galerkin::new(8);
+        let all = coupled_hz(&g, &car, &cwt, &drive, 63.0, 54.0).unwrap();
+        assert_eq!(all.len(), 2 * 8, "one of 2N + 1 modes skipped: {all:?}");
+    }
+
+    #[test]
+    fn positions_outside_the_travel_are_errors() {
+        let m = Model::car_only(&seed_like());
+        assert!(frozen_frequencies(&m, 8, &[-1.0]).is_err());
+        assert!(frozen_frequencies(&m, 8, &[108.5]).is_err());
+        assert!(frozen_frequencies(&m, 8, &[f64::NAN]).is_err());
+        assert!(frozen_frequencies(&m, 0, &[1.0]).is_err());
+        assert!(campbell(&m, 8, &[2.0, 1.0], 6.0, 0.64).is_err());
+        assert!(campbell(&m, 8, &[1.0, 2.0], 0.0, 0.64).is_err());
+    }
+}
