@@ -11,7 +11,7 @@ use crate::assess::{estimate_work, evaluate, judge_run, judge_solve, WorkVerdict
 use crate::comfort::ComfortSettings;
 use crate::motion::{Jerks, Profile};
 use crate::problem::{Design, ModelSettings, Problem, ProblemError};
-use crate::report::{publish_set, write_file, ReportError, SCHEMA_VERSION, TOOL_VERSION};
+use crate::report::{publish_set, write_file, CsvRate, ReportError, SCHEMA_VERSION, TOOL_VERSION};
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -76,6 +76,9 @@ enum Command {
         /// Output directory (created if missing).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
+        /// Write every integration step to the case CSVs (default: decimated to at least 64 Hz).
+        #[arg(long)]
+        full_rate_csv: bool,
     },
     /// Search the design space for rope type, rope count, frame mass [kg] and jerk [m/s^3]; writes the
     /// design report (report.md, report.html, results.json, plots, CSVs). Exit 0 feasible, 1 when no
@@ -89,6 +92,9 @@ enum Command {
         /// Add the wall time to the report (off by default: reports are byte-for-byte reproducible).
         #[arg(long)]
         timing: bool,
+        /// Write every integration step to the case CSVs (default: decimated to at least 64 Hz).
+        #[arg(long)]
+        full_rate_csv: bool,
     },
     /// Evaluate the baseline design for each value of a key (or the grid of two keys); writes
     /// DIR/sweep.csv, DIR/sweep.md and SVG overlay plots. KEY is a numeric key path of the problem file
@@ -271,8 +277,21 @@ fn run(cli: Cli) -> Result<u8, CliError> {
             modes,
             time_step,
             out,
-        } => cmd_simulate(&file, &design, modes, time_step, &out),
-        Command::Solve { file, out, timing } => cmd_solve(&file, out.as_deref(), timing),
+            full_rate_csv,
+        } => cmd_simulate(
+            &file,
+            &design,
+            modes,
+            time_step,
+            &out,
+            csv_rate(full_rate_csv),
+        ),
+        Command::Solve {
+            file,
+            out,
+            timing,
+            full_rate_csv,
+        } => cmd_solve(&file, out.as_deref(), timing, csv_rate(full_rate_csv)),
         Command::Sweep(args) => match args.merge {
             Some(SweepCommand::Merge { dirs, out }) => {
                 Ok(crate::report::sweep::merge(&dirs, &out)?)
@@ -570,12 +589,22 @@ fn warn_about_inputs(problem: &Problem) {
     }
 }
 
+/// The CSV rate of `--full-rate-csv`.
+fn csv_rate(full: bool) -> CsvRate {
+    if full {
+        CsvRate::Full
+    } else {
+        CsvRate::Decimated
+    }
+}
+
 fn cmd_simulate(
     path: &Path,
     args: &DesignArgs,
     modes: Option<usize>,
     time_step: Option<f64>,
     out: &Path,
+    csv: CsvRate,
 ) -> Result<u8, CliError> {
     let problem = load_problem(path)?;
     warn_about_inputs(&problem);
@@ -595,7 +624,10 @@ fn cmd_simulate(
         .map(|(c, r)| {
             (
                 format!("case-{}.csv", c.label),
-                crate::report::series_csv(&r.series),
+                crate::report::series_csv(
+                    &r.series,
+                    crate::report::csv_stride(r.summary.time_step, csv),
+                ),
             )
         })
         .collect();
@@ -622,7 +654,7 @@ fn is_report_file(n: &str) -> bool {
         || n.ends_with(".csv")
 }
 
-fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliError> {
+fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool, csv: CsvRate) -> Result<u8, CliError> {
     use crate::optimize::solve::{solve, SolveStatus};
     use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
     let problem = load_problem(path)?;
@@ -692,7 +724,7 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool) -> Result<u8, CliErr
         }
     });
     let file_label = path.display().to_string();
-    let files = crate::report::design::render(&problem, &file_label, &sol, &comfort, timing);
+    let files = crate::report::design::render(&problem, &file_label, &sol, &comfort, timing, csv);
     publish_set(&out, &files, &is_report_file)?;
     let ev = sol.recommended_evaluation();
     let d = &ev.design;

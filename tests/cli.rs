@@ -325,3 +325,54 @@ fn simulate_warns_about_an_undamped_rope() {
     );
     assert!(out.join("simulation.json").exists());
 }
+
+#[test]
+fn simulate_csvs_are_decimated_unless_full_rate_is_asked() {
+    // The README's CSV contract: by default the case CSVs hold the initial state, every k-th step
+    // (k = csv_stride of the step used, a rate of at least CSV_RATE_HZ) and the last; with
+    // --full-rate-csv every step. The decimated rows are the full-rate rows at the same times,
+    // character for character, and simulation.json (computed from the full-rate signal) is the same
+    // file either way.
+    use hoistopt::report::{csv_rows, csv_stride, CsvRate};
+    let dir = tempfile::tempdir().unwrap();
+    let (dec, full) = (dir.path().join("dec"), dir.path().join("full"));
+    let file = problem("seed-108m.toml");
+    for (out, flag) in [(&dec, None), (&full, Some("--full-rate-csv"))] {
+        let mut args = vec![
+            "simulate",
+            file.to_str().unwrap(),
+            "--modes",
+            "4",
+            "--time-step",
+            "0.004",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(flag);
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    }
+    let json = |d: &Path| std::fs::read_to_string(d.join("simulation.json")).unwrap();
+    assert_eq!(json(&dec), json(&full));
+    let doc: serde_json::Value = serde_json::from_str(&json(&full)).unwrap();
+    for case in doc["cases"].as_array().unwrap() {
+        let label = case["label"].as_str().unwrap();
+        let h = case["time_step_s"].as_f64().unwrap();
+        let read = |d: &Path| std::fs::read_to_string(d.join(format!("case-{label}.csv"))).unwrap();
+        let (d_text, f_text) = (read(&dec), read(&full));
+        let f_rows: Vec<&str> = f_text.lines().skip(1).collect();
+        let d_rows: Vec<&str> = d_text.lines().skip(1).collect();
+        let steps = f_rows.len() - 1;
+        let k = csv_stride(h, CsvRate::Decimated);
+        assert!(k > 1, "{label}: stride {k} at {h} s");
+        assert_eq!(d_rows.len(), csv_rows(steps, k), "{label}");
+        for (j, row) in d_rows.iter().enumerate() {
+            assert_eq!(*row, f_rows[(j * k).min(steps)], "{label}: row {j}");
+        }
+        assert_eq!(
+            d_rows.last(),
+            f_rows.last(),
+            "{label}: ends at the last step"
+        );
+    }
+}

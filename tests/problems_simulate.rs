@@ -102,8 +102,33 @@ fn every_shipped_problem_simulates_in_every_case() {
                 t + p.model.tail
             );
             assert_eq!(s.t.len(), steps + 1, "{name}");
-            let rows = hoistopt::report::series_csv(s).lines().count() - 1;
-            assert_eq!(rows, steps + 1, "{name}: CSV rows");
+            // The CSV at full rate has one row per sample; decimated, the rows are the initial
+            // state, every k-th step and the last, ⌈steps / k⌉ + 1 of them (csv_rows), at a rate of
+            // at least CSV_RATE_HZ (k h ≤ 1 / CSV_RATE_HZ < (k + 1) h), and each is the full-rate
+            // row at the same time, character for character (samples are picked, not averaged).
+            use hoistopt::report::{csv_rows, csv_stride, series_csv, CsvRate, CSV_RATE_HZ};
+            assert_eq!(csv_stride(dt, CsvRate::Full), 1);
+            let full = series_csv(s, 1);
+            let full_rows: Vec<&str> = full.lines().skip(1).collect();
+            assert_eq!(full_rows.len(), steps + 1, "{name}: CSV rows at full rate");
+            let k = csv_stride(dt, CsvRate::Decimated);
+            assert!(
+                k as f64 * dt <= 1.0 / CSV_RATE_HZ + 1e-12
+                    && (k + 1) as f64 * dt > 1.0 / CSV_RATE_HZ,
+                "{name}: stride {k} at {dt} s"
+            );
+            let dec = series_csv(s, k);
+            let dec_rows: Vec<&str> = dec.lines().skip(1).collect();
+            assert_eq!(dec_rows.len(), csv_rows(steps, k), "{name}: decimated rows");
+            assert_eq!(dec_rows.len(), steps.div_ceil(k) + 1, "{name}");
+            assert_eq!(dec.lines().next(), full.lines().next(), "{name}: header");
+            for (j, row) in dec_rows.iter().enumerate() {
+                let i = (j * k).min(steps);
+                assert_eq!(
+                    *row, full_rows[i],
+                    "{name}: decimated row {j} = full row {i}"
+                );
+            }
             // Vibration: the response of a mode to a change of the commanded acceleration by `a`
             // over a jerk ramp never exceeds `a` (undamped: `a |sinc|` of the ramp); a trip has four
             // such changes, so even in the worst superposition |a_vib| stays below 4 a. It is also

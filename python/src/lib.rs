@@ -327,7 +327,12 @@ fn solve<'py>(
         let comfort = ComfortSettings::default();
         let sol = solve_cancellable(&p, &comfort, &|_, _| {}, &|_| {}, &flag)?;
         Ok::<_, SolveError>(hoistopt::report::design::render(
-            &p, &label, &sol, &comfort, None,
+            &p,
+            &label,
+            &sol,
+            &comfort,
+            None,
+            hoistopt::report::CsvRate::Decimated,
         ))
     });
     let files = match result {

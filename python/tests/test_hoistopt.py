@@ -39,7 +39,8 @@ def read_csv(path):
 
 def test_simulate_arrays_are_the_cli_csv_columns(tmp_path):
     out = tmp_path / "sim"
-    r = cli("simulate", SEED, "--out", out)
+    # The arrays hold every step: compare with the CLI's full-rate CSV.
+    r = cli("simulate", SEED, "--out", out, "--full-rate-csv")
     assert r.returncode == 0, r.stderr
     p = hoistopt.load(SEED)
     series, summary = hoistopt.simulate(p)

@@ -7,7 +7,7 @@ use crate::optimize::solve::{Solution, SolveStatus};
 use crate::problem::{Objective, Problem};
 use crate::report::html::markdown_to_html;
 use crate::report::plot::{heatmap, line_chart, stacked_charts, Chart, Line};
-use crate::report::{series_csv, SCHEMA_VERSION, TOOL_VERSION};
+use crate::report::{csv_stride, series_csv, CsvRate, SCHEMA_VERSION, TOOL_VERSION};
 use crate::sim::Response;
 use serde_json::json;
 use std::fmt::Write as _;
@@ -30,13 +30,14 @@ pub struct Timing {
     pub final_s: f64,
 }
 
-/// Every file of the report, as (file name, contents).
+/// Every file of the report, as (file name, contents); the case CSVs at `csv` ([`CsvRate`]).
 pub fn render(
     problem: &Problem,
     problem_file: &str,
     sol: &Solution,
     comfort: &ComfortSettings,
     timing: Option<Timing>,
+    csv: CsvRate,
 ) -> Vec<(String, String)> {
     let rec = sol.recommended_evaluation();
     let mut files: Vec<(String, String)> = Vec::new();
@@ -78,9 +79,10 @@ pub fn render(
         results_json(problem, problem_file, sol, comfort, timing),
     ));
     for (i, c) in rec.cases.iter().enumerate() {
+        let r = &sol.recommended_responses[i];
         files.push((
             format!("case-{}.csv", c.label),
-            series_csv(&sol.recommended_responses[i].series),
+            series_csv(&r.series, csv_stride(r.summary.time_step, csv)),
         ));
     }
     files.extend(svgs);

@@ -449,16 +449,71 @@ pub fn series_columns(series: &crate::sim::Series) -> Vec<&'static SeriesColumn>
         .collect()
 }
 
-/// A simulated trip as CSV with the columns of [`series_columns`], one row per integration step.
-pub fn series_csv(series: &crate::sim::Series) -> String {
+/// Smallest sample rate of the time-series CSVs written by default \[Hz\]. The CSVs are for re-plotting
+/// and reading the traces; every figure of the JSON documents and the reports is computed from the
+/// full-rate signal before decimation. 64 Hz puts five samples in a period at 12.5 Hz, the corner
+/// above which the ISO 2631-1 `Wk` weighting of the vibration falls off as `1/f` (so the band that
+/// governs the comfort figures is drawn as a trace, not as dots), and matches the plots: they draw
+/// at most [`plot::MAX_POINTS_PER_LINE`] = 2000 points per line, 45 to 70 per second on trips of 30
+/// to 45 s. Content above 32 Hz (the higher rope modes, heavily damped by the rope's loss time) is
+/// only in the full-rate CSV (`--full-rate-csv`).
+pub const CSV_RATE_HZ: f64 = 64.0;
+
+/// Which samples the time-series CSVs hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CsvRate {
+    /// Every `stride`-th step ([`csv_stride`]), at least [`CSV_RATE_HZ`].
+    #[default]
+    Decimated,
+    /// Every integration step.
+    Full,
+}
+
+/// The step stride of the CSV rows for integration step `time_step` \[s\]: `1` at [`CsvRate::Full`],
+/// else the largest whole number of steps whose interval is at most `1 / CSV_RATE_HZ`
+/// (`max(1, ⌊1 / (CSV_RATE_HZ h)⌋)`), so the rows are at least [`CSV_RATE_HZ`] apart in rate.
+pub fn csv_stride(time_step: f64, rate: CsvRate) -> usize {
+    // Absorbs rounding in 1 / (R h) when h is an exact divisor of 1 / R.
+    const STRIDE_SLACK: f64 = 1e-9;
+    match rate {
+        CsvRate::Full => 1,
+        CsvRate::Decimated => {
+            let k = (1.0 / (CSV_RATE_HZ * time_step) + STRIDE_SLACK).floor();
+            if k.is_finite() && k >= 1.0 {
+                k as usize
+            } else {
+                1
+            }
+        }
+    }
+}
+
+/// Number of data rows of [`series_csv`] for a trip of `steps` steps at stride `stride`: the initial
+/// state, every `stride`-th step and the last step, `⌈steps / stride⌉ + 1` (`steps + 1` at stride 1).
+pub fn csv_rows(steps: usize, stride: usize) -> usize {
+    steps.div_ceil(stride.max(1)) + 1
+}
+
+/// A simulated trip as CSV with the columns of [`series_columns`]: the samples `0, k, 2k, …` of the
+/// series for stride `k = stride` and the last sample (the state at rest after the tail), one row
+/// per integration step at stride 1 ([`csv_rows`]). Decimation picks
+/// samples, it does not average: every row holds the simulator's values at its time exactly (to the
+/// printed decimals), the same text as the full-rate row at that time.
+pub fn series_csv(series: &crate::sim::Series, stride: usize) -> String {
+    let stride = stride.max(1);
     let columns = series_columns(series);
     let cols: Vec<&[f64]> = columns.iter().map(|c| (c.values)(series)).collect();
     let n = series.t.len();
-    let mut o = String::with_capacity(n * (96 + 24 * (columns.len() - 9)) + 160);
+    let rows = if n == 0 { 0 } else { csv_rows(n - 1, stride) };
+    let mut o = String::with_capacity(rows * (96 + 24 * (columns.len() - 9)) + 160);
     let names: Vec<&str> = columns.iter().map(|c| c.name).collect();
     o.push_str(&names.join(","));
     o.push('\n');
-    for i in 0..n {
+    let last = n.saturating_sub(1);
+    let picked = (0..n)
+        .step_by(stride)
+        .chain((n > 0 && !last.is_multiple_of(stride)).then_some(last));
+    for i in picked {
         for (j, (c, v)) in columns.iter().zip(&cols).enumerate() {
             if j > 0 {
                 o.push(',');
