@@ -61,10 +61,25 @@ pub fn render(
         "displacement-tension.svg".into(),
         disp_tension_plot(label, r),
     ));
+    let campbell = crate::report::campbell_of(problem, r, problem.model.modes);
+    if let Some(c) = &campbell {
+        svgs.push((
+            "campbell.svg".into(),
+            campbell_plot(label, crate::report::campbell_model_name(r), c),
+        ));
+    }
     svgs.push(("design-space.svg".into(), design_space_plot(problem, sol)));
     svgs.push(("convergence.svg".into(), convergence_plot(sol)));
 
-    let md = report_md(problem, problem_file, sol, comfort, timing, gov);
+    let md = report_md(
+        problem,
+        problem_file,
+        sol,
+        comfort,
+        timing,
+        gov,
+        campbell.as_ref(),
+    );
     files.push((
         "report.html".into(),
         markdown_to_html(
@@ -76,7 +91,14 @@ pub fn render(
     files.push(("report.md".into(), md));
     files.push((
         "results.json".into(),
-        results_json(problem, problem_file, sol, comfort, timing),
+        results_json(
+            problem,
+            problem_file,
+            sol,
+            comfort,
+            timing,
+            crate::report::campbell_json(label, r, campbell.as_ref()),
+        ),
     ));
     for (i, c) in rec.cases.iter().enumerate() {
         let r = &sol.recommended_responses[i];
@@ -130,6 +152,7 @@ fn report_md(
     comfort: &ComfortSettings,
     timing: Option<Timing>,
     gov: usize,
+    campbell: Option<&crate::sim::Campbell>,
 ) -> String {
     let rec = sol.recommended_evaluation();
     let d = &rec.design;
@@ -505,6 +528,14 @@ fn report_md(
         "Governing case {} (largest p-p vibration):\n\n![Dynamic displacement and sheave tension](displacement-tension.svg)\n",
         rec.cases[gov].label
     );
+    if let Some(c) = campbell {
+        o.push_str(&campbell_md(
+            problem,
+            &rec.cases[gov].label,
+            &sol.recommended_responses[gov],
+            c,
+        ));
+    }
     let _ = writeln!(o, "![Optimiser convergence](convergence.svg)\n");
 
     // Reproduce.
@@ -815,6 +846,7 @@ fn results_json(
     sol: &Solution,
     comfort: &ComfortSettings,
     timing: Option<Timing>,
+    campbell: serde_json::Value,
 ) -> String {
     let rec = sol.recommended_evaluation();
     let candidates: Vec<_> = sol
@@ -865,6 +897,7 @@ fn results_json(
         },
         "model": problem.model,
         "comfort_settings": comfort,
+        "campbell": campbell,
     });
     serde_json::to_string_pretty(&doc).expect("serialisable") + "\n"
 }
@@ -926,6 +959,89 @@ fn vibration_plot(label: &str, rec: &Response, base: Option<&Response>) -> Strin
         lines,
         width: 900,
         height: 380,
+    })
+}
+
+/// The Campbell section of the report: what the diagram shows, the crossings and the picture.
+fn campbell_md(problem: &Problem, label: &str, r: &Response, c: &crate::sim::Campbell) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "## Natural frequencies along the travel (Campbell diagram)\n"
+    );
+    let coupled = r.drive.is_some();
+    let runout = c.excitations.iter().any(|e| e.source == "eccentricity");
+    let ripple = c.excitations.iter().any(|e| e.source == "ripple");
+    let _ = writeln!(
+        o,
+        "The lowest three natural frequencies of the recommended design (case {label}; {}) with the spans \
+         frozen at each car position (no transport speed, no damping{}), against the excitations at the rated \
+         {:.2} m/s: the sheave turns at v / (pi D) = {:.3} Hz ({}){}. Where a frequency crosses a line, the drive \
+         excites that mode resonantly while the car passes that position at rated speed: the ride gets rough \
+         there unless the mode is damped or the car passes quickly. Mode numbers are by frequency, so where two \
+         modes meet or veer apart a number passes from one physical mode (car or counterweight bouncing, the \
+         sheave) to another.\n",
+        crate::report::campbell_model_name(r),
+        if coupled {
+            "; the speed loop's integral gain is the loop spring, its proportional gain a damper that drops out"
+        } else {
+            ""
+        },
+        problem.drive.speed,
+        c.rotation_hz,
+        if runout {
+            "the runout excites there"
+        } else {
+            "a runout would excite there; the model has none"
+        },
+        if ripple {
+            " and each torque-ripple order k at k times that"
+        } else {
+            ""
+        },
+    );
+    o.push_str(&crate::report::campbell_crossings_md(c));
+    let _ = writeln!(o, "\n![Campbell diagram](campbell.svg)\n");
+    o
+}
+
+/// The Campbell diagram: the frozen-system frequencies against car position and the excitation
+/// lines (dashed, horizontal) at rated speed.
+fn campbell_plot(label: &str, model: &str, c: &crate::sim::Campbell) -> String {
+    let count = c.frequencies_hz.iter().map(Vec::len).min().unwrap_or(0);
+    let modes: Vec<Vec<f64>> = (0..count)
+        .map(|k| c.frequencies_hz.iter().map(|f| f[k]).collect())
+        .collect();
+    let ends = [
+        c.positions_m.first().copied().unwrap_or(0.0),
+        c.positions_m.last().copied().unwrap_or(0.0),
+    ];
+    let levels: Vec<[f64; 2]> = c.excitations.iter().map(|e| [e.frequency_hz; 2]).collect();
+    let mut lines: Vec<Line> = modes
+        .iter()
+        .enumerate()
+        .map(|(k, y)| Line {
+            label: format!("mode {}", k + 1),
+            x: &c.positions_m,
+            y,
+            dashed: false,
+        })
+        .collect();
+    for (e, y) in c.excitations.iter().zip(&levels) {
+        lines.push(Line {
+            label: format!("{} {}x ({:.2} Hz)", e.source, e.order, e.frequency_hz),
+            x: &ends,
+            y,
+            dashed: true,
+        });
+    }
+    line_chart(&Chart {
+        title: format!("Campbell diagram, case {label} ({model})"),
+        x_label: "car position above the bottom landing [m]".into(),
+        y_label: "f [Hz]".into(),
+        lines,
+        width: 900,
+        height: 420,
     })
 }
 

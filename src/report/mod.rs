@@ -251,8 +251,23 @@ pub fn profile_summary(profile: &Profile, jerks: &crate::motion::Jerks) -> serde
     })
 }
 
+/// Index of the case with the largest constant-region p-p vibration (the first of equals); `None`
+/// without cases.
+pub fn governing_vibration_case(ev: &crate::assess::Evaluation) -> Option<usize> {
+    let mut best: Option<usize> = None;
+    for (i, c) in ev.cases.iter().enumerate() {
+        if best.is_none_or(|b| {
+            c.comfort.vibration_pp_max_mps2 > ev.cases[b].comfort.vibration_pp_max_mps2
+        }) {
+            best = Some(i);
+        }
+    }
+    best
+}
+
 /// `simulation.json`: the design, settings, safety, per-case results and constraints of a simulation,
-/// the drive (`"rigid"` or `"coupled"`) and the machine settings ([`machine_summary`]).
+/// the drive (`"rigid"` or `"coupled"`), the machine settings ([`machine_summary`]) and the Campbell
+/// diagram of the case with the largest p-p vibration ([`campbell_json`]).
 pub fn simulation_summary(
     problem: &crate::problem::Problem,
     design: &crate::problem::Design,
@@ -276,6 +291,10 @@ pub fn simulation_summary(
         "feasible": ev.feasible,
         "drive": if problem.machine.is_some() { "coupled" } else { "rigid" },
         "machine": machine_summary(problem, ev, responses),
+        "campbell": governing_vibration_case(ev).and_then(|i| {
+            let r = responses.get(i)?;
+            Some(campbell_json(&ev.cases[i].label, r, campbell_of(problem, r, settings.modes).as_ref()))
+        }),
     })
 }
 
@@ -576,5 +595,86 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
         s.dynamic_factor.unwrap_or(f64::NAN),
         if s.pass { "pass" } else { "FAIL" }
     );
+    o
+}
+
+/// The Campbell diagram of a simulated case (its car side, counterweight side and drive as
+/// simulated, [`crate::sim::modes::campbell`]) at [`crate::sim::modes::CAMPBELL_POSITIONS`] car
+/// positions over the travel, with `modes` Galerkin modes per span, the rated speed and the
+/// sheave diameter of `problem.drive`. `None` if the frozen system cannot be solved (a mass matrix
+/// that is not positive definite; not reached by a validated problem).
+pub fn campbell_of(
+    problem: &crate::problem::Problem,
+    r: &crate::sim::Response,
+    modes: usize,
+) -> Option<crate::sim::Campbell> {
+    use crate::sim::modes::{campbell, travel_positions, CAMPBELL_POSITIONS};
+    let model = crate::sim::Model {
+        car: r.system.clone(),
+        cwt: r.counterweight.clone(),
+        drive: r.drive.clone(),
+    };
+    campbell(
+        &model,
+        modes,
+        &travel_positions(problem.hoistway.travel, CAMPBELL_POSITIONS),
+        problem.drive.speed,
+        problem.drive.sheave_diameter,
+    )
+    .ok()
+}
+
+/// Which frozen system a Campbell diagram of `r` is computed on, in words.
+pub fn campbell_model_name(r: &crate::sim::Response) -> &'static str {
+    match (&r.counterweight, &r.drive) {
+        (None, _) => "car side, rigid sheave",
+        (Some(_), None) => "both spans, rigid sheave",
+        (Some(_), Some(_)) => "both spans and the sheave on its speed loop",
+    }
+}
+
+/// The `campbell` object of `results.json` and `simulation.json` for the case `label` (response
+/// `r`): the model, the car positions \[m\] (height above the bottom landing), the lowest three
+/// frozen-system frequencies per position \[Hz\], the sheave rotation frequency at rated speed
+/// \[Hz\], the excitation lines and the crossings; `null` when `c` is `None`.
+pub fn campbell_json(
+    label: &str,
+    r: &crate::sim::Response,
+    c: Option<&crate::sim::Campbell>,
+) -> serde_json::Value {
+    let Some(c) = c else {
+        return serde_json::Value::Null;
+    };
+    json!({
+        "case": label,
+        "model": campbell_model_name(r),
+        "frozen": "spans fixed at each position, v = a = 0, no damping (K_p dropped, K_i kept as the loop spring; rigid-body modes skipped)",
+        "positions_m": c.positions_m,
+        "frequencies_hz": c.frequencies_hz,
+        "rotation_hz": c.rotation_hz,
+        "excitations": c.excitations,
+        "crossings": c.crossings,
+    })
+}
+
+/// The Campbell crossings as Markdown list items (`- mode 1 crosses …`), or one sentence when there
+/// are none.
+pub fn campbell_crossings_md(c: &crate::sim::Campbell) -> String {
+    if c.crossings.is_empty() {
+        return "No natural frequency crosses an excitation line over the travel.\n".into();
+    }
+    let mut o = String::new();
+    for x in &c.crossings {
+        let source = c
+            .excitations
+            .iter()
+            .find(|e| e.order == x.order)
+            .map_or("excitation", |e| e.source);
+        let _ = writeln!(
+            o,
+            "- mode {} crosses the {} line (order {}, {:.3} Hz) with the car {:.1} m above the bottom landing",
+            x.mode, source, x.order, x.frequency_hz, x.position_m
+        );
+    }
     o
 }
