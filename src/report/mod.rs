@@ -175,6 +175,21 @@ mod tests {
         let names: Vec<_> = fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(names.len(), 1, "only the target file remains");
     }
+
+    #[test]
+    fn csv_stride_keeps_at_least_the_csv_rate() {
+        // k h ≤ 1 / 64 Hz < (k + 1) h: 1.5 ms → k = 10 (15 ms, 66.7 Hz); an exact divisor of
+        // 1/64 s (1/640 s) gives exactly 10 despite rounding; a step coarser than 1/64 s keeps
+        // every step; the full rate is every step.
+        assert_eq!(csv_stride(0.0015, CsvRate::Decimated), 10);
+        assert_eq!(csv_stride(1.0 / 640.0, CsvRate::Decimated), 10);
+        assert_eq!(csv_stride(0.02, CsvRate::Decimated), 1);
+        assert_eq!(csv_stride(0.0015, CsvRate::Full), 1);
+        // Rows: the initial state, every k-th step and the last: 0, 10, 20, 25 for 25 steps.
+        assert_eq!(csv_rows(25, 10), 4);
+        assert_eq!(csv_rows(20, 10), 3);
+        assert_eq!(csv_rows(25, 1), 26);
+    }
 }
 
 pub mod check;
