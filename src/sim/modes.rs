@@ -20,9 +20,11 @@
 //!   (the loop spring of model.md §8.7.5) and stays in `K`. With `K_i > 0` (always so for a drive
 //!   built from a machine, `K_i = M_tot ω_b²`) the system has no rigid-body mode: its lowest mode
 //!   is the whole system swinging on the loop spring, near the loop bandwidth `f_b`. A free sheave
-//!   (`K_i = 0`) would add a rigid-body mode at zero frequency; eigenvalues below
-//!   [`RIGID_BODY_REL_EIG`] of the largest are taken as such modes and skipped, so the frequencies
-//!   reported are always the lowest non-trivial ones.
+//!   (`K_i = 0`) has exactly one rigid-body mode, the rigid shift of both spans with the rim
+//!   (`w = c`, `q = p = 0`: no strain, no spring), at zero frequency; it is skipped (the lowest
+//!   eigenvalue is dropped, known from the structure rather than by a threshold, so a very soft loop
+//!   is never mistaken for it), and the frequencies reported are always the lowest non-trivial
+//!   ones. The spans alone are fixed at the sheave and have no rigid-body mode.
 //!
 //! # Coordinates
 //!
@@ -54,15 +56,10 @@ use super::{Coefficients, Model, RopeSystem, SimError};
 /// Number of natural frequencies reported per position [-].
 pub const CAMPBELL_MODES: usize = 3;
 
-/// Eigenvalues `λ = ω²` below this fraction of the largest are rigid-body modes [-]: the rounding of
-/// the symmetric eigensolver is a few machine epsilons of the largest eigenvalue (`≈ 1e-15`), while
-/// the softest physical mode, the loop mode at a bandwidth of 0.01 Hz on a 5 m span with `N = 32`,
-/// still sits at `≈ 1e-10` of it.
-pub const RIGID_BODY_REL_EIG: f64 = 1e-12;
-
 /// Number of car positions of the Campbell diagram, evenly spaced over the travel (both landings
-/// included) [-]: 2 m steps on a 100 m travel, enough to place a crossing by linear interpolation
-/// well within the spacing (the frequencies are smooth in `z`).
+/// included) [-]: 60 intervals, 1.8 m on a 108 m travel and 5 m on 300 m; the frequencies are smooth
+/// in `z`, so linear interpolation places a crossing well within an interval (`tests/campbell.rs`:
+/// 2e-4 of the frequency on 2 m intervals).
 pub const CAMPBELL_POSITIONS: usize = 61;
 
 /// The rope system with every damper removed (the frozen, undamped system).
@@ -74,15 +71,14 @@ fn undamped(sys: &RopeSystem) -> RopeSystem {
     }
 }
 
-/// Positive natural frequencies \[Hz\], ascending, of the symmetric pencil `(K, M)` of size `n`,
-/// rigid-body modes ([`RIGID_BODY_REL_EIG`]) skipped.
-fn pencil_hz(n: usize, m: &[f64], k: &[f64]) -> Result<Vec<f64>, SimError> {
+/// Natural frequencies \[Hz\], ascending, of the symmetric pencil `(K, M)` of size `n`, without the
+/// lowest `rigid` (the rigid-body modes, zero to rounding).
+fn pencil_hz(n: usize, m: &[f64], k: &[f64], rigid: usize) -> Result<Vec<f64>, SimError> {
     let w = symmetric_frequencies(n, m, k).ok_or_else(|| {
         SimError::InvalidSystem("frozen system: mass matrix not positive definite".into())
     })?;
-    let lam_max = w.iter().map(|x| x * x).fold(0.0, f64::max);
     Ok(w.into_iter()
-        .filter(|x| x * x > RIGID_BODY_REL_EIG * lam_max)
+        .skip(rigid)
         .map(|x| x / (2.0 * std::f64::consts::PI))
         .collect())
 }
@@ -90,19 +86,19 @@ fn pencil_hz(n: usize, m: &[f64], k: &[f64]) -> Result<Vec<f64>, SimError> {
 /// Frequencies \[Hz\] of one span `sys` frozen at length `l` \[m\] (all `N` of them, ascending).
 fn span_hz(g: &Galerkin, sys: &RopeSystem, l: f64) -> Result<Vec<f64>, SimError> {
     let asm = g.assemble(&undamped(sys), SpanState::at_rest(l));
-    pencil_hz(g.n, &asm.m, &asm.k)
+    pencil_hz(g.n, &asm.m, &asm.k, 0)
 }
 
-/// Frequencies \[Hz\] of the coupled system (model.md §8.4) frozen at spans `l`, `l_w` \[m\]:
+/// `M` and `K` of the coupled system (model.md §8.4) frozen at spans `l`, `l_w` \[m\]: no damping,
 /// `K_p` dropped, `K_i` kept as the loop spring (see the module doc).
-fn coupled_hz(
+fn coupled_frozen(
     g: &Galerkin,
     car: &RopeSystem,
     cwt: &RopeSystem,
     drive: &Drive,
     l: f64,
     lw: f64,
-) -> Result<Vec<f64>, SimError> {
+) -> super::Assembled {
     let frozen_drive = Drive {
         k_p: 0.0,
         ..drive.clone()
@@ -118,8 +114,23 @@ fn coupled_hz(
         0.0,
         &mut co,
     );
-    let asm = g.coupled_family().assemble(&co);
-    pencil_hz(asm.n, &asm.m, &asm.k)
+    g.coupled_family().assemble(&co)
+}
+
+/// Frequencies \[Hz\] of the frozen coupled system ([`coupled_frozen`]), the rigid-body mode of a
+/// free sheave (`K_i = 0`) skipped.
+fn coupled_hz(
+    g: &Galerkin,
+    car: &RopeSystem,
+    cwt: &RopeSystem,
+    drive: &Drive,
+    l: f64,
+    lw: f64,
+) -> Result<Vec<f64>, SimError> {
+    let asm = coupled_frozen(g, car, cwt, drive, l, lw);
+    // A free sheave turns as a rigid body with both spans: one zero mode.
+    let rigid = usize::from(drive.k_i == 0.0);
+    pencil_hz(asm.n, &asm.m, &asm.k, rigid)
 }
 
 /// The lowest [`CAMPBELL_MODES`] natural frequencies \[Hz\] (fewer only if the model has fewer
@@ -350,8 +361,9 @@ mod tests {
     #[test]
     fn a_free_sheave_adds_one_rigid_body_mode_that_is_skipped() {
         // With K_i = 0 the coupled system turns freely (the rigid shift of both spans and the rim has
-        // no stiffness): exactly one of the 2N + 1 eigenvalues is zero to rounding and is skipped,
-        // and the lowest reported frequency is that of a flexible mode.
+        // no stiffness): one of the 2N + 1 eigenvalues is zero to rounding (the solver's rounding,
+        // a few 1e-16 of the largest); it is skipped, and the lowest reported frequency is that of a
+        // flexible mode, well above the skipped one.
         let car = seed_like();
         let cwt = car.counterweight_side(360.0, 4.0);
         let drive = Drive {
@@ -372,8 +384,14 @@ mod tests {
         assert_eq!(f[0].len(), CAMPBELL_MODES);
         assert!(f[0][0] > 0.5, "lowest non-trivial {:?}", f[0]);
         let g = Galerkin::new(8);
-        let all = coupled_hz(&g, &car, &cwt, &drive, 63.0, 54.0).unwrap();
-        assert_eq!(all.len(), 2 * 8, "one of 2N + 1 modes skipped: {all:?}");
+        let asm = coupled_frozen(&g, &car, &cwt, &drive, 63.0, 54.0);
+        let raw = pencil_hz(asm.n, &asm.m, &asm.k, 0).unwrap();
+        assert_eq!(raw.len(), 2 * 8 + 1);
+        let top = raw[raw.len() - 1];
+        assert!(raw[0] < 1e-6 * top, "rigid-body mode {} Hz", raw[0]);
+        assert!(raw[1] > 0.5, "one zero mode only: {raw:?}");
+        let skipped = coupled_hz(&g, &car, &cwt, &drive, 63.0, 54.0).unwrap();
+        assert_eq!(skipped, raw[1..], "the zero mode is the one skipped");
     }
 
     #[test]
