@@ -175,6 +175,21 @@ mod tests {
         let names: Vec<_> = fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(names.len(), 1, "only the target file remains");
     }
+
+    #[test]
+    fn csv_stride_keeps_at_least_the_csv_rate() {
+        // k h ≤ 1 / 64 Hz < (k + 1) h: 1.5 ms → k = 10 (15 ms, 66.7 Hz); an exact divisor of
+        // 1/64 s (1/640 s) gives exactly 10 despite rounding; a step coarser than 1/64 s keeps
+        // every step; the full rate is every step.
+        assert_eq!(csv_stride(0.0015, CsvRate::Decimated), 10);
+        assert_eq!(csv_stride(1.0 / 640.0, CsvRate::Decimated), 10);
+        assert_eq!(csv_stride(0.02, CsvRate::Decimated), 1);
+        assert_eq!(csv_stride(0.0015, CsvRate::Full), 1);
+        // Rows: the initial state, every k-th step and the last: 0, 10, 20, 25 for 25 steps.
+        assert_eq!(csv_rows(25, 10), 4);
+        assert_eq!(csv_rows(20, 10), 3);
+        assert_eq!(csv_rows(25, 1), 26);
+    }
 }
 
 pub mod check;
@@ -251,8 +266,23 @@ pub fn profile_summary(profile: &Profile, jerks: &crate::motion::Jerks) -> serde
     })
 }
 
+/// Index of the case with the largest constant-region p-p vibration (the first of equals); `None`
+/// without cases.
+pub fn governing_vibration_case(ev: &crate::assess::Evaluation) -> Option<usize> {
+    let mut best: Option<usize> = None;
+    for (i, c) in ev.cases.iter().enumerate() {
+        if best.is_none_or(|b| {
+            c.comfort.vibration_pp_max_mps2 > ev.cases[b].comfort.vibration_pp_max_mps2
+        }) {
+            best = Some(i);
+        }
+    }
+    best
+}
+
 /// `simulation.json`: the design, settings, safety, per-case results and constraints of a simulation,
-/// the drive (`"rigid"` or `"coupled"`) and the machine settings ([`machine_summary`]).
+/// the drive (`"rigid"` or `"coupled"`), the machine settings ([`machine_summary`]) and the Campbell
+/// diagram of the case with the largest p-p vibration ([`campbell_json`]).
 pub fn simulation_summary(
     problem: &crate::problem::Problem,
     design: &crate::problem::Design,
@@ -276,6 +306,10 @@ pub fn simulation_summary(
         "feasible": ev.feasible,
         "drive": if problem.machine.is_some() { "coupled" } else { "rigid" },
         "machine": machine_summary(problem, ev, responses),
+        "campbell": governing_vibration_case(ev).and_then(|i| {
+            let r = responses.get(i)?;
+            Some(campbell_json(&ev.cases[i].label, r, campbell_of(problem, r, settings.modes).as_ref()))
+        }),
     })
 }
 
@@ -449,16 +483,71 @@ pub fn series_columns(series: &crate::sim::Series) -> Vec<&'static SeriesColumn>
         .collect()
 }
 
-/// A simulated trip as CSV with the columns of [`series_columns`], one row per integration step.
-pub fn series_csv(series: &crate::sim::Series) -> String {
+/// Smallest sample rate of the time-series CSVs written by default \[Hz\]. The CSVs are for re-plotting
+/// and reading the traces; every figure of the JSON documents and the reports is computed from the
+/// full-rate signal before decimation. 64 Hz puts five samples in a period at 12.5 Hz, the corner
+/// above which the ISO 2631-1 `Wk` weighting of the vibration falls off as `1/f` (so the band that
+/// governs the comfort figures is drawn as a trace, not as dots), and matches the plots: they draw
+/// at most [`plot::MAX_POINTS_PER_LINE`] = 2000 points per line, 45 to 70 per second on trips of 30
+/// to 45 s. Content above 32 Hz (the higher rope modes, heavily damped by the rope's loss time) is
+/// only in the full-rate CSV (`--full-rate-csv`).
+pub const CSV_RATE_HZ: f64 = 64.0;
+
+/// Which samples the time-series CSVs hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CsvRate {
+    /// Every `stride`-th step ([`csv_stride`]), at least [`CSV_RATE_HZ`].
+    #[default]
+    Decimated,
+    /// Every integration step.
+    Full,
+}
+
+/// The step stride of the CSV rows for integration step `time_step` \[s\]: `1` at [`CsvRate::Full`],
+/// else the largest whole number of steps whose interval is at most `1 / CSV_RATE_HZ`
+/// (`max(1, ⌊1 / (CSV_RATE_HZ h)⌋)`), so the rows are at least [`CSV_RATE_HZ`] apart in rate.
+pub fn csv_stride(time_step: f64, rate: CsvRate) -> usize {
+    // Absorbs rounding in 1 / (R h) when h is an exact divisor of 1 / R.
+    const STRIDE_SLACK: f64 = 1e-9;
+    match rate {
+        CsvRate::Full => 1,
+        CsvRate::Decimated => {
+            let k = (1.0 / (CSV_RATE_HZ * time_step) + STRIDE_SLACK).floor();
+            if k.is_finite() && k >= 1.0 {
+                k as usize
+            } else {
+                1
+            }
+        }
+    }
+}
+
+/// Number of data rows of [`series_csv`] for a trip of `steps` steps at stride `stride`: the initial
+/// state, every `stride`-th step and the last step, `⌈steps / stride⌉ + 1` (`steps + 1` at stride 1).
+pub fn csv_rows(steps: usize, stride: usize) -> usize {
+    steps.div_ceil(stride.max(1)) + 1
+}
+
+/// A simulated trip as CSV with the columns of [`series_columns`]: the samples `0, k, 2k, …` of the
+/// series for stride `k = stride` and the last sample (the state at rest after the tail), one row
+/// per integration step at stride 1 ([`csv_rows`]). Decimation picks
+/// samples, it does not average: every row holds the simulator's values at its time exactly (to the
+/// printed decimals), the same text as the full-rate row at that time.
+pub fn series_csv(series: &crate::sim::Series, stride: usize) -> String {
+    let stride = stride.max(1);
     let columns = series_columns(series);
     let cols: Vec<&[f64]> = columns.iter().map(|c| (c.values)(series)).collect();
     let n = series.t.len();
-    let mut o = String::with_capacity(n * (96 + 24 * (columns.len() - 9)) + 160);
+    let rows = if n == 0 { 0 } else { csv_rows(n - 1, stride) };
+    let mut o = String::with_capacity(rows * (96 + 24 * (columns.len() - 9)) + 160);
     let names: Vec<&str> = columns.iter().map(|c| c.name).collect();
     o.push_str(&names.join(","));
     o.push('\n');
-    for i in 0..n {
+    let last = n.saturating_sub(1);
+    let picked = (0..n)
+        .step_by(stride)
+        .chain((n > 0 && !last.is_multiple_of(stride)).then_some(last));
+    for i in picked {
         for (j, (c, v)) in columns.iter().zip(&cols).enumerate() {
             if j > 0 {
                 o.push(',');
@@ -523,5 +612,86 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
         s.dynamic_factor.unwrap_or(f64::NAN),
         if s.pass { "pass" } else { "FAIL" }
     );
+    o
+}
+
+/// The Campbell diagram of a simulated case (its car side, counterweight side and drive as
+/// simulated, [`crate::sim::modes::campbell`]) at [`crate::sim::modes::CAMPBELL_POSITIONS`] car
+/// positions over the travel, with `modes` Galerkin modes per span, the rated speed and the
+/// sheave diameter of `problem.drive`. `None` if the frozen system cannot be solved (a mass matrix
+/// that is not positive definite; not reached by a validated problem).
+pub fn campbell_of(
+    problem: &crate::problem::Problem,
+    r: &crate::sim::Response,
+    modes: usize,
+) -> Option<crate::sim::Campbell> {
+    use crate::sim::modes::{campbell, travel_positions, CAMPBELL_POSITIONS};
+    let model = crate::sim::Model {
+        car: r.system.clone(),
+        cwt: r.counterweight.clone(),
+        drive: r.drive.clone(),
+    };
+    campbell(
+        &model,
+        modes,
+        &travel_positions(problem.hoistway.travel, CAMPBELL_POSITIONS),
+        problem.drive.speed,
+        problem.drive.sheave_diameter,
+    )
+    .ok()
+}
+
+/// Which frozen system a Campbell diagram of `r` is computed on, in words.
+pub fn campbell_model_name(r: &crate::sim::Response) -> &'static str {
+    match (&r.counterweight, &r.drive) {
+        (None, _) => "car side, rigid sheave",
+        (Some(_), None) => "both spans, rigid sheave",
+        (Some(_), Some(_)) => "both spans and the sheave on its speed loop",
+    }
+}
+
+/// The `campbell` object of `results.json` and `simulation.json` for the case `label` (response
+/// `r`): the model, the car positions \[m\] (height above the bottom landing), the lowest three
+/// frozen-system frequencies per position \[Hz\], the sheave rotation frequency at rated speed
+/// \[Hz\], the excitation lines and the crossings; `null` when `c` is `None`.
+pub fn campbell_json(
+    label: &str,
+    r: &crate::sim::Response,
+    c: Option<&crate::sim::Campbell>,
+) -> serde_json::Value {
+    let Some(c) = c else {
+        return serde_json::Value::Null;
+    };
+    json!({
+        "case": label,
+        "model": campbell_model_name(r),
+        "frozen": "spans fixed at each position, v = a = 0, no damping (K_p dropped, K_i kept as the loop spring; rigid-body modes skipped)",
+        "positions_m": c.positions_m,
+        "frequencies_hz": c.frequencies_hz,
+        "rotation_hz": c.rotation_hz,
+        "excitations": c.excitations,
+        "crossings": c.crossings,
+    })
+}
+
+/// The Campbell crossings as Markdown list items (`- mode 1 crosses …`), or one sentence when there
+/// are none.
+pub fn campbell_crossings_md(c: &crate::sim::Campbell) -> String {
+    if c.crossings.is_empty() {
+        return "No natural frequency crosses an excitation line over the travel.\n".into();
+    }
+    let mut o = String::new();
+    for x in &c.crossings {
+        let source = c
+            .excitations
+            .iter()
+            .find(|e| e.order == x.order)
+            .map_or("excitation", |e| e.source);
+        let _ = writeln!(
+            o,
+            "- mode {} crosses the {} line (order {}, {:.3} Hz) with the car {:.1} m above the bottom landing",
+            x.mode, source, x.order, x.frequency_hz, x.position_m
+        );
+    }
     o
 }
