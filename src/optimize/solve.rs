@@ -26,6 +26,7 @@
 //!
 //! The module never reads the clock or files; the caller times the stages if asked.
 
+use super::tracker::Record;
 use super::{
     rank_results, search_all, Bounds, Combination, Method, Outcome, SearchResult, SearchSettings,
     StageStatus, RANK_TIE_REL_TOL,
@@ -779,13 +780,14 @@ pub fn solve_cancellable(
                     return Ok(Some((corner, None)));
                 };
                 let uniform = run(c, u)?;
-                let uniform_better = match (uniform.0.feasible, corner.0.feasible) {
-                    (true, false) => true,
-                    (false, true) => false,
-                    (true, true) => uniform.0.objective < corner.0.objective,
-                    // Both infeasible: the corner search's own ranking (violation first) stands.
-                    (false, false) => false,
-                };
+                // The search's own ranking (feasible first, then objective; violation first when
+                // both are infeasible), on the combination's uniform-jerk bounds for both.
+                let uniform_better = c.bounds.as_ref().is_some_and(|b| {
+                    let record = |x: &[f64], ev: &Evaluation| {
+                        Record::new(x.to_vec(), outcome_of(problem, ev, b))
+                    };
+                    record(u, &uniform.0).better_than(&record(&r.x, &corner.0))
+                });
                 Ok(Some(if uniform_better {
                     (uniform, Some(u.clone()))
                 } else {
