@@ -241,3 +241,49 @@ impl Edit for str {
         self.replace(from, to)
     }
 }
+
+#[test]
+fn a_design_on_a_comfort_limit_stays_feasible_in_the_final_run() {
+    // Shortest flight with the analyser p-p limit at 0.12 m/s² on the mid-rise problem, one rope and
+    // count, frame fixed at 300 kg: simulated, the worst p-p is 0.065 m/s² at jerk 0.4 m/s³ and
+    // 0.140–0.175 at 1.0–1.2, so the fastest admissible profile lies on the limit. The search keeps
+    // `SEARCH_COMFORT_MARGIN_REL` (2e-3 relative) from comfort limits, about 3 × the 2–6e-4 by which
+    // its analysis rate differs from the final run's (README): the recommendation simulated again at
+    // the report's settings must meet every limit, with `vibration_pp` within 1 % of its limit.
+    let limit = 0.12;
+    let mut text = std::fs::read_to_string(problem_path("midrise-60m.toml")).unwrap();
+    for (from, to) in [
+        ("minimize = \"moving_mass\"", "minimize = \"flight_time\""),
+        ("vibration_pp = 0.30", "vibration_pp = 0.12"),
+        (
+            "frame_mass = [300.0, 1000.0]",
+            "frame_mass = [300.0, 300.0]",
+        ),
+        ("rope_count = [3, 6]", "rope_count = [6, 6]"),
+        (
+            "ropes = [\"8x19S-FC-10\", \"8x19S-FC-11\", \"8x19S-FC-12\"]",
+            "ropes = [\"8x19S-FC-10\"]",
+        ),
+    ] {
+        assert!(text.contains(from), "midrise-60m.toml no longer has {from}");
+        text = text.replace(from, to);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("comfort-limit.toml");
+    std::fs::write(&path, &text).unwrap();
+    let (code, res, _out) = solve(&path);
+    assert_eq!(code, 0, "a feasible recommendation");
+    let p = Problem::from_toml_str(&text).unwrap();
+    let d = design_of(&res["recommended"]["design"]);
+    assert_meets_every_limit(&p, &d);
+    let (ev, _) = evaluate(&p, &d, &p.model, &ComfortSettings::default()).unwrap();
+    let worst = ev
+        .cases
+        .iter()
+        .map(|c| c.comfort.vibration_pp_max_mps2)
+        .fold(0.0, f64::max);
+    assert!(
+        worst >= 0.99 * limit && worst <= limit,
+        "worst p-p {worst} against the limit {limit}: the optimum should lie on it"
+    );
+}

@@ -550,6 +550,29 @@ pub fn outcome_of(problem: &Problem, ev: &Evaluation, bounds: &Bounds) -> Outcom
     }
 }
 
+/// Margin the search keeps from the ride-quality limits, relative to each limit [-]. The search
+/// analyses comfort at 256 Hz ([`search_comfort`]), the final runs at the report's rate; on the seed
+/// baseline's four cases the two differ by 2–6e-4 relative (README, ride-quality metrics), so about
+/// 3 × that keeps a design the search settles on a comfort limit feasible in its final run.
+pub const SEARCH_COMFORT_MARGIN_REL: f64 = 2e-3;
+
+/// [`outcome_of`] as the search sees it: the ride-quality constraints (the checks of the cases'
+/// comfort reports) tightened by [`SEARCH_COMFORT_MARGIN_REL`].
+pub fn search_outcome_of(problem: &Problem, ev: &Evaluation, bounds: &Bounds) -> Outcome {
+    let mut o = outcome_of(problem, ev, bounds);
+    let comfort: std::collections::BTreeSet<&str> = ev
+        .cases
+        .iter()
+        .flat_map(|c| c.comfort.checks.iter().map(|k| k.name.as_str()))
+        .collect();
+    for (name, g) in &mut o.constraints {
+        if comfort.contains(name.as_str()) {
+            *g += SEARCH_COMFORT_MARGIN_REL;
+        }
+    }
+    o
+}
+
 /// The ride-quality settings used during the search: the report's settings at the lowest admissible
 /// analysis rate, so a simulated signal (500 Hz at the default step) is analysed as it is, unresampled.
 pub fn search_comfort(report: &ComfortSettings) -> ComfortSettings {
@@ -635,7 +658,7 @@ pub fn solve_cancellable(
             }
             let design = design_at(&rope, n, balance, x);
             let outcome = match evaluate(problem, &design, &model, fast_comfort) {
-                Ok((ev, _)) => outcome_of(problem, &ev, &bounds),
+                Ok((ev, _)) => search_outcome_of(problem, &ev, &bounds),
                 // A failed simulation is an infeasible point, not a crash.
                 Err(_) => Outcome {
                     objective: f64::NAN,
