@@ -31,6 +31,7 @@ fn check_accepts_every_shipped_problem() {
         "seed-108m.toml",
         "highrise-300m.toml",
         "midrise-60m.toml",
+        "midrise-60m-fast.toml",
         "infeasible-tight.toml",
     ] {
         let o = run(&["check", problem(name).to_str().unwrap()]);

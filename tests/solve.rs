@@ -95,7 +95,12 @@ fn assert_meets_every_limit(p: &Problem, d: &Design) {
 
 #[test]
 fn every_shipped_feasible_problem_gets_a_design_that_meets_every_limit() {
-    for name in ["seed-108m.toml", "midrise-60m.toml", "highrise-300m.toml"] {
+    for name in [
+        "seed-108m.toml",
+        "midrise-60m.toml",
+        "midrise-60m-fast.toml",
+        "highrise-300m.toml",
+    ] {
         let path = problem_path(name);
         let (code, res, _dir) = solve(&path);
         assert_eq!(code, 0, "{name}: exit code");
