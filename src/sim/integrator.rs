@@ -43,11 +43,12 @@
 //!
 //! For constant matrices this produces exactly the Chung–Hulbert sequence `x_n, x'_n`; it stays
 //! second-order accurate for time-varying coefficients and gives accelerations consistent with the
-//! equation at every output time. Each step solves one dense non-symmetric system
+//! equation at every output time. Each step solves one non-symmetric system
 //! `J x''_{n+1} = f − C x'* − K x*`, `J = M + h gamma c C + h² beta c K`,
 //! `c = (1 − alpha_f)/(1 − alpha_m)`, by Gaussian elimination with threshold partial pivoting
 //! ([`super::linalg`]), inside the envelope of the family's sparsity pattern (two spans meet only in
-//! the sheave row and column: a third of the dense work at 2 × 8 modes); `J` is the family's sum with the weights `μ_k + h gamma c γ_k + h² beta c κ_k`.
+//! the sheave row and column: a third of the dense work at 2 × 8 modes); `J` is the family's sum
+//! with the weights `μ_k + h gamma c γ_k + h² beta c κ_k`.
 //!
 //! # How a run of steps is computed
 //!

@@ -31,8 +31,9 @@
 //! Each side's compensation pull is half the tension device's (it hangs in the loop). Time stepping
 //! is generalised-α ([`integrator`], which documents the α convention: Chung–Hulbert parameters from
 //! `rho_inf`, default [`DEFAULT_RHO_INF`], in the Arnold–Brüls form for time-varying matrices) with a
-//! fixed step and one dense LU with partial pivoting per step ([`linalg`]). The initial state is each
-//! side's static equilibrium, `q̇ = 0`, `w = ẇ = 0`; the trip is followed by `tail` seconds at rest.
+//! fixed step and one LU per step ([`linalg`]: threshold partial pivoting, inside the sparsity
+//! envelope). The initial state is each side's static equilibrium, `q̇ = 0`, `w = ẇ = 0`; the trip
+//! is followed by `tail` seconds at rest.
 //!
 //! # Outputs (docs/model.md §5, §8.6, z up)
 //!
