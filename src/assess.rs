@@ -9,13 +9,17 @@
 
 use crate::comfort::{self, ComfortError, ComfortReport, ComfortSettings, RideSignal};
 use crate::motion::Profile;
-use crate::problem::{Case, Design, ModelSettings, Objective, Problem, TravelDirection};
+use crate::problem::{
+    Case, Design, ModelSettings, Objective, Problem, TravelDirection, MAX_SCENARIOS,
+};
 use crate::rope::standards::{self, SafetyReport, MIN_D_RATIO, MIN_ROPE_COUNT};
 use crate::rope::Rope;
 use crate::sim::{self, Response, SimError};
 use crate::traction::{self, ConditionResult, TractionInput};
 use rayon::prelude::*;
 use serde::Serialize;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
 
 /// The results of one load case.
 #[derive(Debug, Clone, Serialize)]
@@ -24,8 +28,12 @@ pub struct CaseResult {
     pub direction: TravelDirection,
     /// Fraction of the rated load [-].
     pub load_fraction: f64,
-    /// Case label, e.g. `up-1.00`.
+    /// Case label, e.g. `up-1.00`; with `[uncertainty]` the scenario's number follows, e.g.
+    /// `up-1.00-s3` (scenario 3 of [`Evaluation::scenarios`]).
     pub label: String,
+    /// Scenario label (`EA×0.85, loss 1 ms, ecc 90°`), with `[uncertainty]` only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<String>,
     /// Suspended car mass per rope (cabin + frame + load) / n \[kg\].
     pub per_rope_mass_kg: f64,
     /// Trip time of the profile \[s\].
@@ -79,6 +87,9 @@ pub struct Constraint {
     pub name: String,
     /// Governing case label, or `None` for a case-independent constraint.
     pub case: Option<String>,
+    /// Governing scenario label, with `[uncertainty]` and a case-dependent constraint only.
+    #[serde(rename = "governing_scenario", skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<String>,
     /// Value at the governing case (unit in `unit`).
     pub value: f64,
     /// Limit (same unit).
@@ -119,6 +130,7 @@ impl Constraint {
             evaluated: true,
             name: name.into(),
             case,
+            scenario: None,
             value,
             limit,
             margin,
@@ -126,6 +138,12 @@ impl Constraint {
             unit,
             sense,
         }
+    }
+
+    /// The same constraint with its governing scenario.
+    fn in_scenario(mut self, scenario: Option<String>) -> Constraint {
+        self.scenario = scenario;
+        self
     }
 
     /// Scaled violation for the optimiser: `g <= 0` is feasible, `g = -margin / |limit|` (or the raw
@@ -149,8 +167,12 @@ pub struct Evaluation {
     pub flight_time_s: f64,
     /// Moving mass: frame + hoist ropes (n ρ (l_top + H)) + compensation (n ρ_c (H + l_pit)) \[kg\].
     pub moving_mass_kg: f64,
-    /// Per-case results, in the problem's case order.
+    /// Per-case results, in the problem's case order; with `[uncertainty]` every case of scenario 1,
+    /// then of scenario 2, ...
     pub cases: Vec<CaseResult>,
+    /// Scenario labels in order, with `[uncertainty]` only (empty: the one nominal scenario).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub scenarios: Vec<String>,
     /// Rope safety figures.
     pub safety: SafetyReport,
     /// Static traction check (EN 81-50 5.11), when the problem has a counterweight.
@@ -328,10 +350,34 @@ pub fn evaluate_case(
     settings: &ModelSettings,
     comfort_settings: &ComfortSettings,
 ) -> Result<(CaseResult, Response), EvalError> {
+    let profile = Profile::new(
+        problem.hoistway.travel,
+        problem.drive.speed,
+        problem.drive.acceleration,
+        design.jerks,
+    )
+    .map_err(|e| EvalError::Sim {
+        case: case.label(),
+        source: SimError::Motion(e),
+    })?;
+    evaluate_case_with_profile(problem, design, case, &profile, settings, comfort_settings)
+}
+
+/// [`evaluate_case`] with the design's motion profile already built (shared by the scenarios).
+fn evaluate_case_with_profile(
+    problem: &Problem,
+    design: &Design,
+    case: &Case,
+    profile: &Profile,
+    settings: &ModelSettings,
+    comfort_settings: &ComfortSettings,
+) -> Result<(CaseResult, Response), EvalError> {
     let response =
-        sim::simulate(problem, design, case, settings).map_err(|source| EvalError::Sim {
-            case: case.label(),
-            source,
+        sim::simulate_with_profile(problem, design, case, profile, settings).map_err(|source| {
+            EvalError::Sim {
+                case: case.label(),
+                source,
+            }
         })?;
     let s = &response.series;
     let signal = RideSignal {
@@ -355,6 +401,7 @@ pub fn evaluate_case(
         direction: case.direction,
         load_fraction: case.load_fraction,
         label: case.label(),
+        scenario: None,
         per_rope_mass_kg: problem.per_rope_mass(
             design.frame_mass,
             design.rope_count,
@@ -377,12 +424,56 @@ pub fn evaluate_case(
     Ok((result, response))
 }
 
-/// The case with the largest value of `f`, as (value, label).
-fn worst<F: Fn(&CaseResult) -> f64>(cases: &[CaseResult], f: F) -> (f64, Option<String>) {
-    cases.iter().map(|c| (f(c), Some(c.label.clone()))).fold(
-        (f64::NEG_INFINITY, None),
-        |best, x| if x.0 > best.0 { x } else { best },
-    )
+/// The case (of any scenario) with the largest value of `f`, as (value, case label, scenario label);
+/// the first such case on ties.
+fn worst<F: Fn(&CaseResult) -> f64>(
+    cases: &[CaseResult],
+    f: F,
+) -> (f64, Option<String>, Option<String>) {
+    cases
+        .iter()
+        .map(|c| (f(c), Some(c.label.clone()), c.scenario.clone()))
+        .fold((f64::NEG_INFINITY, None, None), |best, x| {
+            if x.0 > best.0 {
+                x
+            } else {
+                best
+            }
+        })
+}
+
+/// Simulation cost of one scenario, summed since the last [`reset_scenario_costs`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ScenarioCost {
+    /// Case simulations run (with their ride-quality analysis) [-].
+    pub simulations: u64,
+    /// Wall time of those simulations, summed over the threads \[s\].
+    pub wall_s: f64,
+}
+
+/// Per-scenario counters (simulations, nanoseconds) of [`evaluate`].
+static SCENARIO_COSTS: [(AtomicU64, AtomicU64); MAX_SCENARIOS] =
+    [const { (AtomicU64::new(0), AtomicU64::new(0)) }; MAX_SCENARIOS];
+
+/// Zero the per-scenario cost counters (before a timed run).
+pub fn reset_scenario_costs() {
+    for (n, t) in &SCENARIO_COSTS {
+        n.store(0, Ordering::Relaxed);
+        t.store(0, Ordering::Relaxed);
+    }
+}
+
+/// The cost of each of the first `scenarios` scenarios since [`reset_scenario_costs`] (process-wide:
+/// meaningful for one run at a time, as `solve --timing` is).
+pub fn scenario_costs(scenarios: usize) -> Vec<ScenarioCost> {
+    SCENARIO_COSTS
+        .iter()
+        .take(scenarios)
+        .map(|(n, t)| ScenarioCost {
+            simulations: n.load(Ordering::Relaxed),
+            wall_s: t.load(Ordering::Relaxed) as f64 * 1e-9,
+        })
+        .collect()
 }
 
 /// Evaluate a design over every case of the problem (cases in parallel); also return the responses.
@@ -407,10 +498,58 @@ pub fn evaluate(
     let rope = problem
         .rope(&design.rope)
         .ok_or_else(|| EvalError::UnknownRope(design.rope.clone()))?;
-    let results: Vec<Result<(CaseResult, Response), EvalError>> = problem
-        .cases
+    // What does not depend on the scenario is built once: the profile here, the Galerkin arrays in
+    // the simulator's cache, the static traction and rope checks below.
+    let profile = Profile::new(
+        problem.hoistway.travel,
+        problem.drive.speed,
+        problem.drive.acceleration,
+        design.jerks,
+    )
+    .map_err(|e| EvalError::Sim {
+        case: "all".into(),
+        source: SimError::Motion(e),
+    })?;
+    let scenarios = problem.scenarios();
+    let labelled = problem.uncertainty.is_some();
+    let variants: Vec<Problem> = if labelled {
+        scenarios.iter().map(|s| problem.with_scenario(s)).collect()
+    } else {
+        Vec::new()
+    };
+    let jobs: Vec<(usize, &Case)> = (0..scenarios.len())
+        .flat_map(|s| problem.cases.iter().map(move |c| (s, c)))
+        .collect();
+    let results: Vec<Result<(CaseResult, Response), EvalError>> = jobs
         .par_iter()
-        .map(|c| evaluate_case(problem, design, c, settings, comfort_settings))
+        .map(|&(s, c)| {
+            let start = Instant::now();
+            let p = variants.get(s).unwrap_or(problem);
+            let r = evaluate_case_with_profile(p, design, c, &profile, settings, comfort_settings)
+                .map(|(mut res, resp)| {
+                    if labelled {
+                        res.label = format!("{}-s{}", res.label, s + 1);
+                        res.scenario = Some(scenarios[s].label.clone());
+                    }
+                    (res, resp)
+                })
+                .map_err(|e| match e {
+                    EvalError::Sim { case, source } if labelled => EvalError::Sim {
+                        case: format!("{case}, scenario {}", scenarios[s].label),
+                        source,
+                    },
+                    EvalError::Comfort { case, source } if labelled => EvalError::Comfort {
+                        case: format!("{case}, scenario {}", scenarios[s].label),
+                        source,
+                    },
+                    other => other,
+                });
+            if let Some((n, t)) = SCENARIO_COSTS.get(s) {
+                n.fetch_add(1, Ordering::Relaxed);
+                t.fetch_add(start.elapsed().as_nanos() as u64, Ordering::Relaxed);
+            }
+            r
+        })
         .collect();
     let mut cases = Vec::with_capacity(results.len());
     let mut responses = Vec::with_capacity(results.len());
@@ -425,7 +564,8 @@ pub fn evaluate(
         .unwrap_or(0.0);
 
     let max_tension = worst(&cases, |c| c.max_tension_n).0;
-    let (neg_min, min_case) = worst(&cases, |c| -c.min_tension_n.min(c.min_car_tension_n));
+    let (neg_min, min_case, min_scenario) =
+        worst(&cases, |c| -c.min_tension_n.min(c.min_car_tension_n));
     let min_tension = -neg_min;
     let safety = standards::assess(
         &problem.installation(),
@@ -469,7 +609,8 @@ pub fn evaluate(
             "-",
             Sense::Min,
         ),
-        Constraint::new("no_slack", min_case, min_tension, 0.0, "N", Sense::Min),
+        Constraint::new("no_slack", min_case, min_tension, 0.0, "N", Sense::Min)
+            .in_scenario(min_scenario),
     ];
     if let Some(r) = safety.pulley_d_ratio {
         constraints.push(Constraint::new(
@@ -481,40 +622,39 @@ pub fn evaluate(
             Sense::Min,
         ));
     }
-    let (v, c) = worst(&cases, |c| c.comfort.vibration_pp_max_mps2);
-    constraints.push(Constraint::new(
-        "vibration_pp",
-        c,
-        v,
-        lim.vibration_pp,
-        "m/s^2",
-        Sense::Max,
-    ));
-    let (v, c) = worst(&cases, |c| c.comfort.vibration_pp_a95_mps2);
-    constraints.push(Constraint::new(
-        "vibration_a95",
-        c,
-        v,
-        lim.vibration_a95,
-        "m/s^2",
-        Sense::Max,
-    ));
-    let (v, c) = worst(&cases, |c| {
+    let (v, c, sc) = worst(&cases, |c| c.comfort.vibration_pp_max_mps2);
+    constraints.push(
+        Constraint::new("vibration_pp", c, v, lim.vibration_pp, "m/s^2", Sense::Max)
+            .in_scenario(sc),
+    );
+    let (v, c, sc) = worst(&cases, |c| c.comfort.vibration_pp_a95_mps2);
+    constraints.push(
+        Constraint::new(
+            "vibration_a95",
+            c,
+            v,
+            lim.vibration_a95,
+            "m/s^2",
+            Sense::Max,
+        )
+        .in_scenario(sc),
+    );
+    let (v, c, sc) = worst(&cases, |c| {
         c.comfort.accel_max_mps2.max(c.comfort.decel_max_mps2)
     });
-    constraints.push(Constraint::new(
-        "acceleration",
-        c,
-        v,
-        lim.acceleration,
-        "m/s^2",
-        Sense::Max,
-    ));
+    constraints.push(
+        Constraint::new("acceleration", c, v, lim.acceleration, "m/s^2", Sense::Max)
+            .in_scenario(sc),
+    );
     if let Some(t) = &traction {
         constraints.extend(traction_constraints(t));
         if lim.dynamic_traction {
             if let Some(d) = &t.dynamic {
-                constraints.push(dynamic_traction_constraint(d));
+                let scenario = cases
+                    .iter()
+                    .find(|c| c.label == d.case)
+                    .and_then(|c| c.scenario.clone());
+                constraints.push(dynamic_traction_constraint(d).in_scenario(scenario));
             }
         }
     }
@@ -550,6 +690,11 @@ pub fn evaluate(
             flight_time_s,
             moving_mass_kg,
             cases,
+            scenarios: if labelled {
+                scenarios.into_iter().map(|s| s.label).collect()
+            } else {
+                Vec::new()
+            },
             safety,
             traction,
             constraints,
@@ -632,9 +777,12 @@ pub fn estimate_work(
         time_step_s = time_step_s.min(h);
         steps += (duration_s / h).ceil() + 1.0;
     }
+    // Every scenario simulates every case again (same profile, same step rule up to the EA factor:
+    // the nominal step is the estimate).
+    let scenarios = problem.scenarios().len();
     Ok(Work {
-        steps,
-        cases: problem.cases.len(),
+        steps: steps * scenarios as f64,
+        cases: problem.cases.len() * scenarios,
         duration_s,
         time_step_s,
     })

@@ -697,6 +697,7 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool, csv: CsvRate) -> Res
             .unwrap_or_else(|e| e.into_inner())
             .push((s, start.elapsed().as_secs_f64()));
     };
+    crate::assess::reset_scenario_costs();
     let sol = solve(&problem, &comfort, &progress, &stage)
         .map_err(|e| CliError::Runtime(e.to_string()))?;
     bar.finish_and_clear();
@@ -721,10 +722,12 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool, csv: CsvRate) -> Res
             local_s: lo - gl,
             corners_s: co - lo,
             final_s: fi - co,
+            scenarios: crate::assess::scenario_costs(problem.scenarios().len()),
         }
     });
     let file_label = path.display().to_string();
-    let files = crate::report::design::render(&problem, &file_label, &sol, &comfort, timing, csv);
+    let files =
+        crate::report::design::render(&problem, &file_label, &sol, &comfort, timing.clone(), csv);
     publish_set(&out, &files, &is_report_file)?;
     let ev = sol.recommended_evaluation();
     let d = &ev.design;
@@ -763,6 +766,10 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool, csv: CsvRate) -> Res
         eprintln!(
             "wall time {:.2} s: screening {:.3} s, global {:.2} s, local {:.2} s, corners {:.2} s, final {:.2} s",
             t.total_s, t.screening_s, t.global_s, t.local_s, t.corners_s, t.final_s
+        );
+        eprintln!(
+            "simulation cost per scenario: {}",
+            crate::report::design::scenario_cost_text(&problem, &t.scenarios)
         );
     }
     Ok(match sol.status {

@@ -303,6 +303,13 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
         .as_ref()
         .and_then(|m| validate_machine(&mut e, m, has_counterweight));
 
+    // [uncertainty]
+    let eccentric = machine.as_ref().is_some_and(|m| m.eccentricity > 0.0);
+    let uncertainty = raw
+        .uncertainty
+        .as_ref()
+        .and_then(|u| validate_uncertainty(&mut e, u, eccentric));
+
     // [model]
     let md = raw.model.clone().unwrap_or_default();
     let defaults = ModelSettings::default();
@@ -415,6 +422,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             grid_points: grid_points as usize,
         },
         machine,
+        uncertainty,
         warnings: Vec::new(),
     };
     let (refused, warnings) = plausible::screen(&problem);
@@ -1165,5 +1173,89 @@ fn validate_machine(e: &mut Errs, m: &RawMachine, has_counterweight: bool) -> Op
         eccentricity_phase: phase.to_radians(),
         rated_torque: rated,
         ripple,
+    })
+}
+
+/// `[uncertainty]`: each list 1 to [`MAX_UNCERTAIN_VALUES`] values in range, at most [`MAX_SCENARIOS`]
+/// combinations; `eccentricity_phase` only where `[machine]` gives an eccentricity (`eccentric`).
+fn validate_uncertainty(e: &mut Errs, u: &RawUncertainty, eccentric: bool) -> Option<Uncertainty> {
+    let before = e.0.len();
+    let list = |e: &mut Errs,
+                name: &str,
+                v: &Option<Vec<f64>>,
+                unit: &str,
+                rule: fn(f64) -> Option<&'static str>| {
+        let key = format!("uncertainty.{name}");
+        let v = v.as_ref()?;
+        // "0.5 s", or "0.5" for a factor (no unit).
+        let with_unit = |x: String| {
+            if unit.is_empty() {
+                x
+            } else {
+                format!("{x} {unit}")
+            }
+        };
+        if v.is_empty() {
+            e.push(
+                &key,
+                format!("{}: must list at least one value", with_unit("[]".into())),
+            );
+        } else if v.len() > MAX_UNCERTAIN_VALUES {
+            e.push(
+                &key,
+                format!(
+                    "{} values: must list at most {MAX_UNCERTAIN_VALUES}",
+                    v.len()
+                ),
+            );
+        }
+        for (i, &x) in v.iter().enumerate() {
+            if let Some(why) = rule(x) {
+                e.push(
+                    format!("{key}[{i}]"),
+                    format!("{}: {why}", with_unit(fmt_num(x))),
+                );
+            }
+        }
+        Some(v.clone())
+    };
+    let factor = list(
+        e,
+        "axial_stiffness_factor",
+        &u.axial_stiffness_factor,
+        "",
+        |x| {
+            (!(x.is_finite() && x > 0.0 && x <= MAX_AXIAL_STIFFNESS_FACTOR))
+                .then_some("must be a finite number in (0, 10]")
+        },
+    );
+    let loss = list(e, "rope_loss_time", &u.rope_loss_time, "s", |x| {
+        (!(x.is_finite() && x >= 0.0)).then_some("must be a finite number >= 0")
+    });
+    let phase = list(e, "eccentricity_phase", &u.eccentricity_phase, "deg", |x| {
+        (!x.is_finite()).then_some("must be a finite number")
+    });
+    if phase.is_some() && !eccentric {
+        e.push(
+            "uncertainty.eccentricity_phase",
+            "given without an eccentricity: needs [machine] with machine.eccentricity > 0 [m]",
+        );
+    }
+    let n = [&factor, &loss, &phase]
+        .iter()
+        .map(|v| v.as_ref().map_or(1, |v| v.len().max(1)))
+        .product::<usize>();
+    if n > MAX_SCENARIOS {
+        e.push(
+            "uncertainty",
+            format!(
+                "{n} scenarios (every combination of the lists): must be at most {MAX_SCENARIOS}"
+            ),
+        );
+    }
+    (e.0.len() == before).then_some(Uncertainty {
+        axial_stiffness_factor: factor,
+        rope_loss_time: loss,
+        eccentricity_phase: phase,
     })
 }

@@ -14,7 +14,7 @@ use std::fmt::Write as _;
 
 /// Wall-clock split of a solve, reported only when asked (`--timing`): timings differ run to run and
 /// would break the byte-for-byte determinism of the report.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct Timing {
     /// Screening, search (global + local) and final runs together \[s\].
     pub total_s: f64,
@@ -28,6 +28,9 @@ pub struct Timing {
     pub corners_s: f64,
     /// Final runs, ranking and baseline \[s\].
     pub final_s: f64,
+    /// Simulation cost of each scenario (one entry without `[uncertainty]`): case simulations and
+    /// their wall time summed over the threads.
+    pub scenarios: Vec<crate::assess::ScenarioCost>,
 }
 
 /// Every file of the report, as (file name, contents); the case CSVs at `csv` ([`CsvRate`]).
@@ -76,7 +79,7 @@ pub fn render(
         problem_file,
         sol,
         comfort,
-        timing,
+        timing.clone(),
         gov,
         campbell.as_ref(),
     );
@@ -270,7 +273,18 @@ fn report_md(
         o,
         "Worst case governs. Margin = limit - value for a maximum, value - limit for a minimum.\n"
     );
-    let _ = writeln!(o, "| constraint | value | limit | margin | pass | governing case |\n|---|---|---|---|---|---|");
+    let scenario_column = !rec.scenarios.is_empty();
+    if scenario_column {
+        let _ = writeln!(
+            o,
+            "Every case is simulated in each of {} scenarios of the uncertain inputs (`[uncertainty]`); \
+             the worst scenario x case governs, and case labels carry the scenario's number (`-s1`, ...).\n",
+            rec.scenarios.len()
+        );
+        let _ = writeln!(o, "| constraint | value | limit | margin | pass | governing case | governing scenario |\n|---|---|---|---|---|---|---|");
+    } else {
+        let _ = writeln!(o, "| constraint | value | limit | margin | pass | governing case |\n|---|---|---|---|---|---|");
+    }
     for c in &rec.constraints {
         let sense = match c.sense {
             crate::assess::Sense::Max => "<=",
@@ -294,6 +308,11 @@ fn report_md(
             },
             c.case.as_deref().unwrap_or("all")
         );
+        if scenario_column {
+            // Replace the row's end with the scenario cell.
+            o.pop();
+            let _ = writeln!(o, " {} |", c.scenario.as_deref().unwrap_or("all"));
+        }
     }
     let _ = writeln!(o);
 
@@ -571,6 +590,11 @@ fn report_md(
             "- wall time: {:.2} s (screening {:.3} s, global {:.2} s, local {:.2} s, corners {:.2} s, final {:.2} s)",
             t.total_s, t.screening_s, t.global_s, t.local_s, t.corners_s, t.final_s
         );
+        let _ = writeln!(
+            o,
+            "- simulation cost per scenario: {}",
+            scenario_cost_text(problem, &t.scenarios)
+        );
     }
     let _ = writeln!(o);
 
@@ -775,6 +799,28 @@ fn inputs_md(p: &Problem) -> String {
         "| damping | rope loss time {} s, car damper {} N s/m |",
         p.damping.rope_loss_time, p.damping.car
     );
+    if let Some(u) = &p.uncertainty {
+        let list = |name: &str, v: &Option<Vec<f64>>, unit: &str| {
+            v.as_ref().map(|v| {
+                let vals: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+                format!("{name} [{}]{unit}", vals.join(", "))
+            })
+        };
+        let parts: Vec<String> = [
+            list("axial_stiffness_factor", &u.axial_stiffness_factor, ""),
+            list("rope_loss_time", &u.rope_loss_time, " s"),
+            list("eccentricity_phase", &u.eccentricity_phase, " deg"),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        let _ = writeln!(
+            o,
+            "| uncertainty | {}: {} scenarios (every combination) |",
+            parts.join("; "),
+            p.scenarios().len()
+        );
+    }
     match &p.machine {
         None => {
             let _ = writeln!(o, "| machine | none: rigid sheave |");
@@ -896,13 +942,14 @@ fn results_json(
                 "rope": c.rope, "rope_count": c.rope_count,
                 "global": s.global_status, "local": s.local_status, "evaluations": s.evaluations,
             }))).collect::<Vec<_>>(),
-            "wall_time_s": timing.map(|t| t.total_s),
+            "wall_time_s": timing.as_ref().map(|t| t.total_s),
             "timing": timing,
         },
         "model": problem.model,
         "comfort_settings": comfort,
         "campbell": campbell,
     });
+    let doc = crate::report::with_scenarios(doc, problem);
     serde_json::to_string_pretty(&doc).expect("serialisable") + "\n"
 }
 
@@ -1152,4 +1199,25 @@ fn convergence_plot(sol: &Solution) -> String {
         width: 900,
         height: 420,
     })
+}
+
+/// `label: N simulations, X ms each (Y s in all)` per scenario, `; `-separated (the `--timing` line).
+pub fn scenario_cost_text(problem: &Problem, costs: &[crate::assess::ScenarioCost]) -> String {
+    problem
+        .scenarios()
+        .iter()
+        .zip(costs)
+        .map(|(s, c)| {
+            let each = if c.simulations > 0 {
+                c.wall_s / c.simulations as f64 * 1e3
+            } else {
+                0.0
+            };
+            format!(
+                "{}: {} simulations, {:.1} ms each ({:.2} s in all)",
+                s.label, c.simulations, each, c.wall_s
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
 }

@@ -291,7 +291,7 @@ pub fn simulation_summary(
     ev: &crate::assess::Evaluation,
     responses: &[crate::sim::Response],
 ) -> serde_json::Value {
-    json!({
+    let doc = json!({
         "schema_version": SCHEMA_VERSION,
         "tool_version": TOOL_VERSION,
         "title": problem.title,
@@ -310,7 +310,40 @@ pub fn simulation_summary(
             let r = responses.get(i)?;
             Some(campbell_json(&ev.cases[i].label, r, campbell_of(problem, r, settings.modes).as_ref()))
         }),
-    })
+    });
+    with_scenarios(doc, problem)
+}
+
+/// The `scenarios` list of `simulation.json` and `results.json` (with `[uncertainty]` only): per
+/// scenario its id (the suffix of its case labels, `s1`, ...), label and values.
+pub fn scenarios_json(problem: &crate::problem::Problem) -> Option<serde_json::Value> {
+    problem.uncertainty.as_ref()?;
+    let list: Vec<serde_json::Value> = problem
+        .scenarios()
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            json!({
+                "id": format!("s{}", i + 1),
+                "label": s.label,
+                "axial_stiffness_factor": s.axial_stiffness_factor,
+                "rope_loss_time_s": s.rope_loss_time,
+                "eccentricity_phase_deg": s.eccentricity_phase.map(f64::to_degrees),
+            })
+        })
+        .collect();
+    Some(serde_json::Value::Array(list))
+}
+
+/// `doc` with a `scenarios` key added when the problem has `[uncertainty]` (otherwise unchanged).
+pub fn with_scenarios(
+    mut doc: serde_json::Value,
+    problem: &crate::problem::Problem,
+) -> serde_json::Value {
+    if let (Some(list), Some(map)) = (scenarios_json(problem), doc.as_object_mut()) {
+        map.insert("scenarios".into(), list);
+    }
+    doc
 }
 
 /// The machine settings of `simulation.json` with the derived per-rope drive figures of every case
@@ -562,9 +595,17 @@ pub fn series_csv(series: &crate::sim::Series, stride: usize) -> String {
 /// The one-line-per-case summary table printed by `simulate` (and echoed in reports).
 pub fn case_table(ev: &crate::assess::Evaluation) -> String {
     let mut o = String::new();
+    // Scenario-labelled cases (`up-1.00-s12`) widen the first column.
+    let w = ev
+        .cases
+        .iter()
+        .map(|c| c.label.len())
+        .max()
+        .unwrap_or(0)
+        .max(10);
     let _ = writeln!(
         o,
-        "{:<10} {:>8} {:>7} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>5} {:>7}",
+        "{:<w$} {:>8} {:>7} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>5} {:>7}",
         "case",
         "m/rope",
         "T_s",
@@ -583,7 +624,7 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
         let ok = c.comfort.checks.iter().all(|k| k.pass);
         let _ = writeln!(
             o,
-            "{:<10} {:>8.1} {:>7.3} {:>9.4} {:>8.3} {:>8.4} {:>8.4} {:>8.4} {:>7.3} {:>8.3} {:>8.3} {:>5} {:>7}",
+            "{:<w$} {:>8.1} {:>7.3} {:>9.4} {:>8.3} {:>8.4} {:>8.4} {:>8.4} {:>7.3} {:>8.3} {:>8.3} {:>5} {:>7}",
             c.label,
             c.per_rope_mass_kg,
             c.flight_time_s,

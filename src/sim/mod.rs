@@ -663,15 +663,27 @@ pub fn simulate(
     case: &Case,
     settings: &ModelSettings,
 ) -> Result<Response, SimError> {
-    let model = model_for(problem, design, case)?;
     let profile = Profile::new(
         problem.hoistway.travel,
         problem.drive.speed,
         problem.drive.acceleration,
         design.jerks,
     )?;
-    let eff = effective_model_settings(&model, &profile, settings);
-    let mut r = simulate_model(&model, &profile, case.direction, &eff, DEFAULT_RHO_INF)?;
+    simulate_with_profile(problem, design, case, &profile, settings)
+}
+
+/// [`simulate`] with the motion profile already built (`Profile::new(travel, speed, acceleration,
+/// design.jerks)`), so that runs of one design that differ only in rope or machine figures share it.
+pub fn simulate_with_profile(
+    problem: &Problem,
+    design: &Design,
+    case: &Case,
+    profile: &Profile,
+    settings: &ModelSettings,
+) -> Result<Response, SimError> {
+    let model = model_for(problem, design, case)?;
+    let eff = effective_model_settings(&model, profile, settings);
+    let mut r = simulate_model(&model, profile, case.direction, &eff, DEFAULT_RHO_INF)?;
     r.summary.time_step = eff.time_step;
     Ok(r)
 }
