@@ -13,6 +13,13 @@ use toml::Value;
 /// The derived key that sets the suspended mass per rope \[kg\].
 pub const PER_ROPE_MASS: &str = "per_rope_mass";
 
+/// The `[uncertainty]` lists `--set` accepts: each point of the sweep sets the list to its one value.
+const UNCERTAIN_KEYS: [&str; 3] = [
+    "uncertainty.axial_stiffness_factor",
+    "uncertainty.rope_loss_time",
+    "uncertainty.eccentricity_phase",
+];
+
 /// One swept key and its values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepAxis {
@@ -234,6 +241,18 @@ fn set_key(doc: &mut Value, key: &str, value: &SetValue) -> Result<(), String> {
             .as_table_mut()
             .ok_or("rope entry is not a table")?
             .insert(field.into(), Value::Float(value));
+        return Ok(());
+    }
+    if parts.len() == 2 && UNCERTAIN_KEYS.contains(&key) {
+        // uncertainty.<list>: each point sets the list to its one value (one scenario per point).
+        let table = doc
+            .as_table_mut()
+            .ok_or("the problem is not a table")?
+            .entry("uncertainty")
+            .or_insert_with(|| Value::Table(toml::map::Map::new()))
+            .as_table_mut()
+            .ok_or("`uncertainty` is not a table")?;
+        table.insert(parts[1].into(), Value::Array(vec![Value::Float(value)]));
         return Ok(());
     }
     if parts.len() == 4 && parts[0] == "machine" && parts[1] == "ripple" {
@@ -479,7 +498,7 @@ pub fn check_key(text: &str, key: &str) -> Result<(), SweepError> {
     }
     let doc: Value = toml::from_str(text).map_err(|e| SweepError::Syntax(e.to_string()))?;
     let parts: Vec<&str> = key.split('.').collect();
-    if parts[0] == "rope" {
+    if parts[0] == "rope" || UNCERTAIN_KEYS.contains(&key) {
         let mut d = doc.clone();
         return set_key(&mut d, key, &SetValue::Number(1.0)).map_err(|m| unknown(key, m));
     }
@@ -604,6 +623,23 @@ mod tests {
             parse_axis("drive.speed=1,2.5").unwrap().values,
             vec![1.0, 2.5]
         );
+    }
+
+    #[test]
+    fn an_uncertain_list_is_set_to_the_swept_value() {
+        // The seed file has no [uncertainty]: the point's value becomes the one-value list.
+        let p = apply(SEED, &[("uncertainty.rope_loss_time".into(), 0.001)], 1.0).unwrap();
+        let u = p.uncertainty.as_ref().unwrap();
+        assert_eq!(u.rope_loss_time.as_deref(), Some(&[0.001][..]));
+        assert_eq!(p.scenarios().len(), 1);
+        assert_eq!(p.scenarios()[0].rope_loss_time, 0.001);
+        // And it is validated like the file's list.
+        assert!(apply(
+            SEED,
+            &[("uncertainty.axial_stiffness_factor".into(), 0.0)],
+            1.0
+        )
+        .is_err());
     }
 
     #[test]
