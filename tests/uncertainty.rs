@@ -236,3 +236,32 @@ fn bad_uncertainty_tables_are_refused_naming_key_and_rule() {
         "{out}"
     );
 }
+
+#[test]
+fn sweep_plots_and_rows_cover_every_scenario() {
+    // Two scenarios of one case, two points: four rows and one vibration plot per scenario x case,
+    // named by the scenario-numbered label (the plot of scenario 2 once carried scenario 1's name).
+    let dir = tempfile::tempdir().unwrap();
+    let text = one_case_seed() + "\n[uncertainty]\nrope_loss_time = [0.0, 0.005]\n";
+    let f = write(dir.path(), &text);
+    let out = dir.path().join("out");
+    let o = run(&[
+        "sweep".as_ref(),
+        f.as_os_str(),
+        "--set".as_ref(),
+        "baseline.frame_mass=400,600".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text_of(&o));
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    assert_eq!(
+        rows.iter().filter(|r| r.contains(",up-0.00-s2,")).count(),
+        2
+    );
+    for s in ["s1", "s2"] {
+        assert!(out.join(format!("vibration-up-0.00-{s}.svg")).exists());
+    }
+}

@@ -349,7 +349,12 @@ pub fn run(
         .iter()
         .map(|(k, p)| PointRecord::new(*k, p))
         .collect();
-    let labels: Vec<String> = cases.iter().map(Case::label).collect();
+    // The evaluated cases: with `[uncertainty]` every case of every scenario (`up-1.00-s2`), as the
+    // points' curves are ordered.
+    let labels: Vec<String> = match points.first() {
+        Some((_, p)) => p.evaluation.cases.iter().map(|c| c.label.clone()).collect(),
+        None => cases.iter().map(Case::label).collect(),
+    };
     let file_label = file.display().to_string();
     let Some(shard) = shard else {
         publish_set(
