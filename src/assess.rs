@@ -768,21 +768,30 @@ pub fn estimate_work(
     let duration_s = profile.flight_time() + settings.tail;
     let mut steps = 0.0;
     let mut time_step_s = settings.time_step;
-    for case in &problem.cases {
-        let model = sim::model_for(problem, design, case).map_err(|source| EvalError::Sim {
-            case: case.label(),
-            source,
-        })?;
-        let h = sim::effective_model_settings(&model, &profile, settings).time_step;
-        time_step_s = time_step_s.min(h);
-        steps += (duration_s / h).ceil() + 1.0;
+    // Every scenario simulates every case again, with its own step rule (an undamped scenario takes
+    // smaller steps).
+    let variants: Vec<Problem> = match problem.uncertainty {
+        Some(_) => problem
+            .scenarios()
+            .iter()
+            .map(|s| problem.with_scenario(s))
+            .collect(),
+        None => vec![problem.clone()],
+    };
+    for p in &variants {
+        for case in &p.cases {
+            let model = sim::model_for(p, design, case).map_err(|source| EvalError::Sim {
+                case: case.label(),
+                source,
+            })?;
+            let h = sim::effective_model_settings(&model, &profile, settings).time_step;
+            time_step_s = time_step_s.min(h);
+            steps += (duration_s / h).ceil() + 1.0;
+        }
     }
-    // Every scenario simulates every case again (same profile, same step rule up to the EA factor:
-    // the nominal step is the estimate).
-    let scenarios = problem.scenarios().len();
     Ok(Work {
-        steps: steps * scenarios as f64,
-        cases: problem.cases.len() * scenarios,
+        steps,
+        cases: problem.cases.len() * variants.len(),
         duration_s,
         time_step_s,
     })

@@ -265,3 +265,30 @@ fn sweep_plots_and_rows_cover_every_scenario() {
         assert!(out.join(format!("vibration-up-0.00-{s}.svg")).exists());
     }
 }
+
+#[test]
+fn the_work_estimate_sums_the_scenarios_own_step_rules() {
+    // The undamped scenario takes many more steps than a damped one (the simulator's step rule;
+    // observed on the seed's four cases: 1.08e6 steps undamped against 9.2e4 at 3 ms, a factor 12,
+    // asserted above 2); the two-scenario estimate is the sum of the two problems' estimates.
+    let est = |text: &str| {
+        let p = Problem::from_toml_str(text).unwrap();
+        let d = p.baseline.clone().unwrap();
+        hoistopt::assess::estimate_work(&p, &d, &p.model).unwrap()
+    };
+    let both = est(&(one_case_seed() + "\n[uncertainty]\nrope_loss_time = [0.0, 0.005]\n"));
+    let single = |eta: f64| {
+        est(&set_line(
+            &one_case_seed(),
+            "rope_loss_time",
+            &format!("rope_loss_time = {eta:?}"),
+        ))
+    };
+    let (undamped, damped) = (single(0.0), single(0.005));
+    assert_eq!(both.steps, undamped.steps + damped.steps);
+    assert_eq!(both.cases, 2);
+    assert!(
+        undamped.steps > 2.0 * damped.steps,
+        "{undamped:?} {damped:?}"
+    );
+}
