@@ -90,7 +90,8 @@ pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
         warnings.push(
             "no damping given (damping.rope_loss_time = 0): the rope is modelled undamped, which is \
              conservative but unrealistic (steel ropes have a loss time of a few ms), and the simulator's \
-             step rule then takes about four times more steps"
+             step rule then takes many times more steps (the seed problem: 1.08e6 against 9.2e4 \
+             at a 3 ms loss time, 12 ×)"
                 .to_string(),
         );
     }
