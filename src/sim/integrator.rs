@@ -323,30 +323,11 @@ impl Family {
         let n = self.n;
         let mut nz = vec![false; n * n];
         for t in &self.terms {
-            match &t.pattern {
-                Pattern::Dense {
-                    r0,
-                    c0,
-                    rows,
-                    cols,
-                    data,
-                    ..
-                } => {
-                    for r in 0..*rows {
-                        for c in 0..*cols {
-                            if data[r * cols + c] != 0.0 {
-                                nz[(r0 + r) * n + c0 + c] = true;
-                            }
-                        }
-                    }
+            t.pattern.for_each_entry(n, |r, c, v| {
+                if v != 0.0 {
+                    nz[r * n + c] = true;
                 }
-                Pattern::Diagonal(_) => {}
-                Pattern::Sparse(e) => {
-                    for &(r, c, _) in e {
-                        nz[r * n + c] = true;
-                    }
-                }
-            }
+            });
         }
         Envelope::from_pattern(n, |r, c| nz[r * n + c])
     }
@@ -379,6 +360,12 @@ impl Family {
 impl Pattern {
     /// `dst += w P` (row-major `n × n`).
     fn add_scaled(&self, n: usize, w: f64, dst: &mut [f64]) {
+        self.for_each_entry(n, |r, c, v| dst[r * n + c] += w * v);
+    }
+
+    /// Call `f(row, column, value)` for every stored entry (a dense block's zeros included), row by
+    /// row within a block.
+    fn for_each_entry(&self, n: usize, mut f: impl FnMut(usize, usize, f64)) {
         match self {
             Pattern::Dense {
                 r0,
@@ -390,18 +377,18 @@ impl Pattern {
             } => {
                 for r in 0..*rows {
                     for c in 0..*cols {
-                        dst[(r0 + r) * n + c0 + c] += w * data[r * cols + c];
+                        f(r0 + r, c0 + c, data[r * cols + c]);
                     }
                 }
             }
             Pattern::Diagonal(d) => {
                 for i in 0..n {
-                    dst[i * n + i] += w * d[i];
+                    f(i, i, d[i]);
                 }
             }
             Pattern::Sparse(e) => {
                 for &(r, c, v) in e {
-                    dst[r * n + c] += w * v;
+                    f(r, c, v);
                 }
             }
         }
