@@ -350,13 +350,7 @@ pub fn evaluate_case(
     settings: &ModelSettings,
     comfort_settings: &ComfortSettings,
 ) -> Result<(CaseResult, Response), EvalError> {
-    let profile = Profile::new(
-        problem.hoistway.travel,
-        problem.drive.speed,
-        problem.drive.acceleration,
-        design.jerks,
-    )
-    .map_err(|e| EvalError::Sim {
+    let profile = sim::profile_for(problem, design.jerks).map_err(|e| EvalError::Sim {
         case: case.label(),
         source: SimError::Motion(e),
     })?;
@@ -500,23 +494,13 @@ pub fn evaluate(
         .ok_or_else(|| EvalError::UnknownRope(design.rope.clone()))?;
     // What does not depend on the scenario is built once: the profile here, the Galerkin arrays in
     // the simulator's cache, the static traction and rope checks below.
-    let profile = Profile::new(
-        problem.hoistway.travel,
-        problem.drive.speed,
-        problem.drive.acceleration,
-        design.jerks,
-    )
-    .map_err(|e| EvalError::Sim {
+    let profile = sim::profile_for(problem, design.jerks).map_err(|e| EvalError::Sim {
         case: "all".into(),
         source: SimError::Motion(e),
     })?;
     let scenarios = problem.scenarios();
     let labelled = problem.uncertainty.is_some();
-    let variants: Vec<Problem> = if labelled {
-        scenarios.iter().map(|s| problem.with_scenario(s)).collect()
-    } else {
-        Vec::new()
-    };
+    let variants = problem.scenario_problems();
     let jobs: Vec<(usize, &Case)> = (0..scenarios.len())
         .flat_map(|s| problem.cases.iter().map(move |c| (s, c)))
         .collect();
@@ -524,7 +508,7 @@ pub fn evaluate(
         .par_iter()
         .map(|&(s, c)| {
             let start = Instant::now();
-            let p = variants.get(s).unwrap_or(problem);
+            let p = &variants[s];
             let r = evaluate_case_with_profile(p, design, c, &profile, settings, comfort_settings)
                 .map(|(mut res, resp)| {
                     if labelled {
@@ -755,13 +739,7 @@ pub fn estimate_work(
     design: &Design,
     settings: &ModelSettings,
 ) -> Result<Work, EvalError> {
-    let profile = Profile::new(
-        problem.hoistway.travel,
-        problem.drive.speed,
-        problem.drive.acceleration,
-        design.jerks,
-    )
-    .map_err(|e| EvalError::Sim {
+    let profile = sim::profile_for(problem, design.jerks).map_err(|e| EvalError::Sim {
         case: "all".into(),
         source: SimError::Motion(e),
     })?;
@@ -770,14 +748,7 @@ pub fn estimate_work(
     let mut time_step_s = settings.time_step;
     // Every scenario simulates every case again, with its own step rule (an undamped scenario takes
     // smaller steps).
-    let variants: Vec<Problem> = match problem.uncertainty {
-        Some(_) => problem
-            .scenarios()
-            .iter()
-            .map(|s| problem.with_scenario(s))
-            .collect(),
-        None => vec![problem.clone()],
-    };
+    let variants = problem.scenario_problems();
     for p in &variants {
         for case in &p.cases {
             let model = sim::model_for(p, design, case).map_err(|source| EvalError::Sim {
@@ -950,12 +921,7 @@ pub fn objective_unit(objective: Objective) -> &'static str {
 
 /// Flight time of a jerk choice without simulating \[s\] (cheap; used for screening).
 pub fn flight_time(problem: &Problem, design: &Design) -> Option<f64> {
-    Profile::new(
-        problem.hoistway.travel,
-        problem.drive.speed,
-        problem.drive.acceleration,
-        design.jerks,
-    )
-    .ok()
-    .map(|p| p.flight_time())
+    sim::profile_for(problem, design.jerks)
+        .ok()
+        .map(|p| p.flight_time())
 }

@@ -404,13 +404,8 @@ pub fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, 
 
 /// The motion profile of a jerk choice for this problem.
 pub fn profile_for(problem: &Problem, jerks: Jerks) -> Result<Profile, CliError> {
-    Profile::new(
-        problem.hoistway.travel,
-        problem.drive.speed,
-        problem.drive.acceleration,
-        jerks,
-    )
-    .map_err(|e| CliError::Input(format!("motion profile: {e}")))
+    crate::sim::profile_for(problem, jerks)
+        .map_err(|e| CliError::Input(format!("motion profile: {e}")))
 }
 
 fn cmd_check(path: &Path, json_out: bool) -> Result<u8, CliError> {

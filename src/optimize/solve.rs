@@ -33,7 +33,7 @@ use super::{
 };
 use crate::assess::{estimate_work, evaluate, Evaluation, Work};
 use crate::comfort::ComfortSettings;
-use crate::motion::{Jerks, Profile};
+use crate::motion::Jerks;
 use crate::problem::{Design, JerkMode, ModelSettings, Objective, Problem, SolverMethod};
 use crate::rope::standards::{self, MIN_D_RATIO};
 use crate::sim::Response;
@@ -295,14 +295,9 @@ pub fn design_at(rope: &str, rope_count: u32, balance: Option<f64>, x: &[f64]) -
 /// monotone flight time).
 fn min_jerk_for_flight_time(problem: &Problem, lo: f64, hi: f64, limit: f64) -> Option<f64> {
     let t = |j: f64| {
-        Profile::new(
-            problem.hoistway.travel,
-            problem.drive.speed,
-            problem.drive.acceleration,
-            Jerks::uniform(j),
-        )
-        .map(|p| p.flight_time())
-        .unwrap_or(f64::INFINITY)
+        crate::sim::profile_for(problem, Jerks::uniform(j))
+            .map(|p| p.flight_time())
+            .unwrap_or(f64::INFINITY)
     };
     if t(hi) > limit {
         return None;

@@ -547,6 +547,19 @@ impl Problem {
         out
     }
 
+    /// One single-scenario problem per scenario ([`Problem::with_scenario`]); without
+    /// `[uncertainty]` the problem itself.
+    pub fn scenario_problems(&self) -> Vec<Problem> {
+        match self.uncertainty {
+            Some(_) => self
+                .scenarios()
+                .iter()
+                .map(|s| self.with_scenario(s))
+                .collect(),
+            None => vec![self.clone()],
+        }
+    }
+
     /// This problem with a scenario's values put in: every rope's `EA` times the factor,
     /// `damping.rope_loss_time` and `machine.eccentricity_phase` replaced, and no `[uncertainty]`
     /// (the result is the single-scenario problem).

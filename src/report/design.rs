@@ -1,7 +1,7 @@
 //! The design report of `solve`: `report.md`, `report.html` (self-contained), `results.json`, SVG plots
 //! and the CSV time series of the recommended design.
 
-use crate::assess::{objective_unit, Evaluation};
+use crate::assess::objective_unit;
 use crate::comfort::ComfortSettings;
 use crate::optimize::solve::{Solution, SolveStatus};
 use crate::problem::{Objective, Problem};
@@ -57,7 +57,8 @@ pub fn render(
             vibration_plot(&c.label, r, base),
         ));
     }
-    let gov = governing_case(rec);
+    // Every evaluation has at least one case (validation requires one).
+    let gov = crate::report::governing_vibration_case(rec).unwrap_or(0);
     let r = &sol.recommended_responses[gov];
     let label = &rec.cases[gov].label;
     svgs.push((
@@ -116,17 +117,6 @@ pub fn render(
 
 fn title(problem: &Problem, file: &str) -> String {
     problem.title.clone().unwrap_or_else(|| file.to_string())
-}
-
-/// Index of the case that governs the vibration constraint (largest p-p).
-fn governing_case(ev: &Evaluation) -> usize {
-    let mut best = 0;
-    for (i, c) in ev.cases.iter().enumerate() {
-        if c.comfort.vibration_pp_max_mps2 > ev.cases[best].comfort.vibration_pp_max_mps2 {
-            best = i;
-        }
-    }
-    best
 }
 
 fn jerks_text(j: &crate::motion::Jerks) -> String {

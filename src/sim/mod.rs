@@ -664,17 +664,21 @@ pub fn simulate(
     case: &Case,
     settings: &ModelSettings,
 ) -> Result<Response, SimError> {
-    let profile = Profile::new(
-        problem.hoistway.travel,
-        problem.drive.speed,
-        problem.drive.acceleration,
-        design.jerks,
-    )?;
+    let profile = profile_for(problem, design.jerks)?;
     simulate_with_profile(problem, design, case, &profile, settings)
 }
 
-/// [`simulate`] with the motion profile already built (`Profile::new(travel, speed, acceleration,
-/// design.jerks)`), so that runs of one design that differ only in rope or machine figures share it.
+/// The motion profile of `jerks` over the problem's travel at its rated speed and acceleration.
+pub fn profile_for(problem: &Problem, jerks: crate::motion::Jerks) -> Result<Profile, MotionError> {
+    Profile::new(
+        problem.hoistway.travel,
+        problem.drive.speed,
+        problem.drive.acceleration,
+        jerks,
+    )
+}
+
+/// [`simulate`] with the motion profile already built ([`profile_for`] of `design.jerks`), so that runs of one design that differ only in rope or machine figures share it.
 pub fn simulate_with_profile(
     problem: &Problem,
     design: &Design,
