@@ -38,8 +38,13 @@ pub struct CaseResult {
     pub per_rope_mass_kg: f64,
     /// Trip time of the profile \[s\].
     pub flight_time_s: f64,
-    /// Integration step actually used (the simulator's step rule may shorten `model.time_step`) \[s\].
+    /// Smallest integration step actually used (the simulator's step rule may shorten
+    /// `model.time_step`; the span-adaptive step follows the spans) \[s\].
     pub time_step_s: f64,
+    /// Largest integration step actually used \[s\] (equal to `time_step_s` where the step is uniform).
+    pub max_time_step_s: f64,
+    /// Integration steps taken [-].
+    pub steps: usize,
     /// Peak |car vibration acceleration| (unweighted) [m/s²].
     pub peak_accel_vib_mps2: f64,
     /// Peak |dynamic displacement| of the car \[m\].
@@ -403,6 +408,8 @@ fn evaluate_case_with_profile(
         ),
         flight_time_s: sm.flight_time,
         time_step_s: sm.time_step,
+        max_time_step_s: sm.max_time_step,
+        steps: sm.steps,
         peak_accel_vib_mps2: sm.peak_accel_vib,
         peak_disp_dyn_m: sm.peak_disp_dyn,
         max_tension_n: sm.max_tension,
@@ -695,7 +702,7 @@ pub fn evaluate(
 /// [`CSV_BYTES_PER_STEP`] bytes of case CSV, so the limit is about 1.9 GB of memory and 2.6 GB of CSV.
 pub const MAX_RUN_STEPS: f64 = 2.0e7;
 /// Above this many steps per run a warning is given [-] (about 130 MB of CSV; the seed problem's
-/// four cases take 9.2e4 steps (the step rule shortens the 2 ms default on the 4 m counterweight span)).
+/// four cases take 6.6e4 steps: the step rule shortens the 2 ms default near the short spans).
 pub const WARN_RUN_STEPS: f64 = 1.0e6;
 /// Largest estimated number of simulated steps of a whole `solve` [-]: at roughly 1e7 steps per
 /// second and core, about 1.5 h on two cores.
@@ -732,8 +739,7 @@ pub enum WorkVerdict {
 }
 
 /// Estimate the steps of simulating `design` in every case (no simulation: the profile and the
-/// step rule of [`sim::effective_model_settings`] only: the smaller step of the car and the
-/// counterweight side).
+/// span-adaptive steps of [`sim::step_schedule`] only, exactly the steps `simulate` takes).
 pub fn estimate_work(
     problem: &Problem,
     design: &Design,
@@ -755,9 +761,9 @@ pub fn estimate_work(
                 case: case.label(),
                 source,
             })?;
-            let h = sim::effective_model_settings(&model, &profile, settings).time_step;
-            time_step_s = time_step_s.min(h);
-            steps += (duration_s / h).ceil() + 1.0;
+            let schedule = sim::step_schedule(&model, &profile, case.direction, settings);
+            time_step_s = time_step_s.min(schedule.min_step());
+            steps += schedule.steps() as f64 + 1.0;
         }
     }
     Ok(Work {
@@ -774,9 +780,9 @@ pub fn estimate_work(
 pub fn judge_run(what: &str, work: &Work, repeats: usize, settings: &ModelSettings) -> WorkVerdict {
     let total = work.steps * repeats as f64;
     let detail = format!(
-        "{what} would simulate {total:.3e} time steps ({} x {} case(s) x ({:.3} s of trip + model.tail) / \
-         {:.3e} s step; model.time_step = {} s, model.tail = {} s): about {:.2} GB of time series in \
-         memory and {:.2} GB of case CSV",
+        "{what} would simulate {total:.3e} time steps ({} x {} case(s) of {:.3} s of trip + model.tail, \
+         steps down to {:.3e} s; model.time_step = {} s, model.tail = {} s): about {:.2} GB of time \
+         series in memory and {:.2} GB of case CSV",
         repeats,
         work.cases,
         work.duration_s,

@@ -619,10 +619,7 @@ fn cmd_simulate(
         .map(|(c, r)| {
             (
                 format!("case-{}.csv", c.label),
-                crate::report::series_csv(
-                    &r.series,
-                    crate::report::csv_stride(r.summary.time_step, csv),
-                ),
+                crate::report::series_csv(&r.series, csv),
             )
         })
         .collect();

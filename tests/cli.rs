@@ -329,12 +329,11 @@ fn simulate_warns_about_an_undamped_rope() {
 
 #[test]
 fn simulate_csvs_are_decimated_unless_full_rate_is_asked() {
-    // The README's CSV contract: by default the case CSVs hold the initial state, every k-th step
-    // (k = csv_stride of the step used, a rate of at least CSV_RATE_HZ) and the last; with
-    // --full-rate-csv every step. The decimated rows are the full-rate rows at the same times,
-    // character for character, and simulation.json (computed from the full-rate signal) is the same
-    // file either way.
-    use hoistopt::report::{csv_rows, csv_stride, CsvRate};
+    // The README's CSV contract: by default the case CSVs hold the initial state, then the latest
+    // step at most 1 / CSV_RATE_HZ after the last row kept, and the last step; with --full-rate-csv
+    // every step. The decimated rows are full-rate rows, character for character, and
+    // simulation.json (computed from the full-rate signal) is the same file either way.
+    use hoistopt::report::CSV_RATE_HZ;
     let dir = tempfile::tempdir().unwrap();
     let (dec, full) = (dir.path().join("dec"), dir.path().join("full"));
     let file = problem("seed-108m.toml");
@@ -363,12 +362,29 @@ fn simulate_csvs_are_decimated_unless_full_rate_is_asked() {
         let (d_text, f_text) = (read(&dec), read(&full));
         let f_rows: Vec<&str> = f_text.lines().skip(1).collect();
         let d_rows: Vec<&str> = d_text.lines().skip(1).collect();
-        let steps = f_rows.len() - 1;
-        let k = csv_stride(h, CsvRate::Decimated);
-        assert!(k > 1, "{label}: stride {k} at {h} s");
-        assert_eq!(d_rows.len(), csv_rows(steps, k), "{label}");
-        for (j, row) in d_rows.iter().enumerate() {
-            assert_eq!(*row, f_rows[(j * k).min(steps)], "{label}: row {j}");
+        assert!(h > 0.0, "{label}: step {h}");
+        let time = |row: &str| -> f64 { row.split(',').next().unwrap().parse().unwrap() };
+        // Each decimated row is a full-rate row, in order, from the first; the row after each kept
+        // one would lie more than 1 / CSV_RATE_HZ after it (the latest one is kept), and kept rows
+        // are at most 1 / CSV_RATE_HZ apart unless they are neighbours (printed times: 1e-6 s slack).
+        let gap = 1.0 / CSV_RATE_HZ;
+        let mut at = 0;
+        assert_eq!(d_rows[0], f_rows[0], "{label}: starts at the initial state");
+        assert!(d_rows.len() < f_rows.len() / 2, "{label}: decimated");
+        for pair in d_rows.windows(2) {
+            let next = at + 1 + f_rows[at + 1..].iter().position(|r| *r == pair[1]).unwrap();
+            let (t0, t1) = (time(f_rows[at]), time(f_rows[next]));
+            assert!(
+                next == at + 1 || t1 - t0 <= gap + 2e-6,
+                "{label}: rows {at}..{next}: {t0} {t1}"
+            );
+            if next + 1 < f_rows.len() {
+                assert!(
+                    time(f_rows[next + 1]) - t0 > gap - 2e-6,
+                    "{label}: row {next} is the latest"
+                );
+            }
+            at = next;
         }
         assert_eq!(
             d_rows.last(),

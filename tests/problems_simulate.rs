@@ -93,41 +93,60 @@ fn every_shipped_problem_simulates_in_every_case() {
             }
             // Samples: every step of [0, T + tail] plus the initial state (the last at or just past
             // the end), one CSV row each below the header.
-            let dt = r.summary.time_step;
-            let steps = r.summary.steps;
-            let cover = (t + p.model.tail) / dt;
-            assert!(
-                steps as f64 >= cover - 1e-6 && (steps as f64) < cover + 1.0,
-                "{name}: {steps} steps of {dt} s for {} s",
-                t + p.model.tail
+            let (dt, dt_max, steps) = (
+                r.summary.time_step,
+                r.summary.max_time_step,
+                r.summary.steps,
             );
             assert_eq!(s.t.len(), steps + 1, "{name}");
+            assert!(
+                dt > 0.0 && dt <= dt_max && dt_max <= p.model.time_step * (1.0 + 1e-12),
+                "{name}: steps {dt}..{dt_max} s"
+            );
+            // The steps cover the trip and the tail (the last sample at or just past the end), each
+            // between the smallest and the largest step of the summary (1e-9 s: rounding of t).
+            let end = t + p.model.tail;
+            assert!(
+                s.t[steps] >= end - 1e-9 && s.t[steps] < end + dt_max,
+                "{name}: {steps} steps end at {} s for {end} s",
+                s.t[steps]
+            );
+            for w in s.t.windows(2) {
+                let h = w[1] - w[0];
+                assert!(
+                    h >= dt - 1e-9 && h <= dt_max + 1e-9,
+                    "{name}: step {h} s at {} s",
+                    w[0]
+                );
+            }
             // The CSV at full rate has one row per sample; decimated, the rows are the initial
-            // state, every k-th step and the last, ⌈steps / k⌉ + 1 of them (csv_rows), at a rate of
-            // at least CSV_RATE_HZ (k h ≤ 1 / CSV_RATE_HZ < (k + 1) h), and each is the full-rate
-            // row at the same time, character for character (samples are picked, not averaged).
-            use hoistopt::report::{csv_rows, csv_stride, series_csv, CsvRate, CSV_RATE_HZ};
-            assert_eq!(csv_stride(dt, CsvRate::Full), 1);
-            let full = series_csv(s, 1);
+            // state, then the latest sample at most 1 / CSV_RATE_HZ after the row before, and the
+            // last sample, and each is the full-rate row at the same time, character for character
+            // (samples are picked, not averaged).
+            use hoistopt::report::{csv_row_indices, series_csv, CsvRate, CSV_RATE_HZ};
+            let full = series_csv(s, CsvRate::Full);
             let full_rows: Vec<&str> = full.lines().skip(1).collect();
             assert_eq!(full_rows.len(), steps + 1, "{name}: CSV rows at full rate");
-            let k = csv_stride(dt, CsvRate::Decimated);
-            assert!(
-                k as f64 * dt <= 1.0 / CSV_RATE_HZ + 1e-12
-                    && (k + 1) as f64 * dt > 1.0 / CSV_RATE_HZ,
-                "{name}: stride {k} at {dt} s"
-            );
-            let dec = series_csv(s, k);
-            let dec_rows: Vec<&str> = dec.lines().skip(1).collect();
-            assert_eq!(dec_rows.len(), csv_rows(steps, k), "{name}: decimated rows");
-            assert_eq!(dec_rows.len(), steps.div_ceil(k) + 1, "{name}");
-            assert_eq!(dec.lines().next(), full.lines().next(), "{name}: header");
-            for (j, row) in dec_rows.iter().enumerate() {
-                let i = (j * k).min(steps);
-                assert_eq!(
-                    *row, full_rows[i],
-                    "{name}: decimated row {j} = full row {i}"
+            let picked = csv_row_indices(&s.t, CsvRate::Decimated);
+            let gap = 1.0 / CSV_RATE_HZ;
+            assert_eq!(picked.first(), Some(&0), "{name}");
+            assert_eq!(picked.last(), Some(&steps), "{name}");
+            for w in picked.windows(2) {
+                let (i, j) = (w[0], w[1]);
+                assert!(
+                    j == i + 1 || s.t[j] - s.t[i] <= gap * (1.0 + 1e-9),
+                    "{name}: rows {i}..{j}"
                 );
+                if j < steps {
+                    assert!(s.t[j + 1] - s.t[i] > gap, "{name}: row {j} is the latest");
+                }
+            }
+            let dec = series_csv(s, CsvRate::Decimated);
+            let dec_rows: Vec<&str> = dec.lines().skip(1).collect();
+            assert_eq!(dec_rows.len(), picked.len(), "{name}: decimated rows");
+            assert_eq!(dec.lines().next(), full.lines().next(), "{name}: header");
+            for (row, &i) in dec_rows.iter().zip(&picked) {
+                assert_eq!(*row, full_rows[i], "{name}: decimated row = full row {i}");
             }
             // Vibration: the response of a mode to a change of the commanded acceleration by `a`
             // over a jerk ramp never exceeds `a` (undamped: `a |sinc|` of the ramp); a trip has four

@@ -247,7 +247,9 @@ fn energy_trend(dir: TravelDirection) -> [(f64, f64); 2] {
     // (sum of E, sum of ω, samples) per window.
     let mut acc = [(0.0, 0.0, 0usize); 2];
     let mut prev: Option<Vec<f64>> = None;
-    run_trip(&sys, &p, dir, &settings(8, h), 1.0, |_, t, _, st, it| {
+    let set = settings(8, h);
+    let schedule = StepSchedule::uniform(p.flight_time() + set.tail, h);
+    run_trip(&sys, &p, dir, &set, &schedule, 1.0, |_, t, _, st, it| {
         let qs = quasi_static(&g, &sys, st).unwrap();
         if let Some(pq) = &prev {
             let qsd: Vec<f64> = qs.iter().zip(pq).map(|(a, b)| (a - b) / h).collect();

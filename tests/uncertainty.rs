@@ -269,7 +269,7 @@ fn sweep_plots_and_rows_cover_every_scenario() {
 #[test]
 fn the_work_estimate_sums_the_scenarios_own_step_rules() {
     // The undamped scenario takes many more steps than a damped one (the simulator's step rule;
-    // observed on the seed's four cases: 1.08e6 steps undamped against 9.2e4 at 3 ms, a factor 12,
+    // observed on the seed's four cases: 2.5e5 steps undamped against 6.6e4 at 3 ms, a factor 3.8,
     // asserted above 2); the two-scenario estimate is the sum of the two problems' estimates.
     let est = |text: &str| {
         let p = Problem::from_toml_str(text).unwrap();

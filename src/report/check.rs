@@ -90,8 +90,8 @@ pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
         warnings.push(
             "no damping given (damping.rope_loss_time = 0): the rope is modelled undamped, which is \
              conservative but unrealistic (steel ropes have a loss time of a few ms), and the simulator's \
-             step rule then takes many times more steps (the seed problem: 1.08e6 against 9.2e4 \
-             at a 3 ms loss time, 12 ×)"
+             step rule then takes several times more steps (the seed problem: 2.5e5 against 6.6e4 \
+             at a 3 ms loss time, 3.8 ×)"
                 .to_string(),
         );
     }

@@ -7,7 +7,7 @@ use crate::optimize::solve::{Solution, SolveStatus};
 use crate::problem::{Objective, Problem};
 use crate::report::html::markdown_to_html;
 use crate::report::plot::{heatmap, line_chart, stacked_charts, Chart, Line};
-use crate::report::{csv_stride, series_csv, CsvRate, SCHEMA_VERSION, TOOL_VERSION};
+use crate::report::{series_csv, CsvRate, SCHEMA_VERSION, TOOL_VERSION};
 use crate::sim::Response;
 use serde_json::json;
 use std::fmt::Write as _;
@@ -106,10 +106,7 @@ pub fn render(
     ));
     for (i, c) in rec.cases.iter().enumerate() {
         let r = &sol.recommended_responses[i];
-        files.push((
-            format!("case-{}.csv", c.label),
-            series_csv(&r.series, csv_stride(r.summary.time_step, csv)),
-        ));
+        files.push((format!("case-{}.csv", c.label), series_csv(&r.series, csv)));
     }
     files.extend(svgs);
     files

@@ -177,18 +177,41 @@ mod tests {
     }
 
     #[test]
-    fn csv_stride_keeps_at_least_the_csv_rate() {
-        // k h ≤ 1 / 64 Hz < (k + 1) h: 1.5 ms → k = 10 (15 ms, 66.7 Hz); an exact divisor of
-        // 1/64 s (1/640 s) gives exactly 10 despite rounding; a step coarser than 1/64 s keeps
-        // every step; the full rate is every step.
-        assert_eq!(csv_stride(0.0015, CsvRate::Decimated), 10);
-        assert_eq!(csv_stride(1.0 / 640.0, CsvRate::Decimated), 10);
-        assert_eq!(csv_stride(0.02, CsvRate::Decimated), 1);
-        assert_eq!(csv_stride(0.0015, CsvRate::Full), 1);
-        // Rows: the initial state, every k-th step and the last: 0, 10, 20, 25 for 25 steps.
-        assert_eq!(csv_rows(25, 10), 4);
-        assert_eq!(csv_rows(20, 10), 3);
-        assert_eq!(csv_rows(25, 1), 26);
+    fn csv_rows_keep_at_least_the_csv_rate() {
+        // On a uniform step h the rows are every k-th step with k h ≤ 1 / 64 Hz < (k + 1) h, and the
+        // last: 1.5 ms → k = 10 (15 ms, 66.7 Hz); an exact divisor of 1/64 s (1/640 s) gives exactly
+        // 10 despite rounding; a step coarser than 1/64 s keeps every step; the full rate is every step.
+        let grid =
+            |h: f64, steps: usize| -> Vec<f64> { (0..=steps).map(|k| k as f64 * h).collect() };
+        let every = |k: usize, steps: usize| -> Vec<usize> {
+            let mut v: Vec<usize> = (0..=steps).step_by(k).collect();
+            if v.last() != Some(&steps) {
+                v.push(steps);
+            }
+            v
+        };
+        assert_eq!(
+            csv_row_indices(&grid(0.0015, 25), CsvRate::Decimated),
+            every(10, 25)
+        );
+        assert_eq!(
+            csv_row_indices(&grid(1.0 / 640.0, 20), CsvRate::Decimated),
+            every(10, 20)
+        );
+        assert_eq!(
+            csv_row_indices(&grid(0.02, 7), CsvRate::Decimated),
+            every(1, 7)
+        );
+        assert_eq!(
+            csv_row_indices(&grid(0.0015, 25), CsvRate::Full),
+            every(1, 25)
+        );
+        // A step that changes (1 ms, then 4 ms): the stride follows the local step (15, then 3).
+        let mut t: Vec<f64> = (0..=30).map(|k| k as f64 * 1e-3).collect();
+        t.extend((1..=9).map(|k| 0.030 + k as f64 * 4e-3));
+        let rows = csv_row_indices(&t, CsvRate::Decimated);
+        assert_eq!(rows, vec![0, 15, 30, 33, 36, 39]);
+        assert!(csv_row_indices(&[], CsvRate::Decimated).is_empty());
     }
 }
 
@@ -529,57 +552,61 @@ pub const CSV_RATE_HZ: f64 = 64.0;
 /// Which samples the time-series CSVs hold.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum CsvRate {
-    /// Every `stride`-th step ([`csv_stride`]), at least [`CSV_RATE_HZ`].
+    /// Samples at least [`CSV_RATE_HZ`] apart in rate ([`csv_row_indices`]).
     #[default]
     Decimated,
     /// Every integration step.
     Full,
 }
 
-/// The step stride of the CSV rows for integration step `time_step` \[s\]: `1` at [`CsvRate::Full`],
-/// else the largest whole number of steps whose interval is at most `1 / CSV_RATE_HZ`
-/// (`max(1, ⌊1 / (CSV_RATE_HZ h)⌋)`), so the rows are at least [`CSV_RATE_HZ`] apart in rate.
-pub fn csv_stride(time_step: f64, rate: CsvRate) -> usize {
-    // Absorbs rounding in 1 / (R h) when h is an exact divisor of 1 / R.
-    const STRIDE_SLACK: f64 = 1e-9;
+/// The samples of a series with times `t` \[s\] that the CSV rows hold: every sample at
+/// [`CsvRate::Full`]; else the initial state, then greedily the latest sample at most
+/// `1 / CSV_RATE_HZ` after the last one kept (at least the next sample), and the last sample. On a
+/// uniform step `h` that is every `k`-th step with `k = max(1, ⌊1 / (CSV_RATE_HZ h)⌋)`; on the
+/// span-adaptive step it follows the local step, so the rows are never further apart than
+/// `1 / CSV_RATE_HZ` unless the step itself is.
+pub fn csv_row_indices(t: &[f64], rate: CsvRate) -> Vec<usize> {
+    // Absorbs rounding in t_i − t_j when the step is an exact divisor of 1 / R.
+    const INTERVAL_SLACK_REL: f64 = 1e-9;
+    let n = t.len();
     match rate {
-        CsvRate::Full => 1,
+        CsvRate::Full => (0..n).collect(),
         CsvRate::Decimated => {
-            let k = (1.0 / (CSV_RATE_HZ * time_step) + STRIDE_SLACK).floor();
-            if k.is_finite() && k >= 1.0 {
-                k as usize
-            } else {
-                1
+            let gap = (1.0 + INTERVAL_SLACK_REL) / CSV_RATE_HZ;
+            let mut rows = Vec::with_capacity(
+                n.min((t.last().copied().unwrap_or(0.0) * CSV_RATE_HZ) as usize + 2),
+            );
+            if n == 0 {
+                return rows;
             }
+            let mut j = 0;
+            rows.push(0);
+            while j + 1 < n {
+                let mut i = j + 1;
+                while i + 1 < n && t[i + 1] - t[j] <= gap {
+                    i += 1;
+                }
+                rows.push(i);
+                j = i;
+            }
+            rows
         }
     }
 }
 
-/// Number of data rows of [`series_csv`] for a trip of `steps` steps at stride `stride`: the initial
-/// state, every `stride`-th step and the last step, `⌈steps / stride⌉ + 1` (`steps + 1` at stride 1).
-pub fn csv_rows(steps: usize, stride: usize) -> usize {
-    steps.div_ceil(stride.max(1)) + 1
-}
-
-/// A simulated trip as CSV with the columns of [`series_columns`]: the samples `0, k, 2k, …` of the
-/// series for stride `k = stride` and the last sample (the state at rest after the tail), one row
-/// per integration step at stride 1 ([`csv_rows`]). Decimation picks
-/// samples, it does not average: every row holds the simulator's values at its time exactly (to the
-/// printed decimals), the same text as the full-rate row at that time.
-pub fn series_csv(series: &crate::sim::Series, stride: usize) -> String {
-    let stride = stride.max(1);
+/// A simulated trip as CSV with the columns of [`series_columns`]: the samples of
+/// [`csv_row_indices`] (the initial state, samples at least [`CSV_RATE_HZ`] apart in rate and the
+/// last sample, the state at rest after the tail; every sample at [`CsvRate::Full`]). Decimation
+/// picks samples, it does not average: every row holds the simulator's values at its time exactly
+/// (to the printed decimals), the same text as the full-rate row at that time.
+pub fn series_csv(series: &crate::sim::Series, rate: CsvRate) -> String {
     let columns = series_columns(series);
     let cols: Vec<&[f64]> = columns.iter().map(|c| (c.values)(series)).collect();
-    let n = series.t.len();
-    let rows = if n == 0 { 0 } else { csv_rows(n - 1, stride) };
-    let mut o = String::with_capacity(rows * (96 + 24 * (columns.len() - 9)) + 160);
+    let picked = csv_row_indices(&series.t, rate);
+    let mut o = String::with_capacity(picked.len() * (96 + 24 * (columns.len() - 9)) + 160);
     let names: Vec<&str> = columns.iter().map(|c| c.name).collect();
     o.push_str(&names.join(","));
     o.push('\n');
-    let last = n.saturating_sub(1);
-    let picked = (0..n)
-        .step_by(stride)
-        .chain((n > 0 && !last.is_multiple_of(stride)).then_some(last));
     for i in picked {
         for (j, (c, v)) in columns.iter().zip(&cols).enumerate() {
             if j > 0 {

@@ -615,6 +615,8 @@ pub struct Solver {
     fam: Family,
     /// Scheme coefficients for `h` and the parameters.
     c: Coeffs,
+    /// The scheme's parameters (for a change of step).
+    params: GenAlpha,
     /// Coordinates `x`.
     q: Vec<f64>,
     /// `x'`.
@@ -648,6 +650,7 @@ impl Solver {
         Solver {
             fam,
             c: Coeffs::new(&p, h),
+            params: p,
             q: z.clone(),
             qd: z.clone(),
             qdd: z.clone(),
@@ -655,6 +658,19 @@ impl Solver {
             plan,
             kernel: Dispatch::new(Kernel::detect()).unwrap_or(Dispatch::Portable),
         }
+    }
+
+    /// Take steps of `h > 0` from the next [`Solver::advance`] on (the state carries over: the scheme
+    /// is one-step). Setting the current step again changes nothing.
+    pub fn set_step(&mut self, h: f64) {
+        if h != self.c.h {
+            self.c = Coeffs::new(&self.params, h);
+        }
+    }
+
+    /// The current step `h` \[s\].
+    pub fn step_size(&self) -> f64 {
+        self.c.h
     }
 
     /// The kernel variant in use.

@@ -70,12 +70,18 @@ pub mod basis;
 pub mod integrator;
 pub mod linalg;
 pub mod modes;
+pub mod step;
 
 pub use assembly::{modal_frequencies, Drive, Excitation, Galerkin, Rim, RippleForce, SpanState};
 pub use integrator::{
     AdvanceError, Assembled, Coefficients, Family, GenAlpha, Kernel, Solver, StepFailure,
 };
 pub use modes::{campbell, frozen_frequencies, Campbell, Crossing, ExcitationLine};
+pub use step::{
+    effective_model_settings, effective_settings, step_schedule, StepBlock, StepSchedule,
+    StepSegment, LIGHT_DAMPING_ZETA, MIN_STEP_FRACTION, PHASE_TOL_RAD, RING_DECAYS,
+    SECOND_MODE_STEPS_PER_PERIOD, STEPS_PER_PERIOD, STEP_WINDOW_S,
+};
 
 use crate::motion::{Kinematics, MotionError, Phase, Profile};
 use crate::problem::{Case, Design, ModelSettings, Problem, TravelDirection, G};
@@ -453,8 +459,10 @@ pub struct Summary {
     pub slack: bool,
     /// Number of time steps taken [-].
     pub steps: usize,
-    /// Time step used \[s\].
+    /// Smallest time step of the trip \[s\] (the step where it is uniform).
     pub time_step: f64,
+    /// Largest time step of the trip \[s\] (equal to [`Summary::time_step`] where it is uniform).
+    pub max_time_step: f64,
     /// Peak |rim displacement| `w` \[m\] (coupled drive only).
     pub peak_rim_disp: Option<f64>,
     /// Maximum counterweight-side tension at the sheave per rope \[N\] (with a counterweight).
@@ -516,87 +524,6 @@ impl From<MotionError> for SimError {
     }
 }
 
-/// Fewest steps per shortest first-mode period in the automatic step rule [-] (keeps the
-/// generalised-α period error `(ω h)²/12` below 0.1 %).
-pub const STEPS_PER_PERIOD: f64 = 80.0;
-
-/// Accumulated first-mode phase error allowed by the automatic step rule \[rad\]. Calibrated on the
-/// undamped seed up trip (the worst case: the vibration rings for the whole trip while the span, and so
-/// the frequency, is smallest near the end), where it keeps the `d_dyn` history within about 1 % of a
-/// converged run (`h = 0.002` gives 8.7 %, `h = 0.001` 2.2 %, error ∝ h²).
-pub const PHASE_TOL_RAD: f64 = 0.1;
-
-/// Number of e-folding times after which a damped free vibration is considered gone [-].
-pub const RING_DECAYS: f64 = 3.0;
-
-/// Fewest steps per period of the second mode at the shortest span, when that mode is lightly damped
-/// [-]. On long undamped up trips the shortening span pumps energy into the higher rope modes too, and
-/// the second one then sets the peak car acceleration after arrival (500 m, 10 m/s undamped: 4.2 % low
-/// at the first-mode rule's step, within 0.4 % of the converged lumped-mass model at 24 steps per
-/// second-mode period; `tests/lumped_reference.rs`).
-pub const SECOND_MODE_STEPS_PER_PERIOD: f64 = 24.0;
-
-/// Damping ratio below which the second mode counts as lightly damped [-]: above it the mode decays
-/// within about a period and needs no resolving. With Kelvin–Voigt damping `ζ₂ = eta ω₂ / 2`, so any
-/// rope loss time of a millisecond or more switches the second-mode criterion off at short spans.
-pub const LIGHT_DAMPING_ZETA: f64 = 0.1;
-
-/// Smallest step the automatic rule may choose, as a fraction of the requested step [-] (bounds the
-/// cost for extreme, undamped, very stiff short spans).
-pub const MIN_STEP_FRACTION: f64 = 1.0 / 32.0;
-
-/// The settings [`simulate`] actually runs with. Modes are kept; the step is
-///
-/// ```text
-/// h = max(time_step / 32, min(time_step, T_1 / STEPS_PER_PERIOD, sqrt(12 PHASE_TOL / (ω_1³ T_ring)),
-///                             T_2 / SECOND_MODE_STEPS_PER_PERIOD  [only if ζ_2 < LIGHT_DAMPING_ZETA])))
-/// ```
-///
-/// with `ω_1 = 2π / T_1` the first natural frequency at the shortest span `l_top` (the highest first-mode
-/// frequency of the trip, [`modal_frequencies`]) and `T_ring = min(T + tail, RING_DECAYS / (ζ_1 ω_1))`
-/// the time a free vibration rings, `ζ_1 = eta ω_1 / 2 + c_car / (2 m_e ω_1)` the first-mode damping
-/// ratio (Kelvin–Voigt: `c/k = eta`). Derivation: the generalised-α discrete frequency is
-/// `ω (1 − O((ω h)²/12))`, so the phase drifts by `Φ ≈ ω³ h² T_ring / 12` over the ringing time; bounding
-/// `Φ ≤ PHASE_TOL_RAD` bounds the error of the displacement history. With a few milliseconds of rope
-/// loss time the rule keeps the default `0.002 s` (ringing is short); undamped short spans get
-/// smaller steps. Falls back to `time_step` if the eigenproblem fails.
-pub fn effective_settings(
-    sys: &RopeSystem,
-    profile: &Profile,
-    settings: &ModelSettings,
-) -> ModelSettings {
-    let mut h = settings.time_step;
-    if let Some(w) = modal_frequencies(sys, sys.l_top, settings.modes.clamp(1, MAX_MODES)) {
-        let w1 = w[0];
-        if w1.is_finite() && w1 > 0.0 {
-            let t1 = 2.0 * std::f64::consts::PI / w1;
-            let zeta = sys.eta * w1 / 2.0 + sys.c_car / (2.0 * sys.m_e(sys.l_top) * w1);
-            let total = profile.flight_time() + settings.tail;
-            let ring = if zeta > 0.0 {
-                total.min(RING_DECAYS / (zeta * w1))
-            } else {
-                total
-            };
-            let h_phase = (12.0 * PHASE_TOL_RAD / (w1.powi(3) * ring)).sqrt();
-            h = h.min(t1 / STEPS_PER_PERIOD).min(h_phase);
-            // Second mode, when the rope barely damps it (the car damper is ignored: it acts where
-            // the second mode hardly moves, so this errs towards resolving).
-            if let Some(&w2) = w.get(1) {
-                let zeta2 = sys.eta * w2 / 2.0;
-                if w2.is_finite() && w2 > 0.0 && zeta2 < LIGHT_DAMPING_ZETA {
-                    h = h.min(2.0 * std::f64::consts::PI / w2 / SECOND_MODE_STEPS_PER_PERIOD);
-                }
-            }
-            h = h.max(settings.time_step * MIN_STEP_FRACTION);
-        }
-    }
-    ModelSettings {
-        modes: settings.modes,
-        time_step: h,
-        tail: settings.tail,
-    }
-}
-
 /// The counterweight of a problem for a design: mass `M_cwt` \[kg\] and `l_wtop` \[m\].
 fn counterweight_of(problem: &Problem, design: &Design) -> Option<(f64, f64)> {
     problem
@@ -639,22 +566,6 @@ pub fn model_for(problem: &Problem, design: &Design, case: &Case) -> Result<Mode
     Ok(Model { car, cwt, drive })
 }
 
-/// [`effective_settings`] for a model: the smaller of the steps the rule gives the car side and
-/// the counterweight side.
-pub fn effective_model_settings(
-    model: &Model,
-    profile: &Profile,
-    settings: &ModelSettings,
-) -> ModelSettings {
-    let mut eff = effective_settings(&model.car, profile, settings);
-    if let Some(w) = &model.cwt {
-        eff.time_step = eff
-            .time_step
-            .min(effective_settings(w, profile, settings).time_step);
-    }
-    eff
-}
-
 /// Simulate one case of a problem: builds the model ([`model_for`]) and the profile
 /// (`Profile::new(travel, speed, acceleration, design.jerks)`), applies
 /// [`effective_model_settings`] and runs [`simulate_model`] with [`DEFAULT_RHO_INF`].
@@ -687,10 +598,15 @@ pub fn simulate_with_profile(
     settings: &ModelSettings,
 ) -> Result<Response, SimError> {
     let model = model_for(problem, design, case)?;
-    let eff = effective_model_settings(&model, profile, settings);
-    let mut r = simulate_model(&model, profile, case.direction, &eff, DEFAULT_RHO_INF)?;
-    r.summary.time_step = eff.time_step;
-    Ok(r)
+    let schedule = step_schedule(&model, profile, case.direction, settings);
+    simulate_scheduled(
+        &model,
+        profile,
+        case.direction,
+        settings,
+        &schedule,
+        DEFAULT_RHO_INF,
+    )
 }
 
 /// Relative mismatch allowed between the profile's travel and the system's `H` (rounding only).
@@ -730,13 +646,6 @@ fn check_inputs(
     }
     GenAlpha::chung_hulbert(rho_inf)
         .ok_or_else(|| SimError::InvalidSettings(format!("rho_inf = {rho_inf}: must be in [0, 1]")))
-}
-
-/// Number of steps to cover `[0, T + tail]` with step `h` (the last sample is at or just past the end).
-fn step_count(duration: f64, h: f64) -> usize {
-    // Tolerate rounding in duration / h so that an exact multiple does not gain a step.
-    const STEP_COUNT_SLACK: f64 = 1e-9;
-    ((duration / h - STEP_COUNT_SLACK).ceil().max(1.0)) as usize
 }
 
 /// [`Profile::state`] evaluated at increasing times without searching the phases each call: the
@@ -844,6 +753,7 @@ pub fn run_trip<F>(
     profile: &Profile,
     direction: TravelDirection,
     settings: &ModelSettings,
+    schedule: &StepSchedule,
     rho_inf: f64,
     mut observe: F,
 ) -> Result<usize, SimError>
@@ -851,10 +761,9 @@ where
     F: FnMut(usize, f64, &Kinematics, SpanState, &Solver) -> Result<(), SimError>,
 {
     let params = check_inputs(sys, profile, settings, rho_inf)?;
-    let h = settings.time_step;
-    let steps = step_count(profile.flight_time() + settings.tail, h);
+    let steps = schedule.steps();
     let g = Galerkin::cached(settings.modes);
-    let mut it = Solver::new(g.single_family(), h, params);
+    let mut it = Solver::new(g.single_family(), schedule.min_step(), params);
     let mut cursor = ProfileCursor::new(profile);
     let k0 = cursor.state(0.0);
     let st0 = sys.span_state(&k0, direction);
@@ -872,14 +781,13 @@ where
     let mut kins: Vec<(f64, Kinematics)> = Vec::with_capacity(TRIP_BLOCK_STEPS);
     let mut sts: Vec<SpanState> = Vec::with_capacity(TRIP_BLOCK_STEPS);
     let mut cos: Vec<Coefficients> = Vec::with_capacity(TRIP_BLOCK_STEPS);
-    let mut first = 1;
-    while first <= steps {
-        let last = (first + TRIP_BLOCK_STEPS - 1).min(steps);
+    for b in schedule.blocks(TRIP_BLOCK_STEPS) {
+        it.set_step(b.segment.h);
         kins.clear();
         sts.clear();
         cos.clear();
-        for k in first..=last {
-            let t = k as f64 * h;
+        for k in b.first..=b.last {
+            let t = b.segment.time(k);
             let kin = cursor.state(t);
             let st = sys.span_state(&kin, direction);
             sts.push(st);
@@ -888,13 +796,12 @@ where
         }
         it.advance(&cos, |i, it| {
             let (t, kin) = &kins[i];
-            observe(first + i, *t, kin, sts[i], it)
+            observe(b.first + i, *t, kin, sts[i], it)
         })
         .map_err(|e| match e {
             AdvanceError::Step(i, f) => non_finite(kins[i].0, f),
             AdvanceError::Observer(_, e) => e,
         })?;
-        first = last + 1;
     }
     Ok(steps)
 }
@@ -1000,6 +907,7 @@ pub fn run_model<F>(
     profile: &Profile,
     direction: TravelDirection,
     settings: &ModelSettings,
+    schedule: &StepSchedule,
     rho_inf: f64,
     mut observe: F,
 ) -> Result<usize, SimError>
@@ -1015,6 +923,7 @@ where
                 profile,
                 direction,
                 settings,
+                schedule,
                 rho_inf,
                 |k, t, kin, st, it| {
                     let view = StepView {
@@ -1044,8 +953,8 @@ where
         check_drive(d)?;
     }
     let n = settings.modes;
-    let h = settings.time_step;
-    let steps = step_count(profile.flight_time() + settings.tail, h);
+    let h = schedule.min_step();
+    let steps = schedule.steps();
     let g = Galerkin::cached(n);
     let dirw = opposite(direction);
     let mut cursor = ProfileCursor::new(profile);
@@ -1099,16 +1008,16 @@ where
                 cwt: Some(t0),
             };
             observe(0, 0.0, &k0, &view)?;
-            let mut first = 1;
-            while first <= steps {
-                let last = (first + TRIP_BLOCK_STEPS - 1).min(steps);
+            for b in schedule.blocks(TRIP_BLOCK_STEPS) {
+                ic.set_step(b.segment.h);
+                iw.set_step(b.segment.h);
                 kins.clear();
                 sts.clear();
                 cos.clear();
                 cos_w.clear();
                 tw.clear();
-                for k in first..=last {
-                    let t = k as f64 * h;
+                for k in b.first..=b.last {
+                    let t = b.segment.time(k);
                     let kin = cursor.state(t);
                     let (cst, wst) = (car.span_state(&kin, direction), cw.span_state(&kin, dirw));
                     cos.push(side(car, cst));
@@ -1141,10 +1050,9 @@ where
                         qdd: it.qdd(),
                         cwt: Some(tw[i]),
                     };
-                    observe(first + i, *t, kin, &view)
+                    observe(b.first + i, *t, kin, &view)
                 })
                 .map_err(|e| err(&kins, e))?;
-                first = last + 1;
             }
         }
         Some(d) => {
@@ -1203,14 +1111,13 @@ where
                 };
                 observe(0, 0.0, &k0, &view)?;
             }
-            let mut first = 1;
-            while first <= steps {
-                let last = (first + TRIP_BLOCK_STEPS - 1).min(steps);
+            for b in schedule.blocks(TRIP_BLOCK_STEPS) {
+                it.set_step(b.segment.h);
                 kins.clear();
                 sts.clear();
                 cos.clear();
-                for k in first..=last {
-                    let t = k as f64 * h;
+                for k in b.first..=b.last {
+                    let t = b.segment.time(k);
                     let kin = cursor.state(t);
                     let (cst, wst) = (car.span_state(&kin, direction), cw.span_state(&kin, dirw));
                     let (co, exc) = coupled(&kin, cst, wst, true);
@@ -1234,10 +1141,9 @@ where
                         qdd: &it.qdd()[..n],
                         cwt: Some(tw),
                     };
-                    observe(first + i, *t, kin, &view)
+                    observe(b.first + i, *t, kin, &view)
                 })
                 .map_err(|e| err(&kins, e))?;
-                first = last + 1;
             }
         }
     }
@@ -1269,9 +1175,23 @@ pub fn simulate_model(
     settings: &ModelSettings,
     rho_inf: f64,
 ) -> Result<Response, SimError> {
+    let schedule = StepSchedule::uniform(profile.flight_time() + settings.tail, settings.time_step);
+    simulate_scheduled(model, profile, direction, settings, &schedule, rho_inf)
+}
+
+/// [`simulate_model`] with the steps of `schedule` ([`step_schedule`]) instead of the uniform
+/// `settings.time_step` (the settings give the modes and the tail).
+pub fn simulate_scheduled(
+    model: &Model,
+    profile: &Profile,
+    direction: TravelDirection,
+    settings: &ModelSettings,
+    schedule: &StepSchedule,
+    rho_inf: f64,
+) -> Result<Response, SimError> {
     let sys = &model.car;
     check_inputs(sys, profile, settings, rho_inf)?;
-    let steps = step_count(profile.flight_time() + settings.tail, settings.time_step);
+    let steps = schedule.steps();
     let mut s = Series::with_capacity(steps + 1);
     if model.cwt.is_some() {
         s.tension_cwt.reserve_exact(steps + 1);
@@ -1295,6 +1215,7 @@ pub fn simulate_model(
         profile,
         direction,
         settings,
+        schedule,
         rho_inf,
         #[inline(always)]
         |_, t, kin, v| {
@@ -1357,7 +1278,8 @@ pub fn simulate_model(
         min_car_tension: min_car,
         slack: min_t < 0.0 || min_car < 0.0 || (has_cwt && (min_tw < 0.0 || min_cwt_end < 0.0)),
         steps,
-        time_step: settings.time_step,
+        time_step: schedule.min_step(),
+        max_time_step: schedule.max_step(),
         peak_rim_disp: coupled.then_some(peak_w),
         max_tension_cwt: has_cwt.then_some(max_tw),
         min_tension_cwt: has_cwt.then_some(min_tw),
