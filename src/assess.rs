@@ -664,7 +664,10 @@ pub fn evaluate(
     let feasible = constraints.iter().all(|c| c.pass);
     let moving_mass_kg = moving_mass(problem, design, rope.linear_density);
     let objective = match problem.objective {
-        Objective::Vibration => worst(&cases, |c| c.comfort.vibration_pp_max_mps2).0,
+        // A Pareto run scores a design by its vibration; the flight time is the front's other axis.
+        Objective::Vibration | Objective::Pareto => {
+            worst(&cases, |c| c.comfort.vibration_pp_max_mps2).0
+        }
         Objective::FlightTime => flight_time_s,
         Objective::MovingMass => moving_mass_kg,
     };
@@ -913,7 +916,7 @@ pub fn dynamic_traction_constraint(d: &DynamicTraction) -> Constraint {
 /// Unit of the objective of a problem.
 pub fn objective_unit(objective: Objective) -> &'static str {
     match objective {
-        Objective::Vibration => "m/s^2",
+        Objective::Vibration | Objective::Pareto => "m/s^2",
         Objective::FlightTime => "s",
         Objective::MovingMass => "kg",
     }

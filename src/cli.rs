@@ -700,23 +700,27 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool, csv: CsvRate) -> Res
         use crate::optimize::solve::SolveStage;
         let marks = marks.lock().unwrap_or_else(|e| e.into_inner());
         let at = |s: SolveStage| marks.iter().find(|m| m.0 == s).map_or(0.0, |m| m.1);
-        let (sc, gl, lo, co, fi) = (
+        let (sc, gl, lo, co, pa, fi) = (
             at(SolveStage::Screening),
             at(SolveStage::Global),
             at(SolveStage::Local),
             at(SolveStage::Corners),
+            at(SolveStage::Pareto),
             at(SolveStage::Final),
         );
-        // Stages that did not run (grid: no local stage; uniform: no corner stage) take no time.
+        // Stages that did not run (grid: no local stage; uniform: no corner stage; no Pareto front)
+        // take no time.
         let lo = lo.max(gl);
         let co = co.max(lo);
+        let pa = pa.max(co);
         crate::report::design::Timing {
             total_s: start.elapsed().as_secs_f64(),
             screening_s: sc,
             global_s: gl - sc,
             local_s: lo - gl,
             corners_s: co - lo,
-            final_s: fi - co,
+            pareto_s: pa - co,
+            final_s: fi - pa,
             scenarios: crate::assess::scenario_costs(problem.scenarios().len()),
         }
     });
@@ -759,8 +763,8 @@ fn cmd_solve(path: &Path, out: Option<&Path>, timing: bool, csv: CsvRate) -> Res
     println!("wrote the design report to {}", out.display());
     if let Some(t) = timing {
         eprintln!(
-            "wall time {:.2} s: screening {:.3} s, global {:.2} s, local {:.2} s, corners {:.2} s, final {:.2} s",
-            t.total_s, t.screening_s, t.global_s, t.local_s, t.corners_s, t.final_s
+            "wall time {:.2} s: screening {:.3} s, global {:.2} s, local {:.2} s, corners {:.2} s, pareto {:.2} s, final {:.2} s",
+            t.total_s, t.screening_s, t.global_s, t.local_s, t.corners_s, t.pareto_s, t.final_s
         );
         eprintln!(
             "simulation cost per scenario: {}",

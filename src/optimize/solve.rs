@@ -173,6 +173,9 @@ pub struct Solution {
     /// Names of the constraints that bind (margin below 1 % of the limit, or violated) at the
     /// recommended design.
     pub binding: Vec<String>,
+    /// The front of vibration against flight time (`objective.minimize = "pareto"` only); its knee
+    /// is the recommended design.
+    pub pareto: Option<super::pareto::ParetoFront>,
 }
 
 impl Solution {
@@ -293,7 +296,7 @@ pub fn design_at(rope: &str, rope_count: u32, balance: Option<f64>, x: &[f64]) -
 
 /// The smallest uniform jerk in `[lo, hi]` whose trip meets `limit` \[s\], if any (bisection on the
 /// monotone flight time).
-fn min_jerk_for_flight_time(problem: &Problem, lo: f64, hi: f64, limit: f64) -> Option<f64> {
+pub(crate) fn min_jerk_for_flight_time(problem: &Problem, lo: f64, hi: f64, limit: f64) -> Option<f64> {
     let t = |j: f64| {
         crate::sim::profile_for(problem, Jerks::uniform(j))
             .map(|p| p.flight_time())
@@ -589,6 +592,8 @@ pub enum SolveStage {
     Local,
     /// Corner-jerk search of the best combinations (`jerk_mode = "corners"` only).
     Corners,
+    /// The flight-time ladder of the Pareto front (`objective.minimize = "pareto"` only).
+    Pareto,
     /// Final runs at full settings, ranking and the baseline.
     Final,
 }
@@ -768,6 +773,13 @@ pub fn solve_cancellable(
         }
         stage(SolveStage::Corners);
     }
+    let front_search = if problem.objective == Objective::Pareto && !all_screened {
+        let f = pareto_stage(problem, &combos, &results, make_eval, &settings, &cancelled)?;
+        stage(SolveStage::Pareto);
+        Some(f)
+    } else {
+        None
+    };
     if cancelled() {
         return Err(SolveError::Cancelled);
     }
@@ -825,6 +837,22 @@ pub fn solve_cancellable(
             })
             .collect()
     };
+    // Pareto: every level optimum evaluated from scratch; the knee replaces its combination's best.
+    let mut finals = finals;
+    let (pareto, knee_combination) = match &front_search {
+        Some(f) => {
+            let (front, knee) = pareto_finals(problem, &model, comfort, &combos, f)?;
+            let combination = knee.map(|(i, x, run)| {
+                if let Some(r) = results[i].as_mut() {
+                    r.x = x;
+                }
+                finals[i] = Some(run);
+                i
+            });
+            (Some(front), combination)
+        }
+        None => (None, None),
+    };
     // Rank on the final evaluations (identical settings, so identical to the search's numbers).
     let final_results: Vec<Option<SearchResult>> = results
         .iter()
@@ -841,7 +869,12 @@ pub fn solve_cancellable(
             _ => None,
         })
         .collect();
-    let order = rank_results(&combos, &final_results, RANK_TIE_REL_TOL);
+    let mut order = rank_results(&combos, &final_results, RANK_TIE_REL_TOL);
+    if let Some(k) = knee_combination {
+        // The knee is recommended whatever its vibration rank; the others keep their order.
+        order.retain(|&i| i != k);
+        order.insert(0, k);
+    }
     let best = order[0];
     let (best_ev, best_responses) = finals[best]
         .clone()
@@ -881,7 +914,11 @@ pub fn solve_cancellable(
     for (pos, &i) in order.iter().enumerate() {
         candidates[i].rank = Some(pos + 1);
         if i != best {
-            candidates[i].why_lost = Some(why_lost(problem, &candidates[i], &best_ev));
+            candidates[i].why_lost = Some(if knee_combination.is_some() {
+                pareto_why_lost(&candidates[i])
+            } else {
+                why_lost(problem, &candidates[i], &best_ev)
+            });
         }
     }
     let mut binding: Vec<String> = best_ev
@@ -916,11 +953,117 @@ pub fn solve_cancellable(
         search_settings: settings,
         evaluations,
         binding,
+        pareto,
     })
 }
 
 /// A final run: the evaluation of one design and its responses.
 type FinalRun = (Evaluation, Vec<Response>);
+
+/// The Pareto stage ([`super::pareto::front_stage`]) over the [`super::pareto::PARETO_COMBINATIONS`]
+/// best combinations of the vibration search, warm-started at their optima; the flight-time levels
+/// span the design space's trips, from `design.jerk`'s upper bound to the lowest admissible jerk.
+fn pareto_stage<E, F>(
+    problem: &Problem,
+    combos: &[Combination],
+    results: &[Option<SearchResult>],
+    make_eval: F,
+    settings: &SearchSettings,
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Result<super::pareto::FrontSearch, SolveError>
+where
+    E: super::Evaluator,
+    F: Fn(&Combination) -> E + Sync,
+{
+    let d = &problem.design;
+    let order = rank_results(combos, results, RANK_TIE_REL_TOL);
+    let chosen: Vec<usize> = order
+        .into_iter()
+        .take(super::pareto::PARETO_COMBINATIONS)
+        .collect();
+    let warm: Vec<Vec<Vec<f64>>> = chosen
+        .iter()
+        .map(|&i| results[i].iter().map(|r| r.x.clone()).collect())
+        .collect();
+    let trip = |j: f64| {
+        crate::sim::profile_for(problem, Jerks::uniform(j))
+            .map(|p| p.flight_time())
+            .unwrap_or(f64::INFINITY)
+    };
+    let flight_time = |x: &[f64]| trip(x[1]);
+    let (j_lo, j_hi) = (lowest_jerk(problem), d.jerk[1]);
+    let jerk_bound = |t: f64| min_jerk_for_flight_time(problem, j_lo, j_hi, t);
+    super::pareto::front_stage(
+        combos,
+        &chosen,
+        &warm,
+        make_eval,
+        settings,
+        &flight_time,
+        &jerk_bound,
+        (trip(j_hi), trip(j_lo)),
+        cancelled,
+    )
+    .map_err(|e| SolveError::Optimizer(e.to_string()))
+}
+
+/// The Pareto front's final runs: every level optimum evaluated from scratch at the report's settings
+/// (in parallel), then [`super::pareto::finalise`]. Returns the front and, for the recommended point,
+/// its combination, variables and final run.
+#[allow(clippy::type_complexity)]
+fn pareto_finals(
+    problem: &Problem,
+    model: &ModelSettings,
+    comfort: &ComfortSettings,
+    combos: &[Combination],
+    search: &super::pareto::FrontSearch,
+) -> Result<
+    (
+        super::pareto::ParetoFront,
+        Option<(usize, Vec<f64>, FinalRun)>,
+    ),
+    SolveError,
+> {
+    use rayon::prelude::*;
+    let runs: Vec<FinalRun> = search
+        .front
+        .par_iter()
+        .map(|p| {
+            let c = &combos[p.combination];
+            let design = design_at(&c.rope, c.rope_count, c.balance, &p.x);
+            evaluate(problem, &design, model, comfort)
+                .map_err(|e| SolveError::Evaluation(e.to_string()))
+        })
+        .collect::<Result<_, _>>()?;
+    let evs: Vec<Option<&Evaluation>> = runs.iter().map(|r| Some(&r.0)).collect();
+    let mut names: Vec<String> = search
+        .front
+        .iter()
+        .map(|p| p.combination)
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .map(|i| format!("{} × {}", combos[i].rope_count, combos[i].rope))
+        .collect();
+    names.dedup();
+    let (front, chosen) = super::pareto::finalise(search, &evs, names);
+    let knee = chosen.map(|i| {
+        let p = &search.front[i];
+        (p.combination, p.x.clone(), runs[i].clone())
+    });
+    Ok((front, knee))
+}
+
+/// Why a combination is not the recommendation of a Pareto run.
+fn pareto_why_lost(c: &Candidate) -> String {
+    match &c.evaluation {
+        Some(ev) if ev.feasible => format!(
+            "Pareto run: the knee of the front is recommended; this combination's least vibration is {:.4} m/s^2 p-p at a {:.2} s trip",
+            ev.objective, ev.flight_time_s
+        ),
+        Some(_) => "Pareto run: the knee of the front is recommended; this combination's best design fails a limit".into(),
+        None => "not evaluated".into(),
+    }
+}
 
 /// Distance to a bound, as a fraction of the axis' range, below which a variable counts as sitting on
 /// it [-]: the local stage stops within a few 1e-4 of each axis' range.

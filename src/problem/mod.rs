@@ -409,6 +409,9 @@ pub enum Objective {
     FlightTime,
     /// Car frame + hoist ropes + compensation mass subject to all limits.
     MovingMass,
+    /// The front of worst-case vibration against flight time (every other limit held); the knee of
+    /// the front is recommended (`optimize::pareto`).
+    Pareto,
 }
 
 /// Numerical settings of the simulator.

@@ -366,11 +366,12 @@ pub struct RawLimits {
 #[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawObjective {
-    /// What `solve` minimises: "vibration", "flight_time" or "moving_mass".
+    /// What `solve` minimises: "vibration", "flight_time", "moving_mass" or "pareto" (the front of
+    /// worst-case vibration against flight time, knee recommended).
     #[schemars(extend(
         "x-unit" = "-",
         "default" = "vibration",
-        "enum" = ["vibration", "flight_time", "moving_mass"]
+        "enum" = ["vibration", "flight_time", "moving_mass", "pareto"]
     ))]
     pub minimize: Option<String>,
 }

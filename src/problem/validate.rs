@@ -285,11 +285,12 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
         "vibration" => Objective::Vibration,
         "flight_time" => Objective::FlightTime,
         "moving_mass" => Objective::MovingMass,
+        "pareto" => Objective::Pareto,
         other => {
             e.push(
                 "objective.minimize",
                 format!(
-                    "\"{other}\": must be one of \"vibration\", \"flight_time\", \"moving_mass\""
+                    "\"{other}\": must be one of \"vibration\", \"flight_time\", \"moving_mass\", \"pareto\""
                 ),
             );
             Objective::Vibration
@@ -356,6 +357,25 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             "solver.grid_points",
             format!("{grid_points}: must be between {MIN_GRID_POINTS} and {MAX_GRID_POINTS}"),
         );
+    }
+    if objective == Objective::Pareto {
+        // The front's flight-time levels are exact jerk bounds only for a uniform jerk, and the
+        // levels are searched, not gridded.
+        if method == SolverMethod::Grid {
+            e.push(
+                "objective.minimize",
+                "\"pareto\": needs solver.method = \"optimize\" (the front is searched level by level, not gridded)".to_string(),
+            );
+        }
+        if design
+            .as_ref()
+            .is_some_and(|d| d.jerk_mode == JerkMode::Corners)
+        {
+            e.push(
+                "objective.minimize",
+                "\"pareto\": needs design.jerk_mode = \"uniform\" (the flight time is then a strictly decreasing function of the one jerk)".to_string(),
+            );
+        }
     }
 
     if !e.0.is_empty() {

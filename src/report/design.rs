@@ -26,6 +26,8 @@ pub struct Timing {
     pub local_s: f64,
     /// Corner-jerk search of the best combinations (`corners` mode) \[s\].
     pub corners_s: f64,
+    /// Flight-time ladder of the Pareto front (`objective.minimize = "pareto"`) \[s\].
+    pub pareto_s: f64,
     /// Final runs, ranking and baseline \[s\].
     pub final_s: f64,
     /// Simulation cost of each scenario (one entry without `[uncertainty]`): case simulations and
@@ -74,6 +76,9 @@ pub fn render(
     }
     svgs.push(("design-space.svg".into(), design_space_plot(problem, sol)));
     svgs.push(("convergence.svg".into(), convergence_plot(sol)));
+    if let Some(f) = &sol.pareto {
+        svgs.push(("pareto.svg".into(), crate::report::pareto::svg(f)));
+    }
 
     let md = report_md(
         problem,
@@ -135,6 +140,7 @@ fn objective_name(o: Objective) -> &'static str {
         Objective::Vibration => "worst-case max peak-to-peak vibration",
         Objective::FlightTime => "flight time",
         Objective::MovingMass => "moving mass",
+        Objective::Pareto => "worst-case max peak-to-peak vibration against flight time (Pareto front, knee recommended)",
     }
 }
 
@@ -219,6 +225,9 @@ fn report_md(
         }
     );
 
+    if let Some(f) = &sol.pareto {
+        o.push_str(&crate::report::pareto::md(f));
+    }
     o.push_str(&inputs_md(problem));
 
     // Design table.
@@ -577,8 +586,8 @@ fn report_md(
     if let Some(t) = timing {
         let _ = writeln!(
             o,
-            "- wall time: {:.2} s (screening {:.3} s, global {:.2} s, local {:.2} s, corners {:.2} s, final {:.2} s)",
-            t.total_s, t.screening_s, t.global_s, t.local_s, t.corners_s, t.final_s
+            "- wall time: {:.2} s (screening {:.3} s, global {:.2} s, local {:.2} s, corners {:.2} s, pareto {:.2} s, final {:.2} s)",
+            t.total_s, t.screening_s, t.global_s, t.local_s, t.corners_s, t.pareto_s, t.final_s
         );
         let _ = writeln!(
             o,
@@ -939,7 +948,12 @@ fn results_json(
         "comfort_settings": comfort,
         "campbell": campbell,
     });
-    let doc = crate::report::with_scenarios(doc, problem);
+    let mut doc = crate::report::with_scenarios(doc, problem);
+    if let (Some(f), Some(map)) = (&sol.pareto, doc.as_object_mut()) {
+        let (list, knee) = crate::report::pareto::json(f);
+        map.insert("pareto".into(), list);
+        map.insert("pareto_knee".into(), knee);
+    }
     serde_json::to_string_pretty(&doc).expect("serialisable") + "\n"
 }
 

@@ -195,6 +195,7 @@ mod tests {
 pub mod check;
 pub mod design;
 pub mod html;
+pub mod pareto;
 pub mod plot;
 pub mod shard;
 pub mod sweep;
