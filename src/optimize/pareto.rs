@@ -19,19 +19,25 @@
 //! optimum, convex part of the front or not, which a weighted sum does not).
 //!
 //! - **Reuse**: each level searches through the combination's memo of simulated points shared with the
-//!   rest of `solve`, and is warm-started (`SearchSettings::initial`) with every optimum found so far
-//!   (the search clamps them into the level's box: an optimum of a looser level becomes a point on the
-//!   new jerk bound). Optima that already meet the level are replayed from the memo at no cost, so a
-//!   tighter level never ends worse than a looser level's optimum that it admits: the level optima are
-//!   monotone by construction.
+//!   rest of `solve`, and is warm-started (`SearchSettings::initial`) with the best optimum found so far
+//!   that meets the level (replayed from the memo at no cost, so a tighter level never ends worse than
+//!   a looser level's optimum it admits: the level optima are monotone by construction), the
+//!   combination's ordinary optimum when it meets the level, and the optimum of the nearest looser
+//!   level, which the search clamps onto the new jerk bound (one new point next to the neighbour's
+//!   optimum). The box corners at the largest jerk are the same at every level and replay from the
+//!   memo too.
+//! - **Budget**: a level gets about a sixth of an ordinary combination's evaluations
+//!   ([`level_settings`], at most 18), so the stage costs about 3.5 ordinary searches of its
+//!   combinations: on `problems/midrise-60m-pareto.toml` 520 designs for 16 levels × 2 combinations,
+//!   against 153 for the ordinary search of the same two.
 //! - **Ladder and spread**: [`PARETO_LEVELS`] levels equally spaced in flight time from the fastest
 //!   trip of the design space (`design.jerk`'s upper bound) to the slowest admissible one (its lower
 //!   bound, raised by `limits.flight_time`), searched from the slowest to the fastest so that each
 //!   level starts next to its neighbour's optimum. Then the largest gap between neighbours of the
 //!   front, measured in coordinates normalised by the front's ranges, is filled by a level at the
 //!   mid flight time of the gap, until the front has [`PARETO_TARGET_POINTS`] points or
-//!   [`PARETO_MAX_LEVELS`] levels have run (a gap whose mid level returns one of its ends is a true
-//!   step of the front and is not tried again).
+//!   [`PARETO_MAX_LEVELS`] levels have run. A gap with a searched level strictly inside it is a true
+//!   step of the front (that level's optimum was the gap's faster end) and is not tried again.
 //! - **Combinations**: the front is searched over the [`PARETO_COMBINATIONS`] best (rope, count)
 //!   combinations of the ordinary vibration search (the others are far from the low-vibration end of
 //!   the front and the 60 s budget of a shipped problem does not afford them); the report says so.
@@ -59,30 +65,32 @@ use super::{search, Bounds, Combination, Evaluator, OptimizeError, SearchResult,
 pub const PARETO_LEVELS: usize = 14;
 /// Front size at which gap filling stops [-] (above the 12 points a front must have, so that a point
 /// lost to the final runs' re-check still leaves 12).
-pub const PARETO_TARGET_POINTS: usize = 16;
+pub const PARETO_TARGET_POINTS: usize = 15;
 /// Largest number of levels searched in all (initial ladder plus gap filling) [-]: bounds the stage's
-/// cost at about twice the initial ladder's.
-pub const PARETO_MAX_LEVELS: usize = 28;
+/// cost at 1.5 times the initial ladder's.
+pub const PARETO_MAX_LEVELS: usize = 21;
 /// Combinations whose fronts are traced: the best of the ordinary vibration ranking [-].
 pub const PARETO_COMBINATIONS: usize = 2;
 /// Relative difference below which two flight times or vibrations count as equal when levels are
 /// compared (far below the search's tolerance of 1e-4 of an axis) [-].
 const SAME_REL_TOL: f64 = 1e-9;
 
-/// Settings of one level's search: the solve's settings with a budget of about a third of an ordinary
-/// combination's (the warm starts already sit near the level's optimum): 4 sample points, the 4 box
-/// corners (the jerk bound's two corners are where a level's optimum usually sits), 6-point scans of
-/// the frame mass and the jerk, one Nelder–Mead start and 5 SQP iterations, at most 36 evaluations.
+/// Settings of one level's search: the solve's settings with about a sixth of an ordinary
+/// combination's budget, since the warm starts already sit near the level's optimum: 3 sample points,
+/// the 4 box corners (the two on the jerk bound are where a level's optimum usually sits, the two at
+/// the largest jerk are the same at every level and replay from the memo), a 5-point scan of the frame
+/// mass (which tunes the natural frequency against the jerk phases) through the best point, one
+/// Nelder–Mead start of 4 iterations and 3 SQP iterations, at most 18 evaluations.
 pub fn level_settings(base: &SearchSettings, initial: Vec<Vec<f64>>) -> SearchSettings {
     SearchSettings {
-        particles: 4,
+        particles: 3,
         corners: true,
-        scan_axes: vec![0, 1],
-        scan_points: 6,
+        scan_axes: vec![0],
+        scan_points: 5,
         starts: 1,
-        iterations: 6,
-        local_iterations: 5,
-        max_evaluations: 36,
+        iterations: 4,
+        local_iterations: 3,
+        max_evaluations: 18,
         initial,
         ..base.clone()
     }
@@ -254,8 +262,26 @@ where
                     lo: vec![b.lo[0], j.max(b.lo[1])],
                     hi: b.hi.clone(),
                 };
-                let mut initial: Vec<Vec<f64>> = warm[k].clone();
-                initial.extend(found[k].iter().map(|p| p.x.clone()));
+                // Warm starts: the best optimum so far that meets this level (replayed from the
+                // memo: the level never ends worse than it) and the optimum of the nearest looser
+                // level, which the search clamps onto the new jerk bound (one new point).
+                let admissible = |x: &[f64]| x[1] >= bounds.lo[1];
+                let mut initial: Vec<Vec<f64>> = Vec::new();
+                let candidates = warm[k].iter().chain(found[k].iter().map(|p| &p.x));
+                if let Some(best) = found[k]
+                    .iter()
+                    .filter(|p| admissible(&p.x))
+                    .min_by(|a, b| a.vibration_pp_mps2.total_cmp(&b.vibration_pp_mps2))
+                {
+                    initial.push(best.x.clone());
+                }
+                initial.extend(warm[k].iter().filter(|x| admissible(x)).cloned());
+                if let Some(near) = candidates
+                    .filter(|x| !admissible(x))
+                    .max_by(|a, b| a[1].total_cmp(&b[1]))
+                {
+                    initial.push(near.clone());
+                }
                 let settings = level_settings(base, initial);
                 let level_combo = Combination {
                     bounds: Some(bounds.clone()),
@@ -306,12 +332,13 @@ where
             .iter()
             .enumerate()
             .filter(|(i, _)| {
-                let key = (pts[*i].0.to_bits(), pts[*i + 1].0.to_bits());
-                let mid = 0.5 * (pts[*i].0 + pts[*i + 1].0);
-                !tried.contains(&key)
+                // A level already searched inside the gap returned its faster end: the gap is a
+                // step of the front, not a hole in the search.
+                let (a, b) = (pts[*i].0, pts[*i + 1].0);
+                !tried.contains(&(a.to_bits(), b.to_bits()))
                     && !levels_s
                         .iter()
-                        .any(|&l| (l - mid).abs() <= SAME_REL_TOL * mid.abs())
+                        .any(|&l| l > a * (1.0 + SAME_REL_TOL) && l < b * (1.0 - SAME_REL_TOL))
             })
             .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)));
         let Some((i, _)) = next else { break };
