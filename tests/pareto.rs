@@ -42,7 +42,9 @@ fn the_front_is_feasible_non_dominated_and_holds_the_knee() {
     assert!(svg.contains("<svg") && svg.contains("flight time"));
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
-    let front = doc["pareto"].as_array().expect("results.json has the pareto list");
+    let front = doc["pareto"]
+        .as_array()
+        .expect("results.json has the pareto list");
     // The requirement: at least 12 non-dominated points.
     assert!(front.len() >= 12, "{} points", front.len());
     let problem = Problem::from_toml_str(&toml).unwrap();
@@ -62,7 +64,10 @@ fn the_front_is_feasible_non_dominated_and_holds_the_knee() {
         assert!(
             ev.feasible,
             "{design:?}: {:?}",
-            ev.constraints.iter().filter(|c| !c.pass).collect::<Vec<_>>()
+            ev.constraints
+                .iter()
+                .filter(|c| !c.pass)
+                .collect::<Vec<_>>()
         );
         // The listed figures are the re-simulated ones (deterministic simulator: equal to 1e-12).
         let (t, v) = (
@@ -81,12 +86,18 @@ fn the_front_is_feasible_non_dominated_and_holds_the_knee() {
     }
     for (i, a) in pts.iter().enumerate() {
         for (j, b) in pts.iter().enumerate() {
-            assert!(i == j || !(b.0 <= a.0 && b.1 <= a.1), "{b:?} dominates {a:?}");
+            assert!(
+                i == j || !(b.0 <= a.0 && b.1 <= a.1),
+                "{b:?} dominates {a:?}"
+            );
         }
     }
     // The knee is one of the points, and it is the recommended design.
     let k = doc["pareto_knee"]["knee"].as_u64().expect("a knee") as usize;
-    assert!(k > 0 && k + 1 < front.len(), "the knee is an interior point");
+    assert!(
+        k > 0 && k + 1 < front.len(),
+        "the knee is an interior point"
+    );
     assert_eq!(front[k]["knee"], true);
     assert_eq!(doc["recommended"]["design"], front[k]["design"]);
     // Spread: no gap between neighbours exceeds half the front's normalised extent (observed ~0.2).
@@ -100,7 +111,10 @@ fn pareto_needs_a_uniform_jerk_and_the_search() {
     let dir = tempfile::tempdir().unwrap();
     for (key, line) in [
         ("jerk_mode", "jerk_mode = \"corners\""),
-        ("minimize", "minimize = \"pareto\"\n[solver]\nmethod = \"grid\""),
+        (
+            "minimize",
+            "minimize = \"pareto\"\n[solver]\nmethod = \"grid\"",
+        ),
     ] {
         let t = set_line(&cheap_text(), key, line);
         let f = write(dir.path(), &t);

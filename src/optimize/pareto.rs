@@ -241,9 +241,9 @@ where
     let mut levels_s: Vec<f64> = Vec::new();
     let mut evaluations = 0;
     let run_level = |t: f64,
-                         found: &mut Vec<Vec<LevelPoint>>,
-                         levels_s: &mut Vec<f64>,
-                         evaluations: &mut usize|
+                     found: &mut Vec<Vec<LevelPoint>>,
+                     levels_s: &mut Vec<f64>,
+                     evaluations: &mut usize|
      -> Result<(), OptimizeError> {
         levels_s.push(t);
         let Some(j) = jerk_bound(t) else {
@@ -497,7 +497,9 @@ mod tests {
     fn knee_of_a_circle_quadrant_is_at_45_degrees() {
         // Uneven spacing, and axes of different units and ranges: normalisation makes the answer
         // independent of both.
-        let thetas = [0.0, 3.0, 11.0, 20.0, 31.0, 44.0, 45.0, 46.0, 58.0, 70.0, 83.0, 90.0];
+        let thetas = [
+            0.0, 3.0, 11.0, 20.0, 31.0, 44.0, 45.0, 46.0, 58.0, 70.0, 83.0, 90.0,
+        ];
         let front = quadrant(&thetas, 25.0, 0.2);
         assert_eq!(non_dominated(&front), (0..thetas.len()).collect::<Vec<_>>());
         let k = knee(&front).unwrap();

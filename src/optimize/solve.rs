@@ -227,7 +227,8 @@ pub fn search_settings(problem: &Problem) -> SearchSettings {
 
 /// An upper estimate of the number of designs `solve` simulates (every case each) [-]: the search
 /// budget of every searched combination (grid: every grid point), plus the corner-jerk stage of the
-/// refined combinations, plus one final run per combination and the baseline.
+/// refined combinations, plus the Pareto ladder (every level of its combinations, and a final run
+/// per level optimum), plus one final run per combination and the baseline.
 pub fn estimated_evaluations(problem: &Problem) -> usize {
     let (combos, _) = screen(problem);
     let searched = combos.iter().filter(|c| c.bounds.is_some()).count();
@@ -249,9 +250,21 @@ pub fn estimated_evaluations(problem: &Problem) -> usize {
         }
         _ => 0,
     };
+    // The Pareto ladder: every level of the best combinations, and one final run per level optimum.
+    let pareto = match problem.objective {
+        Objective::Pareto => {
+            let per_level =
+                super::pareto::level_settings(&settings, Vec::new()).max_evaluations + 1;
+            searched.min(super::pareto::PARETO_COMBINATIONS)
+                * super::pareto::PARETO_MAX_LEVELS
+                * per_level
+        }
+        _ => 0,
+    };
     searched
         .saturating_mul(per_combination)
         .saturating_add(corners)
+        .saturating_add(pareto)
         .saturating_add(combos.len() + 1)
 }
 
@@ -296,7 +309,12 @@ pub fn design_at(rope: &str, rope_count: u32, balance: Option<f64>, x: &[f64]) -
 
 /// The smallest uniform jerk in `[lo, hi]` whose trip meets `limit` \[s\], if any (bisection on the
 /// monotone flight time).
-pub(crate) fn min_jerk_for_flight_time(problem: &Problem, lo: f64, hi: f64, limit: f64) -> Option<f64> {
+pub(crate) fn min_jerk_for_flight_time(
+    problem: &Problem,
+    lo: f64,
+    hi: f64,
+    limit: f64,
+) -> Option<f64> {
     let t = |j: f64| {
         crate::sim::profile_for(problem, Jerks::uniform(j))
             .map(|p| p.flight_time())

@@ -103,10 +103,7 @@ pub fn svg(front: &ParetoFront) -> String {
     let (kx, ky): (Vec<f64>, Vec<f64>) = match front.knee {
         Some(k) => {
             let (x, y) = (t[k], v[k]);
-            (
-                vec![x - dt, x + dt, x, x, x],
-                vec![y, y, y, y + dv, y - dv],
-            )
+            (vec![x - dt, x + dt, x, x, x], vec![y, y, y, y + dv, y - dv])
         }
         None => (Vec::new(), Vec::new()),
     };
