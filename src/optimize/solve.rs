@@ -953,6 +953,17 @@ pub fn solve_cancellable(
             &results[best].as_ref().expect("ranked").x,
         ));
     }
+    if let Some(p) = pareto.as_ref().and_then(|f| {
+        let span = f.points.last()?.flight_time_s - f.points.first()?.flight_time_s;
+        f.knee
+            .map(|k| &f.points[k])
+            .filter(|p| (p.level_s - p.flight_time_s).abs() <= ACTIVE_BOUND_REL_TOL * span)
+    }) {
+        binding.push(format!(
+            "flight_time <= {:.3} s (the knee's Pareto level: its jerk is the smallest meeting it)",
+            p.level_s
+        ));
+    }
     let baseline = match &problem.baseline {
         Some(b) => Some(
             evaluate(problem, b, &model, comfort)
