@@ -100,7 +100,8 @@ fn the_front_is_feasible_non_dominated_and_holds_the_knee() {
     );
     assert_eq!(front[k]["knee"], true);
     assert_eq!(doc["recommended"]["design"], front[k]["design"]);
-    // Spread: no gap between neighbours exceeds half the front's normalised extent (observed ~0.2).
+    // Spread: no gap between neighbours exceeds half the front's normalised extent (observed 0.18,
+    // 17 points, 14 levels).
     assert!(doc["pareto_knee"]["largest_gap"].as_f64().unwrap() < 0.5);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Pareto front") && md.contains("knee: recommended"));
