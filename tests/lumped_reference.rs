@@ -2188,25 +2188,28 @@ fn machine(f_b: f64, ecc: f64, ecc_phase_deg: f64, ripple: Vec<(f64, f64, f64)>)
 
 /// The comparison trips: up and down, loaded and empty, sheave held (counterweight only) and speed
 /// loops of 0.5–10 Hz, with and without runout and ripple, travel 20–500 m. `seen`: the figures
-/// observed against the simulator (peak a_vib, a_vib history, max traction ratio, relative); the
+/// observed against the simulator (peak a_vib, a_vib history, max traction ratio, relative), with the
+/// span-adaptive step `simulate` takes (on the seed trips it lengthens the step on the long spans from
+/// 1.2 ms to 2 ms: the history figures grew from 0.5–1.4e-3 to 0.6–5.3e-3, all far inside the
+/// requirement [`COUPLED_AGREEMENT`]); the
 /// reference's own discretisation error is of the same order (halving its element length changes
 /// them by up to 4.1e-4, 2.5e-3 and 5.5e-6, [`two_chain_reference_is_converged`]).
 fn coupled_trips() -> Vec<Trip> {
     use TravelDirection::{Down, Up};
     vec![
         Trip {
-            seen: (9.35e-6, 5.36e-4, 4.72e-7),
+            seen: (1.80e-5, 8.21e-4, 6.30e-7),
             ..seed_trip("seed up, rated load, counterweight, rigid sheave", Up, 1.0)
         },
         Trip {
             machine: Some(machine(3.0, 5e-5, 0.0, vec![])),
-            seen: (5.48e-4, 7.39e-4, 7.68e-7),
+            seen: (2.12e-4, 5.79e-4, 6.37e-7),
             ..seed_trip("seed up, rated load, 3 Hz loop, 0.05 mm runout", Up, 1.0)
         },
         Trip {
             machine: Some(machine(1.5, 0.0, 0.0, vec![(6.0, 0.01, 0.0)])),
             car_damper: 2000.0,
-            seen: (2.39e-4, 1.40e-3, 1.38e-6),
+            seen: (2.64e-4, 5.33e-3, 1.49e-6),
             ..seed_trip(
                 "seed down, empty, 1.5 Hz loop, 1 % 6th-order ripple, car damper",
                 Down,
@@ -2215,7 +2218,7 @@ fn coupled_trips() -> Vec<Trip> {
         },
         Trip {
             machine: Some(machine(5.0, 2e-5, 0.0, vec![(6.0, 0.01, 0.0)])),
-            seen: (2.53e-4, 7.35e-4, 1.64e-7),
+            seen: (3.09e-5, 2.48e-3, 2.80e-6),
             ..seed_trip(
                 "seed down, half load, 5 Hz loop, runout and ripple",
                 Down,
