@@ -173,6 +173,9 @@ pub struct Solution {
     /// Names of the constraints that bind (margin below 1 % of the limit, or violated) at the
     /// recommended design.
     pub binding: Vec<String>,
+    /// What each binding bound and limit of the recommended design costs
+    /// ([`super::sensitivity`]); empty when the recommendation is infeasible.
+    pub sensitivities: Vec<super::sensitivity::Sensitivity>,
 }
 
 impl Solution {
@@ -887,7 +890,7 @@ pub fn solve_cancellable(
     let mut binding: Vec<String> = best_ev
         .constraints
         .iter()
-        .filter(|c| !c.pass || c.margin.abs() <= 0.01 * c.limit.abs().max(1e-12))
+        .filter(|c| !c.pass || c.margin.abs() <= BINDING_MARGIN_REL * c.limit.abs().max(1e-12))
         .map(|c| c.name.clone())
         .collect();
     if let (Some(b), false) = (&searched_bounds[best], all_screened) {
@@ -906,6 +909,32 @@ pub fn solve_cancellable(
         None => None,
     };
     let evaluations = simulated_points;
+    // The price of every binding item of a feasible recommendation (infeasible: no multipliers).
+    let sensitivities = match (&searched_bounds[best], &results[best], status) {
+        (Some(bounds), Some(r), SolveStatus::Feasible) => {
+            use super::sensitivity::{sensitivities, Fidelity, Recommended};
+            let rec = Recommended {
+                design: &best_ev.design,
+                x: &r.x,
+                bounds,
+                window: &windows[best],
+            };
+            let eval = |d: &Design, f: Fidelity| {
+                let c = match f {
+                    Fidelity::Search => fast_comfort,
+                    Fidelity::Final => comfort,
+                };
+                (!cancelled())
+                    .then(|| evaluate(problem, d, &model, c).ok().map(|(e, _)| e))
+                    .flatten()
+            };
+            sensitivities(problem, &rec, &best_ev, &settings, eval)
+        }
+        _ => Vec::new(),
+    };
+    if cancelled() {
+        return Err(SolveError::Cancelled);
+    }
     stage(SolveStage::Final);
     Ok(Solution {
         status,
@@ -916,6 +945,7 @@ pub fn solve_cancellable(
         search_settings: settings,
         evaluations,
         binding,
+        sensitivities,
     })
 }
 
@@ -924,7 +954,10 @@ type FinalRun = (Evaluation, Vec<Response>);
 
 /// Distance to a bound, as a fraction of the axis' range, below which a variable counts as sitting on
 /// it [-]: the local stage stops within a few 1e-4 of each axis' range.
-const ACTIVE_BOUND_REL_TOL: f64 = 1e-3;
+pub const ACTIVE_BOUND_REL_TOL: f64 = 1e-3;
+
+/// A constraint binds when its margin is below this fraction of its limit (or it is violated) [-].
+pub const BINDING_MARGIN_REL: f64 = 0.01;
 
 /// Names of the design-space bounds the variables `x` sit on, e.g. `design.jerk (lower bound)`.
 fn active_bounds(problem: &Problem, w: &FrameWindow, b: &Bounds, x: &[f64]) -> Vec<String> {

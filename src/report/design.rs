@@ -309,6 +309,7 @@ fn report_md(
     if let Some(t) = &rec.traction {
         o.push_str(&traction_md(t));
     }
+    o.push_str(&crate::report::sensitivity::sensitivities_md(sol, unit));
 
     // Baseline.
     if let Some((b, _)) = &sol.baseline {
@@ -921,6 +922,7 @@ fn results_json(
         "constraints": rec.constraints,
         "traction": rec.traction,
         "binding": sol.binding,
+        "sensitivities": sol.sensitivities,
         "candidates": candidates,
         "baseline": sol.baseline.as_ref().map(|(e, _)| e),
         "optimizer": {

@@ -196,6 +196,7 @@ pub mod check;
 pub mod design;
 pub mod html;
 pub mod plot;
+pub mod sensitivity;
 pub mod shard;
 pub mod sweep;
 

@@ -1,0 +1,1440 @@
+//! Design sensitivities: what each binding bound or limit of the recommended design costs.
+//!
+//! # What
+//! For the recommended design `x*` of its (rope, count) combination, the change of the optimal
+//! objective per unit of relaxation of every item that binds there:
+//! - **box bounds** the variables sit on: the frame-mass lower bound (typed `design.frame_mass`, or the
+//!   exact traction minimum), its upper bound (typed, the rope safety-factor maximum or the traction
+//!   maximum), the jerk bounds (typed `design.jerk`, or the smallest jerk meeting `limits.flight_time`),
+//!   and the balance ratio when `design.balance` is searched and the recommendation sits on its end;
+//! - **limits** `g <= 0` within [`super::solve::BINDING_MARGIN_REL`] of their value (vibration,
+//!   acceleration, flight time, dynamic traction, slack): `d f*/d(limit)`;
+//! - **discrete bounds**: a rope count at the top (bottom) of `design.rope_count` is priced by the
+//!   best design with one rope more (less), re-optimised with the solve's own search. A rope type at an
+//!   end of `design.ropes` is not a bound (the list is a set of choices, not a range) and is listed as such.
+//!
+//! # Method
+//! With `A` the binding limits and `F` the variables not on a bound, the first-order optimality
+//! conditions are `∇_F f + Σ_a λ_a ∇_F g_a = 0`; the multipliers `λ` are their least-squares solution
+//! (exact when `|A| = |F|`, the residual is reported as a stationarity check otherwise; `|A| > |F|` is a
+//! degenerate vertex whose prices are not unique and are reported as not determined). Relaxing limit
+//! `a` (scaled `g_a = (value - limit)/|limit|`) by a fraction `ε` of its limit changes the optimum by
+//! `-λ_a ε`. The bound on axis `i` has the multiplier `μ_i = ∂f/∂x_i + Σ_a λ_a ∂g_a/∂x_i`; relaxing it by
+//! `δ` (lowering a lower bound, raising an upper one) changes the optimum by `∓μ_i δ`. By the envelope
+//! theorem these first-order changes include the re-optimisation of the free variables.
+//!
+//! Gradients are finite differences of the evaluator: central on the free axes, one-sided on an
+//! axis at a bound (outward, beyond the design space, where the bound may be relaxed: a typed bound
+//! down to the physical one, e.g. the traction minimum; inward where relaxing is not physical, a frame
+//! below the traction minimum slips, and the item's price is then reported as `relaxation_infeasible`:
+//! the cost of tightening, not a value of relaxing). Each derivative is taken at two steps,
+//! [`FD_STEP_REL`] and half of it, of the axis' range, combined by Richardson extrapolation, and the
+//! relative disagreement of the two is reported. Each price is then **checked** by one evaluation at
+//! the first-order relaxed optimum (the relaxed bound or limit moved by [`CHECK_STEP_REL`], the free
+//! variables moved along the linearised active limits): the evaluated change of the objective must
+//! agree with the predicted one within [`CHECK_REL_TOL`].
+//!
+//! # Assumptions
+//! The objective and the active constraints are differentiable at `x*` (the worst case over the load
+//! cases does not switch within a step); the step agreement and the check show when they are not.
+//! Sign convention: a negative change means relaxing improves (lowers) the objective.
+//!
+//! The module is pure: it takes the problem, the recommended design and an evaluator closure, reads
+//! no clock or file, and returns values.
+
+use super::solve::{design_at, frame_window, screen, FrameWindow, TRACTION_BOUND_SLACK_KG};
+use super::{Bounds, FnEvaluator, Outcome, SearchSettings};
+use crate::assess::Evaluation;
+use crate::problem::{Design, Problem};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// First finite-difference step, fraction of each axis' range [-]: 1e-3 of a 700 kg frame range is
+/// 0.7 kg, far above the simulator's rounding (the search's own forward differences use 1e-4) and
+/// small enough that the curvature term stays below the check tolerance.
+pub const FD_STEP_REL: f64 = 1e-3;
+
+/// The second step is this fraction of the first [-]: two steps agreeing show the derivative is
+/// resolved (neither rounding- nor curvature-dominated).
+pub const FD_STEP_RATIO: f64 = 0.5;
+
+/// Relaxation of the check evaluation, fraction of the axis' range for a bound and of the limit for a
+/// limit [-]: 1 %, large against the finite-difference steps, small enough for the first-order
+/// prediction.
+pub const CHECK_STEP_REL: f64 = 0.01;
+
+/// Largest relative difference between the predicted and the evaluated change of the check [-]: the
+/// second-order term over a 1 % relaxation of a curved (oscillatory) objective stays well below it.
+pub const CHECK_REL_TOL: f64 = 0.2;
+
+/// Changes below this fraction of |f*| count as zero in the check and the step agreement [-] (a
+/// price that is exactly zero, e.g. the moving mass against the jerk).
+pub const ZERO_CHANGE_REL: f64 = 1e-9;
+
+/// Which side of a box an axis bound is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// `x >= lo`: relaxing lowers the bound.
+    Lower,
+    /// `x <= hi`: relaxing raises the bound.
+    Upper,
+}
+
+/// How far beyond a bound the evaluator may go.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Room {
+    /// Any distance (evaluations outside the design space are physically valid).
+    Open,
+    /// Up to this value of the variable (the physical or rule bound behind a typed one).
+    To(f64),
+    /// Not at all: the bound is itself physical (beyond it the design is invalid).
+    Closed,
+}
+
+/// One side of an axis' box.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxisBound {
+    /// Name, as in `Solution::binding` (e.g. `design.frame_mass (lower bound)`).
+    pub name: String,
+    /// What sets it (e.g. `typed bound`, `traction minimum (EN 81-50 5.11)`).
+    pub source: String,
+    /// How far it may be relaxed for evaluation.
+    pub room: Room,
+}
+
+/// One continuous variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// Variable name (`frame_mass`, `jerk`, ...).
+    pub name: String,
+    /// Unit of the variable (`kg`, `m/s^3`, `-`).
+    pub unit: String,
+    /// Natural amount for a sentence, in the variable's unit (100 kg, 0.1 m/s³).
+    pub natural_step: f64,
+    /// Lower side of the box.
+    pub lower: AxisBound,
+    /// Upper side of the box.
+    pub upper: AxisBound,
+}
+
+/// A constraint of the evaluator's outcome that is priced as a limit when it binds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitSpec {
+    /// Constraint name, as in the outcome.
+    pub name: String,
+    /// Limit value (unit `unit`).
+    pub limit: f64,
+    /// Unit of the limit.
+    pub unit: String,
+}
+
+/// The continuous part of a sensitivity problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Local {
+    /// The optimum (layout of `bounds`).
+    pub x: Vec<f64>,
+    /// The box the search used.
+    pub bounds: Bounds,
+    /// One entry per variable.
+    pub axes: Vec<Axis>,
+    /// Constraints priced as limits when they bind (others, e.g. those already folded into a bound,
+    /// are left out).
+    pub limits: Vec<LimitSpec>,
+    /// Unit of the objective.
+    pub objective_unit: String,
+}
+
+/// What kind of item a sensitivity prices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kind {
+    /// A box bound of a continuous variable.
+    Bound,
+    /// A limit `g <= 0`.
+    Limit,
+    /// A discrete bound (rope count at the end of its range).
+    Discrete,
+    /// A choice at the end of a list that is not a bound (rope type).
+    NotABound,
+}
+
+/// Whether a price could be computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PriceStatus {
+    /// Priced (first order, or directly for a discrete bound).
+    Priced,
+    /// Relaxing is not physical (the bound is a physical one); the price given is that of
+    /// tightening it (inward derivative).
+    RelaxationInfeasible,
+    /// The design one step beyond the discrete bound meets no design (screened or infeasible); the
+    /// change given, if any, is that of its least-violating design.
+    NeighbourInfeasible,
+    /// More binding items than free variables (a degenerate vertex): the multipliers are not unique.
+    NotDetermined,
+    /// Not a bound; nothing to price.
+    NotABound,
+}
+
+/// The check of one price.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Check {
+    /// Largest relative disagreement of the two finite-difference steps over the derivatives the
+    /// price uses [-].
+    pub step_agreement_rel: f64,
+    /// Stationarity residual `|∇_F f + Σ λ ∇_F g|` relative to `|∇_F f|` at the optimum [-] (0 when
+    /// no variable is free).
+    pub stationarity_rel: f64,
+    /// Relaxation of the check evaluation (unit of the item; negative: a tightening, when relaxing
+    /// is not physical).
+    pub relaxation: f64,
+    /// Predicted change of the objective over that relaxation (objective unit).
+    pub predicted_change: f64,
+    /// Evaluated change at the first-order relaxed optimum (objective unit).
+    pub evaluated_change: f64,
+    /// `|evaluated - predicted| / max(|predicted|, |evaluated|)` [-] (0 when both are zero).
+    pub rel_error: f64,
+    /// `rel_error <= CHECK_REL_TOL`.
+    pub passed: bool,
+}
+
+/// The price of one binding item.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sensitivity {
+    /// Kind of item.
+    pub kind: Kind,
+    /// Item name (as in `Solution::binding` for bounds and limits).
+    pub name: String,
+    /// What sets it.
+    pub source: String,
+    /// Change of the optimal objective per unit of relaxation (objective unit per `unit`; negative:
+    /// relaxing improves), absent when not determined.
+    pub per_unit: Option<f64>,
+    /// Unit of the relaxation.
+    pub unit: String,
+    /// The relaxation of the sentence (unit `unit`): 100 kg, 0.1 m/s³, 1 % of a limit, one rope.
+    pub step: f64,
+    /// Change of the objective over `step` (objective unit).
+    pub change: Option<f64>,
+    /// Unit of the objective.
+    pub objective_unit: String,
+    /// Whether a price could be computed.
+    pub status: PriceStatus,
+    /// The finite-difference check (absent for discrete items).
+    pub check: Option<Check>,
+    /// The priced statement for a reader.
+    pub sentence: String,
+}
+
+/// The derivative of every outcome quantity along one axis, at two steps.
+struct AxisDerivative {
+    /// Direction of the difference: +1, -1 (one-sided) or 0 (central).
+    dir: f64,
+    /// Richardson-extrapolated derivatives `[f, g_0, g_1, ...]` per unit of the variable.
+    d: Vec<f64>,
+    /// Relative disagreement of the two steps per quantity.
+    agreement: Vec<f64>,
+}
+
+fn values(o: &Outcome) -> Vec<f64> {
+    std::iter::once(o.objective)
+        .chain(o.constraints.iter().map(|(_, g)| *g))
+        .collect()
+}
+
+fn lookup(o: &Outcome, name: &str) -> Option<usize> {
+    o.constraints.iter().position(|(n, _)| n == name)
+}
+
+/// Solve the small dense system `m x = r` (Gaussian elimination, partial pivoting); `None` when
+/// singular.
+fn solve_dense(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f64>> {
+    let n = r.len();
+    let scale = m
+        .iter()
+        .flatten()
+        .fold(0.0_f64, |a, v| a.max(v.abs()))
+        .max(f64::MIN_POSITIVE);
+    for k in 0..n {
+        let p = (k..n).max_by(|&a, &b| m[a][k].abs().total_cmp(&m[b][k].abs()))?;
+        if m[p][k].abs() <= 1e-12 * scale {
+            return None;
+        }
+        m.swap(k, p);
+        r.swap(k, p);
+        for i in k + 1..n {
+            let f = m[i][k] / m[k][k];
+            for j in k..n {
+                m[i][j] -= f * m[k][j];
+            }
+            r[i] -= f * r[k];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for k in (0..n).rev() {
+        let s: f64 = (k + 1..n).map(|j| m[k][j] * x[j]).sum();
+        x[k] = (r[k] - s) / m[k][k];
+    }
+    Some(x)
+}
+
+/// Minimum-norm `d` with `j d = r` (`j`: rows over the free axes, in scaled coordinates).
+fn min_norm(j: &[Vec<f64>], r: &[f64]) -> Option<Vec<f64>> {
+    if j.is_empty() {
+        return Some(Vec::new());
+    }
+    let n = j[0].len();
+    let m: Vec<Vec<f64>> = j
+        .iter()
+        .map(|a| j.iter().map(|b| dot(a, b)).collect())
+        .collect();
+    let y = solve_dense(m, r.to_vec())?;
+    Some(
+        (0..n)
+            .map(|k| j.iter().zip(&y).map(|(row, yi)| row[k] * yi).sum())
+            .collect(),
+    )
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn rel_diff(a: f64, b: f64, floor: f64) -> f64 {
+    let d = (a - b).abs();
+    let s = a.abs().max(b.abs());
+    if d <= floor {
+        0.0
+    } else {
+        d / s.max(floor)
+    }
+}
+
+/// Is `x` on the lower or upper side of axis `i` (within the search's active-bound tolerance)?
+fn on_bound(b: &Bounds, x: &[f64], i: usize) -> Option<Side> {
+    let span = (b.hi[i] - b.lo[i]).abs();
+    if span == 0.0 {
+        return Some(Side::Lower);
+    }
+    let tol = super::solve::ACTIVE_BOUND_REL_TOL * span;
+    if (x[i] - b.lo[i]).abs() <= tol {
+        Some(Side::Lower)
+    } else if (x[i] - b.hi[i]).abs() <= tol {
+        Some(Side::Upper)
+    } else {
+        None
+    }
+}
+
+/// Distance available outward of a bound at `value` on `side` under `room`.
+fn outward_room(room: Room, side: Side, value: f64) -> f64 {
+    match room {
+        Room::Open => f64::INFINITY,
+        Room::Closed => 0.0,
+        Room::To(v) => match side {
+            Side::Lower => value - v,
+            Side::Upper => v - value,
+        }
+        .max(0.0),
+    }
+}
+
+/// Prices of the binding bounds and limits of the continuous optimum `local.x` (module docs).
+/// `eval` is called at a few dozen points (in parallel) and must give the constraints in the same
+/// order at every point.
+pub fn continuous<F>(local: &Local, eval: F) -> Vec<Sensitivity>
+where
+    F: Fn(&[f64]) -> Outcome + Sync,
+{
+    let b = &local.bounds;
+    let x0 = &local.x;
+    let n = x0.len();
+    let span: Vec<f64> = (0..n)
+        .map(|i| (b.hi[i] - b.lo[i]).abs().max(1e-9 * x0[i].abs().max(1.0)))
+        .collect();
+    let sides: Vec<Option<Side>> = (0..n).map(|i| on_bound(b, x0, i)).collect();
+    // Direction of each axis' differences: central when free, outward where the bound may be relaxed
+    // by at least the larger step, inward otherwise.
+    let dirs: Vec<f64> = (0..n)
+        .map(|i| match sides[i] {
+            None => 0.0,
+            Some(side) => {
+                let bound = local_bound(local, i, side);
+                let value = match side {
+                    Side::Lower => b.lo[i],
+                    Side::Upper => b.hi[i],
+                };
+                let out = if side == Side::Lower { -1.0 } else { 1.0 };
+                if outward_room(bound.room, side, value) >= FD_STEP_REL * span[i] {
+                    out
+                } else {
+                    -out
+                }
+            }
+        })
+        .collect();
+    let mut points: Vec<Vec<f64>> = vec![x0.clone()];
+    for i in 0..n {
+        for h in [FD_STEP_REL, FD_STEP_REL * FD_STEP_RATIO] {
+            let h = h * span[i];
+            if dirs[i] == 0.0 {
+                for s in [1.0, -1.0] {
+                    let mut p = x0.clone();
+                    p[i] += s * h;
+                    points.push(p);
+                }
+            } else {
+                let mut p = x0.clone();
+                p[i] += dirs[i] * h;
+                points.push(p);
+            }
+        }
+    }
+    let outcomes: Vec<Outcome> = points.par_iter().map(|p| eval(p)).collect();
+    let base = &outcomes[0];
+    let v0 = values(base);
+    let f0 = base.objective;
+    let zero = ZERO_CHANGE_REL * f0.abs().max(f64::MIN_POSITIVE);
+    let mut k = 1;
+    let mut derivs: Vec<AxisDerivative> = Vec::with_capacity(n);
+    for i in 0..n {
+        let h1 = FD_STEP_REL * span[i];
+        let h2 = h1 * FD_STEP_RATIO;
+        let (d1, d2): (Vec<f64>, Vec<f64>) = if dirs[i] == 0.0 {
+            let (a, bm, c, dm) = (
+                values(&outcomes[k]),
+                values(&outcomes[k + 1]),
+                values(&outcomes[k + 2]),
+                values(&outcomes[k + 3]),
+            );
+            k += 4;
+            (
+                a.iter()
+                    .zip(&bm)
+                    .map(|(p, m)| (p - m) / (2.0 * h1))
+                    .collect(),
+                c.iter()
+                    .zip(&dm)
+                    .map(|(p, m)| (p - m) / (2.0 * h2))
+                    .collect(),
+            )
+        } else {
+            let (a, c) = (values(&outcomes[k]), values(&outcomes[k + 1]));
+            k += 2;
+            (
+                a.iter()
+                    .zip(&v0)
+                    .map(|(p, q)| (p - q) / (dirs[i] * h1))
+                    .collect(),
+                c.iter()
+                    .zip(&v0)
+                    .map(|(p, q)| (p - q) / (dirs[i] * h2))
+                    .collect(),
+            )
+        };
+        // Richardson: central differences err by O(h²), one-sided by O(h).
+        let r = FD_STEP_RATIO;
+        let d: Vec<f64> = d1
+            .iter()
+            .zip(&d2)
+            .map(|(a, c)| {
+                if dirs[i] == 0.0 {
+                    (c - r * r * a) / (1.0 - r * r)
+                } else {
+                    (c - r * a) / (1.0 - r)
+                }
+            })
+            .collect();
+        let agreement = d1
+            .iter()
+            .zip(&d2)
+            .map(|(a, c)| rel_diff(*a, *c, zero / h1))
+            .collect();
+        derivs.push(AxisDerivative {
+            dir: dirs[i],
+            d,
+            agreement,
+        });
+    }
+    let free: Vec<usize> = (0..n).filter(|&i| sides[i].is_none()).collect();
+    // Binding limits: priced constraints within the binding margin of their limit (index into the
+    // value vector: 0 is the objective).
+    let active: Vec<(usize, &LimitSpec)> = local
+        .limits
+        .iter()
+        .filter_map(|l| lookup(base, &l.name).map(|c| (c + 1, l)))
+        .filter(|(c, _)| v0[*c] >= -super::solve::BINDING_MARGIN_REL)
+        .collect();
+    // Gradients in scaled coordinates (per unit of each axis' range).
+    let grad = |q: usize, i: usize| derivs[i].d[q] * span[i];
+    let gf: Vec<f64> = free.iter().map(|&i| grad(0, i)).collect();
+    let jac: Vec<Vec<f64>> = active
+        .iter()
+        .map(|(c, _)| free.iter().map(|&i| grad(*c, i)).collect())
+        .collect();
+    let lambda: Option<Vec<f64>> = if active.len() > free.len() {
+        None
+    } else if active.is_empty() {
+        Some(Vec::new())
+    } else {
+        let m: Vec<Vec<f64>> = jac
+            .iter()
+            .map(|a| jac.iter().map(|c| dot(a, c)).collect())
+            .collect();
+        let r: Vec<f64> = jac.iter().map(|a| -dot(a, &gf)).collect();
+        solve_dense(m, r)
+    };
+    let stationarity_rel = lambda.as_ref().map_or(f64::NAN, |l| {
+        let res: Vec<f64> = (0..free.len())
+            .map(|k| gf[k] + jac.iter().zip(l).map(|(row, li)| row[k] * li).sum::<f64>())
+            .collect();
+        let gnorm = dot(&gf, &gf).sqrt();
+        let rnorm = dot(&res, &res).sqrt();
+        if rnorm <= zero {
+            0.0
+        } else {
+            rnorm / gnorm.max(zero)
+        }
+    });
+    let derivs = &derivs;
+    let agreement_of = |qs: &[usize], axes: &[usize]| -> f64 {
+        axes.iter()
+            .flat_map(|&i| qs.iter().map(move |&q| derivs[i].agreement[q]))
+            .fold(0.0, f64::max)
+    };
+    let qs: Vec<usize> = std::iter::once(0)
+        .chain(active.iter().map(|(c, _)| *c))
+        .collect();
+    let unit = &local.objective_unit;
+
+    // The check points: one per priced item.
+    struct Pending {
+        item: Sensitivity,
+        point: Vec<f64>,
+        relaxation: f64,
+        predicted: f64,
+        agreement: f64,
+    }
+    let mut pending: Vec<Pending> = Vec::new();
+    let mut out: Vec<Sensitivity> = Vec::new();
+    for i in 0..n {
+        let Some(side) = sides[i] else { continue };
+        if b.hi[i] == b.lo[i] {
+            continue;
+        }
+        let axis = &local.axes[i];
+        let bound = local_bound(local, i, side);
+        let out_sign = if side == Side::Lower { -1.0 } else { 1.0 };
+        let relaxable = derivs[i].dir == out_sign;
+        let status = if relaxable {
+            PriceStatus::Priced
+        } else {
+            PriceStatus::RelaxationInfeasible
+        };
+        let Some(l) = &lambda else {
+            out.push(Sensitivity {
+                kind: Kind::Bound,
+                name: bound.name.clone(),
+                source: bound.source.clone(),
+                per_unit: None,
+                unit: axis.unit.clone(),
+                step: axis.natural_step,
+                change: None,
+                objective_unit: unit.clone(),
+                status: PriceStatus::NotDetermined,
+                check: None,
+                sentence: format!(
+                    "{}: not determined (more binding items than free variables: the prices at this vertex are not unique).",
+                    bound.name
+                ),
+            });
+            continue;
+        };
+        // μ_i per unit of x_i, then per unit of relaxation.
+        let mu = derivs[i].d[0]
+            + active
+                .iter()
+                .zip(l)
+                .map(|((c, _), li)| li * derivs[i].d[*c])
+                .sum::<f64>();
+        let per_unit = out_sign * mu;
+        // Check: move the bound by CHECK_STEP_REL of the range (outward when relaxable, else inward),
+        // the free variables along the linearised active limits.
+        let delta = CHECK_STEP_REL * span[i];
+        let step_x = derivs[i].dir * delta;
+        let rhs: Vec<f64> = active
+            .iter()
+            .map(|(c, _)| -grad(*c, i) * step_x / span[i])
+            .collect();
+        let mut point = x0.clone();
+        point[i] += step_x;
+        if let Some(d) = min_norm(&jac, &rhs) {
+            for (k, &j) in free.iter().enumerate() {
+                point[j] += d[k] * span[j];
+            }
+        }
+        let relaxation = if relaxable { delta } else { -delta };
+        let mut axes_used = free.clone();
+        axes_used.push(i);
+        pending.push(Pending {
+            item: Sensitivity {
+                kind: Kind::Bound,
+                name: bound.name.clone(),
+                source: bound.source.clone(),
+                per_unit: Some(per_unit),
+                unit: axis.unit.clone(),
+                step: axis.natural_step,
+                change: Some(per_unit * axis.natural_step),
+                objective_unit: unit.clone(),
+                status,
+                check: None,
+                sentence: String::new(),
+            },
+            point,
+            relaxation,
+            predicted: per_unit * relaxation,
+            agreement: agreement_of(&qs, &axes_used),
+        });
+    }
+    for (a, (_, spec)) in active.iter().enumerate() {
+        let scale = spec.limit.abs().max(f64::MIN_POSITIVE);
+        let Some(l) = &lambda else {
+            out.push(Sensitivity {
+                kind: Kind::Limit,
+                name: spec.name.clone(),
+                source: format!("limit {} {}", spec.limit, spec.unit),
+                per_unit: None,
+                unit: spec.unit.clone(),
+                step: CHECK_STEP_REL * scale,
+                change: None,
+                objective_unit: unit.clone(),
+                status: PriceStatus::NotDetermined,
+                check: None,
+                sentence: format!(
+                    "{}: not determined (more binding items than free variables: the prices at this vertex are not unique).",
+                    spec.name
+                ),
+            });
+            continue;
+        };
+        // Relaxing by ε of the limit: Δf* = -λ ε, i.e. -λ/|limit| per unit of the limit.
+        let per_unit = -l[a] / scale;
+        let eps = CHECK_STEP_REL;
+        let mut rhs = vec![0.0; active.len()];
+        rhs[a] = eps;
+        let mut point = x0.clone();
+        if let Some(d) = min_norm(&jac, &rhs) {
+            for (k, &j) in free.iter().enumerate() {
+                point[j] += d[k] * span[j];
+            }
+        }
+        pending.push(Pending {
+            item: Sensitivity {
+                kind: Kind::Limit,
+                name: spec.name.clone(),
+                source: format!("limit {} {}", spec.limit, spec.unit),
+                per_unit: Some(per_unit),
+                unit: spec.unit.clone(),
+                step: eps * scale,
+                change: Some(per_unit * eps * scale),
+                objective_unit: unit.clone(),
+                status: PriceStatus::Priced,
+                check: None,
+                sentence: String::new(),
+            },
+            point,
+            relaxation: eps * scale,
+            predicted: -l[a] * eps,
+            agreement: agreement_of(&qs, &free),
+        });
+    }
+    let checks: Vec<Outcome> = pending.par_iter().map(|p| eval(&p.point)).collect();
+    for (p, o) in pending.into_iter().zip(checks) {
+        let evaluated = o.objective - f0;
+        let rel_error = rel_diff(evaluated, p.predicted, zero);
+        let mut item = p.item;
+        item.check = Some(Check {
+            step_agreement_rel: p.agreement,
+            stationarity_rel,
+            relaxation: p.relaxation,
+            predicted_change: p.predicted,
+            evaluated_change: evaluated,
+            rel_error,
+            passed: rel_error <= CHECK_REL_TOL,
+        });
+        item.sentence = sentence(&item);
+        out.push(item);
+    }
+    out
+}
+
+fn local_bound(local: &Local, i: usize, side: Side) -> &AxisBound {
+    match side {
+        Side::Lower => &local.axes[i].lower,
+        Side::Upper => &local.axes[i].upper,
+    }
+}
+
+/// Format a number with about four significant digits.
+fn sig(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+    format!("{v:.digits$}")
+}
+
+/// The priced statement of an item for a reader.
+fn sentence(s: &Sensitivity) -> String {
+    let Some(change) = s.change else {
+        return format!("{}: not priced.", s.name);
+    };
+    let amount = if s.kind == Kind::Limit {
+        format!("by 1 % ({} {})", sig(s.step), s.unit)
+    } else if s.unit == "-" {
+        format!("by {}", sig(s.step))
+    } else {
+        format!("by {} {}", sig(s.step), s.unit)
+    };
+    let verb = if change < 0.0 {
+        "improves the objective by"
+    } else if change > 0.0 {
+        "worsens the objective by"
+    } else {
+        "changes the objective by"
+    };
+    let check = s.check.as_ref().map_or(String::new(), |c| {
+        format!(
+            " (first order; checked: two steps agree within {:.1e}, a 1 % relaxation predicts {} and evaluates to {} {}, {})",
+            c.step_agreement_rel,
+            sig(c.predicted_change),
+            sig(c.evaluated_change),
+            s.objective_unit,
+            if c.passed { "agreeing" } else { "NOT agreeing: the price is not linear here" }
+        )
+    });
+    match s.status {
+        PriceStatus::RelaxationInfeasible => format!(
+            "{} is a physical bound and cannot be relaxed; tightening it {amount} costs {} {}{check}.",
+            s.name,
+            sig(-change),
+            s.objective_unit
+        ),
+        _ => format!(
+            "Relaxing {} {amount} {verb} {} {}{check}.",
+            s.name,
+            sig(change.abs()),
+            s.objective_unit
+        ),
+    }
+}
+
+/// Which evaluator settings a design is evaluated at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fidelity {
+    /// The search's (comfort analysed at the simulator's own rate).
+    Search,
+    /// The final runs' (the report's numbers).
+    Final,
+}
+
+/// The recommended design and where it sits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recommended<'a> {
+    /// Its design.
+    pub design: &'a Design,
+    /// Its variables (`[frame, jerk]` or `[frame, j1..j4]`).
+    pub x: &'a [f64],
+    /// The box its combination was searched in.
+    pub bounds: &'a Bounds,
+    /// The combination's frame window.
+    pub window: &'a FrameWindow,
+}
+
+/// Name of a design-space bound as `solve` lists it among the binding items.
+fn bound_names(problem: &Problem, rec: &Recommended<'_>, i: usize) -> (AxisBound, AxisBound) {
+    let d = &problem.design;
+    let b = rec.bounds;
+    let w = rec.window;
+    let tol = 1e-9;
+    if i == 0 {
+        let lower = if b.lo[0] > d.frame_mass[0] + tol {
+            AxisBound {
+                name: format!(
+                    "traction:{} (frame mass at the smallest value passing it, EN 81-50 5.11)",
+                    w.traction_min_condition.as_deref().unwrap_or("traction")
+                ),
+                source: format!(
+                    "traction minimum {:.1} kg (below it the ropes slip)",
+                    b.lo[0]
+                ),
+                room: Room::Closed,
+            }
+        } else {
+            AxisBound {
+                name: "design.frame_mass (lower bound)".into(),
+                source: match w.traction_min_kg {
+                    Some(t) => format!(
+                        "typed bound {:.0} kg (traction minimum {t:.1} kg below it)",
+                        d.frame_mass[0]
+                    ),
+                    None => format!("typed bound {:.0} kg", d.frame_mass[0]),
+                },
+                room: Room::To(
+                    w.traction_min_kg
+                        .map_or(0.0, |t| t + TRACTION_BOUND_SLACK_KG),
+                ),
+            }
+        };
+        let upper = if b.hi[0] < d.frame_mass[1] - tol {
+            if w.traction_max_kg.is_some_and(|t| t < w.safety_max_kg) {
+                AxisBound {
+                    name: format!(
+                        "traction:{} (frame mass at the largest value passing it, EN 81-50 5.11)",
+                        w.traction_max_condition.as_deref().unwrap_or("traction")
+                    ),
+                    source: format!(
+                        "traction maximum {:.1} kg (above it the ropes slip)",
+                        b.hi[0]
+                    ),
+                    room: Room::Closed,
+                }
+            } else {
+                AxisBound {
+                    name: "safety_factor (frame mass at the largest admissible value)".into(),
+                    source: format!(
+                        "rope safety-factor maximum {:.1} kg (a heavier frame needs a lower required safety factor)",
+                        w.safety_max_kg
+                    ),
+                    room: w.traction_max_kg.map_or(Room::Open, Room::To),
+                }
+            }
+        } else {
+            let phys = w
+                .traction_max_kg
+                .map_or(w.safety_max_kg, |t| t.min(w.safety_max_kg));
+            AxisBound {
+                name: "design.frame_mass (upper bound)".into(),
+                source: format!("typed bound {:.0} kg", d.frame_mass[1]),
+                room: Room::To(phys),
+            }
+        };
+        (lower, upper)
+    } else if i < rec.x.len() {
+        let corner = if rec.x.len() >= 5 {
+            format!(" j{i}")
+        } else {
+            String::new()
+        };
+        let lower = if b.lo[i] > d.jerk[0] + tol {
+            AxisBound {
+                name: format!("flight_time (jerk{corner} at the smallest jerk meeting the limit)"),
+                source: format!(
+                    "the smallest jerk {:.4} m/s^3 meeting limits.flight_time",
+                    b.lo[i]
+                ),
+                room: Room::To(d.jerk[0]),
+            }
+        } else {
+            AxisBound {
+                name: format!("design.jerk{corner} (lower bound)"),
+                source: format!("typed bound {} m/s^3", d.jerk[0]),
+                room: Room::Open,
+            }
+        };
+        let upper = AxisBound {
+            name: format!("design.jerk{corner} (upper bound)"),
+            source: format!("typed bound {} m/s^3", d.jerk[1]),
+            room: Room::Open,
+        };
+        (lower, upper)
+    } else {
+        let [lo, hi] = d.balance.unwrap_or([b.lo[i], b.hi[i]]);
+        (
+            AxisBound {
+                name: "design.balance (lower bound)".into(),
+                source: format!("typed bound {lo}"),
+                room: Room::Open,
+            },
+            AxisBound {
+                name: "design.balance (upper bound)".into(),
+                source: format!("typed bound {hi}"),
+                room: Room::Open,
+            },
+        )
+    }
+}
+
+/// Limits that are priced as limits (the rope rules and the static traction conditions are exact
+/// frame-mass bounds and priced there; the flight-time limit is priced through the jerk bound it
+/// sets when the search made it one; `no_slack` has a zero limit, so no relative relaxation).
+fn priced_limits(ev: &Evaluation, flight_time_is_bound: bool) -> Vec<LimitSpec> {
+    ev.constraints
+        .iter()
+        .filter(|c| c.evaluated)
+        .filter(|c| {
+            matches!(
+                c.name.as_str(),
+                "vibration_pp" | "vibration_a95" | "acceleration" | "traction:dynamic"
+            ) || (c.name == "flight_time" && !flight_time_is_bound)
+        })
+        .map(|c| LimitSpec {
+            name: c.name.clone(),
+            limit: c.limit,
+            unit: c.unit.to_string(),
+        })
+        .collect()
+}
+
+/// Every sensitivity of the recommended design (module docs). `eval` evaluates one design at the
+/// given fidelity (`None`: the simulation failed); `settings` are the solve's search settings, used to
+/// re-optimise a neighbouring rope count.
+pub fn sensitivities<E>(
+    problem: &Problem,
+    rec: &Recommended<'_>,
+    best: &Evaluation,
+    settings: &SearchSettings,
+    eval: E,
+) -> Vec<Sensitivity>
+where
+    E: Fn(&Design, Fidelity) -> Option<Evaluation> + Sync,
+{
+    let d = &problem.design;
+    let design = rec.design;
+    let unit = crate::assess::objective_unit(problem.objective).to_string();
+    let balance_axis = match (d.balance, design.balance) {
+        (Some([lo, hi]), Some(q)) if lo < hi && (q == lo || q == hi) => Some([lo, hi]),
+        _ => None,
+    };
+    // The frame sits on the traction minimum, which moves with the balance ratio: along the balance
+    // axis the frame follows it.
+    let frame_on_traction_min = rec.bounds.lo[0] > d.frame_mass[0] + 1e-9
+        && on_bound(rec.bounds, rec.x, 0) == Some(Side::Lower);
+    let mut x = rec.x.to_vec();
+    let mut bounds = rec.bounds.clone();
+    if let (Some([lo, hi]), Some(q)) = (balance_axis, design.balance) {
+        x.push(q);
+        bounds.lo.push(lo);
+        bounds.hi.push(hi);
+    }
+    let nx = rec.x.len();
+    let rope = problem.rope(&design.rope);
+    let design_of = |v: &[f64]| -> Design {
+        let q = if balance_axis.is_some() {
+            Some(v[nx])
+        } else {
+            design.balance
+        };
+        let mut dz = design_at(&design.rope, design.rope_count, q, &v[..nx]);
+        if let (true, Some(q0), Some(q), Some(r)) = (
+            frame_on_traction_min && balance_axis.is_some(),
+            design.balance,
+            q,
+            rope,
+        ) {
+            if q != q0 {
+                let tmin = |q: f64| {
+                    frame_window(problem, r, design.rope_count, Some(q))
+                        .traction_min_kg
+                        .unwrap_or(0.0)
+                };
+                dz.frame_mass += tmin(q) - tmin(q0);
+            }
+        }
+        dz
+    };
+    let outcome = |v: &[f64]| -> Outcome {
+        match eval(&design_of(v), Fidelity::Final) {
+            Some(ev) => Outcome {
+                objective: ev.objective,
+                constraints: ev
+                    .constraints
+                    .iter()
+                    .map(|c| (c.name.clone(), c.scaled()))
+                    .collect(),
+            },
+            None => Outcome {
+                objective: f64::NAN,
+                constraints: vec![("simulation".into(), f64::INFINITY)],
+            },
+        }
+    };
+    let flight_time_is_bound = (1..nx).any(|i| rec.bounds.lo[i] > d.jerk[0] + 1e-9);
+    let axes: Vec<Axis> = (0..x.len())
+        .map(|i| {
+            let (lower, upper) = bound_names(problem, rec, i);
+            let (name, unit, natural_step) = if i == 0 {
+                ("frame_mass", "kg", 100.0)
+            } else if i < nx {
+                ("jerk", "m/s^3", 0.1)
+            } else {
+                ("balance", "-", 0.01)
+            };
+            Axis {
+                name: name.into(),
+                unit: unit.into(),
+                natural_step,
+                lower,
+                upper,
+            }
+        })
+        .collect();
+    let local = Local {
+        x,
+        bounds,
+        axes,
+        limits: priced_limits(best, flight_time_is_bound),
+        objective_unit: unit.clone(),
+    };
+    let mut out = continuous(&local, outcome);
+    // The flight-time limit behind a jerk bound: its price per 1 % of the limit is the bound's price
+    // times the drop of the smallest admissible jerk, dj_min/dT = 1/(dT/dj) at the bound.
+    if let (true, Some(limit)) = (flight_time_is_bound, problem.limits.flight_time) {
+        let extra: Vec<Sensitivity> = out
+            .iter()
+            .filter(|s| s.kind == Kind::Bound && s.name.starts_with("flight_time"))
+            .filter_map(|s| flight_time_price(problem, design, s, limit, &unit))
+            .collect();
+        out.extend(extra);
+    }
+    out.extend(discrete(problem, rec, best, settings, &eval, &unit));
+    out
+}
+
+/// The flight-time limit priced through the jerk bound it sets (see [`sensitivities`]).
+fn flight_time_price(
+    problem: &Problem,
+    design: &Design,
+    bound: &Sensitivity,
+    limit: f64,
+    unit: &str,
+) -> Option<Sensitivity> {
+    let per_jerk = bound.per_unit?;
+    let j0 = design.jerks.0[0];
+    let t = |j: f64| {
+        crate::assess::flight_time(
+            problem,
+            &Design {
+                jerks: crate::motion::Jerks::uniform(j),
+                ..design.clone()
+            },
+        )
+    };
+    let span = (problem.design.jerk[1] - problem.design.jerk[0]).abs();
+    let dt = |h: f64| Some((t(j0 + h)? - t(j0 - h)?) / (2.0 * h));
+    let h1 = FD_STEP_REL * span;
+    let (a, c) = (dt(h1)?, dt(h1 * FD_STEP_RATIO)?);
+    let r = FD_STEP_RATIO;
+    let dtdj = (c - r * r * a) / (1.0 - r * r);
+    if dtdj >= 0.0 {
+        return None;
+    }
+    // Relaxing the limit by ΔT lowers the jerk bound by ΔT/|dT/dj|.
+    let per_second = per_jerk / dtdj.abs();
+    let step = CHECK_STEP_REL * limit;
+    let mut check = bound.check.clone();
+    if let Some(k) = check.as_mut() {
+        k.step_agreement_rel = k.step_agreement_rel.max(rel_diff(a, c, 0.0));
+    }
+    let mut s = Sensitivity {
+        kind: Kind::Limit,
+        name: "flight_time".into(),
+        source: format!(
+            "limit {limit} s, through the jerk bound it sets (dT/dj = {} s per m/s^3)",
+            sig(dtdj)
+        ),
+        per_unit: Some(per_second),
+        unit: "s".into(),
+        step,
+        change: Some(per_second * step),
+        objective_unit: unit.into(),
+        status: bound.status,
+        check,
+        sentence: String::new(),
+    };
+    s.sentence = sentence(&s);
+    Some(s)
+}
+
+/// The rope count at an end of its range, priced by the best design with one rope more (less), and
+/// the rope type, which is not a bound.
+fn discrete<E>(
+    problem: &Problem,
+    rec: &Recommended<'_>,
+    best: &Evaluation,
+    settings: &SearchSettings,
+    eval: &E,
+    unit: &str,
+) -> Vec<Sensitivity>
+where
+    E: Fn(&Design, Fidelity) -> Option<Evaluation> + Sync,
+{
+    let d = &problem.design;
+    let design = rec.design;
+    let mut out = Vec::new();
+    let n = design.rope_count;
+    let mut ends = Vec::new();
+    if n == d.rope_count[1] {
+        ends.push(("design.rope_count (upper bound)", n + 1));
+    }
+    if n == d.rope_count[0] && n > 1 {
+        ends.push(("design.rope_count (lower bound)", n - 1));
+    }
+    for (name, m) in ends {
+        out.push(neighbour(problem, rec, best, settings, eval, unit, name, m));
+    }
+    if let Some(pos) = d.ropes.iter().position(|r| *r == design.rope) {
+        if pos == 0 || pos + 1 == d.ropes.len() {
+            let end = if d.ropes.len() == 1 {
+                "the only entry"
+            } else if pos == 0 {
+                "the first entry"
+            } else {
+                "the last entry"
+            };
+            out.push(Sensitivity {
+                kind: Kind::NotABound,
+                name: "design.ropes".into(),
+                source: format!("rope {} is {end} of the list", design.rope),
+                per_unit: None,
+                unit: "-".into(),
+                step: 0.0,
+                change: None,
+                objective_unit: unit.into(),
+                status: PriceStatus::NotABound,
+                check: None,
+                sentence: format!(
+                    "The rope type {} is {end} of design.ropes; the list is a set of choices, not an ordered range, so it is not a bound and has no price.",
+                    design.rope
+                ),
+            });
+        }
+    }
+    out
+}
+
+/// The best design with `m` ropes of the recommended rope (and balance ratio), re-optimised by the
+/// solve's own search, warm-started at the recommended variables.
+#[allow(clippy::too_many_arguments)]
+fn neighbour<E>(
+    problem: &Problem,
+    rec: &Recommended<'_>,
+    best: &Evaluation,
+    settings: &SearchSettings,
+    eval: &E,
+    unit: &str,
+    name: &str,
+    m: u32,
+) -> Sensitivity
+where
+    E: Fn(&Design, Fidelity) -> Option<Evaluation> + Sync,
+{
+    let design = rec.design;
+    let n = design.rope_count;
+    let mut p = problem.clone();
+    p.design.rope_count = [m, m];
+    p.design.ropes = vec![design.rope.clone()];
+    p.design.balance = design.balance.map(|q| [q, q]);
+    let (combos, _) = screen(&p);
+    let more = if m > n { "more" } else { "less" };
+    let mut item = Sensitivity {
+        kind: Kind::Discrete,
+        name: name.into(),
+        source: format!(
+            "{n} ropes at the {} of design.rope_count [{}, {}]",
+            if m > n { "top" } else { "bottom" },
+            problem.design.rope_count[0],
+            problem.design.rope_count[1]
+        ),
+        per_unit: None,
+        unit: "rope".into(),
+        step: 1.0,
+        change: None,
+        objective_unit: unit.into(),
+        status: PriceStatus::NeighbourInfeasible,
+        check: None,
+        sentence: String::new(),
+    };
+    let Some(bounds) = combos.first().and_then(|c| c.bounds.clone()) else {
+        let why = combos
+            .first()
+            .and_then(|c| c.screened_reason.clone())
+            .unwrap_or_else(|| "no combination".into());
+        item.sentence = format!(
+            "One rope {more} ({m} x {}) meets no design: {why}.",
+            design.rope
+        );
+        return item;
+    };
+    let bounds = if rec.x.len() == 5 {
+        let j = problem.design.jerk;
+        Bounds {
+            lo: vec![bounds.lo[0], j[0], j[0], j[0], j[0]],
+            hi: vec![bounds.hi[0], j[1], j[1], j[1], j[1]],
+        }
+    } else {
+        bounds
+    };
+    let start: Vec<f64> = rec
+        .x
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v.clamp(bounds.lo[i], bounds.hi[i]))
+        .collect();
+    let s = SearchSettings {
+        initial: vec![start],
+        ..settings.clone()
+    };
+    let q = design.balance;
+    let rope = &design.rope;
+    let evaluator =
+        FnEvaluator(
+            |v: &[f64]| match eval(&design_at(rope, m, q, v), Fidelity::Search) {
+                Some(ev) => super::solve::search_outcome_of(&p, &ev, &bounds),
+                None => Outcome {
+                    objective: f64::NAN,
+                    constraints: vec![("simulation".into(), f64::INFINITY)],
+                },
+            },
+        );
+    let Ok(r) = super::search(&evaluator, &bounds, &s) else {
+        item.sentence = format!("One rope {more}: the search could not run.");
+        return item;
+    };
+    let Some(ev) = eval(&design_at(rope, m, q, &r.x), Fidelity::Final) else {
+        item.sentence = format!("One rope {more}: the final evaluation failed.");
+        return item;
+    };
+    let change = ev.objective - best.objective;
+    item.change = Some(change);
+    item.per_unit = Some(change);
+    let found = format!(
+        "{m} x {rope}, frame {:.1} kg, jerk {} m/s^3, objective {} {unit}, {} evaluations",
+        r.x[0],
+        r.x[1..]
+            .iter()
+            .map(|j| format!("{j:.4}"))
+            .collect::<Vec<_>>()
+            .join("/"),
+        sig(ev.objective),
+        r.evaluations
+    );
+    if ev.feasible {
+        item.status = PriceStatus::Priced;
+        item.sentence = format!(
+            "Relaxing {name} by one rope ({found}) {} the objective by {} {unit} (best design re-optimised by the solve's search).",
+            if change < 0.0 { "improves" } else if change > 0.0 { "worsens" } else { "changes" },
+            sig(change.abs())
+        );
+    } else {
+        let failed: Vec<&str> = ev
+            .constraints
+            .iter()
+            .filter(|c| !c.pass)
+            .map(|c| c.name.as_str())
+            .collect();
+        item.sentence = format!(
+            "One rope {more} meets no design: the best found ({found}) violates {}; its objective changes by {} {unit}.",
+            failed.join(", "),
+            sig(change)
+        );
+    }
+    item
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn axis(name: &str, room_lo: Room, room_hi: Room) -> Axis {
+        Axis {
+            name: name.into(),
+            unit: "-".into(),
+            natural_step: 0.1,
+            lower: AxisBound {
+                name: format!("{name} (lower bound)"),
+                source: "typed".into(),
+                room: room_lo,
+            },
+            upper: AxisBound {
+                name: format!("{name} (upper bound)"),
+                source: "typed".into(),
+                room: room_hi,
+            },
+        }
+    }
+
+    fn find<'a>(s: &'a [Sensitivity], name: &str) -> &'a Sensitivity {
+        s.iter()
+            .find(|x| x.name == name)
+            .unwrap_or_else(|| panic!("{name} in {s:?}"))
+    }
+
+    /// min x0 + x1² s.t. g = (1 - x0 - x1)/1 <= 0 (i.e. x0 + x1 >= 1), 0 <= x <= 2.
+    /// Closed form: x1 = 1/2, x0 = 1/2, λ = 1 (∇f = (1, 1) = λ (1, 1)); f* = 3/4. Relaxing the limit
+    /// (x0 + x1 >= 1 - ε) changes f* by -ε: -1 per unit of the limit, -0.01 per 1 %.
+    #[test]
+    fn multiplier_of_a_linear_constraint_matches_the_closed_form() {
+        let local = Local {
+            x: vec![0.5, 0.5],
+            bounds: Bounds {
+                lo: vec![0.0, 0.0],
+                hi: vec![2.0, 2.0],
+            },
+            axes: vec![
+                axis("x0", Room::Open, Room::Open),
+                axis("x1", Room::Open, Room::Open),
+            ],
+            limits: vec![LimitSpec {
+                name: "sum".into(),
+                limit: 1.0,
+                unit: "-".into(),
+            }],
+            objective_unit: "-".into(),
+        };
+        let s = continuous(&local, |x| Outcome {
+            objective: x[0] + x[1] * x[1],
+            constraints: vec![("sum".into(), 1.0 - x[0] - x[1])],
+        });
+        assert_eq!(s.len(), 1);
+        let l = find(&s, "sum");
+        assert!((l.per_unit.unwrap() + 1.0).abs() < 1e-4, "{l:?}");
+        assert!((l.change.unwrap() + 0.01).abs() < 1e-6, "{l:?}");
+        let c = l.check.as_ref().unwrap();
+        // Exact optimum of the relaxed problem: x0 = 1/2 - ε, x1 = 1/2, f = 3/4 - ε; the check point
+        // (min-norm move along the limit) is x = (0.495, 0.495), f = 0.740025: -0.009975 against the
+        // predicted -0.01, 0.25 % off.
+        assert!(c.passed && c.rel_error < 0.01, "{c:?}");
+        assert!(c.stationarity_rel < 1e-6, "{c:?}");
+    }
+
+    /// min x0 + x1² with x0 >= 1 (lower bound, active, μ = 1) and x1 >= 0.5 (active, μ = 2 x1 = 1);
+    /// an inactive constraint x0 + x1 <= 10. Relaxing x0's bound by δ changes f* by -δ; x1's by -δ
+    /// to first order (d(x1²)/dx1 = 1 at 0.5).
+    #[test]
+    fn bound_prices_match_the_closed_form() {
+        let local = Local {
+            x: vec![1.0, 0.5],
+            bounds: Bounds {
+                lo: vec![1.0, 0.5],
+                hi: vec![3.0, 2.0],
+            },
+            axes: vec![
+                axis("x0", Room::Open, Room::Open),
+                axis("x1", Room::Open, Room::Open),
+            ],
+            limits: vec![LimitSpec {
+                name: "cap".into(),
+                limit: 10.0,
+                unit: "-".into(),
+            }],
+            objective_unit: "-".into(),
+        };
+        let s = continuous(&local, |x| Outcome {
+            objective: x[0] + x[1] * x[1],
+            constraints: vec![("cap".into(), (x[0] + x[1] - 10.0) / 10.0)],
+        });
+        // The inactive cap is not priced.
+        assert_eq!(s.len(), 2, "{s:?}");
+        let b0 = find(&s, "x0 (lower bound)");
+        assert!((b0.per_unit.unwrap() + 1.0).abs() < 1e-4, "{b0:?}");
+        let b1 = find(&s, "x1 (lower bound)");
+        assert!((b1.per_unit.unwrap() + 1.0).abs() < 1e-4, "{b1:?}");
+        // x1's check over 1 % of its range (0.015): f changes by -0.015 + 0.015² = -0.014775.
+        let c = b1.check.as_ref().unwrap();
+        assert!((c.evaluated_change + 0.014775).abs() < 1e-9, "{c:?}");
+        assert!(c.passed, "{c:?}");
+        assert_eq!(b0.status, PriceStatus::Priced);
+    }
+
+    /// A bound with an active limit: min -x0 - x1 s.t. x0 <= 1 (upper bound), x0² + x1² <= 2 (limit).
+    /// Optimum x = (1, 1); stationarity in x1: -1 + λ (2 x1 / 2) = 0 -> λ = 1 (scaled g = (x0²+x1²-2)/2);
+    /// bound multiplier μ = ∂f/∂x0 + λ ∂g/∂x0 = -1 + 1·(2·1/2) = 0: raising x0's bound moves along the
+    /// circle, where -x0 - x1 is stationary; the limit: Δf* = -λ ε = -ε per 1 of scaled relaxation.
+    #[test]
+    fn bound_and_limit_together_match_the_closed_form() {
+        let local = Local {
+            x: vec![1.0, 1.0],
+            bounds: Bounds {
+                lo: vec![0.0, 0.0],
+                hi: vec![1.0, 3.0],
+            },
+            axes: vec![
+                axis("x0", Room::Open, Room::Open),
+                axis("x1", Room::Open, Room::Open),
+            ],
+            limits: vec![LimitSpec {
+                name: "circle".into(),
+                limit: 2.0,
+                unit: "-".into(),
+            }],
+            objective_unit: "-".into(),
+        };
+        let s = continuous(&local, |x| Outcome {
+            objective: -x[0] - x[1],
+            constraints: vec![("circle".into(), (x[0] * x[0] + x[1] * x[1] - 2.0) / 2.0)],
+        });
+        let b = find(&s, "x0 (upper bound)");
+        assert!(b.per_unit.unwrap().abs() < 1e-4, "{b:?}");
+        let l = find(&s, "circle");
+        // per unit of the limit: -λ/|limit| = -1/2.
+        assert!((l.per_unit.unwrap() + 0.5).abs() < 1e-4, "{l:?}");
+    }
+
+    /// A physical bound (Room::Closed) is differenced inward and reported as not relaxable, with the
+    /// price of tightening: f = 3 x0 at x0 = lo costs 3 per unit of raising the bound.
+    #[test]
+    fn a_physical_bound_is_priced_inward_and_marked() {
+        let local = Local {
+            x: vec![2.0],
+            bounds: Bounds {
+                lo: vec![2.0],
+                hi: vec![4.0],
+            },
+            axes: vec![axis("x0", Room::Closed, Room::Open)],
+            limits: Vec::new(),
+            objective_unit: "-".into(),
+        };
+        let calls = std::sync::atomic::AtomicUsize::new(0);
+        let s = continuous(&local, |x| {
+            calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            assert!(x[0] >= 2.0, "evaluated below the physical bound: {x:?}");
+            Outcome {
+                objective: 3.0 * x[0],
+                constraints: Vec::new(),
+            }
+        });
+        let b = find(&s, "x0 (lower bound)");
+        assert_eq!(b.status, PriceStatus::RelaxationInfeasible);
+        assert!((b.per_unit.unwrap() + 3.0).abs() < 1e-9, "{b:?}");
+        assert!(b.sentence.contains("cannot be relaxed"), "{}", b.sentence);
+    }
+
+    /// More binding items than free variables: not determined, not a made-up number.
+    #[test]
+    fn a_degenerate_vertex_is_not_determined() {
+        let local = Local {
+            x: vec![1.0],
+            bounds: Bounds {
+                lo: vec![1.0],
+                hi: vec![2.0],
+            },
+            axes: vec![axis("x0", Room::Open, Room::Open)],
+            limits: vec![LimitSpec {
+                name: "g".into(),
+                limit: 1.0,
+                unit: "-".into(),
+            }],
+            objective_unit: "-".into(),
+        };
+        let s = continuous(&local, |x| Outcome {
+            objective: x[0],
+            constraints: vec![("g".into(), 1.0 - x[0])],
+        });
+        assert!(
+            s.iter().all(|i| i.status == PriceStatus::NotDetermined),
+            "{s:?}"
+        );
+    }
+}
