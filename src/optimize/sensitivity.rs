@@ -279,12 +279,12 @@ fn solve_dense(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f64>> {
     Some(x)
 }
 
-/// Minimum-norm `d` with `j d = r` (`j`: rows over the free axes, in scaled coordinates).
-fn min_norm(j: &[Vec<f64>], r: &[f64]) -> Option<Vec<f64>> {
+/// Minimum-norm `d` (length `n`) with `j d = r` (`j`: rows over the `n` free axes, in scaled
+/// coordinates); zero without rows.
+fn min_norm(j: &[Vec<f64>], r: &[f64], n: usize) -> Option<Vec<f64>> {
     if j.is_empty() {
-        return Some(Vec::new());
+        return Some(vec![0.0; n]);
     }
-    let n = j[0].len();
     let m: Vec<Vec<f64>> = j
         .iter()
         .map(|a| j.iter().map(|b| dot(a, b)).collect())
@@ -569,7 +569,7 @@ where
             .collect();
         let mut point = x0.clone();
         point[i] += step_x;
-        if let Some(d) = min_norm(&jac, &rhs) {
+        if let Some(d) = min_norm(&jac, &rhs, free.len()) {
             for (k, &j) in free.iter().enumerate() {
                 point[j] += d[k] * span[j];
             }
@@ -624,7 +624,7 @@ where
         let mut rhs = vec![0.0; active.len()];
         rhs[a] = eps;
         let mut point = x0.clone();
-        if let Some(d) = min_norm(&jac, &rhs) {
+        if let Some(d) = min_norm(&jac, &rhs, free.len()) {
             for (k, &j) in free.iter().enumerate() {
                 point[j] += d[k] * span[j];
             }
