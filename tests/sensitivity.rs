@@ -27,8 +27,14 @@ fn problem(vib: f64, frame_lo: f64) -> Problem {
             "ropes = [\"8x19S-FC-11\"]".into(),
         ),
         ("rope_count = [3, 6]", "rope_count = [4, 5]".into()),
-        ("load_fractions = [0.0, 1.0]", "load_fractions = [1.0]".into()),
-        ("directions = [\"up\", \"down\"]", "directions = [\"up\"]".into()),
+        (
+            "load_fractions = [0.0, 1.0]",
+            "load_fractions = [1.0]".into(),
+        ),
+        (
+            "directions = [\"up\", \"down\"]",
+            "directions = [\"up\"]".into(),
+        ),
         ("vibration_pp = 0.12", format!("vibration_pp = {vib}")),
         (
             "frame_mass = [300.0, 1000.0]",
@@ -36,7 +42,10 @@ fn problem(vib: f64, frame_lo: f64) -> Problem {
         ),
     ];
     for (from, to) in &edits {
-        assert!(text.contains(from), "midrise-60m-fast.toml no longer has {from}");
+        assert!(
+            text.contains(from),
+            "midrise-60m-fast.toml no longer has {from}"
+        );
         text = text.replacen(from, to, 1);
     }
     text = text.replacen(
@@ -73,7 +82,11 @@ fn prices_agree_with_a_re_solve_with_the_item_relaxed() {
     let (vib, frame_lo) = (0.09, 300.0);
     let base = run(&problem(vib, frame_lo));
     let f0 = base.recommended_evaluation().objective;
-    assert!(base.binding.iter().any(|b| b == "vibration_pp"), "{:?}", base.binding);
+    assert!(
+        base.binding.iter().any(|b| b == "vibration_pp"),
+        "{:?}",
+        base.binding
+    );
 
     // The binding p-p limit: change per 1 % of the limit, negative (relaxing shortens the trip).
     let lim = item(&base, "vibration_pp");

@@ -263,12 +263,14 @@ fn solve_dense(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f64>> {
         }
         m.swap(k, p);
         r.swap(k, p);
-        for i in k + 1..n {
-            let f = m[i][k] / m[k][k];
-            for j in k..n {
-                m[i][j] -= f * m[k][j];
+        let (pivot_rows, rest) = m.split_at_mut(k + 1);
+        let pivot = &pivot_rows[k];
+        for (i, row) in rest.iter_mut().enumerate() {
+            let f = row[k] / pivot[k];
+            for (a, p) in row[k..].iter_mut().zip(&pivot[k..]) {
+                *a -= f * p;
             }
-            r[i] -= f * r[k];
+            r[k + 1 + i] -= f * r[k];
         }
     }
     let mut x = vec![0.0; n];
@@ -682,7 +684,12 @@ fn sig(v: f64) -> String {
         return "0".into();
     }
     let digits = (3 - v.abs().log10().floor() as i32).max(0) as usize;
-    format!("{v:.digits$}")
+    let t = format!("{v:.digits$}");
+    if t.contains('.') {
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        t
+    }
 }
 
 /// The priced statement of an item for a reader.
@@ -1220,11 +1227,17 @@ where
         sig(ev.objective),
         r.evaluations
     );
-    if ev.feasible {
+    if ev.feasible && change > 0.0 {
+        item.status = PriceStatus::Priced;
+        item.sentence = format!(
+            "One rope {more} does not help: its best design ({found}) is worse by {} {unit}, so relaxing {name} leaves the recommendation unchanged (best design re-optimised by the solve's search).",
+            sig(change)
+        );
+    } else if ev.feasible {
         item.status = PriceStatus::Priced;
         item.sentence = format!(
             "Relaxing {name} by one rope ({found}) {} the objective by {} {unit} (best design re-optimised by the solve's search).",
-            if change < 0.0 { "improves" } else if change > 0.0 { "worsens" } else { "changes" },
+            if change < 0.0 { "improves" } else { "changes" },
             sig(change.abs())
         );
     } else {
