@@ -105,6 +105,7 @@ fn prices_agree_with_a_re_solve_with_the_item_relaxed() {
     // The frame mass's typed lower bound (the traction minimum is far below): per 100 kg.
     let b = item(&base, "design.frame_mass (lower bound)");
     assert_eq!((b.kind, b.status), (Kind::Bound, PriceStatus::Priced));
+    assert!(b.check.as_ref().unwrap().passed, "{b:?}");
     let per_kg = b.per_unit.unwrap();
     let lowered = run(&problem(vib, frame_lo - 20.0));
     let got = lowered.recommended_evaluation().objective - f0;

@@ -67,6 +67,16 @@ pub const CHECK_STEP_REL: f64 = 0.01;
 /// second-order term over a 1 % relaxation of a curved (oscillatory) objective stays well below it.
 pub const CHECK_REL_TOL: f64 = 0.2;
 
+/// Largest relative disagreement of the two finite-difference steps for a resolved derivative [-]:
+/// above it the objective or a constraint has a kink within the steps (the worst case over the load
+/// cases switches), and a first-order price is not confirmed.
+pub const STEP_AGREEMENT_TOL: f64 = 0.1;
+
+/// Largest stationarity residual, relative to the full objective gradient, for a first-order optimum
+/// [-]: above it the free variables are not at a smooth stationary point (e.g. a kink minimum of an
+/// oscillatory objective), and the multipliers do not price the bounds.
+pub const STATIONARITY_TOL: f64 = 0.1;
+
 /// Changes below this fraction of |f*| count as zero in the check and the step agreement [-] (a
 /// price that is exactly zero, e.g. the moving mass against the jerk).
 pub const ZERO_CHANGE_REL: f64 = 1e-9;
@@ -183,8 +193,8 @@ pub struct Check {
     /// Largest relative disagreement of the two finite-difference steps over the derivatives the
     /// price uses [-].
     pub step_agreement_rel: f64,
-    /// Stationarity residual `|∇_F f + Σ λ ∇_F g|` relative to `|∇_F f|` at the optimum [-] (0 when
-    /// no variable is free).
+    /// Stationarity residual `|∇_F f + Σ λ ∇_F g|` relative to the whole objective gradient `|∇f|`
+    /// (all axes, per unit of each axis' range) at the optimum [-] (0 when no variable is free).
     pub stationarity_rel: f64,
     /// Relaxation of the check evaluation (unit of the item; negative: a tightening, when relaxing
     /// is not physical).
@@ -195,7 +205,8 @@ pub struct Check {
     pub evaluated_change: f64,
     /// `|evaluated - predicted| / max(|predicted|, |evaluated|)` [-] (0 when both are zero).
     pub rel_error: f64,
-    /// `rel_error <= CHECK_REL_TOL`.
+    /// `rel_error <= CHECK_REL_TOL`, `step_agreement_rel <= STEP_AGREEMENT_TOL` and
+    /// `stationarity_rel <= STATIONARITY_TOL`: the first-order price is confirmed.
     pub passed: bool,
 }
 
@@ -491,7 +502,10 @@ where
         let res: Vec<f64> = (0..free.len())
             .map(|k| gf[k] + jac.iter().zip(l).map(|(row, li)| row[k] * li).sum::<f64>())
             .collect();
-        let gnorm = dot(&gf, &gf).sqrt();
+        // Against the whole objective gradient (bound axes included): a bound-set optimum has a
+        // large gradient along its bound and none along the free axes.
+        let full: Vec<f64> = (0..n).map(|i| grad(0, i)).collect();
+        let gnorm = dot(&full, &full).sqrt();
         let rnorm = dot(&res, &res).sqrt();
         if rnorm <= zero {
             0.0
@@ -663,7 +677,9 @@ where
             predicted_change: p.predicted,
             evaluated_change: evaluated,
             rel_error,
-            passed: rel_error <= CHECK_REL_TOL,
+            passed: rel_error <= CHECK_REL_TOL
+                && p.agreement <= STEP_AGREEMENT_TOL
+                && stationarity_rel <= STATIONARITY_TOL,
         });
         item.sentence = sentence(&item);
         out.push(item);
@@ -718,7 +734,18 @@ fn sentence(s: &Sensitivity) -> String {
             sig(c.predicted_change),
             sig(c.evaluated_change),
             s.objective_unit,
-            if c.passed { "agreeing" } else { "NOT agreeing: the price is not linear here" }
+            if c.passed {
+                "agreeing".to_string()
+            } else if c.step_agreement_rel > STEP_AGREEMENT_TOL {
+                "NOT confirmed: the two steps disagree, a kink of the worst case lies within them".to_string()
+            } else if c.stationarity_rel > STATIONARITY_TOL {
+                format!(
+                    "NOT confirmed: the free variables are not at a smooth stationary point (residual {:.2} of the gradient)",
+                    c.stationarity_rel
+                )
+            } else {
+                "NOT confirmed: the change is not linear over 1 %".to_string()
+            }
         )
     });
     match s.status {
@@ -1422,6 +1449,40 @@ mod tests {
         assert_eq!(b.status, PriceStatus::RelaxationInfeasible);
         assert!((b.per_unit.unwrap() + 3.0).abs() < 1e-9, "{b:?}");
         assert!(b.sentence.contains("cannot be relaxed"), "{}", b.sentence);
+    }
+
+    /// A kink minimum: f = x0 + max(2 (x1 - 1/2), -(x1 - 1/2)) on [0, 1]², x0 on its lower bound, x1 at
+    /// the kink. The bound's price is still -1 per unit (∂f/∂x0 = 1), but the free variable has no
+    /// zero gradient (central differences give 1/2 against a full gradient of (1, 1/2), residual
+    /// 0.45), so the price is not confirmed.
+    #[test]
+    fn a_kink_minimum_is_not_confirmed() {
+        let local = Local {
+            x: vec![0.0, 0.5],
+            bounds: Bounds {
+                lo: vec![0.0, 0.0],
+                hi: vec![1.0, 1.0],
+            },
+            axes: vec![
+                axis("x0", Room::Open, Room::Open),
+                axis("x1", Room::Open, Room::Open),
+            ],
+            limits: Vec::new(),
+            objective_unit: "-".into(),
+        };
+        let s = continuous(&local, |x| Outcome {
+            objective: x[0] + (2.0 * (x[1] - 0.5)).max(-(x[1] - 0.5)),
+            constraints: Vec::new(),
+        });
+        let b = find(&s, "x0 (lower bound)");
+        assert!((b.per_unit.unwrap() + 1.0).abs() < 1e-9, "{b:?}");
+        let c = b.check.as_ref().unwrap();
+        assert!(
+            (c.stationarity_rel - 0.5 / 1.25_f64.sqrt()).abs() < 1e-6,
+            "{c:?}"
+        );
+        assert!(!c.passed, "{c:?}");
+        assert!(b.sentence.contains("NOT confirmed"), "{}", b.sentence);
     }
 
     /// More binding items than free variables: not determined, not a made-up number.

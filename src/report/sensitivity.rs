@@ -1,7 +1,9 @@
 //! The sensitivity section of the design report and its `results.json` list: what each binding bound
 //! or limit of the recommended design costs ([`crate::optimize::sensitivity`]).
 
-use crate::optimize::sensitivity::{Kind, PriceStatus, CHECK_REL_TOL};
+use crate::optimize::sensitivity::{
+    Kind, PriceStatus, CHECK_REL_TOL, STATIONARITY_TOL, STEP_AGREEMENT_TOL,
+};
 use crate::optimize::solve::{Solution, SolveStatus};
 use crate::report::plot::fmt_sig;
 use std::fmt::Write as _;
@@ -32,9 +34,13 @@ pub fn sensitivities_md(sol: &Solution, objective_unit: &str) -> String {
          Bounds and limits are priced to first order from the multipliers of the active set \
          (finite-difference gradients at two steps, Richardson-combined; the table gives the steps' \
          relative disagreement), and each price is checked by one evaluation at the relaxed design \
-         (1 % of the axis' range or of the limit; it passes within {:.0} %). A discrete bound is \
-         priced by the best design one step beyond it, re-optimised by the same search.\n",
-        100.0 * CHECK_REL_TOL
+         (1 % of the axis' range or of the limit; it passes within {:.0} %, with the two steps \
+         agreeing within {:.0} % and the free variables at a stationary point within {:.0} % of the \
+         gradient). A discrete bound is priced by the best design one step beyond it, re-optimised \
+         by the same search.\n",
+        100.0 * CHECK_REL_TOL,
+        100.0 * STEP_AGREEMENT_TOL,
+        100.0 * STATIONARITY_TOL
     );
     let _ = writeln!(
         o,
