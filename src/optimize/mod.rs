@@ -67,6 +67,7 @@
 //! deterministic. The same seed and evaluator give a bit-identical [`SearchResult`].
 
 pub mod pareto;
+pub mod sensitivity;
 pub mod solve;
 
 mod driver;

@@ -220,6 +220,7 @@ pub mod design;
 pub mod html;
 pub mod pareto;
 pub mod plot;
+pub mod sensitivity;
 pub mod shard;
 pub mod sweep;
 
