@@ -140,10 +140,23 @@ pub struct Family {
     full: Vec<usize>,
     /// The other terms, in order.
     rest: Vec<usize>,
+    /// Full dense terms that enter `C` or `K` (at most [`MAX_STACKED`]).
+    stacked: Vec<usize>,
+    /// Their transposes, one after the other (`n × n` each, row `i` = column `i`).
+    stack_t: Vec<f64>,
+    /// Diagonal terms that enter `C` or `K`.
+    diag_terms: Vec<usize>,
+    /// Their diagonals, one after the other (`n` each).
+    diag_t: Vec<f64>,
+    /// The other terms that enter `C` or `K` (neither stacked nor diagonal).
+    others_ck: Vec<usize>,
     /// The load vectors, one after the other (`n` each), and their slots.
     load_t: Vec<f64>,
     load_slots: Vec<usize>,
 }
+
+/// Full dense terms entering `C` or `K` whose products the right-hand side fuses [-].
+const MAX_STACKED: usize = 8;
 
 /// Full dense terms the effective-matrix assembly sums in one pass [-] (more go with the others).
 const MAX_FULL: usize = 8;
@@ -179,6 +192,11 @@ impl Family {
             loads: Vec::new(),
             full: Vec::new(),
             rest: Vec::new(),
+            stacked: Vec::new(),
+            stack_t: Vec::new(),
+            diag_terms: Vec::new(),
+            diag_t: Vec::new(),
+            others_ck: Vec::new(),
             load_t: Vec::new(),
             load_slots: Vec::new(),
         }
@@ -263,8 +281,22 @@ impl Family {
             && matches!(pattern, Pattern::Dense { rows, cols, .. } if rows == n && cols == n);
         if full {
             self.full.push(k);
+            if (damping.is_some() || stiffness.is_some()) && self.stacked.len() < MAX_STACKED {
+                if let Pattern::Dense { t, .. } = &pattern {
+                    self.stacked.push(k);
+                    self.stack_t.extend_from_slice(t);
+                }
+            }
         } else {
             self.rest.push(k);
+        }
+        if damping.is_some() || stiffness.is_some() {
+            if let Pattern::Diagonal(d) = &pattern {
+                self.diag_terms.push(k);
+                self.diag_t.extend_from_slice(d);
+            } else if !self.stacked.contains(&k) {
+                self.others_ck.push(k);
+            }
         }
         self.terms.push(Term {
             pattern,
@@ -360,285 +392,6 @@ impl Pattern {
                 }
             }
         }
-    }
-}
-
-/// Rows of a product block are padded to a multiple of this [-] (four f64: one AVX2 register), so
-/// that every column of the block is whole vectors.
-const ROW_PAD: usize = 4;
-
-/// One rectangle of the system in which the right-hand side applies the step's damping and
-/// stiffness matrices restricted to it, `rhs[rows] −= C_b x'*[cols] + K_b x*[cols]`.
-///
-/// `C_b`, `K_b` are summed once per step from the family's terms (state-independent, in the phases
-/// that factorise the step), so a step does one product with `[C_b | K_b]` per block however many
-/// terms the block holds.
-#[derive(Debug, Clone)]
-struct ProductBlock {
-    /// First row.
-    r0: usize,
-    /// Rows.
-    rows: usize,
-    /// First column.
-    c0: usize,
-    /// Columns.
-    cols: usize,
-    /// `rows` rounded up to [`ROW_PAD`] (the padding rows are zero).
-    rp: usize,
-    /// Offset of the block's `[C_b | K_b]` (column-major, `rp × 2 cols`) in a step's array.
-    off: usize,
-    /// What sums into `C_b`.
-    c: Sum,
-    /// What sums into `K_b`.
-    k: Sum,
-}
-
-/// Most terms of one [`Sum`] stored as block-shaped arrays [-] (more go in as entries).
-const MAX_DENSE: usize = 8;
-
-/// The terms that sum into one block matrix (`C_b` or `K_b`, column-major `rp × cols`): first the
-/// dense ones, in one pass over the block (the sum of each entry in registers, one store), then
-/// the single entries, each in term order.
-#[derive(Debug, Clone, Default)]
-struct Sum {
-    /// Slots of the dense terms' weights (at most [`MAX_DENSE`]).
-    slots: Vec<usize>,
-    /// Their block-shaped arrays (zero where the term has no entry), one after the other.
-    arrays: Vec<f64>,
-    /// The other terms' entries: `(slot, offset in the block, value)`.
-    entries: Vec<(usize, usize, f64)>,
-}
-
-impl Sum {
-    /// Add a term's entries `e` (offset in the block, value) of weight slot `slot`: as a
-    /// block-shaped array when a vector pass over the block costs no more than the single entries.
-    fn add(&mut self, slot: usize, e: &[(usize, f64)], m: usize) {
-        if e.len() * ROW_PAD >= m && self.slots.len() < MAX_DENSE {
-            let at = self.arrays.len();
-            self.arrays.resize(at + m, 0.0);
-            for &(o, v) in e {
-                self.arrays[at + o] = v;
-            }
-            self.slots.push(slot);
-        } else {
-            self.entries.extend(e.iter().map(|&(o, v)| (slot, o, v)));
-        }
-    }
-
-    /// `dst = Σ w_k P_k` for the coefficients `co` (`dst`: the block, `m` entries, a multiple of
-    /// [`ROW_PAD`]).
-    #[inline(always)]
-    fn assemble<F: MulAdd>(&self, co: &Coefficients, dst: &mut [f64]) {
-        let m = dst.len();
-        let nd = self.slots.len();
-        let mut w = [0.0; MAX_DENSE];
-        for (w, &s) in w.iter_mut().zip(&self.slots) {
-            *w = co.0[s];
-        }
-        let arrays = &self.arrays[..nd * m];
-        for (e, out) in dst.chunks_exact_mut(ROW_PAD).enumerate() {
-            let mut acc = [0.0; ROW_PAD];
-            for (k, &wk) in w[..nd].iter().enumerate() {
-                let p = &arrays[k * m + e * ROW_PAD..k * m + e * ROW_PAD + ROW_PAD];
-                for (a, &pv) in acc.iter_mut().zip(p) {
-                    *a = F::mul_add(wk, pv, *a);
-                }
-            }
-            out.copy_from_slice(&acc);
-        }
-        for &(s, o, v) in &self.entries {
-            dst[o] = F::mul_add(co.0[s], v, dst[o]);
-        }
-    }
-}
-
-/// How the right-hand side applies `C` and `K` ([`ProductBlock`]s), built once from the family.
-#[derive(Debug, Clone)]
-struct RhsPlan {
-    /// The blocks: the boxes of the dense terms entering `C` or `K`, merged while two overlap.
-    blocks: Vec<ProductBlock>,
-    /// Entries of `C` or `K` outside every block: `(row, column, value, damping slot, stiffness
-    /// slot)`, applied one by one in every step.
-    loose: Vec<(usize, usize, f64, Option<usize>, Option<usize>)>,
-    /// Entries of one step's block arrays (all blocks' `[C_b | K_b]`) [-].
-    stride: usize,
-}
-
-impl RhsPlan {
-    fn new(fam: &Family) -> RhsPlan {
-        let enters = |t: &Term| t.damping.is_some() || t.stiffness.is_some();
-        // Boxes `(r0, r1, c0, c1)` (ends exclusive) of the dense terms, merged while two overlap.
-        let mut boxes: Vec<(usize, usize, usize, usize)> = Vec::new();
-        for t in fam.terms.iter().filter(|t| enters(t)) {
-            if let Pattern::Dense {
-                r0, c0, rows, cols, ..
-            } = &t.pattern
-            {
-                boxes.push((*r0, r0 + rows, *c0, c0 + cols));
-            }
-        }
-        let overlap = |a: (usize, usize, usize, usize), b: (usize, usize, usize, usize)| {
-            a.0 < b.1 && b.0 < a.1 && a.2 < b.3 && b.2 < a.3
-        };
-        while let Some((i, j)) = (0..boxes.len())
-            .flat_map(|i| (i + 1..boxes.len()).map(move |j| (i, j)))
-            .find(|&(i, j)| overlap(boxes[i], boxes[j]))
-        {
-            let (a, b) = (boxes[i], boxes.remove(j));
-            boxes[i] = (a.0.min(b.0), a.1.max(b.1), a.2.min(b.2), a.3.max(b.3));
-        }
-        let mut off = 0;
-        let mut blocks: Vec<ProductBlock> = boxes
-            .iter()
-            .map(|&(r0, r1, c0, c1)| {
-                let rp = (r1 - r0).div_ceil(ROW_PAD) * ROW_PAD;
-                let b = ProductBlock {
-                    r0,
-                    rows: r1 - r0,
-                    c0,
-                    cols: c1 - c0,
-                    rp,
-                    off,
-                    c: Sum::default(),
-                    k: Sum::default(),
-                };
-                off += 2 * rp * (c1 - c0);
-                b
-            })
-            .collect();
-        let mut loose = Vec::new();
-        for t in fam.terms.iter().filter(|t| enters(t)) {
-            // This term's non-zero entries, per block (offset in the block, value).
-            let mut per_block: Vec<Vec<(usize, f64)>> = vec![Vec::new(); blocks.len()];
-            t.pattern.for_each_entry(fam.n, |r, c, v| {
-                if v == 0.0 {
-                    return;
-                }
-                let inside = |b: &ProductBlock| {
-                    (b.r0..b.r0 + b.rows).contains(&r) && (b.c0..b.c0 + b.cols).contains(&c)
-                };
-                match blocks.iter().position(inside) {
-                    Some(i) => {
-                        let b = &blocks[i];
-                        per_block[i].push(((c - b.c0) * b.rp + (r - b.r0), v));
-                    }
-                    None => loose.push((r, c, v, t.damping, t.stiffness)),
-                }
-            });
-            for (b, e) in blocks.iter_mut().zip(per_block) {
-                if e.is_empty() {
-                    continue;
-                }
-                let m = b.rp * b.cols;
-                if let Some(s) = t.damping {
-                    b.c.add(s, &e, m);
-                }
-                if let Some(s) = t.stiffness {
-                    b.k.add(s, &e, m);
-                }
-            }
-        }
-        RhsPlan {
-            blocks,
-            loose,
-            stride: off,
-        }
-    }
-
-    /// The blocks' `[C_b | K_b]` for the coefficients `co` into `out` (`stride` entries).
-    #[inline(always)]
-    fn assemble<F: MulAdd>(&self, co: &Coefficients, out: &mut [f64]) {
-        for b in &self.blocks {
-            let m = b.rp * b.cols;
-            let (cb, kb) = out[b.off..b.off + 2 * m].split_at_mut(m);
-            b.c.assemble::<F>(co, cb);
-            b.k.assemble::<F>(co, kb);
-        }
-    }
-}
-
-/// `acc += x col`, entry by entry.
-#[inline(always)]
-fn axpy<F: MulAdd>(acc: &mut [f64], col: &[f64], x: f64) {
-    for (y, &cv) in acc.iter_mut().zip(col) {
-        *y = F::mul_add(cv, x, *y);
-    }
-}
-
-/// `rhs[r0 ..][.. rows] −= [C_b | K_b] (v[c0 ..], d[c0 ..])` for one block ([`ProductBlock`]):
-/// columns `j` in turn into four accumulators by `j mod 4` (a short dependency chain), summed
-/// pairwise at the end. `RP` is the padded row count `b.rp` when it is one of the specialised
-/// sizes (the accumulators then live in registers), else the largest (`b.rp` rows used).
-#[inline(always)]
-fn block_product<F: MulAdd, const RP: usize>(
-    b: &ProductBlock,
-    ck: &[f64],
-    v: &[f64],
-    d: &[f64],
-    rhs: &mut [f64],
-) {
-    let rp = if RP == BIG_RP { b.rp } else { RP };
-    let ncol = 2 * b.cols;
-    let ck = &ck[..rp * ncol];
-    let (v, d) = (&v[b.c0..b.c0 + b.cols], &d[b.c0..b.c0 + b.cols]);
-    let x = |j: usize| if j < b.cols { v[j] } else { d[j - b.cols] };
-    let col = |j: usize| &ck[j * rp..j * rp + rp];
-    let (mut a0, mut a1, mut a2, mut a3) = ([0.0f64; RP], [0.0f64; RP], [0.0f64; RP], [0.0f64; RP]);
-    let mut j = 0;
-    while j + 4 <= ncol {
-        axpy::<F>(&mut a0[..rp], col(j), x(j));
-        axpy::<F>(&mut a1[..rp], col(j + 1), x(j + 1));
-        axpy::<F>(&mut a2[..rp], col(j + 2), x(j + 2));
-        axpy::<F>(&mut a3[..rp], col(j + 3), x(j + 3));
-        j += 4;
-    }
-    if j < ncol {
-        axpy::<F>(&mut a0[..rp], col(j), x(j));
-    }
-    if j + 1 < ncol {
-        axpy::<F>(&mut a1[..rp], col(j + 1), x(j + 1));
-    }
-    if j + 2 < ncol {
-        axpy::<F>(&mut a2[..rp], col(j + 2), x(j + 2));
-    }
-    for (t, y) in rhs[b.r0..b.r0 + b.rows].iter_mut().enumerate() {
-        *y -= (a0[t] + a1[t]) + (a2[t] + a3[t]);
-    }
-}
-
-/// Padded row count of the general [`block_product`] instance (any block of a `MAX_DIM` system).
-const BIG_RP: usize = MAX_DIM.div_ceil(ROW_PAD) * ROW_PAD;
-
-/// All blocks' products and the loose entries: `rhs −= C x'* + K x*` ([`RhsPlan`]), with the
-/// step's block arrays `ck`.
-/// `CAP ≥ n` as in [`apply_step`]: blocks of a system that small have at most 20 padded rows, so
-/// only the larger instances compile the general block size.
-#[inline(always)]
-fn apply_c_k<F: MulAdd, const CAP: usize>(
-    plan: &RhsPlan,
-    co: &Coefficients,
-    ck: &[f64],
-    v: &[f64],
-    d: &[f64],
-    rhs: &mut [f64],
-) {
-    for b in &plan.blocks {
-        let ck = &ck[b.off..];
-        match b.rp {
-            4 => block_product::<F, 4>(b, ck, v, d, rhs),
-            8 => block_product::<F, 8>(b, ck, v, d, rhs),
-            12 => block_product::<F, 12>(b, ck, v, d, rhs),
-            16 => block_product::<F, 16>(b, ck, v, d, rhs),
-            20 => block_product::<F, 20>(b, ck, v, d, rhs),
-            _ if CAP > 20 => block_product::<F, BIG_RP>(b, ck, v, d, rhs),
-            rp => unreachable!("{rp} padded rows in a system of at most {CAP} rows"),
-        }
-    }
-    for &(r, c, val, gs, ks) in &plan.loose {
-        let gw = gs.map_or(0.0, |k| co.0[k]);
-        let kw = ks.map_or(0.0, |k| co.0[k]);
-        let x = F::mul_add(gw, v[c], kw * d[c]);
-        rhs[r] = F::mul_add(-val, x, rhs[r]);
     }
 }
 
@@ -891,7 +644,7 @@ impl Solver {
     pub fn new(fam: Family, h: f64, p: GenAlpha) -> Solver {
         let n = fam.n;
         let z = vec![0.0; n];
-        let plan = Plan::new(&fam);
+        let plan = Plan::new(&fam.envelope(), fam.terms.len());
         Solver {
             fam,
             c: Coeffs::new(&p, h),
@@ -1207,20 +960,12 @@ struct Lane8([f64; LANES]);
 /// [`LANES`] steps (state-independent, see [`Solver::advance`]), lane `s` for step `s`.
 #[derive(Debug, Clone)]
 struct Group {
-    /// Work space of the vectorised kernel, `n × n` row-major: `P J = L U` with the multipliers of
-    /// the unit lower triangle `L` below the diagonal and `U` on and above it.
+    /// `n × n` row-major: `P J = L U` with the multipliers of the unit lower triangle `L` below the
+    /// diagonal, `U` on it and, once the group is complete, `U' = D⁻¹ U` (rows divided by their
+    /// pivots) above it — what `lu_solve_factored` takes.
     lu: Vec<Lane8>,
-    /// `1 / U_kk` (`n`), vectorised kernel.
+    /// `1 / U_kk` (`n`).
     invd: Vec<Lane8>,
-    /// Per step (`n × n` each, column-major): the factors as `lu_solve_factored` takes them, `L`'s
-    /// multipliers below the diagonal and `U' = D⁻¹ U` (rows divided by their pivots) above it.
-    /// Steps factorised without row exchanges hold only the entries inside the envelope (the
-    /// others are never read).
-    fac: Vec<f64>,
-    /// Per step (`n` each): `1 / U_kk`.
-    finv: Vec<f64>,
-    /// Per step ([`RhsPlan::stride`] each): the product blocks' `[C_b | K_b]`.
-    ck: Vec<f64>,
     /// `|U_kk|` (`n`), kept between the phases of the vectorised kernel.
     pivot: Vec<Lane8>,
     /// Singular-pivot threshold per step (vectorised kernel).
@@ -1245,7 +990,7 @@ struct Group {
 }
 
 impl Group {
-    fn new(env: &Envelope, terms: usize, stride: usize) -> Group {
+    fn new(env: &Envelope, terms: usize) -> Group {
         let n = env.dim();
         // Work of eliminating column `col` inside the envelope: rows below × entries right.
         let work = |col: usize| env.column_work(col) as f64;
@@ -1263,9 +1008,6 @@ impl Group {
         Group {
             lu: vec![Lane8::default(); n * n],
             invd: vec![Lane8::default(); n],
-            fac: vec![0.0; LANES * n * n],
-            finv: vec![0.0; LANES * n],
-            ck: vec![0.0; LANES * stride],
             pivot: vec![Lane8::default(); n],
             tiny: Lane8::default(),
             ok: 0,
@@ -1291,19 +1033,19 @@ impl Group {
     ) {
         match factor_step::<F, CAP>(n, ctx, co, &self.env) {
             Ok(f) => {
-                // Column-major, U's rows divided by their pivots (`U' = D⁻¹ U`, see
-                // `lu_solve_factored`).
-                let fac = &mut self.fac[s * n * n..(s + 1) * n * n];
-                for (k, col) in fac.chunks_exact_mut(n).enumerate() {
-                    for (r, x) in col.iter_mut().enumerate() {
-                        *x = if k > r {
+                // U's rows divided by their pivots (`U' = D⁻¹ U`, see `lu_solve_factored`).
+                for r in 0..n {
+                    for k in 0..n {
+                        self.lu[r * n + k].0[s] = if k > r {
                             f.lu[r][k] * f.invd[r]
                         } else {
                             f.lu[r][k]
                         };
                     }
                 }
-                self.finv[s * n..(s + 1) * n].copy_from_slice(&f.invd[..n]);
+                for k in 0..n {
+                    self.invd[k].0[s] = f.invd[k];
+                }
                 self.perm[s * n..(s + 1) * n].copy_from_slice(&f.perm[..n]);
                 self.pivoted[s] = f.pivoted;
                 self.co[s] = *co;
@@ -1319,17 +1061,12 @@ impl Group {
 #[derive(Debug, Clone)]
 struct Plan {
     groups: [Group; 2],
-    /// How the right-hand side applies `C` and `K`.
-    rhs: RhsPlan,
 }
 
 impl Plan {
-    fn new(fam: &Family) -> Plan {
-        let (env, terms, rhs) = (fam.envelope(), fam.terms.len(), RhsPlan::new(fam));
-        let group = || Group::new(&env, terms, rhs.stride);
+    fn new(env: &Envelope, terms: usize) -> Plan {
         Plan {
-            groups: [group(), group()],
-            rhs,
+            groups: [Group::new(env, terms), Group::new(env, terms)],
         }
     }
 }
@@ -1822,50 +1559,11 @@ mod lanes {
         for p in &grp.pivot[..n] {
             ok &= V::ld(tok, p).gt(tiny);
         }
-        // Each step's factors column-major, U's rows divided by their pivots (`U' = D⁻¹ U`, as
-        // `Group::factor_scalar`), the entries inside the envelope (all a solve without row
-        // exchanges reads): one lane vector per entry, scattered to the steps' arrays.
-        let nn = n * n;
-        let Group {
-            lu,
-            invd,
-            fac,
-            finv,
-            env,
-            ..
-        } = grp;
-        let (lu, invd) = (&lu[..nn], &invd[..n]);
-        let m = cos.len().min(LANES);
-        let fac = &mut fac[..LANES * nn];
-        // (A loop, not a closure: see `assemble`.)
-        for col in 0..n {
-            let r0 = if env.is_dense() {
-                0
-            } else {
-                env.upper_start(col)
-            };
-            let r_end = if env.is_dense() {
-                n
-            } else {
-                env.lower_end(col)
-            };
-            for r in r0..r_end {
-                let x = V::ld(tok, &lu[r * n + col]);
-                let x = if r < col {
-                    x.mul(V::ld(tok, &invd[r]))
-                } else {
-                    x
-                };
-                let mut t = Lane8::default();
-                x.st(&mut t);
-                for (s, &v) in t.0[..m].iter().enumerate() {
-                    fac[s * nn + col * n + r] = v;
-                }
-            }
-        }
-        for (k, x) in invd.iter().enumerate() {
-            for s in 0..m {
-                finv[s * n + k] = x.0[s];
+        // U's rows divided by their pivots (`U' = D⁻¹ U`, as `Group::factor_scalar`).
+        for r in 0..n {
+            let inv = V::ld(tok, &grp.invd[r]);
+            for x in &mut grp.lu[r * n + r + 1..r * n + n] {
+                V::ld(tok, x).mul(inv).st(x);
             }
         }
         for (s, co) in cos.iter().take(LANES).enumerate() {
@@ -1895,12 +1593,12 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     n: usize,
     ctx: Ctx<'_>,
     grp: &Group,
-    rp: &RhsPlan,
     s: usize,
     state: State<'_>,
 ) -> Result<(), StepFailure> {
     let Ctx { fam, c } = ctx;
     let nn = n * n;
+    let (lu, invd) = (&grp.lu[..nn], &grp.invd[..n]);
     let co = &grp.co[s];
     let load = |x: &[f64]| {
         let mut y = [0.0; CAP];
@@ -1925,8 +1623,9 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         vpred[i] = F::mul_add(c.hg, r_a[i], F::mul_add(c.h_1mg, acc[i], qd[i]));
     }
 
-    // rhs = f − C x'* − K x*: the loads, then the product blocks' `[C_b | K_b]` (summed when the
-    // step was factorised) and the loose entries.
+    // rhs = f − Σ_k P_k (γ_k x'* + κ_k x*). The dense products are accumulated column by column
+    // (contiguous columns of the stored transposes) into four independent sums (a short
+    // dependency chain); diagonal and sparse terms go straight into the right-hand side.
     let mut rhs = [0.0; CAP];
     for (l, &slot) in fam.load_slots.iter().enumerate() {
         let w = co.0[slot];
@@ -1935,22 +1634,92 @@ fn apply_step<F: MulAdd, const CAP: usize>(
             rhs[j] = F::mul_add(w, y[j], rhs[j]);
         }
     }
-    let stride = rp.stride;
-    apply_c_k::<F, CAP>(
-        rp,
-        co,
-        &grp.ck[s * stride..(s + 1) * stride],
-        &vpred[..n],
-        &dpred[..n],
-        &mut rhs[..n],
-    );
+    // The full dense terms: columns of their stored transposes scaled by x, into four named
+    // accumulators (registers; a short dependency chain).
+    let (mut a0, mut a1, mut a2, mut a3) = ([0.0; CAP], [0.0; CAP], [0.0; CAP], [0.0; CAP]);
+    for (si, &k) in fam.stacked.iter().enumerate() {
+        let t = &fam.terms[k];
+        let gw = t.damping.map_or(0.0, |k| co.0[k]);
+        let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
+        let mut x = [0.0; CAP];
+        for i in 0..n {
+            x[i] = F::mul_add(gw, vpred[i], kw * dpred[i]);
+        }
+        let tt = &fam.stack_t[si * nn..(si + 1) * nn];
+        let mut i = 0;
+        while i < n {
+            let col = &tt[i * n..i * n + n];
+            let acc = match i % 4 {
+                0 => &mut a0,
+                1 => &mut a1,
+                2 => &mut a2,
+                _ => &mut a3,
+            };
+            for j in 0..n {
+                acc[j] = F::mul_add(col[j], x[i], acc[j]);
+            }
+            i += 1;
+        }
+    }
+    for j in 0..n {
+        rhs[j] -= (a0[j] + a1[j]) + (a2[j] + a3[j]);
+    }
+    // Diagonal terms.
+    for (di, &k) in fam.diag_terms.iter().enumerate() {
+        let t = &fam.terms[k];
+        let gw = t.damping.map_or(0.0, |k| co.0[k]);
+        let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
+        let d = &fam.diag_t[di * n..di * n + n];
+        for i in 0..n {
+            let x = F::mul_add(gw, vpred[i], kw * dpred[i]);
+            rhs[i] = F::mul_add(-d[i], x, rhs[i]);
+        }
+    }
+    // The other terms that enter C or K.
+    for &k in &fam.others_ck {
+        let t = &fam.terms[k];
+        let gw = t.damping.map_or(0.0, |k| co.0[k]);
+        let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
+        let mut x = [0.0; CAP];
+        for i in 0..n {
+            x[i] = F::mul_add(gw, vpred[i], kw * dpred[i]);
+        }
+        match &t.pattern {
+            Pattern::Dense {
+                r0,
+                c0,
+                rows,
+                cols,
+                t: tr,
+                ..
+            } => {
+                // Slices of the block's rows and columns: no index checks in the inner loop.
+                let out = &mut rhs[*r0..*r0 + *rows];
+                for (&xi, col) in x[*c0..*c0 + *cols].iter().zip(tr.chunks_exact(*rows)) {
+                    for (o, &cj) in out.iter_mut().zip(col) {
+                        *o = F::mul_add(-cj, xi, *o);
+                    }
+                }
+            }
+            Pattern::Diagonal(d) => {
+                for i in 0..n {
+                    rhs[i] = F::mul_add(-d[i], x[i], rhs[i]);
+                }
+            }
+            Pattern::Sparse(e) => {
+                for &(r, k, v) in e {
+                    rhs[r] = F::mul_add(-v, x[k], rhs[r]);
+                }
+            }
+        }
+    }
 
     // Solve P J x = P rhs: row order, then L (unit lower) forward and U' backward.
     let perm = grp.pivoted[s].then(|| &grp.perm[s * n..(s + 1) * n]);
     lu_solve_factored::<F, CAP>(
         n,
-        &grp.fac[s * nn..(s + 1) * nn],
-        &grp.finv[s * n..(s + 1) * n],
+        |r, k| lu[r * n + k].0[s],
+        |k| invd[k].0[s],
         perm,
         Some(&grp.env),
         &mut rhs,
@@ -2026,29 +1795,23 @@ fn step_and_factor<F: Variant, const SMALL: bool>(
     next: Option<Next<'_>>,
 ) -> Result<(), StepFailure> {
     let n = ctx.fam.n;
-    let Plan { groups, rhs } = plan;
     let r = match k {
         Some(((g, s), state)) => {
-            let grp = &groups[g];
+            let grp = &plan.groups[g];
             if SMALL {
-                with_const_dims!(apply_step::<F>(n, ctx, grp, rhs, s, state))
+                with_const_dims!(apply_step::<F>(n, ctx, grp, s, state))
             } else {
-                apply_step::<F, MAX_DIM>(n, ctx, grp, rhs, s, state)
+                apply_step::<F, MAX_DIM>(n, ctx, grp, s, state)
             }
         }
         None => Ok(()),
     };
     if let Some(next) = next {
-        let grp = &mut groups[next.grp];
+        let grp = &mut plan.groups[next.grp];
         if SMALL {
             with_const_dims!(factor_phase_n::<F>(n, tok, ctx, next, grp));
         } else {
             factor_phase_n::<F, MAX_DIM>(n, tok, ctx, next, grp);
-        }
-        // The phase's step's `[C_b | K_b]` (state-independent, like its factors).
-        if let Some(co) = next.cos.get(next.phase) {
-            let st = rhs.stride;
-            rhs.assemble::<F>(co, &mut grp.ck[next.phase * st..(next.phase + 1) * st]);
         }
     }
     r
@@ -2225,70 +1988,6 @@ mod tests {
             .find(|k| k.is_supported())
             .unwrap();
         assert_eq!(Integrator::new(&s, 8, 0.002, p).kernel(), best);
-    }
-
-    #[test]
-    fn product_blocks_apply_the_assembled_damping_and_stiffness() {
-        // The right-hand side applies C and K through the product blocks (summed per step) and the
-        // loose entries; for a moving, damped span (one span and two on a sheave, every C and K
-        // slot non-zero) the result must be −(C x' + K x) of the dense assembly to rounding: 1e-12
-        // of the largest product term (sums of O(20) terms, observed ~1e-16).
-        let g = Galerkin::new(8);
-        let s = RopeSystem {
-            eta: 0.003,
-            c_car: 50.0,
-            rho_c: 0.58,
-            ..sys()
-        };
-        let st = |l: f64, v: f64| SpanState { l, v, a: 0.7 };
-        let mut single = Coefficients::default();
-        span_coefficients(&s, st(40.0, -5.0), Excitation::default(), 0, &mut single);
-        let mut two = single;
-        span_coefficients(
-            &s,
-            st(70.0, 5.0),
-            Excitation::default(),
-            SPAN_SLOTS,
-            &mut two,
-        );
-        for (slot, w) in [
-            (SheaveSlot::Mass, 61.0),
-            (SheaveSlot::Damp, 4e3),
-            (SheaveSlot::Stiff, 2e4),
-        ] {
-            two.0[slot as usize] = w;
-        }
-        for (fam, co, blocks) in [(g.single_family(), single, 1), (g.coupled_family(), two, 2)] {
-            let n = fam.dim();
-            let plan = RhsPlan::new(&fam);
-            // One block per span: the dense terms of a span overlap, the two spans' boxes do not.
-            assert_eq!(plan.blocks.len(), blocks, "n={n}");
-            let mut ck = vec![0.0; plan.stride];
-            plan.assemble::<Plain>(&co, &mut ck);
-            let v: Vec<f64> = (0..n).map(|i| 0.3 - 0.05 * i as f64).collect();
-            let d: Vec<f64> = (0..n).map(|i| 1e-3 * (1.0 + i as f64)).collect();
-            let mut rhs = vec![0.0; n];
-            apply_c_k::<Plain, MAX_DIM>(&plan, &co, &ck, &v, &d, &mut rhs);
-            let asm = fam.assemble(&co);
-            let mut scale = 0.0f64;
-            let mut want = vec![0.0; n];
-            for j in 0..n {
-                for i in 0..n {
-                    let (a, b) = (asm.c[j * n + i] * v[i], asm.k[j * n + i] * d[i]);
-                    want[j] -= a + b;
-                    scale = scale.max(a.abs()).max(b.abs());
-                }
-            }
-            assert!(scale > 1.0, "the check is not trivial");
-            for j in 0..n {
-                assert!(
-                    (rhs[j] - want[j]).abs() <= 1e-12 * scale,
-                    "n={n} row {j}: {} vs {}",
-                    rhs[j],
-                    want[j]
-                );
-            }
-        }
     }
 
     #[test]
@@ -2569,7 +2268,7 @@ mod tests {
                 (0..LANES).map(|k| at(k % 3 == 0, 1.0 + k as f64)).collect();
             for cos in [mixed, vec![at(false, 5.0), at(true, 1.5), at(false, 3.0)]] {
                 for &kernel in &kernels {
-                    let mut plan = Plan::new(&fam);
+                    let mut plan = Plan::new(&fam.envelope(), fam.terms.len());
                     for phase in 0..PHASES {
                         let next = Next {
                             cos: &cos,
@@ -2619,33 +2318,16 @@ mod tests {
                         exchanged.contains(&true) && exchanged.contains(&false),
                         "n={n} {exchanged:?}"
                     );
-                    let stride = plan.rhs.stride;
-                    let env = fam.envelope();
-                    let mut reference = Group::new(&env, fam.terms.len(), stride);
+                    let mut reference = Group::new(&fam.envelope(), fam.terms.len());
                     // Elimination inside the envelope skips exact zeros only: the dense
                     // elimination gives the same bits.
-                    let mut dense = Group::new(&Envelope::dense(n), fam.terms.len(), stride);
+                    let mut dense = Group::new(&Envelope::dense(n), fam.terms.len());
                     for (k, co) in cos.iter().enumerate() {
                         reference.factor_scalar::<FusedAvx2, MAX_DIM>(n, ctx, co, k);
                         dense.factor_scalar::<FusedAvx2, MAX_DIM>(n, ctx, co, k);
-                        // The entries the solve reads (`lu_solve_factored`): off the diagonal,
-                        // inside the envelope unless rows were exchanged.
-                        let read = |r: usize, c: usize| {
-                            r != c
-                                && (grp.pivoted[k]
-                                    || (r > c && r < env.lower_end(c))
-                                    || (r < c && r >= env.upper_start(c)))
-                        };
                         let lane = |g: &Group| {
-                            let f = &g.fac[k * n * n..(k + 1) * n * n];
-                            let lu: Vec<u64> = (0..n * n)
-                                .filter(|&i| read(i % n, i / n))
-                                .map(|i| f[i].to_bits())
-                                .collect();
-                            let inv: Vec<u64> = g.finv[k * n..(k + 1) * n]
-                                .iter()
-                                .map(|x| x.to_bits())
-                                .collect();
+                            let lu: Vec<u64> = g.lu.iter().map(|x| x.0[k].to_bits()).collect();
+                            let inv: Vec<u64> = g.invd.iter().map(|x| x.0[k].to_bits()).collect();
                             (lu, inv, g.pivoted[k], g.co[k])
                         };
                         assert_eq!(lane(grp), lane(&reference), "{kernel:?} n={n} step {k}");

@@ -237,11 +237,9 @@ pub(crate) fn lu_factor<F: MulAdd, const CAP: usize>(
     perm: &mut [usize; CAP],
     env: Option<&Envelope>,
 ) -> Result<bool, Singular> {
-    // (The dense instance ignores the envelope it is given.)
     match env {
         Some(e) if !e.is_dense() => lu_factor_in::<F, CAP, true>(n, lu, invd, perm, e),
-        Some(e) => lu_factor_in::<F, CAP, false>(n, lu, invd, perm, e),
-        None => lu_factor_in::<F, CAP, false>(n, lu, invd, perm, &Envelope::dense(0)),
+        _ => lu_factor_in::<F, CAP, false>(n, lu, invd, perm, &Envelope::dense(0)),
     }
 }
 
@@ -319,36 +317,26 @@ fn lu_factor_in<F: MulAdd, const CAP: usize, const ENV: bool>(
     Ok(pivoted)
 }
 
-/// Solve `J x = rhs` in place with the factors of [`lu_factor`], stored **column-major** in `lu_t`
-/// (`lu_t[k n + r]` is entry `(r, k)`): the multipliers of `L` below the diagonal and
-/// `U' = D⁻¹ U` (`U`'s rows divided by their pivots, unit diagonal) above it; `invd(k) = 1 / U_kk`,
-/// `perm` the row order when rows were exchanged. Both substitutions run column by column (`L`
-/// forward, `U'` backward), so each reads one contiguous column, and with `U'` the backward
+/// Solve `J x = rhs` in place with the factors of [`lu_factor`]: `lu(r, k)` the multipliers of `L`
+/// below the diagonal and `U' = D⁻¹ U` (`U`'s rows divided by their pivots, unit diagonal) above it,
+/// `invd(k) = 1 / U_kk`, `perm` the row order when rows were exchanged. With `U'` the backward
 /// substitution is one multiply-add per column on the dependency chain.
 ///
 /// `env`: the envelope the factors were computed in ([`lu_factor`]), used when no rows were
 /// exchanged (`perm` is `None`); `None` or an exchange: dense loops. Skipped entries are exact zeros,
-/// so the result is that of the dense loops, bit for bit (and entries outside the envelope are
-/// never read).
-///
-/// # Panics
-/// If `lu_t` has fewer than `n²` entries or `invd` fewer than `n`.
+/// so the result is that of the dense loops, bit for bit.
 #[inline(always)]
 pub(crate) fn lu_solve_factored<F: MulAdd, const CAP: usize>(
     n: usize,
-    lu_t: &[f64],
-    invd: &[f64],
+    lu: impl Fn(usize, usize) -> f64,
+    invd: impl Fn(usize) -> f64,
     perm: Option<&[usize]>,
     env: Option<&Envelope>,
     rhs: &mut [f64; CAP],
 ) {
-    // (The dense instance ignores the envelope it is given.)
     match (perm, env) {
-        (None, Some(e)) if !e.is_dense() => {
-            lu_solve_in::<F, CAP, true>(n, lu_t, invd, None, e, rhs)
-        }
-        (_, Some(e)) => lu_solve_in::<F, CAP, false>(n, lu_t, invd, perm, e, rhs),
-        (_, None) => lu_solve_in::<F, CAP, false>(n, lu_t, invd, perm, &Envelope::dense(0), rhs),
+        (None, Some(e)) if !e.is_dense() => lu_solve_in::<F, CAP, true>(n, lu, invd, None, e, rhs),
+        _ => lu_solve_in::<F, CAP, false>(n, lu, invd, perm, &Envelope::dense(0), rhs),
     }
 }
 
@@ -356,40 +344,33 @@ pub(crate) fn lu_solve_factored<F: MulAdd, const CAP: usize>(
 #[inline(always)]
 fn lu_solve_in<F: MulAdd, const CAP: usize, const ENV: bool>(
     n: usize,
-    lu_t: &[f64],
-    invd: &[f64],
+    lu: impl Fn(usize, usize) -> f64,
+    invd: impl Fn(usize) -> f64,
     perm: Option<&[usize]>,
     env: &Envelope,
     rhs: &mut [f64; CAP],
 ) {
-    let lu_t = &lu_t[..n * n];
-    let invd = &invd[..n];
     if let Some(perm) = perm {
         let orig = *rhs;
         for (x, &p) in rhs.iter_mut().zip(&perm[..n]) {
             *x = orig[p];
         }
     }
-    let rhs = &mut rhs[..n];
-    // Slices of the column and of the right-hand side: one bounds check per column.
-    for (col, l) in lu_t.chunks_exact(n).enumerate() {
+    for col in 0..n {
+        let rc = rhs[col];
         let r_end = column_bounds::<ENV>(env, n, col).0;
-        let (head, tail) = rhs.split_at_mut(col + 1);
-        let rc = head[col];
-        for (x, &lrc) in tail[..r_end - col - 1].iter_mut().zip(&l[col + 1..r_end]) {
-            *x = F::mul_add(-lrc, rc, *x);
+        for r in col + 1..r_end {
+            rhs[r] = F::mul_add(-lu(r, col), rc, rhs[r]);
         }
     }
-    for (x, &d) in rhs.iter_mut().zip(invd) {
-        *x *= d;
+    for (k, x) in rhs[..n].iter_mut().enumerate() {
+        *x *= invd(k);
     }
     for col in (1..n).rev() {
+        let x = rhs[col];
         let r0 = if ENV { env.upper_start(col) } else { 0 };
-        let u = &lu_t[col * n + r0..col * n + col];
-        let (head, tail) = rhs.split_at_mut(col);
-        let x = tail[0];
-        for (y, &urc) in head[r0..].iter_mut().zip(u) {
-            *y = F::mul_add(-urc, x, *y);
+        for r in r0..col {
+            rhs[r] = F::mul_add(-lu(r, col), x, rhs[r]);
         }
     }
 }
@@ -397,11 +378,6 @@ fn lu_solve_in<F: MulAdd, const CAP: usize, const ENV: bool>(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The `n × n` matrix `a(r, k)` stored column-major (what `lu_solve_factored` reads).
-    fn columns(n: usize, a: impl Fn(usize, usize) -> f64) -> Vec<f64> {
-        (0..n * n).map(|i| a(i % n, i / n)).collect()
-    }
 
     #[test]
     fn solver_matches_known_solution() {
@@ -453,8 +429,14 @@ mod tests {
             r1[..n].copy_from_slice(&b);
             let pivoted = lu_factor::<Plain, 17>(n, &mut m1, &mut invd, &mut perm, None).unwrap();
             assert!(pivoted, "a zero leading entry needs a row exchange");
-            let lu_t = columns(n, |r, k| if k > r { m1[r][k] * invd[r] } else { m1[r][k] });
-            lu_solve_factored::<Plain, 17>(n, &lu_t, &invd, Some(&perm), None, &mut r1);
+            let lu = |r: usize, k: usize| {
+                if k > r {
+                    m1[r][k] * invd[r]
+                } else {
+                    m1[r][k]
+                }
+            };
+            lu_solve_factored::<Plain, 17>(n, lu, |k| invd[k], Some(&perm), None, &mut r1);
             for i in 0..n {
                 assert!((r1[i] - x[i]).abs() < 1e-12 * x[i].abs(), "n={n} i={i}");
             }
@@ -517,11 +499,11 @@ mod tests {
             let mut ra = [1.0, -2.0, 0.5, 3.0, -1.0, 2.0, 0.25];
             let mut rb = ra;
             let lu = |m: [[f64; 7]; 7], inv: [f64; 7]| {
-                columns(n, |r, k| if k > r { m[r][k] * inv[r] } else { m[r][k] })
+                move |r: usize, k: usize| if k > r { m[r][k] * inv[r] } else { m[r][k] }
             };
             let perm = xa.then_some(&pa[..]);
-            lu_solve_factored::<Plain, 7>(n, &lu(a, ia), &ia, perm, Some(&e), &mut ra);
-            lu_solve_factored::<Plain, 7>(n, &lu(b, ib), &ib, perm, None, &mut rb);
+            lu_solve_factored::<Plain, 7>(n, lu(a, ia), |k| ia[k], perm, Some(&e), &mut ra);
+            lu_solve_factored::<Plain, 7>(n, lu(b, ib), |k| ib[k], perm, None, &mut rb);
             assert_eq!(ra.map(f64::to_bits), rb.map(f64::to_bits));
         }
     }
