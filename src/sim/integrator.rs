@@ -1693,11 +1693,23 @@ fn apply_step<F: MulAdd, const CAP: usize>(
                 t: tr,
                 ..
             } => {
-                // Slices of the block's rows and columns: no index checks in the inner loop.
-                let out = &mut rhs[*r0..*r0 + *rows];
-                for (&xi, col) in x[*c0..*c0 + *cols].iter().zip(tr.chunks_exact(*rows)) {
-                    for (o, &cj) in out.iter_mut().zip(col) {
-                        *o = F::mul_add(-cj, xi, *o);
+                let x = &x[*c0..*c0 + *cols];
+                match *rows {
+                    4 => dense_block_into::<F, 4>(*r0, x, tr, &mut rhs),
+                    5 => dense_block_into::<F, 5>(*r0, x, tr, &mut rhs),
+                    8 => dense_block_into::<F, 8>(*r0, x, tr, &mut rhs),
+                    9 => dense_block_into::<F, 9>(*r0, x, tr, &mut rhs),
+                    16 => dense_block_into::<F, 16>(*r0, x, tr, &mut rhs),
+                    17 => dense_block_into::<F, 17>(*r0, x, tr, &mut rhs),
+                    _ => {
+                        // Slices of the block's rows and columns: no index checks in the inner
+                        // loop.
+                        let out = &mut rhs[*r0..*r0 + *rows];
+                        for (&xi, col) in x.iter().zip(tr.chunks_exact(*rows)) {
+                            for (o, &cj) in out.iter_mut().zip(col) {
+                                *o = F::mul_add(-cj, xi, *o);
+                            }
+                        }
                     }
                 }
             }
@@ -1740,6 +1752,26 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     } else {
         Err(StepFailure::NonFinite)
     }
+}
+
+/// `rhs[r0 .. r0 + R] −= P x` for a dense block `P` of `R` rows (a compile-time size), given by its
+/// transpose `tr` (row-major `x.len() × R`: column `i` of `P` is row `i` of `tr`). The block's rows of
+/// `rhs` are held in registers across the columns instead of being stored and reloaded after each
+/// one; the operations (one multiply-add per entry, column after column) and so the results are
+/// those of the loop over a slice, bit for bit.
+#[inline(always)]
+fn dense_block_into<F: MulAdd, const R: usize>(r0: usize, x: &[f64], tr: &[f64], rhs: &mut [f64]) {
+    let out: &mut [f64; R] = (&mut rhs[r0..r0 + R])
+        .try_into()
+        .expect("a block of R rows");
+    let mut acc = *out;
+    for (&xi, col) in x.iter().zip(tr.chunks_exact(R)) {
+        let col: &[f64; R] = col.try_into().expect("a column of R rows");
+        for t in 0..R {
+            acc[t] = F::mul_add(-col[t], xi, acc[t]);
+        }
+    }
+    *out = acc;
 }
 
 /// System sizes with a compile-time specialisation of the kernels: one span of 1, 4, 8 or 16 modes,
