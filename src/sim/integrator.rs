@@ -2023,6 +2023,41 @@ mod tests {
     }
 
     #[test]
+    fn register_block_product_is_bitwise_the_slice_loop() {
+        // `dense_block_into` keeps a block's rows of the right-hand side in registers; it claims the
+        // operations of the loop over a slice (one fused or plain multiply-add per entry, column
+        // after column), so both must give the same bits, for a 9-row block at row offset 8 (the
+        // counterweight block of two 8-mode spans) and an 8-row block at offset 0.
+        fn reference<F: MulAdd>(r0: usize, rows: usize, x: &[f64], tr: &[f64], rhs: &mut [f64]) {
+            let out = &mut rhs[r0..r0 + rows];
+            for (&xi, col) in x.iter().zip(tr.chunks_exact(rows)) {
+                for (o, &cj) in out.iter_mut().zip(col) {
+                    *o = F::mul_add(-cj, xi, *o);
+                }
+            }
+        }
+        let x: Vec<f64> = (0..8).map(|i| 0.7 - 0.13 * i as f64).collect();
+        let tr: Vec<f64> = (0..72)
+            .map(|k| ((k * 37 % 23) as f64 - 11.0) / 7.0)
+            .collect();
+        let rhs0: Vec<f64> = (0..17).map(|i| 1.0 / (1.0 + i as f64)).collect();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (mut a, mut b) = (rhs0.clone(), rhs0.clone());
+        dense_block_into::<Plain, 9>(8, &x, &tr, &mut a);
+        reference::<Plain>(8, 9, &x, &tr, &mut b);
+        assert_eq!(bits(&a), bits(&b));
+        assert_ne!(
+            bits(&a),
+            bits(&rhs0),
+            "the block changed the right-hand side"
+        );
+        let (mut a, mut b) = (rhs0.clone(), rhs0);
+        dense_block_into::<Plain, 8>(0, &x[..7], &tr[..56], &mut a);
+        reference::<Plain>(0, 8, &x[..7], &tr[..56], &mut b);
+        assert_eq!(bits(&a), bits(&b));
+    }
+
+    #[test]
     fn family_storage_reproduces_the_dense_matrices() {
         // The family stores each constant matrix by its structure (dense block, diagonal, entries);
         // assembled back it must equal the dense weighted sum to rounding (1e-12 of the largest
