@@ -1694,13 +1694,16 @@ fn apply_step<F: MulAdd, const CAP: usize>(
                 ..
             } => {
                 let x = &x[*c0..*c0 + *cols];
+                // Registers for the blocks of a system of several blocks (two spans: 8 or 9 rows
+                // of 17); a block of the system's full height (one span's 8 × 7 D) keeps the slice
+                // loop: with registers the one-span trip measured 0.9-1.65 x as long in five
+                // interleaved runs (no fewer instructions to gain there).
                 match *rows {
-                    4 => dense_block_into::<F, 4>(*r0, x, tr, &mut rhs),
-                    5 => dense_block_into::<F, 5>(*r0, x, tr, &mut rhs),
-                    8 => dense_block_into::<F, 8>(*r0, x, tr, &mut rhs),
-                    9 => dense_block_into::<F, 9>(*r0, x, tr, &mut rhs),
-                    16 => dense_block_into::<F, 16>(*r0, x, tr, &mut rhs),
-                    17 => dense_block_into::<F, 17>(*r0, x, tr, &mut rhs),
+                    4 if CAP > 4 => dense_block_into::<F, 4>(*r0, x, tr, &mut rhs),
+                    5 if CAP > 5 => dense_block_into::<F, 5>(*r0, x, tr, &mut rhs),
+                    8 if CAP > 8 => dense_block_into::<F, 8>(*r0, x, tr, &mut rhs),
+                    9 if CAP > 9 => dense_block_into::<F, 9>(*r0, x, tr, &mut rhs),
+                    16 if CAP > 16 => dense_block_into::<F, 16>(*r0, x, tr, &mut rhs),
                     _ => {
                         // Slices of the block's rows and columns: no index checks in the inner
                         // loop.
