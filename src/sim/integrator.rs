@@ -1709,11 +1709,26 @@ fn apply_step<F: MulAdd, const CAP: usize>(
                 t: tr,
                 ..
             } => {
-                // Slices of the block's rows and columns: no index checks in the inner loop.
-                let out = &mut rhs[*r0..*r0 + *rows];
-                for (&xi, col) in x[*c0..*c0 + *cols].iter().zip(tr.chunks_exact(*rows)) {
-                    for (o, &cj) in out.iter_mut().zip(col) {
-                        *o = F::mul_add(-cj, xi, *o);
+                let x = &x[*c0..*c0 + *cols];
+                // Registers for the blocks of a system of several blocks (two spans: 8 or 9 rows
+                // of 17); a block of the system's full height (one span's 8 × 7 D) keeps the slice
+                // loop: with registers the one-span trip measured 0.9-1.65 x as long in five
+                // interleaved runs (no fewer instructions to gain there).
+                match *rows {
+                    4 if CAP > 4 => dense_block_into::<F, 4>(*r0, x, tr, &mut rhs),
+                    5 if CAP > 5 => dense_block_into::<F, 5>(*r0, x, tr, &mut rhs),
+                    8 if CAP > 8 => dense_block_into::<F, 8>(*r0, x, tr, &mut rhs),
+                    9 if CAP > 9 => dense_block_into::<F, 9>(*r0, x, tr, &mut rhs),
+                    16 if CAP > 16 => dense_block_into::<F, 16>(*r0, x, tr, &mut rhs),
+                    _ => {
+                        // Slices of the block's rows and columns: no index checks in the inner
+                        // loop.
+                        let out = &mut rhs[*r0..*r0 + *rows];
+                        for (&xi, col) in x.iter().zip(tr.chunks_exact(*rows)) {
+                            for (o, &cj) in out.iter_mut().zip(col) {
+                                *o = F::mul_add(-cj, xi, *o);
+                            }
+                        }
                     }
                 }
             }
@@ -1756,6 +1771,26 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     } else {
         Err(StepFailure::NonFinite)
     }
+}
+
+/// `rhs[r0 .. r0 + R] −= P x` for a dense block `P` of `R` rows (a compile-time size), given by its
+/// transpose `tr` (row-major `x.len() × R`: column `i` of `P` is row `i` of `tr`). The block's rows of
+/// `rhs` are held in registers across the columns instead of being stored and reloaded after each
+/// one; the operations (one multiply-add per entry, column after column) and so the results are
+/// those of the loop over a slice, bit for bit.
+#[inline(always)]
+fn dense_block_into<F: MulAdd, const R: usize>(r0: usize, x: &[f64], tr: &[f64], rhs: &mut [f64]) {
+    let out: &mut [f64; R] = (&mut rhs[r0..r0 + R])
+        .try_into()
+        .expect("a block of R rows");
+    let mut acc = *out;
+    for (&xi, col) in x.iter().zip(tr.chunks_exact(R)) {
+        let col: &[f64; R] = col.try_into().expect("a column of R rows");
+        for t in 0..R {
+            acc[t] = F::mul_add(-col[t], xi, acc[t]);
+        }
+    }
+    *out = acc;
 }
 
 /// System sizes with a compile-time specialisation of the kernels: one span of 1, 4, 8 or 16 modes,
@@ -2004,6 +2039,41 @@ mod tests {
             .find(|k| k.is_supported())
             .unwrap();
         assert_eq!(Integrator::new(&s, 8, 0.002, p).kernel(), best);
+    }
+
+    #[test]
+    fn register_block_product_is_bitwise_the_slice_loop() {
+        // `dense_block_into` keeps a block's rows of the right-hand side in registers; it claims the
+        // operations of the loop over a slice (one fused or plain multiply-add per entry, column
+        // after column), so both must give the same bits, for a 9-row block at row offset 8 (the
+        // counterweight block of two 8-mode spans) and an 8-row block at offset 0.
+        fn reference<F: MulAdd>(r0: usize, rows: usize, x: &[f64], tr: &[f64], rhs: &mut [f64]) {
+            let out = &mut rhs[r0..r0 + rows];
+            for (&xi, col) in x.iter().zip(tr.chunks_exact(rows)) {
+                for (o, &cj) in out.iter_mut().zip(col) {
+                    *o = F::mul_add(-cj, xi, *o);
+                }
+            }
+        }
+        let x: Vec<f64> = (0..8).map(|i| 0.7 - 0.13 * i as f64).collect();
+        let tr: Vec<f64> = (0..72)
+            .map(|k| ((k * 37 % 23) as f64 - 11.0) / 7.0)
+            .collect();
+        let rhs0: Vec<f64> = (0..17).map(|i| 1.0 / (1.0 + i as f64)).collect();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (mut a, mut b) = (rhs0.clone(), rhs0.clone());
+        dense_block_into::<Plain, 9>(8, &x, &tr, &mut a);
+        reference::<Plain>(8, 9, &x, &tr, &mut b);
+        assert_eq!(bits(&a), bits(&b));
+        assert_ne!(
+            bits(&a),
+            bits(&rhs0),
+            "the block changed the right-hand side"
+        );
+        let (mut a, mut b) = (rhs0.clone(), rhs0);
+        dense_block_into::<Plain, 8>(0, &x[..7], &tr[..56], &mut a);
+        reference::<Plain>(0, 8, &x[..7], &tr[..56], &mut b);
+        assert_eq!(bits(&a), bits(&b));
     }
 
     #[test]
