@@ -78,7 +78,7 @@ pub const LIGHT_DAMPING_ZETA: f64 = 0.1;
 /// cost for extreme, undamped, very stiff short spans).
 pub const MIN_STEP_FRACTION: f64 = 1.0 / 32.0;
 
-/// The settings [`simulate`] actually runs with. Modes are kept; the step is
+/// The settings [`simulate`](super::simulate) actually runs with. Modes are kept; the step is
 ///
 /// ```text
 /// h = max(time_step / 32, min(time_step, T_1 / STEPS_PER_PERIOD, sqrt(12 PHASE_TOL / (ω_1³ T_ring)),
@@ -86,7 +86,7 @@ pub const MIN_STEP_FRACTION: f64 = 1.0 / 32.0;
 /// ```
 ///
 /// with `ω_1 = 2π / T_1` the first natural frequency at the shortest span `l_top` (the highest first-mode
-/// frequency of the trip, [`modal_frequencies`]) and `T_ring = min(T + tail, RING_DECAYS / (ζ_1 ω_1))`
+/// frequency of the trip, [`modal_frequencies`](assembly::modal_frequencies)) and `T_ring = min(T + tail, RING_DECAYS / (ζ_1 ω_1))`
 /// the time a free vibration rings, `ζ_1 = eta ω_1 / 2 + c_car / (2 m_e ω_1)` the first-mode damping
 /// ratio (Kelvin–Voigt: `c/k = eta`). Derivation: the generalised-α discrete frequency is
 /// `ω (1 − O((ω h)²/12))`, so the phase drifts by `Φ ≈ ω³ h² T_ring / 12` over the ringing time; bounding
@@ -154,7 +154,7 @@ pub(crate) fn step_count(duration: f64, h: f64) -> usize {
     ((duration / h - STEP_COUNT_SLACK).ceil().max(1.0)) as usize
 }
 
-/// Longest window of the span-adaptive schedule [s]: at 6 m/s the span changes by at most 3 m in a
+/// Longest window of the span-adaptive schedule \[s\]: at 6 m/s the span changes by at most 3 m in a
 /// window, so the window's shortest span is within a few percent of its others on all but the
 /// shortest spans, where the windows at rest (start, end, tail) see no change at all.
 pub const STEP_WINDOW_S: f64 = 0.5;
