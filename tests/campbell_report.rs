@@ -68,12 +68,7 @@ fn simulate_reports_the_campbell_diagram_of_the_coupled_seed() {
     let t = set_line(&t, "directions", "directions = [\"up\"]");
     let f = write(dir.path(), &t);
     let out = dir.path().join("out");
-    let o = run(&[
-        "simulate".as_ref(),
-        f.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = run_out("simulate", &f, &out);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("simulation.json")).unwrap())
@@ -103,12 +98,7 @@ fn solve_writes_campbell_svg_results_and_the_report_section() {
     let t = set_line(&t, "directions", "directions = [\"up\"]");
     let f = write(dir.path(), &t);
     let out = dir.path().join("out");
-    let o = run(&[
-        "solve".as_ref(),
-        f.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = run_out("solve", &f, &out);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let results: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();

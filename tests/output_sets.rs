@@ -26,12 +26,7 @@ fn a_reused_out_directory_holds_only_the_new_run() {
         dir.path(),
         &set_line(&seed_text(), "directions", "directions = [\"up\"]"),
     );
-    let o = run(&[
-        "simulate".as_ref(),
-        f.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = run_out("simulate", &f, &out);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert_eq!(
         names(&out),
@@ -57,12 +52,7 @@ fn a_failed_write_leaves_the_previous_set_and_nothing_half_made() {
     let out = dir.path().join("out");
     std::fs::write(&out, "not a directory").unwrap();
     let f = write(dir.path(), &seed_text());
-    let o = run(&[
-        "simulate".as_ref(),
-        f.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = run_out("simulate", &f, &out);
     assert_eq!(o.status.code(), Some(3), "{}", text(&o));
     assert!(text(&o).contains("out"), "{}", text(&o));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "not a directory");

@@ -30,12 +30,7 @@ fn the_front_is_feasible_non_dominated_and_holds_the_knee() {
     let toml = cheap_text();
     let f = write(dir.path(), &toml);
     let out = dir.path().join("out");
-    let o = run(&[
-        "solve".as_ref(),
-        f.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = run_out("solve", &f, &out);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(out.join("pareto.svg").exists());
     let svg = std::fs::read_to_string(out.join("pareto.svg")).unwrap();

@@ -85,12 +85,7 @@ fn unusual_values_warn_in_check_simulate_and_solve() {
     let dir = tempfile::tempdir().unwrap();
     let f = write(dir.path(), &text);
     let out = dir.path().join("out");
-    let o = run(&[
-        "simulate".as_ref(),
-        f.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = run_out("simulate", &f, &out);
     assert_eq!(o.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&o.stderr).contains("did you mean 3 ms = 0.003?"));
 }

@@ -18,12 +18,7 @@ fn ropes_that_are_all_too_weak_give_an_infeasible_report() {
     let t = set_line(&t, "directions", "directions = [\"up\"]");
     let f = write(dir.path(), &t);
     let out = dir.path().join("out");
-    let o = run(&[
-        "solve".as_ref(),
-        f.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = run_out("solve", &f, &out);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("INFEASIBLE"), "{}", text(&o));
 

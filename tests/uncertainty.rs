@@ -142,12 +142,7 @@ fn simulate_writes_the_scenarios_and_the_governing_scenario() {
     let text = one_case_seed() + "\n[uncertainty]\neccentricity_phase = [0.0, 180.0]\n";
     let f = write(dir.path(), &text);
     let out = dir.path().join("out");
-    let o = run(&[
-        "simulate".as_ref(),
-        f.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = run_out("simulate", &f, &out);
     assert_eq!(o.status.code(), Some(0), "{}", text_of(&o));
     assert!(out.join("case-up-0.00-s1.csv").exists());
     assert!(out.join("case-up-0.00-s2.csv").exists());

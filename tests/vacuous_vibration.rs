@@ -17,12 +17,7 @@ fn a_one_metre_trip_reports_the_vibration_checks_as_not_evaluated() {
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(text(&o).contains("not evaluated"), "{}", text(&o));
     let out = dir.path().join("out");
-    let o = run(&[
-        "simulate".as_ref(),
-        f.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = run_out("simulate", &f, &out);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(text(&o).contains("not evaluated"), "{}", text(&o));
     let doc: serde_json::Value =
@@ -35,12 +30,7 @@ fn a_one_metre_trip_reports_the_vibration_checks_as_not_evaluated() {
     }
     // The seed trip has all three regions: its checks are evaluated.
     let f = write(dir.path(), &seed_text());
-    let o = run(&[
-        "simulate".as_ref(),
-        f.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = run_out("simulate", &f, &out);
     assert_eq!(o.status.code(), Some(0));
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("simulation.json")).unwrap())

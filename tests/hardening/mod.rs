@@ -40,6 +40,16 @@ pub fn run(args: &[&std::ffi::OsStr]) -> Output {
         .unwrap()
 }
 
+/// `hoistopt <command> <file> --out <out>`: the shape of every run that writes an output set.
+pub fn run_out(command: &str, file: &Path, out: &Path) -> Output {
+    run(&[
+        command.as_ref(),
+        file.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ])
+}
+
 pub fn text(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr)
 }
