@@ -1287,6 +1287,27 @@ where
 mod tests {
     use super::*;
 
+    /// Axes `x0, x1, …` with relaxable (typed) bounds `lo..hi` at `x`, and one limit `name` of value
+    /// `limit` (dimensionless objective and limit).
+    fn open_box(x: &[f64], lo: &[f64], hi: &[f64], name: &str, limit: f64) -> Local {
+        Local {
+            x: x.to_vec(),
+            bounds: Bounds {
+                lo: lo.to_vec(),
+                hi: hi.to_vec(),
+            },
+            axes: (0..x.len())
+                .map(|i| axis(&format!("x{i}"), Room::Open, Room::Open))
+                .collect(),
+            limits: vec![LimitSpec {
+                name: name.into(),
+                limit,
+                unit: "-".into(),
+            }],
+            objective_unit: "-".into(),
+        }
+    }
+
     fn axis(name: &str, room_lo: Room, room_hi: Room) -> Axis {
         Axis {
             name: name.into(),
@@ -1316,23 +1337,7 @@ mod tests {
     /// (x0 + x1 >= 1 - ε) changes f* by -ε: -1 per unit of the limit, -0.01 per 1 %.
     #[test]
     fn multiplier_of_a_linear_constraint_matches_the_closed_form() {
-        let local = Local {
-            x: vec![0.5, 0.5],
-            bounds: Bounds {
-                lo: vec![0.0, 0.0],
-                hi: vec![2.0, 2.0],
-            },
-            axes: vec![
-                axis("x0", Room::Open, Room::Open),
-                axis("x1", Room::Open, Room::Open),
-            ],
-            limits: vec![LimitSpec {
-                name: "sum".into(),
-                limit: 1.0,
-                unit: "-".into(),
-            }],
-            objective_unit: "-".into(),
-        };
+        let local = open_box(&[0.5, 0.5], &[0.0, 0.0], &[2.0, 2.0], "sum", 1.0);
         let s = continuous(&local, |x| Outcome {
             objective: x[0] + x[1] * x[1],
             constraints: vec![("sum".into(), 1.0 - x[0] - x[1])],
@@ -1354,23 +1359,7 @@ mod tests {
     /// to first order (d(x1²)/dx1 = 1 at 0.5).
     #[test]
     fn bound_prices_match_the_closed_form() {
-        let local = Local {
-            x: vec![1.0, 0.5],
-            bounds: Bounds {
-                lo: vec![1.0, 0.5],
-                hi: vec![3.0, 2.0],
-            },
-            axes: vec![
-                axis("x0", Room::Open, Room::Open),
-                axis("x1", Room::Open, Room::Open),
-            ],
-            limits: vec![LimitSpec {
-                name: "cap".into(),
-                limit: 10.0,
-                unit: "-".into(),
-            }],
-            objective_unit: "-".into(),
-        };
+        let local = open_box(&[1.0, 0.5], &[1.0, 0.5], &[3.0, 2.0], "cap", 10.0);
         let s = continuous(&local, |x| Outcome {
             objective: x[0] + x[1] * x[1],
             constraints: vec![("cap".into(), (x[0] + x[1] - 10.0) / 10.0)],
@@ -1394,23 +1383,7 @@ mod tests {
     /// circle, where -x0 - x1 is stationary; the limit: Δf* = -λ ε = -ε per 1 of scaled relaxation.
     #[test]
     fn bound_and_limit_together_match_the_closed_form() {
-        let local = Local {
-            x: vec![1.0, 1.0],
-            bounds: Bounds {
-                lo: vec![0.0, 0.0],
-                hi: vec![1.0, 3.0],
-            },
-            axes: vec![
-                axis("x0", Room::Open, Room::Open),
-                axis("x1", Room::Open, Room::Open),
-            ],
-            limits: vec![LimitSpec {
-                name: "circle".into(),
-                limit: 2.0,
-                unit: "-".into(),
-            }],
-            objective_unit: "-".into(),
-        };
+        let local = open_box(&[1.0, 1.0], &[0.0, 0.0], &[1.0, 3.0], "circle", 2.0);
         let s = continuous(&local, |x| Outcome {
             objective: -x[0] - x[1],
             constraints: vec![("circle".into(), (x[0] * x[0] + x[1] * x[1] - 2.0) / 2.0)],
