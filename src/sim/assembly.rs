@@ -564,7 +564,7 @@ pub fn car_tension(
 ///
 /// Returns `None` if `M` is not positive definite (bad parameters).
 pub fn modal_frequencies(sys: &RopeSystem, l: f64, n: usize) -> Option<Vec<f64>> {
-    let g = Galerkin::new(n);
+    let g = Galerkin::cached(n);
     let asm = g.assemble(
         &RopeSystem {
             eta: 0.0,

@@ -668,11 +668,6 @@ impl Solver {
         }
     }
 
-    /// The current step `h` \[s\].
-    pub fn step_size(&self) -> f64 {
-        self.c.h
-    }
-
     /// The kernel variant in use.
     pub fn kernel(&self) -> Kernel {
         self.kernel.kernel()
@@ -1721,14 +1716,7 @@ fn apply_step<F: MulAdd, const CAP: usize>(
                     9 if CAP > 9 => dense_block_into::<F, 9>(*r0, x, tr, &mut rhs),
                     16 if CAP > 16 => dense_block_into::<F, 16>(*r0, x, tr, &mut rhs),
                     _ => {
-                        // Slices of the block's rows and columns: no index checks in the inner
-                        // loop.
-                        let out = &mut rhs[*r0..*r0 + *rows];
-                        for (&xi, col) in x.iter().zip(tr.chunks_exact(*rows)) {
-                            for (o, &cj) in out.iter_mut().zip(col) {
-                                *o = F::mul_add(-cj, xi, *o);
-                            }
-                        }
+                        dense_block_slice::<F>(*r0, *rows, x, tr, &mut rhs);
                     }
                 }
             }
@@ -1770,6 +1758,19 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         Ok(())
     } else {
         Err(StepFailure::NonFinite)
+    }
+}
+
+/// `rhs[r0 .. r0 + rows] −= P x` for a dense block `P` of `rows` rows, given by its transpose `tr`
+/// (row-major `x.len() × rows`), one multiply-add per entry, column after column. Slices of the
+/// block's rows and columns: no index checks in the inner loop.
+#[inline(always)]
+fn dense_block_slice<F: MulAdd>(r0: usize, rows: usize, x: &[f64], tr: &[f64], rhs: &mut [f64]) {
+    let out = &mut rhs[r0..r0 + rows];
+    for (&xi, col) in x.iter().zip(tr.chunks_exact(rows)) {
+        for (o, &cj) in out.iter_mut().zip(col) {
+            *o = F::mul_add(-cj, xi, *o);
+        }
     }
 }
 
@@ -2047,14 +2048,6 @@ mod tests {
         // operations of the loop over a slice (one fused or plain multiply-add per entry, column
         // after column), so both must give the same bits, for a 9-row block at row offset 8 (the
         // counterweight block of two 8-mode spans) and an 8-row block at offset 0.
-        fn reference<F: MulAdd>(r0: usize, rows: usize, x: &[f64], tr: &[f64], rhs: &mut [f64]) {
-            let out = &mut rhs[r0..r0 + rows];
-            for (&xi, col) in x.iter().zip(tr.chunks_exact(rows)) {
-                for (o, &cj) in out.iter_mut().zip(col) {
-                    *o = F::mul_add(-cj, xi, *o);
-                }
-            }
-        }
         let x: Vec<f64> = (0..8).map(|i| 0.7 - 0.13 * i as f64).collect();
         let tr: Vec<f64> = (0..72)
             .map(|k| ((k * 37 % 23) as f64 - 11.0) / 7.0)
@@ -2063,7 +2056,7 @@ mod tests {
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         let (mut a, mut b) = (rhs0.clone(), rhs0.clone());
         dense_block_into::<Plain, 9>(8, &x, &tr, &mut a);
-        reference::<Plain>(8, 9, &x, &tr, &mut b);
+        dense_block_slice::<Plain>(8, 9, &x, &tr, &mut b);
         assert_eq!(bits(&a), bits(&b));
         assert_ne!(
             bits(&a),
@@ -2072,7 +2065,7 @@ mod tests {
         );
         let (mut a, mut b) = (rhs0.clone(), rhs0);
         dense_block_into::<Plain, 8>(0, &x[..7], &tr[..56], &mut a);
-        reference::<Plain>(0, 8, &x[..7], &tr[..56], &mut b);
+        dense_block_slice::<Plain>(0, 8, &x[..7], &tr[..56], &mut b);
         assert_eq!(bits(&a), bits(&b));
     }
 

@@ -31,7 +31,7 @@
 //! Each side's compensation pull is half the tension device's (it hangs in the loop). Time stepping
 //! is generalised-α ([`integrator`], which documents the α convention: Chung–Hulbert parameters from
 //! `rho_inf`, default [`DEFAULT_RHO_INF`], in the Arnold–Brüls form for time-varying matrices) with a
-//! fixed step and one LU per step ([`linalg`]: threshold partial pivoting, inside the sparsity
+//! step that follows the spans ([`step`]) and one LU per step ([`linalg`]: threshold partial pivoting, inside the sparsity
 //! envelope). The initial state is each side's static equilibrium, `q̇ = 0`, `w = ẇ = 0`; the trip
 //! is followed by `tail` seconds at rest.
 //!
@@ -60,7 +60,11 @@
 //! hertz: when the rope barely damps the second mode (`ζ_2 < LIGHT_DAMPING_ZETA`) the rule also puts
 //! [`SECOND_MODE_STEPS_PER_PERIOD`] steps in its period at `l_top` (500 m, 10 m/s: 4.2 % → 0.2 % against
 //! the converged lumped-mass model).
-//! [`simulate_system`] uses the settings exactly as given (for tests and benchmarks).
+//! Where this rule shortens the step, [`simulate`] lets the step follow the spans instead
+//! ([`step_schedule`]: the same limits per window of at most 0.5 s at the window's shortest span, the
+//! phase budget shared over the trip; module [`step`]).
+//! [`simulate_system`] and [`simulate_model`] use the settings exactly as given (for tests and
+//! benchmarks).
 
 // Index loops mirror the matrix formulas (j: row / weighting function, i: column / trial function).
 #![allow(clippy::needless_range_loop)]
@@ -567,8 +571,8 @@ pub fn model_for(problem: &Problem, design: &Design, case: &Case) -> Result<Mode
 }
 
 /// Simulate one case of a problem: builds the model ([`model_for`]) and the profile
-/// (`Profile::new(travel, speed, acceleration, design.jerks)`), applies
-/// [`effective_model_settings`] and runs [`simulate_model`] with [`DEFAULT_RHO_INF`].
+/// (`Profile::new(travel, speed, acceleration, design.jerks)`), takes the span-adaptive steps of
+/// [`step_schedule`] and runs [`simulate_scheduled`] with [`DEFAULT_RHO_INF`].
 pub fn simulate(
     problem: &Problem,
     design: &Design,

@@ -44,7 +44,7 @@
 //! time of a millisecond or more switches the second-mode limit off at short spans, and the schedule
 //! then only trades the first-mode limits.
 
-use super::assembly::{self, Galerkin, SpanState};
+use super::assembly;
 use super::{Model, RopeSystem, MAX_MODES};
 use crate::motion::Profile;
 use crate::problem::{ModelSettings, TravelDirection};
@@ -92,38 +92,17 @@ pub const MIN_STEP_FRACTION: f64 = 1.0 / 32.0;
 /// `ω (1 − O((ω h)²/12))`, so the phase drifts by `Φ ≈ ω³ h² T_ring / 12` over the ringing time; bounding
 /// `Φ ≤ PHASE_TOL_RAD` bounds the error of the displacement history. With a few milliseconds of rope
 /// loss time the rule keeps the default `0.002 s` (ringing is short); undamped short spans get
-/// smaller steps. Falls back to `time_step` if the eigenproblem fails.
+/// smaller steps. Falls back to `time_step` if the eigenproblem fails. It is the span-adaptive rule
+/// ([`step_schedule`]) with one window of the whole trip held at `l_top`.
 pub fn effective_settings(
     sys: &RopeSystem,
     profile: &Profile,
     settings: &ModelSettings,
 ) -> ModelSettings {
-    let mut h = settings.time_step;
-    if let Some(w) = assembly::modal_frequencies(sys, sys.l_top, settings.modes.clamp(1, MAX_MODES))
-    {
-        let w1 = w[0];
-        if w1.is_finite() && w1 > 0.0 {
-            let t1 = 2.0 * std::f64::consts::PI / w1;
-            let zeta = sys.eta * w1 / 2.0 + sys.c_car / (2.0 * sys.m_e(sys.l_top) * w1);
-            let total = profile.flight_time() + settings.tail;
-            let ring = if zeta > 0.0 {
-                total.min(RING_DECAYS / (zeta * w1))
-            } else {
-                total
-            };
-            let h_phase = (12.0 * PHASE_TOL_RAD / (w1.powi(3) * ring)).sqrt();
-            h = h.min(t1 / STEPS_PER_PERIOD).min(h_phase);
-            // Second mode, when the rope barely damps it (the car damper is ignored: it acts where
-            // the second mode hardly moves, so this errs towards resolving).
-            if let Some(&w2) = w.get(1) {
-                let zeta2 = sys.eta * w2 / 2.0;
-                if w2.is_finite() && w2 > 0.0 && zeta2 < LIGHT_DAMPING_ZETA {
-                    h = h.min(2.0 * std::f64::consts::PI / w2 / SECOND_MODE_STEPS_PER_PERIOD);
-                }
-            }
-            h = h.max(settings.time_step * MIN_STEP_FRACTION);
-        }
-    }
+    // One window of the whole trip at the shortest span: the per-window rule of the schedule.
+    let total = profile.flight_time() + settings.tail;
+    let h = side_steps(sys, &[sys.l_top, sys.l_top], total, settings, true)
+        .map_or(settings.time_step, |h| h[0]);
     ModelSettings {
         modes: settings.modes,
         time_step: h,
@@ -251,15 +230,9 @@ impl StepSchedule {
 }
 
 /// First and second natural angular frequencies [rad/s] of `sys` at the fixed span `l` with `n` modes
-/// (the second is `None` at `n = 1`); `None` if the eigenproblem fails.
-fn first_two(g: &Galerkin, sys: &RopeSystem, l: f64, n: usize) -> Option<(f64, Option<f64>)> {
-    let undamped = RopeSystem {
-        eta: 0.0,
-        c_car: 0.0,
-        ..sys.clone()
-    };
-    let asm = g.assemble(&undamped, SpanState::at_rest(l));
-    let w = assembly::symmetric_frequencies(n, &asm.m, &asm.k)?;
+/// (the second is `None` at `n = 1`); `None` if the eigenproblem fails or `ω_1` is not positive.
+fn first_two(sys: &RopeSystem, l: f64, n: usize) -> Option<(f64, Option<f64>)> {
+    let w = assembly::modal_frequencies(sys, l, n)?;
     let w1 = *w.first()?;
     (w1.is_finite() && w1 > 0.0).then_some((w1, w.get(1).copied()))
 }
@@ -277,10 +250,9 @@ fn side_steps(
 ) -> Option<Vec<f64>> {
     use std::f64::consts::PI;
     let n = settings.modes.clamp(1, MAX_MODES);
-    let g = Galerkin::cached(n);
     let at: Vec<(f64, Option<f64>)> = spans
         .iter()
-        .map(|&l| first_two(&g, sys, l, n))
+        .map(|&l| first_two(sys, l, n))
         .collect::<Option<_>>()?;
     let windows = spans.len() - 1;
     // Highest frequencies of each window: at its shorter end span.
@@ -326,7 +298,8 @@ fn side_steps(
                     .time_step
                     .min(2.0 * PI / w1 / STEPS_PER_PERIOD)
                     .min(c / w1);
-                // The second mode, where the rope barely damps it (as in the uniform rule).
+                // The second mode, where the rope barely damps it (the car damper is ignored: it acts
+                // where the second mode hardly moves, so this errs towards resolving).
                 if let Some(w2) = w2.filter(|&w2| {
                     second_mode
                         && w2.is_finite()
@@ -453,8 +426,10 @@ mod tests {
         assert_eq!(s.steps(), 136);
     }
 
-    /// With the span held constant the per-window rule is the uniform rule (module doc): the same
-    /// first-mode, phase and second-mode limits at the same frequencies, undamped and damped.
+    /// With the span held constant the per-window rule gives every window the uniform rule's step
+    /// (module doc: the shared phase budget splits `∫ ω dt` over the windows), and that step is the
+    /// closed form of the binding limit: undamped the second mode's 24 steps per period (finer than
+    /// the whole-trip phase limit `√(12 Φ / (ω_1³ T))`), damped the 80 steps per first period.
     #[test]
     fn a_constant_span_gives_the_uniform_rule_in_every_window() {
         for eta in [0.0, 3e-3] {
@@ -487,6 +462,18 @@ mod tests {
                     "eta {eta}: {hi} against {uniform}"
                 );
             }
+            use std::f64::consts::PI;
+            let w = assembly::modal_frequencies(&sys, sys.l_top, 8).unwrap();
+            let phase = (12.0 * PHASE_TOL_RAD / (w[0].powi(3) * duration)).sqrt();
+            let closed = if eta == 0.0 {
+                (2.0 * PI / w[1] / SECOND_MODE_STEPS_PER_PERIOD).min(phase)
+            } else {
+                2.0 * PI / w[0] / STEPS_PER_PERIOD
+            };
+            assert!(
+                (uniform / closed - 1.0).abs() < 1e-12,
+                "eta {eta}: {uniform} against {closed}"
+            );
         }
     }
 }
