@@ -477,6 +477,24 @@ pub fn scenario_costs(scenarios: usize) -> Vec<ScenarioCost> {
         .collect()
 }
 
+/// The number of simulated runs of one evaluation: every case of every scenario [-]. Run `j` is
+/// case `j % cases` of scenario `j / cases` (the order of [`Evaluation::cases`]).
+pub fn run_count(problem: &Problem) -> usize {
+    problem.scenarios().len() * problem.cases.len()
+}
+
+/// The problem an evaluation of `design` sees: with a balance ratio chosen by `solve`, that ratio
+/// replaces the file's counterweight for every check.
+fn problem_for<'p>(problem: &'p Problem, design: &Design) -> std::borrow::Cow<'p, Problem> {
+    match (design.balance, &problem.counterweight) {
+        (Some(q), Some(cw)) => std::borrow::Cow::Owned(Problem {
+            counterweight: Some(cw.with_balance(q)),
+            ..problem.clone()
+        }),
+        _ => std::borrow::Cow::Borrowed(problem),
+    }
+}
+
 /// Evaluate a design over every case of the problem (cases in parallel); also return the responses.
 pub fn evaluate(
     problem: &Problem,
@@ -484,23 +502,24 @@ pub fn evaluate(
     settings: &ModelSettings,
     comfort_settings: &ComfortSettings,
 ) -> Result<(Evaluation, Vec<Response>), EvalError> {
-    // A balance ratio chosen by `solve` replaces the file's counterweight for every check.
-    let with_q;
-    let problem = match (design.balance, &problem.counterweight) {
-        (Some(q), Some(cw)) => {
-            with_q = Problem {
-                counterweight: Some(cw.with_balance(q)),
-                ..problem.clone()
-            };
-            &with_q
-        }
-        _ => problem,
-    };
-    let rope = problem
-        .rope(&design.rope)
-        .ok_or_else(|| EvalError::UnknownRope(design.rope.clone()))?;
+    let all: Vec<usize> = (0..run_count(problem)).collect();
+    let runs = simulate_runs(problem, design, settings, comfort_settings, &all)?;
+    let (cases, responses): (Vec<CaseResult>, Vec<Response>) = runs.into_iter().unzip();
+    Ok((aggregate(problem, design, cases)?, responses))
+}
+
+/// Simulate the runs `runs` (indices as in [`run_count`]) of a design, in parallel, each with its
+/// ride-quality analysis; results in the order of `runs`.
+pub fn simulate_runs(
+    problem: &Problem,
+    design: &Design,
+    settings: &ModelSettings,
+    comfort_settings: &ComfortSettings,
+    runs: &[usize],
+) -> Result<Vec<(CaseResult, Response)>, EvalError> {
+    let problem = &*problem_for(problem, design);
     // What does not depend on the scenario is built once: the profile here, the Galerkin arrays in
-    // the simulator's cache, the static traction and rope checks below.
+    // the simulator's cache.
     let profile = sim::profile_for(problem, design.jerks).map_err(|e| EvalError::Sim {
         case: "all".into(),
         source: SimError::Motion(e),
@@ -508,12 +527,11 @@ pub fn evaluate(
     let scenarios = problem.scenarios();
     let labelled = problem.uncertainty.is_some();
     let variants = problem.scenario_problems();
-    let jobs: Vec<(usize, &Case)> = (0..scenarios.len())
-        .flat_map(|s| problem.cases.iter().map(move |c| (s, c)))
-        .collect();
-    let results: Vec<Result<(CaseResult, Response), EvalError>> = jobs
+    let n_cases = problem.cases.len();
+    let results: Vec<Result<(CaseResult, Response), EvalError>> = runs
         .par_iter()
-        .map(|&(s, c)| {
+        .map(|&j| {
+            let (s, c) = (j / n_cases, &problem.cases[j % n_cases]);
             let start = Instant::now();
             let p = &variants[s];
             let r = evaluate_case_with_profile(p, design, c, &profile, settings, comfort_settings)
@@ -542,17 +560,29 @@ pub fn evaluate(
             r
         })
         .collect();
-    let mut cases = Vec::with_capacity(results.len());
-    let mut responses = Vec::with_capacity(results.len());
-    for r in results {
-        let (c, resp) = r?;
-        cases.push(c);
-        responses.push(resp);
-    }
-    let flight_time_s = responses
-        .first()
-        .map(|r| r.profile.flight_time())
-        .unwrap_or(0.0);
+    results.into_iter().collect()
+}
+
+/// The evaluation of a design from its simulated cases: every constraint and the objective at the
+/// worst of `cases`, plus the static rope and traction checks. `cases` is every run of
+/// [`run_count`] for a full evaluation, or a subset of them (a search's working set: then each
+/// item is the worst over the subset, a lower bound of the full evaluation's).
+pub fn aggregate(
+    problem: &Problem,
+    design: &Design,
+    cases: Vec<CaseResult>,
+) -> Result<Evaluation, EvalError> {
+    let problem = &*problem_for(problem, design);
+    let rope = problem
+        .rope(&design.rope)
+        .ok_or_else(|| EvalError::UnknownRope(design.rope.clone()))?;
+    let profile = sim::profile_for(problem, design.jerks).map_err(|e| EvalError::Sim {
+        case: "all".into(),
+        source: SimError::Motion(e),
+    })?;
+    let scenarios = problem.scenarios();
+    let labelled = problem.uncertainty.is_some();
+    let flight_time_s = profile.flight_time();
 
     let max_tension = worst(&cases, |c| c.max_tension_n).0;
     let (neg_min, min_case, min_scenario) =
@@ -659,7 +689,7 @@ pub fn evaluate(
             Sense::Max,
         ));
     }
-    if !responses.iter().any(|r| has_constant_region(&r.profile)) {
+    if !has_constant_region(&profile) {
         for c in constraints
             .iter_mut()
             .filter(|c| c.name.starts_with("vibration_"))
@@ -678,25 +708,22 @@ pub fn evaluate(
         Objective::FlightTime => flight_time_s,
         Objective::MovingMass => moving_mass_kg,
     };
-    Ok((
-        Evaluation {
-            design: design.clone(),
-            flight_time_s,
-            moving_mass_kg,
-            cases,
-            scenarios: if labelled {
-                scenarios.into_iter().map(|s| s.label).collect()
-            } else {
-                Vec::new()
-            },
-            safety,
-            traction,
-            constraints,
-            objective,
-            feasible,
+    Ok(Evaluation {
+        design: design.clone(),
+        flight_time_s,
+        moving_mass_kg,
+        cases,
+        scenarios: if labelled {
+            scenarios.into_iter().map(|s| s.label).collect()
+        } else {
+            Vec::new()
         },
-        responses,
-    ))
+        safety,
+        traction,
+        constraints,
+        objective,
+        feasible,
+    })
 }
 
 /// Largest number of simulated time steps of one run, summed over its cases (`simulate`: one

@@ -64,7 +64,11 @@ fn simulate_reports_the_campbell_diagram_of_the_coupled_seed() {
     // The seed problem has a counterweight and a machine with a 0.05 mm runout and a 6th-order
     // ripple: the frozen system is the coupled one, the lines are order 1 (eccentricity) and 6.
     let dir = tempfile::tempdir().unwrap();
-    let t = set_line(&seed_text(), "load_fractions", "load_fractions = [1.0]");
+    let t = set_line(
+        &seed_nominal_text(),
+        "load_fractions",
+        "load_fractions = [1.0]",
+    );
     let t = set_line(&t, "directions", "directions = [\"up\"]");
     let f = write(dir.path(), &t);
     let out = dir.path().join("out");
@@ -91,7 +95,11 @@ fn solve_writes_campbell_svg_results_and_the_report_section() {
     // A quick infeasible solve (every combination closed by the rope rules, so one evaluation)
     // still reports the whole set, the Campbell diagram of the least-violating design included.
     let dir = tempfile::tempdir().unwrap();
-    let t = set_line(&seed_text(), "breaking_load", "breaking_load = 30.0e3");
+    let t = set_line(
+        &seed_nominal_text(),
+        "breaking_load",
+        "breaking_load = 30.0e3",
+    );
     let t = set_line(&t, "ropes =", "ropes = [\"seed-13\"]");
     let t = set_line(&t, "rope_count =", "rope_count = [4, 5]");
     let t = set_line(&t, "load_fractions", "load_fractions = [1.0]");

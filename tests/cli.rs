@@ -1,5 +1,6 @@
 //! End-to-end runs of the `hoistopt` binary in temporary directories: exit codes, messages and files.
 
+mod hardening;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -207,9 +208,12 @@ fn simulate_writes_one_csv_per_case_and_the_summary_json() {
     // summary, a table line per case on stdout, and no input warning for this damped problem.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sim");
+    // The seed's one nominal scenario: four runs, one per case.
+    let seed = dir.path().join("seed.toml");
+    std::fs::write(&seed, hardening::seed_nominal_text()).unwrap();
     let o = run(&[
         "simulate",
-        problem("seed-108m.toml").to_str().unwrap(),
+        seed.to_str().unwrap(),
         "--frame-mass",
         "600",
         "--ropes",

@@ -2,6 +2,7 @@
 //! `sweep.csv` (one row per value and case, the product of two keys), the input errors (exit code 2 with
 //! a message naming the key, value, unit and rule), and two physical facts of a per-rope-mass sweep.
 
+mod hardening;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -17,8 +18,18 @@ const COLUMNS: &str = "case,per_rope_mass_kg,frame_mass_kg,flight_time_s,vibrati
 /// `per_rope_mass_kg` is printed with 6 decimals: half a unit of the last printed digit [kg].
 const PRINTED_KG_TOL: f64 = 5e-7;
 
+/// The seed problem with its one nominal scenario (the shipped file without `[uncertainty]`): these
+/// tests count one row and one plot per case.
+/// Written once per test binary, before any process reads it.
 fn seed() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/seed-108m.toml")
+    static SEED: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    SEED.get_or_init(|| {
+        let p = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("{}-seed-nominal.toml", env!("CARGO_CRATE_NAME")));
+        std::fs::write(&p, hardening::seed_nominal_text()).unwrap();
+        p
+    })
+    .clone()
 }
 
 fn sweep(args: &[&str], out: &Path) -> Output {

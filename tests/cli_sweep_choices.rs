@@ -2,12 +2,23 @@
 //! `limits.dynamic_traction`, `drive.hardened`, `drive.groove`): the values reach the problem file,
 //! `sweep.csv` prints them as written, and wrong values end with exit 2 naming the key.
 
+mod hardening;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// The seed problem with its one nominal scenario (the shipped file without `[uncertainty]`): these
+/// tests count one row and one plot per case.
+/// Written once per test binary, before any process reads it.
 fn seed() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/seed-108m.toml")
+    static SEED: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    SEED.get_or_init(|| {
+        let p = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("{}-seed-nominal.toml", env!("CARGO_CRATE_NAME")));
+        std::fs::write(&p, hardening::seed_nominal_text()).unwrap();
+        p
+    })
+    .clone()
 }
 
 fn sweep(file: &Path, args: &[&str], out: &Path) -> Output {

@@ -2,11 +2,22 @@
 //! `hoistopt sweep merge`, give byte for byte the files of the unsharded run; a missing, repeated or
 //! foreign shard is refused with exit code 2.
 
+mod hardening;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// The seed problem with its one nominal scenario (the shipped file without `[uncertainty]`): these
+/// tests count one row and one plot per case.
+/// Written once per test binary, before any process reads it.
 fn seed() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/seed-108m.toml")
+    static SEED: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    SEED.get_or_init(|| {
+        let p = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("{}-seed-nominal.toml", env!("CARGO_CRATE_NAME")));
+        std::fs::write(&p, hardening::seed_nominal_text()).unwrap();
+        p
+    })
+    .clone()
 }
 
 fn hoistopt(args: &[&str]) -> Command {

@@ -24,7 +24,7 @@ fn a_reused_out_directory_holds_only_the_new_run() {
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     let f = write(
         dir.path(),
-        &set_line(&seed_text(), "directions", "directions = [\"up\"]"),
+        &set_line(&seed_nominal_text(), "directions", "directions = [\"up\"]"),
     );
     let o = run_out("simulate", &f, &out);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
@@ -51,7 +51,7 @@ fn a_failed_write_leaves_the_previous_set_and_nothing_half_made() {
     // The output "directory" is a regular file: the set cannot be published.
     let out = dir.path().join("out");
     std::fs::write(&out, "not a directory").unwrap();
-    let f = write(dir.path(), &seed_text());
+    let f = write(dir.path(), &seed_nominal_text());
     let o = run_out("simulate", &f, &out);
     assert_eq!(o.status.code(), Some(3), "{}", text(&o));
     assert!(text(&o).contains("out"), "{}", text(&o));
@@ -68,7 +68,7 @@ fn a_reused_sweep_directory_holds_only_the_new_sweep() {
     std::fs::write(out.join("vibration-down-0.50.svg"), "stale").unwrap();
     std::fs::write(out.join("sweep.md"), "stale").unwrap();
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
-    let f = write(dir.path(), &seed_text());
+    let f = write(dir.path(), &seed_nominal_text());
     let o = run(&[
         "sweep".as_ref(),
         f.as_os_str(),

@@ -61,14 +61,15 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
 
 #[test]
 fn static_force_matches_hand_calculation() {
-    // By hand: g((1000 + 500 + 1000)/4 + 0.6*3) + 4000/4 + 0.6*g*(5 + 100)
-    //        = 9.81*626.8 + 1000 + 618.03 = 7766.938 N; S = 80000 / 7766.938 = 10.30007...
+    // By hand: g((1000 + 500 + 1000)/4 + 0.6*3) + 4000/(2*4) + 0.6*g*(5 + 100)
+    //        = 9.81*626.8 + 500 + 618.03 = 7266.938 N; S = 80000 / 7266.938 = 11.00878...
+    // (the 4000 N device hangs in the compensation loop: the car branch carries half).
     let p = problem("", "");
     let rope = p.rope("test-13").unwrap().clone();
     let t = static_rope_force(&p.installation(), &rope, 4, 500.0);
-    assert!(close(t, 7766.938, REL_TOL), "T_static = {t}");
+    assert!(close(t, 7266.938, REL_TOL), "T_static = {t}");
     let s = safety_factor(&p.installation(), &rope, 4, 500.0);
-    assert!(close(s, 80000.0 / 7766.938, REL_TOL), "S = {s}");
+    assert!(close(s, 80000.0 / 7266.938, REL_TOL), "S = {s}");
 }
 
 #[test]

@@ -13,7 +13,11 @@ use hoistopt::problem::Problem;
 /// The seed problem reduced to one load case (empty car, up: the case with the largest p-p on the
 /// seed baseline) so that every scenario costs one simulation.
 fn one_case_seed() -> String {
-    let t = set_line(&seed_text(), "load_fractions", "load_fractions = [0.0]");
+    let t = set_line(
+        &seed_nominal_text(),
+        "load_fractions",
+        "load_fractions = [0.0]",
+    );
     set_line(&t, "directions", "directions = [\"up\"]")
 }
 
@@ -209,7 +213,7 @@ fn bad_uncertainty_tables_are_refused_naming_key_and_rule() {
         let dir = tempfile::tempdir().unwrap();
         let f = write(
             dir.path(),
-            &(seed_text() + "\n[uncertainty]\n" + &table + "\n"),
+            &(seed_nominal_text() + "\n[uncertainty]\n" + &table + "\n"),
         );
         let o = run(&["check".as_ref(), f.as_os_str()]);
         let out = text_of(&o);
@@ -218,7 +222,7 @@ fn bad_uncertainty_tables_are_refused_naming_key_and_rule() {
     }
     // Phases need an eccentricity to act on.
     let dir = tempfile::tempdir().unwrap();
-    let t = set_line(&seed_text(), "eccentricity =", "eccentricity = 0.0");
+    let t = set_line(&seed_nominal_text(), "eccentricity =", "eccentricity = 0.0");
     let f = write(
         dir.path(),
         &(t + "\n[uncertainty]\neccentricity_phase = [0.0, 90.0]\n"),

@@ -14,12 +14,12 @@ fn a_nanosecond_step_is_refused_by_check_and_simulate() {
     let dir = tempfile::tempdir().unwrap();
     let f = write(
         dir.path(),
-        &set_line(&seed_text(), "time_step", "time_step = 1e-9"),
+        &set_line(&seed_nominal_text(), "time_step", "time_step = 1e-9"),
     );
     let o = run(&["check".as_ref(), f.as_os_str()]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("model.time_step"), "{}", text(&o));
-    let ok = write(dir.path(), &seed_text());
+    let ok = write(dir.path(), &seed_nominal_text());
     let out = dir.path().join("out");
     let o = run(&[
         "simulate".as_ref(),
@@ -37,7 +37,7 @@ fn a_nanosecond_step_is_refused_by_check_and_simulate() {
 
 #[test]
 fn the_estimate_counts_steps_and_the_thresholds_apply() {
-    let mut p = Problem::from_toml_str(&seed_text()).unwrap();
+    let mut p = Problem::from_toml_str(&seed_nominal_text()).unwrap();
     let d = p.baseline.clone().unwrap();
     // The estimate (no simulation) against the samples a real run records: equal up to the
     // rounding of the last step of each case, at most one per case (observed: equal, 91864 samples;
@@ -91,7 +91,7 @@ fn absurd_trip_lengths_never_reach_the_simulator() {
         ),
         ("tail", "tail = 9.2e18", "model.tail"),
     ] {
-        let f = write(dir.path(), &set_line(&seed_text(), from, to));
+        let f = write(dir.path(), &set_line(&seed_nominal_text(), from, to));
         let o = run(&["check".as_ref(), f.as_os_str()]);
         assert_eq!(o.status.code(), Some(2), "{to}: {}", text(&o));
         assert!(text(&o).contains(key), "{to}: {}", text(&o));

@@ -30,9 +30,11 @@ def main(out_dir: Path) -> None:
     fig, (ax_a, ax_d) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
     print("m per rope [kg]  frame [kg]  peak |a_vib| [m/s^2]  peak |d_dyn| [mm]  p-p max [m/s^2]")
     for m in MASSES_KG:
-        p = problem.with_values({"per_rope_mass": m, "damping.rope_loss_time": 0.003})
+        # The file's [uncertainty] lists two rope loss times; one value is one scenario: the
+        # study's 3 ms.
+        p = problem.with_values({"per_rope_mass": m, "uncertainty.rope_loss_time": 0.003})
         series, summary = hoistopt.simulate(p, cases=["up-1.00"])
-        s = series["up-1.00"]
+        (s,) = series.values()
         case = summary["cases"][0]
         t = s["t_s"]
         ax_a.plot(t, s["car_accel_vib_mps2"], label=f"{m:.0f} kg per rope", lw=0.9)

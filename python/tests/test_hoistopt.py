@@ -10,6 +10,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import textwrap
 import threading
 import time
@@ -21,7 +22,23 @@ import pytest
 import hoistopt
 
 ROOT = Path(__file__).resolve().parents[2]
-SEED = ROOT / "problems" / "seed-108m.toml"
+SHIPPED_SEED = ROOT / "problems" / "seed-108m.toml"
+
+
+def _one_scenario(text):
+    """The problem text without its [uncertainty] table: the one nominal scenario, four cases."""
+    kept, skip = [], False
+    for line in text.splitlines():
+        if line.startswith("["):
+            skip = line.strip() == "[uncertainty]"
+        if not skip:
+            kept.append(line)
+    return "\n".join(kept) + "\n"
+
+
+# The seed problem with one scenario (these tests count one series per load case), written once.
+SEED = Path(tempfile.mkdtemp(prefix="hoistopt-tests-")) / "seed-108m.toml"
+SEED.write_text(_one_scenario(SHIPPED_SEED.read_text()))
 BIN = Path(os.environ.get("HOISTOPT_BIN", ROOT / "target" / "release" / "hoistopt"))
 
 

@@ -766,8 +766,12 @@ fn sentence(s: &Sensitivity) -> String {
 
 /// Which evaluator settings a design is evaluated at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Fidelity {
-    /// The search's (comfort analysed at the simulator's own rate).
+pub enum Fidelity<'a> {
+    /// The search's over the listed runs only (a working set, indices of
+    /// [`crate::assess::run_count`]): a lower bound of [`Fidelity::Search`], each item being the
+    /// worst over fewer runs.
+    Runs(&'a [usize]),
+    /// The search's (comfort analysed at the simulator's own rate), every run.
     Search,
     /// The final runs' (the report's numbers).
     Final,
@@ -932,7 +936,7 @@ pub fn sensitivities<E>(
     eval: E,
 ) -> Vec<Sensitivity>
 where
-    E: Fn(&Design, Fidelity) -> Option<Evaluation> + Sync,
+    E: Fn(&Design, Fidelity<'_>) -> Option<Evaluation> + Sync,
 {
     let d = &problem.design;
     let design = rec.design;
@@ -1102,7 +1106,7 @@ fn discrete<E>(
     unit: &str,
 ) -> Vec<Sensitivity>
 where
-    E: Fn(&Design, Fidelity) -> Option<Evaluation> + Sync,
+    E: Fn(&Design, Fidelity<'_>) -> Option<Evaluation> + Sync,
 {
     let d = &problem.design;
     let design = rec.design;
@@ -1162,7 +1166,7 @@ fn neighbour<E>(
     m: u32,
 ) -> Sensitivity
 where
-    E: Fn(&Design, Fidelity) -> Option<Evaluation> + Sync,
+    E: Fn(&Design, Fidelity<'_>) -> Option<Evaluation> + Sync,
 {
     let design = rec.design;
     let n = design.rope_count;
@@ -1222,17 +1226,46 @@ where
     };
     let q = design.balance;
     let rope = &design.rope;
-    let evaluator =
-        FnEvaluator(
-            |v: &[f64]| match eval(&design_at(rope, m, q, v), Fidelity::Search) {
-                Some(ev) => super::solve::search_outcome_of(&p, &ev, &bounds),
-                None => Outcome {
-                    objective: f64::NAN,
-                    constraints: vec![("simulation".into(), f64::INFINITY)],
-                },
-            },
-        );
-    let Ok(r) = super::search(&evaluator, &bounds, &s) else {
+    let (pr, bx) = (&p, &bounds);
+    let outcome = |v: &[f64], f: Fidelity<'_>| match eval(&design_at(rope, m, q, v), f) {
+        Some(ev) => super::solve::search_outcome_of(pr, &ev, bx),
+        None => Outcome {
+            objective: f64::NAN,
+            constraints: vec![("simulation".into(), f64::INFINITY)],
+        },
+    };
+    let every = FnEvaluator(|v: &[f64]| outcome(v, Fidelity::Search));
+    // The search over a working set of runs (those deciding the start point); it stands when every
+    // run agrees with it at its optimum (then it is the optimum over every run too), else the runs
+    // that disagree join and it is searched again, the last time over every run.
+    let r = (|| {
+        let start_design = design_at(rope, m, q, &s.initial[0]);
+        let mut w = match eval(&start_design, Fidelity::Search) {
+            Some(full) => super::solve::working_set(&p, &start_design, &full.cases),
+            None => return super::search(&every, &bounds, &s),
+        };
+        for _ in 1..super::solve::WORKING_SET_ROUNDS {
+            let r = super::search(
+                &FnEvaluator(|v: &[f64]| outcome(v, Fidelity::Runs(&w))),
+                &bounds,
+                &s,
+            )?;
+            let d = design_at(rope, m, q, &r.x);
+            let missing = match eval(&d, Fidelity::Search) {
+                Some(full) if full.cases.len() == w.len() => return Ok(r),
+                Some(full) => super::solve::uncovered_runs(&p, &full, &w),
+                None => return Ok(r),
+            };
+            if missing.is_empty() {
+                return Ok(r);
+            }
+            w.extend(missing);
+            w.sort_unstable();
+            w.dedup();
+        }
+        super::search(&every, &bounds, &s)
+    })();
+    let Ok(r) = r else {
         item.sentence = format!("One rope {more}: the search could not run.");
         return item;
     };

@@ -17,6 +17,20 @@
 //!    [`REFINED_COMBINATIONS`] best. The others keep their first-stage best, which the report marks.
 //!    With `jerk_mode = "corners"` those best combinations then search the four corner jerks,
 //!    warm-started at their uniform-jerk optimum, so the larger space never does worse.
+//!    **Working sets.** A design's evaluation is the worst of its runs (every load case in every
+//!    `[uncertainty]` scenario), but few runs decide it: the empty car in the least damped scenario
+//!    sets the ride, the full car the rope tension. Each combination is probed once at the centre of
+//!    its box over every run, and its searches simulate only the runs that decide the probe
+//!    ([`working_set`]: the worst run of every item that differs between runs, and the runs near the
+//!    worst of the objective and of nearly active constraints); a memo keeps every simulated run per
+//!    design, so a run that joins later is the only one simulated again. Over a subset each item is a
+//!    lower bound of the whole evaluation, so the search solves a relaxation; at every refined optimum
+//!    all runs are simulated, and where a run outside the set governs an item ([`uncovered_runs`]) it
+//!    joins and the combination is searched again from that optimum (the last of
+//!    [`WORKING_SET_ROUNDS`] rounds over every run). A relaxation's optimum that meets every run is
+//!    the optimum of the whole problem (the outer-approximation argument of minimax and
+//!    semi-infinite programming: Blankenship & Falk, JOTA 19, 1976). The global stage of the other
+//!    combinations only ranks them, and their final runs see every run.
 //!    Evaluations use the problem's model settings (the same as the final run), so the constraint
 //!    boundary the search lands on is the one the report checks; only the ride-quality analysis runs at the simulator's own sample rate instead of resampling to the report's 2048 Hz
 //!    ([`search_comfort`]: about 5x cheaper, metrics within 1e-4 relative of the final run's).
@@ -31,7 +45,9 @@ use super::{
     rank_results, search_all, Bounds, Combination, Method, Outcome, SearchResult, SearchSettings,
     StageStatus, RANK_TIE_REL_TOL,
 };
-use crate::assess::{estimate_work, evaluate, Evaluation, Work};
+use crate::assess::{
+    aggregate, estimate_work, evaluate, run_count, simulate_runs, CaseResult, Evaluation, Work,
+};
 use crate::comfort::ComfortSettings;
 use crate::motion::Jerks;
 use crate::problem::{Design, JerkMode, ModelSettings, Objective, Problem, SolverMethod};
@@ -78,14 +94,139 @@ fn refined_count(problem: &Problem) -> usize {
     REFINED_COMBINATIONS * balance_values(problem).len()
 }
 
-/// Outcomes already simulated for one combination, keyed by the exact bits of the variables.
-type Memo = Mutex<BTreeMap<Vec<u64>, Outcome>>;
+/// Runs already simulated for one combination, keyed by the exact bits of the variables: each
+/// run's case result by its index ([`run_count`]), or `None` when a simulation of the design failed.
+type Memo = Mutex<BTreeMap<Vec<u64>, Option<BTreeMap<usize, CaseResult>>>>;
+
+/// Band of the working set, in scaled constraint units (fraction of the limit) [-]: besides the
+/// worst run of every constraint, a run joins a combination's working set when its value of a
+/// nearly active constraint ([`WORKING_SET_ACTIVE`]) lies within this of the worst run's at the
+/// probe design, so a run that may take over nearby is simulated from the start.
+pub const WORKING_SET_BAND: f64 = 0.05;
+/// A constraint is nearly active at the probe when its worst scaled value is above `-this`, i.e.
+/// within 20 % of its limit [-].
+pub const WORKING_SET_ACTIVE: f64 = 0.2;
+/// The same band for the objective, relative to the worst run's objective [-].
+pub const WORKING_SET_OBJECTIVE_BAND_REL: f64 = 0.10;
+/// Rounds of working-set growth after the refinement; after the last the working set is every run [-].
+pub const WORKING_SET_ROUNDS: usize = 3;
+
+/// The runs ([`run_count`]) that decide a design's evaluation at the probe: for every constraint and
+/// the objective whose value differs between runs, the worst run, and every run within
+/// [`WORKING_SET_OBJECTIVE_BAND_REL`] of it for the objective and within [`WORKING_SET_BAND`] for a
+/// nearly active constraint; ascending.
+pub fn working_set(problem: &Problem, design: &Design, cases: &[CaseResult]) -> Vec<usize> {
+    let singles: Vec<Evaluation> = cases
+        .iter()
+        .filter_map(|c| aggregate(problem, design, vec![c.clone()]).ok())
+        .collect();
+    if singles.len() != cases.len() || singles.is_empty() {
+        return (0..cases.len()).collect();
+    }
+    let mut chosen = std::collections::BTreeSet::new();
+    let mut pick = |values: &[f64], band: f64| {
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+            // The same in every run (or not finite): no run is more telling than another.
+            return;
+        }
+        for (j, &v) in values.iter().enumerate() {
+            if v >= hi - band || v.is_nan() {
+                chosen.insert(j);
+            }
+        }
+    };
+    let band = |g: &[f64]| {
+        let hi = g.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if hi >= -WORKING_SET_ACTIVE {
+            WORKING_SET_BAND
+        } else {
+            0.0
+        }
+    };
+    let objectives: Vec<f64> = singles.iter().map(|e| e.objective).collect();
+    let worst = objectives.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    pick(&objectives, WORKING_SET_OBJECTIVE_BAND_REL * worst.abs());
+    for k in 0..singles[0].constraints.len() {
+        let g: Vec<f64> = singles
+            .iter()
+            .map(|e| e.constraints.get(k).map_or(f64::NAN, |c| c.scaled()))
+            .collect();
+        pick(&g, band(&g));
+    }
+    if chosen.is_empty() {
+        chosen.insert(0);
+    }
+    chosen.into_iter().collect()
+}
+
+/// The runs of `full` (a whole evaluation) whose items the working set `w` misses: for each
+/// constraint (and the objective) whose worst over `w` differs from the worst over every run, the
+/// run that governs it in `full`. Empty when `w` decides the evaluation exactly.
+pub fn uncovered_runs(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec<usize> {
+    let label_run: BTreeMap<&str, usize> = full
+        .cases
+        .iter()
+        .enumerate()
+        .map(|(j, c)| (c.label.as_str(), j))
+        .collect();
+    let sub: Vec<CaseResult> = w
+        .iter()
+        .filter_map(|&j| full.cases.get(j).cloned())
+        .collect();
+    let Ok(part) = aggregate(problem, &full.design, sub) else {
+        return (0..full.cases.len()).filter(|j| !w.contains(j)).collect();
+    };
+    let mut missing = std::collections::BTreeSet::new();
+    let governing = |name: &str| {
+        full.constraints
+            .iter()
+            .find(|c| c.name == name)
+            .and_then(|c| c.case.as_deref())
+            .and_then(|l| label_run.get(l).copied())
+    };
+    for (a, b) in part.constraints.iter().zip(&full.constraints) {
+        if a.value.to_bits() != b.value.to_bits() {
+            match governing(&b.name) {
+                Some(j) => {
+                    missing.insert(j);
+                }
+                None => missing.extend((0..full.cases.len()).filter(|j| !w.contains(j))),
+            }
+        }
+    }
+    if part.objective.to_bits() != full.objective.to_bits() {
+        match governing("vibration_pp") {
+            Some(j) if !w.contains(&j) => {
+                missing.insert(j);
+            }
+            _ => missing.extend((0..full.cases.len()).filter(|j| !w.contains(j))),
+        }
+    }
+    missing.retain(|j| !w.contains(j));
+    missing.into_iter().collect()
+}
 
 /// The first stage of a search: the global sample, box corners and axis scans only.
 fn first_stage_settings(full: &SearchSettings) -> SearchSettings {
     SearchSettings {
         starts: 0,
         local_iterations: 0,
+        ..full.clone()
+    }
+}
+
+/// The search that resumes a combination from its optimum `x` once its working set has grown: no
+/// global sample beyond one point, no scans or corners; Nelder–Mead and the SQP refinement from `x`.
+fn resume_settings(full: &SearchSettings, x: Vec<f64>) -> SearchSettings {
+    SearchSettings {
+        particles: 1,
+        corners: false,
+        scan_points: 0,
+        starts: 1,
+        initial: vec![x],
+        max_evaluations: full.max_evaluations / 2,
         ..full.clone()
     }
 }
@@ -659,12 +800,62 @@ pub fn solve_cancellable(
         .map(|c| (memo_key(c), Mutex::new(BTreeMap::new())))
         .collect();
     let memos = &memos;
+    // The working set of every combination: the runs (case x scenario, [`run_count`]) its search
+    // simulates. Every run unless the refinement below narrows it; the corner-jerk and Pareto stages,
+    // the grid and the final runs always see every run.
+    let all_runs: Vec<usize> = (0..run_count(problem)).collect();
+    let working: BTreeMap<(String, u32, Option<u64>), Mutex<Vec<usize>>> = combos
+        .iter()
+        .map(|c| (memo_key(c), Mutex::new(all_runs.clone())))
+        .collect();
+    let working = &working;
+    // The case results of the runs `w` of a combination's design `x`, simulating those the memo
+    // lacks; `None` when a simulation failed.
+    let runs_at = |c: &Combination, x: &[f64], w: &[usize]| -> Option<(Design, Vec<CaseResult>)> {
+        let memo = &memos[&memo_key(c)];
+        let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+        let design = design_at(&c.rope, c.rope_count, c.balance, x);
+        let mut have = match memo.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+            Some(None) => return None,
+            Some(Some(m)) => m.clone(),
+            None => BTreeMap::new(),
+        };
+        let missing: Vec<usize> = w
+            .iter()
+            .copied()
+            .filter(|j| !have.contains_key(j))
+            .collect();
+        if !missing.is_empty() {
+            let simulated = simulate_runs(problem, &design, &model, fast_comfort, &missing);
+            let mut m = memo.lock().unwrap_or_else(|e| e.into_inner());
+            let Ok(simulated) = simulated else {
+                // A failed simulation is an infeasible point, not a crash.
+                m.insert(key, None);
+                return None;
+            };
+            for (&j, (case, _)) in missing.iter().zip(simulated) {
+                have.insert(j, case);
+            }
+            if let Some(Some(stored)) = m.get_mut(&key) {
+                stored.extend(have.iter().map(|(j, c)| (*j, c.clone())));
+            } else {
+                m.insert(key, Some(have.clone()));
+            }
+        }
+        Some((design, w.iter().map(|j| have[j].clone()).collect()))
+    };
+    let runs_at = &runs_at;
+    let failed = || Outcome {
+        objective: f64::NAN,
+        constraints: vec![("simulation".into(), f64::INFINITY)],
+    };
     let make_eval = |c: &Combination| {
         let bounds = c.bounds.clone().expect("searched combinations have bounds");
-        let rope = c.rope.clone();
-        let n = c.rope_count;
-        let balance = c.balance;
-        let memo = &memos[&memo_key(c)];
+        let w = working[&memo_key(c)]
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
+        let c = c.clone();
         super::FnEvaluator(move |x: &[f64]| {
             if cancelled() {
                 // Nothing after a cancel is kept: any outcome ends the search quickly.
@@ -673,23 +864,10 @@ pub fn solve_cancellable(
                     constraints: vec![("cancelled".into(), f64::INFINITY)],
                 };
             }
-            let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
-            if let Some(o) = memo.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
-                return o.clone();
+            match runs_at(&c, x, &w).map(|(d, cases)| aggregate(problem, &d, cases)) {
+                Some(Ok(ev)) => search_outcome_of(problem, &ev, &bounds),
+                _ => failed(),
             }
-            let design = design_at(&rope, n, balance, x);
-            let outcome = match evaluate(problem, &design, &model, fast_comfort) {
-                Ok((ev, _)) => search_outcome_of(problem, &ev, &bounds),
-                // A failed simulation is an infeasible point, not a crash.
-                Err(_) => Outcome {
-                    objective: f64::NAN,
-                    constraints: vec![("simulation".into(), f64::INFINITY)],
-                },
-            };
-            memo.lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .insert(key, outcome.clone());
-            outcome
         })
     };
     let mut searched_bounds: Vec<Option<Bounds>> =
@@ -711,6 +889,20 @@ pub fn solve_cancellable(
             (r, refined)
         }
         Method::Search => {
+            // The working sets: each combination's runs at the centre of its box, every run
+            // simulated; the search then simulates only the runs that decide that probe.
+            if all_runs.len() > 1 {
+                use rayon::prelude::*;
+                combos.par_iter().for_each(|c| {
+                    let Some(b) = &c.bounds else { return };
+                    let x: Vec<f64> = b.lo.iter().zip(&b.hi).map(|(l, h)| 0.5 * (l + h)).collect();
+                    if let Some((d, cases)) = runs_at(c, &x, &all_runs) {
+                        *working[&memo_key(c)]
+                            .lock()
+                            .unwrap_or_else(|e| e.into_inner()) = working_set(problem, &d, &cases);
+                    }
+                });
+            }
             // Stage 1: the global sample and scans of every combination.
             let first = first_stage_settings(&settings);
             let stage1 = search_all(&combos, make_eval, &first, progress)
@@ -723,24 +915,88 @@ pub fn solve_cancellable(
             // most promising combinations.
             let order = rank_results(&combos, &stage1, RANK_TIE_REL_TOL);
             let chosen: Vec<usize> = order.into_iter().take(refined_count(problem)).collect();
-            let stage2_combos: Vec<Combination> = combos
-                .iter()
-                .enumerate()
-                .map(|(i, c)| Combination {
-                    bounds: if chosen.contains(&i) {
-                        c.bounds.clone()
-                    } else {
-                        None
-                    },
-                    ..c.clone()
-                })
-                .collect();
+            let only = |pick: &[usize]| -> Vec<Combination> {
+                combos
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| Combination {
+                        bounds: if pick.contains(&i) {
+                            c.bounds.clone()
+                        } else {
+                            None
+                        },
+                        ..c.clone()
+                    })
+                    .collect()
+            };
             let searched = combos.iter().filter(|c| c.bounds.is_some()).count();
             let offset = |done: usize, best: f64| progress(searched + done, best);
-            let stage2 = search_all(&stage2_combos, make_eval, &settings, &offset)
+            let mut stage2 = search_all(&only(&chosen), make_eval, &settings, &offset)
                 .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            // Every run at each refined optimum: where a run outside the working set governs a
+            // constraint or the objective, it joins, and the combination is searched again (the
+            // memo keeps the runs already simulated). The optimum of the working set is a lower
+            // bound of the true problem; once every run agrees with it at that optimum, it is the
+            // true problem's optimum too. The last round searches every run.
+            for round in 0..WORKING_SET_ROUNDS {
+                if cancelled() || all_runs.len() < 2 {
+                    break;
+                }
+                let mut redo = Vec::new();
+                for &i in &chosen {
+                    let Some(r) = &stage2[i] else { continue };
+                    let c = &combos[i];
+                    let mut w = working[&memo_key(c)]
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner());
+                    if w.len() == all_runs.len() {
+                        continue;
+                    }
+                    let missing = match runs_at(c, &r.x, &all_runs)
+                        .map(|(d, cases)| aggregate(problem, &d, cases))
+                    {
+                        Some(Ok(full)) => uncovered_runs(problem, &full, &w),
+                        _ => all_runs.clone(),
+                    };
+                    if missing.is_empty() {
+                        continue;
+                    }
+                    if round + 1 == WORKING_SET_ROUNDS {
+                        *w = all_runs.clone();
+                    } else {
+                        w.extend(missing);
+                        w.sort_unstable();
+                        w.dedup();
+                    }
+                    redo.push(i);
+                }
+                if redo.is_empty() {
+                    break;
+                }
+                // A local search from the previous optimum (every run agrees with the working
+                // set away from where a new run took over, so the optimum moves only locally).
+                use rayon::prelude::*;
+                let again: Vec<(usize, Result<SearchResult, SolveError>)> = redo
+                    .par_iter()
+                    .map(|&i| {
+                        let c = &combos[i];
+                        let b = c.bounds.as_ref().expect("refined combinations have bounds");
+                        let x = stage2[i].as_ref().expect("refined").x.clone();
+                        let r = super::search(&make_eval(c), b, &resume_settings(&settings, x))
+                            .map_err(|e| SolveError::Optimizer(e.to_string()));
+                        (i, r)
+                    })
+                    .collect();
+                for (i, r) in again {
+                    stage2[i] = Some(r?);
+                }
+            }
             let refined: Vec<bool> = stage2.iter().map(Option::is_some).collect();
             stage(SolveStage::Local);
+            // Later stages see every run.
+            for w in working.values() {
+                *w.lock().unwrap_or_else(|e| e.into_inner()) = all_runs.clone();
+            }
             let merged = stage1
                 .into_iter()
                 .zip(stage2)
@@ -986,14 +1242,21 @@ pub fn solve_cancellable(
                 bounds,
                 window: &windows[best],
             };
-            let eval = |d: &Design, f: Fidelity| {
-                let c = match f {
-                    Fidelity::Search => fast_comfort,
-                    Fidelity::Final => comfort,
-                };
-                (!cancelled())
-                    .then(|| evaluate(problem, d, &model, c).ok().map(|(e, _)| e))
-                    .flatten()
+            let eval = |d: &Design, f: Fidelity<'_>| {
+                if cancelled() {
+                    return None;
+                }
+                match f {
+                    Fidelity::Runs(w) => simulate_runs(problem, d, &model, fast_comfort, w)
+                        .ok()
+                        .and_then(|r| {
+                            aggregate(problem, d, r.into_iter().map(|(c, _)| c).collect()).ok()
+                        }),
+                    Fidelity::Search => evaluate(problem, d, &model, fast_comfort)
+                        .ok()
+                        .map(|(e, _)| e),
+                    Fidelity::Final => evaluate(problem, d, &model, comfort).ok().map(|(e, _)| e),
+                }
             };
             sensitivities(problem, &rec, &best_ev, &settings, eval)
         }

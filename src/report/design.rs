@@ -537,7 +537,8 @@ fn report_md(
     let _ = writeln!(
         o,
         "T_static is the static force in one rope with the car at the bottom landing carrying rated load: \
-         g ((cabin + frame + rated load) / n + rho_c l_pit) + F / n + rho g (l_top + H).\n"
+         g ((cabin + frame + rated load) / n + rho_c l_pit) + F / (2 n) + rho g (l_top + H), \
+         the car branch carrying half the tension device's pull F.\n"
     );
 
     // Plots.

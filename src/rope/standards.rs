@@ -6,12 +6,13 @@
 //! mass. Per rope
 //!
 //! ```text
-//! T_static = g ((cabin + frame + rated_load) / n + rho_c l_pit) + F / n + rho g (l_top + H)      \[N\]
+//! T_static = g ((cabin + frame + rated_load) / n + rho_c l_pit) + F / (2 n) + rho g (l_top + H)  \[N\]
 //! S        = MBL / T_static                                                                     [-]
 //! ```
 //!
 //! with `rho_c = mass_ratio * rho` the compensation mass per metre per hoist rope and `F` the total pull of
-//! the tension device (docs/model.md §1). `T_static` is affine in the frame mass, so the largest admissible
+//! the tension device, which hangs in the compensation loop so that each branch (car, counterweight)
+//! carries half of it, as the simulator and the traction check take it (docs/model.md §1, §8). `T_static` is affine in the frame mass, so the largest admissible
 //! frame mass for a (rope, count) pair follows exactly from `T_static <= MBL / S_required`
 //! ([`max_frame_mass`]).
 //!
@@ -203,7 +204,8 @@ pub fn s_min(rope_count: u32) -> f64 {
 }
 
 /// Largest static force in one rope, car at the bottom landing with rated load, 1:1 roping \[N\]:
-/// `T_static = g ((cabin + frame + rated_load) / n + rho_c l_pit) + F / n + rho g (l_top + H)`.
+/// `T_static = g ((cabin + frame + rated_load) / n + rho_c l_pit) + F / (2 n) + rho g (l_top + H)`
+/// (the car branch carries half the device's pull `F`).
 /// `frame_mass` \[kg\]; `rope_count` `n` [-].
 pub fn static_rope_force(
     inst: &Installation,
@@ -217,7 +219,7 @@ pub fn static_rope_force(
     let l_pit = inst.pit_loop;
     let l_max = inst.top_span + inst.travel;
     let m = (inst.cabin_mass + frame_mass + inst.rated_load) / n;
-    G * (m + rho_c * l_pit) + inst.compensation_tension / n + rho * G * l_max
+    G * (m + rho_c * l_pit) + inst.compensation_tension / (2.0 * n) + rho * G * l_max
 }
 
 /// `D_p / d` of the deflector pulleys [-] (EN 81-20 5.5.2.3 asks for at least 40, as for the sheave),

@@ -8,6 +8,27 @@ pub fn seed_text() -> String {
         .unwrap()
 }
 
+/// The text without its `[name]` table (from the header line to the next table header); panics when
+/// it has none, so a test cannot silently stop removing it when the shipped file changes.
+pub fn without_table(text: &str, name: &str) -> String {
+    let header = format!("\n[{name}]");
+    let start = text
+        .find(&header)
+        .unwrap_or_else(|| panic!("the problem text has no [{name}] table"));
+    let rest = &text[start + header.len()..];
+    let end = rest
+        .find("\n[")
+        .map_or(text.len(), |i| start + header.len() + i);
+    format!("{}{}", &text[..start], &text[end..])
+}
+
+/// The seed problem with its one nominal scenario: the shipped file without its `[uncertainty]`
+/// table (the rope loss time of `[damping]`, 3 ms), for tests that pose their own scenarios or count
+/// the simulations of one scenario.
+pub fn seed_nominal_text() -> String {
+    without_table(&seed_text(), "uncertainty")
+}
+
 /// Replace the line starting with `from` (after leading spaces) by `to`; panics when no line does,
 /// so a test cannot silently stop applying its edit when the shipped file changes.
 pub fn set_line(text: &str, from: &str, to: &str) -> String {

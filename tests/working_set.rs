@@ -1,0 +1,70 @@
+//! Working sets of the design search: the runs (case × scenario) a combination's search simulates.
+//! The facts checked follow from the definitions (src/optimize/solve.rs): every item of an
+//! evaluation is the worst over its runs, so a working set that holds each item's governing run
+//! reproduces the whole evaluation exactly, and one that misses a governing run is caught.
+
+mod hardening;
+use hardening::*;
+use hoistopt::assess::{aggregate, evaluate, run_count};
+use hoistopt::comfort::ComfortSettings;
+use hoistopt::optimize::solve::{search_comfort, uncovered_runs, working_set};
+use hoistopt::problem::Problem;
+
+/// The shipped seed problem (two rope-loss scenarios × four cases = eight runs) at its baseline.
+fn seed() -> (Problem, hoistopt::problem::Design) {
+    let p = Problem::from_toml_str(&seed_text()).unwrap();
+    let d = p.baseline.clone().expect("the seed problem has a baseline");
+    (p, d)
+}
+
+#[test]
+fn the_working_set_of_the_seed_baseline_reproduces_its_whole_evaluation() {
+    let (p, d) = seed();
+    let comfort = search_comfort(&ComfortSettings::default());
+    let (full, _) = evaluate(&p, &d, &p.model, &comfort).unwrap();
+    assert_eq!(run_count(&p), 8, "two scenarios x four cases");
+    let w = working_set(&p, &d, &full.cases);
+    // Fewer runs than all: the full car never sets the ride and the 5 ms scenario is smoother
+    // (observed: 3 of 8 runs at this probe).
+    assert!(!w.is_empty() && w.len() < 8, "{w:?}");
+    // Every case-dependent constraint's governing run is in the set ...
+    for c in full.constraints.iter().filter(|c| c.case.is_some()) {
+        let j = full
+            .cases
+            .iter()
+            .position(|r| Some(&r.label) == c.case.as_ref())
+            .unwrap();
+        assert!(w.contains(&j), "{} governed by run {j}, set {w:?}", c.name);
+    }
+    // ... so the evaluation over the set equals the whole one, item for item, to the bit.
+    let sub = w.iter().map(|&j| full.cases[j].clone()).collect();
+    let part = aggregate(&p, &d, sub).unwrap();
+    assert_eq!(part.objective.to_bits(), full.objective.to_bits());
+    for (a, b) in part.constraints.iter().zip(&full.constraints) {
+        assert_eq!(a.value.to_bits(), b.value.to_bits(), "{}", a.name);
+    }
+    assert!(uncovered_runs(&p, &full, &w).is_empty());
+}
+
+#[test]
+fn a_working_set_missing_the_governing_run_is_caught() {
+    let (p, d) = seed();
+    let comfort = search_comfort(&ComfortSettings::default());
+    let (full, _) = evaluate(&p, &d, &p.model, &comfort).unwrap();
+    let vib = full
+        .constraints
+        .iter()
+        .find(|c| c.name == "vibration_pp")
+        .unwrap();
+    let j = full
+        .cases
+        .iter()
+        .position(|r| Some(&r.label) == vib.case.as_ref())
+        .unwrap();
+    // Every run but the one that governs the ride: the set's worst p-p is lower, so the check must
+    // name that run (and only runs outside the set).
+    let w: Vec<usize> = (0..full.cases.len()).filter(|&k| k != j).collect();
+    let missing = uncovered_runs(&p, &full, &w);
+    assert!(missing.contains(&j), "{missing:?}");
+    assert!(missing.iter().all(|k| !w.contains(k)));
+}
