@@ -76,7 +76,7 @@ enum Command {
         /// Output directory (created if missing).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
-        /// Write every integration step to the case CSVs (default: decimated to at least 64 Hz).
+        /// Write every integration step to the case CSVs at full precision (default: decimated to at least 32 Hz, each column to 1e-4 of its range).
         #[arg(long)]
         full_rate_csv: bool,
     },
@@ -92,7 +92,7 @@ enum Command {
         /// Add the wall time to the report (off by default: reports are byte-for-byte reproducible).
         #[arg(long)]
         timing: bool,
-        /// Write every integration step to the case CSVs (default: decimated to at least 64 Hz).
+        /// Write every integration step to the case CSVs at full precision (default: decimated to at least 32 Hz, each column to 1e-4 of its range).
         #[arg(long)]
         full_rate_csv: bool,
     },

@@ -121,7 +121,9 @@ fn solve_writes_campbell_svg_results_and_the_report_section() {
     );
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(
-        html.contains("Campbell diagram, case up-1.00"),
-        "embedded SVG"
+        html.contains("<img src=\"campbell.svg\" alt=\"Campbell diagram\""),
+        "the page links the plot"
     );
+    let svg = std::fs::read_to_string(out.join("campbell.svg")).unwrap();
+    assert!(svg.contains("Campbell diagram, case up-1.00"), "plot title");
 }

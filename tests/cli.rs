@@ -330,10 +330,11 @@ fn simulate_warns_about_an_undamped_rope() {
 #[test]
 fn simulate_csvs_are_decimated_unless_full_rate_is_asked() {
     // The README's CSV contract: by default the case CSVs hold the initial state, then the latest
-    // step at most 1 / CSV_RATE_HZ after the last row kept, and the last step; with --full-rate-csv
-    // every step. The decimated rows are full-rate rows, character for character, and
-    // simulation.json (computed from the full-rate signal) is the same file either way.
-    use hoistopt::report::CSV_RATE_HZ;
+    // step at most 1 / CSV_RATE_HZ after the last row kept, and the last step, each column to
+    // 1e-4 of its range (CSV_RESOLUTION_REL); with --full-rate-csv every step, at the fixed
+    // full-rate decimals. Each decimated row is a full-rate row, rounded, and simulation.json
+    // (computed from the full-rate signal) is the same file either way.
+    use hoistopt::report::{CSV_RATE_HZ, CSV_RESOLUTION_REL};
     let dir = tempfile::tempdir().unwrap();
     let (dec, full) = (dir.path().join("dec"), dir.path().join("full"));
     let file = problem("seed-108m.toml");
@@ -355,41 +356,90 @@ fn simulate_csvs_are_decimated_unless_full_rate_is_asked() {
     let json = |d: &Path| std::fs::read_to_string(d.join("simulation.json")).unwrap();
     assert_eq!(json(&dec), json(&full));
     let doc: serde_json::Value = serde_json::from_str(&json(&full)).unwrap();
+    let parse = |text: &str| -> Vec<Vec<f64>> {
+        text.lines()
+            .skip(1)
+            .map(|r| r.split(',').map(|c| c.parse().unwrap()).collect())
+            .collect()
+    };
     for case in doc["cases"].as_array().unwrap() {
         let label = case["label"].as_str().unwrap();
         let h = case["time_step_s"].as_f64().unwrap();
         let read = |d: &Path| std::fs::read_to_string(d.join(format!("case-{label}.csv"))).unwrap();
         let (d_text, f_text) = (read(&dec), read(&full));
-        let f_rows: Vec<&str> = f_text.lines().skip(1).collect();
-        let d_rows: Vec<&str> = d_text.lines().skip(1).collect();
+        assert_eq!(
+            d_text.lines().next(),
+            f_text.lines().next(),
+            "{label}: header"
+        );
+        let (d_rows, f_rows) = (parse(&d_text), parse(&f_text));
         assert!(h > 0.0, "{label}: step {h}");
-        let time = |row: &str| -> f64 { row.split(',').next().unwrap().parse().unwrap() };
-        // Each decimated row is a full-rate row, in order, from the first; the row after each kept
-        // one would lie more than 1 / CSV_RATE_HZ after it (the latest one is kept), and kept rows
-        // are at most 1 / CSV_RATE_HZ apart unless they are neighbours (printed times: 1e-6 s slack).
+        // A decimated cell is within half its resolution (at most 1e-4 of the column's range) of
+        // the sample, a full-rate cell within half a unit of its last decimal; the tolerance is the
+        // sum, with 0.1 % on the first and a whole unit for the second (the range itself is read
+        // from rounded cells), plus 1e-9 of the range for the decimal parsing.
+        let columns = f_rows[0].len();
+        let range: Vec<f64> = (0..columns)
+            .map(|k| {
+                let v = f_rows.iter().map(|r| r[k]);
+                v.clone().fold(f64::NEG_INFINITY, f64::max) - v.fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let full_decimals: Vec<usize> = f_text
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .map(|c| c.split_once('.').map_or(0, |(_, f)| f.len()))
+            .collect();
+        let tol: Vec<f64> = (0..columns)
+            .map(|k| {
+                0.5 * CSV_RESOLUTION_REL * range[k] * 1.001
+                    + 10f64.powi(-(full_decimals[k] as i32))
+                    + 1e-9 * range[k]
+            })
+            .collect();
+        let same = |d: &[f64], f: &[f64]| (0..columns).all(|k| (d[k] - f[k]).abs() <= tol[k]);
+        // Each decimated row is a full-rate row, in order, from the first (the one nearest in
+        // time: the time's rounding, 0.5 ms at 1 ms resolution on a 28 s trip, is below half the
+        // step); the row after each kept one would lie more than 1 / CSV_RATE_HZ after it (the
+        // latest one is kept), and kept rows are at most 1 / CSV_RATE_HZ apart unless they are
+        // neighbours (the printed full-rate times: 1e-6 s slack).
         let gap = 1.0 / CSV_RATE_HZ;
         let mut at = 0;
-        assert_eq!(d_rows[0], f_rows[0], "{label}: starts at the initial state");
+        assert!(
+            same(&d_rows[0], &f_rows[0]),
+            "{label}: starts at the initial state"
+        );
         assert!(d_rows.len() < f_rows.len() / 2, "{label}: decimated");
         for pair in d_rows.windows(2) {
-            let next = at + 1 + f_rows[at + 1..].iter().position(|r| *r == pair[1]).unwrap();
-            let (t0, t1) = (time(f_rows[at]), time(f_rows[next]));
+            let t = pair[1][0];
+            let next = (at + 1..f_rows.len())
+                .take_while(|&k| f_rows[k][0] <= t + tol[0])
+                .min_by(|&a, &b| {
+                    (f_rows[a][0] - t)
+                        .abs()
+                        .total_cmp(&(f_rows[b][0] - t).abs())
+                })
+                .unwrap();
+            assert!(
+                same(&pair[1], &f_rows[next]),
+                "{label}: row at {}",
+                pair[1][0]
+            );
+            let (t0, t1) = (f_rows[at][0], f_rows[next][0]);
             assert!(
                 next == at + 1 || t1 - t0 <= gap + 2e-6,
                 "{label}: rows {at}..{next}: {t0} {t1}"
             );
             if next + 1 < f_rows.len() {
                 assert!(
-                    time(f_rows[next + 1]) - t0 > gap - 2e-6,
+                    f_rows[next + 1][0] - t0 > gap - 2e-6,
                     "{label}: row {next} is the latest"
                 );
             }
             at = next;
         }
-        assert_eq!(
-            d_rows.last(),
-            f_rows.last(),
-            "{label}: ends at the last step"
-        );
+        assert_eq!(at, f_rows.len() - 1, "{label}: ends at the last step");
     }
 }

@@ -121,9 +121,13 @@ fn every_shipped_problem_simulates_in_every_case() {
             }
             // The CSV at full rate has one row per sample; decimated, the rows are the initial
             // state, then the latest sample at most 1 / CSV_RATE_HZ after the row before, and the
-            // last sample, and each is the full-rate row at the same time, character for character
-            // (samples are picked, not averaged).
-            use hoistopt::report::{csv_row_indices, series_csv, CsvRate, CSV_RATE_HZ};
+            // last sample, and each is the sample at that time (picked, not averaged) printed to
+            // the decimated CSV's decimals of its column (1e-4 of the column's range over the
+            // whole series, README "Time series CSV"), trailing zeros dropped.
+            use hoistopt::report::{
+                csv_decimals, csv_row_indices, push_trimmed, series_columns, series_csv, CsvRate,
+                CSV_RATE_HZ,
+            };
             let full = series_csv(s, CsvRate::Full);
             let full_rows: Vec<&str> = full.lines().skip(1).collect();
             assert_eq!(full_rows.len(), steps + 1, "{name}: CSV rows at full rate");
@@ -145,8 +149,46 @@ fn every_shipped_problem_simulates_in_every_case() {
             let dec_rows: Vec<&str> = dec.lines().skip(1).collect();
             assert_eq!(dec_rows.len(), picked.len(), "{name}: decimated rows");
             assert_eq!(dec.lines().next(), full.lines().next(), "{name}: header");
+            let columns = series_columns(s);
+            let decimals: Vec<usize> = columns
+                .iter()
+                .map(|c| csv_decimals((c.values)(s), c.decimals))
+                .collect();
             for (row, &i) in dec_rows.iter().zip(&picked) {
-                assert_eq!(*row, full_rows[i], "{name}: decimated row = full row {i}");
+                let mut want = String::new();
+                for (k, (c, &d)) in columns.iter().zip(&decimals).enumerate() {
+                    if k > 0 {
+                        want.push(',');
+                    }
+                    push_trimmed(&mut want, (c.values)(s)[i], d);
+                }
+                assert_eq!(*row, want, "{name}: decimated row = sample {i}");
+                // Read back, every cell is the sample to within half its resolution.
+                for ((cell, c), &d) in row.split(',').zip(&columns).zip(&decimals) {
+                    let v = (c.values)(s)[i];
+                    let back: f64 = cell.parse().unwrap();
+                    let half = 0.5 * 10f64.powi(-(d as i32));
+                    assert!(
+                        (back - v).abs() <= half * (1.0 + 1e-9),
+                        "{name}: {} {v} as {cell}",
+                        c.name
+                    );
+                }
+            }
+            // The resolution is at most 1e-4 of each column's range, unless the column prints
+            // its full-rate decimals or none.
+            for (c, &d) in columns.iter().zip(&decimals) {
+                let v = (c.values)(s);
+                let range = v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                    - v.iter().copied().fold(f64::INFINITY, f64::min);
+                assert!(
+                    d == c.decimals
+                        || d == 0
+                        || range == 0.0
+                        || 10f64.powi(-(d as i32)) <= 1e-4 * range * (1.0 + 1e-12),
+                    "{name}: {} with {d} decimals, range {range}",
+                    c.name
+                );
             }
             // Vibration: the response of a mode to a change of the commanded acceleration by `a`
             // over a jerk ramp never exceeds `a` (undamped: `a |sinc|` of the ramp); a trip has four

@@ -69,17 +69,46 @@ fn svg_texts(svg: &str) -> Vec<String> {
     out
 }
 
-/// Number of coordinate pairs in the longest `<polyline>` of an SVG.
-fn max_polyline_points(svg: &str) -> usize {
-    svg.split("<polyline")
-        .skip(1)
-        .map(|p| {
-            let start = p.find("points=\"").expect("polyline has points") + 8;
-            let end = start + p[start..].find('"').expect("points closed");
-            p[start..end].split_whitespace().count()
-        })
-        .max()
-        .unwrap_or(0)
+/// Number of points of the longest line of an SVG: the coordinate pairs of a `<polyline>`, or the
+/// commands' coordinates of a `<path>` (`M x y`, then relative `h dx`, `v dy`, `l dx dy`, a command
+/// repeated implicitly; one point per `h`/`v` number, one per `l` pair).
+fn max_line_points(svg: &str) -> usize {
+    let polylines = svg.split("<polyline").skip(1).map(|p| {
+        let start = p.find("points=\"").expect("polyline has points") + 8;
+        let end = start + p[start..].find('"').expect("points closed");
+        p[start..end].split_whitespace().count()
+    });
+    let paths = svg.split("<path").skip(1).map(|p| {
+        let start = p.find(" d=\"").expect("path has data") + 4;
+        let end = start + p[start..].find('"').expect("data closed");
+        let (mut points, mut command, mut numbers) = (0, 'M', 0);
+        let count = |command: char, numbers: usize| match command {
+            'M' | 'l' => numbers / 2,
+            _ => numbers,
+        };
+        let mut in_number = false;
+        for c in p[start..end].chars() {
+            match c {
+                'M' | 'h' | 'v' | 'l' => {
+                    points += count(command, numbers);
+                    (command, numbers, in_number) = (c, 0, false);
+                }
+                '-' => {
+                    numbers += 1;
+                    in_number = true;
+                }
+                ' ' => in_number = false,
+                _ => {
+                    if !in_number {
+                        numbers += 1;
+                    }
+                    in_number = true;
+                }
+            }
+        }
+        points + count(command, numbers)
+    });
+    polylines.chain(paths).max().unwrap_or(0)
 }
 
 /// Deterministic pseudo-random integers (64-bit LCG, Knuth's MMIX constants), seeded.
@@ -239,8 +268,8 @@ fn large_series_stay_small() {
     let b: Vec<f64> = a.iter().map(|v| 0.8 * v).collect();
     let svg = line_chart(&sample_chart(&t, &a, &b));
     assert!(svg.len() < 200_000, "SVG is {} bytes", svg.len());
-    let pts = max_polyline_points(&svg);
-    assert!(pts <= MAX_POINTS_PER_LINE, "{pts} points in one polyline");
+    let pts = max_line_points(&svg);
+    assert!(pts <= MAX_POINTS_PER_LINE, "{pts} points in one line");
     assert!(
         pts > MAX_POINTS_PER_LINE / 2,
         "decimation kept too little: {pts}"
@@ -481,11 +510,11 @@ fn markdown_escaping_and_inline() {
     assert!(!html.contains("<108 m>") && !html.contains("<dir>"));
 }
 
-/// An image line whose name matches a provided SVG is replaced by that SVG inline inside a
-/// <figure> with the caption; an unknown name leaves a visible "missing figure" note; the page
-/// references no external resource and has no script.
+/// An image line whose name is one of the set's SVGs becomes a <figure> linking that file (with
+/// the SVG's size and the caption); an unknown name leaves a visible "missing figure" note; the
+/// page has no script and references nothing but the set's own SVG.
 #[test]
-fn markdown_inlines_svg_placeholders() {
+fn markdown_links_svg_figures() {
     let (t, a) = vibration_trace(5);
     let b: Vec<f64> = a.iter().map(|v| 0.5 * v).collect();
     let svg = line_chart(&sample_chart(&t, &a, &b));
@@ -495,16 +524,14 @@ fn markdown_inlines_svg_placeholders() {
         &[("vibration_case1.svg".to_string(), svg.clone())],
     );
     check_balanced(&html, HTML_VOID).unwrap();
-    assert!(html.contains(svg.trim()), "SVG inlined verbatim");
-    let fig = html.find("<figure>").unwrap();
-    assert!(html[fig..].starts_with("<figure>\n<svg"));
-    assert!(html.contains("<figcaption>Car vibration, case 1</figcaption>"));
+    // sample_chart is 900 × 420 px.
+    assert!(html.contains(
+        "<figure>\n<img src=\"vibration_case1.svg\" alt=\"Car vibration, case 1\" width=\"900\" height=\"420\">\n<figcaption>Car vibration, case 1</figcaption>\n</figure>"
+    ));
+    assert!(!html.contains("<svg"), "figures are linked, not inlined");
     assert!(html.contains("[missing figure: missing_plot.svg]"));
-    assert!(
-        !html.contains("vibration_case1.svg"),
-        "placeholder consumed"
-    );
-    assert!(!html.contains("<script") && !html.contains("src=") && !html.contains("href="));
+    assert_eq!(html.matches("src=").count(), 1, "only the set's SVG");
+    assert!(!html.contains("<script") && !html.contains("href="));
     assert!(!html.contains("@import") && !html.contains("url("));
     assert_eq!(
         html,

@@ -1,4 +1,4 @@
-//! The design report of `solve`: `report.md`, `report.html` (self-contained), `results.json`, SVG plots
+//! The design report of `solve`: `report.md`, `report.html` (linking the plots), `results.json`, SVG plots
 //! and the CSV time series of the recommended design.
 
 use crate::assess::objective_unit;

@@ -1,4 +1,4 @@
-//! Self-contained HTML page from the Markdown subset the design report uses.
+//! Print-friendly HTML page from the Markdown subset the design report uses.
 //!
 //! Supported blocks: ATX headings `#` … `######`, paragraphs (consecutive non-blank lines),
 //! bullet lists (`- ` or `* `), numbered lists (`1. `), pipe tables (header row, separator row
@@ -6,10 +6,20 @@
 //! horizontal rules (`---`), and image lines `![caption](name.svg)` on a line of their own.
 //! Inline: `**bold**` and `` `code` ``; everything else is literal text.
 //!
-//! All text is HTML-escaped. An image line is replaced by the SVG whose placeholder name matches
-//! (inlined, so the page needs no other file); an unknown name leaves a visible "missing figure"
-//! note. The page has embedded print-friendly CSS and no scripts, external links or web fonts.
-//! Output is deterministic.
+//! All text is HTML-escaped. An image line whose name is one of the output set's SVGs becomes a
+//! `<figure>` that links that file (`<img src="name.svg">`, with the SVG's own width and height);
+//! an unknown name leaves a visible "missing figure" note. The page has embedded print-friendly CSS
+//! and no scripts, web fonts or links outside its own directory. Output is deterministic.
+//!
+//! **Linked, not inlined.** The figures are files of the same output set (`report.md` links the
+//! same files), so the page and its plots travel together as the directory. Inlining them made the
+//! page a second copy of every plot: 1.8 MB of the 13 MB of the shipped reports, and the reports
+//! budget (5 MB for everything under `reports/`) cannot hold both copies next to the case CSVs at
+//! their rate. A linked SVG prints as the inline one did (the browser renders it as a vector image
+//! at the page width; `width`/`height` keep its aspect ratio before it loads). What the page gives
+//! up is being one file: copied out of its directory it shows the "missing" image frames.
+
+use std::fmt::Write as _;
 
 /// Embedded style sheet: system fonts, compact bordered tables, figures that scale to the page
 /// width, and print rules that avoid splitting tables and figures across pages.
@@ -28,7 +38,7 @@ padding:0 .2em;}\n\
 pre{background:#f4f4f4;border:1px solid #ccc;padding:.6rem;overflow-x:auto;}\n\
 pre code{background:none;padding:0;}\n\
 figure{margin:1rem 0;}\n\
-figure svg{max-width:100%;height:auto;display:block;}\n\
+figure img{max-width:100%;height:auto;display:block;}\n\
 figcaption{font-size:.9rem;color:#333;margin-top:.3rem;}\n\
 .missing{border:2px dashed #b00;color:#b00;padding:.6rem;}\n\
 @media print{body{max-width:none;padding:0;font-size:10.5pt;}\
@@ -39,9 +49,10 @@ tbody tr:nth-child(even){background:none;}th{background:#eee;}}\n";
 /// Converts `md` to a complete HTML5 document titled `title` (used for `<title>` only; the body
 /// starts with whatever `md` starts with).
 ///
-/// `svgs` maps image placeholder names to SVG documents: the line `![caption](name.svg)` becomes
-/// a `<figure>` with the SVG whose name equals `name.svg` (first match wins), inlined verbatim
-/// (an XML declaration, if present, is dropped), and the escaped caption as `<figcaption>`.
+/// `svgs` are the SVG files (name, document) written beside the page: the line
+/// `![caption](name.svg)` becomes a `<figure>` with `<img src="name.svg">` when a file of that name
+/// is among them (first match; its `width`/`height` copied from the SVG's root element) and the
+/// escaped caption as `<figcaption>` and `alt` text.
 pub fn markdown_to_html(title: &str, md: &str, svgs: &[(String, String)]) -> String {
     let mut out = String::new();
     out.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
@@ -338,35 +349,49 @@ fn table(header: &[String], aligns: &[Align], body: &[Vec<String>]) -> String {
     out
 }
 
-/// A figure: the inlined SVG named `name`, or a visible note when no SVG has that name.
+/// A figure: an image linking the SVG file named `name`, or a visible note when no SVG of the set
+/// has that name.
 fn figure(caption: &str, name: &str, svgs: &[(String, String)]) -> String {
     let mut out = String::from("<figure>\n");
     match svgs.iter().find(|(n, _)| n == name) {
         Some((_, svg)) => {
-            out.push_str(strip_xml_declaration(svg).trim());
-            out.push('\n');
+            let _ = write!(
+                out,
+                "<img src=\"{}\" alt=\"{}\"",
+                escape(name),
+                escape(caption)
+            );
+            for key in ["width", "height"] {
+                if let Some(v) = root_attribute(svg, key) {
+                    let _ = write!(out, " {key}=\"{}\"", escape(v));
+                }
+            }
+            out.push_str(">\n");
         }
-        None => out.push_str(&format!(
-            "<p class=\"missing\">[missing figure: {}]</p>\n",
-            escape(name)
-        )),
+        None => {
+            let _ = writeln!(
+                out,
+                "<p class=\"missing\">[missing figure: {}]</p>",
+                escape(name)
+            );
+        }
     }
     if !caption.is_empty() {
-        out.push_str(&format!("<figcaption>{}</figcaption>\n", inline(caption)));
+        let _ = writeln!(out, "<figcaption>{}</figcaption>", inline(caption));
     }
     out.push_str("</figure>\n");
     out
 }
 
-/// Drops a leading `<?xml …?>` declaration (not allowed inside HTML).
-fn strip_xml_declaration(svg: &str) -> &str {
-    let t = svg.trim_start();
-    if t.starts_with("<?xml") {
-        if let Some(end) = t.find("?>") {
-            return &t[end + 2..];
-        }
-    }
-    t
+/// The value of attribute `key` of an SVG document's root `<svg …>` element, if it is a plain
+/// number (as the plots write `width="900"`); `None` otherwise.
+fn root_attribute<'a>(svg: &'a str, key: &str) -> Option<&'a str> {
+    let start = svg.find("<svg")?;
+    let tag = &svg[start..start + svg[start..].find('>')?];
+    let pattern = format!(" {key}=\"");
+    let at = tag.find(&pattern)? + pattern.len();
+    let value = &tag[at..at + tag[at..].find('"')?];
+    (!value.is_empty() && value.chars().all(|c| c.is_ascii_digit() || c == '.')).then_some(value)
 }
 
 /// Inline formatting: `` `code` `` (content literal) and `**bold**` (content formatted

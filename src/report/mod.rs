@@ -178,9 +178,14 @@ mod tests {
 
     #[test]
     fn csv_rows_keep_at_least_the_csv_rate() {
-        // On a uniform step h the rows are every k-th step with k h ≤ 1 / 64 Hz < (k + 1) h, and the
-        // last: 1.5 ms → k = 10 (15 ms, 66.7 Hz); an exact divisor of 1/64 s (1/640 s) gives exactly
-        // 10 despite rounding; a step coarser than 1/64 s keeps every step; the full rate is every step.
+        // On a uniform step h the rows are every k-th step with k h ≤ 1 / 32 Hz < (k + 1) h, and the
+        // last (the old stride): 1.5 ms → k = 20 (30 ms, 33.3 Hz); an exact divisor of 1/32 s
+        // (1/640 s) gives exactly 20 despite rounding; a step coarser than 1/32 s keeps every step;
+        // the full rate is every step.
+        assert_eq!(
+            CSV_RATE_HZ, 32.0,
+            "the strides below are worked out for 32 Hz"
+        );
         let grid =
             |h: f64, steps: usize| -> Vec<f64> { (0..=steps).map(|k| k as f64 * h).collect() };
         let every = |k: usize, steps: usize| -> Vec<usize> {
@@ -191,27 +196,87 @@ mod tests {
             v
         };
         assert_eq!(
-            csv_row_indices(&grid(0.0015, 25), CsvRate::Decimated),
-            every(10, 25)
+            csv_row_indices(&grid(0.0015, 45), CsvRate::Decimated),
+            every(20, 45)
         );
         assert_eq!(
-            csv_row_indices(&grid(1.0 / 640.0, 20), CsvRate::Decimated),
-            every(10, 20)
+            csv_row_indices(&grid(1.0 / 640.0, 45), CsvRate::Decimated),
+            every(20, 45)
         );
         assert_eq!(
-            csv_row_indices(&grid(0.02, 7), CsvRate::Decimated),
+            csv_row_indices(&grid(0.04, 7), CsvRate::Decimated),
             every(1, 7)
         );
         assert_eq!(
             csv_row_indices(&grid(0.0015, 25), CsvRate::Full),
             every(1, 25)
         );
-        // A step that changes (1 ms, then 4 ms): the stride follows the local step (15, then 3).
-        let mut t: Vec<f64> = (0..=30).map(|k| k as f64 * 1e-3).collect();
-        t.extend((1..=9).map(|k| 0.030 + k as f64 * 4e-3));
+        // A step that changes (1 ms, then 4 ms): the stride follows the local step (31, then 29 to
+        // reach the change at 60 ms, then 7), and the last sample ends the rows.
+        let mut t: Vec<f64> = (0..=60).map(|k| k as f64 * 1e-3).collect();
+        t.extend((1..=15).map(|k| 0.060 + k as f64 * 4e-3));
         let rows = csv_row_indices(&t, CsvRate::Decimated);
-        assert_eq!(rows, vec![0, 15, 30, 33, 36, 39]);
+        assert_eq!(rows, vec![0, 31, 60, 67, 74, 75]);
         assert!(csv_row_indices(&[], CsvRate::Decimated).is_empty());
+    }
+
+    #[test]
+    fn csv_decimals_follow_the_column_range() {
+        // d = −⌊log10(S · 1e-4)⌋ for the range S, capped by the full-rate decimals: a 108 m span
+        // range → 1.08e-2 → 2 decimals (1 cm); a traction ratio 1.1619 … 1.1627 (S = 8e-4) →
+        // 8e-8 → 8 decimals, capped at 6 if the full rate has 6; a constant column uses its size
+        // (113 m → 2); zeros print with none; no finite value keeps the full-rate decimals.
+        assert_eq!(csv_decimals(&[5.0, 113.0, 60.0], 6), 2);
+        assert_eq!(csv_decimals(&[1.1619, 1.1627], 9), 8);
+        assert_eq!(csv_decimals(&[1.1619, 1.1627], 6), 6);
+        assert_eq!(csv_decimals(&[113.0, 113.0], 6), 2);
+        assert_eq!(csv_decimals(&[0.0, 0.0], 6), 0);
+        assert_eq!(csv_decimals(&[f64::NAN], 6), 6);
+        assert_eq!(csv_decimals(&[0.0, 5.0e4], 3), 0);
+        // The resolution is at most 1e-4 of the range and more than 1e-5 of it, on any range that
+        // needs decimals (below 1e5).
+        for k in -12..=4 {
+            for m in [1.1, 2.5, 9.9] {
+                let s = m * 10f64.powi(k);
+                let q = 10f64.powi(-(csv_decimals(&[0.0, s], 30) as i32));
+                assert!(
+                    q <= s * CSV_RESOLUTION_REL * (1.0 + 1e-12)
+                        && q > s * CSV_RESOLUTION_REL / 10.0,
+                    "range {s}: resolution {q}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn trimmed_numbers_drop_only_trailing_zeros() {
+        // The decimated CSV's number format: rounding to d decimals, then no trailing zeros, no
+        // trailing point, no sign on a zero; integers and non-finite values are unchanged.
+        let fmt = |v: f64, d: usize| {
+            let mut o = String::new();
+            push_trimmed(&mut o, v, d);
+            o
+        };
+        assert_eq!(fmt(6.0, 4), "6");
+        assert_eq!(fmt(2.5, 4), "2.5");
+        assert_eq!(fmt(-0.00004, 4), "0");
+        assert_eq!(fmt(-0.00016, 4), "-0.0002");
+        assert_eq!(fmt(1200.0, 0), "1200");
+        assert_eq!(fmt(10.04, 1), "10");
+        assert_eq!(fmt(f64::NAN, 3), "NaN");
+        // Parsed back, a trimmed number is the value to within half a unit of the last decimal.
+        for (v, d) in [
+            (0.123456, 3),
+            (-57.64349, 2),
+            (4865.21349, 1),
+            (1.16230511, 6),
+        ] {
+            let back: f64 = fmt(v, d).parse().unwrap();
+            assert!(
+                (back - v).abs() <= 0.5 * 10f64.powi(-(d as i32)) * (1.0 + 1e-9),
+                "{v} {d}"
+            );
+        }
     }
 }
 
@@ -452,14 +517,15 @@ pub fn profile_table(profile: &Profile) -> String {
     o
 }
 
-/// One column of the time-series CSV: its name (with the unit), the decimals it is printed with, and
-/// the series it reads. The CSV writer and the Python package's arrays both come from
+/// One column of the time-series CSV: its name (with the unit), the decimals of the full-rate CSV,
+/// and the series it reads. The CSV writer and the Python package's arrays both come from
 /// [`SERIES_COLUMNS`].
 #[derive(Clone, Copy)]
 pub struct SeriesColumn {
     /// Column name, e.g. `car_accel_vib_mps2`.
     pub name: &'static str,
-    /// Decimals printed in the CSV.
+    /// Decimals of the full-rate CSV ([`CsvRate::Full`]), and the finest the decimated CSV prints
+    /// ([`csv_decimals`]).
     pub decimals: usize,
     /// The values of this column, one per integration step.
     pub values: fn(&crate::sim::Series) -> &[f64],
@@ -467,9 +533,10 @@ pub struct SeriesColumn {
 
 /// The columns of the time-series CSV (SI units, z up): the first nine always, the last three (rim
 /// displacement with a coupled drive; counterweight-side sheave tension and traction ratio with a
-/// counterweight) only when the model has them ([`series_columns`]). Precision: 1 µs, 1 µm, 1 µm/s,
-/// 1 µm/s², 1 nm, 1 mN, 1 pm of rim displacement, 1e-9 of the ratio — far below any effect the model
-/// resolves.
+/// counterweight) only when the model has them ([`series_columns`]). Full-rate precision: 1 µs, 1 µm,
+/// 1 µm/s, 1 µm/s², 1 nm, 1 mN, 1 pm of rim displacement, 1e-9 of the ratio — far below any effect the
+/// model resolves; the decimated CSV prints each column to [`CSV_RESOLUTION_REL`] of its range
+/// ([`csv_decimals`]), never finer than these.
 pub const SERIES_COLUMNS: [SeriesColumn; 12] = [
     SeriesColumn {
         name: "t_s",
@@ -543,13 +610,56 @@ pub fn series_columns(series: &crate::sim::Series) -> Vec<&'static SeriesColumn>
 
 /// Smallest sample rate of the time-series CSVs written by default \[Hz\]. The CSVs are for re-plotting
 /// and reading the traces; every figure of the JSON documents and the reports is computed from the
-/// full-rate signal before decimation. 64 Hz puts five samples in a period at 12.5 Hz, the corner
-/// above which the ISO 2631-1 `Wk` weighting of the vibration falls off as `1/f` (so the band that
-/// governs the comfort figures is drawn as a trace, not as dots), and matches the plots: they draw
-/// at most [`plot::MAX_POINTS_PER_LINE`] = 2000 points per line, 45 to 70 per second on trips of 30
-/// to 45 s. Content above 32 Hz (the higher rope modes, heavily damped by the rope's loss time) is
-/// only in the full-rate CSV (`--full-rate-csv`).
-pub const CSV_RATE_HZ: f64 = 64.0;
+/// full-rate signal before decimation, and the report's plots draw the full-rate signal's envelope
+/// ([`plot::decimate`]). What a plot resolves sets the rate: a plot line has about 800 pixel columns
+/// over a trip and tail of 30 to 45 s, 18 to 27 per second, so 32 Hz gives every column a sample.
+/// Its Nyquist frequency, 16 Hz, lies above the 12.5 Hz corner of the ISO 2631-1 `Wk` weighting
+/// and above the first two rope modes of every shipped problem over the whole travel (at most
+/// 11.4 Hz, their `campbell` diagrams); the third modes (11 to 44 Hz), which the rope's loss time
+/// damps heavily, and the exact peaks are in the full-rate CSV (`--full-rate-csv`). Measured on the
+/// seed, midrise and high-rise problems (12 cases): the 32 Hz rows keep the trip's peak-to-peak
+/// `car_accel_vib_mps2` within 4.0 % of the full-rate signal's (64 Hz: 0.6 %), `car_disp_dyn_m`
+/// within 1.6 % and `tension_sheave_n` within 0.4 %; at 64 Hz the shipped reports could not stay
+/// within their 5 MB (the CSVs alone were 6.2 MB, 4.5 MB at the precision of [`csv_decimals`]).
+pub const CSV_RATE_HZ: f64 = 32.0;
+
+/// Resolution of the decimated time-series CSVs relative to each column's range over the trip
+/// [-]: a column is printed to the largest power of ten at most this fraction of its range
+/// ([`csv_decimals`]). The model's own error on the traces is larger: against a quarter of the
+/// step, the seed's peak `a_vib` differs by 4.2e-4 of itself (docs/model.md §4.2), and the
+/// requirement is 5e-3; a tenth of a pixel of a 300 px plot is 3e-4 of the range. So a value is
+/// never rounded by more than 5e-5 of its column's range, below every effect the traces show, and
+/// a peak-to-peak value read from the CSV differs from the rows' exact one by at most 1e-4 of the
+/// range. The full-rate CSV keeps the fixed decimals of [`SERIES_COLUMNS`].
+pub const CSV_RESOLUTION_REL: f64 = 1e-4;
+
+/// The decimals the decimated CSV prints a column with: `d = −⌊log10(S · CSV_RESOLUTION_REL)⌋`
+/// (at least 0, at most `finest`, the column's full-rate decimals), where `S` is the range
+/// `max − min` of the column's finite `values` over every sample (not only the rows written), or
+/// `|value|` for a constant column; 0 for a column of zeros, `finest` without a finite value. The
+/// resolution `10^−d` is then at most `CSV_RESOLUTION_REL · S` and, unless `d` is 0 or `finest`,
+/// more than a tenth of it.
+pub fn csv_decimals(values: &[f64], finest: usize) -> usize {
+    let (lo, hi) = values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return finest;
+    }
+    let scale = if hi > lo { hi - lo } else { lo.abs() };
+    if scale == 0.0 {
+        return 0;
+    }
+    let exponent = (scale * CSV_RESOLUTION_REL).log10().floor();
+    if exponent >= 0.0 {
+        0
+    } else {
+        (-exponent as usize).min(finest)
+    }
+}
 
 /// Which samples the time-series CSVs hold.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -599,26 +709,56 @@ pub fn csv_row_indices(t: &[f64], rate: CsvRate) -> Vec<usize> {
 /// A simulated trip as CSV with the columns of [`series_columns`]: the samples of
 /// [`csv_row_indices`] (the initial state, samples at least [`CSV_RATE_HZ`] apart in rate and the
 /// last sample, the state at rest after the tail; every sample at [`CsvRate::Full`]). Decimation
-/// picks samples, it does not average: every row holds the simulator's values at its time exactly
-/// (to the printed decimals), the same text as the full-rate row at that time.
+/// picks samples, it does not average: every row holds the simulator's values at its time. At
+/// [`CsvRate::Full`] each column is printed with its fixed [`SeriesColumn::decimals`]; decimated,
+/// with [`csv_decimals`] of the whole series (so the decimals do not depend on which rows are
+/// written) and without trailing zeros (`6` for `6.000`, `0` for `-0.00`).
 pub fn series_csv(series: &crate::sim::Series, rate: CsvRate) -> String {
     let columns = series_columns(series);
     let cols: Vec<&[f64]> = columns.iter().map(|c| (c.values)(series)).collect();
+    let decimals: Vec<usize> = match rate {
+        CsvRate::Full => columns.iter().map(|c| c.decimals).collect(),
+        CsvRate::Decimated => columns
+            .iter()
+            .zip(&cols)
+            .map(|(c, v)| csv_decimals(v, c.decimals))
+            .collect(),
+    };
     let picked = csv_row_indices(&series.t, rate);
     let mut o = String::with_capacity(picked.len() * (96 + 24 * (columns.len() - 9)) + 160);
     let names: Vec<&str> = columns.iter().map(|c| c.name).collect();
     o.push_str(&names.join(","));
     o.push('\n');
     for i in picked {
-        for (j, (c, v)) in columns.iter().zip(&cols).enumerate() {
+        for (j, (v, &d)) in cols.iter().zip(&decimals).enumerate() {
             if j > 0 {
                 o.push(',');
             }
-            let _ = write!(o, "{:.*}", c.decimals, v[i]);
+            match rate {
+                CsvRate::Full => {
+                    let _ = write!(o, "{:.*}", d, v[i]);
+                }
+                CsvRate::Decimated => push_trimmed(&mut o, v[i], d),
+            }
         }
         o.push('\n');
     }
     o
+}
+
+/// Appends `v` with `d` decimals and without trailing zeros (nor a trailing point); a value that
+/// rounds to zero is written `0`, without a sign. Non-finite values print as Rust writes them.
+pub fn push_trimmed(o: &mut String, v: f64, d: usize) {
+    let start = o.len();
+    let _ = write!(o, "{:.*}", d, v);
+    if d > 0 && v.is_finite() {
+        let kept = o[start..].trim_end_matches('0').trim_end_matches('.').len();
+        o.truncate(start + kept);
+    }
+    if &o[start..] == "-0" {
+        o.truncate(start);
+        o.push('0');
+    }
 }
 
 /// The one-line-per-case summary table printed by `simulate` (and echoed in reports).

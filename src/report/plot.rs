@@ -10,7 +10,11 @@
 //! Every function returns the SVG document as a `String`. Output is deterministic (same input, same
 //! bytes): no clock, no randomness, no hash-map iteration. Coordinates are integer pixels (the
 //! plotters SVG backend rounds to `i32`), and long series are reduced with [`decimate`] to at most
-//! [`MAX_POINTS_PER_LINE`] points, so a chart of 15 000-sample series stays far below 200 kB.
+//! [`MAX_POINTS_PER_LINE`] points (the envelope: every bucket's lowest and highest sample, so peaks
+//! and peak-to-peak values read off a plot are the data's). Plotters writes each line as a
+//! `<polyline>` of absolute pixel pairs; every one is rewritten as a `<path>` that draws the same
+//! pixels with only the points that shape them, in relative coordinates (`compact_polylines`),
+//! about a third of the text. A vibration plot of two 15 000-sample lines is about 16 kB.
 //!
 //! Non-finite samples (NaN, ±inf) are skipped; empty charts still draw axes with a "no data" note.
 //! If plotters reports an error, a minimal SVG stating the error is returned instead of panicking.
@@ -524,7 +528,7 @@ where
             .and_then(|_| root.present().map_err(|e| e.to_string()))
     };
     match result {
-        Ok(()) => apply_dashes(&buf),
+        Ok(()) => compact_polylines(&apply_dashes(&buf)),
         Err(msg) => error_svg(w, h, title, &msg),
     }
 }
@@ -565,6 +569,133 @@ fn apply_dashes(svg: &str) -> String {
         }
     }
     out
+}
+
+/// Rewrites every `<polyline points="…"/>` of the plotters SVG as a `<path d="…"/>` (same
+/// attributes) that draws the same pixels with fewer points, in relative coordinates
+/// ([`pixel_points`], [`path_data`]). Plotters writes integer pixels, `x,y ` per point: after the
+/// data decimation a 2 000-point line still has two or three points per pixel column, most of which
+/// cannot change the drawing. An element that does not parse is left as it is.
+fn compact_polylines(svg: &str) -> String {
+    let mut out = String::with_capacity(svg.len());
+    let mut rest = svg;
+    while let Some(i) = rest.find("<polyline ") {
+        let Some(len) = rest[i..].find("/>") else {
+            break;
+        };
+        let element = &rest[i..i + len + 2];
+        out.push_str(&rest[..i]);
+        out.push_str(&polyline_as_path(element).unwrap_or_else(|| element.to_string()));
+        rest = &rest[i + len + 2..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// `<polyline A points="x,y x,y "/>` → `<path A d="…"/>`; `None` if the points do not parse.
+fn polyline_as_path(element: &str) -> Option<String> {
+    const POINTS: &str = " points=\"";
+    let at = element.find(POINTS)?;
+    let body = &element[at + POINTS.len()..];
+    let end = body.find('"')?;
+    let mut points = Vec::new();
+    for pair in body[..end].split_whitespace() {
+        let (x, y) = pair.split_once(',')?;
+        points.push((x.parse::<i32>().ok()?, y.parse::<i32>().ok()?));
+    }
+    if points.is_empty() {
+        return None;
+    }
+    let attributes = &element["<polyline".len()..at];
+    Some(format!(
+        "<path{attributes} d=\"{}\"{}",
+        path_data(&pixel_points(&points)),
+        &body[end + 1..]
+    ))
+}
+
+/// The points of a polyline on integer pixels reduced to those that shape the drawing: in every
+/// run of consecutive points in one pixel column only the first, the lowest, the highest and the
+/// last are kept (in their order; the run draws the column from its lowest to its highest point
+/// either way, and enters and leaves it at the same points), then repeated points and points in
+/// the middle of a straight stretch (on the segment between their neighbours) are dropped. The
+/// result draws the same set of pixels: every kept segment is the union of the segments it replaces.
+fn pixel_points(points: &[(i32, i32)]) -> Vec<(i32, i32)> {
+    let mut column = Vec::with_capacity(points.len());
+    let mut i = 0;
+    while i < points.len() {
+        let mut j = i + 1;
+        while j < points.len() && points[j].0 == points[i].0 {
+            j += 1;
+        }
+        let run = &points[i..j];
+        let low = (0..run.len()).min_by_key(|&k| run[k].1).unwrap_or(0);
+        let high = (0..run.len()).max_by_key(|&k| run[k].1).unwrap_or(0);
+        let mut keep = [0, low, high, run.len() - 1];
+        keep.sort_unstable();
+        let mut last = None;
+        for k in keep {
+            if last != Some(k) {
+                column.push(run[k]);
+                last = Some(k);
+            }
+        }
+        i = j;
+    }
+    let mut out: Vec<(i32, i32)> = Vec::with_capacity(column.len());
+    for p in column {
+        if out.last() == Some(&p) {
+            continue;
+        }
+        // Drop the last kept point while it lies on the segment from the one before it to `p`.
+        while out.len() >= 2 {
+            let (a, b) = (out[out.len() - 2], out[out.len() - 1]);
+            let (ux, uy) = (i64::from(b.0 - a.0), i64::from(b.1 - a.1));
+            let (vx, vy) = (i64::from(p.0 - b.0), i64::from(p.1 - b.1));
+            if ux * vy == uy * vx && ux * vx + uy * vy >= 0 {
+                out.pop();
+            } else {
+                break;
+            }
+        }
+        out.push(p);
+    }
+    out
+}
+
+/// SVG path data through `points` (at least one): `M x y`, then each point relative to the one
+/// before, as `h dx`, `v dy` or `l dx dy`; a command repeated is written once (`l1 2 1-3`), and a
+/// number is separated from the one before by a space unless its minus sign separates it.
+fn path_data(points: &[(i32, i32)]) -> String {
+    use std::fmt::Write as _;
+    let mut d = String::with_capacity(5 * points.len() + 8);
+    let (mut x, mut y) = points[0];
+    let _ = write!(d, "M{x} {y}");
+    let mut last = 'M';
+    let push = |d: &mut String, n: i32, separate: bool| {
+        if separate && n >= 0 {
+            d.push(' ');
+        }
+        let _ = write!(d, "{n}");
+    };
+    for &(px, py) in &points[1..] {
+        let (dx, dy) = (px - x, py - y);
+        let (command, numbers, count) = match (dx, dy) {
+            (0, _) => ('v', [dy, 0], 1),
+            (_, 0) => ('h', [dx, 0], 1),
+            _ => ('l', [dx, dy], 2),
+        };
+        let repeated = command == last;
+        if !repeated {
+            d.push(command);
+        }
+        for (k, &n) in numbers[..count].iter().enumerate() {
+            push(&mut d, n, repeated || k > 0);
+        }
+        last = command;
+        (x, y) = (px, py);
+    }
+    d
 }
 
 /// Minimal hand-written SVG used when plotters fails: the title and the error message.
@@ -875,6 +1006,185 @@ mod tests {
         assert_eq!(decimate(&x, &y, 0).0.len(), 0);
         assert_eq!(decimate(&x, &y, 1), (vec![1.0], vec![-5.0]));
         assert_eq!(decimate(&x, &y, 3), (vec![1.0, 3.0], vec![-5.0, 3.0]));
+    }
+
+    /// The envelope decimation keeps, from every bucket of consecutive interior samples, the
+    /// sample with the smallest and the one with the largest y, so the global minimum and maximum
+    /// (and the peak-to-peak value read off the plot) are the data's exactly. The buckets are the
+    /// ones `decimate` documents: `(max_points − 2) / 2` of them over the samples `1..n − 1`.
+    #[test]
+    fn decimate_keeps_every_bucket_extreme() {
+        let n = 15_001;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 * 2e-3).collect();
+        // Two rope-like modes and a spike, so extremes fall anywhere inside the buckets.
+        let mut y: Vec<f64> = x
+            .iter()
+            .map(|t| 0.05 * (11.9 * t).sin() + 0.02 * (71.3 * t + 0.4).sin())
+            .collect();
+        y[7_777] = 0.4;
+        y[12_345] = -0.3;
+        for max_points in [2000, 601, 64] {
+            let (xd, yd) = decimate(&x, &y, max_points);
+            assert!(xd.len() <= max_points, "{} points", xd.len());
+            let kept: Vec<usize> = xd.iter().map(|t| (t / 2e-3).round() as usize).collect();
+            assert_eq!((kept[0], *kept.last().unwrap()), (0, n - 1));
+            let buckets = (max_points - 2) / 2;
+            for b in 0..buckets {
+                let (start, end) = (1 + b * (n - 2) / buckets, 1 + (b + 1) * (n - 2) / buckets);
+                let lo = y[start..end].iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = y[start..end]
+                    .iter()
+                    .copied()
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let inside: Vec<f64> = kept
+                    .iter()
+                    .filter(|&&i| (start..end).contains(&i))
+                    .map(|&i| y[i])
+                    .collect();
+                assert!(inside.len() <= 2, "bucket {b}: {} points", inside.len());
+                assert!(inside.contains(&lo) && inside.contains(&hi), "bucket {b}");
+            }
+            let range = |v: &[f64]| {
+                let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                (lo, hi, hi - lo)
+            };
+            assert_eq!(range(&yd), range(&y), "global min, max and p-p");
+            assert_eq!(range(&yd).1, 0.4);
+            assert_eq!(range(&yd).0, -0.3);
+        }
+    }
+
+    /// Absolute points of path data written by `path_data` (`M`, then relative `h`, `v`, `l`,
+    /// a command repeated implicitly).
+    fn decode_path(d: &str) -> Vec<(i32, i32)> {
+        let mut numbers: Vec<(char, i32)> = Vec::new();
+        let (mut command, mut number) = (' ', String::new());
+        let flush = |command: char, number: &mut String, numbers: &mut Vec<(char, i32)>| {
+            if !number.is_empty() {
+                numbers.push((command, number.parse().unwrap()));
+                number.clear();
+            }
+        };
+        for c in d.chars() {
+            match c {
+                'M' | 'h' | 'v' | 'l' => {
+                    flush(command, &mut number, &mut numbers);
+                    command = c;
+                }
+                ' ' => flush(command, &mut number, &mut numbers),
+                '-' => {
+                    flush(command, &mut number, &mut numbers);
+                    number.push(c);
+                }
+                _ => number.push(c),
+            }
+        }
+        flush(command, &mut number, &mut numbers);
+        let mut points = vec![(numbers[0].1, numbers[1].1)];
+        let mut k = 2;
+        while k < numbers.len() {
+            let (x, y) = *points.last().unwrap();
+            match numbers[k].0 {
+                'h' => points.push((x + numbers[k].1, y)),
+                'v' => points.push((x, y + numbers[k].1)),
+                'l' => {
+                    points.push((x + numbers[k].1, y + numbers[k + 1].1));
+                    k += 1;
+                }
+                other => panic!("command {other}"),
+            }
+            k += 1;
+        }
+        points
+    }
+
+    /// Pixels on the segments of a polyline: the integer points on each segment (a segment
+    /// between integer points passes through `gcd(|dx|, |dy|) + 1` of them).
+    fn lattice(points: &[(i32, i32)]) -> std::collections::BTreeSet<(i32, i32)> {
+        fn gcd(a: i32, b: i32) -> i32 {
+            if b == 0 {
+                a
+            } else {
+                gcd(b, a % b)
+            }
+        }
+        let mut set: std::collections::BTreeSet<(i32, i32)> = points.iter().copied().collect();
+        for w in points.windows(2) {
+            let (dx, dy) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
+            let g = gcd(dx.abs(), dy.abs()).max(1);
+            for k in 0..=g {
+                set.insert((w[0].0 + k * dx / g, w[0].1 + k * dy / g));
+            }
+        }
+        set
+    }
+
+    /// The polyline compaction draws the same thing: the path's points, decoded, pass through
+    /// exactly the integer points the original polyline passes through (every segment of a pixel
+    /// polyline, its ends and its lattice points, so every pixel column's lowest and highest
+    /// drawn point too) and start and end at the same points; and it is much shorter.
+    #[test]
+    fn compacted_polylines_draw_the_same_pixels() {
+        // A 2 000-point decimated trace on an 800 px wide plot: two or three points per column.
+        let points: Vec<(i32, i32)> = (0..2000)
+            .map(|i| {
+                let t = i as f64 / 2000.0;
+                let y =
+                    190.0 + 120.0 * (60.0 * t).sin() * (-2.0 * t).exp() + 2.0 * (977.0 * t).sin();
+                ((78.0 + 800.0 * t) as i32, y.round() as i32)
+            })
+            .chain([(878, 190), (878, 190), (879, 190), (880, 190)])
+            .collect();
+        let element = format!(
+            "<polyline fill=\"none\" stroke=\"#0072B2\" points=\"{}\"/>",
+            points
+                .iter()
+                .map(|(x, y)| format!("{x},{y} "))
+                .collect::<String>()
+        );
+        let path = polyline_as_path(&element).unwrap();
+        assert!(path.starts_with("<path fill=\"none\" stroke=\"#0072B2\" d=\"M78 "));
+        assert!(path.ends_with("\"/>"), "{}", &path[path.len() - 20..]);
+        let d = &path[path.find(" d=\"").unwrap() + 4..path.len() - 3];
+        let decoded = decode_path(d);
+        assert_eq!(decoded, pixel_points(&points));
+        assert_eq!(lattice(&decoded), lattice(&points));
+        assert_eq!(decoded.first(), points.first());
+        assert_eq!(decoded.last(), points.last());
+        // Observed: 0.70 of the points and 0.27 of the text.
+        assert!(
+            decoded.len() * 10 < points.len() * 9,
+            "{} points",
+            decoded.len()
+        );
+        assert!(path.len() * 5 < element.len() * 2, "{} bytes", path.len());
+        // Worked examples of the encoding: a legend stroke, and a column with a repeated command.
+        assert_eq!(path_data(&[(324, 38), (348, 38)]), "M324 38h24");
+        assert_eq!(
+            path_data(&[(0, 0), (1, 2), (2, -1), (2, 5), (2, 3)]),
+            "M0 0l1 2 1-3v6-2"
+        );
+        // Points in one column collapse to first, lowest, highest, last; a straight run to its ends.
+        assert_eq!(
+            pixel_points(&[
+                (0, 0),
+                (1, 5),
+                (1, 8),
+                (1, 3),
+                (1, 7),
+                (1, 2),
+                (1, 6),
+                (2, 6)
+            ]),
+            vec![(0, 0), (1, 5), (1, 8), (1, 2), (1, 6), (2, 6)]
+        );
+        assert_eq!(
+            pixel_points(&[(0, 0), (1, 1), (2, 2), (3, 3), (3, 3), (4, 3)]),
+            vec![(0, 0), (3, 3), (4, 3)]
+        );
+        // Not a polyline of integer points: left alone.
+        assert_eq!(polyline_as_path("<polyline points=\"1.5,2 \"/>"), None);
     }
 
     /// Tick formatting: ticks 0.1 apart print with one decimal, rounding noise near zero prints
