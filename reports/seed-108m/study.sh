@@ -4,6 +4,11 @@
 # from the `cargo run --release` commands below; run from anywhere:
 #     bash reports/seed-108m/study.sh
 # (set CARGO_TARGET_DIR as usual to reuse a build). study.md itself is written by hand from these outputs.
+# Caution: study.md's figures, tables and text are of the paper's model (its first note). On today's
+# problem file (counterweight and coupled drive) this script gives other numbers (the Fig. 4 damped peak
+# a_vib 0.098 m/s^2 instead of 0.071, undamped 0.117 instead of 0.627), so the shipped study/ is not
+# regenerated with it until study.md is redone on that model. The shipped SVGs were re-encoded as
+# compact paths (report::plot), drawing the same pixels, without rerunning.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 P=problems/seed-108m.toml
