@@ -612,15 +612,15 @@ pub fn series_columns(series: &crate::sim::Series) -> Vec<&'static SeriesColumn>
 /// and reading the traces; every figure of the JSON documents and the reports is computed from the
 /// full-rate signal before decimation, and the report's plots draw the full-rate signal's envelope
 /// ([`plot::decimate`]). What a plot resolves sets the rate: a plot line has about 800 pixel columns
-/// over a trip and tail of 30 to 45 s, 18 to 27 per second, so 32 Hz gives every column a sample.
-/// Its Nyquist frequency, 16 Hz, lies above the 12.5 Hz corner of the ISO 2631-1 `Wk` weighting
+/// over a trip and tail of 28 to 43 s on the shipped problems, 19 to 29 per second, so 32 Hz gives
+/// every column a sample. Its Nyquist frequency, 16 Hz, lies above the 12.5 Hz corner of the ISO 2631-1 `Wk` weighting
 /// and above the first two rope modes of every shipped problem over the whole travel (at most
 /// 11.4 Hz, their `campbell` diagrams); the third modes (11 to 44 Hz), which the rope's loss time
 /// damps heavily, and the exact peaks are in the full-rate CSV (`--full-rate-csv`). Measured on the
 /// seed, midrise and high-rise problems (12 cases): the 32 Hz rows keep the trip's peak-to-peak
 /// `car_accel_vib_mps2` within 4.0 % of the full-rate signal's (64 Hz: 0.6 %), `car_disp_dyn_m`
 /// within 1.6 % and `tension_sheave_n` within 0.4 %; at 64 Hz the shipped reports could not stay
-/// within their 5 MB (the CSVs alone were 6.2 MB, 4.5 MB at the precision of [`csv_decimals`]).
+/// within their 5 MB (the CSVs alone were 6.6 MB, about 4.5 MB at the precision of [`csv_decimals`]).
 pub const CSV_RATE_HZ: f64 = 32.0;
 
 /// Resolution of the decimated time-series CSVs relative to each column's range over the trip
