@@ -341,7 +341,12 @@ fn simulate_csvs_are_decimated_unless_full_rate_is_asked() {
     use hoistopt::report::{CSV_RATE_HZ, CSV_RESOLUTION_REL};
     let dir = tempfile::tempdir().unwrap();
     let (dec, full) = (dir.path().join("dec"), dir.path().join("full"));
-    let file = problem("seed-108m.toml");
+    // The seed's nominal scenario (3 ms loss time): its step (at least 1.4 ms) is over twice the
+    // time column's rounding (0.5 ms), so each decimated row's full-rate row is the nearest in
+    // time. The 1 ms scenario steps below 1 ms near the short spans, where the nearest printed
+    // time is ambiguous.
+    let file = dir.path().join("seed.toml");
+    std::fs::write(&file, hardening::seed_nominal_text()).unwrap();
     for (out, flag) in [(&dec, None), (&full, Some("--full-rate-csv"))] {
         let mut args = vec![
             "simulate",

@@ -217,16 +217,23 @@ fn first_stage_settings(full: &SearchSettings) -> SearchSettings {
     }
 }
 
-/// The search that resumes a combination from its optimum `x` once its working set has grown: no
-/// global sample beyond one point, no scans or corners; Nelder–Mead and the SQP refinement from `x`.
-fn resume_settings(full: &SearchSettings, x: Vec<f64>) -> SearchSettings {
+/// Designs already simulated, besides the optimum, that a search resumed over a grown working set
+/// starts from [-]: the best of those whose working-set outcome ranks above the optimum's outcome
+/// over every run (the others cannot beat it), at most one per [`RESUME_SPREAD`] neighbourhood.
+pub const RESUME_CANDIDATES: usize = 8;
+/// Two candidate designs closer than this fraction of every axis' range are one [-].
+pub const RESUME_SPREAD: f64 = 0.05;
+
+/// The search that resumes a combination once its working set has grown, from its optimum and the
+/// designs that may still beat it (`from`): no global sample beyond one point, no scans or corners;
+/// Nelder–Mead from the best two and the SQP refinement.
+fn resume_settings(full: &SearchSettings, from: Vec<Vec<f64>>) -> SearchSettings {
     SearchSettings {
         particles: 1,
         corners: false,
         scan_points: 0,
-        starts: 1,
-        initial: vec![x],
-        max_evaluations: full.max_evaluations / 2,
+        starts: 2,
+        initial: from,
         ..full.clone()
     }
 }
@@ -952,14 +959,65 @@ pub fn solve_cancellable(
                     if w.len() == all_runs.len() {
                         continue;
                     }
-                    let missing = match runs_at(c, &r.x, &all_runs)
-                        .map(|(d, cases)| aggregate(problem, &d, cases))
-                    {
-                        Some(Ok(full)) => uncovered_runs(problem, &full, &w),
-                        _ => all_runs.clone(),
+                    let b = c.bounds.as_ref().expect("refined combinations have bounds");
+                    let full = runs_at(c, &r.x, &all_runs)
+                        .and_then(|(d, cases)| aggregate(problem, &d, cases).ok());
+                    let missing = match &full {
+                        Some(full) => uncovered_runs(problem, full, &w),
+                        None => all_runs.clone(),
                     };
                     if missing.is_empty() {
                         continue;
+                    }
+                    // The designs already simulated that may still beat the optimum: those whose
+                    // working-set outcome (a lower bound) ranks above its outcome over every run.
+                    // The others cannot, and are dropped.
+                    let mut from = vec![r.x.clone()];
+                    if let Some(full) = &full {
+                        let best = Record::new(r.x.clone(), search_outcome_of(problem, full, b));
+                        let memo = memos[&memo_key(c)]
+                            .lock()
+                            .unwrap_or_else(|e| e.into_inner());
+                        let mut better: Vec<Record> = memo
+                            .iter()
+                            .filter_map(|(key, runs)| {
+                                let runs = runs.as_ref()?;
+                                let cases = w
+                                    .iter()
+                                    .map(|j| runs.get(j).cloned())
+                                    .collect::<Option<Vec<_>>>()?;
+                                let x: Vec<f64> = key.iter().map(|&v| f64::from_bits(v)).collect();
+                                let d = design_at(&c.rope, c.rope_count, c.balance, &x);
+                                let ev = aggregate(problem, &d, cases).ok()?;
+                                let rec = Record::new(x, search_outcome_of(problem, &ev, b));
+                                rec.better_than(&best).then_some(rec)
+                            })
+                            .collect();
+                        better.sort_by(|p, q| {
+                            if p.better_than(q) {
+                                std::cmp::Ordering::Less
+                            } else if q.better_than(p) {
+                                std::cmp::Ordering::Greater
+                            } else {
+                                std::cmp::Ordering::Equal
+                            }
+                        });
+                        // Spread over the box: a cluster of nearly equal points (a converged local
+                        // search) counts once.
+                        let near = |p: &[f64], q: &[f64]| {
+                            p.iter().zip(q).enumerate().all(|(k, (u, v))| {
+                                (u - v).abs()
+                                    <= RESUME_SPREAD * (b.hi[k] - b.lo[k]).max(f64::MIN_POSITIVE)
+                            })
+                        };
+                        for rec in better {
+                            if from.len() > RESUME_CANDIDATES {
+                                break;
+                            }
+                            if !from.iter().any(|x| near(x, &rec.x)) {
+                                from.push(rec.x);
+                            }
+                        }
                     }
                     if round + 1 == WORKING_SET_ROUNDS {
                         *w = all_runs.clone();
@@ -968,21 +1026,20 @@ pub fn solve_cancellable(
                         w.sort_unstable();
                         w.dedup();
                     }
-                    redo.push(i);
+                    redo.push((i, from));
                 }
                 if redo.is_empty() {
                     break;
                 }
-                // A local search from the previous optimum (every run agrees with the working
-                // set away from where a new run took over, so the optimum moves only locally).
+                // The search resumes from the previous optimum and from the designs that may still
+                // beat it, over the grown working set.
                 use rayon::prelude::*;
                 let again: Vec<(usize, Result<SearchResult, SolveError>)> = redo
-                    .par_iter()
-                    .map(|&i| {
+                    .into_par_iter()
+                    .map(|(i, from)| {
                         let c = &combos[i];
                         let b = c.bounds.as_ref().expect("refined combinations have bounds");
-                        let x = stage2[i].as_ref().expect("refined").x.clone();
-                        let r = super::search(&make_eval(c), b, &resume_settings(&settings, x))
+                        let r = super::search(&make_eval(c), b, &resume_settings(&settings, from))
                             .map_err(|e| SolveError::Optimizer(e.to_string()));
                         (i, r)
                     })
