@@ -148,11 +148,16 @@ pub struct Family {
     diag_terms: Vec<usize>,
     /// Their diagonals, one after the other (`n` each).
     diag_t: Vec<f64>,
+    /// Per diagonal term: the index range of its non-zero entries (the right-hand side skips the
+    /// rest: each would add an exact zero).
+    diag_range: Vec<(usize, usize)>,
     /// The other terms that enter `C` or `K` (neither stacked nor diagonal).
     others_ck: Vec<usize>,
     /// The load vectors, one after the other (`n` each), and their slots.
     load_t: Vec<f64>,
     load_slots: Vec<usize>,
+    /// Per load vector: the index range of its non-zero entries.
+    load_range: Vec<(usize, usize)>,
 }
 
 /// Full dense terms entering `C` or `K` whose products the right-hand side fuses [-].
@@ -196,9 +201,11 @@ impl Family {
             stack_t: Vec::new(),
             diag_terms: Vec::new(),
             diag_t: Vec::new(),
+            diag_range: Vec::new(),
             others_ck: Vec::new(),
             load_t: Vec::new(),
             load_slots: Vec::new(),
+            load_range: Vec::new(),
         }
     }
 
@@ -294,6 +301,7 @@ impl Family {
             if let Pattern::Diagonal(d) = &pattern {
                 self.diag_terms.push(k);
                 self.diag_t.extend_from_slice(d);
+                self.diag_range.push(nonzero_range(d));
             } else if !self.stacked.contains(&k) {
                 self.others_ck.push(k);
             }
@@ -315,6 +323,7 @@ impl Family {
         self.loads.push((y[..self.n].to_vec(), slot));
         self.load_t.extend_from_slice(&y[..self.n]);
         self.load_slots.push(slot);
+        self.load_range.push(nonzero_range(&y[..self.n]));
     }
 
     /// The [`Envelope`] of the effective matrices' pattern: the union of the terms' stored entries
@@ -354,6 +363,21 @@ impl Family {
             }
         }
         Assembled { n, m, c: cm, k, f }
+    }
+}
+
+/// The index range from the first to one past the last non-zero entry of `v` (empty if none).
+///
+/// The right-hand side skips the entries outside it: `fma(w, 0, r) = r + (±0) = r` for finite `w`
+/// and `r ≠ −0`, and no entry of the right-hand side is ever `−0` (it starts at `+0`, and a sum is
+/// `−0` only if both terms are), so the skipped operations change no bit.
+fn nonzero_range(v: &[f64]) -> (usize, usize) {
+    match v.iter().position(|&x| x != 0.0) {
+        Some(a) => (
+            a,
+            v.len() - v.iter().rev().position(|&x| x != 0.0).unwrap_or(0),
+        ),
+        None => (0, 0),
     }
 }
 
@@ -1638,10 +1662,11 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     // (contiguous columns of the stored transposes) into four independent sums (a short
     // dependency chain); diagonal and sparse terms go straight into the right-hand side.
     let mut rhs = [0.0; CAP];
-    for (l, &slot) in fam.load_slots.iter().enumerate() {
+    // (Loads and diagonals only over their non-zero ranges, see `nonzero_range`.)
+    for (l, (&slot, &(a, b))) in fam.load_slots.iter().zip(&fam.load_range).enumerate() {
         let w = co.0[slot];
         let y = &fam.load_t[l * n..l * n + n];
-        for j in 0..n {
+        for j in a..b.min(n) {
             rhs[j] = F::mul_add(w, y[j], rhs[j]);
         }
     }
@@ -1681,7 +1706,8 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         let gw = t.damping.map_or(0.0, |k| co.0[k]);
         let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
         let d = &fam.diag_t[di * n..di * n + n];
-        for i in 0..n {
+        let (a, b) = fam.diag_range[di];
+        for i in a..b.min(n) {
             let x = F::mul_add(gw, vpred[i], kw * dpred[i]);
             rhs[i] = F::mul_add(-d[i], x, rhs[i]);
         }
@@ -1691,10 +1717,8 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         let t = &fam.terms[k];
         let gw = t.damping.map_or(0.0, |k| co.0[k]);
         let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
-        let mut x = [0.0; CAP];
-        for i in 0..n {
-            x[i] = F::mul_add(gw, vpred[i], kw * dpred[i]);
-        }
+        // `γ x'* + κ x*` at the columns the term reads only.
+        let xat = |i: usize| F::mul_add(gw, vpred[i], kw * dpred[i]);
         match &t.pattern {
             Pattern::Dense {
                 r0,
@@ -1704,7 +1728,12 @@ fn apply_step<F: MulAdd, const CAP: usize>(
                 t: tr,
                 ..
             } => {
-                let x = &x[*c0..*c0 + *cols];
+                let mut xs = [0.0; CAP];
+                let x = &mut xs[..*cols];
+                for (i, xi) in x.iter_mut().enumerate() {
+                    *xi = xat(c0 + i);
+                }
+                let x = &*x;
                 // Registers for the blocks of a system of several blocks (two spans: 8 or 9 rows
                 // of 17); a block of the system's full height (one span's 8 × 7 D) keeps the slice
                 // loop: with registers the one-span trip measured 0.9-1.65 x as long in five
@@ -1722,12 +1751,12 @@ fn apply_step<F: MulAdd, const CAP: usize>(
             }
             Pattern::Diagonal(d) => {
                 for i in 0..n {
-                    rhs[i] = F::mul_add(-d[i], x[i], rhs[i]);
+                    rhs[i] = F::mul_add(-d[i], xat(i), rhs[i]);
                 }
             }
             Pattern::Sparse(e) => {
                 for &(r, k, v) in e {
-                    rhs[r] = F::mul_add(-v, x[k], rhs[r]);
+                    rhs[r] = F::mul_add(-v, xat(k), rhs[r]);
                 }
             }
         }

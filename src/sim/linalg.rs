@@ -108,6 +108,9 @@ pub struct Envelope {
     upper_start: Vec<usize>,
     /// Every range is the dense one.
     dense: bool,
+    /// `Some(b)` when the envelope is that of two dense diagonal blocks, rows and columns `0 .. b`
+    /// and `b − 1 .. n`, sharing index `b − 1` ([`Envelope::split`]).
+    split: Option<usize>,
 }
 
 impl Envelope {
@@ -118,6 +121,7 @@ impl Envelope {
             upper_end: vec![n; n],
             upper_start: vec![0; n],
             dense: true,
+            split: None,
         }
     }
 
@@ -159,12 +163,49 @@ impl Envelope {
             .collect();
         let dense = (0..n)
             .all(|c| upper_start[c] == 0 && (c + 1 == n || lower_end[c] == n && upper_end[c] == n));
-        Envelope {
+        let mut env = Envelope {
             lower_end,
             upper_end,
             upper_start,
             dense,
+            split: None,
+        };
+        env.split = env.find_split();
+        env
+    }
+
+    /// The block size `b` if the ranges are exactly those of two dense diagonal blocks `0 .. b` and
+    /// `b − 1 .. n` sharing index `b − 1` (`2 ≤ b < n`; such a pattern has no fill outside the
+    /// blocks), else `None`.
+    fn find_split(&self) -> Option<usize> {
+        let n = self.dim();
+        if self.dense || n < 3 {
+            return None;
         }
+        let b = self.lower_end[0];
+        if !(2..n).contains(&b) {
+            return None;
+        }
+        let fits = (0..n).all(|c| {
+            let (end, start) = if c + 1 < b {
+                (b, 0)
+            } else if c + 1 == b {
+                (n, 0)
+            } else {
+                (n, b - 1)
+            };
+            self.lower_end[c] == end.max(c + 1)
+                && self.upper_end[c] == end.max(c + 1)
+                && self.upper_start[c] == start.min(c)
+        });
+        fits.then_some(b)
+    }
+
+    /// `Some(b)` when the envelope is that of two dense diagonal blocks, rows and columns `0 .. b`
+    /// and `b − 1 .. n`, that share index `b − 1` (and nothing else): the triangular solves are then
+    /// the dense solves of the two blocks, one after the other ([`lu_solve_factored`]).
+    pub fn split(&self) -> Option<usize> {
+        self.split
     }
 
     /// Size `n`.
@@ -335,9 +376,68 @@ pub(crate) fn lu_solve_factored<F: MulAdd, const CAP: usize>(
     rhs: &mut [f64; CAP],
 ) {
     match (perm, env) {
-        (None, Some(e)) if !e.is_dense() => lu_solve_in::<F, CAP, true>(n, lu, invd, None, e, rhs),
+        (None, Some(e)) if !e.is_dense() => match (n, e.split()) {
+            // The two-block sizes of the compile-time kernels: two spans of 8 modes and the sheave.
+            (17, Some(9)) if CAP == 17 => lu_solve_split::<F, CAP, 9, 9>(lu, invd, rhs),
+            _ => lu_solve_in::<F, CAP, true>(n, lu, invd, None, e, rhs),
+        },
         _ => lu_solve_in::<F, CAP, false>(n, lu, invd, perm, &Envelope::dense(0), rhs),
     }
+}
+
+/// Forward substitution with the unit lower triangle of an `M × M` dense block, `l(r, k)` its
+/// multipliers: compile-time bounds, so the loops unroll and `x` stays in registers.
+#[inline(always)]
+fn forward_block<F: MulAdd, const M: usize>(x: &mut [f64; M], l: impl Fn(usize, usize) -> f64) {
+    for col in 0..M {
+        let rc = x[col];
+        for r in col + 1..M {
+            x[r] = F::mul_add(-l(r, col), rc, x[r]);
+        }
+    }
+}
+
+/// Backward substitution with the unit upper triangle `U'` of an `M × M` dense block, `u(r, k)` its
+/// entries above the diagonal (as [`forward_block`]).
+#[inline(always)]
+fn backward_block<F: MulAdd, const M: usize>(x: &mut [f64; M], u: impl Fn(usize, usize) -> f64) {
+    for col in (1..M).rev() {
+        let xc = x[col];
+        for r in 0..col {
+            x[r] = F::mul_add(-u(r, col), xc, x[r]);
+        }
+    }
+}
+
+/// [`lu_solve_in`] inside a split envelope ([`Envelope::split`]: blocks `0 .. B` and `B − 1 .. N`,
+/// `B2 = N − B + 1`), no row exchanges: forward through the first block, then through the second
+/// (its first column is the shared one), the pivots, backward through the second block, then the
+/// first. Every entry of the right-hand side receives the updates of the envelope loops in the same
+/// order (forward: by increasing column, backward: by decreasing column), so the result is theirs
+/// bit for bit; with compile-time block sizes the right-hand side stays in registers.
+#[inline(always)]
+fn lu_solve_split<F: MulAdd, const N: usize, const B: usize, const B2: usize>(
+    lu: impl Fn(usize, usize) -> f64,
+    invd: impl Fn(usize) -> f64,
+    rhs: &mut [f64; N],
+) {
+    debug_assert!(B >= 2 && B + B2 == N + 1);
+    let o = B - 1;
+    let mut a: [f64; B] = rhs[..B].try_into().expect("B ≤ N");
+    forward_block::<F, B>(&mut a, |r, k| lu(r, k));
+    rhs[..B].copy_from_slice(&a);
+    let mut b: [f64; B2] = rhs[o..].try_into().expect("B2 = N − B + 1");
+    forward_block::<F, B2>(&mut b, |r, k| lu(o + r, o + k));
+    rhs[o..].copy_from_slice(&b);
+    for (k, x) in rhs.iter_mut().enumerate() {
+        *x *= invd(k);
+    }
+    let mut b: [f64; B2] = rhs[o..].try_into().expect("B2 = N − B + 1");
+    backward_block::<F, B2>(&mut b, |r, k| lu(o + r, o + k));
+    rhs[o..].copy_from_slice(&b);
+    let mut a: [f64; B] = rhs[..B].try_into().expect("B ≤ N");
+    backward_block::<F, B>(&mut a, |r, k| lu(r, k));
+    rhs[..B].copy_from_slice(&a);
 }
 
 /// [`lu_solve_factored`] inside the envelope (`ENV`) or dense.
@@ -469,9 +569,17 @@ mod tests {
         let d = Envelope::dense(n);
         assert_eq!((0..n).map(|c| d.column_work(c)).sum::<usize>(), 112);
         assert!(Envelope::from_pattern(n, |_, _| true).is_dense());
+        // Two blocks sharing index 3: split at b = 4; the dense envelope and the tridiagonal one
+        // (below) are no split, nor are two blocks that share two indices.
+        assert_eq!(e.split(), Some(4));
+        assert_eq!(d.split(), None);
+        assert_eq!(Envelope::from_pattern(n, |_, _| true).split(), None);
+        let two = |r: usize, c: usize| (r <= 3 && c <= 3) || (r >= 2 && c >= 2);
+        assert_eq!(Envelope::from_pattern(n, two).split(), None);
         // A tridiagonal pattern has no fill: bandwidth one.
         let t = Envelope::from_pattern(5, |r, c| r.abs_diff(c) <= 1);
         assert!((0..4).all(|c| t.lower_end(c) == c + 2 && t.upper_end(c) == c + 2));
+        assert_eq!(t.split(), None);
 
         // The factors inside the envelope are the dense factors bit for bit, with and without a row
         // exchange (a zero leading entry forces one at column 0; from then on it runs dense).
@@ -505,6 +613,49 @@ mod tests {
             lu_solve_factored::<Plain, 7>(n, lu(a, ia), |k| ia[k], perm, Some(&e), &mut ra);
             lu_solve_factored::<Plain, 7>(n, lu(b, ib), |k| ib[k], perm, None, &mut rb);
             assert_eq!(ra.map(f64::to_bits), rb.map(f64::to_bits));
+        }
+    }
+
+    #[test]
+    fn split_solve_is_bitwise_the_envelope_solve() {
+        // `lu_solve_split` claims the envelope loops' operations in their order for each entry of
+        // the right-hand side: factor a two-block matrix (blocks 0..9 and 8..17, the pattern of two
+        // 8-mode spans sharing the sheave) and solve with both, and with the dense loops (skipped
+        // entries are exact zeros), for a unit lower / U' pair from `lu_factor`; the bits must agree,
+        // and the solution must reproduce the manufactured x to 1e-12 (condition number O(10)).
+        const N: usize = 17;
+        let inside = |r: usize, c: usize| (r < 9 && c < 9) || (r >= 8 && c >= 8);
+        let e = Envelope::from_pattern(N, inside);
+        assert_eq!(e.split(), Some(9));
+        let mut m = [[0.0f64; N]; N];
+        for r in 0..N {
+            for c in 0..N {
+                if inside(r, c) {
+                    m[r][c] = ((r * 5 + c * 3) % 7) as f64 - 3.0 + if r == c { 12.0 } else { 0.0 };
+                }
+            }
+        }
+        let x: Vec<f64> = (0..N).map(|i| 1.0 - 0.3 * i as f64).collect();
+        let mut b = [0.0; N];
+        for r in 0..N {
+            b[r] = (0..N).map(|c| m[r][c] * x[c]).sum();
+        }
+        let (mut invd, mut perm) = ([0.0; N], [0; N]);
+        let pivoted = lu_factor::<Plain, N>(N, &mut m, &mut invd, &mut perm, Some(&e)).unwrap();
+        assert!(!pivoted, "a dominant diagonal keeps its pivots");
+        let lu = |r: usize, k: usize| if k > r { m[r][k] * invd[r] } else { m[r][k] };
+        let (mut s1, mut s2, mut s3) = (b, b, b);
+        lu_solve_split::<Plain, N, 9, 9>(lu, |k| invd[k], &mut s1);
+        lu_solve_in::<Plain, N, true>(N, lu, |k| invd[k], None, &e, &mut s2);
+        lu_solve_in::<Plain, N, false>(N, lu, |k| invd[k], None, &e, &mut s3);
+        assert_eq!(s1.map(f64::to_bits), s2.map(f64::to_bits));
+        assert_eq!(s1.map(f64::to_bits), s3.map(f64::to_bits));
+        // The dispatch takes the split path for this size.
+        let mut s4 = b;
+        lu_solve_factored::<Plain, N>(N, lu, |k| invd[k], None, Some(&e), &mut s4);
+        assert_eq!(s1.map(f64::to_bits), s4.map(f64::to_bits));
+        for i in 0..N {
+            assert!((s1[i] - x[i]).abs() < 1e-12 * x.iter().fold(0.0f64, |a, v| a.max(v.abs())));
         }
     }
 }
