@@ -651,6 +651,8 @@ pub struct Solver {
     acc: Vec<f64>,
     /// Factorised effective matrices of the steps being advanced.
     plan: Plan,
+    /// How the lane kernel assembles the effective matrices.
+    prog: Program,
     /// The kernel variant in use.
     kernel: Dispatch,
 }
@@ -670,7 +672,9 @@ impl Solver {
     pub fn new(fam: Family, h: f64, p: GenAlpha) -> Solver {
         let n = fam.n;
         let z = vec![0.0; n];
-        let plan = Plan::new(&fam.envelope(), fam.terms.len());
+        let env = fam.envelope();
+        let plan = Plan::new(&env, fam.terms.len());
+        let prog = Program::new(&fam, &env);
         Solver {
             fam,
             c: Coeffs::new(&p, h),
@@ -680,6 +684,7 @@ impl Solver {
             qdd: z.clone(),
             acc: z,
             plan,
+            prog,
             kernel: Dispatch::new(Kernel::detect()).unwrap_or(Dispatch::Portable),
         }
     }
@@ -857,6 +862,7 @@ impl Solver {
         let ctx = Ctx {
             fam: &self.fam,
             c: &self.c,
+            prog: &self.prog,
         };
         let k = k.map(|k| {
             let state = State {
@@ -975,6 +981,7 @@ fused_variant!(
 struct Ctx<'a> {
     fam: &'a Family,
     c: &'a Coeffs,
+    prog: &'a Program,
 }
 
 /// Steps per group: factorised together, one per vector lane (eight f64: one AVX-512 register or
@@ -1106,6 +1113,71 @@ impl Plan {
     }
 }
 
+/// How the lane kernel assembles the effective matrices of a group: the entries that can be
+/// non-zero (every entry a term stores, and the envelope, whose fill must start at zero), in classes
+/// of entries that sum the same terms in the same order (the order of the scalar assembly in
+/// [`factor_step`]: the full dense terms, then the others). Each entry is summed in registers from
+/// `+0` and stored once, instead of clearing the whole matrix and adding one term after another to
+/// it; the other entries are never read (see `lanes`).
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Program {
+    classes: Vec<Class>,
+}
+
+/// Entries of the effective matrix that sum the same terms in the same order.
+#[derive(Debug, Clone, PartialEq)]
+struct Class {
+    /// The terms, in order.
+    terms: Vec<usize>,
+    /// Row-major index of each entry.
+    pos: Vec<usize>,
+    /// Per entry, the terms' values (`terms.len()` each).
+    values: Vec<f64>,
+}
+
+impl Program {
+    fn new(fam: &Family, env: &Envelope) -> Program {
+        let n = fam.n;
+        let mut contrib: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n * n];
+        let mut live = vec![false; n * n];
+        for &k in fam.full.iter().chain(&fam.rest) {
+            fam.terms[k].pattern.for_each_entry(n, |r, c, v| {
+                contrib[r * n + c].push((k, v));
+                live[r * n + c] = true;
+            });
+        }
+        for r in 0..n {
+            // Row r of the envelope: L(r, c) for the columns c < r whose range reaches r, U(r, c)
+            // from the diagonal to the row's end.
+            let lo = (0..r).find(|&c| env.lower_end(c) > r).unwrap_or(r);
+            for c in lo..env.upper_end(r).max(r + 1) {
+                live[r * n + c] = true;
+            }
+        }
+        let mut classes: Vec<Class> = Vec::new();
+        for (idx, list) in contrib.iter().enumerate() {
+            if !live[idx] {
+                continue;
+            }
+            let terms: Vec<usize> = list.iter().map(|e| e.0).collect();
+            let i = match classes.iter().position(|c| c.terms == terms) {
+                Some(i) => i,
+                None => {
+                    classes.push(Class {
+                        terms,
+                        pos: Vec::new(),
+                        values: Vec::new(),
+                    });
+                    classes.len() - 1
+                }
+            };
+            classes[i].pos.push(idx);
+            classes[i].values.extend(list.iter().map(|e| e.1));
+        }
+        Program { classes }
+    }
+}
+
 /// Weight of a term in the effective matrix `J = M + gp C + bp K`: `μ + gp γ + bp κ`.
 #[inline(always)]
 fn j_weight(t: &Term, c: &Coeffs, co: &Coefficients) -> f64 {
@@ -1202,8 +1274,8 @@ fn factor_step<F: MulAdd, const CAP: usize>(
 mod lanes {
     use super::super::linalg::{column_bounds, PIVOT_THRESHOLD};
     use super::{
-        j_weight, Avx2FmaToken, Avx512Token, Coefficients, Ctx, FusedAvx2, Group, Lane8, Pattern,
-        LANES, MAX_DIM, MAX_FULL, PHASES, SINGULAR_PIVOT_REL,
+        j_weight, Avx2FmaToken, Avx512Token, Class, Coefficients, Ctx, FusedAvx2, Group, Lane8,
+        LANES, MAX_DIM, PHASES, SINGULAR_PIVOT_REL,
     };
     use std::arch::x86_64::*;
 
@@ -1446,78 +1518,97 @@ mod lanes {
         }
         let lu = &mut grp.lu[..nn];
         let zero = V::splat(tok, 0.0);
-        let fam = ctx.fam;
-        // The full dense terms in one pass per entry (one store each), then the others.
-        let nf = fam.full.len();
-        let mut ws = [zero; MAX_FULL];
-        let mut ds: [&[f64]; MAX_FULL] = [&[]; MAX_FULL];
-        for (s, &k) in fam.full.iter().enumerate() {
-            ws[s] = V::ld(tok, &grp.jw[k]);
-            if let Pattern::Dense { data, .. } = &fam.terms[k].pattern {
-                ds[s] = &data[..nn];
-            }
+        // Each live entry summed in registers from +0 over its terms, in the order of
+        // `factor_step`, and stored once; the largest |entry| per step in two running maxima (NaN
+        // skipped, as in `lu_factor`; the entries outside the program are zeros of the scalar matrix,
+        // so the maximum is its maximum). Classes of up to eight terms keep the weights in registers.
+        let (mut m0, mut m1) = (zero, zero);
+        let jw = &grp.jw;
+        for class in &ctx.prog.classes {
+            (m0, m1) = match class.terms.len() {
+                0 => class_sum::<V, 0>(tok, class, jw, lu, m0, m1),
+                1 => class_sum::<V, 1>(tok, class, jw, lu, m0, m1),
+                2 => class_sum::<V, 2>(tok, class, jw, lu, m0, m1),
+                3 => class_sum::<V, 3>(tok, class, jw, lu, m0, m1),
+                4 => class_sum::<V, 4>(tok, class, jw, lu, m0, m1),
+                5 => class_sum::<V, 5>(tok, class, jw, lu, m0, m1),
+                6 => class_sum::<V, 6>(tok, class, jw, lu, m0, m1),
+                7 => class_sum::<V, 7>(tok, class, jw, lu, m0, m1),
+                8 => class_sum::<V, 8>(tok, class, jw, lu, m0, m1),
+                _ => class_sum_any::<V>(tok, class, jw, lu, m0, m1),
+            };
         }
-        for (idx, x) in lu.iter_mut().enumerate() {
-            let mut acc = zero;
-            for s in 0..nf {
-                acc = ws[s].fmadd(V::splat(tok, ds[s][idx]), acc);
-            }
-            acc.st(x);
-        }
-        // (No closures around intrinsics: a closure does not inherit the caller's target features,
-        // so they would not be inlined.)
-        for &k in &fam.rest {
-            let t = &fam.terms[k];
-            let w = V::ld(tok, &grp.jw[k]);
-            match &t.pattern {
-                Pattern::Dense {
-                    r0,
-                    c0,
-                    rows,
-                    cols,
-                    data,
-                    ..
-                } => {
-                    for r in 0..*rows {
-                        let row = &mut lu[(r0 + r) * n + c0..(r0 + r) * n + c0 + cols];
-                        for (x, &p) in row.iter_mut().zip(&data[r * cols..r * cols + cols]) {
-                            w.fmadd(V::splat(tok, p), V::ld(tok, x)).st(x);
-                        }
-                    }
-                }
-                Pattern::Diagonal(d) => {
-                    for i in 0..n {
-                        let x = &mut lu[i * n + i];
-                        w.fmadd(V::splat(tok, d[i]), V::ld(tok, x)).st(x);
-                    }
-                }
-                Pattern::Sparse(e) => {
-                    for &(r, c, p) in e {
-                        let x = &mut lu[r * n + c];
-                        w.fmadd(V::splat(tok, p), V::ld(tok, x)).st(x);
-                    }
-                }
-            }
-        }
-
-        // Largest |entry| per step, in four interleaved running maxima (NaN skipped, as in
-        // `lu_factor`).
-        // (Four named accumulators: an array indexed at run time would live in memory.)
-        let (mut m0, mut m1, mut m2, mut m3) = (zero, zero, zero, zero);
-        let mut quads = lu.chunks_exact(4);
-        for q in &mut quads {
-            m0 = V::ld(tok, &q[0]).abs().max(m0);
-            m1 = V::ld(tok, &q[1]).abs().max(m1);
-            m2 = V::ld(tok, &q[2]).abs().max(m2);
-            m3 = V::ld(tok, &q[3]).abs().max(m3);
-        }
-        for x in quads.remainder() {
-            m0 = V::ld(tok, x).abs().max(m0);
-        }
-        let scale = m0.max(m1).max(m2.max(m3));
+        let scale = m0.max(m1);
         scale
             .mul(V::splat(tok, SINGULAR_PIVOT_REL))
             .st(&mut grp.tiny);
+    }
+
+    /// The entries of one class ([`Program`]) with `M` terms: `Σ_t w_t p_t` from `+0` in term order
+    /// (one fused multiply-add each, as `factor_step`), stored; returns the running maxima of |entry|
+    /// (alternate entries into `m0`, `m1`).
+    #[inline(always)]
+    fn class_sum<V: Simd, const M: usize>(
+        tok: V::Token,
+        class: &Class,
+        jw: &[Lane8],
+        lu: &mut [Lane8],
+        mut m0: V,
+        mut m1: V,
+    ) -> (V, V) {
+        let zero = V::splat(tok, 0.0);
+        let mut w = [zero; M];
+        for (wt, &k) in w.iter_mut().zip(&class.terms) {
+            *wt = V::ld(tok, &jw[k]);
+        }
+        let mut vals = class.values.chunks_exact(M.max(1));
+        for (e, &pos) in class.pos.iter().enumerate() {
+            let mut acc = zero;
+            if M > 0 {
+                let v = vals.next().expect("M values per entry");
+                for t in 0..M {
+                    acc = w[t].fmadd(V::splat(tok, v[t]), acc);
+                }
+            }
+            acc.st(&mut lu[pos]);
+            if e % 2 == 0 {
+                m0 = acc.abs().max(m0);
+            } else {
+                m1 = acc.abs().max(m1);
+            }
+        }
+        (m0, m1)
+    }
+
+    /// [`class_sum`] for any number of terms (weights loaded per entry).
+    #[inline(always)]
+    fn class_sum_any<V: Simd>(
+        tok: V::Token,
+        class: &Class,
+        jw: &[Lane8],
+        lu: &mut [Lane8],
+        mut m0: V,
+        mut m1: V,
+    ) -> (V, V) {
+        let m = class.terms.len();
+        for (e, (&pos, v)) in class
+            .pos
+            .iter()
+            .zip(class.values.chunks_exact(m))
+            .enumerate()
+        {
+            let mut acc = V::splat(tok, 0.0);
+            for (&k, &p) in class.terms.iter().zip(v) {
+                acc = V::ld(tok, &jw[k]).fmadd(V::splat(tok, p), acc);
+            }
+            acc.st(&mut lu[pos]);
+            if e % 2 == 0 {
+                m0 = acc.abs().max(m0);
+            } else {
+                m1 = acc.abs().max(m1);
+            }
+        }
+        (m0, m1)
     }
 
     /// Elimination of columns `lo .. hi` (no row exchanges), with the check that threshold pivoting
@@ -1631,7 +1722,7 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     s: usize,
     state: State<'_>,
 ) -> Result<(), StepFailure> {
-    let Ctx { fam, c } = ctx;
+    let Ctx { fam, c, .. } = ctx;
     let nn = n * n;
     let (lu, invd) = (&grp.lu[..nn], &grp.invd[..n]);
     let co = &grp.co[s];
@@ -2282,7 +2373,12 @@ mod tests {
         let rest = coeffs(&s, SpanState::at_rest(1.0));
         let fam = with_kick(Galerkin::new(8).single_family());
         let c = Coeffs::new(&p, h);
-        let ctx = Ctx { fam: &fam, c: &c };
+        let prog = Program::new(&fam, &fam.envelope());
+        let ctx = Ctx {
+            fam: &fam,
+            c: &c,
+            prog: &prog,
+        };
         // Check the premise: pivoting exchanges rows for the kicked fast state, not at rest.
         assert!(
             factor_step::<Plain, 8>(8, ctx, &fast, &Envelope::dense(8))
@@ -2365,7 +2461,12 @@ mod tests {
             assert_eq!(fam.dim(), n);
             // The coupled matrices are two blocks sharing the sheave row and column: not dense.
             assert_eq!(fam.envelope().is_dense(), !coupled, "n={n}");
-            let ctx = Ctx { fam: &fam, c: &c };
+            let prog = Program::new(&fam, &fam.envelope());
+            let ctx = Ctx {
+                fam: &fam,
+                c: &c,
+                prog: &prog,
+            };
             let at = |fast_lane: bool, l: f64| match (fast_lane, coupled) {
                 (true, false) => fast(l),
                 (false, false) => slow(l),
@@ -2374,9 +2475,17 @@ mod tests {
             };
             let mixed: Vec<Coefficients> =
                 (0..LANES).map(|k| at(k % 3 == 0, 1.0 + k as f64)).collect();
-            for cos in [mixed, vec![at(false, 5.0), at(true, 1.5), at(false, 3.0)]] {
-                for &kernel in &kernels {
-                    let mut plan = Plan::new(&fam.envelope(), fam.terms.len());
+            // The second set reuses the plans of the first: the lane kernel assembles only the
+            // entries that can be non-zero, so a lane the scalar kernel filled (dense, after a row
+            // exchange) keeps stale values outside the envelope, which no later step reads.
+            let env = fam.envelope();
+            let mut plans: Vec<Plan> = kernels
+                .iter()
+                .map(|_| Plan::new(&env, fam.terms.len()))
+                .collect();
+            let short = vec![at(false, 5.0), at(true, 1.5), at(false, 3.0)];
+            for (round, cos) in [mixed, short].into_iter().enumerate() {
+                for (&kernel, plan) in kernels.iter().zip(plans.iter_mut()) {
                     for phase in 0..PHASES {
                         let next = Next {
                             cos: &cos,
@@ -2390,28 +2499,28 @@ mod tests {
                                 (Kernel::Avx512, true) => step_and_factor_avx512(
                                     Avx512Token::new().unwrap(),
                                     ctx,
-                                    &mut plan,
+                                    plan,
                                     None,
                                     Some(next),
                                 ),
                                 (Kernel::Avx512, false) => step_and_factor_avx512_big(
                                     Avx512Token::new().unwrap(),
                                     ctx,
-                                    &mut plan,
+                                    plan,
                                     None,
                                     Some(next),
                                 ),
                                 (_, true) => step_and_factor_fma(
                                     Avx2FmaToken::new().unwrap(),
                                     ctx,
-                                    &mut plan,
+                                    plan,
                                     None,
                                     Some(next),
                                 ),
                                 (_, false) => step_and_factor_fma_big(
                                     Avx2FmaToken::new().unwrap(),
                                     ctx,
-                                    &mut plan,
+                                    plan,
                                     None,
                                     Some(next),
                                 ),
@@ -2433,8 +2542,19 @@ mod tests {
                     for (k, co) in cos.iter().enumerate() {
                         reference.factor_scalar::<FusedAvx2, MAX_DIM>(n, ctx, co, k);
                         dense.factor_scalar::<FusedAvx2, MAX_DIM>(n, ctx, co, k);
+                        // The entries the solve reads: all after an exchange, else the envelope's.
+                        let read = |idx: usize| {
+                            let (r, c) = (idx / n, idx % n);
+                            round == 0
+                                || grp.pivoted[k]
+                                || (c <= r && r < env.lower_end(c).max(c + 1))
+                                || (c > r && r >= env.upper_start(c))
+                        };
                         let lane = |g: &Group| {
-                            let lu: Vec<u64> = g.lu.iter().map(|x| x.0[k].to_bits()).collect();
+                            let lu: Vec<u64> = (0..n * n)
+                                .filter(|&i| read(i))
+                                .map(|i| g.lu[i].0[k].to_bits())
+                                .collect();
                             let inv: Vec<u64> = g.invd.iter().map(|x| x.0[k].to_bits()).collect();
                             (lu, inv, g.pivoted[k], g.co[k])
                         };
