@@ -369,8 +369,9 @@ impl Family {
 /// The index range from the first to one past the last non-zero entry of `v` (empty if none).
 ///
 /// The right-hand side skips the entries outside it: `fma(w, 0, r) = r + (±0) = r` for finite `w`
-/// and `r ≠ −0`, and no entry of the right-hand side is ever `−0` (it starts at `+0`, and a sum is
-/// `−0` only if both terms are), so the skipped operations change no bit.
+/// and `r ≠ −0`, and an entry of the right-hand side is never `−0` (it starts at `+0`; a rounded sum
+/// is `−0` only if both terms are, or if a negative product underflows below the smallest subnormal,
+/// about 5e-324), so the skipped operations change no bit.
 fn nonzero_range(v: &[f64]) -> (usize, usize) {
     match v.iter().position(|&x| x != 0.0) {
         Some(a) => (
@@ -1647,25 +1648,27 @@ mod lanes {
             let p = V::ld(tok, &lu[col * n + col]);
             let d = p.abs();
             d.st(&mut pivot[col]);
-            for r in col + 1..r_end {
+            let (top, bottom) = lu.split_at_mut((col + 1) * n);
+            let below = &mut bottom[..(r_end - col - 1) * n];
+            for row in below.chunks_exact(n) {
                 // The threshold rule of `lu_factor`: `PIVOT_THRESHOLD |a_rc| ≤ |a_cc|` (rounding is
                 // monotone, so this is its test on the column maximum). False for NaN as well: such a
                 // step goes to the pivoting path.
-                *ok &= V::ld(tok, &lu[r * n + col]).abs().mul(thr).le(d);
+                *ok &= V::ld(tok, &row[col]).abs().mul(thr).le(d);
             }
             let inv = V::splat(tok, 1.0).div(p);
             inv.st(&mut invd[col]);
-            let (top, bottom) = lu.split_at_mut((col + 1) * n);
-            let prow = &top[col * n..col * n + n];
-            for row in bottom[..(r_end - col - 1) * n].chunks_exact_mut(n) {
-                let factor = V::ld(tok, &row[col]).mul(inv);
-                for k in col + 1..k_end {
+            // Row `col` of U right of the pivot and the same columns of each row below, as slices
+            // of equal length (no index checks in the inner loop).
+            let prow = &top[col * n + col + 1..col * n + k_end];
+            for row in below.chunks_exact_mut(n) {
+                let (head, tail) = row.split_at_mut(col + 1);
+                let factor = V::ld(tok, &head[col]).mul(inv);
+                for (x, u) in tail[..prow.len()].iter_mut().zip(prow) {
                     // fma(−factor, u, x), one rounding, as `F::mul_add(-factor, u, x)`.
-                    factor
-                        .fnmadd(V::ld(tok, &prow[k]), V::ld(tok, &row[k]))
-                        .st(&mut row[k]);
+                    factor.fnmadd(V::ld(tok, u), V::ld(tok, x)).st(x);
                 }
-                factor.st(&mut row[col]);
+                factor.st(&mut head[col]);
             }
         }
     }
@@ -1756,9 +1759,9 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     // (Loads and diagonals only over their non-zero ranges, see `nonzero_range`.)
     for (l, (&slot, &(a, b))) in fam.load_slots.iter().zip(&fam.load_range).enumerate() {
         let w = co.0[slot];
-        let y = &fam.load_t[l * n..l * n + n];
-        for j in a..b.min(n) {
-            rhs[j] = F::mul_add(w, y[j], rhs[j]);
+        let y = &fam.load_t[l * n + a..l * n + b];
+        for (r, &yj) in rhs[a..b].iter_mut().zip(y) {
+            *r = F::mul_add(w, yj, *r);
         }
     }
     // The full dense terms: columns of their stored transposes scaled by x, into four named
@@ -1798,12 +1801,14 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
         let d = &fam.diag_t[di * n..di * n + n];
         let (a, b) = fam.diag_range[di];
-        for i in a..b.min(n) {
-            let x = F::mul_add(gw, vpred[i], kw * dpred[i]);
-            rhs[i] = F::mul_add(-d[i], x, rhs[i]);
+        let (v, dp) = (&vpred[a..b], &dpred[a..b]);
+        for (((r, &dj), &vi), &di) in rhs[a..b].iter_mut().zip(&d[a..b]).zip(v).zip(dp) {
+            let x = F::mul_add(gw, vi, kw * di);
+            *r = F::mul_add(-dj, x, *r);
         }
     }
-    // The other terms that enter C or K.
+    // The other terms that enter C or K (`xs`: one buffer for their columns of `γ x'* + κ x*`).
+    let mut xs = [0.0; CAP];
     for &k in &fam.others_ck {
         let t = &fam.terms[k];
         let gw = t.damping.map_or(0.0, |k| co.0[k]);
@@ -1819,22 +1824,21 @@ fn apply_step<F: MulAdd, const CAP: usize>(
                 t: tr,
                 ..
             } => {
-                let mut xs = [0.0; CAP];
                 let x = &mut xs[..*cols];
-                for (i, xi) in x.iter_mut().enumerate() {
-                    *xi = xat(c0 + i);
+                let (v, d) = (&vpred[*c0..c0 + cols], &dpred[*c0..c0 + cols]);
+                for ((xi, &vi), &di) in x.iter_mut().zip(v).zip(d) {
+                    *xi = F::mul_add(gw, vi, kw * di);
                 }
                 let x = &*x;
-                // Registers for the blocks of a system of several blocks (two spans: 8 or 9 rows
-                // of 17); a block of the system's full height (one span's 8 × 7 D) keeps the slice
-                // loop: with registers the one-span trip measured 0.9-1.65 x as long in five
-                // interleaved runs (no fewer instructions to gain there).
+                // Registers for the rows of the common block heights (two spans: 8 or 9 rows of
+                // 17; one span: the 8 × 7 D, whose slice loop stored and reloaded its 8 rows after
+                // each column, a fifth of the one-span step's samples).
                 match *rows {
-                    4 if CAP > 4 => dense_block_into::<F, 4>(*r0, x, tr, &mut rhs),
-                    5 if CAP > 5 => dense_block_into::<F, 5>(*r0, x, tr, &mut rhs),
-                    8 if CAP > 8 => dense_block_into::<F, 8>(*r0, x, tr, &mut rhs),
-                    9 if CAP > 9 => dense_block_into::<F, 9>(*r0, x, tr, &mut rhs),
-                    16 if CAP > 16 => dense_block_into::<F, 16>(*r0, x, tr, &mut rhs),
+                    4 if CAP >= 4 => dense_block_into::<F, 4>(*r0, x, tr, &mut rhs),
+                    5 if CAP >= 5 => dense_block_into::<F, 5>(*r0, x, tr, &mut rhs),
+                    8 if CAP >= 8 => dense_block_into::<F, 8>(*r0, x, tr, &mut rhs),
+                    9 if CAP >= 9 => dense_block_into::<F, 9>(*r0, x, tr, &mut rhs),
+                    16 if CAP >= 16 => dense_block_into::<F, 16>(*r0, x, tr, &mut rhs),
                     _ => {
                         dense_block_slice::<F>(*r0, *rows, x, tr, &mut rhs);
                     }
