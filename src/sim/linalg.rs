@@ -203,7 +203,7 @@ impl Envelope {
 
     /// `Some(b)` when the envelope is that of two dense diagonal blocks, rows and columns `0 .. b`
     /// and `b − 1 .. n`, that share index `b − 1` (and nothing else): the triangular solves are then
-    /// the dense solves of the two blocks, one after the other ([`lu_solve_factored`]).
+    /// the dense solves of the two blocks, one after the other (the split solve of the time step).
     pub fn split(&self) -> Option<usize> {
         self.split
     }
@@ -424,7 +424,7 @@ fn lu_solve_split<F: MulAdd, const N: usize, const B: usize, const B2: usize>(
     debug_assert!(B >= 2 && B + B2 == N + 1);
     let o = B - 1;
     let mut a: [f64; B] = rhs[..B].try_into().expect("B ≤ N");
-    forward_block::<F, B>(&mut a, |r, k| lu(r, k));
+    forward_block::<F, B>(&mut a, &lu);
     rhs[..B].copy_from_slice(&a);
     let mut b: [f64; B2] = rhs[o..].try_into().expect("B2 = N − B + 1");
     forward_block::<F, B2>(&mut b, |r, k| lu(o + r, o + k));
@@ -436,7 +436,7 @@ fn lu_solve_split<F: MulAdd, const N: usize, const B: usize, const B2: usize>(
     backward_block::<F, B2>(&mut b, |r, k| lu(o + r, o + k));
     rhs[o..].copy_from_slice(&b);
     let mut a: [f64; B] = rhs[..B].try_into().expect("B ≤ N");
-    backward_block::<F, B>(&mut a, |r, k| lu(r, k));
+    backward_block::<F, B>(&mut a, &lu);
     rhs[..B].copy_from_slice(&a);
 }
 
