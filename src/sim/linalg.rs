@@ -415,6 +415,9 @@ fn backward_block<F: MulAdd, const M: usize>(x: &mut [f64; M], u: impl Fn(usize,
 /// first. Every entry of the right-hand side receives the updates of the envelope loops in the same
 /// order (forward: by increasing column, backward: by decreasing column), so the result is theirs
 /// bit for bit; with compile-time block sizes the right-hand side stays in registers.
+// The closures around `lu` are deliberate: passing `&lu` instead measured 28 % more instructions in
+// the coupled step (callgrind), the solves no longer unrolled into registers.
+#[allow(clippy::redundant_closure)]
 #[inline(always)]
 fn lu_solve_split<F: MulAdd, const N: usize, const B: usize, const B2: usize>(
     lu: impl Fn(usize, usize) -> f64,
@@ -424,7 +427,7 @@ fn lu_solve_split<F: MulAdd, const N: usize, const B: usize, const B2: usize>(
     debug_assert!(B >= 2 && B + B2 == N + 1);
     let o = B - 1;
     let mut a: [f64; B] = rhs[..B].try_into().expect("B ≤ N");
-    forward_block::<F, B>(&mut a, &lu);
+    forward_block::<F, B>(&mut a, |r, k| lu(r, k));
     rhs[..B].copy_from_slice(&a);
     let mut b: [f64; B2] = rhs[o..].try_into().expect("B2 = N − B + 1");
     forward_block::<F, B2>(&mut b, |r, k| lu(o + r, o + k));
@@ -436,7 +439,7 @@ fn lu_solve_split<F: MulAdd, const N: usize, const B: usize, const B2: usize>(
     backward_block::<F, B2>(&mut b, |r, k| lu(o + r, o + k));
     rhs[o..].copy_from_slice(&b);
     let mut a: [f64; B] = rhs[..B].try_into().expect("B ≤ N");
-    backward_block::<F, B>(&mut a, &lu);
+    backward_block::<F, B>(&mut a, |r, k| lu(r, k));
     rhs[..B].copy_from_slice(&a);
 }
 
