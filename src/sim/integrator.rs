@@ -148,11 +148,16 @@ pub struct Family {
     diag_terms: Vec<usize>,
     /// Their diagonals, one after the other (`n` each).
     diag_t: Vec<f64>,
+    /// Per diagonal term: the index range of its non-zero entries (the right-hand side skips the
+    /// rest: each would add an exact zero).
+    diag_range: Vec<(usize, usize)>,
     /// The other terms that enter `C` or `K` (neither stacked nor diagonal).
     others_ck: Vec<usize>,
     /// The load vectors, one after the other (`n` each), and their slots.
     load_t: Vec<f64>,
     load_slots: Vec<usize>,
+    /// Per load vector: the index range of its non-zero entries.
+    load_range: Vec<(usize, usize)>,
 }
 
 /// Full dense terms entering `C` or `K` whose products the right-hand side fuses [-].
@@ -196,9 +201,11 @@ impl Family {
             stack_t: Vec::new(),
             diag_terms: Vec::new(),
             diag_t: Vec::new(),
+            diag_range: Vec::new(),
             others_ck: Vec::new(),
             load_t: Vec::new(),
             load_slots: Vec::new(),
+            load_range: Vec::new(),
         }
     }
 
@@ -294,6 +301,7 @@ impl Family {
             if let Pattern::Diagonal(d) = &pattern {
                 self.diag_terms.push(k);
                 self.diag_t.extend_from_slice(d);
+                self.diag_range.push(nonzero_range(d));
             } else if !self.stacked.contains(&k) {
                 self.others_ck.push(k);
             }
@@ -315,6 +323,7 @@ impl Family {
         self.loads.push((y[..self.n].to_vec(), slot));
         self.load_t.extend_from_slice(&y[..self.n]);
         self.load_slots.push(slot);
+        self.load_range.push(nonzero_range(&y[..self.n]));
     }
 
     /// The [`Envelope`] of the effective matrices' pattern: the union of the terms' stored entries
@@ -354,6 +363,22 @@ impl Family {
             }
         }
         Assembled { n, m, c: cm, k, f }
+    }
+}
+
+/// The index range from the first to one past the last non-zero entry of `v` (empty if none).
+///
+/// The right-hand side skips the entries outside it: `fma(w, 0, r) = r + (±0) = r` for finite `w`
+/// and `r ≠ −0`, and an entry of the right-hand side is never `−0` (it starts at `+0`; a rounded sum
+/// is `−0` only if both terms are, or if a negative product underflows below the smallest subnormal,
+/// about 5e-324), so the skipped operations change no bit.
+fn nonzero_range(v: &[f64]) -> (usize, usize) {
+    match v.iter().position(|&x| x != 0.0) {
+        Some(a) => (
+            a,
+            v.len() - v.iter().rev().position(|&x| x != 0.0).unwrap_or(0),
+        ),
+        None => (0, 0),
     }
 }
 
@@ -627,6 +652,8 @@ pub struct Solver {
     acc: Vec<f64>,
     /// Factorised effective matrices of the steps being advanced.
     plan: Plan,
+    /// How the lane kernel assembles the effective matrices.
+    prog: Program,
     /// The kernel variant in use.
     kernel: Dispatch,
 }
@@ -646,7 +673,9 @@ impl Solver {
     pub fn new(fam: Family, h: f64, p: GenAlpha) -> Solver {
         let n = fam.n;
         let z = vec![0.0; n];
-        let plan = Plan::new(&fam.envelope(), fam.terms.len());
+        let env = fam.envelope();
+        let plan = Plan::new(&env, fam.terms.len());
+        let prog = Program::new(&fam, &env);
         Solver {
             fam,
             c: Coeffs::new(&p, h),
@@ -656,6 +685,7 @@ impl Solver {
             qdd: z.clone(),
             acc: z,
             plan,
+            prog,
             kernel: Dispatch::new(Kernel::detect()).unwrap_or(Dispatch::Portable),
         }
     }
@@ -833,6 +863,7 @@ impl Solver {
         let ctx = Ctx {
             fam: &self.fam,
             c: &self.c,
+            prog: &self.prog,
         };
         let k = k.map(|k| {
             let state = State {
@@ -951,6 +982,7 @@ fused_variant!(
 struct Ctx<'a> {
     fam: &'a Family,
     c: &'a Coeffs,
+    prog: &'a Program,
 }
 
 /// Steps per group: factorised together, one per vector lane (eight f64: one AVX-512 register or
@@ -1082,6 +1114,71 @@ impl Plan {
     }
 }
 
+/// How the lane kernel assembles the effective matrices of a group: the entries that can be
+/// non-zero (every entry a term stores, and the envelope, whose fill must start at zero), in classes
+/// of entries that sum the same terms in the same order (the order of the scalar assembly in
+/// [`factor_step`]: the full dense terms, then the others). Each entry is summed in registers from
+/// `+0` and stored once, instead of clearing the whole matrix and adding one term after another to
+/// it; the other entries are never read (see `lanes`).
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Program {
+    classes: Vec<Class>,
+}
+
+/// Entries of the effective matrix that sum the same terms in the same order.
+#[derive(Debug, Clone, PartialEq)]
+struct Class {
+    /// The terms, in order.
+    terms: Vec<usize>,
+    /// Row-major index of each entry.
+    pos: Vec<usize>,
+    /// Per entry, the terms' values (`terms.len()` each).
+    values: Vec<f64>,
+}
+
+impl Program {
+    fn new(fam: &Family, env: &Envelope) -> Program {
+        let n = fam.n;
+        let mut contrib: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n * n];
+        let mut live = vec![false; n * n];
+        for &k in fam.full.iter().chain(&fam.rest) {
+            fam.terms[k].pattern.for_each_entry(n, |r, c, v| {
+                contrib[r * n + c].push((k, v));
+                live[r * n + c] = true;
+            });
+        }
+        for r in 0..n {
+            // Row r of the envelope: L(r, c) for the columns c < r whose range reaches r, U(r, c)
+            // from the diagonal to the row's end.
+            let lo = (0..r).find(|&c| env.lower_end(c) > r).unwrap_or(r);
+            for c in lo..env.upper_end(r).max(r + 1) {
+                live[r * n + c] = true;
+            }
+        }
+        let mut classes: Vec<Class> = Vec::new();
+        for (idx, list) in contrib.iter().enumerate() {
+            if !live[idx] {
+                continue;
+            }
+            let terms: Vec<usize> = list.iter().map(|e| e.0).collect();
+            let i = match classes.iter().position(|c| c.terms == terms) {
+                Some(i) => i,
+                None => {
+                    classes.push(Class {
+                        terms,
+                        pos: Vec::new(),
+                        values: Vec::new(),
+                    });
+                    classes.len() - 1
+                }
+            };
+            classes[i].pos.push(idx);
+            classes[i].values.extend(list.iter().map(|e| e.1));
+        }
+        Program { classes }
+    }
+}
+
 /// Weight of a term in the effective matrix `J = M + gp C + bp K`: `μ + gp γ + bp κ`.
 #[inline(always)]
 fn j_weight(t: &Term, c: &Coeffs, co: &Coefficients) -> f64 {
@@ -1178,8 +1275,8 @@ fn factor_step<F: MulAdd, const CAP: usize>(
 mod lanes {
     use super::super::linalg::{column_bounds, PIVOT_THRESHOLD};
     use super::{
-        j_weight, Avx2FmaToken, Avx512Token, Coefficients, Ctx, FusedAvx2, Group, Lane8, Pattern,
-        LANES, MAX_DIM, MAX_FULL, PHASES, SINGULAR_PIVOT_REL,
+        j_weight, Avx2FmaToken, Avx512Token, Class, Coefficients, Ctx, FusedAvx2, Group, Lane8,
+        LANES, MAX_DIM, PHASES, SINGULAR_PIVOT_REL,
     };
     use std::arch::x86_64::*;
 
@@ -1422,78 +1519,97 @@ mod lanes {
         }
         let lu = &mut grp.lu[..nn];
         let zero = V::splat(tok, 0.0);
-        let fam = ctx.fam;
-        // The full dense terms in one pass per entry (one store each), then the others.
-        let nf = fam.full.len();
-        let mut ws = [zero; MAX_FULL];
-        let mut ds: [&[f64]; MAX_FULL] = [&[]; MAX_FULL];
-        for (s, &k) in fam.full.iter().enumerate() {
-            ws[s] = V::ld(tok, &grp.jw[k]);
-            if let Pattern::Dense { data, .. } = &fam.terms[k].pattern {
-                ds[s] = &data[..nn];
-            }
+        // Each live entry summed in registers from +0 over its terms, in the order of
+        // `factor_step`, and stored once; the largest |entry| per step in two running maxima (NaN
+        // skipped, as in `lu_factor`; the entries outside the program are zeros of the scalar matrix,
+        // so the maximum is its maximum). Classes of up to eight terms keep the weights in registers.
+        let (mut m0, mut m1) = (zero, zero);
+        let jw = &grp.jw;
+        for class in &ctx.prog.classes {
+            (m0, m1) = match class.terms.len() {
+                0 => class_sum::<V, 0>(tok, class, jw, lu, m0, m1),
+                1 => class_sum::<V, 1>(tok, class, jw, lu, m0, m1),
+                2 => class_sum::<V, 2>(tok, class, jw, lu, m0, m1),
+                3 => class_sum::<V, 3>(tok, class, jw, lu, m0, m1),
+                4 => class_sum::<V, 4>(tok, class, jw, lu, m0, m1),
+                5 => class_sum::<V, 5>(tok, class, jw, lu, m0, m1),
+                6 => class_sum::<V, 6>(tok, class, jw, lu, m0, m1),
+                7 => class_sum::<V, 7>(tok, class, jw, lu, m0, m1),
+                8 => class_sum::<V, 8>(tok, class, jw, lu, m0, m1),
+                _ => class_sum_any::<V>(tok, class, jw, lu, m0, m1),
+            };
         }
-        for (idx, x) in lu.iter_mut().enumerate() {
-            let mut acc = zero;
-            for s in 0..nf {
-                acc = ws[s].fmadd(V::splat(tok, ds[s][idx]), acc);
-            }
-            acc.st(x);
-        }
-        // (No closures around intrinsics: a closure does not inherit the caller's target features,
-        // so they would not be inlined.)
-        for &k in &fam.rest {
-            let t = &fam.terms[k];
-            let w = V::ld(tok, &grp.jw[k]);
-            match &t.pattern {
-                Pattern::Dense {
-                    r0,
-                    c0,
-                    rows,
-                    cols,
-                    data,
-                    ..
-                } => {
-                    for r in 0..*rows {
-                        let row = &mut lu[(r0 + r) * n + c0..(r0 + r) * n + c0 + cols];
-                        for (x, &p) in row.iter_mut().zip(&data[r * cols..r * cols + cols]) {
-                            w.fmadd(V::splat(tok, p), V::ld(tok, x)).st(x);
-                        }
-                    }
-                }
-                Pattern::Diagonal(d) => {
-                    for i in 0..n {
-                        let x = &mut lu[i * n + i];
-                        w.fmadd(V::splat(tok, d[i]), V::ld(tok, x)).st(x);
-                    }
-                }
-                Pattern::Sparse(e) => {
-                    for &(r, c, p) in e {
-                        let x = &mut lu[r * n + c];
-                        w.fmadd(V::splat(tok, p), V::ld(tok, x)).st(x);
-                    }
-                }
-            }
-        }
-
-        // Largest |entry| per step, in four interleaved running maxima (NaN skipped, as in
-        // `lu_factor`).
-        // (Four named accumulators: an array indexed at run time would live in memory.)
-        let (mut m0, mut m1, mut m2, mut m3) = (zero, zero, zero, zero);
-        let mut quads = lu.chunks_exact(4);
-        for q in &mut quads {
-            m0 = V::ld(tok, &q[0]).abs().max(m0);
-            m1 = V::ld(tok, &q[1]).abs().max(m1);
-            m2 = V::ld(tok, &q[2]).abs().max(m2);
-            m3 = V::ld(tok, &q[3]).abs().max(m3);
-        }
-        for x in quads.remainder() {
-            m0 = V::ld(tok, x).abs().max(m0);
-        }
-        let scale = m0.max(m1).max(m2.max(m3));
+        let scale = m0.max(m1);
         scale
             .mul(V::splat(tok, SINGULAR_PIVOT_REL))
             .st(&mut grp.tiny);
+    }
+
+    /// The entries of one class ([`Program`]) with `M` terms: `Σ_t w_t p_t` from `+0` in term order
+    /// (one fused multiply-add each, as `factor_step`), stored; returns the running maxima of |entry|
+    /// (alternate entries into `m0`, `m1`).
+    #[inline(always)]
+    fn class_sum<V: Simd, const M: usize>(
+        tok: V::Token,
+        class: &Class,
+        jw: &[Lane8],
+        lu: &mut [Lane8],
+        mut m0: V,
+        mut m1: V,
+    ) -> (V, V) {
+        let zero = V::splat(tok, 0.0);
+        let mut w = [zero; M];
+        for (wt, &k) in w.iter_mut().zip(&class.terms) {
+            *wt = V::ld(tok, &jw[k]);
+        }
+        let mut vals = class.values.chunks_exact(M.max(1));
+        for (e, &pos) in class.pos.iter().enumerate() {
+            let mut acc = zero;
+            if M > 0 {
+                let v = vals.next().expect("M values per entry");
+                for t in 0..M {
+                    acc = w[t].fmadd(V::splat(tok, v[t]), acc);
+                }
+            }
+            acc.st(&mut lu[pos]);
+            if e % 2 == 0 {
+                m0 = acc.abs().max(m0);
+            } else {
+                m1 = acc.abs().max(m1);
+            }
+        }
+        (m0, m1)
+    }
+
+    /// [`class_sum`] for any number of terms (weights loaded per entry).
+    #[inline(always)]
+    fn class_sum_any<V: Simd>(
+        tok: V::Token,
+        class: &Class,
+        jw: &[Lane8],
+        lu: &mut [Lane8],
+        mut m0: V,
+        mut m1: V,
+    ) -> (V, V) {
+        let m = class.terms.len();
+        for (e, (&pos, v)) in class
+            .pos
+            .iter()
+            .zip(class.values.chunks_exact(m))
+            .enumerate()
+        {
+            let mut acc = V::splat(tok, 0.0);
+            for (&k, &p) in class.terms.iter().zip(v) {
+                acc = V::ld(tok, &jw[k]).fmadd(V::splat(tok, p), acc);
+            }
+            acc.st(&mut lu[pos]);
+            if e % 2 == 0 {
+                m0 = acc.abs().max(m0);
+            } else {
+                m1 = acc.abs().max(m1);
+            }
+        }
+        (m0, m1)
     }
 
     /// Elimination of columns `lo .. hi` (no row exchanges), with the check that threshold pivoting
@@ -1532,25 +1648,27 @@ mod lanes {
             let p = V::ld(tok, &lu[col * n + col]);
             let d = p.abs();
             d.st(&mut pivot[col]);
-            for r in col + 1..r_end {
+            let (top, bottom) = lu.split_at_mut((col + 1) * n);
+            let below = &mut bottom[..(r_end - col - 1) * n];
+            for row in below.chunks_exact(n) {
                 // The threshold rule of `lu_factor`: `PIVOT_THRESHOLD |a_rc| ≤ |a_cc|` (rounding is
                 // monotone, so this is its test on the column maximum). False for NaN as well: such a
                 // step goes to the pivoting path.
-                *ok &= V::ld(tok, &lu[r * n + col]).abs().mul(thr).le(d);
+                *ok &= V::ld(tok, &row[col]).abs().mul(thr).le(d);
             }
             let inv = V::splat(tok, 1.0).div(p);
             inv.st(&mut invd[col]);
-            let (top, bottom) = lu.split_at_mut((col + 1) * n);
-            let prow = &top[col * n..col * n + n];
-            for row in bottom[..(r_end - col - 1) * n].chunks_exact_mut(n) {
-                let factor = V::ld(tok, &row[col]).mul(inv);
-                for k in col + 1..k_end {
+            // Row `col` of U right of the pivot and the same columns of each row below, as slices
+            // of equal length (no index checks in the inner loop).
+            let prow = &top[col * n + col + 1..col * n + k_end];
+            for row in below.chunks_exact_mut(n) {
+                let (head, tail) = row.split_at_mut(col + 1);
+                let factor = V::ld(tok, &head[col]).mul(inv);
+                for (x, u) in tail[..prow.len()].iter_mut().zip(prow) {
                     // fma(−factor, u, x), one rounding, as `F::mul_add(-factor, u, x)`.
-                    factor
-                        .fnmadd(V::ld(tok, &prow[k]), V::ld(tok, &row[k]))
-                        .st(&mut row[k]);
+                    factor.fnmadd(V::ld(tok, u), V::ld(tok, x)).st(x);
                 }
-                factor.st(&mut row[col]);
+                factor.st(&mut head[col]);
             }
         }
     }
@@ -1607,7 +1725,7 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     s: usize,
     state: State<'_>,
 ) -> Result<(), StepFailure> {
-    let Ctx { fam, c } = ctx;
+    let Ctx { fam, c, .. } = ctx;
     let nn = n * n;
     let (lu, invd) = (&grp.lu[..nn], &grp.invd[..n]);
     let co = &grp.co[s];
@@ -1638,11 +1756,12 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     // (contiguous columns of the stored transposes) into four independent sums (a short
     // dependency chain); diagonal and sparse terms go straight into the right-hand side.
     let mut rhs = [0.0; CAP];
-    for (l, &slot) in fam.load_slots.iter().enumerate() {
+    // (Loads and diagonals only over their non-zero ranges, see `nonzero_range`.)
+    for (l, (&slot, &(a, b))) in fam.load_slots.iter().zip(&fam.load_range).enumerate() {
         let w = co.0[slot];
-        let y = &fam.load_t[l * n..l * n + n];
-        for j in 0..n {
-            rhs[j] = F::mul_add(w, y[j], rhs[j]);
+        let y = &fam.load_t[l * n + a..l * n + b];
+        for (r, &yj) in rhs[a..b].iter_mut().zip(y) {
+            *r = F::mul_add(w, yj, *r);
         }
     }
     // The full dense terms: columns of their stored transposes scaled by x, into four named
@@ -1681,20 +1800,21 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         let gw = t.damping.map_or(0.0, |k| co.0[k]);
         let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
         let d = &fam.diag_t[di * n..di * n + n];
-        for i in 0..n {
-            let x = F::mul_add(gw, vpred[i], kw * dpred[i]);
-            rhs[i] = F::mul_add(-d[i], x, rhs[i]);
+        let (a, b) = fam.diag_range[di];
+        let (v, dp) = (&vpred[a..b], &dpred[a..b]);
+        for (((r, &dj), &vi), &di) in rhs[a..b].iter_mut().zip(&d[a..b]).zip(v).zip(dp) {
+            let x = F::mul_add(gw, vi, kw * di);
+            *r = F::mul_add(-dj, x, *r);
         }
     }
-    // The other terms that enter C or K.
+    // The other terms that enter C or K (`xs`: one buffer for their columns of `γ x'* + κ x*`).
+    let mut xs = [0.0; CAP];
     for &k in &fam.others_ck {
         let t = &fam.terms[k];
         let gw = t.damping.map_or(0.0, |k| co.0[k]);
         let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
-        let mut x = [0.0; CAP];
-        for i in 0..n {
-            x[i] = F::mul_add(gw, vpred[i], kw * dpred[i]);
-        }
+        // `γ x'* + κ x*` at the columns the term reads only.
+        let xat = |i: usize| F::mul_add(gw, vpred[i], kw * dpred[i]);
         match &t.pattern {
             Pattern::Dense {
                 r0,
@@ -1704,17 +1824,21 @@ fn apply_step<F: MulAdd, const CAP: usize>(
                 t: tr,
                 ..
             } => {
-                let x = &x[*c0..*c0 + *cols];
-                // Registers for the blocks of a system of several blocks (two spans: 8 or 9 rows
-                // of 17); a block of the system's full height (one span's 8 × 7 D) keeps the slice
-                // loop: with registers the one-span trip measured 0.9-1.65 x as long in five
-                // interleaved runs (no fewer instructions to gain there).
+                let x = &mut xs[..*cols];
+                let (v, d) = (&vpred[*c0..c0 + cols], &dpred[*c0..c0 + cols]);
+                for ((xi, &vi), &di) in x.iter_mut().zip(v).zip(d) {
+                    *xi = F::mul_add(gw, vi, kw * di);
+                }
+                let x = &*x;
+                // Registers for the rows of the common block heights (two spans: 8 or 9 rows of
+                // 17; one span: the 8 × 7 D, whose slice loop stored and reloaded its 8 rows after
+                // each column, a fifth of the one-span step's samples).
                 match *rows {
-                    4 if CAP > 4 => dense_block_into::<F, 4>(*r0, x, tr, &mut rhs),
-                    5 if CAP > 5 => dense_block_into::<F, 5>(*r0, x, tr, &mut rhs),
-                    8 if CAP > 8 => dense_block_into::<F, 8>(*r0, x, tr, &mut rhs),
-                    9 if CAP > 9 => dense_block_into::<F, 9>(*r0, x, tr, &mut rhs),
-                    16 if CAP > 16 => dense_block_into::<F, 16>(*r0, x, tr, &mut rhs),
+                    4 if CAP >= 4 => dense_block_into::<F, 4>(*r0, x, tr, &mut rhs),
+                    5 if CAP >= 5 => dense_block_into::<F, 5>(*r0, x, tr, &mut rhs),
+                    8 if CAP >= 8 => dense_block_into::<F, 8>(*r0, x, tr, &mut rhs),
+                    9 if CAP >= 9 => dense_block_into::<F, 9>(*r0, x, tr, &mut rhs),
+                    16 if CAP >= 16 => dense_block_into::<F, 16>(*r0, x, tr, &mut rhs),
                     _ => {
                         dense_block_slice::<F>(*r0, *rows, x, tr, &mut rhs);
                     }
@@ -1722,12 +1846,12 @@ fn apply_step<F: MulAdd, const CAP: usize>(
             }
             Pattern::Diagonal(d) => {
                 for i in 0..n {
-                    rhs[i] = F::mul_add(-d[i], x[i], rhs[i]);
+                    rhs[i] = F::mul_add(-d[i], xat(i), rhs[i]);
                 }
             }
             Pattern::Sparse(e) => {
                 for &(r, k, v) in e {
-                    rhs[r] = F::mul_add(-v, x[k], rhs[r]);
+                    rhs[r] = F::mul_add(-v, xat(k), rhs[r]);
                 }
             }
         }
@@ -2253,7 +2377,12 @@ mod tests {
         let rest = coeffs(&s, SpanState::at_rest(1.0));
         let fam = with_kick(Galerkin::new(8).single_family());
         let c = Coeffs::new(&p, h);
-        let ctx = Ctx { fam: &fam, c: &c };
+        let prog = Program::new(&fam, &fam.envelope());
+        let ctx = Ctx {
+            fam: &fam,
+            c: &c,
+            prog: &prog,
+        };
         // Check the premise: pivoting exchanges rows for the kicked fast state, not at rest.
         assert!(
             factor_step::<Plain, 8>(8, ctx, &fast, &Envelope::dense(8))
@@ -2336,7 +2465,12 @@ mod tests {
             assert_eq!(fam.dim(), n);
             // The coupled matrices are two blocks sharing the sheave row and column: not dense.
             assert_eq!(fam.envelope().is_dense(), !coupled, "n={n}");
-            let ctx = Ctx { fam: &fam, c: &c };
+            let prog = Program::new(&fam, &fam.envelope());
+            let ctx = Ctx {
+                fam: &fam,
+                c: &c,
+                prog: &prog,
+            };
             let at = |fast_lane: bool, l: f64| match (fast_lane, coupled) {
                 (true, false) => fast(l),
                 (false, false) => slow(l),
@@ -2345,9 +2479,17 @@ mod tests {
             };
             let mixed: Vec<Coefficients> =
                 (0..LANES).map(|k| at(k % 3 == 0, 1.0 + k as f64)).collect();
-            for cos in [mixed, vec![at(false, 5.0), at(true, 1.5), at(false, 3.0)]] {
-                for &kernel in &kernels {
-                    let mut plan = Plan::new(&fam.envelope(), fam.terms.len());
+            // The second set reuses the plans of the first: the lane kernel assembles only the
+            // entries that can be non-zero, so a lane the scalar kernel filled (dense, after a row
+            // exchange) keeps stale values outside the envelope, which no later step reads.
+            let env = fam.envelope();
+            let mut plans: Vec<Plan> = kernels
+                .iter()
+                .map(|_| Plan::new(&env, fam.terms.len()))
+                .collect();
+            let short = vec![at(false, 5.0), at(true, 1.5), at(false, 3.0)];
+            for (round, cos) in [mixed, short].into_iter().enumerate() {
+                for (&kernel, plan) in kernels.iter().zip(plans.iter_mut()) {
                     for phase in 0..PHASES {
                         let next = Next {
                             cos: &cos,
@@ -2361,28 +2503,28 @@ mod tests {
                                 (Kernel::Avx512, true) => step_and_factor_avx512(
                                     Avx512Token::new().unwrap(),
                                     ctx,
-                                    &mut plan,
+                                    plan,
                                     None,
                                     Some(next),
                                 ),
                                 (Kernel::Avx512, false) => step_and_factor_avx512_big(
                                     Avx512Token::new().unwrap(),
                                     ctx,
-                                    &mut plan,
+                                    plan,
                                     None,
                                     Some(next),
                                 ),
                                 (_, true) => step_and_factor_fma(
                                     Avx2FmaToken::new().unwrap(),
                                     ctx,
-                                    &mut plan,
+                                    plan,
                                     None,
                                     Some(next),
                                 ),
                                 (_, false) => step_and_factor_fma_big(
                                     Avx2FmaToken::new().unwrap(),
                                     ctx,
-                                    &mut plan,
+                                    plan,
                                     None,
                                     Some(next),
                                 ),
@@ -2404,8 +2546,19 @@ mod tests {
                     for (k, co) in cos.iter().enumerate() {
                         reference.factor_scalar::<FusedAvx2, MAX_DIM>(n, ctx, co, k);
                         dense.factor_scalar::<FusedAvx2, MAX_DIM>(n, ctx, co, k);
+                        // The entries the solve reads: all after an exchange, else the envelope's.
+                        let read = |idx: usize| {
+                            let (r, c) = (idx / n, idx % n);
+                            round == 0
+                                || grp.pivoted[k]
+                                || (c <= r && r < env.lower_end(c).max(c + 1))
+                                || (c > r && r >= env.upper_start(c))
+                        };
                         let lane = |g: &Group| {
-                            let lu: Vec<u64> = g.lu.iter().map(|x| x.0[k].to_bits()).collect();
+                            let lu: Vec<u64> = (0..n * n)
+                                .filter(|&i| read(i))
+                                .map(|i| g.lu[i].0[k].to_bits())
+                                .collect();
                             let inv: Vec<u64> = g.invd.iter().map(|x| x.0[k].to_bits()).collect();
                             (lu, inv, g.pivoted[k], g.co[k])
                         };
