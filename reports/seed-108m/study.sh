@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the seed study (reports/seed-108m/study/): the paper's Fig. 4, 5 and 6 with and without
-# rope damping, a finer mass sweep, a jerk sweep, a solve, and the per-phase and per-mass tables
-# quoted in study.md. Every figure and number comes from the commands below; run from anywhere:
+# rope damping, a finer mass sweep, a jerk sweep, a solve, one corner of the design box, and the
+# per-phase and per-mass tables quoted in study.md. Every figure and number comes from the commands below; run from anywhere:
 #     bash reports/seed-108m/study.sh
 # (set CARGO_TARGET_DIR as usual to reuse a build). study.md itself is written by hand from these outputs.
 #
@@ -93,6 +93,10 @@ for eta in 0.001 0.005; do
     sed "s/^rope_loss_time[[:space:]]*=[[:space:]]*[0-9.eE+-]*/rope_loss_time = $eta/" "$P" > "$EX/paper-model-eta-$eta.toml"
     hoistopt solve "$EX/paper-model-eta-$eta.toml" --out "$EX/solve-$eta" | grep -v '^wrote ' > "$OUT/solve-eta-$eta.txt"
 done
+
+# The lightest-rope corner of the design box (8 x 8x19S-FC-12, the lightest frame, the lowest jerk): an
+# earlier search recommended it; study.md compares the solve's recommendation with it. Summary only.
+hoistopt simulate "$P" --rope 8x19S-FC-12 --ropes 8 --frame-mass 300 --jerk 0.3 --out "$EX/corner" | grep -v '^wrote ' > "$OUT/corner-8x19S-FC-12.txt"
 
 # Tables quoted in study.md: per-phase peaks and frequencies (example 02), single-mode estimates
 # against the per-rope mass (example 03), both on the derived file.
