@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates the seed study (reports/seed-108m/study/): the paper's Fig. 4, 5 and 6 with and without
 # rope damping, a finer mass sweep, a jerk sweep, a solve, one corner of the design box, and the
-# per-phase and per-mass tables quoted in study.md. Every figure and number comes from the commands below; run from anywhere:
+# per-phase and per-mass tables quoted in study.md. Every figure and number comes from the commands
+# below; run from anywhere:
 #     bash reports/seed-108m/study.sh
 # (set CARGO_TARGET_DIR as usual to reuse a build). study.md itself is written by hand from these outputs.
 #
