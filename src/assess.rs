@@ -495,6 +495,14 @@ fn problem_for<'p>(problem: &'p Problem, design: &Design) -> std::borrow::Cow<'p
     }
 }
 
+/// The design's motion profile (shared by every run), or the error of every case.
+fn design_profile(problem: &Problem, design: &Design) -> Result<Profile, EvalError> {
+    sim::profile_for(problem, design.jerks).map_err(|e| EvalError::Sim {
+        case: "all".into(),
+        source: SimError::Motion(e),
+    })
+}
+
 /// Evaluate a design over every case of the problem (cases in parallel); also return the responses.
 pub fn evaluate(
     problem: &Problem,
@@ -520,10 +528,7 @@ pub fn simulate_runs(
     let problem = &*problem_for(problem, design);
     // What does not depend on the scenario is built once: the profile here, the Galerkin arrays in
     // the simulator's cache.
-    let profile = sim::profile_for(problem, design.jerks).map_err(|e| EvalError::Sim {
-        case: "all".into(),
-        source: SimError::Motion(e),
-    })?;
+    let profile = design_profile(problem, design)?;
     let scenarios = problem.scenarios();
     let labelled = problem.uncertainty.is_some();
     let variants = problem.scenario_problems();
@@ -576,10 +581,7 @@ pub fn aggregate(
     let rope = problem
         .rope(&design.rope)
         .ok_or_else(|| EvalError::UnknownRope(design.rope.clone()))?;
-    let profile = sim::profile_for(problem, design.jerks).map_err(|e| EvalError::Sim {
-        case: "all".into(),
-        source: SimError::Motion(e),
-    })?;
+    let profile = design_profile(problem, design)?;
     let scenarios = problem.scenarios();
     let labelled = problem.uncertainty.is_some();
     let flight_time_s = profile.flight_time();

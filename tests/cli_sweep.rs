@@ -20,16 +20,8 @@ const PRINTED_KG_TOL: f64 = 5e-7;
 
 /// The seed problem with its one nominal scenario (the shipped file without `[uncertainty]`): these
 /// tests count one row and one plot per case.
-/// Written once per test binary, before any process reads it.
 fn seed() -> PathBuf {
-    static SEED: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
-    SEED.get_or_init(|| {
-        let p = Path::new(env!("CARGO_TARGET_TMPDIR"))
-            .join(format!("{}-seed-nominal.toml", env!("CARGO_CRATE_NAME")));
-        std::fs::write(&p, hardening::seed_nominal_text()).unwrap();
-        p
-    })
-    .clone()
+    hardening::seed_nominal_path()
 }
 
 fn sweep(args: &[&str], out: &Path) -> Output {

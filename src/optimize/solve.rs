@@ -29,8 +29,10 @@
 //!    joins and the combination is searched again from that optimum (the last of
 //!    [`WORKING_SET_ROUNDS`] rounds over every run). A relaxation's optimum that meets every run is
 //!    the optimum of the whole problem (the outer-approximation argument of minimax and
-//!    semi-infinite programming: Blankenship & Falk, JOTA 19, 1976). The global stage of the other
-//!    combinations only ranks them, and their final runs see every run.
+//!    semi-infinite programming: Blankenship & Falk, JOTA 19, 1976). A search resumed over a grown
+//!    set starts from its optimum and from the designs already simulated whose working-set outcome
+//!    (a lower bound) still ranks above it ([`RESUME_CANDIDATES`]). The refined combinations are
+//!    chosen on every run at each combination's first-stage best, and every final run sees every run.
 //!    Evaluations use the problem's model settings (the same as the final run), so the constraint
 //!    boundary the search lands on is the one the report checks; only the ride-quality analysis runs at the simulator's own sample rate instead of resampling to the report's 2048 Hz
 //!    ([`search_comfort`]: about 5x cheaper, metrics within 1e-4 relative of the final run's).
@@ -221,6 +223,10 @@ fn first_stage_settings(full: &SearchSettings) -> SearchSettings {
 /// starts from [-]: the best of those whose working-set outcome ranks above the optimum's outcome
 /// over every run (the others cannot beat it), at most one per [`RESUME_SPREAD`] neighbourhood.
 pub const RESUME_CANDIDATES: usize = 8;
+/// Designs of each combination's first stage evaluated over every run before the refined
+/// combinations are chosen [-]: its best and the next best over its working set (one per
+/// [`RESUME_SPREAD`] neighbourhood); the best of them over every run is its first-stage result.
+pub const STAGE1_CANDIDATES: usize = 3;
 /// Two candidate designs closer than this fraction of every axis' range are one [-].
 pub const RESUME_SPREAD: f64 = 0.05;
 
@@ -852,6 +858,65 @@ pub fn solve_cancellable(
         Some((design, w.iter().map(|j| have[j].clone()).collect()))
     };
     let runs_at = &runs_at;
+    // Up to `k` designs already simulated for a combination, best first by their outcome over the
+    // working set `w` (a lower bound), that rank above `above` (when given), one per
+    // [`RESUME_SPREAD`] neighbourhood and none near a point of `taken`.
+    let promising = |c: &Combination,
+                     w: &[usize],
+                     above: Option<&Record>,
+                     k: usize,
+                     taken: &[Vec<f64>]|
+     -> Vec<Vec<f64>> {
+        let Some(b) = c.bounds.as_ref() else {
+            return Vec::new();
+        };
+        let mut better: Vec<Record> = {
+            let memo = memos[&memo_key(c)]
+                .lock()
+                .unwrap_or_else(|e| e.into_inner());
+            memo.iter()
+                .filter_map(|(key, runs)| {
+                    let runs = runs.as_ref()?;
+                    let cases = w
+                        .iter()
+                        .map(|j| runs.get(j).cloned())
+                        .collect::<Option<Vec<_>>>()?;
+                    let x: Vec<f64> = key.iter().map(|&v| f64::from_bits(v)).collect();
+                    let d = design_at(&c.rope, c.rope_count, c.balance, &x);
+                    let ev = aggregate(problem, &d, cases).ok()?;
+                    let rec = Record::new(x, search_outcome_of(problem, &ev, b));
+                    above.is_none_or(|a| rec.better_than(a)).then_some(rec)
+                })
+                .collect()
+        };
+        better.sort_by(|p, q| {
+            if p.better_than(q) {
+                std::cmp::Ordering::Less
+            } else if q.better_than(p) {
+                std::cmp::Ordering::Greater
+            } else {
+                std::cmp::Ordering::Equal
+            }
+        });
+        // Spread over the box: a cluster of nearly equal points (a converged local search)
+        // counts once.
+        let near = |p: &[f64], q: &[f64]| {
+            p.iter().zip(q).enumerate().all(|(i, (u, v))| {
+                (u - v).abs() <= RESUME_SPREAD * (b.hi[i] - b.lo[i]).max(f64::MIN_POSITIVE)
+            })
+        };
+        let mut out: Vec<Vec<f64>> = Vec::new();
+        for rec in better {
+            if out.len() >= k {
+                break;
+            }
+            if !out.iter().chain(taken).any(|x| near(x, &rec.x)) {
+                out.push(rec.x);
+            }
+        }
+        out
+    };
+    let promising = &promising;
     let failed = || Outcome {
         objective: f64::NAN,
         constraints: vec![("simulation".into(), f64::INFINITY)],
@@ -918,6 +983,45 @@ pub fn solve_cancellable(
                 return Err(SolveError::Cancelled);
             }
             stage(SolveStage::Global);
+            // Each combination's first-stage best over every run: a working set's outcome is a
+            // lower bound, tighter for some combinations than for others, so the ranking that
+            // picks the refined combinations is made on whole evaluations, of the best few designs
+            // over the working set.
+            let mut stage1 = stage1;
+            if all_runs.len() > 1 {
+                use rayon::prelude::*;
+                stage1
+                    .par_iter_mut()
+                    .zip(combos.par_iter())
+                    .for_each(|(r, c)| {
+                        let (Some(r), Some(b)) = (r.as_mut(), c.bounds.as_ref()) else {
+                            return;
+                        };
+                        let w = working[&memo_key(c)]
+                            .lock()
+                            .unwrap_or_else(|e| e.into_inner())
+                            .clone();
+                        let mut from = vec![r.x.clone()];
+                        from.extend(promising(c, &w, None, STAGE1_CANDIDATES - 1, &from.clone()));
+                        let mut best: Option<Record> = None;
+                        for x in from {
+                            if let Some(Ok(ev)) = runs_at(c, &x, &all_runs)
+                                .map(|(d, cases)| aggregate(problem, &d, cases))
+                            {
+                                let rec = Record::new(x, search_outcome_of(problem, &ev, b));
+                                if best.as_ref().is_none_or(|q| rec.better_than(q)) {
+                                    best = Some(rec);
+                                }
+                            }
+                        }
+                        if let Some(best) = best {
+                            r.x = best.x;
+                            r.feasible = best.feasible;
+                            r.violation = best.violation;
+                            r.outcome = best.outcome;
+                        }
+                    });
+            }
             // Stage 2: the full search (same seed: the sample replays from the memo) of the
             // most promising combinations.
             let order = rank_results(&combos, &stage1, RANK_TIE_REL_TOL);
@@ -975,49 +1079,13 @@ pub fn solve_cancellable(
                     let mut from = vec![r.x.clone()];
                     if let Some(full) = &full {
                         let best = Record::new(r.x.clone(), search_outcome_of(problem, full, b));
-                        let memo = memos[&memo_key(c)]
-                            .lock()
-                            .unwrap_or_else(|e| e.into_inner());
-                        let mut better: Vec<Record> = memo
-                            .iter()
-                            .filter_map(|(key, runs)| {
-                                let runs = runs.as_ref()?;
-                                let cases = w
-                                    .iter()
-                                    .map(|j| runs.get(j).cloned())
-                                    .collect::<Option<Vec<_>>>()?;
-                                let x: Vec<f64> = key.iter().map(|&v| f64::from_bits(v)).collect();
-                                let d = design_at(&c.rope, c.rope_count, c.balance, &x);
-                                let ev = aggregate(problem, &d, cases).ok()?;
-                                let rec = Record::new(x, search_outcome_of(problem, &ev, b));
-                                rec.better_than(&best).then_some(rec)
-                            })
-                            .collect();
-                        better.sort_by(|p, q| {
-                            if p.better_than(q) {
-                                std::cmp::Ordering::Less
-                            } else if q.better_than(p) {
-                                std::cmp::Ordering::Greater
-                            } else {
-                                std::cmp::Ordering::Equal
-                            }
-                        });
-                        // Spread over the box: a cluster of nearly equal points (a converged local
-                        // search) counts once.
-                        let near = |p: &[f64], q: &[f64]| {
-                            p.iter().zip(q).enumerate().all(|(k, (u, v))| {
-                                (u - v).abs()
-                                    <= RESUME_SPREAD * (b.hi[k] - b.lo[k]).max(f64::MIN_POSITIVE)
-                            })
-                        };
-                        for rec in better {
-                            if from.len() > RESUME_CANDIDATES {
-                                break;
-                            }
-                            if !from.iter().any(|x| near(x, &rec.x)) {
-                                from.push(rec.x);
-                            }
-                        }
+                        from.extend(promising(
+                            c,
+                            &w,
+                            Some(&best),
+                            RESUME_CANDIDATES,
+                            std::slice::from_ref(&r.x),
+                        ));
                     }
                     if round + 1 == WORKING_SET_ROUNDS {
                         *w = all_runs.clone();

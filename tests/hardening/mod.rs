@@ -29,6 +29,19 @@ pub fn seed_nominal_text() -> String {
     without_table(&seed_text(), "uncertainty")
 }
 
+/// [`seed_nominal_text`] in a file, written once per test binary (into the target's tmp dir) before
+/// any process reads it, for tests that pass a path.
+pub fn seed_nominal_path() -> PathBuf {
+    static SEED: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    SEED.get_or_init(|| {
+        let p = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("{}-seed-nominal.toml", env!("CARGO_CRATE_NAME")));
+        std::fs::write(&p, seed_nominal_text()).unwrap();
+        p
+    })
+    .clone()
+}
+
 /// Replace the line starting with `from` (after leading spaces) by `to`; panics when no line does,
 /// so a test cannot silently stop applying its edit when the shipped file changes.
 pub fn set_line(text: &str, from: &str, to: &str) -> String {
