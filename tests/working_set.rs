@@ -7,7 +7,7 @@ mod hardening;
 use hardening::*;
 use hoistopt::assess::{aggregate, evaluate, run_count};
 use hoistopt::comfort::ComfortSettings;
-use hoistopt::optimize::solve::{search_comfort, uncovered_runs, working_set};
+use hoistopt::optimize::solve::{search_comfort, uncovered_runs, working_set, WORKING_SET_ACTIVE};
 use hoistopt::problem::Problem;
 
 /// The shipped seed problem (two rope-loss scenarios × four cases = eight runs) at its baseline.
@@ -25,10 +25,22 @@ fn the_working_set_of_the_seed_baseline_reproduces_its_whole_evaluation() {
     assert_eq!(run_count(&p), 8, "two scenarios x four cases");
     let w = working_set(&p, &d, &full.cases);
     // Fewer runs than all: the full car never sets the ride and the 5 ms scenario is smoother
-    // (observed: 3 of 8 runs at this probe).
+    // (observed: 1 of 8 runs at this probe, the empty car going up in the 1 ms scenario).
     assert!(!w.is_empty() && w.len() < 8, "{w:?}");
-    // Every case-dependent constraint's governing run is in the set ...
-    for c in full.constraints.iter().filter(|c| c.case.is_some()) {
+    // The items that can decide the design: the objective and every constraint within
+    // WORKING_SET_ACTIVE of its limit. Each one's governing run is in the set ...
+    let deciding: Vec<&str> = full
+        .constraints
+        .iter()
+        .filter(|c| c.case.is_some() && c.scaled() >= -WORKING_SET_ACTIVE)
+        .map(|c| c.name.as_str())
+        .chain(["vibration_pp"])
+        .collect();
+    for c in full
+        .constraints
+        .iter()
+        .filter(|c| deciding.contains(&c.name.as_str()))
+    {
         let j = full
             .cases
             .iter()
@@ -36,12 +48,23 @@ fn the_working_set_of_the_seed_baseline_reproduces_its_whole_evaluation() {
             .unwrap();
         assert!(w.contains(&j), "{} governed by run {j}, set {w:?}", c.name);
     }
-    // ... so the evaluation over the set equals the whole one, item for item, to the bit.
+    // ... so over the set those items equal the whole evaluation's to the bit, and every other
+    // item is a lower bound (the worst over fewer runs).
     let sub = w.iter().map(|&j| full.cases[j].clone()).collect();
     let part = aggregate(&p, &d, sub).unwrap();
     assert_eq!(part.objective.to_bits(), full.objective.to_bits());
     for (a, b) in part.constraints.iter().zip(&full.constraints) {
-        assert_eq!(a.value.to_bits(), b.value.to_bits(), "{}", a.name);
+        if deciding.contains(&b.name.as_str()) {
+            assert_eq!(a.value.to_bits(), b.value.to_bits(), "{}", a.name);
+        } else {
+            assert!(
+                a.scaled() <= b.scaled(),
+                "{}: {} > {}",
+                a.name,
+                a.scaled(),
+                b.scaled()
+            );
+        }
     }
     assert!(uncovered_runs(&p, &full, &w).is_empty());
 }

@@ -21,11 +21,12 @@
 //!    `[uncertainty]` scenario), but few runs decide it: the empty car in the least damped scenario
 //!    sets the ride, the full car the rope tension. Each combination is probed once at the centre of
 //!    its box over every run, and its searches simulate only the runs that decide the probe
-//!    ([`working_set`]: the worst run of every item that differs between runs, and the runs near the
-//!    worst of the objective and of nearly active constraints); a memo keeps every simulated run per
+//!    ([`working_set`]: the runs near the worst of the objective, and the worst and the nearby runs
+//!    of each constraint near its limit); a memo keeps every simulated run per
 //!    design, so a run that joins later is the only one simulated again. Over a subset each item is a
 //!    lower bound of the whole evaluation, so the search solves a relaxation; at every refined optimum
-//!    all runs are simulated, and where a run outside the set governs an item ([`uncovered_runs`]) it
+//!    all runs are simulated, and where a run outside the set governs the objective or a constraint
+//!    near its limit ([`uncovered_runs`]) it
 //!    joins and the combination is searched again from that optimum (the last of
 //!    [`WORKING_SET_ROUNDS`] rounds over every run). A relaxation's optimum that meets every run is
 //!    the optimum of the whole problem (the outer-approximation argument of minimax and
@@ -101,22 +102,22 @@ fn refined_count(problem: &Problem) -> usize {
 type Memo = Mutex<BTreeMap<Vec<u64>, Option<BTreeMap<usize, CaseResult>>>>;
 
 /// Band of the working set, in scaled constraint units (fraction of the limit) [-]: besides the
-/// worst run of every constraint, a run joins a combination's working set when its value of a
-/// nearly active constraint ([`WORKING_SET_ACTIVE`]) lies within this of the worst run's at the
+/// worst run of every nearly active constraint ([`WORKING_SET_ACTIVE`]), a run joins a combination's
+/// working set when its value of such a constraint lies within this of the worst run's at the
 /// probe design, so a run that may take over nearby is simulated from the start.
 pub const WORKING_SET_BAND: f64 = 0.05;
-/// A constraint is nearly active at the probe when its worst scaled value is above `-this`, i.e.
-/// within 20 % of its limit [-].
+/// A constraint is nearly active when its worst scaled value is above `-this`, i.e. within 20 % of
+/// its limit [-]; the others pick no runs into a working set and are not checked against it.
 pub const WORKING_SET_ACTIVE: f64 = 0.2;
 /// The same band for the objective, relative to the worst run's objective [-].
 pub const WORKING_SET_OBJECTIVE_BAND_REL: f64 = 0.10;
 /// Rounds of working-set growth after the refinement; after the last the working set is every run [-].
 pub const WORKING_SET_ROUNDS: usize = 3;
 
-/// The runs ([`run_count`]) that decide a design's evaluation at the probe: for every constraint and
-/// the objective whose value differs between runs, the worst run, and every run within
-/// [`WORKING_SET_OBJECTIVE_BAND_REL`] of it for the objective and within [`WORKING_SET_BAND`] for a
-/// nearly active constraint; ascending.
+/// The runs ([`run_count`]) that decide a design's evaluation at the probe: for the objective and
+/// every nearly active constraint ([`WORKING_SET_ACTIVE`]) whose value differs between runs, the
+/// worst run and every run within [`WORKING_SET_OBJECTIVE_BAND_REL`] of it for the objective and
+/// within [`WORKING_SET_BAND`] for a constraint; ascending.
 pub fn working_set(problem: &Problem, design: &Design, cases: &[CaseResult]) -> Vec<usize> {
     let singles: Vec<Evaluation> = cases
         .iter()
@@ -139,14 +140,7 @@ pub fn working_set(problem: &Problem, design: &Design, cases: &[CaseResult]) -> 
             }
         }
     };
-    let band = |g: &[f64]| {
-        let hi = g.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        if hi >= -WORKING_SET_ACTIVE {
-            WORKING_SET_BAND
-        } else {
-            0.0
-        }
-    };
+
     let objectives: Vec<f64> = singles.iter().map(|e| e.objective).collect();
     let worst = objectives.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     pick(&objectives, WORKING_SET_OBJECTIVE_BAND_REL * worst.abs());
@@ -155,7 +149,12 @@ pub fn working_set(problem: &Problem, design: &Design, cases: &[CaseResult]) -> 
             .iter()
             .map(|e| e.constraints.get(k).map_or(f64::NAN, |c| c.scaled()))
             .collect();
-        pick(&g, band(&g));
+        // A constraint far from its limit at the probe decides nothing there: none of its runs
+        // joins (the check at the optimum brings one in if it comes near its limit).
+        let hi = g.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if hi >= -WORKING_SET_ACTIVE || hi.is_nan() {
+            pick(&g, WORKING_SET_BAND);
+        }
     }
     if chosen.is_empty() {
         chosen.insert(0);
@@ -163,9 +162,11 @@ pub fn working_set(problem: &Problem, design: &Design, cases: &[CaseResult]) -> 
     chosen.into_iter().collect()
 }
 
-/// The runs of `full` (a whole evaluation) whose items the working set `w` misses: for each
-/// constraint (and the objective) whose worst over `w` differs from the worst over every run, the
-/// run that governs it in `full`. Empty when `w` decides the evaluation exactly.
+/// The runs of `full` (a whole evaluation) whose items the working set `w` misses: for the objective
+/// and each constraint within [`WORKING_SET_ACTIVE`] of its limit (or beyond it) in `full` whose
+/// worst over `w` differs from the worst over every run, the run that governs it in `full`. Empty
+/// when `w` decides the objective and every constraint that can bind: a working-set optimum with no
+/// uncovered run is feasible over every run with the same objective, hence optimal over every run.
 pub fn uncovered_runs(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec<usize> {
     let label_run: BTreeMap<&str, usize> = full
         .cases
@@ -189,7 +190,9 @@ pub fn uncovered_runs(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec<
             .and_then(|l| label_run.get(l).copied())
     };
     for (a, b) in part.constraints.iter().zip(&full.constraints) {
-        if a.value.to_bits() != b.value.to_bits() {
+        // Only a constraint near or beyond its limit can change which design is optimal.
+        let g = b.scaled();
+        if a.value.to_bits() != b.value.to_bits() && (g >= -WORKING_SET_ACTIVE || g.is_nan()) {
             match governing(&b.name) {
                 Some(j) => {
                     missing.insert(j);
