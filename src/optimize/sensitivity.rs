@@ -1259,9 +1259,7 @@ where
             if missing.is_empty() {
                 return Ok(r);
             }
-            w.extend(missing);
-            w.sort_unstable();
-            w.dedup();
+            super::solve::grow(&mut w, missing);
         }
         super::search(&every, &bounds, &s)
     })();

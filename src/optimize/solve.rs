@@ -201,6 +201,8 @@ pub fn uncovered_runs(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec<
             }
         }
     }
+    // An objective that differs between runs is the worst p-p (vibration and Pareto objectives),
+    // the value of the vibration_pp constraint, wherever that constraint stands to its limit.
     if part.objective.to_bits() != full.objective.to_bits() {
         match governing("vibration_pp") {
             Some(j) if !w.contains(&j) => {
@@ -211,6 +213,13 @@ pub fn uncovered_runs(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec<
     }
     missing.retain(|j| !w.contains(j));
     missing.into_iter().collect()
+}
+
+/// Add the runs `missing` to the working set `w`, keeping it ascending and without repeats.
+pub(crate) fn grow(w: &mut Vec<usize>, missing: Vec<usize>) {
+    w.extend(missing);
+    w.sort_unstable();
+    w.dedup();
 }
 
 /// The first stage of a search: the global sample, box corners and axis scans only.
@@ -1005,7 +1014,13 @@ pub fn solve_cancellable(
                             .unwrap_or_else(|e| e.into_inner())
                             .clone();
                         let mut from = vec![r.x.clone()];
-                        from.extend(promising(c, &w, None, STAGE1_CANDIDATES - 1, &from.clone()));
+                        from.extend(promising(
+                            c,
+                            &w,
+                            None,
+                            STAGE1_CANDIDATES - 1,
+                            std::slice::from_ref(&r.x),
+                        ));
                         let mut best: Option<Record> = None;
                         for x in from {
                             if let Some(Ok(ev)) = runs_at(c, &x, &all_runs)
@@ -1093,9 +1108,7 @@ pub fn solve_cancellable(
                     if round + 1 == WORKING_SET_ROUNDS {
                         *w = all_runs.clone();
                     } else {
-                        w.extend(missing);
-                        w.sort_unstable();
-                        w.dedup();
+                        grow(&mut w, missing);
                     }
                     redo.push((i, from));
                 }
