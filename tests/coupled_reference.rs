@@ -282,6 +282,7 @@ fn eccentricity_with_a_locked_sheave_is_a_base_excitation() {
         let g = Galerkin::new(1);
         let coeff = |t: f64| {
             let exc = Excitation {
+                disp: e * (om * t).sin(),
                 vel: e * om * (om * t).cos(),
                 acc: -e * om * om * (om * t).sin(),
             };

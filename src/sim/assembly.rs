@@ -71,10 +71,12 @@ impl SpanState {
     }
 }
 
-/// Base excitation of the departure point by the sheave eccentricity (model.md §8.1): `δ̇` [m/s]
-/// and `δ̈` [m/s²], down.
+/// Base excitation of the departure point by the sheave eccentricity (model.md §8.1): `δ` \[m\],
+/// `δ̇` [m/s] and `δ̈` [m/s²], down.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Excitation {
+    /// `δ` \[m\].
+    pub disp: f64,
     /// `δ̇` [m/s].
     pub vel: f64,
     /// `δ̈` [m/s²].
@@ -439,8 +441,9 @@ impl Drive {
         }
     }
 
-    /// Departure-point excitation `δ̇, δ̈` from the commanded travel `s` \[m\], speed `ṡ` [m/s] and
-    /// acceleration `s̈` [m/s²]: `δ = e sin(θ + φ_e)`, `θ = s / R` (model.md §8.4).
+    /// Departure-point excitation `δ, δ̇, δ̈` from the commanded travel `s` \[m\], speed `ṡ` [m/s]
+    /// and acceleration `s̈` [m/s²]: `δ = e sin(θ + φ_e)`, `θ = s / R` (model.md §8.4), one sine and
+    /// cosine for all three.
     pub fn excitation(&self, s: f64, sd: f64, sdd: f64) -> Excitation {
         if self.eccentricity == 0.0 {
             return Excitation::default();
@@ -449,14 +452,10 @@ impl Drive {
         let w = sd / self.radius;
         let e = self.eccentricity;
         Excitation {
+            disp: e * sin,
             vel: e * cos * w,
             acc: -e * sin * w * w + e * cos * sdd / self.radius,
         }
-    }
-
-    /// Eccentricity displacement `δ = e sin(s / R + φ_e)` \[m\] at commanded travel `s` \[m\].
-    pub fn displacement(&self, s: f64) -> f64 {
-        self.eccentricity * (s / self.radius + self.eccentricity_phase).sin()
     }
 
     /// Torque ripple as a rim force per rope `F_r = Σ A_k sin(k θ + φ_k)` \[N\] at travel `s` \[m\].

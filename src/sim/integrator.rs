@@ -68,7 +68,9 @@
 // Index loops mirror the matrix formulas (j: row, i: column).
 #![allow(clippy::needless_range_loop)]
 
-use super::linalg::{lu_factor, lu_solve_factored, Envelope, MulAdd, Plain, SINGULAR_PIVOT_REL};
+use super::linalg::{
+    lu_factor, lu_solve_factored, Envelope, Layout, MulAdd, Plain, SINGULAR_PIVOT_REL,
+};
 
 /// Largest system the kernels take [-]: two spans of the problem file's highest mode count
 /// ([`crate::problem::MAX_MODES`]) and the sheave coordinate.
@@ -1003,10 +1005,17 @@ struct Lane8([f64; LANES]);
 /// [`LANES`] steps (state-independent, see [`Solver::advance`]), lane `s` for step `s`.
 #[derive(Debug, Clone)]
 struct Group {
-    /// `n × n` row-major: `P J = L U` with the multipliers of the unit lower triangle `L` below the
-    /// diagonal, `U` on it and, once the group is complete, `U' = D⁻¹ U` (rows divided by their
-    /// pivots) above it — what `lu_solve_factored` takes.
+    /// The entries of the envelope in its [`Layout`] (entry `(r, c)` at `r · stride + c`): `J = L U`
+    /// with the multipliers of the unit lower triangle `L` below the diagonal, `U` on it and, once
+    /// the group is complete, `U' = D⁻¹ U` (rows divided by their pivots) above it — what
+    /// `lu_solve_factored` takes. A step whose rows were exchanged has dense factors: they are in
+    /// `dense` instead.
     lu: Vec<Lane8>,
+    /// Storage of `lu`.
+    layout: Layout,
+    /// Per step (`n × n` row-major each, as `lu`), the factors of a step whose rows were exchanged
+    /// (`pivoted`); written only then.
+    dense: Vec<f64>,
     /// `1 / U_kk` (`n`).
     invd: Vec<Lane8>,
     /// `|U_kk|` (`n`), kept between the phases of the vectorised kernel.
@@ -1048,8 +1057,11 @@ impl Group {
             }
             *b = col;
         }
+        let layout = Layout::of(env);
         Group {
-            lu: vec![Lane8::default(); n * n],
+            lu: vec![Lane8::default(); layout.len()],
+            layout,
+            dense: vec![0.0; LANES * n * n],
             invd: vec![Lane8::default(); n],
             pivot: vec![Lane8::default(); n],
             tiny: Lane8::default(),
@@ -1061,6 +1073,18 @@ impl Group {
             bounds,
             failed: None,
             env: env.clone(),
+        }
+    }
+
+    /// Entry `(r, c)` of step `s`'s factors as the solve reads it (`L`, `U'`; zero outside the
+    /// envelope of a step without row exchanges).
+    #[cfg(test)]
+    fn factor(&self, s: usize, r: usize, c: usize) -> f64 {
+        let n = self.env.dim();
+        if self.pivoted[s] {
+            self.dense[s * n * n + r * n + c]
+        } else {
+            self.layout.index(r, c).map_or(0.0, |i| self.lu[i].0[s])
         }
     }
 
@@ -1076,14 +1100,28 @@ impl Group {
     ) {
         match factor_step::<F, CAP>(n, ctx, co, &self.env) {
             Ok(f) => {
-                // U's rows divided by their pivots (`U' = D⁻¹ U`, see `lu_solve_factored`).
-                for r in 0..n {
-                    for k in 0..n {
-                        self.lu[r * n + k].0[s] = if k > r {
-                            f.lu[r][k] * f.invd[r]
-                        } else {
-                            f.lu[r][k]
-                        };
+                // U's rows divided by their pivots (`U' = D⁻¹ U`, see `lu_solve_factored`). Without
+                // row exchanges the factors are zero outside the envelope (`lu_factor`).
+                let entry = |r: usize, k: usize| {
+                    if k > r {
+                        f.lu[r][k] * f.invd[r]
+                    } else {
+                        f.lu[r][k]
+                    }
+                };
+                if f.pivoted {
+                    let d = &mut self.dense[s * n * n..(s + 1) * n * n];
+                    for r in 0..n {
+                        for k in 0..n {
+                            d[r * n + k] = entry(r, k);
+                        }
+                    }
+                } else {
+                    let st = self.layout.stride();
+                    for r in 0..n {
+                        for k in self.layout.row(r) {
+                            self.lu[r * st + k].0[s] = entry(r, k);
+                        }
                     }
                 }
                 for k in 0..n {
@@ -1130,7 +1168,7 @@ struct Program {
 struct Class {
     /// The terms, in order.
     terms: Vec<usize>,
-    /// Row-major index of each entry.
+    /// Index of each entry in the group's [`Layout`].
     pos: Vec<usize>,
     /// Per entry, the terms' values (`terms.len()` each).
     values: Vec<f64>,
@@ -1139,6 +1177,7 @@ struct Class {
 impl Program {
     fn new(fam: &Family, env: &Envelope) -> Program {
         let n = fam.n;
+        let layout = Layout::of(env);
         let mut contrib: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n * n];
         let mut live = vec![false; n * n];
         for &k in fam.full.iter().chain(&fam.rest) {
@@ -1172,7 +1211,10 @@ impl Program {
                     classes.len() - 1
                 }
             };
-            classes[i].pos.push(idx);
+            let pos = layout.index(idx / n, idx % n);
+            classes[i]
+                .pos
+                .push(pos.expect("the envelope holds every entry of the terms and its own"));
             classes[i].values.extend(list.iter().map(|e| e.1));
         }
         Program { classes }
@@ -1275,8 +1317,8 @@ fn factor_step<F: MulAdd, const CAP: usize>(
 mod lanes {
     use super::super::linalg::{column_bounds, PIVOT_THRESHOLD};
     use super::{
-        j_weight, Avx2FmaToken, Avx512Token, Class, Coefficients, Ctx, FusedAvx2, Group, Lane8,
-        LANES, MAX_DIM, PHASES, SINGULAR_PIVOT_REL,
+        Avx2FmaToken, Avx512Token, Class, Coefficients, Ctx, FusedAvx2, Group, Lane8, LANES,
+        MAX_DIM, PHASES, SINGULAR_PIVOT_REL,
     };
     use std::arch::x86_64::*;
 
@@ -1484,7 +1526,7 @@ mod lanes {
         grp: &mut Group,
     ) {
         if phase == 0 {
-            assemble::<V>(tok, n, ctx, cos, grp);
+            assemble::<V>(tok, ctx, cos, grp);
         } else if phase < PHASES - 1 {
             let (lo, hi) = (grp.bounds[phase - 1], grp.bounds[phase]);
             eliminate::<V>(tok, n, grp, lo, hi);
@@ -1497,14 +1539,7 @@ mod lanes {
     /// Phase 0: the effective matrices from the family's terms (in the order and with the
     /// operations of `factor_step`), the singular thresholds; resets the group's checks.
     #[inline(always)]
-    fn assemble<V: Simd>(
-        tok: V::Token,
-        n: usize,
-        ctx: Ctx<'_>,
-        cos: &[Coefficients],
-        grp: &mut Group,
-    ) {
-        let nn = n * n;
+    fn assemble<V: Simd>(tok: V::Token, ctx: Ctx<'_>, cos: &[Coefficients], grp: &mut Group) {
         grp.failed = None;
         grp.ok = u8::MAX;
         let m = cos.len().clamp(1, LANES);
@@ -1512,12 +1547,19 @@ mod lanes {
         for s in 0..LANES {
             grp.co[s] = cos[s.min(m - 1)];
         }
+        // `j_weight` of every lane, its slot look-ups taken out of the lane loop.
+        let (gp, bp) = (ctx.c.gp, ctx.c.bp);
+        let co = &grp.co;
+        let slot = |k: Option<usize>| -> [f64; LANES] {
+            k.map_or([0.0; LANES], |k| std::array::from_fn(|s| co[s].0[k]))
+        };
         for (t, jw) in ctx.fam.terms.iter().zip(grp.jw.iter_mut()) {
+            let (m, d, k) = (slot(t.mass), slot(t.damping), slot(t.stiffness));
             for s in 0..LANES {
-                jw.0[s] = j_weight(t, ctx.c, &grp.co[s]);
+                jw.0[s] = m[s] + gp * d[s] + bp * k[s];
             }
         }
-        let lu = &mut grp.lu[..nn];
+        let lu = &mut grp.lu[..];
         let zero = V::splat(tok, 0.0);
         // Each live entry summed in registers from +0 over its terms, in the order of
         // `factor_step`, and stored once; the largest |entry| per step in two running maxima (NaN
@@ -1617,39 +1659,29 @@ mod lanes {
     #[inline(always)]
     fn eliminate<V: Simd>(tok: V::Token, n: usize, grp: &mut Group, lo: usize, hi: usize) {
         if grp.env.is_dense() {
-            eliminate_in::<V, false>(tok, n, grp, lo, hi);
+            eliminate_dense::<V>(tok, n, grp, lo, hi);
         } else {
-            eliminate_in::<V, true>(tok, n, grp, lo, hi);
+            eliminate_strided::<V>(tok, n, grp, lo, hi);
         }
     }
 
-    /// [`eliminate`] inside the group's envelope (`ENV`) or dense; the skipped entries are exact
-    /// zeros, so the factors are the same bit for bit.
+    /// [`eliminate`] of a dense envelope (row-major `n × n` layout).
     #[inline(always)]
-    fn eliminate_in<V: Simd, const ENV: bool>(
-        tok: V::Token,
-        n: usize,
-        grp: &mut Group,
-        lo: usize,
-        hi: usize,
-    ) {
+    fn eliminate_dense<V: Simd>(tok: V::Token, n: usize, grp: &mut Group, lo: usize, hi: usize) {
         let Group {
             lu,
             invd,
             pivot,
             ok,
-            env,
             ..
         } = grp;
         let lu = &mut lu[..n * n];
         let thr = V::splat(tok, PIVOT_THRESHOLD);
         for col in lo..hi {
-            let (r_end, k_end) = column_bounds::<ENV>(env, n, col);
             let p = V::ld(tok, &lu[col * n + col]);
             let d = p.abs();
             d.st(&mut pivot[col]);
-            let (top, bottom) = lu.split_at_mut((col + 1) * n);
-            let below = &mut bottom[..(r_end - col - 1) * n];
+            let (top, below) = lu.split_at_mut((col + 1) * n);
             for row in below.chunks_exact(n) {
                 // The threshold rule of `lu_factor`: `PIVOT_THRESHOLD |a_rc| ≤ |a_cc|` (rounding is
                 // monotone, so this is its test on the column maximum). False for NaN as well: such a
@@ -1660,7 +1692,7 @@ mod lanes {
             inv.st(&mut invd[col]);
             // Row `col` of U right of the pivot and the same columns of each row below, as slices
             // of equal length (no index checks in the inner loop).
-            let prow = &top[col * n + col + 1..col * n + k_end];
+            let prow = &top[col * n + col + 1..col * n + n];
             for row in below.chunks_exact_mut(n) {
                 let (head, tail) = row.split_at_mut(col + 1);
                 let factor = V::ld(tok, &head[col]).mul(inv);
@@ -1670,6 +1702,79 @@ mod lanes {
                 }
                 factor.st(&mut head[col]);
             }
+        }
+    }
+
+    /// [`eliminate`] inside the envelope, in the group's [`Layout`] (entry `(r, c)` at
+    /// `r · stride + c`): the operations of the dense loops on the entries that can be non-zero (the
+    /// skipped ones are exact zeros, so the factors are the same bit for bit).
+    #[inline(always)]
+    fn eliminate_strided<V: Simd>(tok: V::Token, n: usize, grp: &mut Group, lo: usize, hi: usize) {
+        let Group {
+            lu,
+            invd,
+            pivot,
+            ok,
+            env,
+            layout,
+            ..
+        } = grp;
+        let st = layout.stride();
+        let thr = V::splat(tok, PIVOT_THRESHOLD);
+        for col in lo..hi {
+            let (r_end, k_end) = column_bounds::<true>(env, n, col);
+            let p = V::ld(tok, &lu[col * st + col]);
+            let d = p.abs();
+            d.st(&mut pivot[col]);
+            // Row `col` ends at `col · stride + k_end`; the rows below start after it (the layout
+            // keeps consecutive rows apart), each at `r · stride + col` with `k_end − col` entries:
+            // chunks of the stride, when the rows are not wider than it (else one by one).
+            let split = col * st + k_end;
+            let (top, bottom) = lu.split_at_mut(split);
+            let width = k_end - col;
+            let rows = r_end - col - 1;
+            let prow = &top[col * st + col + 1..];
+            let inv = V::splat(tok, 1.0).div(p);
+            inv.st(&mut invd[col]);
+            if rows == 0 {
+                continue;
+            }
+            let first = (col + 1) * st + col - split;
+            let below = &mut bottom[first..first + (rows - 1) * st + width];
+            eliminate_rows::<V>(tok, below, st, width, prow, inv, d, thr, ok);
+        }
+    }
+
+    /// The rows below a pivot of magnitude `d` and reciprocal `inv` in one column, `below`: rows
+    /// `step` apart, each `width` entries from the pivot column on; the pivot row's entries right
+    /// of the pivot are `prow`. The threshold test and the updates of the dense loops.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn eliminate_rows<V: Simd>(
+        tok: V::Token,
+        below: &mut [Lane8],
+        step: usize,
+        width: usize,
+        prow: &[Lane8],
+        inv: V,
+        d: V,
+        thr: V,
+        ok: &mut u8,
+    ) {
+        let rows = (below.len() - width) / step + 1;
+        for i in 0..rows {
+            // The threshold rule, as in the dense loops.
+            *ok &= V::ld(tok, &below[i * step]).abs().mul(thr).le(d);
+        }
+        for i in 0..rows {
+            let row = &mut below[i * step..i * step + width];
+            let (head, tail) = row.split_at_mut(1);
+            let factor = V::ld(tok, &head[0]).mul(inv);
+            for (x, u) in tail.iter_mut().zip(prow) {
+                // fma(−factor, u, x), one rounding, as `F::mul_add(-factor, u, x)`.
+                factor.fnmadd(V::ld(tok, u), V::ld(tok, x)).st(x);
+            }
+            factor.st(&mut head[0]);
         }
     }
 
@@ -1689,9 +1794,11 @@ mod lanes {
             ok &= V::ld(tok, p).gt(tiny);
         }
         // U's rows divided by their pivots (`U' = D⁻¹ U`, as `Group::factor_scalar`).
+        let st = grp.layout.stride();
         for r in 0..n {
             let inv = V::ld(tok, &grp.invd[r]);
-            for x in &mut grp.lu[r * n + r + 1..r * n + n] {
+            let end = grp.layout.row(r).end;
+            for x in &mut grp.lu[r * st + r + 1..r * st + end] {
                 V::ld(tok, x).mul(inv).st(x);
             }
         }
@@ -1727,7 +1834,7 @@ fn apply_step<F: MulAdd, const CAP: usize>(
 ) -> Result<(), StepFailure> {
     let Ctx { fam, c, .. } = ctx;
     let nn = n * n;
-    let (lu, invd) = (&grp.lu[..nn], &grp.invd[..n]);
+    let invd = &grp.invd[..n];
     let co = &grp.co[s];
     let load = |x: &[f64]| {
         let mut y = [0.0; CAP];
@@ -1765,34 +1872,37 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         }
     }
     // The full dense terms: columns of their stored transposes scaled by x, into four named
-    // accumulators (registers; a short dependency chain).
-    let (mut a0, mut a1, mut a2, mut a3) = ([0.0; CAP], [0.0; CAP], [0.0; CAP], [0.0; CAP]);
-    for (si, &k) in fam.stacked.iter().enumerate() {
-        let t = &fam.terms[k];
-        let gw = t.damping.map_or(0.0, |k| co.0[k]);
-        let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
-        let mut x = [0.0; CAP];
-        for i in 0..n {
-            x[i] = F::mul_add(gw, vpred[i], kw * dpred[i]);
-        }
-        let tt = &fam.stack_t[si * nn..(si + 1) * nn];
-        let mut i = 0;
-        while i < n {
-            let col = &tt[i * n..i * n + n];
-            let acc = match i % 4 {
-                0 => &mut a0,
-                1 => &mut a1,
-                2 => &mut a2,
-                _ => &mut a3,
-            };
-            for j in 0..n {
-                acc[j] = F::mul_add(col[j], x[i], acc[j]);
+    // accumulators (registers; a short dependency chain). Without such terms (two spans: every
+    // block is shorter than the system) the sums would subtract exact zeros: skipped.
+    if !fam.stacked.is_empty() {
+        let (mut a0, mut a1, mut a2, mut a3) = ([0.0; CAP], [0.0; CAP], [0.0; CAP], [0.0; CAP]);
+        for (si, &k) in fam.stacked.iter().enumerate() {
+            let t = &fam.terms[k];
+            let gw = t.damping.map_or(0.0, |k| co.0[k]);
+            let kw = t.stiffness.map_or(0.0, |k| co.0[k]);
+            let mut x = [0.0; CAP];
+            for i in 0..n {
+                x[i] = F::mul_add(gw, vpred[i], kw * dpred[i]);
             }
-            i += 1;
+            let tt = &fam.stack_t[si * nn..(si + 1) * nn];
+            let mut i = 0;
+            while i < n {
+                let col = &tt[i * n..i * n + n];
+                let acc = match i % 4 {
+                    0 => &mut a0,
+                    1 => &mut a1,
+                    2 => &mut a2,
+                    _ => &mut a3,
+                };
+                for j in 0..n {
+                    acc[j] = F::mul_add(col[j], x[i], acc[j]);
+                }
+                i += 1;
+            }
         }
-    }
-    for j in 0..n {
-        rhs[j] -= (a0[j] + a1[j]) + (a2[j] + a3[j]);
+        for j in 0..n {
+            rhs[j] -= (a0[j] + a1[j]) + (a2[j] + a3[j]);
+        }
     }
     // Diagonal terms.
     for (di, &k) in fam.diag_terms.iter().enumerate() {
@@ -1857,16 +1967,27 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         }
     }
 
-    // Solve P J x = P rhs: row order, then L (unit lower) forward and U' backward.
-    let perm = grp.pivoted[s].then(|| &grp.perm[s * n..(s + 1) * n]);
-    lu_solve_factored::<F, CAP>(
-        n,
-        |r, k| lu[r * n + k].0[s],
-        |k| invd[k].0[s],
-        perm,
-        Some(&grp.env),
-        &mut rhs,
-    );
+    // Solve P J x = P rhs: row order, then L (unit lower) forward and U' backward. The factors of
+    // a step with row exchanges are dense (`Group::dense`); the others are in the group's layout,
+    // whose stride is a compile-time constant for the compile-time sizes (row-major `n × n`, or
+    // the two-block layout of two spans of 8 modes and the sheave, stride 9).
+    let inv = |k: usize| invd[k].0[s];
+    let env = Some(&grp.env);
+    let st = grp.layout.stride();
+    if grp.pivoted[s] {
+        let d = &grp.dense[s * nn..(s + 1) * nn];
+        let perm = Some(&grp.perm[s * n..(s + 1) * n]);
+        lu_solve_factored::<F, CAP>(n, |r, k| d[r * n + k], inv, perm, env, &mut rhs);
+    } else if st == n {
+        let lu = &grp.lu[..nn];
+        lu_solve_factored::<F, CAP>(n, |r, k| lu[r * n + k].0[s], inv, None, env, &mut rhs);
+    } else if CAP == 17 && st == 9 {
+        let lu = &grp.lu[..9 * 16 + 17];
+        lu_solve_factored::<F, CAP>(n, |r, k| lu[r * 9 + k].0[s], inv, None, env, &mut rhs);
+    } else {
+        let lu = &grp.lu[..];
+        lu_solve_factored::<F, CAP>(n, |r, k| lu[r * st + k].0[s], inv, None, env, &mut rhs);
+    }
 
     let (gp, bp) = (c.gp, c.bp);
     let mut finite = true;
@@ -2479,16 +2600,16 @@ mod tests {
             };
             let mixed: Vec<Coefficients> =
                 (0..LANES).map(|k| at(k % 3 == 0, 1.0 + k as f64)).collect();
-            // The second set reuses the plans of the first: the lane kernel assembles only the
-            // entries that can be non-zero, so a lane the scalar kernel filled (dense, after a row
-            // exchange) keeps stale values outside the envelope, which no later step reads.
+            // The second set reuses the plans of the first: a lane whose rows were exchanged keeps
+            // its dense factors apart (`Group::dense`), and the next steps in that lane must read
+            // only the envelope's entries, which the lane kernel assembles afresh.
             let env = fam.envelope();
             let mut plans: Vec<Plan> = kernels
                 .iter()
                 .map(|_| Plan::new(&env, fam.terms.len()))
                 .collect();
             let short = vec![at(false, 5.0), at(true, 1.5), at(false, 3.0)];
-            for (round, cos) in [mixed, short].into_iter().enumerate() {
+            for cos in [mixed, short] {
                 for (&kernel, plan) in kernels.iter().zip(plans.iter_mut()) {
                     for phase in 0..PHASES {
                         let next = Next {
@@ -2549,15 +2670,14 @@ mod tests {
                         // The entries the solve reads: all after an exchange, else the envelope's.
                         let read = |idx: usize| {
                             let (r, c) = (idx / n, idx % n);
-                            round == 0
-                                || grp.pivoted[k]
+                            grp.pivoted[k]
                                 || (c <= r && r < env.lower_end(c).max(c + 1))
                                 || (c > r && r >= env.upper_start(c))
                         };
                         let lane = |g: &Group| {
                             let lu: Vec<u64> = (0..n * n)
                                 .filter(|&i| read(i))
-                                .map(|i| g.lu[i].0[k].to_bits())
+                                .map(|i| g.factor(k, i / n, i % n).to_bits())
                                 .collect();
                             let inv: Vec<u64> = g.invd.iter().map(|x| x.0[k].to_bits()).collect();
                             (lu, inv, g.pivoted[k], g.co[k])

@@ -242,6 +242,78 @@ impl Envelope {
     }
 }
 
+/// Row-strided storage of the entries of an [`Envelope`]: entry `(r, c)` at `r · stride + c`, row `r`
+/// holding the columns `first(r) .. end(r)` (from its first multiplier of `L` to the end of its row
+/// of `U`). The stride is the smallest that keeps consecutive rows apart, `end(r) − first(r + 1)`
+/// at most: `n` for a dense envelope (row-major), and for two blocks sharing an index only the
+/// block width (two spans of 8 modes and the sheave: stride 9, 161 entries instead of 289), so the
+/// factors of a batch of steps take little cache. Only entries inside the rows exist; the
+/// elimination and the solves inside the envelope read no other.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Layout {
+    /// Row stride [-].
+    stride: usize,
+    /// Entries stored (one past the last row's last entry) [-].
+    len: usize,
+    /// Per row: its first stored column.
+    first: Vec<usize>,
+    /// Per row: one past its last stored column.
+    end: Vec<usize>,
+}
+
+impl Layout {
+    /// The storage of the envelope `env`.
+    pub fn of(env: &Envelope) -> Layout {
+        let n = env.dim();
+        let first: Vec<usize> = (0..n)
+            .map(|r| (0..r).find(|&c| env.lower_end(c) > r).unwrap_or(r))
+            .collect();
+        let end: Vec<usize> = (0..n).map(|r| env.upper_end(r).max(r + 1)).collect();
+        let stride = (1..n)
+            .map(|r| end[r - 1].saturating_sub(first[r]))
+            .max()
+            .unwrap_or(1)
+            .clamp(1, n.max(1));
+        let len = if n == 0 {
+            0
+        } else {
+            stride * (n - 1) + end[n - 1]
+        };
+        Layout {
+            stride,
+            len,
+            first,
+            end,
+        }
+    }
+
+    /// Row stride [-].
+    #[inline(always)]
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// Entries stored [-].
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// No entries (`n = 0`).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The stored columns of row `r`.
+    pub fn row(&self, r: usize) -> std::ops::Range<usize> {
+        self.first[r]..self.end[r]
+    }
+
+    /// Where entry `(r, c)` is stored, if it is.
+    pub fn index(&self, r: usize, c: usize) -> Option<usize> {
+        self.row(r).contains(&c).then(|| r * self.stride + c)
+    }
+}
+
 /// The bounds of elimination column `c`: `(one past the last row of L, one past the last column of
 /// U)`, the envelope's when `ENV` (a compile-time choice, so the dense instance has constant bounds).
 #[inline(always)]
@@ -617,6 +689,45 @@ mod tests {
             lu_solve_factored::<Plain, 7>(n, lu(b, ib), |k| ib[k], perm, None, &mut rb);
             assert_eq!(ra.map(f64::to_bits), rb.map(f64::to_bits));
         }
+    }
+
+    #[test]
+    fn layout_keeps_every_envelope_entry_apart_in_little_storage() {
+        // Counting by hand: two spans of 8 modes and the sheave are blocks 0..=8 and 8..=16; rows
+        // 0..8 hold columns 0..=8 (9 entries), row 8 all 17, rows 9..=16 columns 8..=16 (9): 161
+        // entries at stride 9 (rows 0..8 and 9..=16 end where the next begins; row 8 spans
+        // 72..=88). A dense envelope is row-major: stride n, n² entries.
+        let n = 17;
+        let inside = |r: usize, c: usize| (r <= 8 && c <= 8) || (r >= 8 && c >= 8);
+        let e = Envelope::from_pattern(n, inside);
+        let l = Layout::of(&e);
+        assert_eq!((l.stride(), l.len()), (9, 161));
+        let d = Layout::of(&Envelope::dense(8));
+        assert_eq!((d.stride(), d.len()), (8, 64));
+        assert!((0..8).all(|r| (0..8).all(|c| d.index(r, c) == Some(r * 8 + c))));
+        // Every entry the elimination or the solves can touch (the envelope: inside a block, the
+        // blocks being closed under fill) has its own index below `len`; outside: none. The same on
+        // a tridiagonal pattern (stride 2: rows of three entries overlap no neighbour).
+        let tri = |r: usize, c: usize| r.abs_diff(c) <= 1;
+        for (m, nz) in [
+            (n, &inside as &dyn Fn(usize, usize) -> bool),
+            (6, &tri),
+        ] {
+            let l = Layout::of(&Envelope::from_pattern(m, nz));
+            let mut seen = std::collections::BTreeSet::new();
+            for r in 0..m {
+                for c in 0..m {
+                    match l.index(r, c) {
+                        Some(i) => {
+                            assert!(nz(r, c) || r == c, "({r}, {c}) stored outside the pattern");
+                            assert!(i < l.len() && seen.insert(i), "({r}, {c}) at {i}");
+                        }
+                        None => assert!(!nz(r, c), "({r}, {c}) of the pattern not stored"),
+                    }
+                }
+            }
+        }
+        assert_eq!(Layout::of(&Envelope::from_pattern(6, tri)).stride(), 2);
     }
 
     #[test]

@@ -1100,8 +1100,7 @@ where
                 (rim, tw, cst, wst, exc, delta)
             };
             {
-                let (rim, tw0, cst, wst, exc, delta) =
-                    view_of(&it, c0, w0, exc0, d.displacement(k0.s));
+                let (rim, tw0, cst, wst, exc, delta) = view_of(&it, c0, w0, exc0, exc0.disp);
                 let view = StepView {
                     cst,
                     wst,
@@ -1132,8 +1131,7 @@ where
                 it.advance(&cos, |i, it| {
                     let (t, kin) = &kins[i];
                     let (cst, wst, exc) = sts[i];
-                    let (rim, tw, cst, wst, exc, delta) =
-                        view_of(it, cst, wst, exc, d.displacement(kin.s));
+                    let (rim, tw, cst, wst, exc, delta) = view_of(it, cst, wst, exc, exc.disp);
                     let view = StepView {
                         cst,
                         wst,
