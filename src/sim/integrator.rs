@@ -1989,16 +1989,22 @@ fn apply_step<F: MulAdd, const CAP: usize>(
         lu_solve_factored::<F, CAP>(n, |r, k| lu[r * st + k].0[s], inv, None, env, &mut rhs);
     }
 
+    // The update into stack arrays first (no aliasing between the four outputs, so the loop
+    // vectorises), then stored.
     let (gp, bp) = (c.gp, c.bp);
+    let (mut acc_n, mut q_n, mut qd_n) = ([0.0; CAP], [0.0; CAP], [0.0; CAP]);
     let mut finite = true;
     for i in 0..n {
         let x = rhs[i];
         finite &= x.is_finite();
-        state.qdd[i] = x;
-        state.acc[i] = F::mul_add(c.cfac, x, r_a[i]);
-        state.q[i] = F::mul_add(bp, x, dpred[i]);
-        state.qd[i] = F::mul_add(gp, x, vpred[i]);
+        acc_n[i] = F::mul_add(c.cfac, x, r_a[i]);
+        q_n[i] = F::mul_add(bp, x, dpred[i]);
+        qd_n[i] = F::mul_add(gp, x, vpred[i]);
     }
+    state.qdd[..n].copy_from_slice(&rhs[..n]);
+    state.acc[..n].copy_from_slice(&acc_n[..n]);
+    state.q[..n].copy_from_slice(&q_n[..n]);
+    state.qd[..n].copy_from_slice(&qd_n[..n]);
     if finite {
         Ok(())
     } else {
