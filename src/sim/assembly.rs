@@ -529,11 +529,15 @@ pub fn sheave_tension(
     let m_e = sys.m_e(l);
     let rho_l = sys.rho * l;
     let (mut hq, mut b1q, mut b1qd, mut b2q) = (0.0, 0.0, 0.0, 0.0);
-    for i in 0..g.n {
-        hq += (rho_l * g.b_vec[i] + m_e * g.e_vec[i]) * qdd[i];
-        b1q += g.beta1[i] * q[i];
-        b1qd += g.beta1[i] * qd[i];
-        b2q += g.beta2[i] * q[i];
+    // Slices of one length: no index checks in the loop.
+    let n = g.n;
+    let (bv, ev, b1, b2) = (&g.b_vec[..n], &g.e_vec[..n], &g.beta1[..n], &g.beta2[..n]);
+    let (q, qd, qdd) = (&q[..n], &qd[..n], &qdd[..n]);
+    for i in 0..n {
+        hq += (rho_l * bv[i] + m_e * ev[i]) * qdd[i];
+        b1q += b1[i] * q[i];
+        b1qd += b1[i] * qd[i];
+        b2q += b2[i] * q[i];
     }
     let m_star = m_e + rho_l;
     m_star * (G - a - exc.acc - rim.wdd) + sys.f
