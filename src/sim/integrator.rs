@@ -1604,21 +1604,34 @@ mod lanes {
         for (wt, &k) in w.iter_mut().zip(&class.terms) {
             *wt = V::ld(tok, &jw[k]);
         }
-        let mut vals = class.values.chunks_exact(M.max(1));
-        for (e, &pos) in class.pos.iter().enumerate() {
-            let mut acc = zero;
-            if M > 0 {
-                let v = vals.next().expect("M values per entry");
-                for t in 0..M {
-                    acc = w[t].fmadd(V::splat(tok, v[t]), acc);
-                }
+        if M == 0 {
+            // Entries of no term: `+0` (whose magnitude leaves the maxima as they are).
+            for &pos in &class.pos {
+                zero.st(&mut lu[pos]);
             }
-            acc.st(&mut lu[pos]);
-            if e % 2 == 0 {
-                m0 = acc.abs().max(m0);
-            } else {
-                m1 = acc.abs().max(m1);
+            return (m0, m1);
+        }
+        // (A function, not a closure: a closure would not inherit the caller's target features.)
+        #[inline(always)]
+        fn sum<V: Simd, const M: usize>(tok: V::Token, w: &[V; M], v: &[f64]) -> V {
+            let mut acc = V::splat(tok, 0.0);
+            for t in 0..M {
+                acc = w[t].fmadd(V::splat(tok, v[t]), acc);
             }
+            acc
+        }
+        // Entries in pairs, the first into `m0`, the second into `m1`.
+        let mut entries = class.pos.iter().zip(class.values.chunks_exact(M));
+        while let Some((&p0, v0)) = entries.next() {
+            let a0 = sum::<V, M>(tok, &w, v0);
+            a0.st(&mut lu[p0]);
+            m0 = a0.abs().max(m0);
+            let Some((&p1, v1)) = entries.next() else {
+                break;
+            };
+            let a1 = sum::<V, M>(tok, &w, v1);
+            a1.st(&mut lu[p1]);
+            m1 = a1.abs().max(m1);
         }
         (m0, m1)
     }
