@@ -1060,11 +1060,16 @@ where
             }
         }
         Some(d) => {
-            let coupled = |kin: &Kinematics, cst, wst, ripple: bool| {
+            // The coefficients written in place (into the block's buffer in the loop below).
+            let coupled_into = |kin: &Kinematics, cst, wst, ripple: bool, co: &mut Coefficients| {
                 let exc = d.excitation(kin.s, kin.v, kin.a);
                 let f_r = if ripple { d.ripple_force(kin.s) } else { 0.0 };
+                assembly::coupled_coefficients(car, cst, cw, wst, d, exc, f_r, co);
+                exc
+            };
+            let coupled = |kin: &Kinematics, cst, wst, ripple: bool| {
                 let mut co = Coefficients::default();
-                assembly::coupled_coefficients(car, cst, cw, wst, d, exc, f_r, &mut co);
+                let exc = coupled_into(kin, cst, wst, ripple, &mut co);
                 (co, exc)
             };
             let mut it = Solver::new(g.coupled_family(), h, params);
@@ -1123,8 +1128,9 @@ where
                     let t = b.segment.time(k);
                     let kin = cursor.state(t);
                     let (cst, wst) = (car.span_state(&kin, direction), cw.span_state(&kin, dirw));
-                    let (co, exc) = coupled(&kin, cst, wst, true);
-                    cos.push(co);
+                    cos.push(Coefficients::default());
+                    let co = cos.last_mut().expect("just pushed");
+                    let exc = coupled_into(&kin, cst, wst, true, co);
                     sts.push((cst, wst, exc));
                     kins.push((t, kin));
                 }
