@@ -832,7 +832,7 @@ impl Solver {
                     phase: s,
                     grp: 1 - g,
                 });
-                self.step_slot(Some((g, s)), next)
+                self.step_slot(Some((g, s, &cur[s])), next)
                     .map_err(|e| AdvanceError::Step(base + s, e))?;
                 after(base + s, self).map_err(|e| AdvanceError::Observer(base + s, e))?;
             }
@@ -854,12 +854,12 @@ impl Solver {
         }
     }
 
-    /// Apply step `s` of plan group `g` (if any) to the state, then run factorisation phase `next`
-    /// (if any).
+    /// Apply step `s` of plan group `g` (if any, with its coefficients) to the state, then run
+    /// factorisation phase `next` (if any).
     #[inline]
     fn step_slot(
         &mut self,
-        k: Option<(usize, usize)>,
+        k: Option<(usize, usize, &Coefficients)>,
         next: Option<Next<'_>>,
     ) -> Result<(), StepFailure> {
         let ctx = Ctx {
@@ -1028,8 +1028,6 @@ struct Group {
     perm: Vec<usize>,
     /// Per step: rows were exchanged.
     pivoted: [bool; LANES],
-    /// Per step: the coefficients (the right-hand side uses them).
-    co: [Coefficients; LANES],
     /// Per term: the weight `μ + gp γ + bp κ` of each lane (vectorised kernel).
     jw: Vec<Lane8>,
     /// Column boundaries of the elimination phases `1 ..`: phase `p` eliminates columns
@@ -1068,7 +1066,6 @@ impl Group {
             ok: 0,
             perm: vec![0; LANES * n],
             pivoted: [false; LANES],
-            co: [Coefficients::default(); LANES],
             jw: vec![Lane8::default(); terms],
             bounds,
             failed: None,
@@ -1129,7 +1126,6 @@ impl Group {
                 }
                 self.perm[s * n..(s + 1) * n].copy_from_slice(&f.perm[..n]);
                 self.pivoted[s] = f.pivoted;
-                self.co[s] = *co;
             }
             Err(_) => {
                 self.failed = Some(self.failed.map_or(s, |x| x.min(s)));
@@ -1543,15 +1539,12 @@ mod lanes {
         grp.failed = None;
         grp.ok = u8::MAX;
         let m = cos.len().clamp(1, LANES);
-        // Unused lanes repeat the last step (computed, never used).
-        for s in 0..LANES {
-            grp.co[s] = cos[s.min(m - 1)];
-        }
-        // `j_weight` of every lane, its slot look-ups taken out of the lane loop.
+        // `j_weight` of every lane, its slot look-ups taken out of the lane loop. Unused lanes
+        // repeat the last step (computed, never used).
         let (gp, bp) = (ctx.c.gp, ctx.c.bp);
-        let co = &grp.co;
+        let lane: [&Coefficients; LANES] = std::array::from_fn(|s| &cos[s.min(m - 1)]);
         let slot = |k: Option<usize>| -> [f64; LANES] {
-            k.map_or([0.0; LANES], |k| std::array::from_fn(|s| co[s].0[k]))
+            k.map_or([0.0; LANES], |k| std::array::from_fn(|s| lane[s].0[k]))
         };
         for (t, jw) in ctx.fam.terms.iter().zip(grp.jw.iter_mut()) {
             let (m, d, k) = (slot(t.mass), slot(t.damping), slot(t.stiffness));
@@ -1833,7 +1826,7 @@ struct State<'a> {
     acc: &'a mut [f64],
 }
 
-/// Advance the state by one prepared step (step `s` of group `grp`): predictors, right-hand side
+/// Advance the state by one prepared step (step `s` of group `grp`, coefficients `co`): predictors, right-hand side
 /// `f − C x'* − K x*`, the two triangular solves with the stored factors, and the update. This is
 /// the only state-dependent part of a step. Works on stack copies of the state (`CAP ≥ n`), so that
 /// the compiler sees no aliasing between the state and the plan.
@@ -1843,12 +1836,12 @@ fn apply_step<F: MulAdd, const CAP: usize>(
     ctx: Ctx<'_>,
     grp: &Group,
     s: usize,
+    co: &Coefficients,
     state: State<'_>,
 ) -> Result<(), StepFailure> {
     let Ctx { fam, c, .. } = ctx;
     let nn = n * n;
     let invd = &grp.invd[..n];
-    let co = &grp.co[s];
     let load = |x: &[f64]| {
         let mut y = [0.0; CAP];
         y[..n].copy_from_slice(&x[..n]);
@@ -2107,17 +2100,17 @@ fn step_and_factor<F: Variant, const SMALL: bool>(
     tok: F::Token,
     ctx: Ctx<'_>,
     plan: &mut Plan,
-    k: Option<((usize, usize), State<'_>)>,
+    k: Option<((usize, usize, &Coefficients), State<'_>)>,
     next: Option<Next<'_>>,
 ) -> Result<(), StepFailure> {
     let n = ctx.fam.n;
     let r = match k {
-        Some(((g, s), state)) => {
+        Some(((g, s, co), state)) => {
             let grp = &plan.groups[g];
             if SMALL {
-                with_const_dims!(apply_step::<F>(n, ctx, grp, s, state))
+                with_const_dims!(apply_step::<F>(n, ctx, grp, s, co, state))
             } else {
-                apply_step::<F, MAX_DIM>(n, ctx, grp, s, state)
+                apply_step::<F, MAX_DIM>(n, ctx, grp, s, co, state)
             }
         }
         None => Ok(()),
@@ -2138,7 +2131,7 @@ fn step_and_factor<F: Variant, const SMALL: bool>(
 fn step_and_factor_portable_big(
     ctx: Ctx<'_>,
     plan: &mut Plan,
-    k: Option<((usize, usize), State<'_>)>,
+    k: Option<((usize, usize, &Coefficients), State<'_>)>,
     next: Option<Next<'_>>,
 ) -> Result<(), StepFailure> {
     step_and_factor::<Plain, false>((), ctx, plan, k, next)
@@ -2155,7 +2148,7 @@ macro_rules! fused_entry {
             tok: $tok,
             ctx: Ctx<'_>,
             plan: &mut Plan,
-            k: Option<((usize, usize), State<'_>)>,
+            k: Option<((usize, usize, &Coefficients), State<'_>)>,
             next: Option<Next<'_>>,
         ) -> Result<(), StepFailure> {
             step_and_factor::<$variant, true>(tok, ctx, plan, k, next)
@@ -2169,7 +2162,7 @@ macro_rules! fused_entry {
             tok: $tok,
             ctx: Ctx<'_>,
             plan: &mut Plan,
-            k: Option<((usize, usize), State<'_>)>,
+            k: Option<((usize, usize, &Coefficients), State<'_>)>,
             next: Option<Next<'_>>,
         ) -> Result<(), StepFailure> {
             step_and_factor::<$variant, false>(tok, ctx, plan, k, next)
@@ -2699,7 +2692,7 @@ mod tests {
                                 .map(|i| g.factor(k, i / n, i % n).to_bits())
                                 .collect();
                             let inv: Vec<u64> = g.invd.iter().map(|x| x.0[k].to_bits()).collect();
-                            (lu, inv, g.pivoted[k], g.co[k])
+                            (lu, inv, g.pivoted[k])
                         };
                         assert_eq!(lane(grp), lane(&reference), "{kernel:?} n={n} step {k}");
                         assert_eq!(lane(&dense), lane(&reference), "dense n={n} step {k}");
