@@ -709,10 +709,7 @@ mod tests {
         // blocks being closed under fill) has its own index below `len`; outside: none. The same on
         // a tridiagonal pattern (stride 2: rows of three entries overlap no neighbour).
         let tri = |r: usize, c: usize| r.abs_diff(c) <= 1;
-        for (m, nz) in [
-            (n, &inside as &dyn Fn(usize, usize) -> bool),
-            (6, &tri),
-        ] {
+        for (m, nz) in [(n, &inside as &dyn Fn(usize, usize) -> bool), (6, &tri)] {
             let l = Layout::of(&Envelope::from_pattern(m, nz));
             let mut seen = std::collections::BTreeSet::new();
             for r in 0..m {
