@@ -834,32 +834,33 @@ impl Solver {
         cos: &[Coefficients],
         mut after: impl FnMut(usize, &Solver) -> Result<(), E>,
     ) -> Result<(), AdvanceError<E>> {
-        if !self.overlap {
-            return self.advance_in_turn(cos, after);
-        }
+        // Interleaved: group `g` is applied while group `1 − g` is factorised, one phase after
+        // each step. In turn: each group in plan group 0, factorised (all phases), then applied.
+        let overlap = self.overlap;
         let mut groups = cos.chunks(LANES);
         let Some(mut cur) = groups.next() else {
             return Ok(());
         };
-        for phase in 0..PHASES {
-            let next = Next {
-                cos: cur,
-                phase,
-                grp: 0,
-            };
-            // Factorisation only: cannot fail (a singular matrix is recorded in the group).
-            let _ = self.step_slot(None, Some(next));
-        }
+        // Factorisation only: cannot fail (a singular matrix is recorded in the group).
+        let first = Next {
+            cos: cur,
+            phase: 0,
+            to: PHASES,
+            grp: 0,
+        };
+        let _ = self.step_slot(None, Some(first));
         let (mut g, mut base) = (0, 0);
         loop {
             let upcoming = groups.next();
+            let ahead = if overlap { upcoming } else { None };
             for s in 0..cur.len() {
                 if self.plan.groups[g].failed == Some(s) {
                     return Err(AdvanceError::Step(base + s, StepFailure::Singular));
                 }
-                let next = upcoming.map(|cos| Next {
+                let next = ahead.map(|cos| Next {
                     cos,
                     phase: s,
+                    to: s + 1,
                     grp: 1 - g,
                 });
                 self.step_slot(Some((g, s, &cur[s])), next)
@@ -869,49 +870,22 @@ impl Solver {
             let Some(nx) = upcoming else {
                 return Ok(());
             };
-            // A short group (the last) leaves phases of the next one to run.
-            for phase in cur.len()..PHASES {
+            // The phases of the next group still to run: all of them in turn, those a short group
+            // (the last) left when interleaved.
+            let (from, grp) = if overlap { (cur.len(), 1 - g) } else { (0, g) };
+            if from < PHASES {
                 let next = Next {
                     cos: nx,
-                    phase,
-                    grp: 1 - g,
+                    phase: from,
+                    to: PHASES,
+                    grp,
                 };
                 let _ = self.step_slot(None, Some(next));
             }
             base += cur.len();
             cur = nx;
-            g = 1 - g;
+            g = grp;
         }
-    }
-
-    /// [`Solver::advance`] one group after another: the group's factorisation (all phases), then its
-    /// steps, in plan group 0.
-    fn advance_in_turn<E>(
-        &mut self,
-        cos: &[Coefficients],
-        mut after: impl FnMut(usize, &Solver) -> Result<(), E>,
-    ) -> Result<(), AdvanceError<E>> {
-        for (g, cur) in cos.chunks(LANES).enumerate() {
-            let base = g * LANES;
-            for phase in 0..PHASES {
-                let next = Next {
-                    cos: cur,
-                    phase,
-                    grp: 0,
-                };
-                // Factorisation only: cannot fail (a singular matrix is recorded in the group).
-                let _ = self.step_slot(None, Some(next));
-            }
-            for (s, co) in cur.iter().enumerate() {
-                if self.plan.groups[0].failed == Some(s) {
-                    return Err(AdvanceError::Step(base + s, StepFailure::Singular));
-                }
-                self.step_slot(Some((0, s, co)), None)
-                    .map_err(|e| AdvanceError::Step(base + s, e))?;
-                after(base + s, self).map_err(|e| AdvanceError::Observer(base + s, e))?;
-            }
-        }
-        Ok(())
     }
 
     /// Apply step `s` of plan group `g` (if any, with its coefficients) to the state, then run
@@ -2132,7 +2106,7 @@ macro_rules! with_const_dims {
     };
 }
 
-/// [`Variant::factor_phase`] for a size (see [`with_const_dims`]).
+/// [`Variant::factor_phase`] for a size (see [`with_const_dims`]), phases `next.phase .. next.to`.
 #[inline(always)]
 fn factor_phase_n<F: Variant, const CAP: usize>(
     n: usize,
@@ -2141,14 +2115,22 @@ fn factor_phase_n<F: Variant, const CAP: usize>(
     next: Next<'_>,
     grp: &mut Group,
 ) {
-    F::factor_phase::<CAP>(tok, n, ctx, next.cos, next.phase, grp)
+    if next.to == next.phase + 1 {
+        F::factor_phase::<CAP>(tok, n, ctx, next.cos, next.phase, grp)
+    } else {
+        for phase in next.phase..next.to {
+            F::factor_phase::<CAP>(tok, n, ctx, next.cos, phase, grp)
+        }
+    }
 }
 
-/// A phase of factorising the next group: its coefficient sets, the phase and the plan group.
+/// Phases of factorising the next group: its coefficient sets, the phases `phase .. to` and the
+/// plan group.
 #[derive(Clone, Copy)]
 struct Next<'a> {
     cos: &'a [Coefficients],
     phase: usize,
+    to: usize,
     grp: usize,
 }
 
@@ -2687,6 +2669,7 @@ mod tests {
                         let next = Next {
                             cos: &cos,
                             phase,
+                            to: phase + 1,
                             grp: 1,
                         };
                         let small = CONST_DIMS.contains(&n);
