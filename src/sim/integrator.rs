@@ -669,7 +669,7 @@ pub struct Solver {
 /// group being applied and the next, being factorised, interleaved) \[B\]: a third of a 32 KiB L1
 /// data cache, which also holds the family's arrays and the steps' coefficients. Beyond it a group is
 /// factorised and then applied, one at a time. Measured on the seed trip (AVX2): one span of 8 modes
-/// (2 × 4 KiB) is 5 % faster interleaved; two spans and the sheave (2 × 10.3 KiB) are 5 % faster one
+/// (2 × 4 KiB) is 5 % faster interleaved; two spans and the sheave (2 × 10.3 KiB) are 5–7 % faster one
 /// group after another, with half the L1 misses (cachegrind, 32 KiB 8-way: 3.45 M → 1.66 M a trip).
 pub const OVERLAP_BUDGET_BYTES: usize = 12 * 1024;
 
