@@ -59,8 +59,8 @@
 //! interleaved with those steps, so the processor overlaps the independent work with the serial
 //! chain. Two groups of factors are then in use at once; where they would fill too much of the L1
 //! data cache ([`OVERLAP_BUDGET_BYTES`]: two spans and the sheave) each group is factorised first
-//! and then applied, from one buffer that stays in the cache. With AVX2 + FMA or AVX-512 the eight factorisations run together, one per vector lane
-//! (a batched LU), without row exchanges; a step whose matrix would need one (the threshold rule
+//! and then applied, from one buffer that stays in the cache. With AVX2 + FMA or AVX-512 the eight
+//! factorisations run together, one per vector lane (a batched LU), without row exchanges; a step whose matrix would need one (the threshold rule
 //! rejecting a diagonal pivot) or is singular is factorised again by the scalar kernel, so the factors are
 //! bit for bit those of the scalar fused kernel in every case (checked in the tests). The kernels
 //! differ only in the rounding of `a b + c` ([`Kernel`]). The vector code is reachable only through
@@ -707,17 +707,6 @@ impl Solver {
         }
     }
 
-    /// Whether [`Solver::advance`] factorises the next group while applying one
-    /// ([`OVERLAP_BUDGET_BYTES`]).
-    pub fn overlaps(&self) -> bool {
-        self.overlap
-    }
-
-    /// Choose the schedule of [`Solver::advance`] (the states are the same bit for bit).
-    pub fn set_overlap(&mut self, overlap: bool) {
-        self.overlap = overlap;
-    }
-
     /// Take steps of `h > 0` from the next [`Solver::advance`] on (the state carries over: the scheme
     /// is one-step). Setting the current step again changes nothing.
     pub fn set_step(&mut self, h: f64) {
@@ -888,8 +877,8 @@ impl Solver {
         }
     }
 
-    /// Apply step `s` of plan group `g` (if any, with its coefficients) to the state, then run
-    /// factorisation phase `next` (if any).
+    /// Apply step `s` of plan group `g` (if any, with its coefficients) to the state, then run the
+    /// factorisation phases `next` (if any).
     #[inline]
     fn step_slot(
         &mut self,
@@ -1860,8 +1849,8 @@ struct State<'a> {
     acc: &'a mut [f64],
 }
 
-/// Advance the state by one prepared step (step `s` of group `grp`, coefficients `co`): predictors, right-hand side
-/// `f − C x'* − K x*`, the two triangular solves with the stored factors, and the update. This is
+/// Advance the state by one prepared step (step `s` of group `grp`, coefficients `co`): predictors,
+/// right-hand side `f − C x'* − K x*`, the two triangular solves with the stored factors, and the update. This is
 /// the only state-dependent part of a step. Works on stack copies of the state (`CAP ≥ n`), so that
 /// the compiler sees no aliasing between the state and the plan.
 #[inline(always)]
@@ -2115,12 +2104,8 @@ fn factor_phase_n<F: Variant, const CAP: usize>(
     next: Next<'_>,
     grp: &mut Group,
 ) {
-    if next.to == next.phase + 1 {
-        F::factor_phase::<CAP>(tok, n, ctx, next.cos, next.phase, grp)
-    } else {
-        for phase in next.phase..next.to {
-            F::factor_phase::<CAP>(tok, n, ctx, next.cos, phase, grp)
-        }
+    for phase in next.phase..next.to {
+        F::factor_phase::<CAP>(tok, n, ctx, next.cos, phase, grp)
     }
 }
 
@@ -2828,10 +2813,10 @@ mod tests {
             let mut first = Solver::new(fam.clone(), 0.002, p);
             // The default schedule: interleaved for one span (2 × 4 KiB of factors), in turn for
             // two spans and the sheave (2 × 10.3 KiB), see `OVERLAP_BUDGET_BYTES`.
-            assert_eq!(first.overlaps(), !coupled);
+            assert_eq!(first.overlap, !coupled);
             first.set_static(&cos[0]).unwrap();
             let mut second = first.clone();
-            second.set_overlap(!first.overlaps());
+            second.overlap = !first.overlap;
             let run = |it: &mut Solver| {
                 let mut states = Vec::new();
                 it.advance(&cos, |_, it| {

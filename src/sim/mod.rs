@@ -849,10 +849,8 @@ pub struct StepView<'a> {
     pub cst: SpanState,
     /// Counterweight-side span state (meaningless without a counterweight).
     pub wst: SpanState,
-    /// Departure-point excitation `δ̇, δ̈`.
+    /// Departure-point excitation `δ, δ̇, δ̈` (the eccentricity).
     pub exc: Excitation,
-    /// Eccentricity displacement `δ` \[m\].
-    pub delta: f64,
     /// Rim motion, car-side view (`w, ẇ, ẅ`).
     pub rim: Rim,
     /// Car-side coordinates `q` \[m\].
@@ -934,7 +932,6 @@ where
                         cst: st,
                         wst: st,
                         exc: Excitation::default(),
-                        delta: 0.0,
                         rim: Rim::default(),
                         q: it.q(),
                         qd: it.qd(),
@@ -1004,7 +1001,6 @@ where
                 cst: c0,
                 wst: w0,
                 exc: exc0,
-                delta: 0.0,
                 rim: Rim::default(),
                 q: ic.q(),
                 qd: ic.qd(),
@@ -1047,7 +1043,6 @@ where
                         cst: sts[i].0,
                         wst: sts[i].1,
                         exc: exc0,
-                        delta: 0.0,
                         rim: Rim::default(),
                         q: it.q(),
                         qd: it.qd(),
@@ -1093,7 +1088,8 @@ where
             let (co0, exc0) = coupled(&k0, c0, w0, true);
             it.set_state(&co0, &x0, &vec![0.0; 2 * n + 1])
                 .map_err(|e| non_finite(0.0, e))?;
-            let view_of = |it: &Solver, cst, wst, exc: Excitation, delta| {
+            // The rim motion and the counterweight-side tensions of the state of `it`.
+            let rim_and_cwt = |it: &Solver, wst, exc: Excitation| {
                 let (x, xd, xdd) = (it.q(), it.qd(), it.qdd());
                 let rim = Rim {
                     w: x[n],
@@ -1102,15 +1098,14 @@ where
                 };
                 let p = n + 1..2 * n + 1;
                 let tw = cwt_tensions(wst, exc, rim, &x[p.clone()], &xd[p.clone()], &xdd[p]);
-                (rim, tw, cst, wst, exc, delta)
+                (rim, tw)
             };
             {
-                let (rim, tw0, cst, wst, exc, delta) = view_of(&it, c0, w0, exc0, exc0.disp);
+                let (rim, tw0) = rim_and_cwt(&it, w0, exc0);
                 let view = StepView {
-                    cst,
-                    wst,
-                    exc,
-                    delta,
+                    cst: c0,
+                    wst: w0,
+                    exc: exc0,
                     rim,
                     q: &it.q()[..n],
                     qd: &it.qd()[..n],
@@ -1137,12 +1132,11 @@ where
                 it.advance(&cos, |i, it| {
                     let (t, kin) = &kins[i];
                     let (cst, wst, exc) = sts[i];
-                    let (rim, tw, cst, wst, exc, delta) = view_of(it, cst, wst, exc, exc.disp);
+                    let (rim, tw) = rim_and_cwt(it, wst, exc);
                     let view = StepView {
                         cst,
                         wst,
                         exc,
-                        delta,
                         rim,
                         q: &it.q()[..n],
                         qd: &it.qd()[..n],
@@ -1230,7 +1224,7 @@ pub fn simulate_scheduled(
             let st = v.cst;
             let (q1, qdd1) = (v.q[0], v.qdd[0]);
             let a_vib = -(v.rim.wdd + v.exc.acc + qdd1);
-            let d_dyn = -(v.rim.w + v.delta + q1 - sys.quasi_static_stretch(st));
+            let d_dyn = -(v.rim.w + v.exc.disp + q1 - sys.quasi_static_stretch(st));
             let n0 = assembly::sheave_tension(&g, sys, st, v.exc, v.rim, v.q, v.qd, v.qdd);
             let nl = assembly::car_tension(sys, st, v.exc, v.rim, v.qd, v.qdd);
             if !(a_vib + d_dyn + n0 + nl).is_finite() {
