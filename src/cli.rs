@@ -7,17 +7,15 @@
 //! SIGTERM or SIGHUP): the run ends at once and leaves no output of its own, or, when the interrupt
 //! comes while an output set is being published, the whole set.
 
-use crate::assess::{estimate_work, evaluate, judge_run, judge_solve, WorkVerdict};
-use crate::comfort::ComfortSettings;
+use crate::api::{self, ApiError, DesignOverrides};
+use crate::assess::WorkVerdict;
 use crate::motion::{Jerks, Profile};
-use crate::problem::{Design, ModelSettings, Problem, ProblemError};
+use crate::problem::{Design, ModelSettings, Problem};
 use crate::report::{
-    note, out_line, out_text, publish_set, write_file, CsvRate, ReportError, SCHEMA_VERSION,
-    TOOL_VERSION,
+    note, out_line, out_text, write_file, CsvRate, ReportError, SCHEMA_VERSION, TOOL_VERSION,
 };
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -38,6 +36,13 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Write the commented template problem file (a 75 m lift at 4 m/s) to start from; an existing
+    /// file is never overwritten (exit 2).
+    Init {
+        /// The new problem file.
+        #[arg(default_value = "problem.toml")]
+        path: PathBuf,
+    },
     /// Validate a problem file and summarise it (masses in kg, times in s). Exit 0 valid, 2 invalid.
     Check {
         /// Problem file (TOML, SI units).
@@ -220,6 +225,16 @@ impl From<ReportError> for CliError {
     }
 }
 
+impl From<ApiError> for CliError {
+    fn from(e: ApiError) -> Self {
+        if e.is_input() {
+            CliError::Input(e.to_string())
+        } else {
+            CliError::Runtime(e.to_string())
+        }
+    }
+}
+
 impl From<std::io::Error> for CliError {
     fn from(e: std::io::Error) -> Self {
         CliError::Runtime(e.to_string())
@@ -265,20 +280,17 @@ fn enforce(verdict: WorkVerdict) -> Result<(), CliError> {
     }
 }
 
-/// Check the estimated work of `solve` on this problem.
-fn judge_solve_work(problem: &Problem) -> WorkVerdict {
-    match crate::optimize::solve::costliest_design(problem, &problem.model) {
-        Some((_, work)) => judge_solve(
-            &work,
-            crate::optimize::solve::estimated_evaluations(problem),
-            &problem.model,
-        ),
-        None => WorkVerdict::Fine,
-    }
-}
-
 fn run(cli: Cli) -> Result<u8, CliError> {
     match cli.command {
+        Command::Init { path } => {
+            api::init(&path)?;
+            out_line(&format!(
+                "wrote {}: replace its values with your lift's, then `hoistopt check {}`",
+                path.display(),
+                path.display()
+            ))?;
+            Ok(0)
+        }
         Command::Check { file, json } => cmd_check(&file, json),
         Command::Profile {
             file,
@@ -321,10 +333,8 @@ fn run(cli: Cli) -> Result<u8, CliError> {
             progress,
         ),
         Command::Sweep(args) => match args.merge {
-            Some(SweepCommand::Merge { dirs, out }) => {
-                Ok(crate::report::sweep::merge(&dirs, &out)?)
-            }
-            None => Ok(crate::report::sweep::run(
+            Some(SweepCommand::Merge { dirs, out }) => Ok(api::sweep_merge(&dirs, &out)?),
+            None => Ok(api::sweep(
                 args.file.as_deref().expect("clap requires FILE"),
                 &args.set,
                 args.case.as_deref(),
@@ -337,27 +347,7 @@ fn run(cli: Cli) -> Result<u8, CliError> {
 
 /// Read and validate a problem file; errors become one `CliError::Input` listing every problem.
 pub fn load_problem(path: &Path) -> Result<Problem, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", path.display())))?;
-    Problem::from_toml_str(&text).map_err(|e| CliError::Input(describe_problem_error(path, &e)))
-}
-
-fn describe_problem_error(path: &Path, e: &ProblemError) -> String {
-    match e {
-        ProblemError::Syntax(m) => format!("{}: {m}", path.display()),
-        ProblemError::Invalid(list) => {
-            let mut s = format!(
-                "{} is invalid ({} problem{}):",
-                path.display(),
-                list.len(),
-                if list.len() == 1 { "" } else { "s" }
-            );
-            for fe in list {
-                let _ = write!(s, "\n  {fe}");
-            }
-            s
-        }
-    }
+    Ok(api::load(path)?)
 }
 
 /// Parse `--jerk`: one value or four comma-separated corner jerks [m/s³].
@@ -369,119 +359,69 @@ pub fn parse_jerk_flag(s: &str) -> Result<Jerks, CliError> {
         ))
     };
     let vals = vals.map_err(|_| bad())?;
-    let raw = match vals.len() {
-        1 => crate::problem::raw::RawJerk::One(vals[0]),
-        4 => crate::problem::raw::RawJerk::Four(vals),
-        _ => return Err(bad()),
-    };
-    crate::problem::validate_jerks(&raw).map_err(|m| CliError::Input(format!("--jerk {m}")))
+    if !matches!(vals.len(), 1 | 4) {
+        return Err(bad());
+    }
+    api::jerks(&vals).map_err(|m| CliError::Input(format!("--jerk {m}")))
 }
 
 /// The baseline design with the command-line overrides applied.
 pub fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, CliError> {
-    let base = problem.baseline.clone();
-    let missing = |what: &str| {
-        CliError::Input(format!(
-            "no [baseline] in the problem file and no --{what} given: state the design to evaluate"
-        ))
+    let mut overrides = DesignOverrides {
+        frame_mass: args.frame_mass,
+        rope_count: args.ropes,
+        rope: args.rope.clone(),
+        jerks: None,
     };
-    let frame_mass = args
-        .frame_mass
-        .or(base.as_ref().map(|b| b.frame_mass))
-        .ok_or_else(|| missing("frame-mass"))?;
-    if !(frame_mass.is_finite() && frame_mass > 0.0) {
-        return Err(CliError::Input(format!(
-            "--frame-mass {frame_mass} kg: must be positive"
-        )));
-    }
-    let rope_count = args
-        .ropes
-        .or(base.as_ref().map(|b| b.rope_count))
-        .ok_or_else(|| missing("ropes"))?;
-    if rope_count < crate::rope::standards::MIN_ROPE_COUNT {
-        return Err(CliError::Input(format!(
-            "--ropes {rope_count}: at least {} ropes are required (EN 81-20 5.5.2.2)",
-            crate::rope::standards::MIN_ROPE_COUNT
-        )));
-    }
-    let rope = args
-        .rope
-        .clone()
-        .or(base.as_ref().map(|b| b.rope.clone()))
-        .ok_or_else(|| missing("rope"))?;
-    if problem.rope(&rope).is_none() {
-        return Err(CliError::Input(format!(
-            "--rope \"{rope}\": unknown rope id (see `hoistopt ropes`)"
-        )));
-    }
-    let jerks = match &args.jerk {
-        Some(s) => parse_jerk_flag(s)?,
-        None => base
-            .as_ref()
-            .map(|b| b.jerks)
-            .ok_or_else(|| missing("jerk"))?,
+    let Some(flag) = &args.jerk else {
+        return Ok(api::design(problem, &overrides)?);
     };
+    // The other parts are checked first (the jerk is a design's last part): any jerk stands in for
+    // the flag's until they pass.
+    overrides.jerks = Some(Jerks([1.0; 4]));
+    let design = api::design(problem, &overrides)?;
     Ok(Design {
-        frame_mass,
-        rope_count,
-        rope,
-        jerks,
-        balance: None,
+        jerks: parse_jerk_flag(flag)?,
+        ..design
     })
 }
 
 /// The motion profile of a jerk choice for this problem.
 pub fn profile_for(problem: &Problem, jerks: Jerks) -> Result<Profile, CliError> {
-    crate::assess::profile_for(problem, jerks)
-        .map_err(|e| CliError::Input(format!("motion profile: {e}")))
+    Ok(api::profile(problem, jerks)?)
 }
 
 fn cmd_check(path: &Path, json_out: bool) -> Result<u8, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", path.display())))?;
-    let problem = match Problem::from_toml_str(&text) {
+    let text = api::read(path)?;
+    let problem = match api::load_str(&text, &path.display().to_string()) {
         Ok(p) => p,
-        Err(e) => {
-            if json_out {
-                let doc = json!({
-                    "schema_version": SCHEMA_VERSION,
-                    "tool_version": TOOL_VERSION,
-                    "valid": false,
-                    "errors": e.field_errors(),
-                });
-                out_line(&doc.to_string())?;
-                return Ok(2);
-            }
-            return Err(CliError::Input(describe_problem_error(path, &e)));
+        Err(e) if json_out => {
+            let doc = json!({
+                "schema_version": SCHEMA_VERSION,
+                "tool_version": TOOL_VERSION,
+                "valid": false,
+                "errors": e.field_errors(),
+            });
+            out_line(&doc.to_string())?;
+            return Ok(2);
         }
+        Err(e) => return Err(e.into()),
     };
-    let mut summary = crate::report::check::summarize(&problem)
-        .map_err(|e| CliError::Input(format!("motion profile: {e}")))?;
-    let mut verdicts = vec![judge_solve_work(&problem)];
-    if let Some(b) = &problem.baseline {
-        if let Ok(w) = estimate_work(&problem, b, &problem.model) {
-            verdicts.push(judge_run("simulate", &w, 1, &problem.model));
+    let check = api::check(&problem)?;
+    if let Some(m) = check.refused {
+        if json_out {
+            let doc = json!({
+                "schema_version": SCHEMA_VERSION,
+                "tool_version": TOOL_VERSION,
+                "valid": false,
+                "errors": [{"key": "model.time_step", "message": m}],
+            });
+            out_line(&doc.to_string())?;
+            return Ok(2);
         }
+        return Err(CliError::Input(format!("{}: {m}", path.display())));
     }
-    for v in verdicts {
-        match v {
-            WorkVerdict::Fine => {}
-            WorkVerdict::Warn(m) => summary.warnings.push(m),
-            WorkVerdict::Refuse(m) => {
-                if json_out {
-                    let doc = json!({
-                        "schema_version": SCHEMA_VERSION,
-                        "tool_version": TOOL_VERSION,
-                        "valid": false,
-                        "errors": [{"key": "model.time_step", "message": m}],
-                    });
-                    out_line(&doc.to_string())?;
-                    return Ok(2);
-                }
-                return Err(CliError::Input(format!("{}: {m}", path.display())));
-            }
-        }
-    }
+    let summary = check.summary;
     if json_out {
         let doc = json!({
             "schema_version": SCHEMA_VERSION,
@@ -634,62 +574,21 @@ fn cmd_simulate(
     let design = design_from_args(&problem, args)?;
     profile_for(&problem, design.jerks)?;
     let settings = model_settings(&problem, modes, time_step)?;
-    let work = estimate_work(&problem, &design, &settings)
-        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
-    enforce(judge_run("simulate", &work, 1, &settings))?;
-    let comfort = ComfortSettings::default();
-    let (ev, responses) = evaluate(&problem, &design, &settings, &comfort)
-        .map_err(|e| CliError::Runtime(format!("simulation failed: {e}")))?;
-    let mut files: Vec<(String, String)> = ev
-        .cases
-        .iter()
-        .zip(&responses)
-        .map(|(c, r)| {
-            (
-                format!("case-{}.csv", c.label),
-                crate::report::series_csv(&r.series, csv),
-            )
-        })
-        .collect();
-    let doc =
-        crate::report::simulation_summary(&problem, &design, &settings, &comfort, &ev, &responses);
-    let mut doc = doc;
-    files.extend(landing_and_stops(&problem, &design, &mut doc)?);
-    let text = serde_json::to_string_pretty(&doc).expect("serialisable") + "\n";
-    files.push(("simulation.json".into(), text));
-    publish_set(out, &files)?;
-    out_text(&crate::report::case_table(&ev))?;
+    enforce(api::simulate_work(
+        &problem,
+        &design,
+        &settings,
+        &path.display().to_string(),
+    )?)?;
+    let sim = api::simulate(&problem, &design, &settings)?;
+    api::write_set(out, &sim.files(csv))?;
+    out_text(&crate::report::case_table(&sim.evaluation))?;
     out_line(&format!(
         "wrote {} case CSV files and simulation.json to {}",
-        ev.cases.len(),
+        sim.evaluation.cases.len(),
         out.display()
     ))?;
     Ok(0)
-}
-
-/// The car at the landing and the emergency stops of `design` (docs/model.md §11): adds `landing`
-/// (and, with `[emergency_stop]`, `emergency_stop`) to the `simulation.json` document `doc` and returns
-/// the `stop-<label>.csv` files. The command line and the Python package both call it, so their
-/// `simulation.json` is one document.
-pub fn landing_and_stops(
-    problem: &Problem,
-    design: &Design,
-    doc: &mut serde_json::Value,
-) -> Result<Vec<(String, String)>, CliError> {
-    let landing = crate::landing::landing(problem, design)
-        .map_err(|e| CliError::Runtime(format!("landing figures failed: {e}")))?;
-    let stops = crate::stop::stops(problem, design).map_err(CliError::Input)?;
-    if let Some(o) = doc.as_object_mut() {
-        o.insert("landing".into(), serde_json::json!(landing));
-        if problem.emergency_stop.is_some() {
-            let list: Vec<_> = stops.iter().map(|(r, _)| r).collect();
-            o.insert("emergency_stop".into(), serde_json::json!(list));
-        }
-    }
-    Ok(stops
-        .iter()
-        .map(|(r, run)| (format!("stop-{}.csv", r.label), crate::stop::stop_csv(run)))
-        .collect())
 }
 
 /// The line `--progress` prints when a search stage ends (`done` combination searches so far).
@@ -713,109 +612,161 @@ fn cmd_solve(
     csv: CsvRate,
     progress_mode: Progress,
 ) -> Result<u8, CliError> {
-    use crate::optimize::solve::{solve, SolveStatus};
-    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    use crate::optimize::solve::SolveStage;
     let problem = load_problem(path)?;
     warn_about_inputs(&problem);
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "problem".into());
-    let out = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| Path::new("reports").join(&stem));
-    enforce(judge_solve_work(&problem))?;
-    let comfort = ComfortSettings::default();
-    let (combos, _) = crate::optimize::solve::screen(&problem);
-    let searched = combos.iter().filter(|c| c.bounds.is_some()).count() as u64;
-    // First stage over every searched combination, then the refinement of the best few.
-    let refined = match problem.solver.method {
-        crate::problem::SolverMethod::Grid => 0,
-        crate::problem::SolverMethod::Optimize => {
-            searched.min(crate::optimize::solve::REFINED_COMBINATIONS as u64)
-        }
-    };
-    // The bar only on a terminal (`auto`); lines per stage when it is not, or with `always`.
-    let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let lines = match progress_mode {
-        Progress::Auto => !terminal,
-        Progress::Always => true,
-        Progress::Never => false,
-    };
-    let target = if progress_mode == Progress::Auto && terminal {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    };
-    let total = searched + refined;
-    let bar = ProgressBar::with_draw_target(Some(total), target);
-    if lines {
-        note(&format!(
-            "solve: {} combination(s) of rope and rope count to search, {refined} to refine",
-            searched
-        ));
-    }
+    let out = solve_out_dir(path, out);
+    enforce(api::solve_work(&problem))?;
+    let plan = SolveProgress::new(&problem, progress_mode);
     let searches_done = std::sync::atomic::AtomicUsize::new(0);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} combination searches  {msg}")
-            .expect("valid template"),
-    );
     let progress = |done: usize, best: f64| {
         searches_done.store(done, std::sync::atomic::Ordering::Relaxed);
-        bar.set_position(done as u64);
+        plan.bar.set_position(done as u64);
         if best.is_finite() {
-            bar.set_message(format!("best objective {best:.4}"));
+            plan.bar.set_message(format!("best objective {best:.4}"));
         }
     };
     let start = std::time::Instant::now();
     let marks = std::sync::Mutex::new(Vec::new());
-    let stage = |s: crate::optimize::solve::SolveStage| {
+    let stage = |s: SolveStage| {
         let at = start.elapsed().as_secs_f64();
         marks
             .lock()
             .unwrap_or_else(|e| e.into_inner())
             .push((s, at));
-        if lines {
+        if plan.lines {
             let done = searches_done.load(std::sync::atomic::Ordering::Relaxed);
-            note(&stage_line(s, at, done, total));
+            note(&stage_line(s, at, done, plan.total));
         }
     };
     crate::assess::reset_scenario_costs();
-    let sol = solve(&problem, &comfort, &progress, &stage)
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let sol = api::solve(&problem, &progress, &stage, &never)
         .map_err(|e| CliError::Runtime(e.to_string()))?;
-    bar.finish_and_clear();
+    plan.bar.finish_and_clear();
     let timing = timing.then(|| {
-        use crate::optimize::solve::SolveStage;
         let marks = marks.lock().unwrap_or_else(|e| e.into_inner());
-        let at = |s: SolveStage| marks.iter().find(|m| m.0 == s).map_or(0.0, |m| m.1);
-        let (sc, gl, lo, co, pa, fi) = (
-            at(SolveStage::Screening),
-            at(SolveStage::Global),
-            at(SolveStage::Local),
-            at(SolveStage::Corners),
-            at(SolveStage::Pareto),
-            at(SolveStage::Final),
-        );
-        // Stages that did not run (grid: no local stage; uniform: no corner stage; no Pareto front)
-        // take no time.
-        let lo = lo.max(gl);
-        let co = co.max(lo);
-        let pa = pa.max(co);
-        crate::report::design::Timing {
-            total_s: start.elapsed().as_secs_f64(),
-            screening_s: sc,
-            global_s: gl - sc,
-            local_s: lo - gl,
-            corners_s: co - lo,
-            pareto_s: pa - co,
-            final_s: fi - pa,
-            scenarios: crate::assess::scenario_costs(problem.scenarios().len()),
-        }
+        solve_timing(&problem, &marks, start.elapsed().as_secs_f64())
     });
     let file_label = path.display().to_string();
-    let files =
-        crate::report::design::render(&problem, &file_label, &sol, &comfort, timing.clone(), csv);
-    publish_set(&out, &files)?;
+    let files = api::report_files(&problem, &file_label, &sol, timing.clone(), csv);
+    api::write_set(&out, &files)?;
+    print_solution(&problem, &sol, &out)?;
+    if let Some(t) = timing {
+        note(&format!(
+            "wall time {:.2} s: screening {:.3} s, global {:.2} s, local {:.2} s, corners {:.2} s, pareto {:.2} s, final {:.2} s",
+            t.total_s, t.screening_s, t.global_s, t.local_s, t.corners_s, t.pareto_s, t.final_s
+        ));
+        note(&format!(
+            "simulation cost per scenario: {}",
+            crate::report::design::scenario_cost_text(&problem, &t.scenarios)
+        ));
+    }
+    Ok(match sol.status {
+        crate::optimize::solve::SolveStatus::Feasible => 0,
+        crate::optimize::solve::SolveStatus::Infeasible => 1,
+    })
+}
+
+/// `solve`'s output directory: `--out`, or `reports/<problem file stem>/`.
+fn solve_out_dir(path: &Path, out: Option<&Path>) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "problem".into());
+    out.map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("reports").join(&stem))
+}
+
+/// How `solve` shows its progress: a bar (drawn on a terminal only), lines per stage, and the
+/// number of combination searches the bar counts to.
+struct SolveProgress {
+    bar: indicatif::ProgressBar,
+    lines: bool,
+    total: u64,
+}
+
+impl SolveProgress {
+    fn new(problem: &Problem, mode: Progress) -> Self {
+        use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+        let (combos, _) = crate::optimize::solve::screen(problem);
+        let searched = combos.iter().filter(|c| c.bounds.is_some()).count() as u64;
+        // First stage over every searched combination, then the refinement of the best few.
+        let refined = match problem.solver.method {
+            crate::problem::SolverMethod::Grid => 0,
+            crate::problem::SolverMethod::Optimize => {
+                searched.min(crate::optimize::solve::REFINED_COMBINATIONS as u64)
+            }
+        };
+        // The bar only on a terminal (`auto`); lines per stage when it is not, or with `always`.
+        let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
+        let lines = match mode {
+            Progress::Auto => !terminal,
+            Progress::Always => true,
+            Progress::Never => false,
+        };
+        let target = if mode == Progress::Auto && terminal {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        };
+        let total = searched + refined;
+        let bar = ProgressBar::with_draw_target(Some(total), target);
+        if lines {
+            note(&format!(
+                "solve: {} combination(s) of rope and rope count to search, {refined} to refine",
+                searched
+            ));
+        }
+        bar.set_style(
+            ProgressStyle::with_template("{bar:30} {pos}/{len} combination searches  {msg}")
+                .expect("valid template"),
+        );
+        SolveProgress { bar, lines, total }
+    }
+}
+
+/// The wall times of `solve --timing` from the moments each stage ended (`marks`) and the total.
+fn solve_timing(
+    problem: &Problem,
+    marks: &[(crate::optimize::solve::SolveStage, f64)],
+    total_s: f64,
+) -> crate::report::design::Timing {
+    use crate::optimize::solve::SolveStage;
+    let at = |s: SolveStage| marks.iter().find(|m| m.0 == s).map_or(0.0, |m| m.1);
+    let (sc, gl, lo, co, pa, fi) = (
+        at(SolveStage::Screening),
+        at(SolveStage::Global),
+        at(SolveStage::Local),
+        at(SolveStage::Corners),
+        at(SolveStage::Pareto),
+        at(SolveStage::Final),
+    );
+    // Stages that did not run (grid: no local stage; uniform: no corner stage; no Pareto front)
+    // take no time.
+    let lo = lo.max(gl);
+    let co = co.max(lo);
+    let pa = pa.max(co);
+    crate::report::design::Timing {
+        total_s,
+        screening_s: sc,
+        global_s: gl - sc,
+        local_s: lo - gl,
+        corners_s: co - lo,
+        pareto_s: pa - co,
+        final_s: fi - pa,
+        scenarios: crate::assess::scenario_costs(problem.scenarios().len()),
+    }
+}
+
+/// What `solve` prints on stdout: the recommended design's case table, its line, the failed
+/// constraints of an infeasible one, the failed reported-only checks and where the report went.
+fn print_solution(
+    problem: &Problem,
+    sol: &crate::optimize::solve::Solution,
+    out: &Path,
+) -> Result<(), CliError> {
+    use crate::optimize::solve::SolveStatus;
     let ev = sol.recommended_evaluation();
     let d = &ev.design;
     out_text(&crate::report::case_table(ev))?;
@@ -848,7 +799,7 @@ fn cmd_solve(
             .collect();
         out_line(&format!("binding constraints: {}", failed.join("; ")))?;
     }
-    for w in crate::assess::warnings(&problem, ev) {
+    for w in crate::assess::warnings(problem, ev) {
         out_line(&format!(
             "FAILS reported-only check {} (not a constraint; {} = true makes it one)",
             w.text(),
@@ -856,18 +807,5 @@ fn cmd_solve(
         ))?;
     }
     out_line(&format!("wrote the design report to {}", out.display()))?;
-    if let Some(t) = timing {
-        note(&format!(
-            "wall time {:.2} s: screening {:.3} s, global {:.2} s, local {:.2} s, corners {:.2} s, pareto {:.2} s, final {:.2} s",
-            t.total_s, t.screening_s, t.global_s, t.local_s, t.corners_s, t.pareto_s, t.final_s
-        ));
-        note(&format!(
-            "simulation cost per scenario: {}",
-            crate::report::design::scenario_cost_text(&problem, &t.scenarios)
-        ));
-    }
-    Ok(match sol.status {
-        SolveStatus::Feasible => 0,
-        SolveStatus::Infeasible => 1,
-    })
+    Ok(())
 }

@@ -5,10 +5,11 @@
 //! profile, [`rope`] catalogue and EN 81 safety factors, [`sim`] Galerkin vibration simulator,
 //! [`comfort`] ride-quality metrics, [`traction`] EN 81-50 5.11 traction), [`assess`] (the evaluation of one design over every load case,
 //! shared by simulate, sweep and solve), [`optimize`] (design search), [`report`] (output files),
-//! [`cli`] (commands, exit codes).
+//! [`api`] (the entry points: load, check, simulate, solve, sweep, a problem builder). The command
+//! line (commands, exit codes) is the binary's (`src/main.rs`, `src/cli.rs`) over [`api`].
 
+pub mod api;
 pub mod assess;
-pub mod cli;
 pub mod comfort;
 pub mod consts;
 pub mod landing;

@@ -85,8 +85,13 @@ pub enum SweepError {
     /// A swept value makes the problem invalid; the message lists the validation errors (each naming
     /// its key, value, unit and rule), prefixed by the swept assignment when no error names it (a
     /// derived key such as `per_rope_mass`).
-    #[error("{0}")]
-    Invalid(String),
+    #[error("{message}")]
+    Invalid {
+        /// The validation errors in one line, as printed.
+        message: String,
+        /// The same errors with their parts (key, value, unit, rule).
+        errors: Vec<FieldError>,
+    },
 }
 
 /// One shard of a sweep's grid: `index` of `count`, 1-based as written on the command line (`3/8`).
@@ -446,14 +451,18 @@ fn invalid(assignments: &[(String, SetValue)], e: ProblemError) -> SweepError {
     let named = errs
         .iter()
         .any(|fe| assignments.iter().any(|(k, _)| fe.key == *k));
-    if named {
-        SweepError::Invalid(list)
+    let message = if named {
+        list
     } else {
         let set: Vec<String> = assignments
             .iter()
             .map(|(k, v)| format!("{k} = {v}"))
             .collect();
-        SweepError::Invalid(format!("{}: {list}", set.join(", ")))
+        format!("{}: {list}", set.join(", "))
+    };
+    SweepError::Invalid {
+        message,
+        errors: errs,
     }
 }
 

@@ -74,7 +74,7 @@ pub const MIN_SAMPLE_RATE_HZ: f64 = 256.0;
 const UNIFORM_STEP_TOL: f64 = 1e-6;
 
 /// Highest Butterworth order accepted for the motion filters [-].
-const MAX_BUTTERWORTH_ORDER: u32 = 8;
+pub const MAX_BUTTERWORTH_ORDER: u32 = 8;
 
 /// Number of motion-profile phases.
 const PHASES: usize = 7;

@@ -39,3 +39,7 @@ pub const MAX_STOP_LIST: usize = 16;
 /// Largest accepted balance ratio `q` [-]: a counterweight heavier than the fully loaded car inverts
 /// the machine's duty and is outside every source's range (0.4 to 0.5 is usual).
 pub const MAX_BALANCE: f64 = 1.0;
+
+/// Upper limit (exclusive) of `comfort.accel_lowpass` and `comfort.jerk_lowpass` \[Hz\]: the Nyquist
+/// frequency of the search's analysis rate.
+pub const MAX_COMFORT_LOWPASS_HZ: f64 = crate::comfort::MIN_SAMPLE_RATE_HZ / 2.0;

@@ -31,13 +31,110 @@ pub use crate::consts::G;
 pub use crate::rope::standards::{Groove, SafetyRule};
 pub use crate::sim::{ModelSettings, TravelDirection};
 
-/// One validation failure: the TOML key path and a message stating value, unit and rule.
+/// One validation failure: the TOML key path, a message stating value, unit and rule, and the same
+/// three parts as fields of their own (for callers that show or test them separately: the Python
+/// package's exception attributes).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FieldError {
     /// TOML key path, e.g. `design.jerk`.
     pub key: String,
     /// What is wrong, e.g. `[1.5, 0.3] m/s^3: lower bound above upper bound`.
     pub message: String,
+    /// The offending value (`None` for a missing key or a whole-file message).
+    #[serde(skip)]
+    pub value: Option<FieldValue>,
+    /// The value's unit (`m/s^3`; `None` for a dimensionless value, a word or a flag).
+    #[serde(skip)]
+    pub unit: Option<String>,
+    /// The rule the value breaks, e.g. `lower bound above upper bound`.
+    #[serde(skip)]
+    pub rule: String,
+}
+
+/// The value a [`FieldError`] names.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FieldValue {
+    /// A number, in the unit of [`FieldError::unit`].
+    Number(f64),
+    /// Anything else as the file gives it: a list (`[1.5, 0.3]`), a word without its quotes, `true`.
+    Text(String),
+}
+
+impl fmt::Display for FieldValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FieldValue::Number(x) => write!(f, "{}", validate::fmt_num(*x)),
+            FieldValue::Text(t) => write!(f, "{t}"),
+        }
+    }
+}
+
+impl FieldError {
+    /// An error from its parts: the message is `<value> <unit>: <rule>` (`<value>: <rule>` without a
+    /// unit, `missing [<unit>]: <rule>` without a value).
+    pub fn new(
+        key: impl Into<String>,
+        value: Option<FieldValue>,
+        unit: &str,
+        rule: impl Into<String>,
+    ) -> Self {
+        let rule = rule.into();
+        let message = match (&value, unit.is_empty()) {
+            (Some(v), true) => format!("{v}: {rule}"),
+            (Some(v), false) => format!("{v} {unit}: {rule}"),
+            (None, true) => format!("missing: {rule}"),
+            (None, false) => format!("missing [{unit}]: {rule}"),
+        };
+        FieldError {
+            key: key.into(),
+            message,
+            value,
+            unit: (!unit.is_empty()).then(|| unit.to_string()),
+            rule,
+        }
+    }
+
+    /// An error whose message was written as one sentence (`"<value> <unit>: <rule>"`,
+    /// `"missing [<unit>]: <rule>"`, `"<word>: <rule>"`); its parts are read from the message's
+    /// head, the text before the first `": "`.
+    pub fn from_message(key: impl Into<String>, message: impl Into<String>) -> Self {
+        let message = message.into();
+        let (value, unit, rule) = split_message(&message);
+        FieldError {
+            key: key.into(),
+            value,
+            unit,
+            rule,
+            message,
+        }
+    }
+}
+
+/// The value, unit and rule of a message `"<value> <unit>: <rule>"`.
+fn split_message(message: &str) -> (Option<FieldValue>, Option<String>, String) {
+    let Some((head, rule)) = message.split_once(": ") else {
+        return (None, None, message.trim().to_string());
+    };
+    let head = head.trim();
+    if let Some(rest) = head.strip_prefix("missing") {
+        let unit = rest.trim().trim_start_matches('[').trim_end_matches(']');
+        let unit = (!unit.is_empty()).then(|| unit.to_string());
+        return (None, unit, rule.trim().to_string());
+    }
+    let end = match head.chars().next() {
+        Some('[') => head.find(']').map(|i| i + 1),
+        Some('"') => head[1..].find('"').map(|i| i + 2),
+        _ => head.find(' '),
+    }
+    .unwrap_or(head.len());
+    let (v, u) = (head[..end].trim(), head[end..].trim());
+    let value = match v.parse::<f64>() {
+        _ if v.is_empty() => None,
+        Ok(x) => Some(FieldValue::Number(x)),
+        Err(_) => Some(FieldValue::Text(v.trim_matches('"').to_string())),
+    };
+    let unit = (!u.is_empty()).then(|| u.to_string());
+    (value, unit, rule.trim().to_string())
 }
 
 impl fmt::Display for FieldError {
@@ -64,6 +161,9 @@ impl ProblemError {
             ProblemError::Syntax(msg) => vec![FieldError {
                 key: "toml".into(),
                 message: msg.clone(),
+                value: None,
+                unit: None,
+                rule: msg.clone(),
             }],
             ProblemError::Invalid(v) => v.clone(),
         }
@@ -465,6 +565,10 @@ pub struct Problem {
     pub objective: Objective,
     /// Simulator settings.
     pub model: ModelSettings,
+    /// Ride-quality analysis settings (`[comfort]`; the defaults without it). The report echoes
+    /// them as `comfort_settings`.
+    #[serde(skip)]
+    pub comfort: crate::comfort::ComfortSettings,
     /// Optimiser settings.
     pub solver: SolverSettings,
     /// Valid but unusual values ([`plausible`]): key and a message naming the value, its unit, the

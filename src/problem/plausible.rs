@@ -120,6 +120,15 @@ const RAD_PER_S: Slip = Slip {
     factor: 1.0 / (2.0 * std::f64::consts::PI),
 };
 
+const KHZ: Slip = Slip {
+    unit: "kHz",
+    factor: 1e3,
+};
+/// A percentage written as a fraction (0.95 for 95 %).
+const FRACTION: Slip = Slip {
+    unit: "as a fraction",
+    factor: 100.0,
+};
 /// Every physical key of the problem file with its ranges.
 pub const RANGES: &[Range] = &[
     Range {
@@ -545,6 +554,44 @@ pub const RANGES: &[Range] = &[
         zero_is_none: false,
     },
     Range {
+        key: "comfort.sample_rate",
+        unit: "Hz",
+        // At least the search's 256 Hz; above 64 kHz the resampled trips take gigabytes. ISO 18738-1
+        // analyses at 256 Hz or more; 1 to 8 kHz resolves the weighting's corners with margin.
+        possible: [256.0, 65536.0],
+        typical: [1000.0, 8192.0],
+        slips: &[KHZ],
+        zero_is_none: false,
+    },
+    Range {
+        key: "comfort.accel_lowpass",
+        unit: "Hz",
+        // ISO 18738-1 low-passes the acceleration at 10 Hz; the limit is half the search's 256 Hz.
+        possible: [0.1, 127.9],
+        typical: [5.0, 20.0],
+        slips: &[],
+        zero_is_none: false,
+    },
+    Range {
+        key: "comfort.jerk_lowpass",
+        unit: "Hz",
+        // ISO 18738-1 derives jerk after a 5 Hz low-pass.
+        possible: [0.1, 127.9],
+        typical: [2.0, 10.0],
+        slips: &[],
+        zero_is_none: false,
+    },
+    Range {
+        key: "comfort.percentile",
+        unit: "%",
+        // A95 / V95 are 95th percentiles (ISO 18738-1); below the median the figure is no peak
+        // measure at all. A fraction (0.95) is the likely slip.
+        possible: [50.0, 100.0],
+        typical: [90.0, 99.0],
+        slips: &[FRACTION],
+        zero_is_none: false,
+    },
+    Range {
         key: "model.time_step",
         unit: "s",
         possible: [1.0e-6, 0.02],
@@ -664,6 +711,12 @@ pub fn file_values(raw: &RawProblem) -> Vec<(String, f64)> {
         put("model.time_step", m.time_step);
         put("model.tail", m.tail);
     }
+    if let Some(c) = &raw.comfort {
+        put("comfort.sample_rate", c.sample_rate);
+        put("comfort.accel_lowpass", c.accel_lowpass);
+        put("comfort.jerk_lowpass", c.jerk_lowpass);
+        put("comfort.percentile", c.percentile);
+    }
     if let Some(m) = &raw.machine {
         put("machine.inertia", m.inertia);
         put("machine.speed_loop", m.speed_loop);
@@ -750,12 +803,28 @@ pub fn screen(raw: &RawProblem, skip: &dyn Fn(&str) -> bool) -> (Vec<FieldError>
             continue;
         }
         if let Some(m) = impossible(&key, x) {
-            errors.push(FieldError { key, message: m });
+            errors.push(ranged_error(key, x, m));
         } else if let Some(m) = unusual(&key, x) {
-            warnings.push(FieldError { key, message: m });
+            warnings.push(ranged_error(key, x, m));
         }
     }
     (errors, warnings)
+}
+
+/// The error of [`impossible`] or [`unusual`] with its parts: the message starts with the value and
+/// its unit suffix, `"<value><unit>: "`, and the rest is the rule.
+fn ranged_error(key: String, x: f64, message: String) -> FieldError {
+    let r = range_of(&key);
+    let unit = r.map(unit_suffix).unwrap_or_default();
+    let head = format!("{}{unit}: ", num(x));
+    let rule = message.strip_prefix(&head).unwrap_or(&message).to_string();
+    FieldError {
+        key,
+        value: Some(super::FieldValue::Number(x)),
+        unit: (!unit.is_empty()).then(|| unit.trim().to_string()),
+        rule,
+        message,
+    }
 }
 
 fn inside(x: f64, r: [f64; 2]) -> bool {

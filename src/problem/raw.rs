@@ -7,10 +7,11 @@
 
 use super::defaults::{
     DEFAULT_ACCELERATION_LIMIT, DEFAULT_BRAKE_DELAY_S, DEFAULT_GRID_POINTS, DEFAULT_LEVELLING_M,
-    DEFAULT_SEED, DEFAULT_VIBRATION_A95, DEFAULT_VIBRATION_PP, MAX_BALANCE, MAX_GRID_POINTS,
-    MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S, MIN_GRID_POINTS,
+    DEFAULT_SEED, DEFAULT_VIBRATION_A95, DEFAULT_VIBRATION_PP, MAX_BALANCE, MAX_COMFORT_LOWPASS_HZ,
+    MAX_GRID_POINTS, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S, MIN_GRID_POINTS,
 };
 use super::{ModelSettings, G};
+use crate::comfort::ComfortSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -55,6 +56,8 @@ pub struct RawProblem {
     pub objective: Option<RawObjective>,
     /// Simulator settings.
     pub model: Option<RawModel>,
+    /// Ride-quality analysis settings (rate, filters, percentile); absent keys keep the defaults.
+    pub comfort: Option<RawComfort>,
     /// Optimiser settings.
     pub solver: Option<RawSolver>,
     pub machine: Option<RawMachine>,
@@ -436,6 +439,61 @@ pub struct RawModel {
     /// Settling time simulated after arrival \[s\].
     #[schemars(extend("x-unit" = "s", "minimum" = 0.0, "default" = ModelSettings::default().tail))]
     pub tail: Option<f64>,
+}
+
+/// `\[comfort\]`: the ride-quality analysis of every trip (docs/model.md, ride quality). The search
+/// analyses at the lowest rate, 256 Hz, whatever `sample_rate` is; the report's figures use it.
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawComfort {
+    /// Analysis sample rate of the reported figures \[Hz\]; coarser signals are resampled to it.
+    #[schemars(extend(
+        "x-unit" = "Hz",
+        "minimum" = crate::comfort::MIN_SAMPLE_RATE_HZ,
+        "default" = ComfortSettings::default().sample_rate_hz
+    ))]
+    pub sample_rate: Option<f64>,
+    /// Cut-off (-3 dB) of the acceleration's Butterworth low-pass \[Hz\], below half the search's
+    /// 256 Hz rate.
+    #[schemars(extend(
+        "x-unit" = "Hz",
+        "exclusiveMinimum" = 0.0,
+        "exclusiveMaximum" = MAX_COMFORT_LOWPASS_HZ,
+        "default" = ComfortSettings::default().accel_lowpass_hz
+    ))]
+    pub accel_lowpass: Option<f64>,
+    /// Order of the acceleration low-pass [-].
+    #[schemars(extend(
+        "x-unit" = "-",
+        "minimum" = 1,
+        "maximum" = crate::comfort::MAX_BUTTERWORTH_ORDER,
+        "default" = ComfortSettings::default().accel_lowpass_order
+    ))]
+    pub accel_lowpass_order: Option<i64>,
+    /// Cut-off (-3 dB) of the jerk's Butterworth low-pass \[Hz\], below half the search's 256 Hz rate.
+    #[schemars(extend(
+        "x-unit" = "Hz",
+        "exclusiveMinimum" = 0.0,
+        "exclusiveMaximum" = MAX_COMFORT_LOWPASS_HZ,
+        "default" = ComfortSettings::default().jerk_lowpass_hz
+    ))]
+    pub jerk_lowpass: Option<f64>,
+    /// Order of the jerk low-pass [-].
+    #[schemars(extend(
+        "x-unit" = "-",
+        "minimum" = 1,
+        "maximum" = crate::comfort::MAX_BUTTERWORTH_ORDER,
+        "default" = ComfortSettings::default().jerk_lowpass_order
+    ))]
+    pub jerk_lowpass_order: Option<i64>,
+    /// Percentile of A95 and V95 \[%\] (nearest rank).
+    #[schemars(extend(
+        "x-unit" = "%",
+        "exclusiveMinimum" = 0.0,
+        "maximum" = 100.0,
+        "default" = ComfortSettings::default().percentile
+    ))]
+    pub percentile: Option<f64>,
 }
 
 /// `\[solver\]`.

@@ -13,10 +13,31 @@ use std::collections::{HashMap, HashSet};
 struct Errs(Vec<FieldError>);
 
 impl Errs {
+    /// A message written as one sentence; [`FieldError::from_message`] reads its parts.
     fn push(&mut self, key: impl Into<String>, message: impl Into<String>) {
+        self.0.push(FieldError::from_message(key, message));
+    }
+
+    /// A message with its parts given: the number `x` in `unit`, the rule.
+    fn number(&mut self, key: &str, message: String, x: f64, unit: &str, rule: &str) {
         self.0.push(FieldError {
             key: key.into(),
-            message: message.into(),
+            message,
+            value: Some(FieldValue::Number(x)),
+            unit: (!unit.is_empty()).then(|| unit.to_string()),
+            rule: rule.into(),
+        });
+    }
+
+    /// A message about a list of numbers in `unit`, with its parts given.
+    fn list(&mut self, key: &str, v: &[f64], unit: &str, rule: &str) {
+        let shown = fmt_list(v);
+        self.0.push(FieldError {
+            key: key.into(),
+            message: format!("{shown} {unit}: {rule}"),
+            value: Some(FieldValue::Text(shown)),
+            unit: (!unit.is_empty()).then(|| unit.to_string()),
+            rule: rule.into(),
         });
     }
 
@@ -28,7 +49,13 @@ impl Errs {
             } else {
                 format!(" [{unit}]")
             };
-            self.push(key, format!("missing: this key is required{u}"));
+            self.0.push(FieldError {
+                key: key.into(),
+                message: format!("missing: this key is required{u}"),
+                value: None,
+                unit: (!unit.is_empty()).then(|| unit.to_string()),
+                rule: "this key is required".into(),
+            });
         }
         v.clone()
     }
@@ -36,10 +63,8 @@ impl Errs {
     /// A finite number; NaN and infinities are refused.
     fn finite(&mut self, key: &str, x: f64, unit: &str) -> bool {
         if !x.is_finite() {
-            self.push(
-                key,
-                format!("{} {unit}: must be a finite number", fmt_num(x)),
-            );
+            let rule = "must be a finite number";
+            self.number(key, format!("{} {unit}: {rule}", fmt_num(x)), x, unit, rule);
             return false;
         }
         true
@@ -51,7 +76,8 @@ impl Errs {
             return false;
         }
         if x <= 0.0 {
-            self.push(key, format!("{} {unit}: must be positive", fmt_num(x)));
+            let rule = "must be positive";
+            self.number(key, format!("{} {unit}: {rule}", fmt_num(x)), x, unit, rule);
             return false;
         }
         true
@@ -63,7 +89,8 @@ impl Errs {
             return false;
         }
         if x < 0.0 {
-            self.push(key, format!("{} {unit}: must not be negative", fmt_num(x)));
+            let rule = "must not be negative";
+            self.number(key, format!("{} {unit}: {rule}", fmt_num(x)), x, unit, rule);
             return false;
         }
         true
@@ -72,31 +99,19 @@ impl Errs {
     /// A `[lo, hi]` pair of positive numbers with `lo <= hi`.
     fn bounds(&mut self, key: &str, v: &[f64], unit: &str) -> Option<[f64; 2]> {
         if v.len() != 2 {
-            self.push(
-                key,
-                format!("{} {unit}: must be a pair [lower, upper]", fmt_list(v)),
-            );
+            self.list(key, v, unit, "must be a pair [lower, upper]");
             return None;
         }
         if v.iter().any(|x| !x.is_finite()) {
-            self.push(
-                key,
-                format!("{} {unit}: must be finite numbers", fmt_list(v)),
-            );
+            self.list(key, v, unit, "must be finite numbers");
             return None;
         }
         if v[0] <= 0.0 || v[1] <= 0.0 {
-            self.push(
-                key,
-                format!("{} {unit}: bounds must be positive", fmt_list(v)),
-            );
+            self.list(key, v, unit, "bounds must be positive");
             return None;
         }
         if v[0] > v[1] {
-            self.push(
-                key,
-                format!("{} {unit}: lower bound above upper bound", fmt_list(v)),
-            );
+            self.list(key, v, unit, "lower bound above upper bound");
             return None;
         }
         Some([v[0], v[1]])
@@ -346,6 +361,9 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     let tail = md.tail.unwrap_or(defaults.tail);
     e.non_negative("model.tail", tail, "s");
 
+    // [comfort]
+    let comfort = validate_comfort(&mut e, raw.comfort.as_ref());
+
     // [solver]
     let sv = raw.solver.clone().unwrap_or_default();
     let seed = sv.seed.unwrap_or(DEFAULT_SEED);
@@ -462,6 +480,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             time_step,
             tail,
         },
+        comfort,
         solver: SolverSettings {
             seed: seed as u64,
             method,
@@ -508,22 +527,106 @@ fn condense(all: Vec<FieldError>) -> Vec<FieldError> {
     more.sort();
     for (key, n) in more {
         if out.iter().any(|f| f.key.starts_with(&format!("{key}["))) {
-            out.push(FieldError {
-                message: format!(
+            out.push(FieldError::from_message(
+                key,
+                format!(
                     "{} more entries like these ({n} in all; the first {MAX_LISTED_PER_KEY} are listed)",
                     n - MAX_LISTED_PER_KEY
                 ),
-                key,
-            });
+            ));
         }
     }
     if left_out > 0 {
-        out.push(FieldError {
-            key: "file".into(),
-            message: format!("{left_out} more messages not listed (the first {MAX_LISTED} are)"),
-        });
+        out.push(FieldError::from_message(
+            "file",
+            format!("{left_out} more messages not listed (the first {MAX_LISTED} are)"),
+        ));
     }
     out
+}
+
+/// `[comfort]`: the analysis rate at least the search's 256 Hz, each low-pass below that rate's
+/// Nyquist frequency (the search analyses every trip at 256 Hz), orders 1 to 8, the percentile in
+/// (0, 100] %; the plausible ranges are screened with the other keys.
+fn validate_comfort(e: &mut Errs, c: Option<&RawComfort>) -> crate::comfort::ComfortSettings {
+    use crate::comfort::{ComfortSettings, MAX_BUTTERWORTH_ORDER, MIN_SAMPLE_RATE_HZ};
+    let mut s = ComfortSettings::default();
+    let Some(c) = c else {
+        return s;
+    };
+    if let Some(r) = c.sample_rate {
+        if e.finite("comfort.sample_rate", r, "Hz") && r < MIN_SAMPLE_RATE_HZ {
+            let rule =
+                format!("must be at least {MIN_SAMPLE_RATE_HZ} Hz (the search's analysis rate)");
+            e.number(
+                "comfort.sample_rate",
+                format!("{} Hz: {rule}", fmt_num(r)),
+                r,
+                "Hz",
+                &rule,
+            );
+        }
+        s.sample_rate_hz = r;
+    }
+    for (key, v, field) in [
+        (
+            "comfort.accel_lowpass",
+            c.accel_lowpass,
+            &mut s.accel_lowpass_hz,
+        ),
+        (
+            "comfort.jerk_lowpass",
+            c.jerk_lowpass,
+            &mut s.jerk_lowpass_hz,
+        ),
+    ] {
+        let Some(f) = v else { continue };
+        if e.positive(key, f, "Hz") && f >= MAX_COMFORT_LOWPASS_HZ {
+            let rule = format!(
+                "must be below {MAX_COMFORT_LOWPASS_HZ} Hz, the Nyquist frequency of the search's {MIN_SAMPLE_RATE_HZ} Hz analysis{}",
+                plausible::hint(key, f)
+            );
+            e.number(key, format!("{} Hz: {rule}", fmt_num(f)), f, "Hz", &rule);
+        }
+        *field = f;
+    }
+    for (key, v, field) in [
+        (
+            "comfort.accel_lowpass_order",
+            c.accel_lowpass_order,
+            &mut s.accel_lowpass_order,
+        ),
+        (
+            "comfort.jerk_lowpass_order",
+            c.jerk_lowpass_order,
+            &mut s.jerk_lowpass_order,
+        ),
+    ] {
+        let Some(n) = v else { continue };
+        if !(1..=i64::from(MAX_BUTTERWORTH_ORDER)).contains(&n) {
+            let rule = format!("must be between 1 and {MAX_BUTTERWORTH_ORDER}");
+            e.number(key, format!("{n}: {rule}"), n as f64, "", &rule);
+            continue;
+        }
+        *field = n as u32;
+    }
+    if let Some(q) = c.percentile {
+        if e.finite("comfort.percentile", q, "%") && !(q > 0.0 && q <= 100.0) {
+            let rule = format!(
+                "must lie in (0, 100] %{}",
+                plausible::hint("comfort.percentile", q)
+            );
+            e.number(
+                "comfort.percentile",
+                format!("{} %: {rule}", fmt_num(q)),
+                q,
+                "%",
+                &rule,
+            );
+        }
+        s.percentile = q;
+    }
+    s
 }
 
 fn validate_counterweight(e: &mut Errs, c: &RawCounterweight) -> Option<Counterweight> {

@@ -8,7 +8,6 @@
 use crate::assess::{
     estimate_work, evaluate, judge_run, CaseResult, Evaluation, Work, WorkVerdict,
 };
-use crate::comfort::ComfortSettings;
 use crate::problem::Case;
 use crate::report::plot::{line_chart, Chart, Line};
 use crate::report::shard::{decode, encode, ShardHeader};
@@ -203,7 +202,6 @@ pub fn sweep_points(
         WorkVerdict::Warn(m) => note(&format!("warning: {m}")),
         WorkVerdict::Refuse(m) => return Err(ReportError::Input(m)),
     }
-    let comfort = ComfortSettings::default();
     let selected: Vec<usize> = (0..grid.len())
         .filter(|&k| shard.is_none_or(|s| s.contains(k)))
         .collect();
@@ -212,7 +210,7 @@ pub fn sweep_points(
         .map(|&k| {
             let (p, vals) = (&problems[k], &grid[k]);
             let design = p.baseline.clone().expect("checked above");
-            let (evaluation, responses) = evaluate(p, &design, &p.model, &comfort)
+            let (evaluation, responses) = evaluate(p, &design, &p.model, &p.comfort)
                 .map_err(|e| ReportError::Runtime(format!("{vals:?}: simulation failed: {e}")))?;
             Ok((
                 k,
