@@ -76,7 +76,13 @@ impl From<crate::sweep::SweepError> for ApiError {
                 ref key,
                 ref message,
             } => ApiError::Invalid {
-                errors: vec![FieldError::from_message(key.clone(), message.clone())],
+                errors: vec![FieldError {
+                    key: key.clone(),
+                    message: message.clone(),
+                    value: None,
+                    unit: None,
+                    rule: message.clone(),
+                }],
                 message: e.to_string(),
             },
             E::Syntax(_) => ApiError::Input(e.to_string()),
@@ -545,6 +551,9 @@ pub fn init(path: &Path) -> Result<(), ApiError> {
                 ApiError::Runtime(format!("cannot create {}: {e}", path.display()))
             }
         })?;
-    f.write_all(TEMPLATE.as_bytes())
-        .map_err(|e| ApiError::Runtime(format!("cannot write {}: {e}", path.display())))
+    f.write_all(TEMPLATE.as_bytes()).map_err(|e| {
+        // A partial template is no problem file: leave none.
+        let _ = std::fs::remove_file(path);
+        ApiError::Runtime(format!("cannot write {}: {e}", path.display()))
+    })
 }

@@ -1,21 +1,18 @@
 //! Python bindings of hoistopt (`hoistopt._native`; the `hoistopt` Python package wraps them).
 //!
-//! Every computation runs with the GIL released (`Python::detach`), through the same library calls as
-//! the command-line tool, so the arrays and dictionaries are the CLI's files in memory: the time-series
+//! Every computation runs with the GIL released (`Python::detach`), through the library's entry points
+//! ([`hoistopt::api`]) that the command-line tool calls too, so the arrays and dictionaries are the CLI's files in memory: the time-series
 //! columns come from [`hoistopt::report::SERIES_COLUMNS`], the summaries from the functions that write
 //! `simulation.json` and `results.json`.
 
-use hoistopt::assess::evaluate;
-use hoistopt::cli::{design_from_args, profile_for, DesignArgs};
-use hoistopt::comfort::ComfortSettings;
-use hoistopt::optimize::solve::{solve_cancellable, SolveError};
-use hoistopt::problem::{FieldError, Problem, ProblemError};
+use hoistopt::api::{self, ApiError, DesignOverrides};
+use hoistopt::problem::{FieldError, FieldValue, Problem};
 use numpy::IntoPyArray;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -33,49 +30,37 @@ create_exception!(
     "A solve stopped by its cancel token (or Ctrl-C): no result."
 );
 
-/// One field error split into key, value (a float when it is a number), unit and rule.
-fn split_error(py: Python<'_>, key: Option<&str>, message: &str) -> PyResult<Py<PyDict>> {
+/// One field error as a dict: its key, value (a float for a number, else the text), unit and rule,
+/// the fields of the library's error.
+fn error_dict(py: Python<'_>, fe: &FieldError) -> PyResult<Py<PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("key", key)?;
-    // Messages read "<value> <unit>: <rule>", or "missing: ..." for an absent key.
-    let (head, rule) = match message.split_once(": ") {
-        Some((h, r)) if !h.starts_with("missing") => (h.trim(), r.trim()),
-        _ => ("", message.trim()),
-    };
-    let (value, unit) = split_value(head);
-    match value.parse::<f64>() {
-        Ok(x) if !value.is_empty() => d.set_item("value", x)?,
-        _ if value.is_empty() => d.set_item("value", py.None())?,
-        _ => d.set_item("value", value.trim_matches('"'))?,
+    d.set_item("key", &fe.key)?;
+    match &fe.value {
+        Some(FieldValue::Number(x)) => d.set_item("value", *x)?,
+        Some(FieldValue::Text(t)) => d.set_item("value", t)?,
+        None => d.set_item("value", py.None())?,
     }
-    d.set_item("unit", if unit.is_empty() { None } else { Some(unit) })?;
-    d.set_item("rule", rule)?;
+    d.set_item("unit", fe.unit.as_deref())?;
+    d.set_item("rule", &fe.rule)?;
     Ok(d.unbind())
 }
 
-/// `[1, 2] kg` -> (`[1, 2]`, `kg`); `"x"` -> (`"x"`, ``); `-1 m/s` -> (`-1`, `m/s`).
-fn split_value(head: &str) -> (&str, &str) {
-    let end = match head.chars().next() {
-        Some('[') => head.find(']').map(|i| i + 1),
-        Some('"') => head[1..].find('"').map(|i| i + 2),
-        _ => head.find(' '),
-    }
-    .unwrap_or(head.len());
-    (head[..end].trim(), head[end..].trim())
-}
-
-/// Raise `ProblemError` for a list of (key, message).
-fn problem_error(py: Python<'_>, summary: String, errors: &[(Option<String>, String)]) -> PyErr {
+/// Raise `ProblemError` for a list of field errors: the first one's fields as attributes, `errors`
+/// all of them.
+fn problem_error(py: Python<'_>, summary: String, errors: &[FieldError]) -> PyErr {
     let build = || -> PyResult<PyErr> {
         let list = PyList::empty(py);
-        for (k, m) in errors {
-            list.append(split_error(py, k.as_deref(), m)?)?;
+        for fe in errors {
+            list.append(error_dict(py, fe)?)?;
         }
         let err = ProblemError_::new_err(summary);
         let obj = err.value(py);
-        let first = list.get_item(0)?;
         for field in ["key", "value", "unit", "rule"] {
-            obj.setattr(field, first.get_item(field)?)?;
+            let v = match list.get_item(0) {
+                Ok(first) => first.get_item(field)?,
+                Err(_) => py.None().into_bound(py),
+            };
+            obj.setattr(field, v)?;
         }
         obj.setattr("errors", list)?;
         Ok(err)
@@ -83,21 +68,14 @@ fn problem_error(py: Python<'_>, summary: String, errors: &[(Option<String>, Str
     build().unwrap_or_else(|e| e)
 }
 
-fn from_problem_error(py: Python<'_>, label: &str, e: &ProblemError) -> PyErr {
+/// A library error as a Python exception: an invalid problem is `ProblemError`, other bad input
+/// `ValueError`, a cancelled solve `Cancelled`, the rest `RuntimeError`.
+fn py_error(py: Python<'_>, e: ApiError) -> PyErr {
     match e {
-        ProblemError::Syntax(m) => problem_error(py, format!("{label}: {m}"), &[(None, m.clone())]),
-        ProblemError::Invalid(list) => {
-            let lines: Vec<String> = list.iter().map(FieldError::to_string).collect();
-            let errs: Vec<(Option<String>, String)> = list
-                .iter()
-                .map(|fe| (Some(fe.key.clone()), fe.message.clone()))
-                .collect();
-            problem_error(
-                py,
-                format!("{label} is invalid: {}", lines.join("; ")),
-                &errs,
-            )
-        }
+        ApiError::Invalid { message, errors } => problem_error(py, message, &errors),
+        ApiError::Input(m) => PyValueError::new_err(m),
+        ApiError::Cancelled => Cancelled::new_err("solve cancelled"),
+        ApiError::Runtime(m) => PyRuntimeError::new_err(m),
     }
 }
 
@@ -136,18 +114,8 @@ impl PyProblem {
         for (k, v) in values.iter() {
             assignments.push((k.extract::<String>()?, v.extract::<f64>()?));
         }
-        for (k, _) in &assignments {
-            hoistopt::sweep::check_key(&self.text, k).map_err(|e| sweep_error(py, &e))?;
-        }
-        let load_fraction = self
-            .problem
-            .cases
-            .iter()
-            .map(|c| c.load_fraction)
-            .fold(0.0, f64::max);
-        let (problem, text) =
-            hoistopt::sweep::apply_with_text(&self.text, &assignments, load_fraction)
-                .map_err(|e| sweep_error(py, &e))?;
+        let (problem, text) = api::with_values(&self.problem, &self.text, &assignments)
+            .map_err(|e| py_error(py, e))?;
         Ok(PyProblem {
             problem,
             text,
@@ -161,26 +129,6 @@ impl PyProblem {
             self.label,
             self.problem.title.as_deref().unwrap_or("")
         )
-    }
-}
-
-fn sweep_error(py: Python<'_>, e: &hoistopt::sweep::SweepError) -> PyErr {
-    use hoistopt::sweep::SweepError as E;
-    match e {
-        E::UnknownKey { key, message } => {
-            problem_error(py, e.to_string(), &[(Some(key.clone()), message.clone())])
-        }
-        // "k1 = m1; k2 = m2", each a field error of the validation.
-        E::Invalid(list) | E::Syntax(list) => {
-            let errs: Vec<(Option<String>, String)> = list
-                .split("; ")
-                .map(|fe| match fe.split_once(" = ") {
-                    Some((k, m)) if !k.contains(' ') => (Some(k.to_string()), m.to_string()),
-                    _ => (None, fe.to_string()),
-                })
-                .collect();
-            problem_error(py, e.to_string(), &errs)
-        }
     }
 }
 
@@ -199,9 +147,10 @@ fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyProblem> {
     let label = path.display().to_string();
     let text = std::fs::read_to_string(&path)
         .map_err(|e| PyOSError::new_err(format!("cannot read {label}: {e}")))?;
-    let t = text.clone();
-    let parsed = py.detach(move || Problem::from_toml_str(&t));
-    let problem = parsed.map_err(|e| from_problem_error(py, &label, &e))?;
+    let (t, l) = (text.clone(), label.clone());
+    let problem = py
+        .detach(move || api::load_str(&t, &l))
+        .map_err(|e| py_error(py, e))?;
     Ok(PyProblem {
         problem,
         text,
@@ -209,32 +158,28 @@ fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyProblem> {
     })
 }
 
-/// One jerk or four corner jerks from a float or a sequence, as the `--jerk` flag text. Rust's
-/// shortest round-trip formatting: the flag parser reads back the same floats.
-fn jerk_flag(v: &Bound<'_, PyAny>) -> PyResult<String> {
+/// One jerk or four corner jerks [m/s^3] from a float or a sequence.
+fn jerks_of(v: &Bound<'_, PyAny>) -> PyResult<hoistopt::motion::Jerks> {
     let j: Vec<f64> = match v.extract::<f64>() {
         Ok(x) => vec![x],
         Err(_) => v.extract()?,
     };
-    Ok(j.iter()
-        .map(|x| format!("{x:?}"))
-        .collect::<Vec<_>>()
-        .join(","))
+    api::jerks(&j).map_err(|m| PyValueError::new_err(format!("jerk {m}")))
 }
 
 /// Design overrides from a dict {frame_mass [kg], rope_count, rope, jerk [m/s^3]: one or four}.
-fn design_args(design: Option<&Bound<'_, PyDict>>) -> PyResult<DesignArgs> {
-    let mut args = DesignArgs::default();
+fn design_overrides(design: Option<&Bound<'_, PyDict>>) -> PyResult<DesignOverrides> {
+    let mut o = DesignOverrides::default();
     let Some(d) = design else {
-        return Ok(args);
+        return Ok(o);
     };
     for (k, v) in d.iter() {
         let k: String = k.extract()?;
         match k.as_str() {
-            "frame_mass" => args.frame_mass = Some(v.extract()?),
-            "rope_count" => args.ropes = Some(v.extract()?),
-            "rope" => args.rope = Some(v.extract()?),
-            "jerk" => args.jerk = Some(jerk_flag(&v)?),
+            "frame_mass" => o.frame_mass = Some(v.extract()?),
+            "rope_count" => o.rope_count = Some(v.extract()?),
+            "rope" => o.rope = Some(v.extract()?),
+            "jerk" => o.jerks = Some(jerks_of(&v)?),
             other => {
                 return Err(PyValueError::new_err(format!(
                     "design key {other:?}: use frame_mass [kg], rope_count, rope, jerk [m/s^3]"
@@ -242,7 +187,7 @@ fn design_args(design: Option<&Bound<'_, PyDict>>) -> PyResult<DesignArgs> {
             }
         }
     }
-    Ok(args)
+    Ok(o)
 }
 
 /// Simulate the baseline design (or `design`'s overrides) in every case (or the `cases` labels).
@@ -267,29 +212,21 @@ fn simulate<'py>(
         }
         p.cases.retain(|c| labels.contains(&c.label()));
     }
-    let args = design_args(design)?;
-    let d = design_from_args(&p, &args).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    profile_for(&p, d.jerks).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let d = api::design(&p, &design_overrides(design)?).map_err(|e| py_error(py, e))?;
+    api::profile(&p, d.jerks).map_err(|e| py_error(py, e))?;
     let settings = p.model;
-    let comfort = ComfortSettings::default();
-    let (p, result) = py.detach(|| {
-        let r = evaluate(&p, &d, &settings, &comfort);
-        (p.clone(), r)
-    });
-    let (ev, responses) = result.map_err(|e| runtime(format!("simulation failed: {e}")))?;
+    let sim = py
+        .detach(|| api::simulate(&p, &d, &settings))
+        .map_err(|e| py_error(py, e))?;
     let out = PyDict::new(py);
-    for (c, r) in ev.cases.iter().zip(&responses) {
+    for (c, r) in sim.evaluation.cases.iter().zip(&sim.responses) {
         let cols = PyDict::new(py);
         for col in hoistopt::report::series_columns(&r.series) {
             cols.set_item(col.name, (col.values)(&r.series).to_vec().into_pyarray(py))?;
         }
         out.set_item(&c.label, cols)?;
     }
-    let mut summary =
-        hoistopt::report::simulation_summary(&p, &d, &settings, &comfort, &ev, &responses);
-    hoistopt::cli::landing_and_stops(&p, &d, &mut summary)
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    Ok((out, to_py_json(py, &summary)?))
+    Ok((out, to_py_json(py, &sim.summary)?))
 }
 
 /// A cancel flag for `solve`: raise it from another thread to stop a running solve.
@@ -326,41 +263,21 @@ fn solve<'py>(
     let p = problem.problem.clone();
     let label = problem.label.clone();
     let result = py.detach(move || {
-        let comfort = ComfortSettings::default();
-        let sol = solve_cancellable(&p, &comfort, &|_, _| {}, &|_| {}, &flag)?;
-        Ok::<_, SolveError>(hoistopt::report::design::render(
-            &p,
-            &label,
-            &sol,
-            &comfort,
-            None,
-            hoistopt::report::CsvRate::Decimated,
-        ))
+        let sol = api::solve(&p, &|_, _| {}, &|_| {}, &flag)?;
+        let files = api::report_files(&p, &label, &sol, None, hoistopt::report::CsvRate::Decimated);
+        // The same output set as `hoistopt solve --out`: every file or none, with its manifest.
+        if let Some(dir) = &out {
+            api::write_set(dir, &files)?;
+        }
+        Ok::<_, ApiError>(files)
     });
-    let files = match result {
-        Ok(f) => f,
-        Err(SolveError::Cancelled) => return Err(Cancelled::new_err("solve cancelled")),
-        Err(e) => return Err(runtime(e)),
-    };
-    if let Some(dir) = out {
-        write_files(&dir, &files)?;
-    }
+    let files = result.map_err(|e| py_error(py, e))?;
     let results = files
         .iter()
         .find(|(name, _)| name == "results.json")
         .ok_or_else(|| runtime("the report has no results.json"))?;
     py.import("json")?
         .call_method1("loads", (results.1.as_str(),))
-}
-
-fn write_files(dir: &Path, files: &[(String, String)]) -> PyResult<()> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| PyOSError::new_err(format!("cannot create {}: {e}", dir.display())))?;
-    for (name, text) in files {
-        hoistopt::report::write_atomic(&dir.join(name), text.as_bytes())
-            .map_err(|e| PyOSError::new_err(format!("cannot write {name}: {e}")))?;
-    }
-    Ok(())
 }
 
 /// The motion profile of the baseline jerk (or `jerk`: one or four corner jerks [m/s^3]).
@@ -374,8 +291,7 @@ fn profile<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let p = &problem.problem;
     let jerks = match jerk {
-        Some(j) => hoistopt::cli::parse_jerk_flag(&jerk_flag(j)?)
-            .map_err(|e| PyValueError::new_err(e.to_string()))?,
+        Some(j) => jerks_of(j)?,
         None => p.baseline.as_ref().map(|b| b.jerks).ok_or_else(|| {
             PyValueError::new_err("no [baseline] jerk in the problem: give jerk=")
         })?,
@@ -385,7 +301,7 @@ fn profile<'py>(
             "dt = {dt} s: must be positive"
         )));
     }
-    let prof = profile_for(p, jerks).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let prof = api::profile(p, jerks).map_err(|e| py_error(py, e))?;
     let summary = to_py_json(py, &hoistopt::report::profile_summary(&prof, &jerks))?;
     let samples = hoistopt::report::profile_samples(&prof, dt);
     for ((name, _), col) in hoistopt::report::PROFILE_COLUMNS.iter().zip(samples) {

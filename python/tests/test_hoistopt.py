@@ -257,3 +257,28 @@ def test_seed_study_example_reproduces_the_sweep(tmp_path):
         assert abs(float(row[2]) - float(csv["peak_accel_vib_mps2"][i])) <= 5e-5 + 5e-7
         assert abs(float(row[3]) - 1e3 * float(csv["peak_disp_dyn_m"][i])) <= 5e-4 + 5e-7
         assert abs(float(row[4]) - float(csv["vibration_pp_max_mps2"][i])) <= 5e-5 + 5e-7
+
+
+def test_solve_out_is_one_output_set(tmp_path):
+    # solve(out=...) publishes the report as `hoistopt solve --out` does: one output set whose
+    # manifest (first line "hoistopt output set 1: complete", then "fnv1a64 <digest> <bytes> <name>")
+    # lists every file written, so a later run replaces the set whole.
+    out = tmp_path / "report"
+    hoistopt.solve(hoistopt.load(SEED), out=out)
+    lines = (out / ".hoistopt-manifest").read_text().splitlines()
+    assert lines[0] == "hoistopt output set 1: complete"
+    listed = sorted(l.split(" ", 3)[3] for l in lines[1:])
+    files = sorted(f.name for f in out.iterdir() if f.name != ".hoistopt-manifest")
+    assert listed == files
+    assert "results.json" in files and "report.md" in files
+
+
+def test_problem_error_fields_are_the_library_fields(tmp_path):
+    # A unit-slip refusal: 3 s of rope loss time lies outside the possible 0 to 0.2 s (the ms slip).
+    bad = tmp_path / "slip.toml"
+    bad.write_text(SEED.read_text().replace("rope_loss_time = 0.003", "rope_loss_time = 3.0"))
+    with pytest.raises(hoistopt.ProblemError) as e:
+        hoistopt.load(bad)
+    err = e.value
+    assert (err.key, err.value, err.unit) == ("damping.rope_loss_time", 3.0, "s")
+    assert err.rule.startswith("outside the possible range 0 to 0.2 s")

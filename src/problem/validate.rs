@@ -184,33 +184,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     e.non_negative("car.travelling_cable", travelling_cable, "kg/m");
 
     // [drive]
-    let dr = raw.drive.clone().unwrap_or_default();
-    let speed = e.req("drive.speed", &dr.speed, "m/s");
-    let acceleration = e.req("drive.acceleration", &dr.acceleration, "m/s^2");
-    let sheave_diameter = e.req("drive.sheave_diameter", &dr.sheave_diameter, "m");
-    speed.map(|x| e.positive("drive.speed", x, "m/s"));
-    let acc_ok = acceleration.is_some_and(|x| e.positive("drive.acceleration", x, "m/s^2"));
-    if let Some(a) = acceleration.filter(|_| acc_ok) {
-        if a >= G {
-            e.push(
-                "drive.acceleration",
-                format!(
-                    "{} m/s^2: must be below g = {G} m/s^2 (the car would leave the ropes slack)",
-                    fmt_num(a)
-                ),
-            );
-        }
-    }
-    sheave_diameter.map(|x| e.positive("drive.sheave_diameter", x, "m"));
-    let has_counterweight = raw.counterweight.is_some();
-    let groove = validate_groove(&mut e, &dr, has_counterweight);
-    let traction = validate_traction_drive(&mut e, &dr, has_counterweight);
-    let simple_bends = count(&mut e, "drive.simple_bends", dr.simple_bends.unwrap_or(0));
-    let reverse_bends = count(&mut e, "drive.reverse_bends", dr.reverse_bends.unwrap_or(0));
-    let pulley_diameter = dr.pulley_diameter.or(sheave_diameter);
-    if let Some(dp) = dr.pulley_diameter {
-        e.positive("drive.pulley_diameter", dp, "m");
-    }
+    let drive = validate_drive(&mut e, &raw);
 
     // [compensation], [damping]
     let comp = raw.compensation.clone().unwrap_or_default();
@@ -253,6 +227,141 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     let cases = validate_cases(&mut e, raw.cases.as_ref());
 
     // [limits]
+    let limits = validate_limits(&mut e, &raw);
+
+    // [objective]
+    let objective = validate_objective(&mut e, &raw);
+
+    // [machine]
+    let has_counterweight = raw.counterweight.is_some();
+    let machine = raw
+        .machine
+        .as_ref()
+        .and_then(|m| validate_machine(&mut e, m, has_counterweight));
+
+    // [emergency_stop]
+    let emergency_stop = raw.emergency_stop.as_ref().and_then(|es| {
+        validate_emergency_stop(&mut e, es, has_counterweight, raw.machine.is_some(), travel)
+    });
+
+    // [uncertainty]
+    let eccentric = machine.as_ref().is_some_and(|m| m.eccentricity > 0.0);
+    let uncertainty = raw
+        .uncertainty
+        .as_ref()
+        .and_then(|u| validate_uncertainty(&mut e, u, eccentric));
+
+    // [model]
+    let model = validate_model(&mut e, &raw);
+
+    // [comfort]
+    let comfort = validate_comfort(&mut e, raw.comfort.as_ref());
+
+    // [solver]
+    let solver = validate_solver(&mut e, &raw, objective, design.as_ref());
+
+    // The plausibility ranges of every value the file gives, beside the rules above: a file with
+    // four mistakes lists four, whichever rule each breaks. A key another rule refused is not
+    // screened again.
+    let refused: HashSet<String> = e.0.iter().map(|f| f.key.clone()).collect();
+    let skip = |key: &str| {
+        let base = key.split('[').next().unwrap_or(key);
+        refused.contains(key) || refused.contains(base)
+    };
+    let (implausible, warnings) = plausible::screen(&raw, &skip);
+    e.0.extend(implausible);
+    if !e.0.is_empty() {
+        return Err(ProblemError::Invalid(condense(e.0)));
+    }
+    // All `req` keys are present here (otherwise an error was recorded).
+    let problem = Problem {
+        title: raw.title.clone(),
+        hoistway: Hoistway {
+            travel: travel.unwrap_or_default(),
+            top_span: top_span.unwrap_or_default(),
+            pit_loop,
+        },
+        car: Car {
+            cabin_mass: cabin_mass.unwrap_or_default(),
+            rated_load: rated_load.unwrap_or_default(),
+            travelling_cable,
+        },
+        drive,
+        compensation: Compensation {
+            mass_ratio,
+            tension,
+        },
+        counterweight,
+        damping: Damping {
+            rope_loss_time,
+            car: car_damping,
+        },
+        catalogue,
+        design: design.expect("design validated"),
+        baseline,
+        cases,
+        limits,
+        objective,
+        model,
+        comfort,
+        solver,
+        machine,
+        emergency_stop,
+        uncertainty,
+        warnings: condense(warnings),
+    };
+    Ok(problem)
+}
+
+/// `[drive]`: the rated motion, the sheave, its groove, the traction inputs and the pulleys (the
+/// required keys default to 0 here: their absence is an error already recorded).
+fn validate_drive(e: &mut Errs, raw: &RawProblem) -> Drive {
+    let dr = raw.drive.clone().unwrap_or_default();
+    let speed = e.req("drive.speed", &dr.speed, "m/s");
+    let acceleration = e.req("drive.acceleration", &dr.acceleration, "m/s^2");
+    let sheave_diameter = e.req("drive.sheave_diameter", &dr.sheave_diameter, "m");
+    speed.map(|x| e.positive("drive.speed", x, "m/s"));
+    let acc_ok = acceleration.is_some_and(|x| e.positive("drive.acceleration", x, "m/s^2"));
+    if let Some(a) = acceleration.filter(|_| acc_ok) {
+        if a >= G {
+            e.push(
+                "drive.acceleration",
+                format!(
+                    "{} m/s^2: must be below g = {G} m/s^2 (the car would leave the ropes slack)",
+                    fmt_num(a)
+                ),
+            );
+        }
+    }
+    sheave_diameter.map(|x| e.positive("drive.sheave_diameter", x, "m"));
+    let has_counterweight = raw.counterweight.is_some();
+    let groove = validate_groove(e, &dr, has_counterweight);
+    let traction = validate_traction_drive(e, &dr, has_counterweight);
+    let simple_bends = count(e, "drive.simple_bends", dr.simple_bends.unwrap_or(0));
+    let reverse_bends = count(e, "drive.reverse_bends", dr.reverse_bends.unwrap_or(0));
+    let pulley_diameter = dr.pulley_diameter.or(sheave_diameter);
+    if let Some(dp) = dr.pulley_diameter {
+        e.positive("drive.pulley_diameter", dp, "m");
+    }
+    let sheave_diameter = sheave_diameter.unwrap_or_default();
+    Drive {
+        speed: speed.unwrap_or_default(),
+        acceleration: acceleration.unwrap_or_default(),
+        sheave_diameter,
+        groove: groove.unwrap_or(Groove::U {
+            seat_angle_deg: None,
+        }),
+        wrap_angle_deg: traction.wrap_angle_deg,
+        braking_deceleration: traction.braking_deceleration,
+        stall_protection: traction.stall_protection,
+        simple_bends,
+        reverse_bends,
+        pulley_diameter: pulley_diameter.unwrap_or(sheave_diameter),
+    }
+}
+
+/// `[limits]`.
+fn validate_limits(e: &mut Errs, raw: &RawProblem) -> Limits {
     let lim = raw.limits.clone().unwrap_or_default();
     let vibration_pp = lim.vibration_pp.unwrap_or(DEFAULT_VIBRATION_PP);
     let vibration_a95 = lim.vibration_a95.unwrap_or(DEFAULT_VIBRATION_A95);
@@ -297,8 +406,23 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
         }
     };
 
-    // [objective]
-    let objective = match raw
+    Limits {
+        vibration_pp,
+        vibration_a95,
+        acceleration: acc_limit,
+        flight_time: lim.flight_time,
+        safety_factor,
+        dynamic_traction,
+        stop_deceleration,
+        stop_traction,
+        stop_slack,
+        levelling,
+    }
+}
+
+/// `[objective]`.
+fn validate_objective(e: &mut Errs, raw: &RawProblem) -> Objective {
+    match raw
         .objective
         .as_ref()
         .and_then(|o| o.minimize.as_deref())
@@ -317,28 +441,11 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             );
             Objective::Vibration
         }
-    };
+    }
+}
 
-    // [machine]
-    let has_counterweight = raw.counterweight.is_some();
-    let machine = raw
-        .machine
-        .as_ref()
-        .and_then(|m| validate_machine(&mut e, m, has_counterweight));
-
-    // [emergency_stop]
-    let emergency_stop = raw.emergency_stop.as_ref().and_then(|es| {
-        validate_emergency_stop(&mut e, es, has_counterweight, raw.machine.is_some(), travel)
-    });
-
-    // [uncertainty]
-    let eccentric = machine.as_ref().is_some_and(|m| m.eccentricity > 0.0);
-    let uncertainty = raw
-        .uncertainty
-        .as_ref()
-        .and_then(|u| validate_uncertainty(&mut e, u, eccentric));
-
-    // [model]
+/// `[model]`.
+fn validate_model(e: &mut Errs, raw: &RawProblem) -> ModelSettings {
     let md = raw.model.clone().unwrap_or_default();
     let defaults = ModelSettings::default();
     let modes = md.modes.unwrap_or(defaults.modes as i64);
@@ -361,10 +468,20 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     let tail = md.tail.unwrap_or(defaults.tail);
     e.non_negative("model.tail", tail, "s");
 
-    // [comfort]
-    let comfort = validate_comfort(&mut e, raw.comfort.as_ref());
+    ModelSettings {
+        modes: modes as usize,
+        time_step,
+        tail,
+    }
+}
 
-    // [solver]
+/// `[solver]`, and the solver and design a Pareto objective needs.
+fn validate_solver(
+    e: &mut Errs,
+    raw: &RawProblem,
+    objective: Objective,
+    design: Option<&DesignSpace>,
+) -> SolverSettings {
     let sv = raw.solver.clone().unwrap_or_default();
     let seed = sv.seed.unwrap_or(DEFAULT_SEED);
     if seed < 0 {
@@ -397,10 +514,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
                 "\"pareto\": needs solver.method = \"optimize\" (the front is searched level by level, not gridded)".to_string(),
             );
         }
-        if design
-            .as_ref()
-            .is_some_and(|d| d.jerk_mode == JerkMode::Corners)
-        {
+        if design.is_some_and(|d| d.jerk_mode == JerkMode::Corners) {
             e.push(
                 "objective.minimize",
                 "\"pareto\": needs design.jerk_mode = \"uniform\" (the flight time is then a strictly decreasing function of the one jerk)".to_string(),
@@ -408,90 +522,11 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
         }
     }
 
-    // The plausibility ranges of every value the file gives, beside the rules above: a file with
-    // four mistakes lists four, whichever rule each breaks. A key another rule refused is not
-    // screened again.
-    let refused: HashSet<String> = e.0.iter().map(|f| f.key.clone()).collect();
-    let skip = |key: &str| {
-        let base = key.split('[').next().unwrap_or(key);
-        refused.contains(key) || refused.contains(base)
-    };
-    let (implausible, warnings) = plausible::screen(&raw, &skip);
-    e.0.extend(implausible);
-    if !e.0.is_empty() {
-        return Err(ProblemError::Invalid(condense(e.0)));
+    SolverSettings {
+        seed: seed as u64,
+        method,
+        grid_points: grid_points as usize,
     }
-    // All `req` keys are present here (otherwise an error was recorded).
-    let sheave_diameter = sheave_diameter.unwrap_or_default();
-    let problem = Problem {
-        title: raw.title.clone(),
-        hoistway: Hoistway {
-            travel: travel.unwrap_or_default(),
-            top_span: top_span.unwrap_or_default(),
-            pit_loop,
-        },
-        car: Car {
-            cabin_mass: cabin_mass.unwrap_or_default(),
-            rated_load: rated_load.unwrap_or_default(),
-            travelling_cable,
-        },
-        drive: Drive {
-            speed: speed.unwrap_or_default(),
-            acceleration: acceleration.unwrap_or_default(),
-            sheave_diameter,
-            groove: groove.unwrap_or(Groove::U {
-                seat_angle_deg: None,
-            }),
-            wrap_angle_deg: traction.wrap_angle_deg,
-            braking_deceleration: traction.braking_deceleration,
-            stall_protection: traction.stall_protection,
-            simple_bends,
-            reverse_bends,
-            pulley_diameter: pulley_diameter.unwrap_or(sheave_diameter),
-        },
-        compensation: Compensation {
-            mass_ratio,
-            tension,
-        },
-        counterweight,
-        damping: Damping {
-            rope_loss_time,
-            car: car_damping,
-        },
-        catalogue,
-        design: design.expect("design validated"),
-        baseline,
-        cases,
-        limits: Limits {
-            vibration_pp,
-            vibration_a95,
-            acceleration: acc_limit,
-            flight_time: lim.flight_time,
-            safety_factor,
-            dynamic_traction,
-            stop_deceleration,
-            stop_traction,
-            stop_slack,
-            levelling,
-        },
-        objective,
-        model: ModelSettings {
-            modes: modes as usize,
-            time_step,
-            tail,
-        },
-        comfort,
-        solver: SolverSettings {
-            seed: seed as u64,
-            method,
-            grid_points: grid_points as usize,
-        },
-        machine,
-        emergency_stop,
-        uncertainty,
-        warnings: condense(warnings),
-    };
-    Ok(problem)
 }
 
 /// Most messages listed for one list key (`cases.load_fractions[i]`, `uncertainty.<list>[i]`, ...)
@@ -689,26 +724,6 @@ fn count(e: &mut Errs, key: &str, n: i64) -> u32 {
 
 fn validate_groove(e: &mut Errs, dr: &RawDrive, has_counterweight: bool) -> Option<Groove> {
     let kind = dr.groove.as_deref().unwrap_or("u");
-    let angle = |e: &mut Errs, range: [f64; 2]| -> Option<f64> {
-        let a = e.req("drive.groove_angle", &dr.groove_angle, "deg")?;
-        if !e.finite("drive.groove_angle", a, "deg") {
-            return None;
-        }
-        if a < range[0] || a > range[1] {
-            e.push(
-                "drive.groove_angle",
-                format!(
-                    "{} deg: outside the EN 81-50 table for a \"{kind}\" groove ({} to {} deg){}",
-                    fmt_num(a),
-                    range[0],
-                    range[1],
-                    plausible::hint("drive.groove_angle", a)
-                ),
-            );
-            return None;
-        }
-        Some(a)
-    };
     // The seat angle γ of a U groove: required by the traction check (with a counterweight).
     let seat = |e: &mut Errs, undercut: f64| -> Result<Option<f64>, ()> {
         let Some(g) = dr.seat_angle else {
@@ -772,69 +787,14 @@ fn validate_groove(e: &mut Errs, dr: &RawDrive, has_counterweight: bool) -> Opti
         }
         "u-undercut" => {
             not_for_u(e);
-            let a = angle(e, UNDERCUT_ANGLE_RANGE_DEG);
+            let a = groove_angle(e, dr, kind, UNDERCUT_ANGLE_RANGE_DEG);
             let s = seat(e, a.unwrap_or(0.0)).ok();
             Some(Groove::UUndercut {
                 angle_deg: a?,
                 seat_angle_deg: s?,
             })
         }
-        "v" => {
-            if let Some(g) = dr.seat_angle {
-                e.push(
-                    "drive.seat_angle",
-                    format!(
-                        "{} deg: the seat angle belongs to U grooves; a V groove's angle is drive.groove_angle",
-                        fmt_num(g)
-                    ),
-                );
-            }
-            let a = angle(e, V_ANGLE_RANGE_DEG);
-            let hardened = dr.hardened.unwrap_or(false);
-            let undercut = match (hardened, dr.undercut_angle) {
-                (true, Some(b)) => {
-                    e.push(
-                        "drive.undercut_angle",
-                        format!(
-                            "{} deg: applies to an unhardened V groove only (a hardened V groove uses mu / sin(gamma/2))",
-                            fmt_num(b)
-                        ),
-                    );
-                    return None;
-                }
-                (true, None) => None,
-                (false, None) if has_counterweight => {
-                    e.push(
-                        "drive.undercut_angle",
-                        "missing [deg]: an unhardened V groove must be undercut (EN 81-50 5.11.2.3.1.2); give its undercut angle beta, or drive.hardened = true",
-                    );
-                    return None;
-                }
-                (false, None) => None,
-                (false, Some(b)) => {
-                    if !e.finite("drive.undercut_angle", b, "deg") {
-                        return None;
-                    }
-                    if !(b > 0.0 && b <= MAX_UNDERCUT_ANGLE_DEG) {
-                        e.push(
-                            "drive.undercut_angle",
-                            format!(
-                                "{} deg: the undercut angle beta must lie in (0, {MAX_UNDERCUT_ANGLE_DEG}] deg (EN 81-50 5.11.2.3.1){}",
-                                fmt_num(b),
-                                plausible::hint("drive.undercut_angle", b)
-                            ),
-                        );
-                        return None;
-                    }
-                    Some(b)
-                }
-            };
-            a.map(|a| Groove::V {
-                angle_deg: a,
-                hardened,
-                undercut_angle_deg: undercut,
-            })
-        }
+        "v" => v_groove(e, dr, has_counterweight),
         other => {
             e.push(
                 "drive.groove",
@@ -843,6 +803,86 @@ fn validate_groove(e: &mut Errs, dr: &RawDrive, has_counterweight: bool) -> Opti
             None
         }
     }
+}
+
+/// `drive.groove_angle` of a `kind` groove, inside the EN 81-50 table's `range` [deg].
+fn groove_angle(e: &mut Errs, dr: &RawDrive, kind: &str, range: [f64; 2]) -> Option<f64> {
+    let a = e.req("drive.groove_angle", &dr.groove_angle, "deg")?;
+    if !e.finite("drive.groove_angle", a, "deg") {
+        return None;
+    }
+    if a < range[0] || a > range[1] {
+        e.push(
+            "drive.groove_angle",
+            format!(
+                "{} deg: outside the EN 81-50 table for a \"{kind}\" groove ({} to {} deg){}",
+                fmt_num(a),
+                range[0],
+                range[1],
+                plausible::hint("drive.groove_angle", a)
+            ),
+        );
+        return None;
+    }
+    Some(a)
+}
+
+/// A V groove: its angle, hardened or undercut (EN 81-50 5.11.2.3.1).
+fn v_groove(e: &mut Errs, dr: &RawDrive, has_counterweight: bool) -> Option<Groove> {
+    if let Some(g) = dr.seat_angle {
+        e.push(
+            "drive.seat_angle",
+            format!(
+                "{} deg: the seat angle belongs to U grooves; a V groove's angle is drive.groove_angle",
+                fmt_num(g)
+            ),
+        );
+    }
+    let a = groove_angle(e, dr, "v", V_ANGLE_RANGE_DEG);
+    let hardened = dr.hardened.unwrap_or(false);
+    let undercut = match (hardened, dr.undercut_angle) {
+        (true, Some(b)) => {
+            e.push(
+                "drive.undercut_angle",
+                format!(
+                    "{} deg: applies to an unhardened V groove only (a hardened V groove uses mu / sin(gamma/2))",
+                    fmt_num(b)
+                ),
+            );
+            return None;
+        }
+        (true, None) => None,
+        (false, None) if has_counterweight => {
+            e.push(
+                "drive.undercut_angle",
+                "missing [deg]: an unhardened V groove must be undercut (EN 81-50 5.11.2.3.1.2); give its undercut angle beta, or drive.hardened = true",
+            );
+            return None;
+        }
+        (false, None) => None,
+        (false, Some(b)) => {
+            if !e.finite("drive.undercut_angle", b, "deg") {
+                return None;
+            }
+            if !(b > 0.0 && b <= MAX_UNDERCUT_ANGLE_DEG) {
+                e.push(
+                    "drive.undercut_angle",
+                    format!(
+                        "{} deg: the undercut angle beta must lie in (0, {MAX_UNDERCUT_ANGLE_DEG}] deg (EN 81-50 5.11.2.3.1){}",
+                        fmt_num(b),
+                        plausible::hint("drive.undercut_angle", b)
+                    ),
+                );
+                return None;
+            }
+            Some(b)
+        }
+    };
+    a.map(|a| Groove::V {
+        angle_deg: a,
+        hardened,
+        undercut_angle_deg: undercut,
+    })
 }
 
 /// The drive's traction inputs other than the groove.

@@ -9,13 +9,16 @@ use std::path::Path;
 
 /// Top-level modules a file of module `m` may not name.
 fn forbidden(m: &str) -> &'static [&'static str] {
-    const ABOVE_PHYSICS: &[&str] = &["problem", "sweep", "assess", "optimize", "report", "cli"];
+    const ABOVE_PHYSICS: &[&str] = &[
+        "problem", "sweep", "assess", "optimize", "report", "api", "cli",
+    ];
     match m {
         "consts" | "motion" | "rope" | "comfort" | "sim" => ABOVE_PHYSICS,
-        "problem" | "sweep" => &["assess", "optimize", "report", "cli"],
-        "assess" => &["optimize", "report", "cli"],
-        "optimize" => &["report", "cli"],
-        "report" => &["cli"],
+        "problem" | "sweep" => &["assess", "optimize", "report", "api", "cli"],
+        "assess" => &["optimize", "report", "api", "cli"],
+        "optimize" => &["report", "api", "cli"],
+        "report" => &["api", "cli"],
+        "api" => &["cli"],
         _ => &[],
     }
 }

@@ -6,6 +6,7 @@
 #[path = "../hardening/mod.rs"]
 mod hardening;
 
+mod api_problems;
 mod plausibility;
 mod problem_validation;
 mod random_problem_files;

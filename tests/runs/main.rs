@@ -9,6 +9,7 @@ mod hardening;
 mod campbell_report;
 mod case_labels;
 mod cli;
+mod cli_init;
 mod cli_sweep;
 mod cli_sweep_choices;
 mod cli_sweep_shards;
