@@ -226,7 +226,7 @@ impl ProblemBuilder {
 }
 
 /// The problem with numeric keys set exactly as `hoistopt sweep --set KEY=V` sets them (SI units;
-/// `per_rope_mass` [kg] sets the frame mass), validated again; returns it and its new text.
+/// `per_rope_mass` \[kg\] sets the frame mass), validated again; returns it and its new text.
 pub fn with_values(
     problem: &Problem,
     text: &str,
