@@ -9,6 +9,7 @@
 //! and the rule it breaks.
 
 mod defaults;
+mod errors;
 pub mod plausible;
 pub mod raw;
 pub mod schema;
@@ -63,7 +64,7 @@ pub enum FieldValue {
 impl fmt::Display for FieldValue {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            FieldValue::Number(x) => write!(f, "{}", validate::fmt_num(*x)),
+            FieldValue::Number(x) => write!(f, "{}", errors::fmt_num(*x)),
             FieldValue::Text(t) => write!(f, "{t}"),
         }
     }
