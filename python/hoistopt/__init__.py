@@ -83,7 +83,8 @@ def solve(
     """Search the design space (as ``hoistopt solve``); returns ``results.json`` as a dict.
 
     With ``out``, the whole design report (report.md, report.html, results.json, plots, CSVs) is
-    written into that directory. Runs with the GIL released. Called from the main thread, Ctrl-C stops
+    published into that directory as one output set, as ``hoistopt solve --out`` does: every file or
+    none, listed in its ``.hoistopt-manifest``. Runs with the GIL released. Called from the main thread, Ctrl-C stops
     it within a fraction of a second and raises ``KeyboardInterrupt`` (``Cancelled``). From another
     thread, pass a ``CancelToken`` and call its ``cancel()`` to stop it (``Cancelled`` is raised in
     that thread). Results do not depend on either.

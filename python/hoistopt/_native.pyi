@@ -12,9 +12,11 @@ SERIES_COLUMNS: List[Tuple[str, int]]
 class ProblemError(ValueError):
     """Invalid problem file or value."""
 
-    #: Key path of the first error, e.g. ``"drive.speed"`` (None for a TOML syntax error).
+    #: Key path of the first error, e.g. ``"drive.speed"`` (``"toml"`` for a TOML syntax error, as
+    #: ``hoistopt check --json`` names it).
     key: Optional[str]
-    #: The offending value (a float when it is a number).
+    #: The offending value: a float when it is a number, else the text (a list, a word), None for a
+    #: missing key or a syntax error. The library's field, not read back from the message.
     value: Union[float, str, None]
     #: Its unit, e.g. ``"m/s"`` (None when it has none).
     unit: Optional[str]

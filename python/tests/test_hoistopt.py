@@ -282,3 +282,13 @@ def test_problem_error_fields_are_the_library_fields(tmp_path):
     err = e.value
     assert (err.key, err.value, err.unit) == ("damping.rope_loss_time", 3.0, "s")
     assert err.rule.startswith("outside the possible range 0 to 0.2 s")
+
+
+def test_a_syntax_error_is_a_problem_error_named_toml(tmp_path):
+    bad = tmp_path / "syntax.toml"
+    bad.write_text("[hoistway\ntravel = 1\n")
+    with pytest.raises(hoistopt.ProblemError) as e:
+        hoistopt.load(bad)
+    # The key `hoistopt check --json` gives a syntax error, no value, no unit.
+    assert (e.value.key, e.value.value, e.value.unit) == ("toml", None, None)
+    assert "line 1" in e.value.rule

@@ -20,8 +20,11 @@ fn init_writes_the_template_and_check_accepts_it() {
     assert_eq!(written, include_str!("../../docs/template.toml"));
     let o = hoistopt(&["check".as_ref(), path.as_os_str()]);
     assert_eq!(o.status.code(), Some(0), "{o:?}");
-    // The template's travel, 75 m (its first table), is what check summarises.
-    assert!(String::from_utf8_lossy(&o.stdout).contains("75"), "{o:?}");
+    // check summarises the template's lift: hoistway.travel = 75 m, drive.speed = 4 m/s,
+    // drive.acceleration = 1 m/s^2 (its [hoistway] and [drive] tables).
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.starts_with("valid: Template: hotel lift"), "{out}");
+    assert!(out.contains("travel 75.0 m, 4.00 m/s, 1.00 m/s^2"), "{out}");
 }
 
 #[test]
