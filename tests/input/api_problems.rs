@@ -151,3 +151,39 @@ fn with_values_names_the_key_of_an_unknown_assignment() {
         ("drive.speed", Some(FieldValue::Number(-1.0)))
     );
 }
+
+#[test]
+fn the_comfort_percentile_reaches_the_simulated_figures() {
+    // With comfort.percentile = 100 the nearest-rank percentile of a set is its largest member, so
+    // every "95" figure of a case equals its maximum (docs/checks.md, ride-quality metrics); the
+    // report echoes the setting. One case, 4 modes, rigid sheave, one scenario: a short run.
+    let p = seed()
+        .remove("machine")
+        .remove("emergency_stop")
+        .remove("uncertainty")
+        .set("model.modes", 4)
+        .set("cases.load_fractions", vec![1.0])
+        .set("cases.directions", vec!["up"])
+        .set("comfort.percentile", 100.0)
+        .build()
+        .unwrap();
+    let d = api::design(&p, &api::DesignOverrides::default()).unwrap();
+    let sim = api::simulate(&p, &d, &p.model).unwrap();
+    let c = &sim.evaluation.cases[0].comfort;
+    assert_eq!(c.vibration_pp_a95_mps2, c.vibration_pp_max_mps2);
+    assert_eq!(c.accel_a95_mps2, c.accel_max_mps2);
+    assert_eq!(sim.summary["comfort_settings"]["percentile"], 100.0);
+    // At the default 95 % the A95 lies at or below the maximum.
+    let p95 = seed()
+        .remove("machine")
+        .remove("emergency_stop")
+        .remove("uncertainty")
+        .set("model.modes", 4)
+        .set("cases.load_fractions", vec![1.0])
+        .set("cases.directions", vec!["up"])
+        .build()
+        .unwrap();
+    let sim = api::simulate(&p95, &d, &p95.model).unwrap();
+    let c = &sim.evaluation.cases[0].comfort;
+    assert!(c.vibration_pp_a95_mps2 <= c.vibration_pp_max_mps2);
+}
