@@ -1,5 +1,7 @@
-//! The command-line interface (clap derive). All printing and file access of the tool happens here or in
-//! [`crate::report`]; the physics modules stay pure.
+//! The command-line interface (clap derive), compiled into the binary: flags, progress and printing
+//! over the library's entry points ([`crate::api`]), which the Python package calls too. All printing
+//! and file access of the tool happens here, in [`crate::api`] or in [`crate::report`]; the physics
+//! modules stay pure.
 //!
 //! Exit codes: 0 success (and a feasible design for `solve`), 1 `solve` found no design meeting every
 //! constraint (the least-violating one is reported), 2 invalid input (problem file, flags), 3 a runtime
