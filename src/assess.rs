@@ -804,6 +804,17 @@ pub fn aggregate(
             }
         }
     }
+    if lim.groove_pressure {
+        let (p, p_lim) = groove_pressure(problem, rope, design);
+        constraints.push(Constraint::new(
+            "groove_pressure",
+            None,
+            p,
+            p_lim,
+            GROOVE_PRESSURE_UNIT,
+            Sense::Max,
+        ));
+    }
     if let Some(ft) = lim.flight_time {
         constraints.push(Constraint::new(
             "flight_time",
@@ -1117,8 +1128,8 @@ pub struct Warning {
     pub value: f64,
     /// Limit (same unit).
     pub limit: f64,
-    /// Margin as reported beside the check (negative: failed) [-] for `traction:dynamic`
-    /// (`e^(f α) / ratio − 1`).
+    /// Margin as reported beside the check (negative: failed): `e^(f α) / ratio − 1` [-] for
+    /// `traction:dynamic`, `limit − value` (unit in `unit`) for `groove_pressure`.
     pub margin: f64,
     /// Unit of value and limit.
     pub unit: &'static str,
@@ -1152,8 +1163,9 @@ impl Warning {
     }
 }
 
-/// Every failing reported-only check of an evaluation, in a fixed order: today the dynamic traction
-/// margin when `limits.dynamic_traction` does not make it a constraint.
+/// Every failing reported-only check of an evaluation, in a fixed order: the dynamic traction margin
+/// when `limits.dynamic_traction` does not make it a constraint, then the groove pressure when
+/// `limits.groove_pressure` does not.
 pub fn warnings(problem: &Problem, ev: &Evaluation) -> Vec<Warning> {
     let mut out = Vec::new();
     if !problem.limits.dynamic_traction {
@@ -1177,7 +1189,165 @@ pub fn warnings(problem: &Problem, ev: &Evaluation) -> Vec<Warning> {
             }
         }
     }
+    if !problem.limits.groove_pressure {
+        let problem = &*problem_for(problem, &ev.design);
+        if let Some(rope) = problem.rope(&ev.design.rope) {
+            let (p, p_lim) = groove_pressure(problem, rope, &ev.design);
+            if p > p_lim {
+                out.push(Warning {
+                    check: "groove_pressure".into(),
+                    description: "specific pressure of the ropes in the grooves, car at the bottom landing with \
+                                  rated load, against the classical (12.5 + 4 v)/(1 + v) of EN 81-1:1998 (informative)"
+                        .into(),
+                    value: p,
+                    limit: p_lim,
+                    margin: p_lim - p,
+                    unit: GROOVE_PRESSURE_UNIT,
+                    sense: Sense::Max,
+                    case: None,
+                    constraint_key: "limits.groove_pressure".into(),
+                });
+            }
+        }
+    }
     out
+}
+
+/// Unit of the groove-pressure constraint and warning.
+pub const GROOVE_PRESSURE_UNIT: &str = "N/mm²";
+
+/// The specific pressure of the ropes in the grooves of a design and its classical limit, both
+/// [N/mm²] ([`crate::sheet`]): `T` is the static force of the car-side ropes with the car at the
+/// bottom landing carrying the rated load, `n` times the rope-safety module's
+/// [`standards::static_rope_force`]; the limit is at the rope speed of 1:1 roping.
+pub fn groove_pressure(problem: &Problem, rope: &Rope, design: &Design) -> (f64, f64) {
+    let n = design.rope_count;
+    let t = f64::from(n)
+        * standards::static_rope_force(&problem.installation(), rope, n, design.frame_mass);
+    let p = crate::sheet::groove_pressure(
+        &problem.drive.groove,
+        t,
+        n,
+        rope.diameter,
+        problem.drive.sheave_diameter,
+    );
+    (
+        p * 1e-6,
+        crate::sheet::groove_pressure_limit(problem.drive.speed) * 1e-6,
+    )
+}
+
+/// The calculation sheet of a design ([`crate::sheet`]): its static figures, and the simulated peaks
+/// of `runs` when given (the design's simulated cases with their labels). `None` without a
+/// counterweight (or a wrap angle), or for a rope not in the catalogue.
+pub fn calculation_sheet(
+    problem: &Problem,
+    design: &Design,
+    runs: &[crate::sheet::Run],
+) -> Option<crate::sheet::Sheet> {
+    let problem = &*problem_for(problem, design);
+    let rope = problem.rope(&design.rope)?;
+    let input = traction_input(problem, rope, design.rope_count, design.frame_mass, None)?;
+    let n = design.rope_count;
+    let groove_force = f64::from(n)
+        * standards::static_rope_force(&problem.installation(), rope, n, design.frame_mass);
+    Some(crate::sheet::sheet(
+        &crate::sheet::SheetInput {
+            traction: &input,
+            rope_diameter: rope.diameter,
+            sheave_diameter: problem.drive.sheave_diameter,
+            groove_force,
+        },
+        runs,
+    ))
+}
+
+/// What mass on the car frame buys and costs: the design evaluated with `delta_kg` less and more
+/// frame mass (everything else equal, the counterweight following the frame where a balance ratio
+/// sets it), each figure at the three frame masses `[frame − Δ, frame, frame + Δ]` (the lower end
+/// not below zero). Ride figures are the worst over the cases (of every scenario).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MassCost {
+    /// The three frame masses \[kg\].
+    pub frame_mass_kg: [f64; 3],
+    /// Worst peak-to-peak vibration [m/s²].
+    pub vibration_pp_mps2: [f64; 3],
+    /// Worst A95 of the peak-to-peak vibration [m/s²].
+    pub vibration_a95_mps2: [f64; 3],
+    /// Moving mass \[kg\] ([`Evaluation::moving_mass_kg`]).
+    pub moving_mass_kg: [f64; 3],
+    /// Counterweight mass \[kg\], with a counterweight.
+    pub counterweight_mass_kg: Option<[f64; 3]>,
+    /// Peak rim torque of the simulated trips \[N·m\] ([`crate::sheet::Sheet::peak_torque_nm`]), when
+    /// simulated with the counterweight side.
+    pub peak_torque_nm: Option<[f64; 3]>,
+    /// Whether each design meets every constraint.
+    pub feasible: [bool; 3],
+}
+
+impl MassCost {
+    /// Change of a figure per `per_kg` kilograms of frame, by the difference of the two ends
+    /// (central where both lie `Δ` from the design).
+    pub fn per(&self, figure: [f64; 3], per_kg: f64) -> f64 {
+        let dx = self.frame_mass_kg[2] - self.frame_mass_kg[0];
+        (figure[2] - figure[0]) / dx * per_kg
+    }
+}
+
+/// [`MassCost`] of a design already evaluated (`ev` with its `responses`): two more evaluations, at
+/// `delta_kg` \[kg\] less and more frame mass, at the full model settings.
+pub fn mass_cost(
+    problem: &Problem,
+    ev: &Evaluation,
+    responses: &[Response],
+    delta_kg: f64,
+    comfort_settings: &ComfortSettings,
+) -> Result<MassCost, EvalError> {
+    let d0 = &ev.design;
+    let at = |frame: f64| Design {
+        frame_mass: frame,
+        ..d0.clone()
+    };
+    let lo = at((d0.frame_mass - delta_kg).max(0.0));
+    let hi = at(d0.frame_mass + delta_kg);
+    let (ev_lo, r_lo) = evaluate(problem, &lo, &problem.model, comfort_settings)?;
+    let (ev_hi, r_hi) = evaluate(problem, &hi, &problem.model, comfort_settings)?;
+    let trio = [(&ev_lo, &r_lo[..]), (ev, responses), (&ev_hi, &r_hi[..])];
+    let worst_of = |e: &Evaluation, f: fn(&CaseResult) -> f64| {
+        e.cases.iter().map(f).fold(f64::NEG_INFINITY, f64::max)
+    };
+    let sheets: Vec<Option<crate::sheet::Sheet>> = trio
+        .iter()
+        .map(|(e, r)| calculation_sheet(problem, &e.design, &sheet_runs(e, r)))
+        .collect();
+    let all = |f: &dyn Fn(&crate::sheet::Sheet) -> Option<f64>| -> Option<[f64; 3]> {
+        let v: Vec<f64> = sheets
+            .iter()
+            .map(|s| s.as_ref().and_then(f))
+            .collect::<Option<_>>()?;
+        Some([v[0], v[1], v[2]])
+    };
+    Ok(MassCost {
+        frame_mass_kg: trio.map(|(e, _)| e.design.frame_mass),
+        vibration_pp_mps2: trio.map(|(e, _)| worst_of(e, |c| c.comfort.vibration_pp_max_mps2)),
+        vibration_a95_mps2: trio.map(|(e, _)| worst_of(e, |c| c.comfort.vibration_pp_a95_mps2)),
+        moving_mass_kg: trio.map(|(e, _)| e.moving_mass_kg),
+        counterweight_mass_kg: all(&|s| Some(s.counterweight_mass_kg)),
+        peak_torque_nm: all(&|s| s.peak_torque_nm),
+        feasible: trio.map(|(e, _)| e.feasible),
+    })
+}
+
+/// The labelled runs of an evaluation for [`calculation_sheet`]: each case with its response.
+pub fn sheet_runs<'a>(ev: &'a Evaluation, responses: &'a [Response]) -> Vec<crate::sheet::Run<'a>> {
+    ev.cases
+        .iter()
+        .zip(responses)
+        .map(|(c, r)| crate::sheet::Run {
+            label: &c.label,
+            response: r,
+        })
+        .collect()
 }
 
 /// The optional constraint `traction:dynamic` (`limits.dynamic_traction`): the simulated ratio at most

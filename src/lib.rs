@@ -17,6 +17,7 @@ pub mod optimize;
 pub mod problem;
 pub mod report;
 pub mod rope;
+pub mod sheet;
 pub mod sim;
 pub mod stop;
 pub mod sweep;

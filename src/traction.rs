@@ -391,15 +391,29 @@ impl TractionInput {
 
     /// The sheave forces for `condition` with the car at height `z` above the bottom landing \[m\].
     pub fn forces(&self, condition: Condition, z: f64) -> Forces {
-        let g = self.gravity;
-        let r = self.roping.factor();
-        let kr = self.roping.rope_acceleration_factor();
         let a = self.braking_deceleration;
         let (s_car, s_cwt) = match condition {
             Condition::Loading | Condition::Stalled => (0.0, 0.0),
             Condition::BrakingLoadedDown => (a, -a),
             Condition::BrakingEmptyUp => (-a, a),
         };
+        let load = condition.load_fraction() * self.rated_load;
+        self.forces_with(load, s_car, s_cwt, condition == Condition::Stalled, z)
+    }
+
+    /// The sheave forces at rest with the car carrying `load_fraction` of the rated load [-] at height
+    /// `z` above the bottom landing \[m\] (both sides hanging, no condition of EN 81-50: the static
+    /// rope forces of a calculation sheet).
+    pub fn static_forces(&self, load_fraction: f64, z: f64) -> Forces {
+        self.forces_with(load_fraction * self.rated_load, 0.0, 0.0, false, z)
+    }
+
+    /// The sheave forces with `load` \[kg\] in the car, side accelerations `s_car`, `s_cwt` [m/s²], the
+    /// counterweight on its buffers when `stalled`, car at `z` \[m\] (module docs).
+    fn forces_with(&self, load: f64, s_car: f64, s_cwt: f64, stalled: bool, z: f64) -> Forces {
+        let g = self.gravity;
+        let r = self.roping.factor();
+        let kr = self.roping.rope_acceleration_factor();
         let h = self.travel;
         let n_rho = self.rope_count as f64 * self.rope_density;
         let l_car = self.car_top_span + h - z;
@@ -407,12 +421,11 @@ impl TractionInput {
         let l_comp_car = self.pit_loop + z;
         let l_comp_cwt = self.pit_loop + h - z;
         let m_trav = self.travelling_cable_density * z / 2.0;
-        let load = condition.load_fraction() * self.rated_load;
         let half_pull = self.tension_device_pull / (2.0 * r);
         let car_body = self.car_mass + load + self.compensation_density * l_comp_car + m_trav;
         let t_car = car_body * (g + s_car) / r + half_pull + n_rho * l_car * (g + kr * s_car);
         let dt_car = (g + s_car) / r;
-        let (t_cwt, dt_cwt) = if condition == Condition::Stalled {
+        let (t_cwt, dt_cwt) = if stalled {
             // Counterweight on its buffers: only the hoist rope above it pulls on the sheave.
             (n_rho * l_cwt * g, 0.0)
         } else {

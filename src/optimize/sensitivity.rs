@@ -1413,6 +1413,27 @@ mod tests {
         assert_eq!(b0.status, PriceStatus::Priced);
     }
 
+    /// A variable within 1 % of its range from a bound is on it, and priced: the jerk 0.801 m/s³ on its
+    /// 0.8 bound of a 0.8 to 1.5 range (0.14 % of the range away). min x0 with x0 >= 0.8: μ = ∂f/∂x0 = 1,
+    /// so lowering the bound by δ changes f* by -δ (closed form); 2 % of the range away it is free.
+    #[test]
+    fn a_variable_within_one_percent_of_its_range_is_on_its_bound_and_priced() {
+        let local = open_box(&[0.801], &[0.8], &[1.5], "cap", 10.0);
+        let s = continuous(&local, |x| Outcome {
+            objective: x[0],
+            constraints: vec![("cap".into(), (x[0] - 10.0) / 10.0)],
+        });
+        let b = find(&s, "x0 (lower bound)");
+        assert!((b.per_unit.unwrap() + 1.0).abs() < 1e-4, "{b:?}");
+        let b = Bounds {
+            lo: vec![0.8],
+            hi: vec![1.5],
+        };
+        assert_eq!(on_bound(&b, &[0.801], 0), Some(Side::Lower));
+        assert_eq!(on_bound(&b, &[1.5 - 0.0069], 0), Some(Side::Upper));
+        assert_eq!(on_bound(&b, &[0.8 + 0.014], 0), None);
+    }
+
     /// A bound with an active limit: min -x0 - x1 s.t. x0 <= 1 (upper bound), x0² + x1² <= 2 (limit).
     /// Optimum x = (1, 1); stationarity in x1: -1 + λ (2 x1 / 2) = 0 -> λ = 1 (scaled g = (x0²+x1²-2)/2);
     /// bound multiplier μ = ∂f/∂x0 + λ ∂g/∂x0 = -1 + 1·(2·1/2) = 0: raising x0's bound moves along the

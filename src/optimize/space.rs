@@ -330,8 +330,11 @@ pub fn search_comfort(report: &ComfortSettings) -> ComfortSettings {
 }
 
 /// Distance to a bound, as a fraction of the axis' range, below which a variable counts as sitting on
-/// it [-]: the local stage stops within a few 1e-4 of each axis' range.
-pub const ACTIVE_BOUND_REL_TOL: f64 = 1e-3;
+/// it [-]: 1 %, the same share as [`BINDING_MARGIN_REL`] for a limit. The local stage stops within a
+/// few 1e-4 of each axis' range, but a flat objective leaves the optimum a few 1e-3 off a bound it
+/// presses on (a jerk of 0.801 m/s³ on a 0.8 m/s³ bound): it is on the bound, the binding list names
+/// it and the sensitivities price it.
+pub const ACTIVE_BOUND_REL_TOL: f64 = 1e-2;
 
 /// A constraint binds when its margin is below this fraction of its limit (or it is violated) [-].
 pub const BINDING_MARGIN_REL: f64 = 0.01;

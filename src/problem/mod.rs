@@ -362,6 +362,9 @@ pub struct Limits {
     /// Require the dynamic traction margin (largest simulated sheave-tension ratio against the
     /// emergency-braking `e^(f α)`) as the constraint `traction:dynamic`.
     pub dynamic_traction: bool,
+    /// Require the specific pressure of the ropes in the grooves within the classical EN 81-1:1998
+    /// limit `(12.5 + 4 v) / (1 + v)` N/mm² as the constraint `groove_pressure` (informative).
+    pub groove_pressure: bool,
     /// Largest car retardation during an emergency stop [m/s²].
     pub stop_deceleration: f64,
     /// No rope slip during an emergency stop (constraint).

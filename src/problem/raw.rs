@@ -363,6 +363,11 @@ pub struct RawLimits {
     /// `[counterweight]` (default false) [-].
     #[schemars(extend("x-unit" = "-", "default" = false))]
     pub dynamic_traction: Option<bool>,
+    /// Also require the specific pressure of the ropes in the grooves to stay within the classical
+    /// `(12.5 + 4 v) / (1 + v)` N/mm² of EN 81-1:1998 (constraint `groove_pressure`, informative);
+    /// default false: reported only [-].
+    #[schemars(extend("x-unit" = "-", "default" = false))]
+    pub groove_pressure: Option<bool>,
     /// Largest car retardation during an emergency stop, default g (the buffer's average) [m/s²].
     #[schemars(extend("x-unit" = "m/s^2", "exclusiveMinimum" = 0.0, "default" = G))]
     pub stop_deceleration: Option<f64>,

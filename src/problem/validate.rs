@@ -255,6 +255,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             "true: the simulated traction ratio needs the counterweight side: add a [counterweight] table or set it to false",
         );
     }
+    let groove_pressure = lim.groove_pressure.unwrap_or(false);
     let stop_deceleration = lim.stop_deceleration.unwrap_or(G);
     e.positive("limits.stop_deceleration", stop_deceleration, "m/s^2");
     let stop_traction = lim.stop_traction.unwrap_or(true);
@@ -451,6 +452,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
             flight_time: lim.flight_time,
             safety_factor,
             dynamic_traction,
+            groove_pressure,
             stop_deceleration,
             stop_traction,
             stop_slack,

@@ -27,6 +27,10 @@ pub struct CheckSummary {
     /// Static traction check of the baseline (EN 81-50 5.11), when the problem has a counterweight and a
     /// baseline.
     pub traction: Option<TractionReport>,
+    /// Calculation sheet of the baseline ([`crate::sheet`]; static figures only: `check` simulates
+    /// nothing, so the simulated peaks are `null`), when the problem has a counterweight and a
+    /// baseline.
+    pub installation: Option<crate::sheet::Sheet>,
 }
 
 /// Baseline figures shown by `check`.
@@ -145,6 +149,10 @@ pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
         combinations: d.ropes.len() * (d.rope_count[1] - d.rope_count[0] + 1) as usize,
         baseline,
         traction,
+        installation: p
+            .baseline
+            .as_ref()
+            .and_then(|b| crate::assess::calculation_sheet(p, b, &[])),
     })
 }
 
@@ -224,5 +232,49 @@ pub fn render_text(p: &Problem, s: &CheckSummary) -> String {
                 .map_or("none".to_string(), |m| format!("{m:.1} kg"))
         );
     }
+    if let Some(s) = &s.installation {
+        o.push_str(&sheet_text(p, s));
+    }
+    o
+}
+
+/// The baseline's calculation sheet as `check` prints it (static figures; rounded as on the report).
+fn sheet_text(p: &Problem, s: &crate::sheet::Sheet) -> String {
+    use crate::report::sheet::sig3;
+    let kn = |v: f64| format!("{} kN", sig3(v * 1e-3));
+    let mut o = String::new();
+    let c = &s.static_tension_car_n;
+    let w = &s.static_tension_cwt_n;
+    let _ = writeln!(
+        o,
+        "  baseline sheet: counterweight {:.0} kg; rope forces car / counterweight side: bottom landing empty {} / {}, rated load {} / {}; top landing empty {} / {}, rated load {} / {}",
+        s.counterweight_mass_kg,
+        kn(c.bottom_empty),
+        kn(w.bottom_empty),
+        kn(c.bottom_rated),
+        kn(w.bottom_rated),
+        kn(c.top_empty),
+        kn(w.top_empty),
+        kn(c.top_rated),
+        kn(w.top_rated)
+    );
+    let _ = writeln!(
+        o,
+        "  baseline sheet: sheave {} r/min at the rated speed, largest static torque {} kN·m ({}), largest static shaft load {} ({})",
+        sig3(s.sheave_speed_rpm),
+        sig3(s.static_torque_nm * 1e-3),
+        s.static_torque_state,
+        kn(s.shaft_load_n.worst),
+        s.shaft_load_n.worst_condition
+    );
+    let _ = writeln!(
+        o,
+        "  baseline sheet: groove pressure {} N/mm² ({}) against {} N/mm² = (12.5 + 4 v)/(1 + v), EN 81-1:1998, informative: {}{}",
+        sig3(s.groove_pressure_mpa),
+        s.groove_pressure_formula,
+        sig3(s.groove_pressure_limit_mpa),
+        if s.groove_pressure_pass { "pass" } else { "EXCEEDED" },
+        if p.limits.groove_pressure { " (constraint)" } else { " (reported only)" }
+    );
     o
 }

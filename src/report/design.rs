@@ -80,6 +80,7 @@ pub fn render(
         svgs.push(("pareto.svg".into(), crate::report::pareto::svg(f)));
     }
 
+    let sheet = crate::report::sheet::SheetData::new(problem, sol, comfort);
     let md = report_md(
         problem,
         problem_file,
@@ -88,6 +89,7 @@ pub fn render(
         timing.clone(),
         gov,
         campbell.as_ref(),
+        &sheet,
     );
     files.push((
         "report.html".into(),
@@ -107,6 +109,7 @@ pub fn render(
             comfort,
             timing,
             crate::report::campbell_json(label, r, campbell.as_ref()),
+            &sheet,
         ),
     ));
     for (i, c) in rec.cases.iter().enumerate() {
@@ -253,6 +256,7 @@ fn headline(
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn report_md(
     problem: &Problem,
     file: &str,
@@ -261,6 +265,7 @@ fn report_md(
     timing: Option<Timing>,
     gov: usize,
     campbell: Option<&crate::sim::Campbell>,
+    sheet: &crate::report::sheet::SheetData,
 ) -> String {
     let rec = sol.recommended_evaluation();
     let d = &rec.design;
@@ -383,6 +388,7 @@ fn report_md(
         o.push_str(&traction_md(problem, t));
     }
     o.push_str(&crate::report::sensitivity::sensitivities_md(sol, unit));
+    o.push_str(&crate::report::sheet::md(problem, sheet));
 
     // Baseline.
     if let Some((b, _)) = &sol.baseline {
@@ -975,8 +981,10 @@ fn results_json(
     comfort: &ComfortSettings,
     timing: Option<Timing>,
     campbell: serde_json::Value,
+    sheet: &crate::report::sheet::SheetData,
 ) -> String {
     let rec = sol.recommended_evaluation();
+    let (installation, cost_of_mass) = sheet.json();
     let candidates: Vec<_> = sol
         .candidates
         .iter()
@@ -1008,6 +1016,8 @@ fn results_json(
         "recommended": rec,
         "constraints": rec.constraints,
         "traction": rec.traction,
+        "installation": installation,
+        "cost_of_mass": cost_of_mass,
         "warnings": crate::assess::warnings(problem, rec),
         "binding": sol.binding,
         "sensitivities": sol.sensitivities,

@@ -1,4 +1,4 @@
-//! Regression: module dependencies point one way. The physics modules (`consts`, `motion`, `rope`,
+//! Regression: module dependencies point one way. The physics modules (`consts`, `motion`, `rope`, `sheet`,
 //! `comfort`, `sim`) take their own parameter types and import nothing of the problem file, the assessment
 //! pipeline, the search, the reports or the CLI; `assess` (the pipeline shared by simulate, sweep and
 //! solve) sits below `optimize`; `report` does not import `cli`. This broke the former cycles
@@ -11,7 +11,7 @@ use std::path::Path;
 fn forbidden(m: &str) -> &'static [&'static str] {
     const ABOVE_PHYSICS: &[&str] = &["problem", "sweep", "assess", "optimize", "report", "cli"];
     match m {
-        "consts" | "motion" | "rope" | "comfort" | "sim" => ABOVE_PHYSICS,
+        "consts" | "motion" | "rope" | "comfort" | "sim" | "sheet" => ABOVE_PHYSICS,
         "problem" | "sweep" => &["assess", "optimize", "report", "cli"],
         "assess" => &["optimize", "report", "cli"],
         "optimize" => &["report", "cli"],

@@ -9,4 +9,5 @@ mod hardening;
 mod plausibility;
 mod problem_validation;
 mod random_problem_files;
+mod sheet_keys;
 mod work_limits;

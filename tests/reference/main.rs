@@ -12,6 +12,7 @@ mod coupled_reference;
 mod dynamic_traction;
 mod lumped_reference;
 mod motion_profile;
+mod sheet;
 mod sim_reference;
 mod standards;
 mod step_schedule;
