@@ -1283,6 +1283,8 @@ pub struct MassCost {
     pub peak_torque_nm: Option<[f64; 3]>,
     /// Whether each design meets every constraint.
     pub feasible: [bool; 3],
+    /// The constraints each design fails.
+    pub failed: [Vec<String>; 3],
 }
 
 impl MassCost {
@@ -1335,6 +1337,13 @@ pub fn mass_cost(
         counterweight_mass_kg: all(&|s| Some(s.counterweight_mass_kg)),
         peak_torque_nm: all(&|s| s.peak_torque_nm),
         feasible: trio.map(|(e, _)| e.feasible),
+        failed: trio.map(|(e, _)| {
+            e.constraints
+                .iter()
+                .filter(|k| !k.pass)
+                .map(|k| k.name.clone())
+                .collect()
+        }),
     })
 }
 

@@ -26,7 +26,7 @@
 //! (positive: motoring, negative: regenerating).
 //!
 //! **Specific pressure of the ropes in the grooves** (informative): the classical formulas of
-//! EN 81-1 (9.3 of the 1985 edition, carried to the 1998 edition's informative Annex M), with `T` the
+//! EN 81-1 (9.3 of the 1985 edition; informative in the 1998 edition), with `T` the
 //! static force of the car-side ropes, car at the bottom landing with the rated load, `n` ropes of
 //! diameter `d` on a sheave of pitch diameter `D_t`:
 //!
@@ -39,9 +39,12 @@
 //! EN 81-20/50 no longer prescribe the limit (the fatigue-based `S_f` of EN 81-50 5.12 replaced it);
 //! rope makers still ask for it. An unhardened V groove with an undercut is taken at the larger of its
 //! V value and its undercut value (hoistopt's choice, on the safe side: worn in, the rope bears on the
-//! undercut's edges). Sources: the limit and its load case as quoted from EN 81-1 by "Rope-Specific
-//! Pressure", Elevator World (a consultant's assessment); the groove formulas as printed in the
-//! classical lift-engineering texts on EN 81-1 (e.g. Janovský, *Elevator Mechanical Design*).
+//! undercut's edges). Sources: the limit and its load case (car with the rated load at the lowest
+//! floor, `v_c` the rope speed) as quoted from EN 81-1 in "Rope-Specific Pressure", Elevator World
+//! (elevatorworld.com/article/rope-specific-pressure); the groove formulas as printed in the classical
+//! lift-engineering texts on EN 81-1 (e.g. Janovský, *Elevator Mechanical Design*), no public
+//! transcription of them having been found to cite; tests/reference/sheet.rs checks them against
+//! hand calculations.
 
 use crate::sim::Response;
 use crate::traction::{Condition, Groove, TractionInput};
@@ -230,7 +233,8 @@ pub struct Sheet {
     pub static_torque_nm: f64,
     /// State of `static_torque_nm`.
     pub static_torque_state: String,
-    /// Static unbalance at the sheave rim `R |T_car − T_cwt|` at each static state \[N·m\].
+    /// Static unbalance at the sheave rim `R (T_car − T_cwt)` at each static state, positive when the
+    /// car side is the heavier \[N·m\].
     pub static_unbalance_nm: Landings,
     /// Largest |rim torque| over the simulated trips \[N·m\] (module docs), when simulated with the
     /// counterweight side.
@@ -289,11 +293,18 @@ pub fn sheet(input: &SheetInput, runs: &[Run]) -> Sheet {
     let unbalance = Landings::from_fn(
         |z, q| {
             let f = t.static_forces(q, z);
+            r_sheave * (f.t_car - f.t_cwt)
+        },
+        h,
+    );
+    let magnitude = Landings::from_fn(
+        |z, q| {
+            let f = t.static_forces(q, z);
             r_sheave * (f.t_car - f.t_cwt).abs()
         },
         h,
     );
-    let (static_torque, torque_state) = unbalance.max_with_state();
+    let (static_torque, torque_state) = magnitude.max_with_state();
 
     // Worst static shaft load: the static states and the loading and braking conditions.
     let (mut worst, mut worst_condition) = {
@@ -312,10 +323,21 @@ pub fn sheet(input: &SheetInput, runs: &[Run]) -> Sheet {
             // (with full compensation every car position ties).
             if s > worst * (1.0 + TIE_REL) {
                 worst = s;
-                worst_condition = format!(
-                    "EN 81-50 5.11 {}, car {z:.1} m above the bottom landing",
-                    c.name()
-                );
+                let what = match c {
+                    Condition::Loading => "car loading with 125 % of the rated load",
+                    Condition::BrakingLoadedDown => {
+                        "emergency braking of the loaded car going down"
+                    }
+                    _ => "emergency braking of the empty car going up",
+                };
+                let at = if z == 0.0 {
+                    "car at the bottom landing".to_string()
+                } else if z == h {
+                    "car at the top landing".to_string()
+                } else {
+                    format!("car {z:.1} m above the bottom landing")
+                };
+                worst_condition = format!("EN 81-50 5.11 {what}, {at}");
             }
         }
     }

@@ -103,7 +103,8 @@ pub fn md(problem: &Problem, data: &SheetData) -> String {
         o,
         "Static rope forces of the whole rope set at the traction sheave, car at rest, counterweight \
          hanging (the traction check's force model); shaft load of the rope forces only (the sheave's \
-         and rotor's own weight not included); unbalance = pitch radius × (car side − counterweight side).\n"
+         and rotor's own weight not included); unbalance torque = pitch radius × (car side − counterweight side), positive when the car side is the \
+         heavier.\n"
     );
     let _ = writeln!(
         o,
@@ -292,20 +293,19 @@ fn cost_md(data: &SheetData) -> String {
             1e-3,
         );
     }
+    let met = |i: usize| {
+        if c.failed[i].is_empty() {
+            "yes".to_string()
+        } else {
+            format!("no ({})", c.failed[i].join(", "))
+        }
+    };
     let _ = writeln!(
         o,
         "| all constraints met | {} | {} | {} | |\n",
-        yes(c.feasible[0]),
-        yes(c.feasible[1]),
-        yes(c.feasible[2])
+        met(0),
+        met(1),
+        met(2)
     );
     o
-}
-
-fn yes(b: bool) -> &'static str {
-    if b {
-        "yes"
-    } else {
-        "no"
-    }
 }
