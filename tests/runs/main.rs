@@ -18,4 +18,5 @@ mod problems_simulate;
 mod profile_csv_errors;
 mod report_render;
 mod schema;
+mod sheet_outputs;
 mod verdict;

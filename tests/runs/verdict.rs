@@ -104,6 +104,19 @@ fn results_name_every_failing_check_and_warn_of_each_reported_only_one() {
             assert_eq!(w["case"], dynamic["case"]);
             assert!(w["margin"].as_f64().unwrap() < 0.0);
         }
+        // The groove pressure (reported only unless limits.groove_pressure) is warned of exactly when
+        // the calculation sheet's figure exceeds its limit (reports written before the sheet have no
+        // `installation`).
+        let sheet = &doc["installation"];
+        if sheet.is_object() {
+            let failing = sheet["groove_pressure_pass"] == false
+                && doc["problem"]["limits"]["groove_pressure"] != true;
+            let listed = warnings
+                .iter()
+                .filter(|w| w["check"] == "groove_pressure")
+                .count();
+            assert_eq!(listed, usize::from(failing), "{}", dir.display());
+        }
         for w in warnings {
             let check = w["check"].as_str().unwrap();
             assert!(head.contains(check), "{}: {check} not named", dir.display());
