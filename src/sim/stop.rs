@@ -649,9 +649,15 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
         let (mut s1, hold) = if !braking {
             step(&sp, &state, h_stop, Drum::Free, false).ok_or_else(|| nonfinite(tn))?
         } else if held {
-            let (s1, hold) =
+            let (mut s1, hold) =
                 step(&sp, &state, h_stop, Drum::Held, true).ok_or_else(|| nonfinite(tn))?;
             if hold.abs() <= brake_force {
+                // Held exactly: the elimination leaves the rim's rates at rounding level
+                // (1e-18 m/s), which a later release step would read as a sign change.
+                s1.x[ir] = state.x[ir];
+                s1.xd[ir] = 0.0;
+                s1.xdd[ir] = 0.0;
+                s1.acc[ir] = 0.0;
                 (s1, hold)
             } else {
                 held = false;

@@ -1125,6 +1125,21 @@ struct TwoChain {
     /// RK4 buffers and an acceleration buffer for the outputs.
     scratch: Vec<Vec<f64>>,
     acc: Vec<f64>,
+    /// The rim's force once the drive is off (an emergency stop); `None`: the sheave of
+    /// [`TwoSystem::sheave`].
+    rim: Option<RimForce>,
+    /// End masses at the actual span `l ± w` (the stop, where `w` reaches metres) instead of the
+    /// commanded `l`.
+    actual_span: bool,
+}
+
+/// The rim's force per rope with the drive switched off (docs/model.md §11.2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum RimForce {
+    /// This force on the rim \[N\] (0: free sheave; `∓F_b`: the brake sliding).
+    Force(f64),
+    /// The brake holds the rim: `ẅ = 0`.
+    Held,
 }
 
 /// Everything the derivative evaluation yields besides the accelerations.
@@ -1135,6 +1150,8 @@ struct TwoOut {
     /// Departure tensions per rope \[N\].
     n_car: f64,
     n_cwt: f64,
+    /// Rim force per rope that keeps `ẅ = 0` at this state \[N\] (what a holding brake supplies).
+    hold: f64,
 }
 
 impl TwoChain {
@@ -1187,6 +1204,8 @@ impl TwoChain {
             xd,
             scratch: vec![],
             acc: vec![],
+            rim: None,
+            actual_span: false,
         }
     }
 
@@ -1282,8 +1301,22 @@ impl TwoChain {
         let tw = self.top(yw, ydw, k.cwt, -w, -wd, dr);
         let (ac, rest) = acc.split_at_mut(nc);
         let (aw, ar) = rest.split_at_mut(nw);
-        self.chain_accel(&self.car.end, k.car, yc, ydc, &tc, ac);
-        self.chain_accel(&self.cwt.end, k.cwt, yw, ydw, &tw, aw);
+        let (spc, spw) = if self.actual_span {
+            (
+                Span {
+                    l: k.car.l + w,
+                    ..k.car
+                },
+                Span {
+                    l: k.cwt.l - w,
+                    ..k.cwt
+                },
+            )
+        } else {
+            (k.car, k.cwt)
+        };
+        self.chain_accel(&self.car.end, spc, yc, ydc, &tc, ac);
+        self.chain_accel(&self.cwt.end, spw, yw, ydw, &tw, aw);
         // N' of the module comment: the departure tension without its ẅ term.
         let n_part = |t: &Top, a: f64| {
             t.n_top
@@ -1295,9 +1328,12 @@ impl TwoChain {
             s.rho * tc.len / 2.0 * (1.0 + tc.eps),
             s.rho * tw.len / 2.0 * (1.0 + tw.eps),
         );
-        let wdd = match s.sheave {
-            Sheave::Locked => 0.0,
-            Sheave::Loop { k_p, k_i } => {
+        let wdd = match (self.rim, s.sheave) {
+            (Some(RimForce::Held), _) | (None, Sheave::Locked) => 0.0,
+            (Some(RimForce::Force(f_m)), _) => {
+                (-s.m_s * k.car.a + npc - npw + f_m) / (s.m_s + hc + hw)
+            }
+            (None, Sheave::Loop { k_p, k_i }) => {
                 let f_m = dr.f_ff - k_p * wd - k_i * w + dr.f_r;
                 (-s.m_s * k.car.a + npc - npw + f_m) / (s.m_s + hc + hw)
             }
@@ -1307,6 +1343,7 @@ impl TwoChain {
             car_acc: ac[0],
             n_car: npc - hc * wdd,
             n_cwt: npw + hw * wdd,
+            hold: s.m_s * k.car.a - npc + npw,
         }
     }
 
@@ -2366,4 +2403,304 @@ fn two_chain_reference_is_converged() {
     }
     println!("{report}");
     assert!(ok, "two-chain reference not converged:\n{report}");
+}
+
+// -------------------------------------------------------------------------------------------------
+// The emergency stop on the two-chain reference (docs/model.md §11) against `sim::stop`
+// -------------------------------------------------------------------------------------------------
+//
+// The trip runs on the speed loop up to the command. There the split of the span into a commanded
+// part and the rim's `w` is changed: the commanded span is frozen at its value at the command
+// (`v = a = 0`) and the rim takes over its speed (`ẇ += v`), which leaves every material quantity
+// (`l + w`, `V = v + ẇ`) unchanged, so from then on `w` is the rim's whole motion. The end masses
+// follow the actual span `l ± w` (the compensation below them changes by metres during a stop). The
+// drive is off: the rim is free for the brake delay, then the brake's Coulomb force `F_b` acts
+// against `ẇ`; a step in which `ẇ` changes sign ends with the rim held (`ẇ = 0`, `ẅ = 0`), and the
+// rim is released with `F_b` in the holding sense when the force that holding needs exceeds `F_b`.
+// RK4 as for the trips; the rim's speed is continuous, so only the held/sliding switch is a
+// discontinuity, resolved to one step (about 0.15 ms).
+
+/// Figures of one emergency stop, from the command to the end of the run (all ropes).
+#[derive(Debug, Clone, Copy)]
+struct StopFigures {
+    /// Largest car retardation (acceleration against the direction of travel) [m/s²].
+    peak_retardation: f64,
+    /// Smallest rope force on the sheave, car and counterweight side \[N\].
+    min_car: f64,
+    min_cwt: f64,
+    /// Largest sheave-tension ratio [-].
+    max_ratio: f64,
+    /// Rim travel from the command to the hold \[m\].
+    rim_travel: f64,
+    /// Time from the command to the hold \[s\].
+    t_hold: f64,
+}
+
+/// One emergency stop on the two-chain model: the trip of `profile` in `dir` on the speed loop, the
+/// command at `t_command` \[s\], brake force per rope at the rim `f_b` \[N\] after the delay `t_d`
+/// \[s\], followed for `hold_time` \[s\] after the hold; element length `dl` \[m\], `ropes` to turn per-rope
+/// tensions into sheave forces.
+#[allow(clippy::too_many_arguments)]
+fn run_two_stop(
+    sys: &TwoSystem,
+    profile: &Profile,
+    dir: TravelDirection,
+    dl: f64,
+    t_command: f64,
+    f_b: f64,
+    t_d: f64,
+    hold_time: f64,
+    ropes: f64,
+) -> StopFigures {
+    let kin = |t: f64| sys.kin(profile, dir, t);
+    let mut c = TwoChain::new_static(sys, dl, &kin(0.0));
+    c.actual_span = true;
+    let h_max = c.max_step();
+    let n_cmd = (t_command / h_max).ceil() as usize;
+    let h = t_command / n_cmd as f64;
+    for k in 0..n_cmd {
+        c.step(k as f64 * h, h, &kin);
+    }
+    let kc = kin(t_command);
+    let s_c = profile.state(t_command).s;
+    let frozen = sys.kin_at(
+        Span {
+            l: kc.car.l,
+            v: 0.0,
+            a: 0.0,
+        },
+        s_c,
+        0.0,
+        0.0,
+    );
+    // The rim is the last coordinate (remeshing moves its index).
+    *c.xd.last_mut().unwrap() += kc.car.v;
+    let kf = |_t: f64| frozen;
+    let w_c = c.w();
+    // Car moving up (z) on an up trip: the retardation is −a_car (z up) = ÿ_0 (x down).
+    let u = match dir {
+        TravelDirection::Up => 1.0,
+        TravelDirection::Down => -1.0,
+    };
+    let h2 = if t_d > 0.0 {
+        t_d / (t_d / h_max).ceil()
+    } else {
+        h_max
+    };
+    let mut fig = StopFigures {
+        peak_retardation: f64::NEG_INFINITY,
+        min_car: f64::INFINITY,
+        min_cwt: f64::INFINITY,
+        max_ratio: 0.0,
+        rim_travel: f64::NAN,
+        t_hold: f64::NAN,
+    };
+    let mut held = false;
+    let mut t_hold: Option<f64> = None;
+    let mut k = 0usize;
+    loop {
+        let t0 = t_command + k as f64 * h2;
+        k += 1;
+        let braking = t0 >= t_command + t_d - 1e-9;
+        let wd0 = *c.xd.last().unwrap();
+        c.rim = Some(if !braking {
+            RimForce::Force(0.0)
+        } else if held {
+            c.rim = Some(RimForce::Held);
+            let hold = c.outputs(&frozen).hold;
+            if hold.abs() > f_b {
+                held = false;
+                RimForce::Force(f_b * hold.signum())
+            } else {
+                RimForce::Held
+            }
+        } else {
+            RimForce::Force(-f_b * wd0.signum())
+        });
+        let sliding_from = if braking && !held { Some(wd0) } else { None };
+        c.step(t0, h2, &kf);
+        let t1 = t0 + h2;
+        if let Some(wd0) = sliding_from {
+            let wd1 = *c.xd.last().unwrap();
+            if wd0 != 0.0 && wd1 * wd0 <= 0.0 {
+                held = true;
+                let frac = wd0 / (wd0 - wd1);
+                if t_hold.is_none() {
+                    t_hold = Some(t0 + frac * h2);
+                    fig.rim_travel = (c.w() - w_c).abs();
+                }
+                *c.xd.last_mut().unwrap() = 0.0;
+                c.rim = Some(RimForce::Held);
+            }
+        }
+        let o = c.outputs(&frozen);
+        let (tc, tw) = (ropes * o.n_car, ropes * o.n_cwt);
+        fig.peak_retardation = fig.peak_retardation.max(u * o.car_acc);
+        fig.min_car = fig.min_car.min(tc);
+        fig.min_cwt = fig.min_cwt.min(tw);
+        fig.max_ratio = fig.max_ratio.max(tc.max(tw) / tc.min(tw));
+        match t_hold {
+            Some(th) if t1 >= th + hold_time => break,
+            _ => {}
+        }
+        assert!(t1 < t_command + 20.0, "two-chain stop not held in 20 s");
+    }
+    fig.t_hold = t_hold.unwrap() - t_command;
+    fig
+}
+
+/// docs/model.md §11 against the independent two-chain reference: four seed-like emergency stops
+/// (108 m, 6 m/s, 6 ropes, 3 Hz loop, rope loss time 3 ms, no car damper, no runout or ripple; up
+/// and down, empty and 125 % load, at the lowest and the highest position of the cruise), brake
+/// 5000 N m after 0.2 s (it holds the 125 % load: 2.6 kN per rope at the rim against 1.3 kN of
+/// out-of-balance; no span goes slack). The traction limit given to the simulator is out of reach (100), so both
+/// models run the stop to the hold whatever the groove would say: the ratio itself is compared.
+/// The simulator with the settings a stop gets (8 modes, 1 ms step). Required by the stop's
+/// specification: peak car retardation within 2 %, minimum sheave forces within 2 % of the static
+/// force, largest traction ratio within 1 %, rim travel within 2 %.
+#[test]
+fn emergency_stop_agrees_with_two_chain_reference() {
+    use hoistopt::sim::stop::{cruise_positions, passing_time, simulate_stop, StopEnd, StopInput};
+    use hoistopt::sim::{Drive, Model};
+    use TravelDirection::{Down, Up};
+    let profile = seed_profile();
+    let ropes = 6.0;
+    let (t_b, t_d) = (5000.0, 0.2);
+    let mut report = String::new();
+    let mut worst = [0.0f64; 4];
+    // (direction, load fraction, cruise end: 0 lowest, 1 highest position).
+    for (dir, load, end) in [(Up, 0.0, 1), (Up, 1.25, 0), (Down, 0.0, 0), (Down, 1.25, 1)] {
+        let mut two = seed_two(0.003, None, 0.0, vec![]);
+        two.car.m = (800.0 + 540.0 + load * 1000.0) / ropes;
+        let l0 = match dir {
+            Up => two.l_top + two.travel,
+            Down => two.l_top,
+        };
+        two.sheave = two.speed_loop(l0, 3.0, 0.7);
+        let Sheave::Loop { k_p, k_i } = two.sheave else {
+            unreachable!()
+        };
+        let car = RopeSystem {
+            m: two.car.m,
+            rho: two.rho,
+            ea: two.ea,
+            eta: two.eta,
+            rho_c: two.rho_c,
+            travel: two.travel,
+            l_top: two.l_top,
+            l_pit: 2.0,
+            f: two.car.f,
+            c_car: 0.0,
+        };
+        let model = Model {
+            cwt: Some(car.counterweight_side(two.cwt.m, two.l_wtop)),
+            car,
+            drive: Some(Drive {
+                m_s: two.m_s,
+                k_p,
+                k_i,
+                radius: two.radius,
+                eccentricity: 0.0,
+                eccentricity_phase: 0.0,
+                ripple: vec![],
+            }),
+        };
+        let z = cruise_positions(&profile, dir).unwrap()[end];
+        let t_c = passing_time(&profile, dir, z).unwrap();
+        let limit = |_v: f64| 100.0;
+        let run = simulate_stop(&StopInput {
+            model: &model,
+            profile: &profile,
+            direction: dir,
+            ropes,
+            brake_torque: t_b,
+            brake_delay: t_d,
+            t_command: t_c,
+            modes: 8,
+            time_step: 1e-3,
+            rho_inf: 0.9,
+            hold_time: 1.0,
+            max_duration: 10.0,
+            traction_limit: &limit,
+        })
+        .unwrap();
+        assert_eq!(run.end, StopEnd::Held, "{dir:?} {load}: {:?}", run.end);
+        let s = &run.series;
+        let u = match dir {
+            Up => 1.0,
+            Down => -1.0,
+        };
+        let r = run.command_index..s.t.len();
+        let sim = StopFigures {
+            peak_retardation: r
+                .clone()
+                .map(|k| -u * s.car_accel[k])
+                .fold(f64::MIN, f64::max),
+            min_car: r.clone().map(|k| s.tension_car[k]).fold(f64::MAX, f64::min),
+            min_cwt: r.clone().map(|k| s.tension_cwt[k]).fold(f64::MAX, f64::min),
+            max_ratio: r.clone().map(|k| s.ratio[k]).fold(0.0, f64::max),
+            rim_travel: run.rim_travel,
+            t_hold: run.t_hold.unwrap() - run.t_command,
+        };
+        let lum = run_two_stop(
+            &two,
+            &profile,
+            dir,
+            COUPLED_DL_M,
+            run.t_command,
+            t_b / (ropes * two.radius),
+            t_d,
+            1.0,
+            ropes,
+        );
+        // Static sheave forces at the command's spans, all ropes (docs/model.md §8.7.3).
+        let kc = two.kin(&profile, dir, run.t_command);
+        let t_static_car = ropes * (two.m_star(&two.car, kc.car.l) * G + two.car.f);
+        let t_static_cwt = ropes * (two.m_star(&two.cwt, kc.cwt.l) * G + two.cwt.f);
+        let errs = [
+            (sim.peak_retardation / lum.peak_retardation - 1.0).abs(),
+            ((sim.min_car - lum.min_car) / t_static_car)
+                .abs()
+                .max(((sim.min_cwt - lum.min_cwt) / t_static_cwt).abs()),
+            (sim.max_ratio / lum.max_ratio - 1.0).abs(),
+            (sim.rim_travel / lum.rim_travel - 1.0).abs(),
+        ];
+        for (w, e) in worst.iter_mut().zip(errs) {
+            *w = w.max(e);
+        }
+        report += &format!(
+            "{dir:?} {load} z {z:.1}: retardation {:.4} / {:.4} m/s² ({:.2e}); min car {:.0} / {:.0} N, \
+             min cwt {:.0} / {:.0} N ({:.2e} of static); ratio {:.5} / {:.5} ({:.2e}); rim travel {:.4} / {:.4} m \
+             ({:.2e}); hold after {:.4} / {:.4} s\n",
+            sim.peak_retardation,
+            lum.peak_retardation,
+            errs[0],
+            sim.min_car,
+            lum.min_car,
+            sim.min_cwt,
+            lum.min_cwt,
+            errs[1],
+            sim.max_ratio,
+            lum.max_ratio,
+            errs[2],
+            sim.rim_travel,
+            lum.rim_travel,
+            errs[3],
+            sim.t_hold,
+            lum.t_hold,
+        );
+    }
+    println!("{report}worst: {worst:?}");
+    // Observed (worst of the four stops): peak retardation 9.3e-5, minimum sheave force 4.6e-4 of
+    // the static force, largest ratio 4.4e-4, rim travel 6.0e-4 (the simulator's rim stops about
+    // 3 mm later: its hold is the end of the 1 ms step in which the speed crosses zero); the
+    // tolerances are 3x these, inside the specification's 2 %, 2 %, 1 %, 2 %. (Before the held
+    // rim's rates were set to exactly zero, a brake release read the held rim's 1e-18 m/s of
+    // rounding as a sign change and re-held at once with inconsistent accelerations: a one-sample
+    // dip of the counterweight force, 1.7 % of the static force at a 1 ms step, halving with the
+    // step; this comparison found it.)
+    const STOP_TOL: [f64; 4] = [2.8e-4, 1.4e-3, 1.3e-3, 1.8e-3];
+    for (i, (w, tol)) in worst.iter().zip(STOP_TOL).enumerate() {
+        assert!(w < &tol, "figure {i}: {w:e} against {tol:e}\n{report}");
+    }
 }
