@@ -132,6 +132,51 @@ pub struct StopSeries {
     pub ratio: Vec<f64>,
     /// `e^(f α)` at the rim's speed [-].
     pub ratio_limit: Vec<f64>,
+    /// Mechanical energy per rope \[J\]: kinetic (rim, both spans, end masses with the compensation
+    /// they carry), gravity and tension device (depths below the sheave), strain ([`span_energy`]).
+    pub energy: Vec<f64>,
+}
+
+/// Mechanical energy of one span per rope \[J\] (docs/model.md §11.3): span `st` (`l`, the rope's
+/// speed `v` down the span), departure-point motion `exc`, elastic coordinates `q`, `q̇`. The rope's
+/// velocity at `ξ` is `v + δ̇ + Σ φ_i q̇_i + (v / l) Σ (1 − ξ) φ_i' q_i` (the material derivative of
+/// 8.2's field); the square of the last term (relative size `(v ε)² / v²`, 1e-6) is left out. The
+/// end mass `m_e` (with the compensation it carries) is at depth `y = l + δ + q_1` under the weight
+/// `m_e(y) g + F`, whose potential is `−g ∫ m_e dy − F y`; the rope's weight at depth `x + u`; the
+/// strain energy `EA / (2 l) qᵀ S q`.
+pub fn span_energy(
+    g: &Galerkin,
+    sys: &RopeSystem,
+    st: SpanState,
+    exc: Excitation,
+    q: &[f64],
+    qd: &[f64],
+) -> f64 {
+    let n = g.n;
+    let (l, v) = (st.l, st.v);
+    let vp = v + exc.vel;
+    let (mut bq, mut qaq, mut b1q, mut qbq, mut sq, mut bqpos) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for j in 0..n {
+        bq += g.b_vec[j] * qd[j];
+        b1q += g.beta1[j] * q[j];
+        bqpos += g.b_vec[j] * q[j];
+        for i in 0..n {
+            qaq += qd[j] * g.a[j * n + i] * qd[i];
+            qbq += qd[j] * g.b[j * n + i] * q[i];
+            sq += q[j] * g.s[j * n + i] * q[i];
+        }
+    }
+    let u2 = vp * vp + 2.0 * vp * bq + qaq + 2.0 * vp * (v / l) * b1q + 2.0 * (v / l) * qbq;
+    let q1: f64 = g.e_vec.iter().zip(q).map(|(e, x)| e * x).sum();
+    let q1d: f64 = g.e_vec.iter().zip(qd).map(|(e, x)| e * x).sum();
+    let ue = vp + q1d;
+    let y = l + exc.disp + q1;
+    let l_ref = sys.l_pit + sys.l_top + sys.travel;
+    let kinetic = 0.5 * sys.rho * l * u2 + 0.5 * sys.m_e(y) * ue * ue;
+    let strain = 0.5 * sys.ea / l * sq;
+    let rope_weight = -sys.rho * G * (0.5 * l * l + l * exc.disp + l * bqpos);
+    let end_weight = -G * ((sys.m + sys.rho_c * l_ref) * y - 0.5 * sys.rho_c * y * y) - sys.f * y;
+    kinetic + strain + rope_weight + end_weight
 }
 
 /// One simulated emergency stop.
@@ -539,6 +584,13 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
             f64::INFINITY
         });
         series.ratio_limit.push((input.traction_limit)(speed));
+        let (cst, wst) = sp.spans(s.x[ir], s.xd[ir]);
+        let exc = sp.excitation(s.x[ir], s.xd[ir], s.xdd[ir]);
+        series.energy.push(
+            0.5 * sp.drive.m_s * s.xd[ir] * s.xd[ir]
+                + span_energy(&sp.g, car, cst, exc, &s.x[..n], &s.xd[..n])
+                + span_energy(&sp.g, cwt, wst, exc, &s.x[n + 1..], &s.xd[n + 1..]),
+        );
         i
     };
     record(0.0, &state, &sp, &mut series);

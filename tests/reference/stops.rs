@@ -319,3 +319,89 @@ fn seed_stops_slip_where_the_rigid_stop_exceeds_traction() {
         );
     }
 }
+
+#[test]
+fn brake_work_is_the_loss_of_mechanical_energy_without_damping() {
+    // docs/model.md §11.3: with no rope loss, no car damper and no numerical dissipation
+    // (generalised-α at rho_inf = 1, the trapezoidal rule), the rope forces on the rim do no net work
+    // on the whole system, so from the command to the end of the run the brake's work
+    // ∫ F_b |ṙ| dt equals the loss of kinetic plus gravity, tension-device and strain energy
+    // (`StopSeries::energy`, written from the fields of §8.2 independently of the equations of
+    // motion), and during the brake delay (free sheave) the energy stays constant. What is left is
+    // the integrator's error and the terms the linear model drops (the rope crossing the sheave
+    // from one strain to the other, second order). Stops on EA 6 MN ropes, 6 ropes, 3500 N m after
+    // 0.2 s, up and down; each run ends when a rope goes slack, the balance is taken to that
+    // instant. Observed: brake work against energy loss 4.7e-4, 4.7e-4 and −1.3e-4 relative (at
+    // 2500 N m, 6.8e-4 and 6.6e-4, unchanged when the step is halved: the dropped second-order
+    // terms, not the integrator); the free phase's energy drift 1.0 J of 8.0 kJ kinetic energy
+    // (1.3e-4), halving with the step (the integrator). Tolerances 1.5e-3 and 4e-4.
+    let h = 40.0;
+    let profile = Profile::new(h, 4.0, 1.0, Jerks::uniform(1.0)).unwrap();
+    let ropes = 6.0;
+    for (dir, m_car, m_cwt) in [
+        (TravelDirection::Up, 400.0, 500.0),
+        (TravelDirection::Down, 500.0, 400.0),
+        (TravelDirection::Up, 500.0, 400.0),
+    ] {
+        let c = car(h, m_car, 6e6, 0.0);
+        let w = c.counterweight_side(m_cwt, 4.0);
+        let (l0, lw0) = match dir {
+            TravelDirection::Up => (c.l_bottom(), w.l_top),
+            TravelDirection::Down => (c.l_top, w.l_bottom()),
+        };
+        let m_s = 40.0;
+        let m_tot = m_s + m_star(&c, l0) + m_star(&w, lw0);
+        let model = Model {
+            car: c.clone(),
+            cwt: Some(w.clone()),
+            drive: Some(drive(m_s, m_tot)),
+        };
+        let t_c = passing_time(&profile, dir, 20.0).unwrap();
+        let limit = |_v: f64| 100.0;
+        let run = simulate_stop(&StopInput {
+            model: &model,
+            profile: &profile,
+            direction: dir,
+            ropes,
+            brake_torque: 3500.0,
+            brake_delay: 0.2,
+            t_command: t_c,
+            modes: 8,
+            time_step: 5e-4,
+            rho_inf: 1.0,
+            hold_time: 1.0,
+            max_duration: 10.0,
+            traction_limit: &limit,
+        })
+        .unwrap();
+        let e = &run.series.energy;
+        let k0 = run.command_index;
+        let kd = run
+            .series
+            .t
+            .iter()
+            .position(|&t| t >= run.t_command + 0.2 - 1e-9)
+            .unwrap();
+        let last = e.len() - 1;
+        let kinetic0 = 0.5 * m_tot * run.series.rim_speed[k0].powi(2);
+        let loss = e[k0] - e[last];
+        let free = (e[kd] - e[k0]).abs();
+        eprintln!(
+            "{dir:?} {m_car}: brake work {} J, energy loss {} J ({:e}), free phase drift {free} J, kinetic {kinetic0} J",
+            run.brake_work,
+            loss,
+            loss / run.brake_work - 1.0
+        );
+        // Without rope damping the ringing ends every one of these runs in slack.
+        assert_eq!(run.end, StopEnd::Slack, "{dir:?} {m_car}");
+        assert!(
+            (loss / run.brake_work - 1.0).abs() < 1.5e-3,
+            "{dir:?} {m_car}: energy loss {loss} J against brake work {} J",
+            run.brake_work
+        );
+        assert!(
+            free / kinetic0 < 4e-4,
+            "{dir:?} {m_car}: free-phase drift {free} J"
+        );
+    }
+}
