@@ -498,7 +498,7 @@ fn evaluate_case_with_profile(
         car_accel_vib: &s.car_accel_vib,
         velocity: &s.velocity,
     };
-    let comfort = comfort::evaluate(
+    let mut comfort = comfort::evaluate(
         &signal,
         &response.profile,
         &problem.limits.comfort(),
@@ -508,6 +508,11 @@ fn evaluate_case_with_profile(
         case: case.label(),
         source,
     })?;
+    comfort.arrival_d_dyn_max_m = Some(arrival_d_dyn_max(
+        &s.t,
+        &s.disp_dyn,
+        response.profile.flight_time(),
+    ));
     let sm = &response.summary;
     let result = CaseResult {
         direction: case.direction,
@@ -537,6 +542,15 @@ fn evaluate_case_with_profile(
         comfort,
     };
     Ok((result, response))
+}
+
+/// Largest `|d_dyn|` \[m\] of the samples in the [`comfort::ARRIVAL_WINDOW_S`] after `arrival` \[s\]
+/// (0 when none lies there).
+pub fn arrival_d_dyn_max(t: &[f64], d_dyn: &[f64], arrival: f64) -> f64 {
+    t.iter()
+        .zip(d_dyn)
+        .filter(|(&tk, _)| tk >= arrival && tk <= arrival + comfort::ARRIVAL_WINDOW_S)
+        .fold(0.0f64, |m, (_, d)| m.max(d.abs()))
 }
 
 /// The case (of any scenario) with the largest value of `f`, as (value, case label, scenario label);

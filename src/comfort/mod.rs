@@ -160,6 +160,10 @@ impl Default for ComfortSettings {
     }
 }
 
+/// Length of the window after arrival (the end of the profile's last phase) over which the arrival
+/// figures are taken \[s\]: the car at the landing with its doors opening.
+pub const ARRIVAL_WINDOW_S: f64 = 2.0;
+
 /// One sampled trip (all slices of equal length).
 #[derive(Debug, Clone, Copy)]
 pub struct RideSignal<'a> {
@@ -249,6 +253,16 @@ pub struct ComfortReport {
     pub v95_mps: f64,
     /// Number of `a_car` p-p values in the constant-acceleration regions [-].
     pub vibration_pp_count: usize,
+    /// Peak-to-peak (largest minus smallest value) of the Wk-weighted `a_car` in the
+    /// [`ARRIVAL_WINDOW_S`] after arrival (the car at the landing, doors opening) [m/s²]: the
+    /// ring-down and the transient of the last jerk corner (reported, not checked).
+    pub arrival_vibration_pp_mps2: f64,
+    /// Largest `|d_dyn|` in the same window \[m\] (set from the simulated dynamic displacement;
+    /// `None` for a signal without one).
+    pub arrival_d_dyn_max_m: Option<f64>,
+    /// Time after arrival the signal covers, at most [`ARRIVAL_WINDOW_S`] \[s\]: what the two
+    /// arrival figures cover (shorter when the simulated tail is).
+    pub arrival_window_s: f64,
     /// Sample rate the analysis ran at \[Hz\].
     pub analysis_rate_hz: f64,
     /// Pass/fail checks.
@@ -602,6 +616,25 @@ pub fn evaluate_phases(
     let car = vibration_stats(&wk.filter(&g.a), &g.t, phases, trip, p);
     let residual = vibration_stats(&wk.filter(&g.a_vib), &g.t, phases, trip, p);
 
+    let arrival = phases[PHASES - 1].end();
+    let arrival_end = (arrival + ARRIVAL_WINDOW_S).min(g.t[g.t.len() - 1]);
+    // Max − min of the weighted signal in the window: defined whether or not it crosses zero (the
+    // slow transient of the last jerk corner through Wk's high-pass can keep the ring on one side).
+    let arrival_pp = {
+        let aw = wk.filter(&g.a);
+        let (lo, hi) =
+            g.t.iter()
+                .zip(&aw)
+                .filter(|(&t, _)| t >= arrival && t <= arrival_end)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, &x)| {
+                    (lo.min(x), hi.max(x))
+                });
+        if hi >= lo {
+            hi - lo
+        } else {
+            0.0
+        }
+    };
     let checks = vec![
         check("vibration_pp", car.max, limits.vibration_pp),
         check("vibration_a95", car.a95, limits.vibration_a95),
@@ -628,6 +661,9 @@ pub fn evaluate_phases(
         velocity_max_mps: velocity_max,
         v95_mps: v95,
         vibration_pp_count: car.count,
+        arrival_vibration_pp_mps2: arrival_pp,
+        arrival_d_dyn_max_m: None,
+        arrival_window_s: (arrival_end - arrival).max(0.0),
         analysis_rate_hz: fs,
         checks,
         settings: settings.clone(),

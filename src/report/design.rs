@@ -519,12 +519,12 @@ fn report_md(
 
     // Ride quality.
     let _ = writeln!(o, "## Ride quality per case\n");
-    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s^2] | p-p A95 [m/s^2] | p-p max whole trip [m/s^2] | residual p-p max / A95 [m/s^2] | accel max / A95 [m/s^2] | decel max / A95 [m/s^2] | jerk max [m/s^3] | v max / V95 [m/s] | peak a_vib [m/s^2] | peak d_dyn [mm] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s^2] | p-p A95 [m/s^2] | p-p max whole trip [m/s^2] | residual p-p max / A95 [m/s^2] | accel max / A95 [m/s^2] | decel max / A95 [m/s^2] | jerk max [m/s^3] | v max / V95 [m/s] | peak a_vib [m/s^2] | peak d_dyn [mm] | arrival d_dyn max [mm] / p-p [m/s^2] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &rec.cases {
         let m = &c.comfort;
         let _ = writeln!(
             o,
-            "| {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.4} / {:.4} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.4} | {:.3} | {} |",
+            "| {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.4} / {:.4} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.4} | {:.3} | {:.3} / {:.4} | {} |",
             c.label,
             c.per_rope_mass_kg,
             m.vibration_pp_max_mps2,
@@ -541,6 +541,8 @@ fn report_md(
             m.v95_mps,
             c.peak_accel_vib_mps2,
             c.peak_disp_dyn_m * 1e3,
+            m.arrival_d_dyn_max_m.unwrap_or(f64::NAN) * 1e3,
+            m.arrival_vibration_pp_mps2,
             if m.checks.iter().all(|k| k.pass) { "pass" } else { "**FAIL**" }
         );
     }
@@ -550,7 +552,8 @@ fn report_md(
          measures, including the profile's jerk transients), peak-to-peak of adjacent half-cycle peaks over \
          the constant-acceleration regions (zero-jerk phases including cruise, from jerk corner to jerk \
          corner); A95 = 95th percentile (nearest rank). Residual: the same chain on a_vib = a_car - a_cmd, \
-         the rope-car vibration alone (diagnosis, not checked). Acceleration: 10 Hz low-pass of the car acceleration. See the README for the whole \
+         the rope-car vibration alone (diagnosis, not checked). Arrival: the largest |d_dyn| and the largest p-p of Wk(a_car) in the 2 s after \
+         arrival (the car at the landing with its doors opening; reported, not checked). Acceleration: 10 Hz low-pass of the car acceleration. See the README for the whole \
          processing chain and which details are hoistopt's own choices.\n"
     );
     for c in &rec.cases {

@@ -1123,7 +1123,7 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
         .max(10);
     let _ = writeln!(
         o,
-        "{:<w$} {:>8} {:>7} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>5} {:>7}",
+        "{:<w$} {:>8} {:>7} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>5} {:>7} {:>10} {:>8}",
         "case",
         "m/rope",
         "T_s",
@@ -1136,13 +1136,15 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
         "Tmax_kN",
         "Tmin_kN",
         "slack",
-        "comfort"
+        "comfort",
+        "arr_ddyn_mm",
+        "arr_pp"
     );
     for c in &ev.cases {
         let ok = c.comfort.checks.iter().all(|k| k.pass);
         let _ = writeln!(
             o,
-            "{:<w$} {:>8.1} {:>7.3} {:>9.4} {:>8.3} {:>8.4} {:>8.4} {:>8.4} {:>7.3} {:>8.3} {:>8.3} {:>5} {:>7}",
+            "{:<w$} {:>8.1} {:>7.3} {:>9.4} {:>8.3} {:>8.4} {:>8.4} {:>8.4} {:>7.3} {:>8.3} {:>8.3} {:>5} {:>7} {:>10.3} {:>8.4}",
             c.label,
             c.per_rope_mass_kg,
             c.flight_time_s,
@@ -1155,7 +1157,9 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
             c.max_tension_n * 1e-3,
             c.min_tension_n * 1e-3,
             if c.slack { "YES" } else { "no" },
-            if ok { "pass" } else { "FAIL" }
+            if ok { "pass" } else { "FAIL" },
+            c.comfort.arrival_d_dyn_max_m.unwrap_or(f64::NAN) * 1e3,
+            c.comfort.arrival_vibration_pp_mps2
         );
     }
     let s = &ev.safety;

@@ -693,3 +693,85 @@ fn a_constant_velocity_signal_gives_the_same_figure_in_both_metrics() {
         r.vibration_pp_max_mps2
     );
 }
+
+#[test]
+fn arrival_vibration_is_the_weighted_ring_down_after_arrival() {
+    // A car ringing freely at the landing: a_car = A e^(−ζ ω (t − t0)) sin(ω (t − t0)) from t0 = 17 s,
+    // 3 s before arrival (the end of the last phase, 20 s: the Wk filter's start-up transient of the
+    // ring is then gone), and a small 0.02 m/s² sine before t0. A lightly damped sine through the
+    // linear Wk filter keeps its frequency and envelope, so the weighted signal's max − min in the
+    // 2 s after arrival is that of its first peak and trough, 2 A |Wk(f)| e^(−ζ ω (t_p − t0)) with
+    // t_p within a half-period after arrival (analog |Wk|, as in the pure-sine test). f = 2 Hz,
+    // ζ = 0.002: the envelope changes by 0.6 % over that half-period; observed 0.23 % below the
+    // envelope at arrival + a quarter period; tolerance 0.7 %.
+    let (a, f, zeta, t0) = (0.2, 2.0, 0.002, 17.0);
+    let w = 2.0 * PI * f;
+    let ring = |t: f64| {
+        if t < t0 {
+            0.02 * (w * (t - t0)).sin()
+        } else {
+            a * (-zeta * w * (t - t0)).exp() * (w * (t - t0)).sin()
+        }
+    };
+    let ph = cruise_only();
+    let arrival = ph[6].start + ph[6].duration;
+    assert_eq!(arrival, 20.0);
+    let (t, x) = sample(2048.0, 25.0, ring);
+    let r = vib_report(&t, &x, &ph);
+    let want = 2.0 * a * wk_magnitude_analog(f) * (-zeta * w * (arrival + 0.25 / f - t0)).exp();
+    eprintln!(
+        "arrival p-p {} against {want} m/s²",
+        r.arrival_vibration_pp_mps2
+    );
+    assert!(
+        (r.arrival_vibration_pp_mps2 / want - 1.0).abs() < 0.007,
+        "{} against {want} m/s²",
+        r.arrival_vibration_pp_mps2
+    );
+    assert_eq!(r.arrival_window_s, ARRIVAL_WINDOW_S);
+    // A signal that ends 1 s after arrival covers only that second, and says so.
+    let (t, x) = sample(2048.0, 21.0, ring);
+    let r = vib_report(&t, &x, &ph);
+    assert!(
+        (r.arrival_window_s - 1.0).abs() < 1e-9,
+        "{}",
+        r.arrival_window_s
+    );
+    assert!((r.arrival_vibration_pp_mps2 / want - 1.0).abs() < 0.007);
+    // Without a ring after arrival the figure is the small sine's (0.02 m/s² continued).
+    let (t, x) = sample(2048.0, 25.0, |t| 0.02 * (w * t).sin());
+    let r = vib_report(&t, &x, &ph);
+    let small = 2.0 * 0.02 * wk_magnitude_analog(f);
+    assert!((r.arrival_vibration_pp_mps2 / small - 1.0).abs() < 0.01);
+}
+
+#[test]
+fn simulated_trips_report_the_arrival_figures_over_the_whole_tail() {
+    // Every shipped problem simulates 2 s of tail at rest after arrival (`[model] tail`, default
+    // 2 s), so the arrival window is covered in full; the d_dyn figure is the largest |d_dyn| of
+    // the simulated samples from the flight time to 2 s later (recomputed here from the series),
+    // and the car, ringing on its rope at the landing, shows both a displacement and a vibration.
+    use hoistopt::assess::{evaluate_case, simulate};
+    use hoistopt::problem::Problem;
+    let p = Problem::from_toml_str(&crate::hardening::seed_nominal_text()).unwrap();
+    let d = p.baseline.clone().unwrap();
+    let case = &p.cases[0];
+    let (res, _) = evaluate_case(&p, &d, case, &p.model, &ComfortSettings::default()).unwrap();
+    let r = simulate(&p, &d, case, &p.model).unwrap();
+    let s = &r.series;
+    let t_arr = r.profile.flight_time();
+    assert!(s.t[s.t.len() - 1] >= t_arr + ARRIVAL_WINDOW_S - 1e-9);
+    assert!((res.comfort.arrival_window_s - ARRIVAL_WINDOW_S).abs() < 1e-9);
+    let want =
+        s.t.iter()
+            .zip(&s.disp_dyn)
+            .filter(|(&t, _)| t >= t_arr && t <= t_arr + ARRIVAL_WINDOW_S)
+            .fold(0.0f64, |m, (_, d)| m.max(d.abs()));
+    assert_eq!(res.comfort.arrival_d_dyn_max_m, Some(want));
+    assert!(want > 0.0 && res.comfort.arrival_vibration_pp_mps2 > 0.0);
+    eprintln!(
+        "seed {}: arrival d_dyn {want} m, p-p {} m/s²",
+        case.label(),
+        res.comfort.arrival_vibration_pp_mps2
+    );
+}
