@@ -76,6 +76,10 @@ pub struct CaseResult {
     pub traction_worst: Option<TractionInstant>,
     /// A rope went slack (tension at the sheave or the car below zero) during the case.
     pub slack: bool,
+    /// Time during which a sheave tension of either side was at or below zero, so that the traction
+    /// ratio is undefined \[s\] (sum of the sample intervals; with a counterweight only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slack_at_sheave_s: Option<f64>,
     /// Ride-quality metrics and their checks.
     pub comfort: ComfortReport,
 }
@@ -288,8 +292,13 @@ pub struct DynamicTraction {
     pub e_f_alpha: f64,
     /// Friction coefficient at the worst instant's rope speed [-].
     pub mu: f64,
-    /// `e^(f α) / ratio − 1` at the worst instant [-] (−1 for a slack side).
+    /// The margin of the worst instant [-] ([`TractionInstant::margin`]: below −1 when a span is
+    /// slack there).
     pub margin: f64,
+    /// The worst instant has a span slack at the sheave (`ratio` undefined, `null`).
+    pub slack: bool,
+    /// Longest time any case had a span slack at the sheave \[s\] ([`CaseResult::slack_at_sheave_s`]).
+    pub slack_s: f64,
     /// Case of the worst instant.
     pub case: String,
     /// Time of the worst instant from departure \[s\].
@@ -300,7 +309,8 @@ pub struct DynamicTraction {
     pub speed_mps: f64,
     /// Phase of the trip at the worst instant.
     pub phase: String,
-    /// Largest simulated ratio over every case and instant [-] (not necessarily at the worst instant).
+    /// Largest simulated ratio over every case and every instant where it is defined (both sheave
+    /// tensions positive) [-] (not necessarily at the worst instant).
     pub max_ratio: f64,
     /// The emergency-braking `e^(f α)` at the rated speed [-] (the static braking conditions' value).
     pub e_f_alpha_rated: f64,
@@ -318,8 +328,12 @@ pub struct TractionInstant {
     pub e_f_alpha: f64,
     /// Friction coefficient `0.1 / (1 + v/10)` [-].
     pub mu: f64,
-    /// `e^(f α) / ratio − 1` [-] (−1 for a slack side).
+    /// `e^(f α) T_lo / T_hi − 1` [-] with `T_lo`, `T_hi` the smaller and larger sheave tension:
+    /// `e^(f α) / ratio − 1` while both are positive, and below −1 by `e^(f α) |T_lo| / T_hi` while
+    /// the lighter side is slack (`T_lo ≤ 0`), so it says how far traction is lost either way.
     pub margin: f64,
+    /// The lighter side was slack at the sheave at this instant (`ratio` undefined, `null`).
+    pub slack: bool,
     /// Time from departure \[s\].
     pub time_s: f64,
     /// Car height above the bottom landing \[m\].
@@ -363,10 +377,9 @@ pub fn traction_instant(problem: &Problem, response: &Response) -> Option<Tracti
         let v = s.velocity[i].abs();
         let mu = braking.mu(v);
         let limit = (f_per_mu * mu * alpha).exp();
-        let margin = if ratio.is_finite() {
-            limit / ratio - 1.0
-        } else {
-            -1.0
+        let margin = match (s.tension_sheave.get(i), s.tension_cwt.get(i)) {
+            (Some(&a), Some(&b)) if !ratio.is_finite() => limit * a.min(b) / a.max(b) - 1.0,
+            _ => limit / ratio - 1.0,
         };
         if best.as_ref().is_some_and(|b| margin >= b.margin) {
             continue;
@@ -381,6 +394,7 @@ pub fn traction_instant(problem: &Problem, response: &Response) -> Option<Tracti
             e_f_alpha: limit,
             mu,
             margin,
+            slack: !ratio.is_finite(),
             time_s: t,
             car_position_m: z,
             speed_mps: v,
@@ -539,9 +553,28 @@ fn evaluate_case_with_profile(
         max_traction_ratio: sm.max_traction_ratio,
         traction_worst: traction_instant(problem, &response),
         slack: sm.slack,
+        slack_at_sheave_s: slack_at_sheave(&response.series),
         comfort,
     };
     Ok((result, response))
+}
+
+/// Time with a sheave tension of either side at or below zero \[s\]: the sample intervals that end
+/// at such a sample; `None` without a counterweight side.
+pub fn slack_at_sheave(s: &sim::Series) -> Option<f64> {
+    if s.tension_cwt.is_empty() {
+        return None;
+    }
+    Some(
+        (1..s
+            .t
+            .len()
+            .min(s.tension_cwt.len())
+            .min(s.tension_sheave.len()))
+            .filter(|&i| s.tension_sheave[i] <= 0.0 || s.tension_cwt[i] <= 0.0)
+            .map(|i| s.t[i] - s.t[i - 1])
+            .sum(),
+    )
 }
 
 /// Largest `|d_dyn|` \[m\] of the samples in the [`comfort::ARRIVAL_WINDOW_S`] after `arrival` \[s\]
@@ -1042,7 +1075,8 @@ pub fn traction_constraints(t: &TractionReport) -> Vec<Constraint> {
 /// The dynamic traction margin of simulated cases: the smallest margin of their worst instants
 /// ([`CaseResult::traction_worst`]) against the friction at the instant's rope speed
 /// ([`DynamicTraction`]); `None` when no case simulated the counterweight side or the report has no
-/// braking condition. A slack side (infinite ratio) fails with margin −1. Ties keep the first case.
+/// braking condition. A slack side fails with a margin below −1 ([`TractionInstant::margin`]). Ties
+/// keep the first case.
 pub fn dynamic_traction(t: &TractionReport, cases: &[CaseResult]) -> Option<DynamicTraction> {
     let braking = traction::Condition::BrakingLoadedDown.name();
     let e_f_alpha_rated = t.conditions.iter().find(|c| c.name == braking)?.e_f_alpha;
@@ -1057,11 +1091,17 @@ pub fn dynamic_traction(t: &TractionReport, cases: &[CaseResult]) -> Option<Dyna
             Some(b) if x.0.margin >= b.0.margin => Some(b),
             _ => Some(x),
         })?;
+    let slack_s = cases
+        .iter()
+        .filter_map(|c| c.slack_at_sheave_s)
+        .fold(0.0f64, f64::max);
     Some(DynamicTraction {
         ratio: w.ratio,
         e_f_alpha: w.e_f_alpha,
         mu: w.mu,
         margin: w.margin,
+        slack: w.slack,
+        slack_s,
         case: case.clone(),
         time_s: w.time_s,
         car_position_m: w.car_position_m,

@@ -1083,6 +1083,11 @@ pub fn series_csv(series: &crate::sim::Series, rate: CsvRate) -> String {
             if j > 0 {
                 o.push(',');
             }
+            // An undefined value (the traction ratio while a span is slack at the sheave) is an
+            // empty cell.
+            if !v[i].is_finite() {
+                continue;
+            }
             match rate {
                 CsvRate::Full => {
                     let _ = write!(o, "{:.*}", d, v[i]);

@@ -451,7 +451,8 @@ pub struct Summary {
     /// Minimum counterweight-side tension at the sheave per rope \[N\] (with a counterweight).
     pub min_tension_cwt: Option<f64>,
     /// Maximum traction ratio over the trip, larger over smaller sheave tension [-] (with a
-    /// counterweight).
+    /// counterweight), over the instants where both sheave tensions are positive (the ratio is
+    /// undefined, infinite in [`Series::traction_ratio`], while a span is slack at the sheave).
     pub max_traction_ratio: Option<f64>,
 }
 
@@ -669,7 +670,10 @@ pub fn simulate_scheduled(
                 s.traction_ratio.push(ratio);
                 max_tw = max_tw.max(nw);
                 min_tw = min_tw.min(nw);
-                max_ratio = max_ratio.max(ratio);
+                // Over the instants where the ratio is defined (both sheave tensions positive).
+                if ratio.is_finite() {
+                    max_ratio = max_ratio.max(ratio);
+                }
                 min_cwt_end = min_cwt_end.min(nwl);
             }
             Ok(())

@@ -212,3 +212,55 @@ fn braking_deceleration_warnings_name_the_service_value_and_the_buffer_stroke() 
     assert_eq!(w.len(), 1, "{w:?}");
     assert!(!w[0].contains("reduced-stroke"));
 }
+
+#[test]
+fn a_slack_span_has_a_defined_margin_below_minus_one_a_slack_time_and_an_empty_csv_cell() {
+    // While a span is slack at the sheave the ratio of the sheave tensions is undefined; the margin
+    // e^(f α) T_lo / T_hi − 1 stays defined, equals e^(f α) / ratio − 1 while both tensions are
+    // positive (so it tends to −1 as T_lo → 0+) and lies below −1 by e^(f α) |T_lo| / T_hi when the
+    // lighter side is slack. A simulated seed trip (rigid sheave: it never goes slack) with ten of
+    // its samples' counterweight tension set to −200 N as a slack span records them (ratio
+    // infinite): the worst instant is one of them, its margin is the closed form of that instant,
+    // the slack time is the sum of those ten sample intervals, and the CSV leaves their ratio cells
+    // empty.
+    use hoistopt::assess::{slack_at_sheave, traction_instant};
+    use hoistopt::report::{series_csv, CsvRate};
+    let p = seed_rigid(|_| {});
+    let d = baseline(&p);
+    let mut r = simulate(&p, &d, &p.cases[0], &p.model).unwrap();
+    assert_eq!(slack_at_sheave(&r.series), Some(0.0));
+    let before = traction_instant(&p, &r).unwrap();
+    assert!(!before.slack && before.margin > -1.0 && before.ratio.is_finite());
+    let s = &mut r.series;
+    let i0 = s.t.len() / 2;
+    for i in i0..i0 + 10 {
+        s.tension_cwt[i] = -200.0;
+        s.traction_ratio[i] = f64::INFINITY;
+    }
+    let w = traction_instant(&p, &r).unwrap();
+    let s = &r.series;
+    let k = s.t.iter().position(|&t| t == w.time_s).unwrap();
+    assert!(w.slack && (i0..i0 + 10).contains(&k), "{w:?}");
+    let closed = w.e_f_alpha * -200.0 / s.tension_sheave[k] - 1.0;
+    assert!(
+        (w.margin - closed).abs() < 1e-12,
+        "{} against {closed}",
+        w.margin
+    );
+    assert!(w.margin < -1.0 && w.margin.is_finite());
+    let want: f64 = (i0..i0 + 10).map(|i| s.t[i] - s.t[i - 1]).sum();
+    let got = slack_at_sheave(s).unwrap();
+    assert!((got - want).abs() < 1e-12, "{got} s against {want} s");
+    let csv = series_csv(s, CsvRate::Full);
+    let mut lines = csv.lines();
+    let col = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "traction_ratio")
+        .unwrap();
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows[i0].split(',').nth(col), Some(""));
+    assert!(!rows[0].split(',').nth(col).unwrap().is_empty());
+    assert!(!csv.contains("inf"));
+}
