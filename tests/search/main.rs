@@ -7,6 +7,7 @@
 mod hardening;
 
 mod optimize_synthetic;
+mod optional_tables;
 mod pareto;
 mod sensitivity;
 mod solve;
