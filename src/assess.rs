@@ -76,6 +76,10 @@ pub struct CaseResult {
     pub traction_worst: Option<TractionInstant>,
     /// A rope went slack (tension at the sheave or the car below zero) during the case.
     pub slack: bool,
+    /// Time during which a sheave tension of either side was at or below zero, so that the traction
+    /// ratio is undefined \[s\] (sum of the sample intervals; with a counterweight only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slack_at_sheave_s: Option<f64>,
     /// Ride-quality metrics and their checks.
     pub comfort: ComfortReport,
 }
@@ -288,8 +292,13 @@ pub struct DynamicTraction {
     pub e_f_alpha: f64,
     /// Friction coefficient at the worst instant's rope speed [-].
     pub mu: f64,
-    /// `e^(f α) / ratio − 1` at the worst instant [-] (−1 for a slack side).
+    /// The margin of the worst instant [-] ([`TractionInstant::margin`]: below −1 when a span is
+    /// slack there).
     pub margin: f64,
+    /// The worst instant has a span slack at the sheave (`ratio` undefined, `null`).
+    pub slack: bool,
+    /// Longest time any case had a span slack at the sheave \[s\] ([`CaseResult::slack_at_sheave_s`]).
+    pub slack_s: f64,
     /// Case of the worst instant.
     pub case: String,
     /// Time of the worst instant from departure \[s\].
@@ -300,7 +309,8 @@ pub struct DynamicTraction {
     pub speed_mps: f64,
     /// Phase of the trip at the worst instant.
     pub phase: String,
-    /// Largest simulated ratio over every case and instant [-] (not necessarily at the worst instant).
+    /// Largest simulated ratio over every case and every instant where it is defined (both sheave
+    /// tensions positive) [-] (not necessarily at the worst instant).
     pub max_ratio: f64,
     /// The emergency-braking `e^(f α)` at the rated speed [-] (the static braking conditions' value).
     pub e_f_alpha_rated: f64,
@@ -318,8 +328,12 @@ pub struct TractionInstant {
     pub e_f_alpha: f64,
     /// Friction coefficient `0.1 / (1 + v/10)` [-].
     pub mu: f64,
-    /// `e^(f α) / ratio − 1` [-] (−1 for a slack side).
+    /// `e^(f α) T_lo / T_hi − 1` [-] with `T_lo`, `T_hi` the smaller and larger sheave tension:
+    /// `e^(f α) / ratio − 1` while both are positive, and below −1 by `e^(f α) |T_lo| / T_hi` while
+    /// the lighter side is slack (`T_lo ≤ 0`), so it says how far traction is lost either way.
     pub margin: f64,
+    /// The lighter side was slack at the sheave at this instant (`ratio` undefined, `null`).
+    pub slack: bool,
     /// Time from departure \[s\].
     pub time_s: f64,
     /// Car height above the bottom landing \[m\].
@@ -363,10 +377,9 @@ pub fn traction_instant(problem: &Problem, response: &Response) -> Option<Tracti
         let v = s.velocity[i].abs();
         let mu = braking.mu(v);
         let limit = (f_per_mu * mu * alpha).exp();
-        let margin = if ratio.is_finite() {
-            limit / ratio - 1.0
-        } else {
-            -1.0
+        let margin = match (s.tension_sheave.get(i), s.tension_cwt.get(i)) {
+            (Some(&a), Some(&b)) if !ratio.is_finite() => limit * a.min(b) / a.max(b) - 1.0,
+            _ => limit / ratio - 1.0,
         };
         if best.as_ref().is_some_and(|b| margin >= b.margin) {
             continue;
@@ -381,6 +394,7 @@ pub fn traction_instant(problem: &Problem, response: &Response) -> Option<Tracti
             e_f_alpha: limit,
             mu,
             margin,
+            slack: !ratio.is_finite(),
             time_s: t,
             car_position_m: z,
             speed_mps: v,
@@ -498,7 +512,7 @@ fn evaluate_case_with_profile(
         car_accel_vib: &s.car_accel_vib,
         velocity: &s.velocity,
     };
-    let comfort = comfort::evaluate(
+    let mut comfort = comfort::evaluate(
         &signal,
         &response.profile,
         &problem.limits.comfort(),
@@ -508,6 +522,11 @@ fn evaluate_case_with_profile(
         case: case.label(),
         source,
     })?;
+    comfort.arrival_d_dyn_max_m = Some(arrival_d_dyn_max(
+        &s.t,
+        &s.disp_dyn,
+        response.profile.flight_time(),
+    ));
     let sm = &response.summary;
     let result = CaseResult {
         direction: case.direction,
@@ -534,9 +553,37 @@ fn evaluate_case_with_profile(
         max_traction_ratio: sm.max_traction_ratio,
         traction_worst: traction_instant(problem, &response),
         slack: sm.slack,
+        slack_at_sheave_s: slack_at_sheave(&response.series),
         comfort,
     };
     Ok((result, response))
+}
+
+/// Time with a sheave tension of either side at or below zero \[s\]: the sample intervals that end
+/// at such a sample; `None` without a counterweight side.
+pub fn slack_at_sheave(s: &sim::Series) -> Option<f64> {
+    if s.tension_cwt.is_empty() {
+        return None;
+    }
+    Some(
+        (1..s
+            .t
+            .len()
+            .min(s.tension_cwt.len())
+            .min(s.tension_sheave.len()))
+            .filter(|&i| s.tension_sheave[i] <= 0.0 || s.tension_cwt[i] <= 0.0)
+            .map(|i| s.t[i] - s.t[i - 1])
+            .sum(),
+    )
+}
+
+/// Largest `|d_dyn|` \[m\] of the samples in the [`comfort::ARRIVAL_WINDOW_S`] after `arrival` \[s\]
+/// (0 when none lies there).
+pub fn arrival_d_dyn_max(t: &[f64], d_dyn: &[f64], arrival: f64) -> f64 {
+    t.iter()
+        .zip(d_dyn)
+        .filter(|(&tk, _)| tk >= arrival && tk <= arrival + comfort::ARRIVAL_WINDOW_S)
+        .fold(0.0f64, |m, (_, d)| m.max(d.abs()))
 }
 
 /// The case (of any scenario) with the largest value of `f`, as (value, case label, scenario label);
@@ -804,6 +851,17 @@ pub fn aggregate(
             }
         }
     }
+    if lim.groove_pressure {
+        let (p, p_lim) = groove_pressure(problem, rope, design);
+        constraints.push(Constraint::new(
+            "groove_pressure",
+            None,
+            p,
+            p_lim,
+            GROOVE_PRESSURE_UNIT,
+            Sense::Max,
+        ));
+    }
     if let Some(ft) = lim.flight_time {
         constraints.push(Constraint::new(
             "flight_time",
@@ -1028,7 +1086,8 @@ pub fn traction_constraints(t: &TractionReport) -> Vec<Constraint> {
 /// The dynamic traction margin of simulated cases: the smallest margin of their worst instants
 /// ([`CaseResult::traction_worst`]) against the friction at the instant's rope speed
 /// ([`DynamicTraction`]); `None` when no case simulated the counterweight side or the report has no
-/// braking condition. A slack side (infinite ratio) fails with margin −1. Ties keep the first case.
+/// braking condition. A slack side fails with a margin below −1 ([`TractionInstant::margin`]). Ties
+/// keep the first case.
 pub fn dynamic_traction(t: &TractionReport, cases: &[CaseResult]) -> Option<DynamicTraction> {
     let braking = traction::Condition::BrakingLoadedDown.name();
     let e_f_alpha_rated = t.conditions.iter().find(|c| c.name == braking)?.e_f_alpha;
@@ -1043,11 +1102,17 @@ pub fn dynamic_traction(t: &TractionReport, cases: &[CaseResult]) -> Option<Dyna
             Some(b) if x.0.margin >= b.0.margin => Some(b),
             _ => Some(x),
         })?;
+    let slack_s = cases
+        .iter()
+        .filter_map(|c| c.slack_at_sheave_s)
+        .fold(0.0f64, f64::max);
     Some(DynamicTraction {
         ratio: w.ratio,
         e_f_alpha: w.e_f_alpha,
         mu: w.mu,
         margin: w.margin,
+        slack: w.slack,
+        slack_s,
         case: case.clone(),
         time_s: w.time_s,
         car_position_m: w.car_position_m,
@@ -1117,8 +1182,8 @@ pub struct Warning {
     pub value: f64,
     /// Limit (same unit).
     pub limit: f64,
-    /// Margin as reported beside the check (negative: failed) [-] for `traction:dynamic`
-    /// (`e^(f α) / ratio − 1`).
+    /// Margin as reported beside the check (negative: failed): `e^(f α) / ratio − 1` [-] for
+    /// `traction:dynamic`, `limit − value` (unit in `unit`) for `groove_pressure`.
     pub margin: f64,
     /// Unit of value and limit.
     pub unit: &'static str,
@@ -1152,8 +1217,9 @@ impl Warning {
     }
 }
 
-/// Every failing reported-only check of an evaluation, in a fixed order: today the dynamic traction
-/// margin when `limits.dynamic_traction` does not make it a constraint.
+/// Every failing reported-only check of an evaluation, in a fixed order: the dynamic traction margin
+/// when `limits.dynamic_traction` does not make it a constraint, then the groove pressure when
+/// `limits.groove_pressure` does not.
 pub fn warnings(problem: &Problem, ev: &Evaluation) -> Vec<Warning> {
     let mut out = Vec::new();
     if !problem.limits.dynamic_traction {
@@ -1177,7 +1243,174 @@ pub fn warnings(problem: &Problem, ev: &Evaluation) -> Vec<Warning> {
             }
         }
     }
+    if !problem.limits.groove_pressure {
+        let problem = &*problem_for(problem, &ev.design);
+        if let Some(rope) = problem.rope(&ev.design.rope) {
+            let (p, p_lim) = groove_pressure(problem, rope, &ev.design);
+            if p > p_lim {
+                out.push(Warning {
+                    check: "groove_pressure".into(),
+                    description: "specific pressure of the ropes in the grooves, car at the bottom landing with \
+                                  rated load, against the classical (12.5 + 4 v)/(1 + v) of EN 81-1:1998 (informative)"
+                        .into(),
+                    value: p,
+                    limit: p_lim,
+                    margin: p_lim - p,
+                    unit: GROOVE_PRESSURE_UNIT,
+                    sense: Sense::Max,
+                    case: None,
+                    constraint_key: "limits.groove_pressure".into(),
+                });
+            }
+        }
+    }
     out
+}
+
+/// Unit of the groove-pressure constraint and warning.
+pub const GROOVE_PRESSURE_UNIT: &str = "N/mm²";
+
+/// The specific pressure of the ropes in the grooves of a design and its classical limit, both
+/// [N/mm²] ([`crate::sheet`]): `T` is the static force of the car-side ropes with the car at the
+/// bottom landing carrying the rated load, `n` times the rope-safety module's
+/// [`standards::static_rope_force`]; the limit is at the rope speed of 1:1 roping.
+pub fn groove_pressure(problem: &Problem, rope: &Rope, design: &Design) -> (f64, f64) {
+    let n = design.rope_count;
+    let t = f64::from(n)
+        * standards::static_rope_force(&problem.installation(), rope, n, design.frame_mass);
+    let p = crate::sheet::groove_pressure(
+        &problem.drive.groove,
+        t,
+        n,
+        rope.diameter,
+        problem.drive.sheave_diameter,
+    );
+    (
+        p * 1e-6,
+        crate::sheet::groove_pressure_limit(problem.drive.speed) * 1e-6,
+    )
+}
+
+/// The calculation sheet of a design ([`crate::sheet`]): its static figures, and the simulated peaks
+/// of `runs` when given (the design's simulated cases with their labels). `None` without a
+/// counterweight (or a wrap angle), or for a rope not in the catalogue.
+pub fn calculation_sheet(
+    problem: &Problem,
+    design: &Design,
+    runs: &[crate::sheet::Run],
+) -> Option<crate::sheet::Sheet> {
+    let problem = &*problem_for(problem, design);
+    let rope = problem.rope(&design.rope)?;
+    let input = traction_input(problem, rope, design.rope_count, design.frame_mass, None)?;
+    let n = design.rope_count;
+    let groove_force = f64::from(n)
+        * standards::static_rope_force(&problem.installation(), rope, n, design.frame_mass);
+    Some(crate::sheet::sheet(
+        &crate::sheet::SheetInput {
+            traction: &input,
+            rope_diameter: rope.diameter,
+            sheave_diameter: problem.drive.sheave_diameter,
+            groove_force,
+        },
+        runs,
+    ))
+}
+
+/// What mass on the car frame buys and costs: the design evaluated with `delta_kg` less and more
+/// frame mass (everything else equal, the counterweight following the frame where a balance ratio
+/// sets it), each figure at the three frame masses `[frame − Δ, frame, frame + Δ]` (the lower end
+/// not below zero). Ride figures are the worst over the cases (of every scenario).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MassCost {
+    /// The three frame masses \[kg\].
+    pub frame_mass_kg: [f64; 3],
+    /// Worst peak-to-peak vibration [m/s²].
+    pub vibration_pp_mps2: [f64; 3],
+    /// Worst A95 of the peak-to-peak vibration [m/s²].
+    pub vibration_a95_mps2: [f64; 3],
+    /// Moving mass \[kg\] ([`Evaluation::moving_mass_kg`]).
+    pub moving_mass_kg: [f64; 3],
+    /// Counterweight mass \[kg\], with a counterweight.
+    pub counterweight_mass_kg: Option<[f64; 3]>,
+    /// Peak rim torque of the simulated trips \[N·m\] ([`crate::sheet::Sheet::peak_torque_nm`]), when
+    /// simulated with the counterweight side.
+    pub peak_torque_nm: Option<[f64; 3]>,
+    /// Whether each design meets every constraint.
+    pub feasible: [bool; 3],
+    /// The constraints each design fails.
+    pub failed: [Vec<String>; 3],
+}
+
+impl MassCost {
+    /// Change of a figure per `per_kg` kilograms of frame, by the difference of the two ends
+    /// (central where both lie `Δ` from the design).
+    pub fn per(&self, figure: [f64; 3], per_kg: f64) -> f64 {
+        let dx = self.frame_mass_kg[2] - self.frame_mass_kg[0];
+        (figure[2] - figure[0]) / dx * per_kg
+    }
+}
+
+/// [`MassCost`] of a design already evaluated (`ev` with its `responses`): two more evaluations, at
+/// `delta_kg` \[kg\] less and more frame mass, at the full model settings.
+pub fn mass_cost(
+    problem: &Problem,
+    ev: &Evaluation,
+    responses: &[Response],
+    delta_kg: f64,
+    comfort_settings: &ComfortSettings,
+) -> Result<MassCost, EvalError> {
+    let d0 = &ev.design;
+    let at = |frame: f64| Design {
+        frame_mass: frame,
+        ..d0.clone()
+    };
+    let lo = at((d0.frame_mass - delta_kg).max(0.0));
+    let hi = at(d0.frame_mass + delta_kg);
+    let (ev_lo, r_lo) = evaluate(problem, &lo, &problem.model, comfort_settings)?;
+    let (ev_hi, r_hi) = evaluate(problem, &hi, &problem.model, comfort_settings)?;
+    let trio = [(&ev_lo, &r_lo[..]), (ev, responses), (&ev_hi, &r_hi[..])];
+    let worst_of = |e: &Evaluation, f: fn(&CaseResult) -> f64| {
+        e.cases.iter().map(f).fold(f64::NEG_INFINITY, f64::max)
+    };
+    let sheets: Vec<Option<crate::sheet::Sheet>> = trio
+        .iter()
+        .map(|(e, r)| calculation_sheet(problem, &e.design, &sheet_runs(e, r)))
+        .collect();
+    let all = |f: &dyn Fn(&crate::sheet::Sheet) -> Option<f64>| -> Option<[f64; 3]> {
+        let v: Vec<f64> = sheets
+            .iter()
+            .map(|s| s.as_ref().and_then(f))
+            .collect::<Option<_>>()?;
+        Some([v[0], v[1], v[2]])
+    };
+    Ok(MassCost {
+        frame_mass_kg: trio.map(|(e, _)| e.design.frame_mass),
+        vibration_pp_mps2: trio.map(|(e, _)| worst_of(e, |c| c.comfort.vibration_pp_max_mps2)),
+        vibration_a95_mps2: trio.map(|(e, _)| worst_of(e, |c| c.comfort.vibration_pp_a95_mps2)),
+        moving_mass_kg: trio.map(|(e, _)| e.moving_mass_kg),
+        counterweight_mass_kg: all(&|s| Some(s.counterweight_mass_kg)),
+        peak_torque_nm: all(&|s| s.peak_torque_nm),
+        feasible: trio.map(|(e, _)| e.feasible),
+        failed: trio.map(|(e, _)| {
+            e.constraints
+                .iter()
+                .filter(|k| !k.pass)
+                .map(|k| k.name.clone())
+                .collect()
+        }),
+    })
+}
+
+/// The labelled runs of an evaluation for [`calculation_sheet`]: each case with its response.
+pub fn sheet_runs<'a>(ev: &'a Evaluation, responses: &'a [Response]) -> Vec<crate::sheet::Run<'a>> {
+    ev.cases
+        .iter()
+        .zip(responses)
+        .map(|(c, r)| crate::sheet::Run {
+            label: &c.label,
+            response: r,
+        })
+        .collect()
 }
 
 /// The optional constraint `traction:dynamic` (`limits.dynamic_traction`): the simulated ratio at most

@@ -80,6 +80,7 @@ pub fn render(
         svgs.push(("pareto.svg".into(), crate::report::pareto::svg(f)));
     }
 
+    let sheet = crate::report::sheet::SheetData::new(problem, sol, comfort);
     let md = report_md(
         problem,
         problem_file,
@@ -88,6 +89,7 @@ pub fn render(
         timing.clone(),
         gov,
         campbell.as_ref(),
+        &sheet,
     );
     files.push((
         "report.html".into(),
@@ -107,6 +109,7 @@ pub fn render(
             comfort,
             timing,
             crate::report::campbell_json(label, r, campbell.as_ref()),
+            &sheet,
         ),
     ));
     for (i, c) in rec.cases.iter().enumerate() {
@@ -253,6 +256,7 @@ fn headline(
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn report_md(
     problem: &Problem,
     file: &str,
@@ -261,6 +265,7 @@ fn report_md(
     timing: Option<Timing>,
     gov: usize,
     campbell: Option<&crate::sim::Campbell>,
+    sheet: &crate::report::sheet::SheetData,
 ) -> String {
     let rec = sol.recommended_evaluation();
     let d = &rec.design;
@@ -383,6 +388,7 @@ fn report_md(
         o.push_str(&traction_md(problem, t));
     }
     o.push_str(&crate::report::sensitivity::sensitivities_md(sol, unit));
+    o.push_str(&crate::report::sheet::md(problem, sheet));
 
     // Baseline.
     if let Some((b, _)) = &sol.baseline {
@@ -519,12 +525,12 @@ fn report_md(
 
     // Ride quality.
     let _ = writeln!(o, "## Ride quality per case\n");
-    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s^2] | p-p A95 [m/s^2] | p-p max whole trip [m/s^2] | residual p-p max / A95 [m/s^2] | accel max / A95 [m/s^2] | decel max / A95 [m/s^2] | jerk max [m/s^3] | v max / V95 [m/s] | peak a_vib [m/s^2] | peak d_dyn [mm] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s^2] | p-p A95 [m/s^2] | p-p max whole trip [m/s^2] | residual p-p max / A95 [m/s^2] | accel max / A95 [m/s^2] | decel max / A95 [m/s^2] | jerk max [m/s^3] | v max / V95 [m/s] | peak a_vib [m/s^2] | peak d_dyn [mm] | arrival d_dyn max [mm] / p-p [m/s^2] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &rec.cases {
         let m = &c.comfort;
         let _ = writeln!(
             o,
-            "| {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.4} / {:.4} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.4} | {:.3} | {} |",
+            "| {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.4} / {:.4} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.4} | {:.3} | {:.3} / {:.4} | {} |",
             c.label,
             c.per_rope_mass_kg,
             m.vibration_pp_max_mps2,
@@ -541,6 +547,8 @@ fn report_md(
             m.v95_mps,
             c.peak_accel_vib_mps2,
             c.peak_disp_dyn_m * 1e3,
+            m.arrival_d_dyn_max_m.unwrap_or(f64::NAN) * 1e3,
+            m.arrival_vibration_pp_mps2,
             if m.checks.iter().all(|k| k.pass) { "pass" } else { "**FAIL**" }
         );
     }
@@ -550,7 +558,8 @@ fn report_md(
          measures, including the profile's jerk transients), peak-to-peak of adjacent half-cycle peaks over \
          the constant-acceleration regions (zero-jerk phases including cruise, from jerk corner to jerk \
          corner); A95 = 95th percentile (nearest rank). Residual: the same chain on a_vib = a_car - a_cmd, \
-         the rope-car vibration alone (diagnosis, not checked). Acceleration: 10 Hz low-pass of the car acceleration. See the README for the whole \
+         the rope-car vibration alone (diagnosis, not checked). Arrival: the largest |d_dyn| and the largest p-p of Wk(a_car) in the 2 s after \
+         arrival (the car at the landing with its doors opening; reported, not checked). Acceleration: 10 Hz low-pass of the car acceleration. See the README for the whole \
          processing chain and which details are hoistopt's own choices.\n"
     );
     for c in &rec.cases {
@@ -975,8 +984,10 @@ fn results_json(
     comfort: &ComfortSettings,
     timing: Option<Timing>,
     campbell: serde_json::Value,
+    sheet: &crate::report::sheet::SheetData,
 ) -> String {
     let rec = sol.recommended_evaluation();
+    let (installation, cost_of_mass) = sheet.json();
     let candidates: Vec<_> = sol
         .candidates
         .iter()
@@ -1008,6 +1019,8 @@ fn results_json(
         "recommended": rec,
         "constraints": rec.constraints,
         "traction": rec.traction,
+        "installation": installation,
+        "cost_of_mass": cost_of_mass,
         "warnings": crate::assess::warnings(problem, rec),
         "binding": sol.binding,
         "sensitivities": sol.sensitivities,

@@ -13,7 +13,7 @@ fn forbidden(m: &str) -> &'static [&'static str] {
         "problem", "sweep", "assess", "optimize", "report", "api", "cli",
     ];
     match m {
-        "consts" | "motion" | "rope" | "comfort" | "sim" => ABOVE_PHYSICS,
+        "consts" | "motion" | "rope" | "comfort" | "sim" | "sheet" => ABOVE_PHYSICS,
         "problem" | "sweep" => &["assess", "optimize", "report", "api", "cli"],
         "assess" => &["optimize", "report", "api", "cli"],
         "optimize" => &["report", "api", "cli"],

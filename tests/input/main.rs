@@ -10,4 +10,5 @@ mod api_problems;
 mod plausibility;
 mod problem_validation;
 mod random_problem_files;
+mod sheet_keys;
 mod work_limits;
