@@ -122,7 +122,7 @@ pub struct Constraint {
 }
 
 impl Constraint {
-    fn new(
+    pub(crate) fn new(
         name: &str,
         case: Option<String>,
         value: f64,
@@ -195,6 +195,10 @@ pub struct Evaluation {
     pub objective: f64,
     /// All constraints hold.
     pub feasible: bool,
+    /// The emergency stops checked with the evaluation (`solve`: every stop of `[emergency_stop]`
+    /// over every run, a subset over a working set; [`crate::stop::with_stops`]); empty otherwise.
+    #[serde(skip)]
+    pub stops: Vec<crate::stop::StopResult>,
 }
 
 /// Why a design could not be evaluated.
@@ -214,6 +218,9 @@ pub enum EvalError {
     /// The traction check could not be made (a groove angle it needs is missing).
     #[error("traction: {0}")]
     Traction(String),
+    /// An emergency stop could not be simulated (the message names the key and the reason).
+    #[error("emergency stop: {0}")]
+    Stop(String),
     /// The ride-quality analysis refused the simulated signal or the settings.
     #[error("case {case}: ride-quality analysis: {source}")]
     Comfort {
@@ -848,6 +855,7 @@ pub fn aggregate(
         constraints,
         objective,
         feasible,
+        stops: Vec::new(),
     })
 }
 

@@ -6,12 +6,14 @@
 // Index loops mirror the matrix formulas and walk several parallel series.
 #![allow(clippy::needless_range_loop)]
 
-use crate::assess::{model_for, profile_for};
-use crate::problem::{Case, Design, Problem, TravelDirection, G};
+use crate::assess::{model_for, profile_for, Constraint, EvalError, Evaluation, Sense};
+use crate::comfort::ComfortSettings;
+use crate::problem::{Case, Design, ModelSettings, Problem, TravelDirection, G};
 use crate::sim::stop::{
     cruise_positions, jump_height, passing_time, simulate_stop, StopEnd, StopInput, StopRun,
     HOLD_TIME_S, MAX_STOP_DURATION_S,
 };
+use crate::sim::Response;
 use crate::sim::{effective_model_settings, ModeCache, DEFAULT_RHO_INF};
 use crate::traction::{friction_factor, Condition};
 use serde::Serialize;
@@ -96,12 +98,94 @@ fn positions(
     }
 }
 
+/// The directions of `[cases]` in their first order.
+fn directions(problem: &Problem) -> Vec<TravelDirection> {
+    let mut dirs: Vec<TravelDirection> = Vec::new();
+    for c in &problem.cases {
+        if !dirs.contains(&c.direction) {
+            dirs.push(c.direction);
+        }
+    }
+    dirs
+}
+
+/// The number of emergency stops of every design [-]: directions of `[cases]` ×
+/// `emergency_stop.load_fractions` × positions (the file's, or the two ends of the cruise); zero
+/// without `[emergency_stop]`. Stop `k` is the `k`-th of [`stops`]' order (direction, then load
+/// fraction, then position).
+pub fn stop_count(problem: &Problem) -> usize {
+    problem.emergency_stop.as_ref().map_or(0, |es| {
+        directions(problem).len()
+            * es.load_fractions.len()
+            * es.positions.as_ref().map_or(2, Vec::len)
+    })
+}
+
+/// Speed-loop bandwidth of the drive before the stop command when `[machine]` gives the sheave
+/// inertia alone \[Hz\]: the top of the plausible 2–10 Hz range of a lift drive, so that the rim
+/// follows the commanded profile closely (the trips of such a problem assume ideal speed control);
+/// after the command the loop is off and only the inertia matters.
+pub const INERTIA_ONLY_SPEED_LOOP_HZ: f64 = 10.0;
+
+/// Damping ratio of that speed loop [-] (the default of `machine.speed_loop_damping`).
+pub const INERTIA_ONLY_SPEED_LOOP_DAMPING: f64 = 0.7;
+
+/// The problem a stop of `design` sees: with a balance ratio chosen by `solve`, that ratio
+/// replaces the file's counterweight (as for the trips); without a coupled drive (a `[machine]`
+/// table with `inertia` alone), the drive is the sheave inertia on a stiff speed loop
+/// ([`INERTIA_ONLY_SPEED_LOOP_HZ`]), no eccentricity and no ripple.
+fn problem_for<'p>(problem: &'p Problem, design: &Design) -> std::borrow::Cow<'p, Problem> {
+    let balanced = match (design.balance, &problem.counterweight) {
+        (Some(q), Some(cw)) => Some(cw.with_balance(q)),
+        _ => None,
+    };
+    let machine = match (&problem.machine, &problem.emergency_stop) {
+        (None, Some(es)) if es.sheave_inertia > 0.0 => Some(crate::problem::Machine {
+            inertia: es.sheave_inertia,
+            speed_loop: INERTIA_ONLY_SPEED_LOOP_HZ,
+            speed_loop_damping: INERTIA_ONLY_SPEED_LOOP_DAMPING,
+            eccentricity: 0.0,
+            eccentricity_phase: 0.0,
+            rated_torque: 0.0,
+            ripple: Vec::new(),
+        }),
+        _ => None,
+    };
+    if balanced.is_none() && machine.is_none() {
+        return std::borrow::Cow::Borrowed(problem);
+    }
+    let mut p = problem.clone();
+    if let Some(cw) = balanced {
+        p.counterweight = Some(cw);
+    }
+    if machine.is_some() {
+        p.machine = machine;
+    }
+    std::borrow::Cow::Owned(p)
+}
+
 /// Simulate every stop of `design` (docs/model.md §11); empty without `[emergency_stop]`.
 /// Errors name the key and the reason.
 pub fn stops(problem: &Problem, design: &Design) -> Result<Vec<(StopResult, StopRun)>, String> {
+    let all: Vec<usize> = (0..stop_count(problem)).collect();
+    simulate_stops(problem, design, &all)
+}
+
+/// Simulate the stops `which` (indices as in [`stop_count`]) of `design`, in parallel; results in
+/// the order of `which`. Errors name the key and the reason.
+pub fn simulate_stops(
+    problem: &Problem,
+    design: &Design,
+    which: &[usize],
+) -> Result<Vec<(StopResult, StopRun)>, String> {
+    use rayon::prelude::*;
     let Some(es) = problem.emergency_stop.as_ref() else {
         return Ok(Vec::new());
     };
+    if which.is_empty() {
+        return Ok(Vec::new());
+    }
+    let problem = &*problem_for(problem, design);
     let wrap = problem.drive.wrap_angle_deg.ok_or(
         "drive.wrap_angle: missing: the emergency stop's traction check needs the wrap angle [deg]",
     )?;
@@ -116,49 +200,139 @@ pub fn stops(problem: &Problem, design: &Design) -> Result<Vec<(StopResult, Stop
             .unwrap_or(f64::NAN)
     };
     let profile = profile_for(problem, design.jerks).map_err(|e| format!("motion profile: {e}"))?;
-    let mut dirs: Vec<TravelDirection> = Vec::new();
-    for c in &problem.cases {
-        if !dirs.contains(&c.direction) {
-            dirs.push(c.direction);
-        }
-    }
-    let mut out = Vec::new();
-    for &direction in &dirs {
+    let mut specs: Vec<(TravelDirection, f64, f64)> = Vec::new();
+    for direction in directions(problem) {
         let zs = positions(problem, &profile, direction)?;
         for &load_fraction in &es.load_fractions {
+            for &z in &zs {
+                specs.push((direction, load_fraction, z));
+            }
+        }
+    }
+    which
+        .par_iter()
+        .map(|&k| {
+            let &(direction, load_fraction, z) = specs
+                .get(k)
+                .ok_or_else(|| format!("emergency stop {k}: no such stop"))?;
             let case = Case {
                 direction,
                 load_fraction,
             };
             let model = model_for(problem, design, &case).map_err(|e| e.to_string())?;
             let eff = effective_model_settings(&ModeCache::new(), &model, &profile, &problem.model);
-            for &z in &zs {
-                let t_command = passing_time(&profile, direction, z).ok_or_else(|| {
-                    format!("emergency_stop.positions: {z} m is not inside the travel")
-                })?;
-                let run = simulate_stop(&StopInput {
-                    model: &model,
-                    profile: &profile,
-                    direction,
-                    ropes: design.rope_count as f64,
-                    brake_torque: es.brake_torque,
-                    brake_delay: es.brake_delay,
-                    t_command,
-                    modes: eff.modes,
-                    time_step: eff.time_step,
-                    rho_inf: DEFAULT_RHO_INF,
-                    hold_time: HOLD_TIME_S,
-                    max_duration: MAX_STOP_DURATION_S,
-                    traction_limit: &limit,
-                })
-                .map_err(|e| format!("emergency stop {direction} {load_fraction} at {z} m: {e}"))?;
-                let label = format!("{direction}-{load_fraction:.2}-z{z:.1}");
-                let res = verdict(problem, label, direction, load_fraction, z, &run);
-                out.push((res, run));
+            let t_command = passing_time(&profile, direction, z).ok_or_else(|| {
+                format!("emergency_stop.positions: {z} m is not inside the travel")
+            })?;
+            let run = simulate_stop(&StopInput {
+                model: &model,
+                profile: &profile,
+                direction,
+                ropes: design.rope_count as f64,
+                brake_torque: es.brake_torque,
+                brake_delay: es.brake_delay,
+                t_command,
+                modes: eff.modes,
+                time_step: eff.time_step,
+                rho_inf: DEFAULT_RHO_INF,
+                hold_time: HOLD_TIME_S,
+                max_duration: MAX_STOP_DURATION_S,
+                traction_limit: &limit,
+            })
+            .map_err(|e| format!("emergency stop {direction} {load_fraction} at {z} m: {e}"))?;
+            let label = format!("{direction}-{load_fraction:.2}-z{z:.1}");
+            let res = verdict(problem, label, direction, load_fraction, z, &run);
+            Ok((res, run))
+        })
+        .collect()
+}
+
+/// The stop constraints of `[limits]` at the worst of `stops` (each at its governing stop, the
+/// stop's label as the case): `stop_traction` (largest `ratio / e^(f α)`, at most 1; with
+/// `limits.stop_traction`), `stop_slack` (smallest rope force of either side, above 0 N; with
+/// `limits.stop_slack`), `stop_deceleration` (largest car retardation against
+/// `limits.stop_deceleration`) and `stop_held` (stops in which the brake neither held the rim nor
+/// ended on a slip or a slack: the car overtravelled a terminal landing or was not held within the
+/// longest duration; at most 0). Empty when `stops` is. Over a subset of the stops each value is a
+/// bound of the whole set's in the constraint's own sense.
+pub fn stop_constraints(problem: &Problem, stops: &[StopResult]) -> Vec<Constraint> {
+    if stops.is_empty() {
+        return Vec::new();
+    }
+    let lim = &problem.limits;
+    let worst = |f: &dyn Fn(&StopResult) -> f64| {
+        let mut best: Option<(f64, &StopResult)> = None;
+        for s in stops {
+            let v = f(s);
+            if best.is_none_or(|(b, _)| v > b || v.is_nan()) {
+                best = Some((v, s));
             }
         }
+        best.map(|(v, s)| (v, Some(s.label.clone())))
+            .unwrap_or((f64::NAN, None))
+    };
+    let mut out = Vec::new();
+    if lim.stop_traction {
+        let (v, case) = worst(&|s| 1.0 - s.traction_margin);
+        out.push(Constraint::new(
+            "stop_traction",
+            case,
+            v,
+            1.0,
+            "-",
+            Sense::Max,
+        ));
     }
-    Ok(out)
+    if lim.stop_slack {
+        let (neg, case) = worst(&|s| -s.min_tension_car_n.min(s.min_tension_cwt_n));
+        let mut c = Constraint::new("stop_slack", case, -neg, 0.0, "N", Sense::Min);
+        // A span at zero tension has gone slack: strictly above zero, as `no_slack`.
+        c.pass = c.margin > 0.0;
+        out.push(c);
+    }
+    let (v, case) = worst(&|s| s.peak_car_deceleration_mps2);
+    out.push(Constraint::new(
+        "stop_deceleration",
+        case,
+        v,
+        lim.stop_deceleration,
+        "m/s^2",
+        Sense::Max,
+    ));
+    let unheld = |s: &StopResult| matches!(s.end, StopEnd::NotHeld | StopEnd::Overtravel);
+    let n_unheld = stops.iter().filter(|s| unheld(s)).count();
+    out.push(Constraint::new(
+        "stop_held",
+        stops.iter().find(|s| unheld(s)).map(|s| s.label.clone()),
+        n_unheld as f64,
+        0.0,
+        "-",
+        Sense::Max,
+    ));
+    out
+}
+
+/// `ev` with the stops `stops` (a subset of [`stop_count`]'s, or every one) and their constraints
+/// ([`stop_constraints`]) added; its feasibility then includes them.
+pub fn with_stops(problem: &Problem, mut ev: Evaluation, stops: Vec<StopResult>) -> Evaluation {
+    ev.constraints.extend(stop_constraints(problem, &stops));
+    ev.feasible = ev.constraints.iter().all(|c| c.pass);
+    ev.stops = stops;
+    ev
+}
+
+/// [`crate::assess::evaluate`] with every emergency stop of the design simulated and checked
+/// ([`with_stops`]): the evaluation `solve` gives a design over every run.
+pub fn evaluate(
+    problem: &Problem,
+    design: &Design,
+    settings: &ModelSettings,
+    comfort: &ComfortSettings,
+) -> Result<(Evaluation, Vec<Response>), EvalError> {
+    let (ev, responses) = crate::assess::evaluate(problem, design, settings, comfort)?;
+    let stops = stops(problem, design).map_err(EvalError::Stop)?;
+    let ev = with_stops(problem, ev, stops.into_iter().map(|(r, _)| r).collect());
+    Ok((ev, responses))
 }
 
 /// The figures and verdict of one run.

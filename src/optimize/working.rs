@@ -136,3 +136,82 @@ pub(crate) fn grow(w: &mut Vec<usize>, missing: Vec<usize>) {
     w.sort_unstable();
     w.dedup();
 }
+
+/// The emergency stops (indices into `ev.stops`, an evaluation over every stop) that decide the
+/// stop constraints at the probe: for each stop constraint ([`crate::stop::stop_constraints`])
+/// within [`WORKING_SET_ACTIVE`] of its limit or beyond it, the worst stop and every stop within
+/// [`WORKING_SET_BAND`] of it; none for a constraint equal over every stop that holds. Ascending.
+pub fn stop_working_set(problem: &Problem, ev: &Evaluation) -> Vec<usize> {
+    let singles: Vec<Vec<crate::assess::Constraint>> = ev
+        .stops
+        .iter()
+        .map(|s| crate::stop::stop_constraints(problem, std::slice::from_ref(s)))
+        .collect();
+    let mut chosen = std::collections::BTreeSet::new();
+    let Some(first) = singles.first() else {
+        return Vec::new();
+    };
+    for k in 0..first.len() {
+        let g: Vec<f64> = singles
+            .iter()
+            .map(|c| c.get(k).map_or(f64::NAN, |c| c.scaled()))
+            .collect();
+        let hi = g.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let lo = g.iter().copied().fold(f64::INFINITY, f64::min);
+        if !(hi >= -WORKING_SET_ACTIVE || hi.is_nan()) {
+            continue;
+        }
+        let fails = singles.iter().any(|c| c.get(k).is_some_and(|c| !c.pass));
+        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+            // The same at every stop: one of them tells, and only if it fails.
+            if fails {
+                chosen.insert(0);
+            }
+            continue;
+        }
+        for (j, &v) in g.iter().enumerate() {
+            if v >= hi - WORKING_SET_BAND || v.is_nan() {
+                chosen.insert(j);
+            }
+        }
+    }
+    chosen.into_iter().collect()
+}
+
+/// The emergency stops (indices into `full.stops`, an evaluation over every stop) that the stop
+/// working set `w` misses: for each stop constraint within [`WORKING_SET_ACTIVE`] of its limit or
+/// beyond it in `full` whose value over `w` differs from the value over every stop, the stop that
+/// governs it in `full`. Empty when `w` decides every stop constraint that can bind.
+pub fn uncovered_stops(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec<usize> {
+    let sub: Vec<crate::stop::StopResult> = w
+        .iter()
+        .filter_map(|&k| full.stops.get(k).cloned())
+        .collect();
+    let part = crate::stop::stop_constraints(problem, &sub);
+    let mut missing = std::collections::BTreeSet::new();
+    for b in crate::stop::stop_constraints(problem, &full.stops) {
+        let g = b.scaled();
+        if !(g >= -WORKING_SET_ACTIVE || g.is_nan()) {
+            continue;
+        }
+        let same = part
+            .iter()
+            .find(|a| a.name == b.name)
+            .is_some_and(|a| a.value.to_bits() == b.value.to_bits());
+        if same {
+            continue;
+        }
+        match b
+            .case
+            .as_deref()
+            .and_then(|l| full.stops.iter().position(|s| s.label == l))
+        {
+            Some(k) => {
+                missing.insert(k);
+            }
+            None => missing.extend((0..full.stops.len()).filter(|k| !w.contains(k))),
+        }
+    }
+    missing.retain(|k| !w.contains(k));
+    missing.into_iter().collect()
+}

@@ -384,6 +384,8 @@ pub struct EmergencyStop {
     pub positions: Option<Vec<f64>>,
     /// Load fractions of the rated load [-].
     pub load_fractions: Vec<f64>,
+    /// Sheave + rotor inertia on the sheave shaft `J` (`machine.inertia`) \[kg m²\].
+    pub sheave_inertia: f64,
 }
 
 impl Limits {

@@ -459,15 +459,17 @@ pub struct RawSolver {
 }
 
 /// `\[machine\]`: the coupled drive (sheave inertia, speed loop, eccentricity, torque ripple); absent =
-/// rigid sheave. Needs `\[counterweight\]`.
+/// rigid sheave. Needs `\[counterweight\]`. With `inertia` alone it is the sheave inertia of the
+/// emergency stops only: the trips keep the rigid sheave at ideal speed control.
 #[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawMachine {
     /// `J` \[kg m²\], > 0: sheave + rotor inertia on the sheave shaft (gearless).
     #[schemars(required, extend("x-unit" = "kg m^2", "exclusiveMinimum" = 0.0))]
     pub inertia: Option<f64>,
-    /// `f_b` \[Hz\], > 0: speed-loop bandwidth (the rigid-body mode of the system on the loop).
-    #[schemars(required, extend("x-unit" = "Hz", "exclusiveMinimum" = 0.0))]
+    /// `f_b` \[Hz\], > 0: speed-loop bandwidth (the rigid-body mode of the system on the loop);
+    /// required for the coupled drive, absent only in a table that gives `inertia` alone.
+    #[schemars(extend("x-unit" = "Hz", "exclusiveMinimum" = 0.0))]
     pub speed_loop: Option<f64>,
     /// `zeta_b` [-], >= 0: speed-loop damping ratio, default 0.7.
     #[schemars(extend("x-unit" = "-", "minimum" = 0.0, "default" = 0.7))]

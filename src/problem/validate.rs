@@ -306,14 +306,39 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
 
     // [machine]
     let has_counterweight = raw.counterweight.is_some();
+    // A table with `inertia` alone gives the sheave inertia of the emergency stops; the trips keep
+    // the rigid sheave at ideal speed control (no coupled drive).
+    let inertia_only = raw.machine.as_ref().is_some_and(|m| {
+        m.speed_loop.is_none()
+            && m.speed_loop_damping.is_none()
+            && m.eccentricity.is_none()
+            && m.eccentricity_phase.is_none()
+            && m.rated_torque.is_none()
+            && m.ripple.is_empty()
+    });
     let machine = raw
         .machine
         .as_ref()
+        .filter(|_| !inertia_only)
         .and_then(|m| validate_machine(&mut e, m, has_counterweight));
+    let sheave_inertia = raw.machine.as_ref().and_then(|m| m.inertia);
+    if inertia_only {
+        match sheave_inertia {
+            Some(j) => {
+                e.positive("machine.inertia", j, "kg m^2");
+            }
+            None => e.push("machine.inertia", "missing: required in [machine] [kg m^2]"),
+        }
+    }
 
     // [emergency_stop]
     let emergency_stop = raw.emergency_stop.as_ref().and_then(|es| {
-        validate_emergency_stop(&mut e, es, has_counterweight, raw.machine.is_some(), travel)
+        validate_emergency_stop(&mut e, es, has_counterweight, raw.machine.is_some(), travel).map(
+            |s| EmergencyStop {
+                sheave_inertia: sheave_inertia.unwrap_or_default(),
+                ..s
+            },
+        )
     });
 
     // [uncertainty]
@@ -1320,6 +1345,7 @@ fn validate_emergency_stop(
         brake_delay,
         positions: es.positions.clone(),
         load_fractions,
+        sheave_inertia: 0.0,
     })
 }
 

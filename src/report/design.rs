@@ -79,6 +79,9 @@ pub fn render(
     if let Some(f) = &sol.pareto {
         svgs.push(("pareto.svg".into(), crate::report::pareto::svg(f)));
     }
+    if let Some(svg) = crate::report::stops::svg(sol) {
+        svgs.push((crate::report::stops::STOP_PLOT.into(), svg));
+    }
 
     let md = report_md(
         problem,
@@ -192,8 +195,24 @@ fn headline(
                 ),
                 None => String::new(),
             };
+            let stops = match rec
+                .constraints
+                .iter()
+                .find(|c| c.name == "stop_traction")
+            {
+                Some(c) => format!(
+                    ", the {} emergency stops (stop_traction: ratio at most {:.3} of e^(fα), stop {})",
+                    rec.stops.len(),
+                    c.value,
+                    c.case.as_deref().unwrap_or("-")
+                ),
+                None if !rec.stops.is_empty() => {
+                    format!(", the {} emergency stops", rec.stops.len())
+                }
+                None => String::new(),
+            };
             let holds = format!(
-                "the rope safety rules (S = {:.2}, required {:.2}){traction} and every comfort limit in all {} load \
+                "the rope safety rules (S = {:.2}, required {:.2}){traction}{stops} and every comfort limit in all {} load \
                  cases, with a worst vibration of {:.3} m/s^2 peak-to-peak (limit {:.2})",
                 rec.safety.factor,
                 rec.safety.required,
@@ -611,6 +630,8 @@ fn report_md(
          the car branch carrying half the tension device's pull F.\n"
     );
 
+    o.push_str(&crate::report::stops::md(problem, sol));
+
     // Plots.
     let _ = writeln!(o, "## Motion and dynamics of the recommended design\n");
     let _ = writeln!(o, "![Motion profile](profile.svg)\n");
@@ -968,6 +989,25 @@ fn inputs_md(p: &Problem) -> String {
     o
 }
 
+/// `emergency_stop` (with `[emergency_stop]`) and `landing` of the recommended design added to
+/// `results.json`, as `simulate` adds them to `simulation.json`.
+fn with_stops_json(
+    mut doc: serde_json::Value,
+    problem: &Problem,
+    sol: &Solution,
+) -> serde_json::Value {
+    if let Some(o) = doc.as_object_mut() {
+        if problem.emergency_stop.is_some() {
+            let list: Vec<_> = sol.recommended_stops.iter().map(|(r, _)| r).collect();
+            o.insert("emergency_stop".into(), json!(list));
+        }
+        if let Some(l) = &sol.recommended_landing {
+            o.insert("landing".into(), json!(l));
+        }
+    }
+    doc
+}
+
 fn results_json(
     problem: &Problem,
     file: &str,
@@ -1029,6 +1069,7 @@ fn results_json(
         "comfort_settings": comfort,
         "campbell": campbell,
     });
+    let doc = with_stops_json(doc, problem, sol);
     let mut doc = crate::report::with_scenarios(doc, problem);
     if let (Some(f), Some(map)) = (&sol.pareto, doc.as_object_mut()) {
         let (list, knee) = crate::report::pareto::json(f);

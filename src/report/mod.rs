@@ -636,6 +636,7 @@ pub mod pareto;
 pub mod plot;
 pub mod sensitivity;
 pub mod shard;
+pub mod stops;
 pub mod sweep;
 
 use crate::motion::Profile;

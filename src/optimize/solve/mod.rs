@@ -47,11 +47,12 @@ use super::{
     rank_results, search_all, Bounds, Combination, Method, SearchResult, SearchSettings,
     StageStatus, RANK_TIE_REL_TOL,
 };
-use crate::assess::{estimate_work, evaluate, Evaluation, Work};
+use crate::assess::{estimate_work, Evaluation, Work};
 use crate::comfort::ComfortSettings;
 use crate::motion::Jerks;
 use crate::problem::{Design, JerkMode, ModelSettings, Objective, Problem, SolverMethod};
 use crate::sim::Response;
+use crate::stop::evaluate;
 use serde::Serialize;
 use std::sync::atomic::AtomicBool;
 
@@ -182,6 +183,12 @@ pub struct Solution {
     /// What each binding bound and limit of the recommended design costs
     /// ([`super::sensitivity`]); empty when the recommendation is infeasible.
     pub sensitivities: Vec<super::sensitivity::Sensitivity>,
+    /// The emergency stops of the recommended design with their time series (for the report's
+    /// plot and the stop CSVs); empty without `[emergency_stop]`.
+    pub recommended_stops: Vec<(crate::stop::StopResult, crate::sim::stop::StopRun)>,
+    /// The landing figures of the recommended design (docs/model.md §11.4); `None` when they
+    /// cannot be computed (no counterweight, or a failed ring-down).
+    pub recommended_landing: Option<crate::landing::Landing>,
 }
 
 impl Solution {
@@ -491,6 +498,9 @@ pub fn solve_cancellable(
     if s.cancelled() {
         return Err(SolveError::Cancelled);
     }
+    let recommended_stops = crate::stop::stops(problem, &best_ev.design)
+        .map_err(|e| SolveError::Evaluation(format!("emergency stop: {e}")))?;
+    let recommended_landing = crate::landing::landing(problem, &best_ev.design).ok();
     stage(SolveStage::Final);
     Ok(Solution {
         status,
@@ -503,6 +513,8 @@ pub fn solve_cancellable(
         binding,
         pareto,
         sensitivities,
+        recommended_stops,
+        recommended_landing,
     })
 }
 
@@ -517,8 +529,8 @@ pub use super::space::{
 };
 pub(crate) use super::working::grow;
 pub use super::working::{
-    uncovered_runs, working_set, WORKING_SET_ACTIVE, WORKING_SET_BAND,
-    WORKING_SET_OBJECTIVE_BAND_REL, WORKING_SET_ROUNDS,
+    stop_working_set, uncovered_runs, uncovered_stops, working_set, WORKING_SET_ACTIVE,
+    WORKING_SET_BAND, WORKING_SET_OBJECTIVE_BAND_REL, WORKING_SET_ROUNDS,
 };
 mod stages;
 use stages::FinalRun;

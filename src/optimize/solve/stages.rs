@@ -8,11 +8,12 @@
 //! of each stage is described in [`super::solve`]'s module documentation.
 
 use super::{
-    active_bounds, design_at, grow, outcome_of, pareto_why_lost, search_outcome_of, uncovered_runs,
-    why_lost, working_set, Candidate, FrameWindow, SearchSummary, SolveError, ACTIVE_BOUND_REL_TOL,
-    BINDING_MARGIN_REL, RESUME_CANDIDATES, RESUME_SPREAD, STAGE1_CANDIDATES, WORKING_SET_ROUNDS,
+    active_bounds, design_at, grow, outcome_of, pareto_why_lost, search_outcome_of,
+    stop_working_set, uncovered_runs, uncovered_stops, why_lost, working_set, Candidate,
+    FrameWindow, SearchSummary, SolveError, ACTIVE_BOUND_REL_TOL, BINDING_MARGIN_REL,
+    RESUME_CANDIDATES, RESUME_SPREAD, STAGE1_CANDIDATES, WORKING_SET_ROUNDS,
 };
-use crate::assess::{aggregate, evaluate, run_count, simulate_runs, CaseResult, Evaluation};
+use crate::assess::{aggregate, run_count, simulate_runs, CaseResult, Evaluation};
 use crate::comfort::ComfortSettings;
 use crate::optimize::tracker::Record;
 use crate::optimize::{
@@ -21,6 +22,7 @@ use crate::optimize::{
 };
 use crate::problem::{Design, ModelSettings, Problem};
 use crate::sim::Response;
+use crate::stop::{evaluate, simulate_stops, stop_count, with_stops, StopResult};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -32,6 +34,10 @@ type MemoKey = (String, u32, Option<u64>);
 /// The simulated runs of each design of one combination: design variables (bits) → run index →
 /// case result; `None` when a simulation of that design failed.
 type Memo = Mutex<BTreeMap<Vec<u64>, Option<BTreeMap<usize, CaseResult>>>>;
+
+/// The simulated emergency stops of each design of one combination: design variables (bits) →
+/// stop index ([`stop_count`]) → stop result; `None` when a stop of that design failed.
+type StopMemo = Mutex<BTreeMap<Vec<u64>, Option<BTreeMap<usize, StopResult>>>>;
 
 /// A final run: the evaluation of one design and its responses.
 pub(super) type FinalRun = (Evaluation, Vec<Response>);
@@ -54,9 +60,13 @@ pub(super) struct SearchState<'a> {
     pub fast_comfort: ComfortSettings,
     pub combos: &'a [Combination],
     memos: BTreeMap<MemoKey, Memo>,
+    stop_memos: BTreeMap<MemoKey, StopMemo>,
     working: BTreeMap<MemoKey, Mutex<Vec<usize>>>,
-    /// Every run index `0..run_count`.
+    /// Every run index: the trips `0..run_count`, then the emergency stops, stop `k` at
+    /// `run_count + k` ([`stop_count`]).
     pub all_runs: Vec<usize>,
+    /// The number of trip runs ([`run_count`]); run indices from here on are stops.
+    pub trips: usize,
     cancel: &'a AtomicBool,
 }
 
@@ -67,7 +77,8 @@ impl<'a> SearchState<'a> {
         fast_comfort: ComfortSettings,
         cancel: &'a AtomicBool,
     ) -> Self {
-        let all_runs: Vec<usize> = (0..run_count(problem)).collect();
+        let trips = run_count(problem);
+        let all_runs: Vec<usize> = (0..trips + stop_count(problem)).collect();
         SearchState {
             problem,
             model: problem.model,
@@ -77,11 +88,16 @@ impl<'a> SearchState<'a> {
                 .iter()
                 .map(|c| (memo_key(c), Mutex::new(BTreeMap::new())))
                 .collect(),
+            stop_memos: combos
+                .iter()
+                .map(|c| (memo_key(c), Mutex::new(BTreeMap::new())))
+                .collect(),
             working: combos
                 .iter()
                 .map(|c| (memo_key(c), Mutex::new(all_runs.clone())))
                 .collect(),
             all_runs,
+            trips,
             cancel,
         }
     }
@@ -107,9 +123,9 @@ impl<'a> SearchState<'a> {
         self.memos.values().map(|m| unpoisoned(m).len()).sum()
     }
 
-    /// The case results of the runs `w` of a combination's design `x`, simulating those the memo
-    /// lacks; `None` when a simulation failed.
-    fn runs_at(
+    /// The case results of the trip runs `w` of a combination's design `x`, simulating those the
+    /// memo lacks; `None` when a simulation failed.
+    fn trips_at(
         &self,
         c: &Combination,
         x: &[f64],
@@ -154,10 +170,74 @@ impl<'a> SearchState<'a> {
         Some((design, w.iter().map(|j| have[j].clone()).collect()))
     }
 
+    /// The stop results of the stops `w` (stop indices) of a combination's design `x`, simulating
+    /// those the memo lacks; `None` when a stop failed.
+    fn stops_at(&self, c: &Combination, x: &[f64], w: &[usize]) -> Option<Vec<StopResult>> {
+        if w.is_empty() {
+            return Some(Vec::new());
+        }
+        let memo = &self.stop_memos[&memo_key(c)];
+        let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+        let mut have = match unpoisoned(memo).get(&key) {
+            Some(None) => return None,
+            Some(Some(m)) => m.clone(),
+            None => BTreeMap::new(),
+        };
+        let missing: Vec<usize> = w
+            .iter()
+            .copied()
+            .filter(|j| !have.contains_key(j))
+            .collect();
+        if !missing.is_empty() {
+            let design = design_at(&c.rope, c.rope_count, c.balance, x);
+            let simulated = simulate_stops(self.problem, &design, &missing);
+            let mut m = unpoisoned(memo);
+            let Ok(simulated) = simulated else {
+                m.insert(key, None);
+                return None;
+            };
+            for (&j, (stop, _)) in missing.iter().zip(simulated) {
+                have.insert(j, stop);
+            }
+            if let Some(Some(stored)) = m.get_mut(&key) {
+                stored.extend(have.iter().map(|(j, s)| (*j, s.clone())));
+            } else {
+                m.insert(key, Some(have.clone()));
+            }
+        }
+        Some(w.iter().map(|j| have[j].clone()).collect())
+    }
+
+    /// The runs `w` (trips and stops, see [`SearchState::all_runs`]) of a combination's design
+    /// `x`: its design, the trips' case results and the stops' results.
+    fn runs_at(
+        &self,
+        c: &Combination,
+        x: &[f64],
+        w: &[usize],
+    ) -> Option<(Design, Vec<CaseResult>, Vec<StopResult>)> {
+        let (trips, stops) = split_runs(w, self.trips);
+        let (design, cases) = self.trips_at(c, x, &trips)?;
+        let stops = self.stops_at(c, x, &stops)?;
+        Some((design, cases, stops))
+    }
+
+    /// The evaluation of a design from its runs' results ([`aggregate`] and [`with_stops`]).
+    fn aggregate(
+        &self,
+        design: &Design,
+        cases: Vec<CaseResult>,
+        stops: Vec<StopResult>,
+    ) -> Option<Evaluation> {
+        aggregate(self.problem, design, cases)
+            .ok()
+            .map(|ev| with_stops(self.problem, ev, stops))
+    }
+
     /// The whole evaluation of a combination's design `x` over the runs `w`.
     fn evaluation_at(&self, c: &Combination, x: &[f64], w: &[usize]) -> Option<Evaluation> {
         self.runs_at(c, x, w)
-            .and_then(|(d, cases)| aggregate(self.problem, &d, cases).ok())
+            .and_then(|(d, cases, stops)| self.aggregate(&d, cases, stops))
     }
 
     /// Up to `k` designs already simulated for a combination, best first by their outcome over the
@@ -174,18 +254,29 @@ impl<'a> SearchState<'a> {
         let Some(b) = c.bounds.as_ref() else {
             return Vec::new();
         };
+        let (w_trips, w_stops) = split_runs(w, self.trips);
         let mut better: Vec<Record> = {
             let memo = unpoisoned(&self.memos[&memo_key(c)]);
+            let stop_memo = unpoisoned(&self.stop_memos[&memo_key(c)]);
             memo.iter()
                 .filter_map(|(key, runs)| {
                     let runs = runs.as_ref()?;
-                    let cases = w
+                    let cases = w_trips
                         .iter()
                         .map(|j| runs.get(j).cloned())
                         .collect::<Option<Vec<_>>>()?;
+                    let stops = if w_stops.is_empty() {
+                        Vec::new()
+                    } else {
+                        let have = stop_memo.get(key)?.as_ref()?;
+                        w_stops
+                            .iter()
+                            .map(|j| have.get(j).cloned())
+                            .collect::<Option<Vec<_>>>()?
+                    };
                     let x: Vec<f64> = key.iter().map(|&v| f64::from_bits(v)).collect();
                     let d = design_at(&c.rope, c.rope_count, c.balance, &x);
-                    let ev = aggregate(self.problem, &d, cases).ok()?;
+                    let ev = self.aggregate(&d, cases, stops)?;
                     let rec = Record::new(x, search_outcome_of(self.problem, &ev, b));
                     above.is_none_or(|a| rec.better_than(a)).then_some(rec)
                 })
@@ -234,9 +325,9 @@ impl<'a> SearchState<'a> {
             }
             match self
                 .runs_at(&c, x, &w)
-                .map(|(d, cases)| aggregate(self.problem, &d, cases))
+                .and_then(|(d, cases, stops)| self.aggregate(&d, cases, stops))
             {
-                Some(Ok(ev)) => search_outcome_of(self.problem, &ev, &bounds),
+                Some(ev) => search_outcome_of(self.problem, &ev, &bounds),
                 _ => Outcome {
                     objective: f64::NAN,
                     constraints: vec![("simulation".into(), f64::INFINITY)],
@@ -266,8 +357,15 @@ pub(super) fn global(
         s.combos.par_iter().for_each(|c| {
             let Some(b) = &c.bounds else { return };
             let x: Vec<f64> = b.lo.iter().zip(&b.hi).map(|(l, h)| 0.5 * (l + h)).collect();
-            if let Some((d, cases)) = s.runs_at(c, &x, &s.all_runs) {
-                *unpoisoned(&s.working[&memo_key(c)]) = working_set(problem, &d, &cases);
+            if let Some((d, cases, stops)) = s.runs_at(c, &x, &s.all_runs) {
+                let mut w = working_set(problem, &d, &cases);
+                let stops_ev = s.aggregate(&d, cases, stops.clone());
+                let chosen = stops_ev.map_or_else(
+                    || (0..stops.len()).collect(),
+                    |ev| stop_working_set(problem, &ev),
+                );
+                grow(&mut w, chosen.into_iter().map(|k| s.trips + k).collect());
+                *unpoisoned(&s.working[&memo_key(c)]) = w;
             }
         });
     }
@@ -295,9 +393,9 @@ pub(super) fn global(
                 ));
                 let mut best: Option<Record> = None;
                 for x in from {
-                    if let Some(Ok(ev)) = s
+                    if let Some(ev) = s
                         .runs_at(c, &x, &s.all_runs)
-                        .map(|(d, cases)| aggregate(problem, &d, cases))
+                        .and_then(|(d, cases, stops)| s.aggregate(&d, cases, stops))
                     {
                         let rec = Record::new(x, search_outcome_of(problem, &ev, b));
                         if best.as_ref().is_none_or(|q| rec.better_than(q)) {
@@ -339,7 +437,16 @@ fn grow_working_sets(
         let b = c.bounds.as_ref().expect("refined combinations have bounds");
         let full = s.evaluation_at(c, &r.x, &s.all_runs);
         let missing = match &full {
-            Some(full) => uncovered_runs(s.problem, full, &w),
+            Some(full) => {
+                let (w_trips, w_stops) = split_runs(&w, s.trips);
+                let mut m = uncovered_runs(s.problem, full, &w_trips);
+                m.extend(
+                    uncovered_stops(s.problem, full, &w_stops)
+                        .into_iter()
+                        .map(|k| s.trips + k),
+                );
+                m
+            }
             None => s.all_runs.clone(),
         };
         if missing.is_empty() {
@@ -664,4 +771,11 @@ pub(super) fn prices(
         }
     };
     sensitivities(problem, rec, best_ev, settings, eval)
+}
+
+/// The trip runs (below `trips`) and the stop indices (the runs from `trips` on, less `trips`) of
+/// the runs `w`.
+fn split_runs(w: &[usize], trips: usize) -> (Vec<usize>, Vec<usize>) {
+    let (t, st): (Vec<usize>, Vec<usize>) = w.iter().partition(|&&j| j < trips);
+    (t, st.into_iter().map(|j| j - trips).collect())
 }
