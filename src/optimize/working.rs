@@ -181,7 +181,8 @@ pub fn stop_working_set(problem: &Problem, ev: &Evaluation) -> Vec<usize> {
 /// The emergency stops (indices into `full.stops`, an evaluation over every stop) that the stop
 /// working set `w` misses: for each stop constraint within [`WORKING_SET_ACTIVE`] of its limit or
 /// beyond it in `full` whose value over `w` differs from the value over every stop, the stop that
-/// governs it in `full`. Empty when `w` decides every stop constraint that can bind.
+/// governs it in `full` (none for `stop_held` when no stop is unheld). Empty when `w` decides every
+/// stop constraint that can bind.
 pub fn uncovered_stops(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec<usize> {
     let sub: Vec<crate::stop::StopResult> = w
         .iter()
@@ -201,15 +202,13 @@ pub fn uncovered_stops(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec
         if same {
             continue;
         }
-        match b
+        // No governing stop (`stop_held` with no stop unheld: at its best value, 0): nothing to add.
+        if let Some(k) = b
             .case
             .as_deref()
             .and_then(|l| full.stops.iter().position(|s| s.label == l))
         {
-            Some(k) => {
-                missing.insert(k);
-            }
-            None => missing.extend((0..full.stops.len()).filter(|k| !w.contains(k))),
+            missing.insert(k);
         }
     }
     missing.retain(|k| !w.contains(k));

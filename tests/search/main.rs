@@ -15,3 +15,4 @@ mod solve_frame_window;
 mod solve_screened_out;
 mod uncertainty;
 mod working_set;
+mod solve_stops;

@@ -34,6 +34,14 @@
 //!    set starts from its optimum and from the designs already simulated whose working-set outcome
 //!    (a lower bound) still ranks above it ([`RESUME_CANDIDATES`]). The refined combinations are
 //!    chosen on every run at each combination's first-stage best, and every final run sees every run.
+//!    **Emergency stops** (`[emergency_stop]`) are runs too, after the trips (stop `k` is run
+//!    `run_count + k`), with their own memo. A stop costs about ten trips, so the probe simulates the
+//!    trips only and a working set starts without stops; at each refined optimum every stop is
+//!    simulated with every trip ([`uncovered_stops`]: a stop governing a stop constraint within
+//!    [`WORKING_SET_ACTIVE`] of its limit joins), and the final runs check every stop of every
+//!    combination's best design (from the memo where the verification simulated them: the stops do
+//!    not depend on the ride-quality settings). The first stage's re-ranking sees every trip and the
+//!    working set's stops; the sensitivities price the trip constraints and bounds only.
 //!    Evaluations use the problem's model settings (the same as the final run), so the constraint
 //!    boundary the search lands on is the one the report checks; only the ride-quality analysis runs at the simulator's own sample rate instead of resampling to the report's 2048 Hz
 //!    ([`search_comfort`]: about 5x cheaper, metrics within 1e-4 relative of the final run's).
@@ -421,7 +429,7 @@ pub fn solve_cancellable(
         return Err(SolveError::Cancelled);
     }
     let evaluations = s.simulated_points();
-    let mut finals = stages::final_runs(problem, comfort, &combos, &mut results, &uniform_x)?;
+    let mut finals = stages::final_runs(&s, comfort, &combos, &mut results, &uniform_x)?;
     // Pareto: every level optimum evaluated from scratch; the knee replaces its combination's best.
     let (pareto, knee_combination) = match &front_search {
         Some(f) => {

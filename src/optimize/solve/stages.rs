@@ -9,7 +9,7 @@
 
 use super::{
     active_bounds, design_at, grow, outcome_of, pareto_why_lost, search_outcome_of,
-    stop_working_set, uncovered_runs, uncovered_stops, why_lost, working_set, Candidate,
+    uncovered_runs, uncovered_stops, why_lost, working_set, Candidate,
     FrameWindow, SearchSummary, SolveError, ACTIVE_BOUND_REL_TOL, BINDING_MARGIN_REL,
     RESUME_CANDIDATES, RESUME_SPREAD, STAGE1_CANDIDATES, WORKING_SET_ROUNDS,
 };
@@ -22,7 +22,7 @@ use crate::optimize::{
 };
 use crate::problem::{Design, ModelSettings, Problem};
 use crate::sim::Response;
-use crate::stop::{evaluate, simulate_stops, stop_count, with_stops, StopResult};
+use crate::stop::{simulate_stops, stop_count, with_stops, StopResult};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -357,15 +357,12 @@ pub(super) fn global(
         s.combos.par_iter().for_each(|c| {
             let Some(b) = &c.bounds else { return };
             let x: Vec<f64> = b.lo.iter().zip(&b.hi).map(|(l, h)| 0.5 * (l + h)).collect();
-            if let Some((d, cases, stops)) = s.runs_at(c, &x, &s.all_runs) {
-                let mut w = working_set(problem, &d, &cases);
-                let stops_ev = s.aggregate(&d, cases, stops.clone());
-                let chosen = stops_ev.map_or_else(
-                    || (0..stops.len()).collect(),
-                    |ev| stop_working_set(problem, &ev),
-                );
-                grow(&mut w, chosen.into_iter().map(|k| s.trips + k).collect());
-                *unpoisoned(&s.working[&memo_key(c)]) = w;
+            // The trips only: a stop costs about ten trips (it is simulated from the departure
+            // on the dense coupled model), so the stops join a working set only where the
+            // verification over every run finds one governing a stop constraint near its limit.
+            let trips: Vec<usize> = (0..s.trips).collect();
+            if let Some((d, cases, _)) = s.runs_at(c, &x, &trips) {
+                *unpoisoned(&s.working[&memo_key(c)]) = working_set(problem, &d, &cases);
             }
         });
     }
@@ -383,6 +380,11 @@ pub(super) fn global(
                     return;
                 };
                 let w = s.working_of(c);
+                // Every trip and the working set's stops (the stops are verified on the final
+                // runs; a stop outside the set that fails there ranks the combination down).
+                let ranked: Vec<usize> = (0..s.trips)
+                    .chain(w.iter().copied().filter(|&j| j >= s.trips))
+                    .collect();
                 let mut from = vec![r.x.clone()];
                 from.extend(s.promising(
                     c,
@@ -394,7 +396,7 @@ pub(super) fn global(
                 let mut best: Option<Record> = None;
                 for x in from {
                     if let Some(ev) = s
-                        .runs_at(c, &x, &s.all_runs)
+                        .runs_at(c, &x, &ranked)
                         .and_then(|(d, cases, stops)| s.aggregate(&d, cases, stops))
                     {
                         let rec = Record::new(x, search_outcome_of(problem, &ev, b));
@@ -567,17 +569,30 @@ pub(super) fn corners(
 /// settings. Both are run and the better one kept (its variables written into `results`), so the
 /// corner space never does worse than the uniform one it holds.
 pub(super) fn final_runs(
-    problem: &Problem,
+    s: &SearchState<'_>,
     comfort: &ComfortSettings,
     combos: &[Combination],
     results: &mut [Option<SearchResult>],
     uniform_x: &[Option<Vec<f64>>],
 ) -> Result<Vec<Option<FinalRun>>, SolveError> {
+    let problem = s.problem;
     let model = problem.model;
+    let every_stop: Vec<usize> = (0..s.all_runs.len() - s.trips).collect();
+    // The trips from scratch at the report's settings; the stops, which do not depend on the
+    // ride-quality settings, from the search's memo where the verification simulated them.
     let run = |c: &Combination, x: &[f64]| {
         let design = design_at(&c.rope, c.rope_count, c.balance, x);
-        evaluate(problem, &design, &model, comfort)
-            .map_err(|e| SolveError::Evaluation(e.to_string()))
+        let (ev, responses) = crate::assess::evaluate(problem, &design, &model, comfort)
+            .map_err(|e| SolveError::Evaluation(e.to_string()))?;
+        let stops = match s.stops_at(c, x, &every_stop) {
+            Some(st) => st,
+            None => crate::stop::stops(problem, &design)
+                .map_err(|e| SolveError::Evaluation(format!("emergency stop: {e}")))?
+                .into_iter()
+                .map(|(r, _)| r)
+                .collect(),
+        };
+        Ok::<FinalRun, SolveError>((with_stops(problem, ev, stops), responses))
     };
     let runs: Vec<Option<(FinalRun, Option<Vec<f64>>)>> = combos
         .par_iter()
@@ -725,6 +740,8 @@ pub(super) fn binding(
     let mut binding: Vec<String> = best_ev
         .constraints
         .iter()
+        // `stop_held` counts unheld stops against 0: met, it sits at its limit without binding.
+        .filter(|c| !(c.pass && c.name == "stop_held"))
         .filter(|c| !c.pass || c.margin.abs() <= BINDING_MARGIN_REL * c.limit.abs().max(1e-12))
         .map(|c| c.name.clone())
         .collect();
@@ -764,10 +781,14 @@ pub(super) fn prices(
             Fidelity::Runs(w) => simulate_runs(problem, d, &model, &s.fast_comfort, w)
                 .ok()
                 .and_then(|r| aggregate(problem, d, r.into_iter().map(|(c, _)| c).collect()).ok()),
-            Fidelity::Search => evaluate(problem, d, &model, &s.fast_comfort)
+            // The trips only: the prices are those of the trip constraints and bounds (a stop
+            // costs about ten trips; a binding stop constraint is not priced).
+            Fidelity::Search => crate::assess::evaluate(problem, d, &model, &s.fast_comfort)
                 .ok()
                 .map(|(e, _)| e),
-            Fidelity::Final => evaluate(problem, d, &model, comfort).ok().map(|(e, _)| e),
+            Fidelity::Final => crate::assess::evaluate(problem, d, &model, comfort)
+                .ok()
+                .map(|(e, _)| e),
         }
     };
     sensitivities(problem, rec, best_ev, settings, eval)
