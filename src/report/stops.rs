@@ -117,7 +117,7 @@ pub fn md(problem: &Problem, sol: &Solution) -> String {
             let f = failures(problem, r);
             let _ = writeln!(
                 o,
-                "| {} | {:.2} s | {} | {:.2} m | {:.2} m | {:.2} m/s² | {:.1} / {:.1} kN | {:.3} / {:.3} | {} | {} |",
+                "| {} | {:.2} s | {} | {:.2} m | {:.2} m | {:.2} m/s² | {:.1} / {:.1} kN | {:.3} | {} | {} |",
                 r.label,
                 r.t_command_s,
                 after,
@@ -127,7 +127,6 @@ pub fn md(problem: &Problem, sol: &Solution) -> String {
                 r.min_tension_car_n * 1e-3,
                 r.min_tension_cwt_n * 1e-3,
                 1.0 - r.traction_margin,
-                1.0,
                 end_text(r, run),
                 if r.pass && f.is_empty() {
                     "pass".to_string()

@@ -13,6 +13,6 @@ mod solve;
 mod solve_balance;
 mod solve_frame_window;
 mod solve_screened_out;
+mod solve_stops;
 mod uncertainty;
 mod working_set;
-mod solve_stops;

@@ -27,7 +27,11 @@ fn problem() -> Problem {
         "brake_delay = 0.2\nload_fractions = [1.0]",
     );
     let t = set_line(&t, "stop_traction", "stop_traction = true");
-    let t = set_line(&t, "seed = 1", "seed = 1\nmethod = \"grid\"\ngrid_points = 2");
+    let t = set_line(
+        &t,
+        "seed = 1",
+        "seed = 1\nmethod = \"grid\"\ngrid_points = 2",
+    );
     Problem::from_toml_str(&t).expect("valid problem")
 }
 
@@ -62,7 +66,11 @@ fn a_brake_that_slips_the_ropes_refuses_the_design_on_stop_traction() {
         .find(|c| c.name == "stop_traction")
         .expect("stop_traction is a constraint");
     assert!(!c.pass, "{c:?}");
-    assert!(s.binding.iter().any(|b| b == "stop_traction"), "{:?}", s.binding);
+    assert!(
+        s.binding.iter().any(|b| b == "stop_traction"),
+        "{:?}",
+        s.binding
+    );
     // Every design of the grid was refused for the same reason: the stop slips.
     for cand in &s.candidates {
         let e = cand.evaluation.as_ref().expect("evaluated");
@@ -73,7 +81,11 @@ fn a_brake_that_slips_the_ropes_refuses_the_design_on_stop_traction() {
     // of the sheave tensions exceeds e^(f α) at the rim's speed there, computed from EN 81-50's
     // friction above (the model's own limit agrees to 1e-9; the ratio exceeds it by at least the
     // last step's growth, so it is asserted strictly above).
-    assert_eq!(s.recommended_stops.len(), 2, "one direction, one load, two positions");
+    assert_eq!(
+        s.recommended_stops.len(),
+        2,
+        "one direction, one load, two positions"
+    );
     for (r, run) in &s.recommended_stops {
         let sr = &run.series;
         let k = (run.command_index..sr.t.len())
@@ -88,12 +100,21 @@ fn a_brake_that_slips_the_ropes_refuses_the_design_on_stop_traction() {
             r.label,
             sr.ratio_limit[k]
         );
-        assert!(sr.ratio[k] > lim, "{}: ratio {} vs {lim}", r.label, sr.ratio[k]);
+        assert!(
+            sr.ratio[k] > lim,
+            "{}: ratio {} vs {lim}",
+            r.label,
+            sr.ratio[k]
+        );
         assert!(r.slip && !r.pass, "{r:?}");
         // The slip comes at the brake's onset: within 0.1 s after the 0.2 s delay, when the rope
         // waves (2 l / c = 2 × 113 m / 3.2 km/s = 0.07 s) have not yet returned from the car.
         let dt = run.t_end_event.expect("slip instant") - r.t_command_s;
-        assert!((0.2..0.3).contains(&dt), "{}: slip {dt} s after the command", r.label);
+        assert!(
+            (0.2..0.3).contains(&dt),
+            "{}: slip {dt} s after the command",
+            r.label
+        );
     }
 }
 
@@ -123,15 +144,22 @@ fn the_report_has_a_stops_section_and_the_governing_stop_plot() {
     assert!(md.contains("EN 81-20 5.9.2.2.2.1"), "{md}");
     assert!(md.contains("static sink"), "{md}");
     let svg = get("stop.svg");
-    assert!(svg.starts_with("<svg") || svg.contains("<svg"), "not an SVG");
+    assert!(
+        svg.starts_with("<svg") || svg.contains("<svg"),
+        "not an SVG"
+    );
     assert!(svg.contains("e^(fα)"), "ratio limit line missing");
     let results: serde_json::Value = serde_json::from_str(get("results.json")).unwrap();
-    let stops = results["emergency_stop"].as_array().expect("emergency_stop");
+    let stops = results["emergency_stop"]
+        .as_array()
+        .expect("emergency_stop");
     assert_eq!(stops.len(), 2);
     assert_eq!(stops[0]["slip"], true);
     // The landing sink against ΔQ g l / (n EA) with l = l_top + H = 113 m, 1000 kg on 6 × 6 MN
     // (docs/model.md 11.4; the compensation factor is 1 + 1e-4): 30.8 mm.
-    let sink = results["landing"]["sink_bottom_m"].as_f64().expect("landing");
+    let sink = results["landing"]["sink_bottom_m"]
+        .as_f64()
+        .expect("landing");
     let closed = 1000.0 * 9.81 * 113.0 / (6.0 * 6.0e6);
     assert!((sink - closed).abs() <= 0.01 * closed, "{sink} vs {closed}");
 }

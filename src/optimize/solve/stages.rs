@@ -8,10 +8,10 @@
 //! of each stage is described in [`super::solve`]'s module documentation.
 
 use super::{
-    active_bounds, design_at, grow, outcome_of, pareto_why_lost, search_outcome_of,
-    uncovered_runs, uncovered_stops, why_lost, working_set, Candidate,
-    FrameWindow, SearchSummary, SolveError, ACTIVE_BOUND_REL_TOL, BINDING_MARGIN_REL,
-    RESUME_CANDIDATES, RESUME_SPREAD, STAGE1_CANDIDATES, WORKING_SET_ROUNDS,
+    active_bounds, design_at, grow, outcome_of, pareto_why_lost, search_outcome_of, uncovered_runs,
+    uncovered_stops, why_lost, working_set, Candidate, FrameWindow, SearchSummary, SolveError,
+    ACTIVE_BOUND_REL_TOL, BINDING_MARGIN_REL, RESUME_CANDIDATES, RESUME_SPREAD, STAGE1_CANDIDATES,
+    WORKING_SET_ROUNDS,
 };
 use crate::assess::{aggregate, run_count, simulate_runs, CaseResult, Evaluation};
 use crate::comfort::ComfortSettings;
