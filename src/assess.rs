@@ -196,9 +196,9 @@ pub struct Evaluation {
     /// All constraints hold.
     pub feasible: bool,
     /// The emergency stops checked with the evaluation (`solve`: every stop of `[emergency_stop]`
-    /// over every run, a subset over a working set; [`crate::stop::with_stops`]); empty otherwise.
+    /// over every run, a subset over a working set; `stop::with_stops`); empty otherwise.
     #[serde(skip)]
-    pub stops: Vec<crate::stop::StopResult>,
+    pub stops: Vec<crate::sim::stop::StopResult>,
 }
 
 /// Why a design could not be evaluated.

@@ -16,55 +16,8 @@ use crate::sim::stop::{
 use crate::sim::Response;
 use crate::sim::{effective_model_settings, ModeCache, DEFAULT_RHO_INF};
 use crate::traction::{friction_factor, Condition};
-use serde::Serialize;
 
-/// The verdict figures of one stop (the `emergency_stop` entries of `simulation.json`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StopResult {
-    /// `<direction>-<load fraction>-z<position>`, e.g. `down-1.25-z20.0`.
-    pub label: String,
-    /// Trip direction.
-    pub direction: TravelDirection,
-    /// Fraction of the rated load [-].
-    pub load_fraction: f64,
-    /// Car position above the bottom landing at the command \[m\].
-    pub position_m: f64,
-    /// Time of the command from the departure \[s\].
-    pub t_command_s: f64,
-    /// Time the rim was first held \[s\] (`None`: not held before the run ended).
-    pub t_hold_s: Option<f64>,
-    /// Rim travel from the command to the hold (or to the end of the run) \[m\].
-    pub rim_travel_m: f64,
-    /// Car travel from the command to the hold (or to the end of the run) \[m\].
-    pub car_travel_m: f64,
-    /// Largest car retardation after the command [m/s²].
-    pub peak_car_deceleration_mps2: f64,
-    /// Smallest car-side rope force (sheave or car end, all ropes) after the command \[N\].
-    pub min_tension_car_n: f64,
-    /// Smallest counterweight-side rope force (sheave or counterweight end, all ropes) after the
-    /// command \[N\].
-    pub min_tension_cwt_n: f64,
-    /// Largest rope force on the sheave (either side, all ropes) after the command \[N\].
-    pub max_tension_n: f64,
-    /// Largest sheave-tension ratio after the command [-].
-    pub max_traction_ratio: f64,
-    /// `e^(f α)` at the instant the ratio came closest to it [-].
-    pub e_f_alpha_at_worst: f64,
-    /// `1 − ratio / e^(f α)` at that instant [-] (negative: slip).
-    pub traction_margin: f64,
-    /// The rope slipped on the sheave (the run ends there).
-    pub slip: bool,
-    /// A span went slack (the run ends there).
-    pub slack: bool,
-    /// Estimated ballistic rise of the mass on the slack span, `u² / (2 g)` \[m\].
-    pub jump_m: Option<f64>,
-    /// The brake held the rim to the end of the run.
-    pub held: bool,
-    /// Held, and within every stop limit that applies.
-    pub pass: bool,
-    /// Why the run ended.
-    pub end: StopEnd,
-}
+pub use crate::sim::stop::StopResult;
 
 /// The stop positions of `direction` for `design`: the file's, or the ends of the cruise \[m\].
 fn positions(
