@@ -81,17 +81,8 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     // [objective]
     let objective = validate_objective(&mut e, &raw);
 
-    // [machine]
-    let has_counterweight = raw.counterweight.is_some();
-    let machine = raw
-        .machine
-        .as_ref()
-        .and_then(|m| validate_machine(&mut e, m, has_counterweight));
-
-    // [emergency_stop]
-    let emergency_stop = raw.emergency_stop.as_ref().and_then(|es| {
-        validate_emergency_stop(&mut e, es, has_counterweight, raw.machine.is_some(), travel)
-    });
+    // [machine] and [emergency_stop]
+    let (machine, emergency_stop) = validate_machine_and_stop(&mut e, &raw, travel);
 
     // [uncertainty]
     let eccentric = machine.as_ref().is_some_and(|m| m.eccentricity > 0.0);
@@ -293,6 +284,48 @@ fn validate_objective(e: &mut Errs, raw: &RawProblem) -> Objective {
             Objective::Vibration
         }
     }
+}
+
+/// `[machine]` and `[emergency_stop]`. A `[machine]` table with `inertia` alone gives the sheave
+/// inertia of the emergency stops; the trips keep the rigid sheave at ideal speed control (no
+/// coupled drive).
+fn validate_machine_and_stop(
+    e: &mut Errs,
+    raw: &RawProblem,
+    travel: Option<f64>,
+) -> (Option<Machine>, Option<EmergencyStop>) {
+    let has_counterweight = raw.counterweight.is_some();
+    let inertia_only = raw.machine.as_ref().is_some_and(|m| {
+        m.speed_loop.is_none()
+            && m.speed_loop_damping.is_none()
+            && m.eccentricity.is_none()
+            && m.eccentricity_phase.is_none()
+            && m.rated_torque.is_none()
+            && m.ripple.is_empty()
+    });
+    let machine = raw
+        .machine
+        .as_ref()
+        .filter(|_| !inertia_only)
+        .and_then(|m| validate_machine(e, m, has_counterweight));
+    let sheave_inertia = raw.machine.as_ref().and_then(|m| m.inertia);
+    if inertia_only {
+        match sheave_inertia {
+            Some(j) => {
+                e.positive("machine.inertia", j, "kg m^2");
+            }
+            None => e.push("machine.inertia", "missing: required in [machine] [kg m^2]"),
+        }
+    }
+    let emergency_stop = raw.emergency_stop.as_ref().and_then(|es| {
+        validate_emergency_stop(e, es, has_counterweight, raw.machine.is_some(), travel).map(|s| {
+            EmergencyStop {
+                sheave_inertia: sheave_inertia.unwrap_or_default(),
+                ..s
+            }
+        })
+    });
+    (machine, emergency_stop)
 }
 
 /// `[model]`.
@@ -1263,6 +1296,7 @@ fn validate_emergency_stop(
         brake_delay,
         positions: es.positions.clone(),
         load_fractions,
+        sheave_inertia: 0.0,
     })
 }
 

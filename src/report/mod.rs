@@ -637,6 +637,7 @@ pub mod plot;
 pub mod sensitivity;
 pub mod shard;
 pub mod sheet;
+pub mod stops;
 pub mod sweep;
 
 use crate::motion::Profile;

@@ -34,6 +34,14 @@
 //!    set starts from its optimum and from the designs already simulated whose working-set outcome
 //!    (a lower bound) still ranks above it ([`RESUME_CANDIDATES`]). The refined combinations are
 //!    chosen on every run at each combination's first-stage best, and every final run sees every run.
+//!    **Emergency stops** (`[emergency_stop]`) are runs too, after the trips (stop `k` is run
+//!    `run_count + k`), with their own memo. A stop costs about ten trips, so the probe simulates the
+//!    trips only and a working set starts without stops; at each refined optimum every stop is
+//!    simulated with every trip ([`uncovered_stops`]: a stop governing a stop constraint within
+//!    [`WORKING_SET_ACTIVE`] of its limit joins), and the final runs check every stop of every
+//!    combination's best design (from the memo where the verification simulated them: the stops do
+//!    not depend on the ride-quality settings). The first stage's re-ranking sees every trip and the
+//!    working set's stops; the sensitivities price the trip constraints and bounds only.
 //!    Evaluations use the problem's model settings (the same as the final run), so the constraint
 //!    boundary the search lands on is the one the report checks; only the ride-quality analysis runs at the simulator's own sample rate instead of resampling to the report's 2048 Hz
 //!    ([`search_comfort`]: about 5x cheaper, metrics within 1e-4 relative of the final run's).
@@ -47,11 +55,12 @@ use super::{
     rank_results, search_all, Bounds, Combination, Method, SearchResult, SearchSettings,
     StageStatus, RANK_TIE_REL_TOL,
 };
-use crate::assess::{estimate_work, evaluate, Evaluation, Work};
+use crate::assess::{estimate_work, Evaluation, Work};
 use crate::comfort::ComfortSettings;
 use crate::motion::Jerks;
 use crate::problem::{Design, JerkMode, ModelSettings, Objective, Problem, SolverMethod};
 use crate::sim::Response;
+use crate::stop::evaluate;
 use serde::Serialize;
 use std::sync::atomic::AtomicBool;
 
@@ -182,6 +191,12 @@ pub struct Solution {
     /// What each binding bound and limit of the recommended design costs
     /// ([`super::sensitivity`]); empty when the recommendation is infeasible.
     pub sensitivities: Vec<super::sensitivity::Sensitivity>,
+    /// The emergency stops of the recommended design with their time series (for the report's
+    /// plot and the stop CSVs); empty without `[emergency_stop]`.
+    pub recommended_stops: Vec<(crate::stop::StopResult, crate::sim::stop::StopRun)>,
+    /// The landing figures of the recommended design (docs/model.md §11.4); `None` when they
+    /// cannot be computed (no counterweight, or a failed ring-down).
+    pub recommended_landing: Option<crate::landing::Landing>,
 }
 
 impl Solution {
@@ -414,7 +429,7 @@ pub fn solve_cancellable(
         return Err(SolveError::Cancelled);
     }
     let evaluations = s.simulated_points();
-    let mut finals = stages::final_runs(problem, comfort, &combos, &mut results, &uniform_x)?;
+    let mut finals = stages::final_runs(&s, comfort, &combos, &mut results, &uniform_x)?;
     // Pareto: every level optimum evaluated from scratch; the knee replaces its combination's best.
     let (pareto, knee_combination) = match &front_search {
         Some(f) => {
@@ -491,6 +506,9 @@ pub fn solve_cancellable(
     if s.cancelled() {
         return Err(SolveError::Cancelled);
     }
+    let recommended_stops = crate::stop::stops(problem, &best_ev.design)
+        .map_err(|e| SolveError::Evaluation(format!("emergency stop: {e}")))?;
+    let recommended_landing = crate::landing::landing(problem, &best_ev.design).ok();
     stage(SolveStage::Final);
     Ok(Solution {
         status,
@@ -503,6 +521,8 @@ pub fn solve_cancellable(
         binding,
         pareto,
         sensitivities,
+        recommended_stops,
+        recommended_landing,
     })
 }
 
@@ -517,8 +537,8 @@ pub use super::space::{
 };
 pub(crate) use super::working::grow;
 pub use super::working::{
-    uncovered_runs, working_set, WORKING_SET_ACTIVE, WORKING_SET_BAND,
-    WORKING_SET_OBJECTIVE_BAND_REL, WORKING_SET_ROUNDS,
+    stop_working_set, uncovered_runs, uncovered_stops, working_set, WORKING_SET_ACTIVE,
+    WORKING_SET_BAND, WORKING_SET_OBJECTIVE_BAND_REL, WORKING_SET_ROUNDS,
 };
 mod stages;
 use stages::FinalRun;

@@ -9,10 +9,11 @@
 
 use super::{
     active_bounds, design_at, grow, outcome_of, pareto_why_lost, search_outcome_of, uncovered_runs,
-    why_lost, working_set, Candidate, FrameWindow, SearchSummary, SolveError, ACTIVE_BOUND_REL_TOL,
-    BINDING_MARGIN_REL, RESUME_CANDIDATES, RESUME_SPREAD, STAGE1_CANDIDATES, WORKING_SET_ROUNDS,
+    uncovered_stops, why_lost, working_set, Candidate, FrameWindow, SearchSummary, SolveError,
+    ACTIVE_BOUND_REL_TOL, BINDING_MARGIN_REL, RESUME_CANDIDATES, RESUME_SPREAD, STAGE1_CANDIDATES,
+    WORKING_SET_ROUNDS,
 };
-use crate::assess::{aggregate, evaluate, run_count, simulate_runs, CaseResult, Evaluation};
+use crate::assess::{aggregate, run_count, simulate_runs, CaseResult, Evaluation};
 use crate::comfort::ComfortSettings;
 use crate::optimize::tracker::Record;
 use crate::optimize::{
@@ -21,6 +22,7 @@ use crate::optimize::{
 };
 use crate::problem::{Design, ModelSettings, Problem};
 use crate::sim::Response;
+use crate::stop::{simulate_stops, stop_count, with_stops, StopResult};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -32,6 +34,10 @@ type MemoKey = (String, u32, Option<u64>);
 /// The simulated runs of each design of one combination: design variables (bits) → run index →
 /// case result; `None` when a simulation of that design failed.
 type Memo = Mutex<BTreeMap<Vec<u64>, Option<BTreeMap<usize, CaseResult>>>>;
+
+/// The simulated emergency stops of each design of one combination: design variables (bits) →
+/// stop index ([`stop_count`]) → stop result; `None` when a stop of that design failed.
+type StopMemo = Mutex<BTreeMap<Vec<u64>, Option<BTreeMap<usize, StopResult>>>>;
 
 /// A final run: the evaluation of one design and its responses.
 pub(super) type FinalRun = (Evaluation, Vec<Response>);
@@ -54,9 +60,13 @@ pub(super) struct SearchState<'a> {
     pub fast_comfort: ComfortSettings,
     pub combos: &'a [Combination],
     memos: BTreeMap<MemoKey, Memo>,
+    stop_memos: BTreeMap<MemoKey, StopMemo>,
     working: BTreeMap<MemoKey, Mutex<Vec<usize>>>,
-    /// Every run index `0..run_count`.
+    /// Every run index: the trips `0..run_count`, then the emergency stops, stop `k` at
+    /// `run_count + k` ([`stop_count`]).
     pub all_runs: Vec<usize>,
+    /// The number of trip runs ([`run_count`]); run indices from here on are stops.
+    pub trips: usize,
     cancel: &'a AtomicBool,
 }
 
@@ -67,7 +77,8 @@ impl<'a> SearchState<'a> {
         fast_comfort: ComfortSettings,
         cancel: &'a AtomicBool,
     ) -> Self {
-        let all_runs: Vec<usize> = (0..run_count(problem)).collect();
+        let trips = run_count(problem);
+        let all_runs: Vec<usize> = (0..trips + stop_count(problem)).collect();
         SearchState {
             problem,
             model: problem.model,
@@ -77,11 +88,16 @@ impl<'a> SearchState<'a> {
                 .iter()
                 .map(|c| (memo_key(c), Mutex::new(BTreeMap::new())))
                 .collect(),
+            stop_memos: combos
+                .iter()
+                .map(|c| (memo_key(c), Mutex::new(BTreeMap::new())))
+                .collect(),
             working: combos
                 .iter()
                 .map(|c| (memo_key(c), Mutex::new(all_runs.clone())))
                 .collect(),
             all_runs,
+            trips,
             cancel,
         }
     }
@@ -107,9 +123,9 @@ impl<'a> SearchState<'a> {
         self.memos.values().map(|m| unpoisoned(m).len()).sum()
     }
 
-    /// The case results of the runs `w` of a combination's design `x`, simulating those the memo
-    /// lacks; `None` when a simulation failed.
-    fn runs_at(
+    /// The case results of the trip runs `w` of a combination's design `x`, simulating those the
+    /// memo lacks; `None` when a simulation failed.
+    fn trips_at(
         &self,
         c: &Combination,
         x: &[f64],
@@ -154,10 +170,74 @@ impl<'a> SearchState<'a> {
         Some((design, w.iter().map(|j| have[j].clone()).collect()))
     }
 
+    /// The stop results of the stops `w` (stop indices) of a combination's design `x`, simulating
+    /// those the memo lacks; `None` when a stop failed.
+    fn stops_at(&self, c: &Combination, x: &[f64], w: &[usize]) -> Option<Vec<StopResult>> {
+        if w.is_empty() {
+            return Some(Vec::new());
+        }
+        let memo = &self.stop_memos[&memo_key(c)];
+        let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+        let mut have = match unpoisoned(memo).get(&key) {
+            Some(None) => return None,
+            Some(Some(m)) => m.clone(),
+            None => BTreeMap::new(),
+        };
+        let missing: Vec<usize> = w
+            .iter()
+            .copied()
+            .filter(|j| !have.contains_key(j))
+            .collect();
+        if !missing.is_empty() {
+            let design = design_at(&c.rope, c.rope_count, c.balance, x);
+            let simulated = simulate_stops(self.problem, &design, &missing);
+            let mut m = unpoisoned(memo);
+            let Ok(simulated) = simulated else {
+                m.insert(key, None);
+                return None;
+            };
+            for (&j, (stop, _)) in missing.iter().zip(simulated) {
+                have.insert(j, stop);
+            }
+            if let Some(Some(stored)) = m.get_mut(&key) {
+                stored.extend(have.iter().map(|(j, s)| (*j, s.clone())));
+            } else {
+                m.insert(key, Some(have.clone()));
+            }
+        }
+        Some(w.iter().map(|j| have[j].clone()).collect())
+    }
+
+    /// The runs `w` (trips and stops, see [`SearchState::all_runs`]) of a combination's design
+    /// `x`: its design, the trips' case results and the stops' results.
+    fn runs_at(
+        &self,
+        c: &Combination,
+        x: &[f64],
+        w: &[usize],
+    ) -> Option<(Design, Vec<CaseResult>, Vec<StopResult>)> {
+        let (trips, stops) = split_runs(w, self.trips);
+        let (design, cases) = self.trips_at(c, x, &trips)?;
+        let stops = self.stops_at(c, x, &stops)?;
+        Some((design, cases, stops))
+    }
+
+    /// The evaluation of a design from its runs' results ([`aggregate`] and [`with_stops`]).
+    fn aggregate(
+        &self,
+        design: &Design,
+        cases: Vec<CaseResult>,
+        stops: Vec<StopResult>,
+    ) -> Option<Evaluation> {
+        aggregate(self.problem, design, cases)
+            .ok()
+            .map(|ev| with_stops(self.problem, ev, stops))
+    }
+
     /// The whole evaluation of a combination's design `x` over the runs `w`.
     fn evaluation_at(&self, c: &Combination, x: &[f64], w: &[usize]) -> Option<Evaluation> {
         self.runs_at(c, x, w)
-            .and_then(|(d, cases)| aggregate(self.problem, &d, cases).ok())
+            .and_then(|(d, cases, stops)| self.aggregate(&d, cases, stops))
     }
 
     /// Up to `k` designs already simulated for a combination, best first by their outcome over the
@@ -174,18 +254,29 @@ impl<'a> SearchState<'a> {
         let Some(b) = c.bounds.as_ref() else {
             return Vec::new();
         };
+        let (w_trips, w_stops) = split_runs(w, self.trips);
         let mut better: Vec<Record> = {
             let memo = unpoisoned(&self.memos[&memo_key(c)]);
+            let stop_memo = unpoisoned(&self.stop_memos[&memo_key(c)]);
             memo.iter()
                 .filter_map(|(key, runs)| {
                     let runs = runs.as_ref()?;
-                    let cases = w
+                    let cases = w_trips
                         .iter()
                         .map(|j| runs.get(j).cloned())
                         .collect::<Option<Vec<_>>>()?;
+                    let stops = if w_stops.is_empty() {
+                        Vec::new()
+                    } else {
+                        let have = stop_memo.get(key)?.as_ref()?;
+                        w_stops
+                            .iter()
+                            .map(|j| have.get(j).cloned())
+                            .collect::<Option<Vec<_>>>()?
+                    };
                     let x: Vec<f64> = key.iter().map(|&v| f64::from_bits(v)).collect();
                     let d = design_at(&c.rope, c.rope_count, c.balance, &x);
-                    let ev = aggregate(self.problem, &d, cases).ok()?;
+                    let ev = self.aggregate(&d, cases, stops)?;
                     let rec = Record::new(x, search_outcome_of(self.problem, &ev, b));
                     above.is_none_or(|a| rec.better_than(a)).then_some(rec)
                 })
@@ -234,9 +325,9 @@ impl<'a> SearchState<'a> {
             }
             match self
                 .runs_at(&c, x, &w)
-                .map(|(d, cases)| aggregate(self.problem, &d, cases))
+                .and_then(|(d, cases, stops)| self.aggregate(&d, cases, stops))
             {
-                Some(Ok(ev)) => search_outcome_of(self.problem, &ev, &bounds),
+                Some(ev) => search_outcome_of(self.problem, &ev, &bounds),
                 _ => Outcome {
                     objective: f64::NAN,
                     constraints: vec![("simulation".into(), f64::INFINITY)],
@@ -266,7 +357,11 @@ pub(super) fn global(
         s.combos.par_iter().for_each(|c| {
             let Some(b) = &c.bounds else { return };
             let x: Vec<f64> = b.lo.iter().zip(&b.hi).map(|(l, h)| 0.5 * (l + h)).collect();
-            if let Some((d, cases)) = s.runs_at(c, &x, &s.all_runs) {
+            // The trips only: a stop costs about ten trips (it is simulated from the departure
+            // on the dense coupled model), so the stops join a working set only where the
+            // verification over every run finds one governing a stop constraint near its limit.
+            let trips: Vec<usize> = (0..s.trips).collect();
+            if let Some((d, cases, _)) = s.runs_at(c, &x, &trips) {
                 *unpoisoned(&s.working[&memo_key(c)]) = working_set(problem, &d, &cases);
             }
         });
@@ -285,6 +380,11 @@ pub(super) fn global(
                     return;
                 };
                 let w = s.working_of(c);
+                // Every trip and the working set's stops (the stops are verified on the final
+                // runs; a stop outside the set that fails there ranks the combination down).
+                let ranked: Vec<usize> = (0..s.trips)
+                    .chain(w.iter().copied().filter(|&j| j >= s.trips))
+                    .collect();
                 let mut from = vec![r.x.clone()];
                 from.extend(s.promising(
                     c,
@@ -295,9 +395,9 @@ pub(super) fn global(
                 ));
                 let mut best: Option<Record> = None;
                 for x in from {
-                    if let Some(Ok(ev)) = s
-                        .runs_at(c, &x, &s.all_runs)
-                        .map(|(d, cases)| aggregate(problem, &d, cases))
+                    if let Some(ev) = s
+                        .runs_at(c, &x, &ranked)
+                        .and_then(|(d, cases, stops)| s.aggregate(&d, cases, stops))
                     {
                         let rec = Record::new(x, search_outcome_of(problem, &ev, b));
                         if best.as_ref().is_none_or(|q| rec.better_than(q)) {
@@ -339,7 +439,16 @@ fn grow_working_sets(
         let b = c.bounds.as_ref().expect("refined combinations have bounds");
         let full = s.evaluation_at(c, &r.x, &s.all_runs);
         let missing = match &full {
-            Some(full) => uncovered_runs(s.problem, full, &w),
+            Some(full) => {
+                let (w_trips, w_stops) = split_runs(&w, s.trips);
+                let mut m = uncovered_runs(s.problem, full, &w_trips);
+                m.extend(
+                    uncovered_stops(s.problem, full, &w_stops)
+                        .into_iter()
+                        .map(|k| s.trips + k),
+                );
+                m
+            }
             None => s.all_runs.clone(),
         };
         if missing.is_empty() {
@@ -460,17 +569,30 @@ pub(super) fn corners(
 /// settings. Both are run and the better one kept (its variables written into `results`), so the
 /// corner space never does worse than the uniform one it holds.
 pub(super) fn final_runs(
-    problem: &Problem,
+    s: &SearchState<'_>,
     comfort: &ComfortSettings,
     combos: &[Combination],
     results: &mut [Option<SearchResult>],
     uniform_x: &[Option<Vec<f64>>],
 ) -> Result<Vec<Option<FinalRun>>, SolveError> {
+    let problem = s.problem;
     let model = problem.model;
+    let every_stop: Vec<usize> = (0..s.all_runs.len() - s.trips).collect();
+    // The trips from scratch at the report's settings; the stops, which do not depend on the
+    // ride-quality settings, from the search's memo where the verification simulated them.
     let run = |c: &Combination, x: &[f64]| {
         let design = design_at(&c.rope, c.rope_count, c.balance, x);
-        evaluate(problem, &design, &model, comfort)
-            .map_err(|e| SolveError::Evaluation(e.to_string()))
+        let (ev, responses) = crate::assess::evaluate(problem, &design, &model, comfort)
+            .map_err(|e| SolveError::Evaluation(e.to_string()))?;
+        let stops = match s.stops_at(c, x, &every_stop) {
+            Some(st) => st,
+            None => crate::stop::stops(problem, &design)
+                .map_err(|e| SolveError::Evaluation(format!("emergency stop: {e}")))?
+                .into_iter()
+                .map(|(r, _)| r)
+                .collect(),
+        };
+        Ok::<FinalRun, SolveError>((with_stops(problem, ev, stops), responses))
     };
     let runs: Vec<Option<(FinalRun, Option<Vec<f64>>)>> = combos
         .par_iter()
@@ -618,6 +740,8 @@ pub(super) fn binding(
     let mut binding: Vec<String> = best_ev
         .constraints
         .iter()
+        // `stop_held` counts unheld stops against 0: met, it sits at its limit without binding.
+        .filter(|c| !(c.pass && c.name == "stop_held"))
         .filter(|c| !c.pass || c.margin.abs() <= BINDING_MARGIN_REL * c.limit.abs().max(1e-12))
         .map(|c| c.name.clone())
         .collect();
@@ -657,11 +781,22 @@ pub(super) fn prices(
             Fidelity::Runs(w) => simulate_runs(problem, d, &model, &s.fast_comfort, w)
                 .ok()
                 .and_then(|r| aggregate(problem, d, r.into_iter().map(|(c, _)| c).collect()).ok()),
-            Fidelity::Search => evaluate(problem, d, &model, &s.fast_comfort)
+            // The trips only: the prices are those of the trip constraints and bounds (a stop
+            // costs about ten trips; a binding stop constraint is not priced).
+            Fidelity::Search => crate::assess::evaluate(problem, d, &model, &s.fast_comfort)
                 .ok()
                 .map(|(e, _)| e),
-            Fidelity::Final => evaluate(problem, d, &model, comfort).ok().map(|(e, _)| e),
+            Fidelity::Final => crate::assess::evaluate(problem, d, &model, comfort)
+                .ok()
+                .map(|(e, _)| e),
         }
     };
     sensitivities(problem, rec, best_ev, settings, eval)
+}
+
+/// The trip runs (below `trips`) and the stop indices (the runs from `trips` on, less `trips`) of
+/// the runs `w`.
+fn split_runs(w: &[usize], trips: usize) -> (Vec<usize>, Vec<usize>) {
+    let (t, st): (Vec<usize>, Vec<usize>) = w.iter().partition(|&&j| j < trips);
+    (t, st.into_iter().map(|j| j - trips).collect())
 }
