@@ -1227,7 +1227,8 @@ impl Warning {
 
 /// Every failing reported-only check of an evaluation, in a fixed order: the dynamic traction margin
 /// when `limits.dynamic_traction` does not make it a constraint, then the groove pressure when
-/// `limits.groove_pressure` does not.
+/// `limits.groove_pressure` does not, then the emergency stops' slip and slack when
+/// `limits.stop_traction` and `limits.stop_slack` do not.
 pub fn warnings(problem: &Problem, ev: &Evaluation) -> Vec<Warning> {
     let mut out = Vec::new();
     if !problem.limits.dynamic_traction {
@@ -1270,6 +1271,66 @@ pub fn warnings(problem: &Problem, ev: &Evaluation) -> Vec<Warning> {
                     constraint_key: "limits.groove_pressure".into(),
                 });
             }
+        }
+    }
+    out.extend(stop_warnings(problem, &ev.stops));
+    out
+}
+
+/// The failing emergency-stop checks that `[limits]` keeps reported-only: rope slip when
+/// `limits.stop_traction = false` (the stop whose ratio came closest to, or went furthest past,
+/// `e^(f α)`), a slack span when `limits.stop_slack = false` (the stop with the smallest rope force).
+fn stop_warnings(problem: &Problem, stops: &[crate::sim::stop::StopResult]) -> Vec<Warning> {
+    let mut out = Vec::new();
+    let slipping: Vec<_> = stops.iter().filter(|s| s.slip).collect();
+    if !problem.limits.stop_traction {
+        if let Some(w) = slipping
+            .iter()
+            .min_by(|a, b| a.traction_margin.total_cmp(&b.traction_margin))
+        {
+            out.push(Warning {
+                check: "stop_traction".into(),
+                description: format!(
+                    "emergency stop, beyond EN 81: the ropes slip on the sheave in {} of {} stops (simulated \
+                     ratio of the sheave tensions against e^(f alpha) at the rim speed; the run ends at the slip)",
+                    slipping.len(),
+                    stops.len()
+                ),
+                value: w.max_traction_ratio,
+                limit: w.e_f_alpha_at_worst,
+                margin: w.traction_margin,
+                unit: "-",
+                sense: Sense::Max,
+                case: Some(w.label.clone()),
+                constraint_key: "limits.stop_traction".into(),
+            });
+        }
+    }
+    let slack: Vec<_> = stops.iter().filter(|s| s.slack).collect();
+    if !problem.limits.stop_slack {
+        if let Some(w) = slack.iter().min_by(|a, b| {
+            let (ma, mb) = (
+                a.min_tension_car_n.min(a.min_tension_cwt_n),
+                b.min_tension_car_n.min(b.min_tension_cwt_n),
+            );
+            ma.total_cmp(&mb)
+        }) {
+            let t = w.min_tension_car_n.min(w.min_tension_cwt_n);
+            out.push(Warning {
+                check: "stop_slack".into(),
+                description: format!(
+                    "emergency stop: a rope span goes slack in {} of {} stops (smallest rope force)",
+                    slack.len(),
+                    stops.len()
+                ),
+                value: t,
+                limit: 0.0,
+                margin: t,
+                unit: "N",
+                sense: Sense::Min,
+                case: Some(w.label.clone()),
+                constraint_key: "limits.stop_slack".into(),
+            });
         }
     }
     out

@@ -174,7 +174,7 @@ fn headline(
         let list: Vec<String> = warnings.iter().map(|w| w.text()).collect();
         format!(
             " **It FAILS {} reported-only check{}: {}.** {} not a constraint of this problem ({} makes {} one), \
-             so the status stays feasible; do not sign the design without resolving {}.",
+             so {}; do not sign the design without resolving {}.",
             warnings.len(),
             if warnings.len() == 1 { "" } else { "s" },
             list.join("; "),
@@ -185,6 +185,10 @@ fn headline(
                 .collect::<Vec<_>>()
                 .join(", "),
             if warnings.len() == 1 { "it" } else { "each" },
+            match sol.status {
+                SolveStatus::Feasible => "the status stays feasible",
+                SolveStatus::Infeasible => "it does not enter the status",
+            },
             if warnings.len() == 1 { "it" } else { "them" },
         )
     };
@@ -210,7 +214,20 @@ fn headline(
                     c.case.as_deref().unwrap_or("-")
                 ),
                 None if !rec.stops.is_empty() => {
-                    format!(", the {} emergency stops", rec.stops.len())
+                    let checked: Vec<&str> = [
+                        ("stop_slack", "no slack rope"),
+                        ("stop_deceleration", "the car's retardation"),
+                        ("stop_held", "the brake's hold"),
+                    ]
+                    .iter()
+                    .filter(|(n, _)| rec.constraints.iter().any(|c| c.name == *n))
+                    .map(|(_, w)| *w)
+                    .collect();
+                    format!(
+                        ", the {} emergency stops ({}; rope slip is not a constraint)",
+                        rec.stops.len(),
+                        checked.join(", ")
+                    )
                 }
                 None => String::new(),
             };
