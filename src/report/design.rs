@@ -1106,7 +1106,19 @@ fn results_json(
         map.insert("pareto".into(), list);
         map.insert("pareto_knee".into(), knee);
     }
-    serde_json::to_string_pretty(&doc).expect("serialisable") + "\n"
+    json_one_space(&doc)
+}
+
+/// `results.json`'s layout: one key or value per line, indented by one space per level (a
+/// quarter of the file is indentation at two spaces; one keeps the shipped reports within their
+/// size budget and the file as readable and as line-diffable).
+fn json_one_space(doc: &serde_json::Value) -> String {
+    use serde::Serialize;
+    let mut out = Vec::new();
+    let fmt = serde_json::ser::PrettyFormatter::with_indent(b" ");
+    let mut ser = serde_json::Serializer::with_formatter(&mut out, fmt);
+    doc.serialize(&mut ser).expect("serialisable");
+    String::from_utf8(out).expect("serde_json writes UTF-8") + "\n"
 }
 
 fn profile_plot(p: &crate::motion::Profile) -> String {

@@ -235,11 +235,15 @@ fn shipped(name: &str) -> String {
 
 #[test]
 fn emergency_stop_keys_are_refused_with_key_value_and_rule() {
+    use hoistopt::api::ProblemBuilder;
     use hoistopt::problem::Problem;
+    let seed = || ProblemBuilder::from_toml_str(&shipped("seed-108m.toml"));
     // A negative torque: the key, the value with its unit and the rule.
-    let text =
-        shipped("seed-108m.toml").replacen("brake_torque = 6000.0", "brake_torque = -5.0", 1);
-    let err = Problem::from_toml_str(&text).unwrap_err().to_string();
+    let err = seed()
+        .set("emergency_stop.brake_torque", -5.0)
+        .build()
+        .unwrap_err()
+        .to_string();
     assert!(
         err.contains("emergency_stop.brake_torque")
             && err.contains("-5 N m")
@@ -247,12 +251,12 @@ fn emergency_stop_keys_are_refused_with_key_value_and_rule() {
         "{err}"
     );
     // A position outside the travel and a load fraction above 125 %.
-    let text = shipped("seed-108m.toml").replacen(
-        "brake_delay = 0.2",
-        "brake_delay = 0.2\npositions = [120.0]\nload_fractions = [1.5]",
-        1,
-    );
-    let err = Problem::from_toml_str(&text).unwrap_err().to_string();
+    let err = seed()
+        .set("emergency_stop.positions", vec![120.0])
+        .set("emergency_stop.load_fractions", vec![1.5])
+        .build()
+        .unwrap_err()
+        .to_string();
     assert!(
         err.contains("emergency_stop.positions[0]") && err.contains("120 m"),
         "{err}"
@@ -262,8 +266,12 @@ fn emergency_stop_keys_are_refused_with_key_value_and_rule() {
         "{err}"
     );
     // Without [machine] the sheave inertia is missing.
-    let text = shipped("midrise-60m.toml") + "\n[emergency_stop]\nbrake_torque = 3000.0\n";
-    let err = Problem::from_toml_str(&text).unwrap_err().to_string();
+    let err = ProblemBuilder::from_toml_str(&shipped("midrise-60m.toml"))
+        .remove("machine")
+        .set("emergency_stop.brake_torque", 3000.0)
+        .build()
+        .unwrap_err()
+        .to_string();
     assert!(
         err.contains("machine.inertia") && err.contains("missing"),
         "{err}"
@@ -272,12 +280,12 @@ fn emergency_stop_keys_are_refused_with_key_value_and_rule() {
 
 #[test]
 fn seed_stops_slip_where_the_rigid_stop_exceeds_traction() {
-    // The shipped seed problem's stops (6 kN m, 0.2 s). For the 125 % load going down, the rigid
+    // The shipped seed problem's stops (its brake torque and delay). For the 125 % load going down, the rigid
     // stop of docs/model.md §11.3 with the problem's masses retards the car at dec = F_b / M − a_g;
     // the rigid sheave forces T_car = n (M_c* (g + dec) + F), T_cwt = n (M_w* (g − dec) + F_w) then
-    // have a ratio far above e^(f α) (about 2.1 against 1.48), so the simulated stop must end in
+    // have a ratio above e^(f α) (1.48), so the simulated stop must end in
     // slip, and soon after the brake's onset: the ropes' force has to build up to the limit
-    // (observed: 0.011 to 0.021 s after the onset on all eight stops; tolerance 0.065 s).
+    // (observed: 0.025 to 0.05 s after the onset on all eight stops; tolerance 0.065 s).
     use hoistopt::assess::model_for;
     use hoistopt::problem::{Case, Problem};
     let p = Problem::from_toml_str(&shipped("seed-108m.toml")).unwrap();
@@ -298,7 +306,8 @@ fn seed_stops_slip_where_the_rigid_stop_exceeds_traction() {
     let (l0, lw0) = (c.l_top, w.l_bottom());
     let m_tot = dr.m_s + m_star(c, l0) + m_star(w, lw0);
     let a_g = (m_star(c, l0) - m_star(w, lw0)) * G / m_tot;
-    let b = 6000.0 / (d.rope_count as f64 * dr.radius) / m_tot;
+    let es = p.emergency_stop.as_ref().unwrap();
+    let b = es.brake_torque / (d.rope_count as f64 * dr.radius) / m_tot;
     let dec = b - a_g;
     let ratio = (m_star(c, l0) * (G + dec) + c.f) / (m_star(w, lw0) * (G - dec) + w.f);
     eprintln!(
@@ -311,7 +320,7 @@ fn seed_stops_slip_where_the_rigid_stop_exceeds_traction() {
     for (r, run) in &runs {
         let t = run.t_end_event.unwrap_or(f64::NAN);
         assert!(r.slip, "{}: {:?}", r.label, r.end);
-        let after = t - (run.t_command + 0.2);
+        let after = t - (run.t_command + es.brake_delay);
         assert!(
             (0.0..0.065).contains(&after),
             "{}: slip {after} s after the onset",

@@ -32,6 +32,14 @@ fn headline(md: &str) -> String {
 /// The name a FAIL line's check carries in the headline.
 fn check_name(line: &str) -> Result<String, String> {
     let t = line.trim();
+    // A row of the Stops table that fails on a reported-only check is named by that check, which the
+    // headline gives with the number of stops it fails in and the worst of them.
+    if t.starts_with('|') && t.contains("(rope slip, reported only)") {
+        return Ok("stop_traction".to_string());
+    }
+    if t.starts_with('|') && t.contains("(slack rope, reported only)") {
+        return Ok("stop_slack".to_string());
+    }
     if let Some(row) = t.strip_prefix('|') {
         let first = row.split('|').next().unwrap_or("").trim().to_string();
         return Ok(first);
