@@ -236,7 +236,6 @@ fn shipped(name: &str) -> String {
 #[test]
 fn emergency_stop_keys_are_refused_with_key_value_and_rule() {
     use hoistopt::api::ProblemBuilder;
-    use hoistopt::problem::Problem;
     let seed = || ProblemBuilder::from_toml_str(&shipped("seed-108m.toml"));
     // A negative torque: the key, the value with its unit and the rule.
     let err = seed()
