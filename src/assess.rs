@@ -1493,9 +1493,12 @@ pub fn dynamic_traction_constraint(d: &DynamicTraction) -> Constraint {
         "-",
         Sense::Max,
     );
-    // A slack side (infinite ratio) fails with a finite scaled violation.
-    if !k.margin.is_finite() {
-        k.margin = -k.limit.abs();
+    // A span slack at the sheave at the worst instant: the ratio is undefined (`value` infinite,
+    // `null` in JSON); the margin is the traction margin's, in the constraint's unit,
+    // `e^(f α) (e^(f α) T_lo / T_hi − 1)`: below −e^(f α) and deeper the deeper the slack, so the
+    // scaled violation is `−margin / e^(f α)` = 1 + e^(f α) |T_lo| / T_hi, continuous through it.
+    if !k.margin.is_finite() || d.slack {
+        k.margin = k.limit.abs() * d.margin;
         k.pass = false;
     }
     k

@@ -248,6 +248,34 @@ fn a_slack_span_has_a_defined_margin_below_minus_one_a_slack_time_and_an_empty_c
         w.margin
     );
     assert!(w.margin < -1.0 && w.margin.is_finite());
+    // The constraint `traction:dynamic` of that instant: the ratio undefined (value infinite, `null`
+    // in JSON), the margin e^(f α) times the traction margin (below −e^(f α)), a failure, and its
+    // scaled violation −margin / e^(f α) = −(traction margin) = 1 + e^(f α) |T_lo| / T_hi.
+    let dt = hoistopt::assess::DynamicTraction {
+        ratio: w.ratio,
+        e_f_alpha: w.e_f_alpha,
+        mu: 0.1,
+        margin: w.margin,
+        slack: w.slack,
+        slack_s: 0.0,
+        case: "up-0.00".into(),
+        time_s: w.time_s,
+        car_position_m: 0.0,
+        speed_mps: 0.0,
+        phase: String::new(),
+        max_ratio: before.ratio,
+        e_f_alpha_rated: w.e_f_alpha,
+        pass: false,
+    };
+    let k = hoistopt::assess::dynamic_traction_constraint(&dt);
+    assert!(!k.pass);
+    assert!(
+        (k.margin - w.e_f_alpha * closed).abs() < 1e-9 * w.e_f_alpha,
+        "{} against {}",
+        k.margin,
+        w.e_f_alpha * closed
+    );
+    assert!((k.scaled() + closed).abs() < 1e-12, "{}", k.scaled());
     let want: f64 = (i0..i0 + 10).map(|i| s.t[i] - s.t[i - 1]).sum();
     let got = slack_at_sheave(s).unwrap();
     assert!((got - want).abs() < 1e-12, "{got} s against {want} s");
