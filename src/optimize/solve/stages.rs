@@ -32,12 +32,54 @@ use std::sync::Mutex;
 type MemoKey = (String, u32, Option<u64>);
 
 /// The simulated runs of each design of one combination: design variables (bits) → run index →
-/// case result; `None` when a simulation of that design failed.
-type Memo = Mutex<BTreeMap<Vec<u64>, Option<BTreeMap<usize, CaseResult>>>>;
+/// result; `None` when a simulation of that design failed.
+type RunMemo<T> = Mutex<BTreeMap<Vec<u64>, Option<BTreeMap<usize, T>>>>;
 
-/// The simulated emergency stops of each design of one combination: design variables (bits) →
-/// stop index ([`stop_count`]) → stop result; `None` when a stop of that design failed.
-type StopMemo = Mutex<BTreeMap<Vec<u64>, Option<BTreeMap<usize, StopResult>>>>;
+/// The trips of each design of one combination (run index → case result).
+type Memo = RunMemo<CaseResult>;
+
+/// The emergency stops of each design of one combination (stop index, [`stop_count`] → stop result).
+type StopMemo = RunMemo<StopResult>;
+
+/// The results of the runs `w` of the design `x` from `memo`, simulating with `simulate` (given
+/// the missing run indices, returning their results in that order) only those it lacks and
+/// storing them; `None` when the design's simulation failed, now or before.
+fn memoised<T: Clone, R, E>(
+    memo: &RunMemo<T>,
+    x: &[f64],
+    w: &[usize],
+    simulate: impl FnOnce(&[usize]) -> Result<Vec<(T, R)>, E>,
+) -> Option<Vec<T>> {
+    let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+    let mut have = match unpoisoned(memo).get(&key) {
+        Some(None) => return None,
+        Some(Some(m)) => m.clone(),
+        None => BTreeMap::new(),
+    };
+    let missing: Vec<usize> = w
+        .iter()
+        .copied()
+        .filter(|j| !have.contains_key(j))
+        .collect();
+    if !missing.is_empty() {
+        let simulated = simulate(&missing);
+        let mut m = unpoisoned(memo);
+        let Ok(simulated) = simulated else {
+            // A failed simulation is an infeasible point, not a crash.
+            m.insert(key, None);
+            return None;
+        };
+        for (&j, (result, _)) in missing.iter().zip(simulated) {
+            have.insert(j, result);
+        }
+        if let Some(Some(stored)) = m.get_mut(&key) {
+            stored.extend(have.iter().map(|(j, r)| (*j, r.clone())));
+        } else {
+            m.insert(key, Some(have.clone()));
+        }
+    }
+    Some(w.iter().map(|j| have[j].clone()).collect())
+}
 
 /// A final run: the evaluation of one design and its responses.
 pub(super) type FinalRun = (Evaluation, Vec<Response>);
@@ -131,43 +173,17 @@ impl<'a> SearchState<'a> {
         x: &[f64],
         w: &[usize],
     ) -> Option<(Design, Vec<CaseResult>)> {
-        let memo = &self.memos[&memo_key(c)];
-        let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
         let design = design_at(&c.rope, c.rope_count, c.balance, x);
-        let mut have = match unpoisoned(memo).get(&key) {
-            Some(None) => return None,
-            Some(Some(m)) => m.clone(),
-            None => BTreeMap::new(),
-        };
-        let missing: Vec<usize> = w
-            .iter()
-            .copied()
-            .filter(|j| !have.contains_key(j))
-            .collect();
-        if !missing.is_empty() {
-            let simulated = simulate_runs(
+        let cases = memoised(&self.memos[&memo_key(c)], x, w, |missing| {
+            simulate_runs(
                 self.problem,
                 &design,
                 &self.model,
                 &self.fast_comfort,
-                &missing,
-            );
-            let mut m = unpoisoned(memo);
-            let Ok(simulated) = simulated else {
-                // A failed simulation is an infeasible point, not a crash.
-                m.insert(key, None);
-                return None;
-            };
-            for (&j, (case, _)) in missing.iter().zip(simulated) {
-                have.insert(j, case);
-            }
-            if let Some(Some(stored)) = m.get_mut(&key) {
-                stored.extend(have.iter().map(|(j, c)| (*j, c.clone())));
-            } else {
-                m.insert(key, Some(have.clone()));
-            }
-        }
-        Some((design, w.iter().map(|j| have[j].clone()).collect()))
+                missing,
+            )
+        })?;
+        Some((design, cases))
     }
 
     /// The stop results of the stops `w` (stop indices) of a combination's design `x`, simulating
@@ -176,36 +192,10 @@ impl<'a> SearchState<'a> {
         if w.is_empty() {
             return Some(Vec::new());
         }
-        let memo = &self.stop_memos[&memo_key(c)];
-        let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
-        let mut have = match unpoisoned(memo).get(&key) {
-            Some(None) => return None,
-            Some(Some(m)) => m.clone(),
-            None => BTreeMap::new(),
-        };
-        let missing: Vec<usize> = w
-            .iter()
-            .copied()
-            .filter(|j| !have.contains_key(j))
-            .collect();
-        if !missing.is_empty() {
+        memoised(&self.stop_memos[&memo_key(c)], x, w, |missing| {
             let design = design_at(&c.rope, c.rope_count, c.balance, x);
-            let simulated = simulate_stops(self.problem, &design, &missing);
-            let mut m = unpoisoned(memo);
-            let Ok(simulated) = simulated else {
-                m.insert(key, None);
-                return None;
-            };
-            for (&j, (stop, _)) in missing.iter().zip(simulated) {
-                have.insert(j, stop);
-            }
-            if let Some(Some(stored)) = m.get_mut(&key) {
-                stored.extend(have.iter().map(|(j, s)| (*j, s.clone())));
-            } else {
-                m.insert(key, Some(have.clone()));
-            }
-        }
-        Some(w.iter().map(|j| have[j].clone()).collect())
+            simulate_stops(self.problem, &design, missing)
+        })
     }
 
     /// The runs `w` (trips and stops, see [`SearchState::all_runs`]) of a combination's design
