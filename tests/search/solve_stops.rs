@@ -15,24 +15,18 @@ use std::sync::OnceLock;
 /// constraint. The 4 kN m reach the sheave as a step: the tension ratio jumps at the brake's onset
 /// above e^(f α) (the shipped file's `limits.stop_traction` comment), so every design slips.
 fn problem() -> Problem {
-    let t = seed_nominal_text();
-    let t = set_line(&t, "ropes =", "ropes = [\"seed-13\"]");
-    let t = set_line(&t, "rope_count =", "rope_count = [6, 6]");
-    let t = set_line(&t, "frame_mass = [", "frame_mass = [500.0, 700.0]");
-    let t = set_line(&t, "load_fractions", "load_fractions = [1.0]");
-    let t = set_line(&t, "directions", "directions = [\"down\"]");
-    let t = set_line(
-        &t,
-        "brake_delay",
-        "brake_delay = 0.2\nload_fractions = [1.0]",
-    );
-    let t = set_line(&t, "stop_traction", "stop_traction = true");
-    let t = set_line(
-        &t,
-        "seed = 1",
-        "seed = 1\nmethod = \"grid\"\ngrid_points = 2",
-    );
-    Problem::from_toml_str(&t).expect("valid problem")
+    hoistopt::api::ProblemBuilder::from_toml_str(&seed_nominal_text())
+        .set("design.ropes", vec!["seed-13"])
+        .set("design.rope_count", vec![6, 6])
+        .set("design.frame_mass", vec![500.0, 700.0])
+        .set("cases.load_fractions", vec![1.0])
+        .set("cases.directions", vec!["down"])
+        .set("emergency_stop.load_fractions", vec![1.0])
+        .set("limits.stop_traction", true)
+        .set("solver.method", "grid")
+        .set("solver.grid_points", 2)
+        .build()
+        .expect("valid problem")
 }
 
 fn solved() -> &'static (Problem, Solution) {
