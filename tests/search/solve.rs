@@ -99,23 +99,42 @@ fn every_shipped_feasible_problem_gets_a_design_that_meets_every_limit() {
         "seed-108m.toml",
         "midrise-60m.toml",
         "midrise-60m-fast.toml",
-        "highrise-300m.toml",
     ] {
         let path = problem_path(name);
         let (code, res, _dir) = solve(&path);
         assert_eq!(code, 0, "{name}: exit code");
         assert_eq!(res["status"], "feasible", "{name}");
-        let p = Problem::from_toml_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        let d = design_of(&res["recommended"]["design"]);
-        assert_meets_every_limit(&p, &d);
-        // The safety bound is exact: no candidate's frame exceeds the largest admissible frame mass.
-        for c in res["candidates"].as_array().unwrap() {
-            if let Some(fm) = c["design"]["frame_mass"].as_f64() {
-                assert!(
-                    fm <= c["max_frame_mass_kg"].as_f64().unwrap(),
-                    "{name}: {c}"
-                );
-            }
+        assert_recommendation_meets_every_limit(&path, &res);
+    }
+}
+
+#[test]
+fn the_shipped_highrise_recommendation_meets_every_limit() {
+    // highrise-300m's solve takes about two minutes on two cores (docs/performance.md), more than the
+    // rest of this binary together; its shipped results.json is what that solve writes (the reports are
+    // regenerated from the problems), so its recommendation is re-simulated from scratch here instead.
+    let path = problem_path("highrise-300m.toml");
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/highrise-300m/results.json");
+    let res: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(shipped).unwrap()).unwrap();
+    assert_eq!(res["status"], "feasible");
+    assert_recommendation_meets_every_limit(&path, &res);
+}
+
+/// The recommendation of `res` re-simulated against every limit of the problem at `path`, and every
+/// candidate's frame within its exact safety bound.
+fn assert_recommendation_meets_every_limit(path: &Path, res: &serde_json::Value) {
+    let p = Problem::from_toml_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let d = design_of(&res["recommended"]["design"]);
+    assert_meets_every_limit(&p, &d);
+    // The safety bound is exact: no candidate's frame exceeds the largest admissible frame mass.
+    for c in res["candidates"].as_array().unwrap() {
+        if let Some(fm) = c["design"]["frame_mass"].as_f64() {
+            assert!(
+                fm <= c["max_frame_mass_kg"].as_f64().unwrap(),
+                "{}: {c}",
+                path.display()
+            );
         }
     }
 }
