@@ -184,6 +184,7 @@ pub fn simulate_stops(
                 ropes: design.rope_count as f64,
                 brake_torque: es.brake_torque,
                 brake_delay: es.brake_delay,
+                brake_rise: es.brake_rise,
                 t_command,
                 modes: eff.modes,
                 time_step: eff.time_step,
@@ -206,7 +207,8 @@ pub fn simulate_stops(
 /// `limits.stop_slack`), `stop_deceleration` (largest car retardation against
 /// `limits.stop_deceleration`) and `stop_held` (stops in which the brake neither held the rim nor
 /// ended on a slip or a slack: the car overtravelled a terminal landing or was not held within the
-/// longest duration; at most 0). Empty when `stops` is. Over a subset of the stops each value is a
+/// longest duration; at most 0; when none is but a run ended on a slip or a slack before any hold,
+/// the hold is not evaluated: `evaluated` false, the case that stop). Empty when `stops` is. Over a subset of the stops each value is a
 /// bound of the whole set's in the constraint's own sense.
 pub fn stop_constraints(problem: &Problem, stops: &[StopResult]) -> Vec<Constraint> {
     if stops.is_empty() {
@@ -253,15 +255,29 @@ pub fn stop_constraints(problem: &Problem, stops: &[StopResult]) -> Vec<Constrai
         Sense::Max,
     ));
     let unheld = |s: &StopResult| matches!(s.end, StopEnd::NotHeld | StopEnd::Overtravel);
+    let cut = |s: &StopResult| matches!(s.end, StopEnd::Slip | StopEnd::Slack);
     let n_unheld = stops.iter().filter(|s| unheld(s)).count();
-    out.push(Constraint::new(
+    let first_cut = stops.iter().find(|s| cut(s));
+    let mut held = Constraint::new(
         "stop_held",
-        stops.iter().find(|s| unheld(s)).map(|s| s.label.clone()),
+        stops
+            .iter()
+            .find(|s| unheld(s))
+            .or(first_cut)
+            .map(|s| s.label.clone()),
         n_unheld as f64,
         0.0,
         "-",
         Sense::Max,
-    ));
+    );
+    // A run ended by a slip or a slack never reached the hold: with no stop shown unheld, the
+    // hold is not evaluated there (not a pass); the slip and the slack are judged by stop_traction
+    // and stop_slack.
+    if n_unheld == 0 && first_cut.is_some() {
+        held.evaluated = false;
+        held.pass = true;
+    }
+    out.push(held);
     out
 }
 
@@ -423,4 +439,67 @@ pub fn brake_torque_needed(problem: &Problem, design: &Design) -> Option<f64> {
     let t_car = (car + rho * l_car + rho_c * pit) * G;
     let t_cwt = (cw.mass_kg(&problem.car, design.frame_mass) + rho * l_cwt + rho_c * (pit + h)) * G;
     Some((t_car - t_cwt).abs() * problem.drive.sheave_diameter / 2.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stop of the given end with figures inside every limit of the seed problem.
+    fn stop(label: &str, end: StopEnd) -> StopResult {
+        StopResult {
+            label: label.into(),
+            direction: TravelDirection::Down,
+            load_fraction: 1.0,
+            position_m: 50.0,
+            t_command_s: 10.0,
+            t_hold_s: (end == StopEnd::Held).then_some(11.0),
+            rim_travel_m: 2.0,
+            car_travel_m: 2.0,
+            peak_car_deceleration_mps2: 2.0,
+            min_tension_car_n: 1.0e4,
+            min_tension_cwt_n: 1.0e4,
+            max_tension_n: 3.0e4,
+            max_traction_ratio: 1.3,
+            e_f_alpha_at_worst: 1.5,
+            traction_margin: 1.0 - 1.3 / 1.5,
+            slip: end == StopEnd::Slip,
+            slack: end == StopEnd::Slack,
+            jump_m: None,
+            held: end == StopEnd::Held,
+            pass: end == StopEnd::Held,
+            end,
+        }
+    }
+
+    fn held_constraint(stops: &[StopResult]) -> Constraint {
+        let p = Problem::from_toml_str(include_str!("../problems/seed-108m.toml")).unwrap();
+        stop_constraints(&p, stops)
+            .into_iter()
+            .find(|c| c.name == "stop_held")
+            .unwrap()
+    }
+
+    #[test]
+    fn a_stop_ended_by_slip_or_slack_is_not_passed_as_held() {
+        // Every stop held: evaluated, 0 unheld, a pass.
+        let c = held_constraint(&[stop("a", StopEnd::Held), stop("b", StopEnd::Held)]);
+        assert!(
+            c.evaluated && c.pass && c.value == 0.0 && c.case.is_none(),
+            "{c:?}"
+        );
+        // A slip (or a slack) ends the run before any hold: the hold is not evaluated there, and
+        // the constraint names that stop instead of passing it.
+        for end in [StopEnd::Slip, StopEnd::Slack] {
+            let c = held_constraint(&[stop("a", StopEnd::Held), stop("b", end)]);
+            assert!(!c.evaluated, "{end:?}: {c:?}");
+            assert_eq!(c.case.as_deref(), Some("b"), "{end:?}");
+        }
+        // A stop shown unheld (overtravel, or not held in time) fails whatever else ended early.
+        for end in [StopEnd::Overtravel, StopEnd::NotHeld] {
+            let c = held_constraint(&[stop("a", StopEnd::Slip), stop("b", end)]);
+            assert!(c.evaluated && !c.pass && c.value == 1.0, "{end:?}: {c:?}");
+            assert_eq!(c.case.as_deref(), Some("b"), "{end:?}");
+        }
+    }
 }

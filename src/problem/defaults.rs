@@ -28,6 +28,9 @@ pub const MIN_GRID_POINTS: i64 = 2;
 pub const MAX_GRID_POINTS: i64 = 200;
 /// Default `emergency_stop.brake_delay` \[s\].
 pub const DEFAULT_BRAKE_DELAY_S: f64 = 0.2;
+/// Default `emergency_stop.brake_rise` \[s\]: the torque build-up of a spring-applied disc brake of a
+/// gearless machine once its armature has dropped (docs/model.md §11.2).
+pub const DEFAULT_BRAKE_RISE_S: f64 = 0.05;
 /// Default `limits.levelling` \[m\] (EN 81-20 5.12.1.1.4: ±20 mm levelling accuracy).
 pub const DEFAULT_LEVELLING_M: f64 = 0.02;
 /// Default `emergency_stop.load_fractions` [-] (empty car up, 125 % down: EN 81-50 5.11.2.2.2's two

@@ -481,8 +481,10 @@ pub struct Limits {
 pub struct EmergencyStop {
     /// Total braking torque at the sheave shaft `T_b` \[N m\].
     pub brake_torque: f64,
-    /// Stop command to full brake torque `t_d` \[s\].
+    /// Stop command to the start of the brake torque's rise `t_d` \[s\].
     pub brake_delay: f64,
+    /// Linear rise of the brake torque from 0 to `T_b` after the delay `t_r` \[s\] (0: at once).
+    pub brake_rise: f64,
     /// Car positions above the bottom landing where the stop is commanded \[m\]; `None`: the lowest
     /// and the highest position of the design's cruise.
     pub positions: Option<Vec<f64>>,

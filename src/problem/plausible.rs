@@ -600,6 +600,17 @@ pub const RANGES: &[Range] = &[
         zero_is_none: false,
     },
     Range {
+        key: "emergency_stop.brake_rise",
+        unit: "s",
+        // Spring-applied disc and drum brakes of gearless machines build their torque over
+        // 0.02-0.3 s once the armature has dropped; above 2 s the brake would hardly act within a
+        // stop; 0 is the idealised step (accepted without a warning).
+        possible: [0.0, 2.0],
+        typical: [0.02, 0.3],
+        slips: &[MS],
+        zero_is_none: true,
+    },
+    Range {
         key: "model.tail",
         unit: "s",
         possible: [0.0, 120.0],
@@ -706,6 +717,9 @@ pub fn file_values(raw: &RawProblem) -> Vec<(String, f64)> {
         if let Some(RawSafety::Number(x)) = l.safety_factor {
             put("limits.safety_factor", Some(x));
         }
+    }
+    if let Some(es) = &raw.emergency_stop {
+        put("emergency_stop.brake_rise", es.brake_rise);
     }
     if let Some(m) = &raw.model {
         put("model.time_step", m.time_step);

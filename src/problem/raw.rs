@@ -6,9 +6,10 @@
 //! accepted range the validation enforces.
 
 use super::defaults::{
-    DEFAULT_ACCELERATION_LIMIT, DEFAULT_BRAKE_DELAY_S, DEFAULT_GRID_POINTS, DEFAULT_LEVELLING_M,
-    DEFAULT_SEED, DEFAULT_VIBRATION_A95, DEFAULT_VIBRATION_PP, MAX_BALANCE, MAX_COMFORT_LOWPASS_HZ,
-    MAX_GRID_POINTS, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S, MIN_GRID_POINTS,
+    DEFAULT_ACCELERATION_LIMIT, DEFAULT_BRAKE_DELAY_S, DEFAULT_BRAKE_RISE_S, DEFAULT_GRID_POINTS,
+    DEFAULT_LEVELLING_M, DEFAULT_SEED, DEFAULT_VIBRATION_A95, DEFAULT_VIBRATION_PP, MAX_BALANCE,
+    MAX_COMFORT_LOWPASS_HZ, MAX_GRID_POINTS, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S,
+    MIN_GRID_POINTS,
 };
 use super::{ModelSettings, G};
 use crate::comfort::ComfortSettings;
@@ -393,10 +394,14 @@ pub struct RawEmergencyStop {
     /// Total braking torque at the sheave shaft `T_b` \[N m\], > 0.
     #[schemars(required, extend("x-unit" = "N m", "exclusiveMinimum" = 0.0))]
     pub brake_torque: Option<f64>,
-    /// Time from the stop command (motor torque cut at once) to full brake torque `t_d` \[s\],
-    /// >= 0, default 0.2.
+    /// Time from the stop command (motor torque cut at once) to the start of the brake torque's
+    /// rise (the armature dropped, the linings touching) `t_d` \[s\], >= 0, default 0.2.
     #[schemars(extend("x-unit" = "s", "minimum" = 0.0, "default" = DEFAULT_BRAKE_DELAY_S))]
     pub brake_delay: Option<f64>,
+    /// Time over which the brake torque rises linearly from 0 to `brake_torque` after the delay
+    /// `t_r` \[s\], >= 0 (0: the full torque at once), default 0.05.
+    #[schemars(extend("x-unit" = "s", "minimum" = 0.0, "default" = DEFAULT_BRAKE_RISE_S))]
+    pub brake_rise: Option<f64>,
     /// Car positions above the bottom landing where the stop is commanded while cruising \[m\];
     /// default the lowest and the highest position at which the trip is at rated speed.
     #[schemars(extend("x-unit" = "m", "minItems" = 1, "maxItems" = 16))]

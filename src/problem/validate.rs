@@ -1238,6 +1238,8 @@ fn validate_emergency_stop(
     }
     let brake_delay = es.brake_delay.unwrap_or(DEFAULT_BRAKE_DELAY_S);
     e.non_negative("emergency_stop.brake_delay", brake_delay, "s");
+    let brake_rise = es.brake_rise.unwrap_or(DEFAULT_BRAKE_RISE_S);
+    e.non_negative("emergency_stop.brake_rise", brake_rise, "s");
     if let Some(p) = &es.positions {
         if p.is_empty() || p.len() > MAX_STOP_LIST {
             e.push(
@@ -1294,6 +1296,7 @@ fn validate_emergency_stop(
     (e.0.len() == before).then(|| EmergencyStop {
         brake_torque: es.brake_torque.unwrap_or_default(),
         brake_delay,
+        brake_rise,
         positions: es.positions.clone(),
         load_fractions,
         sheave_inertia: 0.0,

@@ -119,6 +119,7 @@ pub fn render(
         let r = &sol.recommended_responses[i];
         files.push((format!("case-{}.csv", c.label), series_csv(&r.series, csv)));
     }
+    files.extend(crate::report::stops::csv_files(sol));
     files.extend(svgs);
     files
 }

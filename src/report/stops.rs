@@ -6,7 +6,7 @@ use super::plot::{decimate, stacked_charts, Chart, Line};
 use crate::optimize::solve::Solution;
 use crate::problem::Problem;
 use crate::sim::stop::{StopEnd, StopRun};
-use crate::stop::{brake_torque_needed, StopResult, STOP_CSV_LEAD_S};
+use crate::stop::{brake_torque_needed, StopResult};
 use std::fmt::Write;
 
 /// File name of the governing stop's plot.
@@ -14,6 +14,9 @@ pub const STOP_PLOT: &str = "stop.svg";
 
 /// Points per line of the stop plot [-] (a stop is a few seconds at the integration step).
 const STOP_PLOT_POINTS: usize = 1500;
+
+/// Time before the command from which the stop plot starts \[s\] (the cruise before it is flat).
+pub const STOP_PLOT_LEAD_S: f64 = 0.2;
 
 /// The governing stop: the first that fails, by the smallest traction margin; else the one with
 /// the smallest traction margin (the stop nearest to slipping).
@@ -221,14 +224,23 @@ pub fn md(problem: &Problem, sol: &Solution) -> String {
     o
 }
 
+/// `stop-<label>.csv` of every stop of the recommended design ([`crate::stop::stop_csv`], the files
+/// `simulate` writes), in the stops' order; empty without stops.
+pub fn csv_files(sol: &Solution) -> Vec<(String, String)> {
+    sol.recommended_stops
+        .iter()
+        .map(|(r, run)| (format!("stop-{}.csv", r.label), crate::stop::stop_csv(run)))
+        .collect()
+}
+
 /// The plot of the governing stop: rim and car speed, both sheave tensions, the traction ratio
-/// against e^(fα), from [`STOP_CSV_LEAD_S`] before the command; `None` without stops.
+/// against e^(fα), from [`STOP_PLOT_LEAD_S`] before the command; `None` without stops.
 pub fn svg(sol: &Solution) -> Option<String> {
     let (r, run) = &sol.recommended_stops[governing(&sol.recommended_stops)?];
     let s = &run.series;
     let k0 =
         s.t.iter()
-            .position(|&t| t >= run.t_command - STOP_CSV_LEAD_S)
+            .position(|&t| t >= run.t_command - STOP_PLOT_LEAD_S - 1e-9)
             .unwrap_or(0);
     let t: Vec<f64> = s.t[k0..].iter().map(|t| t - run.t_command).collect();
     let abs = |v: &[f64]| -> Vec<f64> { v[k0..].iter().map(|x| x.abs()).collect() };

@@ -16,15 +16,17 @@
 //!   family's `c_car e eᵀ`, which would damp the rim's whole speed, is removed).
 //!
 //! The motor force on the sheave row is the speed loop with feed-forward and ripple of §8.3 until the
-//! command, then nothing; from the command plus the brake delay, the Coulomb brake of §11.2: sliding
-//! `F_m = −F_b sign(ṙ)`, `F_b = T_b / (n R)`; a step in which `ṙ` changes sign ends with the rim held
-//! (`ṙ = r̈ = 0`, the `r` row replaced by `r̈ = 0`), and a held rim is released with
-//! `F_m = F_b sign(F_hold)` when the force `F_hold` that holding needs exceeds `F_b`.
+//! command, then nothing; from the command plus the brake delay, the Coulomb brake of §11.2 with the
+//! instantaneous brake force `F(t)`, rising linearly from 0 to `F_b = T_b / (n R)` over the brake
+//! rise (at once without one): sliding `F_m = −F(t) sign(ṙ)`; a step in which `ṙ` changes sign ends
+//! with the rim held (`ṙ = r̈ = 0`, the `r` row replaced by `r̈ = 0`), and a held rim is released
+//! with `F_m = F(t) sign(F_hold)` when the force `F_hold` that holding needs exceeds `F(t)`.
 //!
 //! Time integration: generalised-α in the Arnold–Brüls form of §4.1 on the `2N + 1` unknowns, dense
 //! Gaussian elimination, two passes per step (the matrices at the predicted rim state, then at the
-//! first solution's). Steps are uniform within the trip up to the command and within the brake
-//! delay, so that both instants fall on a step.
+//! first solution's). Steps are uniform within the trip up to the command, within the brake delay
+//! and within the brake rise, so that the command, the brake's onset and the end of its rise fall
+//! on a step.
 //!
 //! The run ends at the first rope slip (the sheave-tension ratio above `e^(f α)` at the rim's speed,
 //! supplied by the caller) or slack rope (a tension at the sheave or at the end mass of either span at
@@ -60,8 +62,11 @@ pub struct StopInput<'a> {
     pub ropes: f64,
     /// Total braking torque at the sheave shaft `T_b` \[N m\].
     pub brake_torque: f64,
-    /// Stop command to full brake torque `t_d` \[s\].
+    /// Stop command to the start of the brake torque's rise `t_d` \[s\].
     pub brake_delay: f64,
+    /// Time over which the brake torque rises linearly from 0 to `T_b` after the delay `t_r` \[s\]
+    /// (0: the full torque at once).
+    pub brake_rise: f64,
     /// Time of the stop command from the departure `t_c` \[s\].
     pub t_command: f64,
     /// Galerkin modes per span `N` [-].
@@ -385,7 +390,8 @@ struct Instant {
 }
 
 /// Simulate one emergency stop (docs/model.md §11): the trip from the departure under the speed loop,
-/// the command at `input.t_command`, the free sheave for the brake delay, then the Coulomb brake.
+/// the command at `input.t_command`, the free sheave for the brake delay, then the Coulomb brake with
+/// its torque rising over `input.brake_rise`.
 pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
     let model = input.model;
     let (cwt, drive) = match (&model.cwt, &model.drive) {
@@ -428,11 +434,15 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
             input.t_command
         )));
     }
-    if !(input.brake_delay.is_finite() && input.brake_delay >= 0.0) {
-        return Err(SimError::InvalidSettings(format!(
-            "brake_delay = {} s: must be non-negative and finite",
-            input.brake_delay
-        )));
+    for (k, v) in [
+        ("brake_delay", input.brake_delay),
+        ("brake_rise", input.brake_rise),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(SimError::InvalidSettings(format!(
+                "{k} = {v} s: must be non-negative and finite"
+            )));
+        }
     }
     let d = match input.direction {
         TravelDirection::Down => 1.0,
@@ -535,6 +545,18 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
     };
     let n_cmd = (input.t_command / h_cmd).round() as usize;
     let n_delay = (input.brake_delay / h_stop).round() as usize;
+    // The rise in uniform steps of at most the time step, so that its end falls on a step.
+    let rise = input.brake_rise;
+    let n_rise = if rise > 0.0 {
+        (rise / input.time_step).ceil() as usize
+    } else {
+        0
+    };
+    let h_rise = if n_rise > 0 {
+        rise / n_rise as f64
+    } else {
+        h_stop
+    };
 
     let mut series = StopSeries::default();
     let instant = |sp: &Stepper, s: &State| -> Instant {
@@ -693,17 +715,45 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
     let mut held = false;
     let mut brake_work = 0.0;
     let mut k = 0usize;
+    let t_onset = t_command + n_delay as f64 * h_stop;
+    // Time of the end of stop step `k` and that step's length: the delay in steps of `h_stop`, the
+    // rise in steps of `h_rise`, then `h_stop` again.
+    let step_end = |k: usize| -> (f64, f64) {
+        if n_rise == 0 || k <= n_delay {
+            (t_command + k as f64 * h_stop, h_stop)
+        } else if k <= n_delay + n_rise {
+            (t_onset + (k - n_delay) as f64 * h_rise, h_rise)
+        } else {
+            (
+                t_onset + rise + (k - n_delay - n_rise) as f64 * h_stop,
+                h_stop,
+            )
+        }
+    };
+    // Brake force per rope at the rim at time `t` after the onset: linear from 0 to `F_b` over the
+    // rise (the full force at once without one).
+    let force_at = |t: f64| -> f64 {
+        if rise > 0.0 {
+            brake_force * ((t - t_onset) / rise).clamp(0.0, 1.0)
+        } else {
+            brake_force
+        }
+    };
+    let mut t_prev = t_command;
     loop {
         k += 1;
-        let tn = t_command + k as f64 * h_stop;
+        let (tn, h_stop) = step_end(k);
         let braking = k > n_delay;
+        let f_now = force_at(tn);
+        let f_prev = force_at(t_prev);
+        t_prev = tn;
         let rd0 = state.xd[ir];
         let (mut s1, hold) = if !braking {
             step(&sp, &state, h_stop, Drum::Free, false).ok_or_else(|| nonfinite(tn))?
         } else if held {
             let (mut s1, hold) =
                 step(&sp, &state, h_stop, Drum::Held, true).ok_or_else(|| nonfinite(tn))?;
-            if hold.abs() <= brake_force {
+            if hold.abs() <= f_now {
                 // Held exactly: the elimination leaves the rim's rates at rounding level
                 // (1e-18 m/s), which a later release step would read as a sign change.
                 s1.x[ir] = state.x[ir];
@@ -717,19 +767,20 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
                     &sp,
                     &state,
                     h_stop,
-                    Drum::Sliding(brake_force * hold.signum()),
+                    Drum::Sliding(f_now * hold.signum()),
                     false,
                 )
                 .ok_or_else(|| nonfinite(tn))?
             }
         } else {
             let u = if rd0 != 0.0 { rd0.signum() } else { 1.0 };
-            step(&sp, &state, h_stop, Drum::Sliding(-brake_force * u), false)
+            step(&sp, &state, h_stop, Drum::Sliding(-f_now * u), false)
                 .ok_or_else(|| nonfinite(tn))?
         };
         let _ = hold;
         if braking && !held {
-            brake_work += brake_force * (s1.x[ir] - state.x[ir]).abs();
+            // The step's mean force (the trapezoidal rule's impulse over a step of the rise).
+            brake_work += 0.5 * (f_prev + f_now) * (s1.x[ir] - state.x[ir]).abs();
             let rd1 = s1.xd[ir];
             // Speed through zero (or a release that did not move): the brake holds.
             if rd0 != 0.0 && rd1 * rd0 <= 0.0 || rd0 == 0.0 && rd1 == 0.0 {

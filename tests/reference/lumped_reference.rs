@@ -2438,7 +2438,8 @@ struct StopFigures {
 
 /// One emergency stop on the two-chain model: the trip of `profile` in `dir` on the speed loop, the
 /// command at `t_command` \[s\], brake force per rope at the rim `f_b` \[N\] after the delay `t_d`
-/// \[s\], followed for `hold_time` \[s\] after the hold; element length `dl` \[m\], `ropes` to turn per-rope
+/// \[s\] (rising linearly from 0 over `t_r` \[s\], at once for 0; each step takes the force at its
+/// midpoint), followed for `hold_time` \[s\] after the hold; element length `dl` \[m\], `ropes` to turn per-rope
 /// tensions into sheave forces.
 #[allow(clippy::too_many_arguments)]
 fn run_two_stop(
@@ -2449,6 +2450,7 @@ fn run_two_stop(
     t_command: f64,
     f_b: f64,
     t_d: f64,
+    t_r: f64,
     hold_time: f64,
     ropes: f64,
 ) -> StopFigures {
@@ -2502,6 +2504,11 @@ fn run_two_stop(
         let t0 = t_command + k as f64 * h2;
         k += 1;
         let braking = t0 >= t_command + t_d - 1e-9;
+        let f_b = if t_r > 0.0 {
+            f_b * ((t0 + 0.5 * h2 - t_command - t_d) / t_r).clamp(0.0, 1.0)
+        } else {
+            f_b
+        };
         let wd0 = *c.xd.last().unwrap();
         c.rim = Some(if !braking {
             RimForce::Force(0.0)
@@ -2555,9 +2562,14 @@ fn run_two_stop(
 /// 5000 N m after 0.2 s (it holds the 125 % load: 2.6 kN per rope at the rim against 1.3 kN of
 /// out-of-balance; no span goes slack). The traction limit given to the simulator is out of reach (100), so both
 /// models run the stop to the hold whatever the groove would say: the ratio itself is compared.
+/// The same four stops again with the brake torque rising linearly over [`STOP_RISE_S`].
 /// The simulator with the settings a stop gets (8 modes, 1 ms step). Required by the stop's
 /// specification: peak car retardation within 2 %, minimum sheave forces within 2 % of the static
 /// force, largest traction ratio within 1 %, rim travel within 2 %.
+/// Brake torque rise of the ramped stops of the comparison \[s\] (a gearless disc brake's, the
+/// default of `emergency_stop.brake_rise`).
+const STOP_RISE_S: f64 = 0.05;
+
 #[test]
 fn emergency_stop_agrees_with_two_chain_reference() {
     use hoistopt::sim::stop::{cruise_positions, passing_time, simulate_stop, StopEnd, StopInput};
@@ -2569,7 +2581,17 @@ fn emergency_stop_agrees_with_two_chain_reference() {
     let mut report = String::new();
     let mut worst = [0.0f64; 4];
     // (direction, load fraction, cruise end: 0 lowest, 1 highest position).
-    for (dir, load, end) in [(Up, 0.0, 1), (Up, 1.25, 0), (Down, 0.0, 0), (Down, 1.25, 1)] {
+    let mut worst_ramp = [0.0f64; 4];
+    for (dir, load, end, t_r) in [
+        (Up, 0.0, 1, 0.0),
+        (Up, 1.25, 0, 0.0),
+        (Down, 0.0, 0, 0.0),
+        (Down, 1.25, 1, 0.0),
+        (Up, 0.0, 1, STOP_RISE_S),
+        (Up, 1.25, 0, STOP_RISE_S),
+        (Down, 0.0, 0, STOP_RISE_S),
+        (Down, 1.25, 1, STOP_RISE_S),
+    ] {
         let mut two = seed_two(0.003, None, 0.0, vec![]);
         two.car.m = (800.0 + 540.0 + load * 1000.0) / ropes;
         let l0 = match dir {
@@ -2615,6 +2637,7 @@ fn emergency_stop_agrees_with_two_chain_reference() {
             ropes,
             brake_torque: t_b,
             brake_delay: t_d,
+            brake_rise: t_r,
             t_command: t_c,
             modes: 8,
             time_step: 1e-3,
@@ -2650,6 +2673,7 @@ fn emergency_stop_agrees_with_two_chain_reference() {
             run.t_command,
             t_b / (ropes * two.radius),
             t_d,
+            t_r,
             1.0,
             ropes,
         );
@@ -2665,11 +2689,16 @@ fn emergency_stop_agrees_with_two_chain_reference() {
             (sim.max_ratio / lum.max_ratio - 1.0).abs(),
             (sim.rim_travel / lum.rim_travel - 1.0).abs(),
         ];
-        for (w, e) in worst.iter_mut().zip(errs) {
+        let w_set = if t_r > 0.0 {
+            &mut worst_ramp
+        } else {
+            &mut worst
+        };
+        for (w, e) in w_set.iter_mut().zip(errs) {
             *w = w.max(e);
         }
         report += &format!(
-            "{dir:?} {load} z {z:.1}: retardation {:.4} / {:.4} m/s² ({:.2e}); min car {:.0} / {:.0} N, \
+            "{dir:?} {load} z {z:.1} rise {t_r}: retardation {:.4} / {:.4} m/s² ({:.2e}); min car {:.0} / {:.0} N, \
              min cwt {:.0} / {:.0} N ({:.2e} of static); ratio {:.5} / {:.5} ({:.2e}); rim travel {:.4} / {:.4} m \
              ({:.2e}); hold after {:.4} / {:.4} s\n",
             sim.peak_retardation,
@@ -2690,7 +2719,7 @@ fn emergency_stop_agrees_with_two_chain_reference() {
             lum.t_hold,
         );
     }
-    println!("{report}worst: {worst:?}");
+    println!("{report}worst: {worst:?}, with the rise: {worst_ramp:?}");
     // Observed (worst of the four stops): peak retardation 9.3e-5, minimum sheave force 4.6e-4 of
     // the static force, largest ratio 4.4e-4, rim travel 6.0e-4 (the simulator's rim stops about
     // 3 mm later: its hold is the end of the 1 ms step in which the speed crosses zero); the
@@ -2702,5 +2731,17 @@ fn emergency_stop_agrees_with_two_chain_reference() {
     const STOP_TOL: [f64; 4] = [2.8e-4, 1.4e-3, 1.3e-3, 1.8e-3];
     for (i, (w, tol)) in worst.iter().zip(STOP_TOL).enumerate() {
         assert!(w < &tol, "figure {i}: {w:e} against {tol:e}\n{report}");
+    }
+    // With the torque rising over STOP_RISE_S (docs/model.md §11.2; the two-chain model takes each
+    // step's force at its midpoint, the simulator at the end of its 1 ms step), the same four stops.
+    // Observed: peak retardation 4.6e-3 (down 1.25: 3.734 against 3.716 m/s²), minimum sheave force
+    // 1.2e-3 of the static force, largest ratio 2.1e-3, rim travel 2.1e-4. Tolerances 3x these,
+    // inside the specification's 2 %, 2 %, 1 %, 2 %.
+    const STOP_RAMP_TOL: [f64; 4] = [1.4e-2, 3.5e-3, 6.2e-3, 6.3e-4];
+    for (i, (w, tol)) in worst_ramp.iter().zip(STOP_RAMP_TOL).enumerate() {
+        assert!(
+            w < &tol,
+            "figure {i} (rise): {w:e} against {tol:e}\n{report}"
+        );
     }
 }

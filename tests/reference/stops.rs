@@ -47,16 +47,28 @@ fn m_star(s: &RopeSystem, l: f64) -> f64 {
 }
 
 /// The rigid-body stop of docs/model.md §11.3: rim speed `v0` [m/s] at the command, gravity's
-/// acceleration along the motion `a_g` [m/s²], brake retardation `b = F_b / M` [m/s²], delay `t_d`
-/// \[s\]: (stopping distance \[m\], stopping time \[s\], braking-phase retardation [m/s²]).
-fn rigid_stop(v0: f64, a_g: f64, b: f64, t_d: f64) -> (f64, f64, f64) {
+/// acceleration along the motion `a_g` [m/s²], full brake retardation `b = F_b / M` [m/s²], delay
+/// `t_d` \[s\], linear torque rise `t_r` \[s\]: (stopping distance \[m\], stopping time \[s\],
+/// full-torque retardation [m/s²]). Closed form, phase by phase: free (`a_g`), rising
+/// (`a_g − b τ / t_r`, speed `v_1 + a_g τ − b τ² / (2 t_r)`, travel `v_1 τ + a_g τ² / 2 − b τ³ /
+/// (6 t_r)`, stopping inside the rise at the positive root of the speed), full torque
+/// (`a_g − b`).
+fn rigid_stop(v0: f64, a_g: f64, b: f64, t_d: f64, t_r: f64) -> (f64, f64, f64) {
     let v1 = v0 + a_g * t_d;
+    let s1 = v0 * t_d + 0.5 * a_g * t_d * t_d;
     let dec = b - a_g;
-    (
-        v0 * t_d + 0.5 * a_g * t_d * t_d + v1 * v1 / (2.0 * dec),
-        t_d + v1 / dec,
-        dec,
-    )
+    if t_r == 0.0 {
+        return (s1 + v1 * v1 / (2.0 * dec), t_d + v1 / dec, dec);
+    }
+    let v2 = v1 + a_g * t_r - 0.5 * b * t_r;
+    if v2 > 0.0 {
+        let s2 = v1 * t_r + 0.5 * a_g * t_r * t_r - b * t_r * t_r / 6.0;
+        return (s1 + s2 + v2 * v2 / (2.0 * dec), t_d + t_r + v2 / dec, dec);
+    }
+    // Held inside the rise: b τ² / (2 t_r) − a_g τ − v_1 = 0.
+    let tau = (a_g + (a_g * a_g + 2.0 * b * v1 / t_r).sqrt()) * t_r / b;
+    let s2 = v1 * tau + 0.5 * a_g * tau * tau - b * tau.powi(3) / (6.0 * t_r);
+    (s1 + s2, t_d + tau, dec)
 }
 
 #[test]
@@ -64,19 +76,26 @@ fn stiff_rope_stop_is_the_rigid_body_stop() {
     // Ropes 1000 times stiffer than steel wire (EA 6 GN) with a loss time that damps their first
     // mode (ζ ≈ 0.6): the stop is a rigid body of mass M = m_s + M_c* + M_w* per rope under the
     // out-of-balance force (M_c* − M_w*) g, free for the delay, then the brake force
-    // F_b = T_b / (n R). Closed form: docs/model.md §11.3 (constant acceleration in each phase).
+    // F_b = T_b / (n R), at once or rising linearly over t_r. Closed form: docs/model.md §11.3
+    // (constant acceleration in the free and the full-torque phase, linearly falling in the rise).
     // The speed at the command is the simulation's own (the 2 Hz loop leaves mm/s of error).
-    // Observed (three stops): distance within 9.6e-5, time within 6.0e-5, mean retardation within
-    // 1.2e-4 relative; tolerances 3e-4, 2e-4, 4e-4.
+    // Observed (three stops with the step brake): distance within 9.6e-5, time within 6.0e-5, mean
+    // retardation within 1.2e-4 relative; with a 0.1 s rise (two stops) and with a 2 s rise that
+    // outlasts the stop: distance within 7.9e-5, time within 3.7e-5. Tolerances 3e-4, 2e-4, 4e-4.
     let h = 40.0;
     let profile = Profile::new(h, 4.0, 1.0, Jerks::uniform(1.0)).unwrap();
     let ropes = 6.0;
     let t_b = 7000.0;
     let t_d = 0.2;
-    for (dir, m_car, m_cwt) in [
-        (TravelDirection::Up, 250.0, 400.0),
-        (TravelDirection::Down, 500.0, 400.0),
-        (TravelDirection::Up, 500.0, 400.0),
+    for (dir, m_car, m_cwt, t_r) in [
+        (TravelDirection::Up, 250.0, 400.0, 0.0),
+        (TravelDirection::Down, 500.0, 400.0, 0.0),
+        (TravelDirection::Up, 500.0, 400.0, 0.0),
+        (TravelDirection::Up, 250.0, 400.0, 0.1),
+        (TravelDirection::Down, 500.0, 400.0, 0.1),
+        // A rise longer than the stop (held about 1.6 s into a 2 s rise): the rim is held while
+        // the torque still rises.
+        (TravelDirection::Up, 500.0, 400.0, 2.0),
     ] {
         let c = car(h, m_car, 6e9, 0.003);
         let w = c.counterweight_side(m_cwt, 4.0);
@@ -100,6 +119,7 @@ fn stiff_rope_stop_is_the_rigid_body_stop() {
             ropes,
             brake_torque: t_b,
             brake_delay: t_d,
+            brake_rise: t_r,
             t_command: t_c,
             modes: 4,
             time_step: 2e-4,
@@ -118,10 +138,10 @@ fn stiff_rope_stop_is_the_rigid_body_stop() {
         };
         let a_g = u * (m_star(&c, l0) - m_star(&w, lw0)) * G / m_tot;
         let b = t_b / (ropes * 0.32) / m_tot;
-        let (dist, time, dec) = rigid_stop(v0, a_g, b, t_d);
+        let (dist, time, dec) = rigid_stop(v0, a_g, b, t_d, t_r);
         let t_hold = run.t_hold.unwrap() - run.t_command;
         eprintln!(
-            "{dir:?} {m_car}: distance {} / {dist} m, time {t_hold} / {time} s",
+            "{dir:?} {m_car} rise {t_r}: distance {} / {dist} m, time {t_hold} / {time} s",
             run.rim_travel
         );
         assert!(
@@ -134,7 +154,10 @@ fn stiff_rope_stop_is_the_rigid_body_stop() {
             "{dir:?} {m_car}: time {t_hold} s against {time} s"
         );
         // Mean car retardation over the braking phase: its speed at the brake's onset over the
-        // time to the hold.
+        // time to the hold (at full torque from the onset: the step brake only).
+        if t_r > 0.0 {
+            continue;
+        }
         let k_b = run
             .series
             .t
@@ -264,6 +287,43 @@ fn emergency_stop_keys_are_refused_with_key_value_and_rule() {
         err.contains("emergency_stop.load_fractions[0]") && err.contains("1.5"),
         "{err}"
     );
+    // The brake's torque rise: negative refused with key, value and rule; 50 (ms typed as s)
+    // refused above the possible 2 s with the slip named; 0.5 s accepted with a warning (outside
+    // the usual 0.02-0.3 s); 0 (the step) accepted without one.
+    let err = seed()
+        .set("emergency_stop.brake_rise", -0.1)
+        .build()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("emergency_stop.brake_rise")
+            && err.contains("-0.1 s")
+            && err.contains("must not be negative"),
+        "{err}"
+    );
+    let err = seed()
+        .set("emergency_stop.brake_rise", 50.0)
+        .build()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("emergency_stop.brake_rise") && err.contains("did you mean 50 ms = 0.05?"),
+        "{err}"
+    );
+    let warned = |x: f64| {
+        seed()
+            .set("emergency_stop.brake_rise", x)
+            .build()
+            .unwrap()
+            .warnings
+            .iter()
+            .any(|w| w.key == "emergency_stop.brake_rise")
+    };
+    assert!(warned(0.5));
+    assert!(!warned(0.0) && !warned(0.05));
+    // The default rise when the key is left out: 0.05 s (docs/reference.md).
+    let p = seed().remove("emergency_stop.brake_rise").build().unwrap();
+    assert_eq!(p.emergency_stop.unwrap().brake_rise, 0.05);
     // Without [machine] the sheave inertia is missing.
     let err = ProblemBuilder::from_toml_str(&shipped("midrise-60m.toml"))
         .remove("machine")
@@ -283,8 +343,10 @@ fn seed_stops_slip_where_the_rigid_stop_exceeds_traction() {
     // stop of docs/model.md §11.3 with the problem's masses retards the car at dec = F_b / M − a_g;
     // the rigid sheave forces T_car = n (M_c* (g + dec) + F), T_cwt = n (M_w* (g − dec) + F_w) then
     // have a ratio above e^(f α) (1.48), so the simulated stop must end in
-    // slip, and soon after the brake's onset: the ropes' force has to build up to the limit
-    // (observed: 0.025 to 0.05 s after the onset on all eight stops; tolerance 0.065 s).
+    // slip, and soon after the brake's onset: the ropes' force has to build up to the limit while
+    // the torque rises over the file's 0.05 s (observed: 0.039 to 0.061 s after the onset on all
+    // eight stops; bound: the rise plus the rope waves' round trip 2 l / c = 2 × 113 m / 3.2 km/s =
+    // 0.07 s, 0.12 s).
     use hoistopt::assess::model_for;
     use hoistopt::problem::{Case, Problem};
     let p = Problem::from_toml_str(&shipped("seed-108m.toml")).unwrap();
@@ -321,7 +383,7 @@ fn seed_stops_slip_where_the_rigid_stop_exceeds_traction() {
         assert!(r.slip, "{}: {:?}", r.label, r.end);
         let after = t - (run.t_command + es.brake_delay);
         assert!(
-            (0.0..0.065).contains(&after),
+            (0.0..es.brake_rise + 0.07).contains(&after),
             "{}: slip {after} s after the onset",
             r.label
         );
@@ -341,15 +403,19 @@ fn brake_work_is_the_loss_of_mechanical_energy_without_damping() {
     // 0.2 s, up and down; each run ends when a rope goes slack, the balance is taken to that
     // instant. Observed: brake work against energy loss 4.7e-4, 4.7e-4 and −1.3e-4 relative (at
     // 2500 N m, 6.8e-4 and 6.6e-4, unchanged when the step is halved: the dropped second-order
-    // terms, not the integrator); the free phase's energy drift 1.0 J of 8.0 kJ kinetic energy
-    // (1.3e-4), halving with the step (the integrator). Tolerances 1.5e-3 and 4e-4.
+    // terms, not the integrator); with the torque rising over 0.1 s (the brake's work the step's
+    // mean force times its travel, the trapezoidal rule's impulse) 8.1e-4 and 7.6e-4; the free
+    // phase's energy drift 1.0 J of 8.0 kJ kinetic energy (1.3e-4), halving with the step (the
+    // integrator). Tolerances 1.5e-3 and 4e-4.
     let h = 40.0;
     let profile = Profile::new(h, 4.0, 1.0, Jerks::uniform(1.0)).unwrap();
     let ropes = 6.0;
-    for (dir, m_car, m_cwt) in [
-        (TravelDirection::Up, 400.0, 500.0),
-        (TravelDirection::Down, 500.0, 400.0),
-        (TravelDirection::Up, 500.0, 400.0),
+    for (dir, m_car, m_cwt, t_r) in [
+        (TravelDirection::Up, 400.0, 500.0, 0.0),
+        (TravelDirection::Down, 500.0, 400.0, 0.0),
+        (TravelDirection::Up, 500.0, 400.0, 0.0),
+        (TravelDirection::Up, 400.0, 500.0, 0.1),
+        (TravelDirection::Down, 500.0, 400.0, 0.1),
     ] {
         let c = car(h, m_car, 6e6, 0.0);
         let w = c.counterweight_side(m_cwt, 4.0);
@@ -373,6 +439,7 @@ fn brake_work_is_the_loss_of_mechanical_energy_without_damping() {
             ropes,
             brake_torque: 3500.0,
             brake_delay: 0.2,
+            brake_rise: t_r,
             t_command: t_c,
             modes: 8,
             time_step: 5e-4,
@@ -395,13 +462,17 @@ fn brake_work_is_the_loss_of_mechanical_energy_without_damping() {
         let loss = e[k0] - e[last];
         let free = (e[kd] - e[k0]).abs();
         eprintln!(
-            "{dir:?} {m_car}: brake work {} J, energy loss {} J ({:e}), free phase drift {free} J, kinetic {kinetic0} J",
+            "{dir:?} {m_car} rise {t_r}: brake work {} J, energy loss {} J ({:e}), free phase drift {free} J, kinetic {kinetic0} J, end {:?}",
             run.brake_work,
             loss,
-            loss / run.brake_work - 1.0
+            loss / run.brake_work - 1.0,
+            run.end
         );
-        // Without rope damping the ringing ends every one of these runs in slack.
-        assert_eq!(run.end, StopEnd::Slack, "{dir:?} {m_car}");
+        // Without rope damping the ringing ends every one of these runs with a step brake in
+        // slack; the balance holds to whichever end.
+        if t_r == 0.0 {
+            assert_eq!(run.end, StopEnd::Slack, "{dir:?} {m_car}");
+        }
         assert!(
             (loss / run.brake_work - 1.0).abs() < 1.5e-3,
             "{dir:?} {m_car}: energy loss {loss} J against brake work {} J",
@@ -412,4 +483,23 @@ fn brake_work_is_the_loss_of_mechanical_energy_without_damping() {
             "{dir:?} {m_car}: free-phase drift {free} J"
         );
     }
+}
+
+#[test]
+fn landing_figures_do_not_depend_on_the_counterweight() {
+    // docs/model.md §11.4: at a landing the brake holds the sheave, so a load change stretches the
+    // car-side ropes only; the counterweight side (and so a balance ratio chosen by the search)
+    // does not enter. The seed's baseline with balance 0.40 and 0.50 instead of the file's 0.45:
+    // the same figures, to the bit.
+    use hoistopt::landing::landing;
+    use hoistopt::problem::Problem;
+    let p = Problem::from_toml_str(&shipped("seed-108m.toml")).unwrap();
+    let d = p.baseline.clone().unwrap();
+    let base = landing(&p, &d).unwrap();
+    for q in [0.40, 0.50] {
+        let mut dq = d.clone();
+        dq.balance = Some(q);
+        assert_eq!(landing(&p, &dq).unwrap(), base, "balance {q}");
+    }
+    assert!(base.sink_bottom_m > 0.0);
 }

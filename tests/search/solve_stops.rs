@@ -12,8 +12,9 @@ use std::sync::OnceLock;
 /// The seed problem, nominal scenario, one rope combination (6 × seed-13), one case (down, rated
 /// load), stops of the car going down with the rated load at the two ends of the cruise, a 2 × 2
 /// grid over frame mass and jerk, and the shipped 4 kN m brake with the stop traction a
-/// constraint. The 4 kN m reach the sheave as a step: the tension ratio jumps at the brake's onset
-/// above e^(f α) (the shipped file's `limits.stop_traction` comment), so every design slips.
+/// constraint. The 4 kN m reach the sheave as a step (`brake_rise = 0`): the tension ratio jumps at
+/// the brake's onset above e^(f α) (the shipped file's `limits.stop_traction` comment), so every
+/// design slips.
 fn problem() -> Problem {
     hoistopt::api::ProblemBuilder::from_toml_str(&seed_nominal_text())
         .set("design.ropes", vec!["seed-13"])
@@ -22,6 +23,7 @@ fn problem() -> Problem {
         .set("cases.load_fractions", vec![1.0])
         .set("cases.directions", vec!["down"])
         .set("emergency_stop.load_fractions", vec![1.0])
+        .set("emergency_stop.brake_rise", 0.0)
         .set("limits.stop_traction", true)
         .set("solver.method", "grid")
         .set("solver.grid_points", 2)
@@ -130,6 +132,12 @@ fn the_report_has_a_stops_section_and_the_governing_stop_plot() {
             .map(|(_, t)| t.as_str())
             .unwrap_or_else(|| panic!("{name} missing"))
     };
+    // One `stop-<label>.csv` per stop of the recommended design, the file `simulate` writes.
+    for (r, run) in &s.recommended_stops {
+        let csv = get(&format!("stop-{}.csv", r.label));
+        assert_eq!(csv, hoistopt::stop::stop_csv(run), "{}", r.label);
+        assert!(csv.starts_with("t_s,rim_travel_m,"), "{}", r.label);
+    }
     let md = get("report.md");
     assert!(md.contains("## Stops"), "{md}");
     assert!(md.contains("![Governing emergency stop](stop.svg)"), "{md}");
