@@ -389,10 +389,99 @@ struct Instant {
     cwt_v: f64,
 }
 
-/// Simulate one emergency stop (docs/model.md §11): the trip from the departure under the speed loop,
-/// the command at `input.t_command`, the free sheave for the brake delay, then the Coulomb brake with
-/// its torque rising over `input.brake_rise`.
-pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
+/// The generalised-α constants of a run: `α_m`, `α_f`, `γ`, `β` and `(1 − α_f) / (1 − α_m)` [-].
+#[derive(Clone, Copy)]
+struct Scheme {
+    am: f64,
+    af: f64,
+    gamma: f64,
+    beta: f64,
+    cfac: f64,
+}
+
+/// The time grid of a stop run: uniform steps `h_cmd` up to the command (`n_cmd` of them), `h_stop`
+/// within the brake delay (`n_delay`) and after the rise, `h_rise` within the rise (`n_rise`, 0
+/// without one) \[s\].
+#[derive(Clone, Copy)]
+struct Grid {
+    h_cmd: f64,
+    n_cmd: usize,
+    h_stop: f64,
+    n_delay: usize,
+    h_rise: f64,
+    n_rise: usize,
+    rise: f64,
+}
+
+impl Grid {
+    fn new(input: &StopInput) -> Self {
+        let h_cmd = input.t_command / (input.t_command / input.time_step).ceil();
+        let h_stop = if input.brake_delay > 0.0 {
+            input.brake_delay / (input.brake_delay / input.time_step).ceil()
+        } else {
+            input.time_step
+        };
+        let n_cmd = (input.t_command / h_cmd).round() as usize;
+        let n_delay = (input.brake_delay / h_stop).round() as usize;
+        // The rise in uniform steps of at most the time step, so that its end falls on a step.
+        let rise = input.brake_rise;
+        let n_rise = if rise > 0.0 {
+            (rise / input.time_step).ceil() as usize
+        } else {
+            0
+        };
+        let h_rise = if n_rise > 0 {
+            rise / n_rise as f64
+        } else {
+            h_stop
+        };
+        Grid {
+            h_cmd,
+            n_cmd,
+            h_stop,
+            n_delay,
+            h_rise,
+            n_rise,
+            rise,
+        }
+    }
+
+    /// Time of the end of stop step `k` (`k ≥ 1` after the command `t_command`) and that step's
+    /// length \[s\]: the delay in steps of `h_stop`, the rise in steps of `h_rise`, then `h_stop`.
+    fn step_end(&self, t_command: f64, k: usize) -> (f64, f64) {
+        let t_onset = t_command + self.n_delay as f64 * self.h_stop;
+        if self.n_rise == 0 || k <= self.n_delay {
+            (t_command + k as f64 * self.h_stop, self.h_stop)
+        } else if k <= self.n_delay + self.n_rise {
+            (
+                t_onset + (k - self.n_delay) as f64 * self.h_rise,
+                self.h_rise,
+            )
+        } else {
+            (
+                t_onset + self.rise + (k - self.n_delay - self.n_rise) as f64 * self.h_stop,
+                self.h_stop,
+            )
+        }
+    }
+
+    /// Brake force per rope at the rim at `t` \[N\] for the full force `brake_force`: linear from 0
+    /// at the onset to `brake_force` over the rise (the full force at once without one).
+    fn force_at(&self, t_command: f64, brake_force: f64, t: f64) -> f64 {
+        let t_onset = t_command + self.n_delay as f64 * self.h_stop;
+        if self.rise > 0.0 {
+            brake_force * ((t - t_onset) / self.rise).clamp(0.0, 1.0)
+        } else {
+            brake_force
+        }
+    }
+}
+
+/// The model's sides and the drive of a stop run, or the error that forbids one; the input's
+/// settings checked (key, value with unit, rule).
+fn check_input<'a>(
+    input: &StopInput<'a>,
+) -> Result<(&'a RopeSystem, &'a Drive, GenAlpha), SimError> {
     let model = input.model;
     let (cwt, drive) = match (&model.cwt, &model.drive) {
         (Some(w), Some(d)) => (w, d),
@@ -402,8 +491,7 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
             ))
         }
     };
-    let car = &model.car;
-    car.validate()?;
+    model.car.validate()?;
     cwt.validate()?;
     let gen = GenAlpha::chung_hulbert(input.rho_inf).ok_or_else(|| {
         SimError::InvalidSettings(format!("rho_inf = {}: must be in [0, 1]", input.rho_inf))
@@ -444,6 +532,13 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
             )));
         }
     }
+    Ok((cwt, drive, gen))
+}
+
+/// The stepper of a stop run: the spans of the trip's direction at the departure, the coupled
+/// family and `∂K/∂a`.
+fn stepper<'a>(input: &StopInput<'a>, cwt: &'a RopeSystem, drive: &'a Drive) -> Stepper<'a> {
+    let car = &input.model.car;
     let d = match input.direction {
         TravelDirection::Down => 1.0,
         TravelDirection::Up => -1.0,
@@ -455,8 +550,6 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
     let g = super::ModeCache::new().get(input.modes);
     let fam = g.coupled_family();
     let n = input.modes;
-    let dim = 2 * n + 1;
-    let ir = n;
     // ∂K/∂a: K at span accelerations (1, −1) minus K at (0, 0), same spans and speeds.
     let dk = {
         let k_at = |a: f64| {
@@ -482,7 +575,7 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
         let (k1, k0) = (k_at(1.0), k_at(0.0));
         k1.iter().zip(&k0).map(|(a, b)| a - b).collect::<Vec<_>>()
     };
-    let sp = Stepper {
+    Stepper {
         g,
         fam,
         car,
@@ -492,267 +585,222 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
         l0,
         lw0,
         dk,
-        dim,
-        ir,
-    };
-    let brake_force = input.brake_torque / (input.ropes * drive.radius);
+        dim: 2 * n + 1,
+        ir: n,
+    }
+}
 
-    // Static equilibrium at the departure: K x = f with the loop holding r = 0.
+/// Static equilibrium at the departure: `K x = f` with the loop holding `r = 0`.
+fn static_state(sp: &Stepper) -> Result<State, SimError> {
+    let (dim, ir) = (sp.dim, sp.ir);
     let mut state = State {
         x: vec![0.0; dim],
         xd: vec![0.0; dim],
         xdd: vec![0.0; dim],
         acc: vec![0.0; dim],
     };
-    {
-        let st = sp.assemble(
-            0.0,
-            0.0,
-            0.0,
-            Drum::Driven {
-                r: 0.0,
-                rd: 0.0,
-                rdd: 0.0,
-                s: 0.0,
-            },
-        );
-        let mut k = st.k.clone();
-        let mut f = st.f.clone();
-        // Without a loop spring the static rim is fixed by the departure: r = 0.
-        if drive.k_i == 0.0 {
-            for c in 0..dim {
-                k[ir * dim + c] = 0.0;
-            }
-            k[ir * dim + ir] = 1.0;
-            f[ir] = 0.0;
+    let st = sp.assemble(
+        0.0,
+        0.0,
+        0.0,
+        Drum::Driven {
+            r: 0.0,
+            rd: 0.0,
+            rdd: 0.0,
+            s: 0.0,
+        },
+    );
+    let mut k = st.k.clone();
+    let mut f = st.f.clone();
+    // Without a loop spring the static rim is fixed by the departure: r = 0.
+    if sp.drive.k_i == 0.0 {
+        for c in 0..dim {
+            k[ir * dim + c] = 0.0;
         }
-        if !solve_dense(dim, &mut k, &mut f) {
-            return Err(SimError::NonFinite {
-                t: 0.0,
-                quantity: "static equilibrium",
-            });
-        }
-        state.x = f;
+        k[ir * dim + ir] = 1.0;
+        f[ir] = 0.0;
     }
-
-    let (am, af, gamma, beta) = (gen.alpha_m, gen.alpha_f, gen.gamma, gen.beta);
-    let cfac = (1.0 - af) / (1.0 - am);
-    let h_cmd = input.t_command / (input.t_command / input.time_step).ceil();
-    let h_stop = if input.brake_delay > 0.0 {
-        input.brake_delay / (input.brake_delay / input.time_step).ceil()
-    } else {
-        input.time_step
-    };
-    let n_cmd = (input.t_command / h_cmd).round() as usize;
-    let n_delay = (input.brake_delay / h_stop).round() as usize;
-    // The rise in uniform steps of at most the time step, so that its end falls on a step.
-    let rise = input.brake_rise;
-    let n_rise = if rise > 0.0 {
-        (rise / input.time_step).ceil() as usize
-    } else {
-        0
-    };
-    let h_rise = if n_rise > 0 {
-        rise / n_rise as f64
-    } else {
-        h_stop
-    };
-
-    let mut series = StopSeries::default();
-    let instant = |sp: &Stepper, s: &State| -> Instant {
-        let (r, rd, rdd) = (s.x[ir], s.xd[ir], s.xdd[ir]);
-        let exc = sp.excitation(r, rd, rdd);
-        let cst = SpanState {
-            l: l0 + r,
-            v: rd,
-            a: rdd,
-        };
-        let wst = SpanState {
-            l: lw0 - r,
-            v: -rd,
-            a: -rdd,
-        };
-        let rim = Rim::default();
-        let (q, qd, qdd) = (&s.x[..n], &s.xd[..n], &s.xdd[..n]);
-        let (p, pd, pdd) = (&s.x[n + 1..], &s.xd[n + 1..], &s.xdd[n + 1..]);
-        Instant {
-            tc: sheave_tension(&sp.g, car, cst, exc, rim, q, qd, qdd),
-            tw: sheave_tension(&sp.g, cwt, wst, exc, rim, p, pd, pdd),
-            tc_end: car_tension(car, cst, exc, rim, qd, qdd),
-            tw_end: car_tension(cwt, wst, exc, rim, pd, pdd),
-            car_v: -(rd + exc.vel + qd[0]),
-            car_a: -(rdd + exc.acc + qdd[0]),
-            cwt_v: rd - exc.vel - pd[0],
-        }
-    };
-    let nr = input.ropes;
-    let record = |t: f64, s: &State, sp: &Stepper, series: &mut StopSeries| -> Instant {
-        let i = instant(sp, s);
-        let speed = s.xd[ir].abs();
-        let (tc, tw) = (nr * i.tc, nr * i.tw);
-        series.t.push(t);
-        series.rim_travel.push(d * s.x[ir]);
-        series.rim_speed.push(d * s.xd[ir]);
-        series.car_speed.push(i.car_v);
-        series.car_accel.push(i.car_a);
-        series.car_disp.push(s.x[0]);
-        series.tension_car.push(tc);
-        series.tension_cwt.push(tw);
-        series.tension_car_end.push(nr * i.tc_end);
-        series.tension_cwt_end.push(nr * i.tw_end);
-        series.ratio.push(if tc > 0.0 && tw > 0.0 {
-            tc.max(tw) / tc.min(tw)
-        } else {
-            f64::INFINITY
+    if !solve_dense(dim, &mut k, &mut f) {
+        return Err(SimError::NonFinite {
+            t: 0.0,
+            quantity: "static equilibrium",
         });
-        series.ratio_limit.push((input.traction_limit)(speed));
-        let (cst, wst) = sp.spans(s.x[ir], s.xd[ir]);
-        let exc = sp.excitation(s.x[ir], s.xd[ir], s.xdd[ir]);
-        series.energy.push(
-            0.5 * sp.drive.m_s * s.xd[ir] * s.xd[ir]
-                + span_energy(&sp.g, car, cst, exc, &s.x[..n], &s.xd[..n])
-                + span_energy(&sp.g, cwt, wst, exc, &s.x[n + 1..], &s.xd[n + 1..]),
-        );
-        i
-    };
-    record(0.0, &state, &sp, &mut series);
-
-    // One generalised-α step of length h with the sheave row in `drum` (a function of the trial rim
-    // state for the loop's command); `held` replaces the rim row by r̈ = 0.
-    let step = |sp: &Stepper, s: &State, h: f64, drum: Drum, held: bool| -> Option<(State, f64)> {
-        let mut xs = vec![0.0; dim];
-        let mut xds = vec![0.0; dim];
-        for i in 0..dim {
-            let corr = (af * s.xdd[i] - am * s.acc[i]) / (1.0 - am);
-            xs[i] = s.x[i] + h * s.xd[i] + h * h * (0.5 - beta) * s.acc[i] + h * h * beta * corr;
-            xds[i] = s.xd[i] + h * (1.0 - gamma) * s.acc[i] + h * gamma * corr;
-        }
-        let (mut r, mut rd, mut rdd) = (xs[ir], xds[ir], s.xdd[ir]);
-        let mut out = None;
-        for _pass in 0..2 {
-            let st = sp.assemble(r, rd, rdd, drum);
-            let mut j = vec![0.0; dim * dim];
-            for k in 0..dim * dim {
-                j[k] = st.m[k] + h * gamma * cfac * st.c[k] + h * h * beta * cfac * st.k[k];
-            }
-            let mut rhs = st.f.clone();
-            for row in 0..dim {
-                let mut acc = 0.0;
-                for c in 0..dim {
-                    acc += st.c[row * dim + c] * xds[c] + st.k[row * dim + c] * xs[c];
-                }
-                rhs[row] -= acc;
-            }
-            if held {
-                for c in 0..dim {
-                    j[ir * dim + c] = 0.0;
-                }
-                j[ir * dim + ir] = 1.0;
-                rhs[ir] = 0.0;
-            }
-            if !solve_dense(dim, &mut j, &mut rhs) {
-                return None;
-            }
-            let xdd1 = rhs;
-            let mut n1 = State {
-                x: vec![0.0; dim],
-                xd: vec![0.0; dim],
-                xdd: xdd1.clone(),
-                acc: vec![0.0; dim],
-            };
-            for i in 0..dim {
-                n1.x[i] = xs[i] + h * h * beta * cfac * xdd1[i];
-                n1.xd[i] = xds[i] + h * gamma * cfac * xdd1[i];
-                n1.acc[i] = ((1.0 - af) * xdd1[i] + af * s.xdd[i] - am * s.acc[i]) / (1.0 - am);
-            }
-            // Force the brake must supply to hold (the rim row's residual without F_m).
-            let mut hold = -st.f[ir];
-            for c in 0..dim {
-                hold += st.m[ir * dim + c] * n1.xdd[c]
-                    + st.c[ir * dim + c] * n1.xd[c]
-                    + st.k[ir * dim + c] * n1.x[c];
-            }
-            r = n1.x[ir];
-            rd = n1.xd[ir];
-            rdd = n1.xdd[ir];
-            out = Some((n1, hold));
-        }
-        out.filter(|(s, _)| s.x.iter().chain(&s.xd).all(|v| v.is_finite()))
-    };
-    let nonfinite = |t: f64| SimError::NonFinite {
-        t,
-        quantity: "emergency stop state",
-    };
-
-    // The trip up to the command, on the speed loop.
-    let mut t = 0.0;
-    for k in 1..=n_cmd {
-        let tn = k as f64 * h_cmd;
-        let kin = input.profile.state(tn);
-        let drum = Drum::Driven {
-            r: d * kin.s,
-            rd: d * kin.v,
-            rdd: d * kin.a,
-            s: kin.s,
-        };
-        let (s1, _) = step(&sp, &state, h_cmd, drum, false).ok_or_else(|| nonfinite(tn))?;
-        state = s1;
-        t = tn;
-        record(t, &state, &sp, &mut series);
     }
-    let command_index = series.t.len() - 1;
-    let t_command = t;
-    let r_command = state.x[ir];
-    let mut steps = n_cmd;
+    state.x = f;
+    Ok(state)
+}
 
-    // The stop.
-    let mut end = StopEnd::NotHeld;
-    let mut t_hold: Option<f64> = None;
-    let mut r_hold = None;
-    let mut t_event = None;
-    let mut slack_side = None;
-    let mut slack_speed = None;
-    let mut held = false;
-    let mut brake_work = 0.0;
-    let mut k = 0usize;
-    let t_onset = t_command + n_delay as f64 * h_stop;
-    // Time of the end of stop step `k` and that step's length: the delay in steps of `h_stop`, the
-    // rise in steps of `h_rise`, then `h_stop` again.
-    let step_end = |k: usize| -> (f64, f64) {
-        if n_rise == 0 || k <= n_delay {
-            (t_command + k as f64 * h_stop, h_stop)
-        } else if k <= n_delay + n_rise {
-            (t_onset + (k - n_delay) as f64 * h_rise, h_rise)
-        } else {
-            (
-                t_onset + rise + (k - n_delay - n_rise) as f64 * h_stop,
-                h_stop,
-            )
-        }
+/// The per-rope figures of `s`.
+fn instant(sp: &Stepper, s: &State) -> Instant {
+    let (n, ir) = (sp.g.n, sp.ir);
+    let (r, rd, rdd) = (s.x[ir], s.xd[ir], s.xdd[ir]);
+    let exc = sp.excitation(r, rd, rdd);
+    let cst = SpanState {
+        l: sp.l0 + r,
+        v: rd,
+        a: rdd,
     };
-    // Brake force per rope at the rim at time `t` after the onset: linear from 0 to `F_b` over the
-    // rise (the full force at once without one).
-    let force_at = |t: f64| -> f64 {
-        if rise > 0.0 {
-            brake_force * ((t - t_onset) / rise).clamp(0.0, 1.0)
-        } else {
-            brake_force
-        }
+    let wst = SpanState {
+        l: sp.lw0 - r,
+        v: -rd,
+        a: -rdd,
     };
-    let mut t_prev = t_command;
-    loop {
-        k += 1;
-        let (tn, h_stop) = step_end(k);
-        let braking = k > n_delay;
-        let f_now = force_at(tn);
-        let f_prev = force_at(t_prev);
-        t_prev = tn;
+    let rim = Rim::default();
+    let (q, qd, qdd) = (&s.x[..n], &s.xd[..n], &s.xdd[..n]);
+    let (p, pd, pdd) = (&s.x[n + 1..], &s.xd[n + 1..], &s.xdd[n + 1..]);
+    Instant {
+        tc: sheave_tension(&sp.g, sp.car, cst, exc, rim, q, qd, qdd),
+        tw: sheave_tension(&sp.g, sp.cwt, wst, exc, rim, p, pd, pdd),
+        tc_end: car_tension(sp.car, cst, exc, rim, qd, qdd),
+        tw_end: car_tension(sp.cwt, wst, exc, rim, pd, pdd),
+        car_v: -(rd + exc.vel + qd[0]),
+        car_a: -(rdd + exc.acc + qdd[0]),
+        cwt_v: rd - exc.vel - pd[0],
+    }
+}
+
+/// Append the sample of `s` at `t` to `series` (all ropes, in the trip's sense); its per-rope
+/// figures.
+fn record(input: &StopInput, sp: &Stepper, t: f64, s: &State, series: &mut StopSeries) -> Instant {
+    let (n, ir, d, nr) = (sp.g.n, sp.ir, sp.d, input.ropes);
+    let i = instant(sp, s);
+    let speed = s.xd[ir].abs();
+    let (tc, tw) = (nr * i.tc, nr * i.tw);
+    series.t.push(t);
+    series.rim_travel.push(d * s.x[ir]);
+    series.rim_speed.push(d * s.xd[ir]);
+    series.car_speed.push(i.car_v);
+    series.car_accel.push(i.car_a);
+    series.car_disp.push(s.x[0]);
+    series.tension_car.push(tc);
+    series.tension_cwt.push(tw);
+    series.tension_car_end.push(nr * i.tc_end);
+    series.tension_cwt_end.push(nr * i.tw_end);
+    series.ratio.push(if tc > 0.0 && tw > 0.0 {
+        tc.max(tw) / tc.min(tw)
+    } else {
+        f64::INFINITY
+    });
+    series.ratio_limit.push((input.traction_limit)(speed));
+    let (cst, wst) = sp.spans(s.x[ir], s.xd[ir]);
+    let exc = sp.excitation(s.x[ir], s.xd[ir], s.xdd[ir]);
+    series.energy.push(
+        0.5 * sp.drive.m_s * s.xd[ir] * s.xd[ir]
+            + span_energy(&sp.g, sp.car, cst, exc, &s.x[..n], &s.xd[..n])
+            + span_energy(&sp.g, sp.cwt, wst, exc, &s.x[n + 1..], &s.xd[n + 1..]),
+    );
+    i
+}
+
+/// One generalised-α step of length `h` from `s` with the sheave row in `drum`; `held` replaces the
+/// rim row by `r̈ = 0`. The new state and the force the brake must supply to hold the rim there
+/// (the rim row's residual without `F_m`); `None` for a singular or non-finite step.
+fn alpha_step(
+    sp: &Stepper,
+    sc: Scheme,
+    s: &State,
+    h: f64,
+    drum: Drum,
+    held: bool,
+) -> Option<(State, f64)> {
+    let (dim, ir) = (sp.dim, sp.ir);
+    let (am, af, gamma, beta, cfac) = (sc.am, sc.af, sc.gamma, sc.beta, sc.cfac);
+    let mut xs = vec![0.0; dim];
+    let mut xds = vec![0.0; dim];
+    for i in 0..dim {
+        let corr = (af * s.xdd[i] - am * s.acc[i]) / (1.0 - am);
+        xs[i] = s.x[i] + h * s.xd[i] + h * h * (0.5 - beta) * s.acc[i] + h * h * beta * corr;
+        xds[i] = s.xd[i] + h * (1.0 - gamma) * s.acc[i] + h * gamma * corr;
+    }
+    let (mut r, mut rd, mut rdd) = (xs[ir], xds[ir], s.xdd[ir]);
+    let mut out = None;
+    for _pass in 0..2 {
+        let st = sp.assemble(r, rd, rdd, drum);
+        let mut j = vec![0.0; dim * dim];
+        for k in 0..dim * dim {
+            j[k] = st.m[k] + h * gamma * cfac * st.c[k] + h * h * beta * cfac * st.k[k];
+        }
+        let mut rhs = st.f.clone();
+        for row in 0..dim {
+            let mut acc = 0.0;
+            for c in 0..dim {
+                acc += st.c[row * dim + c] * xds[c] + st.k[row * dim + c] * xs[c];
+            }
+            rhs[row] -= acc;
+        }
+        if held {
+            for c in 0..dim {
+                j[ir * dim + c] = 0.0;
+            }
+            j[ir * dim + ir] = 1.0;
+            rhs[ir] = 0.0;
+        }
+        if !solve_dense(dim, &mut j, &mut rhs) {
+            return None;
+        }
+        let xdd1 = rhs;
+        let mut n1 = State {
+            x: vec![0.0; dim],
+            xd: vec![0.0; dim],
+            xdd: xdd1.clone(),
+            acc: vec![0.0; dim],
+        };
+        for i in 0..dim {
+            n1.x[i] = xs[i] + h * h * beta * cfac * xdd1[i];
+            n1.xd[i] = xds[i] + h * gamma * cfac * xdd1[i];
+            n1.acc[i] = ((1.0 - af) * xdd1[i] + af * s.xdd[i] - am * s.acc[i]) / (1.0 - am);
+        }
+        // Force the brake must supply to hold (the rim row's residual without F_m).
+        let mut hold = -st.f[ir];
+        for c in 0..dim {
+            hold += st.m[ir * dim + c] * n1.xdd[c]
+                + st.c[ir * dim + c] * n1.xd[c]
+                + st.k[ir * dim + c] * n1.x[c];
+        }
+        r = n1.x[ir];
+        rd = n1.xd[ir];
+        rdd = n1.xdd[ir];
+        out = Some((n1, hold));
+    }
+    out.filter(|(s, _)| s.x.iter().chain(&s.xd).all(|v| v.is_finite()))
+}
+
+/// The brake and its hold over one stop step.
+struct Brake {
+    /// The brake holds the rim.
+    held: bool,
+    /// Time the rim was first held \[s\].
+    t_hold: Option<f64>,
+    /// Rim travel at that instant \[m\].
+    r_hold: Option<f64>,
+    /// Work of the brake per rope so far \[J\].
+    work: f64,
+}
+
+impl Brake {
+    /// One stop step of length `h` ending at `tn` from `state`: the free sheave before the onset
+    /// (`braking` false), else the Coulomb brake at the force `f_now` of the step's end (`f_prev`
+    /// at its start, for the work): held while the holding force stays within `f_now`, released in
+    /// the holding sense otherwise, sliding against the rim's speed, and held at a step whose rim
+    /// speed changes sign. The new state, or `None` for a failed step.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        sp: &Stepper,
+        k: Scheme,
+        state: &State,
+        tn: f64,
+        h: f64,
+        braking: bool,
+        f_prev: f64,
+        f_now: f64,
+    ) -> Option<State> {
+        let ir = sp.ir;
         let rd0 = state.xd[ir];
-        let (mut s1, hold) = if !braking {
-            step(&sp, &state, h_stop, Drum::Free, false).ok_or_else(|| nonfinite(tn))?
-        } else if held {
-            let (mut s1, hold) =
-                step(&sp, &state, h_stop, Drum::Held, true).ok_or_else(|| nonfinite(tn))?;
+        let (mut s1, _) = if !braking {
+            alpha_step(sp, k, state, h, Drum::Free, false)?
+        } else if self.held {
+            let (mut s1, hold) = alpha_step(sp, k, state, h, Drum::Held, true)?;
             if hold.abs() <= f_now {
                 // Held exactly: the elimination leaves the rim's rates at rounding level
                 // (1e-18 m/s), which a later release step would read as a sign change.
@@ -762,97 +810,170 @@ pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
                 s1.acc[ir] = 0.0;
                 (s1, hold)
             } else {
-                held = false;
-                step(
-                    &sp,
-                    &state,
-                    h_stop,
-                    Drum::Sliding(f_now * hold.signum()),
-                    false,
-                )
-                .ok_or_else(|| nonfinite(tn))?
+                self.held = false;
+                alpha_step(sp, k, state, h, Drum::Sliding(f_now * hold.signum()), false)?
             }
         } else {
             let u = if rd0 != 0.0 { rd0.signum() } else { 1.0 };
-            step(&sp, &state, h_stop, Drum::Sliding(-f_now * u), false)
-                .ok_or_else(|| nonfinite(tn))?
+            alpha_step(sp, k, state, h, Drum::Sliding(-f_now * u), false)?
         };
-        let _ = hold;
-        if braking && !held {
+        if braking && !self.held {
             // The step's mean force (the trapezoidal rule's impulse over a step of the rise).
-            brake_work += 0.5 * (f_prev + f_now) * (s1.x[ir] - state.x[ir]).abs();
+            self.work += 0.5 * (f_prev + f_now) * (s1.x[ir] - state.x[ir]).abs();
             let rd1 = s1.xd[ir];
             // Speed through zero (or a release that did not move): the brake holds.
             if rd0 != 0.0 && rd1 * rd0 <= 0.0 || rd0 == 0.0 && rd1 == 0.0 {
                 let frac = if rd0 != rd1 { rd0 / (rd0 - rd1) } else { 1.0 };
-                if t_hold.is_none() {
-                    t_hold = Some(tn - h_stop + frac.clamp(0.0, 1.0) * h_stop);
-                    r_hold = Some(s1.x[ir]);
+                if self.t_hold.is_none() {
+                    self.t_hold = Some(tn - h + frac.clamp(0.0, 1.0) * h);
+                    self.r_hold = Some(s1.x[ir]);
                 }
-                held = true;
+                self.held = true;
                 s1.xd[ir] = 0.0;
                 s1.xdd[ir] = 0.0;
                 s1.acc[ir] = 0.0;
             }
         }
-        state = s1;
-        steps += 1;
-        let i = record(tn, &state, &sp, &mut series);
-        let last = series.ratio.len() - 1;
-        if i.tc <= 0.0 || i.tc_end <= 0.0 || i.tw <= 0.0 || i.tw_end <= 0.0 {
-            let car_side = i.tc <= 0.0 || i.tc_end <= 0.0;
-            end = StopEnd::Slack;
-            t_event = Some(tn);
-            slack_side = Some(if car_side {
-                Side::Car
+        Some(s1)
+    }
+}
+
+/// Why the run ends after the sample `i` at `tn` (the series' last), if it does: a slack span (the
+/// side and the upward speed of its mass), the car past a terminal landing, a slip, or the hold
+/// followed for the hold time (or, past the longest duration after the command at `t_command`, not
+/// held).
+#[allow(clippy::too_many_arguments)]
+fn end_of_run(
+    input: &StopInput,
+    t_command: f64,
+    sp: &Stepper,
+    state: &State,
+    i: &Instant,
+    series: &StopSeries,
+    tn: f64,
+    brake: &Brake,
+) -> Option<(StopEnd, Option<(Side, f64)>)> {
+    let last = series.ratio.len() - 1;
+    if i.tc <= 0.0 || i.tc_end <= 0.0 || i.tw <= 0.0 || i.tw_end <= 0.0 {
+        let car_side = i.tc <= 0.0 || i.tc_end <= 0.0;
+        let side = if car_side {
+            Side::Car
+        } else {
+            Side::Counterweight
+        };
+        let up = if car_side { i.car_v } else { i.cwt_v };
+        return Some((StopEnd::Slack, Some((side, up.max(0.0)))));
+    }
+    let l_now = sp.l0 + state.x[sp.ir];
+    if l_now < sp.car.l_top || l_now > sp.car.l_bottom() {
+        return Some((StopEnd::Overtravel, None));
+    }
+    if series.ratio[last] > series.ratio_limit[last] {
+        return Some((StopEnd::Slip, None));
+    }
+    if let Some(th) = brake.t_hold {
+        if tn >= th + input.hold_time {
+            let end = if brake.held {
+                StopEnd::Held
             } else {
-                Side::Counterweight
-            });
-            let up = if car_side { i.car_v } else { i.cwt_v };
-            slack_speed = Some(up.max(0.0));
-            break;
-        }
-        let l_now = l0 + state.x[ir];
-        if l_now < car.l_top || l_now > car.l_bottom() {
-            end = StopEnd::Overtravel;
-            t_event = Some(tn);
-            break;
-        }
-        if series.ratio[last] > series.ratio_limit[last] {
-            end = StopEnd::Slip;
-            t_event = Some(tn);
-            break;
-        }
-        if let Some(th) = t_hold {
-            if tn >= th + input.hold_time {
-                end = if held {
-                    StopEnd::Held
-                } else {
-                    StopEnd::NotHeld
-                };
-                break;
-            }
-        }
-        if tn >= t_command + input.max_duration {
-            break;
+                StopEnd::NotHeld
+            };
+            return Some((end, None));
         }
     }
-    let rim_travel = (r_hold.unwrap_or(state.x[ir]) - r_command).abs();
+    (tn >= t_command + input.max_duration).then_some((StopEnd::NotHeld, None))
+}
+
+/// Simulate one emergency stop (docs/model.md §11): the trip from the departure under the speed loop,
+/// the command at `input.t_command`, the free sheave for the brake delay, then the Coulomb brake with
+/// its torque rising over `input.brake_rise`.
+pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
+    let (cwt, drive, gen) = check_input(input)?;
+    let sp = stepper(input, cwt, drive);
+    let (d, ir) = (sp.d, sp.ir);
+    let brake_force = input.brake_torque / (input.ropes * drive.radius);
+    let mut state = static_state(&sp)?;
+    let scheme = Scheme {
+        am: gen.alpha_m,
+        af: gen.alpha_f,
+        gamma: gen.gamma,
+        beta: gen.beta,
+        cfac: (1.0 - gen.alpha_f) / (1.0 - gen.alpha_m),
+    };
+    let grid = Grid::new(input);
+    let mut series = StopSeries::default();
+    record(input, &sp, 0.0, &state, &mut series);
+    let nonfinite = |t: f64| SimError::NonFinite {
+        t,
+        quantity: "emergency stop state",
+    };
+
+    // The trip up to the command, on the speed loop.
+    let mut t = 0.0;
+    for k in 1..=grid.n_cmd {
+        let tn = k as f64 * grid.h_cmd;
+        let kin = input.profile.state(tn);
+        let drum = Drum::Driven {
+            r: d * kin.s,
+            rd: d * kin.v,
+            rdd: d * kin.a,
+            s: kin.s,
+        };
+        let (s1, _) = alpha_step(&sp, scheme, &state, grid.h_cmd, drum, false)
+            .ok_or_else(|| nonfinite(tn))?;
+        state = s1;
+        t = tn;
+        record(input, &sp, t, &state, &mut series);
+    }
+    let command_index = series.t.len() - 1;
+    let t_command = t;
+    let r_command = state.x[ir];
+    let mut steps = grid.n_cmd;
+
+    // The stop.
+    let mut brake = Brake {
+        held: false,
+        t_hold: None,
+        r_hold: None,
+        work: 0.0,
+    };
+    let mut t_prev = t_command;
+    let mut k = 0usize;
+    let (end, t_event, slack) = loop {
+        k += 1;
+        let (tn, h) = grid.step_end(t_command, k);
+        let f_now = grid.force_at(t_command, brake_force, tn);
+        let f_prev = grid.force_at(t_command, brake_force, t_prev);
+        t_prev = tn;
+        let braking = k > grid.n_delay;
+        state = brake
+            .step(&sp, scheme, &state, tn, h, braking, f_prev, f_now)
+            .ok_or_else(|| nonfinite(tn))?;
+        steps += 1;
+        let i = record(input, &sp, tn, &state, &mut series);
+        if let Some((end, slack)) =
+            end_of_run(input, t_command, &sp, &state, &i, &series, tn, &brake)
+        {
+            let event = matches!(end, StopEnd::Slack | StopEnd::Overtravel | StopEnd::Slip);
+            break (end, event.then_some(tn), slack);
+        }
+    };
+    let rim_travel = (brake.r_hold.unwrap_or(state.x[ir]) - r_command).abs();
     Ok(StopRun {
         series,
         command_index,
         t_command,
-        t_hold,
+        t_hold: brake.t_hold,
         end,
         t_end_event: t_event,
-        slack_side,
-        slack_speed,
+        slack_side: slack.map(|(s, _)| s),
+        slack_speed: slack.map(|(_, u)| u),
         hold_time: input.hold_time,
         brake_force,
-        brake_work,
+        brake_work: brake.work,
         rim_travel,
         steps,
-        time_step: h_stop,
+        time_step: grid.h_stop,
     })
 }
 
