@@ -380,8 +380,9 @@ fn verdict(
 /// Lowest spacing of the rows of a stop CSV \[s\].
 pub const STOP_CSV_SPACING_S: f64 = 0.002;
 
-/// Time before the command from which a stop CSV starts \[s\].
-pub const STOP_CSV_LEAD_S: f64 = 1.0;
+/// Time before the command from which a stop CSV starts \[s\]: the cruise just before it, as on the
+/// report's stop plot, which starts 0.2 s before the command too.
+pub const STOP_CSV_LEAD_S: f64 = 0.2;
 
 /// `stop-<label>.csv`: from [`STOP_CSV_LEAD_S`] before the command to the end of the run, rows at
 /// least [`STOP_CSV_SPACING_S`] apart; SI units, z up for the car.
