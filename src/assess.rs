@@ -22,6 +22,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 mod plant;
+pub mod ride;
 pub use plant::{drive_for, model_for, profile_for, rope_system, simulate, simulate_with_profile};
 
 /// The results of one load case.

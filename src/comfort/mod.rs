@@ -83,6 +83,18 @@ const PHASES: usize = 7;
 /// cruise, constant deceleration (the zero-jerk phases), taken without a settling guard at their edges.
 pub const CONSTANT_REGION_PHASES: [usize; 3] = [1, 3, 5];
 
+/// Fewest p-p values above the noise floor for an A95 that is a percentile [-]: with the nearest
+/// rank `⌈0.95 n⌉`, every `n ≤ 19` gives rank `n`, so the A95 of fewer than 20 values is their
+/// maximum; from 20 on it is the second largest or lower.
+pub const MIN_PP_VALUES: usize = 20;
+
+/// p-p values below this are counted but not as vibration when judging whether an A95 rests on
+/// enough values [m/s²]: 1/15 of the 0.015 m/s² peak Wk-weighted vertical vibration that half of
+/// alert, fit persons just detect (ISO 2631-1:1997 Annex C.3). On a quiet ride most half-cycles of
+/// the simulated signal in the constant regions are a few µm/s², which dilute the percentile: `midrise-60m`'s empty car going down has 76 p-p values, 73 of them
+/// below 4 µm/s², and an A95 of 4 µm/s² beside a maximum of 0.043 m/s².
+pub const PP_NOISE_FLOOR_MPS2: f64 = 1.0e-3;
+
 /// Percentile convention used for A95 and V95.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -253,6 +265,12 @@ pub struct ComfortReport {
     pub v95_mps: f64,
     /// Number of `a_car` p-p values in the constant-acceleration regions [-].
     pub vibration_pp_count: usize,
+    /// Number of those p-p values at or above [`PP_NOISE_FLOOR_MPS2`] [-].
+    pub vibration_pp_count_above_floor: usize,
+    /// The A95 rests on too few p-p values: fewer than [`MIN_PP_VALUES`] at or above
+    /// [`PP_NOISE_FLOOR_MPS2`], so that it is the largest value or rests on values below any
+    /// perceptible vibration.
+    pub vibration_pp_few_peaks: bool,
     /// Peak-to-peak (largest minus smallest value) of the Wk-weighted `a_car` in the
     /// [`ARRIVAL_WINDOW_S`] after arrival (the car at the landing, doors opening) [m/s²]: the
     /// ring-down and the transient of the last jerk corner (reported, not checked).
@@ -510,6 +528,8 @@ struct VibrationStats {
     a95_trip: f64,
     /// Number of p-p values in the constant-acceleration regions [-].
     count: usize,
+    /// Number of those at or above [`PP_NOISE_FLOOR_MPS2`] [-].
+    count_above_floor: usize,
 }
 
 /// Half-cycle p-p statistics of the weighted signal `a_w` (samples at times `t` \[s\]) over the
@@ -539,6 +559,10 @@ fn vibration_stats(
         max_trip,
         a95_trip,
         count: pp_const.len(),
+        count_above_floor: pp_const
+            .iter()
+            .filter(|&&v| v >= PP_NOISE_FLOOR_MPS2)
+            .count(),
     }
 }
 
@@ -661,6 +685,8 @@ pub fn evaluate_phases(
         velocity_max_mps: velocity_max,
         v95_mps: v95,
         vibration_pp_count: car.count,
+        vibration_pp_count_above_floor: car.count_above_floor,
+        vibration_pp_few_peaks: car.count_above_floor < MIN_PP_VALUES,
         arrival_vibration_pp_mps2: arrival_pp,
         arrival_d_dyn_max_m: None,
         arrival_window_s: (arrival_end - arrival).max(0.0),

@@ -84,6 +84,8 @@ pub fn render(
     }
 
     let sheet = crate::report::sheet::SheetData::new(problem, sol, comfort);
+    let ride =
+        crate::assess::ride::excitation_shares(problem, &rec.design, rec, &problem.model, comfort);
     let md = report_md(
         problem,
         problem_file,
@@ -93,6 +95,7 @@ pub fn render(
         gov,
         campbell.as_ref(),
         &sheet,
+        &ride,
     );
     files.push((
         "report.html".into(),
@@ -113,6 +116,7 @@ pub fn render(
             timing,
             crate::report::campbell_json(label, r, campbell.as_ref()),
             &sheet,
+            &ride,
         ),
     ));
     for (i, c) in rec.cases.iter().enumerate() {
@@ -302,6 +306,7 @@ fn report_md(
     gov: usize,
     campbell: Option<&crate::sim::Campbell>,
     sheet: &crate::report::sheet::SheetData,
+    ride: &crate::report::ride::Ride,
 ) -> String {
     let rec = sol.recommended_evaluation();
     let d = &rec.design;
@@ -674,6 +679,7 @@ fn report_md(
             c,
         ));
     }
+    o.push_str(&crate::report::ride::md(ride, campbell));
     let _ = writeln!(o, "![Optimiser convergence](convergence.svg)\n");
 
     // Reproduce.
@@ -1042,6 +1048,7 @@ fn results_json(
     timing: Option<Timing>,
     campbell: serde_json::Value,
     sheet: &crate::report::sheet::SheetData,
+    ride: &crate::report::ride::Ride,
 ) -> String {
     let rec = sol.recommended_evaluation();
     let (installation, cost_of_mass) = sheet.json();
@@ -1099,7 +1106,8 @@ fn results_json(
         "comfort_settings": comfort,
         "campbell": campbell,
     });
-    let doc = with_stops_json(doc, problem, sol);
+    let mut doc = with_stops_json(doc, problem, sol);
+    doc["ride_excitation"] = crate::report::ride::json(ride);
     let mut doc = crate::report::with_scenarios(doc, problem);
     if let (Some(f), Some(map)) = (&sol.pareto, doc.as_object_mut()) {
         let (list, knee) = crate::report::pareto::json(f);

@@ -634,6 +634,7 @@ pub mod design;
 pub mod html;
 pub mod pareto;
 pub mod plot;
+pub mod ride;
 pub mod sensitivity;
 pub mod shard;
 pub mod sheet;

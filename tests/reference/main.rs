@@ -12,6 +12,7 @@ mod coupled_reference;
 mod dynamic_traction;
 mod lumped_reference;
 mod motion_profile;
+mod ride_excitation;
 mod sheet;
 mod sim_reference;
 mod standards;
