@@ -1040,6 +1040,7 @@ fn with_stops_json(
     doc
 }
 
+#[allow(clippy::too_many_arguments)]
 fn results_json(
     problem: &Problem,
     file: &str,
