@@ -67,6 +67,15 @@ fn profile_alone_matches_the_problem_without_drive_excitations_and_the_runout_ac
         "profile alone {} vs no drive excitation {f_quiet}",
         pp(0)
     );
+    // The quiet run's A95 rests on a handful of p-p values (2 in the constant regions): it is
+    // flagged, and with fewer than 20 values the nearest rank ceil(0.95 n) = n makes it the maximum.
+    let dq = design(&quiet, &DesignOverrides::default()).unwrap();
+    let (evq, _) = evaluate(&quiet, &dq, &quiet.model, &quiet.comfort).unwrap();
+    let cq = &evq.cases[0].comfort;
+    assert!(cq.vibration_pp_count < 20, "{}", cq.vibration_pp_count);
+    assert!(cq.vibration_pp_few_peaks);
+    assert_eq!(cq.vibration_pp_a95_mps2, cq.vibration_pp_max_mps2);
+    assert!(r.few_peaks_cases.is_empty() == !ev.cases[0].comfort.vibration_pp_few_peaks);
     // The shares add up to one by construction (increments over the full figure).
     let sum: f64 = r.steps.iter().map(|s| s.share).sum();
     assert!((sum - 1.0).abs() < 1e-12, "shares sum {sum}");
