@@ -1,4 +1,14 @@
-//! Pareto front of worst-case vibration against flight time (`objective.minimize = "pareto"`).
+//! Pareto front of worst-case vibration against flight time or moving mass
+//! (`objective.minimize = "pareto"`, `objective.pareto_against`).
+//!
+//! # Against moving mass
+//! With `pareto_against = "moving_mass"` the second objective is the moving mass `M` of
+//! `assess::moving_mass` (frame + hoist ropes + compensation). Within one (rope, count) combination
+//! it is the frame mass plus a constant (the ropes), linear with slope 1, so `M(x) <= m` is exactly
+//! the bound `frame_mass <= m - M_ropes` of that combination ([`LevelBound::FrameAtMost`]); the
+//! ladder, warm starts, gap filling, final runs and knee below are the same with the level read as a
+//! mass \[kg\] instead of a trip time \[s\], and the levels span the moving masses of the chosen
+//! combinations' frame-mass ranges, searched from the heaviest (loosest) level down.
 //!
 //! # Problem
 //! Two objectives, both minimised over the feasible designs (every limit of the problem held, in every
@@ -56,7 +66,7 @@ use serde::Serialize;
 use std::collections::BTreeSet;
 
 use crate::assess::Evaluation;
-use crate::problem::Design;
+use crate::problem::{Design, ParetoAgainst};
 
 use super::{search, Bounds, Combination, Evaluator, OptimizeError, SearchResult, SearchSettings};
 
@@ -187,6 +197,47 @@ pub fn normalised_gaps(front: &[(f64, f64)]) -> Vec<f64> {
         .collect()
 }
 
+/// The bound on the design variables that one level of the ladder puts on one combination.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LevelBound {
+    /// `jerk >= j` [m/s³]: a flight-time level (the trip time falls strictly with the jerk).
+    JerkAtLeast(f64),
+    /// `frame_mass <= m` \[kg\]: a moving-mass level (the moving mass is the frame plus the
+    /// combination's ropes).
+    FrameAtMost(f64),
+}
+
+impl LevelBound {
+    /// `bounds` (`[frame_mass, jerk]`) narrowed to the level, or `None` when the level leaves no
+    /// design of the box.
+    pub fn narrow(&self, bounds: &Bounds) -> Option<Bounds> {
+        let mut b = bounds.clone();
+        match *self {
+            LevelBound::JerkAtLeast(j) => {
+                if j > b.hi[1] {
+                    return None;
+                }
+                b.lo[1] = j.max(b.lo[1]);
+            }
+            LevelBound::FrameAtMost(m) => {
+                if m < b.lo[0] {
+                    return None;
+                }
+                b.hi[0] = m.min(b.hi[0]);
+            }
+        }
+        Some(b)
+    }
+
+    /// How far `x` lies outside the level's bound, in the bounded variable's unit (0 inside).
+    fn violation(&self, x: &[f64]) -> f64 {
+        match *self {
+            LevelBound::JerkAtLeast(j) => (j - x[1]).max(0.0),
+            LevelBound::FrameAtMost(m) => (x[0] - m).max(0.0),
+        }
+    }
+}
+
 /// One level optimum of one combination, as the search found it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LevelPoint {
@@ -194,10 +245,10 @@ pub struct LevelPoint {
     pub combination: usize,
     /// Design variables `[frame_mass, jerk]` (frame mass \[kg\], jerk [m/s³]).
     pub x: Vec<f64>,
-    /// The flight-time level it was found at \[s\].
-    pub level_s: f64,
-    /// Its flight time \[s\].
-    pub flight_time_s: f64,
+    /// The level it was found at (flight time \[s\] or moving mass \[kg\]).
+    pub level: f64,
+    /// Its value on the front's second axis (flight time \[s\] or moving mass \[kg\]).
+    pub axis: f64,
     /// Its objective (worst-case peak-to-peak vibration) at the search's settings \[m/s²\].
     pub vibration_pp_mps2: f64,
 }
@@ -207,16 +258,17 @@ pub struct LevelPoint {
 pub struct FrontSearch {
     /// The non-dominated level optima, by flight time ascending.
     pub front: Vec<LevelPoint>,
-    /// Every flight-time level searched, in the order searched \[s\].
-    pub levels_s: Vec<f64>,
+    /// Every level searched, in the order searched (flight time \[s\] or moving mass \[kg\]).
+    pub levels: Vec<f64>,
     /// Distinct evaluations spent by the level searches (memo hits of earlier stages included) [-].
     pub evaluations: usize,
 }
 
 /// The epsilon-constraint ladder (module docs) over the combinations `chosen` (indices into
-/// `combos`, each with bounds `[frame_mass, jerk]`). `flight_time(x)` is the trip time of a design
-/// \[s\] (cheap, no simulation), `jerk_bound(t)` the smallest jerk whose trip meets `t` (`None` when
-/// none in the bounds does), `[t_fast, t_slow]` the flight-time range of the design space \[s\].
+/// `combos`, each with bounds `[frame_mass, jerk]`). `axis(c, x)` is a design's value on the
+/// second axis (trip time \[s\] or moving mass \[kg\]; cheap, no simulation), `level_bound(c, t)`
+/// the bound on combination `c` that makes `axis <= t` (`None` when no design of the bounds meets
+/// it), `[t_lo, t_hi]` the axis' range over the design space.
 /// `warm[i]` are starting designs of combination `chosen[i]` (its ordinary optimum). Deterministic:
 /// levels run in a fixed order and combinations are collected in index order.
 #[allow(clippy::too_many_arguments)]
@@ -226,8 +278,8 @@ pub fn front_stage<E, F>(
     warm: &[Vec<Vec<f64>>],
     make_eval: F,
     base: &SearchSettings,
-    flight_time: &(dyn Fn(&[f64]) -> f64 + Sync),
-    jerk_bound: &(dyn Fn(f64) -> Option<f64> + Sync),
+    axis: &(dyn Fn(&Combination, &[f64]) -> f64 + Sync),
+    level_bound: &(dyn Fn(&Combination, f64) -> Option<LevelBound> + Sync),
     t_range: (f64, f64),
     cancelled: &(dyn Fn() -> bool + Sync),
 ) -> Result<FrontSearch, OptimizeError>
@@ -238,34 +290,25 @@ where
     let (t_fast, t_slow) = t_range;
     // Optima found so far, per chosen combination (warm starts first).
     let mut found: Vec<Vec<LevelPoint>> = vec![Vec::new(); chosen.len()];
-    let mut levels_s: Vec<f64> = Vec::new();
+    let mut levels: Vec<f64> = Vec::new();
     let mut evaluations = 0;
     let run_level = |t: f64,
                      found: &mut Vec<Vec<LevelPoint>>,
-                     levels_s: &mut Vec<f64>,
+                     levels: &mut Vec<f64>,
                      evaluations: &mut usize|
      -> Result<(), OptimizeError> {
-        levels_s.push(t);
-        let Some(j) = jerk_bound(t) else {
-            return Ok(());
-        };
+        levels.push(t);
         let results: Vec<Option<Result<SearchResult, OptimizeError>>> = chosen
             .par_iter()
             .enumerate()
             .map(|(k, &ci)| {
                 let c = &combos[ci];
-                let b = c.bounds.as_ref()?;
-                if j > b.hi[1] {
-                    return None;
-                }
-                let bounds = Bounds {
-                    lo: vec![b.lo[0], j.max(b.lo[1])],
-                    hi: b.hi.clone(),
-                };
+                let level = level_bound(c, t)?;
+                let bounds = level.narrow(c.bounds.as_ref()?)?;
                 // Warm starts: the best optimum so far that meets this level (replayed from the
                 // memo: the level never ends worse than it) and the optimum of the nearest looser
-                // level, which the search clamps onto the new jerk bound (one new point).
-                let admissible = |x: &[f64]| x[1] >= bounds.lo[1];
+                // level, which the search clamps onto the new bound (one new point).
+                let admissible = |x: &[f64]| level.violation(x) == 0.0;
                 let mut initial: Vec<Vec<f64>> = Vec::new();
                 let candidates = warm[k].iter().chain(found[k].iter().map(|p| &p.x));
                 if let Some(best) = found[k]
@@ -278,7 +321,7 @@ where
                 initial.extend(warm[k].iter().filter(|x| admissible(x)).cloned());
                 if let Some(near) = candidates
                     .filter(|x| !admissible(x))
-                    .max_by(|a, b| a[1].total_cmp(&b[1]))
+                    .min_by(|a, b| level.violation(a).total_cmp(&level.violation(b)))
                 {
                     initial.push(near.clone());
                 }
@@ -298,10 +341,10 @@ where
             }
             let point = LevelPoint {
                 combination: chosen[k],
-                flight_time_s: flight_time(&r.x),
+                axis: axis(&combos[chosen[k]], &r.x),
                 vibration_pp_mps2: r.outcome.objective,
                 x: r.x,
-                level_s: t,
+                level: t,
             };
             if !found[k].iter().any(|p| p.x == point.x) {
                 found[k].push(point);
@@ -313,19 +356,18 @@ where
         if cancelled() {
             break;
         }
-        run_level(t, &mut found, &mut levels_s, &mut evaluations)?;
+        run_level(t, &mut found, &mut levels, &mut evaluations)?;
     }
     // Gap filling: the largest normalised gap of the current front, at its mid flight time.
     let mut tried: BTreeSet<(u64, u64)> = BTreeSet::new();
     loop {
         let front = current_front(&found);
-        if front.len() >= PARETO_TARGET_POINTS || levels_s.len() >= PARETO_MAX_LEVELS || cancelled()
-        {
+        if front.len() >= PARETO_TARGET_POINTS || levels.len() >= PARETO_MAX_LEVELS || cancelled() {
             break;
         }
         let pts: Vec<(f64, f64)> = front
             .iter()
-            .map(|p| (p.flight_time_s, p.vibration_pp_mps2))
+            .map(|p| (p.axis, p.vibration_pp_mps2))
             .collect();
         let gaps = normalised_gaps(&pts);
         let next = gaps
@@ -336,7 +378,7 @@ where
                 // step of the front, not a hole in the search.
                 let (a, b) = (pts[*i].0, pts[*i + 1].0);
                 !tried.contains(&(a.to_bits(), b.to_bits()))
-                    && !levels_s
+                    && !levels
                         .iter()
                         .any(|&l| l > a * (1.0 + SAME_REL_TOL) && l < b * (1.0 - SAME_REL_TOL))
             })
@@ -344,11 +386,11 @@ where
         let Some((i, _)) = next else { break };
         tried.insert((pts[i].0.to_bits(), pts[i + 1].0.to_bits()));
         let mid = 0.5 * (pts[i].0 + pts[i + 1].0);
-        run_level(mid, &mut found, &mut levels_s, &mut evaluations)?;
+        run_level(mid, &mut found, &mut levels, &mut evaluations)?;
     }
     Ok(FrontSearch {
         front: current_front(&found),
-        levels_s,
+        levels,
         evaluations,
     })
 }
@@ -364,21 +406,35 @@ pub struct ParetoPoint {
     pub vibration_pp_mps2: f64,
     /// Moving mass (frame + hoist ropes + compensation) \[kg\].
     pub moving_mass_kg: f64,
-    /// The flight-time level whose search found it \[s\].
-    pub level_s: f64,
+    /// The level whose search found it (flight time \[s\] or moving mass \[kg\], as
+    /// [`ParetoFront::against`]).
+    pub level: f64,
+}
+
+impl ParetoPoint {
+    /// The point's value on the front's second axis \[s\] or \[kg\].
+    pub fn axis(&self, against: ParetoAgainst) -> f64 {
+        match against {
+            ParetoAgainst::FlightTime => self.flight_time_s,
+            ParetoAgainst::MovingMass => self.moving_mass_kg,
+        }
+    }
 }
 
 /// The front of a Pareto run as the report shows it.
 #[derive(Debug, Clone, Serialize)]
 pub struct ParetoFront {
-    /// The non-dominated feasible designs, by flight time ascending (vibration strictly descending).
+    /// The second axis of the front.
+    pub against: ParetoAgainst,
+    /// The non-dominated feasible designs, by the second axis ascending (vibration strictly
+    /// descending).
     pub points: Vec<ParetoPoint>,
     /// Index into `points` of the knee (the recommendation); `None` with fewer than three points.
     pub knee: Option<usize>,
     /// Why the knee is recommended, one sentence with the front's slopes on either side of it.
     pub knee_reason: String,
-    /// Flight-time levels searched, in the order searched \[s\].
-    pub levels_s: Vec<f64>,
+    /// Levels searched, in the order searched (flight time \[s\] or moving mass \[kg\]).
+    pub levels: Vec<f64>,
     /// The (rope, count) combinations whose fronts were traced, e.g. `6 × 8x19S-FC-11`.
     pub combinations: Vec<String>,
     /// Distinct evaluations spent by the level searches [-].
@@ -397,7 +453,12 @@ pub fn finalise(
     search: &FrontSearch,
     finals: &[Option<&Evaluation>],
     combinations: Vec<String>,
+    against: ParetoAgainst,
 ) -> (ParetoFront, Option<usize>) {
+    let axis_of = |e: &Evaluation| match against {
+        ParetoAgainst::FlightTime => e.flight_time_s,
+        ParetoAgainst::MovingMass => e.moving_mass_kg,
+    };
     let kept: Vec<usize> = (0..search.front.len())
         .filter(|&i| finals[i].is_some_and(|e| e.feasible))
         .collect();
@@ -405,7 +466,7 @@ pub fn finalise(
         .iter()
         .map(|&i| {
             let e = finals[i].expect("kept points are evaluated");
-            (e.flight_time_s, e.objective)
+            (axis_of(e), e.objective)
         })
         .collect();
     let nd: Vec<usize> = non_dominated(&pts).into_iter().map(|k| kept[k]).collect();
@@ -418,13 +479,13 @@ pub fn finalise(
                 flight_time_s: e.flight_time_s,
                 vibration_pp_mps2: e.objective,
                 moving_mass_kg: e.moving_mass_kg,
-                level_s: search.front[i].level_s,
+                level: search.front[i].level,
             }
         })
         .collect();
     let tv: Vec<(f64, f64)> = points
         .iter()
-        .map(|p| (p.flight_time_s, p.vibration_pp_mps2))
+        .map(|p| (p.axis(against), p.vibration_pp_mps2))
         .collect();
     let k = knee(&tv);
     let knee_reason = match k {
@@ -432,9 +493,16 @@ pub fn finalise(
             let (first, last) = (tv[0], tv[tv.len() - 1]);
             let fast = (first.1 - tv[k].1) / (tv[k].0 - first.0);
             let slow = (tv[k].1 - last.1) / (last.0 - tv[k].0);
-            format!(
-                "the knee is the point of the front farthest from the line through its two ends (both axes normalised by the front's ranges; Das 1999): from the fastest trip to the knee each second of trip time lowers the worst-case p-p by {fast:.4} m/s² on average, beyond it 1 s of trip time buys only {slow:.4} m/s² p-p"
-            )
+            match against {
+                ParetoAgainst::FlightTime => format!(
+                    "the knee is the point of the front farthest from the line through its two ends (both axes normalised by the front's ranges; Das 1999): from the fastest trip to the knee each second of trip time lowers the worst-case p-p by {fast:.4} m/s² on average, beyond it 1 s of trip time buys only {slow:.4} m/s² p-p"
+                ),
+                ParetoAgainst::MovingMass => format!(
+                    "the knee is the point of the front farthest from the line through its two ends (both axes normalised by the front's ranges; Das 1999): from the lightest design to the knee each 100 kg of moving mass lowers the worst-case p-p by {:.4} m/s² on average, beyond it 100 kg buys only {:.4} m/s² p-p",
+                    100.0 * fast,
+                    100.0 * slow
+                ),
+            }
         }
         None if tv.is_empty() => "no feasible design: the front is empty".to_string(),
         None => format!(
@@ -449,10 +517,11 @@ pub fn finalise(
     let largest_gap = normalised_gaps(&tv).into_iter().fold(0.0, f64::max);
     (
         ParetoFront {
+            against,
             points,
             knee: k,
             knee_reason,
-            levels_s: search.levels_s.clone(),
+            levels: search.levels.clone(),
             combinations,
             evaluations: search.evaluations,
             dropped_in_final: search.front.len() - nd.len(),
@@ -462,13 +531,10 @@ pub fn finalise(
     )
 }
 
-/// The non-dominated points among every combination's level optima, by flight time ascending.
+/// The non-dominated points among every combination's level optima, by the second axis ascending.
 fn current_front(found: &[Vec<LevelPoint>]) -> Vec<LevelPoint> {
     let all: Vec<&LevelPoint> = found.iter().flatten().collect();
-    let pts: Vec<(f64, f64)> = all
-        .iter()
-        .map(|p| (p.flight_time_s, p.vibration_pp_mps2))
-        .collect();
+    let pts: Vec<(f64, f64)> = all.iter().map(|p| (p.axis, p.vibration_pp_mps2)).collect();
     non_dominated(&pts)
         .into_iter()
         .map(|i| all[i].clone())
@@ -580,8 +646,10 @@ mod tests {
             }),
             screened_reason: None,
         }];
-        let t = |x: &[f64]| 10.0 / x[1];
-        let jb = |t: f64| (10.0 / t <= 3.0).then_some((10.0 / t).max(1.0));
+        let t = |_: &Combination, x: &[f64]| 10.0 / x[1];
+        let jb = |_: &Combination, t: f64| {
+            (10.0 / t <= 3.0).then_some(LevelBound::JerkAtLeast((10.0 / t).max(1.0)))
+        };
         let r = front_stage(
             &combos,
             &[0],
@@ -598,14 +666,14 @@ mod tests {
         for p in &r.front {
             // On the closed-form front to within the search's tolerance: V - 0.1(10/T)² is the
             // frame-mass error (m - 0.3)², below 1e-6 for |m - 0.3| < 1e-3 (observed ~1e-9).
-            let exact = 0.1 * (10.0 / p.flight_time_s).powi(2);
+            let exact = 0.1 * (10.0 / p.axis).powi(2);
             assert!(
                 (p.vibration_pp_mps2 - exact).abs() < 1e-6,
                 "{p:?} vs {exact}"
             );
         }
         for w in r.front.windows(2) {
-            assert!(w[0].flight_time_s < w[1].flight_time_s);
+            assert!(w[0].axis < w[1].axis);
             assert!(w[0].vibration_pp_mps2 > w[1].vibration_pp_mps2);
         }
     }

@@ -513,9 +513,24 @@ pub enum Objective {
     FlightTime,
     /// Car frame + hoist ropes + compensation mass subject to all limits.
     MovingMass,
-    /// The front of worst-case vibration against flight time (every other limit held); the knee of
-    /// the front is recommended (`optimize::pareto`).
+    /// The front of worst-case vibration against flight time or moving mass
+    /// ([`ParetoAgainst`]; every other limit held); the knee of the front is recommended
+    /// (`optimize::pareto`).
     Pareto,
+}
+
+/// The second axis of the Pareto front (`objective.pareto_against`), against the worst-case
+/// vibration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ParetoAgainst {
+    /// Trip time \[s\]: each level is a lower bound on the uniform jerk.
+    #[default]
+    FlightTime,
+    /// Moving mass (frame + hoist ropes + compensation, `assess::moving_mass`) \[kg\]: within a
+    /// (rope, count) combination it is the frame mass plus a constant, so each level is an upper
+    /// bound on the frame mass.
+    MovingMass,
 }
 
 /// Optimiser method.
@@ -569,6 +584,8 @@ pub struct Problem {
     pub limits: Limits,
     /// Objective.
     pub objective: Objective,
+    /// The Pareto front's second axis (used with [`Objective::Pareto`] only).
+    pub pareto_against: ParetoAgainst,
     /// Simulator settings.
     pub model: ModelSettings,
     /// Ride-quality analysis settings (`[comfort]`; the defaults without it). The report echoes

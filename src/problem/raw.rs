@@ -419,6 +419,14 @@ pub struct RawObjective {
         "enum" = ["vibration", "flight_time", "moving_mass", "pareto"]
     ))]
     pub minimize: Option<String>,
+    /// The second axis of the Pareto front (with `minimize = "pareto"` only): "flight_time" (trip
+    /// time, s) or "moving_mass" (frame + hoist ropes + compensation, kg).
+    #[schemars(extend(
+        "x-unit" = "-",
+        "default" = "flight_time",
+        "enum" = ["flight_time", "moving_mass"]
+    ))]
+    pub pareto_against: Option<String>,
 }
 
 /// `\[model\]`.

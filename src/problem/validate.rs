@@ -80,6 +80,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
 
     // [objective]
     let objective = validate_objective(&mut e, &raw);
+    let pareto_against = validate_pareto_against(&mut e, &raw, objective);
 
     // [machine] and [emergency_stop]
     let (machine, emergency_stop) = validate_machine_and_stop(&mut e, &raw, travel);
@@ -142,6 +143,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
         cases,
         limits,
         objective,
+        pareto_against,
         model,
         comfort,
         solver,
@@ -284,6 +286,35 @@ fn validate_objective(e: &mut Errs, raw: &RawProblem) -> Objective {
             Objective::Vibration
         }
     }
+}
+
+/// `objective.pareto_against`: the Pareto front's second axis, only with `minimize = "pareto"`.
+fn validate_pareto_against(e: &mut Errs, raw: &RawProblem, objective: Objective) -> ParetoAgainst {
+    let Some(v) = raw
+        .objective
+        .as_ref()
+        .and_then(|o| o.pareto_against.as_deref())
+    else {
+        return ParetoAgainst::FlightTime;
+    };
+    let axis = match v {
+        "flight_time" => ParetoAgainst::FlightTime,
+        "moving_mass" => ParetoAgainst::MovingMass,
+        other => {
+            e.push(
+                "objective.pareto_against",
+                format!("\"{other}\": must be \"flight_time\" or \"moving_mass\""),
+            );
+            return ParetoAgainst::FlightTime;
+        }
+    };
+    if objective != Objective::Pareto {
+        e.push(
+            "objective.pareto_against",
+            format!("\"{v}\": only with objective.minimize = \"pareto\" (the axis of the front)"),
+        );
+    }
+    axis
 }
 
 /// `[machine]` and `[emergency_stop]`. A `[machine]` table with `inertia` alone gives the sheave

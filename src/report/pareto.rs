@@ -8,6 +8,26 @@ use serde_json::{json, Value};
 
 use super::plot::{line_chart, Chart, Line};
 use crate::optimize::pareto::{ParetoFront, PARETO_COMBINATIONS};
+use crate::problem::ParetoAgainst;
+
+/// The second axis in words, its label with unit, the level's bound in words and the ladder's
+/// span in words.
+fn axis_words(a: ParetoAgainst) -> (&'static str, &'static str, &'static str, &'static str) {
+    match a {
+        ParetoAgainst::FlightTime => (
+            "flight time",
+            "flight time [s]",
+            "`flight time <= level` (an exact lower bound on the jerk)",
+            "from the fastest to the slowest admissible trip",
+        ),
+        ParetoAgainst::MovingMass => (
+            "moving mass",
+            "moving mass [kg]",
+            "`moving mass <= level` (an exact upper bound on the frame mass of each combination: the moving mass is the frame plus its ropes)",
+            "from the lightest to the heaviest moving mass of the combinations' frame ranges",
+        ),
+    }
+}
 
 /// Half-width of the cross marking the knee in `pareto.svg`, as a fraction of each axis' range [-].
 const KNEE_MARK_FRACTION: f64 = 0.02;
@@ -15,18 +35,19 @@ const KNEE_MARK_FRACTION: f64 = 0.02;
 /// The report section: how the front was found, its points as a table, the knee and why.
 pub fn md(front: &ParetoFront) -> String {
     let mut o = String::new();
-    let _ = writeln!(o, "## Pareto front: vibration against flight time\n");
+    let (name, _, bound, span) = axis_words(front.against);
+    let _ = writeln!(o, "## Pareto front: vibration against {name}\n");
     let _ = writeln!(
         o,
         "Each point is a feasible design (every limit held in every scenario and load case, final run at full \
-         settings) that no other found design beats on both the trip time and the worst-case peak-to-peak \
-         vibration. Method: for a ladder of flight-time levels, the least worst-case vibration subject to \
-         `flight time <= level` (an exact lower bound on the jerk) and every other limit; {} levels searched \
-         ({} equally spaced from the fastest to the slowest admissible trip, then the largest gaps of the \
+         settings) that no other found design beats on both the {name} and the worst-case peak-to-peak \
+         vibration. Method: for a ladder of {name} levels, the least worst-case vibration subject to \
+         {bound} and every other limit; {} levels searched \
+         ({} equally spaced {span}, then the largest gaps of the \
          front filled), over the {} best (rope, count) combinations of the vibration search ({}). {} distinct \
          designs simulated for the front; {} level optima dropped by the final runs (dominated or failing a \
          limit there). Largest gap between neighbours: {:.3} of the front's ranges.\n",
-        front.levels_s.len(),
+        front.levels.len(),
         crate::optimize::pareto::PARETO_LEVELS,
         PARETO_COMBINATIONS,
         front.combinations.join(", "),
@@ -81,7 +102,8 @@ pub fn md(front: &ParetoFront) -> String {
 
 /// `pareto.svg`: the front (worst-case p-p against flight time) with the knee marked by a cross.
 pub fn svg(front: &ParetoFront) -> String {
-    let t: Vec<f64> = front.points.iter().map(|p| p.flight_time_s).collect();
+    let (name, label, _, _) = axis_words(front.against);
+    let t: Vec<f64> = front.points.iter().map(|p| p.axis(front.against)).collect();
     let v: Vec<f64> = front.points.iter().map(|p| p.vibration_pp_mps2).collect();
     let range = |x: &[f64]| {
         let (lo, hi) = x
@@ -123,10 +145,10 @@ pub fn svg(front: &ParetoFront) -> String {
     }
     line_chart(&Chart {
         title: format!(
-            "Pareto front: worst-case vibration against flight time ({} points)",
+            "Pareto front: worst-case vibration against {name} ({} points)",
             front.points.len()
         ),
-        x_label: "flight time [s]".into(),
+        x_label: label.into(),
         y_label: "worst-case max p-p vibration [m/s²]".into(),
         lines,
         width: 900,
@@ -147,7 +169,7 @@ pub fn json(front: &ParetoFront) -> (Value, Value) {
                 "flight_time_s": p.flight_time_s,
                 "vibration_pp_mps2": p.vibration_pp_mps2,
                 "moving_mass_kg": p.moving_mass_kg,
-                "level_s": p.level_s,
+                level_key(front.against): p.level,
                 "knee": front.knee == Some(i),
             })
         })
@@ -155,11 +177,28 @@ pub fn json(front: &ParetoFront) -> (Value, Value) {
     let summary = json!({
         "knee": front.knee,
         "reason": front.knee_reason,
-        "levels_s": front.levels_s,
+        "against": front.against,
+        levels_key(front.against): front.levels,
         "combinations": front.combinations,
         "evaluations": front.evaluations,
         "dropped_in_final": front.dropped_in_final,
         "largest_gap": front.largest_gap,
     });
     (Value::Array(list), summary)
+}
+
+/// The key of a point's level in `results.json`: `level_s` (flight time) or `level_kg` (moving mass).
+fn level_key(a: ParetoAgainst) -> &'static str {
+    match a {
+        ParetoAgainst::FlightTime => "level_s",
+        ParetoAgainst::MovingMass => "level_kg",
+    }
+}
+
+/// The key of the levels searched in `results.json`: `levels_s` or `levels_kg`.
+fn levels_key(a: ParetoAgainst) -> &'static str {
+    match a {
+        ParetoAgainst::FlightTime => "levels_s",
+        ParetoAgainst::MovingMass => "levels_kg",
+    }
 }

@@ -9,6 +9,7 @@ mod hardening;
 mod optimize_synthetic;
 mod optional_tables;
 mod pareto;
+mod pareto_mass;
 mod sensitivity;
 mod solve;
 mod solve_balance;

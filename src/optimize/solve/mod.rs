@@ -613,21 +613,49 @@ where
             .map(|p| p.flight_time())
             .unwrap_or(f64::INFINITY)
     };
-    let flight_time = |x: &[f64]| trip(x[1]);
     let (j_lo, j_hi) = (lowest_jerk(problem), d.jerk[1]);
-    let jerk_bound = |t: f64| min_jerk_for_flight_time(problem, j_lo, j_hi, t);
-    super::pareto::front_stage(
-        combos,
-        &chosen,
-        &warm,
-        make_eval,
-        settings,
-        &flight_time,
-        &jerk_bound,
-        (trip(j_hi), trip(j_lo)),
-        cancelled,
-    )
-    .map_err(|e| SolveError::Optimizer(e.to_string()))
+    let run = |axis: &(dyn Fn(&Combination, &[f64]) -> f64 + Sync),
+               bound: &(dyn Fn(&Combination, f64) -> Option<super::pareto::LevelBound> + Sync),
+               range: (f64, f64)| {
+        super::pareto::front_stage(
+            combos, &chosen, &warm, &make_eval, settings, axis, bound, range, cancelled,
+        )
+        .map_err(|e| SolveError::Optimizer(e.to_string()))
+    };
+    match problem.pareto_against {
+        crate::problem::ParetoAgainst::FlightTime => run(
+            &|_, x| trip(x[1]),
+            &|_, t| {
+                min_jerk_for_flight_time(problem, j_lo, j_hi, t)
+                    .map(super::pareto::LevelBound::JerkAtLeast)
+            },
+            (trip(j_hi), trip(j_lo)),
+        ),
+        crate::problem::ParetoAgainst::MovingMass => {
+            // The moving mass is the frame plus the combination's ropes (slope 1 in the frame).
+            let mass = |c: &Combination, x: &[f64]| {
+                let rho = problem.rope(&c.rope).map_or(0.0, |r| r.linear_density);
+                crate::assess::moving_mass(
+                    problem,
+                    &design_at(&c.rope, c.rope_count, c.balance, x),
+                    rho,
+                )
+            };
+            let ropes = |c: &Combination| mass(c, &[0.0, j_hi]);
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for c in chosen.iter().map(|&i| &combos[i]) {
+                if let Some(b) = &c.bounds {
+                    lo = lo.min(ropes(c) + b.lo[0]);
+                    hi = hi.max(ropes(c) + b.hi[0]);
+                }
+            }
+            run(
+                &mass,
+                &|c, m| Some(super::pareto::LevelBound::FrameAtMost(m - ropes(c))),
+                (lo, hi),
+            )
+        }
+    }
 }
 
 /// The Pareto front's final runs: every level optimum evaluated from scratch at the report's settings
@@ -668,7 +696,7 @@ fn pareto_finals(
         .map(|i| format!("{} × {}", combos[i].rope_count, combos[i].rope))
         .collect();
     names.dedup();
-    let (front, chosen) = super::pareto::finalise(search, &evs, names);
+    let (front, chosen) = super::pareto::finalise(search, &evs, names, problem.pareto_against);
     let knee = chosen.map(|i| {
         let p = &search.front[i];
         (p.combination, p.x.clone(), runs[i].clone())

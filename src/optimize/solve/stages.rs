@@ -738,16 +738,24 @@ pub(super) fn binding(
     if let (Some(b), Some(x)) = (bounds, x) {
         binding.extend(active_bounds(problem, window, b, x));
     }
-    if let Some(p) = pareto.and_then(|f| {
-        let span = f.points.last()?.flight_time_s - f.points.first()?.flight_time_s;
+    if let Some((p, a)) = pareto.and_then(|f| {
+        let a = f.against;
+        let span = f.points.last()?.axis(a) - f.points.first()?.axis(a);
         f.knee
             .map(|k| &f.points[k])
-            .filter(|p| (p.level_s - p.flight_time_s).abs() <= ACTIVE_BOUND_REL_TOL * span)
+            .filter(|p| (p.level - p.axis(a)).abs() <= ACTIVE_BOUND_REL_TOL * span)
+            .map(|p| (p, a))
     }) {
-        binding.push(format!(
-            "flight_time <= {:.3} s (the knee's Pareto level: its jerk is the smallest meeting it)",
-            p.level_s
-        ));
+        binding.push(match a {
+            crate::problem::ParetoAgainst::FlightTime => format!(
+                "flight_time <= {:.3} s (the knee's Pareto level: its jerk is the smallest meeting it)",
+                p.level
+            ),
+            crate::problem::ParetoAgainst::MovingMass => format!(
+                "moving_mass <= {:.0} kg (the knee's Pareto level: its frame is the heaviest meeting it)",
+                p.level
+            ),
+        });
     }
     binding
 }
