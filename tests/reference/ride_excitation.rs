@@ -75,7 +75,10 @@ fn profile_alone_matches_the_problem_without_drive_excitations_and_the_runout_ac
     assert!(cq.vibration_pp_count < 20, "{}", cq.vibration_pp_count);
     assert!(cq.vibration_pp_few_peaks);
     assert_eq!(cq.vibration_pp_a95_mps2, cq.vibration_pp_max_mps2);
-    assert!(r.few_peaks_cases.is_empty() == !ev.cases[0].comfort.vibration_pp_few_peaks);
+    assert_eq!(
+        r.few_peaks_cases.is_empty(),
+        !ev.cases[0].comfort.vibration_pp_few_peaks
+    );
     // The shares add up to one by construction (increments over the full figure).
     let sum: f64 = r.steps.iter().map(|s| s.share).sum();
     assert!((sum - 1.0).abs() < 1e-12, "shares sum {sum}");
