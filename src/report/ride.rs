@@ -178,8 +178,8 @@ pub fn md(ride: &Ride, campbell: Option<&Campbell>) -> String {
             for x in lines {
                 let _ = writeln!(
                     o,
-                    "- mode {} at {:.3} Hz (order {}) with the car {:.1} m above the bottom landing",
-                    x.mode, x.frequency_hz, x.order, x.position_m
+                    "- with the car {:.1} m above the bottom landing: mode {} at {:.3} Hz (order {})",
+                    x.position_m, x.mode, x.frequency_hz, x.order
                 );
             }
             let _ = writeln!(o);
