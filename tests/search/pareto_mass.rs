@@ -1,6 +1,7 @@
 //! `objective.pareto_against = "moving_mass"` end to end: the seed lift (108 m, coupled drive with
 //! runout and ripple, where a heavier frame buys a smoother ride) cut to one load case (up, empty
-//! car), one (rope, count) combination, 4 modes and a 5 ms step. The front is non-dominated in
+//! car), one (rope, count) combination, one jerk (0.5 m/s³: the frame mass is the variable this front
+//! trades), no emergency stop, 4 modes and a 5 ms step. The front is non-dominated in
 //! (moving mass, worst-case vibration) with the moving mass rising as the vibration falls, every
 //! point is feasible when evaluated again from scratch, meets its level, and its moving mass is its
 //! frame plus the combination's constant rope mass (the closed form behind the frame-mass bound).
@@ -17,6 +18,8 @@ fn seed_against_mass() -> ProblemBuilder {
     .unwrap();
     ProblemBuilder::from_toml_str(&text)
         .remove("uncertainty")
+        .remove("emergency_stop")
+        .set("design.jerk", vec![0.5, 0.5])
         .set("cases.load_fractions", vec![0.0])
         .set("cases.directions", vec!["up"])
         .set("model.modes", 4)
