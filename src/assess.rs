@@ -1210,13 +1210,16 @@ impl Warning {
             Sense::Max => "<=",
             Sense::Min => ">=",
         };
+        use crate::report::fmt;
+        let kind = fmt::Kind::of_unit(self.unit);
+        let rule = if rule == "<=" { "≤" } else { "≥" };
         format!(
-            "{} ({}): {:.4} against {rule} {:.4}, margin {:+.4}{}",
+            "{} ({}): {} against {rule} {}, margin {}{}",
             self.check,
             self.description,
-            self.value,
-            self.limit,
-            self.margin,
+            fmt::of_unit(self.value, self.unit),
+            fmt::of_unit(self.limit, self.unit),
+            fmt::signed(kind, self.margin),
             self.case
                 .as_ref()
                 .map(|c| format!(", case {c}"))

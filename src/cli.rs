@@ -617,6 +617,8 @@ fn cmd_solve(
     use crate::optimize::solve::SolveStage;
     let problem = load_problem(path)?;
     warn_about_inputs(&problem);
+    // The report's date: a malformed SOURCE_DATE_EPOCH is bad input, refused before the search.
+    crate::report::fmt::report_date().map_err(CliError::Input)?;
     let out = solve_out_dir(path, out);
     enforce(api::solve_work(&problem))?;
     let plan = SolveProgress::new(&problem, progress_mode);
@@ -776,9 +778,19 @@ fn print_solution(
         SolveStatus::Feasible => "feasible",
         SolveStatus::Infeasible => "INFEASIBLE (least-violating design)",
     };
+    use crate::report::fmt::{self, Kind};
+    let jerks: Vec<String> = d.jerks.0.iter().map(|j| fmt::num(Kind::Jerk, *j)).collect();
     out_line(&format!(
-        "recommended: {} x {}, frame {:.1} kg, jerks {:?} m/s^3, flight time {:.3} s, objective {:.5}: {verdict}",
-        d.rope_count, d.rope, d.frame_mass, d.jerks.0, ev.flight_time_s, ev.objective
+        "recommended: {} x {}, frame {}, jerks [{}] m/s³, flight time {}, objective {}: {verdict}",
+        d.rope_count,
+        d.rope,
+        fmt::qty(Kind::Mass, d.frame_mass),
+        jerks.join(", "),
+        fmt::qty(Kind::Time, ev.flight_time_s),
+        fmt::of_unit(
+            ev.objective,
+            crate::assess::objective_unit(problem.objective)
+        ),
     ))?;
     if sol.status == SolveStatus::Infeasible {
         let failed: Vec<String> = ev
@@ -787,11 +799,10 @@ fn print_solution(
             .filter(|c| !c.pass)
             .map(|c| {
                 format!(
-                    "{} = {:.4} {} (limit {:.4}{})",
+                    "{} = {} (limit {}{})",
                     c.name,
-                    c.value,
-                    c.unit,
-                    c.limit,
+                    fmt::of_unit(c.value, c.unit),
+                    fmt::of_unit(c.limit, c.unit),
                     c.case
                         .as_ref()
                         .map(|k| format!(", case {k}"))

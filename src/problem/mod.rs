@@ -544,6 +544,12 @@ pub struct SolverSettings {
 pub struct Problem {
     /// Optional title.
     pub title: Option<String>,
+    /// Project name or number of the title block (optional).
+    pub project: Option<String>,
+    /// Revision of the calculation, for the title block (optional).
+    pub revision: Option<String>,
+    /// Engineer responsible, for the title block (optional).
+    pub engineer: Option<String>,
     /// Hoistway geometry.
     pub hoistway: Hoistway,
     /// Car.

@@ -24,6 +24,15 @@ pub struct RawProblem {
     /// Free text shown in reports.
     #[schemars(extend("x-unit" = "-"))]
     pub title: Option<String>,
+    /// Project name or number, printed in the report's title block.
+    #[schemars(extend("x-unit" = "-"))]
+    pub project: Option<String>,
+    /// Revision of the calculation (`"A"`, `"2"`), printed in the report's title block.
+    #[schemars(extend("x-unit" = "-"))]
+    pub revision: Option<String>,
+    /// Engineer responsible for the calculation, printed in the report's title block.
+    #[schemars(extend("x-unit" = "-"))]
+    pub engineer: Option<String>,
     /// The hoistway.
     #[schemars(required)]
     pub hoistway: Option<RawHoistway>,

@@ -116,6 +116,9 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     // All `req` keys are present here (otherwise an error was recorded).
     let problem = Problem {
         title: raw.title.clone(),
+        project: raw.project.clone(),
+        revision: raw.revision.clone(),
+        engineer: raw.engineer.clone(),
         hoistway: Hoistway {
             travel: travel.unwrap_or_default(),
             top_span: top_span.unwrap_or_default(),

@@ -5,6 +5,7 @@ use crate::assess::objective_unit;
 use crate::comfort::ComfortSettings;
 use crate::optimize::solve::{Solution, SolveStatus};
 use crate::problem::{Objective, Problem};
+use crate::report::fmt::{self, Kind};
 use crate::report::html::markdown_to_html;
 use crate::report::plot::{heatmap, line_chart, stacked_charts, Chart, Line};
 use crate::report::{series_csv, CsvRate, SCHEMA_VERSION, TOOL_VERSION};
@@ -123,6 +124,22 @@ pub fn render(
     files
 }
 
+/// The title block of a calculation sheet: project, revision, engineer (the problem's optional
+/// keys, "–" when not given), the date ([`fmt::report_date`]: `SOURCE_DATE_EPOCH`'s day when set,
+/// so reruns stay byte-identical, else today, UTC), the problem file and the tool's version.
+pub(crate) fn title_block(problem: &Problem, file: &str) -> String {
+    let text = |v: &Option<String>| v.as_deref().map_or("–".to_string(), md_text);
+    // A malformed SOURCE_DATE_EPOCH is refused by the command before it solves.
+    let date = fmt::report_date().unwrap_or_else(|e| e);
+    format!(
+        "| project | revision | engineer | date | problem file | tool |\n|---|---|---|---|---|---|\n\
+         | {} | {} | {} | {date} | `{file}` | hoistopt {TOOL_VERSION} |\n\n",
+        text(&problem.project),
+        text(&problem.revision),
+        text(&problem.engineer),
+    )
+}
+
 fn title(problem: &Problem, file: &str) -> String {
     problem.title.clone().unwrap_or_else(|| file.to_string())
 }
@@ -139,11 +156,14 @@ fn md_text(s: &str) -> String {
 
 fn jerks_text(j: &crate::motion::Jerks) -> String {
     if j.is_uniform() {
-        format!("{:.3} m/s^3", j.0[0])
+        fmt::qty(Kind::Jerk, j.0[0])
     } else {
         format!(
-            "j1 {:.3}, j2 {:.3}, j3 {:.3}, j4 {:.3} m/s^3",
-            j.0[0], j.0[1], j.0[2], j.0[3]
+            "j1 {}, j2 {}, j3 {}, j4 {} m/s³",
+            fmt::num(Kind::Jerk, j.0[0]),
+            fmt::num(Kind::Jerk, j.0[1]),
+            fmt::num(Kind::Jerk, j.0[2]),
+            fmt::num(Kind::Jerk, j.0[3])
         )
     }
 }
@@ -198,7 +218,7 @@ fn headline(
                 Some(t) => format!(
                     ", traction (EN 81-50 5.11; smallest admissible frame {})",
                     t.min_frame_mass_kg
-                        .map_or("none".to_string(), |m| format!("{m:.0} kg"))
+                        .map_or("none".to_string(), |m| fmt::qty(Kind::Mass, m))
                 ),
                 None => String::new(),
             };
@@ -232,21 +252,21 @@ fn headline(
                 None => String::new(),
             };
             let holds = format!(
-                "the rope safety rules (S = {:.2}, required {:.2}){traction}{stops} and every comfort limit in all {} load \
-                 cases, with a worst vibration of {:.3} m/s^2 peak-to-peak (limit {:.2})",
+                "the rope safety rules (S = {:.3}, required {:.3}){traction}{stops} and every comfort limit in all {} load \
+                 cases, with a worst vibration of {} peak-to-peak (limit {})",
                 rec.safety.factor,
                 rec.safety.required,
                 rec.cases.len(),
-                worst_pp,
-                problem.limits.vibration_pp
+                fmt::qty(Kind::Accel, worst_pp),
+                fmt::qty(Kind::Accel, problem.limits.vibration_pp)
             );
             let lead = format!(
-                "**Use {} ropes of type {} with a {:.0} kg car frame and jerk {}** (trip {:.2} s)",
+                "**Use {} ropes of type {} with a {} car frame and jerk {}** (trip {})",
                 d.rope_count,
                 md_text(&d.rope),
-                d.frame_mass,
+                fmt::qty(Kind::Mass, d.frame_mass),
                 jerks_text(&d.jerks),
-                rec.flight_time_s,
+                fmt::qty(Kind::Time, rec.flight_time_s),
             );
             if warnings.is_empty() {
                 format!("{lead}: it meets {holds}.\n")
@@ -280,11 +300,11 @@ fn headline(
             };
             format!(
                 "**No design in the design space meets every constraint.** The least-violating design is {} ropes \
-                 of type {} with a {:.0} kg car frame and jerk {}; it violates: **{}**.{cases} Relax these limits or \
+                 of type {} with a {} car frame and jerk {}; it violates: **{}**.{cases} Relax these limits or \
                  widen the design space.{fails_too}\n",
                 d.rope_count,
                 md_text(&d.rope),
-                d.frame_mass,
+                fmt::qty(Kind::Mass, d.frame_mass),
                 jerks_text(&d.jerks),
                 failed.join(", ")
             )
@@ -306,9 +326,11 @@ fn report_md(
     let rec = sol.recommended_evaluation();
     let d = &rec.design;
     let unit = objective_unit(problem.objective);
+    let ounit = fmt::unit(unit);
+    let okind = Kind::of_unit(unit);
     let mut o = String::new();
     let _ = writeln!(o, "# Design report: {}\n", md_text(&title(problem, file)));
-    let _ = writeln!(o, "Problem file: `{file}`. hoistopt {TOOL_VERSION}.\n");
+    o.push_str(&title_block(problem, file));
 
     // The recommendation in one sentence.
     let _ = writeln!(o, "## Recommendation\n");
@@ -321,7 +343,7 @@ fn report_md(
     let _ = writeln!(o, "{}", headline(problem, sol, &warnings, worst_pp));
     let _ = writeln!(
         o,
-        "Objective: {} ({unit}). Binding constraints and bounds (margin within 1 % of the limit, violated, or a design variable on its bound): {}.\n",
+        "Objective: {} ({ounit}). Binding constraints and bounds (margin within 1 % of the limit, violated, or a design variable on its bound): {}.\n",
         objective_name(problem.objective),
         if sol.binding.is_empty() {
             "none".to_string()
@@ -350,7 +372,11 @@ fn report_md(
         rope.source
     );
     let _ = writeln!(o, "| rope count | {} |", d.rope_count);
-    let _ = writeln!(o, "| car-frame mass | {:.1} kg |", d.frame_mass);
+    let _ = writeln!(
+        o,
+        "| car-frame mass | {} |",
+        fmt::qty(Kind::Mass, d.frame_mass)
+    );
     if let Some(q) = d.balance {
         let _ = writeln!(
             o,
@@ -361,21 +387,25 @@ fn report_md(
     let masses: Vec<String> = rec
         .cases
         .iter()
-        .map(|c| format!("{:.1} kg ({})", c.per_rope_mass_kg, c.label))
+        .map(|c| format!("{} ({})", fmt::qty(Kind::Mass, c.per_rope_mass_kg), c.label))
         .collect();
     let _ = writeln!(o, "| suspended mass per rope | {} |", masses.join(", "));
-    let _ = writeln!(o, "| flight time | {:.3} s |", rec.flight_time_s);
     let _ = writeln!(
         o,
-        "| moving mass (frame + ropes + compensation) | {:.1} kg |\n",
-        rec.moving_mass_kg
+        "| flight time | {} |",
+        fmt::qty(Kind::Time, rec.flight_time_s)
+    );
+    let _ = writeln!(
+        o,
+        "| moving mass (frame + ropes + compensation) | {} |\n",
+        fmt::qty(Kind::Mass, rec.moving_mass_kg)
     );
 
     // Constraints.
     let _ = writeln!(o, "## Constraints\n");
     let _ = writeln!(
         o,
-        "Worst case governs. Margin = limit - value for a maximum, value - limit for a minimum.\n"
+        "Worst case governs. Margin = limit − value for a maximum, value − limit for a minimum, in the unit of the value (a traction ratio's margin is that of the ratio).\n"
     );
     let scenario_column = !rec.scenarios.is_empty();
     if scenario_column {
@@ -391,18 +421,18 @@ fn report_md(
     }
     for c in &rec.constraints {
         let sense = match c.sense {
-            crate::assess::Sense::Max => "<=",
-            crate::assess::Sense::Min => ">=",
+            crate::assess::Sense::Max => "≤",
+            crate::assess::Sense::Min => "≥",
         };
+        let kind = fmt::constraint_kind(&c.name, c.unit);
         let _ = writeln!(
             o,
-            "| {} | {:.4} {} | {} {:.4} | {:.4} | {} | {} |",
-            c.name,
-            c.value,
-            if c.unit == "-" { "" } else { c.unit },
+            "| {} | {} | {} {} | {} | {} | {} |",
+            fmt::label_key(&c.name),
+            fmt::qty(kind, c.value),
             sense,
-            c.limit,
-            c.margin,
+            fmt::qty(kind, c.limit),
+            fmt::signed(kind, c.margin),
             if !c.evaluated {
                 "not evaluated"
             } else if c.pass {
@@ -441,8 +471,9 @@ fn report_md(
         );
         let _ = writeln!(
             o,
-            "| frame mass | {:.1} kg | {:.1} kg |",
-            bd.frame_mass, d.frame_mass
+            "| frame mass | {} | {} |",
+            fmt::qty(Kind::Mass, bd.frame_mass),
+            fmt::qty(Kind::Mass, d.frame_mass)
         );
         let _ = writeln!(
             o,
@@ -452,15 +483,16 @@ fn report_md(
         );
         let _ = writeln!(
             o,
-            "| flight time | {:.3} s | {:.3} s |",
-            b.flight_time_s, rec.flight_time_s
+            "| flight time | {} | {} |",
+            fmt::qty(Kind::Time, b.flight_time_s),
+            fmt::qty(Kind::Time, rec.flight_time_s)
         );
         let _ = writeln!(
             o,
-            "| objective ({}) | {:.4} {unit} | {:.4} {unit} |",
+            "| objective ({}) | {} | {} |",
             objective_name(problem.objective),
-            b.objective,
-            rec.objective
+            fmt::qty(okind, b.objective),
+            fmt::qty(okind, rec.objective)
         );
         for (name, f) in [
             (
@@ -477,17 +509,23 @@ fn report_md(
         ] {
             let wb = b.cases.iter().map(f).fold(0.0, f64::max);
             let wr = rec.cases.iter().map(f).fold(0.0, f64::max);
-            let _ = writeln!(o, "| worst {name} | {wb:.4} m/s^2 | {wr:.4} m/s^2 |");
+            let _ = writeln!(
+                o,
+                "| worst {name} | {} | {} |",
+                fmt::qty(Kind::Accel, wb),
+                fmt::qty(Kind::Accel, wr)
+            );
         }
         let _ = writeln!(
             o,
-            "| safety factor | {:.2} | {:.2} |",
+            "| rope safety factor | {:.2} | {:.2} |",
             b.safety.factor, rec.safety.factor
         );
         let _ = writeln!(
             o,
-            "| moving mass | {:.1} kg | {:.1} kg |",
-            b.moving_mass_kg, rec.moving_mass_kg
+            "| moving mass | {} | {} |",
+            fmt::qty(Kind::Mass, b.moving_mass_kg),
+            fmt::qty(Kind::Mass, rec.moving_mass_kg)
         );
         let _ = writeln!(
             o,
@@ -504,7 +542,7 @@ fn report_md(
         "The best design of every combination, final run at full model settings.\n"
     );
     let _ = writeln!(o, "Frame window: the smallest frame mass passing every traction condition (EN 81-50 5.11) and the largest meeting the rope safety factor; the search stays inside it.\n");
-    let _ = writeln!(o, "| rank | rope | count | frame [kg] | frame window [kg] | jerk | objective [{unit}] | feasible | why it lost |\n|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "| rank | rope | count | frame [kg] | frame window [kg] | jerk | objective [{ounit}] | feasible | why it lost |\n|---|---|---|---|---|---|---|---|---|");
     let mut ranked: Vec<&crate::optimize::solve::Candidate> =
         sol.candidates.iter().filter(|c| c.rank.is_some()).collect();
     ranked.sort_by_key(|c| c.rank);
@@ -515,14 +553,14 @@ fn report_md(
             .expect("ranked candidates are evaluated");
         let _ = writeln!(
             o,
-            "| {} | {} | {} | {:.1} | {} | {} | {:.4} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             c.rank.unwrap_or(0),
             md_text(&c.rope),
             count_text(c),
-            ev.design.frame_mass,
+            fmt::num(Kind::Mass, ev.design.frame_mass),
             window_text(&c.frame_window),
             jerks_text(&ev.design.jerks),
-            ev.objective,
+            fmt::num(okind, ev.objective),
             if ev.feasible { "yes" } else { "no" },
             match (&c.why_lost, c.search.as_ref().is_some_and(|s| s.refined)) {
                 _ if c.screened_reason.is_some() => format!(
@@ -561,12 +599,12 @@ fn report_md(
 
     // Ride quality.
     let _ = writeln!(o, "## Ride quality per case\n");
-    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s^2] | p-p A95 [m/s^2] | p-p max whole trip [m/s^2] | residual p-p max / A95 [m/s^2] | accel max / A95 [m/s^2] | decel max / A95 [m/s^2] | jerk max [m/s^3] | v max / V95 [m/s] | peak a_vib [m/s^2] | peak d_dyn [mm] | arrival d_dyn max [mm] / p-p [m/s^2] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s²] | p-p A95 [m/s²] | p-p max whole trip [m/s²] | residual p-p max / A95 [m/s²] | accel max / A95 [m/s²] | decel max / A95 [m/s²] | jerk max [m/s³] | v max / V95 [m/s] | peak a_vib [m/s²] | peak d_dyn [mm] | arrival d_dyn max [mm] / p-p [m/s²] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &rec.cases {
         let m = &c.comfort;
         let _ = writeln!(
             o,
-            "| {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.4} / {:.4} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.4} | {:.3} | {:.3} / {:.4} | {} |",
+            "| {} | {:.0} | {:.3} | {:.3} | {:.3} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.3} | {:.3} | {:.3} / {:.3} | {} |",
             c.label,
             c.per_rope_mass_kg,
             m.vibration_pp_max_mps2,
@@ -612,7 +650,7 @@ fn report_md(
     let _ = writeln!(o, "| figure | value |\n|---|---|");
     let _ = writeln!(
         o,
-        "| actual safety factor S = MBL / T_static | {:.3} |",
+        "| actual rope safety factor S = MBL / T_static (`safety_factor`) | {:.3} |",
         s.factor
     );
     let _ = writeln!(o, "| required | {:.3} |", s.required);
@@ -622,7 +660,7 @@ fn report_md(
         s.s_min
     );
     let _ = writeln!(o, "| S_f (EN 81-50 5.12) | {:.3} |", s.s_f);
-    let _ = writeln!(o, "| N_equiv | {:.3} |", s.n_equiv);
+    let _ = writeln!(o, "| N_equiv | {:.2} |", s.n_equiv);
     let _ = writeln!(o, "| D_t / d (at least 40) | {:.1} |", s.d_ratio);
     let _ = writeln!(
         o,
@@ -633,12 +671,12 @@ fn report_md(
         o,
         "| smallest simulated rope tension | {} |",
         s.min_tension_n
-            .map_or("-".into(), |x| format!("{:.1} N", x))
+            .map_or("-".into(), |x| fmt::qty(Kind::Force, x))
     );
     let _ = writeln!(
         o,
-        "| largest admissible frame mass | {:.1} kg |",
-        s.max_frame_mass_kg
+        "| largest admissible frame mass | {} |",
+        fmt::qty(Kind::Mass, s.max_frame_mass_kg)
     );
     let _ = writeln!(
         o,
@@ -750,13 +788,13 @@ fn count_text(c: &crate::optimize::solve::Candidate) -> String {
 /// `[traction min (condition), safety max]` of a frame window.
 fn window_text(w: &crate::optimize::solve::FrameWindow) -> String {
     let lo = match (&w.traction_min_kg, &w.traction_min_condition) {
-        (Some(m), Some(c)) => format!("{m:.1} ({c})"),
-        (Some(m), None) => format!("{m:.1}"),
+        (Some(m), Some(c)) => format!("{} ({c})", fmt::num(Kind::Mass, *m)),
+        (Some(m), None) => fmt::num(Kind::Mass, *m),
         (None, _) => "-".to_string(),
     };
     let hi = match (&w.traction_max_kg, &w.traction_max_condition) {
-        (Some(t), Some(c)) if *t < w.safety_max_kg => format!("{t:.1} ({c})"),
-        _ => format!("{:.1} (safety)", w.safety_max_kg),
+        (Some(t), Some(c)) if *t < w.safety_max_kg => format!("{} ({c})", fmt::num(Kind::Mass, *t)),
+        _ => format!("{} (safety)", fmt::num(Kind::Mass, w.safety_max_kg)),
     };
     format!("[{lo}, {hi}]")
 }
@@ -768,18 +806,18 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
     let _ = writeln!(o, "## Traction (EN 81-50 5.11)\n");
     let _ = writeln!(
         o,
-        "1:1 roping, machine above. Each condition at its worst of {} car positions over the travel (stalled: car at the top, counterweight on its buffers). Margin = e^(f alpha) / ratio - 1 for <=, ratio / e^(f alpha) - 1 for >=.\n",
+        "1:1 roping, machine above. Each condition at its worst of {} car positions over the travel (stalled: car at the top, counterweight on its buffers). Margin = e^(fα) / ratio − 1 for ≤, ratio / e^(fα) − 1 for ≥.\n",
         crate::assess::TRACTION_POSITIONS
     );
-    let _ = writeln!(o, "| condition | position | load | a [m/s^2] | mu | f | alpha [deg] | e^(f alpha) | T_car [N] | T_cwt [N] | ratio | rule | margin | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "| condition | position | load | a [m/s²] | μ | f | α [°] | e^(fα) | T_car [kN] | T_cwt [kN] | ratio | rule | margin | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &t.conditions {
         let position = match c.position {
             crate::traction::Landing::Bottom => "bottom",
             crate::traction::Landing::Top => "top",
         };
         let rule = match c.sense {
-            Rule::AtMost => "<=",
-            Rule::AtLeast => ">=",
+            Rule::AtMost => "≤",
+            Rule::AtLeast => "≥",
         };
         let verdict = if !c.applicable {
             "not applicable (safety device)"
@@ -790,8 +828,8 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
         };
         let _ = writeln!(
             o,
-            "| {} | {position} (worst at {:.1} m) | {:.2} Q | {} | {:.4} | {:.5} | {:.2} | {:.4} | {:.1} | {:.1} | {:.4} | {rule} | {:+.4} | {verdict} |",
-            c.name,
+            "| {} | {position} (worst at {:.1} m) | {:.2} Q | {} | {:.4} | {:.4} | {:.1} | {:.3} | {} | {} | {:.3} | {rule} | {} | {verdict} |",
+            fmt::label_key(&format!("traction:{}", c.name)),
             c.worst_position_m,
             c.load_fraction,
             c.deceleration_mps2,
@@ -799,17 +837,17 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
             c.f,
             c.wrap_angle_deg,
             c.e_f_alpha,
-            c.t_car_n,
-            c.t_cwt_n,
+            fmt::num(Kind::Force, c.t_car_n),
+            fmt::num(Kind::Force, c.t_cwt_n),
             c.ratio,
-            c.margin
+            fmt::signed(Kind::Ratio, c.margin)
         );
     }
     let _ = writeln!(
         o,
         "\nSmallest frame mass passing every traction condition: {}.\n",
         t.min_frame_mass_kg
-            .map_or("none".to_string(), |m| format!("{m:.1} kg"))
+            .map_or("none".to_string(), |m| fmt::qty(Kind::Mass, m))
     );
     if let Some(d) = &t.dynamic {
         let _ = writeln!(
@@ -890,12 +928,12 @@ fn inputs_md(p: &Problem) -> String {
     );
     let _ = writeln!(
         o,
-        "| drive | rated speed {} m/s, acceleration {} m/s^2; sheave D_t {} m, {groove}; {} simple and {} reverse bends over D_p {} m |",
+        "| drive | rated speed {} m/s, acceleration {} m/s²; sheave D_t {} m, {groove}; {} simple and {} reverse bends over D_p {} m |",
         dr.speed, dr.acceleration, dr.sheave_diameter, dr.simple_bends, dr.reverse_bends, dr.pulley_diameter
     );
     let _ = writeln!(
         o,
-        "| traction | wrap angle {}; emergency braking {} m/s^2; stalled counterweight: {} |",
+        "| traction | wrap angle {}; emergency braking {} m/s²; stalled counterweight: {} |",
         dr.wrap_angle_deg
             .map_or("not given".to_string(), |a| format!("{a} deg")),
         dr.braking_deceleration,
@@ -965,7 +1003,7 @@ fn inputs_md(p: &Problem) -> String {
                 .collect();
             let _ = writeln!(
                 o,
-                "| machine | inertia {} kg m^2, speed loop {} Hz with damping {}, eccentricity {} m at {} deg, rated torque {} N m, ripple: {} |",
+                "| machine | inertia {} kg·m², speed loop {} Hz with damping {}, eccentricity {} m at {} deg, rated torque {} N·m, ripple: {} |",
                 m.inertia,
                 m.speed_loop,
                 m.speed_loop_damping,
@@ -978,7 +1016,7 @@ fn inputs_md(p: &Problem) -> String {
     }
     let _ = writeln!(
         o,
-        "| design space | ropes {}; {} to {} ropes; frame {} to {} kg; jerk {} to {} m/s^3 ({}){} |",
+        "| design space | ropes {}; {} to {} ropes; frame {} to {} kg; jerk {} to {} m/s³ ({}){} |",
         d.ropes.join(", "),
         d.rope_count[0],
         d.rope_count[1],
@@ -1001,7 +1039,7 @@ fn inputs_md(p: &Problem) -> String {
     let _ = writeln!(o, "| load cases | {} |", cases.join(", "));
     let _ = writeln!(
         o,
-        "| limits | vibration p-p max {} m/s^2, A95 {} m/s^2; acceleration {} m/s^2; flight time {}; rope safety {safety}; dynamic traction {} |\n",
+        "| limits | vibration p-p max {} m/s², A95 {} m/s²; acceleration {} m/s²; flight time {}; rope safety {safety}; dynamic traction {} |\n",
         l.vibration_pp,
         l.vibration_a95,
         l.acceleration,
@@ -1150,8 +1188,8 @@ fn profile_plot(p: &crate::motion::Profile) -> String {
         &[
             mk("travel", "s [m]", &t, &s),
             mk("velocity", "v [m/s]", &t, &v),
-            mk("acceleration", "a [m/s^2]", &t, &a),
-            mk("jerk", "j [m/s^3]", &t, &j),
+            mk("acceleration", "a [m/s²]", &t, &a),
+            mk("jerk", "j [m/s³]", &t, &j),
         ],
     )
 }
@@ -1174,7 +1212,7 @@ fn vibration_plot(label: &str, rec: &Response, base: Option<&Response>) -> Strin
     line_chart(&Chart {
         title: format!("Car vibration acceleration (unweighted), case {label}"),
         x_label: "t [s]".into(),
-        y_label: "a_vib [m/s^2]".into(),
+        y_label: "a_vib [m/s²]".into(),
         lines,
         width: 900,
         height: 380,

@@ -21,7 +21,8 @@ use pulldown_cmark::{CowStr, Event, Options, Parser, Tag, TagEnd};
 use std::fmt::Write as _;
 
 /// Embedded style sheet: system fonts, compact bordered tables, figures that scale to the page
-/// width, and print rules that avoid splitting tables and figures across pages.
+/// width, and print rules: A4 with margins, every top-level section (`h2`) after the first on a
+/// new page, tables and figures never split across pages, a figure at most a page high.
 const CSS: &str = "\
 body{font-family:-apple-system,'Segoe UI',Roboto,'Helvetica Neue',Arial,sans-serif;\
 line-height:1.45;color:#111;max-width:60rem;margin:0 auto;padding:1rem 1.5rem;}\n\
@@ -40,9 +41,15 @@ figure{margin:1rem 0;}\n\
 figure img{max-width:100%;height:auto;display:block;}\n\
 figcaption{font-size:.9rem;color:#333;margin-top:.3rem;}\n\
 .missing{border:2px dashed #b00;color:#b00;padding:.6rem;}\n\
-@media print{body{max-width:none;padding:0;font-size:10.5pt;}\
-table,figure,pre{page-break-inside:avoid;break-inside:avoid;}\
+@page{size:A4;margin:16mm 14mm 16mm 16mm;}\n\
+@media print{body{max-width:none;padding:0;font-size:10pt;line-height:1.35;}\
+h2{page-break-before:always;break-before:page;margin-top:0;}\
+h2:first-of-type{page-break-before:auto;break-before:auto;margin-top:1.2rem;}\
+table,figure,pre,tr{page-break-inside:avoid;break-inside:avoid;}\
+table{font-size:8.5pt;}th,td{padding:.12rem .3rem;}\
+figure img{max-height:21cm;width:auto;max-width:100%;margin:0 auto;}\
 thead{display:table-header-group;}h1,h2,h3{page-break-after:avoid;break-after:avoid;}\
+p{orphans:3;widows:3;}\
 tbody tr:nth-child(even){background:none;}th{background:#eee;}}\n";
 
 /// Converts `md` to a complete HTML5 document titled `title` (used for `<title>` only; the body

@@ -631,6 +631,7 @@ mod tests {
 
 pub mod check;
 pub mod design;
+pub mod fmt;
 pub mod html;
 pub mod pareto;
 pub mod plot;

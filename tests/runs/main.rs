@@ -20,4 +20,5 @@ mod profile_csv_errors;
 mod report_render;
 mod schema;
 mod sheet_outputs;
+mod title_block;
 mod verdict;

@@ -25,6 +25,9 @@ fn solve(file: &Path) -> (i32, serde_json::Value, tempfile::TempDir) {
             "--out",
             dir.path().to_str().unwrap(),
         ])
+        // The report's title-block date (reproducible-build convention): fixed, so that two runs
+        // compare byte for byte whatever the day.
+        .env("SOURCE_DATE_EPOCH", "0")
         .output()
         .unwrap();
     let code = out.status.code().unwrap();

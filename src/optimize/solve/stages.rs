@@ -584,29 +584,44 @@ pub(super) fn final_runs(
         };
         Ok::<FinalRun, SolveError>((with_stops(problem, ev, stops), responses))
     };
+    // The design as a drawing states it: the frame mass rounded, re-verified by its own run; when
+    // the rounded design fails where the exact one passes, the exact one is kept.
+    let drawing = |c: &Combination, x: &[f64]| {
+        let xr = drawing_frame(x, c.bounds.as_ref());
+        let rounded = run(c, &xr)?;
+        if xr == x || rounded.0.feasible {
+            return Ok::<_, SolveError>((rounded, xr));
+        }
+        let exact = run(c, x)?;
+        Ok(if exact.0.feasible {
+            (exact, x.to_vec())
+        } else {
+            (rounded, xr)
+        })
+    };
     let runs: Vec<Option<(FinalRun, Option<Vec<f64>>)>> = combos
         .par_iter()
         .zip(results.par_iter())
         .zip(uniform_x.par_iter())
         .map(|((c, r), u)| {
             let Some(r) = r else { return Ok(None) };
-            let corner = run(c, &r.x)?;
+            let (corner, xc) = drawing(c, &r.x)?;
             let Some(u) = u else {
-                return Ok(Some((corner, None)));
+                return Ok(Some((corner, Some(xc))));
             };
-            let uniform = run(c, u)?;
+            let (uniform, xu) = drawing(c, u)?;
             // The search's own ranking (feasible first, then objective; violation first when
             // both are infeasible), on the combination's uniform-jerk bounds for both.
             let uniform_better = c.bounds.as_ref().is_some_and(|b| {
                 let record = |x: &[f64], ev: &Evaluation| {
                     Record::new(x.to_vec(), outcome_of(problem, ev, b))
                 };
-                record(u, &uniform.0).better_than(&record(&r.x, &corner.0))
+                record(&xu, &uniform.0).better_than(&record(&xc, &corner.0))
             });
             Ok(Some(if uniform_better {
-                (uniform, Some(u.clone()))
+                (uniform, Some(xu))
             } else {
-                (corner, None)
+                (corner, Some(xc))
             }))
         })
         .collect::<Result<Vec<_>, SolveError>>()?;
@@ -622,6 +637,32 @@ pub(super) fn final_runs(
             })
         })
         .collect())
+}
+
+/// Step of the recommended frame mass \[kg\]: the final designs state it to 1 kg, as a drawing does.
+pub const FRAME_MASS_STEP_KG: f64 = 1.0;
+
+/// `x` with the frame mass (`x[0]`) rounded to [`FRAME_MASS_STEP_KG`], inside the combination's
+/// bounds (the rope-safety maximum rounds down, the traction minimum up); unchanged when no step lies
+/// inside the bounds.
+pub(super) fn drawing_frame(x: &[f64], bounds: Option<&crate::optimize::Bounds>) -> Vec<f64> {
+    let mut out = x.to_vec();
+    let step = FRAME_MASS_STEP_KG;
+    let mut m = (x[0] / step).round() * step;
+    if let Some(b) = bounds {
+        let (lo, hi) = (b.lo[0], b.hi[0]);
+        if m > hi {
+            m = (hi / step).floor() * step;
+        }
+        if m < lo {
+            m = (lo / step).ceil() * step;
+        }
+        if m < lo || m > hi {
+            m = x[0];
+        }
+    }
+    out[0] = m;
+    out
 }
 
 /// The ranking on the final evaluations (identical settings, so identical to the search's numbers),
