@@ -576,6 +576,33 @@ pub fn evaluate(
     evaluate_phases(signal, &PhaseSpan::of_profile(profile), limits, settings)
 }
 
+/// The signal the vibration checks evaluate: `Wk(a_car)`, the ISO 2631-1 weighted car acceleration on
+/// the analysis grid (the input resampled to `settings.sample_rate_hz` when coarser or uneven), as
+/// `(t [s], Wk(a_car) [m/s²])`; and the regions whose peak-to-peak values the checks read (the
+/// constant-acceleration, cruise and constant-deceleration phases of `profile`, those of non-zero
+/// duration), as `(start, end)` [s].
+pub type WeightedSignal = (Vec<f64>, Vec<f64>, Vec<(f64, f64)>);
+
+/// [`WeightedSignal`] of one trip, computed by the chain [`evaluate`] uses.
+pub fn weighted_car_accel(
+    signal: &RideSignal,
+    profile: &Profile,
+    settings: &ComfortSettings,
+) -> Result<WeightedSignal, ComfortError> {
+    check_settings(settings)?;
+    check_signal(signal)?;
+    let g = to_grid(signal, settings.sample_rate_hz);
+    let aw = settings.wk.digital(g.fs).filter(&g.a);
+    let phases = PhaseSpan::of_profile(profile);
+    let regions = CONSTANT_REGION_PHASES
+        .iter()
+        .map(|&i| phases[i])
+        .filter(|p| p.duration > 0.0)
+        .map(|p| (p.start, p.end()))
+        .collect();
+    Ok((g.t, aw, regions))
+}
+
 /// Evaluate one trip given the seven phase spans of its motion profile (phases 0..3 accelerate, 3 is
 /// cruise, 4..7 decelerate). See the module doc for the processing chain.
 pub fn evaluate_phases(

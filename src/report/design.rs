@@ -57,7 +57,7 @@ pub fn render(
         let base = sol.baseline.as_ref().map(|(_, resp)| &resp[i]);
         svgs.push((
             format!("vibration-{}.svg", c.label),
-            vibration_plot(&c.label, r, base),
+            vibration_plot(&c.label, r, base, comfort, problem.limits.vibration_pp),
         ));
     }
     // Every evaluation has at least one case (validation requires one).
@@ -324,10 +324,8 @@ fn report_md(
     sheet: &crate::report::sheet::SheetData,
 ) -> String {
     let rec = sol.recommended_evaluation();
-    let d = &rec.design;
     let unit = objective_unit(problem.objective);
     let ounit = fmt::unit(unit);
-    let okind = Kind::of_unit(unit);
     let mut o = String::new();
     let _ = writeln!(o, "# Design report: {}\n", md_text(&title(problem, file)));
     o.push_str(&title_block(problem, file));
@@ -357,6 +355,31 @@ fn report_md(
     }
     o.push_str(&inputs_md(problem));
 
+    o.push_str(&design_md(problem, sol));
+    o.push_str(&constraints_md(sol));
+    if let Some(t) = &rec.traction {
+        o.push_str(&traction_md(problem, t));
+    }
+    o.push_str(&crate::report::sensitivity::sensitivities_md(sol, unit));
+    o.push_str(&crate::report::sheet::md(problem, sheet));
+
+    o.push_str(&baseline_md(problem, sol));
+    o.push_str(&ranking_md(problem, sol));
+    o.push_str(&ride_md(problem, sol));
+    o.push_str(&safety_md(sol));
+    o.push_str(&crate::report::stops::md(problem, sol));
+
+    o.push_str(&dynamics_md(problem, sol, gov, campbell));
+    o.push_str(&settings_md(problem, file, sol, comfort, timing));
+    o.push_str(&assumptions_md(problem));
+    o
+}
+
+/// The design table of the recommended design.
+fn design_md(problem: &Problem, sol: &Solution) -> String {
+    let rec = sol.recommended_evaluation();
+    let d = &rec.design;
+    let mut o = String::new();
     // Design table.
     let _ = writeln!(o, "## Design\n");
     let _ = writeln!(o, "| item | value |\n|---|---|");
@@ -401,6 +424,13 @@ fn report_md(
         fmt::qty(Kind::Mass, rec.moving_mass_kg)
     );
 
+    o
+}
+
+/// The constraint table: label and key, value, limit and margin in the unit of the value.
+fn constraints_md(sol: &Solution) -> String {
+    let rec = sol.recommended_evaluation();
+    let mut o = String::new();
     // Constraints.
     let _ = writeln!(o, "## Constraints\n");
     let _ = writeln!(
@@ -450,12 +480,15 @@ fn report_md(
     }
     let _ = writeln!(o);
 
-    if let Some(t) = &rec.traction {
-        o.push_str(&traction_md(problem, t));
-    }
-    o.push_str(&crate::report::sensitivity::sensitivities_md(sol, unit));
-    o.push_str(&crate::report::sheet::md(problem, sheet));
+    o
+}
 
+/// The comparison of the recommended design with the baseline (nothing without a baseline).
+fn baseline_md(problem: &Problem, sol: &Solution) -> String {
+    let rec = sol.recommended_evaluation();
+    let d = &rec.design;
+    let okind = Kind::of_unit(objective_unit(problem.objective));
+    let mut o = String::new();
     // Baseline.
     if let Some((b, _)) = &sol.baseline {
         let _ = writeln!(o, "## Comparison with the baseline\n");
@@ -535,6 +568,15 @@ fn report_md(
         );
     }
 
+    o
+}
+
+/// The ranking of the (rope, count) combinations and the ones the rope rules closed.
+fn ranking_md(problem: &Problem, sol: &Solution) -> String {
+    let unit = objective_unit(problem.objective);
+    let ounit = fmt::unit(unit);
+    let okind = Kind::of_unit(unit);
+    let mut o = String::new();
     // Ranking.
     let _ = writeln!(o, "## Ranking of the (rope, count) combinations\n");
     let _ = writeln!(
@@ -597,6 +639,13 @@ fn report_md(
     }
     let _ = writeln!(o, "\n![Design-space map](design-space.svg)\n");
 
+    o
+}
+
+/// Ride quality per case, its processing chain in words, and the vibration plots.
+fn ride_md(problem: &Problem, sol: &Solution) -> String {
+    let rec = sol.recommended_evaluation();
+    let mut o = String::new();
     // Ride quality.
     let _ = writeln!(o, "## Ride quality per case\n");
     let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s²] | p-p A95 [m/s²] | p-p max whole trip [m/s²] | residual p-p max / A95 [m/s²] | accel max / A95 [m/s²] | decel max / A95 [m/s²] | jerk max [m/s³] | v max / V95 [m/s] | peak a_vib [m/s²] | peak d_dyn [mm] | arrival d_dyn max [mm] / p-p [m/s²] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
@@ -636,14 +685,30 @@ fn report_md(
          arrival (the car at the landing with its doors opening; reported, not checked). Acceleration: 10 Hz low-pass of the car acceleration. See the README for the whole \
          processing chain and which details are hoistopt's own choices.\n"
     );
+    let _ = writeln!(
+        o,
+        "The plots below show Wk(a_car), the signal the vibration checks evaluate, per case; the shaded \
+         time regions are those the checks read (constant acceleration, cruise, constant deceleration), \
+         and the dashed band is ±{} = ± half the peak-to-peak limit: a signal inside the band has every \
+         peak-to-peak value within the limit (one outside it can still pass, a peak-to-peak value being \
+         the difference of two adjacent peaks).\n",
+        fmt::qty(Kind::Accel, 0.5 * problem.limits.vibration_pp)
+    );
     for c in &rec.cases {
         let _ = writeln!(
             o,
-            "![Vibration acceleration, {}](vibration-{}.svg)\n",
+            "![Weighted car acceleration Wk(a_car), {}](vibration-{}.svg)\n",
             c.label, c.label
         );
     }
 
+    o
+}
+
+/// Rope safety (EN 81-20 5.5.2.2, EN 81-50 5.12) of the recommended design.
+fn safety_md(sol: &Solution) -> String {
+    let rec = sol.recommended_evaluation();
+    let mut o = String::new();
     // Safety.
     let s = &rec.safety;
     let _ = writeln!(o, "## Rope safety (EN 81-20 5.5.2.2, EN 81-50 5.12)\n");
@@ -694,8 +759,18 @@ fn report_md(
          the car branch carrying half the tension device's pull F.\n"
     );
 
-    o.push_str(&crate::report::stops::md(problem, sol));
+    o
+}
 
+/// The motion and dynamics plots of the recommended design (governing case `gov`).
+fn dynamics_md(
+    problem: &Problem,
+    sol: &Solution,
+    gov: usize,
+    campbell: Option<&crate::sim::Campbell>,
+) -> String {
+    let rec = sol.recommended_evaluation();
+    let mut o = String::new();
     // Plots.
     let _ = writeln!(o, "## Motion and dynamics of the recommended design\n");
     let _ = writeln!(o, "![Motion profile](profile.svg)\n");
@@ -714,6 +789,18 @@ fn report_md(
     }
     let _ = writeln!(o, "![Optimiser convergence](convergence.svg)\n");
 
+    o
+}
+
+/// The settings that reproduce the report (and the wall time when asked).
+fn settings_md(
+    problem: &Problem,
+    file: &str,
+    sol: &Solution,
+    comfort: &ComfortSettings,
+    timing: Option<Timing>,
+) -> String {
+    let mut o = String::new();
     // Reproduce.
     let _ = writeln!(o, "## Settings (to reproduce)\n");
     let m = &problem.model;
@@ -751,6 +838,12 @@ fn report_md(
     }
     let _ = writeln!(o);
 
+    o
+}
+
+/// The model assumptions in words.
+fn assumptions_md(problem: &Problem) -> String {
+    let mut o = String::new();
     // Assumptions.
     let _ = writeln!(o, "## Model assumptions\n");
     let spans = if problem.counterweight.is_some() {
@@ -900,6 +993,64 @@ pub(crate) fn groove_text(g: &crate::problem::Groove) -> String {
 }
 
 /// The problem's inputs, so the report can be checked without the problem file.
+/// The input rows of the uncertain inputs and of the machine.
+fn uncertainty_machine_rows(p: &Problem) -> String {
+    let mut o = String::new();
+    if let Some(u) = &p.uncertainty {
+        let list = |name: &str, v: &Option<Vec<f64>>, unit: &str| {
+            v.as_ref().map(|v| {
+                let vals: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+                format!("{name} [{}]{unit}", vals.join(", "))
+            })
+        };
+        let parts: Vec<String> = [
+            list("axial_stiffness_factor", &u.axial_stiffness_factor, ""),
+            list("rope_loss_time", &u.rope_loss_time, " s"),
+            list("eccentricity_phase", &u.eccentricity_phase, " deg"),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        let _ = writeln!(
+            o,
+            "| uncertainty | {}: {} scenarios (every combination) |",
+            parts.join("; "),
+            p.scenarios().len()
+        );
+    }
+    match &p.machine {
+        None => {
+            let _ = writeln!(o, "| machine | none: rigid sheave |");
+        }
+        Some(m) => {
+            let ripple: Vec<String> = m
+                .ripple
+                .iter()
+                .map(|r| {
+                    format!(
+                        "order {} amplitude {} phase {} deg",
+                        r.order,
+                        r.amplitude,
+                        r.phase.to_degrees()
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                o,
+                "| machine | inertia {} kg·m², speed loop {} Hz with damping {}, eccentricity {} at {}°, rated torque {} N·m, ripple: {} |",
+                m.inertia,
+                m.speed_loop,
+                m.speed_loop_damping,
+                fmt::qty(Kind::Length, m.eccentricity),
+                m.eccentricity_phase.to_degrees(),
+                m.rated_torque,
+                if ripple.is_empty() { "none".to_string() } else { ripple.join("; ") }
+            );
+        }
+    }
+    o
+}
+
 fn inputs_md(p: &Problem) -> String {
     let mut o = String::new();
     let h = &p.hoistway;
@@ -959,61 +1110,10 @@ fn inputs_md(p: &Problem) -> String {
     }
     let _ = writeln!(
         o,
-        "| damping | rope loss time {} s, car damper {} N s/m |",
+        "| damping | rope loss time {} s, car damper {} N·s/m |",
         p.damping.rope_loss_time, p.damping.car
     );
-    if let Some(u) = &p.uncertainty {
-        let list = |name: &str, v: &Option<Vec<f64>>, unit: &str| {
-            v.as_ref().map(|v| {
-                let vals: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
-                format!("{name} [{}]{unit}", vals.join(", "))
-            })
-        };
-        let parts: Vec<String> = [
-            list("axial_stiffness_factor", &u.axial_stiffness_factor, ""),
-            list("rope_loss_time", &u.rope_loss_time, " s"),
-            list("eccentricity_phase", &u.eccentricity_phase, " deg"),
-        ]
-        .into_iter()
-        .flatten()
-        .collect();
-        let _ = writeln!(
-            o,
-            "| uncertainty | {}: {} scenarios (every combination) |",
-            parts.join("; "),
-            p.scenarios().len()
-        );
-    }
-    match &p.machine {
-        None => {
-            let _ = writeln!(o, "| machine | none: rigid sheave |");
-        }
-        Some(m) => {
-            let ripple: Vec<String> = m
-                .ripple
-                .iter()
-                .map(|r| {
-                    format!(
-                        "order {} amplitude {} phase {} deg",
-                        r.order,
-                        r.amplitude,
-                        r.phase.to_degrees()
-                    )
-                })
-                .collect();
-            let _ = writeln!(
-                o,
-                "| machine | inertia {} kg·m², speed loop {} Hz with damping {}, eccentricity {} m at {} deg, rated torque {} N·m, ripple: {} |",
-                m.inertia,
-                m.speed_loop,
-                m.speed_loop_damping,
-                m.eccentricity,
-                m.eccentricity_phase.to_degrees(),
-                m.rated_torque,
-                if ripple.is_empty() { "none".to_string() } else { ripple.join("; ") }
-            );
-        }
-    }
+    o.push_str(&uncertainty_machine_rows(p));
     let _ = writeln!(
         o,
         "| design space | ropes {}; {} to {} ropes; frame {} to {} kg; jerk {} to {} m/s³ ({}){} |",
@@ -1194,29 +1294,77 @@ fn profile_plot(p: &crate::motion::Profile) -> String {
     )
 }
 
-fn vibration_plot(label: &str, rec: &Response, base: Option<&Response>) -> String {
+/// `Wk(a_car)` of a response, the signal the vibration checks evaluate, with the regions they read;
+/// `None` when the comfort chain refuses the response (its own error is reported by the case table).
+fn weighted(r: &Response, comfort: &ComfortSettings) -> Option<crate::comfort::WeightedSignal> {
+    let s = &r.series;
+    let signal = crate::comfort::RideSignal {
+        t: &s.t,
+        car_accel: &s.car_accel,
+        car_accel_vib: &s.car_accel_vib,
+        velocity: &s.velocity,
+    };
+    crate::comfort::weighted_car_accel(&signal, &r.profile, comfort).ok()
+}
+
+/// The vibration plot of one case: `Wk(a_car)` of the recommended design (and of the baseline,
+/// dashed), the peak-to-peak limit as the band ±limit/2 (a signal inside the band everywhere has
+/// every peak-to-peak value within the limit), and the regions the checks evaluate shaded.
+fn vibration_plot(
+    label: &str,
+    rec: &Response,
+    base: Option<&Response>,
+    comfort: &ComfortSettings,
+    limit_pp: f64,
+) -> String {
+    let w_rec = weighted(rec, comfort);
+    let w_base = base.and_then(|b| weighted(b, comfort));
+    let empty: (Vec<f64>, Vec<f64>, Vec<(f64, f64)>) = Default::default();
+    let (t, a, regions) = w_rec.as_ref().unwrap_or(&empty);
+    let (t0, t1) = (
+        t.first().copied().unwrap_or(0.0),
+        t.last().copied().unwrap_or(1.0),
+    );
+    // The band as one open outline (+limit/2 forwards, down the right edge, −limit/2 back): one
+    // colour, one legend entry.
+    let band_x = [t0, t1, t1, t0];
+    let band_y = [
+        0.5 * limit_pp,
+        0.5 * limit_pp,
+        -0.5 * limit_pp,
+        -0.5 * limit_pp,
+    ];
     let mut lines = vec![Line {
         label: "recommended".into(),
-        x: &rec.series.t,
-        y: &rec.series.car_accel_vib,
+        x: t,
+        y: a,
         dashed: false,
     }];
-    if let Some(b) = base {
+    if let Some((tb, ab, _)) = &w_base {
         lines.push(Line {
             label: "baseline".into(),
-            x: &b.series.t,
-            y: &b.series.car_accel_vib,
+            x: tb,
+            y: ab,
             dashed: true,
         });
     }
-    line_chart(&Chart {
-        title: format!("Car vibration acceleration (unweighted), case {label}"),
-        x_label: "t [s]".into(),
-        y_label: "a_vib [m/s²]".into(),
-        lines,
-        width: 900,
-        height: 380,
-    })
+    lines.push(Line {
+        label: format!("±limit/2 = ±{}", fmt::qty(Kind::Accel, 0.5 * limit_pp)),
+        x: &band_x,
+        y: &band_y,
+        dashed: true,
+    });
+    crate::report::plot::line_chart_with_regions(
+        &Chart {
+            title: format!("Weighted car acceleration Wk(a_car), case {label}"),
+            x_label: "t [s] (shaded: the regions the vibration checks evaluate)".into(),
+            y_label: "Wk(a_car) [m/s²]".into(),
+            lines,
+            width: 900,
+            height: 400,
+        },
+        regions,
+    )
 }
 
 /// The Campbell section of the report: what the diagram shows, the crossings and the picture.
@@ -1375,23 +1523,55 @@ fn design_space_plot(problem: &Problem, sol: &Solution) -> String {
     )
 }
 
+/// Ranked combinations the convergence plot draws (the recommended one and the runners-up) [-].
+const CONVERGENCE_LINES: usize = 5;
+
+/// The convergence plot: the best-so-far penalised objective of the [`CONVERGENCE_LINES`] best-ranked
+/// combinations (rank 1, the recommended one, first), with the y axis cut at 3 times the largest
+/// final value shown, so that the early penalised values do not flatten the lines that matter.
 fn convergence_plot(sol: &Solution) -> String {
-    let hist: Vec<(String, Vec<f64>, Vec<f64>)> = sol
+    let mut ranked: Vec<&crate::optimize::solve::Candidate> = sol
         .candidates
+        .iter()
+        .filter(|c| c.rank.is_some() && c.search.is_some())
+        .collect();
+    ranked.sort_by_key(|c| c.rank);
+    ranked.truncate(CONVERGENCE_LINES);
+    let finals: Vec<f64> = ranked
+        .iter()
+        .filter_map(|c| c.search.as_ref()?.history.last().map(|h| h.1))
+        .filter(|v| v.is_finite())
+        .collect();
+    let lo = finals.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = finals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let cap = if lo > 0.0 { 3.0 * hi } else { f64::INFINITY };
+    let hist: Vec<(String, Vec<f64>, Vec<f64>)> = ranked
         .iter()
         .filter_map(|c| {
             c.search.as_ref().map(|s| {
+                let rank = c.rank.unwrap_or(0);
                 (
-                    format!("{} x {}", c.rope_count, c.rope),
+                    format!(
+                        "{rank}: {} x {}{}",
+                        c.rope_count,
+                        c.rope,
+                        if rank == 1 { " (recommended)" } else { "" }
+                    ),
                     s.history.iter().map(|h| h.0 as f64).collect(),
-                    s.history.iter().map(|h| h.1).collect(),
+                    s.history
+                        .iter()
+                        .map(|h| if h.1 <= cap { h.1 } else { f64::NAN })
+                        .collect(),
                 )
             })
         })
         .collect();
     line_chart(&Chart {
-        title: "Optimiser convergence: best penalised objective per combination".into(),
-        x_label: "evaluations".into(),
+        title: format!(
+            "Optimiser convergence: best-so-far penalised objective, the {} best combinations",
+            hist.len()
+        ),
+        x_label: "evaluations of the combination".into(),
         y_label: "penalised objective".into(),
         lines: hist
             .iter()
@@ -1403,7 +1583,7 @@ fn convergence_plot(sol: &Solution) -> String {
             })
             .collect(),
         width: 900,
-        height: 420,
+        height: 440,
     })
 }
 

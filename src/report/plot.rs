@@ -36,19 +36,21 @@ const MIN_HEIGHT_PX: u32 = 160;
 const Y_PAD_FRACTION: f64 = 0.05;
 /// Font family written into every `<text>`; resolved by the viewer, no web font is embedded.
 const FONT: &str = "sans-serif";
-/// Plotters font size for titles (the SVG backend writes `size / 1.24` px, here ≈ 16 px).
-const TITLE_FONT: f64 = 20.0;
-/// Plotters font size for axis descriptions (≈ 13 px in the SVG).
-const DESC_FONT: f64 = 16.0;
-/// Plotters font size for tick labels and legend entries (≈ 12 px in the SVG).
-const LABEL_FONT: f64 = 15.0;
+/// Plotters font size for titles (the SVG backend writes `size / 1.24` px, here ≈ 19 px). The sizes
+/// are chosen for print: a 900 px wide chart printed across an A4 text width (about 680 CSS px) keeps
+/// its tick labels and legend at about 12 px, its titles at about 15 px.
+const TITLE_FONT: f64 = 24.0;
+/// Plotters font size for axis descriptions (≈ 17 px in the SVG).
+const DESC_FONT: f64 = 21.0;
+/// Plotters font size for tick labels and legend entries (≈ 16 px in the SVG).
+const LABEL_FONT: f64 = 20.0;
 /// Height of the legend strip under a panel title \[px\].
-const LEGEND_ROW_PX: i32 = 20;
+const LEGEND_ROW_PX: i32 = 26;
 /// Generous advance width of one character of [`LABEL_FONT`] text \[px\] (≈ 0.66 em of the
-/// 12 px SVG font; DejaVu Sans digits are 0.64 em), used for legend and heat-map layout.
-const LABEL_CHAR_PX: f64 = 8.0;
-/// Generous advance width of one character of bold title text \[px\] (≈ 0.62 em of 17.7 px).
-const TITLE_CHAR_PX: f64 = 11.0;
+/// 16 px SVG font; DejaVu Sans digits are 0.64 em), used for legend and heat-map layout.
+const LABEL_CHAR_PX: f64 = 10.7;
+/// Generous advance width of one character of bold title text \[px\] (≈ 0.62 em of 21 px).
+const TITLE_CHAR_PX: f64 = 13.2;
 
 /// Colour-blind-safe line palette (Okabe–Ito order, black last); line `i` uses entry `i % 8`.
 const PALETTE: [RGBColor; 8] = [
@@ -109,11 +111,17 @@ type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 ///
 /// Each line is decimated to at most [`MAX_POINTS_PER_LINE`] points, keeping its extrema.
 pub fn line_chart(chart: &Chart) -> String {
+    line_chart_with_regions(chart, &[])
+}
+
+/// [`line_chart`] with the x intervals `regions` (`(start, end)` in x units, e.g. the time regions a
+/// check evaluates) shaded light grey under the lines.
+pub fn line_chart_with_regions(chart: &Chart, regions: &[(f64, f64)]) -> String {
     let (w, h) = clamp_size(chart.width, chart.height);
     let lines = prepare(&chart.lines);
     let x_range = x_extent(&lines);
     render(w, h, &chart.title, |root| {
-        draw_panel(root, chart, &lines, x_range, true)
+        draw_panel(root, chart, &lines, x_range, true, regions)
     })
 }
 
@@ -151,7 +159,7 @@ pub fn stacked_charts(title: &str, charts: &[Chart]) -> String {
             } else {
                 rest.split_vertically(panel_heights[i])
             };
-            draw_panel(&panel, chart, lines, x_range, is_last)?;
+            draw_panel(&panel, chart, lines, x_range, is_last, &[])?;
             rest = below;
         }
         if charts.is_empty() {
@@ -177,8 +185,8 @@ pub fn heatmap(
     values: &[Vec<Option<f64>>],
     value_label: &str,
 ) -> String {
-    const CELL_H: i32 = 34;
-    const TOP: i32 = 70;
+    const CELL_H: i32 = 40;
+    const TOP: i32 = 92;
     const BOTTOM: i32 = 20;
     const COLORBAR_W: i32 = 120;
     const GAP: i32 = 12;
@@ -221,7 +229,7 @@ pub fn heatmap(
         .max()
         .unwrap_or(64);
     let grid_w = cell_w * nx as i32;
-    let header_h = 24;
+    let header_h = 30;
     let grid_top = TOP + header_h;
     let subtitle = format!("Cell value: {value_label}");
     let key = "grey hatched: infeasible or screened out; bold outline: lowest value";
@@ -252,14 +260,14 @@ pub fn heatmap(
         .map_err(draw_err)?;
         root.draw(&Text::new(
             subtitle.clone(),
-            (w / 2, 34),
+            (w / 2, 40),
             style(LABEL_FONT, HPos::Center, VPos::Top),
         ))
         .map_err(draw_err)?;
         root.draw(&Text::new(
             key.to_string(),
-            (w / 2, 52),
-            style(LABEL_FONT - 2.0, HPos::Center, VPos::Top),
+            (w / 2, 64),
+            style(LABEL_FONT, HPos::Center, VPos::Top),
         ))
         .map_err(draw_err)?;
         for (c, label) in x_labels.iter().enumerate() {
@@ -283,45 +291,7 @@ pub fn heatmap(
                 let x0 = left + cell_w * c as i32;
                 let y0 = grid_top + CELL_H * r as i32;
                 let (x1, y1) = (x0 + cell_w, y0 + CELL_H);
-                let center = (x0 + cell_w / 2, y0 + CELL_H / 2);
-                match cell(r, c) {
-                    Some(v) => {
-                        let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
-                        let fill = colormap(t);
-                        root.draw(&Rectangle::new([(x0, y0), (x1, y1)], fill.filled()))
-                            .map_err(draw_err)?;
-                        let ink = if luminance(fill) < 0.5 { WHITE } else { BLACK };
-                        root.draw(&Text::new(
-                            fmt_sig(v, 4),
-                            center,
-                            (FONT, LABEL_FONT)
-                                .into_font()
-                                .color(&ink)
-                                .pos(Pos::new(HPos::Center, VPos::Center)),
-                        ))
-                        .map_err(draw_err)?;
-                    }
-                    None => {
-                        root.draw(&Rectangle::new(
-                            [(x0, y0), (x1, y1)],
-                            RGBColor(225, 225, 225).filled(),
-                        ))
-                        .map_err(draw_err)?;
-                        for seg in hatch_segments(x0, y0, x1, y1, 8) {
-                            root.draw(&PathElement::new(
-                                seg.to_vec(),
-                                RGBColor(160, 160, 160).stroke_width(1),
-                            ))
-                            .map_err(draw_err)?;
-                        }
-                        root.draw(&Text::new(
-                            "–".to_string(),
-                            center,
-                            style(LABEL_FONT, HPos::Center, VPos::Center),
-                        ))
-                        .map_err(draw_err)?;
-                    }
-                }
+                heat_cell(root, (x0, y0), (x1, y1), cell(r, c), lo, hi)?;
                 root.draw(&Rectangle::new([(x0, y0), (x1, y1)], WHITE.stroke_width(1)))
                     .map_err(draw_err)?;
             }
@@ -338,38 +308,9 @@ pub fn heatmap(
         if nx == 0 || ny == 0 {
             note(root, "no combinations")?;
         }
-        // Colour bar: low value at the bottom, high at the top.
         if !finite.is_empty() {
-            const STEPS: i32 = 20;
-            let bar_x0 = left + grid_w + GAP;
-            let bar_x1 = bar_x0 + 18;
             let bar_h = (CELL_H * ny as i32).max(60);
-            for k in 0..STEPS {
-                let y_top = grid_top + bar_h * k / STEPS;
-                let y_bot = grid_top + bar_h * (k + 1) / STEPS;
-                let t = 1.0 - (f64::from(k) + 0.5) / f64::from(STEPS);
-                root.draw(&Rectangle::new(
-                    [(bar_x0, y_top), (bar_x1, y_bot)],
-                    colormap(t).filled(),
-                ))
-                .map_err(draw_err)?;
-            }
-            root.draw(&Rectangle::new(
-                [(bar_x0, grid_top), (bar_x1, grid_top + bar_h)],
-                BLACK.stroke_width(1),
-            ))
-            .map_err(draw_err)?;
-            for (value, y, v) in [
-                (hi, grid_top, VPos::Top),
-                (lo, grid_top + bar_h, VPos::Bottom),
-            ] {
-                root.draw(&Text::new(
-                    fmt_sig(value, 4),
-                    (bar_x1 + 6, y),
-                    style(LABEL_FONT - 1.0, HPos::Left, v),
-                ))
-                .map_err(draw_err)?;
-            }
+            colour_bar(root, (left + grid_w + GAP, grid_top), bar_h, lo, hi)?;
         }
         Ok(())
     })
@@ -748,6 +689,7 @@ fn draw_panel(
     lines: &[Prepared],
     x_range: Option<(f64, f64)>,
     show_x_desc: bool,
+    regions: &[(f64, f64)],
 ) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<_>| e.to_string();
     let body = area
@@ -779,8 +721,8 @@ fn draw_panel(
         .margin_right(18)
         .margin_top(6)
         .margin_bottom(4)
-        .x_label_area_size(if show_x_desc { 44 } else { 24 })
-        .y_label_area_size(72)
+        .x_label_area_size(if show_x_desc { 54 } else { 30 })
+        .y_label_area_size(92)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(err)?;
     let mut mesh = ctx.configure_mesh();
@@ -799,6 +741,16 @@ fn draw_panel(
         mesh.x_desc(chart.x_label.as_str());
     }
     mesh.draw().map_err(err)?;
+    for &(a, b) in regions {
+        let (a, b) = (a.max(x0), b.min(x1));
+        if a.is_finite() && b.is_finite() && b > a {
+            ctx.draw_series(std::iter::once(Rectangle::new(
+                [(a, y0), (b, y1)],
+                RGBColor(225, 232, 245).filled(),
+            )))
+            .map_err(err)?;
+        }
+    }
 
     // Zero line, when zero is inside the y range: a reference for signed quantities.
     if y0 < 0.0 && y1 > 0.0 {
@@ -819,6 +771,94 @@ fn draw_panel(
     }
     if lines.iter().all(|l| l.points.is_empty()) {
         note(&plot_area, "no data")?;
+    }
+    Ok(())
+}
+
+/// One heat-map cell from `p0` to `p1` \[px\]: the value on its colour (`lo`..`hi` of the map), or
+/// hatched grey with a dash when there is no value.
+fn heat_cell(
+    root: &Area,
+    p0: (i32, i32),
+    p1: (i32, i32),
+    value: Option<f64>,
+    lo: f64,
+    hi: f64,
+) -> Result<(), String> {
+    let draw_err = |e: DrawingAreaErrorKind<_>| e.to_string();
+    let ((x0, y0), (x1, y1)) = (p0, p1);
+    let center = ((x0 + x1) / 2, (y0 + y1) / 2);
+    let centred = |ink: &RGBColor| {
+        (FONT, LABEL_FONT)
+            .into_font()
+            .color(ink)
+            .pos(Pos::new(HPos::Center, VPos::Center))
+    };
+    match value {
+        Some(v) => {
+            let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+            let fill = colormap(t);
+            root.draw(&Rectangle::new([p0, p1], fill.filled()))
+                .map_err(draw_err)?;
+            let ink = if luminance(fill) < 0.5 { WHITE } else { BLACK };
+            root.draw(&Text::new(fmt_sig(v, 4), center, centred(&ink)))
+                .map_err(draw_err)?;
+        }
+        None => {
+            root.draw(&Rectangle::new([p0, p1], RGBColor(225, 225, 225).filled()))
+                .map_err(draw_err)?;
+            for seg in hatch_segments(x0, y0, x1, y1, 8) {
+                root.draw(&PathElement::new(
+                    seg.to_vec(),
+                    RGBColor(160, 160, 160).stroke_width(1),
+                ))
+                .map_err(draw_err)?;
+            }
+            root.draw(&Text::new("–".to_string(), center, centred(&BLACK)))
+                .map_err(draw_err)?;
+        }
+    }
+    Ok(())
+}
+
+/// The heat map's colour bar at `top_left` \[px\], `height` px high: low value at the bottom, high
+/// at the top, both written beside it.
+fn colour_bar(
+    root: &Area,
+    top_left: (i32, i32),
+    height: i32,
+    lo: f64,
+    hi: f64,
+) -> Result<(), String> {
+    const STEPS: i32 = 20;
+    let draw_err = |e: DrawingAreaErrorKind<_>| e.to_string();
+    let (bar_x0, top) = top_left;
+    let bar_x1 = bar_x0 + 18;
+    for k in 0..STEPS {
+        let y_top = top + height * k / STEPS;
+        let y_bot = top + height * (k + 1) / STEPS;
+        let t = 1.0 - (f64::from(k) + 0.5) / f64::from(STEPS);
+        root.draw(&Rectangle::new(
+            [(bar_x0, y_top), (bar_x1, y_bot)],
+            colormap(t).filled(),
+        ))
+        .map_err(draw_err)?;
+    }
+    root.draw(&Rectangle::new(
+        [(bar_x0, top), (bar_x1, top + height)],
+        BLACK.stroke_width(1),
+    ))
+    .map_err(draw_err)?;
+    for (value, y, v) in [(hi, top, VPos::Top), (lo, top + height, VPos::Bottom)] {
+        root.draw(&Text::new(
+            fmt_sig(value, 4),
+            (bar_x1 + 6, y),
+            (FONT, LABEL_FONT)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Left, v)),
+        ))
+        .map_err(draw_err)?;
     }
     Ok(())
 }

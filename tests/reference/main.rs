@@ -19,3 +19,4 @@ mod step_schedule;
 mod stops;
 mod traction;
 mod vacuous_vibration;
+mod weighted_plot;
