@@ -1510,16 +1510,13 @@ fn design_space_plot(problem: &Problem, sol: &Solution) -> String {
                 .collect()
         })
         .collect();
+    let unit = fmt::unit(objective_unit(problem.objective));
     heatmap(
-        &format!(
-            "Best feasible {} per combination [{}] (grey: infeasible or screened)",
-            objective_name(problem.objective),
-            objective_unit(problem.objective)
-        ),
+        &format!("Best feasible objective per combination [{unit}]"),
         &x_labels,
         &y_labels,
         &values,
-        objective_unit(problem.objective),
+        &format!("{} [{unit}]", objective_name(problem.objective)),
     )
 }
 
