@@ -580,7 +580,7 @@ pub fn evaluate(
 /// the analysis grid (the input resampled to `settings.sample_rate_hz` when coarser or uneven), as
 /// `(t [s], Wk(a_car) [m/s²])`; and the regions whose peak-to-peak values the checks read (the
 /// constant-acceleration, cruise and constant-deceleration phases of `profile`, those of non-zero
-/// duration), as `(start, end)` [s].
+/// duration), as `(start, end)` \[s\].
 pub type WeightedSignal = (Vec<f64>, Vec<f64>, Vec<(f64, f64)>);
 
 /// [`WeightedSignal`] of one trip, computed by the chain [`evaluate`] uses.

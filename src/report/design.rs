@@ -1520,7 +1520,7 @@ fn design_space_plot(problem: &Problem, sol: &Solution) -> String {
     )
 }
 
-/// Ranked combinations the convergence plot draws (the recommended one and the runners-up) [-].
+/// Ranked combinations the convergence plot draws (the recommended one and the runners-up) \[-\].
 const CONVERGENCE_LINES: usize = 5;
 
 /// The convergence plot: the best-so-far penalised objective of the [`CONVERGENCE_LINES`] best-ranked

@@ -8,29 +8,29 @@
 /// Kind of a quantity, which fixes its display unit and precision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
-    /// Mass [kg], to 1 kg.
+    /// Mass \[kg\], to 1 kg.
     Mass,
-    /// Force [N], shown in kN to 3 significant figures.
+    /// Force \[N\], shown in kN to 3 significant figures.
     Force,
-    /// Torque [N·m], shown in kN·m to 3 significant figures.
+    /// Torque \[N·m\], shown in kN·m to 3 significant figures.
     Torque,
-    /// Power [W], shown in kW to 3 significant figures.
+    /// Power \[W\], shown in kW to 3 significant figures.
     Power,
-    /// Dimensionless factor or ratio [-], to 3 decimals.
+    /// Dimensionless factor or ratio \[-\], to 3 decimals.
     Ratio,
-    /// Whole count [-] (rope count), as an integer.
+    /// Whole count \[-\] (rope count), as an integer.
     Count,
-    /// Acceleration [m/s²], 3 significant figures.
+    /// Acceleration \[m/s²\], 3 significant figures.
     Accel,
-    /// Jerk [m/s³], 3 significant figures.
+    /// Jerk \[m/s³\], 3 significant figures.
     Jerk,
-    /// Speed [m/s], 3 significant figures.
+    /// Speed \[m/s\], 3 significant figures.
     Speed,
-    /// Time [s]: to 0.1 s from 10 s up, 3 significant figures below.
+    /// Time \[s\]: to 0.1 s from 10 s up, 3 significant figures below.
     Time,
-    /// Length [m]: to 0.01 m from 1 m up, in mm to 3 significant figures below.
+    /// Length \[m\]: to 0.01 m from 1 m up, in mm to 3 significant figures below.
     Length,
-    /// Pressure [N/mm²], 3 significant figures.
+    /// Pressure \[N/mm²\], 3 significant figures.
     Pressure,
     /// Any other unit: 4 significant figures with the unit as given (Unicode-converted).
     Other,
