@@ -1210,7 +1210,7 @@ impl Warning {
             Sense::Max => "<=",
             Sense::Min => ">=",
         };
-        use crate::report::fmt;
+        use crate::quantity as fmt;
         let kind = fmt::Kind::of_unit(self.unit);
         let rule = if rule == "<=" { "≤" } else { "≥" };
         format!(

@@ -16,6 +16,7 @@ pub mod landing;
 pub mod motion;
 pub mod optimize;
 pub mod problem;
+pub mod quantity;
 pub mod report;
 pub mod rope;
 pub mod sheet;

@@ -631,7 +631,7 @@ mod tests {
 
 pub mod check;
 pub mod design;
-pub mod fmt;
+pub use crate::quantity as fmt;
 pub mod html;
 pub mod pareto;
 pub mod plot;

@@ -1,4 +1,4 @@
-//! Figures as a calculation sheet states them: each quantity to the precision its kind carries
+//! Figures as a calculation sheet states them (re-exported as `report::fmt`): each quantity to the precision its kind carries
 //! (masses to 1 kg, forces in kN and torques in kN·m to 3 significant figures, safety factors and
 //! ratios to 3 decimals, accelerations and jerks to 3 significant figures, times to 0.1 s, small
 //! lengths in mm) with its unit in Unicode (m/s², kg·m², N/mm²). Every renderer (report.md,
