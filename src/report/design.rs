@@ -5,6 +5,7 @@ use crate::assess::objective_unit;
 use crate::comfort::ComfortSettings;
 use crate::optimize::solve::{Solution, SolveStatus};
 use crate::problem::{Objective, Problem};
+use crate::report::fmt::{self, Kind};
 use crate::report::html::markdown_to_html;
 use crate::report::plot::{heatmap, line_chart, stacked_charts, Chart, Line};
 use crate::report::{series_csv, CsvRate, SCHEMA_VERSION, TOOL_VERSION};
@@ -56,7 +57,7 @@ pub fn render(
         let base = sol.baseline.as_ref().map(|(_, resp)| &resp[i]);
         svgs.push((
             format!("vibration-{}.svg", c.label),
-            vibration_plot(&c.label, r, base),
+            vibration_plot(&c.label, r, base, comfort, problem.limits.vibration_pp),
         ));
     }
     // Every evaluation has at least one case (validation requires one).
@@ -128,6 +129,22 @@ pub fn render(
     files
 }
 
+/// The title block of a calculation sheet: project, revision, engineer (the problem's optional
+/// keys, "–" when not given), the date ([`fmt::report_date`]: `SOURCE_DATE_EPOCH`'s day when set,
+/// so reruns stay byte-identical, else today, UTC), the problem file and the tool's version.
+pub(crate) fn title_block(problem: &Problem, file: &str) -> String {
+    let text = |v: &Option<String>| v.as_deref().map_or("–".to_string(), md_text);
+    // A malformed SOURCE_DATE_EPOCH is refused by the command before it solves.
+    let date = fmt::report_date().unwrap_or_else(|e| e);
+    format!(
+        "| project | revision | engineer | date | problem file | tool |\n|---|---|---|---|---|---|\n\
+         | {} | {} | {} | {date} | `{file}` | hoistopt {TOOL_VERSION} |\n\n",
+        text(&problem.project),
+        text(&problem.revision),
+        text(&problem.engineer),
+    )
+}
+
 fn title(problem: &Problem, file: &str) -> String {
     problem.title.clone().unwrap_or_else(|| file.to_string())
 }
@@ -144,11 +161,14 @@ fn md_text(s: &str) -> String {
 
 fn jerks_text(j: &crate::motion::Jerks) -> String {
     if j.is_uniform() {
-        format!("{:.3} m/s^3", j.0[0])
+        fmt::qty(Kind::Jerk, j.0[0])
     } else {
         format!(
-            "j1 {:.3}, j2 {:.3}, j3 {:.3}, j4 {:.3} m/s^3",
-            j.0[0], j.0[1], j.0[2], j.0[3]
+            "j1 {}, j2 {}, j3 {}, j4 {} m/s³",
+            fmt::num(Kind::Jerk, j.0[0]),
+            fmt::num(Kind::Jerk, j.0[1]),
+            fmt::num(Kind::Jerk, j.0[2]),
+            fmt::num(Kind::Jerk, j.0[3])
         )
     }
 }
@@ -203,7 +223,7 @@ fn headline(
                 Some(t) => format!(
                     ", traction (EN 81-50 5.11; smallest admissible frame {})",
                     t.min_frame_mass_kg
-                        .map_or("none".to_string(), |m| format!("{m:.0} kg"))
+                        .map_or("none".to_string(), |m| fmt::qty(Kind::Mass, m))
                 ),
                 None => String::new(),
             };
@@ -237,21 +257,21 @@ fn headline(
                 None => String::new(),
             };
             let holds = format!(
-                "the rope safety rules (S = {:.2}, required {:.2}){traction}{stops} and every comfort limit in all {} load \
-                 cases, with a worst vibration of {:.3} m/s^2 peak-to-peak (limit {:.2})",
+                "the rope safety rules (S = {:.3}, required {:.3}){traction}{stops} and every comfort limit in all {} load \
+                 cases, with a worst vibration of {} peak-to-peak (limit {})",
                 rec.safety.factor,
                 rec.safety.required,
                 rec.cases.len(),
-                worst_pp,
-                problem.limits.vibration_pp
+                fmt::qty(Kind::Accel, worst_pp),
+                fmt::qty(Kind::Accel, problem.limits.vibration_pp)
             );
             let lead = format!(
-                "**Use {} ropes of type {} with a {:.0} kg car frame and jerk {}** (trip {:.2} s)",
+                "**Use {} ropes of type {} with a {} car frame and jerk {}** (trip {})",
                 d.rope_count,
                 md_text(&d.rope),
-                d.frame_mass,
+                fmt::qty(Kind::Mass, d.frame_mass),
                 jerks_text(&d.jerks),
-                rec.flight_time_s,
+                fmt::qty(Kind::Time, rec.flight_time_s),
             );
             if warnings.is_empty() {
                 format!("{lead}: it meets {holds}.\n")
@@ -285,11 +305,11 @@ fn headline(
             };
             format!(
                 "**No design in the design space meets every constraint.** The least-violating design is {} ropes \
-                 of type {} with a {:.0} kg car frame and jerk {}; it violates: **{}**.{cases} Relax these limits or \
+                 of type {} with a {} car frame and jerk {}; it violates: **{}**.{cases} Relax these limits or \
                  widen the design space.{fails_too}\n",
                 d.rope_count,
                 md_text(&d.rope),
-                d.frame_mass,
+                fmt::qty(Kind::Mass, d.frame_mass),
                 jerks_text(&d.jerks),
                 failed.join(", ")
             )
@@ -310,11 +330,11 @@ fn report_md(
     ride: &crate::report::ride::Ride,
 ) -> String {
     let rec = sol.recommended_evaluation();
-    let d = &rec.design;
     let unit = objective_unit(problem.objective);
+    let ounit = fmt::unit(unit);
     let mut o = String::new();
     let _ = writeln!(o, "# Design report: {}\n", md_text(&title(problem, file)));
-    let _ = writeln!(o, "Problem file: `{file}`. hoistopt {TOOL_VERSION}.\n");
+    o.push_str(&title_block(problem, file));
 
     // The recommendation in one sentence.
     let _ = writeln!(o, "## Recommendation\n");
@@ -327,7 +347,7 @@ fn report_md(
     let _ = writeln!(o, "{}", headline(problem, sol, &warnings, worst_pp));
     let _ = writeln!(
         o,
-        "Objective: {} ({unit}). Binding constraints and bounds (margin within 1 % of the limit, violated, or a design variable on its bound): {}.\n",
+        "Objective: {} ({ounit}). Binding constraints and bounds (margin within 1 % of the limit, violated, or a design variable on its bound): {}.\n",
         objective_name(problem.objective),
         if sol.binding.is_empty() {
             "none".to_string()
@@ -341,6 +361,31 @@ fn report_md(
     }
     o.push_str(&inputs_md(problem));
 
+    o.push_str(&design_md(problem, sol));
+    o.push_str(&constraints_md(sol));
+    if let Some(t) = &rec.traction {
+        o.push_str(&traction_md(problem, t));
+    }
+    o.push_str(&crate::report::sensitivity::sensitivities_md(sol, unit));
+    o.push_str(&crate::report::sheet::md(problem, sheet));
+
+    o.push_str(&baseline_md(problem, sol));
+    o.push_str(&ranking_md(problem, sol));
+    o.push_str(&ride_md(problem, sol));
+    o.push_str(&safety_md(sol));
+    o.push_str(&crate::report::stops::md(problem, sol));
+
+    o.push_str(&dynamics_md(problem, sol, gov, campbell));
+    o.push_str(&settings_md(problem, file, sol, comfort, timing));
+    o.push_str(&assumptions_md(problem));
+    o
+}
+
+/// The design table of the recommended design.
+fn design_md(problem: &Problem, sol: &Solution) -> String {
+    let rec = sol.recommended_evaluation();
+    let d = &rec.design;
+    let mut o = String::new();
     // Design table.
     let _ = writeln!(o, "## Design\n");
     let _ = writeln!(o, "| item | value |\n|---|---|");
@@ -356,7 +401,11 @@ fn report_md(
         rope.source
     );
     let _ = writeln!(o, "| rope count | {} |", d.rope_count);
-    let _ = writeln!(o, "| car-frame mass | {:.1} kg |", d.frame_mass);
+    let _ = writeln!(
+        o,
+        "| car-frame mass | {} |",
+        fmt::qty(Kind::Mass, d.frame_mass)
+    );
     if let Some(q) = d.balance {
         let _ = writeln!(
             o,
@@ -367,21 +416,32 @@ fn report_md(
     let masses: Vec<String> = rec
         .cases
         .iter()
-        .map(|c| format!("{:.1} kg ({})", c.per_rope_mass_kg, c.label))
+        .map(|c| format!("{} ({})", fmt::qty(Kind::Mass, c.per_rope_mass_kg), c.label))
         .collect();
     let _ = writeln!(o, "| suspended mass per rope | {} |", masses.join(", "));
-    let _ = writeln!(o, "| flight time | {:.3} s |", rec.flight_time_s);
     let _ = writeln!(
         o,
-        "| moving mass (frame + ropes + compensation) | {:.1} kg |\n",
-        rec.moving_mass_kg
+        "| flight time | {} |",
+        fmt::qty(Kind::Time, rec.flight_time_s)
+    );
+    let _ = writeln!(
+        o,
+        "| moving mass (frame + ropes + compensation) | {} |\n",
+        fmt::qty(Kind::Mass, rec.moving_mass_kg)
     );
 
+    o
+}
+
+/// The constraint table: label and key, value, limit and margin in the unit of the value.
+fn constraints_md(sol: &Solution) -> String {
+    let rec = sol.recommended_evaluation();
+    let mut o = String::new();
     // Constraints.
     let _ = writeln!(o, "## Constraints\n");
     let _ = writeln!(
         o,
-        "Worst case governs. Margin = limit - value for a maximum, value - limit for a minimum.\n"
+        "Worst case governs. Margin = limit − value for a maximum, value − limit for a minimum, in the unit of the value (a traction ratio's margin is that of the ratio).\n"
     );
     let scenario_column = !rec.scenarios.is_empty();
     if scenario_column {
@@ -397,18 +457,18 @@ fn report_md(
     }
     for c in &rec.constraints {
         let sense = match c.sense {
-            crate::assess::Sense::Max => "<=",
-            crate::assess::Sense::Min => ">=",
+            crate::assess::Sense::Max => "≤",
+            crate::assess::Sense::Min => "≥",
         };
+        let kind = fmt::constraint_kind(&c.name, c.unit);
         let _ = writeln!(
             o,
-            "| {} | {:.4} {} | {} {:.4} | {:.4} | {} | {} |",
-            c.name,
-            c.value,
-            if c.unit == "-" { "" } else { c.unit },
+            "| {} | {} | {} {} | {} | {} | {} |",
+            fmt::label_key(&c.name),
+            fmt::qty(kind, c.value),
             sense,
-            c.limit,
-            c.margin,
+            fmt::qty(kind, c.limit),
+            fmt::signed(kind, c.margin),
             if !c.evaluated {
                 "not evaluated"
             } else if c.pass {
@@ -426,12 +486,15 @@ fn report_md(
     }
     let _ = writeln!(o);
 
-    if let Some(t) = &rec.traction {
-        o.push_str(&traction_md(problem, t));
-    }
-    o.push_str(&crate::report::sensitivity::sensitivities_md(sol, unit));
-    o.push_str(&crate::report::sheet::md(problem, sheet));
+    o
+}
 
+/// The comparison of the recommended design with the baseline (nothing without a baseline).
+fn baseline_md(problem: &Problem, sol: &Solution) -> String {
+    let rec = sol.recommended_evaluation();
+    let d = &rec.design;
+    let okind = Kind::of_unit(objective_unit(problem.objective));
+    let mut o = String::new();
     // Baseline.
     if let Some((b, _)) = &sol.baseline {
         let _ = writeln!(o, "## Comparison with the baseline\n");
@@ -447,8 +510,9 @@ fn report_md(
         );
         let _ = writeln!(
             o,
-            "| frame mass | {:.1} kg | {:.1} kg |",
-            bd.frame_mass, d.frame_mass
+            "| frame mass | {} | {} |",
+            fmt::qty(Kind::Mass, bd.frame_mass),
+            fmt::qty(Kind::Mass, d.frame_mass)
         );
         let _ = writeln!(
             o,
@@ -458,15 +522,16 @@ fn report_md(
         );
         let _ = writeln!(
             o,
-            "| flight time | {:.3} s | {:.3} s |",
-            b.flight_time_s, rec.flight_time_s
+            "| flight time | {} | {} |",
+            fmt::qty(Kind::Time, b.flight_time_s),
+            fmt::qty(Kind::Time, rec.flight_time_s)
         );
         let _ = writeln!(
             o,
-            "| objective ({}) | {:.4} {unit} | {:.4} {unit} |",
+            "| objective ({}) | {} | {} |",
             objective_name(problem.objective),
-            b.objective,
-            rec.objective
+            fmt::qty(okind, b.objective),
+            fmt::qty(okind, rec.objective)
         );
         for (name, f) in [
             (
@@ -483,17 +548,23 @@ fn report_md(
         ] {
             let wb = b.cases.iter().map(f).fold(0.0, f64::max);
             let wr = rec.cases.iter().map(f).fold(0.0, f64::max);
-            let _ = writeln!(o, "| worst {name} | {wb:.4} m/s^2 | {wr:.4} m/s^2 |");
+            let _ = writeln!(
+                o,
+                "| worst {name} | {} | {} |",
+                fmt::qty(Kind::Accel, wb),
+                fmt::qty(Kind::Accel, wr)
+            );
         }
         let _ = writeln!(
             o,
-            "| safety factor | {:.2} | {:.2} |",
+            "| rope safety factor | {:.2} | {:.2} |",
             b.safety.factor, rec.safety.factor
         );
         let _ = writeln!(
             o,
-            "| moving mass | {:.1} kg | {:.1} kg |",
-            b.moving_mass_kg, rec.moving_mass_kg
+            "| moving mass | {} | {} |",
+            fmt::qty(Kind::Mass, b.moving_mass_kg),
+            fmt::qty(Kind::Mass, rec.moving_mass_kg)
         );
         let _ = writeln!(
             o,
@@ -503,6 +574,15 @@ fn report_md(
         );
     }
 
+    o
+}
+
+/// The ranking of the (rope, count) combinations and the ones the rope rules closed.
+fn ranking_md(problem: &Problem, sol: &Solution) -> String {
+    let unit = objective_unit(problem.objective);
+    let ounit = fmt::unit(unit);
+    let okind = Kind::of_unit(unit);
+    let mut o = String::new();
     // Ranking.
     let _ = writeln!(o, "## Ranking of the (rope, count) combinations\n");
     let _ = writeln!(
@@ -510,7 +590,7 @@ fn report_md(
         "The best design of every combination, final run at full model settings.\n"
     );
     let _ = writeln!(o, "Frame window: the smallest frame mass passing every traction condition (EN 81-50 5.11) and the largest meeting the rope safety factor; the search stays inside it.\n");
-    let _ = writeln!(o, "| rank | rope | count | frame [kg] | frame window [kg] | jerk | objective [{unit}] | feasible | why it lost |\n|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "| rank | rope | count | frame [kg] | frame window [kg] | jerk | objective [{ounit}] | feasible | why it lost |\n|---|---|---|---|---|---|---|---|---|");
     let mut ranked: Vec<&crate::optimize::solve::Candidate> =
         sol.candidates.iter().filter(|c| c.rank.is_some()).collect();
     ranked.sort_by_key(|c| c.rank);
@@ -521,14 +601,14 @@ fn report_md(
             .expect("ranked candidates are evaluated");
         let _ = writeln!(
             o,
-            "| {} | {} | {} | {:.1} | {} | {} | {:.4} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             c.rank.unwrap_or(0),
             md_text(&c.rope),
             count_text(c),
-            ev.design.frame_mass,
+            fmt::num(Kind::Mass, ev.design.frame_mass),
             window_text(&c.frame_window),
             jerks_text(&ev.design.jerks),
-            ev.objective,
+            fmt::num(okind, ev.objective),
             if ev.feasible { "yes" } else { "no" },
             match (&c.why_lost, c.search.as_ref().is_some_and(|s| s.refined)) {
                 _ if c.screened_reason.is_some() => format!(
@@ -565,14 +645,21 @@ fn report_md(
     }
     let _ = writeln!(o, "\n![Design-space map](design-space.svg)\n");
 
+    o
+}
+
+/// Ride quality per case, its processing chain in words, and the vibration plots.
+fn ride_md(problem: &Problem, sol: &Solution) -> String {
+    let rec = sol.recommended_evaluation();
+    let mut o = String::new();
     // Ride quality.
     let _ = writeln!(o, "## Ride quality per case\n");
-    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s^2] | p-p A95 [m/s^2] | p-p max whole trip [m/s^2] | residual p-p max / A95 [m/s^2] | accel max / A95 [m/s^2] | decel max / A95 [m/s^2] | jerk max [m/s^3] | v max / V95 [m/s] | peak a_vib [m/s^2] | peak d_dyn [mm] | arrival d_dyn max [mm] / p-p [m/s^2] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s²] | p-p A95 [m/s²] | p-p max whole trip [m/s²] | residual p-p max / A95 [m/s²] | accel max / A95 [m/s²] | decel max / A95 [m/s²] | jerk max [m/s³] | v max / V95 [m/s] | peak a_vib [m/s²] | peak d_dyn [mm] | arrival d_dyn max [mm] / p-p [m/s²] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &rec.cases {
         let m = &c.comfort;
         let _ = writeln!(
             o,
-            "| {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.4} / {:.4} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.4} | {:.3} | {:.3} / {:.4} | {} |",
+            "| {} | {:.0} | {:.3} | {:.3} | {:.3} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.3} | {:.3} | {:.3} / {:.3} | {} |",
             c.label,
             c.per_rope_mass_kg,
             m.vibration_pp_max_mps2,
@@ -604,21 +691,37 @@ fn report_md(
          arrival (the car at the landing with its doors opening; reported, not checked). Acceleration: 10 Hz low-pass of the car acceleration. See the README for the whole \
          processing chain and which details are hoistopt's own choices.\n"
     );
+    let _ = writeln!(
+        o,
+        "The plots below show Wk(a_car), the signal the vibration checks evaluate, per case; the shaded \
+         time regions are those the checks read (constant acceleration, cruise, constant deceleration), \
+         and the dashed band is ±{} = ± half the peak-to-peak limit: a signal inside the band has every \
+         peak-to-peak value within the limit (one outside it can still pass, a peak-to-peak value being \
+         the difference of two adjacent peaks).\n",
+        fmt::qty(Kind::Accel, 0.5 * problem.limits.vibration_pp)
+    );
     for c in &rec.cases {
         let _ = writeln!(
             o,
-            "![Vibration acceleration, {}](vibration-{}.svg)\n",
+            "![Weighted car acceleration Wk(a_car), {}](vibration-{}.svg)\n",
             c.label, c.label
         );
     }
 
+    o
+}
+
+/// Rope safety (EN 81-20 5.5.2.2, EN 81-50 5.12) of the recommended design.
+fn safety_md(sol: &Solution) -> String {
+    let rec = sol.recommended_evaluation();
+    let mut o = String::new();
     // Safety.
     let s = &rec.safety;
     let _ = writeln!(o, "## Rope safety (EN 81-20 5.5.2.2, EN 81-50 5.12)\n");
     let _ = writeln!(o, "| figure | value |\n|---|---|");
     let _ = writeln!(
         o,
-        "| actual safety factor S = MBL / T_static | {:.3} |",
+        "| actual rope safety factor S = MBL / T_static (`safety_factor`) | {:.3} |",
         s.factor
     );
     let _ = writeln!(o, "| required | {:.3} |", s.required);
@@ -628,7 +731,7 @@ fn report_md(
         s.s_min
     );
     let _ = writeln!(o, "| S_f (EN 81-50 5.12) | {:.3} |", s.s_f);
-    let _ = writeln!(o, "| N_equiv | {:.3} |", s.n_equiv);
+    let _ = writeln!(o, "| N_equiv | {:.2} |", s.n_equiv);
     let _ = writeln!(o, "| D_t / d (at least 40) | {:.1} |", s.d_ratio);
     let _ = writeln!(
         o,
@@ -639,12 +742,12 @@ fn report_md(
         o,
         "| smallest simulated rope tension | {} |",
         s.min_tension_n
-            .map_or("-".into(), |x| format!("{:.1} N", x))
+            .map_or("-".into(), |x| fmt::qty(Kind::Force, x))
     );
     let _ = writeln!(
         o,
-        "| largest admissible frame mass | {:.1} kg |",
-        s.max_frame_mass_kg
+        "| largest admissible frame mass | {} |",
+        fmt::qty(Kind::Mass, s.max_frame_mass_kg)
     );
     let _ = writeln!(
         o,
@@ -662,8 +765,18 @@ fn report_md(
          the car branch carrying half the tension device's pull F.\n"
     );
 
-    o.push_str(&crate::report::stops::md(problem, sol));
+    o
+}
 
+/// The motion and dynamics plots of the recommended design (governing case `gov`).
+fn dynamics_md(
+    problem: &Problem,
+    sol: &Solution,
+    gov: usize,
+    campbell: Option<&crate::sim::Campbell>,
+) -> String {
+    let rec = sol.recommended_evaluation();
+    let mut o = String::new();
     // Plots.
     let _ = writeln!(o, "## Motion and dynamics of the recommended design\n");
     let _ = writeln!(o, "![Motion profile](profile.svg)\n");
@@ -683,6 +796,18 @@ fn report_md(
     o.push_str(&crate::report::ride::md(ride, campbell));
     let _ = writeln!(o, "![Optimiser convergence](convergence.svg)\n");
 
+    o
+}
+
+/// The settings that reproduce the report (and the wall time when asked).
+fn settings_md(
+    problem: &Problem,
+    file: &str,
+    sol: &Solution,
+    comfort: &ComfortSettings,
+    timing: Option<Timing>,
+) -> String {
+    let mut o = String::new();
     // Reproduce.
     let _ = writeln!(o, "## Settings (to reproduce)\n");
     let m = &problem.model;
@@ -720,6 +845,12 @@ fn report_md(
     }
     let _ = writeln!(o);
 
+    o
+}
+
+/// The model assumptions in words.
+fn assumptions_md(problem: &Problem) -> String {
+    let mut o = String::new();
     // Assumptions.
     let _ = writeln!(o, "## Model assumptions\n");
     let spans = if problem.counterweight.is_some() {
@@ -757,13 +888,13 @@ fn count_text(c: &crate::optimize::solve::Candidate) -> String {
 /// `[traction min (condition), safety max]` of a frame window.
 fn window_text(w: &crate::optimize::solve::FrameWindow) -> String {
     let lo = match (&w.traction_min_kg, &w.traction_min_condition) {
-        (Some(m), Some(c)) => format!("{m:.1} ({c})"),
-        (Some(m), None) => format!("{m:.1}"),
+        (Some(m), Some(c)) => format!("{} ({c})", fmt::num(Kind::Mass, *m)),
+        (Some(m), None) => fmt::num(Kind::Mass, *m),
         (None, _) => "-".to_string(),
     };
     let hi = match (&w.traction_max_kg, &w.traction_max_condition) {
-        (Some(t), Some(c)) if *t < w.safety_max_kg => format!("{t:.1} ({c})"),
-        _ => format!("{:.1} (safety)", w.safety_max_kg),
+        (Some(t), Some(c)) if *t < w.safety_max_kg => format!("{} ({c})", fmt::num(Kind::Mass, *t)),
+        _ => format!("{} (safety)", fmt::num(Kind::Mass, w.safety_max_kg)),
     };
     format!("[{lo}, {hi}]")
 }
@@ -775,18 +906,18 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
     let _ = writeln!(o, "## Traction (EN 81-50 5.11)\n");
     let _ = writeln!(
         o,
-        "1:1 roping, machine above. Each condition at its worst of {} car positions over the travel (stalled: car at the top, counterweight on its buffers). Margin = e^(f alpha) / ratio - 1 for <=, ratio / e^(f alpha) - 1 for >=.\n",
+        "1:1 roping, machine above. Each condition at its worst of {} car positions over the travel (stalled: car at the top, counterweight on its buffers). Margin = e^(fα) / ratio − 1 for ≤, ratio / e^(fα) − 1 for ≥.\n",
         crate::assess::TRACTION_POSITIONS
     );
-    let _ = writeln!(o, "| condition | position | load | a [m/s^2] | mu | f | alpha [deg] | e^(f alpha) | T_car [N] | T_cwt [N] | ratio | rule | margin | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "| condition | position | load | a [m/s²] | μ | f | α [°] | e^(fα) | T_car [kN] | T_cwt [kN] | ratio | rule | margin | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &t.conditions {
         let position = match c.position {
             crate::traction::Landing::Bottom => "bottom",
             crate::traction::Landing::Top => "top",
         };
         let rule = match c.sense {
-            Rule::AtMost => "<=",
-            Rule::AtLeast => ">=",
+            Rule::AtMost => "≤",
+            Rule::AtLeast => "≥",
         };
         let verdict = if !c.applicable {
             "not applicable (safety device)"
@@ -797,8 +928,8 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
         };
         let _ = writeln!(
             o,
-            "| {} | {position} (worst at {:.1} m) | {:.2} Q | {} | {:.4} | {:.5} | {:.2} | {:.4} | {:.1} | {:.1} | {:.4} | {rule} | {:+.4} | {verdict} |",
-            c.name,
+            "| {} | {position} (worst at {:.1} m) | {:.2} Q | {} | {:.4} | {:.4} | {:.1} | {:.3} | {} | {} | {:.3} | {rule} | {} | {verdict} |",
+            fmt::label_key(&format!("traction:{}", c.name)),
             c.worst_position_m,
             c.load_fraction,
             c.deceleration_mps2,
@@ -806,17 +937,17 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
             c.f,
             c.wrap_angle_deg,
             c.e_f_alpha,
-            c.t_car_n,
-            c.t_cwt_n,
+            fmt::num(Kind::Force, c.t_car_n),
+            fmt::num(Kind::Force, c.t_cwt_n),
             c.ratio,
-            c.margin
+            fmt::signed(Kind::Ratio, c.margin)
         );
     }
     let _ = writeln!(
         o,
         "\nSmallest frame mass passing every traction condition: {}.\n",
         t.min_frame_mass_kg
-            .map_or("none".to_string(), |m| format!("{m:.1} kg"))
+            .map_or("none".to_string(), |m| fmt::qty(Kind::Mass, m))
     );
     if let Some(d) = &t.dynamic {
         let _ = writeln!(
@@ -869,68 +1000,9 @@ pub(crate) fn groove_text(g: &crate::problem::Groove) -> String {
 }
 
 /// The problem's inputs, so the report can be checked without the problem file.
-fn inputs_md(p: &Problem) -> String {
+/// The input rows of the uncertain inputs and of the machine.
+fn uncertainty_machine_rows(p: &Problem) -> String {
     let mut o = String::new();
-    let h = &p.hoistway;
-    let dr = &p.drive;
-    let d = &p.design;
-    let l = &p.limits;
-    let groove = groove_text(&dr.groove);
-    let safety = match l.safety_factor {
-        crate::problem::SafetyRule::En81 => {
-            "EN 81-20 / EN 81-50 (max of S_min and S_f)".to_string()
-        }
-        crate::problem::SafetyRule::Minimum { value } => format!("minimum S = {value}"),
-    };
-    let cases: Vec<String> = p.cases.iter().map(|c| c.label()).collect();
-    let _ = writeln!(o, "## Inputs\n");
-    let _ = writeln!(o, "| input | value |\n|---|---|");
-    let _ = writeln!(
-        o,
-        "| hoistway | travel {} m, top span {} m, compensation loop at the bottom {} m; 1:1 roping |",
-        h.travel, h.top_span, h.pit_loop
-    );
-    let _ = writeln!(
-        o,
-        "| car | cabin {} kg, rated load {} kg; travelling cable {} kg/m |",
-        p.car.cabin_mass, p.car.rated_load, p.car.travelling_cable
-    );
-    let _ = writeln!(
-        o,
-        "| drive | rated speed {} m/s, acceleration {} m/s^2; sheave D_t {} m, {groove}; {} simple and {} reverse bends over D_p {} m |",
-        dr.speed, dr.acceleration, dr.sheave_diameter, dr.simple_bends, dr.reverse_bends, dr.pulley_diameter
-    );
-    let _ = writeln!(
-        o,
-        "| traction | wrap angle {}; emergency braking {} m/s^2; stalled counterweight: {} |",
-        dr.wrap_angle_deg
-            .map_or("not given".to_string(), |a| format!("{a} deg")),
-        dr.braking_deceleration,
-        match dr.stall_protection {
-            crate::problem::StallProtection::RopeSlip => "ropes slip (checked)",
-            crate::problem::StallProtection::SafetyDevice =>
-                "electric safety device (stalled check not applicable)",
-        }
-    );
-    let _ = writeln!(
-        o,
-        "| compensation | mass ratio {}, tension device {} N |",
-        p.compensation.mass_ratio, p.compensation.tension
-    );
-    if let Some(cw) = &p.counterweight {
-        let mass = match cw.mass {
-            crate::problem::CounterweightMass::Balance { q } => {
-                format!("cabin + frame + {q} x rated load")
-            }
-            crate::problem::CounterweightMass::Fixed { mass_kg } => format!("{mass_kg} kg"),
-        };
-        let _ = writeln!(o, "| counterweight | {mass}; top span {} m |", cw.top_span);
-    }
-    let _ = writeln!(
-        o,
-        "| damping | rope loss time {} s, car damper {} N s/m |",
-        p.damping.rope_loss_time, p.damping.car
-    );
     if let Some(u) = &p.uncertainty {
         let list = |name: &str, v: &Option<Vec<f64>>, unit: &str| {
             v.as_ref().map(|v| {
@@ -972,20 +1044,86 @@ fn inputs_md(p: &Problem) -> String {
                 .collect();
             let _ = writeln!(
                 o,
-                "| machine | inertia {} kg m^2, speed loop {} Hz with damping {}, eccentricity {} m at {} deg, rated torque {} N m, ripple: {} |",
+                "| machine | inertia {} kg·m², speed loop {} Hz with damping {}, eccentricity {} at {}°, rated torque {} N·m, ripple: {} |",
                 m.inertia,
                 m.speed_loop,
                 m.speed_loop_damping,
-                m.eccentricity,
+                fmt::qty(Kind::Length, m.eccentricity),
                 m.eccentricity_phase.to_degrees(),
                 m.rated_torque,
                 if ripple.is_empty() { "none".to_string() } else { ripple.join("; ") }
             );
         }
     }
+    o
+}
+
+fn inputs_md(p: &Problem) -> String {
+    let mut o = String::new();
+    let h = &p.hoistway;
+    let dr = &p.drive;
+    let d = &p.design;
+    let l = &p.limits;
+    let groove = groove_text(&dr.groove);
+    let safety = match l.safety_factor {
+        crate::problem::SafetyRule::En81 => {
+            "EN 81-20 / EN 81-50 (max of S_min and S_f)".to_string()
+        }
+        crate::problem::SafetyRule::Minimum { value } => format!("minimum S = {value}"),
+    };
+    let cases: Vec<String> = p.cases.iter().map(|c| c.label()).collect();
+    let _ = writeln!(o, "## Inputs\n");
+    let _ = writeln!(o, "| input | value |\n|---|---|");
     let _ = writeln!(
         o,
-        "| design space | ropes {}; {} to {} ropes; frame {} to {} kg; jerk {} to {} m/s^3 ({}){} |",
+        "| hoistway | travel {} m, top span {} m, compensation loop at the bottom {} m; 1:1 roping |",
+        h.travel, h.top_span, h.pit_loop
+    );
+    let _ = writeln!(
+        o,
+        "| car | cabin {} kg, rated load {} kg; travelling cable {} kg/m |",
+        p.car.cabin_mass, p.car.rated_load, p.car.travelling_cable
+    );
+    let _ = writeln!(
+        o,
+        "| drive | rated speed {} m/s, acceleration {} m/s²; sheave D_t {} m, {groove}; {} simple and {} reverse bends over D_p {} m |",
+        dr.speed, dr.acceleration, dr.sheave_diameter, dr.simple_bends, dr.reverse_bends, dr.pulley_diameter
+    );
+    let _ = writeln!(
+        o,
+        "| traction | wrap angle {}; emergency braking {} m/s²; stalled counterweight: {} |",
+        dr.wrap_angle_deg
+            .map_or("not given".to_string(), |a| format!("{a} deg")),
+        dr.braking_deceleration,
+        match dr.stall_protection {
+            crate::problem::StallProtection::RopeSlip => "ropes slip (checked)",
+            crate::problem::StallProtection::SafetyDevice =>
+                "electric safety device (stalled check not applicable)",
+        }
+    );
+    let _ = writeln!(
+        o,
+        "| compensation | mass ratio {}, tension device {} N |",
+        p.compensation.mass_ratio, p.compensation.tension
+    );
+    if let Some(cw) = &p.counterweight {
+        let mass = match cw.mass {
+            crate::problem::CounterweightMass::Balance { q } => {
+                format!("cabin + frame + {q} x rated load")
+            }
+            crate::problem::CounterweightMass::Fixed { mass_kg } => format!("{mass_kg} kg"),
+        };
+        let _ = writeln!(o, "| counterweight | {mass}; top span {} m |", cw.top_span);
+    }
+    let _ = writeln!(
+        o,
+        "| damping | rope loss time {} s, car damper {} N·s/m |",
+        p.damping.rope_loss_time, p.damping.car
+    );
+    o.push_str(&uncertainty_machine_rows(p));
+    let _ = writeln!(
+        o,
+        "| design space | ropes {}; {} to {} ropes; frame {} to {} kg; jerk {} to {} m/s³ ({}){} |",
         d.ropes.join(", "),
         d.rope_count[0],
         d.rope_count[1],
@@ -1008,7 +1146,7 @@ fn inputs_md(p: &Problem) -> String {
     let _ = writeln!(o, "| load cases | {} |", cases.join(", "));
     let _ = writeln!(
         o,
-        "| limits | vibration p-p max {} m/s^2, A95 {} m/s^2; acceleration {} m/s^2; flight time {}; rope safety {safety}; dynamic traction {} |\n",
+        "| limits | vibration p-p max {} m/s², A95 {} m/s²; acceleration {} m/s²; flight time {}; rope safety {safety}; dynamic traction {} |\n",
         l.vibration_pp,
         l.vibration_a95,
         l.acceleration,
@@ -1160,35 +1298,83 @@ fn profile_plot(p: &crate::motion::Profile) -> String {
         &[
             mk("travel", "s [m]", &t, &s),
             mk("velocity", "v [m/s]", &t, &v),
-            mk("acceleration", "a [m/s^2]", &t, &a),
-            mk("jerk", "j [m/s^3]", &t, &j),
+            mk("acceleration", "a [m/s²]", &t, &a),
+            mk("jerk", "j [m/s³]", &t, &j),
         ],
     )
 }
 
-fn vibration_plot(label: &str, rec: &Response, base: Option<&Response>) -> String {
+/// `Wk(a_car)` of a response, the signal the vibration checks evaluate, with the regions they read;
+/// `None` when the comfort chain refuses the response (its own error is reported by the case table).
+fn weighted(r: &Response, comfort: &ComfortSettings) -> Option<crate::comfort::WeightedSignal> {
+    let s = &r.series;
+    let signal = crate::comfort::RideSignal {
+        t: &s.t,
+        car_accel: &s.car_accel,
+        car_accel_vib: &s.car_accel_vib,
+        velocity: &s.velocity,
+    };
+    crate::comfort::weighted_car_accel(&signal, &r.profile, comfort).ok()
+}
+
+/// The vibration plot of one case: `Wk(a_car)` of the recommended design (and of the baseline,
+/// dashed), the peak-to-peak limit as the band ±limit/2 (a signal inside the band everywhere has
+/// every peak-to-peak value within the limit), and the regions the checks evaluate shaded.
+fn vibration_plot(
+    label: &str,
+    rec: &Response,
+    base: Option<&Response>,
+    comfort: &ComfortSettings,
+    limit_pp: f64,
+) -> String {
+    let w_rec = weighted(rec, comfort);
+    let w_base = base.and_then(|b| weighted(b, comfort));
+    let empty: (Vec<f64>, Vec<f64>, Vec<(f64, f64)>) = Default::default();
+    let (t, a, regions) = w_rec.as_ref().unwrap_or(&empty);
+    let (t0, t1) = (
+        t.first().copied().unwrap_or(0.0),
+        t.last().copied().unwrap_or(1.0),
+    );
+    // The band as one open outline (+limit/2 forwards, down the right edge, −limit/2 back): one
+    // colour, one legend entry.
+    let band_x = [t0, t1, t1, t0];
+    let band_y = [
+        0.5 * limit_pp,
+        0.5 * limit_pp,
+        -0.5 * limit_pp,
+        -0.5 * limit_pp,
+    ];
     let mut lines = vec![Line {
         label: "recommended".into(),
-        x: &rec.series.t,
-        y: &rec.series.car_accel_vib,
+        x: t,
+        y: a,
         dashed: false,
     }];
-    if let Some(b) = base {
+    if let Some((tb, ab, _)) = &w_base {
         lines.push(Line {
             label: "baseline".into(),
-            x: &b.series.t,
-            y: &b.series.car_accel_vib,
+            x: tb,
+            y: ab,
             dashed: true,
         });
     }
-    line_chart(&Chart {
-        title: format!("Car vibration acceleration (unweighted), case {label}"),
-        x_label: "t [s]".into(),
-        y_label: "a_vib [m/s^2]".into(),
-        lines,
-        width: 900,
-        height: 380,
-    })
+    lines.push(Line {
+        label: format!("±limit/2 = ±{}", fmt::qty(Kind::Accel, 0.5 * limit_pp)),
+        x: &band_x,
+        y: &band_y,
+        dashed: true,
+    });
+    crate::report::plot::line_chart_with_regions(
+        &Chart {
+            title: format!("Weighted car acceleration Wk(a_car), case {label}"),
+            x_label: "t [s] (shaded: the regions the vibration checks evaluate)".into(),
+            y_label: "Wk(a_car) [m/s²]".into(),
+            lines,
+            width: 900,
+            height: 400,
+        },
+        regions,
+    )
 }
 
 /// The Campbell section of the report: what the diagram shows, the crossings and the picture.
@@ -1334,36 +1520,65 @@ fn design_space_plot(problem: &Problem, sol: &Solution) -> String {
                 .collect()
         })
         .collect();
+    let unit = fmt::unit(objective_unit(problem.objective));
     heatmap(
-        &format!(
-            "Best feasible {} per combination [{}] (grey: infeasible or screened)",
-            objective_name(problem.objective),
-            objective_unit(problem.objective)
-        ),
+        &format!("Best feasible objective per combination [{unit}]"),
         &x_labels,
         &y_labels,
         &values,
-        objective_unit(problem.objective),
+        &format!("{} [{unit}]", objective_name(problem.objective)),
     )
 }
 
+/// Ranked combinations the convergence plot draws (the recommended one and the runners-up) \[-\].
+const CONVERGENCE_LINES: usize = 5;
+
+/// The convergence plot: the best-so-far penalised objective of the [`CONVERGENCE_LINES`] best-ranked
+/// combinations (rank 1, the recommended one, first), with the y axis cut at 3 times the largest
+/// final value shown, so that the early penalised values do not flatten the lines that matter.
 fn convergence_plot(sol: &Solution) -> String {
-    let hist: Vec<(String, Vec<f64>, Vec<f64>)> = sol
+    let mut ranked: Vec<&crate::optimize::solve::Candidate> = sol
         .candidates
+        .iter()
+        .filter(|c| c.rank.is_some() && c.search.is_some())
+        .collect();
+    ranked.sort_by_key(|c| c.rank);
+    ranked.truncate(CONVERGENCE_LINES);
+    let finals: Vec<f64> = ranked
+        .iter()
+        .filter_map(|c| c.search.as_ref()?.history.last().map(|h| h.1))
+        .filter(|v| v.is_finite())
+        .collect();
+    let lo = finals.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = finals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let cap = if lo > 0.0 { 3.0 * hi } else { f64::INFINITY };
+    let hist: Vec<(String, Vec<f64>, Vec<f64>)> = ranked
         .iter()
         .filter_map(|c| {
             c.search.as_ref().map(|s| {
+                let rank = c.rank.unwrap_or(0);
                 (
-                    format!("{} x {}", c.rope_count, c.rope),
+                    format!(
+                        "{rank}: {} x {}{}",
+                        c.rope_count,
+                        c.rope,
+                        if rank == 1 { " (recommended)" } else { "" }
+                    ),
                     s.history.iter().map(|h| h.0 as f64).collect(),
-                    s.history.iter().map(|h| h.1).collect(),
+                    s.history
+                        .iter()
+                        .map(|h| if h.1 <= cap { h.1 } else { f64::NAN })
+                        .collect(),
                 )
             })
         })
         .collect();
     line_chart(&Chart {
-        title: "Optimiser convergence: best penalised objective per combination".into(),
-        x_label: "evaluations".into(),
+        title: format!(
+            "Optimiser convergence: best-so-far penalised objective, the {} best combinations",
+            hist.len()
+        ),
+        x_label: "evaluations of the combination".into(),
         y_label: "penalised objective".into(),
         lines: hist
             .iter()
@@ -1375,7 +1590,7 @@ fn convergence_plot(sol: &Solution) -> String {
             })
             .collect(),
         width: 900,
-        height: 420,
+        height: 440,
     })
 }
 

@@ -20,3 +20,4 @@ mod step_schedule;
 mod stops;
 mod traction;
 mod vacuous_vibration;
+mod weighted_plot;
