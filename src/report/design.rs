@@ -375,7 +375,7 @@ fn report_md(
     o.push_str(&safety_md(sol));
     o.push_str(&crate::report::stops::md(problem, sol));
 
-    o.push_str(&dynamics_md(problem, sol, gov, campbell));
+    o.push_str(&dynamics_md(problem, sol, gov, campbell, ride));
     o.push_str(&settings_md(problem, file, sol, comfort, timing));
     o.push_str(&assumptions_md(problem));
     o
@@ -774,6 +774,7 @@ fn dynamics_md(
     sol: &Solution,
     gov: usize,
     campbell: Option<&crate::sim::Campbell>,
+    ride: &crate::report::ride::Ride,
 ) -> String {
     let rec = sol.recommended_evaluation();
     let mut o = String::new();
