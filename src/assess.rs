@@ -21,7 +21,9 @@ use serde::Serialize;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
+mod constraint;
 mod plant;
+pub use constraint::{Constraint, ConstraintId, Sense};
 pub use plant::{drive_for, model_for, profile_for, rope_system, simulate, simulate_with_profile};
 
 /// The results of one load case.
@@ -82,96 +84,6 @@ pub struct CaseResult {
     pub slack_at_sheave_s: Option<f64>,
     /// Ride-quality metrics and their checks.
     pub comfort: ComfortReport,
-}
-
-/// Sense of a constraint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Sense {
-    /// `value <= limit`.
-    Max,
-    /// `value >= limit` (for `no_slack`: strictly above).
-    Min,
-}
-
-/// One constraint of the design problem, at its governing case.
-#[derive(Debug, Clone, Serialize)]
-pub struct Constraint {
-    /// Constraint name (`safety_factor`, `rope_count`, `d_ratio`, `no_slack`, `vibration_pp`,
-    /// `vibration_a95`, `acceleration`, `flight_time`, `pulley_d_ratio`, `traction:<condition>`,
-    /// `traction:dynamic`).
-    pub name: String,
-    /// Governing case label, or `None` for a case-independent constraint.
-    pub case: Option<String>,
-    /// Governing scenario label, with `[uncertainty]` and a case-dependent constraint only.
-    #[serde(rename = "governing_scenario", skip_serializing_if = "Option::is_none")]
-    pub scenario: Option<String>,
-    /// Value at the governing case (unit in `unit`).
-    pub value: f64,
-    /// Limit (same unit).
-    pub limit: f64,
-    /// Margin: `limit - value` for a maximum, `value - limit` for a minimum; negative = violated.
-    pub margin: f64,
-    /// Whether the constraint holds (true for a constraint that is not evaluated, so that it does
-    /// not bind).
-    pub pass: bool,
-    /// False when the constraint cannot be evaluated: the vibration checks of a trip with no
-    /// constant-acceleration or cruise region (the regions they are defined on); reports say
-    /// "not evaluated" instead of a pass at 0.
-    pub evaluated: bool,
-    /// Unit of value, limit and margin.
-    pub unit: &'static str,
-    /// Sense of the constraint.
-    pub sense: Sense,
-}
-
-impl Constraint {
-    pub(crate) fn new(
-        name: &str,
-        case: Option<String>,
-        value: f64,
-        limit: f64,
-        unit: &'static str,
-        sense: Sense,
-    ) -> Constraint {
-        let margin = match sense {
-            Sense::Max => limit - value,
-            Sense::Min => value - limit,
-        };
-        let pass = match (sense, name) {
-            (Sense::Min, "no_slack") => margin > 0.0,
-            _ => margin >= 0.0,
-        };
-        Constraint {
-            evaluated: true,
-            name: name.into(),
-            case,
-            scenario: None,
-            value,
-            limit,
-            margin,
-            pass,
-            unit,
-            sense,
-        }
-    }
-
-    /// The same constraint with its governing scenario.
-    fn in_scenario(mut self, scenario: Option<String>) -> Constraint {
-        self.scenario = scenario;
-        self
-    }
-
-    /// Scaled violation for the optimiser: `g <= 0` is feasible, `g = -margin / |limit|` (or the raw
-    /// negative margin over a unit scale when the limit is zero, as for `no_slack`).
-    pub fn scaled(&self) -> f64 {
-        let scale = if self.limit.abs() > 0.0 {
-            self.limit.abs()
-        } else {
-            1.0e3 // no_slack: tension in N, scaled by 1 kN
-        };
-        -self.margin / scale
-    }
 }
 
 /// Everything known about one design.
@@ -786,7 +698,7 @@ pub fn aggregate(
     let lim = &problem.limits;
     let mut constraints = vec![
         Constraint::new(
-            "safety_factor",
+            ConstraintId::SafetyFactor,
             None,
             safety.factor,
             safety.required,
@@ -794,7 +706,7 @@ pub fn aggregate(
             Sense::Min,
         ),
         Constraint::new(
-            "rope_count",
+            ConstraintId::RopeCount,
             None,
             design.rope_count as f64,
             f64::from(MIN_ROPE_COUNT),
@@ -802,19 +714,26 @@ pub fn aggregate(
             Sense::Min,
         ),
         Constraint::new(
-            "d_ratio",
+            ConstraintId::DRatio,
             None,
             safety.d_ratio,
             MIN_D_RATIO,
             "-",
             Sense::Min,
         ),
-        Constraint::new("no_slack", min_case, min_tension, 0.0, "N", Sense::Min)
-            .in_scenario(min_scenario),
+        Constraint::new(
+            ConstraintId::NoSlack,
+            min_case,
+            min_tension,
+            0.0,
+            "N",
+            Sense::Min,
+        )
+        .in_scenario(min_scenario),
     ];
     if let Some(r) = safety.pulley_d_ratio {
         constraints.push(Constraint::new(
-            "pulley_d_ratio",
+            ConstraintId::PulleyDRatio,
             None,
             r,
             MIN_D_RATIO,
@@ -824,13 +743,20 @@ pub fn aggregate(
     }
     let (v, c, sc) = worst(&cases, |c| c.comfort.vibration_pp_max_mps2);
     constraints.push(
-        Constraint::new("vibration_pp", c, v, lim.vibration_pp, "m/s^2", Sense::Max)
-            .in_scenario(sc),
+        Constraint::new(
+            ConstraintId::VibrationPp,
+            c,
+            v,
+            lim.vibration_pp,
+            "m/s^2",
+            Sense::Max,
+        )
+        .in_scenario(sc),
     );
     let (v, c, sc) = worst(&cases, |c| c.comfort.vibration_pp_a95_mps2);
     constraints.push(
         Constraint::new(
-            "vibration_a95",
+            ConstraintId::VibrationA95,
             c,
             v,
             lim.vibration_a95,
@@ -843,8 +769,15 @@ pub fn aggregate(
         c.comfort.accel_max_mps2.max(c.comfort.decel_max_mps2)
     });
     constraints.push(
-        Constraint::new("acceleration", c, v, lim.acceleration, "m/s^2", Sense::Max)
-            .in_scenario(sc),
+        Constraint::new(
+            ConstraintId::Acceleration,
+            c,
+            v,
+            lim.acceleration,
+            "m/s^2",
+            Sense::Max,
+        )
+        .in_scenario(sc),
     );
     if let Some(t) = &traction {
         constraints.extend(traction_constraints(t));
@@ -861,7 +794,7 @@ pub fn aggregate(
     if lim.groove_pressure {
         let (p, p_lim) = groove_pressure(problem, rope, design);
         constraints.push(Constraint::new(
-            "groove_pressure",
+            ConstraintId::GroovePressure,
             None,
             p,
             p_lim,
@@ -871,7 +804,7 @@ pub fn aggregate(
     }
     if let Some(ft) = lim.flight_time {
         constraints.push(Constraint::new(
-            "flight_time",
+            ConstraintId::FlightTime,
             None,
             flight_time_s,
             ft,
@@ -880,10 +813,7 @@ pub fn aggregate(
         ));
     }
     if !has_constant_region(&profile) {
-        for c in constraints
-            .iter_mut()
-            .filter(|c| c.name.starts_with("vibration_"))
-        {
+        for c in constraints.iter_mut().filter(|c| c.name.is_vibration()) {
             c.evaluated = false;
             c.pass = true;
         }
@@ -1068,19 +998,14 @@ pub fn traction_constraints(t: &TractionReport) -> Vec<Constraint> {
     t.conditions
         .iter()
         .filter(|c| c.applicable)
-        .map(|c| {
+        // Every result's name is a `Condition::name`, so none is left out.
+        .filter_map(|c| ConstraintId::traction(c.name).map(|id| (c, id)))
+        .map(|(c, id)| {
             let sense = match c.sense {
                 traction::Rule::AtMost => Sense::Max,
                 traction::Rule::AtLeast => Sense::Min,
             };
-            let mut k = Constraint::new(
-                &format!("traction:{}", c.name),
-                None,
-                c.ratio,
-                c.e_f_alpha,
-                "-",
-                sense,
-            );
+            let mut k = Constraint::new(id, None, c.ratio, c.e_f_alpha, "-", sense);
             // An infinite ratio (a slack side) fails with a finite scaled violation.
             if !k.margin.is_finite() {
                 k.margin = -k.limit.abs();
@@ -1258,7 +1183,7 @@ pub fn warnings(problem: &Problem, ev: &Evaluation) -> Vec<Warning> {
             let (p, p_lim) = groove_pressure(problem, rope, &ev.design);
             if p > p_lim {
                 out.push(Warning {
-                    check: "groove_pressure".into(),
+                    check: ConstraintId::GroovePressure.as_str().into(),
                     description: "specific pressure of the ropes in the grooves, car at the bottom landing with \
                                   rated load, against the classical (12.5 + 4 v)/(1 + v) of EN 81-1:1998 (informative)"
                         .into(),
@@ -1464,7 +1389,7 @@ pub fn mass_cost(
             e.constraints
                 .iter()
                 .filter(|k| !k.pass)
-                .map(|k| k.name.clone())
+                .map(|k| k.name.to_string())
                 .collect()
         }),
     })
@@ -1486,7 +1411,7 @@ pub fn sheet_runs<'a>(ev: &'a Evaluation, responses: &'a [Response]) -> Vec<crat
 /// `e^(f α)` at the rope speed of the worst instant, at its governing case.
 pub fn dynamic_traction_constraint(d: &DynamicTraction) -> Constraint {
     let mut k = Constraint::new(
-        "traction:dynamic",
+        ConstraintId::TractionDynamic,
         Some(d.case.clone()),
         d.ratio,
         d.e_f_alpha,

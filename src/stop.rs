@@ -6,7 +6,9 @@
 // Index loops mirror the matrix formulas and walk several parallel series.
 #![allow(clippy::needless_range_loop)]
 
-use crate::assess::{model_for, profile_for, Constraint, EvalError, Evaluation, Sense};
+use crate::assess::{
+    model_for, profile_for, Constraint, ConstraintId, EvalError, Evaluation, Sense,
+};
 use crate::comfort::ComfortSettings;
 use crate::problem::{Case, Design, ModelSettings, Problem, TravelDirection, G};
 use crate::sim::stop::{
@@ -228,7 +230,7 @@ pub fn stop_constraints(problem: &Problem, stops: &[StopResult]) -> Vec<Constrai
     if lim.stop_traction {
         let (v, case) = worst(&|s| 1.0 - s.traction_margin);
         out.push(Constraint::new(
-            "stop_traction",
+            ConstraintId::StopTraction,
             case,
             v,
             1.0,
@@ -238,14 +240,20 @@ pub fn stop_constraints(problem: &Problem, stops: &[StopResult]) -> Vec<Constrai
     }
     if lim.stop_slack {
         let (neg, case) = worst(&|s| -s.min_tension_car_n.min(s.min_tension_cwt_n));
-        let mut c = Constraint::new("stop_slack", case, -neg, 0.0, "N", Sense::Min);
-        // A span at zero tension has gone slack: strictly above zero, as `no_slack`.
-        c.pass = c.margin > 0.0;
-        out.push(c);
+        // A span at zero tension has gone slack: strictly above zero, as `no_slack`
+        // (`ConstraintId::strict`).
+        out.push(Constraint::new(
+            ConstraintId::StopSlack,
+            case,
+            -neg,
+            0.0,
+            "N",
+            Sense::Min,
+        ));
     }
     let (v, case) = worst(&|s| s.peak_car_deceleration_mps2);
     out.push(Constraint::new(
-        "stop_deceleration",
+        ConstraintId::StopDeceleration,
         case,
         v,
         lim.stop_deceleration,
@@ -255,7 +263,7 @@ pub fn stop_constraints(problem: &Problem, stops: &[StopResult]) -> Vec<Constrai
     let unheld = |s: &StopResult| matches!(s.end, StopEnd::NotHeld | StopEnd::Overtravel);
     let n_unheld = stops.iter().filter(|s| unheld(s)).count();
     out.push(Constraint::new(
-        "stop_held",
+        ConstraintId::StopHeld,
         stops.iter().find(|s| unheld(s)).map(|s| s.label.clone()),
         n_unheld as f64,
         0.0,

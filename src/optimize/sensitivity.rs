@@ -44,7 +44,7 @@
 
 use super::space::{design_at, frame_window, screen, FrameWindow, TRACTION_BOUND_SLACK_KG};
 use super::{Bounds, FnEvaluator, Outcome, SearchSettings};
-use crate::assess::Evaluation;
+use crate::assess::{ConstraintId, Evaluation};
 use crate::problem::{Design, Problem};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -916,14 +916,10 @@ fn priced_limits(ev: &Evaluation, flight_time_is_bound: bool) -> Vec<LimitSpec> 
     ev.constraints
         .iter()
         .filter(|c| c.evaluated)
-        .filter(|c| {
-            matches!(
-                c.name.as_str(),
-                "vibration_pp" | "vibration_a95" | "acceleration" | "traction:dynamic"
-            ) || (c.name == "flight_time" && !flight_time_is_bound)
-        })
+        .filter(|c| c.name.priced_as_limit())
+        .filter(|c| !(c.name == ConstraintId::FlightTime && flight_time_is_bound))
         .map(|c| LimitSpec {
-            name: c.name.clone(),
+            name: c.name.to_string(),
             limit: c.limit,
             unit: c.unit.to_string(),
         })
@@ -994,7 +990,7 @@ where
                 constraints: ev
                     .constraints
                     .iter()
-                    .map(|c| (c.name.clone(), c.scaled()))
+                    .map(|c| (c.name.to_string(), c.scaled()))
                     .collect(),
             },
             None => Outcome {

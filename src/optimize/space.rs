@@ -292,7 +292,7 @@ pub fn outcome_of(problem: &Problem, ev: &Evaluation, bounds: &Bounds) -> Outcom
         constraints: ev
             .constraints
             .iter()
-            .map(|c| (c.name.clone(), c.scaled()))
+            .map(|c| (c.name.to_string(), c.scaled()))
             .collect(),
     }
 }

@@ -9,7 +9,7 @@
 //! optimum that meets every run is the optimum of the whole problem (outer approximation of minimax
 //! and semi-infinite programming: Blankenship & Falk, JOTA 19, 1976).
 
-use crate::assess::{aggregate, CaseResult, Evaluation};
+use crate::assess::{aggregate, CaseResult, ConstraintId, Evaluation};
 use crate::problem::{Design, Problem};
 use std::collections::BTreeMap;
 
@@ -97,7 +97,7 @@ pub fn uncovered_runs(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec<
         return (0..full.cases.len()).filter(|j| !w.contains(j)).collect();
     };
     let mut missing = std::collections::BTreeSet::new();
-    let governing = |name: &str| {
+    let governing = |name: ConstraintId| {
         full.constraints
             .iter()
             .find(|c| c.name == name)
@@ -108,7 +108,7 @@ pub fn uncovered_runs(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec<
         // Only a constraint near or beyond its limit can change which design is optimal.
         let g = b.scaled();
         if a.value.to_bits() != b.value.to_bits() && (g >= -WORKING_SET_ACTIVE || g.is_nan()) {
-            match governing(&b.name) {
+            match governing(b.name) {
                 Some(j) => {
                     missing.insert(j);
                 }
@@ -119,7 +119,7 @@ pub fn uncovered_runs(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec<
     // An objective that differs between runs is the worst p-p (vibration and Pareto objectives),
     // the value of the vibration_pp constraint, wherever that constraint stands to its limit.
     if part.objective.to_bits() != full.objective.to_bits() {
-        match governing("vibration_pp") {
+        match governing(ConstraintId::VibrationPp) {
             Some(j) if !w.contains(&j) => {
                 missing.insert(j);
             }

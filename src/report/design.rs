@@ -205,7 +205,7 @@ fn headline(
             let stops = match rec
                 .constraints
                 .iter()
-                .find(|c| c.name == "stop_traction")
+                .find(|c| c.name == crate::assess::ConstraintId::StopTraction)
             {
                 Some(c) => format!(
                     ", the {} emergency stops (stop_traction: ratio at most {:.3} of e^(fα), stop {})",
@@ -215,9 +215,9 @@ fn headline(
                 ),
                 None if !rec.stops.is_empty() => {
                     let checked: Vec<&str> = [
-                        ("stop_slack", "no slack rope"),
-                        ("stop_deceleration", "the car's retardation"),
-                        ("stop_held", "the brake's hold"),
+                        (crate::assess::ConstraintId::StopSlack, "no slack rope"),
+                        (crate::assess::ConstraintId::StopDeceleration, "the car's retardation"),
+                        (crate::assess::ConstraintId::StopHeld, "the brake's hold"),
                     ]
                     .iter()
                     .filter(|(n, _)| rec.constraints.iter().any(|c| c.name == *n))
@@ -261,7 +261,7 @@ fn headline(
                 .filter(|c| !c.pass)
                 .map(|c| match &c.case {
                     Some(k) => format!("{} (case {k})", c.name),
-                    None => c.name.clone(),
+                    None => c.name.to_string(),
                 })
                 .collect();
             let failing_cases: Vec<&str> = rec

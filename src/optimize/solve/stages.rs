@@ -730,10 +730,9 @@ pub(super) fn binding(
     let mut binding: Vec<String> = best_ev
         .constraints
         .iter()
-        // `stop_held` counts unheld stops against 0: met, it sits at its limit without binding.
-        .filter(|c| !(c.pass && c.name == "stop_held"))
+        .filter(|c| !c.pass || c.name.binds_when_met())
         .filter(|c| !c.pass || c.margin.abs() <= BINDING_MARGIN_REL * c.limit.abs().max(1e-12))
-        .map(|c| c.name.clone())
+        .map(|c| c.name.to_string())
         .collect();
     if let (Some(b), Some(x)) = (bounds, x) {
         binding.extend(active_bounds(problem, window, b, x));
