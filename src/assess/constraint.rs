@@ -114,10 +114,12 @@ impl ConstraintId {
     }
 
     /// Priced as a limit by the sensitivities (a relative relaxation of its limit, the multiplier
-    /// of the local problem). The rope rules and the static traction conditions are exact
-    /// frame-mass bounds and priced there; `no_slack` and `stop_slack` have a zero limit (no
-    /// relative relaxation); `stop_held` is a count. The flight-time limit is priced here only when
-    /// the search did not make it a jerk bound (the caller decides).
+    /// of the local problem): the ride-quality limits, the dynamic traction, the flight time and the
+    /// stop traction and deceleration. The rope rules and the static traction conditions are exact
+    /// frame-mass bounds and priced there; `no_slack` and `stop_slack` have a zero limit, and relaxing
+    /// it would admit a slack rope, a state the model does not describe (no relative relaxation);
+    /// `stop_held` is a count. The flight-time limit is priced here only when the search did not
+    /// make it a jerk bound (the caller decides).
     pub fn priced_as_limit(self) -> bool {
         matches!(
             self,
@@ -126,6 +128,8 @@ impl ConstraintId {
                 | ConstraintId::Acceleration
                 | ConstraintId::TractionDynamic
                 | ConstraintId::FlightTime
+                | ConstraintId::StopTraction
+                | ConstraintId::StopDeceleration
         )
     }
 }

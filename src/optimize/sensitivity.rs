@@ -775,6 +775,10 @@ pub enum Fidelity<'a> {
     Search,
     /// The final runs' (the report's numbers).
     Final,
+    /// The final runs' with the emergency stops and their constraints
+    /// ([`crate::stop::evaluate`]): asked for instead of [`Fidelity::Final`] when a stop constraint
+    /// priced as a limit binds, so that its price is taken like a trip constraint's.
+    FinalWithStops,
 }
 
 /// The recommended design and where it sits.
@@ -983,8 +987,21 @@ where
         }
         dz
     };
+    // A binding stop constraint is priced from evaluations with the stops (each about ten trips'
+    // cost); otherwise the trips alone, whose constraints are the same.
+    let stops_bind = best.constraints.iter().any(|c| {
+        c.name.is_stop()
+            && c.name.priced_as_limit()
+            && c.evaluated
+            && c.scaled() >= -super::space::BINDING_MARGIN_REL
+    });
+    let fidelity = if stops_bind {
+        Fidelity::FinalWithStops
+    } else {
+        Fidelity::Final
+    };
     let outcome = |v: &[f64]| -> Outcome {
-        match eval(&design_of(v), Fidelity::Final) {
+        match eval(&design_of(v), fidelity) {
             Some(ev) => Outcome {
                 objective: ev.objective,
                 constraints: ev

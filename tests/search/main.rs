@@ -15,5 +15,6 @@ mod solve_balance;
 mod solve_frame_window;
 mod solve_screened_out;
 mod solve_stops;
+mod stop_price;
 mod uncertainty;
 mod working_set;

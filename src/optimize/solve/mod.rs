@@ -41,7 +41,8 @@
 //!    [`WORKING_SET_ACTIVE`] of its limit joins), and the final runs check every stop of every
 //!    combination's best design (from the memo where the verification simulated them: the stops do
 //!    not depend on the ride-quality settings). The first stage's re-ranking sees every trip and the
-//!    working set's stops; the sensitivities price the trip constraints and bounds only.
+//!    working set's stops; the sensitivities price the trip constraints and bounds, and a binding
+//!    `stop_traction` or `stop_deceleration` from evaluations with the stops.
 //!    Evaluations use the problem's model settings (the same as the final run), so the constraint
 //!    boundary the search lands on is the one the report checks; only the ride-quality analysis runs at the simulator's own sample rate instead of resampling to the report's 2048 Hz
 //!    ([`search_comfort`]: about 5x cheaper, metrics within 1e-4 relative of the final run's).

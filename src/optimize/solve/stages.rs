@@ -770,12 +770,14 @@ pub(super) fn prices(
             Fidelity::Runs(w) => simulate_runs(problem, d, &model, &s.fast_comfort, w)
                 .ok()
                 .and_then(|r| aggregate(problem, d, r.into_iter().map(|(c, _)| c).collect()).ok()),
-            // The trips only: the prices are those of the trip constraints and bounds (a stop
-            // costs about ten trips; a binding stop constraint is not priced).
+            // The trips only (a stop costs about ten trips): the neighbouring rope count's search.
             Fidelity::Search => crate::assess::evaluate(problem, d, &model, &s.fast_comfort)
                 .ok()
                 .map(|(e, _)| e),
             Fidelity::Final => crate::assess::evaluate(problem, d, &model, comfort)
+                .ok()
+                .map(|(e, _)| e),
+            Fidelity::FinalWithStops => crate::stop::evaluate(problem, d, &model, comfort)
                 .ok()
                 .map(|(e, _)| e),
         }
