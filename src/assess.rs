@@ -10,7 +10,7 @@
 use crate::comfort::{self, ComfortError, ComfortReport, ComfortSettings, RideSignal};
 use crate::motion::Profile;
 use crate::problem::{
-    Case, Design, ModelSettings, Objective, Problem, TravelDirection, MAX_SCENARIOS,
+    Case, Design, Limits, ModelSettings, Objective, Problem, TravelDirection, MAX_SCENARIOS,
 };
 use crate::rope::standards::{self, SafetyReport, MIN_D_RATIO, MIN_ROPE_COUNT};
 use crate::rope::Rope;
@@ -741,44 +741,7 @@ pub fn aggregate(
             Sense::Min,
         ));
     }
-    let (v, c, sc) = worst(&cases, |c| c.comfort.vibration_pp_max_mps2);
-    constraints.push(
-        Constraint::new(
-            ConstraintId::VibrationPp,
-            c,
-            v,
-            lim.vibration_pp,
-            "m/s^2",
-            Sense::Max,
-        )
-        .in_scenario(sc),
-    );
-    let (v, c, sc) = worst(&cases, |c| c.comfort.vibration_pp_a95_mps2);
-    constraints.push(
-        Constraint::new(
-            ConstraintId::VibrationA95,
-            c,
-            v,
-            lim.vibration_a95,
-            "m/s^2",
-            Sense::Max,
-        )
-        .in_scenario(sc),
-    );
-    let (v, c, sc) = worst(&cases, |c| {
-        c.comfort.accel_max_mps2.max(c.comfort.decel_max_mps2)
-    });
-    constraints.push(
-        Constraint::new(
-            ConstraintId::Acceleration,
-            c,
-            v,
-            lim.acceleration,
-            "m/s^2",
-            Sense::Max,
-        )
-        .in_scenario(sc),
-    );
+    constraints.extend(ride_constraints(&cases, lim));
     if let Some(t) = &traction {
         constraints.extend(traction_constraints(t));
         if lim.dynamic_traction {
@@ -845,6 +808,52 @@ pub fn aggregate(
         feasible,
         stops: Vec::new(),
     })
+}
+
+/// The ride-quality constraints at the worst of `cases`: `vibration_pp`, `vibration_a95` and
+/// `acceleration` (the larger of the acceleration and the deceleration), each with its governing
+/// case and scenario.
+fn ride_constraints(cases: &[CaseResult], lim: &Limits) -> Vec<Constraint> {
+    let mut constraints = Vec::new();
+    let (v, c, sc) = worst(cases, |c| c.comfort.vibration_pp_max_mps2);
+    constraints.push(
+        Constraint::new(
+            ConstraintId::VibrationPp,
+            c,
+            v,
+            lim.vibration_pp,
+            "m/s^2",
+            Sense::Max,
+        )
+        .in_scenario(sc),
+    );
+    let (v, c, sc) = worst(cases, |c| c.comfort.vibration_pp_a95_mps2);
+    constraints.push(
+        Constraint::new(
+            ConstraintId::VibrationA95,
+            c,
+            v,
+            lim.vibration_a95,
+            "m/s^2",
+            Sense::Max,
+        )
+        .in_scenario(sc),
+    );
+    let (v, c, sc) = worst(cases, |c| {
+        c.comfort.accel_max_mps2.max(c.comfort.decel_max_mps2)
+    });
+    constraints.push(
+        Constraint::new(
+            ConstraintId::Acceleration,
+            c,
+            v,
+            lim.acceleration,
+            "m/s^2",
+            Sense::Max,
+        )
+        .in_scenario(sc),
+    );
+    constraints
 }
 
 /// Largest number of simulated time steps of one run, summed over its cases (`simulate`: one

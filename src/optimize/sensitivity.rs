@@ -42,12 +42,15 @@
 //! The module is pure: it takes the problem, the recommended design and an evaluator closure, reads
 //! no clock or file, and returns values.
 
-use super::space::{design_at, frame_window, screen, FrameWindow, TRACTION_BOUND_SLACK_KG};
-use super::{Bounds, FnEvaluator, Outcome, SearchSettings};
+use super::space::{design_at, frame_window, FrameWindow, TRACTION_BOUND_SLACK_KG};
+use super::{Bounds, Outcome, SearchSettings};
 use crate::assess::{ConstraintId, Evaluation};
 use crate::problem::{Design, Problem};
 use rayon::prelude::*;
 use serde::Serialize;
+
+mod discrete;
+use discrete::discrete;
 
 /// First finite-difference step, fraction of each axis' range [-]: 1e-3 of a 700 kg frame range is
 /// 0.7 kg, far above the simulator's rounding (the search's own forward differences use 1e-4) and
@@ -367,9 +370,179 @@ where
         .map(|i| (b.hi[i] - b.lo[i]).abs().max(1e-9 * x0[i].abs().max(1.0)))
         .collect();
     let sides: Vec<Option<Side>> = (0..n).map(|i| on_bound(b, x0, i)).collect();
-    // Direction of each axis' differences: central when free, outward where the bound may be relaxed
-    // by at least the larger step, inward otherwise.
-    let dirs: Vec<f64> = (0..n)
+    let dirs = fd_directions(local, &span, &sides);
+    let points = fd_points(x0, &span, &dirs);
+    let outcomes: Vec<Outcome> = points.par_iter().map(|p| eval(p)).collect();
+    let base = &outcomes[0];
+    let v0 = values(base);
+    let f0 = base.objective;
+    let zero = ZERO_CHANGE_REL * f0.abs().max(f64::MIN_POSITIVE);
+    let derivs = fd_derivatives(&outcomes, &span, &dirs, zero);
+    let free: Vec<usize> = (0..n).filter(|&i| sides[i].is_none()).collect();
+    let active = active_limits(local, base, &v0);
+    // Gradients in scaled coordinates (per unit of each axis' range).
+    let grad = |q: usize, i: usize| derivs[i].d[q] * span[i];
+    let gf: Vec<f64> = free.iter().map(|&i| grad(0, i)).collect();
+    let jac: Vec<Vec<f64>> = active
+        .iter()
+        .map(|(c, _)| free.iter().map(|&i| grad(*c, i)).collect())
+        .collect();
+    let lambda = multipliers(&gf, &jac, free.len());
+    let full: Vec<f64> = (0..n).map(|i| grad(0, i)).collect();
+    let stationarity_rel = stationarity(lambda.as_deref(), &gf, &jac, &full, zero);
+    let qs: Vec<usize> = std::iter::once(0)
+        .chain(active.iter().map(|(c, _)| *c))
+        .collect();
+    let unit = &local.objective_unit;
+
+    let mut pending: Vec<Pending> = Vec::new();
+    let mut out: Vec<Sensitivity> = Vec::new();
+    for i in 0..n {
+        let Some(side) = sides[i] else { continue };
+        if b.hi[i] == b.lo[i] {
+            continue;
+        }
+        let axis = &local.axes[i];
+        let bound = local_bound(local, i, side);
+        let out_sign = if side == Side::Lower { -1.0 } else { 1.0 };
+        let relaxable = derivs[i].dir == out_sign;
+        let status = if relaxable {
+            PriceStatus::Priced
+        } else {
+            PriceStatus::RelaxationInfeasible
+        };
+        let Some(l) = &lambda else {
+            out.push(not_determined(
+                Kind::Bound,
+                &bound.name,
+                bound.source.clone(),
+                &axis.unit,
+                axis.natural_step,
+                unit,
+            ));
+            continue;
+        };
+        // μ_i per unit of x_i, then per unit of relaxation.
+        let mu = derivs[i].d[0]
+            + active
+                .iter()
+                .zip(l)
+                .map(|((c, _), li)| li * derivs[i].d[*c])
+                .sum::<f64>();
+        let per_unit = out_sign * mu;
+        // Check: move the bound by CHECK_STEP_REL of the range (outward when relaxable, else inward),
+        // the free variables along the linearised active limits.
+        let delta = CHECK_STEP_REL * span[i];
+        let step_x = derivs[i].dir * delta;
+        let rhs: Vec<f64> = active
+            .iter()
+            .map(|(c, _)| -grad(*c, i) * step_x / span[i])
+            .collect();
+        let mut point = x0.clone();
+        point[i] += step_x;
+        along_limits(&mut point, &jac, &rhs, &free, &span);
+        let relaxation = if relaxable { delta } else { -delta };
+        let axes_used: Vec<usize> = free.iter().copied().chain([i]).collect();
+        pending.push(Pending {
+            item: Sensitivity {
+                kind: Kind::Bound,
+                name: bound.name.clone(),
+                source: bound.source.clone(),
+                per_unit: Some(per_unit),
+                unit: axis.unit.clone(),
+                step: axis.natural_step,
+                change: Some(per_unit * axis.natural_step),
+                objective_unit: unit.clone(),
+                status,
+                check: None,
+                sentence: String::new(),
+            },
+            point,
+            relaxation,
+            predicted: per_unit * relaxation,
+            agreement: agreement_of(&derivs, &qs, &axes_used),
+        });
+    }
+    for (a, (_, spec)) in active.iter().enumerate() {
+        let scale = spec.limit.abs().max(f64::MIN_POSITIVE);
+        let Some(l) = &lambda else {
+            out.push(not_determined(
+                Kind::Limit,
+                &spec.name,
+                format!("limit {} {}", spec.limit, spec.unit),
+                &spec.unit,
+                CHECK_STEP_REL * scale,
+                unit,
+            ));
+            continue;
+        };
+        // Relaxing by ε of the limit: Δf* = -λ ε, i.e. -λ/|limit| per unit of the limit.
+        let per_unit = -l[a] / scale;
+        let eps = CHECK_STEP_REL;
+        let mut rhs = vec![0.0; active.len()];
+        rhs[a] = eps;
+        let mut point = x0.clone();
+        along_limits(&mut point, &jac, &rhs, &free, &span);
+        pending.push(Pending {
+            item: Sensitivity {
+                kind: Kind::Limit,
+                name: spec.name.clone(),
+                source: format!("limit {} {}", spec.limit, spec.unit),
+                per_unit: Some(per_unit),
+                unit: spec.unit.clone(),
+                step: eps * scale,
+                change: Some(per_unit * eps * scale),
+                objective_unit: unit.clone(),
+                status: PriceStatus::Priced,
+                check: None,
+                sentence: String::new(),
+            },
+            point,
+            relaxation: eps * scale,
+            predicted: -l[a] * eps,
+            agreement: agreement_of(&derivs, &qs, &free),
+        });
+    }
+    let checks: Vec<Outcome> = pending.par_iter().map(|p| eval(&p.point)).collect();
+    for (p, o) in pending.into_iter().zip(checks) {
+        out.push(checked(p, &o, f0, zero, stationarity_rel));
+    }
+    out
+}
+
+/// The binding limits: priced constraints within the binding margin of their limit, each with its
+/// index into the value vector `v0` of the outcome `base` (0 is the objective).
+fn active_limits<'a>(local: &'a Local, base: &Outcome, v0: &[f64]) -> Vec<(usize, &'a LimitSpec)> {
+    local
+        .limits
+        .iter()
+        .filter_map(|l| lookup(base, &l.name).map(|c| (c + 1, l)))
+        .filter(|(c, _)| v0[*c] >= -super::space::BINDING_MARGIN_REL)
+        .collect()
+}
+
+/// The largest step disagreement of the quantities `qs` along the axes `axes`.
+fn agreement_of(derivs: &[AxisDerivative], qs: &[usize], axes: &[usize]) -> f64 {
+    axes.iter()
+        .flat_map(|&i| qs.iter().map(move |&q| derivs[i].agreement[q]))
+        .fold(0.0, f64::max)
+}
+
+/// `point` moved on the free axes `free` by the minimum-norm step (in scaled coordinates) that
+/// changes the active limits (rows of `jac`) by `rhs` to first order.
+fn along_limits(point: &mut [f64], jac: &[Vec<f64>], rhs: &[f64], free: &[usize], span: &[f64]) {
+    if let Some(d) = min_norm(jac, rhs, free.len()) {
+        for (k, &j) in free.iter().enumerate() {
+            point[j] += d[k] * span[j];
+        }
+    }
+}
+
+/// Direction of each axis' differences: central (0) when free, outward (±1) where the bound may be
+/// relaxed by at least the larger step, inward otherwise.
+fn fd_directions(local: &Local, span: &[f64], sides: &[Option<Side>]) -> Vec<f64> {
+    let b = &local.bounds;
+    (0..sides.len())
         .map(|i| match sides[i] {
             None => 0.0,
             Some(side) => {
@@ -386,29 +559,42 @@ where
                 }
             }
         })
-        .collect();
-    let mut points: Vec<Vec<f64>> = vec![x0.clone()];
-    for i in 0..n {
+        .collect()
+}
+
+/// The points of the finite differences: `x0`, then per axis and step ([`FD_STEP_REL`] and
+/// [`FD_STEP_RATIO`] of it) one point along `dirs`, or two (`+h`, `-h`) on a central axis.
+fn fd_points(x0: &[f64], span: &[f64], dirs: &[f64]) -> Vec<Vec<f64>> {
+    let mut points: Vec<Vec<f64>> = vec![x0.to_vec()];
+    for i in 0..x0.len() {
         for h in [FD_STEP_REL, FD_STEP_REL * FD_STEP_RATIO] {
             let h = h * span[i];
             if dirs[i] == 0.0 {
                 for s in [1.0, -1.0] {
-                    let mut p = x0.clone();
+                    let mut p = x0.to_vec();
                     p[i] += s * h;
                     points.push(p);
                 }
             } else {
-                let mut p = x0.clone();
+                let mut p = x0.to_vec();
                 p[i] += dirs[i] * h;
                 points.push(p);
             }
         }
     }
-    let outcomes: Vec<Outcome> = points.par_iter().map(|p| eval(p)).collect();
-    let base = &outcomes[0];
-    let v0 = values(base);
-    let f0 = base.objective;
-    let zero = ZERO_CHANGE_REL * f0.abs().max(f64::MIN_POSITIVE);
+    points
+}
+
+/// The derivatives along every axis from the outcomes at [`fd_points`] (in their order); `zero` is
+/// the objective change treated as none.
+fn fd_derivatives(
+    outcomes: &[Outcome],
+    span: &[f64],
+    dirs: &[f64],
+    zero: f64,
+) -> Vec<AxisDerivative> {
+    let n = dirs.len();
+    let v0 = values(&outcomes[0]);
     let mut k = 1;
     let mut derivs: Vec<AxisDerivative> = Vec::with_capacity(n);
     for i in 0..n {
@@ -470,221 +656,102 @@ where
             agreement,
         });
     }
-    let free: Vec<usize> = (0..n).filter(|&i| sides[i].is_none()).collect();
-    // Binding limits: priced constraints within the binding margin of their limit (index into the
-    // value vector: 0 is the objective).
-    let active: Vec<(usize, &LimitSpec)> = local
-        .limits
-        .iter()
-        .filter_map(|l| lookup(base, &l.name).map(|c| (c + 1, l)))
-        .filter(|(c, _)| v0[*c] >= -super::space::BINDING_MARGIN_REL)
-        .collect();
-    // Gradients in scaled coordinates (per unit of each axis' range).
-    let grad = |q: usize, i: usize| derivs[i].d[q] * span[i];
-    let gf: Vec<f64> = free.iter().map(|&i| grad(0, i)).collect();
-    let jac: Vec<Vec<f64>> = active
-        .iter()
-        .map(|(c, _)| free.iter().map(|&i| grad(*c, i)).collect())
-        .collect();
-    let lambda: Option<Vec<f64>> = if active.len() > free.len() {
+    derivs
+}
+
+/// Least-squares multipliers `λ` of the active limits (rows of `jac`, gradients over the free
+/// axes) against the objective gradient `gf`: `(J Jᵀ) λ = -J ∇f`. `None` when there are more
+/// active limits than free variables (a degenerate vertex) or the system is singular.
+fn multipliers(gf: &[f64], jac: &[Vec<f64>], n_free: usize) -> Option<Vec<f64>> {
+    if jac.len() > n_free {
         None
-    } else if active.is_empty() {
+    } else if jac.is_empty() {
         Some(Vec::new())
     } else {
         let m: Vec<Vec<f64>> = jac
             .iter()
             .map(|a| jac.iter().map(|c| dot(a, c)).collect())
             .collect();
-        let r: Vec<f64> = jac.iter().map(|a| -dot(a, &gf)).collect();
+        let r: Vec<f64> = jac.iter().map(|a| -dot(a, gf)).collect();
         solve_dense(m, r)
-    };
-    let stationarity_rel = lambda.as_ref().map_or(f64::NAN, |l| {
-        let res: Vec<f64> = (0..free.len())
-            .map(|k| gf[k] + jac.iter().zip(l).map(|(row, li)| row[k] * li).sum::<f64>())
-            .collect();
-        // Against the whole objective gradient (bound axes included): a bound-set optimum has a
-        // large gradient along its bound and none along the free axes.
-        let full: Vec<f64> = (0..n).map(|i| grad(0, i)).collect();
-        let gnorm = dot(&full, &full).sqrt();
-        let rnorm = dot(&res, &res).sqrt();
-        if rnorm <= zero {
-            0.0
-        } else {
-            rnorm / gnorm.max(zero)
-        }
-    });
-    let derivs = &derivs;
-    let agreement_of = |qs: &[usize], axes: &[usize]| -> f64 {
-        axes.iter()
-            .flat_map(|&i| qs.iter().map(move |&q| derivs[i].agreement[q]))
-            .fold(0.0, f64::max)
-    };
-    let qs: Vec<usize> = std::iter::once(0)
-        .chain(active.iter().map(|(c, _)| *c))
-        .collect();
-    let unit = &local.objective_unit;
+    }
+}
 
-    // The check points: one per priced item.
-    struct Pending {
-        item: Sensitivity,
-        point: Vec<f64>,
-        relaxation: f64,
-        predicted: f64,
-        agreement: f64,
+/// Relative stationarity residual `|∇_F f + Σ λ_a ∇_F g_a| / |∇f|` of the multipliers `l` (NaN
+/// without them), against
+/// the whole objective gradient `full` (bound axes included: a bound-set optimum has a large
+/// gradient along its bound and none along the free axes).
+fn stationarity(l: Option<&[f64]>, gf: &[f64], jac: &[Vec<f64>], full: &[f64], zero: f64) -> f64 {
+    let Some(l) = l else {
+        return f64::NAN;
+    };
+    let res: Vec<f64> = (0..gf.len())
+        .map(|k| gf[k] + jac.iter().zip(l).map(|(row, li)| row[k] * li).sum::<f64>())
+        .collect();
+    let gnorm = dot(full, full).sqrt();
+    let rnorm = dot(&res, &res).sqrt();
+    if rnorm <= zero {
+        0.0
+    } else {
+        rnorm / gnorm.max(zero)
     }
-    let mut pending: Vec<Pending> = Vec::new();
-    let mut out: Vec<Sensitivity> = Vec::new();
-    for i in 0..n {
-        let Some(side) = sides[i] else { continue };
-        if b.hi[i] == b.lo[i] {
-            continue;
-        }
-        let axis = &local.axes[i];
-        let bound = local_bound(local, i, side);
-        let out_sign = if side == Side::Lower { -1.0 } else { 1.0 };
-        let relaxable = derivs[i].dir == out_sign;
-        let status = if relaxable {
-            PriceStatus::Priced
-        } else {
-            PriceStatus::RelaxationInfeasible
-        };
-        let Some(l) = &lambda else {
-            out.push(Sensitivity {
-                kind: Kind::Bound,
-                name: bound.name.clone(),
-                source: bound.source.clone(),
-                per_unit: None,
-                unit: axis.unit.clone(),
-                step: axis.natural_step,
-                change: None,
-                objective_unit: unit.clone(),
-                status: PriceStatus::NotDetermined,
-                check: None,
-                sentence: format!(
-                    "{}: not determined (more binding items than free variables: the prices at this vertex are not unique).",
-                    bound.name
-                ),
-            });
-            continue;
-        };
-        // μ_i per unit of x_i, then per unit of relaxation.
-        let mu = derivs[i].d[0]
-            + active
-                .iter()
-                .zip(l)
-                .map(|((c, _), li)| li * derivs[i].d[*c])
-                .sum::<f64>();
-        let per_unit = out_sign * mu;
-        // Check: move the bound by CHECK_STEP_REL of the range (outward when relaxable, else inward),
-        // the free variables along the linearised active limits.
-        let delta = CHECK_STEP_REL * span[i];
-        let step_x = derivs[i].dir * delta;
-        let rhs: Vec<f64> = active
-            .iter()
-            .map(|(c, _)| -grad(*c, i) * step_x / span[i])
-            .collect();
-        let mut point = x0.clone();
-        point[i] += step_x;
-        if let Some(d) = min_norm(&jac, &rhs, free.len()) {
-            for (k, &j) in free.iter().enumerate() {
-                point[j] += d[k] * span[j];
-            }
-        }
-        let relaxation = if relaxable { delta } else { -delta };
-        let mut axes_used = free.clone();
-        axes_used.push(i);
-        pending.push(Pending {
-            item: Sensitivity {
-                kind: Kind::Bound,
-                name: bound.name.clone(),
-                source: bound.source.clone(),
-                per_unit: Some(per_unit),
-                unit: axis.unit.clone(),
-                step: axis.natural_step,
-                change: Some(per_unit * axis.natural_step),
-                objective_unit: unit.clone(),
-                status,
-                check: None,
-                sentence: String::new(),
-            },
-            point,
-            relaxation,
-            predicted: per_unit * relaxation,
-            agreement: agreement_of(&qs, &axes_used),
-        });
+}
+
+/// A priced item waiting for its check point's evaluation.
+struct Pending {
+    item: Sensitivity,
+    point: Vec<f64>,
+    relaxation: f64,
+    predicted: f64,
+    agreement: f64,
+}
+
+/// The item of `p` with its check from the outcome `o` at its check point (`f0` the objective at
+/// the optimum).
+fn checked(p: Pending, o: &Outcome, f0: f64, zero: f64, stationarity_rel: f64) -> Sensitivity {
+    let evaluated = o.objective - f0;
+    let rel_error = rel_diff(evaluated, p.predicted, zero);
+    let mut item = p.item;
+    item.check = Some(Check {
+        step_agreement_rel: p.agreement,
+        stationarity_rel,
+        relaxation: p.relaxation,
+        predicted_change: p.predicted,
+        evaluated_change: evaluated,
+        rel_error,
+        passed: rel_error <= CHECK_REL_TOL
+            && p.agreement <= STEP_AGREEMENT_TOL
+            && stationarity_rel <= STATIONARITY_TOL,
+    });
+    item.sentence = sentence(&item);
+    item
+}
+
+/// An item whose price is not determined: more binding items than free variables, so the prices
+/// at this vertex are not unique.
+fn not_determined(
+    kind: Kind,
+    name: &str,
+    source: String,
+    unit: &str,
+    step: f64,
+    objective_unit: &str,
+) -> Sensitivity {
+    Sensitivity {
+        kind,
+        name: name.to_string(),
+        source,
+        per_unit: None,
+        unit: unit.to_string(),
+        step,
+        change: None,
+        objective_unit: objective_unit.to_string(),
+        status: PriceStatus::NotDetermined,
+        check: None,
+        sentence: format!(
+            "{name}: not determined (more binding items than free variables: the prices at this vertex are not unique)."
+        ),
     }
-    for (a, (_, spec)) in active.iter().enumerate() {
-        let scale = spec.limit.abs().max(f64::MIN_POSITIVE);
-        let Some(l) = &lambda else {
-            out.push(Sensitivity {
-                kind: Kind::Limit,
-                name: spec.name.clone(),
-                source: format!("limit {} {}", spec.limit, spec.unit),
-                per_unit: None,
-                unit: spec.unit.clone(),
-                step: CHECK_STEP_REL * scale,
-                change: None,
-                objective_unit: unit.clone(),
-                status: PriceStatus::NotDetermined,
-                check: None,
-                sentence: format!(
-                    "{}: not determined (more binding items than free variables: the prices at this vertex are not unique).",
-                    spec.name
-                ),
-            });
-            continue;
-        };
-        // Relaxing by ε of the limit: Δf* = -λ ε, i.e. -λ/|limit| per unit of the limit.
-        let per_unit = -l[a] / scale;
-        let eps = CHECK_STEP_REL;
-        let mut rhs = vec![0.0; active.len()];
-        rhs[a] = eps;
-        let mut point = x0.clone();
-        if let Some(d) = min_norm(&jac, &rhs, free.len()) {
-            for (k, &j) in free.iter().enumerate() {
-                point[j] += d[k] * span[j];
-            }
-        }
-        pending.push(Pending {
-            item: Sensitivity {
-                kind: Kind::Limit,
-                name: spec.name.clone(),
-                source: format!("limit {} {}", spec.limit, spec.unit),
-                per_unit: Some(per_unit),
-                unit: spec.unit.clone(),
-                step: eps * scale,
-                change: Some(per_unit * eps * scale),
-                objective_unit: unit.clone(),
-                status: PriceStatus::Priced,
-                check: None,
-                sentence: String::new(),
-            },
-            point,
-            relaxation: eps * scale,
-            predicted: -l[a] * eps,
-            agreement: agreement_of(&qs, &free),
-        });
-    }
-    let checks: Vec<Outcome> = pending.par_iter().map(|p| eval(&p.point)).collect();
-    for (p, o) in pending.into_iter().zip(checks) {
-        let evaluated = o.objective - f0;
-        let rel_error = rel_diff(evaluated, p.predicted, zero);
-        let mut item = p.item;
-        item.check = Some(Check {
-            step_agreement_rel: p.agreement,
-            stationarity_rel,
-            relaxation: p.relaxation,
-            predicted_change: p.predicted,
-            evaluated_change: evaluated,
-            rel_error,
-            passed: rel_error <= CHECK_REL_TOL
-                && p.agreement <= STEP_AGREEMENT_TOL
-                && stationarity_rel <= STATIONARITY_TOL,
-        });
-        item.sentence = sentence(&item);
-        out.push(item);
-    }
-    out
 }
 
 fn local_bound(local: &Local, i: usize, side: Side) -> &AxisBound {
@@ -1111,225 +1178,6 @@ fn flight_time_price(
     };
     s.sentence = sentence(&s);
     Some(s)
-}
-
-/// The rope count at an end of its range, priced by the best design with one rope more (less), and
-/// the rope type, which is not a bound.
-fn discrete<E>(
-    problem: &Problem,
-    rec: &Recommended<'_>,
-    best: &Evaluation,
-    settings: &SearchSettings,
-    eval: &E,
-    unit: &str,
-) -> Vec<Sensitivity>
-where
-    E: Fn(&Design, Fidelity<'_>) -> Option<Evaluation> + Sync,
-{
-    let d = &problem.design;
-    let design = rec.design;
-    let mut out = Vec::new();
-    let n = design.rope_count;
-    let mut ends = Vec::new();
-    if n == d.rope_count[1] {
-        ends.push(("design.rope_count (upper bound)", n + 1));
-    }
-    if n == d.rope_count[0] && n > 1 {
-        ends.push(("design.rope_count (lower bound)", n - 1));
-    }
-    for (name, m) in ends {
-        out.push(neighbour(problem, rec, best, settings, eval, unit, name, m));
-    }
-    if let Some(pos) = d.ropes.iter().position(|r| *r == design.rope) {
-        if pos == 0 || pos + 1 == d.ropes.len() {
-            let end = if d.ropes.len() == 1 {
-                "the only entry"
-            } else if pos == 0 {
-                "the first entry"
-            } else {
-                "the last entry"
-            };
-            out.push(Sensitivity {
-                kind: Kind::NotABound,
-                name: "design.ropes".into(),
-                source: format!("rope {} is {end} of the list", design.rope),
-                per_unit: None,
-                unit: "-".into(),
-                step: 0.0,
-                change: None,
-                objective_unit: unit.into(),
-                status: PriceStatus::NotABound,
-                check: None,
-                sentence: format!(
-                    "The rope type {} is {end} of design.ropes; the list is a set of choices, not an ordered range, so it is not a bound and has no price.",
-                    design.rope
-                ),
-            });
-        }
-    }
-    out
-}
-
-/// The best design with `m` ropes of the recommended rope (and balance ratio), re-optimised by the
-/// solve's own search, warm-started at the recommended variables.
-#[allow(clippy::too_many_arguments)]
-fn neighbour<E>(
-    problem: &Problem,
-    rec: &Recommended<'_>,
-    best: &Evaluation,
-    settings: &SearchSettings,
-    eval: &E,
-    unit: &str,
-    name: &str,
-    m: u32,
-) -> Sensitivity
-where
-    E: Fn(&Design, Fidelity<'_>) -> Option<Evaluation> + Sync,
-{
-    let design = rec.design;
-    let n = design.rope_count;
-    let mut p = problem.clone();
-    p.design.rope_count = [m, m];
-    p.design.ropes = vec![design.rope.clone()];
-    p.design.balance = design.balance.map(|q| [q, q]);
-    let (combos, _) = screen(&p);
-    let more = if m > n { "more" } else { "less" };
-    let mut item = Sensitivity {
-        kind: Kind::Discrete,
-        name: name.into(),
-        source: format!(
-            "{n} ropes at the {} of design.rope_count [{}, {}]",
-            if m > n { "top" } else { "bottom" },
-            problem.design.rope_count[0],
-            problem.design.rope_count[1]
-        ),
-        per_unit: None,
-        unit: "rope".into(),
-        step: 1.0,
-        change: None,
-        objective_unit: unit.into(),
-        status: PriceStatus::NeighbourInfeasible,
-        check: None,
-        sentence: String::new(),
-    };
-    let Some(bounds) = combos.first().and_then(|c| c.bounds.clone()) else {
-        let why = combos
-            .first()
-            .and_then(|c| c.screened_reason.clone())
-            .unwrap_or_else(|| "no combination".into());
-        item.sentence = format!(
-            "One rope {more} ({m} x {}) meets no design: {why}.",
-            design.rope
-        );
-        return item;
-    };
-    let bounds = if rec.x.len() == 5 {
-        let j = problem.design.jerk;
-        Bounds {
-            lo: vec![bounds.lo[0], j[0], j[0], j[0], j[0]],
-            hi: vec![bounds.hi[0], j[1], j[1], j[1], j[1]],
-        }
-    } else {
-        bounds
-    };
-    let start: Vec<f64> = rec
-        .x
-        .iter()
-        .enumerate()
-        .map(|(i, v)| v.clamp(bounds.lo[i], bounds.hi[i]))
-        .collect();
-    let s = SearchSettings {
-        initial: vec![start],
-        ..settings.clone()
-    };
-    let q = design.balance;
-    let rope = &design.rope;
-    let (pr, bx) = (&p, &bounds);
-    let outcome = |v: &[f64], f: Fidelity<'_>| match eval(&design_at(rope, m, q, v), f) {
-        Some(ev) => super::space::search_outcome_of(pr, &ev, bx),
-        None => Outcome {
-            objective: f64::NAN,
-            constraints: vec![("simulation".into(), f64::INFINITY)],
-        },
-    };
-    let every = FnEvaluator(|v: &[f64]| outcome(v, Fidelity::Search));
-    // The search over a working set of runs (those deciding the start point); it stands when every
-    // run agrees with it at its optimum (then it is the optimum over every run too), else the runs
-    // that disagree join and it is searched again, the last time over every run.
-    let r = (|| {
-        let start_design = design_at(rope, m, q, &s.initial[0]);
-        let mut w = match eval(&start_design, Fidelity::Search) {
-            Some(full) => super::working::working_set(&p, &start_design, &full.cases),
-            None => return super::search(&every, &bounds, &s),
-        };
-        for _ in 1..super::working::WORKING_SET_ROUNDS {
-            let r = super::search(
-                &FnEvaluator(|v: &[f64]| outcome(v, Fidelity::Runs(&w))),
-                &bounds,
-                &s,
-            )?;
-            let d = design_at(rope, m, q, &r.x);
-            let missing = match eval(&d, Fidelity::Search) {
-                Some(full) if full.cases.len() == w.len() => return Ok(r),
-                Some(full) => super::working::uncovered_runs(&p, &full, &w),
-                None => return Ok(r),
-            };
-            if missing.is_empty() {
-                return Ok(r);
-            }
-            super::working::grow(&mut w, missing);
-        }
-        super::search(&every, &bounds, &s)
-    })();
-    let Ok(r) = r else {
-        item.sentence = format!("One rope {more}: the search could not run.");
-        return item;
-    };
-    let Some(ev) = eval(&design_at(rope, m, q, &r.x), Fidelity::Final) else {
-        item.sentence = format!("One rope {more}: the final evaluation failed.");
-        return item;
-    };
-    let change = ev.objective - best.objective;
-    item.change = Some(change);
-    item.per_unit = Some(change);
-    let found = format!(
-        "{m} x {rope}, frame {:.1} kg, jerk {} m/s^3, objective {} {unit}, {} evaluations",
-        r.x[0],
-        r.x[1..]
-            .iter()
-            .map(|j| format!("{j:.4}"))
-            .collect::<Vec<_>>()
-            .join("/"),
-        sig(ev.objective),
-        r.evaluations
-    );
-    if ev.feasible && change > 0.0 {
-        item.status = PriceStatus::Priced;
-        item.sentence = format!(
-            "One rope {more} does not help: its best design ({found}) is worse by {} {unit}, so relaxing {name} leaves the recommendation unchanged (best design re-optimised by the solve's search).",
-            sig(change)
-        );
-    } else if ev.feasible {
-        item.status = PriceStatus::Priced;
-        item.sentence = format!(
-            "Relaxing {name} by one rope ({found}) {} the objective by {} {unit} (best design re-optimised by the solve's search).",
-            if change < 0.0 { "improves" } else { "changes" },
-            sig(change.abs())
-        );
-    } else {
-        let failed: Vec<&str> = ev
-            .constraints
-            .iter()
-            .filter(|c| !c.pass)
-            .map(|c| c.name.as_str())
-            .collect();
-        item.sentence = format!(
-            "One rope {more} meets no design: the best found ({found}) violates {}; its objective changes by {} {unit}.",
-            failed.join(", "),
-            sig(change)
-        );
-    }
-    item
 }
 
 #[cfg(test)]
