@@ -127,20 +127,19 @@ fn choose_starts(
     starts
 }
 
-/// Run the global stage under the tracker's current limit. Returns its status and the merit
-/// scale (fixed from the sample, reused by the local stage).
-pub(crate) fn run<E: Evaluator + ?Sized>(
+/// The global stage's sample in unit coordinates: a Latin hypercube within the budget, the box
+/// corners (up to [`MAX_CORNER_DIMS`] free axes: the smoothest profile and the lightest or heaviest
+/// admissible frame often bound the optimum, and a Latin hypercube never reaches a corner) and the
+/// settings' initial points.
+fn initial_sample<E: Evaluator + ?Sized>(
     tr: &Tracker<'_, E>,
     space: &Space,
     settings: &SearchSettings,
-) -> (StageStatus, Scale) {
+    rng: &mut SplitMix64,
+) -> Vec<Vec<f64>> {
     let n = space.dims();
-    let mut rng = SplitMix64::new(settings.seed);
     let sample_size = settings.particles.min(tr.remaining().max(1));
-    let mut u_sample = latin_hypercube(sample_size, n, &mut rng);
-    // The box corners join the sample (up to MAX_CORNER_DIMS free axes): the smoothest profile and
-    // the lightest or heaviest admissible frame often bound the optimum, and a Latin hypercube never
-    // reaches a corner.
+    let mut u_sample = latin_hypercube(sample_size, n, rng);
     if settings.corners && n <= MAX_CORNER_DIMS {
         for mask in 0..(1usize << n) {
             if u_sample.len() >= tr.remaining() {
@@ -154,6 +153,19 @@ pub(crate) fn run<E: Evaluator + ?Sized>(
             u_sample.push(space.to_u(x0));
         }
     }
+    u_sample
+}
+
+/// Run the global stage under the tracker's current limit. Returns its status and the merit
+/// scale (fixed from the sample, reused by the local stage).
+pub(crate) fn run<E: Evaluator + ?Sized>(
+    tr: &Tracker<'_, E>,
+    space: &Space,
+    settings: &SearchSettings,
+) -> (StageStatus, Scale) {
+    let n = space.dims();
+    let mut rng = SplitMix64::new(settings.seed);
+    let u_sample = initial_sample(tr, space, settings, &mut rng);
     let x_sample: Vec<Vec<f64>> = u_sample.iter().map(|u| space.to_x(u)).collect();
     let ids = tr.eval_batch(&x_sample);
 

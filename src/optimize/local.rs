@@ -358,6 +358,37 @@ fn make_pd(h: &DMatrix<f64>) -> DMatrix<f64> {
     &eig.eigenvectors * DMatrix::from_diagonal(&vals) * eig.eigenvectors.transpose()
 }
 
+/// The decrease of the ℓ1 merit model `f + ½ dᵀ B d + ρ Σ max(0, g + margin + ∇gᵀd)` along the
+/// step `d` (scaled units).
+fn model_decrease(md: &Model, bm: &DMatrix<f64>, d: &DVector<f64>, rho_m: f64, margin: f64) -> f64 {
+    let lin_viol = |g: &[f64], d: &DVector<f64>| -> f64 {
+        g.iter()
+            .zip(&md.dg)
+            .map(|(g, row)| {
+                let slope: f64 = row.iter().zip(d.iter()).map(|(a, c)| a * c).sum();
+                (g + margin + slope).max(0.0)
+            })
+            .sum()
+    };
+    -(DVector::from_column_slice(&md.df).dot(d)) - 0.5 * d.dot(&(bm * d))
+        + rho_m * (lin_viol(&md.g, &DVector::zeros(d.len())) - lin_viol(&md.g, d))
+}
+
+/// The model of the second-order correction: the constraints at the trial point `u + d`
+/// (`g_trial`) less their linear change, `g_j(u + d) - ∇g_jᵀd`, with the step's gradients; `None`
+/// when the trial point's constraints are missing or not finite.
+fn soc_model(md: &Model, g_trial: &[f64], d: &DVector<f64>) -> Option<Model> {
+    (g_trial.len() == md.g.len() && g_trial.iter().all(|g| g.is_finite())).then(|| Model {
+        g: g_trial
+            .iter()
+            .zip(&md.dg)
+            .map(|(gt, row)| gt - row.iter().zip(d.iter()).map(|(a, c)| a * c).sum::<f64>())
+            .collect(),
+        df: md.df.clone(),
+        dg: md.dg.clone(),
+    })
+}
+
 /// Run the local stage from the tracker's best point, under its current limit.
 pub(crate) fn run<E: Evaluator + ?Sized>(
     tr: &Tracker<'_, E>,
@@ -428,18 +459,7 @@ pub(crate) fn run<E: Evaluator + ?Sized>(
         let d = DVector::from_column_slice(&qp.d);
         let step = d.amax();
         let phi0 = merit(&cur, scale.f_scale, rho_m, margin);
-        let lin_viol = |g: &[f64], d: &DVector<f64>| -> f64 {
-            g.iter()
-                .zip(&md.dg)
-                .map(|(g, row)| {
-                    let slope: f64 = row.iter().zip(d.iter()).map(|(a, c)| a * c).sum();
-                    (g + margin + slope).max(0.0)
-                })
-                .sum()
-        };
-        let model_decrease = -(DVector::from_column_slice(&md.df).dot(&d))
-            - 0.5 * d.dot(&(bm * &d))
-            + rho_m * (lin_viol(&md.g, &DVector::zeros(m)) - lin_viol(&md.g, &d));
+        let model_decrease = model_decrease(md, bm, &d, rho_m, margin);
         // A short step still has to be taken when it restores feasibility.
         if (step < settings.tol && cur.feasible)
             || model_decrease <= PRED_REL_TOL * (1.0 + phi0.abs())
@@ -460,19 +480,8 @@ pub(crate) fn run<E: Evaluator + ?Sized>(
             // the constraints' curvature at the trial point folded into the constant term,
             // g_j(u + d) - ∇g_jᵀd, to step onto the curved boundary (avoids the Maratos effect).
             let g_trial: Vec<f64> = rec.outcome.constraints.iter().map(|(_, g)| *g).collect();
-            let soc_model = (g_trial.len() == md.g.len() && g_trial.iter().all(|g| g.is_finite()))
-                .then(|| Model {
-                    g: g_trial
-                        .iter()
-                        .zip(&md.dg)
-                        .map(|(gt, row)| {
-                            gt - row.iter().zip(d.iter()).map(|(a, c)| a * c).sum::<f64>()
-                        })
-                        .collect(),
-                    df: md.df.clone(),
-                    dg: md.dg.clone(),
-                });
-            let soc = soc_model.and_then(|sm| solve_qp(bm, &sm, &u, delta, scale.rho, margin));
+            let soc = soc_model(md, &g_trial, &d)
+                .and_then(|sm| solve_qp(bm, &sm, &u, delta, scale.rho, margin));
             if let Some(soc) = soc {
                 let u_soc: Vec<f64> = u.iter().zip(&soc.d).map(|(a, c)| a + c).collect();
                 if let Some(j) = tr.eval_one(&space.to_x(&u_soc)) {

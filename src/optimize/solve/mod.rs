@@ -483,13 +483,7 @@ pub fn solve_cancellable(
         best_x,
         pareto.as_ref(),
     );
-    let baseline = match &problem.baseline {
-        Some(b) => Some(
-            evaluate(problem, b, &s.model, comfort)
-                .map_err(|e| SolveError::Evaluation(format!("baseline: {e}")))?,
-        ),
-        None => None,
-    };
+    let baseline = baseline_run(problem, &s.model, comfort)?;
     // The price of every binding item of a feasible recommendation (infeasible: no multipliers; a
     // Pareto run has two objectives and its knee is not a constrained optimum of either).
     let sensitivities = match (&searched_bounds[best], best_x, status) {
@@ -525,6 +519,22 @@ pub fn solve_cancellable(
         recommended_stops,
         recommended_landing,
     })
+}
+
+/// The `[baseline]` design with its stops at the final settings, when the problem has one.
+fn baseline_run(
+    problem: &Problem,
+    model: &ModelSettings,
+    comfort: &ComfortSettings,
+) -> Result<Option<(Evaluation, Vec<Response>)>, SolveError> {
+    match &problem.baseline {
+        Some(b) => {
+            Ok(Some(evaluate(problem, b, model, comfort).map_err(|e| {
+                SolveError::Evaluation(format!("baseline: {e}"))
+            })?))
+        }
+        None => Ok(None),
+    }
 }
 
 pub use super::space::{
