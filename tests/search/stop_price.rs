@@ -1,6 +1,6 @@
 //! A binding stop constraint is priced as the trip constraints are: `stop_deceleration` at its
 //! limit, with the frame mass the one free variable and the moving mass the objective, gets the
-//! price of the one-constraint, one-variable envelope theorem.
+//! price of the one-constraint, one-variable envelope theorem, from evaluations with the stops.
 
 use crate::hardening::seed_nominal_text;
 use hoistopt::comfort::ComfortSettings;
@@ -23,7 +23,7 @@ fn problem(stop_deceleration: f64) -> Problem {
         .set("objective.minimize", "moving_mass")
         .set("limits.vibration_pp", 10.0)
         .set("limits.vibration_a95", 10.0)
-        .set("limits.acceleration", 10.0)
+        .set("limits.acceleration", 5.0)
         .set("limits.stop_deceleration", stop_deceleration)
         .build()
         .expect("valid problem")
@@ -87,15 +87,26 @@ fn a_binding_stop_deceleration_is_priced_by_the_envelope_theorem() {
         .find(|s| s.kind == Kind::Limit && s.name == "stop_deceleration")
         .unwrap_or_else(|| panic!("stop_deceleration priced: {prices:?}"));
     assert_eq!(s.status, PriceStatus::Priced, "{s:?}");
-    // Independent: with one binding constraint V(m) <= V_lim and one free variable m, the moving
-    // mass f = m + const has d f*/d V_lim = 1 / (dV/dm) (envelope theorem; d f/d m = 1), dV/dm by a
-    // central difference of ±10 kg of the stops' own peak deceleration.
-    let h = 10.0;
-    let dv_dm = (peak_deceleration(&p, frame + h) - peak_deceleration(&p, frame - h)) / (2.0 * h);
+    // With one binding constraint V(m) <= V_lim and one free variable m, the moving mass
+    // f = m + const has d f*/d V_lim = 1 / (dV/dm) (envelope theorem, d f/d m = 1). dV/dm here from
+    // the stops' own peak deceleration by the module's documented rule (central differences at
+    // 1e-3 and 5e-4 of the 1000 kg range, Richardson-combined): the multiplier algebra is then
+    // exact to rounding. The peak of a stop is not smooth on a 10 kg scale (±10 kg gives
+    // 1/(dV/dm) = +1.8e3 kg per m/s^2, ±1 kg −1.5e3), so the price is the local one.
+    let (h1, r) = (1.0, 0.5);
+    let d =
+        |h: f64| (peak_deceleration(&p, frame + h) - peak_deceleration(&p, frame - h)) / (2.0 * h);
+    let (a, c) = (d(h1), d(h1 * r));
+    let dv_dm = (c - r * r * a) / (1.0 - r * r);
     let expected = 1.0 / dv_dm;
     let per_unit = s.per_unit.expect("a price");
     assert!(
-        (per_unit - expected).abs() <= 0.05 * expected.abs(),
+        (per_unit - expected).abs() <= 1e-6 * expected.abs(),
         "price {per_unit} kg per m/s^2 against 1/(dV/dm) = {expected}"
     );
+    let check = s
+        .check
+        .as_ref()
+        .expect("the price is checked by an evaluation");
+    assert!(check.predicted_change.is_finite() && check.evaluated_change.is_finite());
 }

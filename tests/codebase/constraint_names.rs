@@ -1,0 +1,62 @@
+//! The constraints' names in every output are the ones docs/outputs.md lists (`constraints` of
+//! `simulation.json` and `results.json`): `ConstraintId` serialises, displays and compares as them.
+
+use hoistopt::assess::ConstraintId;
+use hoistopt::traction::Condition;
+
+#[test]
+fn every_constraint_id_serialises_to_its_documented_name() {
+    // The names of docs/outputs.md (`traction:<condition>` with EN 81-50 5.11.2.2's four
+    // conditions as `traction::Condition::name` writes them) and of the stop constraints.
+    let expected = [
+        (ConstraintId::SafetyFactor, "safety_factor"),
+        (ConstraintId::RopeCount, "rope_count"),
+        (ConstraintId::DRatio, "d_ratio"),
+        (ConstraintId::NoSlack, "no_slack"),
+        (ConstraintId::PulleyDRatio, "pulley_d_ratio"),
+        (ConstraintId::VibrationPp, "vibration_pp"),
+        (ConstraintId::VibrationA95, "vibration_a95"),
+        (ConstraintId::Acceleration, "acceleration"),
+        (
+            ConstraintId::Traction(Condition::Loading),
+            "traction:loading",
+        ),
+        (
+            ConstraintId::Traction(Condition::BrakingLoadedDown),
+            "traction:braking-loaded-down",
+        ),
+        (
+            ConstraintId::Traction(Condition::BrakingEmptyUp),
+            "traction:braking-empty-up",
+        ),
+        (
+            ConstraintId::Traction(Condition::Stalled),
+            "traction:stalled",
+        ),
+        (ConstraintId::TractionDynamic, "traction:dynamic"),
+        (ConstraintId::GroovePressure, "groove_pressure"),
+        (ConstraintId::FlightTime, "flight_time"),
+        (ConstraintId::StopTraction, "stop_traction"),
+        (ConstraintId::StopSlack, "stop_slack"),
+        (ConstraintId::StopDeceleration, "stop_deceleration"),
+        (ConstraintId::StopHeld, "stop_held"),
+    ];
+    for (id, name) in expected {
+        assert_eq!(serde_json::to_string(&id).unwrap(), format!("\"{name}\""));
+        assert_eq!(id.to_string(), name);
+        assert!(id == name, "{id:?} == {name}");
+    }
+    for c in Condition::ALL {
+        assert_eq!(
+            ConstraintId::traction(c.name()),
+            Some(ConstraintId::Traction(c))
+        );
+    }
+    // Strict minima (a tension at zero has gone slack) are the two slack constraints.
+    let strict: Vec<&str> = expected
+        .iter()
+        .filter(|(id, _)| id.strict())
+        .map(|(_, n)| *n)
+        .collect();
+    assert_eq!(strict, ["no_slack", "stop_slack"]);
+}
