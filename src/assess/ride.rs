@@ -172,7 +172,7 @@ pub fn excitation_shares(
         )
     });
     let mut out = RideExcitation {
-        constraint: gov.name.clone(),
+        constraint: gov.name.to_string(),
         case: ev.cases[run].label.clone(),
         scenario: ev.cases[run].scenario.clone(),
         limit_mps2: gov.limit,

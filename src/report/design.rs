@@ -230,7 +230,7 @@ fn headline(
             let stops = match rec
                 .constraints
                 .iter()
-                .find(|c| c.name == "stop_traction")
+                .find(|c| c.name == crate::assess::ConstraintId::StopTraction)
             {
                 Some(c) => format!(
                     ", the {} emergency stops (stop_traction: ratio at most {:.3} of e^(fα), stop {})",
@@ -240,9 +240,9 @@ fn headline(
                 ),
                 None if !rec.stops.is_empty() => {
                     let checked: Vec<&str> = [
-                        ("stop_slack", "no slack rope"),
-                        ("stop_deceleration", "the car's retardation"),
-                        ("stop_held", "the brake's hold"),
+                        (crate::assess::ConstraintId::StopSlack, "no slack rope"),
+                        (crate::assess::ConstraintId::StopDeceleration, "the car's retardation"),
+                        (crate::assess::ConstraintId::StopHeld, "the brake's hold"),
                     ]
                     .iter()
                     .filter(|(n, _)| rec.constraints.iter().any(|c| c.name == *n))
@@ -286,7 +286,7 @@ fn headline(
                 .filter(|c| !c.pass)
                 .map(|c| match &c.case {
                     Some(k) => format!("{} (case {k})", c.name),
-                    None => c.name.clone(),
+                    None => c.name.to_string(),
                 })
                 .collect();
             let failing_cases: Vec<&str> = rec
@@ -460,11 +460,11 @@ fn constraints_md(sol: &Solution) -> String {
             crate::assess::Sense::Max => "≤",
             crate::assess::Sense::Min => "≥",
         };
-        let kind = fmt::constraint_kind(&c.name, c.unit);
+        let kind = fmt::constraint_kind(c.name.as_str(), c.unit);
         let _ = writeln!(
             o,
             "| {} | {} | {} {} | {} | {} | {} |",
-            fmt::label_key(&c.name),
+            fmt::label_key(c.name.as_str()),
             fmt::qty(kind, c.value),
             sense,
             fmt::qty(kind, c.limit),

@@ -147,7 +147,7 @@ fn the_runout_at_the_limit_brings_the_figure_to_the_limit() {
     let c = ev_at
         .constraints
         .iter()
-        .find(|c| c.name == r.constraint)
+        .find(|c| c.name.as_str() == r.constraint)
         .unwrap();
     assert!(
         (c.value - r.limit_mps2).abs() <= TO_LIMIT_REL_TOL * r.limit_mps2,

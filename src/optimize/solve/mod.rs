@@ -41,7 +41,8 @@
 //!    [`WORKING_SET_ACTIVE`] of its limit joins), and the final runs check every stop of every
 //!    combination's best design (from the memo where the verification simulated them: the stops do
 //!    not depend on the ride-quality settings). The first stage's re-ranking sees every trip and the
-//!    working set's stops; the sensitivities price the trip constraints and bounds only.
+//!    working set's stops; the sensitivities price the trip constraints and bounds, and a binding
+//!    `stop_traction` or `stop_deceleration` from evaluations with the stops.
 //!    Evaluations use the problem's model settings (the same as the final run), so the constraint
 //!    boundary the search lands on is the one the report checks; only the ride-quality analysis runs at the simulator's own sample rate instead of resampling to the report's 2048 Hz
 //!    ([`search_comfort`]: about 5x cheaper, metrics within 1e-4 relative of the final run's).
@@ -482,13 +483,7 @@ pub fn solve_cancellable(
         best_x,
         pareto.as_ref(),
     );
-    let baseline = match &problem.baseline {
-        Some(b) => Some(
-            evaluate(problem, b, &s.model, comfort)
-                .map_err(|e| SolveError::Evaluation(format!("baseline: {e}")))?,
-        ),
-        None => None,
-    };
+    let baseline = baseline_run(problem, &s.model, comfort)?;
     // The price of every binding item of a feasible recommendation (infeasible: no multipliers; a
     // Pareto run has two objectives and its knee is not a constrained optimum of either).
     let sensitivities = match (&searched_bounds[best], best_x, status) {
@@ -524,6 +519,22 @@ pub fn solve_cancellable(
         recommended_stops,
         recommended_landing,
     })
+}
+
+/// The `[baseline]` design with its stops at the final settings, when the problem has one.
+fn baseline_run(
+    problem: &Problem,
+    model: &ModelSettings,
+    comfort: &ComfortSettings,
+) -> Result<Option<(Evaluation, Vec<Response>)>, SolveError> {
+    match &problem.baseline {
+        Some(b) => {
+            Ok(Some(evaluate(problem, b, model, comfort).map_err(|e| {
+                SolveError::Evaluation(format!("baseline: {e}"))
+            })?))
+        }
+        None => Ok(None),
+    }
 }
 
 pub use super::space::{

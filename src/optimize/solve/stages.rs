@@ -771,10 +771,9 @@ pub(super) fn binding(
     let mut binding: Vec<String> = best_ev
         .constraints
         .iter()
-        // `stop_held` counts unheld stops against 0: met, it sits at its limit without binding.
-        .filter(|c| !(c.pass && c.name == "stop_held"))
+        .filter(|c| !c.pass || c.name.binds_when_met())
         .filter(|c| !c.pass || c.margin.abs() <= BINDING_MARGIN_REL * c.limit.abs().max(1e-12))
-        .map(|c| c.name.clone())
+        .map(|c| c.name.to_string())
         .collect();
     if let (Some(b), Some(x)) = (bounds, x) {
         binding.extend(active_bounds(problem, window, b, x));
@@ -820,12 +819,14 @@ pub(super) fn prices(
             Fidelity::Runs(w) => simulate_runs(problem, d, &model, &s.fast_comfort, w)
                 .ok()
                 .and_then(|r| aggregate(problem, d, r.into_iter().map(|(c, _)| c).collect()).ok()),
-            // The trips only: the prices are those of the trip constraints and bounds (a stop
-            // costs about ten trips; a binding stop constraint is not priced).
+            // The trips only (a stop costs about ten trips): the neighbouring rope count's search.
             Fidelity::Search => crate::assess::evaluate(problem, d, &model, &s.fast_comfort)
                 .ok()
                 .map(|(e, _)| e),
             Fidelity::Final => crate::assess::evaluate(problem, d, &model, comfort)
+                .ok()
+                .map(|(e, _)| e),
+            Fidelity::FinalWithStops => crate::stop::evaluate(problem, d, &model, comfort)
                 .ok()
                 .map(|(e, _)| e),
         }
