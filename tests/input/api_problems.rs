@@ -187,3 +187,35 @@ fn the_comfort_percentile_reaches_the_simulated_figures() {
     let c = &sim.evaluation.cases[0].comfort;
     assert!(c.vibration_pp_a95_mps2 <= c.vibration_pp_max_mps2);
 }
+
+#[test]
+fn every_mode_count_from_one_simulates_and_the_sheave_tension_converges() {
+    // The batched integrator's matrix envelope is built from the Galerkin entries that are not
+    // zero; at small mode counts some integrals vanish exactly by symmetry, and `model.modes = 3`
+    // on the seed once ended in a panic instead of a trip. Every count the key admits from 1 to 8
+    // simulates, and the largest sheave tension (quasi-static plus the lowest modes) converges
+    // with the mode count towards the 8-mode value (Galerkin convergence; observed: 2.7e-4
+    // relative with one mode, 1.5e-6 from three modes on; tolerances about 3 times those).
+    let trip = |modes: i64| {
+        let p = seed()
+            .remove("uncertainty")
+            .remove("emergency_stop")
+            .set("cases.load_fractions", vec![1.0])
+            .set("cases.directions", vec!["up"])
+            .set("model.modes", modes)
+            .build()
+            .unwrap();
+        let sim = api::simulate(&p, &p.baseline.clone().unwrap(), &p.model).unwrap();
+        sim.evaluation.cases[0].max_tension_n
+    };
+    let reference = trip(8);
+    for modes in 1..=7 {
+        let t = trip(modes);
+        eprintln!("modes {modes}: max sheave tension {t} N against {reference} N");
+        let tol = if modes >= 3 { 5e-6 } else { 1e-3 };
+        assert!(
+            (t - reference).abs() <= tol * reference,
+            "modes {modes}: {t} N against {reference} N"
+        );
+    }
+}

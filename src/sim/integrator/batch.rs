@@ -260,6 +260,13 @@ impl Program {
             if !live[idx] {
                 continue;
             }
+            // The envelope holds every entry a term stores as non-zero (`Family::envelope`); an
+            // entry whose every term stores an exact zero (a Galerkin integral that vanishes by
+            // symmetry at a small mode count) may lie outside it, is never read, and is skipped.
+            let Some(pos) = layout.index(idx / n, idx % n) else {
+                debug_assert!(list.iter().all(|e| e.1 == 0.0));
+                continue;
+            };
             let terms: Vec<usize> = list.iter().map(|e| e.0).collect();
             let i = match classes.iter().position(|c| c.terms == terms) {
                 Some(i) => i,
@@ -272,10 +279,7 @@ impl Program {
                     classes.len() - 1
                 }
             };
-            let pos = layout.index(idx / n, idx % n);
-            classes[i]
-                .pos
-                .push(pos.expect("the envelope holds every entry of the terms and its own"));
+            classes[i].pos.push(pos);
             classes[i].values.extend(list.iter().map(|e| e.1));
         }
         Program { classes }
