@@ -41,8 +41,13 @@ fn check_name(line: &str) -> Result<String, String> {
         return Ok("stop_slack".to_string());
     }
     if let Some(row) = t.strip_prefix('|') {
-        let first = row.split('|').next().unwrap_or("").trim().to_string();
-        return Ok(first);
+        let first = row.split('|').next().unwrap_or("").trim();
+        // A label in words with its key beside it, "Rope safety factor (`safety_factor`)": the key.
+        let key = first
+            .split('`')
+            .nth(1)
+            .filter(|_| first.matches('`').count() >= 2);
+        return Ok(key.unwrap_or(first).to_string());
     }
     if t.starts_with("Dynamic traction margin") {
         return Ok("traction:dynamic".to_string());
