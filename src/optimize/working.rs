@@ -191,6 +191,11 @@ pub fn uncovered_stops(problem: &Problem, full: &Evaluation, w: &[usize]) -> Vec
     let part = crate::stop::stop_constraints(problem, &sub);
     let mut missing = std::collections::BTreeSet::new();
     for b in crate::stop::stop_constraints(problem, &full.stops) {
+        // A met constraint that cannot bind (`stop_held` at 0) or one not evaluated (`stop_held`
+        // when a run ended on a slip: its case names that stop) governs nothing.
+        if b.pass && (!b.evaluated || !b.name.binds_when_met()) {
+            continue;
+        }
         let g = b.scaled();
         if !(g >= -WORKING_SET_ACTIVE || g.is_nan()) {
             continue;
