@@ -180,14 +180,17 @@ fn signals_end_the_run_when_stderr_cannot_be_written() {
 fn an_unwritable_stdout_is_exit_3_not_a_panic() {
     let bin = env!("CARGO_BIN_EXE_hoistopt");
     let problem = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/seed-108m.toml");
-    let mut child = Command::new(bin)
+    // A pipe whose read end is closed before the child starts: its first write fails with EPIPE
+    // whatever the timing (closing the read end after the spawn raced the child's write, which a
+    // schema smaller than the pipe's buffer then completed).
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let o = Command::new(bin)
         .arg("schema")
-        .stdout(std::process::Stdio::piped())
+        .stdout(writer)
         .stderr(std::process::Stdio::piped())
-        .spawn()
+        .output()
         .unwrap();
-    drop(child.stdout.take());
-    let o = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(err.contains("cannot write to standard output"), "{err}");
