@@ -256,16 +256,22 @@ struct Stepper<'a> {
 
 impl Stepper<'_> {
     fn spans(&self, r: f64, rd: f64) -> (SpanState, SpanState) {
+        self.spans_at(r, rd, 0.0)
+    }
+
+    /// Car- and counterweight-side span states of the rim at travel `r` [m], speed `rd` [m/s] and
+    /// acceleration `rdd` [m/s²]: the car span lengthens by `r`, the counterweight span shortens.
+    fn spans_at(&self, r: f64, rd: f64, rdd: f64) -> (SpanState, SpanState) {
         (
             SpanState {
                 l: self.l0 + r,
                 v: rd,
-                a: 0.0,
+                a: rdd,
             },
             SpanState {
                 l: self.lw0 - r,
                 v: -rd,
-                a: 0.0,
+                a: -rdd,
             },
         )
     }
@@ -283,16 +289,7 @@ impl Stepper<'_> {
         let (kp, ki, load) = match drum {
             Drum::Driven { r, rd, rdd, s } => {
                 // Feed-forward of §8.3 at the commanded state, loop error against the command.
-                let ccmd = SpanState {
-                    l: self.l0 + r,
-                    v: rd,
-                    a: rdd,
-                };
-                let wcmd = SpanState {
-                    l: self.lw0 - r,
-                    v: -rd,
-                    a: -rdd,
-                };
+                let (ccmd, wcmd) = self.spans_at(r, rd, rdd);
                 let ff = self.drive.m_s * rdd - super::assembly::quasi_static_load(self.car, ccmd)
                     + super::assembly::quasi_static_load(self.cwt, wcmd);
                 let fr = self.drive.ripple_force(s);
@@ -635,16 +632,7 @@ fn instant(sp: &Stepper, s: &State) -> Instant {
     let (n, ir) = (sp.g.n, sp.ir);
     let (r, rd, rdd) = (s.x[ir], s.xd[ir], s.xdd[ir]);
     let exc = sp.excitation(r, rd, rdd);
-    let cst = SpanState {
-        l: sp.l0 + r,
-        v: rd,
-        a: rdd,
-    };
-    let wst = SpanState {
-        l: sp.lw0 - r,
-        v: -rd,
-        a: -rdd,
-    };
+    let (cst, wst) = sp.spans_at(r, rd, rdd);
     let rim = Rim::default();
     let (q, qd, qdd) = (&s.x[..n], &s.xd[..n], &s.xdd[..n]);
     let (p, pd, pdd) = (&s.x[n + 1..], &s.xd[n + 1..], &s.xdd[n + 1..]);
