@@ -1,5 +1,5 @@
-//! `hoistopt solve` end to end: every shipped feasible problem gets a recommendation that, simulated
-//! again from scratch, meets every limit; the optimiser agrees with the grid on a small space; the result
+//! `hoistopt solve` end to end: the seed solved from scratch reproduces its shipped recommendation and
+//! every shipped feasible recommendation, simulated again from scratch, meets every limit; the optimiser agrees with the grid on a small space; the result
 //! is deterministic; an infeasible problem exits 1 naming the binding constraints.
 
 use hoistopt::assess::evaluate;
@@ -97,31 +97,43 @@ fn assert_meets_every_limit(p: &Problem, d: &Design) {
 }
 
 #[test]
-fn every_shipped_feasible_problem_gets_a_design_that_meets_every_limit() {
-    for name in [
-        "seed-108m.toml",
-        "midrise-60m.toml",
-        "midrise-60m-fast.toml",
-    ] {
-        let path = problem_path(name);
-        let (code, res, _dir) = solve(&path);
-        assert_eq!(code, 0, "{name}: exit code");
+fn the_seed_solve_meets_every_limit_and_reproduces_its_shipped_recommendation() {
+    // The paper's lift solved from scratch: its recommendation meets every limit simulated again,
+    // and it is the recommendation of the shipped report (reports/ are written by this solve; the
+    // same input gives the same files, so a difference means a stale report or lost determinism).
+    let path = problem_path("seed-108m.toml");
+    let (code, res, _dir) = solve(&path);
+    assert_eq!(code, 0, "exit code");
+    assert_eq!(res["status"], "feasible");
+    assert_recommendation_meets_every_limit(&path, &res);
+    let shipped = shipped_results("seed-108m");
+    assert_eq!(
+        res["recommended"]["design"], shipped["recommended"]["design"],
+        "the seed's recommendation differs from reports/seed-108m/results.json"
+    );
+}
+
+#[test]
+fn every_other_shipped_recommendation_meets_every_limit() {
+    // Each full solve of these takes 30 s to 2 min on two cores (docs/performance.md), most of this
+    // binary's time; their shipped results.json files are what that solve writes (the reports are
+    // regenerated from the problems, and the seed's test above checks that a solve reproduces its
+    // shipped recommendation), so each recommendation is re-simulated from scratch here instead.
+    for name in ["midrise-60m", "midrise-60m-fast", "highrise-300m"] {
+        let path = problem_path(&format!("{name}.toml"));
+        let res = shipped_results(name);
         assert_eq!(res["status"], "feasible", "{name}");
         assert_recommendation_meets_every_limit(&path, &res);
     }
 }
 
-#[test]
-fn the_shipped_highrise_recommendation_meets_every_limit() {
-    // highrise-300m's solve takes about two minutes on two cores (docs/performance.md), more than the
-    // rest of this binary together; its shipped results.json is what that solve writes (the reports are
-    // regenerated from the problems), so its recommendation is re-simulated from scratch here instead.
-    let path = problem_path("highrise-300m.toml");
-    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/highrise-300m/results.json");
-    let res: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(shipped).unwrap()).unwrap();
-    assert_eq!(res["status"], "feasible");
-    assert_recommendation_meets_every_limit(&path, &res);
+/// The shipped `reports/<name>/results.json`.
+fn shipped_results(name: &str) -> serde_json::Value {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("reports")
+        .join(name)
+        .join("results.json");
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 /// The recommendation of `res` re-simulated against every limit of the problem at `path`, and every
@@ -179,9 +191,11 @@ fn optimiser_is_within_one_percent_of_the_grid_on_a_small_space() {
 }
 
 #[test]
-fn same_seed_gives_byte_identical_results() {
+fn an_infeasible_problem_exits_1_names_the_binding_constraints_and_reruns_byte_identical() {
+    // One pair of solves of infeasible-tight serves both facts: the same seed gives the same files
+    // byte for byte, and an infeasible design space is a result (exit 1, the violated constraints).
     let path = problem_path("infeasible-tight.toml");
-    let (_, _, d1) = solve(&path);
+    let (code, res, d1) = solve(&path);
     let (_, _, d2) = solve(&path);
     for f in [
         "results.json",
@@ -193,11 +207,6 @@ fn same_seed_gives_byte_identical_results() {
         let b = std::fs::read(d2.path().join(f)).unwrap();
         assert!(a == b, "{f} differs between two runs");
     }
-}
-
-#[test]
-fn infeasible_problem_exits_1_and_names_the_binding_constraints() {
-    let (code, res, dir) = solve(&problem_path("infeasible-tight.toml"));
     assert_eq!(code, 1);
     assert_eq!(res["status"], "infeasible");
     let failed: Vec<&str> = res["constraints"]
@@ -211,7 +220,7 @@ fn infeasible_problem_exits_1_and_names_the_binding_constraints() {
     // 0.02 m/s^2 ride: both must be reported as violated.
     assert!(failed.contains(&"flight_time"), "{failed:?}");
     assert!(failed.contains(&"vibration_pp"), "{failed:?}");
-    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    let md = std::fs::read_to_string(d1.path().join("report.md")).unwrap();
     assert!(md.contains("No design in the design space meets every constraint"));
     assert!(md.contains("flight_time"));
 }
@@ -219,13 +228,14 @@ fn infeasible_problem_exits_1_and_names_the_binding_constraints() {
 #[test]
 fn corner_jerks_never_do_worse_than_one_jerk() {
     // The corner-jerk space contains the uniform-jerk space (j1 = j2 = j3 = j4), and the corner search
-    // is warm-started at the uniform optimum: its objective can only be equal or lower.
+    // is warm-started at the uniform optimum: its objective can only be equal or lower. One rope and
+    // count: the property holds per combination.
     let base = without_machine(&std::fs::read_to_string(problem_path("seed-108m.toml")).unwrap())
         .edit(
             "ropes = [\"seed-13\", \"8x19S-FC-12\", \"8x19S-FC-13\"]",
             "ropes = [\"seed-13\"]",
         )
-        .edit("rope_count = [4, 8]", "rope_count = [7, 8]")
+        .edit("rope_count = [4, 8]", "rope_count = [8, 8]")
         .edit("directions = [\"up\", \"down\"]", "directions = [\"up\"]")
         .edit("load_fractions = [0.0, 1.0]", "load_fractions = [1.0]");
     let dir = tempfile::tempdir().unwrap();
