@@ -41,12 +41,87 @@ pub enum ApiError {
     /// A solve stopped by its cancel flag.
     #[error("solve cancelled")]
     Cancelled,
+    /// A design override refused: which override, its value with unit, the rule. The message names
+    /// the override as the command line's flag; [`OverrideError`] carries the parts for other callers.
+    #[error("{0}")]
+    Override(OverrideError),
+}
+
+/// One overridable part of the `[baseline]` design.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Override {
+    /// The car-frame mass \[kg\].
+    FrameMass,
+    /// The number of hoist ropes.
+    RopeCount,
+    /// The rope id of the catalogue.
+    Rope,
+    /// One jerk or four corner jerks [m/s³].
+    Jerk,
+}
+
+impl Override {
+    /// The command line's flag.
+    pub fn flag(self) -> &'static str {
+        match self {
+            Override::FrameMass => "--frame-mass",
+            Override::RopeCount => "--ropes",
+            Override::Rope => "--rope",
+            Override::Jerk => "--jerk",
+        }
+    }
+
+    /// The name of the field of [`DesignOverrides`] (and of the Python `design` dict's key).
+    pub fn key(self) -> &'static str {
+        match self {
+            Override::FrameMass => "frame_mass",
+            Override::RopeCount => "rope_count",
+            Override::Rope => "rope",
+            Override::Jerk => "jerk",
+        }
+    }
+}
+
+/// A refused design override, in parts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OverrideError {
+    /// Which override.
+    pub what: Override,
+    /// The value given, without its unit (`None`: neither the override nor a `[baseline]` value).
+    pub value: Option<String>,
+    /// The value's unit (empty when it has none).
+    pub unit: &'static str,
+    /// The rule it breaks.
+    pub rule: String,
+}
+
+impl OverrideError {
+    /// The message naming the override by `name` (a flag, a dict key).
+    pub fn message(&self, name: &str) -> String {
+        match &self.value {
+            None => format!(
+                "no [baseline] in the problem file and no {name} given: {}",
+                self.rule
+            ),
+            Some(v) if self.unit.is_empty() => format!("{name} {v}: {}", self.rule),
+            Some(v) => format!("{name} {v} {}: {}", self.unit, self.rule),
+        }
+    }
+}
+
+impl std::fmt::Display for OverrideError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message(self.what.flag()))
+    }
 }
 
 impl ApiError {
     /// Whether the input is to blame (exit code 2 of the command line) rather than the run (3).
     pub fn is_input(&self) -> bool {
-        matches!(self, ApiError::Input(_) | ApiError::Invalid { .. })
+        matches!(
+            self,
+            ApiError::Input(_) | ApiError::Invalid { .. } | ApiError::Override(_)
+        )
     }
 
     /// The field errors of an invalid problem (empty for the other kinds).
@@ -337,50 +412,66 @@ pub fn jerks(values: &[f64]) -> Result<Jerks, String> {
     crate::problem::validate_jerks(&raw)
 }
 
-/// The baseline design with the overrides applied; messages name the overrides as the command line's
-/// flags (`--frame-mass`, `--ropes`, `--rope`, `--jerk`).
+/// The baseline design with the overrides applied; a refused override is an
+/// [`ApiError::Override`] in parts (its message names the command line's flags `--frame-mass`,
+/// `--ropes`, `--rope`, `--jerk`; Python names its `design` keys from the same parts).
 pub fn design(problem: &Problem, o: &DesignOverrides) -> Result<Design, ApiError> {
     let base = problem.baseline.clone();
-    let missing = |what: &str| {
-        ApiError::Input(format!(
-            "no [baseline] in the problem file and no --{what} given: state the design to evaluate"
-        ))
+    let refuse = |what, value: Option<String>, unit, rule: String| {
+        ApiError::Override(OverrideError {
+            what,
+            value,
+            unit,
+            rule,
+        })
     };
+    let missing = |what| refuse(what, None, "", "state the design to evaluate".into());
     let frame_mass = o
         .frame_mass
         .or(base.as_ref().map(|b| b.frame_mass))
-        .ok_or_else(|| missing("frame-mass"))?;
+        .ok_or_else(|| missing(Override::FrameMass))?;
     if !(frame_mass.is_finite() && frame_mass > 0.0) {
-        return Err(ApiError::Input(format!(
-            "--frame-mass {frame_mass} kg: must be positive"
-        )));
+        return Err(refuse(
+            Override::FrameMass,
+            Some(frame_mass.to_string()),
+            "kg",
+            "must be positive".into(),
+        ));
     }
     let rope_count = o
         .rope_count
         .or(base.as_ref().map(|b| b.rope_count))
-        .ok_or_else(|| missing("ropes"))?;
+        .ok_or_else(|| missing(Override::RopeCount))?;
     if rope_count < crate::rope::standards::MIN_ROPE_COUNT {
-        return Err(ApiError::Input(format!(
-            "--ropes {rope_count}: at least {} ropes are required (EN 81-20 5.5.2.2)",
-            crate::rope::standards::MIN_ROPE_COUNT
-        )));
+        return Err(refuse(
+            Override::RopeCount,
+            Some(rope_count.to_string()),
+            "",
+            format!(
+                "at least {} ropes are required (EN 81-20 5.5.2.2)",
+                crate::rope::standards::MIN_ROPE_COUNT
+            ),
+        ));
     }
     let rope = o
         .rope
         .clone()
         .or(base.as_ref().map(|b| b.rope.clone()))
-        .ok_or_else(|| missing("rope"))?;
+        .ok_or_else(|| missing(Override::Rope))?;
     if problem.rope(&rope).is_none() {
-        return Err(ApiError::Input(format!(
-            "--rope \"{rope}\": unknown rope id (see `hoistopt ropes`)"
-        )));
+        return Err(refuse(
+            Override::Rope,
+            Some(format!("{rope:?}")),
+            "",
+            "unknown rope id (see `hoistopt ropes`)".into(),
+        ));
     }
     let jerks = match o.jerks {
         Some(j) => j,
         None => base
             .as_ref()
             .map(|b| b.jerks)
-            .ok_or_else(|| missing("jerk"))?,
+            .ok_or_else(|| missing(Override::Jerk))?,
     };
     Ok(Design {
         frame_mass,

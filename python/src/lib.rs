@@ -76,6 +76,26 @@ fn py_error(py: Python<'_>, e: ApiError) -> PyErr {
         ApiError::Input(m) => PyValueError::new_err(m),
         ApiError::Cancelled => Cancelled::new_err("solve cancelled"),
         ApiError::Runtime(m) => PyRuntimeError::new_err(m),
+        ApiError::Override(o) => override_error(py, &o),
+    }
+}
+
+/// A refused design override as a `ValueError` naming the `design` dict's key, with `key`, `value`,
+/// `unit` and `rule` as attributes.
+fn override_error(py: Python<'_>, o: &api::OverrideError) -> PyErr {
+    let key = format!("design[{:?}]", o.what.key());
+    let err = PyValueError::new_err(o.message(&key));
+    let obj = err.value(py);
+    let set = || -> PyResult<()> {
+        obj.setattr("key", o.what.key())?;
+        obj.setattr("value", o.value.clone())?;
+        obj.setattr("unit", o.unit)?;
+        obj.setattr("rule", o.rule.clone())?;
+        Ok(())
+    };
+    match set() {
+        Ok(()) => err,
+        Err(e) => e,
     }
 }
 

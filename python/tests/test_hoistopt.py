@@ -98,6 +98,16 @@ def test_simulate_design_and_cases_arguments(tmp_path):
     assert summary["cases"] == up
     with pytest.raises(ValueError, match="not a case"):
         hoistopt.simulate(p, cases=["sideways-1.00"])
+    # A refused override names the design dict's key (not the command line's flag), with its parts
+    # as attributes; the CLI refuses the same value naming its flag, exit 2.
+    with pytest.raises(ValueError) as e:
+        hoistopt.simulate(p, design={"frame_mass": -5.0})
+    assert str(e.value) == 'design["frame_mass"] -5 kg: must be positive'
+    assert (e.value.key, e.value.value, e.value.unit, e.value.rule) == (
+        "frame_mass", "-5", "kg", "must be positive")
+    r = cli("simulate", SEED, "--frame-mass=-5", "--out", tmp_path / "bad")
+    assert r.returncode == 2
+    assert "--frame-mass -5 kg: must be positive" in r.stderr
 
 
 def test_problem_error_names_key_value_unit_rule(tmp_path):

@@ -219,3 +219,37 @@ fn every_mode_count_from_one_simulates_and_the_sheave_tension_converges() {
         );
     }
 }
+
+#[test]
+fn a_refused_design_override_is_an_error_in_parts_named_by_flag_or_key() {
+    // EN 81-20 5.5.2.2: at least two ropes; a frame mass must be positive. The parts are fields,
+    // the command line's message names its flag, another caller names the override its own way.
+    let p = seed().build().unwrap();
+    let o = api::DesignOverrides {
+        rope_count: Some(1),
+        ..Default::default()
+    };
+    let e = api::design(&p, &o).unwrap_err();
+    assert!(e.is_input());
+    let api::ApiError::Override(oe) = &e else {
+        panic!("not an override error: {e}")
+    };
+    assert_eq!(oe.what, api::Override::RopeCount);
+    assert_eq!(oe.value.as_deref(), Some("1"));
+    assert_eq!(oe.rule, "at least 2 ropes are required (EN 81-20 5.5.2.2)");
+    assert_eq!(
+        e.to_string(),
+        "--ropes 1: at least 2 ropes are required (EN 81-20 5.5.2.2)"
+    );
+    assert_eq!(
+        oe.message("rope_count"),
+        "rope_count 1: at least 2 ropes are required (EN 81-20 5.5.2.2)"
+    );
+    // Without a [baseline] and without the override: no value, the rule says what to do.
+    let p = seed().remove("baseline").build().unwrap();
+    let e = api::design(&p, &api::DesignOverrides::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "no [baseline] in the problem file and no --frame-mass given: state the design to evaluate"
+    );
+}
