@@ -32,8 +32,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .map_or("-".to_string(), |m| format!("{m:.1}")),
             w.safety_max_kg,
             c.screened_reason
-                .as_deref()
-                .map(|r| format!(" (dropped: {r})"))
+                .as_ref()
+                .map(|r| format!(
+                    " (dropped: {})",
+                    hoistopt::report::explain::screen_reason(r)
+                ))
                 .unwrap_or_default()
         );
     }

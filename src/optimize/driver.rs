@@ -21,7 +21,7 @@ pub struct Combination {
     /// Bounds of the continuous variables; `None` = screened out before any simulation.
     pub bounds: Option<Bounds>,
     /// Why the combination was screened out (`None` when it is searched).
-    pub screened_reason: Option<String>,
+    pub screened_reason: Option<super::explain::ScreenReason>,
 }
 
 /// Search every combination that has bounds (in parallel), with the method of

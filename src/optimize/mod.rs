@@ -66,6 +66,8 @@
 //! collected in index order; the cache is a `BTreeMap`; argmin's Nelder–Mead and clarabel are
 //! deterministic. The same seed and evaluator give a bit-identical [`SearchResult`].
 
+pub mod axes;
+pub mod explain;
 pub mod pareto;
 pub mod sensitivity;
 pub mod solve;

@@ -68,6 +68,8 @@ use std::collections::BTreeSet;
 use crate::assess::Evaluation;
 use crate::problem::{Design, ParetoAgainst};
 
+use super::axes::{FRAME, JERK};
+use super::explain::KneeReason;
 use super::{search, Bounds, Combination, Evaluator, OptimizeError, SearchResult, SearchSettings};
 
 /// Flight-time levels of the initial ladder, ends included [-]: 14 levels give 13 equal steps, so a
@@ -208,22 +210,22 @@ pub enum LevelBound {
 }
 
 impl LevelBound {
-    /// `bounds` (`[frame_mass, jerk]`) narrowed to the level, or `None` when the level leaves no
+    /// `bounds` (the uniform [`crate::optimize::axes::Layout`]) narrowed to the level, or `None` when the level leaves no
     /// design of the box.
     pub fn narrow(&self, bounds: &Bounds) -> Option<Bounds> {
         let mut b = bounds.clone();
         match *self {
             LevelBound::JerkAtLeast(j) => {
-                if j > b.hi[1] {
+                if j > b.hi[JERK] {
                     return None;
                 }
-                b.lo[1] = j.max(b.lo[1]);
+                b.lo[JERK] = j.max(b.lo[JERK]);
             }
             LevelBound::FrameAtMost(m) => {
-                if m < b.lo[0] {
+                if m < b.lo[FRAME] {
                     return None;
                 }
-                b.hi[0] = m.min(b.hi[0]);
+                b.hi[FRAME] = m.min(b.hi[FRAME]);
             }
         }
         Some(b)
@@ -232,8 +234,8 @@ impl LevelBound {
     /// How far `x` lies outside the level's bound, in the bounded variable's unit (0 inside).
     fn violation(&self, x: &[f64]) -> f64 {
         match *self {
-            LevelBound::JerkAtLeast(j) => (j - x[1]).max(0.0),
-            LevelBound::FrameAtMost(m) => (x[0] - m).max(0.0),
+            LevelBound::JerkAtLeast(j) => (j - x[JERK]).max(0.0),
+            LevelBound::FrameAtMost(m) => (x[FRAME] - m).max(0.0),
         }
     }
 }
@@ -431,8 +433,8 @@ pub struct ParetoFront {
     pub points: Vec<ParetoPoint>,
     /// Index into `points` of the knee (the recommendation); `None` with fewer than three points.
     pub knee: Option<usize>,
-    /// Why the knee is recommended, one sentence with the front's slopes on either side of it.
-    pub knee_reason: String,
+    /// Why the knee is recommended: the front's slopes on either side of it.
+    pub knee_reason: KneeReason,
     /// Levels searched, in the order searched (flight time \[s\] or moving mass \[kg\]).
     pub levels: Vec<f64>,
     /// The (rope, count) combinations whose fronts were traced, e.g. `6 × 8x19S-FC-11`.
@@ -491,24 +493,14 @@ pub fn finalise(
     let knee_reason = match k {
         Some(k) => {
             let (first, last) = (tv[0], tv[tv.len() - 1]);
-            let fast = (first.1 - tv[k].1) / (tv[k].0 - first.0);
-            let slow = (tv[k].1 - last.1) / (last.0 - tv[k].0);
-            match against {
-                ParetoAgainst::FlightTime => format!(
-                    "the knee is the point of the front farthest from the line through its two ends (both axes normalised by the front's ranges; Das 1999): from the fastest trip to the knee each second of trip time lowers the worst-case p-p by {fast:.4} m/s² on average, beyond it 1 s of trip time buys only {slow:.4} m/s² p-p"
-                ),
-                ParetoAgainst::MovingMass => format!(
-                    "the knee is the point of the front farthest from the line through its two ends (both axes normalised by the front's ranges; Das 1999): from the lightest design to the knee each 100 kg of moving mass lowers the worst-case p-p by {:.4} m/s² on average, beyond it 100 kg buys only {:.4} m/s² p-p",
-                    100.0 * fast,
-                    100.0 * slow
-                ),
+            KneeReason::Knee {
+                against,
+                fast: (first.1 - tv[k].1) / (tv[k].0 - first.0),
+                slow: (tv[k].1 - last.1) / (last.0 - tv[k].0),
             }
         }
-        None if tv.is_empty() => "no feasible design: the front is empty".to_string(),
-        None => format!(
-            "the front has {} point(s), too few for a knee: the design of least vibration is recommended",
-            tv.len()
-        ),
+        None if tv.is_empty() => KneeReason::Empty,
+        None => KneeReason::TooFew { points: tv.len() },
     };
     let chosen = match k {
         Some(k) => Some(nd[k]),

@@ -6,6 +6,7 @@
 //! follow, by summed violation, then objective. Groups are formed greedily along the objective
 //! order (each group starts at its best member), which keeps the order total and deterministic.
 
+use super::axes::FRAME;
 use super::{Combination, SearchResult};
 
 /// Relative objective difference below which two feasible candidates tie [-]: the local stage
@@ -29,14 +30,14 @@ pub struct RankKey {
 }
 
 impl RankKey {
-    /// Key of a search result (frame mass is `x[0]`).
+    /// Key of a search result (its frame mass is the entry [`FRAME`] of `x`).
     pub fn from_result(rope_count: u32, r: &SearchResult) -> RankKey {
         RankKey {
             feasible: r.feasible,
             objective: r.outcome.objective,
             violation: r.violation,
             rope_count,
-            frame_mass: r.x.first().copied().unwrap_or(f64::NAN),
+            frame_mass: r.x.get(FRAME).copied().unwrap_or(f64::NAN),
         }
     }
 }

@@ -42,6 +42,8 @@
 //! The module is pure: it takes the problem, the recommended design and an evaluator closure, reads
 //! no clock or file, and returns values.
 
+use super::axes::{Axis as DesignAxis, Layout, FRAME};
+use super::explain::{BoundItem, Discrete, Source};
 use super::space::{design_at, frame_window, FrameWindow, TRACTION_BOUND_SLACK_KG};
 use super::{Bounds, Outcome, SearchSettings};
 use crate::assess::{ConstraintId, Evaluation};
@@ -84,15 +86,7 @@ pub const STATIONARITY_TOL: f64 = 0.1;
 /// price that is exactly zero, e.g. the moving mass against the jerk).
 pub const ZERO_CHANGE_REL: f64 = 1e-9;
 
-/// Which side of a box an axis bound is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Side {
-    /// `x >= lo`: relaxing lowers the bound.
-    Lower,
-    /// `x <= hi`: relaxing raises the bound.
-    Upper,
-}
+pub use super::explain::Side;
 
 /// How far beyond a bound the evaluator may go.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,8 +104,8 @@ pub enum Room {
 pub struct AxisBound {
     /// Name, as in `Solution::binding` (e.g. `design.frame_mass (lower bound)`).
     pub name: String,
-    /// What sets it (e.g. `typed bound`, `traction minimum (EN 81-50 5.11)`).
-    pub source: String,
+    /// What sets it (a typed bound, the traction minimum, ...).
+    pub source: Source,
     /// How far it may be relaxed for evaluation.
     pub room: Room,
 }
@@ -214,14 +208,14 @@ pub struct Check {
 }
 
 /// The price of one binding item.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Sensitivity {
     /// Kind of item.
     pub kind: Kind,
     /// Item name (as in `Solution::binding` for bounds and limits).
     pub name: String,
     /// What sets it.
-    pub source: String,
+    pub source: Source,
     /// Change of the optimal objective per unit of relaxation (objective unit per `unit`; negative:
     /// relaxing improves), absent when not determined.
     pub per_unit: Option<f64>,
@@ -237,8 +231,9 @@ pub struct Sensitivity {
     pub status: PriceStatus,
     /// The finite-difference check (absent for discrete items).
     pub check: Option<Check>,
-    /// The priced statement for a reader.
-    pub sentence: String,
+    /// What the neighbouring rope count's search found, or why the rope type is not a bound
+    /// (discrete items only).
+    pub discrete: Option<Discrete>,
 }
 
 /// The derivative of every outcome quantity along one axis, at two steps.
@@ -455,7 +450,7 @@ where
                 objective_unit: unit.clone(),
                 status,
                 check: None,
-                sentence: String::new(),
+                discrete: None,
             },
             point,
             relaxation,
@@ -469,7 +464,10 @@ where
             out.push(not_determined(
                 Kind::Limit,
                 &spec.name,
-                format!("limit {} {}", spec.limit, spec.unit),
+                Source::Limit {
+                    limit: spec.limit,
+                    unit: spec.unit.clone(),
+                },
                 &spec.unit,
                 CHECK_STEP_REL * scale,
                 unit,
@@ -487,7 +485,10 @@ where
             item: Sensitivity {
                 kind: Kind::Limit,
                 name: spec.name.clone(),
-                source: format!("limit {} {}", spec.limit, spec.unit),
+                source: Source::Limit {
+                    limit: spec.limit,
+                    unit: spec.unit.clone(),
+                },
                 per_unit: Some(per_unit),
                 unit: spec.unit.clone(),
                 step: eps * scale,
@@ -495,7 +496,7 @@ where
                 objective_unit: unit.clone(),
                 status: PriceStatus::Priced,
                 check: None,
-                sentence: String::new(),
+                discrete: None,
             },
             point,
             relaxation: eps * scale,
@@ -723,7 +724,6 @@ fn checked(p: Pending, o: &Outcome, f0: f64, zero: f64, stationarity_rel: f64) -
             && p.agreement <= STEP_AGREEMENT_TOL
             && stationarity_rel <= STATIONARITY_TOL,
     });
-    item.sentence = sentence(&item);
     item
 }
 
@@ -732,7 +732,7 @@ fn checked(p: Pending, o: &Outcome, f0: f64, zero: f64, stationarity_rel: f64) -
 fn not_determined(
     kind: Kind,
     name: &str,
-    source: String,
+    source: Source,
     unit: &str,
     step: f64,
     objective_unit: &str,
@@ -748,9 +748,7 @@ fn not_determined(
         objective_unit: objective_unit.to_string(),
         status: PriceStatus::NotDetermined,
         check: None,
-        sentence: format!(
-            "{name}: not determined (more binding items than free variables: the prices at this vertex are not unique)."
-        ),
+        discrete: None,
     }
 }
 
@@ -758,76 +756,6 @@ fn local_bound(local: &Local, i: usize, side: Side) -> &AxisBound {
     match side {
         Side::Lower => &local.axes[i].lower,
         Side::Upper => &local.axes[i].upper,
-    }
-}
-
-/// Format a number with about four significant digits.
-fn sig(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    let digits = (3 - v.abs().log10().floor() as i32).max(0) as usize;
-    let t = format!("{v:.digits$}");
-    if t.contains('.') {
-        t.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        t
-    }
-}
-
-/// The priced statement of an item for a reader.
-fn sentence(s: &Sensitivity) -> String {
-    let Some(change) = s.change else {
-        return format!("{}: not priced.", s.name);
-    };
-    let amount = if s.kind == Kind::Limit {
-        format!("by 1 % ({} {})", sig(s.step), s.unit)
-    } else if s.unit == "-" {
-        format!("by {}", sig(s.step))
-    } else {
-        format!("by {} {}", sig(s.step), s.unit)
-    };
-    let verb = if change < 0.0 {
-        "improves the objective by"
-    } else if change > 0.0 {
-        "worsens the objective by"
-    } else {
-        "changes the objective by"
-    };
-    let check = s.check.as_ref().map_or(String::new(), |c| {
-        format!(
-            " (first order; checked: two steps agree within {:.1e}, a 1 % relaxation predicts {} and evaluates to {} {}, {})",
-            c.step_agreement_rel,
-            sig(c.predicted_change),
-            sig(c.evaluated_change),
-            s.objective_unit,
-            if c.passed {
-                "agreeing".to_string()
-            } else if c.step_agreement_rel > STEP_AGREEMENT_TOL {
-                "NOT confirmed: the two steps disagree, a kink of the worst case lies within them".to_string()
-            } else if c.stationarity_rel > STATIONARITY_TOL {
-                format!(
-                    "NOT confirmed: the free variables are not at a smooth stationary point (residual {:.2} of the gradient)",
-                    c.stationarity_rel
-                )
-            } else {
-                "NOT confirmed: the change is not linear over 1 %".to_string()
-            }
-        )
-    });
-    match s.status {
-        PriceStatus::RelaxationInfeasible => format!(
-            "{} is a physical bound and cannot be relaxed; tightening it {amount} costs {} {}{check}.",
-            s.name,
-            sig(-change),
-            s.objective_unit
-        ),
-        _ => format!(
-            "Relaxing {} {amount} {verb} {} {}{check}.",
-            s.name,
-            sig(change.abs()),
-            s.objective_unit
-        ),
     }
 }
 
@@ -861,122 +789,123 @@ pub struct Recommended<'a> {
     pub window: &'a FrameWindow,
 }
 
-/// Name of a design-space bound as `solve` lists it among the binding items; `b` is the box of every
-/// priced axis (the search box, and the balance range when the balance ratio is an axis).
+/// The bounds of `axis` (entry `i` of the priced vector) as `solve` lists them among the binding
+/// items, and what sets each; `b` is the box of every priced axis (the search box, and the balance
+/// range when the balance ratio is an axis).
 fn bound_names(
     problem: &Problem,
     rec: &Recommended<'_>,
     b: &Bounds,
+    axis: DesignAxis,
     i: usize,
 ) -> (AxisBound, AxisBound) {
-    let d = &problem.design;
     let w = rec.window;
     let tol = 1e-9;
-    if i == 0 {
-        let lower = if b.lo[0] > d.frame_mass[0] + tol {
-            AxisBound {
-                name: format!(
-                    "traction:{} (frame mass at the smallest value passing it, EN 81-50 5.11)",
-                    w.traction_min_condition.as_deref().unwrap_or("traction")
-                ),
-                source: format!(
-                    "traction minimum {:.1} kg (below it the ropes slip)",
-                    b.lo[0]
-                ),
-                room: Room::Closed,
-            }
-        } else {
-            AxisBound {
-                name: "design.frame_mass (lower bound)".into(),
-                source: match w.traction_min_kg {
-                    Some(t) => format!(
-                        "typed bound {:.0} kg (traction minimum {t:.1} kg below it)",
-                        d.frame_mass[0]
+    let named = |item: BoundItem, source, room| AxisBound {
+        name: item.name(),
+        source,
+        room,
+    };
+    let (key, corner) = (axis.key(), axis.corner());
+    let typed = |side| BoundItem::Typed { key, corner, side };
+    let [lo, hi] = axis.typed_bounds(problem).unwrap_or([b.lo[i], b.hi[i]]);
+    match axis {
+        DesignAxis::FrameMass => {
+            let lower = if b.lo[i] > lo + tol {
+                named(
+                    BoundItem::TractionMin {
+                        condition: w
+                            .traction_min_condition
+                            .as_deref()
+                            .unwrap_or("traction")
+                            .into(),
+                    },
+                    Source::TractionMin { kg: b.lo[i] },
+                    Room::Closed,
+                )
+            } else {
+                named(
+                    typed(Side::Lower),
+                    Source::FrameTyped {
+                        bound_kg: lo,
+                        traction_min_kg: w.traction_min_kg,
+                    },
+                    Room::To(
+                        w.traction_min_kg
+                            .map_or(0.0, |t| t + TRACTION_BOUND_SLACK_KG),
                     ),
-                    None => format!("typed bound {:.0} kg", d.frame_mass[0]),
-                },
-                room: Room::To(
-                    w.traction_min_kg
-                        .map_or(0.0, |t| t + TRACTION_BOUND_SLACK_KG),
-                ),
-            }
-        };
-        let upper = if b.hi[0] < d.frame_mass[1] - tol {
-            if w.traction_max_kg.is_some_and(|t| t < w.safety_max_kg) {
-                AxisBound {
-                    name: format!(
-                        "traction:{} (frame mass at the largest value passing it, EN 81-50 5.11)",
-                        w.traction_max_condition.as_deref().unwrap_or("traction")
-                    ),
-                    source: format!(
-                        "traction maximum {:.1} kg (above it the ropes slip)",
-                        b.hi[0]
-                    ),
-                    room: Room::Closed,
+                )
+            };
+            let upper = if b.hi[i] < hi - tol {
+                if w.traction_max_kg.is_some_and(|t| t < w.safety_max_kg) {
+                    named(
+                        BoundItem::TractionMax {
+                            condition: w
+                                .traction_max_condition
+                                .as_deref()
+                                .unwrap_or("traction")
+                                .into(),
+                        },
+                        Source::TractionMax { kg: b.hi[i] },
+                        Room::Closed,
+                    )
+                } else {
+                    named(
+                        BoundItem::SafetyMax,
+                        Source::SafetyMax {
+                            kg: w.safety_max_kg,
+                        },
+                        w.traction_max_kg.map_or(Room::Open, Room::To),
+                    )
                 }
             } else {
-                AxisBound {
-                    name: "safety_factor (frame mass at the largest admissible value)".into(),
-                    source: format!(
-                        "rope safety-factor maximum {:.1} kg (a heavier frame needs a lower required safety factor)",
-                        w.safety_max_kg
-                    ),
-                    room: w.traction_max_kg.map_or(Room::Open, Room::To),
-                }
-            }
-        } else {
-            let phys = w
-                .traction_max_kg
-                .map_or(w.safety_max_kg, |t| t.min(w.safety_max_kg));
-            AxisBound {
-                name: "design.frame_mass (upper bound)".into(),
-                source: format!("typed bound {:.0} kg", d.frame_mass[1]),
-                room: Room::To(phys),
-            }
-        };
-        (lower, upper)
-    } else if i < rec.x.len() {
-        let corner = if rec.x.len() >= 5 {
-            format!(" j{i}")
-        } else {
-            String::new()
-        };
-        let lower = if b.lo[i] > d.jerk[0] + tol {
-            AxisBound {
-                name: format!("flight_time (jerk{corner} at the smallest jerk meeting the limit)"),
-                source: format!(
-                    "the smallest jerk {:.4} m/s^3 meeting limits.flight_time",
-                    b.lo[i]
-                ),
-                room: Room::To(d.jerk[0]),
-            }
-        } else {
-            AxisBound {
-                name: format!("design.jerk{corner} (lower bound)"),
-                source: format!("typed bound {} m/s^3", d.jerk[0]),
-                room: Room::Open,
-            }
-        };
-        let upper = AxisBound {
-            name: format!("design.jerk{corner} (upper bound)"),
-            source: format!("typed bound {} m/s^3", d.jerk[1]),
-            room: Room::Open,
-        };
-        (lower, upper)
-    } else {
-        let [lo, hi] = d.balance.unwrap_or([b.lo[i], b.hi[i]]);
-        (
-            AxisBound {
-                name: "design.balance (lower bound)".into(),
-                source: format!("typed bound {lo}"),
-                room: Room::Open,
-            },
-            AxisBound {
-                name: "design.balance (upper bound)".into(),
-                source: format!("typed bound {hi}"),
-                room: Room::Open,
-            },
-        )
+                let phys = w
+                    .traction_max_kg
+                    .map_or(w.safety_max_kg, |t| t.min(w.safety_max_kg));
+                named(
+                    typed(Side::Upper),
+                    Source::FrameTyped {
+                        bound_kg: hi,
+                        traction_min_kg: None,
+                    },
+                    Room::To(phys),
+                )
+            };
+            (lower, upper)
+        }
+        DesignAxis::Jerk | DesignAxis::CornerJerk(_) => {
+            let lower = if b.lo[i] > lo + tol {
+                named(
+                    BoundItem::FlightTimeJerk { corner },
+                    Source::FlightTimeJerk { jerk: b.lo[i] },
+                    Room::To(lo),
+                )
+            } else {
+                named(
+                    typed(Side::Lower),
+                    Source::JerkTyped { value: lo },
+                    Room::Open,
+                )
+            };
+            let upper = named(
+                typed(Side::Upper),
+                Source::JerkTyped { value: hi },
+                Room::Open,
+            );
+            (lower, upper)
+        }
+        DesignAxis::Balance => (
+            named(
+                typed(Side::Lower),
+                Source::BalanceTyped { value: lo },
+                Room::Open,
+            ),
+            named(
+                typed(Side::Upper),
+                Source::BalanceTyped { value: hi },
+                Room::Open,
+            ),
+        ),
     }
 }
 
@@ -1019,23 +948,24 @@ where
     };
     // The frame sits on the traction minimum, which moves with the balance ratio: along the balance
     // axis the frame follows it.
-    let frame_on_traction_min = rec.bounds.lo[0] > d.frame_mass[0] + 1e-9
-        && on_bound(rec.bounds, rec.x, 0) == Some(Side::Lower);
+    let frame_on_traction_min = rec.bounds.lo[FRAME] > d.frame_mass[0] + 1e-9
+        && on_bound(rec.bounds, rec.x, FRAME) == Some(Side::Lower);
+    // The priced axes: the search's, and the balance ratio when it sits on an end of its range.
+    let layout = Layout::of(rec.x);
+    let mut priced: Vec<DesignAxis> = layout.axes().to_vec();
     let mut x = rec.x.to_vec();
     let mut bounds = rec.bounds.clone();
     if let (Some([lo, hi]), Some(q)) = (balance_axis, design.balance) {
+        priced.push(DesignAxis::Balance);
         x.push(q);
         bounds.lo.push(lo);
         bounds.hi.push(hi);
     }
-    let nx = rec.x.len();
+    let nx = layout.len();
+    let balance_at = priced.iter().position(|&a| a == DesignAxis::Balance);
     let rope = problem.rope(&design.rope);
     let design_of = |v: &[f64]| -> Design {
-        let q = if balance_axis.is_some() {
-            Some(v[nx])
-        } else {
-            design.balance
-        };
+        let q = balance_at.map_or(design.balance, |k| Some(v[k]));
         let mut dz = design_at(&design.rope, design.rope_count, q, &v[..nx]);
         if let (true, Some(q0), Some(q), Some(r)) = (
             frame_on_traction_min && balance_axis.is_some(),
@@ -1083,21 +1013,20 @@ where
             },
         }
     };
-    let flight_time_is_bound = (1..nx).any(|i| rec.bounds.lo[i] > d.jerk[0] + 1e-9);
-    let axes: Vec<Axis> = (0..x.len())
-        .map(|i| {
-            let (lower, upper) = bound_names(problem, rec, &bounds, i);
-            let (name, unit, natural_step) = if i == 0 {
-                ("frame_mass", "kg", 100.0)
-            } else if i < nx {
-                ("jerk", "m/s^3", 0.1)
-            } else {
-                ("balance", "-", 0.01)
-            };
+    let flight_time_is_bound = layout
+        .axes()
+        .iter()
+        .enumerate()
+        .any(|(i, a)| a.is_jerk() && rec.bounds.lo[i] > d.jerk[0] + 1e-9);
+    let axes: Vec<Axis> = priced
+        .iter()
+        .enumerate()
+        .map(|(i, &axis)| {
+            let (lower, upper) = bound_names(problem, rec, &bounds, axis, i);
             Axis {
-                name: name.into(),
-                unit: unit.into(),
-                natural_step,
+                name: axis.key().into(),
+                unit: axis.unit().into(),
+                natural_step: axis.natural_step(),
                 lower,
                 upper,
             }
@@ -1160,13 +1089,10 @@ fn flight_time_price(
     if let Some(k) = check.as_mut() {
         k.step_agreement_rel = k.step_agreement_rel.max(rel_diff(a, c, 0.0));
     }
-    let mut s = Sensitivity {
+    Some(Sensitivity {
         kind: Kind::Limit,
         name: "flight_time".into(),
-        source: format!(
-            "limit {limit} s, through the jerk bound it sets (dT/dj = {} s per m/s^3)",
-            sig(dtdj)
-        ),
+        source: Source::FlightTimeLimit { limit, dtdj },
         per_unit: Some(per_second),
         unit: "s".into(),
         step,
@@ -1174,10 +1100,8 @@ fn flight_time_price(
         objective_unit: unit.into(),
         status: bound.status,
         check,
-        sentence: String::new(),
-    };
-    s.sentence = sentence(&s);
-    Some(s)
+        discrete: None,
+    })
 }
 
 #[cfg(test)]
@@ -1212,12 +1136,12 @@ mod tests {
             natural_step: 0.1,
             lower: AxisBound {
                 name: format!("{name} (lower bound)"),
-                source: "typed".into(),
+                source: Source::BalanceTyped { value: 0.0 },
                 room: room_lo,
             },
             upper: AxisBound {
                 name: format!("{name} (upper bound)"),
-                source: "typed".into(),
+                source: Source::BalanceTyped { value: 0.0 },
                 room: room_hi,
             },
         }
@@ -1339,7 +1263,6 @@ mod tests {
         let b = find(&s, "x0 (lower bound)");
         assert_eq!(b.status, PriceStatus::RelaxationInfeasible);
         assert!((b.per_unit.unwrap() + 3.0).abs() < 1e-9, "{b:?}");
-        assert!(b.sentence.contains("cannot be relaxed"), "{}", b.sentence);
     }
 
     /// A kink minimum: f = x0 + max(2 (x1 - 1/2), -(x1 - 1/2)) on [0, 1]², x0 on its lower bound, x1 at
@@ -1373,7 +1296,6 @@ mod tests {
             "{c:?}"
         );
         assert!(!c.passed, "{c:?}");
-        assert!(b.sentence.contains("NOT confirmed"), "{}", b.sentence);
     }
 
     /// More binding items than free variables: not determined, not a made-up number.

@@ -9,6 +9,8 @@
 //! give its exact lower bound ([`frame_window`]). A flight-time limit is the exact lower bound of a
 //! uniform jerk (the trip time falls monotonically with the jerk, [`min_jerk_for_flight_time`]).
 
+use super::axes::{Layout, FRAME};
+use super::explain::ScreenReason;
 use super::{Bounds, Combination, Outcome, SearchResult, StageStatus};
 use crate::assess::Evaluation;
 use crate::comfort::ComfortSettings;
@@ -46,21 +48,10 @@ pub fn balance_values(problem: &Problem) -> Vec<Option<f64>> {
 /// Relative width of the bisection bracket for the flight-time jerk bound [-].
 const JERK_BOUND_REL_TOL: f64 = 1e-12;
 
-/// The design of a combination at the variables `x` (`[frame, jerk]` or `[frame, j1, j2, j3, j4]`), with
-/// the combination's balance ratio.
+/// The design of a combination at the variables `x` (its [`Layout`]: `[frame, jerk]` or
+/// `[frame, j1, j2, j3, j4]`), with the combination's balance ratio.
 pub fn design_at(rope: &str, rope_count: u32, balance: Option<f64>, x: &[f64]) -> Design {
-    let jerks = if x.len() == 2 {
-        Jerks::uniform(x[1])
-    } else {
-        Jerks([x[1], x[2], x[3], x[4]])
-    };
-    Design {
-        frame_mass: x[0],
-        rope_count,
-        rope: rope.to_string(),
-        jerks,
-        balance,
-    }
+    Layout::of(x).decode(rope, rope_count, balance, x)
 }
 
 /// The smallest uniform jerk in `[lo, hi]` whose trip meets `limit` \[s\], if any (bisection on the
@@ -219,43 +210,49 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<FrameWindow>) {
             let tmin_name = w.traction_min_condition.as_deref().unwrap_or("traction");
             let p_ratio = standards::pulley_d_ratio(&inst.sheave, rope);
             let reason = if req.d_ratio < MIN_D_RATIO {
-                Some(format!(
-                    "D_t/d = {:.1} is below {MIN_D_RATIO} (EN 81-20 5.5.2.3.1)",
-                    req.d_ratio
-                ))
+                Some(ScreenReason::SheaveRatio {
+                    d_ratio: req.d_ratio,
+                    min: MIN_D_RATIO,
+                })
             } else if let Some(r) = p_ratio.filter(|&r| r < MIN_D_RATIO) {
-                Some(format!(
-                    "D_p/d = {r:.1} of the deflector pulleys is below {MIN_D_RATIO} (EN 81-20 5.5.2.3)"
-                ))
+                Some(ScreenReason::PulleyRatio {
+                    d_ratio: r,
+                    min: MIN_D_RATIO,
+                })
             } else if max_frame < d.frame_mass[0] {
-                let s = standards::safety_factor(&inst, rope, n, d.frame_mass[0]);
-                Some(format!(
-                    "safety factor {s:.2} < required {:.2} even at the lightest frame {:.0} kg (largest admissible frame {max_frame:.0} kg)",
-                    req.required, d.frame_mass[0]
-                ))
+                Some(ScreenReason::SafetyFactor {
+                    safety: standards::safety_factor(&inst, rope, n, d.frame_mass[0]),
+                    required: req.required,
+                    lightest_kg: d.frame_mass[0],
+                    max_frame_kg: max_frame,
+                })
             } else if let (Some(tm), true) = (w.traction_min_kg, fm_lo > fm_hi) {
+                let tmax_name = w.traction_max_condition.as_deref().unwrap_or("traction");
                 if w.traction_max_kg.is_some_and(|m| m < tm) {
-                    Some(format!(
-                        "no frame mass passes every traction condition (EN 81-50 5.11): {tmin_name} needs at least {tm:.0} kg, {} allows at most {:.0} kg",
-                        w.traction_max_condition.as_deref().unwrap_or("traction"),
-                        w.traction_max_kg.unwrap_or(f64::NAN)
-                    ))
+                    Some(ScreenReason::TractionWindowEmpty {
+                        min_condition: tmin_name.into(),
+                        min_kg: tm,
+                        max_condition: tmax_name.into(),
+                        max_kg: w.traction_max_kg.unwrap_or(f64::NAN),
+                    })
                 } else if tm > max_frame {
-                    Some(format!(
-                        "traction ({tmin_name}, EN 81-50 5.11) needs a frame of at least {tm:.0} kg, but the rope safety factor allows at most {max_frame:.0} kg"
-                    ))
+                    Some(ScreenReason::TractionAboveSafety {
+                        condition: tmin_name.into(),
+                        min_kg: tm,
+                        max_frame_kg: max_frame,
+                    })
                 } else if tm > d.frame_mass[1] {
-                    Some(format!(
-                        "traction ({tmin_name}, EN 81-50 5.11) needs a frame of at least {tm:.0} kg, above design.frame_mass's upper bound {:.0} kg",
-                        d.frame_mass[1]
-                    ))
+                    Some(ScreenReason::TractionAboveBound {
+                        condition: tmin_name.into(),
+                        min_kg: tm,
+                        bound_kg: d.frame_mass[1],
+                    })
                 } else {
-                    Some(format!(
-                        "traction ({}, EN 81-50 5.11) allows at most {:.0} kg, below design.frame_mass's lower bound {:.0} kg",
-                        w.traction_max_condition.as_deref().unwrap_or("traction"),
-                        w.traction_max_kg.unwrap_or(f64::NAN),
-                        d.frame_mass[0]
-                    ))
+                    Some(ScreenReason::TractionBelowBound {
+                        condition: tmax_name.into(),
+                        max_kg: w.traction_max_kg.unwrap_or(f64::NAN),
+                        bound_kg: d.frame_mass[0],
+                    })
                 }
             } else {
                 None
@@ -284,8 +281,8 @@ const FLIGHT_TIME_TIE_BREAK_S: f64 = 1e-6;
 pub fn outcome_of(problem: &Problem, ev: &Evaluation, bounds: &Bounds) -> Outcome {
     let mut objective = ev.objective;
     if problem.objective == Objective::FlightTime {
-        let span = (bounds.hi[0] - bounds.lo[0]).max(f64::MIN_POSITIVE);
-        objective += FLIGHT_TIME_TIE_BREAK_S * (ev.design.frame_mass - bounds.lo[0]) / span;
+        let span = (bounds.hi[FRAME] - bounds.lo[FRAME]).max(f64::MIN_POSITIVE);
+        objective += FLIGHT_TIME_TIE_BREAK_S * (ev.design.frame_mass - bounds.lo[FRAME]) / span;
     }
     Outcome {
         objective,

@@ -5,6 +5,7 @@ use crate::assess::objective_unit;
 use crate::comfort::ComfortSettings;
 use crate::optimize::solve::{Solution, SolveStatus};
 use crate::problem::{Objective, Problem};
+use crate::report::explain;
 use crate::report::fmt::{self, Kind};
 use crate::report::html::markdown_to_html;
 use crate::report::plot::{heatmap, line_chart, stacked_charts, Chart, Line};
@@ -613,11 +614,16 @@ fn ranking_md(problem: &Problem, sol: &Solution) -> String {
             match (&c.why_lost, c.search.as_ref().is_some_and(|s| s.refined)) {
                 _ if c.screened_reason.is_some() => format!(
                     "{} (closed by the rope rules; evaluated at the lightest frame only)",
-                    c.why_lost.as_deref().unwrap_or("least violating")
+                    c.why_lost
+                        .as_ref()
+                        .map_or_else(|| "least violating".into(), explain::why_lost)
                 ),
                 (None, _) => "**recommended**".to_string(),
-                (Some(w), true) => w.clone(),
-                (Some(w), false) => format!("{w} (global sample and scans only, not refined)"),
+                (Some(w), true) => explain::why_lost(w),
+                (Some(w), false) => format!(
+                    "{} (global sample and scans only, not refined)",
+                    explain::why_lost(w)
+                ),
             }
         );
     }
@@ -639,7 +645,9 @@ fn ranking_md(problem: &Problem, sol: &Solution) -> String {
                 "- {} x {}: {}",
                 count_text(c),
                 md_text(&c.rope),
-                c.screened_reason.as_deref().unwrap_or("")
+                c.screened_reason
+                    .as_ref()
+                    .map_or_else(String::new, explain::screen_reason)
             );
         }
     }
@@ -1203,9 +1211,9 @@ fn results_json(
                 "balance": c.balance,
                 "max_frame_mass_kg": c.max_frame_mass_kg,
                 "frame_window": c.frame_window,
-                "screened_reason": c.screened_reason,
+                "screened_reason": c.screened_reason.as_ref().map(explain::screen_reason),
                 "rank": c.rank,
-                "why_lost": c.why_lost,
+                "why_lost": c.why_lost.as_ref().map(explain::why_lost),
                 "design": c.evaluation.as_ref().map(|e| &e.design),
                 "objective": c.evaluation.as_ref().map(|e| e.objective),
                 "feasible": c.evaluation.as_ref().map(|e| e.feasible),
@@ -1228,7 +1236,7 @@ fn results_json(
         "cost_of_mass": cost_of_mass,
         "warnings": crate::assess::warnings(problem, rec),
         "binding": sol.binding,
-        "sensitivities": sol.sensitivities,
+        "sensitivities": crate::report::sensitivity::records(&sol.sensitivities),
         "candidates": candidates,
         "baseline": sol.baseline.as_ref().map(|(e, _)| e),
         "optimizer": {

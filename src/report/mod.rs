@@ -631,6 +631,7 @@ mod tests {
 
 pub mod check;
 pub mod design;
+pub mod explain;
 pub use crate::quantity as fmt;
 pub mod html;
 pub mod pareto;

@@ -91,9 +91,12 @@ pub fn md(front: &ParetoFront) -> String {
             .map(|k| format!("point {} (", k + 1))
             .unwrap_or_default(),
         if front.knee.is_some() {
-            format!("{})", front.knee_reason)
+            format!(
+                "{})",
+                crate::report::explain::knee_reason(&front.knee_reason)
+            )
         } else {
-            front.knee_reason.clone()
+            crate::report::explain::knee_reason(&front.knee_reason)
         }
     );
     let _ = writeln!(o, "![Pareto front](pareto.svg)\n");
@@ -176,7 +179,7 @@ pub fn json(front: &ParetoFront) -> (Value, Value) {
         .collect();
     let summary = json!({
         "knee": front.knee,
-        "reason": front.knee_reason,
+        "reason": crate::report::explain::knee_reason(&front.knee_reason),
         "against": front.against,
         levels_key(front.against): front.levels,
         "combinations": front.combinations,

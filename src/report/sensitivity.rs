@@ -2,11 +2,60 @@
 //! or limit of the recommended design costs ([`crate::optimize::sensitivity`]).
 
 use crate::optimize::sensitivity::{
-    Kind, PriceStatus, CHECK_REL_TOL, STATIONARITY_TOL, STEP_AGREEMENT_TOL,
+    Check, Kind, PriceStatus, Sensitivity, CHECK_REL_TOL, STATIONARITY_TOL, STEP_AGREEMENT_TOL,
 };
 use crate::optimize::solve::{Solution, SolveStatus};
+use crate::report::explain;
 use crate::report::plot::fmt_sig;
+use serde::Serialize;
 use std::fmt::Write as _;
+
+/// One sensitivity as `results.json` lists it: the optimiser's facts, with what sets the item and
+/// the priced statement written out ([`explain::source`], [`explain::sentence`]).
+#[derive(Debug, Serialize)]
+pub struct SensitivityRecord<'a> {
+    /// Kind of item.
+    pub kind: Kind,
+    /// Item name (as in the binding list).
+    pub name: &'a str,
+    /// What sets it.
+    pub source: String,
+    /// Change of the optimal objective per unit of relaxation (objective unit per `unit`).
+    pub per_unit: Option<f64>,
+    /// Unit of the relaxation.
+    pub unit: &'a str,
+    /// The relaxation of the sentence (unit `unit`).
+    pub step: f64,
+    /// Change of the objective over `step` (objective unit).
+    pub change: Option<f64>,
+    /// Unit of the objective.
+    pub objective_unit: &'a str,
+    /// Whether a price could be computed.
+    pub status: PriceStatus,
+    /// The finite-difference check.
+    pub check: Option<&'a Check>,
+    /// The priced statement for a reader.
+    pub sentence: String,
+}
+
+/// The `results.json` records of the sensitivities, in the solution's order.
+pub fn records(list: &[Sensitivity]) -> Vec<SensitivityRecord<'_>> {
+    list.iter()
+        .map(|s| SensitivityRecord {
+            kind: s.kind,
+            name: &s.name,
+            source: explain::source(&s.source),
+            per_unit: s.per_unit,
+            unit: &s.unit,
+            step: s.step,
+            change: s.change,
+            objective_unit: &s.objective_unit,
+            status: s.status,
+            check: s.check.as_ref(),
+            sentence: explain::sentence(s),
+        })
+        .collect()
+}
 
 /// The `## Sensitivities` section (Markdown).
 pub fn sensitivities_md(sol: &Solution, objective_unit: &str) -> String {
@@ -90,12 +139,13 @@ pub fn sensitivities_md(sol: &Solution, objective_unit: &str) -> String {
         let _ = writeln!(
             o,
             "| {} | {} | {relax} | {change} | {check} |",
-            s.name, s.source
+            s.name,
+            explain::source(&s.source)
         );
     }
     let _ = writeln!(o);
     for s in &sol.sensitivities {
-        let _ = writeln!(o, "- {}", s.sentence);
+        let _ = writeln!(o, "- {}", explain::sentence(s));
     }
     let _ = writeln!(o);
     o

@@ -10,5 +10,6 @@ mod constraint_names;
 mod doc_matches_code;
 mod layering;
 mod no_process_citations;
+mod no_prose_in_optimize;
 mod one_home_constants;
 mod reports_budget;

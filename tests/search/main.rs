@@ -6,6 +6,7 @@
 #[path = "../hardening/mod.rs"]
 mod hardening;
 
+mod axes;
 mod optimize_synthetic;
 mod optional_tables;
 mod pareto;

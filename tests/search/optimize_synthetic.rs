@@ -5,6 +5,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
+use hoistopt::optimize::explain::ScreenReason;
 use hoistopt::optimize::{
     grid, rank_results, search, search_all, Bounds, Combination, Evaluator, FnEvaluator, Method,
     Outcome, SearchResult, SearchSettings, StageStatus, RANK_TIE_REL_TOL,
@@ -312,7 +313,12 @@ fn parallel_driver_is_deterministic_and_equals_sequential_searches() {
             } else {
                 Some(oscillatory_bounds())
             },
-            screened_reason: (n == 7).then(|| "safety factor below 12 at every mass".into()),
+            screened_reason: (n == 7).then_some(ScreenReason::SafetyFactor {
+                safety: 10.0,
+                required: 12.0,
+                lightest_kg: 500.0,
+                max_frame_kg: 300.0,
+            }),
         })
         .collect();
     let make = |c: &Combination| {

@@ -2,8 +2,10 @@
 //! design with one rope more (less) re-optimised by the solve's own search, and the rope type, which
 //! is not a bound.
 
-use super::{sig, Fidelity, Kind, PriceStatus, Recommended, Sensitivity};
+use super::{Fidelity, Kind, PriceStatus, Recommended, Sensitivity};
 use crate::assess::Evaluation;
+use crate::optimize::axes::{Layout, FRAME};
+use crate::optimize::explain::{Discrete, ListEnd, Source};
 use crate::optimize::space::{design_at, screen, search_outcome_of};
 use crate::optimize::{
     search, working, Bounds, FnEvaluator, OptimizeError, Outcome, SearchResult, SearchSettings,
@@ -40,16 +42,19 @@ where
     if let Some(pos) = d.ropes.iter().position(|r| *r == design.rope) {
         if pos == 0 || pos + 1 == d.ropes.len() {
             let end = if d.ropes.len() == 1 {
-                "the only entry"
+                ListEnd::Only
             } else if pos == 0 {
-                "the first entry"
+                ListEnd::First
             } else {
-                "the last entry"
+                ListEnd::Last
             };
             out.push(Sensitivity {
                 kind: Kind::NotABound,
                 name: "design.ropes".into(),
-                source: format!("rope {} is {end} of the list", design.rope),
+                source: Source::RopeListEnd {
+                    rope: design.rope.clone(),
+                    end,
+                },
                 per_unit: None,
                 unit: "-".into(),
                 step: 0.0,
@@ -57,10 +62,10 @@ where
                 objective_unit: unit.into(),
                 status: PriceStatus::NotABound,
                 check: None,
-                sentence: format!(
-                    "The rope type {} is {end} of design.ropes; the list is a set of choices, not an ordered range, so it is not a bound and has no price.",
-                    design.rope
-                ),
+                discrete: Some(Discrete::RopeListEnd {
+                    rope: design.rope.clone(),
+                    end,
+                }),
             });
         }
     }
@@ -90,16 +95,15 @@ where
     p.design.ropes = vec![design.rope.clone()];
     p.design.balance = design.balance.map(|q| [q, q]);
     let (combos, _) = screen(&p);
-    let more = if m > n { "more" } else { "less" };
+    let more = m > n;
     let mut item = Sensitivity {
         kind: Kind::Discrete,
         name: name.into(),
-        source: format!(
-            "{n} ropes at the {} of design.rope_count [{}, {}]",
-            if m > n { "top" } else { "bottom" },
-            problem.design.rope_count[0],
-            problem.design.rope_count[1]
-        ),
+        source: Source::RopeCountEnd {
+            n,
+            top: more,
+            range: problem.design.rope_count,
+        },
         per_unit: None,
         unit: "rope".into(),
         step: 1.0,
@@ -107,28 +111,19 @@ where
         objective_unit: unit.into(),
         status: PriceStatus::NeighbourInfeasible,
         check: None,
-        sentence: String::new(),
+        discrete: None,
     };
     let Some(bounds) = combos.first().and_then(|c| c.bounds.clone()) else {
-        let why = combos
-            .first()
-            .and_then(|c| c.screened_reason.clone())
-            .unwrap_or_else(|| "no combination".into());
-        item.sentence = format!(
-            "One rope {more} ({m} x {}) meets no design: {why}.",
-            design.rope
-        );
+        item.discrete = Some(Discrete::NoCombination {
+            more,
+            rope_count: m,
+            rope: design.rope.clone(),
+            why: combos.first().and_then(|c| c.screened_reason.clone()),
+        });
         return item;
     };
-    let bounds = if rec.x.len() == 5 {
-        let j = problem.design.jerk;
-        Bounds {
-            lo: vec![bounds.lo[0], j[0], j[0], j[0], j[0]],
-            hi: vec![bounds.hi[0], j[1], j[1], j[1], j[1]],
-        }
-    } else {
-        bounds
-    };
+    // The screen gives the uniform box; the recommendation's layout may be the corners'.
+    let bounds = Layout::of(rec.x).bounds_from_uniform(&bounds, problem.design.jerk);
     let start: Vec<f64> = rec
         .x
         .iter()
@@ -143,70 +138,57 @@ where
     let rope = &design.rope;
     let r = working_set_search(&p, &design_at(rope, m, q, &s.initial[0]), &bounds, &s, eval);
     let Ok(r) = r else {
-        item.sentence = format!("One rope {more}: the search could not run.");
+        item.discrete = Some(Discrete::SearchFailed { more });
         return item;
     };
     let Some(ev) = eval(&design_at(rope, m, q, &r.x), Fidelity::Final) else {
-        item.sentence = format!("One rope {more}: the final evaluation failed.");
+        item.discrete = Some(Discrete::EvaluationFailed { more });
         return item;
     };
-    verdict(&mut item, &ev, &r, best, name, unit, more);
+    verdict(&mut item, &ev, &r, best, unit, more);
     item
 }
 
-/// The price and sentence of the neighbouring rope count from its re-optimised best design `r`
-/// (evaluated as `ev`, whose design names the rope and the count) against the recommended design's
-/// evaluation `best`; `more` is "more" or "less".
+/// The price of the neighbouring rope count from its re-optimised best design `r` (evaluated as
+/// `ev`, whose design names the rope and the count) against the recommended design's evaluation
+/// `best`; `more`: one rope more (else less).
 fn verdict(
     item: &mut Sensitivity,
     ev: &Evaluation,
     r: &SearchResult,
     best: &Evaluation,
-    name: &str,
     unit: &str,
-    more: &str,
+    more: bool,
 ) {
-    let (rope, m) = (&ev.design.rope, ev.design.rope_count);
     let change = ev.objective - best.objective;
     item.change = Some(change);
     item.per_unit = Some(change);
-    let found = format!(
-        "{m} x {rope}, frame {:.1} kg, jerk {} m/s^3, objective {} {unit}, {} evaluations",
-        r.x[0],
-        r.x[1..]
+    if ev.feasible {
+        item.status = PriceStatus::Priced;
+    }
+    item.discrete = Some(Discrete::Found {
+        more,
+        rope_count: ev.design.rope_count,
+        rope: ev.design.rope.clone(),
+        frame_kg: r.x[FRAME],
+        jerks: Layout::of(&r.x)
+            .axes()
             .iter()
-            .map(|j| format!("{j:.4}"))
-            .collect::<Vec<_>>()
-            .join("/"),
-        sig(ev.objective),
-        r.evaluations
-    );
-    if ev.feasible && change > 0.0 {
-        item.status = PriceStatus::Priced;
-        item.sentence = format!(
-            "One rope {more} does not help: its best design ({found}) is worse by {} {unit}, so relaxing {name} leaves the recommendation unchanged (best design re-optimised by the solve's search).",
-            sig(change)
-        );
-    } else if ev.feasible {
-        item.status = PriceStatus::Priced;
-        item.sentence = format!(
-            "Relaxing {name} by one rope ({found}) {} the objective by {} {unit} (best design re-optimised by the solve's search).",
-            if change < 0.0 { "improves" } else { "changes" },
-            sig(change.abs())
-        );
-    } else {
-        let failed: Vec<&str> = ev
+            .zip(&r.x)
+            .filter(|(a, _)| a.is_jerk())
+            .map(|(_, &j)| j)
+            .collect(),
+        objective: ev.objective,
+        unit: unit.into(),
+        evaluations: r.evaluations,
+        feasible: ev.feasible,
+        failed: ev
             .constraints
             .iter()
             .filter(|c| !c.pass)
             .map(|c| c.name.as_str())
-            .collect();
-        item.sentence = format!(
-            "One rope {more} meets no design: the best found ({found}) violates {}; its objective changes by {} {unit}.",
-            failed.join(", "),
-            sig(change)
-        );
-    }
+            .collect(),
+    });
 }
 
 /// The search of a neighbouring rope count over a working set of runs (those deciding the start

@@ -52,6 +52,8 @@
 //!
 //! The module never reads the clock or files; the caller times the stages if asked.
 
+use super::axes::{Axis, Layout, FRAME, JERK};
+use super::explain::{BoundItem, ScreenReason, Side, WhyLost};
 use super::{
     rank_results, search_all, Bounds, Combination, Method, SearchResult, SearchSettings,
     StageStatus, RANK_TIE_REL_TOL,
@@ -125,7 +127,7 @@ pub struct Candidate {
     /// The frame-mass window `[traction minimum, safety maximum]` of the combination.
     pub frame_window: FrameWindow,
     /// Why the combination was dropped before simulating, if it was.
-    pub screened_reason: Option<String>,
+    pub screened_reason: Option<ScreenReason>,
     /// Search statistics (absent for a screened combination).
     pub search: Option<SearchSummary>,
     /// Final evaluation of its best design at the full model settings.
@@ -134,7 +136,7 @@ pub struct Candidate {
     /// Position in the ranking (1 = recommended), absent when screened.
     pub rank: Option<usize>,
     /// Why it lost to the recommended design (absent for the winner and screened ones).
-    pub why_lost: Option<String>,
+    pub why_lost: Option<WhyLost>,
 }
 
 /// What the report shows of one combination's search.
@@ -318,13 +320,8 @@ pub(super) fn corner_settings(uniform: &SearchSettings, x_uniform: &[f64]) -> Se
     SearchSettings {
         particles: 30,
         max_evaluations: 200,
-        initial: vec![vec![
-            x_uniform[0],
-            x_uniform[1],
-            x_uniform[1],
-            x_uniform[1],
-            x_uniform[1],
-        ]],
+        // The uniform optimum's frame and its jerk at every corner.
+        initial: vec![Layout::Corners.encode(&Layout::Uniform.decode("", 0, None, x_uniform))],
         ..uniform.clone()
     }
 }
@@ -333,11 +330,7 @@ pub(super) fn corner_settings(uniform: &SearchSettings, x_uniform: &[f64]) -> Se
 /// safety bound), each corner jerk within `design.jerk` (a flight-time limit stays a constraint, since
 /// one soft corner can be bought with harder others).
 pub(super) fn corner_bounds(problem: &Problem, uniform: &Bounds) -> Bounds {
-    let j = problem.design.jerk;
-    Bounds {
-        lo: vec![uniform.lo[0], j[0], j[0], j[0], j[0]],
-        hi: vec![uniform.hi[0], j[1], j[1], j[1], j[1]],
-    }
+    Layout::Corners.bounds_from_uniform(uniform, problem.design.jerk)
 }
 
 /// A stage of [`solve`] that has just ended (the caller may time them; this module reads no clock).
@@ -635,7 +628,7 @@ where
     };
     match problem.pareto_against {
         crate::problem::ParetoAgainst::FlightTime => run(
-            &|_, x| trip(x[1]),
+            &|_, x| trip(x[JERK]),
             &|_, t| {
                 min_jerk_for_flight_time(problem, j_lo, j_hi, t)
                     .map(super::pareto::LevelBound::JerkAtLeast)
@@ -652,12 +645,16 @@ where
                     rho,
                 )
             };
-            let ropes = |c: &Combination| mass(c, &[0.0, j_hi]);
+            let ropes = |c: &Combination| {
+                let mut x = vec![0.0; Layout::Uniform.len()];
+                x[JERK] = j_hi;
+                mass(c, &x)
+            };
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for c in chosen.iter().map(|&i| &combos[i]) {
                 if let Some(b) = &c.bounds {
-                    lo = lo.min(ropes(c) + b.lo[0]);
-                    hi = hi.max(ropes(c) + b.hi[0]);
+                    lo = lo.min(ropes(c) + b.lo[FRAME]);
+                    hi = hi.max(ropes(c) + b.hi[FRAME]);
                 }
             }
             run(
@@ -716,107 +713,88 @@ fn pareto_finals(
 }
 
 /// Why a combination is not the recommendation of a Pareto run.
-pub(super) fn pareto_why_lost(c: &Candidate) -> String {
+pub(super) fn pareto_why_lost(c: &Candidate) -> WhyLost {
     match &c.evaluation {
-        Some(ev) if ev.feasible => format!(
-            "Pareto run: the knee of the front is recommended; this combination's least vibration is {:.4} m/s^2 p-p at a {:.2} s trip",
-            ev.objective, ev.flight_time_s
-        ),
-        Some(_) => "Pareto run: the knee of the front is recommended; this combination's best design fails a limit".into(),
-        None => "not evaluated".into(),
+        Some(ev) if ev.feasible => WhyLost::ParetoFeasible {
+            objective: ev.objective,
+            flight_time_s: ev.flight_time_s,
+        },
+        Some(_) => WhyLost::ParetoInfeasible,
+        None => WhyLost::NotEvaluated,
     }
 }
 
-/// Names of the design-space bounds the variables `x` sit on, e.g. `design.jerk (lower bound)`.
+/// The design-space bounds the variables `x` sit on, e.g. `design.jerk (lower bound)`.
 pub(super) fn active_bounds(
     problem: &Problem,
     w: &FrameWindow,
     b: &Bounds,
     x: &[f64],
-) -> Vec<String> {
-    let d = &problem.design;
+) -> Vec<BoundItem> {
     let mut out = Vec::new();
-    for (i, &xi) in x.iter().enumerate() {
+    for (i, (&axis, &xi)) in Layout::of(x).axes().iter().zip(x).enumerate() {
         let span = (b.hi[i] - b.lo[i]).abs().max(f64::MIN_POSITIVE);
-        let (name, design_lo) = if i == 0 {
-            ("design.frame_mass", d.frame_mass[0])
-        } else {
-            ("design.jerk", d.jerk[0])
-        };
-        let corner = if x.len() > 2 && i > 0 {
-            format!(" j{i}")
-        } else {
-            String::new()
-        };
+        let [design_lo, design_hi] = axis.typed_bounds(problem).unwrap_or([b.lo[i], b.hi[i]]);
+        let (key, corner) = (axis.key(), axis.corner());
+        let typed = |side| BoundItem::Typed { key, corner, side };
+        let frame = axis == Axis::FrameMass;
         if (xi - b.lo[i]).abs() <= ACTIVE_BOUND_REL_TOL * span {
-            if i > 0 && b.lo[i] > design_lo {
-                out.push(format!(
-                    "flight_time (jerk{corner} at the smallest jerk meeting the limit)"
-                ));
-            } else if i == 0 && b.lo[0] > design_lo {
-                out.push(format!(
-                    "traction:{} (frame mass at the smallest value passing it, EN 81-50 5.11)",
-                    w.traction_min_condition.as_deref().unwrap_or("traction")
-                ));
+            if axis.is_jerk() && b.lo[i] > design_lo {
+                out.push(BoundItem::FlightTimeJerk { corner });
+            } else if frame && b.lo[i] > design_lo {
+                out.push(BoundItem::TractionMin {
+                    condition: w
+                        .traction_min_condition
+                        .as_deref()
+                        .unwrap_or("traction")
+                        .into(),
+                });
             } else {
-                out.push(format!("{name}{corner} (lower bound)"));
+                out.push(typed(Side::Lower));
             }
         } else if (xi - b.hi[i]).abs() <= ACTIVE_BOUND_REL_TOL * span {
-            if i == 0 && b.hi[0] < d.frame_mass[1] {
+            if frame && b.hi[i] < design_hi {
                 if w.traction_max_kg.is_some_and(|t| t < w.safety_max_kg) {
-                    out.push(format!(
-                        "traction:{} (frame mass at the largest value passing it, EN 81-50 5.11)",
-                        w.traction_max_condition.as_deref().unwrap_or("traction")
-                    ));
+                    out.push(BoundItem::TractionMax {
+                        condition: w
+                            .traction_max_condition
+                            .as_deref()
+                            .unwrap_or("traction")
+                            .into(),
+                    });
                 } else {
-                    out.push("safety_factor (frame mass at the largest admissible value)".into());
+                    out.push(BoundItem::SafetyMax);
                 }
             } else {
-                out.push(format!("{name}{corner} (upper bound)"));
+                out.push(typed(Side::Upper));
             }
         }
     }
     out
 }
 
-/// One sentence on why a candidate lost to the recommended design.
-pub(super) fn why_lost(problem: &Problem, c: &Candidate, best: &Evaluation) -> String {
+/// Why a candidate lost to the recommended design.
+pub(super) fn why_lost(problem: &Problem, c: &Candidate, best: &Evaluation) -> WhyLost {
     let Some(ev) = &c.evaluation else {
-        return "not evaluated".into();
+        return WhyLost::NotEvaluated;
     };
     if !ev.feasible {
-        let failed: Vec<String> = ev
-            .constraints
-            .iter()
-            .filter(|k| !k.pass)
-            .map(|k| {
-                format!(
-                    "{} {:.4} vs limit {:.4} {}{}",
-                    k.name,
-                    k.value,
-                    k.limit,
-                    k.unit,
-                    k.case
-                        .as_ref()
-                        .map(|c| format!(" ({c})"))
-                        .unwrap_or_default()
-                )
-            })
-            .collect();
-        return format!("infeasible: {}", failed.join("; "));
+        return WhyLost::Infeasible(ev.constraints.iter().filter(|k| !k.pass).cloned().collect());
     }
     let unit = crate::assess::objective_unit(problem.objective);
     let rel = (ev.objective - best.objective) / best.objective.abs().max(1e-300);
     if rel.abs() <= RANK_TIE_REL_TOL {
-        format!(
-            "ties on the objective ({:.4} {unit}) but has {} ropes / a {:.0} kg frame (fewer ropes, then lighter frame win ties)",
-            ev.objective, ev.design.rope_count, ev.design.frame_mass
-        )
+        WhyLost::Tie {
+            objective: ev.objective,
+            unit,
+            rope_count: ev.design.rope_count,
+            frame_mass_kg: ev.design.frame_mass,
+        }
     } else {
-        format!(
-            "objective {:.4} {unit} is {:.1} % worse",
-            ev.objective,
-            100.0 * rel
-        )
+        WhyLost::Worse {
+            objective: ev.objective,
+            unit,
+            rel,
+        }
     }
 }

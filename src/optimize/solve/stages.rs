@@ -15,6 +15,7 @@ use super::{
 };
 use crate::assess::{aggregate, run_count, simulate_runs, CaseResult, Evaluation};
 use crate::comfort::ComfortSettings;
+use crate::optimize::axes::FRAME;
 use crate::optimize::tracker::Record;
 use crate::optimize::{
     rank_results, search_all, Bounds, Combination, Outcome, SearchResult, SearchSettings,
@@ -642,15 +643,15 @@ pub(super) fn final_runs(
 /// Step of the recommended frame mass \[kg\]: the final designs state it to 1 kg, as a drawing does.
 pub const FRAME_MASS_STEP_KG: f64 = 1.0;
 
-/// `x` with the frame mass (`x[0]`) rounded to [`FRAME_MASS_STEP_KG`], inside the combination's
+/// `x` with the frame mass (entry [`FRAME`]) rounded to [`FRAME_MASS_STEP_KG`], inside the combination's
 /// bounds (the rope-safety maximum rounds down, the traction minimum up); unchanged when no step lies
 /// inside the bounds.
 pub(super) fn drawing_frame(x: &[f64], bounds: Option<&crate::optimize::Bounds>) -> Vec<f64> {
     let mut out = x.to_vec();
     let step = FRAME_MASS_STEP_KG;
-    let mut m = (x[0] / step).round() * step;
+    let mut m = (x[FRAME] / step).round() * step;
     if let Some(b) = bounds {
-        let (lo, hi) = (b.lo[0], b.hi[0]);
+        let (lo, hi) = (b.lo[FRAME], b.hi[FRAME]);
         if m > hi {
             m = (hi / step).floor() * step;
         }
@@ -658,10 +659,10 @@ pub(super) fn drawing_frame(x: &[f64], bounds: Option<&crate::optimize::Bounds>)
             m = (lo / step).ceil() * step;
         }
         if m < lo || m > hi {
-            m = x[0];
+            m = x[FRAME];
         }
     }
-    out[0] = m;
+    out[FRAME] = m;
     out
 }
 
@@ -776,7 +777,11 @@ pub(super) fn binding(
         .map(|c| c.name.to_string())
         .collect();
     if let (Some(b), Some(x)) = (bounds, x) {
-        binding.extend(active_bounds(problem, window, b, x));
+        binding.extend(
+            active_bounds(problem, window, b, x)
+                .iter()
+                .map(|i| i.name()),
+        );
     }
     if let Some((p, a)) = pareto.and_then(|f| {
         let a = f.against;
@@ -786,16 +791,13 @@ pub(super) fn binding(
             .filter(|p| (p.level - p.axis(a)).abs() <= ACTIVE_BOUND_REL_TOL * span)
             .map(|p| (p, a))
     }) {
-        binding.push(match a {
-            crate::problem::ParetoAgainst::FlightTime => format!(
-                "flight_time <= {:.3} s (the knee's Pareto level: its jerk is the smallest meeting it)",
-                p.level
-            ),
-            crate::problem::ParetoAgainst::MovingMass => format!(
-                "moving_mass <= {:.0} kg (the knee's Pareto level: its frame is the heaviest meeting it)",
-                p.level
-            ),
-        });
+        binding.push(
+            crate::optimize::explain::BoundItem::ParetoLevel {
+                against: a,
+                level: p.level,
+            }
+            .name(),
+        );
     }
     binding
 }
