@@ -214,53 +214,6 @@ fn with_unit(n: String, u: &str) -> String {
     }
 }
 
-/// The words of a constraint or check name, for tables and sheets; the name itself for an unknown
-/// one.
-pub fn label(name: &str) -> String {
-    let words = match name {
-        "safety_factor" => "Rope safety factor",
-        "rope_count" => "Number of ropes",
-        "d_ratio" => "Sheave to rope diameter ratio D_t/d",
-        "pulley_d_ratio" => "Pulley to rope diameter ratio D_p/d",
-        "no_slack" => "Smallest rope force, simulated trips",
-        "vibration_pp" => "Vibration, largest peak-to-peak",
-        "vibration_a95" => "Vibration, A95 peak-to-peak",
-        "acceleration" => "Car acceleration, largest",
-        "flight_time" => "Flight time",
-        "groove_pressure" => "Specific pressure in the grooves",
-        "traction:loading" => "Traction, car loading (125 % load)",
-        "traction:braking-loaded-down" => "Traction, emergency braking, loaded car going down",
-        "traction:braking-empty-up" => "Traction, emergency braking, empty car going up",
-        "traction:stalled" => "Traction, counterweight stalled",
-        "traction:dynamic" => "Traction, simulated trips",
-        "stop_traction" => "Emergency stops, rope slip",
-        "stop_slack" => "Emergency stops, smallest rope force",
-        "stop_deceleration" => "Emergency stops, car retardation",
-        "stop_held" => "Emergency stops, car held by the brake",
-        _ => return name.to_string(),
-    };
-    words.to_string()
-}
-
-/// A constraint's label with its key beside it: "Rope safety factor (`safety_factor`)".
-pub fn label_key(name: &str) -> String {
-    let words = label(name);
-    if words == name {
-        format!("`{name}`")
-    } else {
-        format!("{words} (`{name}`)")
-    }
-}
-
-/// The display kind of a constraint: its unit's kind, a count for `rope_count`.
-pub fn constraint_kind(name: &str, unit: &str) -> Kind {
-    if name == "rope_count" {
-        Kind::Count
-    } else {
-        Kind::of_unit(unit)
-    }
-}
-
 /// The environment variable of the reproducible-build convention: the date of the report, as whole
 /// seconds since 1970-01-01 00:00 UTC (<https://reproducible-builds.org/specs/source-date-epoch/>).
 pub const SOURCE_DATE_EPOCH: &str = "SOURCE_DATE_EPOCH";
@@ -363,15 +316,5 @@ mod tests {
         // A value and its limit below 1 m share one unit, mm (400 mm against 500 mm).
         let (v, l) = pair(Kind::Length, 0.4, 0.5, "m");
         assert_eq!((v.as_str(), l.as_str()), ("400 mm", "500 mm"));
-    }
-
-    #[test]
-    fn labels_carry_their_key() {
-        assert_eq!(
-            label_key("safety_factor"),
-            "Rope safety factor (`safety_factor`)"
-        );
-        assert_eq!(label_key("unknown_check"), "`unknown_check`");
-        assert_eq!(constraint_kind("rope_count", "-"), Kind::Count);
     }
 }

@@ -485,7 +485,7 @@ mod tests {
         let p = Problem::from_toml_str(include_str!("../problems/seed-108m.toml")).unwrap();
         stop_constraints(&p, stops)
             .into_iter()
-            .find(|c| c.name == "stop_held")
+            .find(|c| c.name == ConstraintId::StopHeld)
             .unwrap()
     }
 

@@ -2,6 +2,7 @@
 //! properties that depend on which constraint it is (strict or not, simulated or not, priced or not,
 //! a stop constraint or a trip constraint); [`Constraint`] is one at its governing case.
 
+use crate::quantity::Kind;
 use crate::traction::Condition;
 use serde::{Serialize, Serializer};
 use std::fmt;
@@ -75,6 +76,50 @@ impl ConstraintId {
         }
     }
 
+    /// The words of the constraint, for tables and sheets.
+    pub fn label(self) -> &'static str {
+        match self {
+            ConstraintId::SafetyFactor => "Rope safety factor",
+            ConstraintId::RopeCount => "Number of ropes",
+            ConstraintId::DRatio => "Sheave to rope diameter ratio D_t/d",
+            ConstraintId::PulleyDRatio => "Pulley to rope diameter ratio D_p/d",
+            ConstraintId::NoSlack => "Smallest rope force, simulated trips",
+            ConstraintId::VibrationPp => "Vibration, largest peak-to-peak",
+            ConstraintId::VibrationA95 => "Vibration, A95 peak-to-peak",
+            ConstraintId::Acceleration => "Car acceleration, largest",
+            ConstraintId::FlightTime => "Flight time",
+            ConstraintId::GroovePressure => "Specific pressure in the grooves",
+            ConstraintId::Traction(c) => match c {
+                Condition::Loading => "Traction, car loading (125 % load)",
+                Condition::BrakingLoadedDown => {
+                    "Traction, emergency braking, loaded car going down"
+                }
+                Condition::BrakingEmptyUp => "Traction, emergency braking, empty car going up",
+                Condition::Stalled => "Traction, counterweight stalled",
+            },
+            ConstraintId::TractionDynamic => "Traction, simulated trips",
+            ConstraintId::StopTraction => "Emergency stops, rope slip",
+            ConstraintId::StopSlack => "Emergency stops, smallest rope force",
+            ConstraintId::StopDeceleration => "Emergency stops, car retardation",
+            ConstraintId::StopHeld => "Emergency stops, car held by the brake",
+        }
+    }
+
+    /// The label with the name beside it: "Rope safety factor (`safety_factor`)".
+    pub fn label_key(self) -> String {
+        format!("{} (`{}`)", self.label(), self.as_str())
+    }
+
+    /// The display kind of the constraint's value and limit, given in `unit`: a count for
+    /// `rope_count`, else the unit's kind.
+    pub fn kind(self, unit: &str) -> Kind {
+        if self == ConstraintId::RopeCount {
+            Kind::Count
+        } else {
+            Kind::of_unit(unit)
+        }
+    }
+
     /// The static traction constraint of the condition named `name` (`loading`,
     /// `braking-loaded-down`, `braking-empty-up`, `stalled`), if it is one.
     pub fn traction(name: &str) -> Option<ConstraintId> {
@@ -143,18 +188,6 @@ impl fmt::Display for ConstraintId {
 impl Serialize for ConstraintId {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_str(self.as_str())
-    }
-}
-
-impl PartialEq<str> for ConstraintId {
-    fn eq(&self, other: &str) -> bool {
-        self.as_str() == other
-    }
-}
-
-impl PartialEq<&str> for ConstraintId {
-    fn eq(&self, other: &&str) -> bool {
-        self.as_str() == *other
     }
 }
 

@@ -142,9 +142,7 @@ pub fn excitation_shares(
     let Some(gov) = ev
         .constraints
         .iter()
-        .filter(|c| {
-            (c.name == "vibration_pp" || c.name == "vibration_a95") && c.evaluated && c.limit > 0.0
-        })
+        .filter(|c| c.name.is_vibration() && c.evaluated && c.limit > 0.0)
         .max_by(|a, b| (a.value / a.limit).total_cmp(&(b.value / b.limit)))
     else {
         return Ok(None);

@@ -460,11 +460,11 @@ fn constraints_md(sol: &Solution) -> String {
             crate::assess::Sense::Max => "≤",
             crate::assess::Sense::Min => "≥",
         };
-        let kind = fmt::constraint_kind(c.name.as_str(), c.unit);
+        let kind = c.name.kind(c.unit);
         let _ = writeln!(
             o,
             "| {} | {} | {} {} | {} | {} | {} |",
-            fmt::label_key(c.name.as_str()),
+            c.name.label_key(),
             fmt::qty(kind, c.value),
             sense,
             fmt::qty(kind, c.limit),
@@ -930,7 +930,10 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
         let _ = writeln!(
             o,
             "| {} | {position} (worst at {:.1} m) | {:.2} Q | {} | {:.4} | {:.4} | {:.1} | {:.3} | {} | {} | {:.3} | {rule} | {} | {verdict} |",
-            fmt::label_key(&format!("traction:{}", c.name)),
+            crate::assess::ConstraintId::traction(c.name).map_or_else(
+                || format!("`traction:{}`", c.name),
+                crate::assess::ConstraintId::label_key
+            ),
             c.worst_position_m,
             c.load_fraction,
             c.deceleration_mps2,

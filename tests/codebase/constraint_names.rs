@@ -1,7 +1,9 @@
 //! The constraints' names in every output are the ones docs/outputs.md lists (`constraints` of
-//! `simulation.json` and `results.json`): `ConstraintId` serialises, displays and compares as them.
+//! `simulation.json` and `results.json`): `ConstraintId` serialises and displays as them, and
+//! each has its own words (`label`).
 
 use hoistopt::assess::ConstraintId;
+use hoistopt::quantity::Kind;
 use hoistopt::traction::Condition;
 
 #[test]
@@ -44,8 +46,20 @@ fn every_constraint_id_serialises_to_its_documented_name() {
     for (id, name) in expected {
         assert_eq!(serde_json::to_string(&id).unwrap(), format!("\"{name}\""));
         assert_eq!(id.to_string(), name);
-        assert!(id == name, "{id:?} == {name}");
+        // Every constraint has its own words, and the label with its key names it.
+        assert_eq!(id.label_key(), format!("{} (`{name}`)", id.label()));
     }
+    let mut labels: Vec<&str> = expected.iter().map(|(id, _)| id.label()).collect();
+    labels.sort_unstable();
+    labels.dedup();
+    assert_eq!(labels.len(), expected.len(), "labels are distinct");
+    assert_eq!(
+        ConstraintId::SafetyFactor.label_key(),
+        "Rope safety factor (`safety_factor`)"
+    );
+    // A rope count is a count whatever its unit string; the others take their unit's kind.
+    assert_eq!(ConstraintId::RopeCount.kind("-"), Kind::Count);
+    assert_eq!(ConstraintId::SafetyFactor.kind("-"), Kind::of_unit("-"));
     for c in Condition::ALL {
         assert_eq!(
             ConstraintId::traction(c.name()),

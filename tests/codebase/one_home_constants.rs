@@ -3,7 +3,7 @@
 //! assessment's `rope_count` constraint; the mode limit of `model.modes` and `--modes` is
 //! `problem::MAX_MODES`.
 
-use hoistopt::assess::evaluate;
+use hoistopt::assess::{evaluate, ConstraintId};
 use hoistopt::comfort::ComfortSettings;
 use hoistopt::problem::{Problem, MAX_MODES};
 use hoistopt::rope::standards::MIN_ROPE_COUNT;
@@ -43,7 +43,7 @@ fn the_rope_count_constraint_uses_the_shared_minimum() {
     let c = ev
         .constraints
         .iter()
-        .find(|c| c.name == "rope_count")
+        .find(|c| c.name == ConstraintId::RopeCount)
         .unwrap();
     assert_eq!(c.limit, f64::from(MIN_ROPE_COUNT));
 }

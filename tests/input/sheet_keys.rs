@@ -2,7 +2,7 @@
 //! when it is not a boolean, and as a constraint it enters the evaluation, while reported only it
 //! is a warning of the recommendation when exceeded.
 
-use hoistopt::assess::{evaluate, warnings};
+use hoistopt::assess::{evaluate, warnings, ConstraintId};
 use hoistopt::problem::{Problem, ProblemError};
 
 fn seed_text() -> String {
@@ -36,7 +36,10 @@ fn groove_pressure_is_a_constraint_or_a_warning() {
     p.cases.truncate(1);
     let b = p.baseline.clone().unwrap();
     let (ev, _) = evaluate(&p, &b, &p.model, &Default::default()).unwrap();
-    assert!(ev.constraints.iter().all(|c| c.name != "groove_pressure"));
+    assert!(ev
+        .constraints
+        .iter()
+        .all(|c| c.name != ConstraintId::GroovePressure));
     let w = warnings(&p, &ev);
     let g = w
         .iter()
@@ -53,7 +56,7 @@ fn groove_pressure_is_a_constraint_or_a_warning() {
     let c = ev
         .constraints
         .iter()
-        .find(|c| c.name == "groove_pressure")
+        .find(|c| c.name == ConstraintId::GroovePressure)
         .expect("constraint");
     assert!(!c.pass && !ev.feasible);
     assert!((c.margin - (5.214 - 6.416)).abs() < 0.01, "{c:?}");

@@ -2,8 +2,8 @@
 //! closed form of the rigid two-mass system, and its report as `traction.dynamic` and the optional
 //! constraint `traction:dynamic`.
 
-use hoistopt::assess::evaluate;
 use hoistopt::assess::simulate;
+use hoistopt::assess::{evaluate, ConstraintId};
 use hoistopt::comfort::ComfortSettings;
 use hoistopt::problem::{Design, Problem, G};
 
@@ -133,7 +133,7 @@ fn dynamic_margin_is_the_largest_case_ratio_and_grows_with_the_acceleration() {
     assert!(soft
         .constraints
         .iter()
-        .all(|c| c.name != "traction:dynamic"));
+        .all(|c| c.name != ConstraintId::TractionDynamic));
 
     // Doubling the acceleration raises the ratio (rigid-body: the g + a over g - a factor; observed
     // 1.359 at 0.5 m/s^2 and 1.496 at 1 m/s^2, as docs/model.md 8.8 reports 1.496 for the locked
@@ -149,7 +149,7 @@ fn dynamic_margin_is_the_largest_case_ratio_and_grows_with_the_acceleration() {
     let k = hard
         .constraints
         .iter()
-        .find(|c| c.name == "traction:dynamic")
+        .find(|c| c.name == ConstraintId::TractionDynamic)
         .expect("required dynamic traction is a constraint");
     assert_eq!(
         (k.value, k.limit, k.pass),
@@ -161,7 +161,7 @@ fn dynamic_margin_is_the_largest_case_ratio_and_grows_with_the_acceleration() {
     assert!(run(0.5, true)
         .constraints
         .iter()
-        .any(|c| c.name == "traction:dynamic" && c.pass));
+        .any(|c| c.name == ConstraintId::TractionDynamic && c.pass));
 }
 
 #[test]

@@ -3,6 +3,7 @@
 
 use crate::hardening;
 use hardening::*;
+use hoistopt::assess::ConstraintId;
 use hoistopt::comfort::ComfortSettings;
 use hoistopt::optimize::solve::{solve, Solution, SolveStatus};
 use hoistopt::problem::Problem;
@@ -59,7 +60,7 @@ fn a_brake_that_slips_the_ropes_refuses_the_design_on_stop_traction() {
     let c = ev
         .constraints
         .iter()
-        .find(|c| c.name == "stop_traction")
+        .find(|c| c.name == ConstraintId::StopTraction)
         .expect("stop_traction is a constraint");
     assert!(!c.pass, "{c:?}");
     assert!(

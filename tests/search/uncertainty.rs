@@ -6,7 +6,7 @@
 
 use crate::hardening;
 use hardening::*;
-use hoistopt::assess::{evaluate, Evaluation};
+use hoistopt::assess::{evaluate, ConstraintId, Evaluation};
 use hoistopt::comfort::ComfortSettings;
 use hoistopt::problem::Problem;
 
@@ -29,7 +29,7 @@ fn eval(text: &str) -> Evaluation {
         .0
 }
 
-fn constraint<'a>(ev: &'a Evaluation, name: &str) -> &'a hoistopt::assess::Constraint {
+fn constraint(ev: &Evaluation, name: ConstraintId) -> &hoistopt::assess::Constraint {
     ev.constraints.iter().find(|c| c.name == name).unwrap()
 }
 
@@ -74,11 +74,16 @@ fn worst_scenario_governs_and_equals_the_separately_simulated_maximum() {
             singles.push(eval(&t));
         }
     }
-    for name in ["vibration_pp", "vibration_a95", "acceleration", "no_slack"] {
+    for name in [
+        ConstraintId::VibrationPp,
+        ConstraintId::VibrationA95,
+        ConstraintId::Acceleration,
+        ConstraintId::NoSlack,
+    ] {
         let k = constraint(&ev, name);
         let values: Vec<f64> = singles.iter().map(|s| constraint(s, name).value).collect();
         // no_slack is a minimum (smallest tension); the others are maxima.
-        let (i, want) = if name == "no_slack" {
+        let (i, want) = if name == ConstraintId::NoSlack {
             values
                 .iter()
                 .copied()
@@ -107,12 +112,15 @@ fn worst_scenario_governs_and_equals_the_separately_simulated_maximum() {
         );
     }
     // The objective (minimize = "vibration") is the worst p-p over scenario x case.
-    assert!(same(ev.objective, constraint(&ev, "vibration_pp").value));
+    assert!(same(
+        ev.objective,
+        constraint(&ev, ConstraintId::VibrationPp).value
+    ));
 
     // Physics: without rope damping the residual vibration is not dissipated, so the undamped
     // scenarios ring more than the 5 ms ones at the same EA (observed on this case: 1.11 against
     // 0.32 m/s^2 at the nominal EA, a factor 3.5). The worst p-p is therefore an undamped scenario.
-    let pp = constraint(&ev, "vibration_pp");
+    let pp = constraint(&ev, ConstraintId::VibrationPp);
     assert!(pp.scenario.as_deref().unwrap().ends_with("loss 0 ms"));
     for (undamped, damped) in [(0, 1), (2, 3)] {
         let (u, d) = (

@@ -5,7 +5,7 @@
 
 use crate::hardening;
 use hardening::*;
-use hoistopt::assess::{aggregate, evaluate, run_count};
+use hoistopt::assess::{aggregate, evaluate, run_count, ConstraintId};
 use hoistopt::comfort::ComfortSettings;
 use hoistopt::optimize::solve::{search_comfort, uncovered_runs, working_set, WORKING_SET_ACTIVE};
 use hoistopt::problem::Problem;
@@ -77,7 +77,7 @@ fn a_working_set_missing_the_governing_run_is_caught() {
     let vib = full
         .constraints
         .iter()
-        .find(|c| c.name == "vibration_pp")
+        .find(|c| c.name == ConstraintId::VibrationPp)
         .unwrap();
     let j = full
         .cases
