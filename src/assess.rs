@@ -162,31 +162,28 @@ pub fn traction_input(
     frame_mass: f64,
     balance: Option<f64>,
 ) -> Option<TractionInput> {
-    let cw = problem.counterweight.as_ref()?;
+    let inst = problem.installation();
+    let cw = inst.counterweight.as_ref()?;
     let wrap = problem.drive.wrap_angle_deg?;
-    let (m_cwt, per_frame) = match (balance, cw.balance()) {
-        (Some(q), _) => (cw.mass_for_balance(&problem.car, frame_mass, q), 1.0),
-        (None, Some(_)) => (cw.mass_kg(&problem.car, frame_mass), 1.0),
-        (None, None) => (cw.mass_kg(&problem.car, frame_mass), 0.0),
-    };
+    let (m_cwt, per_frame) = inst.counterweight_mass(frame_mass, balance)?;
     let n = rope_count as f64;
     Some(TractionInput {
-        car_mass: problem.car.cabin_mass + frame_mass,
-        rated_load: problem.car.rated_load,
+        car_mass: inst.cabin_mass + frame_mass,
+        rated_load: inst.rated_load,
         counterweight_mass: m_cwt,
         counterweight_per_frame: per_frame,
         rope_count,
         rope_density: rope.linear_density,
-        compensation_density: problem.compensation.mass_ratio * n * rope.linear_density,
-        tension_device_pull: problem.compensation.tension,
-        travelling_cable_density: problem.car.travelling_cable,
-        travel: problem.hoistway.travel,
-        car_top_span: problem.hoistway.top_span,
+        compensation_density: inst.compensation_mass_ratio * n * rope.linear_density,
+        tension_device_pull: inst.compensation_tension,
+        travelling_cable_density: inst.travelling_cable,
+        travel: inst.travel,
+        car_top_span: inst.top_span,
         counterweight_top_span: cw.top_span,
-        pit_loop: problem.hoistway.pit_loop,
+        pit_loop: inst.pit_loop,
         rated_speed: problem.drive.speed,
-        roping: traction::Roping::OneToOne,
-        groove: problem.drive.groove,
+        roping: inst.roping,
+        groove: inst.sheave.groove,
         wrap_angle: wrap.to_radians(),
         braking_deceleration: problem.drive.braking_deceleration,
         stall_protection: problem.drive.stall_protection,
@@ -681,7 +678,7 @@ pub fn aggregate(
         worst(&cases, |c| -c.min_tension_n.min(c.min_car_tension_n));
     let min_tension = -neg_min;
     let safety = standards::assess(
-        &problem.installation(),
+        &problem.rope_safety(),
         rope,
         design.rope_count,
         design.frame_mass,
@@ -1284,7 +1281,7 @@ pub const GROOVE_PRESSURE_UNIT: &str = "N/mm²";
 pub fn groove_pressure(problem: &Problem, rope: &Rope, design: &Design) -> (f64, f64) {
     let n = design.rope_count;
     let t = f64::from(n)
-        * standards::static_rope_force(&problem.installation(), rope, n, design.frame_mass);
+        * standards::static_rope_force(&problem.rope_safety(), rope, n, design.frame_mass);
     let p = crate::sheet::groove_pressure(
         &problem.drive.groove,
         t,
@@ -1311,7 +1308,7 @@ pub fn calculation_sheet(
     let input = traction_input(problem, rope, design.rope_count, design.frame_mass, None)?;
     let n = design.rope_count;
     let groove_force = f64::from(n)
-        * standards::static_rope_force(&problem.installation(), rope, n, design.frame_mass);
+        * standards::static_rope_force(&problem.rope_safety(), rope, n, design.frame_mass);
     Some(crate::sheet::sheet(
         &crate::sheet::SheetInput {
             traction: &input,

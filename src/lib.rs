@@ -3,7 +3,8 @@
 //! Layers, each depending only on the ones before it: [`problem`] (file → validated SI
 //! [`problem::Problem`], [`sweep`] key assignments), the physics ([`consts`], [`motion`] jerk-limited
 //! profile, [`rope`] catalogue and EN 81 safety factors, [`sim`] Galerkin vibration simulator,
-//! [`comfort`] ride-quality metrics, [`traction`] EN 81-50 5.11 traction), [`assess`] (the evaluation of one design over every load case,
+//! [`comfort`] ride-quality metrics, [`traction`] EN 81-50 5.11 traction, [`installation`] the
+//! roping, both sides, compensation and sheave with their derived masses and forces), [`assess`] (the evaluation of one design over every load case,
 //! shared by simulate, sweep and solve), [`optimize`] (design search), [`report`] (output files),
 //! [`api`] (the entry points: load, check, simulate, solve, sweep, a problem builder). The command
 //! line (commands, exit codes) is the binary's (`src/main.rs`, `src/cli.rs`) over [`api`].
@@ -12,6 +13,7 @@ pub mod api;
 pub mod assess;
 pub mod comfort;
 pub mod consts;
+pub mod installation;
 pub mod landing;
 pub mod motion;
 pub mod optimize;

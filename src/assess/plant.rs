@@ -9,10 +9,11 @@ use crate::sim::{
     DEFAULT_RHO_INF,
 };
 
-/// The per-rope system of a problem, design and load case: `m = (cabin + frame +
+/// The per-rope system of a problem, design and load case, from its installation
+/// ([`crate::installation::Installation`]): `m` the mass per fall `(cabin + frame +
 /// load_fraction · rated) / n`, `rho_c = compensation.mass_ratio · rho`,
-/// `F = compensation.tension / (2 n)` (the pit tension device hangs in the compensation loop, so
-/// the car branch carries half its pull, model.md §8.1),
+/// `F = compensation.tension / (2 n)` the device's pull per fall (the pit tension device hangs in
+/// the compensation loop, so the car branch carries half its pull, model.md §8.1),
 /// `c_car = damping.car / n`, `eta = damping.rope_loss_time`, rope figures from
 /// `problem.rope(&design.rope)`.
 pub fn rope_system(
@@ -26,18 +27,18 @@ pub fn rope_system(
     if design.rope_count == 0 {
         return Err(SimError::InvalidSystem("rope count 0".into()));
     }
-    let n = design.rope_count as f64;
+    let inst = problem.installation();
     let sys = RopeSystem {
-        m: problem.per_rope_mass(design.frame_mass, design.rope_count, case.load_fraction),
+        m: inst.mass_per_fall(design.frame_mass, design.rope_count, case.load_fraction),
         rho: rope.linear_density,
         ea: rope.axial_stiffness,
         eta: problem.damping.rope_loss_time,
-        rho_c: problem.compensation.mass_ratio * rope.linear_density,
-        travel: problem.hoistway.travel,
-        l_top: problem.hoistway.top_span,
-        l_pit: problem.hoistway.pit_loop,
-        f: problem.compensation.tension / (2.0 * n),
-        c_car: problem.damping.car / n,
+        rho_c: inst.compensation_density(rope),
+        travel: inst.travel,
+        l_top: inst.top_span,
+        l_pit: inst.pit_loop,
+        f: inst.branch_pull_per_fall(design.rope_count),
+        c_car: problem.damping.car / design.rope_count as f64,
     };
     sys.validate()?;
     Ok(sys)
@@ -81,10 +82,9 @@ pub fn drive_for(
 
 /// The counterweight of a problem for a design: mass `M_cwt` \[kg\] and `l_wtop` \[m\].
 fn counterweight_of(problem: &Problem, design: &Design) -> Option<(f64, f64)> {
-    problem
-        .counterweight
-        .as_ref()
-        .map(|c| (c.mass_kg(&problem.car, design.frame_mass), c.top_span))
+    let inst = problem.installation();
+    let (m, _) = inst.counterweight_mass(design.frame_mass, None)?;
+    inst.counterweight.map(|c| (m, c.top_span))
 }
 
 /// The model of one case of a problem: the car side ([`rope_system`]), the counterweight side

@@ -124,7 +124,7 @@ pub fn frame_window(
     n: u32,
     balance: Option<f64>,
 ) -> FrameWindow {
-    let safety_max_kg = standards::max_frame_mass(&problem.installation(), rope, n);
+    let safety_max_kg = standards::max_frame_mass(&problem.rope_safety(), rope, n);
     // Validation guarantees the groove angles the traction check needs when a counterweight is given.
     let tw = crate::assess::traction_window(problem, rope, n, balance).and_then(Result::ok);
     let (min, min_c, max, max_c) = match tw {
@@ -198,7 +198,7 @@ pub(crate) fn screened_points(
 pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<FrameWindow>) {
     let d = &problem.design;
     let jerk_lo = lowest_jerk(problem);
-    let inst = problem.installation();
+    let inst = problem.rope_safety();
     let mut combos = Vec::new();
     let mut windows = Vec::new();
     let balances = balance_values(problem);
@@ -217,7 +217,7 @@ pub fn screen(problem: &Problem) -> (Vec<Combination>, Vec<FrameWindow>) {
                 .map_or(max_frame, |m| m.min(max_frame))
                 .min(d.frame_mass[1]);
             let tmin_name = w.traction_min_condition.as_deref().unwrap_or("traction");
-            let p_ratio = standards::pulley_d_ratio(&inst.sheave, rope);
+            let p_ratio = standards::pulley_d_ratio(&inst.installation.sheave, rope);
             let reason = if req.d_ratio < MIN_D_RATIO {
                 Some(format!(
                     "D_t/d = {:.1} is below {MIN_D_RATIO} (EN 81-20 5.5.2.3.1)",

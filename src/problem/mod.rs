@@ -16,8 +16,9 @@ pub mod schema;
 mod validate;
 
 use crate::comfort::ComfortLimits;
+use crate::installation::{CounterweightRule, CounterweightSide, Installation, Sheave};
 use crate::motion::Jerks;
-use crate::rope::standards::{Installation, Sheave};
+use crate::rope::standards::RopeSafety;
 use crate::rope::{Catalogue, Rope};
 pub use crate::traction::StallProtection;
 use serde::Serialize;
@@ -711,23 +712,42 @@ impl Problem {
         self.catalogue.get(id)
     }
 
-    /// Suspended car mass (cabin + frame + load) per rope \[kg\], `m` of docs/model.md §1.
+    /// Suspended car mass (cabin + frame + load) per rope \[kg\], `m` of docs/model.md §1
+    /// ([`Installation::mass_per_fall`]).
     pub fn per_rope_mass(&self, frame_mass: f64, rope_count: u32, load_fraction: f64) -> f64 {
-        (self.car.cabin_mass + frame_mass + load_fraction * self.car.rated_load) / rope_count as f64
+        self.installation()
+            .mass_per_fall(frame_mass, rope_count, load_fraction)
     }
 
-    /// The rope-safety parameters of this installation ([`crate::rope::standards`]).
+    /// The installation of this problem (1:1 roping): car side, counterweight side,
+    /// compensation, travelling cable, sheave and pulleys ([`crate::installation`]).
     pub fn installation(&self) -> Installation {
-        let d = &self.drive;
         Installation {
+            roping: crate::traction::Roping::OneToOne,
             cabin_mass: self.car.cabin_mass,
             rated_load: self.car.rated_load,
+            travelling_cable: self.car.travelling_cable,
             travel: self.hoistway.travel,
             top_span: self.hoistway.top_span,
             pit_loop: self.hoistway.pit_loop,
             compensation_mass_ratio: self.compensation.mass_ratio,
             compensation_tension: self.compensation.tension,
-            sheave: d.sheave(),
+            counterweight: self.counterweight.as_ref().map(|c| CounterweightSide {
+                mass: match c.mass {
+                    CounterweightMass::Balance { q } => CounterweightRule::Balance { q },
+                    CounterweightMass::Fixed { mass_kg } => CounterweightRule::Fixed { mass_kg },
+                },
+                top_span: c.top_span,
+            }),
+            sheave: self.drive.sheave(),
+        }
+    }
+
+    /// The rope-safety parameters of this problem ([`crate::rope::standards`]): the installation
+    /// and the required-factor rule.
+    pub fn rope_safety(&self) -> RopeSafety {
+        RopeSafety {
+            installation: self.installation(),
             rule: self.limits.safety_factor,
         }
     }
@@ -735,7 +755,8 @@ impl Problem {
     /// The frame mass that makes the suspended mass per rope equal `m` \[kg\] (inverse of
     /// [`Problem::per_rope_mass`]).
     pub fn frame_mass_for_per_rope_mass(&self, m: f64, rope_count: u32, load_fraction: f64) -> f64 {
-        m * rope_count as f64 - self.car.cabin_mass - load_fraction * self.car.rated_load
+        self.installation()
+            .frame_mass_for_mass_per_fall(m, rope_count, load_fraction)
     }
 }
 

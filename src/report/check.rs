@@ -67,7 +67,7 @@ pub fn summarize(p: &Problem) -> Result<CheckSummary, MotionError> {
             let rope = p.rope(&b.rope).expect("validated baseline rope");
             Some(BaselineSummary {
                 safety: standards::assess(
-                    &p.installation(),
+                    &p.rope_safety(),
                     rope,
                     b.rope_count,
                     b.frame_mass,

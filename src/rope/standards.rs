@@ -31,12 +31,14 @@
 //! Sources: EN 81-20:2020 5.5.2.2 (rope count, `S_min`), 5.5.2.1 (`D_t/d`), EN 81-50:2020 5.12 and its
 //! tables for `N_equiv(t)`; docs/model.md §1 for the static rope force.
 //!
-//! The module takes its own parameter types ([`Installation`], [`Sheave`], [`SafetyRule`], [`Groove`]);
-//! the validated problem builds them (`Problem::installation`).
+//! The module takes the installation ([`crate::installation::Installation`], the static rope force
+//! is its own) and its own types ([`RopeSafety`], [`SafetyRule`], [`Groove`]); the validated problem
+//! builds them (`Problem::rope_safety`).
 //! The formula is valid for `D_t/d` above its pole `77.09^(1/2.894) ≈ 4.49`; below that [`s_f`] returns
 //! `+∞` (the continuous extension: no factor is enough).
 
 use crate::consts::G;
+use crate::installation::Installation;
 use crate::rope::Rope;
 use serde::Serialize;
 
@@ -57,41 +59,15 @@ pub enum SafetyRule {
     },
 }
 
-/// The traction sheave and deflector pulleys the ropes bend over (EN 81-50 5.12).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Sheave {
-    /// Traction sheave pitch diameter `D_t` \[m\].
-    pub sheave_diameter: f64,
-    /// Groove type and angle.
-    pub groove: Groove,
-    /// Number of deflector pulleys with simple bends `N_ps` [-].
-    pub simple_bends: u32,
-    /// Number of pulleys with reverse bends `N_pr` [-].
-    pub reverse_bends: u32,
-    /// Mean deflector pulley diameter `D_p` \[m\].
-    pub pulley_diameter: f64,
-}
+/// The sheave and pulleys: their home is [`crate::installation`].
+pub use crate::installation::Sheave;
 
-/// Everything the static rope force and the required factor depend on, besides the rope, the rope count
-/// and the frame mass (1:1 roping, docs/model.md §1).
+/// Everything the rope safety of a (rope, count, frame mass) depends on besides them: the
+/// installation (its static rope force, docs/model.md §1) and the required-factor rule.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Installation {
-    /// Cabin mass without frame and load \[kg\].
-    pub cabin_mass: f64,
-    /// Rated load \[kg\].
-    pub rated_load: f64,
-    /// Travel `H` \[m\].
-    pub travel: f64,
-    /// `l_top`: rope from the sheave to the car hitch, car at the top landing \[m\].
-    pub top_span: f64,
-    /// `l_pit`: compensation rope below the car, car at the bottom landing \[m\].
-    pub pit_loop: f64,
-    /// Compensation rope mass per metre over hoist-rope mass per metre [-].
-    pub compensation_mass_ratio: f64,
-    /// Total downward pull of the tension device `F` \[N\].
-    pub compensation_tension: f64,
-    /// Sheave and pulleys.
-    pub sheave: Sheave,
+pub struct RopeSafety {
+    /// The installation.
+    pub installation: Installation,
     /// Required safety-factor rule.
     pub rule: SafetyRule,
 }
@@ -226,23 +202,12 @@ pub fn s_min(rope_count: u32) -> f64 {
     }
 }
 
-/// Largest static force in one rope, car at the bottom landing with rated load, 1:1 roping \[N\]:
-/// `T_static = g ((cabin + frame + rated_load) / n + rho_c l_pit) + F / (2 n) + rho g (l_top + H)`
-/// (the car branch carries half the device's pull `F`).
-/// `frame_mass` \[kg\]; `rope_count` `n` [-].
-pub fn static_rope_force(
-    inst: &Installation,
-    rope: &Rope,
-    rope_count: u32,
-    frame_mass: f64,
-) -> f64 {
-    let n = rope_count as f64;
-    let rho = rope.linear_density;
-    let rho_c = inst.compensation_mass_ratio * rho;
-    let l_pit = inst.pit_loop;
-    let l_max = inst.top_span + inst.travel;
-    let m = (inst.cabin_mass + frame_mass + inst.rated_load) / n;
-    G * (m + rho_c * l_pit) + inst.compensation_tension / (2.0 * n) + rho * G * l_max
+/// Largest static force in one rope, car at the bottom landing with rated load \[N\]:
+/// `T_static = g (m + rho_c l_pit) + F / (2 r n) + rho g (l_top + H)`, `m` the suspended mass per
+/// fall ([`Installation::static_rope_force`]). `frame_mass` \[kg\]; `rope_count` `n` [-].
+pub fn static_rope_force(inst: &RopeSafety, rope: &Rope, rope_count: u32, frame_mass: f64) -> f64 {
+    inst.installation
+        .static_rope_force(rope, rope_count, frame_mass)
 }
 
 /// `D_p / d` of the deflector pulleys [-] (EN 81-20 5.5.2.3 asks for at least 40, as for the sheave),
@@ -253,7 +218,7 @@ pub fn pulley_d_ratio(sheave: &Sheave, rope: &Rope) -> Option<f64> {
 }
 
 /// Actual safety factor `S = MBL / T_static` [-] (see [`static_rope_force`]); `frame_mass` \[kg\].
-pub fn safety_factor(inst: &Installation, rope: &Rope, rope_count: u32, frame_mass: f64) -> f64 {
+pub fn safety_factor(inst: &RopeSafety, rope: &Rope, rope_count: u32, frame_mass: f64) -> f64 {
     rope.breaking_load / static_rope_force(inst, rope, rope_count, frame_mass)
 }
 
@@ -273,9 +238,9 @@ pub struct Requirement {
 }
 
 /// The required safety factor for this rope and count under `limits.safety_factor`.
-pub fn requirement(inst: &Installation, rope: &Rope, rope_count: u32) -> Requirement {
-    let d_ratio = inst.sheave.sheave_diameter / rope.diameter;
-    let n_eq = n_equiv(&inst.sheave);
+pub fn requirement(inst: &RopeSafety, rope: &Rope, rope_count: u32) -> Requirement {
+    let d_ratio = inst.installation.sheave.sheave_diameter / rope.diameter;
+    let n_eq = n_equiv(&inst.installation.sheave);
     let sf = s_f(d_ratio, n_eq);
     let smin = s_min(rope_count);
     let required = match inst.rule {
@@ -294,11 +259,11 @@ pub fn requirement(inst: &Installation, rope: &Rope, rope_count: u32) -> Require
 /// Exact largest frame mass \[kg\] with `S >= required`: from `T_static(frame) = MBL / required`, since
 /// `T_static` grows by `g / n` per kg of frame. May be negative or outside the design bounds (the caller
 /// decides); `-∞` when the requirement is infinite.
-pub fn max_frame_mass(inst: &Installation, rope: &Rope, rope_count: u32) -> f64 {
+pub fn max_frame_mass(inst: &RopeSafety, rope: &Rope, rope_count: u32) -> f64 {
     let req = requirement(inst, rope, rope_count).required;
     let t_allowed = rope.breaking_load / req;
     let t_at_zero = static_rope_force(inst, rope, rope_count, 0.0);
-    (t_allowed - t_at_zero) * rope_count as f64 / G
+    (t_allowed - t_at_zero) * inst.installation.falls(rope_count) / G
 }
 
 /// Rope-safety figures of one design, as reported per design.
@@ -334,7 +299,7 @@ pub struct SafetyReport {
 /// simulated tensions are given, [N per rope]) the dynamic margin and the no-slack rule.
 /// `frame_mass` \[kg\].
 pub fn assess(
-    inst: &Installation,
+    inst: &RopeSafety,
     rope: &Rope,
     rope_count: u32,
     frame_mass: f64,
@@ -367,7 +332,7 @@ pub fn assess(
             req.d_ratio
         ));
     }
-    let p_ratio = pulley_d_ratio(&inst.sheave, rope);
+    let p_ratio = pulley_d_ratio(&inst.installation.sheave, rope);
     if let Some(r) = p_ratio.filter(|&r| r < MIN_D_RATIO) {
         failures.push(format!(
             "D_p/d = {r:.2} of the deflector pulleys below {MIN_D_RATIO} (EN 81-20 5.5.2.3)"

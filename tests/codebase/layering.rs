@@ -1,5 +1,5 @@
 //! Regression: module dependencies point one way. The physics modules (`consts`, `motion`, `rope`,
-//! `comfort`, `sim`) take their own parameter types and import nothing of the problem file, the assessment
+//! `comfort`, `sim`, `installation`) take their own parameter types and import nothing of the problem file, the assessment
 //! pipeline, the search, the reports or the CLI; `assess` (the pipeline shared by simulate, sweep and
 //! solve) sits below `optimize`; `report` does not import `cli`. This broke the former cycles
 //! `problem <-> rope::standards` and `cli <-> report::sweep`.
@@ -13,7 +13,9 @@ fn forbidden(m: &str) -> &'static [&'static str] {
         "problem", "sweep", "assess", "optimize", "report", "api", "cli",
     ];
     match m {
-        "consts" | "motion" | "rope" | "comfort" | "sim" | "sheet" => ABOVE_PHYSICS,
+        "consts" | "motion" | "rope" | "comfort" | "sim" | "sheet" | "installation" => {
+            ABOVE_PHYSICS
+        }
         "problem" | "sweep" => &["assess", "optimize", "report", "api", "cli"],
         "assess" => &["optimize", "report", "api", "cli"],
         "optimize" => &["report", "api", "cli"],

@@ -10,6 +10,7 @@ mod campbell;
 mod comfort_signals;
 mod coupled_reference;
 mod dynamic_traction;
+mod installation;
 mod lumped_reference;
 mod motion_profile;
 mod ride_excitation;

@@ -66,9 +66,9 @@ fn static_force_matches_hand_calculation() {
     // (the 4000 N device hangs in the compensation loop: the car branch carries half).
     let p = problem("", "");
     let rope = p.rope("test-13").unwrap().clone();
-    let t = static_rope_force(&p.installation(), &rope, 4, 500.0);
+    let t = static_rope_force(&p.rope_safety(), &rope, 4, 500.0);
     assert!(close(t, 7266.938, REL_TOL), "T_static = {t}");
-    let s = safety_factor(&p.installation(), &rope, 4, 500.0);
+    let s = safety_factor(&p.rope_safety(), &rope, 4, 500.0);
     assert!(close(s, 80000.0 / 7266.938, REL_TOL), "S = {s}");
 }
 
@@ -78,9 +78,9 @@ fn static_force_is_affine_in_frame_mass_with_slope_g_over_n() {
     let p = problem("", "");
     let rope = p.rope("test-13").unwrap().clone();
     for n in [2u32, 3, 6] {
-        let t0 = static_rope_force(&p.installation(), &rope, n, 0.0);
+        let t0 = static_rope_force(&p.rope_safety(), &rope, n, 0.0);
         for frame in [100.0, 733.3, 1500.0] {
-            let t = static_rope_force(&p.installation(), &rope, n, frame);
+            let t = static_rope_force(&p.rope_safety(), &rope, n, frame);
             assert!(close(t, t0 + G * frame / n as f64, REL_TOL));
         }
     }
@@ -93,12 +93,12 @@ fn safety_factor_at_max_frame_mass_equals_requirement() {
         let p = problem("", limits);
         let rope = p.rope("test-13").unwrap().clone();
         for n in [2u32, 3, 4, 8] {
-            let req = requirement(&p.installation(), &rope, n).required;
-            let m = max_frame_mass(&p.installation(), &rope, n);
-            let s = safety_factor(&p.installation(), &rope, n, m);
+            let req = requirement(&p.rope_safety(), &rope, n).required;
+            let m = max_frame_mass(&p.rope_safety(), &rope, n);
+            let s = safety_factor(&p.rope_safety(), &rope, n, m);
             assert!(close(s, req, REL_TOL), "n={n}: S={s} required={req}");
-            assert!(safety_factor(&p.installation(), &rope, n, m + 1.0) < req);
-            assert!(safety_factor(&p.installation(), &rope, n, m - 1.0) > req);
+            assert!(safety_factor(&p.rope_safety(), &rope, n, m + 1.0) < req);
+            assert!(safety_factor(&p.rope_safety(), &rope, n, m - 1.0) > req);
         }
     }
 }
@@ -109,15 +109,15 @@ fn en81_requirement_is_max_of_s_min_and_s_f_and_the_two_rope_rule() {
     // so the EN 81-20 minimum governs: 16 with two ropes, 12 with three or more.
     let p = problem("", "");
     let rope = p.rope("test-13").unwrap().clone();
-    let r2 = requirement(&p.installation(), &rope, 2);
-    let r3 = requirement(&p.installation(), &rope, 3);
+    let r2 = requirement(&p.rope_safety(), &rope, 2);
+    let r3 = requirement(&p.rope_safety(), &rope, 3);
     assert!(close(r2.d_ratio, 40.0, REL_TOL));
     assert_eq!(r2.n_equiv, 1.0);
     assert!(close(r2.s_f, 8.083425832330814, REL_TOL));
     assert_eq!((r2.s_min, r2.required), (16.0, 16.0));
     assert_eq!((r3.s_min, r3.required), (12.0, 12.0));
     // Fewer than two ropes always fails, whatever the factor.
-    let one = assess(&p.installation(), &rope, 1, 0.0, None, None);
+    let one = assess(&p.rope_safety(), &rope, 1, 0.0, None, None);
     assert!(!one.pass);
     assert!(one.failures.iter().any(|f| f.contains("at least 2")));
 }
@@ -126,7 +126,7 @@ fn en81_requirement_is_max_of_s_min_and_s_f_and_the_two_rope_rule() {
 fn fixed_minimum_replaces_the_rule_but_s_min_and_s_f_are_reported() {
     let p = problem("", "safety_factor = 10.0");
     let rope = p.rope("test-13").unwrap().clone();
-    let r = requirement(&p.installation(), &rope, 2);
+    let r = requirement(&p.rope_safety(), &rope, 2);
     assert_eq!(r.required, 10.0);
     assert_eq!(r.s_min, 16.0);
     assert!(close(r.s_f, 8.083425832330814, REL_TOL));
@@ -144,7 +144,7 @@ fn n_equiv_adds_pulleys_with_kp() {
     assert!(close(n_equiv(&p.drive.sheave()), 24.2805, REL_TOL));
     // S_f at D_t/d = 40 and N_equiv = 24.2805 exceeds both S_min values, so it governs.
     let rope = p.rope("test-13").unwrap().clone();
-    let r = requirement(&p.installation(), &rope, 4);
+    let r = requirement(&p.rope_safety(), &rope, 4);
     assert!(r.s_f > 12.0);
     assert_eq!(r.required, r.s_f);
 }
@@ -300,7 +300,7 @@ fn assess_reports_each_broken_rule() {
     let rope = p.rope("test-13").unwrap().clone();
     // Four ropes, 500 kg frame: S = 10.3 < 12 fails; D_t/d = 40 passes; tensions given.
     let r = assess(
-        &p.installation(),
+        &p.rope_safety(),
         &rope,
         4,
         500.0,
@@ -314,14 +314,14 @@ fn assess_reports_each_broken_rule() {
     // dynamic_factor = MBL / max simulated tension = 80000 / 10000.
     assert!(close(r.dynamic_factor.unwrap(), 8.0, REL_TOL));
     // Eight ropes, frame at its bound: passes everything.
-    let m = max_frame_mass(&p.installation(), &rope, 8);
-    let ok = assess(&p.installation(), &rope, 8, m - 1e-6, None, Some(100.0));
+    let m = max_frame_mass(&p.rope_safety(), &rope, 8);
+    let ok = assess(&p.rope_safety(), &rope, 8, m - 1e-6, None, Some(100.0));
     assert!(ok.pass, "{:?}", ok.failures);
     assert!(close(ok.max_frame_mass_kg, m, REL_TOL));
     // A 0.5 m sheave with the 13 mm rope: D_t/d = 38.5 < 40 fails.
     let mut small = problem("", "");
     small.drive.sheave_diameter = 0.5;
     small.drive.pulley_diameter = 0.5;
-    let r = assess(&small.installation(), &rope, 8, 0.0, None, None);
+    let r = assess(&small.rope_safety(), &rope, 8, 0.0, None, None);
     assert!(r.failures.iter().any(|f| f.contains("D_t/d")));
 }

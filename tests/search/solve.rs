@@ -86,8 +86,8 @@ fn assert_meets_every_limit(p: &Problem, d: &Design) {
         );
     }
     let rope = p.rope(&d.rope).unwrap();
-    let s = standards::safety_factor(&p.installation(), rope, d.rope_count, d.frame_mass);
-    let req = standards::requirement(&p.installation(), rope, d.rope_count);
+    let s = standards::safety_factor(&p.rope_safety(), rope, d.rope_count, d.frame_mass);
+    let req = standards::requirement(&p.rope_safety(), rope, d.rope_count);
     assert!(s >= req.required, "S {s} < required {}", req.required);
     assert!(req.d_ratio >= standards::MIN_D_RATIO && d.rope_count >= 2);
     if let Some(ft) = lim.flight_time {

@@ -1,0 +1,265 @@
+//! The installation: the roping, the car side, the counterweight side, the compensation, the
+//! travelling cable, the sheave and its pulleys, built once from the validated problem
+//! (`Problem::installation`), with the quantities derived from them written here once: the mass per
+//! fall, the rope speed and travel from the car motion, the tension device's pull per branch, the
+//! counterweight mass for a frame and balance, and the static rope force of the safety factor.
+//!
+//! The consumers take it or a projection of it: the rope safety of [`crate::rope::standards`]
+//! ([`crate::rope::standards::RopeSafety`] holds it with the required-factor rule), the traction
+//! check (`assess::traction_input` builds [`crate::traction::TractionInput`] from it) and the
+//! simulator's per-rope system (`assess::plant::rope_system`).
+//!
+//! With `r` the roping factor ([`Roping::factor`]) and `n` the number of hoist ropes there are `r n`
+//! rope falls under the car; each carries `1 / (r n)` of the suspended mass and of the tension
+//! device's pull on its branch, and the ropes run `r` times the car's speed and travel
+//! (docs/model.md §1, §8.1). Only 1:1 is built from a problem file today.
+
+use crate::consts::G;
+use crate::rope::Rope;
+use crate::traction::{Groove, Roping};
+use serde::Serialize;
+
+/// The traction sheave and deflector pulleys the ropes bend over (EN 81-50 5.12).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sheave {
+    /// Traction sheave pitch diameter `D_t` \[m\].
+    pub sheave_diameter: f64,
+    /// Groove type and angle.
+    pub groove: Groove,
+    /// Number of deflector pulleys with simple bends `N_ps` [-].
+    pub simple_bends: u32,
+    /// Number of pulleys with reverse bends `N_pr` [-].
+    pub reverse_bends: u32,
+    /// Mean deflector pulley diameter `D_p` \[m\].
+    pub pulley_diameter: f64,
+}
+
+/// How the counterweight's mass is set.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "rule", rename_all = "lowercase")]
+pub enum CounterweightRule {
+    /// `cabin + frame + q * rated_load`, following the frame: balance ratio `q` [-].
+    Balance {
+        /// Balance ratio `q` [-].
+        q: f64,
+    },
+    /// A fixed mass \[kg\].
+    Fixed {
+        /// Counterweight mass \[kg\].
+        mass_kg: f64,
+    },
+}
+
+/// The counterweight side.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CounterweightSide {
+    /// How its mass is set.
+    pub mass: CounterweightRule,
+    /// `l_wtop`: hoist rope from the sheave to the counterweight hitch, counterweight at its top \[m\].
+    pub top_span: f64,
+}
+
+/// Everything the static rope forces depend on besides the rope, the rope count and the frame mass.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Installation {
+    /// Roping factor `r`.
+    pub roping: Roping,
+    /// Cabin mass without frame and load \[kg\].
+    pub cabin_mass: f64,
+    /// Rated load \[kg\].
+    pub rated_load: f64,
+    /// Travelling-cable mass per metre, carried by the car [kg/m].
+    pub travelling_cable: f64,
+    /// Travel `H` of the car \[m\].
+    pub travel: f64,
+    /// `l_top`: rope from the sheave to the car hitch, car at the top landing \[m\].
+    pub top_span: f64,
+    /// `l_pit`: compensation rope below the car, car at the bottom landing \[m\].
+    pub pit_loop: f64,
+    /// Compensation rope mass per metre over hoist-rope mass per metre [-].
+    pub compensation_mass_ratio: f64,
+    /// Total downward pull of the tension device `F` \[N\], half on each branch.
+    pub compensation_tension: f64,
+    /// The counterweight side, when there is one.
+    pub counterweight: Option<CounterweightSide>,
+    /// Sheave and pulleys.
+    pub sheave: Sheave,
+}
+
+impl Installation {
+    /// Rope falls under the car, `r n`, with `rope_count` `n` [-].
+    pub fn falls(&self, rope_count: u32) -> f64 {
+        self.roping.factor() * rope_count as f64
+    }
+
+    /// Suspended car-side mass per fall \[kg\]: `(cabin + frame + load_fraction · rated) / (r n)`,
+    /// `frame_mass` \[kg\], `load_fraction` [-].
+    pub fn mass_per_fall(&self, frame_mass: f64, rope_count: u32, load_fraction: f64) -> f64 {
+        (self.cabin_mass + frame_mass + load_fraction * self.rated_load) / self.falls(rope_count)
+    }
+
+    /// The frame mass \[kg\] that makes the mass per fall `m` \[kg\] (inverse of
+    /// [`Installation::mass_per_fall`]).
+    pub fn frame_mass_for_mass_per_fall(&self, m: f64, rope_count: u32, load_fraction: f64) -> f64 {
+        m * self.falls(rope_count) - self.cabin_mass - load_fraction * self.rated_load
+    }
+
+    /// The tension device's pull on one branch (car or counterweight), all its falls together:
+    /// `F / (2 r)` \[N\] (the device hangs in the compensation loop, docs/model.md §8.1).
+    pub fn branch_pull(&self) -> f64 {
+        self.compensation_tension / (2.0 * self.roping.factor())
+    }
+
+    /// The tension device's pull on one fall of a branch, `F / (2 r n)` \[N\].
+    pub fn branch_pull_per_fall(&self, rope_count: u32) -> f64 {
+        self.compensation_tension / (2.0 * self.roping.factor() * rope_count as f64)
+    }
+
+    /// Rope speed at the sheave for a car speed `car_speed` \[m/s\]: `r v` \[m/s\].
+    pub fn rope_speed(&self, car_speed: f64) -> f64 {
+        self.roping.factor() * car_speed
+    }
+
+    /// Rope travel over the sheave for a car travel `car_travel` \[m\]: `r H` \[m\].
+    pub fn rope_travel(&self, car_travel: f64) -> f64 {
+        self.roping.factor() * car_travel
+    }
+
+    /// Compensation mass per metre per hoist rope `rho_c = mass_ratio · rho` [kg/m].
+    pub fn compensation_density(&self, rope: &Rope) -> f64 {
+        self.compensation_mass_ratio * rope.linear_density
+    }
+
+    /// Counterweight mass \[kg\] for a frame mass \[kg\] and a balance ratio `q` [-]:
+    /// `cabin + frame + q · rated_load`.
+    pub fn counterweight_for_balance(&self, frame_mass: f64, q: f64) -> f64 {
+        self.cabin_mass + frame_mass + q * self.rated_load
+    }
+
+    /// The counterweight \[kg\] for a frame mass \[kg\] and, when the design chooses one, a balance
+    /// ratio [-] (else the counterweight's own rule), with the counterweight mass added per kg of
+    /// frame [-] (1 when it follows the frame through a balance ratio, 0 for a fixed mass); `None`
+    /// without a counterweight.
+    pub fn counterweight_mass(&self, frame_mass: f64, balance: Option<f64>) -> Option<(f64, f64)> {
+        let cw = self.counterweight.as_ref()?;
+        Some(match (balance, cw.mass) {
+            (Some(q), _) => (self.counterweight_for_balance(frame_mass, q), 1.0),
+            (None, CounterweightRule::Balance { q }) => {
+                (self.counterweight_for_balance(frame_mass, q), 1.0)
+            }
+            (None, CounterweightRule::Fixed { mass_kg }) => (mass_kg, 0.0),
+        })
+    }
+
+    /// Largest static force in one rope \[N\] (EN 81 safety factor): car at the bottom landing with
+    /// its rated load, the rope over its longest span `l_top + H`, the compensation below the car
+    /// at its shortest `l_pit`, the car branch carrying its share of the device's pull:
+    /// `T_static = g (m + rho_c l_pit) + F / (2 r n) + rho g (l_top + H)` with `m` the mass per
+    /// fall at rated load. `frame_mass` \[kg\]; `rope_count` `n` [-].
+    pub fn static_rope_force(&self, rope: &Rope, rope_count: u32, frame_mass: f64) -> f64 {
+        let rho = rope.linear_density;
+        let rho_c = self.compensation_density(rope);
+        let l_pit = self.pit_loop;
+        let l_max = self.top_span + self.travel;
+        let m = self.mass_per_fall(frame_mass, rope_count, 1.0);
+        G * (m + rho_c * l_pit) + self.branch_pull_per_fall(rope_count) + rho * G * l_max
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An installation of round figures: 1000 kg cabin, 800 kg rated load, 100 m travel, 5 m top
+    /// span, 4 m pit loop, compensation 0.8 of the hoist rope, 4 kN tension device, balance 0.45.
+    fn lift() -> Installation {
+        Installation {
+            roping: Roping::OneToOne,
+            cabin_mass: 1000.0,
+            rated_load: 800.0,
+            travelling_cable: 1.2,
+            travel: 100.0,
+            top_span: 5.0,
+            pit_loop: 4.0,
+            compensation_mass_ratio: 0.8,
+            compensation_tension: 4000.0,
+            counterweight: Some(CounterweightSide {
+                mass: CounterweightRule::Balance { q: 0.45 },
+                top_span: 6.0,
+            }),
+            sheave: Sheave {
+                sheave_diameter: 0.64,
+                groove: Groove::U {
+                    seat_angle_deg: None,
+                },
+                simple_bends: 0,
+                reverse_bends: 0,
+                pulley_diameter: 0.64,
+            },
+        }
+    }
+
+    fn rope() -> Rope {
+        let mut r = crate::rope::builtin().into_values().next().unwrap();
+        r.linear_density = 0.5;
+        r
+    }
+
+    #[test]
+    fn mass_per_fall_and_its_inverse() {
+        // (1000 + 500 + 0.5 * 800) / 6 = 1900 / 6 kg per fall (1:1: six falls for six ropes);
+        // 2:1 doubles the falls and halves it.
+        let i = lift();
+        let m = i.mass_per_fall(500.0, 6, 0.5);
+        assert!((m - 1900.0 / 6.0).abs() < 1e-12);
+        assert!((i.frame_mass_for_mass_per_fall(m, 6, 0.5) - 500.0).abs() < 1e-9);
+        let two = Installation {
+            roping: Roping::TwoToOne,
+            ..i
+        };
+        assert!((two.mass_per_fall(500.0, 6, 0.5) - 1900.0 / 12.0).abs() < 1e-12);
+        assert!((two.branch_pull_per_fall(6) - 4000.0 / 24.0).abs() < 1e-12);
+        assert!((two.rope_speed(4.0) - 8.0).abs() < 1e-15);
+        assert!((two.rope_travel(100.0) - 200.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn counterweight_is_cabin_frame_and_balance_of_the_load() {
+        // M_cwt = cabin + frame + q Q = 1000 + 700 + 0.45 * 800 = 2060 kg, following the frame.
+        let i = lift();
+        let (m, per_frame) = i.counterweight_mass(700.0, None).unwrap();
+        assert!((m - 2060.0).abs() < 1e-9);
+        assert_eq!(per_frame, 1.0);
+        // A design balance of 0.5 overrides the file's: 1000 + 700 + 400 = 2100 kg.
+        assert!((i.counterweight_mass(700.0, Some(0.5)).unwrap().0 - 2100.0).abs() < 1e-9);
+        // A fixed mass does not follow the frame.
+        let fixed = Installation {
+            counterweight: Some(CounterweightSide {
+                mass: CounterweightRule::Fixed { mass_kg: 2000.0 },
+                top_span: 6.0,
+            }),
+            ..i
+        };
+        assert_eq!(fixed.counterweight_mass(700.0, None), Some((2000.0, 0.0)));
+        let none = Installation {
+            counterweight: None,
+            ..i
+        };
+        assert_eq!(none.counterweight_mass(700.0, None), None);
+    }
+
+    #[test]
+    fn static_rope_force_at_the_bottom_landing_by_hand() {
+        // Car at the bottom landing, rated load, 6 ropes of 0.5 kg/m, frame 500 kg:
+        // car mass per rope (1000 + 500 + 800) / 6 = 383.33 kg, compensation under the car
+        // 0.8 * 0.5 * 4 = 1.6 kg, half the device's pull per rope 4000 / 12 = 333.33 N, hanging
+        // rope 0.5 * 105 = 52.5 kg: T = g (383.333 + 1.6 + 52.5) + 333.333 N.
+        let i = lift();
+        let t = i.static_rope_force(&rope(), 6, 500.0);
+        let want = G * (2300.0 / 6.0 + 1.6 + 52.5) + 4000.0 / 12.0;
+        assert!((t - want).abs() < 1e-9, "{t} against {want}");
+        // One more kg of frame adds g / n to the force of one rope (the affine frame rule).
+        let dt = i.static_rope_force(&rope(), 6, 501.0) - t;
+        assert!((dt - G / 6.0).abs() < 1e-9);
+    }
+}
