@@ -175,7 +175,7 @@ pub fn traction_input(
         rope_count,
         rope_density: rope.linear_density,
         compensation_density: inst.compensation_mass_ratio * n * rope.linear_density,
-        tension_device_pull: inst.compensation_tension,
+        branch_pull: inst.branch_pull(),
         travelling_cable_density: inst.travelling_cable,
         travel: inst.travel,
         car_top_span: inst.top_span,

@@ -258,8 +258,9 @@ pub struct TractionInput {
     pub rope_density: f64,
     /// Total compensation mass per metre `rho_c` (all compensation ropes or chains) [kg/m].
     pub compensation_density: f64,
-    /// Total pull of the compensation tension device `W`, half on each branch \[N\].
-    pub tension_device_pull: f64,
+    /// The compensation tension device's pull on each branch, `W / (2 r)` of its total pull `W`
+    /// (`Installation::branch_pull`) \[N\].
+    pub branch_pull: f64,
     /// Travelling-cable mass per metre `rho_t`, carried by the car [kg/m].
     pub travelling_cable_density: f64,
     /// Travel `H` \[m\].
@@ -421,7 +422,7 @@ impl TractionInput {
         let l_comp_car = self.pit_loop + z;
         let l_comp_cwt = self.pit_loop + h - z;
         let m_trav = self.travelling_cable_density * z / 2.0;
-        let half_pull = self.tension_device_pull / (2.0 * r);
+        let half_pull = self.branch_pull;
         let car_body = self.car_mass + load + self.compensation_density * l_comp_car + m_trav;
         let t_car = car_body * (g + s_car) / r + half_pull + n_rho * l_car * (g + kr * s_car);
         let dt_car = (g + s_car) / r;
