@@ -436,6 +436,9 @@ pub fn stop_csv(run: &StopRun) -> String {
 /// from the rigid static sheave forces.
 pub fn brake_torque_needed(problem: &Problem, design: &Design) -> Option<f64> {
     let cw = problem.counterweight.as_ref()?;
+    let (m_cwt, _) = problem
+        .installation()
+        .counterweight_mass(design.frame_mass, None)?;
     let rope = problem.rope(&design.rope)?;
     let n = design.rope_count as f64;
     let h = problem.hoistway.travel;
@@ -446,7 +449,7 @@ pub fn brake_torque_needed(problem: &Problem, design: &Design) -> Option<f64> {
     let pit = problem.hoistway.pit_loop;
     let car = problem.car.cabin_mass + design.frame_mass + 1.25 * problem.car.rated_load;
     let t_car = (car + rho * l_car + rho_c * pit) * G;
-    let t_cwt = (cw.mass_kg(&problem.car, design.frame_mass) + rho * l_cwt + rho_c * (pit + h)) * G;
+    let t_cwt = (m_cwt + rho * l_cwt + rho_c * (pit + h)) * G;
     Some((t_car - t_cwt).abs() * problem.drive.sheave_diameter / 2.0)
 }
 
