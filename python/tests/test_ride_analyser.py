@@ -10,13 +10,17 @@ code:
   after linear resampling, filters starting at rest;
 - the ISO 18738-1 peak-to-peak values: the peak of each complete half-cycle between two zero
   crossings, adjacent peaks summed, over the constant-acceleration, cruise and constant-deceleration
-  regions of the motion profile (``hoistopt profile --json``), both peaks inside a region;
+  regions of the motion profile (``hoistopt profile --json``), both peaks inside a region; a zero
+  crossing is the passage of the weighted signal from above +D to below -D or back, D = 0.5 mm/s²
+  (the tool's default ``comfort.pp_dead_band``), so that a wobble about zero inside the band splits no
+  half-cycle;
 - their maximum and A95 (nearest rank: the value of rank ceil(0.95 n) of the n values sorted).
 
 It agrees within 5 % with ``simulation.json`` on a busy ride (``problems/seed-108m.toml``: coupled
-drive, 0.05 mm runout and 1 % ripple, 100 to 144 p-p values per case, all above 1 mm/s²) and on a quiet
-ride (``problems/midrise-60m.toml``: rigid sheave, the profile alone; its A95 figures that rest on fewer
-than 20 p-p values of at least 1 mm/s² are compared only where they are robust, see below).
+drive, 0.05 mm runout and 1 % ripple, 103 to 140 p-p values per case) and on a quiet ride
+(``problems/midrise-60m.toml``: rigid sheave, the profile alone, 5 to 67 p-p values per case), on the
+maximum and on the A95 of every case, the quiet ride's cases whose A95 rests on fewer than 20 values
+included.
 
 The CLI binary is ``$HOISTOPT_BIN`` or ``target/release/hoistopt`` of this repository.
 """
@@ -34,12 +38,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(os.environ.get("HOISTOPT_BIN", ROOT / "target" / "release" / "hoistopt"))
 FS = 2048.0  # analysis rate [Hz]
+DEAD_BAND = 0.5e-3  # half-width of the band about zero a crossing must pass [m/s²]
 TOL = 0.05  # relative agreement asked of the two analysers [-]
-# Observed: the maxima agree to 3e-6 on both rides and the busy ride's A95 to 1.4e-6 (the same
-# signal, two discretisations of Wk); asserted at 1e-5. The quiet ride's robust A95 (up-0.00) agrees
-# to 2.5 % (its 143 values include µm/s² half-cycles that the two analysers split differently),
-# asserted at the 5 % asked.
-TIGHT = 1.0e-5
+TIGHT = 1.0e-5  # relative agreement observed to be far below the 5 % asked (see each test) [-]
 
 
 def cli(*args):
@@ -107,18 +108,21 @@ def weighted(t, a):
     return tg, x
 
 
-def half_cycle_peaks(x):
-    """(index, value) of the largest |x| of each complete half-cycle between two sign changes."""
-    s = np.sign(x)
-    nz = np.flatnonzero(s != 0)
-    if nz.size == 0:
+def half_cycle_peaks(x, band=DEAD_BAND):
+    """(index, value) of the largest |x| of each complete half-cycle: the samples beyond the band
+    (|x| > band) grouped into runs of one side; a run that begins after a run of the other side
+    begins a half-cycle, and the first and the last run are open (no crossing before or after)."""
+    out = np.flatnonzero(np.abs(x) > band)
+    if out.size == 0:
         return []
-    # Boundaries where the sign of consecutive non-zero samples changes.
-    change = nz[1:][s[nz[1:]] != s[nz[:-1]]]
+    side = np.sign(x[out])
+    # Positions in `out` where the side flips: each is a crossing, the start of a run.
+    starts = np.concatenate(([0], np.flatnonzero(side[1:] != side[:-1]) + 1, [out.size]))
     peaks = []
-    for lo, hi in zip(change[:-1], change[1:]):
-        seg = x[lo:hi]
-        k = lo + int(np.argmax(np.abs(seg)))
+    # Runs between two crossings: every run but the first (no crossing before it) and the last.
+    for r0, r1 in zip(starts[1:-2], starts[2:-1]):
+        idx = out[r0:r1]
+        k = int(idx[np.argmax(np.abs(x[idx]))])
         peaks.append((k, x[k]))
     return peaks
 
@@ -166,21 +170,40 @@ def test_the_analysers_wk_has_the_published_gain():
     assert abs(analog_gain(0.5) - 0.418) <= 0.02 * 0.418, analog_gain(0.5)
 
 
+def test_the_dead_band_keeps_a_sine_and_drops_the_noise():
+    # Closed form: 3 Hz sine of 2 mm/s² for 2 s at 2048 Hz plus a ±0.2 mm/s² sample-to-sample flip:
+    # 12 half-cycles, the first and last open, 10 peaks of |x| within 0.2 mm/s² of 2 mm/s²; without
+    # the band the flip near each zero crossing adds half-cycles.
+    t = np.arange(int(2 * FS)) / FS
+    x = 2e-3 * np.sin(2 * math.pi * 3 * t) + 0.2e-3 * (-1.0) ** np.arange(t.size)
+    pk = half_cycle_peaks(x)
+    assert len(pk) == 10, len(pk)
+    assert all(abs(abs(v) - 2e-3) <= 0.2e-3 + 1e-12 for _, v in pk)
+    assert len(half_cycle_peaks(x, 0.0)) > 10
+
+
 def test_busy_ride_seed_108m_agrees_within_5_percent():
+    # Observed: the maxima and the A95 of every case agree to 3e-6 (the same signal, two
+    # discretisations of Wk), 103 to 140 p-p values per case; asserted at 1e-5 (the 5 % asked is
+    # far looser).
     for label, (mx, a, n), c in analyse(ROOT / "problems" / "seed-108m.toml"):
         assert n >= 20, (label, n)
+        assert n == c["vibration_pp_count"], (label, n, c["vibration_pp_count"])
         assert abs(mx - c["vibration_pp_max_mps2"]) <= TIGHT * c["vibration_pp_max_mps2"], (label, mx, c["vibration_pp_max_mps2"])
         assert abs(a - c["vibration_pp_a95_mps2"]) <= TIGHT * c["vibration_pp_a95_mps2"], (label, a, c["vibration_pp_a95_mps2"])
 
 
 def test_quiet_ride_midrise_60m_agrees_within_5_percent():
+    # Every case, the flagged ones included: with the 0.5 mm/s² dead band the µm/s² wobbles about
+    # zero in the cruise split no half-cycle, so both analysers find the same half-cycles. Observed
+    # (tool / this script): up-0.00 max 0.1232, A95 0.0933 from 67 values; up-1.00 max 0.0884, A95
+    # 0.0884 from 5 values (flagged; 0.0011 without the band); down-0.00 max 0.1173, A95 0.1173 from
+    # 5 values (flagged; 0.0525 without the band, where this script found 23 values and the tool 89);
+    # down-1.00 max 0.0789, A95 0.0789 from 5 values (flagged); the two agree to 3e-6 on every figure
+    # and count (2.1e-6 at most). The maximum is asserted at 1e-5, the A95 at the 5 % asked.
     rows = analyse(ROOT / "problems" / "midrise-60m.toml")
     assert any(c["vibration_pp_few_peaks"] for _, _, c in rows), "a quiet case is in the set"
     for label, (mx, a, n), c in rows:
+        assert n == c["vibration_pp_count"], (label, n, c["vibration_pp_count"])
         assert abs(mx - c["vibration_pp_max_mps2"]) <= TIGHT * c["vibration_pp_max_mps2"], (label, mx, c["vibration_pp_max_mps2"])
-        if not c["vibration_pp_few_peaks"]:
-            # A robust A95 (at least 20 values of at least 1 mm/s²) agrees within 5 %; a flagged one
-            # is set by values far below perception, which the two analysers split into half-cycles
-            # differently (down-0.00: 23 values here, 89 in the tool, A95 0.074 against 0.052 m/s²,
-            # the maxima equal), and the tool says so on the report.
-            assert abs(a - c["vibration_pp_a95_mps2"]) <= TOL * c["vibration_pp_a95_mps2"], (label, a, c["vibration_pp_a95_mps2"])
+        assert abs(a - c["vibration_pp_a95_mps2"]) <= TOL * c["vibration_pp_a95_mps2"], (label, a, c["vibration_pp_a95_mps2"])

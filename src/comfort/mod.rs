@@ -17,7 +17,8 @@
 //!    `jerk_lowpass_hz`, default 5 Hz); `jerk_max` is the maximum `|jerk|` over the trip. Velocity: maximum
 //!    `|v|` and the nearest-rank percentile (V95) of `|v|` over the trip samples.
 //! 3. *Vibration*: the car acceleration `a_car` weighted by ISO 2631-1 `Wk` ([`wk`], bilinear transform
-//!    at the analysis rate); half-cycle peaks and peak-to-peak values ([`peaks`]); maximum and A95 of
+//!    at the analysis rate); half-cycle peaks and peak-to-peak values ([`peaks`], zero crossings with a
+//!    dead band of `pp_dead_band_mps2`, default 0.5 mm/s²); maximum and A95 of
 //!    the p-p values over the constant-acceleration regions (profile phases 1, 3, 5 with positive
 //!    duration: constant acceleration, cruise, constant deceleration, [`CONSTANT_REGION_PHASES`]) and,
 //!    for reference, over the whole trip. This is the figure an analyser on the car floor reports: it
@@ -53,7 +54,8 @@
 //! nearest-rank percentile convention, taking the motion phases and constant-acceleration regions
 //! directly from the commanded profile (ISO 18738 finds boundaries from the measured signal; for a car
 //! that follows its command the two differ by the drive's lag and the ride's ripple), overlapping
-//! adjacent p-p pairs, assigning a half-cycle to a region by the time of its peak, V95 as a percentile of
+//! adjacent p-p pairs, assigning a half-cycle to a region by the time of its peak, the zero crossings'
+//! dead band (a simulated signal has no instrument noise floor to set how small a crossing counts), V95 as a percentile of
 //! `|v|` over the flight, and metrics of an empty region reported as 0.
 
 pub mod filters;
@@ -94,6 +96,13 @@ pub const MIN_PP_VALUES: usize = 20;
 /// the simulated signal in the constant regions are a few µm/s², which dilute the percentile: `midrise-60m`'s empty car going down has 76 p-p values, 73 of them
 /// below 4 µm/s², and an A95 of 4 µm/s² beside a maximum of 0.043 m/s².
 pub const PP_NOISE_FLOOR_MPS2: f64 = 1.0e-3;
+
+/// Default dead band of the zero crossings of the p-p analysis [m/s²]: half of
+/// [`PP_NOISE_FLOOR_MPS2`], so that every half-cycle's peak exceeds 0.5 mm/s² and every p-p value
+/// the 1 mm/s² floor (1/15 of the ISO 2631-1 perception threshold). A wobble of the weighted signal
+/// about zero smaller than this is not a half-cycle of vibration; a real oscillation of perceptible
+/// size crosses the band on every half-cycle and keeps every one of its peaks.
+pub const PP_DEAD_BAND_MPS2: f64 = 0.5 * PP_NOISE_FLOOR_MPS2;
 
 /// Percentile convention used for A95 and V95.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -152,6 +161,10 @@ pub struct ComfortSettings {
     pub percentile_convention: PercentileConvention,
     /// Filter start-up treatment.
     pub filter_start: FilterStart,
+    /// Half-width of the band about zero that a Wk-weighted signal must leave on the other side for
+    /// a zero crossing of the peak-to-peak analysis \[m/s²\], ≥ 0 ([`peaks`]); 0 counts every sign
+    /// change.
+    pub pp_dead_band_mps2: f64,
 }
 
 impl Default for ComfortSettings {
@@ -168,6 +181,7 @@ impl Default for ComfortSettings {
             percentile: 95.0,
             percentile_convention: PercentileConvention::NearestRank,
             filter_start: FilterStart::AtRestAtFirstValue,
+            pp_dead_band_mps2: PP_DEAD_BAND_MPS2,
         }
     }
 }
@@ -534,15 +548,16 @@ struct VibrationStats {
 
 /// Half-cycle p-p statistics of the weighted signal `a_w` (samples at times `t` \[s\]) over the
 /// constant-acceleration regions (phases 1, 3, 5 of positive duration) and over `trip` \[s, s\], with
-/// the `p`-th nearest-rank percentile.
+/// the `p`-th nearest-rank percentile and zero crossings of `dead_band` [m/s²].
 fn vibration_stats(
     a_w: &[f64],
     t: &[f64],
     phases: &[PhaseSpan; PHASES],
     trip: (f64, f64),
     p: f64,
+    dead_band: f64,
 ) -> VibrationStats {
-    let pk = peaks::half_cycle_peaks(a_w);
+    let pk = peaks::half_cycle_peaks_with_dead_band(a_w, dead_band);
     let mut pp_const = Vec::new();
     for &i in &CONSTANT_REGION_PHASES {
         let ph = phases[i];
@@ -664,8 +679,9 @@ pub fn evaluate_phases(
 
     // Vibration: the analyser's figure from the car acceleration, the residual for diagnosis.
     let wk = settings.wk.digital(fs);
-    let car = vibration_stats(&wk.filter(&g.a), &g.t, phases, trip, p);
-    let residual = vibration_stats(&wk.filter(&g.a_vib), &g.t, phases, trip, p);
+    let band = settings.pp_dead_band_mps2;
+    let car = vibration_stats(&wk.filter(&g.a), &g.t, phases, trip, p, band);
+    let residual = vibration_stats(&wk.filter(&g.a_vib), &g.t, phases, trip, p, band);
 
     let arrival = phases[PHASES - 1].end();
     let arrival_end = (arrival + ARRIVAL_WINDOW_S).min(g.t[g.t.len() - 1]);

@@ -521,6 +521,15 @@ pub struct RawComfort {
         "default" = ComfortSettings::default().percentile
     ))]
     pub percentile: Option<f64>,
+    /// Dead band of the zero crossings of the peak-to-peak analysis \[m/s²\]: a half-cycle of the
+    /// Wk-weighted car acceleration starts when the signal, last beyond one side of ±pp_dead_band,
+    /// passes beyond the other; 0 counts every sign change.
+    #[schemars(extend(
+        "x-unit" = "m/s^2",
+        "minimum" = 0.0,
+        "default" = ComfortSettings::default().pp_dead_band_mps2
+    ))]
+    pub pp_dead_band: Option<f64>,
 }
 
 /// `\[solver\]`.

@@ -528,6 +528,19 @@ fn validate_comfort(e: &mut Errs, c: Option<&RawComfort>) -> crate::comfort::Com
         }
         s.percentile = q;
     }
+    if let Some(d) = c.pp_dead_band {
+        if e.finite("comfort.pp_dead_band", d, "m/s^2") && d < 0.0 {
+            let rule = "must be at least 0 m/s² (0 counts every sign change)";
+            e.number(
+                "comfort.pp_dead_band",
+                format!("{} m/s²: {rule}", fmt_num(d)),
+                d,
+                "m/s^2",
+                rule,
+            );
+        }
+        s.pp_dead_band_mps2 = d;
+    }
     s
 }
 
