@@ -11,16 +11,16 @@ code:
 - the ISO 18738-1 peak-to-peak values: the peak of each complete half-cycle between two zero
   crossings, adjacent peaks summed, over the constant-acceleration, cruise and constant-deceleration
   regions of the motion profile (``hoistopt profile --json``), both peaks inside a region; a zero
-  crossing is the passage of the weighted signal from above +D to below -D or back, D = 0.5 mm/s²
-  (the tool's default ``comfort.pp_dead_band``), so that a wobble about zero inside the band splits no
-  half-cycle;
+  crossing is the passage of the weighted signal from above +D to below -D or back, D the tool's
+  ``comfort.pp_dead_band`` (0, every sign change, by default), so that a wobble about zero inside the
+  band splits no half-cycle;
 - their maximum and A95 (nearest rank: the value of rank ceil(0.95 n) of the n values sorted).
 
 It agrees within 5 % with ``simulation.json`` on a busy ride (``problems/seed-108m.toml``: coupled
-drive, 0.05 mm runout and 1 % ripple, 103 to 140 p-p values per case) and on a quiet ride
-(``problems/midrise-60m.toml``: rigid sheave, the profile alone, 5 to 67 p-p values per case), on the
-maximum and on the A95 of every case, the quiet ride's cases whose A95 rests on fewer than 20 values
-included.
+drive, 0.05 mm runout and 1 % ripple) and on a quiet ride (``problems/midrise-60m.toml``: rigid
+sheave, the profile alone), on the maximum and on the A95 of every case, with a 0.5 mm/s² dead band
+(``comfort.pp_dead_band = 0.0005``), the quiet ride's cases whose A95 rests on fewer than 20 values
+included; and on the busy ride without one (the default).
 
 The CLI binary is ``$HOISTOPT_BIN`` or ``target/release/hoistopt`` of this repository.
 """
@@ -38,7 +38,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(os.environ.get("HOISTOPT_BIN", ROOT / "target" / "release" / "hoistopt"))
 FS = 2048.0  # analysis rate [Hz]
-DEAD_BAND = 0.5e-3  # half-width of the band about zero a crossing must pass [m/s²]
+DEAD_BAND = 0.5e-3  # half-width of the band about zero a crossing must pass, as set below [m/s²]
 TOL = 0.05  # relative agreement asked of the two analysers [-]
 TIGHT = 1.0e-5  # relative agreement observed to be far below the 5 % asked (see each test) [-]
 
@@ -127,8 +127,8 @@ def half_cycle_peaks(x, band=DEAD_BAND):
     return peaks
 
 
-def pp_in_regions(tg, x, regions):
-    pk = half_cycle_peaks(x)
+def pp_in_regions(tg, x, regions, band):
+    pk = half_cycle_peaks(x, band)
     inside = lambda k: any(r0 <= tg[k] <= r1 for r0, r1 in regions)
     same = lambda k1, k2: any(r0 <= tg[k1] <= r1 and r0 <= tg[k2] <= r1 for r0, r1 in regions)
     return [abs(v1) + abs(v2) for (k1, v1), (k2, v2) in zip(pk[:-1], pk[1:]) if inside(k1) and same(k1, k2)]
@@ -146,9 +146,16 @@ def read_csv(path):
     return {h: data[:, i] for i, h in enumerate(head)}
 
 
-def analyse(problem):
-    """Per case: (label, the analyser's (max, A95, count), the tool's comfort figures)."""
+def analyse(problem, band=0.0):
+    """Per case: (label, the analyser's (max, A95, count), the tool's comfort figures), both with
+    the dead band ``band`` [m/s²] (the shipped problems have no ``[comfort]`` table: it is added to a
+    copy)."""
     out = Path(tempfile.mkdtemp(prefix="hoistopt-ride-"))
+    if band > 0.0:
+        text = Path(problem).read_text()
+        assert "[comfort]" not in text
+        problem = out / Path(problem).name
+        problem.write_text(text + f"\n[comfort]\npp_dead_band = {band!r}\n")
     cli("simulate", "--full-rate-csv", "--out", out, problem)
     phases = json.loads(cli("profile", "--json", problem))["phases"]
     regions = [(p["start_s"], p["start_s"] + p["duration_s"]) for i, p in enumerate(phases) if i in (1, 3, 5) and p["duration_s"] > 0]
@@ -158,7 +165,7 @@ def analyse(problem):
         d = read_csv(out / f"case-{c['label']}.csv")
         assert "car_accel_mps2" in d, "the CSV has the car's acceleration"
         tg, x = weighted(d["t_s"], d["car_accel_mps2"])
-        pp = pp_in_regions(tg, x, regions)
+        pp = pp_in_regions(tg, x, regions, band)
         rows.append((c["label"], (max(pp), a95(pp), len(pp)), c["comfort"]))
     return rows
 
@@ -184,24 +191,26 @@ def test_the_dead_band_keeps_a_sine_and_drops_the_noise():
 
 def test_busy_ride_seed_108m_agrees_within_5_percent():
     # Observed: the maxima and the A95 of every case agree to 3e-6 (the same signal, two
-    # discretisations of Wk), 103 to 140 p-p values per case; asserted at 1e-5 (the 5 % asked is
-    # far looser).
-    for label, (mx, a, n), c in analyse(ROOT / "problems" / "seed-108m.toml"):
-        assert n >= 20, (label, n)
-        assert n == c["vibration_pp_count"], (label, n, c["vibration_pp_count"])
-        assert abs(mx - c["vibration_pp_max_mps2"]) <= TIGHT * c["vibration_pp_max_mps2"], (label, mx, c["vibration_pp_max_mps2"])
-        assert abs(a - c["vibration_pp_a95_mps2"]) <= TIGHT * c["vibration_pp_a95_mps2"], (label, a, c["vibration_pp_a95_mps2"])
+    # discretisations of Wk), with the band 103 to 140 p-p values per case, without it 105 to 144;
+    # asserted at 1e-5 (the 5 % asked is far looser).
+    for band in (DEAD_BAND, 0.0):
+        for label, (mx, a, n), c in analyse(ROOT / "problems" / "seed-108m.toml", band):
+            assert n >= 20, (label, n)
+            assert n == c["vibration_pp_count"], (band, label, n, c["vibration_pp_count"])
+            assert abs(mx - c["vibration_pp_max_mps2"]) <= TIGHT * c["vibration_pp_max_mps2"], (band, label, mx, c["vibration_pp_max_mps2"])
+            assert abs(a - c["vibration_pp_a95_mps2"]) <= TIGHT * c["vibration_pp_a95_mps2"], (band, label, a, c["vibration_pp_a95_mps2"])
 
 
 def test_quiet_ride_midrise_60m_agrees_within_5_percent():
     # Every case, the flagged ones included: with the 0.5 mm/s² dead band the µm/s² wobbles about
     # zero in the cruise split no half-cycle, so both analysers find the same half-cycles. Observed
-    # (tool / this script): up-0.00 max 0.1232, A95 0.0933 from 67 values; up-1.00 max 0.0884, A95
-    # 0.0884 from 5 values (flagged; 0.0011 without the band); down-0.00 max 0.1173, A95 0.1173 from
-    # 5 values (flagged; 0.0525 without the band, where this script found 23 values and the tool 89);
-    # down-1.00 max 0.0789, A95 0.0789 from 5 values (flagged); the two agree to 3e-6 on every figure
-    # and count (2.1e-6 at most). The maximum is asserted at 1e-5, the A95 at the 5 % asked.
-    rows = analyse(ROOT / "problems" / "midrise-60m.toml")
+    # (tool and this script alike): up-0.00 max 0.1232, A95 0.0933 from 67 values; up-1.00 max
+    # 0.0884, A95 0.0884 from 5 values (flagged; 0.0011 without the band); down-0.00 max 0.1173, A95
+    # 0.1173 from 5 values (flagged; 0.0525 without the band, where the band-less split of the
+    # µm/s² wobbles gave this script 23 values and the tool 89); down-1.00 max 0.0789, A95 0.0789 from
+    # 5 values (flagged; 0.0047 without the band). The two agree to 3e-6 on every figure (2.1e-6 at
+    # most) and on every count. The maximum is asserted at 1e-5, the A95 at the 5 % asked.
+    rows = analyse(ROOT / "problems" / "midrise-60m.toml", DEAD_BAND)
     assert any(c["vibration_pp_few_peaks"] for _, _, c in rows), "a quiet case is in the set"
     for label, (mx, a, n), c in rows:
         assert n == c["vibration_pp_count"], (label, n, c["vibration_pp_count"])

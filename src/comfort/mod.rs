@@ -18,7 +18,7 @@
 //!    `|v|` and the nearest-rank percentile (V95) of `|v|` over the trip samples.
 //! 3. *Vibration*: the car acceleration `a_car` weighted by ISO 2631-1 `Wk` ([`wk`], bilinear transform
 //!    at the analysis rate); half-cycle peaks and peak-to-peak values ([`peaks`], zero crossings with a
-//!    dead band of `pp_dead_band_mps2`, default 0.5 mm/s²); maximum and A95 of
+//!    dead band of `pp_dead_band_mps2`, default 0: every sign change); maximum and A95 of
 //!    the p-p values over the constant-acceleration regions (profile phases 1, 3, 5 with positive
 //!    duration: constant acceleration, cruise, constant deceleration, [`CONSTANT_REGION_PHASES`]) and,
 //!    for reference, over the whole trip. This is the figure an analyser on the car floor reports: it
@@ -97,12 +97,16 @@ pub const MIN_PP_VALUES: usize = 20;
 /// below 4 µm/s², and an A95 of 4 µm/s² beside a maximum of 0.043 m/s².
 pub const PP_NOISE_FLOOR_MPS2: f64 = 1.0e-3;
 
-/// Default dead band of the zero crossings of the p-p analysis [m/s²]: half of
-/// [`PP_NOISE_FLOOR_MPS2`], so that every half-cycle's peak exceeds 0.5 mm/s² and every p-p value
-/// the 1 mm/s² floor (1/15 of the ISO 2631-1 perception threshold). A wobble of the weighted signal
-/// about zero smaller than this is not a half-cycle of vibration; a real oscillation of perceptible
-/// size crosses the band on every half-cycle and keeps every one of its peaks.
-pub const PP_DEAD_BAND_MPS2: f64 = 0.5 * PP_NOISE_FLOOR_MPS2;
+/// Default dead band of the zero crossings of the p-p analysis [m/s²]: none, every sign change is a
+/// crossing. A band of half of [`PP_NOISE_FLOOR_MPS2`] (0.5 mm/s²) keeps the µm/s² wobbles of a quiet
+/// ride's cruise from splitting half-cycles and makes its A95 a percentile of the ride's real
+/// half-cycles (`midrise-60m` down-0.00: 0.117 m/s² from 5 values instead of 0.052 m/s² from 89),
+/// but a region whose only half-cycle above the band is the tail of the transient a jerk corner
+/// leaves (its neighbours in the jerk phases on either side) then holds no p-p value at all
+/// (`midrise-60m`'s recommended design, down-0.00: a maximum of 0.000 m/s² beside a 0.041 m/s²
+/// peak, 0.043 m/s² without the band): a figure that is not conservative, so the band is not the
+/// default.
+pub const PP_DEAD_BAND_MPS2: f64 = 0.0;
 
 /// Percentile convention used for A95 and V95.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
