@@ -62,8 +62,9 @@ fn the_mass_front_is_feasible_non_dominated_and_trades_mass_for_ride() {
             (q.moving_mass_kg - q.design.frame_mass - ropes).abs() <= 1e-9 * ropes,
             "{q:?}"
         );
-        // It meets the level it was found at (the frame-mass bound is exact).
-        assert!(q.moving_mass_kg <= q.level * (1.0 + 1e-9), "{q:?}");
+        // It meets the level it was found at (the frame-mass bound is exact); the knee's frame is
+        // rounded to the nearest kilogram, so it may lie up to half a kilogram above its level.
+        assert!(q.moving_mass_kg <= q.level * (1.0 + 1e-9) + 0.5, "{q:?}");
         // Feasible when evaluated again from scratch, with the same figures.
         let (ev, _) = evaluate(&problem, &q.design, &problem.model, &problem.comfort).unwrap();
         assert!(ev.feasible, "{:?}", q.design);
@@ -75,6 +76,19 @@ fn the_mass_front_is_feasible_non_dominated_and_trades_mass_for_ride() {
             q.vibration_pp_mps2
         );
     }
+    // The recommendation is the knee as a drawing states it: a frame mass of a whole kilogram
+    // (stages::FRAME_MASS_STEP_KG), feasible when evaluated again (above, with every point), and the
+    // design the solution recommends.
+    let k = front.knee.expect("three or more points have a knee");
+    let knee = &p[k].design;
+    assert_eq!(knee.frame_mass, knee.frame_mass.round(), "{knee:?}");
+    let rec = &sol.candidates[sol.recommended];
+    let rec_ev = rec
+        .evaluation
+        .as_ref()
+        .expect("the recommendation is evaluated");
+    assert!(rec_ev.feasible);
+    assert_eq!(rec_ev.design.frame_mass, knee.frame_mass);
 }
 
 #[test]

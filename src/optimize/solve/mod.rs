@@ -707,12 +707,33 @@ fn pareto_finals(
         .map(|i| format!("{} × {}", combos[i].rope_count, combos[i].rope))
         .collect();
     names.dedup();
-    let (front, chosen) = super::pareto::finalise(search, &evs, names, problem.pareto_against);
-    let knee = chosen.map(|i| {
-        let p = &search.front[i];
-        (p.combination, p.x.clone(), runs[i].clone())
-    });
-    Ok((front, knee))
+    let (mut front, chosen) = super::pareto::finalise(search, &evs, names, problem.pareto_against);
+    let Some(i) = chosen else {
+        return Ok((front, None));
+    };
+    // The recommended point as a drawing states it, the same rule as an ordinary solve's
+    // recommendation: the frame mass rounded and re-verified by its own run; when the rounded
+    // design fails, the exact one is kept. The front shows the design recommended.
+    let p = &search.front[i];
+    let c = &combos[p.combination];
+    let xr = stages::drawing_frame(&p.x, c.bounds.as_ref());
+    let rounded = if xr == p.x {
+        None
+    } else {
+        let design = design_at(&c.rope, c.rope_count, c.balance, &xr);
+        let run = evaluate(problem, &design, model, comfort)
+            .map_err(|e| SolveError::Evaluation(e.to_string()))?;
+        run.0.feasible.then_some((xr, run))
+    };
+    let (x, run) = rounded.unwrap_or_else(|| (p.x.clone(), runs[i].clone()));
+    let shown = front.knee.or_else(|| front.points.len().checked_sub(1));
+    if let Some(point) = shown.and_then(|k| front.points.get_mut(k)) {
+        point.design = run.0.design.clone();
+        point.flight_time_s = run.0.flight_time_s;
+        point.vibration_pp_mps2 = run.0.objective;
+        point.moving_mass_kg = run.0.moving_mass_kg;
+    }
+    Ok((front, Some((p.combination, x, run))))
 }
 
 /// Why a combination is not the recommendation of a Pareto run.
