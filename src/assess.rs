@@ -1176,7 +1176,7 @@ pub fn warnings(problem: &Problem, ev: &Evaluation) -> Vec<Warning> {
                     check: "traction:dynamic".into(),
                     description: format!(
                         "dynamic traction, beyond EN 81: simulated ratio of the sheave tensions against \
-                         e^(f alpha) at the rope speed, worst at t = {:.2} s, car at {:.1} m, {:.2} m/s, {}",
+                         e^(fα) at the rope speed, worst at t = {:.2} s, car at {:.1} m, {:.2} m/s, {}",
                         d.time_s, d.car_position_m, d.speed_mps, d.phase
                     ),
                     value: d.ratio,
@@ -1230,7 +1230,7 @@ fn stop_warnings(problem: &Problem, stops: &[crate::sim::stop::StopResult]) -> V
                 check: "stop_traction".into(),
                 description: format!(
                     "emergency stop, beyond EN 81: the ropes slip on the sheave in {} of {} stops (simulated \
-                     ratio of the sheave tensions against e^(f alpha) at the rim speed; the run ends at the slip)",
+                     ratio of the sheave tensions against e^(fα) at the rim speed; the run ends at the slip)",
                     slipping.len(),
                     stops.len()
                 ),

@@ -162,7 +162,7 @@ pub fn render_text(p: &Problem, s: &CheckSummary) -> String {
     let _ = writeln!(o, "valid: {}", s.title.as_deref().unwrap_or("(untitled)"));
     let _ = writeln!(
         o,
-        "  travel {:.1} m, {:.2} m/s, {:.2} m/s^2; cases: {}",
+        "  travel {:.1} m, {:.2} m/s, {:.2} m/s²; cases: {}",
         s.travel_m,
         p.drive.speed,
         p.drive.acceleration,
@@ -184,7 +184,7 @@ pub fn render_text(p: &Problem, s: &CheckSummary) -> String {
             .collect();
         let _ = writeln!(
             o,
-            "  baseline: {} x {}, frame {:.1} kg, jerks {:?} m/s^3, flight time {:.3} s, per-rope mass [{}] kg",
+            "  baseline: {} x {}, frame {:.1} kg, jerks {:?} m/s³, flight time {:.3} s, per-rope mass [{}] kg",
             bd.rope_count,
             bd.rope,
             bd.frame_mass,
@@ -209,8 +209,13 @@ pub fn render_text(p: &Problem, s: &CheckSummary) -> String {
     if let Some(t) = &s.traction {
         for c in &t.conditions {
             let rule = match c.sense {
-                crate::traction::Rule::AtMost => "<=",
-                crate::traction::Rule::AtLeast => ">=",
+                crate::traction::Rule::AtMost => "≤",
+                crate::traction::Rule::AtLeast => "≥",
+            };
+            // The margin of the ratio, as the report's tables give it.
+            let margin = match c.sense {
+                crate::traction::Rule::AtMost => c.e_f_alpha - c.ratio,
+                crate::traction::Rule::AtLeast => c.ratio - c.e_f_alpha,
             };
             let verdict = if !c.applicable {
                 "not applicable (safety device)"
@@ -221,8 +226,8 @@ pub fn render_text(p: &Problem, s: &CheckSummary) -> String {
             };
             let _ = writeln!(
                 o,
-                "  baseline traction {}: ratio {:.3} {rule} e^(f alpha) {:.3} at {:.1} m, margin {:+.3}: {verdict}",
-                c.name, c.ratio, c.e_f_alpha, c.worst_position_m, c.margin
+                "  baseline traction {}: ratio {:.3} {rule} e^(fα) {:.3} at {:.1} m, margin {:+.3}: {verdict}",
+                c.name, c.ratio, c.e_f_alpha, c.worst_position_m, margin
             );
         }
         let _ = writeln!(

@@ -815,7 +815,7 @@ fn settings_md(
     let _ = writeln!(o, "- command: `hoistopt solve {file}`");
     let _ = writeln!(
         o,
-        "- model: {} Galerkin modes, time step {} s, settling tail {} s, generalised-alpha rho_inf {}",
+        "- model: {} Galerkin modes, time step {} s, settling tail {} s, generalised-α ρ∞ {}",
         m.modes,
         m.time_step,
         m.tail,
@@ -869,7 +869,7 @@ fn assumptions_md(problem: &Problem) -> String {
         sheave,
         "Rigid car (cabin + frame + load) at the lower end of the span; the hanging compensation rope moves with the car and adds to its mass; the tension device pulls with a constant force, half of it on each branch of the compensation loop.",
         "Linear-elastic rope with Kelvin-Voigt internal damping; optional viscous car damper relative to the commanded motion.",
-        "Axially moving string, Galerkin discretisation (phi_1 = xi, phi_k+1 = sin(k pi xi)), generalised-alpha time integration.",
+        "Axially moving string, Galerkin discretisation (φ₁ = ξ, φₖ₊₁ = sin(kπξ)), generalised-α time integration.",
         "Traction checked by EN 81-50 5.11 for 1:1 roping with the machine above; the travelling cable enters the traction check but not the simulation.",
         "Rope figures of the built-in catalogue are typical values: check them against the supplier's datasheet before signing off.",
     ] {
@@ -907,10 +907,10 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
     let _ = writeln!(o, "## Traction (EN 81-50 5.11)\n");
     let _ = writeln!(
         o,
-        "1:1 roping, machine above. Each condition at its worst of {} car positions over the travel (stalled: car at the top, counterweight on its buffers). Margin = e^(fα) / ratio − 1 for ≤, ratio / e^(fα) − 1 for ≥.\n",
+        "1:1 roping, machine above. Each condition at its worst of {} car positions over the travel (stalled: car at the top, counterweight on its buffers). Margin = e^(fα) − ratio for ≤, ratio − e^(fα) for ≥: the margin of the ratio, as in the checks table; ratio / e^(fα) is the ratio as a fraction of its limit (≤ passes at or below 1, ≥ at or above 1).\n",
         crate::assess::TRACTION_POSITIONS
     );
-    let _ = writeln!(o, "| condition | position | load | a [m/s²] | μ | f | α [°] | e^(fα) | T_car [kN] | T_cwt [kN] | ratio | rule | margin | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "| condition | position | load | a [m/s²] | μ | f | α [°] | e^(fα) | T_car [kN] | T_cwt [kN] | ratio | rule | margin | ratio / e^(fα) | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &t.conditions {
         let position = match c.position {
             crate::traction::Landing::Bottom => "bottom",
@@ -927,9 +927,14 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
         } else {
             "**FAIL**"
         };
+        // The margin of the ratio (limit − value for ≤, value − limit for ≥), the checks table's.
+        let ratio_margin = match c.sense {
+            Rule::AtMost => c.e_f_alpha - c.ratio,
+            Rule::AtLeast => c.ratio - c.e_f_alpha,
+        };
         let _ = writeln!(
             o,
-            "| {} | {position} (worst at {:.1} m) | {:.2} Q | {} | {:.4} | {:.4} | {:.1} | {:.3} | {} | {} | {:.3} | {rule} | {} | {verdict} |",
+            "| {} | {position} (worst at {:.1} m) | {:.2} Q | {} | {:.4} | {:.4} | {:.1} | {:.3} | {} | {} | {:.3} | {rule} | {} | {:.3} | {verdict} |",
             fmt::label_key(&format!("traction:{}", c.name)),
             c.worst_position_m,
             c.load_fraction,
@@ -941,7 +946,8 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
             fmt::num(Kind::Force, c.t_car_n),
             fmt::num(Kind::Force, c.t_cwt_n),
             c.ratio,
-            fmt::signed(Kind::Ratio, c.margin)
+            fmt::signed(Kind::Ratio, ratio_margin),
+            c.ratio / c.e_f_alpha
         );
     }
     let _ = writeln!(
@@ -953,7 +959,7 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
     if let Some(d) = &t.dynamic {
         let _ = writeln!(
             o,
-            "Dynamic traction margin (beyond EN 81): every simulated ratio of the two sheave tensions against e^(f alpha) at the friction mu = 0.1/(1 + v/10) of the rope speed of that instant (EN 81-50 5.11.2.3.2: 0.1 at rest, the emergency-braking value at rated speed, where e^(f alpha) = {:.4} as in the static braking conditions). Worst instant: case {}, t = {:.2} s, car at {:.1} m, rope speed {:.2} m/s, {}: ratio {:.4} against e^(f alpha) = {:.4} (mu {:.4}), margin {:+.4}, {}. Largest ratio of any instant {:.4}.\n",
+            "Dynamic traction margin (beyond EN 81): every simulated ratio of the two sheave tensions against e^(fα) at the friction μ = 0.1/(1 + v/10) of the rope speed of that instant (EN 81-50 5.11.2.3.2: 0.1 at rest, the emergency-braking value at rated speed, where e^(fα) = {:.4} as in the static braking conditions). Worst instant: case {}, t = {:.2} s, car at {:.1} m, rope speed {:.2} m/s, {}: ratio {:.4} against e^(fα) = {:.4} (μ {:.4}), e^(fα) / ratio − 1 = {:+.4}, {}. Largest ratio of any instant {:.4}.\n",
             d.e_f_alpha_rated,
             d.case,
             d.time_s,
@@ -977,7 +983,7 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
 /// The groove in words, with every angle the file gives.
 pub(crate) fn groove_text(g: &crate::problem::Groove) -> String {
     use crate::problem::Groove;
-    let seat = |s: Option<f64>| s.map(|x| format!(", seat {x} deg")).unwrap_or_default();
+    let seat = |s: Option<f64>| s.map(|x| format!(", seat {x}°")).unwrap_or_default();
     match *g {
         Groove::U { seat_angle_deg } => {
             format!("U groove without undercut{}", seat(seat_angle_deg))
@@ -985,16 +991,16 @@ pub(crate) fn groove_text(g: &crate::problem::Groove) -> String {
         Groove::UUndercut {
             angle_deg,
             seat_angle_deg,
-        } => format!("U groove, undercut {angle_deg} deg{}", seat(seat_angle_deg)),
+        } => format!("U groove, undercut {angle_deg}°{}", seat(seat_angle_deg)),
         Groove::V {
             angle_deg,
             hardened,
             undercut_angle_deg,
         } => format!(
-            "V groove, {angle_deg} deg, {}{}",
+            "V groove, {angle_deg}°, {}{}",
             if hardened { "hardened" } else { "not hardened" },
             undercut_angle_deg
-                .map(|b| format!(", undercut {b} deg"))
+                .map(|b| format!(", undercut {b}°"))
                 .unwrap_or_default()
         ),
     }
@@ -1014,7 +1020,7 @@ fn uncertainty_machine_rows(p: &Problem) -> String {
         let parts: Vec<String> = [
             list("axial_stiffness_factor", &u.axial_stiffness_factor, ""),
             list("rope_loss_time", &u.rope_loss_time, " s"),
-            list("eccentricity_phase", &u.eccentricity_phase, " deg"),
+            list("eccentricity_phase", &u.eccentricity_phase, "°"),
         ]
         .into_iter()
         .flatten()
@@ -1036,7 +1042,7 @@ fn uncertainty_machine_rows(p: &Problem) -> String {
                 .iter()
                 .map(|r| {
                     format!(
-                        "order {} amplitude {} phase {} deg",
+                        "order {} amplitude {} phase {}°",
                         r.order,
                         r.amplitude,
                         r.phase.to_degrees()
@@ -1094,7 +1100,7 @@ fn inputs_md(p: &Problem) -> String {
         o,
         "| traction | wrap angle {}; emergency braking {} m/s²; stalled counterweight: {} |",
         dr.wrap_angle_deg
-            .map_or("not given".to_string(), |a| format!("{a} deg")),
+            .map_or("not given".to_string(), |a| format!("{a}°")),
         dr.braking_deceleration,
         match dr.stall_protection {
             crate::problem::StallProtection::RopeSlip => "ropes slip (checked)",
@@ -1153,7 +1159,7 @@ fn inputs_md(p: &Problem) -> String {
         l.acceleration,
         l.flight_time.map_or("not limited".to_string(), |t| format!("{t} s")),
         if l.dynamic_traction {
-            "required (largest simulated ratio <= braking e^(f alpha))"
+            "required (largest simulated ratio ≤ braking e^(fα))"
         } else {
             "reported only"
         }

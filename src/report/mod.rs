@@ -861,7 +861,7 @@ pub fn profile_table(profile: &Profile) -> String {
     }
     let _ = writeln!(
         o,
-        "flight time {:.4} s, peak velocity {:.4} m/s, peak acceleration {:.4} m/s^2, peak deceleration {:.4} m/s^2",
+        "flight time {:.4} s, peak velocity {:.4} m/s, peak acceleration {:.4} m/s², peak deceleration {:.4} m/s²",
         profile.flight_time(),
         profile.peak_velocity(),
         profile.peak_acceleration(),

@@ -61,7 +61,7 @@ pub fn md(front: &ParetoFront) -> String {
     }
     let _ = writeln!(
         o,
-        "| # | rope | count | frame [kg] | jerk [m/s^3] | flight time [s] | worst p-p [m/s^2] | moving mass [kg] | |\n|---|---|---|---|---|---|---|---|---|"
+        "| # | rope | count | frame [kg] | jerk [m/s³] | flight time [s] | worst p-p [m/s²] | moving mass [kg] | |\n|---|---|---|---|---|---|---|---|---|"
     );
     for (i, p) in front.points.iter().enumerate() {
         let _ = writeln!(

@@ -21,4 +21,5 @@ mod report_render;
 mod schema;
 mod sheet_outputs;
 mod title_block;
+mod traction_margin;
 mod verdict;
