@@ -8,6 +8,7 @@ mod hardening;
 
 mod api_problems;
 mod plausibility;
+mod pp_dead_band;
 mod problem_validation;
 mod random_problem_files;
 mod sheet_keys;
