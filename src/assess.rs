@@ -22,6 +22,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 mod constraint;
+pub mod metric;
 mod plant;
 pub mod ride;
 pub use constraint::{Constraint, ConstraintId, Sense};
@@ -815,46 +816,22 @@ pub fn aggregate(
 /// `acceleration` (the larger of the acceleration and the deceleration), each with its governing
 /// case and scenario.
 fn ride_constraints(cases: &[CaseResult], lim: &Limits) -> Vec<Constraint> {
-    let mut constraints = Vec::new();
-    let (v, c, sc) = worst(cases, |c| c.comfort.vibration_pp_max_mps2);
-    constraints.push(
-        Constraint::new(
-            ConstraintId::VibrationPp,
-            c,
-            v,
-            lim.vibration_pp,
-            "m/s^2",
-            Sense::Max,
-        )
-        .in_scenario(sc),
-    );
-    let (v, c, sc) = worst(cases, |c| c.comfort.vibration_pp_a95_mps2);
-    constraints.push(
-        Constraint::new(
-            ConstraintId::VibrationA95,
-            c,
-            v,
-            lim.vibration_a95,
-            "m/s^2",
-            Sense::Max,
-        )
-        .in_scenario(sc),
-    );
-    let (v, c, sc) = worst(cases, |c| {
-        c.comfort.accel_max_mps2.max(c.comfort.decel_max_mps2)
-    });
-    constraints.push(
-        Constraint::new(
-            ConstraintId::Acceleration,
-            c,
-            v,
-            lim.acceleration,
-            "m/s^2",
-            Sense::Max,
-        )
-        .in_scenario(sc),
-    );
-    constraints
+    // The registry's metrics with a limit, each at its worst case over the runs.
+    metric::CASE_METRICS
+        .iter()
+        .filter_map(|m| {
+            let l = m.limit?;
+            let sign = match m.sense {
+                Sense::Max => 1.0,
+                Sense::Min => -1.0,
+            };
+            let (v, c, sc) = worst(cases, |c| sign * m.case_value(c).unwrap_or(f64::NAN));
+            Some(
+                Constraint::new(l.constraint, c, sign * v, (l.of)(lim), m.unit, m.sense)
+                    .in_scenario(sc),
+            )
+        })
+        .collect()
 }
 
 /// Largest number of simulated time steps of one run, summed over its cases (`simulate`: one

@@ -5,36 +5,18 @@ use crate::assess::objective_unit;
 use crate::comfort::ComfortSettings;
 use crate::optimize::solve::{Solution, SolveStatus};
 use crate::problem::{Objective, Problem};
+use crate::report::figures::{
+    campbell_plot, convergence_plot, design_space_plot, disp_tension_plot, profile_plot,
+    vibration_plot,
+};
 use crate::report::fmt::{self, Kind};
 use crate::report::html::markdown_to_html;
-use crate::report::plot::{heatmap, line_chart, stacked_charts, Chart, Line};
-use crate::report::{series_csv, CsvRate, SCHEMA_VERSION, TOOL_VERSION};
+use crate::report::results::results_json;
+use crate::report::{series_csv, CsvRate, TOOL_VERSION};
 use crate::sim::Response;
-use serde_json::json;
 use std::fmt::Write as _;
 
-/// Wall-clock split of a solve, reported only when asked (`--timing`): timings differ run to run and
-/// would break the byte-for-byte determinism of the report.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct Timing {
-    /// Screening, search (global + local) and final runs together \[s\].
-    pub total_s: f64,
-    /// Screening by the rope rules \[s\].
-    pub screening_s: f64,
-    /// Global sample and scans of every combination (or the grid) \[s\].
-    pub global_s: f64,
-    /// Refinement of the best combinations \[s\].
-    pub local_s: f64,
-    /// Corner-jerk search of the best combinations (`corners` mode) \[s\].
-    pub corners_s: f64,
-    /// Flight-time ladder of the Pareto front (`objective.minimize = "pareto"`) \[s\].
-    pub pareto_s: f64,
-    /// Final runs, ranking and baseline \[s\].
-    pub final_s: f64,
-    /// Simulation cost of each scenario (one entry without `[uncertainty]`): case simulations and
-    /// their wall time summed over the threads.
-    pub scenarios: Vec<crate::assess::ScenarioCost>,
-}
+pub use crate::report::results::Timing;
 
 /// Every file of the report, as (file name, contents); the case CSVs at `csv` ([`CsvRate`]).
 pub fn render(
@@ -75,7 +57,10 @@ pub fn render(
             campbell_plot(label, crate::report::campbell_model_name(r), c),
         ));
     }
-    svgs.push(("design-space.svg".into(), design_space_plot(problem, sol)));
+    svgs.push((
+        "design-space.svg".into(),
+        design_space_plot(problem, sol, objective_name(problem.objective)),
+    ));
     svgs.push(("convergence.svg".into(), convergence_plot(sol)));
     if let Some(f) = &sol.pareto {
         svgs.push(("pareto.svg".into(), crate::report::pareto::svg(f)));
@@ -533,26 +518,17 @@ fn baseline_md(problem: &Problem, sol: &Solution) -> String {
             fmt::qty(okind, b.objective),
             fmt::qty(okind, rec.objective)
         );
-        for (name, f) in [
-            (
-                "max p-p vibration",
-                (|c: &crate::assess::CaseResult| c.comfort.vibration_pp_max_mps2) as fn(&_) -> f64,
-            ),
-            ("A95 p-p vibration", |c| c.comfort.vibration_pp_a95_mps2),
-            ("peak vibration acceleration (unweighted)", |c| {
-                c.peak_accel_vib_mps2
-            }),
-            ("max car acceleration", |c| {
-                c.comfort.accel_max_mps2.max(c.comfort.decel_max_mps2)
-            }),
-        ] {
-            let wb = b.cases.iter().map(f).fold(0.0, f64::max);
-            let wr = rec.cases.iter().map(f).fold(0.0, f64::max);
+        // The registry's metrics of the comparison, each at its worst case.
+        for (m, _) in crate::assess::metric::columns(|c| c.baseline) {
+            let worst = |ev: &crate::assess::Evaluation| {
+                ev.cases.iter().map(|c| m.number(ev, c)).fold(0.0, f64::max)
+            };
             let _ = writeln!(
                 o,
-                "| worst {name} | {} | {} |",
-                fmt::qty(Kind::Accel, wb),
-                fmt::qty(Kind::Accel, wr)
+                "| worst {} | {} | {} |",
+                m.label,
+                fmt::qty(m.kind, worst(b)),
+                fmt::qty(m.kind, worst(rec))
             );
         }
         let _ = writeln!(
@@ -654,32 +630,26 @@ fn ride_md(problem: &Problem, sol: &Solution) -> String {
     let mut o = String::new();
     // Ride quality.
     let _ = writeln!(o, "## Ride quality per case\n");
-    let _ = writeln!(o, "| case | m/rope [kg] | p-p max [m/s²] | p-p A95 [m/s²] | p-p max whole trip [m/s²] | residual p-p max / A95 [m/s²] | accel max / A95 [m/s²] | decel max / A95 [m/s²] | jerk max [m/s³] | v max / V95 [m/s] | peak a_vib [m/s²] | peak d_dyn [mm] | arrival d_dyn max [mm] / p-p [m/s²] | pass |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    // The registry's metrics with a ride-table column, in its order; a joined column shares the
+    // previous cell (`max / A95`).
+    let cols = crate::assess::metric::columns(|c| c.ride);
+    let mut header = String::from("| case |");
+    for (_, col) in cols.iter().filter(|(_, c)| !c.joined) {
+        let _ = write!(header, " {} |", col.header);
+    }
+    let _ = writeln!(
+        o,
+        "{header}\n|{}",
+        "---|".repeat(header.matches('|').count() - 1)
+    );
     for c in &rec.cases {
-        let m = &c.comfort;
-        let _ = writeln!(
-            o,
-            "| {} | {:.0} | {:.3} | {:.3} | {:.3} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} / {:.3} | {:.3} | {:.3} | {:.3} / {:.3} | {} |",
-            c.label,
-            c.per_rope_mass_kg,
-            m.vibration_pp_max_mps2,
-            m.vibration_pp_a95_mps2,
-            m.vibration_pp_max_trip_mps2,
-            m.vibration_pp_residual_max_mps2,
-            m.vibration_pp_residual_a95_mps2,
-            m.accel_max_mps2,
-            m.accel_a95_mps2,
-            m.decel_max_mps2,
-            m.decel_a95_mps2,
-            m.jerk_max_mps3,
-            m.velocity_max_mps,
-            m.v95_mps,
-            c.peak_accel_vib_mps2,
-            c.peak_disp_dyn_m * 1e3,
-            m.arrival_d_dyn_max_m.unwrap_or(f64::NAN) * 1e3,
-            m.arrival_vibration_pp_mps2,
-            if m.checks.iter().all(|k| k.pass) { "pass" } else { "**FAIL**" }
-        );
+        let _ = write!(o, "| {} |", c.label);
+        for (i, (m, col)) in cols.iter().enumerate() {
+            let next_joined = cols.get(i + 1).is_some_and(|(_, n)| n.joined);
+            let sep = if next_joined { " /" } else { " |" };
+            let _ = write!(o, " {}{sep}", m.cell(col, rec, c));
+        }
+        o.push('\n');
     }
     let _ = writeln!(
         o,
@@ -1161,223 +1131,6 @@ fn inputs_md(p: &Problem) -> String {
     o
 }
 
-/// `emergency_stop` (with `[emergency_stop]`) and `landing` of the recommended design added to
-/// `results.json`, as `simulate` adds them to `simulation.json`.
-fn with_stops_json(
-    mut doc: serde_json::Value,
-    problem: &Problem,
-    sol: &Solution,
-) -> serde_json::Value {
-    if let Some(o) = doc.as_object_mut() {
-        if problem.emergency_stop.is_some() {
-            let list: Vec<_> = sol.recommended_stops.iter().map(|(r, _)| r).collect();
-            o.insert("emergency_stop".into(), json!(list));
-        }
-        if let Some(l) = &sol.recommended_landing {
-            o.insert("landing".into(), json!(l));
-        }
-    }
-    doc
-}
-
-#[allow(clippy::too_many_arguments)]
-fn results_json(
-    problem: &Problem,
-    file: &str,
-    sol: &Solution,
-    comfort: &ComfortSettings,
-    timing: Option<Timing>,
-    campbell: serde_json::Value,
-    sheet: &crate::report::sheet::SheetData,
-    ride: &crate::report::ride::Ride,
-) -> String {
-    let rec = sol.recommended_evaluation();
-    let (installation, cost_of_mass) = sheet.json();
-    let candidates: Vec<_> = sol
-        .candidates
-        .iter()
-        .map(|c| {
-            json!({
-                "rope": c.rope,
-                "rope_count": c.rope_count,
-                "balance": c.balance,
-                "max_frame_mass_kg": c.max_frame_mass_kg,
-                "frame_window": c.frame_window,
-                "screened_reason": c.screened_reason,
-                "rank": c.rank,
-                "why_lost": c.why_lost,
-                "design": c.evaluation.as_ref().map(|e| &e.design),
-                "objective": c.evaluation.as_ref().map(|e| e.objective),
-                "feasible": c.evaluation.as_ref().map(|e| e.feasible),
-                "flight_time_s": c.evaluation.as_ref().map(|e| e.flight_time_s),
-                "search": c.search,
-            })
-        })
-        .collect();
-    let doc = json!({
-        "schema_version": SCHEMA_VERSION,
-        "tool_version": TOOL_VERSION,
-        "problem_file": file,
-        "problem": problem,
-        "status": sol.status,
-        "objective": problem.objective,
-        "recommended": rec,
-        "constraints": rec.constraints,
-        "traction": rec.traction,
-        "installation": installation,
-        "cost_of_mass": cost_of_mass,
-        "warnings": crate::assess::warnings(problem, rec),
-        "binding": sol.binding,
-        "sensitivities": sol.sensitivities,
-        "candidates": candidates,
-        "baseline": sol.baseline.as_ref().map(|(e, _)| e),
-        "optimizer": {
-            "method": sol.search_settings.method,
-            "seed": sol.search_settings.seed,
-            "settings": sol.search_settings,
-            "evaluations": sol.evaluations,
-            "stage_statuses": sol.candidates.iter().filter_map(|c| c.search.as_ref().map(|s| json!({
-                "rope": c.rope, "rope_count": c.rope_count,
-                "global": s.global_status, "local": s.local_status, "evaluations": s.evaluations,
-            }))).collect::<Vec<_>>(),
-            "wall_time_s": timing.as_ref().map(|t| t.total_s),
-            "timing": timing,
-        },
-        "model": problem.model,
-        "comfort_settings": comfort,
-        "campbell": campbell,
-    });
-    let mut doc = with_stops_json(doc, problem, sol);
-    doc["ride_excitation"] = crate::report::ride::json(ride);
-    let mut doc = crate::report::with_scenarios(doc, problem);
-    if let (Some(f), Some(map)) = (&sol.pareto, doc.as_object_mut()) {
-        let (list, knee) = crate::report::pareto::json(f);
-        map.insert("pareto".into(), list);
-        map.insert("pareto_knee".into(), knee);
-    }
-    json_one_space(&doc)
-}
-
-/// `results.json`'s layout: one key or value per line, indented by one space per level (a
-/// quarter of the file is indentation at two spaces; one keeps the shipped reports within their
-/// size budget and the file as readable and as line-diffable).
-fn json_one_space(doc: &serde_json::Value) -> String {
-    use serde::Serialize;
-    let mut out = Vec::new();
-    let fmt = serde_json::ser::PrettyFormatter::with_indent(b" ");
-    let mut ser = serde_json::Serializer::with_formatter(&mut out, fmt);
-    doc.serialize(&mut ser).expect("serialisable");
-    String::from_utf8(out).expect("serde_json writes UTF-8") + "\n"
-}
-
-fn profile_plot(p: &crate::motion::Profile) -> String {
-    let n = 1000;
-    let t_end = p.flight_time();
-    let t: Vec<f64> = (0..=n).map(|i| t_end * i as f64 / n as f64).collect();
-    let k: Vec<_> = t.iter().map(|&ti| p.state(ti)).collect();
-    let s: Vec<f64> = k.iter().map(|x| x.s).collect();
-    let v: Vec<f64> = k.iter().map(|x| x.v).collect();
-    let a: Vec<f64> = k.iter().map(|x| x.a).collect();
-    let j: Vec<f64> = k.iter().map(|x| x.j).collect();
-    fn mk<'a>(title: &str, y_label: &str, t: &'a [f64], y: &'a [f64]) -> Chart<'a> {
-        Chart {
-            title: title.into(),
-            x_label: "t [s]".into(),
-            y_label: y_label.into(),
-            lines: vec![Line {
-                label: title.into(),
-                x: t,
-                y,
-                dashed: false,
-            }],
-            width: 900,
-            height: 220,
-        }
-    }
-    stacked_charts(
-        "Motion profile of the recommended design (along the travel)",
-        &[
-            mk("travel", "s [m]", &t, &s),
-            mk("velocity", "v [m/s]", &t, &v),
-            mk("acceleration", "a [m/s²]", &t, &a),
-            mk("jerk", "j [m/s³]", &t, &j),
-        ],
-    )
-}
-
-/// `Wk(a_car)` of a response, the signal the vibration checks evaluate, with the regions they read;
-/// `None` when the comfort chain refuses the response (its own error is reported by the case table).
-fn weighted(r: &Response, comfort: &ComfortSettings) -> Option<crate::comfort::WeightedSignal> {
-    let s = &r.series;
-    let signal = crate::comfort::RideSignal {
-        t: &s.t,
-        car_accel: &s.car_accel,
-        car_accel_vib: &s.car_accel_vib,
-        velocity: &s.velocity,
-    };
-    crate::comfort::weighted_car_accel(&signal, &r.profile, comfort).ok()
-}
-
-/// The vibration plot of one case: `Wk(a_car)` of the recommended design (and of the baseline,
-/// dashed), the peak-to-peak limit as the band ±limit/2 (a signal inside the band everywhere has
-/// every peak-to-peak value within the limit), and the regions the checks evaluate shaded.
-fn vibration_plot(
-    label: &str,
-    rec: &Response,
-    base: Option<&Response>,
-    comfort: &ComfortSettings,
-    limit_pp: f64,
-) -> String {
-    let w_rec = weighted(rec, comfort);
-    let w_base = base.and_then(|b| weighted(b, comfort));
-    let empty: (Vec<f64>, Vec<f64>, Vec<(f64, f64)>) = Default::default();
-    let (t, a, regions) = w_rec.as_ref().unwrap_or(&empty);
-    let (t0, t1) = (
-        t.first().copied().unwrap_or(0.0),
-        t.last().copied().unwrap_or(1.0),
-    );
-    // The band as one open outline (+limit/2 forwards, down the right edge, −limit/2 back): one
-    // colour, one legend entry.
-    let band_x = [t0, t1, t1, t0];
-    let band_y = [
-        0.5 * limit_pp,
-        0.5 * limit_pp,
-        -0.5 * limit_pp,
-        -0.5 * limit_pp,
-    ];
-    let mut lines = vec![Line {
-        label: "recommended".into(),
-        x: t,
-        y: a,
-        dashed: false,
-    }];
-    if let Some((tb, ab, _)) = &w_base {
-        lines.push(Line {
-            label: "baseline".into(),
-            x: tb,
-            y: ab,
-            dashed: true,
-        });
-    }
-    lines.push(Line {
-        label: format!("±limit/2 = ±{}", fmt::qty(Kind::Accel, 0.5 * limit_pp)),
-        x: &band_x,
-        y: &band_y,
-        dashed: true,
-    });
-    crate::report::plot::line_chart_with_regions(
-        &Chart {
-            title: format!("Weighted car acceleration Wk(a_car), case {label}"),
-            x_label: "t [s] (shaded: the regions the vibration checks evaluate)".into(),
-            y_label: "Wk(a_car) [m/s²]".into(),
-            lines,
-            width: 900,
-            height: 400,
-        },
-        regions,
-    )
-}
-
 /// The Campbell section of the report: what the diagram shows, the crossings and the picture.
 fn campbell_md(problem: &Problem, label: &str, r: &Response, c: &crate::sim::Campbell) -> String {
     let mut o = String::new();
@@ -1419,180 +1172,6 @@ fn campbell_md(problem: &Problem, label: &str, r: &Response, c: &crate::sim::Cam
     o.push_str(&crate::report::campbell_crossings_md(c));
     let _ = writeln!(o, "\n![Campbell diagram](campbell.svg)\n");
     o
-}
-
-/// The Campbell diagram: the frozen-system frequencies against car position and the excitation
-/// lines (dashed, horizontal) at rated speed.
-fn campbell_plot(label: &str, model: &str, c: &crate::sim::Campbell) -> String {
-    let count = c.frequencies_hz.iter().map(Vec::len).min().unwrap_or(0);
-    let modes: Vec<Vec<f64>> = (0..count)
-        .map(|k| c.frequencies_hz.iter().map(|f| f[k]).collect())
-        .collect();
-    let ends = [
-        c.positions_m.first().copied().unwrap_or(0.0),
-        c.positions_m.last().copied().unwrap_or(0.0),
-    ];
-    let levels: Vec<[f64; 2]> = c.excitations.iter().map(|e| [e.frequency_hz; 2]).collect();
-    let mut lines: Vec<Line> = modes
-        .iter()
-        .enumerate()
-        .map(|(k, y)| Line {
-            label: format!("mode {}", k + 1),
-            x: &c.positions_m,
-            y,
-            dashed: false,
-        })
-        .collect();
-    for (e, y) in c.excitations.iter().zip(&levels) {
-        lines.push(Line {
-            label: format!("{} {}x ({:.2} Hz)", e.source, e.order, e.frequency_hz),
-            x: &ends,
-            y,
-            dashed: true,
-        });
-    }
-    line_chart(&Chart {
-        title: format!("Campbell diagram, case {label} ({model})"),
-        x_label: "car position above the bottom landing [m]".into(),
-        y_label: "f [Hz]".into(),
-        lines,
-        width: 900,
-        height: 420,
-    })
-}
-
-fn disp_tension_plot(label: &str, r: &Response) -> String {
-    let d_mm: Vec<f64> = r.series.disp_dyn.iter().map(|d| d * 1e3).collect();
-    let t_kn: Vec<f64> = r.series.tension_sheave.iter().map(|t| t * 1e-3).collect();
-    stacked_charts(
-        &format!("Governing case {label}"),
-        &[
-            Chart {
-                title: "dynamic displacement of the car".into(),
-                x_label: "t [s]".into(),
-                y_label: "d_dyn [mm]".into(),
-                lines: vec![Line {
-                    label: "d_dyn".into(),
-                    x: &r.series.t,
-                    y: &d_mm,
-                    dashed: false,
-                }],
-                width: 900,
-                height: 260,
-            },
-            Chart {
-                title: "rope tension at the sheave, per rope".into(),
-                x_label: "t [s]".into(),
-                y_label: "N(0,t) [kN]".into(),
-                lines: vec![Line {
-                    label: "tension".into(),
-                    x: &r.series.t,
-                    y: &t_kn,
-                    dashed: false,
-                }],
-                width: 900,
-                height: 260,
-            },
-        ],
-    )
-}
-
-fn design_space_plot(problem: &Problem, sol: &Solution) -> String {
-    let d = &problem.design;
-    let counts: Vec<u32> = (d.rope_count[0]..=d.rope_count[1]).collect();
-    let x_labels: Vec<String> = counts.iter().map(|n| format!("{n} ropes")).collect();
-    let y_labels: Vec<String> = d.ropes.clone();
-    let values: Vec<Vec<Option<f64>>> = d
-        .ropes
-        .iter()
-        .map(|r| {
-            counts
-                .iter()
-                .map(|&n| {
-                    // The best over the balance ratios of the combination.
-                    sol.candidates
-                        .iter()
-                        .filter(|c| &c.rope == r && c.rope_count == n)
-                        .filter_map(|c| c.evaluation.as_ref())
-                        .filter(|e| e.feasible)
-                        .map(|e| e.objective)
-                        .reduce(f64::min)
-                })
-                .collect()
-        })
-        .collect();
-    let unit = fmt::unit(objective_unit(problem.objective));
-    heatmap(
-        &format!("Best feasible objective per combination [{unit}]"),
-        &x_labels,
-        &y_labels,
-        &values,
-        &format!("{} [{unit}]", objective_name(problem.objective)),
-    )
-}
-
-/// Ranked combinations the convergence plot draws (the recommended one and the runners-up) \[-\].
-const CONVERGENCE_LINES: usize = 5;
-
-/// The convergence plot: the best-so-far penalised objective of the [`CONVERGENCE_LINES`] best-ranked
-/// combinations (rank 1, the recommended one, first), with the y axis cut at 3 times the largest
-/// final value shown, so that the early penalised values do not flatten the lines that matter.
-fn convergence_plot(sol: &Solution) -> String {
-    let mut ranked: Vec<&crate::optimize::solve::Candidate> = sol
-        .candidates
-        .iter()
-        .filter(|c| c.rank.is_some() && c.search.is_some())
-        .collect();
-    ranked.sort_by_key(|c| c.rank);
-    ranked.truncate(CONVERGENCE_LINES);
-    let finals: Vec<f64> = ranked
-        .iter()
-        .filter_map(|c| c.search.as_ref()?.history.last().map(|h| h.1))
-        .filter(|v| v.is_finite())
-        .collect();
-    let lo = finals.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = finals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let cap = if lo > 0.0 { 3.0 * hi } else { f64::INFINITY };
-    let hist: Vec<(String, Vec<f64>, Vec<f64>)> = ranked
-        .iter()
-        .filter_map(|c| {
-            c.search.as_ref().map(|s| {
-                let rank = c.rank.unwrap_or(0);
-                (
-                    format!(
-                        "{rank}: {} x {}{}",
-                        c.rope_count,
-                        c.rope,
-                        if rank == 1 { " (recommended)" } else { "" }
-                    ),
-                    s.history.iter().map(|h| h.0 as f64).collect(),
-                    s.history
-                        .iter()
-                        .map(|h| if h.1 <= cap { h.1 } else { f64::NAN })
-                        .collect(),
-                )
-            })
-        })
-        .collect();
-    line_chart(&Chart {
-        title: format!(
-            "Optimiser convergence: best-so-far penalised objective, the {} best combinations",
-            hist.len()
-        ),
-        x_label: "evaluations of the combination".into(),
-        y_label: "penalised objective".into(),
-        lines: hist
-            .iter()
-            .map(|(l, x, y)| Line {
-                label: l.clone(),
-                x,
-                y,
-                dashed: false,
-            })
-            .collect(),
-        width: 900,
-        height: 440,
-    })
 }
 
 /// `label: N simulations, X ms each (Y s in all)` per scenario, `; `-separated (the `--timing` line).

@@ -631,10 +631,12 @@ mod tests {
 
 pub mod check;
 pub mod design;
+mod figures;
 pub use crate::quantity as fmt;
 pub mod html;
 pub mod pareto;
 pub mod plot;
+mod results;
 pub mod ride;
 pub mod sensitivity;
 pub mod shard;
@@ -1130,46 +1132,19 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
         .max()
         .unwrap_or(0)
         .max(10);
-    let _ = writeln!(
-        o,
-        "{:<w$} {:>8} {:>7} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>5} {:>7} {:>10} {:>8}",
-        "case",
-        "m/rope",
-        "T_s",
-        "a_vib_pk",
-        "d_dyn_mm",
-        "pp_max",
-        "pp_A95",
-        "pp_resid",
-        "a_max",
-        "Tmax_kN",
-        "Tmin_kN",
-        "slack",
-        "comfort",
-        "arr_ddyn_mm",
-        "arr_pp"
-    );
+    // The registry's metrics with a case-table column, in its order.
+    let cols = crate::assess::metric::columns(|c| c.case_table);
+    let _ = write!(o, "{:<w$}", "case");
+    for (_, col) in &cols {
+        let _ = write!(o, " {:>1$}", col.header, col.width);
+    }
+    o.push('\n');
     for c in &ev.cases {
-        let ok = c.comfort.checks.iter().all(|k| k.pass);
-        let _ = writeln!(
-            o,
-            "{:<w$} {:>8.1} {:>7.3} {:>9.4} {:>8.3} {:>8.4} {:>8.4} {:>8.4} {:>7.3} {:>8.3} {:>8.3} {:>5} {:>7} {:>10.3} {:>8.4}",
-            c.label,
-            c.per_rope_mass_kg,
-            c.flight_time_s,
-            c.peak_accel_vib_mps2,
-            c.peak_disp_dyn_m * 1e3,
-            c.comfort.vibration_pp_max_mps2,
-            c.comfort.vibration_pp_a95_mps2,
-            c.comfort.vibration_pp_residual_max_mps2,
-            c.comfort.accel_max_mps2.max(c.comfort.decel_max_mps2),
-            c.max_tension_n * 1e-3,
-            c.min_tension_n * 1e-3,
-            if c.slack { "YES" } else { "no" },
-            if ok { "pass" } else { "FAIL" },
-            c.comfort.arrival_d_dyn_max_m.unwrap_or(f64::NAN) * 1e3,
-            c.comfort.arrival_vibration_pp_mps2
-        );
+        let _ = write!(o, "{:<w$}", c.label);
+        for (m, col) in &cols {
+            let _ = write!(o, " {:>1$}", m.cell(col, ev, c), col.width);
+        }
+        o.push('\n');
     }
     let s = &ev.safety;
     let _ = writeln!(

@@ -6,7 +6,7 @@
 //! report rendered from merged shards is byte for byte the one a single run writes.
 
 use crate::assess::{
-    estimate_work, evaluate, judge_run, CaseResult, Evaluation, Work, WorkVerdict,
+    estimate_work, evaluate, judge_run, metric, CaseResult, Evaluation, Work, WorkVerdict,
 };
 use crate::problem::Case;
 use crate::report::plot::{line_chart, Chart, Line};
@@ -55,6 +55,75 @@ pub fn sweep_points(
     shard: Option<Shard>,
 ) -> Result<SweepRun, ReportError> {
     let input = |e: crate::sweep::SweepError| ReportError::Input(e.to_string());
+    check_axes(text, axes, shard)?;
+    let base = crate::problem::Problem::from_toml_str(text)
+        .map_err(|e| ReportError::Input(format!("the problem file is invalid:\n{e}")))?;
+    let cases = select_cases(&base, case)?;
+    // per_rope_mass is meant at the heaviest load fraction evaluated.
+    let load_fraction = cases.iter().map(|c| c.load_fraction).fold(0.0, f64::max);
+    let grid = grid_of(axes);
+    if let Some(s) = shard {
+        if s.count > grid.len() {
+            return Err(ReportError::Input(format!(
+                "--shard {}/{}: the grid has {} point(s), so at most {} shards (each shard holds \
+                 at least one point)",
+                s.index,
+                s.count,
+                grid.len(),
+                grid.len()
+            )));
+        }
+    }
+    let build = |vals: &Vec<f64>| {
+        let assignments: Vec<(String, SetValue)> = axes
+            .iter()
+            .zip(vals)
+            .map(|(a, &v)| (a.key.clone(), a.value(v)))
+            .collect();
+        let (mut p, _) = apply_values(text, &assignments, load_fraction).map_err(input)?;
+        p.cases = cases.clone();
+        if p.baseline.is_none() {
+            return Err(ReportError::Input(
+                "sweep evaluates the [baseline] design: the problem file has none".into(),
+            ));
+        }
+        Ok(p)
+    };
+    check_cheapest_corner(axes, grid.len(), &base, &build)?;
+    let problems = grid.iter().map(build).collect::<Result<Vec<_>, _>>()?;
+    check_total_work(&problems, cases.len())?;
+    let selected: Vec<usize> = (0..grid.len())
+        .filter(|&k| shard.is_none_or(|s| s.contains(k)))
+        .collect();
+    let points = selected
+        .par_iter()
+        .map(|&k| {
+            let (p, vals) = (&problems[k], &grid[k]);
+            let design = p.baseline.clone().expect("checked above");
+            let (evaluation, responses) = evaluate(p, &design, &p.model, &p.comfort)
+                .map_err(|e| ReportError::Runtime(format!("{vals:?}: simulation failed: {e}")))?;
+            Ok((
+                k,
+                SweepPoint {
+                    values: vals.clone(),
+                    labels: axes.iter().zip(vals).map(|(a, &v)| a.label(v)).collect(),
+                    evaluation,
+                    responses,
+                },
+            ))
+        })
+        .collect::<Result<Vec<_>, ReportError>>()?;
+    Ok(SweepRun {
+        cases,
+        grid_len: grid.len(),
+        points,
+    })
+}
+
+/// The axes refused before anything is built: a key given twice, both frame-mass keys, a key the
+/// file does not have, a word or true/false key with `--shard`.
+fn check_axes(text: &str, axes: &[SweepAxis], shard: Option<Shard>) -> Result<(), ReportError> {
+    let input = |e: crate::sweep::SweepError| ReportError::Input(e.to_string());
     if let [a, b] = axes {
         if a.key == b.key {
             return Err(ReportError::Input(format!(
@@ -84,9 +153,15 @@ pub fn sweep_points(
                 .into(),
         ));
     }
-    let base = crate::problem::Problem::from_toml_str(text)
-        .map_err(|e| ReportError::Input(format!("the problem file is invalid:\n{e}")))?;
-    let cases: Vec<Case> = match case {
+    Ok(())
+}
+
+/// The cases a sweep evaluates: every case of the problem, or the one labelled `case`.
+fn select_cases(
+    base: &crate::problem::Problem,
+    case: Option<&str>,
+) -> Result<Vec<Case>, ReportError> {
+    Ok(match case {
         None => base.cases.clone(),
         Some(label) => {
             let found: Vec<Case> = base
@@ -104,9 +179,11 @@ pub fn sweep_points(
             }
             found
         }
-    };
-    // per_rope_mass is meant at the heaviest load fraction evaluated.
-    let load_fraction = cases.iter().map(|c| c.load_fraction).fold(0.0, f64::max);
+    })
+}
+
+/// The grid points: the product of the axes' values in order, the last axis varying fastest.
+fn grid_of(axes: &[SweepAxis]) -> Vec<Vec<f64>> {
     let mut grid: Vec<Vec<f64>> = vec![vec![]];
     for a in axes {
         grid = grid
@@ -120,33 +197,16 @@ pub fn sweep_points(
             })
             .collect();
     }
-    if let Some(s) = shard {
-        if s.count > grid.len() {
-            return Err(ReportError::Input(format!(
-                "--shard {}/{}: the grid has {} point(s), so at most {} shards (each shard holds \
-                 at least one point)",
-                s.index,
-                s.count,
-                grid.len(),
-                grid.len()
-            )));
-        }
-    }
-    let build = |vals: &Vec<f64>| {
-        let assignments: Vec<(String, SetValue)> = axes
-            .iter()
-            .zip(vals)
-            .map(|(a, &v)| (a.key.clone(), a.value(v)))
-            .collect();
-        let (mut p, _) = apply_values(text, &assignments, load_fraction).map_err(input)?;
-        p.cases = cases.clone();
-        if p.baseline.is_none() {
-            return Err(ReportError::Input(
-                "sweep evaluates the [baseline] design: the problem file has none".into(),
-            ));
-        }
-        Ok(p)
-    };
+    grid
+}
+
+/// Refuse a sweep whose point count times the work of its cheapest corner is over the limit.
+fn check_cheapest_corner(
+    axes: &[SweepAxis],
+    points: usize,
+    base: &crate::problem::Problem,
+    build: &dyn Fn(&Vec<f64>) -> Result<crate::problem::Problem, ReportError>,
+) -> Result<(), ReportError> {
     // From the count first: the point count times the work of the grid's cheapest corner (the
     // smallest and largest value of each axis) is a lower bound of the sweep's work wherever a key
     // changes the work monotonically, and costs at most four points to estimate.
@@ -174,21 +234,25 @@ pub fn sweep_points(
         }
     }
     if let Some(w) = &cheapest {
-        let what = format!("sweep ({} points)", grid.len());
-        if let WorkVerdict::Refuse(m) = judge_run(&what, w, grid.len(), &base.model) {
+        let what = format!("sweep ({points} points)");
+        if let WorkVerdict::Refuse(m) = judge_run(&what, w, points, &base.model) {
             return Err(ReportError::Input(format!(
                 "{m} (estimated from the point count and the cheapest corner of the grid)"
             )));
         }
     }
-    let problems = grid.iter().map(build).collect::<Result<Vec<_>, _>>()?;
+    Ok(())
+}
+
+/// The work of every point summed: refused over the limit, a warning over the threshold.
+fn check_total_work(problems: &[crate::problem::Problem], cases: usize) -> Result<(), ReportError> {
     let mut total = Work {
         steps: 0.0,
-        cases: cases.len(),
+        cases,
         duration_s: 0.0,
         time_step_s: f64::INFINITY,
     };
-    for p in &problems {
+    for p in problems {
         let design = p.baseline.as_ref().expect("checked above");
         let w =
             estimate_work(p, design, &p.model).map_err(|e| ReportError::Input(e.to_string()))?;
@@ -202,72 +266,30 @@ pub fn sweep_points(
         WorkVerdict::Warn(m) => note(&format!("warning: {m}")),
         WorkVerdict::Refuse(m) => return Err(ReportError::Input(m)),
     }
-    let selected: Vec<usize> = (0..grid.len())
-        .filter(|&k| shard.is_none_or(|s| s.contains(k)))
-        .collect();
-    let points = selected
-        .par_iter()
-        .map(|&k| {
-            let (p, vals) = (&problems[k], &grid[k]);
-            let design = p.baseline.clone().expect("checked above");
-            let (evaluation, responses) = evaluate(p, &design, &p.model, &p.comfort)
-                .map_err(|e| ReportError::Runtime(format!("{vals:?}: simulation failed: {e}")))?;
-            Ok((
-                k,
-                SweepPoint {
-                    values: vals.clone(),
-                    labels: axes.iter().zip(vals).map(|(a, &v)| a.label(v)).collect(),
-                    evaluation,
-                    responses,
-                },
-            ))
-        })
-        .collect::<Result<Vec<_>, ReportError>>()?;
-    Ok(SweepRun {
-        cases,
-        grid_len: grid.len(),
-        points,
-    })
+    Ok(())
 }
 
-/// Header of `sweep.csv` after the key columns.
-const CSV_COLUMNS: &str = "case,per_rope_mass_kg,frame_mass_kg,flight_time_s,vibration_pp_max_mps2,vibration_pp_a95_mps2,vibration_pp_max_trip_mps2,vibration_pp_a95_trip_mps2,accel_max_mps2,accel_a95_mps2,decel_max_mps2,decel_a95_mps2,jerk_max_mps3,velocity_max_mps,v95_mps,peak_accel_vib_mps2,peak_disp_dyn_m,max_tension_n,min_tension_n,safety_factor,safety_required,slack,vibration_pp_residual_max_mps2,vibration_pp_residual_a95_mps2,vibration_pp_residual_max_trip_mps2,vibration_pp_residual_a95_trip_mps2";
+/// Header of `sweep.csv` after the key columns: `case`, then the id of every registry metric
+/// with a `sweep.csv` column, in its order.
+fn csv_columns() -> String {
+    let mut o = String::from("case");
+    for (m, _) in metric::columns(|c| c.csv) {
+        o.push(',');
+        o.push_str(m.id);
+    }
+    o
+}
 
 fn csv_row(o: &mut String, vals: &[String], ev: &Evaluation, c: &CaseResult) {
     for v in vals {
         let _ = write!(o, "{v},");
     }
-    let m = &c.comfort;
-    let _ = writeln!(
-        o,
-        "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.9},{:.3},{:.3},{:.4},{:.4},{},{:.6},{:.6},{:.6},{:.6}",
-        c.label,
-        c.per_rope_mass_kg,
-        ev.design.frame_mass,
-        c.flight_time_s,
-        m.vibration_pp_max_mps2,
-        m.vibration_pp_a95_mps2,
-        m.vibration_pp_max_trip_mps2,
-        m.vibration_pp_a95_trip_mps2,
-        m.accel_max_mps2,
-        m.accel_a95_mps2,
-        m.decel_max_mps2,
-        m.decel_a95_mps2,
-        m.jerk_max_mps3,
-        m.velocity_max_mps,
-        m.v95_mps,
-        c.peak_accel_vib_mps2,
-        c.peak_disp_dyn_m,
-        c.max_tension_n,
-        c.min_tension_n,
-        ev.safety.factor,
-        ev.safety.required,
-        c.slack,
-        m.vibration_pp_residual_max_mps2,
-        m.vibration_pp_residual_a95_mps2,
-        m.vibration_pp_residual_max_trip_mps2,
-        m.vibration_pp_residual_a95_trip_mps2
-    );
+    o.push_str(&c.label);
+    for (m, col) in metric::columns(|c| c.csv) {
+        o.push(',');
+        o.push_str(&m.cell(&col, ev, c));
+    }
+    o.push('\n');
 }
 
 impl PointRecord {
@@ -306,7 +328,7 @@ pub fn sweep_csv(axes: &[SweepAxis], points: &[PointRecord]) -> String {
     for a in axes {
         let _ = write!(o, "{},", a.key);
     }
-    o.push_str(CSV_COLUMNS);
+    o.push_str(&csv_columns());
     o.push('\n');
     for p in points {
         o.push_str(&p.csv_rows);
@@ -452,6 +474,56 @@ pub fn shard_file_name(index: usize, count: usize) -> String {
 /// are the shards of one sweep, each once and none missing, and write the report a single run writes.
 pub fn merge(dirs: &[std::path::PathBuf], out: &Path) -> Result<u8, ReportError> {
     let input = ReportError::Input;
+    let files = shard_files(dirs)?;
+    let mut first: Option<(std::path::PathBuf, ShardHeader)> = None;
+    let mut seen: Vec<Option<std::path::PathBuf>> = Vec::new();
+    let mut records = Vec::new();
+    for f in &files {
+        let bytes =
+            std::fs::read(f).map_err(|e| input(format!("cannot read {}: {e}", f.display())))?;
+        let (h, recs) = decode(&bytes).map_err(|m| input(format!("{}: {m}", f.display())))?;
+        match &first {
+            None => {
+                check_first_header(f, &h)?;
+                seen = vec![None; h.count];
+                first = Some((f.clone(), h.clone()));
+            }
+            Some((f0, h0)) => check_same_sweep(f0, h0, f, &h)?,
+        }
+        let slot = &mut seen[h.index - 1];
+        if let Some(other) = slot {
+            return Err(input(format!(
+                "shard {}/{} given twice: {} and {}",
+                h.index,
+                h.count,
+                other.display(),
+                f.display()
+            )));
+        }
+        *slot = Some(f.clone());
+        check_points(f, &h, &recs)?;
+        records.extend(recs);
+    }
+    let (_, h) = first.expect("at least one shard file");
+    check_complete(&seen, &h, &mut records)?;
+    publish_set(
+        out,
+        &render(&h.file_label, &h.axes, &h.case_labels, &records),
+    )?;
+    out_line(&format!(
+        "merged {} shard(s): {} point(s) x {} case(s): wrote sweep.csv, sweep.md and plots to {}",
+        h.count,
+        records.len(),
+        h.case_labels.len(),
+        out.display()
+    ))?;
+    Ok(0)
+}
+
+/// The shard files (`sweep-shard-I-of-N.bin`) in the directories, sorted within each; refused when
+/// there is none.
+fn shard_files(dirs: &[std::path::PathBuf]) -> Result<Vec<std::path::PathBuf>, ReportError> {
+    let input = ReportError::Input;
     let mut files = Vec::new();
     for d in dirs {
         let entries = std::fs::read_dir(d)
@@ -476,116 +548,123 @@ pub fn merge(dirs: &[std::path::PathBuf], out: &Path) -> Result<u8, ReportError>
                 .join(", ")
         )));
     }
-    let mut first: Option<(std::path::PathBuf, ShardHeader)> = None;
-    let mut seen: Vec<Option<std::path::PathBuf>> = Vec::new();
-    let mut records = Vec::new();
-    for f in &files {
-        let bytes =
-            std::fs::read(f).map_err(|e| input(format!("cannot read {}: {e}", f.display())))?;
-        let (h, recs) = decode(&bytes).map_err(|m| input(format!("{}: {m}", f.display())))?;
-        match &first {
-            None => {
-                let grid: usize = h.axes.iter().map(|a| a.values.len()).product();
-                if h.axes.is_empty() || h.case_labels.is_empty() || grid != h.grid_len {
-                    return Err(input(format!(
-                        "{}: corrupt (its grid of {} point(s) is not the product of its {} axis                          value list(s), or it has no case)",
-                        f.display(),
-                        h.grid_len,
-                        h.axes.len()
-                    )));
-                }
-                // A shard count above the number of points leaves shards without one; it is
-                // refused when sharding, so a file with one is corrupt (and never a reason to
-                // allocate for it).
-                if h.count == 0 || h.index == 0 || h.index > h.count || h.count > h.grid_len {
-                    return Err(input(format!(
-                        "{}: corrupt (shard {}/{} of a {}-point grid: 1 <= I <= N <= points)",
-                        f.display(),
-                        h.index,
-                        h.count,
-                        h.grid_len
-                    )));
-                }
-                seen = vec![None; h.count];
-                first = Some((f.clone(), h.clone()));
-            }
-            Some((f0, h0)) => {
-                let same = |what: &str, ok: bool| {
-                    if ok {
-                        Ok(())
-                    } else {
-                        Err(input(format!(
-                            "{} and {} are not shards of the same sweep: their {what} differ",
-                            f0.display(),
-                            f.display()
-                        )))
-                    }
-                };
-                same("hoistopt versions", h.tool_version == h0.tool_version)?;
-                same(
-                    "problem files",
-                    h.file_label == h0.file_label && h.problem_text == h0.problem_text,
-                )?;
-                same("--set keys and values", h.axes == h0.axes)?;
-                same("cases", h.case_labels == h0.case_labels)?;
-                same(
-                    "shard counts",
-                    h.count == h0.count && h.grid_len == h0.grid_len,
-                )?;
-                if h.index == 0 || h.index > h.count {
-                    return Err(input(format!(
-                        "{}: corrupt (shard {}/{})",
-                        f.display(),
-                        h.index,
-                        h.count
-                    )));
-                }
-            }
-        }
-        let slot = &mut seen[h.index - 1];
-        if let Some(other) = slot {
-            return Err(input(format!(
-                "shard {}/{} given twice: {} and {}",
-                h.index,
-                h.count,
-                other.display(),
-                f.display()
-            )));
-        }
-        *slot = Some(f.clone());
-        let shard = Shard {
-            index: h.index,
-            count: h.count,
-        };
-        if recs
-            .iter()
-            .any(|r| r.index >= h.grid_len || !shard.contains(r.index))
-        {
-            return Err(input(format!(
-                "{}: corrupt (a point outside its shard)",
-                f.display()
-            )));
-        }
-        // Each point against the grid it claims: its key values are the grid's at its index
-        // (bit for bit), and it has one result per case.
-        if let Some(r) = recs.iter().find(|r| {
-            let want = grid_values(&h.axes, r.index);
-            r.values.len() != want.len()
-                || r.values
-                    .iter()
-                    .zip(&want)
-                    .any(|(a, b)| a.to_bits() != b.to_bits())
-                || r.cases.len() != h.case_labels.len()
-        }) {
-            return Err(input(format!(
-                "{}: corrupt (point {} does not match the grid and cases of its header)",
+    Ok(files)
+}
+
+/// The first shard's header against itself: a grid that is the product of its axes, a case, and a
+/// shard index within a count of at most one shard per point.
+fn check_first_header(f: &Path, h: &ShardHeader) -> Result<(), ReportError> {
+    let input = ReportError::Input;
+    let grid: usize = h.axes.iter().map(|a| a.values.len()).product();
+    if h.axes.is_empty() || h.case_labels.is_empty() || grid != h.grid_len {
+        return Err(input(format!(
+                "{}: corrupt (its grid of {} point(s) is not the product of its {} axis                          value list(s), or it has no case)",
                 f.display(),
-                r.index + 1
+                h.grid_len,
+                h.axes.len()
             )));
-        }
-        records.extend(recs);
     }
-    let (_, h) = first.expect("at least one shard file");
+    // A shard count above the number of points leaves shards without one; it is
+    // refused when sharding, so a file with one is corrupt (and never a reason to
+    // allocate for it).
+    if h.count == 0 || h.index == 0 || h.index > h.count || h.count > h.grid_len {
+        return Err(input(format!(
+            "{}: corrupt (shard {}/{} of a {}-point grid: 1 <= I <= N <= points)",
+            f.display(),
+            h.index,
+            h.count,
+            h.grid_len
+        )));
+    }
+    Ok(())
+}
+
+/// Another shard's header against the first's (`f0`, `h0`): the same tool version, problem, axes,
+/// cases and shard count, and an index within the count.
+fn check_same_sweep(
+    f0: &Path,
+    h0: &ShardHeader,
+    f: &Path,
+    h: &ShardHeader,
+) -> Result<(), ReportError> {
+    let input = ReportError::Input;
+    let same = |what: &str, ok: bool| {
+        if ok {
+            Ok(())
+        } else {
+            Err(input(format!(
+                "{} and {} are not shards of the same sweep: their {what} differ",
+                f0.display(),
+                f.display()
+            )))
+        }
+    };
+    same("hoistopt versions", h.tool_version == h0.tool_version)?;
+    same(
+        "problem files",
+        h.file_label == h0.file_label && h.problem_text == h0.problem_text,
+    )?;
+    same("--set keys and values", h.axes == h0.axes)?;
+    same("cases", h.case_labels == h0.case_labels)?;
+    same(
+        "shard counts",
+        h.count == h0.count && h.grid_len == h0.grid_len,
+    )?;
+    if h.index == 0 || h.index > h.count {
+        return Err(input(format!(
+            "{}: corrupt (shard {}/{})",
+            f.display(),
+            h.index,
+            h.count
+        )));
+    }
+    Ok(())
+}
+
+/// A shard's points against its header: each inside the shard and the grid, its key values the
+/// grid's at its index (bit for bit), one result per case.
+fn check_points(f: &Path, h: &ShardHeader, recs: &[PointRecord]) -> Result<(), ReportError> {
+    let input = ReportError::Input;
+    let shard = Shard {
+        index: h.index,
+        count: h.count,
+    };
+    if recs
+        .iter()
+        .any(|r| r.index >= h.grid_len || !shard.contains(r.index))
+    {
+        return Err(input(format!(
+            "{}: corrupt (a point outside its shard)",
+            f.display()
+        )));
+    }
+    // Each point against the grid it claims: its key values are the grid's at its index
+    // (bit for bit), and it has one result per case.
+    if let Some(r) = recs.iter().find(|r| {
+        let want = grid_values(&h.axes, r.index);
+        r.values.len() != want.len()
+            || r.values
+                .iter()
+                .zip(&want)
+                .any(|(a, b)| a.to_bits() != b.to_bits())
+            || r.cases.len() != h.case_labels.len()
+    }) {
+        return Err(input(format!(
+            "{}: corrupt (point {} does not match the grid and cases of its header)",
+            f.display(),
+            r.index + 1
+        )));
+    }
+    Ok(())
+}
+
+/// Every shard of the count seen once and every grid point present: `records` sorted by index.
+fn check_complete(
+    seen: &[Option<std::path::PathBuf>],
+    h: &ShardHeader,
+    records: &mut [PointRecord],
+) -> Result<(), ReportError> {
+    let input = ReportError::Input;
     let missing: Vec<String> = seen
         .iter()
         .enumerate()
@@ -613,18 +692,7 @@ pub fn merge(dirs: &[std::path::PathBuf], out: &Path) -> Result<u8, ReportError>
             h.grid_len
         )));
     }
-    publish_set(
-        out,
-        &render(&h.file_label, &h.axes, &h.case_labels, &records),
-    )?;
-    out_line(&format!(
-        "merged {} shard(s): {} point(s) x {} case(s): wrote sweep.csv, sweep.md and plots to {}",
-        h.count,
-        records.len(),
-        h.case_labels.len(),
-        out.display()
-    ))?;
-    Ok(0)
+    Ok(())
 }
 
 /// `sweep.csv`, the plots and `sweep.md` of a sweep's points (in grid order), as (file name, text).
@@ -765,7 +833,10 @@ fn sweep_md(
     for a in axes {
         let _ = write!(header, " {} [{}] |", a.key, key_unit(&a.key));
     }
-    header.push_str(" case | m/rope [kg] | p-p max [m/s^2] | A95 [m/s^2] | peak a_vib [m/s^2] | peak d_dyn [mm] | T_max [kN] | S [-] | residual p-p max [m/s^2] |");
+    header.push_str(" case |");
+    for (_, col) in metric::columns(|c| c.sweep_md) {
+        let _ = write!(header, " {} |", col.header);
+    }
     let _ = writeln!(o, "{header}");
     let cols = header.matches('|').count() - 1;
     let _ = writeln!(o, "|{}", "---|".repeat(cols));
@@ -783,25 +854,18 @@ fn sweep_md(
 
 /// The rows of one point in the table of `sweep.md`.
 fn md_rows(p: &SweepPoint) -> String {
+    let cols = metric::columns(|c| c.sweep_md);
     let mut o = String::new();
     for c in &p.evaluation.cases {
         let mut row = String::from("|");
         for v in &p.labels {
             let _ = write!(row, " {v} |");
         }
-        let _ = writeln!(
-            o,
-            "{row} {} | {:.1} | {:.4} | {:.4} | {:.4} | {:.3} | {:.3} | {:.2} | {:.4} |",
-            c.label,
-            c.per_rope_mass_kg,
-            c.comfort.vibration_pp_max_mps2,
-            c.comfort.vibration_pp_a95_mps2,
-            c.peak_accel_vib_mps2,
-            c.peak_disp_dyn_m * 1e3,
-            c.max_tension_n * 1e-3,
-            p.evaluation.safety.factor,
-            c.comfort.vibration_pp_residual_max_mps2
-        );
+        let _ = write!(o, "{row} {} |", c.label);
+        for (m, col) in &cols {
+            let _ = write!(o, " {} |", m.cell(col, &p.evaluation, c));
+        }
+        o.push('\n');
     }
     o
 }

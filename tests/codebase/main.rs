@@ -6,6 +6,7 @@
 #[path = "../hardening/mod.rs"]
 mod hardening;
 
+mod case_metrics;
 mod constraint_names;
 mod doc_matches_code;
 mod layering;
