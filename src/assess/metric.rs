@@ -44,7 +44,7 @@ pub struct Col {
     pub pos: u8,
     /// Column heading (`sweep.csv`: the metric's id, not this).
     pub header: &'static str,
-    /// Width of a fixed-width (console) column [characters].
+    /// Width of a fixed-width (console) column \[characters\].
     pub width: usize,
     /// Decimals written [-].
     pub decimals: usize,
