@@ -3,7 +3,7 @@
 //! the JSON names are the case record's field names, and each ride-quality constraint is the worst
 //! case of its one metric against its limit.
 
-use hoistopt::assess::metric::{columns, Value, CASE_METRICS};
+use hoistopt::assess::metric::{by_id, columns, Value, CASE_METRICS};
 use hoistopt::assess::{evaluate, Evaluation};
 use hoistopt::comfort::ComfortSettings;
 use hoistopt::problem::Problem;
@@ -24,7 +24,7 @@ fn seed_evaluation() -> (Problem, Evaluation, Vec<hoistopt::sim::Response>) {
 
 #[test]
 fn every_metric_is_in_the_tables_that_show_it() {
-    let (p, ev, responses) = seed_evaluation();
+    let (_, ev, responses) = seed_evaluation();
     // simulate's case table: one header line naming every case-table metric in order, one line per
     // case with one field per column.
     let table = hoistopt::report::case_table(&ev);
@@ -72,16 +72,12 @@ fn every_metric_is_in_the_tables_that_show_it() {
     }
     // The cells are the accessor's values: the per-rope mass of the first case, to the csv's
     // decimals, is the record's to within half a unit of the last decimal.
-    let m = CASE_METRICS
-        .iter()
-        .find(|m| m.id == "per_rope_mass_kg")
-        .unwrap();
+    let m = by_id("per_rope_mass_kg").unwrap();
     let cell: f64 = m
         .cell(&m.columns.csv.unwrap(), &ev, &ev.cases[0])
         .parse()
         .unwrap();
     assert!((cell - ev.cases[0].per_rope_mass_kg).abs() <= 0.5e-6);
-    let _ = p;
 }
 
 #[test]
