@@ -352,7 +352,10 @@ fn report_md(
     if let Some(t) = &rec.traction {
         o.push_str(&traction_md(problem, t));
     }
-    o.push_str(&crate::report::sensitivity::sensitivities_md(sol, unit));
+    o.push_str(&crate::report::sensitivity::sensitivities_md(
+        sol,
+        &crate::quantity::unit(unit),
+    ));
     o.push_str(&crate::report::sheet::md(problem, sheet));
 
     o.push_str(&baseline_md(problem, sol));

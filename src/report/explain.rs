@@ -85,7 +85,7 @@ pub fn why_lost(w: &WhyLost) -> String {
                         k.name,
                         k.value,
                         k.limit,
-                        k.unit,
+                        crate::quantity::unit(&k.unit),
                         k.case
                             .as_ref()
                             .map(|c| format!(" ({c})"))
@@ -101,21 +101,23 @@ pub fn why_lost(w: &WhyLost) -> String {
             rope_count,
             frame_mass_kg,
         } => format!(
-            "ties on the objective ({objective:.4} {unit}) but has {rope_count} ropes / a {frame_mass_kg:.0} kg frame (fewer ropes, then lighter frame win ties)"
+            "ties on the objective ({objective:.4} {}) but has {rope_count} ropes / a {frame_mass_kg:.0} kg frame (fewer ropes, then lighter frame win ties)",
+            crate::quantity::unit(unit)
         ),
         WhyLost::Worse {
             objective,
             unit,
             rel,
         } => format!(
-            "objective {objective:.4} {unit} is {:.1} % worse",
+            "objective {objective:.4} {} is {:.1} % worse",
+            crate::quantity::unit(unit),
             100.0 * rel
         ),
         WhyLost::ParetoFeasible {
             objective,
             flight_time_s,
         } => format!(
-            "Pareto run: the knee of the front is recommended; this combination's least vibration is {objective:.4} m/s^2 p-p at a {flight_time_s:.2} s trip"
+            "Pareto run: the knee of the front is recommended; this combination's least vibration is {objective:.4} m/s² p-p at a {flight_time_s:.2} s trip"
         ),
         WhyLost::ParetoInfeasible => "Pareto run: the knee of the front is recommended; this combination's best design fails a limit".into(),
     }
@@ -167,14 +169,14 @@ pub fn source(s: &Source) -> String {
         Source::SafetyMax { kg } => format!(
             "rope safety-factor maximum {kg:.1} kg (a heavier frame needs a lower required safety factor)"
         ),
-        Source::JerkTyped { value } => format!("typed bound {value} m/s^3"),
+        Source::JerkTyped { value } => format!("typed bound {value} m/s³"),
         Source::FlightTimeJerk { jerk } => {
-            format!("the smallest jerk {jerk:.4} m/s^3 meeting limits.flight_time")
+            format!("the smallest jerk {jerk:.4} m/s³ meeting limits.flight_time")
         }
         Source::BalanceTyped { value } => format!("typed bound {value}"),
-        Source::Limit { limit, unit } => format!("limit {limit} {unit}"),
+        Source::Limit { limit, unit } => format!("limit {limit} {}", crate::quantity::unit(unit)),
         Source::FlightTimeLimit { limit, dtdj } => format!(
-            "limit {limit} s, through the jerk bound it sets (dT/dj = {} s per m/s^3)",
+            "limit {limit} s, through the jerk bound it sets (dT/dj = {} s per m/s³)",
             sig(*dtdj)
         ),
         Source::RopeCountEnd { n, top, range } => format!(
@@ -253,9 +255,10 @@ fn discrete(s: &Sensitivity, d: &Discrete) -> String {
             failed,
         } => {
             let more = more_less(*more);
+            let unit = crate::quantity::unit(unit);
             let change = s.change.unwrap_or(f64::NAN);
             let found = format!(
-                "{rope_count} x {rope}, frame {frame_kg:.1} kg, jerk {} m/s^3, objective {} {unit}, {evaluations} evaluations",
+                "{rope_count} x {rope}, frame {frame_kg:.1} kg, jerk {} m/s³, objective {} {unit}, {evaluations} evaluations",
                 jerks
                     .iter()
                     .map(|j| format!("{j:.4}"))
@@ -291,11 +294,15 @@ fn priced(s: &Sensitivity) -> String {
         return format!("{}: not priced.", s.name);
     };
     let amount = if s.kind == Kind::Limit {
-        format!("by 1 % ({} {})", sig(s.step), s.unit)
+        format!(
+            "by 1 % ({} {})",
+            sig(s.step),
+            crate::quantity::unit(&s.unit)
+        )
     } else if s.unit == "-" {
         format!("by {}", sig(s.step))
     } else {
-        format!("by {} {}", sig(s.step), s.unit)
+        format!("by {} {}", sig(s.step), crate::quantity::unit(&s.unit))
     };
     let verb = if change < 0.0 {
         "improves the objective by"
@@ -310,7 +317,7 @@ fn priced(s: &Sensitivity) -> String {
             c.step_agreement_rel,
             sig(c.predicted_change),
             sig(c.evaluated_change),
-            s.objective_unit,
+            crate::quantity::unit(&s.objective_unit),
             if c.passed {
                 "agreeing".to_string()
             } else if c.step_agreement_rel > STEP_AGREEMENT_TOL {
@@ -330,13 +337,13 @@ fn priced(s: &Sensitivity) -> String {
             "{} is a physical bound and cannot be relaxed; tightening it {amount} costs {} {}{check}.",
             s.name,
             sig(-change),
-            s.objective_unit
+            crate::quantity::unit(&s.objective_unit)
         ),
         _ => format!(
             "Relaxing {} {amount} {verb} {} {}{check}.",
             s.name,
             sig(change.abs()),
-            s.objective_unit
+            crate::quantity::unit(&s.objective_unit)
         ),
     }
 }
@@ -378,9 +385,9 @@ mod tests {
         };
         assert_eq!(
             sentence(&s),
-            "Relaxing vibration_pp by 1 % (0.012 m/s^2) improves the objective by 0.024 s."
+            "Relaxing vibration_pp by 1 % (0.012 m/s²) improves the objective by 0.024 s."
         );
-        assert_eq!(source(&s.source), "limit 1.2 m/s^2");
+        assert_eq!(source(&s.source), "limit 1.2 m/s²");
     }
 
     /// A screened combination names its rule, value and limit (EN 81-20 5.5.2.3.1: D/d >= 40).

@@ -106,11 +106,15 @@ pub fn sensitivities_md(sol: &Solution, objective_unit: &str) -> String {
     );
     for s in &sol.sensitivities {
         let relax = match s.kind {
-            Kind::Limit => format!("+1 % ({} {})", fmt_sig(s.step, 3), s.unit),
+            Kind::Limit => format!(
+                "+1 % ({} {})",
+                fmt_sig(s.step, 3),
+                crate::quantity::unit(&s.unit)
+            ),
             Kind::Discrete => "one rope".to_string(),
             Kind::NotABound => "-".to_string(),
             Kind::Bound if s.unit == "-" => fmt_sig(s.step, 3),
-            Kind::Bound => format!("{} {}", fmt_sig(s.step, 3), s.unit),
+            Kind::Bound => format!("{} {}", fmt_sig(s.step, 3), crate::quantity::unit(&s.unit)),
         };
         let change = match (s.status, s.change) {
             (PriceStatus::NotABound, _) => "not a bound".to_string(),

@@ -24,7 +24,7 @@ fn init_writes_the_template_and_check_accepts_it() {
     // drive.acceleration = 1 m/s^2 (its [hoistway] and [drive] tables).
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.starts_with("valid: Template: hotel lift"), "{out}");
-    assert!(out.contains("travel 75.0 m, 4.00 m/s, 1.00 m/s^2"), "{out}");
+    assert!(out.contains("travel 75.0 m, 4.00 m/s, 1.00 m/s²"), "{out}");
 }
 
 #[test]
