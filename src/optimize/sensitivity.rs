@@ -464,10 +464,7 @@ where
             out.push(not_determined(
                 Kind::Limit,
                 &spec.name,
-                Source::Limit {
-                    limit: spec.limit,
-                    unit: spec.unit.clone(),
-                },
+                limit_source(spec),
                 &spec.unit,
                 CHECK_STEP_REL * scale,
                 unit,
@@ -482,22 +479,7 @@ where
         let mut point = x0.clone();
         along_limits(&mut point, &jac, &rhs, &free, &span);
         pending.push(Pending {
-            item: Sensitivity {
-                kind: Kind::Limit,
-                name: spec.name.clone(),
-                source: Source::Limit {
-                    limit: spec.limit,
-                    unit: spec.unit.clone(),
-                },
-                per_unit: Some(per_unit),
-                unit: spec.unit.clone(),
-                step: eps * scale,
-                change: Some(per_unit * eps * scale),
-                objective_unit: unit.clone(),
-                status: PriceStatus::Priced,
-                check: None,
-                discrete: None,
-            },
+            item: limit_item(spec, per_unit, eps, scale, unit),
             point,
             relaxation: eps * scale,
             predicted: -l[a] * eps,
@@ -509,6 +491,32 @@ where
         out.push(checked(p, &o, f0, zero, stationarity_rel));
     }
     out
+}
+
+/// What sets a priced limit: its value and unit.
+fn limit_source(spec: &LimitSpec) -> Source {
+    Source::Limit {
+        limit: spec.limit,
+        unit: spec.unit.clone(),
+    }
+}
+
+/// The price of relaxing the limit `spec` by `eps` of its magnitude `scale`, at `per_unit` of
+/// the objective (unit `unit`) per unit of the limit; not yet checked.
+fn limit_item(spec: &LimitSpec, per_unit: f64, eps: f64, scale: f64, unit: &str) -> Sensitivity {
+    Sensitivity {
+        kind: Kind::Limit,
+        name: spec.name.clone(),
+        source: limit_source(spec),
+        per_unit: Some(per_unit),
+        unit: spec.unit.clone(),
+        step: eps * scale,
+        change: Some(per_unit * eps * scale),
+        objective_unit: unit.to_string(),
+        status: PriceStatus::Priced,
+        check: None,
+        discrete: None,
+    }
 }
 
 /// The binding limits: priced constraints within the binding margin of their limit, each with its

@@ -85,7 +85,7 @@ pub fn why_lost(w: &WhyLost) -> String {
                         k.name,
                         k.value,
                         k.limit,
-                        crate::quantity::unit(&k.unit),
+                        crate::quantity::unit(k.unit),
                         k.case
                             .as_ref()
                             .map(|c| format!(" ({c})"))
