@@ -1,7 +1,8 @@
 //! Regression: module dependencies point one way. The physics modules (`consts`, `motion`, `rope`,
-//! `comfort`, `sim`, `installation`) take their own parameter types and import nothing of the problem file, the assessment
-//! pipeline, the search, the reports or the CLI; `assess` (the pipeline shared by simulate, sweep and
-//! solve) sits below `optimize`; `report` does not import `cli`. This broke the former cycles
+//! `comfort`, `sim`, `sheet`, `installation`, `traction`) and the formatting of quantities
+//! (`quantity`) take their own parameter types and import nothing of the problem file, the
+//! assessment pipeline, the search, the reports or the CLI; `assess`, `landing` and `stop` (the
+//! pipeline shared by simulate, sweep and solve) sit below `optimize`; `report` does not import `cli`. This broke the former cycles
 //! `problem <-> rope::standards` and `cli <-> report::sweep`.
 
 use std::collections::BTreeSet;
@@ -13,11 +14,10 @@ fn forbidden(m: &str) -> &'static [&'static str] {
         "problem", "sweep", "assess", "optimize", "report", "api", "cli",
     ];
     match m {
-        "consts" | "motion" | "rope" | "comfort" | "sim" | "sheet" | "installation" => {
-            ABOVE_PHYSICS
-        }
+        "consts" | "motion" | "rope" | "comfort" | "sim" | "sheet" | "installation"
+        | "traction" | "quantity" => ABOVE_PHYSICS,
         "problem" | "sweep" => &["assess", "optimize", "report", "api", "cli"],
-        "assess" => &["optimize", "report", "api", "cli"],
+        "assess" | "landing" | "stop" => &["optimize", "report", "api", "cli"],
         "optimize" => &["report", "api", "cli"],
         "report" => &["api", "cli"],
         "api" => &["cli"],
