@@ -263,7 +263,7 @@ pub static CASE_METRICS: &[CaseMetric] = &[
             Value::Case(|c| c.comfort.vibration_pp_max_mps2),
             Columns {
                 csv: Some(Col::new(3, "", 6)),
-                sweep_md: Some(Col::new(1, "p-p max [m/s^2]", 4)),
+                sweep_md: Some(Col::new(1, "p-p max [m/s²]", 4)),
                 case_table: Some(Col::new(4, "pp_max", 4).width(8)),
                 ride: Some(Col::new(1, "p-p max [m/s²]", 3)),
                 baseline: Some(Col::new(0, "", 0)),
@@ -284,7 +284,7 @@ pub static CASE_METRICS: &[CaseMetric] = &[
             Value::Case(|c| c.comfort.vibration_pp_a95_mps2),
             Columns {
                 csv: Some(Col::new(4, "", 6)),
-                sweep_md: Some(Col::new(2, "A95 [m/s^2]", 4)),
+                sweep_md: Some(Col::new(2, "A95 [m/s²]", 4)),
                 case_table: Some(Col::new(5, "pp_A95", 4).width(8)),
                 ride: Some(Col::new(2, "p-p A95 [m/s²]", 3)),
                 baseline: Some(Col::new(1, "", 0)),
@@ -430,7 +430,7 @@ pub static CASE_METRICS: &[CaseMetric] = &[
         Value::Case(|c| c.peak_accel_vib_mps2),
         Columns {
             csv: Some(Col::new(14, "", 6)),
-            sweep_md: Some(Col::new(3, "peak a_vib [m/s^2]", 4)),
+            sweep_md: Some(Col::new(3, "peak a_vib [m/s²]", 4)),
             case_table: Some(Col::new(2, "a_vib_pk", 4).width(9)),
             ride: Some(Col::new(13, "peak a_vib [m/s²]", 3)),
             baseline: Some(Col::new(2, "", 0)),
@@ -530,7 +530,7 @@ pub static CASE_METRICS: &[CaseMetric] = &[
         Value::Case(|c| c.comfort.vibration_pp_residual_max_mps2),
         Columns {
             csv: Some(Col::new(21, "", 6)),
-            sweep_md: Some(Col::new(7, "residual p-p max [m/s^2]", 4)),
+            sweep_md: Some(Col::new(7, "residual p-p max [m/s²]", 4)),
             case_table: Some(Col::new(6, "pp_resid", 4).width(8)),
             ride: Some(Col::new(4, "residual p-p max / A95 [m/s²]", 3)),
             baseline: None,

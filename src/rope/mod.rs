@@ -59,8 +59,8 @@ const FAMILIES: [Family; 2] = [
         c: 0.38,
         e: 80.0e3,
         sizes: &[8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0, 16.0],
-        note: "typical 8x19 Seale fibre core, grade 1570: rho = 0.00350 d^2 kg/m, \
-               MBL = 0.284 d^2 R0, EA = 80 GPa x 0.38 d^2 (d in mm); check the supplier datasheet",
+        note: "typical 8x19 Seale fibre core, grade 1570: ρ = 0.00350 d² kg/m, \
+               MBL = 0.284 d² R0, EA = 80 GPa × 0.38 d² (d in mm); check the supplier datasheet",
     },
     Family {
         prefix: "8x19S-IWRC",
@@ -70,8 +70,8 @@ const FAMILIES: [Family; 2] = [
         c: 0.45,
         e: 100.0e3,
         sizes: &[10.0, 12.0, 13.0, 14.0, 16.0],
-        note: "typical 8x19 Seale steel core (IWRC), grade 1770: rho = 0.00400 d^2 kg/m, \
-               MBL = 0.330 d^2 R0, EA = 100 GPa x 0.45 d^2 (d in mm); check the supplier datasheet",
+        note: "typical 8x19 Seale steel core (IWRC), grade 1770: ρ = 0.00400 d² kg/m, \
+               MBL = 0.330 d² R0, EA = 100 GPa × 0.45 d² (d in mm); check the supplier datasheet",
     },
 ];
 
