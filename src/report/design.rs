@@ -398,7 +398,7 @@ fn design_md(problem: &Problem, sol: &Solution) -> String {
     if let Some(q) = d.balance {
         let _ = writeln!(
             o,
-            "| counterweight balance q | {q:.4} (counterweight = cabin + frame + q x rated load, chosen from design.balance) |"
+            "| counterweight balance q | {q:.4} (counterweight = cabin + frame + q × rated load, chosen from design.balance) |"
         );
     }
     let _ = writeln!(o, "| jerk | {} |", jerks_text(&d.jerks));
@@ -1100,7 +1100,7 @@ fn inputs_md(p: &Problem) -> String {
     if let Some(cw) = &p.counterweight {
         let mass = match cw.mass {
             crate::problem::CounterweightMass::Balance { q } => {
-                format!("cabin + frame + {q} x rated load")
+                format!("cabin + frame + {q} × rated load")
             }
             crate::problem::CounterweightMass::Fixed { mass_kg } => format!("{mass_kg} kg"),
         };
