@@ -14,3 +14,21 @@ mod no_process_citations;
 mod no_prose_in_optimize;
 mod one_home_constants;
 mod reports_budget;
+
+use std::path::{Path, PathBuf};
+
+/// Every `.rs` file below `dir`, in sorted order (the source walk of the text-reading rules).
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}

@@ -1,24 +1,9 @@
 //! Regression: `src/` cites standards clauses, docs/model.md sections or the paper, never the
 //! development process ("issue 2 §3", "the issue text", "the spec asks").
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Every `.rs` file under `dir`, sorted (deterministic failure messages).
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            rust_files(&p, out);
-        } else if p.extension().is_some_and(|e| e == "rs") {
-            out.push(p);
-        }
-    }
-}
-
 /// `issue`/`issues` as a word, or `the spec`/`the specification` (not `the spectral ...`).
 fn cites_process(line: &str) -> bool {
     let l = line.to_lowercase();
@@ -48,7 +33,7 @@ fn the_matcher_catches_the_known_phrasings() {
 fn src_cites_no_development_process() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
-    rust_files(&root.join("src"), &mut files);
+    crate::rust_files(&root.join("src"), &mut files);
     assert!(files.len() > 20, "found only {} source files", files.len());
     let mut hits = Vec::new();
     for f in &files {

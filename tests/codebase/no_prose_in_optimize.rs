@@ -7,7 +7,7 @@
 //! few listed below, each with its reason. A new sentence in the optimiser fails here; it belongs in
 //! `src/report/explain.rs`, over a typed value.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The `format!` calls that are neither errors nor explanations, per file: (path, count, reason).
 const ALLOWED: &[(&str, usize, &str)] = &[
@@ -23,21 +23,6 @@ const ALLOWED: &[(&str, usize, &str)] = &[
         "the label of a combination on a Pareto front (`6 × 8x19S-FC-11`)",
     ),
 ];
-
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            rust_files(&p, out);
-        } else if p.extension().is_some_and(|e| e == "rs") {
-            out.push(p);
-        }
-    }
-}
 
 /// The `format!(` calls of `text` before its first `#[cfg(test)]` that do not build an error, as
 /// (line number, line).
@@ -70,7 +55,7 @@ fn the_counter_skips_errors_comments_and_tests() {
 fn optimize_builds_no_sentences() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
-    rust_files(&root.join("src/optimize"), &mut files);
+    crate::rust_files(&root.join("src/optimize"), &mut files);
     assert!(files.len() > 10, "found only {} files", files.len());
     let mut wrong = Vec::new();
     for f in &files {
