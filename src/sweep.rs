@@ -512,35 +512,11 @@ pub fn check_key(text: &str, key: &str) -> Result<(), SweepError> {
         return set_key(&mut d, key, &SetValue::Number(1.0)).map_err(|m| unknown(key, m));
     }
     // The key must exist in the file or be a documented optional numeric key.
-    const OPTIONAL_NUMERIC: [&str; 22] = [
-        "hoistway.pit_loop",
-        "drive.simple_bends",
-        "drive.reverse_bends",
-        "drive.pulley_diameter",
-        "drive.groove_angle",
-        "drive.wrap_angle",
-        "drive.seat_angle",
-        "drive.undercut_angle",
-        "drive.braking_deceleration",
-        "car.travelling_cable",
-        "compensation.mass_ratio",
-        "compensation.tension",
-        "counterweight.balance",
-        "counterweight.mass",
-        "counterweight.top_span",
-        "damping.rope_loss_time",
-        "damping.car",
-        "limits.flight_time",
-        "model.modes",
-        "model.time_step",
-        "model.tail",
-        "solver.seed",
-    ];
     let mut cur = &doc;
     for p in &parts {
         match cur.get(p) {
             Some(v) => cur = v,
-            None if OPTIONAL_NUMERIC.contains(&key) => return Ok(()),
+            None if crate::problem::tables::is_optional_numeric(key) => return Ok(()),
             None => {
                 return Err(unknown(
                     key,

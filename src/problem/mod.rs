@@ -13,10 +13,10 @@ mod errors;
 pub mod plausible;
 pub mod raw;
 pub mod schema;
+pub mod tables;
 mod validate;
 
-use crate::comfort::ComfortLimits;
-use crate::installation::{CounterweightRule, CounterweightSide, Installation, Sheave};
+use crate::installation::{CounterweightRule, CounterweightSide, Installation};
 use crate::motion::Jerks;
 use crate::rope::standards::RopeSafety;
 use crate::rope::{Catalogue, Rope};
@@ -24,10 +24,13 @@ pub use crate::traction::StallProtection;
 use serde::Serialize;
 use std::fmt;
 
-pub(crate) use validate::validate_jerks;
-pub use validate::{
-    validate, DEFAULT_SPEED_LOOP_DAMPING, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S,
+pub use tables::{
+    Car, Case, Compensation, Counterweight, CounterweightMass, Damping, Drive, EmergencyStop,
+    Hoistway, Limits, Machine, Objective, ParetoAgainst, Ripple, SolverMethod, SolverSettings,
+    DEFAULT_SPEED_LOOP_DAMPING,
 };
+pub(crate) use validate::validate_jerks;
+pub use validate::{validate, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S};
 
 pub use crate::consts::G;
 pub use crate::rope::standards::{Groove, SafetyRule};
@@ -172,175 +175,6 @@ impl ProblemError {
     }
 }
 
-/// Hoistway geometry.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Hoistway {
-    /// Travel `H`, bottom to top landing \[m\].
-    pub travel: f64,
-    /// `l_top`: unstretched rope from the sheave departure point to the car hitch, car at the top landing \[m\].
-    pub top_span: f64,
-    /// `l_pit`: compensation rope hanging below the car with the car at the bottom landing \[m\].
-    pub pit_loop: f64,
-}
-
-/// The car (cabin without frame, and its rated load).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Car {
-    /// Cabin mass without frame and load \[kg\].
-    pub cabin_mass: f64,
-    /// Rated load \[kg\].
-    pub rated_load: f64,
-    /// Travelling-cable mass per metre carried by the car [kg/m] (0 = none).
-    pub travelling_cable: f64,
-}
-
-/// Drive and sheave data.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Drive {
-    /// Rated speed `v_max` [m/s].
-    pub speed: f64,
-    /// Maximum acceleration and deceleration `a_max` [m/s²].
-    pub acceleration: f64,
-    /// Traction sheave pitch diameter `D_t` \[m\].
-    pub sheave_diameter: f64,
-    /// Groove type and angles.
-    pub groove: Groove,
-    /// Wrap angle `α` of the ropes on the traction sheave \[deg\] (required with a counterweight).
-    pub wrap_angle_deg: Option<f64>,
-    /// Emergency-braking retardation of the traction check [m/s²].
-    pub braking_deceleration: f64,
-    /// How a stalled counterweight is made safe (EN 81-20 5.5.3 c)).
-    pub stall_protection: StallProtection,
-    /// Number of deflector pulleys with simple bends `N_ps` [-].
-    pub simple_bends: u32,
-    /// Number of pulleys with reverse bends `N_pr` [-].
-    pub reverse_bends: u32,
-    /// Mean deflector pulley diameter `D_p` \[m\].
-    pub pulley_diameter: f64,
-}
-
-impl Drive {
-    /// The sheave and pulley figures of EN 81-50 5.12.
-    pub fn sheave(&self) -> Sheave {
-        Sheave {
-            sheave_diameter: self.sheave_diameter,
-            groove: self.groove,
-            simple_bends: self.simple_bends,
-            reverse_bends: self.reverse_bends,
-            pulley_diameter: self.pulley_diameter,
-        }
-    }
-}
-
-/// Compensation (balance) rope and tension device.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Compensation {
-    /// Compensation rope mass per metre over total hoist-rope mass per metre [-] (1 = full compensation).
-    pub mass_ratio: f64,
-    /// Total downward pull of the tension device \[N\].
-    pub tension: f64,
-}
-
-/// One torque-ripple harmonic of the machine, `amplitude · T_rated · sin(order · θ + phase)`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Ripple {
-    /// Harmonic order per sheave revolution [-].
-    pub order: f64,
-    /// Amplitude as a fraction of the rated torque [-].
-    pub amplitude: f64,
-    /// Phase \[rad\] (the file gives degrees).
-    pub phase: f64,
-}
-
-/// The traction machine of the coupled drive (model.md section 8): sheave and rotor inertia, speed
-/// loop, sheave eccentricity and torque ripple.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Machine {
-    /// Sheave + rotor inertia on the sheave shaft `J` \[kg m²\] (gearless).
-    pub inertia: f64,
-    /// Speed-loop bandwidth `f_b` \[Hz\].
-    pub speed_loop: f64,
-    /// Speed-loop damping ratio `zeta_b` [-].
-    pub speed_loop_damping: f64,
-    /// Sheave eccentricity / radial runout `e` \[m\].
-    pub eccentricity: f64,
-    /// Eccentricity phase `φ_e` \[rad\] (the file gives degrees).
-    pub eccentricity_phase: f64,
-    /// Rated torque `T_rated` \[N m\] (0 when no ripple is given).
-    pub rated_torque: f64,
-    /// Torque-ripple harmonics.
-    pub ripple: Vec<Ripple>,
-}
-
-/// How the counterweight mass is set.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "lowercase")]
-pub enum CounterweightMass {
-    /// `M_cwt = cabin + frame + q * rated_load` with the balance ratio `q` [-].
-    Balance {
-        /// Balance ratio `q` [-], in `[0, 1]`.
-        q: f64,
-    },
-    /// A fixed counterweight mass.
-    Fixed {
-        /// Counterweight mass \[kg\].
-        mass_kg: f64,
-    },
-}
-
-/// The counterweight on the other side of the traction sheave (1:1 roping, model.md section 8.1).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Counterweight {
-    /// Balance ratio or fixed mass.
-    pub mass: CounterweightMass,
-    /// `l_wtop`: unstretched span from the sheave departure point to the counterweight hitch with the
-    /// counterweight at its top (car at the bottom landing) \[m\].
-    pub top_span: f64,
-}
-
-impl Counterweight {
-    /// Counterweight mass `M_cwt` \[kg\] for a car-frame mass \[kg\]: `cabin + frame + q * rated_load`
-    /// with the file's balance ratio, or the fixed mass.
-    pub fn mass_kg(&self, car: &Car, frame_mass: f64) -> f64 {
-        match self.mass {
-            CounterweightMass::Balance { q } => self.mass_for_balance(car, frame_mass, q),
-            CounterweightMass::Fixed { mass_kg } => mass_kg,
-        }
-    }
-
-    /// Counterweight mass \[kg\] for a frame mass \[kg\] and a design balance ratio `q` [-]
-    /// (`cabin + frame + q * rated_load`), whatever the file sets: what `solve` uses when `q` is a
-    /// design variable.
-    pub fn mass_for_balance(&self, car: &Car, frame_mass: f64, q: f64) -> f64 {
-        car.cabin_mass + frame_mass + q * car.rated_load
-    }
-
-    /// This counterweight with the balance ratio `q` [-] (counterweight = cabin + frame + q * rated load).
-    pub fn with_balance(&self, q: f64) -> Counterweight {
-        Counterweight {
-            mass: CounterweightMass::Balance { q },
-            ..self.clone()
-        }
-    }
-
-    /// The balance ratio of the file, when the mass is given by one [-].
-    pub fn balance(&self) -> Option<f64> {
-        match self.mass {
-            CounterweightMass::Balance { q } => Some(q),
-            CounterweightMass::Fixed { .. } => None,
-        }
-    }
-}
-
-/// Damping of the rope and the car.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Damping {
-    /// Kelvin–Voigt loss time `eta` of the rope \[s\].
-    pub rope_loss_time: f64,
-    /// Car damper, total over all ropes [N·s/m].
-    pub car: f64,
-}
-
 /// Uncertain inputs (`[uncertainty]`): every combination of the listed values is a scenario, and every
 /// constraint and the objective are taken at the worst scenario × load case. A list not given keeps
 /// the nominal value of the problem.
@@ -429,132 +263,6 @@ pub struct Design {
     /// `counterweight.balance`; `None` keeps the file's counterweight [-].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub balance: Option<f64>,
-}
-
-/// One load case: a direction and a fraction of the rated load.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Case {
-    /// Travel direction.
-    pub direction: TravelDirection,
-    /// Fraction of the rated load in the car [-], in `[0, 1.25]`.
-    pub load_fraction: f64,
-}
-
-impl Case {
-    /// The case label used in file names and tables, e.g. `up-1.00`.
-    pub fn label(&self) -> String {
-        format!("{}-{:.2}", self.direction, self.load_fraction)
-    }
-}
-
-/// Comfort and safety limits.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Limits {
-    /// Max peak-to-peak Wk-weighted vertical vibration (of the car acceleration, as an analyser
-    /// measures it) [m/s²].
-    pub vibration_pp: f64,
-    /// A95 peak-to-peak vertical vibration [m/s²].
-    pub vibration_a95: f64,
-    /// Max |car acceleration| [m/s²].
-    pub acceleration: f64,
-    /// Optional maximum trip (flight) time \[s\].
-    pub flight_time: Option<f64>,
-    /// Rope safety-factor rule.
-    pub safety_factor: SafetyRule,
-    /// Require the dynamic traction margin (largest simulated sheave-tension ratio against the
-    /// emergency-braking `e^(f α)`) as the constraint `traction:dynamic`.
-    pub dynamic_traction: bool,
-    /// Require the specific pressure of the ropes in the grooves within the classical EN 81-1:1998
-    /// limit `(12.5 + 4 v) / (1 + v)` N/mm² as the constraint `groove_pressure` (informative).
-    pub groove_pressure: bool,
-    /// Largest car retardation during an emergency stop [m/s²].
-    pub stop_deceleration: f64,
-    /// No rope slip during an emergency stop (constraint).
-    pub stop_traction: bool,
-    /// No slack rope during an emergency stop (constraint).
-    pub stop_slack: bool,
-    /// Largest static sink or rise at a landing before re-levelling is needed \[m\].
-    pub levelling: f64,
-}
-
-/// The emergency stop of `\[emergency_stop\]` (docs/model.md §11).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct EmergencyStop {
-    /// Total braking torque at the sheave shaft `T_b` \[N m\].
-    pub brake_torque: f64,
-    /// Stop command to the start of the brake torque's rise `t_d` \[s\].
-    pub brake_delay: f64,
-    /// Linear rise of the brake torque from 0 to `T_b` after the delay `t_r` \[s\] (0: at once).
-    pub brake_rise: f64,
-    /// Car positions above the bottom landing where the stop is commanded \[m\]; `None`: the lowest
-    /// and the highest position of the design's cruise.
-    pub positions: Option<Vec<f64>>,
-    /// Load fractions of the rated load [-].
-    pub load_fractions: Vec<f64>,
-    /// Sheave + rotor inertia on the sheave shaft `J` (`machine.inertia`) \[kg m²\].
-    pub sheave_inertia: f64,
-}
-
-impl Limits {
-    /// The ride-quality limits of [`crate::comfort`].
-    pub fn comfort(&self) -> ComfortLimits {
-        ComfortLimits {
-            vibration_pp: self.vibration_pp,
-            vibration_a95: self.vibration_a95,
-            acceleration: self.acceleration,
-        }
-    }
-}
-
-/// What `solve` minimises.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Objective {
-    /// Worst-case max peak-to-peak vibration.
-    Vibration,
-    /// Trip time subject to all limits.
-    FlightTime,
-    /// Car frame + hoist ropes + compensation mass subject to all limits.
-    MovingMass,
-    /// The front of worst-case vibration against flight time or moving mass
-    /// ([`ParetoAgainst`]; every other limit held); the knee of the front is recommended
-    /// (`optimize::pareto`).
-    Pareto,
-}
-
-/// The second axis of the Pareto front (`objective.pareto_against`), against the worst-case
-/// vibration.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum ParetoAgainst {
-    /// Trip time \[s\]: each level is a lower bound on the uniform jerk.
-    #[default]
-    FlightTime,
-    /// Moving mass (frame + hoist ropes + compensation, `assess::moving_mass`) \[kg\]: within a
-    /// (rope, count) combination it is the frame mass plus a constant, so each level is an upper
-    /// bound on the frame mass.
-    MovingMass,
-}
-
-/// Optimiser method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SolverMethod {
-    /// Global search (argmin) then clarabel-based local refinement.
-    Optimize,
-    /// Full grid of the design space.
-    Grid,
-}
-
-/// Optimiser settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct SolverSettings {
-    /// Seed of every random choice [-].
-    pub seed: u64,
-    /// Search method.
-    pub method: SolverMethod,
-    /// Points per continuous axis for the grid method [-].
-    pub grid_points: usize,
 }
 
 /// A validated problem, SI units throughout.

@@ -10,452 +10,20 @@
 //! factor falls into the typical range, the likely slip ("3 s: did you mean 3 ms = 0.003?").
 //! The README's problem-file table lists the same ranges.
 
-use super::raw::{RawJerk, RawProblem, RawSafety};
-use super::{FieldError, G};
+pub mod range;
 
-/// A unit a value is often typed in by mistake: the SI value is `typed * factor`.
-#[derive(Debug, Clone, Copy)]
-pub struct Slip {
-    /// The unit the number was probably meant in, e.g. `ms`.
-    pub unit: &'static str,
-    /// SI value per unit of `unit`, e.g. 1e-3 for ms → s.
-    pub factor: f64,
-}
+use super::raw::{RawJerk, RawProblem};
+use super::tables::{
+    car, cases, comfort, compensation, counterweight, damping, drive, hoistway, limits, machine,
+    model, ropes,
+};
+use super::FieldError;
+use range::{inside, num, slip_hint, unit_suffix, MM_PER_S3, PERCENT, TONNE};
+pub use range::{Range, Slip};
+use std::sync::LazyLock;
 
-/// The plausibility ranges of one key.
-#[derive(Debug, Clone, Copy)]
-pub struct Range {
-    /// Key path; `rope.*.<field>` stands for every rope id.
-    pub key: &'static str,
-    /// SI unit of the key (`-` for a ratio or a count).
-    pub unit: &'static str,
-    /// Closed range of possible values; outside it the file is refused.
-    pub possible: [f64; 2],
-    /// Closed range of typical values; outside it a warning is given.
-    pub typical: [f64; 2],
-    /// Likely unit slips, tried in order.
-    pub slips: &'static [Slip],
-    /// Zero means "none" (no tension device, no runout) and is accepted without a warning even where
-    /// it lies outside the typical range.
-    pub zero_is_none: bool,
-}
-
-const MM: Slip = Slip {
-    unit: "mm",
-    factor: 1e-3,
-};
-const MS: Slip = Slip {
-    unit: "ms",
-    factor: 1e-3,
-};
-const KN: Slip = Slip {
-    unit: "kN",
-    factor: 1e3,
-};
-const MN: Slip = Slip {
-    unit: "MN",
-    factor: 1e6,
-};
-const TONNE: Slip = Slip {
-    unit: "t",
-    factor: 1e3,
-};
-const G_KG: Slip = Slip {
-    unit: "g",
-    factor: 1e-3,
-};
-const M_PER_MIN: Slip = Slip {
-    unit: "m/min",
-    factor: 1.0 / 60.0,
-};
-const MM_PER_S3: Slip = Slip {
-    unit: "mm/s^3",
-    factor: 1e-3,
-};
-const MM_PER_S2: Slip = Slip {
-    unit: "mm/s^2",
-    factor: 1e-3,
-};
-const MIN: Slip = Slip {
-    unit: "min",
-    factor: 60.0,
-};
-const KG_PER_KM: Slip = Slip {
-    unit: "kg/km",
-    factor: 1e-3,
-};
-const G_PER_M: Slip = Slip {
-    unit: "g/m",
-    factor: 1e-3,
-};
-const UM: Slip = Slip {
-    unit: "um",
-    factor: 1e-6,
-};
-/// A fraction typed in percent: 45 (%) for 0.45.
-const PERCENT: Slip = Slip {
-    unit: "%",
-    factor: 0.01,
-};
-/// An angle typed in radians where the key is in degrees: 3.14159 (rad) for 180 deg.
-const RAD: Slip = Slip {
-    unit: "rad",
-    factor: 180.0 / std::f64::consts::PI,
-};
-/// A force typed as the mass that weighs it: 600 (kg) for 600 kg x g = 5884 N.
-const KG_WEIGHT: Slip = Slip {
-    unit: "kg (its weight)",
-    factor: G,
-};
-const KN_M: Slip = Slip {
-    unit: "kN m",
-    factor: 1e3,
-};
-const KG_CM2: Slip = Slip {
-    unit: "kg cm^2",
-    factor: 1e-4,
-};
-const RAD_PER_S: Slip = Slip {
-    unit: "rad/s",
-    factor: 1.0 / (2.0 * std::f64::consts::PI),
-};
-
-const KHZ: Slip = Slip {
-    unit: "kHz",
-    factor: 1e3,
-};
-/// A percentage written as a fraction (0.95 for 95 %).
-const FRACTION: Slip = Slip {
-    unit: "as a fraction",
-    factor: 100.0,
-};
-/// Every physical key of the problem file with its ranges.
-pub const RANGES: &[Range] = &[
-    Range {
-        key: "hoistway.travel",
-        unit: "m",
-        possible: [0.5, 1500.0],
-        typical: [3.0, 800.0],
-        slips: &[MM],
-        zero_is_none: false,
-    },
-    Range {
-        key: "hoistway.top_span",
-        unit: "m",
-        possible: [0.1, 500.0],
-        typical: [0.5, 60.0],
-        slips: &[MM],
-        zero_is_none: false,
-    },
-    Range {
-        key: "hoistway.pit_loop",
-        unit: "m",
-        possible: [0.0, 500.0],
-        typical: [0.0, 30.0],
-        slips: &[MM],
-        zero_is_none: false,
-    },
-    Range {
-        key: "car.cabin_mass",
-        unit: "kg",
-        possible: [10.0, 1.0e5],
-        typical: [150.0, 1.0e4],
-        slips: &[TONNE, G_KG],
-        zero_is_none: false,
-    },
-    Range {
-        key: "car.rated_load",
-        unit: "kg",
-        possible: [10.0, 1.0e5],
-        typical: [100.0, 1.0e4],
-        slips: &[TONNE, G_KG],
-        zero_is_none: false,
-    },
-    Range {
-        key: "drive.speed",
-        unit: "m/s",
-        possible: [0.01, 30.0],
-        typical: [0.25, 20.0],
-        slips: &[M_PER_MIN],
-        zero_is_none: false,
-    },
-    Range {
-        key: "drive.acceleration",
-        unit: "m/s^2",
-        possible: [0.01, 9.81],
-        typical: [0.2, 2.5],
-        slips: &[MM_PER_S2],
-        zero_is_none: false,
-    },
-    Range {
-        key: "drive.sheave_diameter",
-        unit: "m",
-        possible: [0.02, 10.0],
-        typical: [0.1, 2.0],
-        slips: &[MM],
-        zero_is_none: false,
-    },
-    Range {
-        key: "drive.pulley_diameter",
-        unit: "m",
-        possible: [0.02, 10.0],
-        typical: [0.1, 2.0],
-        slips: &[MM],
-        zero_is_none: false,
-    },
-    Range {
-        key: "drive.simple_bends",
-        unit: "-",
-        possible: [0.0, 100.0],
-        typical: [0.0, 6.0],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "drive.reverse_bends",
-        unit: "-",
-        possible: [0.0, 100.0],
-        typical: [0.0, 4.0],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "compensation.mass_ratio",
-        unit: "-",
-        possible: [0.0, 10.0],
-        typical: [0.0, 1.5],
-        slips: &[PERCENT],
-        zero_is_none: false,
-    },
-    Range {
-        key: "compensation.tension",
-        unit: "N",
-        possible: [0.0, 1.0e7],
-        // A tension weight of 100 kg to 20 t; 0 = no tension device.
-        typical: [1.0e3, 2.0e5],
-        slips: &[KG_WEIGHT, KN],
-        zero_is_none: true,
-    },
-    Range {
-        key: "counterweight.balance",
-        unit: "-",
-        possible: [0.0, 1.0],
-        typical: [0.35, 0.6],
-        slips: &[PERCENT],
-        zero_is_none: false,
-    },
-    Range {
-        key: "counterweight.mass",
-        unit: "kg",
-        possible: [10.0, 2.0e5],
-        typical: [200.0, 2.0e4],
-        slips: &[TONNE],
-        zero_is_none: false,
-    },
-    Range {
-        key: "counterweight.top_span",
-        unit: "m",
-        possible: [0.1, 500.0],
-        typical: [0.5, 60.0],
-        slips: &[MM],
-        zero_is_none: false,
-    },
-    Range {
-        key: "damping.rope_loss_time",
-        unit: "s",
-        // A loss time eta damps mode k by zeta_k = eta omega_k / 2: 0.2 s overdamps every rope mode
-        // above 1.6 Hz, which no steel or fibre-core rope does (measured: 0.1 to 10 ms).
-        possible: [0.0, 0.2],
-        typical: [0.0, 0.05],
-        slips: &[MS],
-        zero_is_none: false,
-    },
-    Range {
-        key: "damping.car",
-        unit: "N s/m",
-        possible: [0.0, 1.0e8],
-        typical: [0.0, 1.0e6],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "rope.*.diameter",
-        unit: "m",
-        possible: [0.001, 0.2],
-        typical: [0.004, 0.04],
-        slips: &[MM],
-        zero_is_none: false,
-    },
-    Range {
-        key: "rope.*.linear_density",
-        unit: "kg/m",
-        possible: [0.005, 100.0],
-        typical: [0.03, 8.0],
-        slips: &[KG_PER_KM],
-        zero_is_none: false,
-    },
-    Range {
-        key: "rope.*.breaking_load",
-        unit: "N",
-        possible: [500.0, 1.0e8],
-        typical: [5.0e3, 5.0e6],
-        slips: &[KN],
-        zero_is_none: false,
-    },
-    Range {
-        key: "rope.*.axial_stiffness",
-        unit: "N",
-        possible: [1.0e3, 1.0e10],
-        typical: [1.0e5, 1.0e9],
-        slips: &[MN, KN],
-        zero_is_none: false,
-    },
-    Range {
-        key: "car.travelling_cable",
-        unit: "kg/m",
-        // Flat and round travelling cables weigh 0.2 to 3 kg/m; 0 = none.
-        possible: [0.0, 50.0],
-        typical: [0.0, 5.0],
-        slips: &[G_PER_M],
-        zero_is_none: false,
-    },
-    Range {
-        key: "drive.groove_angle",
-        unit: "deg",
-        // The EN 81-50 tables: V 35-45 deg, undercut 75-105 deg (each groove's own range is checked
-        // by the groove rule).
-        possible: [35.0, 105.0],
-        typical: [35.0, 105.0],
-        slips: &[RAD],
-        zero_is_none: false,
-    },
-    Range {
-        key: "drive.wrap_angle",
-        unit: "deg",
-        // Single wrap 135-180 deg (with or without a deflector), double wrap up to 360 deg; below
-        // 60 deg the ropes could not be driven at all.
-        possible: [60.0, 360.0],
-        typical: [135.0, 360.0],
-        slips: &[RAD],
-        zero_is_none: false,
-    },
-    Range {
-        key: "drive.seat_angle",
-        unit: "deg",
-        // EN 81-50 5.11.2.3.1.1 asks for at least 25 deg; grooves are cut at 25-45 deg.
-        possible: [25.0, 180.0],
-        typical: [25.0, 45.0],
-        slips: &[RAD],
-        zero_is_none: false,
-    },
-    Range {
-        key: "drive.undercut_angle",
-        unit: "deg",
-        // EN 81-50 5.11.2.3.1: at most 105 deg; cut at 75-105 deg as the undercut U grooves.
-        possible: [0.0, 105.0],
-        typical: [75.0, 105.0],
-        slips: &[RAD],
-        zero_is_none: false,
-    },
-    Range {
-        key: "drive.braking_deceleration",
-        unit: "m/s^2",
-        // EN 81-50 5.11.2.2.2: at least 0.5 (0.8 with reduced-stroke buffers); brakes and safety
-        // gear stop the car at up to 1 g.
-        possible: [0.5, 9.81],
-        typical: [0.5, 5.0],
-        slips: &[MM_PER_S2],
-        zero_is_none: false,
-    },
-    Range {
-        key: "cases.load_fractions",
-        unit: "-",
-        // EN 81-20 tests with 125 % of the rated load.
-        possible: [0.0, 1.25],
-        typical: [0.0, 1.25],
-        slips: &[PERCENT],
-        zero_is_none: false,
-    },
-    Range {
-        key: "machine.inertia",
-        unit: "kg m^2",
-        // Gearless machines: sheave and rotor 5-500 kg m^2 (the seed's 60 kg m^2).
-        possible: [0.01, 1.0e5],
-        typical: [1.0, 2000.0],
-        slips: &[KG_CM2],
-        zero_is_none: false,
-    },
-    Range {
-        key: "machine.speed_loop",
-        unit: "Hz",
-        // Lift drives tune the speed loop to 1-10 Hz; above 500 Hz is beyond any inverter's
-        // current loop, below 0.05 Hz the car would not follow the profile.
-        possible: [0.05, 500.0],
-        typical: [0.5, 50.0],
-        slips: &[RAD_PER_S],
-        zero_is_none: false,
-    },
-    Range {
-        key: "machine.speed_loop_damping",
-        unit: "-",
-        possible: [0.0, 10.0],
-        typical: [0.3, 2.0],
-        slips: &[PERCENT],
-        zero_is_none: false,
-    },
-    Range {
-        key: "machine.eccentricity",
-        unit: "m",
-        // Radial runout of a turned and grooved sheave: 0.02-0.1 mm; 5 mm is a wrecked sheave.
-        possible: [0.0, 5.0e-3],
-        typical: [0.0, 3.0e-4],
-        slips: &[MM, UM],
-        zero_is_none: false,
-    },
-    Range {
-        key: "machine.eccentricity_phase",
-        unit: "deg",
-        // A phase: one turn either way says everything.
-        possible: [-360.0, 360.0],
-        typical: [-360.0, 360.0],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "machine.rated_torque",
-        unit: "N m",
-        // Gearless lift machines: 100 N m (small MRL) to 60 kN m (high-rise, heavy duty).
-        possible: [1.0, 1.0e6],
-        typical: [50.0, 1.0e5],
-        slips: &[KN_M],
-        zero_is_none: false,
-    },
-    Range {
-        key: "machine.ripple.order",
-        unit: "-",
-        // Per sheave revolution: pole-pair and slot harmonics of PM machines, 1 to a few hundred.
-        possible: [0.01, 1000.0],
-        typical: [1.0, 200.0],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "machine.ripple.amplitude",
-        unit: "-",
-        // A fraction of the rated torque: PM lift machines ripple by 0.5-5 %.
-        possible: [0.0, 1.0],
-        typical: [0.0, 0.1],
-        slips: &[PERCENT],
-        zero_is_none: false,
-    },
-    Range {
-        key: "machine.ripple.phase",
-        unit: "deg",
-        possible: [-360.0, 360.0],
-        typical: [-360.0, 360.0],
-        slips: &[],
-        zero_is_none: false,
-    },
+/// The ranges of the `[design]`, `[baseline]` and `[uncertainty]` keys.
+const DESIGN_AND_UNCERTAINTY_RANGES: &[Range] = &[
     Range {
         key: "uncertainty.axial_stiffness_factor",
         unit: "-",
@@ -513,112 +81,28 @@ pub const RANGES: &[Range] = &[
         slips: &[MM_PER_S3],
         zero_is_none: false,
     },
-    Range {
-        key: "limits.vibration_pp",
-        unit: "m/s^2",
-        possible: [1.0e-3, 10.0],
-        typical: [0.05, 1.0],
-        slips: &[MM_PER_S2],
-        zero_is_none: false,
-    },
-    Range {
-        key: "limits.vibration_a95",
-        unit: "m/s^2",
-        possible: [1.0e-3, 10.0],
-        typical: [0.03, 1.0],
-        slips: &[MM_PER_S2],
-        zero_is_none: false,
-    },
-    Range {
-        key: "limits.acceleration",
-        unit: "m/s^2",
-        possible: [0.01, 9.81],
-        typical: [0.3, 3.0],
-        slips: &[MM_PER_S2],
-        zero_is_none: false,
-    },
-    Range {
-        key: "limits.flight_time",
-        unit: "s",
-        possible: [0.1, 3600.0],
-        typical: [2.0, 300.0],
-        slips: &[MIN],
-        zero_is_none: false,
-    },
-    Range {
-        key: "limits.safety_factor",
-        unit: "-",
-        possible: [1.0, 1000.0],
-        typical: [8.0, 40.0],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "comfort.sample_rate",
-        unit: "Hz",
-        // At least the search's 256 Hz; above 64 kHz the resampled trips take gigabytes. ISO 18738-1
-        // analyses at 256 Hz or more; 1 to 8 kHz resolves the weighting's corners with margin.
-        possible: [256.0, 65536.0],
-        typical: [1000.0, 8192.0],
-        slips: &[KHZ],
-        zero_is_none: false,
-    },
-    Range {
-        key: "comfort.accel_lowpass",
-        unit: "Hz",
-        // ISO 18738-1 low-passes the acceleration at 10 Hz; the limit is half the search's 256 Hz.
-        possible: [0.1, 127.9],
-        typical: [5.0, 20.0],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "comfort.jerk_lowpass",
-        unit: "Hz",
-        // ISO 18738-1 derives jerk after a 5 Hz low-pass.
-        possible: [0.1, 127.9],
-        typical: [2.0, 10.0],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "comfort.percentile",
-        unit: "%",
-        // A95 / V95 are 95th percentiles (ISO 18738-1); below the median the figure is no peak
-        // measure at all. A fraction (0.95) is the likely slip.
-        possible: [50.0, 100.0],
-        typical: [90.0, 99.0],
-        slips: &[FRACTION],
-        zero_is_none: false,
-    },
-    Range {
-        key: "model.time_step",
-        unit: "s",
-        possible: [1.0e-6, 0.02],
-        typical: [1.0e-4, 0.005],
-        slips: &[MS],
-        zero_is_none: false,
-    },
-    Range {
-        key: "emergency_stop.brake_rise",
-        unit: "s",
-        // Spring-applied disc and drum brakes of gearless machines build their torque over
-        // 0.02-0.3 s once the armature has dropped; above 2 s the brake would hardly act within a
-        // stop; 0 is the idealised step (accepted without a warning).
-        possible: [0.0, 2.0],
-        typical: [0.02, 0.3],
-        slips: &[MS],
-        zero_is_none: true,
-    },
-    Range {
-        key: "model.tail",
-        unit: "s",
-        possible: [0.0, 120.0],
-        typical: [0.0, 10.0],
-        slips: &[MS],
-        zero_is_none: false,
-    },
 ];
+
+/// Every physical key of the problem file with its ranges: each table's ranges, in the order of the
+/// tables in the file.
+pub static RANGES: LazyLock<Vec<Range>> = LazyLock::new(|| {
+    [
+        hoistway::RANGES,
+        car::RANGES,
+        drive::RANGES,
+        compensation::RANGES,
+        counterweight::RANGES,
+        damping::RANGES,
+        ropes::RANGES,
+        cases::RANGES,
+        limits::RANGES,
+        machine::RANGES,
+        model::RANGES,
+        comfort::RANGES,
+        DESIGN_AND_UNCERTAINTY_RANGES,
+    ]
+    .concat()
+});
 
 /// Every physical number the file gives, with its key path (`rope.<id>.<field>`,
 /// `cases.load_fractions[i]`, `machine.ripple[i].order`, `uncertainty.<list>[i]`); keys the file
@@ -632,48 +116,24 @@ pub fn file_values(raw: &RawProblem) -> Vec<(String, f64)> {
     };
     let int = |n: Option<i64>| n.map(|n| n as f64);
     if let Some(h) = &raw.hoistway {
-        put("hoistway.travel", h.travel);
-        put("hoistway.top_span", h.top_span);
-        put("hoistway.pit_loop", h.pit_loop);
+        hoistway::file_values(h, &mut put);
     }
     if let Some(c) = &raw.car {
-        put("car.cabin_mass", c.cabin_mass);
-        put("car.rated_load", c.rated_load);
-        put("car.travelling_cable", c.travelling_cable);
+        car::file_values(c, &mut put);
     }
     if let Some(d) = &raw.drive {
-        put("drive.speed", d.speed);
-        put("drive.acceleration", d.acceleration);
-        put("drive.sheave_diameter", d.sheave_diameter);
-        put("drive.pulley_diameter", d.pulley_diameter);
-        put("drive.simple_bends", int(d.simple_bends));
-        put("drive.reverse_bends", int(d.reverse_bends));
-        put("drive.groove_angle", d.groove_angle);
-        put("drive.wrap_angle", d.wrap_angle);
-        put("drive.seat_angle", d.seat_angle);
-        put("drive.undercut_angle", d.undercut_angle);
-        put("drive.braking_deceleration", d.braking_deceleration);
+        drive::file_values(d, &mut put);
     }
     if let Some(c) = &raw.compensation {
-        put("compensation.mass_ratio", c.mass_ratio);
-        put("compensation.tension", c.tension);
+        compensation::file_values(c, &mut put);
     }
     if let Some(c) = &raw.counterweight {
-        put("counterweight.balance", c.balance);
-        put("counterweight.mass", c.mass);
-        put("counterweight.top_span", c.top_span);
+        counterweight::file_values(c, &mut put);
     }
     if let Some(d) = &raw.damping {
-        put("damping.rope_loss_time", d.rope_loss_time);
-        put("damping.car", d.car);
+        damping::file_values(d, &mut put);
     }
-    for r in &raw.rope {
-        let k = |f: &str| format!("rope.{}.{f}", r.id);
-        put(&k("diameter"), r.diameter);
-        put(&k("linear_density"), r.linear_density);
-        put(&k("breaking_load"), r.breaking_load);
-        put(&k("axial_stiffness"), r.axial_stiffness);
-    }
+    ropes::file_values(&raw.rope, &mut put);
     let each = |put: &mut dyn FnMut(&str, Option<f64>), key: &str, xs: Option<&Vec<f64>>| {
         let mut xs = xs.cloned().unwrap_or_default();
         xs.dedup();
@@ -707,43 +167,22 @@ pub fn file_values(raw: &RawProblem) -> Vec<(String, f64)> {
         }
     };
     if let Some(c) = &raw.cases {
-        indexed(&mut put, "cases.load_fractions", c.load_fractions.as_ref());
+        cases::file_values(c, &mut put);
     }
     if let Some(l) = &raw.limits {
-        put("limits.vibration_pp", l.vibration_pp);
-        put("limits.vibration_a95", l.vibration_a95);
-        put("limits.acceleration", l.acceleration);
-        put("limits.flight_time", l.flight_time);
-        if let Some(RawSafety::Number(x)) = l.safety_factor {
-            put("limits.safety_factor", Some(x));
-        }
+        limits::file_values(l, &mut put);
     }
     if let Some(es) = &raw.emergency_stop {
-        put("emergency_stop.brake_rise", es.brake_rise);
+        machine::stop_file_values(es, &mut put);
     }
     if let Some(m) = &raw.model {
-        put("model.time_step", m.time_step);
-        put("model.tail", m.tail);
+        model::file_values(m, &mut put);
     }
     if let Some(c) = &raw.comfort {
-        put("comfort.sample_rate", c.sample_rate);
-        put("comfort.accel_lowpass", c.accel_lowpass);
-        put("comfort.jerk_lowpass", c.jerk_lowpass);
-        put("comfort.percentile", c.percentile);
+        comfort::file_values(c, &mut put);
     }
     if let Some(m) = &raw.machine {
-        put("machine.inertia", m.inertia);
-        put("machine.speed_loop", m.speed_loop);
-        put("machine.speed_loop_damping", m.speed_loop_damping);
-        put("machine.eccentricity", m.eccentricity);
-        put("machine.eccentricity_phase", m.eccentricity_phase);
-        put("machine.rated_torque", m.rated_torque);
-        for (i, r) in m.ripple.iter().enumerate() {
-            let k = |f: &str| format!("machine.ripple[{i}].{f}");
-            put(&k("order"), r.order);
-            put(&k("amplitude"), r.amplitude);
-            put(&k("phase"), r.phase);
-        }
+        machine::file_values(m, &mut put);
     }
     if let Some(u) = &raw.uncertainty {
         let a = u.axial_stiffness_factor.as_ref();
@@ -800,10 +239,7 @@ pub fn range_of(key: &str) -> Option<&'static Range> {
 /// The likely-slip hint for `x` at `key` (`": did you mean 45 % = 0.45?"`), or an empty string:
 /// for the messages of the rules that refuse a value before its ranges are looked at.
 pub fn hint(key: &str, x: f64) -> String {
-    match range_of(key) {
-        Some(r) if x.is_finite() && !inside(x, r.typical) => slip_hint(r, x),
-        _ => String::new(),
-    }
+    range_of(key).map_or_else(String::new, |r| range::hint_for(r, x))
 }
 
 /// Refusals (values outside the possible range) and warnings (outside the typical range) of the
@@ -838,46 +274,6 @@ fn ranged_error(key: String, x: f64, message: String) -> FieldError {
         unit: (!unit.is_empty()).then(|| unit.trim().to_string()),
         rule,
         message,
-    }
-}
-
-fn inside(x: f64, r: [f64; 2]) -> bool {
-    x >= r[0] && x <= r[1]
-}
-
-/// Render `x` compactly, rounded to 6 significant digits (`0.013`, `75000`, `9.2e18`).
-fn num(x: f64) -> String {
-    let r: f64 = format!("{x:.5e}").parse().unwrap_or(x);
-    let s = format!("{r}");
-    if s.len() <= 10 {
-        return s;
-    }
-    let e = format!("{r:.5e}");
-    match e.split_once('e') {
-        Some((m, exp)) => {
-            let m = m.trim_end_matches('0').trim_end_matches('.');
-            format!("{m}e{exp}")
-        }
-        None => e,
-    }
-}
-
-/// " did you mean …?" when `x` typed in one of the slip units lands in the typical range.
-fn slip_hint(r: &Range, x: f64) -> String {
-    for s in r.slips {
-        let si = x * s.factor;
-        if inside(si, r.typical) {
-            return format!(": did you mean {} {} = {}?", num(x), s.unit, num(si));
-        }
-    }
-    String::new()
-}
-
-fn unit_suffix(r: &Range) -> String {
-    if r.unit == "-" {
-        String::new()
-    } else {
-        format!(" {}", r.unit)
     }
 }
 
@@ -920,7 +316,7 @@ mod tests {
 
     #[test]
     fn ranges_are_ordered_and_typical_inside_possible() {
-        for r in RANGES {
+        for r in RANGES.iter() {
             assert!(r.possible[0] <= r.possible[1], "{}", r.key);
             assert!(r.typical[0] <= r.typical[1], "{}", r.key);
             assert!(
