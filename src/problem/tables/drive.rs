@@ -336,7 +336,7 @@ struct TractionDrive {
     stall_protection: StallProtection,
 }
 
-/// Largest wrap angle: a double wrap [deg].
+/// Largest wrap angle: a double wrap \[deg\].
 pub const MAX_WRAP_ANGLE_DEG: f64 = 360.0;
 
 fn validate_traction_drive(e: &mut Errs, dr: &RawDrive, has_counterweight: bool) -> TractionDrive {
