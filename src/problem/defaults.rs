@@ -1,5 +1,5 @@
-//! Defaults and hard limits of the problem file's keys: one home, read by the file's mirror
-//! ([`super::raw`], which states them in the JSON Schema) and by the validation ([`super::validate`]).
+//! Defaults and hard limits of the problem file's keys: one home, read by the mirrors (which state
+//! them in the JSON Schema) and the rules of the tables ([`super::tables`], [`super::raw`]).
 
 /// Highest number of Galerkin modes the simulator supports [-].
 pub const MAX_MODES: i64 = crate::sim::MAX_MODES as i64;

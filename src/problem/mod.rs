@@ -1,4 +1,6 @@
-//! The problem file: a serde mirror of the TOML ([`raw`]) and its validated form ([`Problem`]).
+//! The problem file: a serde mirror of the TOML ([`raw`]) and its validated form ([`Problem`]). Each
+//! table of the file has one module in [`tables`] (mirror, validated form, rules, plausibility
+//! ranges); its types are re-exported here and in [`raw`].
 //!
 //! Everything inside [`Problem`] is in SI units (m, kg, s, N, rad only where stated). Units change only
 //! here, at the edge: the TOML file is already SI except `drive.groove_angle`, which is in degrees and is

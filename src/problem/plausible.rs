@@ -8,7 +8,8 @@
 //!
 //! Both messages name the key, the value with its unit and, when the value divided by a common unit
 //! factor falls into the typical range, the likely slip ("3 s: did you mean 3 ms = 0.003?").
-//! The README's problem-file table lists the same ranges.
+//! The README's problem-file table lists the same ranges. Each table's file of [`super::tables`]
+//! states its keys' ranges; [`RANGES`] concatenates them.
 
 pub mod range;
 

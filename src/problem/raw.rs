@@ -1,5 +1,6 @@
 //! Serde mirror of the problem TOML, exactly as written in the file (no defaults filled in, no units
-//! converted). Unknown keys are refused (`deny_unknown_fields`). See the README for every key.
+//! converted). Unknown keys are refused (`deny_unknown_fields`). See the README for every key. The
+//! tables' mirrors live in their files of [`super::tables`] and are re-exported here.
 //!
 //! The same types generate the problem file's JSON Schema ([`super::schema`]): each field's doc comment
 //! is its description, and its `schemars` attributes carry the unit (`x-unit`), the default and the
