@@ -12,4 +12,5 @@ mod pp_dead_band;
 mod problem_validation;
 mod random_problem_files;
 mod sheet_keys;
+mod table_keys;
 mod work_limits;
