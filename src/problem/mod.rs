@@ -13,18 +13,19 @@ mod errors;
 pub mod plausible;
 pub mod raw;
 pub mod schema;
+pub mod tables;
 mod validate;
 
 use crate::comfort::ComfortLimits;
 use crate::installation::{CounterweightRule, CounterweightSide, Installation, Sheave};
-use crate::motion::Jerks;
 use crate::rope::standards::RopeSafety;
 use crate::rope::{Catalogue, Rope};
 pub use crate::traction::StallProtection;
 use serde::Serialize;
 use std::fmt;
 
-pub(crate) use validate::validate_jerks;
+pub(crate) use tables::design::validate_jerks;
+pub use tables::design::{Design, DesignSpace, JerkMode};
 pub use validate::{
     validate, DEFAULT_SPEED_LOOP_DAMPING, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S,
 };
@@ -384,51 +385,6 @@ fn label_num(x: f64) -> String {
     let s = format!("{:.9e}", x);
     let v: f64 = s.parse().unwrap_or(x);
     format!("{v}")
-}
-
-/// How the optimiser parametrises the jerks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum JerkMode {
-    /// One jerk for all four corners.
-    Uniform,
-    /// Four independent corner jerks.
-    Corners,
-}
-
-/// The design space that `solve` searches.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct DesignSpace {
-    /// Car-frame mass bounds `[lo, hi]` \[kg\].
-    pub frame_mass: [f64; 2],
-    /// Rope count bounds, inclusive [-].
-    pub rope_count: [u32; 2],
-    /// Rope ids to choose from (all present in the catalogue).
-    pub ropes: Vec<String>,
-    /// Jerk bounds `[lo, hi]` [m/s³].
-    pub jerk: [f64; 2],
-    /// Uniform or corner jerks.
-    pub jerk_mode: JerkMode,
-    /// Counterweight balance ratio bounds `[lo, hi]` chosen by `solve` instead of
-    /// `counterweight.balance` [-].
-    pub balance: Option<[f64; 2]>,
-}
-
-/// One concrete design: what `solve` recommends and `simulate` evaluates.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Design {
-    /// Car-frame mass \[kg\].
-    pub frame_mass: f64,
-    /// Number of hoist ropes `n` [-].
-    pub rope_count: u32,
-    /// Rope id (key into the catalogue).
-    pub rope: String,
-    /// Corner jerks of the motion profile [m/s³].
-    pub jerks: Jerks,
-    /// Counterweight balance ratio `q` chosen by `solve` (`design.balance`), replacing the file's
-    /// `counterweight.balance`; `None` keeps the file's counterweight [-].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub balance: Option<f64>,
 }
 
 /// One load case: a direction and a fraction of the rated load.

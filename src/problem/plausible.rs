@@ -10,7 +10,7 @@
 //! factor falls into the typical range, the likely slip ("3 s: did you mean 3 ms = 0.003?").
 //! The README's problem-file table lists the same ranges.
 
-use super::raw::{RawJerk, RawProblem, RawSafety};
+use super::raw::{RawProblem, RawSafety};
 use super::{FieldError, G};
 
 /// A unit a value is often typed in by mistake: the SI value is `typed * factor`.
@@ -56,7 +56,7 @@ const MN: Slip = Slip {
     unit: "MN",
     factor: 1e6,
 };
-const TONNE: Slip = Slip {
+pub(super) const TONNE: Slip = Slip {
     unit: "t",
     factor: 1e3,
 };
@@ -68,7 +68,7 @@ const M_PER_MIN: Slip = Slip {
     unit: "m/min",
     factor: 1.0 / 60.0,
 };
-const MM_PER_S3: Slip = Slip {
+pub(super) const MM_PER_S3: Slip = Slip {
     unit: "mm/s^3",
     factor: 1e-3,
 };
@@ -466,54 +466,6 @@ pub const RANGES: &[Range] = &[
         zero_is_none: false,
     },
     Range {
-        key: "design.frame_mass",
-        unit: "kg",
-        possible: [1.0, 1.0e5],
-        typical: [50.0, 2.0e4],
-        slips: &[TONNE],
-        zero_is_none: false,
-    },
-    Range {
-        key: "design.rope_count",
-        unit: "-",
-        possible: [2.0, 100.0],
-        typical: [2.0, 20.0],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "design.jerk",
-        unit: "m/s^3",
-        possible: [0.01, 1000.0],
-        typical: [0.1, 5.0],
-        slips: &[MM_PER_S3],
-        zero_is_none: false,
-    },
-    Range {
-        key: "baseline.frame_mass",
-        unit: "kg",
-        possible: [1.0, 1.0e5],
-        typical: [50.0, 2.0e4],
-        slips: &[TONNE],
-        zero_is_none: false,
-    },
-    Range {
-        key: "baseline.rope_count",
-        unit: "-",
-        possible: [2.0, 100.0],
-        typical: [2.0, 20.0],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "baseline.jerk",
-        unit: "m/s^3",
-        possible: [0.01, 1000.0],
-        typical: [0.1, 5.0],
-        slips: &[MM_PER_S3],
-        zero_is_none: false,
-    },
-    Range {
         key: "limits.vibration_pp",
         unit: "m/s^2",
         possible: [1.0e-3, 10.0],
@@ -674,33 +626,7 @@ pub fn file_values(raw: &RawProblem) -> Vec<(String, f64)> {
         put(&k("breaking_load"), r.breaking_load);
         put(&k("axial_stiffness"), r.axial_stiffness);
     }
-    let each = |put: &mut dyn FnMut(&str, Option<f64>), key: &str, xs: Option<&Vec<f64>>| {
-        let mut xs = xs.cloned().unwrap_or_default();
-        xs.dedup();
-        for x in xs {
-            put(key, Some(x));
-        }
-    };
-    if let Some(d) = &raw.design {
-        each(&mut put, "design.frame_mass", d.frame_mass.as_ref());
-        let counts = d
-            .rope_count
-            .as_ref()
-            .map(|v| v.iter().map(|&n| n as f64).collect());
-        each(&mut put, "design.rope_count", counts.as_ref());
-        each(&mut put, "design.jerk", d.jerk.as_ref());
-        each(&mut put, "design.balance", d.balance.as_ref());
-    }
-    if let Some(b) = &raw.baseline {
-        put("baseline.frame_mass", b.frame_mass);
-        put("baseline.rope_count", int(b.rope_count));
-        let jerks = match &b.jerk {
-            Some(RawJerk::One(x)) => vec![*x],
-            Some(RawJerk::Four(v)) => v.clone(),
-            None => Vec::new(),
-        };
-        each(&mut put, "baseline.jerk", Some(&jerks));
-    }
+    super::tables::design::file_values(raw, &mut put);
     let indexed = |put: &mut dyn FnMut(&str, Option<f64>), key: &str, xs: Option<&Vec<f64>>| {
         for (i, &x) in xs.into_iter().flatten().enumerate() {
             put(&format!("{key}[{i}]"), Some(x));
@@ -794,7 +720,10 @@ pub fn range_of(key: &str) -> Option<&'static Range> {
         .iter()
         .find(|(alias, _)| *alias == k)
         .map_or(k.as_str(), |(_, home)| home);
-    RANGES.iter().find(|r| r.key == k)
+    RANGES
+        .iter()
+        .chain(super::tables::design::RANGES)
+        .find(|r| r.key == k)
 }
 
 /// The likely-slip hint for `x` at `key` (`": did you mean 45 % = 0.45?"`), or an empty string:
@@ -920,7 +849,7 @@ mod tests {
 
     #[test]
     fn ranges_are_ordered_and_typical_inside_possible() {
-        for r in RANGES {
+        for r in RANGES.iter().chain(super::tables::design::RANGES) {
             assert!(r.possible[0] <= r.possible[1], "{}", r.key);
             assert!(r.typical[0] <= r.typical[1], "{}", r.key);
             assert!(

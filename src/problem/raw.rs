@@ -11,6 +11,7 @@ use super::defaults::{
     MAX_COMFORT_LOWPASS_HZ, MAX_GRID_POINTS, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S,
     MIN_GRID_POINTS,
 };
+pub use super::tables::design::{RawBaseline, RawDesign, RawJerk};
 use super::{ModelSettings, G};
 use crate::comfort::ComfortSettings;
 use schemars::JsonSchema;
@@ -244,77 +245,6 @@ pub struct RawRope {
     /// Axial stiffness EA; defaults to the built-in value \[N\].
     #[schemars(extend("x-unit" = "N", "exclusiveMinimum" = 0.0))]
     pub axial_stiffness: Option<f64>,
-}
-
-/// `\[design\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawDesign {
-    /// Car-frame mass bounds [lower, upper], positive \[kg\].
-    #[schemars(
-        required,
-        extend("x-unit" = "kg", "minItems" = 2, "maxItems" = 2, "items" = {"type": "number", "exclusiveMinimum": 0.0})
-    )]
-    pub frame_mass: Option<Vec<f64>>,
-    /// Rope count bounds [lower, upper], inclusive, lower at least 2 (EN 81-20 5.5.2.2) [-].
-    #[schemars(
-        required,
-        extend("x-unit" = "-", "minItems" = 2, "maxItems" = 2, "items" = {"type": "integer", "minimum": 2})
-    )]
-    pub rope_count: Option<Vec<i64>>,
-    /// Rope ids to choose from (at least one).
-    #[schemars(required, extend("x-unit" = "-", "minItems" = 1))]
-    pub ropes: Option<Vec<String>>,
-    /// Jerk bounds [lower, upper], positive [m/s³].
-    #[schemars(
-        required,
-        extend("x-unit" = "m/s^3", "minItems" = 2, "maxItems" = 2, "items" = {"type": "number", "exclusiveMinimum": 0.0})
-    )]
-    pub jerk: Option<Vec<f64>>,
-    /// "uniform" (one jerk) or "corners" (four independent corner jerks).
-    #[schemars(extend("x-unit" = "-", "default" = "uniform", "enum" = ["uniform", "corners"]))]
-    pub jerk_mode: Option<String>,
-    /// Counterweight balance ratio bounds [lower, upper] in [0, 1] [-]: `solve` chooses `q` (counterweight =
-    /// cabin + frame + q * rated load) instead of `counterweight.balance`; needs `[counterweight]`
-    /// without `mass`.
-    #[schemars(extend(
-        "x-unit" = "-",
-        "minItems" = 2,
-        "maxItems" = 2,
-        "items" = {"type": "number", "minimum": 0.0, "maximum": MAX_BALANCE}
-    ))]
-    pub balance: Option<Vec<f64>>,
-}
-
-/// One jerk or four corner jerks [m/s³].
-#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
-#[serde(untagged)]
-pub enum RawJerk {
-    /// One jerk for every corner of the profile [m/s³].
-    One(#[schemars(extend("exclusiveMinimum" = 0.0))] f64),
-    /// Four corner jerks [j1, j2, j3, j4] [m/s³].
-    Four(
-        #[schemars(extend("minItems" = 4, "maxItems" = 4, "items" = {"type": "number", "exclusiveMinimum": 0.0}))]
-         Vec<f64>,
-    ),
-}
-
-/// `\[baseline\]`.
-#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawBaseline {
-    /// Car-frame mass of the reference design \[kg\].
-    #[schemars(required, extend("x-unit" = "kg", "exclusiveMinimum" = 0.0))]
-    pub frame_mass: Option<f64>,
-    /// Number of hoist ropes, at least 2 (EN 81-20 5.5.2.2) [-].
-    #[schemars(required, extend("x-unit" = "-", "minimum" = 2))]
-    pub rope_count: Option<i64>,
-    /// Rope id of the reference design.
-    #[schemars(required, extend("x-unit" = "-"))]
-    pub rope: Option<String>,
-    /// One jerk, or four corner jerks [j1, j2, j3, j4] [m/s³].
-    #[schemars(required, extend("x-unit" = "m/s^3"))]
-    pub jerk: Option<RawJerk>,
 }
 
 /// `\[cases\]`.

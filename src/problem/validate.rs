@@ -4,8 +4,8 @@
 pub use super::defaults::*;
 use super::errors::*;
 use super::raw::*;
+use super::tables::design::{validate_baseline, validate_design};
 use super::*;
-use crate::rope::standards::MIN_ROPE_COUNT;
 use crate::rope::{builtin, Rope};
 use crate::traction::{MAX_UNDERCUT_ANGLE_DEG, MIN_BRAKING_DECELERATION, MIN_SEAT_ANGLE_DEG};
 use std::collections::{HashMap, HashSet};
@@ -804,9 +804,9 @@ fn validate_traction_drive(e: &mut Errs, dr: &RawDrive, has_counterweight: bool)
 
 /// Rope ids that references may use: the catalogue, and the file's entries that failed validation
 /// (already reported once; a reference to them is not a second, misleading "unknown id").
-struct KnownRopes<'a> {
-    catalogue: &'a Catalogue,
-    broken: &'a HashSet<String>,
+pub(super) struct KnownRopes<'a> {
+    pub(super) catalogue: &'a Catalogue,
+    pub(super) broken: &'a HashSet<String>,
 }
 
 fn validate_ropes(e: &mut Errs, entries: &[RawRope]) -> (Catalogue, HashSet<String>) {
@@ -899,7 +899,7 @@ fn validate_ropes(e: &mut Errs, entries: &[RawRope]) -> (Catalogue, HashSet<Stri
     (cat, broken)
 }
 
-fn rope_known(e: &mut Errs, key: &str, id: &str, known: &KnownRopes) -> bool {
+pub(super) fn rope_known(e: &mut Errs, key: &str, id: &str, known: &KnownRopes) -> bool {
     if known.catalogue.contains_key(id) {
         return true;
     }
@@ -911,221 +911,6 @@ fn rope_known(e: &mut Errs, key: &str, id: &str, known: &KnownRopes) -> bool {
         format!("\"{id}\": unknown rope id (see `hoistopt ropes`, or add a [[rope]] entry)"),
     );
     false
-}
-
-/// `design.balance = [lo, hi]`: `0 <= lo <= hi <= MAX_BALANCE`, with a `[counterweight]` that is not a
-/// fixed `mass`.
-fn validate_balance_bounds(
-    e: &mut Errs,
-    v: &[f64],
-    cw: Option<&RawCounterweight>,
-) -> Option<[f64; 2]> {
-    let key = "design.balance";
-    match cw {
-        None => {
-            e.push(
-                key,
-                format!(
-                    "{}: the balance ratio needs a counterweight: add a [counterweight] table (top_span, no mass)",
-                    fmt_list(v)
-                ),
-            );
-            return None;
-        }
-        Some(c) if c.mass.is_some() => {
-            e.push(
-                key,
-                format!(
-                    "{}: a fixed counterweight.mass leaves no balance ratio to choose: remove counterweight.mass (or design.balance)",
-                    fmt_list(v)
-                ),
-            );
-            return None;
-        }
-        Some(_) => {}
-    }
-    let ok = v.len() == 2
-        && v.iter()
-            .all(|x| x.is_finite() && (0.0..=MAX_BALANCE).contains(x))
-        && v[0] <= v[1];
-    if !ok {
-        let slip = v
-            .iter()
-            .map(|&x| plausible::hint(key, x))
-            .find(|h| !h.is_empty())
-            .unwrap_or_default();
-        e.push(
-            key,
-            format!(
-                "{}: must be a pair [lower, upper] with 0 <= lower <= upper <= {MAX_BALANCE} (counterweight = cabin + frame + q * rated_load){slip}",
-                fmt_list(v)
-            ),
-        );
-        return None;
-    }
-    if v[0] == v[1] {
-        e.push(
-            key,
-            format!(
-                "{}: lower and upper bound are the same balance ratio, nothing to choose: give counterweight.balance = {} and remove design.balance",
-                fmt_list(v),
-                fmt_num(v[0])
-            ),
-        );
-        return None;
-    }
-    Some([v[0], v[1]])
-}
-
-fn validate_design(
-    e: &mut Errs,
-    d: Option<&RawDesign>,
-    cat: &KnownRopes,
-    cw: Option<&RawCounterweight>,
-) -> Option<DesignSpace> {
-    let Some(d) = d else {
-        e.push("design", "missing: the [design] table is required");
-        return None;
-    };
-    let frame_mass = e
-        .req("design.frame_mass", &d.frame_mass, "kg")
-        .and_then(|v| e.bounds("design.frame_mass", &v, "kg"));
-    let jerk = e
-        .req("design.jerk", &d.jerk, "m/s^3")
-        .and_then(|v| e.bounds("design.jerk", &v, "m/s^3"));
-    let rope_count = e.req("design.rope_count", &d.rope_count, "").and_then(|v| {
-        if v.len() != 2 {
-            e.push(
-                "design.rope_count",
-                format!("{}: must be a pair [lower, upper]", fmt_ints(&v)),
-            );
-            return None;
-        }
-        if v[0] < i64::from(MIN_ROPE_COUNT) {
-            e.push(
-                "design.rope_count",
-                format!(
-                    "{}: at least {MIN_ROPE_COUNT} ropes are required (EN 81-20 5.5.2.2)",
-                    fmt_ints(&v)
-                ),
-            );
-            return None;
-        }
-        if v[0] > v[1] {
-            e.push(
-                "design.rope_count",
-                format!("{}: lower bound above upper bound", fmt_ints(&v)),
-            );
-            return None;
-        }
-        if v[1] > 64 {
-            e.push(
-                "design.rope_count",
-                format!(
-                    "{}: more than 64 ropes is outside any traction sheave",
-                    fmt_ints(&v)
-                ),
-            );
-            return None;
-        }
-        Some([v[0] as u32, v[1] as u32])
-    });
-    let ropes = e.req("design.ropes", &d.ropes, "").and_then(|v| {
-        if v.is_empty() {
-            e.push("design.ropes", "[]: at least one rope type is required");
-            return None;
-        }
-        let ok = v.iter().enumerate().fold(true, |ok, (i, id)| {
-            rope_known(e, &format!("design.ropes[{i}]"), id, cat) && ok
-        });
-        ok.then_some(v)
-    });
-    let jerk_mode = match d.jerk_mode.as_deref().unwrap_or("uniform") {
-        "uniform" => Some(JerkMode::Uniform),
-        "corners" => Some(JerkMode::Corners),
-        other => {
-            e.push(
-                "design.jerk_mode",
-                format!("\"{other}\": must be \"uniform\" or \"corners\""),
-            );
-            None
-        }
-    };
-    let balance = match &d.balance {
-        None => Some(None),
-        Some(v) => validate_balance_bounds(e, v, cw).map(Some),
-    };
-    Some(DesignSpace {
-        frame_mass: frame_mass?,
-        rope_count: rope_count?,
-        ropes: ropes?,
-        jerk: jerk?,
-        jerk_mode: jerk_mode?,
-        balance: balance?,
-    })
-}
-
-/// Validate one jerk or four corner jerks at `key`.
-pub(crate) fn validate_jerks(j: &RawJerk) -> Result<Jerks, String> {
-    let v: Vec<f64> = match j {
-        RawJerk::One(x) => vec![*x; 4],
-        RawJerk::Four(v) => v.clone(),
-    };
-    let shown = match j {
-        RawJerk::One(x) => format!("{} m/s^3", fmt_num(*x)),
-        RawJerk::Four(v) => format!("{} m/s^3", fmt_list(v)),
-    };
-    if v.len() != 4 {
-        return Err(format!(
-            "{shown}: give one jerk or four corner jerks [j1, j2, j3, j4]"
-        ));
-    }
-    if v.iter().any(|x| !x.is_finite() || *x <= 0.0) {
-        return Err(format!(
-            "{shown}: every jerk must be a positive finite number"
-        ));
-    }
-    Ok(Jerks([v[0], v[1], v[2], v[3]]))
-}
-
-fn validate_baseline(e: &mut Errs, b: &RawBaseline, cat: &KnownRopes) -> Option<Design> {
-    let frame_mass = e.req("baseline.frame_mass", &b.frame_mass, "kg");
-    let rope_count = e.req("baseline.rope_count", &b.rope_count, "");
-    let rope = e.req("baseline.rope", &b.rope, "");
-    let jerk = e.req("baseline.jerk", &b.jerk, "m/s^3");
-    let fm_ok = frame_mass.is_some_and(|x| e.positive("baseline.frame_mass", x, "kg"));
-    let n_ok = rope_count.is_some_and(|n| {
-        if n < i64::from(MIN_ROPE_COUNT) {
-            e.push(
-                "baseline.rope_count",
-                format!("{n}: at least {MIN_ROPE_COUNT} ropes are required (EN 81-20 5.5.2.2)"),
-            );
-            false
-        } else {
-            true
-        }
-    });
-    let rope_ok = rope
-        .as_deref()
-        .is_some_and(|id| rope_known(e, "baseline.rope", id, cat));
-    let jerks = jerk.and_then(|j| match validate_jerks(&j) {
-        Ok(j) => Some(j),
-        Err(m) => {
-            e.push("baseline.jerk", m);
-            None
-        }
-    });
-    if fm_ok && n_ok && rope_ok {
-        Some(Design {
-            frame_mass: frame_mass?,
-            rope_count: rope_count? as u32,
-            rope: rope?,
-            jerks: jerks?,
-            balance: None,
-        })
-    } else {
-        None
-    }
 }
 
 fn validate_cases(e: &mut Errs, c: Option<&RawCases>) -> Vec<Case> {
