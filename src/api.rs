@@ -10,7 +10,10 @@ use crate::assess::{estimate_work, judge_run, judge_solve, Evaluation, WorkVerdi
 use crate::comfort::ComfortSettings;
 use crate::motion::{Jerks, Profile};
 use crate::optimize::solve::{Solution, SolveError, SolveStage};
-use crate::problem::{Design, FieldError, ModelSettings, Problem, ProblemError};
+use crate::problem::{
+    Design, DesignField, DesignValue, FieldError, ModelSettings, Problem, ProblemError,
+    DESIGN_FIELDS,
+};
 use crate::report::{CsvRate, ReportError};
 use crate::sim::Response;
 use std::fmt::Write as _;
@@ -47,46 +50,12 @@ pub enum ApiError {
     Override(OverrideError),
 }
 
-/// One overridable part of the `[baseline]` design.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Override {
-    /// The car-frame mass \[kg\].
-    FrameMass,
-    /// The number of hoist ropes.
-    RopeCount,
-    /// The rope id of the catalogue.
-    Rope,
-    /// One jerk or four corner jerks [m/s³].
-    Jerk,
-}
-
-impl Override {
-    /// The command line's flag.
-    pub fn flag(self) -> &'static str {
-        match self {
-            Override::FrameMass => "--frame-mass",
-            Override::RopeCount => "--ropes",
-            Override::Rope => "--rope",
-            Override::Jerk => "--jerk",
-        }
-    }
-
-    /// The name of the field of [`DesignOverrides`] (and of the Python `design` dict's key).
-    pub fn key(self) -> &'static str {
-        match self {
-            Override::FrameMass => "frame_mass",
-            Override::RopeCount => "rope_count",
-            Override::Rope => "rope",
-            Override::Jerk => "jerk",
-        }
-    }
-}
-
 /// A refused design override, in parts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OverrideError {
-    /// Which override.
-    pub what: Override,
+    /// Which field of the design ([`DESIGN_FIELDS`]): its `key`, its command line's name
+    /// ([`DesignField::flag_name`]).
+    pub what: &'static DesignField,
     /// The value given, without its unit (`None`: neither the override nor a `[baseline]` value).
     pub value: Option<String>,
     /// The value's unit (empty when it has none).
@@ -111,7 +80,7 @@ impl OverrideError {
 
 impl std::fmt::Display for OverrideError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.message(self.what.flag()))
+        f.write_str(&self.message(&self.what.flag_name()))
     }
 }
 
@@ -384,17 +353,56 @@ pub fn simulate_work(
     Ok(judge_run("simulate", &work, 1, settings))
 }
 
-/// Overrides of the `[baseline]` design (each `None` keeps the file's value).
+/// Overrides of the `[baseline]` design: values of registered fields ([`DESIGN_FIELDS`]) by key;
+/// a field not given keeps the file's value.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct DesignOverrides {
-    /// Car-frame mass \[kg\].
-    pub frame_mass: Option<f64>,
-    /// Number of hoist ropes [-].
-    pub rope_count: Option<u32>,
-    /// Rope id of the catalogue.
-    pub rope: Option<String>,
-    /// Jerks [m/s³].
-    pub jerks: Option<Jerks>,
+    values: Vec<(&'static DesignField, DesignValue)>,
+}
+
+impl DesignOverrides {
+    /// Override the field `key` with `value` (a later value of the same key replaces it). An unknown
+    /// key is an [`ApiError::Input`] listing the registered ones; a value of another form (a word
+    /// for a mass) an [`ApiError::Override`]; the field's rule is checked by [`design`].
+    pub fn set(&mut self, key: &str, value: DesignValue) -> Result<&mut Self, ApiError> {
+        let field = DesignField::of(key).ok_or_else(|| {
+            ApiError::Input(format!(
+                "design key {key:?}: use {}",
+                DesignField::keys_text()
+            ))
+        })?;
+        let shown = value.text();
+        let value = field.conform(value).ok_or_else(|| {
+            ApiError::Override(OverrideError {
+                what: field,
+                value: Some(shown),
+                unit: field.unit,
+                rule: format!("must be {}", form_words(field.form)),
+            })
+        })?;
+        self.values.retain(|(f, _)| f.key != key);
+        self.values.push((field, value));
+        Ok(self)
+    }
+
+    /// The override of the field `key`, if given.
+    pub fn get(&self, key: &str) -> Option<&DesignValue> {
+        self.values
+            .iter()
+            .find(|(f, _)| f.key == key)
+            .map(|(_, v)| v)
+    }
+}
+
+/// What a value of a form is, in words.
+fn form_words(form: crate::problem::DesignForm) -> &'static str {
+    use crate::problem::DesignForm;
+    match form {
+        DesignForm::Number => "a number",
+        DesignForm::Count => "a whole number",
+        DesignForm::Id => "a word",
+        DesignForm::Jerks => "one jerk or four corner jerks",
+    }
 }
 
 /// One jerk or four corner jerks [m/s³], validated like `[baseline] jerk`; the error is the value
@@ -412,74 +420,42 @@ pub fn jerks(values: &[f64]) -> Result<Jerks, String> {
     crate::problem::validate_jerks(&raw)
 }
 
-/// The baseline design with the overrides applied; a refused override is an
-/// [`ApiError::Override`] in parts (its message names the command line's flags `--frame-mass`,
-/// `--ropes`, `--rope`, `--jerk`; Python names its `design` keys from the same parts).
+/// The baseline design with the overrides applied, field by field in the order of
+/// [`DESIGN_FIELDS`]; a refused override is an [`ApiError::Override`] in parts (its message names
+/// the command line's flag, [`DesignField::flag_name`]; Python names its `design` keys from the same
+/// parts).
 pub fn design(problem: &Problem, o: &DesignOverrides) -> Result<Design, ApiError> {
-    let base = problem.baseline.clone();
-    let refuse = |what, value: Option<String>, unit, rule: String| {
-        ApiError::Override(OverrideError {
-            what,
-            value,
-            unit,
-            rule,
-        })
-    };
-    let missing = |what| refuse(what, None, "", "state the design to evaluate".into());
-    let frame_mass = o
-        .frame_mass
-        .or(base.as_ref().map(|b| b.frame_mass))
-        .ok_or_else(|| missing(Override::FrameMass))?;
-    if !(frame_mass.is_finite() && frame_mass > 0.0) {
-        return Err(refuse(
-            Override::FrameMass,
-            Some(frame_mass.to_string()),
-            "kg",
-            "must be positive".into(),
-        ));
-    }
-    let rope_count = o
-        .rope_count
-        .or(base.as_ref().map(|b| b.rope_count))
-        .ok_or_else(|| missing(Override::RopeCount))?;
-    if rope_count < crate::rope::standards::MIN_ROPE_COUNT {
-        return Err(refuse(
-            Override::RopeCount,
-            Some(rope_count.to_string()),
-            "",
-            format!(
-                "at least {} ropes are required (EN 81-20 5.5.2.2)",
-                crate::rope::standards::MIN_ROPE_COUNT
-            ),
-        ));
-    }
-    let rope = o
-        .rope
-        .clone()
-        .or(base.as_ref().map(|b| b.rope.clone()))
-        .ok_or_else(|| missing(Override::Rope))?;
-    if problem.rope(&rope).is_none() {
-        return Err(refuse(
-            Override::Rope,
-            Some(format!("{rope:?}")),
-            "",
-            "unknown rope id (see `hoistopt ropes`)".into(),
-        ));
-    }
-    let jerks = match o.jerks {
-        Some(j) => j,
-        None => base
-            .as_ref()
-            .map(|b| b.jerks)
-            .ok_or_else(|| missing(Override::Jerk))?,
-    };
-    Ok(Design {
-        frame_mass,
-        rope_count,
-        rope,
-        jerks,
+    let base = problem.baseline.as_ref();
+    let mut d = base.cloned().unwrap_or(Design {
+        frame_mass: f64::NAN,
+        rope_count: 0,
+        rope: String::new(),
+        jerks: Jerks([f64::NAN; 4]),
         balance: None,
-    })
+    });
+    for field in DESIGN_FIELDS {
+        let refuse = |value: Option<String>, rule: String| {
+            ApiError::Override(OverrideError {
+                what: field,
+                value,
+                unit: field.unit,
+                rule,
+            })
+        };
+        let Some(value) = o
+            .get(field.key)
+            .cloned()
+            .or_else(|| base.and_then(field.get))
+        else {
+            if field.required {
+                return Err(refuse(None, "state the design to evaluate".into()));
+            }
+            continue;
+        };
+        (field.check)(&value, problem).map_err(|rule| refuse(Some(value.text()), rule))?;
+        (field.set)(&mut d, value);
+    }
+    Ok(d)
 }
 
 /// The motion profile of a jerk choice for this problem.

@@ -12,7 +12,7 @@
 use crate::api::{self, ApiError, DesignOverrides};
 use crate::assess::WorkVerdict;
 use crate::motion::{Jerks, Profile};
-use crate::problem::{Design, ModelSettings, Problem};
+use crate::problem::{Design, DesignField, DesignValue, ModelSettings, Problem};
 use crate::report::{
     note, out_line, out_text, write_file, CsvRate, ReportError, SCHEMA_VERSION, TOOL_VERSION,
 };
@@ -196,6 +196,10 @@ pub struct DesignArgs {
     /// Jerk [m/s^3]: one value, or four corner jerks j1,j2,j3,j4.
     #[arg(long, value_name = "J|j1,j2,j3,j4")]
     pub jerk: Option<String>,
+    /// Any design variable by its key (rope, rope_count, frame_mass [kg], balance, jerk [m/s^3]; SI
+    /// units), e.g. --design balance=0.45; repeatable, applied after the flags above.
+    #[arg(long = "design", value_name = "KEY=VALUE")]
+    pub design: Vec<String>,
 }
 
 /// A failure of a command, mapped to an exit code.
@@ -367,25 +371,79 @@ pub fn parse_jerk_flag(s: &str) -> Result<Jerks, CliError> {
     api::jerks(&vals).map_err(|m| CliError::Input(format!("--jerk {m}")))
 }
 
-/// The baseline design with the command-line overrides applied.
+/// The baseline design with the command-line overrides applied: the flags, then each
+/// `--design KEY=VALUE` of a registered field ([`crate::problem::DESIGN_FIELDS`]).
 pub fn design_from_args(problem: &Problem, args: &DesignArgs) -> Result<Design, CliError> {
-    let mut overrides = DesignOverrides {
-        frame_mass: args.frame_mass,
-        rope_count: args.ropes,
-        rope: args.rope.clone(),
-        jerks: None,
+    let mut overrides = DesignOverrides::default();
+    if let Some(x) = args.frame_mass {
+        overrides.set("frame_mass", DesignValue::Number(x))?;
+    }
+    if let Some(n) = args.ropes {
+        overrides.set("rope_count", DesignValue::Count(n))?;
+    }
+    if let Some(id) = &args.rope {
+        overrides.set("rope", DesignValue::Id(id.clone()))?;
+    }
+    // A key given by `--design` is named so in its error.
+    let mut generic: Vec<&'static str> = Vec::new();
+    for item in &args.design {
+        let (key, text) = item.split_once('=').ok_or_else(|| {
+            CliError::Input(format!(
+                "--design {item}: give KEY=VALUE with KEY one of {}",
+                DesignField::keys_text()
+            ))
+        })?;
+        let key = key.trim();
+        let field = DesignField::of(key).ok_or_else(|| {
+            CliError::Input(format!(
+                "--design {item}: unknown design key {key:?}: use {}",
+                DesignField::keys_text()
+            ))
+        })?;
+        let by_flag = match field.key {
+            "frame_mass" => args.frame_mass.is_some(),
+            "rope_count" => args.ropes.is_some(),
+            "rope" => args.rope.is_some(),
+            "jerk" => args.jerk.is_some(),
+            _ => false,
+        };
+        if by_flag || generic.contains(&field.key) {
+            return Err(CliError::Input(format!(
+                "--design {item}: {key} is given twice: give it once",
+            )));
+        }
+        let value = field
+            .parse(text)
+            .map_err(|rule| CliError::Input(generic_message(field, text.trim(), &rule)))?;
+        overrides.set(key, value)?;
+        generic.push(field.key);
+    }
+    let named = |e: ApiError| match e {
+        ApiError::Override(o) if generic.contains(&o.what.key) => {
+            CliError::Input(o.message(&format!("--design {}", o.what.key)))
+        }
+        e => e.into(),
     };
     let Some(flag) = &args.jerk else {
-        return Ok(api::design(problem, &overrides)?);
+        return api::design(problem, &overrides).map_err(named);
     };
     // The other parts are checked first (the jerk is a design's last part): any jerk stands in for
     // the flag's until they pass.
-    overrides.jerks = Some(Jerks([1.0; 4]));
-    let design = api::design(problem, &overrides)?;
+    overrides.set("jerk", DesignValue::Jerks(Jerks([1.0; 4])))?;
+    let design = api::design(problem, &overrides).map_err(named)?;
     Ok(Design {
         jerks: parse_jerk_flag(flag)?,
         ..design
     })
+}
+
+/// The message of a `--design KEY=VALUE` whose text is not a value of the field: key, value with
+/// its unit, rule.
+fn generic_message(field: &DesignField, text: &str, rule: &str) -> String {
+    match field.unit {
+        "" => format!("--design {} {text}: {rule}", field.key),
+        u => format!("--design {} {text} {u}: {rule}", field.key),
+    }
 }
 
 /// The motion profile of a jerk choice for this problem.

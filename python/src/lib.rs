@@ -6,6 +6,7 @@
 //! `simulation.json` and `results.json`.
 
 use hoistopt::api::{self, ApiError, DesignOverrides};
+use hoistopt::problem::{DesignField, DesignForm, DesignValue};
 use hoistopt::problem::{FieldError, FieldValue, Problem};
 use numpy::IntoPyArray;
 use pyo3::create_exception;
@@ -83,11 +84,11 @@ fn py_error(py: Python<'_>, e: ApiError) -> PyErr {
 /// A refused design override as a `ValueError` naming the `design` dict's key, with `key`, `value`,
 /// `unit` and `rule` as attributes.
 fn override_error(py: Python<'_>, o: &api::OverrideError) -> PyErr {
-    let key = format!("design[{:?}]", o.what.key());
+    let key = format!("design[{:?}]", o.what.key);
     let err = PyValueError::new_err(o.message(&key));
     let obj = err.value(py);
     let set = || -> PyResult<()> {
-        obj.setattr("key", o.what.key())?;
+        obj.setattr("key", o.what.key)?;
         obj.setattr("value", o.value.clone())?;
         obj.setattr("unit", o.unit)?;
         obj.setattr("rule", o.rule.clone())?;
@@ -187,25 +188,32 @@ fn jerks_of(v: &Bound<'_, PyAny>) -> PyResult<hoistopt::motion::Jerks> {
     api::jerks(&j).map_err(|m| PyValueError::new_err(format!("jerk {m}")))
 }
 
-/// Design overrides from a dict {frame_mass [kg], rope_count, rope, jerk [m/s^3]: one or four}.
-fn design_overrides(design: Option<&Bound<'_, PyDict>>) -> PyResult<DesignOverrides> {
+/// Design overrides from a dict of registered design keys (`hoistopt::problem::DESIGN_FIELDS`:
+/// rope, rope_count, frame_mass [kg], balance, jerk [m/s^3]: one or four), each value of its
+/// field's form (a number, a whole number, a string, one jerk or a sequence of four).
+fn design_overrides(
+    py: Python<'_>,
+    design: Option<&Bound<'_, PyDict>>,
+) -> PyResult<DesignOverrides> {
     let mut o = DesignOverrides::default();
     let Some(d) = design else {
         return Ok(o);
     };
     for (k, v) in d.iter() {
         let k: String = k.extract()?;
-        match k.as_str() {
-            "frame_mass" => o.frame_mass = Some(v.extract()?),
-            "rope_count" => o.rope_count = Some(v.extract()?),
-            "rope" => o.rope = Some(v.extract()?),
-            "jerk" => o.jerks = Some(jerks_of(&v)?),
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "design key {other:?}: use frame_mass [kg], rope_count, rope, jerk [m/s^3]"
-                )))
-            }
-        }
+        let Some(field) = DesignField::of(&k) else {
+            return Err(PyValueError::new_err(format!(
+                "design key {k:?}: use {}",
+                DesignField::keys_text()
+            )));
+        };
+        let value = match field.form {
+            DesignForm::Number => DesignValue::Number(v.extract()?),
+            DesignForm::Count => DesignValue::Count(v.extract()?),
+            DesignForm::Id => DesignValue::Id(v.extract()?),
+            DesignForm::Jerks => DesignValue::Jerks(jerks_of(&v)?),
+        };
+        o.set(&k, value).map_err(|e| py_error(py, e))?;
     }
     Ok(o)
 }
@@ -232,7 +240,7 @@ fn simulate<'py>(
         }
         p.cases.retain(|c| labels.contains(&c.label()));
     }
-    let d = api::design(&p, &design_overrides(design)?).map_err(|e| py_error(py, e))?;
+    let d = api::design(&p, &design_overrides(py, design)?).map_err(|e| py_error(py, e))?;
     api::profile(&p, d.jerks).map_err(|e| py_error(py, e))?;
     let settings = p.model;
     let sim = py

@@ -25,7 +25,9 @@ use serde::Serialize;
 use std::fmt;
 
 pub(crate) use tables::design::validate_jerks;
-pub use tables::design::{Design, DesignSpace, JerkMode};
+pub use tables::design::{
+    Design, DesignField, DesignForm, DesignSpace, DesignValue, JerkMode, DESIGN_FIELDS,
+};
 pub use validate::{
     validate, DEFAULT_SPEED_LOOP_DAMPING, MAX_LOAD_FRACTION, MAX_MODES, MAX_TIME_STEP_S,
 };

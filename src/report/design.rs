@@ -4,7 +4,7 @@
 use crate::assess::objective_unit;
 use crate::comfort::ComfortSettings;
 use crate::optimize::solve::{Solution, SolveStatus};
-use crate::problem::{Objective, Problem};
+use crate::problem::{Design, Objective, Problem, DESIGN_FIELDS};
 use crate::report::explain;
 use crate::report::figures::{
     campbell_plot, convergence_plot, design_space_plot, disp_tension_plot, profile_plot,
@@ -145,19 +145,7 @@ fn md_text(s: &str) -> String {
         .replace('|', "\\|")
 }
 
-fn jerks_text(j: &crate::motion::Jerks) -> String {
-    if j.is_uniform() {
-        fmt::qty(Kind::Jerk, j.0[0])
-    } else {
-        format!(
-            "j1 {}, j2 {}, j3 {}, j4 {} m/s³",
-            fmt::num(Kind::Jerk, j.0[0]),
-            fmt::num(Kind::Jerk, j.0[1]),
-            fmt::num(Kind::Jerk, j.0[2]),
-            fmt::num(Kind::Jerk, j.0[3])
-        )
-    }
-}
+use crate::problem::tables::design::jerks_text;
 
 fn objective_name(o: Objective) -> &'static str {
     match o {
@@ -378,30 +366,25 @@ fn design_md(problem: &Problem, sol: &Solution) -> String {
     // Design table.
     let _ = writeln!(o, "## Design\n");
     let _ = writeln!(o, "| item | value |\n|---|---|");
-    let _ = writeln!(o, "| rope | {} |", md_text(&d.rope));
-    let rope = problem.rope(&d.rope).expect("evaluated rope");
-    let _ = writeln!(
-        o,
-        "| rope data | d = {:.1} mm, {:.3} kg/m, MBL {:.1} kN, EA {:.2} MN ({}) |",
-        rope.diameter * 1e3,
-        rope.linear_density,
-        rope.breaking_load * 1e-3,
-        rope.axial_stiffness * 1e-6,
-        rope.source
-    );
-    let _ = writeln!(o, "| rope count | {} |", d.rope_count);
-    let _ = writeln!(
-        o,
-        "| car-frame mass | {} |",
-        fmt::qty(Kind::Mass, d.frame_mass)
-    );
-    if let Some(q) = d.balance {
-        let _ = writeln!(
-            o,
-            "| counterweight balance q | {q:.4} (counterweight = cabin + frame + q × rated load, chosen from design.balance) |"
-        );
+    let (combination, variables): (Vec<_>, Vec<_>) =
+        DESIGN_FIELDS.iter().partition(|f| f.combination);
+    for f in combination.into_iter().chain(variables) {
+        let Some(v) = (f.get)(d) else { continue };
+        let _ = writeln!(o, "| {} | {} |", f.label, md_text(&(f.show)(&v)));
+        if f.key == "rope" {
+            // The catalogue's figures of the chosen rope.
+            let rope = problem.rope(&d.rope).expect("evaluated rope");
+            let _ = writeln!(
+                o,
+                "| rope data | d = {:.1} mm, {:.3} kg/m, MBL {:.1} kN, EA {:.2} MN ({}) |",
+                rope.diameter * 1e3,
+                rope.linear_density,
+                rope.breaking_load * 1e-3,
+                rope.axial_stiffness * 1e-6,
+                rope.source
+            );
+        }
     }
-    let _ = writeln!(o, "| jerk | {} |", jerks_text(&d.jerks));
     let masses: Vec<String> = rec
         .cases
         .iter()
@@ -497,18 +480,12 @@ fn baseline_md(problem: &Problem, sol: &Solution) -> String {
             d.rope_count,
             md_text(&d.rope)
         );
-        let _ = writeln!(
-            o,
-            "| frame mass | {} | {} |",
-            fmt::qty(Kind::Mass, bd.frame_mass),
-            fmt::qty(Kind::Mass, d.frame_mass)
-        );
-        let _ = writeln!(
-            o,
-            "| jerk | {} | {} |",
-            jerks_text(&bd.jerks),
-            jerks_text(&d.jerks)
-        );
+        for f in DESIGN_FIELDS {
+            let Some(words) = f.compared else { continue };
+            let shown =
+                |x: &Design| (f.get)(x).map_or("–".to_string(), |v| md_text(&(f.show)(&v)));
+            let _ = writeln!(o, "| {words} | {} | {} |", shown(bd), shown(d));
+        }
         let _ = writeln!(
             o,
             "| flight time | {} | {} |",

@@ -3,7 +3,7 @@
 
 use hoistopt::api::{self, ProblemBuilder};
 use hoistopt::comfort::ComfortSettings;
-use hoistopt::problem::FieldValue;
+use hoistopt::problem::{DesignValue, FieldValue};
 
 fn seed() -> ProblemBuilder {
     ProblemBuilder::from_toml_str(include_str!("../../problems/seed-108m.toml"))
@@ -225,16 +225,14 @@ fn a_refused_design_override_is_an_error_in_parts_named_by_flag_or_key() {
     // EN 81-20 5.5.2.2: at least two ropes; a frame mass must be positive. The parts are fields,
     // the command line's message names its flag, another caller names the override its own way.
     let p = seed().build().unwrap();
-    let o = api::DesignOverrides {
-        rope_count: Some(1),
-        ..Default::default()
-    };
+    let mut o = api::DesignOverrides::default();
+    o.set("rope_count", DesignValue::Count(1)).unwrap();
     let e = api::design(&p, &o).unwrap_err();
     assert!(e.is_input());
     let api::ApiError::Override(oe) = &e else {
         panic!("not an override error: {e}")
     };
-    assert_eq!(oe.what, api::Override::RopeCount);
+    assert_eq!(oe.what.key, "rope_count");
     assert_eq!(oe.value.as_deref(), Some("1"));
     assert_eq!(oe.rule, "at least 2 ropes are required (EN 81-20 5.5.2.2)");
     assert_eq!(

@@ -7,6 +7,7 @@
 mod hardening;
 
 mod api_problems;
+mod design_fields;
 mod plausibility;
 mod pp_dead_band;
 mod problem_validation;

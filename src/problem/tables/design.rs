@@ -435,3 +435,318 @@ pub(in crate::problem) fn file_values(raw: &RawProblem, put: &mut dyn FnMut(&str
         each(put, "baseline.jerk", Some(&jerks));
     }
 }
+
+/// The value of one named field of a [`Design`], in the field's SI unit.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DesignValue {
+    /// A real number, in the field's unit.
+    Number(f64),
+    /// A whole count [-].
+    Count(u32),
+    /// An identifier (a rope id of the catalogue).
+    Id(String),
+    /// Four corner jerks [m/s³].
+    Jerks(Jerks),
+}
+
+impl DesignValue {
+    /// The value as an error message shows it, without its unit (`600`, `"seed-13"`,
+    /// `[1, 1, 1.2, 1]`).
+    pub fn text(&self) -> String {
+        match self {
+            DesignValue::Number(x) => x.to_string(),
+            DesignValue::Count(n) => n.to_string(),
+            DesignValue::Id(s) => format!("{s:?}"),
+            DesignValue::Jerks(j) => fmt_list(&j.0),
+        }
+    }
+}
+
+/// The form of a [`DesignField`]'s value: which [`DesignValue`] it takes, and how text and the
+/// Python dict give it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DesignForm {
+    /// [`DesignValue::Number`]: a real number.
+    Number,
+    /// [`DesignValue::Count`]: a whole number.
+    Count,
+    /// [`DesignValue::Id`]: a word.
+    Id,
+    /// [`DesignValue::Jerks`]: one jerk or four corner jerks `j1,j2,j3,j4`.
+    Jerks,
+}
+
+/// One named field of a [`Design`], declared once in [`DESIGN_FIELDS`]: what the report's design
+/// table and comparison, the API's overrides, the command line's `simulate --design KEY=VALUE` and
+/// Python's `design` dict read.
+#[derive(Debug)]
+pub struct DesignField {
+    /// The key: the field's name in `[baseline]`, in the API's overrides, in Python's `design`
+    /// dict and in `--design KEY=VALUE`.
+    pub key: &'static str,
+    /// The command line's own flag for it (`--frame-mass`), if it has one.
+    pub flag: Option<&'static str>,
+    /// Its words in the report's design table (`car-frame mass`).
+    pub label: &'static str,
+    /// Its words in the report's comparison with the baseline; `None` when it has no row of its
+    /// own there (the rope and its count share the combination's row).
+    pub compared: Option<&'static str>,
+    /// ASCII SI unit of its value (`kg`, `m/s^3`; empty for a count, a ratio or an id).
+    pub unit: &'static str,
+    /// The quantity kind that fixes its display precision.
+    pub kind: crate::quantity::Kind,
+    /// Which value it takes.
+    pub form: DesignForm,
+    /// Whether it is part of the combination (the rope and its count: a discrete choice the search
+    /// takes one by one), listed first in the report's design table; else a variable of the
+    /// combination's design.
+    pub combination: bool,
+    /// Whether every design states it (else `get` may be `None`: the balance ratio of a design that
+    /// keeps the file's counterweight).
+    pub required: bool,
+    /// The value of a design.
+    pub get: fn(&Design) -> Option<DesignValue>,
+    /// Set the value (of this field's [`DesignForm`]; another form is ignored).
+    pub set: fn(&mut Design, DesignValue),
+    /// The rule an override meets for this problem: `Err(rule)` when it does not.
+    pub check: fn(&DesignValue, &super::super::Problem) -> Result<(), String>,
+    /// The value as the report's design table shows it (Unicode units, display precision).
+    pub show: fn(&DesignValue) -> String,
+}
+
+impl DesignField {
+    /// The field of `key`, if one is registered.
+    pub fn of(key: &str) -> Option<&'static DesignField> {
+        DESIGN_FIELDS.iter().find(|f| f.key == key)
+    }
+
+    /// The registered keys with their units, as a message lists them
+    /// (`rope, rope_count, frame_mass [kg], ...`).
+    pub fn keys_text() -> String {
+        let keys: Vec<String> = DESIGN_FIELDS
+            .iter()
+            .map(|f| match f.unit {
+                "" => f.key.to_string(),
+                u => format!("{} [{u}]", f.key),
+            })
+            .collect();
+        keys.join(", ")
+    }
+
+    /// The name an error gives this field on the command line: its flag, else `--design KEY`.
+    pub fn flag_name(&self) -> String {
+        self.flag
+            .map_or_else(|| format!("--design {}", self.key), str::to_string)
+    }
+
+    /// A value of this field from text (`--design KEY=VALUE`): a number, a whole number, a word, or
+    /// one jerk or four corner jerks `j1,j2,j3,j4`; `Err` states what the text must be.
+    pub fn parse(&self, text: &str) -> Result<DesignValue, String> {
+        let t = text.trim();
+        match self.form {
+            DesignForm::Number => t
+                .parse::<f64>()
+                .map(DesignValue::Number)
+                .map_err(|_| "must be a number".to_string()),
+            DesignForm::Count => t
+                .parse::<u32>()
+                .map(DesignValue::Count)
+                .map_err(|_| "must be a whole number".to_string()),
+            DesignForm::Id if t.is_empty() => Err("must not be empty".to_string()),
+            DesignForm::Id => Ok(DesignValue::Id(t.to_string())),
+            DesignForm::Jerks => {
+                let bad =
+                    || "give one jerk or four corner jerks j1,j2,j3,j4 in m/s^3, all positive";
+                let v: Vec<f64> = t
+                    .split(',')
+                    .map(|p| p.trim().parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| bad().to_string())?;
+                let raw = match v.len() {
+                    1 => RawJerk::One(v[0]),
+                    4 => RawJerk::Four(v),
+                    _ => return Err(bad().to_string()),
+                };
+                validate_jerks(&raw).map(DesignValue::Jerks)
+            }
+        }
+    }
+
+    /// `value` in this field's form: a whole number stands for a real one; `None` for another form.
+    pub fn conform(&self, value: DesignValue) -> Option<DesignValue> {
+        match (self.form, value) {
+            (DesignForm::Number, DesignValue::Number(x)) => Some(DesignValue::Number(x)),
+            (DesignForm::Number, DesignValue::Count(n)) => Some(DesignValue::Number(f64::from(n))),
+            (DesignForm::Count, v @ DesignValue::Count(_))
+            | (DesignForm::Id, v @ DesignValue::Id(_))
+            | (DesignForm::Jerks, v @ DesignValue::Jerks(_)) => Some(v),
+            _ => None,
+        }
+    }
+}
+
+fn number(v: &DesignValue) -> f64 {
+    match v {
+        DesignValue::Number(x) => *x,
+        DesignValue::Count(n) => f64::from(*n),
+        _ => f64::NAN,
+    }
+}
+
+/// One jerk, or the four corner jerks, as the report shows them (`1.2 m/s³`,
+/// `j1 1, j2 1.2, j3 1, j4 0.8 m/s³`).
+pub fn jerks_text(j: &Jerks) -> String {
+    use crate::quantity::{num, qty, Kind};
+    if j.is_uniform() {
+        qty(Kind::Jerk, j.0[0])
+    } else {
+        format!(
+            "j1 {}, j2 {}, j3 {}, j4 {} m/s³",
+            num(Kind::Jerk, j.0[0]),
+            num(Kind::Jerk, j.0[1]),
+            num(Kind::Jerk, j.0[2]),
+            num(Kind::Jerk, j.0[3])
+        )
+    }
+}
+
+/// The named fields of a [`Design`], in the order the API checks the overrides (the report's design
+/// table lists the combination's fields first, then the others in this order). A new design variable is one more entry here (and its field of
+/// [`Design`]).
+pub const DESIGN_FIELDS: &[DesignField] = &[
+    DesignField {
+        key: "frame_mass",
+        flag: Some("--frame-mass"),
+        label: "car-frame mass",
+        compared: Some("frame mass"),
+        unit: "kg",
+        kind: crate::quantity::Kind::Mass,
+        form: DesignForm::Number,
+        combination: false,
+        required: true,
+        get: |d| Some(DesignValue::Number(d.frame_mass)),
+        set: |d, v| d.frame_mass = number(&v),
+        check: |v, _| {
+            let x = number(v);
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err("must be positive".into())
+            }
+        },
+        show: |v| crate::quantity::qty(crate::quantity::Kind::Mass, number(v)),
+    },
+    DesignField {
+        key: "rope",
+        flag: Some("--rope"),
+        label: "rope",
+        compared: None,
+        unit: "",
+        kind: crate::quantity::Kind::Other,
+        form: DesignForm::Id,
+        combination: true,
+        required: true,
+        get: |d| Some(DesignValue::Id(d.rope.clone())),
+        set: |d, v| {
+            if let DesignValue::Id(s) = v {
+                d.rope = s;
+            }
+        },
+        check: |v, p| match v {
+            DesignValue::Id(s) if p.rope(s).is_some() => Ok(()),
+            _ => Err("unknown rope id (see `hoistopt ropes`)".into()),
+        },
+        show: |v| match v {
+            DesignValue::Id(s) => s.clone(),
+            other => other.text(),
+        },
+    },
+    DesignField {
+        key: "rope_count",
+        flag: Some("--ropes"),
+        label: "rope count",
+        compared: None,
+        unit: "",
+        kind: crate::quantity::Kind::Count,
+        form: DesignForm::Count,
+        combination: true,
+        required: true,
+        get: |d| Some(DesignValue::Count(d.rope_count)),
+        set: |d, v| {
+            if let DesignValue::Count(n) = v {
+                d.rope_count = n;
+            }
+        },
+        check: |v, _| match v {
+            DesignValue::Count(n) if *n >= MIN_ROPE_COUNT => Ok(()),
+            _ => Err(format!(
+                "at least {MIN_ROPE_COUNT} ropes are required (EN 81-20 5.5.2.2)"
+            )),
+        },
+        show: DesignValue::text,
+    },
+    DesignField {
+        key: "balance",
+        flag: None,
+        label: "counterweight balance q",
+        compared: None,
+        unit: "",
+        kind: crate::quantity::Kind::Ratio,
+        form: DesignForm::Number,
+        combination: false,
+        required: false,
+        get: |d| d.balance.map(DesignValue::Number),
+        set: |d, v| d.balance = Some(number(&v)),
+        check: |v, p| {
+            let q = number(v);
+            match &p.counterweight {
+                None => Err("the balance ratio needs a counterweight: add a [counterweight] table (top_span, no mass)".into()),
+                Some(c) if c.balance().is_none() => Err("a fixed counterweight.mass leaves no balance ratio to choose: remove counterweight.mass".into()),
+                Some(_) if !(0.0..=MAX_BALANCE).contains(&q) => Err(format!(
+                    "must lie in [0, {MAX_BALANCE}] (counterweight = cabin + frame + q * rated_load)"
+                )),
+                Some(_) => Ok(()),
+            }
+        },
+        show: |v| {
+            format!(
+                "{:.4} (counterweight = cabin + frame + q × rated load, chosen from design.balance)",
+                number(v)
+            )
+        },
+    },
+    DesignField {
+        key: "jerk",
+        flag: Some("--jerk"),
+        label: "jerk",
+        compared: Some("jerk"),
+        unit: "m/s^3",
+        kind: crate::quantity::Kind::Jerk,
+        form: DesignForm::Jerks,
+        combination: false,
+        required: true,
+        get: |d| Some(DesignValue::Jerks(d.jerks)),
+        set: |d, v| {
+            if let DesignValue::Jerks(j) = v {
+                d.jerks = j;
+            }
+        },
+        check: |v, _| match v {
+            DesignValue::Jerks(j) if j.0.iter().all(|x| x.is_finite() && *x > 0.0) => Ok(()),
+            _ => Err("every jerk must be a positive finite number".into()),
+        },
+        show: |v| match v {
+            DesignValue::Jerks(j) => jerks_text(j),
+            other => other.text(),
+        },
+    },
+];
+
+/// Fields are the same when their keys are (a key is registered once).
+impl PartialEq for DesignField {
+    fn eq(&self, other: &Self) -> bool {
+        self.key == other.key
+    }
+}
+
+impl Eq for DesignField {}
