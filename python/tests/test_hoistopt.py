@@ -110,6 +110,36 @@ def test_simulate_design_and_cases_arguments(tmp_path):
     assert "--frame-mass -5 kg: must be positive" in r.stderr
 
 
+def test_simulate_takes_any_registered_design_key(tmp_path):
+    # `balance` has no flag of its own: the dict takes any key of the design registry, as
+    # `simulate --design KEY=VALUE` does. q = 0.45 is the seed file's counterweight.balance, so the
+    # counterweight (cabin + frame + q x rated load) is the same and the car acceleration agrees
+    # with the baseline's to the last bit (the same arithmetic), and the CLI's summary agrees.
+    p = hoistopt.load(SEED)
+    base, _ = hoistopt.simulate(p, cases=["up-1.00"])
+    series, summary = hoistopt.simulate(p, design={"balance": 0.45}, cases=["up-1.00"])
+    a0 = base["up-1.00"]["car_accel_vib_mps2"]
+    a1 = series["up-1.00"]["car_accel_vib_mps2"]
+    assert a0.shape == a1.shape and np.max(np.abs(a1 - a0)) == 0.0
+    assert summary["design"]["balance"] == 0.45
+    out = tmp_path / "sim"
+    r = cli("simulate", SEED, "--design", "balance=0.45", "--out", out)
+    assert r.returncode == 0, r.stderr
+    cli_summary = json.loads((out / "simulation.json").read_text())
+    assert summary["design"] == cli_summary["design"]
+    # Out of its range [0, 1] it is refused with its parts, in the dict's words and the CLI's.
+    rule = "must lie in [0, 1] (counterweight = cabin + frame + q * rated_load)"
+    with pytest.raises(ValueError) as e:
+        hoistopt.simulate(p, design={"balance": 1.5})
+    assert str(e.value) == f'design["balance"] 1.5: {rule}'
+    assert (e.value.key, e.value.value, e.value.unit, e.value.rule) == ("balance", "1.5", "", rule)
+    r = cli("simulate", SEED, "--design", "balance=1.5", "--out", tmp_path / "bad")
+    assert r.returncode == 2 and f"--design balance 1.5: {rule}" in r.stderr
+    # An unknown key lists the registered ones.
+    with pytest.raises(ValueError, match=r"use frame_mass \[kg\], rope, rope_count"):
+        hoistopt.simulate(p, design={"sheave": 0.64})
+
+
 def test_problem_error_names_key_value_unit_rule(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(SEED.read_text().replace("speed = 6.0", "speed = -6.0"))
