@@ -3,9 +3,11 @@
 //! that gives an entry a meaning (decoding a design, naming a bound, pricing it, the Pareto levels,
 //! the corner stage, the frame rounding) goes through a [`Layout`] and its [`Axis`] list.
 
+use super::explain::{BoundItem, Side, Source};
 use super::Bounds;
 use crate::motion::Jerks;
 use crate::problem::{Design, Problem};
+use serde::Serialize;
 
 /// One continuous design variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -73,6 +75,169 @@ impl Axis {
             Axis::Balance => d.balance,
         }
     }
+
+    /// Its bounds as `solve` lists them among the binding items, and what sets each (a typed
+    /// bound, the traction window of the combination `w`, a flight-time limit); `[lo, hi]` is its
+    /// side of the priced box (the search box, or the balance range when the balance ratio is
+    /// priced). A new axis declares here what sets its bounds; the sensitivities read it.
+    pub fn bounds_set(
+        self,
+        problem: &Problem,
+        w: &FrameWindow,
+        [box_lo, box_hi]: [f64; 2],
+    ) -> (AxisBound, AxisBound) {
+        let tol = 1e-9;
+        let named = |item: BoundItem, source, room| AxisBound {
+            name: item.name(),
+            source,
+            room,
+        };
+        let (key, corner) = (self.key(), self.corner());
+        let typed = |side| BoundItem::Typed { key, corner, side };
+        let [lo, hi] = self.typed_bounds(problem).unwrap_or([box_lo, box_hi]);
+        match self {
+            Axis::FrameMass => {
+                let lower = if box_lo > lo + tol {
+                    named(
+                        BoundItem::TractionMin {
+                            condition: w
+                                .traction_min_condition
+                                .as_deref()
+                                .unwrap_or("traction")
+                                .into(),
+                        },
+                        Source::TractionMin { kg: box_lo },
+                        Room::Closed,
+                    )
+                } else {
+                    named(
+                        typed(Side::Lower),
+                        Source::FrameTyped {
+                            bound_kg: lo,
+                            traction_min_kg: w.traction_min_kg,
+                        },
+                        Room::To(
+                            w.traction_min_kg
+                                .map_or(0.0, |t| t + TRACTION_BOUND_SLACK_KG),
+                        ),
+                    )
+                };
+                let upper = if box_hi < hi - tol {
+                    if w.traction_max_kg.is_some_and(|t| t < w.safety_max_kg) {
+                        named(
+                            BoundItem::TractionMax {
+                                condition: w
+                                    .traction_max_condition
+                                    .as_deref()
+                                    .unwrap_or("traction")
+                                    .into(),
+                            },
+                            Source::TractionMax { kg: box_hi },
+                            Room::Closed,
+                        )
+                    } else {
+                        named(
+                            BoundItem::SafetyMax,
+                            Source::SafetyMax {
+                                kg: w.safety_max_kg,
+                            },
+                            w.traction_max_kg.map_or(Room::Open, Room::To),
+                        )
+                    }
+                } else {
+                    let phys = w
+                        .traction_max_kg
+                        .map_or(w.safety_max_kg, |t| t.min(w.safety_max_kg));
+                    named(
+                        typed(Side::Upper),
+                        Source::FrameTyped {
+                            bound_kg: hi,
+                            traction_min_kg: None,
+                        },
+                        Room::To(phys),
+                    )
+                };
+                (lower, upper)
+            }
+            Axis::Jerk | Axis::CornerJerk(_) => {
+                let lower = if box_lo > lo + tol {
+                    named(
+                        BoundItem::FlightTimeJerk { corner },
+                        Source::FlightTimeJerk { jerk: box_lo },
+                        Room::To(lo),
+                    )
+                } else {
+                    named(
+                        typed(Side::Lower),
+                        Source::JerkTyped { value: lo },
+                        Room::Open,
+                    )
+                };
+                let upper = named(
+                    typed(Side::Upper),
+                    Source::JerkTyped { value: hi },
+                    Room::Open,
+                );
+                (lower, upper)
+            }
+            Axis::Balance => (
+                named(
+                    typed(Side::Lower),
+                    Source::BalanceTyped { value: lo },
+                    Room::Open,
+                ),
+                named(
+                    typed(Side::Upper),
+                    Source::BalanceTyped { value: hi },
+                    Room::Open,
+                ),
+            ),
+        }
+    }
+}
+
+/// Frame mass added above the exact traction minimum for the search's lower bound \[kg\]: at the exact
+/// minimum the governing ratio equals `e^(f α)` and rounding may put it a few 1e-16 on the failing side.
+pub const TRACTION_BOUND_SLACK_KG: f64 = 1e-6;
+
+/// The frame-mass window of one (rope, count): `[traction minimum, rope-safety maximum]` \[kg\], and
+/// the traction conditions setting the traction ends (exact, see [`crate::traction::frame_window`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrameWindow {
+    /// Smallest frame mass passing every traction condition \[kg\] (`None` without a counterweight,
+    /// 0 when any frame passes).
+    pub traction_min_kg: Option<f64>,
+    /// Condition setting `traction_min_kg`.
+    pub traction_min_condition: Option<String>,
+    /// Largest frame mass passing every traction condition \[kg\] (finite only with a fixed
+    /// counterweight).
+    pub traction_max_kg: Option<f64>,
+    /// Condition setting `traction_max_kg`.
+    pub traction_max_condition: Option<String>,
+    /// Largest frame mass meeting the required rope safety factor \[kg\].
+    pub safety_max_kg: f64,
+}
+
+/// How far beyond a bound the evaluator may go.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Room {
+    /// Any distance (evaluations outside the design space are physically valid).
+    Open,
+    /// Up to this value of the variable (the physical or rule bound behind a typed one).
+    To(f64),
+    /// Not at all: the bound is itself physical (beyond it the design is invalid).
+    Closed,
+}
+
+/// One side of an axis' box.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxisBound {
+    /// Name, as in `Solution::binding` (e.g. `design.frame_mass (lower bound)`).
+    pub name: String,
+    /// What sets it (a typed bound, the traction minimum, ...).
+    pub source: Source,
+    /// How far it may be relaxed for evaluation.
+    pub room: Room,
 }
 
 /// The layout of a combination's variable vector.

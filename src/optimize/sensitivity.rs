@@ -43,8 +43,8 @@
 //! no clock or file, and returns values.
 
 use super::axes::{Axis as DesignAxis, Layout, FRAME};
-use super::explain::{BoundItem, Discrete, Source};
-use super::space::{design_at, frame_window, FrameWindow, TRACTION_BOUND_SLACK_KG};
+use super::explain::{Discrete, Source};
+use super::space::{design_at, frame_window, FrameWindow};
 use super::{Bounds, Outcome, SearchSettings};
 use crate::assess::{ConstraintId, Evaluation};
 use crate::problem::{Design, Problem};
@@ -88,27 +88,7 @@ pub const ZERO_CHANGE_REL: f64 = 1e-9;
 
 pub use super::explain::Side;
 
-/// How far beyond a bound the evaluator may go.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Room {
-    /// Any distance (evaluations outside the design space are physically valid).
-    Open,
-    /// Up to this value of the variable (the physical or rule bound behind a typed one).
-    To(f64),
-    /// Not at all: the bound is itself physical (beyond it the design is invalid).
-    Closed,
-}
-
-/// One side of an axis' box.
-#[derive(Debug, Clone, PartialEq)]
-pub struct AxisBound {
-    /// Name, as in `Solution::binding` (e.g. `design.frame_mass (lower bound)`).
-    pub name: String,
-    /// What sets it (a typed bound, the traction minimum, ...).
-    pub source: Source,
-    /// How far it may be relaxed for evaluation.
-    pub room: Room,
-}
+pub use super::axes::{AxisBound, Room};
 
 /// One continuous variable.
 #[derive(Debug, Clone, PartialEq)]
@@ -797,126 +777,6 @@ pub struct Recommended<'a> {
     pub window: &'a FrameWindow,
 }
 
-/// The bounds of `axis` (entry `i` of the priced vector) as `solve` lists them among the binding
-/// items, and what sets each; `b` is the box of every priced axis (the search box, and the balance
-/// range when the balance ratio is an axis).
-fn bound_names(
-    problem: &Problem,
-    rec: &Recommended<'_>,
-    b: &Bounds,
-    axis: DesignAxis,
-    i: usize,
-) -> (AxisBound, AxisBound) {
-    let w = rec.window;
-    let tol = 1e-9;
-    let named = |item: BoundItem, source, room| AxisBound {
-        name: item.name(),
-        source,
-        room,
-    };
-    let (key, corner) = (axis.key(), axis.corner());
-    let typed = |side| BoundItem::Typed { key, corner, side };
-    let [lo, hi] = axis.typed_bounds(problem).unwrap_or([b.lo[i], b.hi[i]]);
-    match axis {
-        DesignAxis::FrameMass => {
-            let lower = if b.lo[i] > lo + tol {
-                named(
-                    BoundItem::TractionMin {
-                        condition: w
-                            .traction_min_condition
-                            .as_deref()
-                            .unwrap_or("traction")
-                            .into(),
-                    },
-                    Source::TractionMin { kg: b.lo[i] },
-                    Room::Closed,
-                )
-            } else {
-                named(
-                    typed(Side::Lower),
-                    Source::FrameTyped {
-                        bound_kg: lo,
-                        traction_min_kg: w.traction_min_kg,
-                    },
-                    Room::To(
-                        w.traction_min_kg
-                            .map_or(0.0, |t| t + TRACTION_BOUND_SLACK_KG),
-                    ),
-                )
-            };
-            let upper = if b.hi[i] < hi - tol {
-                if w.traction_max_kg.is_some_and(|t| t < w.safety_max_kg) {
-                    named(
-                        BoundItem::TractionMax {
-                            condition: w
-                                .traction_max_condition
-                                .as_deref()
-                                .unwrap_or("traction")
-                                .into(),
-                        },
-                        Source::TractionMax { kg: b.hi[i] },
-                        Room::Closed,
-                    )
-                } else {
-                    named(
-                        BoundItem::SafetyMax,
-                        Source::SafetyMax {
-                            kg: w.safety_max_kg,
-                        },
-                        w.traction_max_kg.map_or(Room::Open, Room::To),
-                    )
-                }
-            } else {
-                let phys = w
-                    .traction_max_kg
-                    .map_or(w.safety_max_kg, |t| t.min(w.safety_max_kg));
-                named(
-                    typed(Side::Upper),
-                    Source::FrameTyped {
-                        bound_kg: hi,
-                        traction_min_kg: None,
-                    },
-                    Room::To(phys),
-                )
-            };
-            (lower, upper)
-        }
-        DesignAxis::Jerk | DesignAxis::CornerJerk(_) => {
-            let lower = if b.lo[i] > lo + tol {
-                named(
-                    BoundItem::FlightTimeJerk { corner },
-                    Source::FlightTimeJerk { jerk: b.lo[i] },
-                    Room::To(lo),
-                )
-            } else {
-                named(
-                    typed(Side::Lower),
-                    Source::JerkTyped { value: lo },
-                    Room::Open,
-                )
-            };
-            let upper = named(
-                typed(Side::Upper),
-                Source::JerkTyped { value: hi },
-                Room::Open,
-            );
-            (lower, upper)
-        }
-        DesignAxis::Balance => (
-            named(
-                typed(Side::Lower),
-                Source::BalanceTyped { value: lo },
-                Room::Open,
-            ),
-            named(
-                typed(Side::Upper),
-                Source::BalanceTyped { value: hi },
-                Room::Open,
-            ),
-        ),
-    }
-}
-
 /// Limits that are priced as limits (the rope rules and the static traction conditions are exact
 /// frame-mass bounds and priced there; the flight-time limit is priced through the jerk bound it
 /// sets when the search made it one; `no_slack` has a zero limit, so no relative relaxation).
@@ -1030,7 +890,7 @@ where
         .iter()
         .enumerate()
         .map(|(i, &axis)| {
-            let (lower, upper) = bound_names(problem, rec, &bounds, axis, i);
+            let (lower, upper) = axis.bounds_set(problem, rec.window, [bounds.lo[i], bounds.hi[i]]);
             Axis {
                 name: axis.key().into(),
                 unit: axis.unit().into(),

@@ -17,7 +17,6 @@ use crate::comfort::ComfortSettings;
 use crate::motion::Jerks;
 use crate::problem::{Design, Objective, Problem};
 use crate::rope::standards::{self, MIN_D_RATIO};
-use serde::Serialize;
 
 /// Values of the balance ratio `q` searched over `design.balance = [lo, hi]`, evenly spaced, ends included
 /// [-]: each value is its own combination with its exact frame window (the traction minimum depends on
@@ -85,27 +84,7 @@ pub(crate) fn min_jerk_for_flight_time(
     Some(b)
 }
 
-/// Frame mass added above the exact traction minimum for the search's lower bound \[kg\]: at the exact
-/// minimum the governing ratio equals `e^(f α)` and rounding may put it a few 1e-16 on the failing side.
-pub const TRACTION_BOUND_SLACK_KG: f64 = 1e-6;
-
-/// The frame-mass window of one (rope, count): `[traction minimum, rope-safety maximum]` \[kg\], and
-/// the traction conditions setting the traction ends (exact, see [`crate::traction::frame_window`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FrameWindow {
-    /// Smallest frame mass passing every traction condition \[kg\] (`None` without a counterweight,
-    /// 0 when any frame passes).
-    pub traction_min_kg: Option<f64>,
-    /// Condition setting `traction_min_kg`.
-    pub traction_min_condition: Option<String>,
-    /// Largest frame mass passing every traction condition \[kg\] (finite only with a fixed
-    /// counterweight).
-    pub traction_max_kg: Option<f64>,
-    /// Condition setting `traction_max_kg`.
-    pub traction_max_condition: Option<String>,
-    /// Largest frame mass meeting the required rope safety factor \[kg\].
-    pub safety_max_kg: f64,
-}
+pub use super::axes::{FrameWindow, TRACTION_BOUND_SLACK_KG};
 
 /// The traction and rope-safety window of a (rope, count, balance ratio): the rope safety factor reads
 /// the car side only, the traction minimum depends on the counterweight too.
