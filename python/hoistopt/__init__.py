@@ -61,8 +61,9 @@ def simulate(
 ) -> Tuple[Dict[str, Dict[str, Any]], Dict[str, Any]]:
     """Simulate the baseline design in every load case (as ``hoistopt simulate``).
 
-    ``design`` overrides baseline values: ``frame_mass`` [kg], ``rope_count``, ``rope`` (an id of
-    ``ropes()``), ``jerk`` [m/s^3] (one value or four corner jerks). ``cases`` restricts the run to
+    ``design`` overrides baseline values by any registered design key: ``frame_mass`` [kg],
+    ``rope`` (an id of ``ropes()``), ``rope_count``, ``balance`` (the counterweight balance ratio),
+    ``jerk`` [m/s^3] (one value or four corner jerks), as ``simulate --design KEY=VALUE``. ``cases`` restricts the run to
     these case labels (e.g. ``["up-1.00"]``).
 
     Returns ``(series, summary)``: ``series[label][column]`` is a float64 NumPy array per column of
