@@ -849,7 +849,7 @@ mod tests {
 
     #[test]
     fn ranges_are_ordered_and_typical_inside_possible() {
-        for r in RANGES.iter().chain(super::tables::design::RANGES) {
+        for r in RANGES.iter().chain(crate::problem::tables::design::RANGES) {
             assert!(r.possible[0] <= r.possible[1], "{}", r.key);
             assert!(r.typical[0] <= r.typical[1], "{}", r.key);
             assert!(
