@@ -13,76 +13,26 @@
 
 pub mod range;
 
-use super::raw::{RawJerk, RawProblem};
+use super::raw::RawProblem;
 use super::tables::{
-    car, cases, comfort, compensation, counterweight, damping, drive, hoistway, limits, machine,
-    model, ropes,
+    car, cases, comfort, compensation, counterweight, damping, design, drive, hoistway, limits,
+    machine, model, ropes,
 };
 use super::FieldError;
-use range::{inside, num, slip_hint, unit_suffix, MM_PER_S3, PERCENT, TONNE};
+use range::{inside, num, slip_hint, unit_suffix, PERCENT};
 pub use range::{Range, Slip};
 use std::sync::LazyLock;
 
-/// The ranges of the `[design]`, `[baseline]` and `[uncertainty]` keys.
-const DESIGN_AND_UNCERTAINTY_RANGES: &[Range] = &[
-    Range {
-        key: "uncertainty.axial_stiffness_factor",
-        unit: "-",
-        // Effective rope moduli scatter by about +-30 % between catalogues and measurements.
-        possible: [0.01, 10.0],
-        typical: [0.5, 2.0],
-        slips: &[PERCENT],
-        zero_is_none: false,
-    },
-    Range {
-        key: "design.frame_mass",
-        unit: "kg",
-        possible: [1.0, 1.0e5],
-        typical: [50.0, 2.0e4],
-        slips: &[TONNE],
-        zero_is_none: false,
-    },
-    Range {
-        key: "design.rope_count",
-        unit: "-",
-        possible: [2.0, 100.0],
-        typical: [2.0, 20.0],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "design.jerk",
-        unit: "m/s^3",
-        possible: [0.01, 1000.0],
-        typical: [0.1, 5.0],
-        slips: &[MM_PER_S3],
-        zero_is_none: false,
-    },
-    Range {
-        key: "baseline.frame_mass",
-        unit: "kg",
-        possible: [1.0, 1.0e5],
-        typical: [50.0, 2.0e4],
-        slips: &[TONNE],
-        zero_is_none: false,
-    },
-    Range {
-        key: "baseline.rope_count",
-        unit: "-",
-        possible: [2.0, 100.0],
-        typical: [2.0, 20.0],
-        slips: &[],
-        zero_is_none: false,
-    },
-    Range {
-        key: "baseline.jerk",
-        unit: "m/s^3",
-        possible: [0.01, 1000.0],
-        typical: [0.1, 5.0],
-        slips: &[MM_PER_S3],
-        zero_is_none: false,
-    },
-];
+/// The ranges of the `[uncertainty]` keys.
+const UNCERTAINTY_RANGES: &[Range] = &[Range {
+    key: "uncertainty.axial_stiffness_factor",
+    unit: "-",
+    // Effective rope moduli scatter by about +-30 % between catalogues and measurements.
+    possible: [0.01, 10.0],
+    typical: [0.5, 2.0],
+    slips: &[PERCENT],
+    zero_is_none: false,
+}];
 
 /// Every physical key of the problem file with its ranges: each table's ranges, in the order of the
 /// tables in the file.
@@ -100,7 +50,8 @@ pub static RANGES: LazyLock<Vec<Range>> = LazyLock::new(|| {
         machine::RANGES,
         model::RANGES,
         comfort::RANGES,
-        DESIGN_AND_UNCERTAINTY_RANGES,
+        design::RANGES,
+        UNCERTAINTY_RANGES,
     ]
     .concat()
 });
@@ -115,7 +66,6 @@ pub fn file_values(raw: &RawProblem) -> Vec<(String, f64)> {
             v.push((key.to_string(), x));
         }
     };
-    let int = |n: Option<i64>| n.map(|n| n as f64);
     if let Some(h) = &raw.hoistway {
         hoistway::file_values(h, &mut put);
     }
@@ -135,33 +85,7 @@ pub fn file_values(raw: &RawProblem) -> Vec<(String, f64)> {
         damping::file_values(d, &mut put);
     }
     ropes::file_values(&raw.rope, &mut put);
-    let each = |put: &mut dyn FnMut(&str, Option<f64>), key: &str, xs: Option<&Vec<f64>>| {
-        let mut xs = xs.cloned().unwrap_or_default();
-        xs.dedup();
-        for x in xs {
-            put(key, Some(x));
-        }
-    };
-    if let Some(d) = &raw.design {
-        each(&mut put, "design.frame_mass", d.frame_mass.as_ref());
-        let counts = d
-            .rope_count
-            .as_ref()
-            .map(|v| v.iter().map(|&n| n as f64).collect());
-        each(&mut put, "design.rope_count", counts.as_ref());
-        each(&mut put, "design.jerk", d.jerk.as_ref());
-        each(&mut put, "design.balance", d.balance.as_ref());
-    }
-    if let Some(b) = &raw.baseline {
-        put("baseline.frame_mass", b.frame_mass);
-        put("baseline.rope_count", int(b.rope_count));
-        let jerks = match &b.jerk {
-            Some(RawJerk::One(x)) => vec![*x],
-            Some(RawJerk::Four(v)) => v.clone(),
-            None => Vec::new(),
-        };
-        each(&mut put, "baseline.jerk", Some(&jerks));
-    }
+    design::file_values(raw.design.as_ref(), raw.baseline.as_ref(), &mut put);
     let indexed = |put: &mut dyn FnMut(&str, Option<f64>), key: &str, xs: Option<&Vec<f64>>| {
         for (i, &x) in xs.into_iter().flatten().enumerate() {
             put(&format!("{key}[{i}]"), Some(x));

@@ -14,6 +14,7 @@ pub mod comfort;
 pub mod compensation;
 pub mod counterweight;
 pub mod damping;
+pub mod design;
 pub mod drive;
 pub mod hoistway;
 pub mod limits;
