@@ -19,9 +19,9 @@
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use hoistopt::assess::evaluate;
 use hoistopt::comfort::{self, ComfortSettings, RideSignal};
+use hoistopt::installation::{Machine, RippleHarmonic as Ripple};
 use hoistopt::motion::{Jerks, Profile};
 use hoistopt::optimize::solve::search_comfort;
-use hoistopt::problem::{Machine, Ripple};
 use hoistopt::problem::{ModelSettings, Problem, TravelDirection};
 use hoistopt::sim::{
     effective_settings, simulate_model, simulate_system, GenAlpha, Integrator, Kernel, ModeCache,

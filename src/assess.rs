@@ -8,6 +8,7 @@
 //! physics modules' own parameter types from the validated [`Problem`].
 
 use crate::comfort::{self, ComfortError, ComfortReport, ComfortSettings, RideSignal};
+use crate::installation::Installation;
 use crate::motion::Profile;
 use crate::problem::{
     Case, Design, Limits, ModelSettings, Objective, Problem, TravelDirection, MAX_SCENARIOS,
@@ -26,7 +27,10 @@ pub mod metric;
 mod plant;
 pub mod ride;
 pub use constraint::{Constraint, ConstraintId, Sense};
-pub use plant::{drive_for, model_for, profile_for, rope_system, simulate, simulate_with_profile};
+pub use plant::{
+    drive_for, model_for, model_in, profile_for, rope_system, rope_system_in, simulate,
+    simulate_with_profile,
+};
 
 /// The results of one load case.
 #[derive(Debug, Clone, Serialize)]
@@ -397,32 +401,45 @@ pub fn evaluate_case(
     })?;
     let cache = sim::ModeCache::new();
     evaluate_case_with_profile(
-        &cache,
+        DesignRuns {
+            cache: &cache,
+            profile: &profile,
+        },
+        &problem.installation(),
         problem,
         design,
         case,
-        &profile,
         settings,
         comfort_settings,
     )
 }
 
-/// [`evaluate_case`] with the design's motion profile already built (shared by the scenarios).
+/// What every run of one design shares: the Galerkin arrays and the design's motion profile.
+#[derive(Clone, Copy)]
+struct DesignRuns<'a> {
+    /// The Galerkin arrays.
+    cache: &'a sim::ModeCache,
+    /// The design's motion profile.
+    profile: &'a Profile,
+}
+
+/// [`evaluate_case`] on the installation `inst` (the problem's or a scenario's), with the design's
+/// motion profile already built (shared by the scenarios).
 fn evaluate_case_with_profile(
-    cache: &sim::ModeCache,
+    shared: DesignRuns,
+    inst: &Installation,
     problem: &Problem,
     design: &Design,
     case: &Case,
-    profile: &Profile,
     settings: &ModelSettings,
     comfort_settings: &ComfortSettings,
 ) -> Result<(CaseResult, Response), EvalError> {
-    let response = simulate_with_profile(cache, problem, design, case, profile, settings).map_err(
-        |source| EvalError::Sim {
+    let DesignRuns { cache, profile } = shared;
+    let response = simulate_with_profile(cache, inst, problem, design, case, profile, settings)
+        .map_err(|source| EvalError::Sim {
             case: case.label(),
             source,
-        },
-    )?;
+        })?;
     let s = &response.series;
     let signal = RideSignal {
         t: &s.t,
@@ -611,20 +628,23 @@ pub fn simulate_runs(
     let cache = sim::ModeCache::new();
     let scenarios = problem.scenarios();
     let labelled = problem.uncertainty.is_some();
-    let variants = problem.scenario_problems();
+    // Each scenario is its perturbation of the installation (the balance ratio of `design` in).
+    let installations = problem.scenario_installations();
     let n_cases = problem.cases.len();
     let results: Vec<Result<(CaseResult, Response), EvalError>> = runs
         .par_iter()
         .map(|&j| {
             let (s, c) = (j / n_cases, &problem.cases[j % n_cases]);
             let start = Instant::now();
-            let p = &variants[s];
             let r = evaluate_case_with_profile(
-                &cache,
-                p,
+                DesignRuns {
+                    cache: &cache,
+                    profile: &profile,
+                },
+                &installations[s],
+                problem,
                 design,
                 c,
-                &profile,
                 settings,
                 comfort_settings,
             )
@@ -889,11 +909,11 @@ pub fn estimate_work(
     let mut time_step_s = settings.time_step;
     // Every scenario simulates every case again, with its own step rule (an undamped scenario takes
     // smaller steps).
-    let variants = problem.scenario_problems();
+    let installations = problem.scenario_installations();
     let cache = sim::ModeCache::new();
-    for p in &variants {
-        for case in &p.cases {
-            let model = model_for(p, design, case).map_err(|source| EvalError::Sim {
+    for inst in &installations {
+        for case in &problem.cases {
+            let model = model_in(inst, problem, design, case).map_err(|source| EvalError::Sim {
                 case: case.label(),
                 source,
             })?;
@@ -904,7 +924,7 @@ pub fn estimate_work(
     }
     Ok(Work {
         steps,
-        cases: problem.cases.len() * variants.len(),
+        cases: problem.cases.len() * installations.len(),
         duration_s,
         time_step_s,
     })

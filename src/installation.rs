@@ -1,13 +1,19 @@
 //! The installation: the roping, the car side, the counterweight side, the compensation, the
-//! travelling cable, the sheave and its pulleys, built once from the validated problem
-//! (`Problem::installation`), with the quantities derived from them written here once: the mass per
+//! travelling cable, the sheave and its pulleys, the traction machine and the rope and car damping,
+//! built once from the validated problem (`Problem::installation`), with the quantities derived
+//! from them written here once: the mass per
 //! fall, the rope speed and travel from the car motion, the tension device's pull per branch, the
 //! counterweight mass for a frame and balance, and the static rope force of the safety factor.
 //!
 //! The consumers take it or a projection of it: the rope safety of [`crate::rope::standards`]
 //! ([`crate::rope::standards::RopeSafety`] holds it with the required-factor rule), the traction
 //! check (`assess::traction_input` builds [`crate::traction::TractionInput`] from it) and the
-//! simulator's per-rope system (`assess::plant::rope_system`).
+//! simulator's per-rope system and coupled drive (`assess::plant::rope_system`, `model_for`).
+//!
+//! A scenario of the uncertain inputs (`[uncertainty]`) is a list of named perturbations of the
+//! installation (`problem::tables::uncertainty`): the factor on every rope's axial stiffness
+//! ([`Installation::axial_stiffness_factor`]), the rope loss time and the machine's eccentricity
+//! phase; the simulator's inputs are built from the perturbed installation.
 //!
 //! With `r` the roping factor ([`Roping::factor`]) and `n` the number of hoist ropes there are `r n`
 //! rope falls under the car; each carries `1 / (r n)` of the suspended mass and of the tension
@@ -59,8 +65,40 @@ pub struct CounterweightSide {
     pub top_span: f64,
 }
 
-/// Everything the static rope forces depend on besides the rope, the rope count and the frame mass.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// One torque-ripple harmonic of the machine, `amplitude · T_rated · sin(order · θ + phase)`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RippleHarmonic {
+    /// Harmonic order per sheave revolution [-].
+    pub order: f64,
+    /// Amplitude as a fraction of the rated torque [-].
+    pub amplitude: f64,
+    /// Phase \[rad\].
+    pub phase: f64,
+}
+
+/// The traction machine of the coupled drive (docs/model.md §8): sheave and rotor inertia, speed
+/// loop, sheave eccentricity and torque ripple.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Machine {
+    /// Sheave + rotor inertia on the sheave shaft `J` \[kg m²\].
+    pub inertia: f64,
+    /// Speed-loop bandwidth `f_b` \[Hz\].
+    pub speed_loop: f64,
+    /// Speed-loop damping ratio `zeta_b` [-].
+    pub speed_loop_damping: f64,
+    /// Sheave eccentricity / radial runout `e` \[m\].
+    pub eccentricity: f64,
+    /// Eccentricity phase `φ_e` \[rad\].
+    pub eccentricity_phase: f64,
+    /// Rated torque `T_rated` \[N m\].
+    pub rated_torque: f64,
+    /// Torque-ripple harmonics.
+    pub ripple: Vec<RippleHarmonic>,
+}
+
+/// Everything the static rope forces and the simulator's plant depend on besides the rope, the
+/// rope count and the frame mass.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Installation {
     /// Roping factor `r`.
     pub roping: Roping,
@@ -84,6 +122,15 @@ pub struct Installation {
     pub counterweight: Option<CounterweightSide>,
     /// Sheave and pulleys.
     pub sheave: Sheave,
+    /// Kelvin–Voigt loss time `eta` of the rope \[s\].
+    pub rope_loss_time: f64,
+    /// Car damper, total over all ropes [N·s/m].
+    pub car_damper: f64,
+    /// Factor on every rope's axial stiffness `EA` [-] (1 but in a scenario of
+    /// `uncertainty.axial_stiffness_factor`).
+    pub axial_stiffness_factor: f64,
+    /// The traction machine of the coupled drive, when there is one (absent: rigid sheave).
+    pub machine: Option<Machine>,
 }
 
 impl Installation {
@@ -123,6 +170,12 @@ impl Installation {
     /// Rope travel over the sheave for a car travel `car_travel` \[m\]: `r H` \[m\].
     pub fn rope_travel(&self, car_travel: f64) -> f64 {
         self.roping.factor() * car_travel
+    }
+
+    /// The axial stiffness `EA` \[N\] of `rope` in this installation: the catalogue's figure times
+    /// [`Installation::axial_stiffness_factor`].
+    pub fn axial_stiffness(&self, rope: &Rope) -> f64 {
+        rope.axial_stiffness * self.axial_stiffness_factor
     }
 
     /// Compensation mass per metre per hoist rope `rho_c = mass_ratio · rho` [kg/m].
@@ -196,6 +249,10 @@ mod tests {
                 reverse_bends: 0,
                 pulley_diameter: 0.64,
             },
+            rope_loss_time: 0.0,
+            car_damper: 0.0,
+            axial_stiffness_factor: 1.0,
+            machine: None,
         }
     }
 
@@ -215,7 +272,7 @@ mod tests {
         assert!((i.frame_mass_for_mass_per_fall(m, 6, 0.5) - 500.0).abs() < 1e-9);
         let two = Installation {
             roping: Roping::TwoToOne,
-            ..i
+            ..i.clone()
         };
         assert!((two.mass_per_fall(500.0, 6, 0.5) - 1900.0 / 12.0).abs() < 1e-12);
         assert!((two.branch_pull_per_fall(6) - 4000.0 / 24.0).abs() < 1e-12);
@@ -238,7 +295,7 @@ mod tests {
                 mass: CounterweightRule::Fixed { mass_kg: 2000.0 },
                 top_span: 6.0,
             }),
-            ..i
+            ..i.clone()
         };
         assert_eq!(fixed.counterweight_mass(700.0, None), Some((2000.0, 0.0)));
         let none = Installation {

@@ -13,12 +13,11 @@ use toml::Value;
 /// The derived key that sets the suspended mass per rope \[kg\].
 pub const PER_ROPE_MASS: &str = "per_rope_mass";
 
-/// The `[uncertainty]` lists `--set` accepts: each point of the sweep sets the list to its one value.
-const UNCERTAIN_KEYS: [&str; 3] = [
-    "uncertainty.axial_stiffness_factor",
-    "uncertainty.rope_loss_time",
-    "uncertainty.eccentricity_phase",
-];
+/// Whether `key` is an `[uncertainty]` list `--set` accepts (an input of
+/// [`crate::problem::UNCERTAIN_INPUTS`]): each point of the sweep sets the list to its one value.
+fn is_uncertain_key(key: &str) -> bool {
+    crate::problem::uncertain_input(key).is_some()
+}
 
 /// One swept key and its values.
 #[derive(Debug, Clone, PartialEq)]
@@ -248,7 +247,7 @@ fn set_key(doc: &mut Value, key: &str, value: &SetValue) -> Result<(), String> {
             .insert(field.into(), Value::Float(value));
         return Ok(());
     }
-    if parts.len() == 2 && UNCERTAIN_KEYS.contains(&key) {
+    if parts.len() == 2 && is_uncertain_key(key) {
         // uncertainty.<list>: each point sets the list to its one value (one scenario per point).
         let table = doc
             .as_table_mut()
@@ -507,7 +506,7 @@ pub fn check_key(text: &str, key: &str) -> Result<(), SweepError> {
     }
     let doc: Value = toml::from_str(text).map_err(|e| SweepError::Syntax(e.to_string()))?;
     let parts: Vec<&str> = key.split('.').collect();
-    if parts[0] == "rope" || UNCERTAIN_KEYS.contains(&key) {
+    if parts[0] == "rope" || is_uncertain_key(key) {
         let mut d = doc.clone();
         return set_key(&mut d, key, &SetValue::Number(1.0)).map_err(|m| unknown(key, m));
     }
@@ -639,9 +638,9 @@ mod tests {
         // The seed file has no [uncertainty]: the point's value becomes the one-value list.
         let p = apply(SEED, &[("uncertainty.rope_loss_time".into(), 0.001)], 1.0).unwrap();
         let u = p.uncertainty.as_ref().unwrap();
-        assert_eq!(u.rope_loss_time.as_deref(), Some(&[0.001][..]));
+        assert_eq!(u.values("uncertainty.rope_loss_time"), Some(&[0.001][..]));
         assert_eq!(p.scenarios().len(), 1);
-        assert_eq!(p.scenarios()[0].rope_loss_time, 0.001);
+        assert_eq!(p.scenario_installations()[0].rope_loss_time, 0.001);
         // And it is validated like the file's list.
         assert!(apply(
             SEED,

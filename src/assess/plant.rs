@@ -1,22 +1,35 @@
-//! The simulator's inputs built from the validated problem: the per-rope system of each side, the
-//! coupled drive, the model of one load case and the motion profile of a design ([`crate::sim`]
-//! takes only these, never the problem file).
+//! The simulator's inputs built from the installation ([`crate::installation::Installation`], the
+//! problem's or a scenario's perturbation of it) and the design: the per-rope system of each side,
+//! the coupled drive, the model of one load case and the motion profile of a design
+//! ([`crate::sim`] takes only these, never the problem file).
 
+use crate::installation::{Installation, Machine};
 use crate::motion::{Jerks, MotionError, Profile};
-use crate::problem::{Case, Design, Machine, Problem, TravelDirection};
+use crate::problem::{Case, Design, Problem, TravelDirection};
 use crate::sim::{
     self, Drive, ModeCache, Model, ModelSettings, Response, RippleForce, RopeSystem, SimError,
     DEFAULT_RHO_INF,
 };
 
-/// The per-rope system of a problem, design and load case, from its installation
-/// ([`crate::installation::Installation`]): `m` the mass per fall `(cabin + frame +
-/// load_fraction · rated) / n`, `rho_c = compensation.mass_ratio · rho`,
+/// The per-rope system of a problem, design and load case, from the problem's installation
+/// ([`rope_system_in`] of [`Problem::installation`]).
+pub fn rope_system(
+    problem: &Problem,
+    design: &Design,
+    case: &Case,
+) -> Result<RopeSystem, SimError> {
+    rope_system_in(&problem.installation(), problem, design, case)
+}
+
+/// The per-rope system of an installation `inst`, design and load case: `m` the mass per fall
+/// `(cabin + frame + load_fraction · rated) / n`, `rho_c = compensation.mass_ratio · rho`,
 /// `F = compensation.tension / (2 n)` the device's pull per fall (the pit tension device hangs in
 /// the compensation loop, so the car branch carries half its pull, model.md §8.1),
-/// `c_car = damping.car / n`, `eta = damping.rope_loss_time`, rope figures from
-/// `problem.rope(&design.rope)`.
-pub fn rope_system(
+/// `c_car = car_damper / n`, `eta` the installation's rope loss time, `EA` the rope's times the
+/// installation's stiffness factor, rope figures from `problem.rope(&design.rope)` (the catalogue
+/// is the only figure read from the problem).
+pub fn rope_system_in(
+    inst: &Installation,
     problem: &Problem,
     design: &Design,
     case: &Case,
@@ -27,18 +40,17 @@ pub fn rope_system(
     if design.rope_count == 0 {
         return Err(SimError::InvalidSystem("rope count 0".into()));
     }
-    let inst = problem.installation();
     let sys = RopeSystem {
         m: inst.mass_per_fall(design.frame_mass, design.rope_count, case.load_fraction),
         rho: rope.linear_density,
-        ea: rope.axial_stiffness,
-        eta: problem.damping.rope_loss_time,
+        ea: inst.axial_stiffness(rope),
+        eta: inst.rope_loss_time,
         rho_c: inst.compensation_density(rope),
         travel: inst.travel,
         l_top: inst.top_span,
         l_pit: inst.pit_loop,
         f: inst.branch_pull_per_fall(design.rope_count),
-        c_car: problem.damping.car / design.rope_count as f64,
+        c_car: inst.car_damper / design.rope_count as f64,
     };
     sys.validate()?;
     Ok(sys)
@@ -80,22 +92,33 @@ pub fn drive_for(
     }
 }
 
-/// The counterweight of a problem for a design: mass `M_cwt` \[kg\] and `l_wtop` \[m\].
-fn counterweight_of(problem: &Problem, design: &Design) -> Option<(f64, f64)> {
-    let inst = problem.installation();
+/// The counterweight of an installation for a design: mass `M_cwt` \[kg\] and `l_wtop` \[m\].
+fn counterweight_of(inst: &Installation, design: &Design) -> Option<(f64, f64)> {
     let (m, _) = inst.counterweight_mass(design.frame_mass, None)?;
     inst.counterweight.map(|c| (m, c.top_span))
 }
 
-/// The model of one case of a problem: the car side ([`rope_system`]), the counterweight side
-/// when the problem has a counterweight, and the coupled drive when it has a machine
-/// ([`drive_for`], gains from the departure spans of the case's direction).
+/// The model of one case of a problem, from its installation ([`model_in`] of
+/// [`Problem::installation`]).
 pub fn model_for(problem: &Problem, design: &Design, case: &Case) -> Result<Model, SimError> {
-    let car = rope_system(problem, design, case)?;
+    model_in(&problem.installation(), problem, design, case)
+}
+
+/// The model of one case of an installation `inst` (of `problem`, perhaps perturbed by a
+/// scenario): the car side ([`rope_system_in`]), the counterweight side when the installation has
+/// a counterweight, and the coupled drive when it has a machine ([`drive_for`], gains from the
+/// departure spans of the case's direction, the sheave's pitch radius).
+pub fn model_in(
+    inst: &Installation,
+    problem: &Problem,
+    design: &Design,
+    case: &Case,
+) -> Result<Model, SimError> {
+    let car = rope_system_in(inst, problem, design, case)?;
     let n = design.rope_count as f64;
     let cwt =
-        counterweight_of(problem, design).map(|(m, l_wtop)| car.counterweight_side(m / n, l_wtop));
-    let drive = match (&problem.machine, &cwt) {
+        counterweight_of(inst, design).map(|(m, l_wtop)| car.counterweight_side(m / n, l_wtop));
+    let drive = match (&inst.machine, &cwt) {
         (None, _) => None,
         (Some(_), None) => {
             return Err(SimError::InvalidSystem(
@@ -110,7 +133,7 @@ pub fn model_for(problem: &Problem, design: &Design, case: &Case) -> Result<Mode
             Some(drive_for(
                 m,
                 n,
-                problem.drive.sheave_diameter / 2.0,
+                inst.sheave.sheave_diameter / 2.0,
                 &car,
                 l0,
                 w,
@@ -132,7 +155,15 @@ pub fn simulate(
     settings: &ModelSettings,
 ) -> Result<Response, SimError> {
     let profile = profile_for(problem, design.jerks)?;
-    simulate_with_profile(&ModeCache::new(), problem, design, case, &profile, settings)
+    simulate_with_profile(
+        &ModeCache::new(),
+        &problem.installation(),
+        problem,
+        design,
+        case,
+        &profile,
+        settings,
+    )
 }
 
 /// The motion profile of `jerks` over the problem's travel at its rated speed and acceleration.
@@ -146,17 +177,18 @@ pub fn profile_for(problem: &Problem, jerks: Jerks) -> Result<Profile, MotionErr
 }
 
 /// [`simulate`] with the motion profile already built ([`profile_for`] of `design.jerks`), so that
-/// runs of one design that differ only in rope or machine figures share it, and the Galerkin arrays
-/// from `cache`.
+/// runs of one design that differ only in rope or machine figures share it, the Galerkin arrays
+/// from `cache`, and the installation `inst` (the problem's, or a scenario's perturbation of it).
 pub fn simulate_with_profile(
     cache: &ModeCache,
+    inst: &Installation,
     problem: &Problem,
     design: &Design,
     case: &Case,
     profile: &Profile,
     settings: &ModelSettings,
 ) -> Result<Response, SimError> {
-    let model = model_for(problem, design, case)?;
+    let model = model_in(inst, problem, design, case)?;
     let schedule = sim::step_schedule(cache, &model, profile, case.direction, settings);
     sim::simulate_scheduled(
         cache,

@@ -15,6 +15,15 @@ pub mod raw;
 pub mod schema;
 mod validate;
 
+/// The tables of the problem file, one module each.
+pub mod tables {
+    pub mod uncertainty;
+}
+pub use tables::uncertainty::{
+    uncertain_input, Scenario, UncertainInput, UncertainList, Uncertainty,
+    MAX_AXIAL_STIFFNESS_FACTOR, MAX_SCENARIOS, MAX_UNCERTAIN_VALUES, UNCERTAIN_INPUTS,
+};
+
 use crate::comfort::ComfortLimits;
 use crate::installation::{CounterweightRule, CounterweightSide, Installation, Sheave};
 use crate::motion::Jerks;
@@ -341,51 +350,6 @@ pub struct Damping {
     pub car: f64,
 }
 
-/// Uncertain inputs (`[uncertainty]`): every combination of the listed values is a scenario, and every
-/// constraint and the objective are taken at the worst scenario × load case. A list not given keeps
-/// the nominal value of the problem.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Uncertainty {
-    /// Factors multiplying every rope's axial stiffness `EA` [-].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub axial_stiffness_factor: Option<Vec<f64>>,
-    /// Rope loss times replacing `damping.rope_loss_time` \[s\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub rope_loss_time: Option<Vec<f64>>,
-    /// Eccentricity phases replacing `machine.eccentricity_phase` \[deg\] (degrees as in the file).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub eccentricity_phase: Option<Vec<f64>>,
-}
-
-/// Most values accepted in one `[uncertainty]` list [-].
-pub const MAX_UNCERTAIN_VALUES: usize = 16;
-/// Most scenarios (combinations of the `[uncertainty]` lists) of one problem [-]: each multiplies the
-/// simulations of every design.
-pub const MAX_SCENARIOS: usize = 64;
-/// Largest accepted `uncertainty.axial_stiffness_factor` [-].
-pub const MAX_AXIAL_STIFFNESS_FACTOR: f64 = 10.0;
-
-/// One combination of the uncertain inputs.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Scenario {
-    /// Label, e.g. `EA×0.85, loss 1 ms, ecc 90°` (only the uncertain inputs; `nominal` without
-    /// `[uncertainty]`).
-    pub label: String,
-    /// Factor on every rope's `EA` [-].
-    pub axial_stiffness_factor: f64,
-    /// Rope loss time `eta` \[s\].
-    pub rope_loss_time: f64,
-    /// Eccentricity phase `φ_e` \[rad\], when `[uncertainty]` lists it (else the machine's).
-    pub eccentricity_phase: Option<f64>,
-}
-
-/// A number as a label shows it: rounded to 9 significant digits, no trailing zeros.
-fn label_num(x: f64) -> String {
-    let s = format!("{:.9e}", x);
-    let v: f64 = s.parse().unwrap_or(x);
-    format!("{v}")
-}
-
 /// How the optimiser parametrises the jerks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -619,82 +583,25 @@ pub struct Problem {
 }
 
 impl Problem {
-    /// The scenarios: every combination of the `[uncertainty]` lists (stiffness factor outermost, then
-    /// loss time, then eccentricity phase), or the one nominal scenario without `[uncertainty]`.
+    /// The scenarios: every combination of the `[uncertainty]` lists (in the order of
+    /// [`UNCERTAIN_INPUTS`]: stiffness factor outermost, then loss time, then eccentricity phase),
+    /// or the one nominal scenario without `[uncertainty]`. Each perturbs the installation
+    /// ([`Scenario::installation`]).
     pub fn scenarios(&self) -> Vec<Scenario> {
-        let nominal = Scenario {
-            label: "nominal".into(),
-            axial_stiffness_factor: 1.0,
-            rope_loss_time: self.damping.rope_loss_time,
-            eccentricity_phase: None,
-        };
-        let Some(u) = &self.uncertainty else {
-            return vec![nominal];
-        };
-        let list = |v: &Option<Vec<f64>>| {
-            v.clone()
-                .map_or(vec![None], |v| v.into_iter().map(Some).collect())
-        };
-        let mut out = Vec::new();
-        for f in list(&u.axial_stiffness_factor) {
-            for eta in list(&u.rope_loss_time) {
-                for phi in list(&u.eccentricity_phase) {
-                    let mut parts = Vec::new();
-                    if let Some(f) = f {
-                        parts.push(format!("EA×{}", label_num(f)));
-                    }
-                    if let Some(eta) = eta {
-                        parts.push(format!("loss {} ms", label_num(eta * 1e3)));
-                    }
-                    if let Some(phi) = phi {
-                        parts.push(format!("ecc {}°", label_num(phi)));
-                    }
-                    let label = if parts.is_empty() {
-                        "nominal".to_string()
-                    } else {
-                        parts.join(", ")
-                    };
-                    out.push(Scenario {
-                        label,
-                        axial_stiffness_factor: f.unwrap_or(1.0),
-                        rope_loss_time: eta.unwrap_or(self.damping.rope_loss_time),
-                        eccentricity_phase: phi.map(f64::to_radians),
-                    });
-                }
-            }
-        }
-        out
-    }
-
-    /// One single-scenario problem per scenario ([`Problem::with_scenario`]); without
-    /// `[uncertainty]` the problem itself.
-    pub fn scenario_problems(&self) -> Vec<Problem> {
-        match self.uncertainty {
-            Some(_) => self
-                .scenarios()
-                .iter()
-                .map(|s| self.with_scenario(s))
-                .collect(),
-            None => vec![self.clone()],
+        match &self.uncertainty {
+            Some(u) => u.scenarios(),
+            None => vec![Scenario::nominal()],
         }
     }
 
-    /// This problem with a scenario's values put in: every rope's `EA` times the factor,
-    /// `damping.rope_loss_time` and `machine.eccentricity_phase` replaced, and no `[uncertainty]`
-    /// (the result is the single-scenario problem).
-    pub fn with_scenario(&self, s: &Scenario) -> Problem {
-        let mut p = self.clone();
-        p.uncertainty = None;
-        if s.axial_stiffness_factor != 1.0 {
-            for r in p.catalogue.values_mut() {
-                r.axial_stiffness *= s.axial_stiffness_factor;
-            }
-        }
-        p.damping.rope_loss_time = s.rope_loss_time;
-        if let (Some(phi), Some(m)) = (s.eccentricity_phase, p.machine.as_mut()) {
-            m.eccentricity_phase = phi;
-        }
-        p
+    /// The installation of every scenario ([`Problem::scenarios`] applied to
+    /// [`Problem::installation`]), in the same order.
+    pub fn scenario_installations(&self) -> Vec<Installation> {
+        let base = self.installation();
+        self.scenarios()
+            .iter()
+            .map(|s| s.installation(&base))
+            .collect()
     }
 
     /// Parse and validate a problem file's text.
@@ -720,7 +627,8 @@ impl Problem {
     }
 
     /// The installation of this problem (1:1 roping): car side, counterweight side,
-    /// compensation, travelling cable, sheave and pulleys ([`crate::installation`]).
+    /// compensation, travelling cable, sheave and pulleys, machine and damping
+    /// ([`crate::installation`]), unperturbed (axial stiffness factor 1).
     pub fn installation(&self) -> Installation {
         Installation {
             roping: crate::traction::Roping::OneToOne,
@@ -740,6 +648,26 @@ impl Problem {
                 top_span: c.top_span,
             }),
             sheave: self.drive.sheave(),
+            rope_loss_time: self.damping.rope_loss_time,
+            car_damper: self.damping.car,
+            axial_stiffness_factor: 1.0,
+            machine: self.machine.as_ref().map(|m| crate::installation::Machine {
+                inertia: m.inertia,
+                speed_loop: m.speed_loop,
+                speed_loop_damping: m.speed_loop_damping,
+                eccentricity: m.eccentricity,
+                eccentricity_phase: m.eccentricity_phase,
+                rated_torque: m.rated_torque,
+                ripple: m
+                    .ripple
+                    .iter()
+                    .map(|r| crate::installation::RippleHarmonic {
+                        order: r.order,
+                        amplitude: r.amplitude,
+                        phase: r.phase,
+                    })
+                    .collect(),
+            }),
         }
     }
 

@@ -746,15 +746,9 @@ pub fn file_values(raw: &RawProblem) -> Vec<(String, f64)> {
         }
     }
     if let Some(u) = &raw.uncertainty {
-        let a = u.axial_stiffness_factor.as_ref();
-        indexed(&mut put, "uncertainty.axial_stiffness_factor", a);
-        indexed(
-            &mut put,
-            "uncertainty.rope_loss_time",
-            u.rope_loss_time.as_ref(),
-        );
-        let phases = u.eccentricity_phase.as_ref();
-        indexed(&mut put, "uncertainty.eccentricity_phase", phases);
+        for input in &super::tables::uncertainty::UNCERTAIN_INPUTS {
+            indexed(&mut put, input.key, (input.raw)(u));
+        }
     }
     v
 }

@@ -79,22 +79,7 @@ pub struct RawProblem {
     pub uncertainty: Option<RawUncertainty>,
 }
 
-/// `\[uncertainty\]`: lists of values of uncertain inputs (each 1 to 16 values, at most 64
-/// combinations); a list not given keeps the nominal value.
-#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawUncertainty {
-    /// Factors multiplying every rope's EA, each in (0, 10] [-].
-    #[schemars(extend("x-unit" = "-", "minItems" = 1, "maxItems" = 16))]
-    pub axial_stiffness_factor: Option<Vec<f64>>,
-    /// Rope loss times replacing damping.rope_loss_time, each >= 0 \[s\].
-    #[schemars(extend("x-unit" = "s", "minItems" = 1, "maxItems" = 16))]
-    pub rope_loss_time: Option<Vec<f64>>,
-    /// Eccentricity phases replacing machine.eccentricity_phase, each finite; needs a
-    /// machine.eccentricity \[deg\].
-    #[schemars(extend("x-unit" = "deg", "minItems" = 1, "maxItems" = 16))]
-    pub eccentricity_phase: Option<Vec<f64>>,
-}
+pub use super::tables::uncertainty::RawUncertainty;
 
 /// `\[hoistway\]`.
 #[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]

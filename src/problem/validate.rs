@@ -11,6 +11,7 @@ use crate::traction::{MAX_UNDERCUT_ANGLE_DEG, MIN_BRAKING_DECELERATION, MIN_SEAT
 use std::collections::{HashMap, HashSet};
 
 mod machine;
+use super::tables::uncertainty::validate_uncertainty;
 use machine::validate_machine_and_stop;
 pub use machine::DEFAULT_SPEED_LOOP_DAMPING;
 
@@ -94,7 +95,7 @@ pub fn validate(raw: RawProblem) -> Result<Problem, ProblemError> {
     let uncertainty = raw
         .uncertainty
         .as_ref()
-        .and_then(|u| validate_uncertainty(&mut e, u, eccentric));
+        .and_then(|u| validate_uncertainty(&mut e, u, eccentric, plausible::hint));
 
     // [model]
     let model = validate_model(&mut e, &raw);
@@ -1212,110 +1213,4 @@ fn validate_cases(e: &mut Errs, c: Option<&RawCases>) -> Vec<Case> {
         }
     }
     cases
-}
-
-/// `[uncertainty]`: each list 1 to [`MAX_UNCERTAIN_VALUES`] values in range, at most [`MAX_SCENARIOS`]
-/// combinations; `eccentricity_phase` only where `[machine]` gives an eccentricity (`eccentric`).
-fn validate_uncertainty(e: &mut Errs, u: &RawUncertainty, eccentric: bool) -> Option<Uncertainty> {
-    let before = e.0.len();
-    // `label_scale`: the factor from the value to the number its scenario label shows (s -> ms).
-    let list = |e: &mut Errs,
-                name: &str,
-                v: &Option<Vec<f64>>,
-                unit: &str,
-                label_scale: f64,
-                rule: fn(f64) -> Option<&'static str>| {
-        let key = format!("uncertainty.{name}");
-        let v = v.as_ref()?;
-        // "0.5 s", or "0.5" for a factor (no unit).
-        let with_unit = |x: String| {
-            if unit.is_empty() {
-                x
-            } else {
-                format!("{x} {unit}")
-            }
-        };
-        if v.is_empty() {
-            e.push(
-                &key,
-                format!("{}: must list at least one value", with_unit("[]".into())),
-            );
-        } else if v.len() > MAX_UNCERTAIN_VALUES {
-            e.push(
-                &key,
-                format!(
-                    "{} values: must list at most {MAX_UNCERTAIN_VALUES}",
-                    v.len()
-                ),
-            );
-        }
-        // Two values with the same scenario label are the same scenario simulated twice.
-        let mut seen: HashMap<String, usize> = HashMap::new();
-        for (i, &x) in v.iter().enumerate() {
-            let k = format!("{key}[{i}]");
-            if let Some(why) = rule(x) {
-                let slip = plausible::hint(&key, x);
-                e.push(k, format!("{}: {why}{slip}", with_unit(fmt_num(x))));
-                continue;
-            }
-            let label = label_num(x * label_scale);
-            if let Some(j) = seen.get(&label) {
-                e.push(
-                    k,
-                    format!(
-                        "{}: the same value as {key}[{j}] (one scenario listed twice, simulated twice): give each value once",
-                        with_unit(fmt_num(x))
-                    ),
-                );
-                continue;
-            }
-            seen.insert(label, i);
-        }
-        Some(v.clone())
-    };
-    let factor = list(
-        e,
-        "axial_stiffness_factor",
-        &u.axial_stiffness_factor,
-        "",
-        1.0,
-        |x| {
-            (!(x.is_finite() && x > 0.0 && x <= MAX_AXIAL_STIFFNESS_FACTOR))
-                .then_some("must be a finite number in (0, 10]")
-        },
-    );
-    let loss = list(e, "rope_loss_time", &u.rope_loss_time, "s", 1e3, |x| {
-        (!(x.is_finite() && x >= 0.0)).then_some("must be a finite number >= 0")
-    });
-    let phase = list(
-        e,
-        "eccentricity_phase",
-        &u.eccentricity_phase,
-        "deg",
-        1.0,
-        |x| (!x.is_finite()).then_some("must be a finite number"),
-    );
-    if phase.is_some() && !eccentric {
-        e.push(
-            "uncertainty.eccentricity_phase",
-            "given without an eccentricity: needs [machine] with machine.eccentricity > 0 [m]",
-        );
-    }
-    let n = [&factor, &loss, &phase]
-        .iter()
-        .map(|v| v.as_ref().map_or(1, |v| v.len().max(1)))
-        .product::<usize>();
-    if n > MAX_SCENARIOS {
-        e.push(
-            "uncertainty",
-            format!(
-                "{n} scenarios (every combination of the lists): must be at most {MAX_SCENARIOS}"
-            ),
-        );
-    }
-    (e.0.len() == before).then_some(Uncertainty {
-        axial_stiffness_factor: factor,
-        rope_loss_time: loss,
-        eccentricity_phase: phase,
-    })
 }

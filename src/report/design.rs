@@ -995,20 +995,19 @@ pub(crate) fn groove_text(g: &crate::problem::Groove) -> String {
 fn uncertainty_machine_rows(p: &Problem) -> String {
     let mut o = String::new();
     if let Some(u) = &p.uncertainty {
-        let list = |name: &str, v: &Option<Vec<f64>>, unit: &str| {
-            v.as_ref().map(|v| {
-                let vals: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
-                format!("{name} [{}]{unit}", vals.join(", "))
+        let parts: Vec<String> = u
+            .lists
+            .iter()
+            .map(|l| {
+                let vals: Vec<String> = l.values.iter().map(|x| format!("{x}")).collect();
+                format!(
+                    "{} [{}]{}",
+                    l.input.name(),
+                    vals.join(", "),
+                    l.input.table_unit
+                )
             })
-        };
-        let parts: Vec<String> = [
-            list("axial_stiffness_factor", &u.axial_stiffness_factor, ""),
-            list("rope_loss_time", &u.rope_loss_time, " s"),
-            list("eccentricity_phase", &u.eccentricity_phase, "°"),
-        ]
-        .into_iter()
-        .flatten()
-        .collect();
+            .collect();
         let _ = writeln!(
             o,
             "| uncertainty | {}: {} scenarios (every combination) |",

@@ -764,18 +764,20 @@ pub fn simulation_summary(
 /// scenario its id (the suffix of its case labels, `s1`, ...), label and values.
 pub fn scenarios_json(problem: &crate::problem::Problem) -> Option<serde_json::Value> {
     problem.uncertainty.as_ref()?;
+    let base = problem.installation();
     let list: Vec<serde_json::Value> = problem
         .scenarios()
         .iter()
         .enumerate()
         .map(|(i, s)| {
-            json!({
-                "id": format!("s{}", i + 1),
-                "label": s.label,
-                "axial_stiffness_factor": s.axial_stiffness_factor,
-                "rope_loss_time_s": s.rope_loss_time,
-                "eccentricity_phase_deg": s.eccentricity_phase.map(f64::to_degrees),
-            })
+            let mut o = serde_json::Map::new();
+            o.insert("id".into(), json!(format!("s{}", i + 1)));
+            o.insert("label".into(), json!(s.label));
+            // One value per uncertain input (crate::problem::UNCERTAIN_INPUTS).
+            for (key, value) in s.json_values(&base) {
+                o.insert(key.into(), json!(value));
+            }
+            serde_json::Value::Object(o)
         })
         .collect();
     Some(serde_json::Value::Array(list))

@@ -64,7 +64,7 @@ pub use crate::installation::Sheave;
 
 /// Everything the rope safety of a (rope, count, frame mass) depends on besides them: the
 /// installation (its static rope force, docs/model.md §1) and the required-factor rule.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RopeSafety {
     /// The installation.
     pub installation: Installation,
