@@ -299,3 +299,63 @@ fn the_work_estimate_sums_the_scenarios_own_step_rules() {
         "{undamped:?} {damped:?}"
     );
 }
+
+#[test]
+fn each_scenario_is_its_perturbations_of_the_installation() {
+    use hoistopt::assess::rope_system_in;
+    use hoistopt::problem::UNCERTAIN_INPUTS;
+    // The seed problem has a machine with a runout, so all three inputs may be listed.
+    let text = one_case_seed()
+        + "\n[uncertainty]\naxial_stiffness_factor = [0.85, 1.15]\nrope_loss_time = [0.001, 0.005]\neccentricity_phase = [0.0, 90.0]\n";
+    let p = Problem::from_toml_str(&text).unwrap();
+    let base = p.installation();
+    let design = p.baseline.clone().unwrap();
+    let rope = p.rope(&design.rope).unwrap();
+    let scenarios = p.scenarios();
+    let installations = p.scenario_installations();
+    // 2 x 2 x 2 combinations, the registry's first input outermost and its last innermost.
+    assert_eq!(scenarios.len(), 8);
+    assert_eq!(scenarios[0].label, "EA×0.85, loss 1 ms, ecc 0°");
+    assert_eq!(scenarios[1].label, "EA×0.85, loss 1 ms, ecc 90°");
+    assert_eq!(scenarios[2].label, "EA×0.85, loss 5 ms, ecc 0°");
+    assert_eq!(scenarios[7].label, "EA×1.15, loss 5 ms, ecc 90°");
+    for (k, (s, inst)) in scenarios.iter().zip(&installations).enumerate() {
+        let (f, eta, phi) = (
+            [0.85, 1.15][k / 4],
+            [0.001, 0.005][k / 2 % 2],
+            [0.0, 90.0][k % 2],
+        );
+        // Each listed value is put in its figure of the installation (the phase in radians) ...
+        assert_eq!(inst.axial_stiffness_factor, f);
+        assert_eq!(inst.rope_loss_time, eta);
+        let m = inst.machine.as_ref().unwrap();
+        assert_eq!(m.eccentricity_phase, f64::to_radians(phi));
+        // ... and nothing else changes: with those three figures put back it is the nominal one.
+        let mut back = inst.clone();
+        back.axial_stiffness_factor = 1.0;
+        back.rope_loss_time = base.rope_loss_time;
+        back.machine.as_mut().unwrap().eccentricity_phase =
+            base.machine.as_ref().unwrap().eccentricity_phase;
+        assert_eq!(back, base, "scenario {}", s.label);
+        // The simulator's per-rope system reads them: EA is the catalogue's times the factor (the
+        // same product the file's value would give), eta the scenario's loss time.
+        let sys = rope_system_in(inst, &p, &design, &p.cases[0]).unwrap();
+        assert_eq!(sys.ea, rope.axial_stiffness * f);
+        assert_eq!(sys.eta, eta);
+    }
+    // The registry covers the table: one entry per key of `[uncertainty]`, in the file's order.
+    let raw: hoistopt::problem::raw::RawUncertainty = toml::from_str(
+        "axial_stiffness_factor = [1.0]\nrope_loss_time = [0.0]\neccentricity_phase = [0.0]",
+    )
+    .unwrap();
+    let keys: Vec<String> = serde_json::to_value(&raw)
+        .unwrap()
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(|k| format!("uncertainty.{k}"))
+        .collect();
+    let mut registry: Vec<String> = UNCERTAIN_INPUTS.iter().map(|i| i.key.to_string()).collect();
+    registry.sort();
+    assert_eq!(keys, registry);
+}
