@@ -23,6 +23,7 @@ pub mod model;
 pub mod objective;
 pub mod ropes;
 pub mod solver;
+pub mod uncertainty;
 
 pub use car::{Car, RawCar};
 pub use cases::{Case, RawCases};
