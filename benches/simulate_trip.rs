@@ -24,8 +24,8 @@ use hoistopt::optimize::solve::search_comfort;
 use hoistopt::problem::{Machine, Ripple};
 use hoistopt::problem::{ModelSettings, Problem, TravelDirection};
 use hoistopt::sim::{
-    effective_settings, simulate_model, simulate_system, GenAlpha, Integrator, Kernel, ModeCache,
-    Model, RopeSystem, SpanState, DEFAULT_RHO_INF,
+    effective_settings, simulate_model, simulate_system, DriveModel, GenAlpha, Integrator, Kernel,
+    ModeCache, Model, RopeSystem, SpanState, DEFAULT_RHO_INF,
 };
 
 /// The seed problem file (108 m, 6 m/s, 6 ropes of 0.58 kg/m, baseline 540 kg frame, jerk 0.5).
@@ -97,7 +97,7 @@ fn simulate_trip(c: &mut Criterion) {
     let model = Model {
         car,
         cwt: Some(cwt),
-        drive: Some(drive),
+        drive: DriveModel::SpeedLoop(drive),
     };
     c.bench_function("simulate_trip_coupled", |b| {
         b.iter(|| {

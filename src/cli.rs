@@ -28,7 +28,7 @@ pub const EXIT_INTERRUPTED: i32 = 130;
 /// Largest number of rows `profile --csv` writes [-] (about 0.6 GB).
 pub const MAX_PROFILE_ROWS: f64 = 1.0e7;
 
-/// hoistopt: design tool for high-speed traction lifts (1:1 roping). SI units throughout: m, kg, s, N.
+/// hoistopt: design tool for high-speed traction lifts. SI units throughout: m, kg, s, N.
 #[derive(Debug, Parser)]
 #[command(name = "hoistopt", version, about, long_about = None)]
 pub struct Cli {

@@ -120,6 +120,21 @@ impl Installation {
         self.roping.factor() * car_speed
     }
 
+    /// Rotation frequency of the traction sheave for a car speed `car_speed` \[m/s\]:
+    /// `f_rot = r v / (π D_t)` \[Hz\] (the rim moves at the rope speed).
+    pub fn sheave_rotation_hz(&self, car_speed: f64) -> f64 {
+        self.rope_speed(car_speed) / (std::f64::consts::PI * self.sheave.sheave_diameter)
+    }
+
+    /// [`Installation::sheave_rotation_hz`] as a formula in the car speed `v` and the sheave
+    /// diameter `D`, for the report: `v / (pi D)` for 1:1, `2 v / (pi D)` for 2:1.
+    pub fn sheave_rotation_formula(&self) -> &'static str {
+        match self.roping {
+            Roping::OneToOne => "v / (pi D)",
+            Roping::TwoToOne => "2 v / (pi D)",
+        }
+    }
+
     /// Rope travel over the sheave for a car travel `car_travel` \[m\]: `r H` \[m\].
     pub fn rope_travel(&self, car_travel: f64) -> f64 {
         self.roping.factor() * car_travel

@@ -408,7 +408,11 @@ fn simulated(runs: &[Run], rope_count: u32, radius: f64, alpha: f64) -> Option<S
             continue;
         }
         // J a / R = m_s n R a with the reflected sheave mass per rope m_s = J / (n R²).
-        let inertia = run.response.drive.as_ref().map(|d| d.m_s * n * d.radius);
+        let inertia = run
+            .response
+            .drive
+            .speed_loop()
+            .map(|d| d.m_s * n * d.radius);
         let o = out.get_or_insert_with(|| Simulated {
             shaft: (f64::NEG_INFINITY, String::new()),
             torque: (f64::NEG_INFINITY, String::new()),

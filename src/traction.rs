@@ -224,6 +224,16 @@ pub enum Roping {
     TwoToOne,
 }
 
+impl std::fmt::Display for Roping {
+    /// The roping as written in the standards and the report: `1:1`, `2:1`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Roping::OneToOne => "1:1",
+            Roping::TwoToOne => "2:1",
+        })
+    }
+}
+
 impl Roping {
     /// `r` [-].
     pub fn factor(self) -> f64 {

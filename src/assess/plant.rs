@@ -5,8 +5,8 @@
 use crate::motion::{Jerks, MotionError, Profile};
 use crate::problem::{Case, Design, Machine, Problem, TravelDirection};
 use crate::sim::{
-    self, Drive, ModeCache, Model, ModelSettings, Response, RippleForce, RopeSystem, SimError,
-    DEFAULT_RHO_INF,
+    self, DriveModel, ModeCache, Model, ModelSettings, PiDrive, Response, RippleForce, RopeSystem,
+    SimError, DEFAULT_RHO_INF,
 };
 
 /// The per-rope system of a problem, design and load case, from its installation
@@ -57,11 +57,11 @@ pub fn drive_for(
     l0: f64,
     cwt: &RopeSystem,
     lw0: f64,
-) -> Drive {
+) -> PiDrive {
     let m_s = machine.inertia / (n * radius * radius);
     let m_tot = m_s + car.m_e(l0) + car.rho * l0 + cwt.m_e(lw0) + cwt.rho * lw0;
     let w_b = 2.0 * std::f64::consts::PI * machine.speed_loop;
-    Drive {
+    PiDrive {
         m_s,
         k_p: 2.0 * machine.speed_loop_damping * m_tot * w_b,
         k_i: m_tot * w_b * w_b,
@@ -96,7 +96,7 @@ pub fn model_for(problem: &Problem, design: &Design, case: &Case) -> Result<Mode
     let cwt =
         counterweight_of(problem, design).map(|(m, l_wtop)| car.counterweight_side(m / n, l_wtop));
     let drive = match (&problem.machine, &cwt) {
-        (None, _) => None,
+        (None, _) => DriveModel::Rigid,
         (Some(_), None) => {
             return Err(SimError::InvalidSystem(
                 "a machine needs the counterweight side".into(),
@@ -107,7 +107,7 @@ pub fn model_for(problem: &Problem, design: &Design, case: &Case) -> Result<Mode
                 TravelDirection::Up => (car.l_bottom(), w.l_top),
                 TravelDirection::Down => (car.l_top, w.l_bottom()),
             };
-            Some(drive_for(
+            DriveModel::SpeedLoop(drive_for(
                 m,
                 n,
                 problem.drive.sheave_diameter / 2.0,

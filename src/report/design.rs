@@ -366,7 +366,12 @@ fn report_md(
 
     o.push_str(&dynamics_md(problem, sol, gov, campbell, ride));
     o.push_str(&settings_md(problem, file, sol, comfort, timing));
-    o.push_str(&assumptions_md(problem));
+    // Every evaluation has at least one case (validation requires one); all cases share the drive.
+    let drive = sol
+        .recommended_responses
+        .first()
+        .map_or(&crate::sim::DriveModel::Rigid, |r| &r.drive);
+    o.push_str(&assumptions_md(problem, drive));
     o
 }
 
@@ -830,28 +835,26 @@ fn settings_md(
     o
 }
 
-/// The model assumptions in words.
-fn assumptions_md(problem: &Problem) -> String {
+/// The model assumptions in words, with the drive simulated (`drive`).
+fn assumptions_md(problem: &Problem, drive: &crate::sim::DriveModel) -> String {
     let mut o = String::new();
     // Assumptions.
     let _ = writeln!(o, "## Model assumptions\n");
+    let roping = problem.installation().roping;
     let spans = if problem.counterweight.is_some() {
-        "1:1 roping, traction drive; the car-side and the counterweight-side rope spans are modelled, per rope (every mass, force and damper divided by the rope count); the counterweight has no damper and no guide friction."
+        format!("{roping} roping, traction drive; the car-side and the counterweight-side rope spans are modelled, per rope (every mass, force and damper divided by the rope count); the counterweight has no damper and no guide friction.")
     } else {
-        "1:1 roping, traction drive; only the car-side rope span is modelled, per rope (every car-side mass, force and damper divided by the rope count)."
+        format!("{roping} roping, traction drive; only the car-side rope span is modelled, per rope (every car-side mass, force and damper divided by the rope count).")
     };
-    let sheave = if problem.machine.is_some() {
-        "Coupled drive (docs/model.md section 8): sheave + rotor inertia on an ideal PI speed loop with load and inertia feed-forward, sheave runout and torque-ripple harmonics; no current loop, torque saturation, creep or slip on the sheave, no machine-frame compliance."
-    } else {
-        "Rigid sheave whose surface follows the commanded jerk-limited profile exactly (no creep, slip or drive compliance)."
-    };
+    let traction = format!("Traction checked by EN 81-50 5.11 for {roping} roping with the machine above; the travelling cable enters the traction check but not the simulation.");
+    let sheave = drive.assumption();
     for a in [
-        spans,
+        spans.as_str(),
         sheave,
         "Rigid car (cabin + frame + load) at the lower end of the span; the hanging compensation rope moves with the car and adds to its mass; the tension device pulls with a constant force, half of it on each branch of the compensation loop.",
         "Linear-elastic rope with Kelvin-Voigt internal damping; optional viscous car damper relative to the commanded motion.",
         "Axially moving string, Galerkin discretisation (φ₁ = ξ, φₖ₊₁ = sin(kπξ)), generalised-α time integration.",
-        "Traction checked by EN 81-50 5.11 for 1:1 roping with the machine above; the travelling cable enters the traction check but not the simulation.",
+        traction.as_str(),
         "Rope figures of the built-in catalogue are typical values: check them against the supplier's datasheet before signing off.",
     ] {
         let _ = writeln!(o, "- {a}");
@@ -888,7 +891,8 @@ pub(crate) fn traction_md(problem: &Problem, t: &crate::assess::TractionReport) 
     let _ = writeln!(o, "## Traction (EN 81-50 5.11)\n");
     let _ = writeln!(
         o,
-        "1:1 roping, machine above. Each condition at its worst of {} car positions over the travel (stalled: car at the top, counterweight on its buffers). Margin = e^(fα) − ratio for ≤, ratio − e^(fα) for ≥: the margin of the ratio, as in the checks table; ratio / e^(fα) is the ratio as a fraction of its limit (≤ passes at or below 1, ≥ at or above 1).\n",
+        "{} roping, machine above. Each condition at its worst of {} car positions over the travel (stalled: car at the top, counterweight on its buffers). Margin = e^(fα) − ratio for ≤, ratio − e^(fα) for ≥: the margin of the ratio, as in the checks table; ratio / e^(fα) is the ratio as a fraction of its limit (≤ passes at or below 1, ≥ at or above 1).\n",
+        problem.installation().roping,
         crate::assess::TRACTION_POSITIONS
     );
     let _ = writeln!(o, "| condition | position | load | a [m/s²] | μ | f | α [°] | e^(fα) | T_car [kN] | T_cwt [kN] | ratio | rule | margin | ratio / e^(fα) | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
@@ -1067,8 +1071,11 @@ fn inputs_md(p: &Problem) -> String {
     let _ = writeln!(o, "| input | value |\n|---|---|");
     let _ = writeln!(
         o,
-        "| hoistway | travel {} m, top span {} m, compensation loop at the bottom {} m; 1:1 roping |",
-        h.travel, h.top_span, h.pit_loop
+        "| hoistway | travel {} m, top span {} m, compensation loop at the bottom {} m; {} roping |",
+        h.travel,
+        h.top_span,
+        h.pit_loop,
+        p.installation().roping
     );
     let _ = writeln!(
         o,
@@ -1151,6 +1158,15 @@ fn inputs_md(p: &Problem) -> String {
     o
 }
 
+/// How the drive enters the frozen system, as a clause after "no damping" (empty for a rigid
+/// sheave).
+fn frozen_note(drive: &crate::sim::DriveModel) -> String {
+    match drive.frozen_note() {
+        "" => String::new(),
+        note => format!("; {note}"),
+    }
+}
+
 /// The Campbell section of the report: what the diagram shows, the crossings and the picture.
 fn campbell_md(problem: &Problem, label: &str, r: &Response, c: &crate::sim::Campbell) -> String {
     let mut o = String::new();
@@ -1158,25 +1174,22 @@ fn campbell_md(problem: &Problem, label: &str, r: &Response, c: &crate::sim::Cam
         o,
         "## Natural frequencies along the travel (Campbell diagram)\n"
     );
-    let coupled = r.drive.is_some();
+
     let runout = c.excitations.iter().any(|e| e.source == "eccentricity");
     let ripple = c.excitations.iter().any(|e| e.source == "ripple");
     let _ = writeln!(
         o,
         "The lowest three natural frequencies of the recommended design (case {label}; {}) with the spans \
          frozen at each car position (no transport speed, no damping{}), against the excitations at the rated \
-         {:.2} m/s: the sheave turns at v / (pi D) = {:.3} Hz ({}){}. Where a frequency crosses a line, the drive \
+         {:.2} m/s: the sheave turns at {} = {:.3} Hz ({}){}. Where a frequency crosses a line, the drive \
          excites that mode resonantly while the car passes that position at rated speed: the ride gets rough \
          there unless the mode is damped or the car passes quickly. Mode numbers are by frequency, so where two \
          modes meet or veer apart a number passes from one physical mode (car or counterweight bouncing, the \
          sheave) to another.\n",
         crate::report::campbell_model_name(r),
-        if coupled {
-            "; the speed loop's integral gain is the loop spring, its proportional gain a damper that drops out"
-        } else {
-            ""
-        },
+        frozen_note(&r.drive),
         problem.drive.speed,
+        problem.installation().sheave_rotation_formula(),
         c.rotation_hz,
         if runout {
             "the runout excites there"

@@ -750,7 +750,7 @@ pub fn simulation_summary(
         "cases": ev.cases,
         "constraints": ev.constraints,
         "feasible": ev.feasible,
-        "drive": if problem.machine.is_some() { "coupled" } else { "rigid" },
+        "drive": responses.first().map_or(crate::sim::DriveModel::Rigid.kind(), |r| r.drive.kind()),
         "machine": machine_summary(problem, ev, responses),
         "campbell": governing_vibration_case(ev).and_then(|i| {
             let r = responses.get(i)?;
@@ -793,7 +793,8 @@ pub fn with_scenarios(
 }
 
 /// The machine settings of `simulation.json` with the derived per-rope drive figures of every case
-/// (`m_s`, `K_p`, `K_i`; the gains follow each case's departure masses); `null` for a rigid sheave.
+/// ([`crate::sim::DriveModel::derived`]: `m_s`, `K_p`, `K_i`; the gains follow each case's departure
+/// masses); `null` for a rigid sheave.
 pub fn machine_summary(
     problem: &crate::problem::Problem,
     ev: &crate::assess::Evaluation,
@@ -807,13 +808,14 @@ pub fn machine_summary(
         .iter()
         .zip(responses)
         .filter_map(|(c, r)| {
-            r.drive.as_ref().map(|d| {
-                json!({
-                    "case": c.label,
-                    "m_s_kg": d.m_s,
-                    "K_p_n_s_per_m": d.k_p,
-                    "K_i_n_per_m": d.k_i,
-                })
+            let figures = r.drive.derived();
+            (!figures.is_empty()).then(|| {
+                let mut o = serde_json::Map::new();
+                o.insert("case".into(), json!(c.label));
+                for (name, value) in figures {
+                    o.insert(name.into(), json!(value));
+                }
+                serde_json::Value::Object(o)
             })
         })
         .collect();
@@ -1184,18 +1186,18 @@ pub fn campbell_of(
         &model,
         modes,
         &travel_positions(problem.hoistway.travel, CAMPBELL_POSITIONS),
-        problem.drive.speed,
-        problem.drive.sheave_diameter,
+        problem
+            .installation()
+            .sheave_rotation_hz(problem.drive.speed),
     )
     .ok()
 }
 
 /// Which frozen system a Campbell diagram of `r` is computed on, in words.
 pub fn campbell_model_name(r: &crate::sim::Response) -> &'static str {
-    match (&r.counterweight, &r.drive) {
-        (None, _) => "car side, rigid sheave",
-        (Some(_), None) => "both spans, rigid sheave",
-        (Some(_), Some(_)) => "both spans and the sheave on its speed loop",
+    match &r.counterweight {
+        None => "car side, rigid sheave",
+        Some(_) => r.drive.frozen_system(),
     }
 }
 

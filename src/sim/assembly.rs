@@ -259,7 +259,7 @@ impl Galerkin {
 
     /// The family of two spans coupled through the sheave (model.md §8.4): size `2N + 1`,
     /// unknowns `(q, w, p)`; car-side slots from 0, counterweight side from [`SPAN_SLOTS`], sheave
-    /// slots [`SheaveSlot`] ([`coupled_coefficients`]).
+    /// slots [`SheaveSlot`] ([`super::drive::coupled_coefficients`]).
     pub fn coupled_family(&self) -> Family {
         let n = self.n;
         let mut fam = Family::new(2 * n + 1);
@@ -382,89 +382,6 @@ pub fn span_coefficients(
     x[SpanSlot::EeDamp as usize] = sys.c_car;
     x[SpanSlot::LoadB as usize] = rho * l * gl;
     x[SpanSlot::LoadE as usize] = m_e * gl + sys.f - sys.c_car * exc.vel;
-}
-
-/// The drive of the coupled model per rope (model.md §8.1, §8.3).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Drive {
-    /// Reflected sheave mass per rope `m_s = J / (n R²)` \[kg\].
-    pub m_s: f64,
-    /// Speed-loop proportional gain per rope `K_p` [N·s/m].
-    pub k_p: f64,
-    /// Speed-loop integral gain per rope `K_i` [N/m].
-    pub k_i: f64,
-    /// Sheave pitch radius `R` \[m\].
-    pub radius: f64,
-    /// Eccentricity `e` \[m\].
-    pub eccentricity: f64,
-    /// Eccentricity phase `φ_e` \[rad\].
-    pub eccentricity_phase: f64,
-    /// Torque-ripple harmonics as rim forces per rope.
-    pub ripple: Vec<RippleForce>,
-}
-
-/// One torque-ripple harmonic `A sin(k θ + φ)` as a rim force per rope.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct RippleForce {
-    /// Order `k` per sheave revolution [-].
-    pub order: f64,
-    /// Amplitude `A = ripple T_rated / (R n)` \[N\].
-    pub amplitude: f64,
-    /// Phase `φ` \[rad\].
-    pub phase: f64,
-}
-
-impl Drive {
-    /// Departure-point excitation `δ, δ̇, δ̈` from the commanded travel `s` \[m\], speed `ṡ` [m/s]
-    /// and acceleration `s̈` [m/s²]: `δ = e sin(θ + φ_e)`, `θ = s / R` (model.md §8.4), one sine and
-    /// cosine for all three.
-    pub fn excitation(&self, s: f64, sd: f64, sdd: f64) -> Excitation {
-        if self.eccentricity == 0.0 {
-            return Excitation::default();
-        }
-        let (sin, cos) = (s / self.radius + self.eccentricity_phase).sin_cos();
-        let w = sd / self.radius;
-        let e = self.eccentricity;
-        Excitation {
-            disp: e * sin,
-            vel: e * cos * w,
-            acc: -e * sin * w * w + e * cos * sdd / self.radius,
-        }
-    }
-
-    /// Torque ripple as a rim force per rope `F_r = Σ A_k sin(k θ + φ_k)` \[N\] at travel `s` \[m\].
-    pub fn ripple_force(&self, s: f64) -> f64 {
-        let theta = s / self.radius;
-        self.ripple
-            .iter()
-            .map(|r| r.amplitude * (r.order * theta + r.phase).sin())
-            .sum()
-    }
-}
-
-/// The coefficients of the coupled family ([`Galerkin::coupled_family`]): each side's §4
-/// coefficients with the departure points excited by `exc`, and the sheave row with the
-/// feed-forward `F_ff = m_s a − [M_c*(g − a) + F] + [M_w*(g − a_w) + F_w]` (model.md §8.3) and the
-/// ripple force `f_r` \[N\].
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-pub fn coupled_coefficients(
-    car: &RopeSystem,
-    cst: SpanState,
-    cwt: &RopeSystem,
-    wst: SpanState,
-    drive: &Drive,
-    exc: Excitation,
-    f_r: f64,
-    co: &mut Coefficients,
-) {
-    span_coefficients(car, cst, exc, 0, co);
-    span_coefficients(cwt, wst, exc, SPAN_SLOTS, co);
-    let ff = drive.m_s * cst.a - quasi_static_load(car, cst) + quasi_static_load(cwt, wst);
-    co.0[SheaveSlot::Mass as usize] = drive.m_s;
-    co.0[SheaveSlot::Damp as usize] = drive.k_p;
-    co.0[SheaveSlot::Stiff as usize] = drive.k_i;
-    co.0[SheaveSlot::Load as usize] = ff - drive.m_s * cst.a + f_r;
 }
 
 /// The quasi-static tension at the departure point `M*(g − a) + F` \[N\], `M* = m_e + rho l`: the

@@ -71,6 +71,7 @@
 
 pub mod assembly;
 pub mod basis;
+pub mod drive;
 pub mod input;
 pub mod integrator;
 pub mod linalg;
@@ -79,9 +80,8 @@ pub mod step;
 pub mod stop;
 pub mod trip;
 
-pub use assembly::{
-    modal_frequencies, Drive, Excitation, Galerkin, ModeCache, Rim, RippleForce, SpanState,
-};
+pub use assembly::{modal_frequencies, Excitation, Galerkin, ModeCache, Rim, SpanState};
+pub use drive::{DriveModel, PiDrive, RippleForce};
 pub use input::{ModelSettings, TravelDirection};
 pub use integrator::{
     AdvanceError, Assembled, Coefficients, Family, GenAlpha, Kernel, Solver, StepFailure,
@@ -465,8 +465,8 @@ pub struct Response {
     pub system: RopeSystem,
     /// The counterweight side, when simulated.
     pub counterweight: Option<RopeSystem>,
-    /// The coupled drive, when simulated (`None`: rigid sheave).
-    pub drive: Option<Drive>,
+    /// The drive simulated ([`DriveModel::Rigid`] or the coupled speed loop).
+    pub drive: DriveModel,
     /// The motion profile.
     pub profile: Profile,
     /// Time series.
@@ -604,10 +604,10 @@ pub fn simulate_scheduled(
         s.tension_cwt.reserve_exact(steps + 1);
         s.traction_ratio.reserve_exact(steps + 1);
     }
-    if model.drive.is_some() {
+    let coupled = model.drive.has_rim();
+    if coupled {
         s.rim_disp.reserve_exact(steps + 1);
     }
-    let coupled = model.drive.is_some();
     // Running extrema (the same folds as over the finished series, done while the data is hot).
     let mut peak_vib = 0.0f64;
     let mut peak_dyn = 0.0f64;

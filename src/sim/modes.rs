@@ -42,15 +42,16 @@
 //!
 //! # Excitation lines
 //!
-//! The sheave turns at `f_rot = v / (π D)` at rated speed `v` with pitch diameter `D`; the runout
+//! The sheave turns at `f_rot = r v / (π D)` at rated car speed `v` with roping factor `r` and pitch
+//! diameter `D` (the caller passes it, from the installation's rope speed); the runout
 //! excites at `f_rot` (order 1), a torque-ripple harmonic of order `k` per revolution at `k f_rot`.
 //! Where a natural frequency equals an excitation frequency (a *crossing*, found by linear
 //! interpolation between neighbouring positions) the drive excites a resonance while the car passes
 //! that position at rated speed.
 
-use super::assembly::{
-    coupled_coefficients, symmetric_frequencies, Drive, Excitation, Galerkin, ModeCache, SpanState,
-};
+use super::assembly::{symmetric_frequencies, Excitation, Galerkin, ModeCache, SpanState};
+pub use super::drive::ExcitationLine;
+use super::drive::{coupled_coefficients, DriveModel};
 use super::{Coefficients, Model, RopeSystem, SimError};
 
 /// Number of natural frequencies reported per position [-].
@@ -90,19 +91,17 @@ fn span_hz(g: &Galerkin, sys: &RopeSystem, l: f64) -> Result<Vec<f64>, SimError>
 }
 
 /// `M` and `K` of the coupled system (model.md §8.4) frozen at spans `l`, `l_w` \[m\]: no damping,
-/// `K_p` dropped, `K_i` kept as the loop spring (see the module doc).
+/// the drive's dampers dropped ([`DriveModel::frozen`]: `K_p` dropped, `K_i` kept as the loop
+/// spring; see the module doc).
 fn coupled_frozen(
     g: &Galerkin,
     car: &RopeSystem,
     cwt: &RopeSystem,
-    drive: &Drive,
+    drive: &DriveModel,
     l: f64,
     lw: f64,
 ) -> super::Assembled {
-    let frozen_drive = Drive {
-        k_p: 0.0,
-        ..drive.clone()
-    };
+    let frozen_drive = drive.frozen();
     let mut co = Coefficients::default();
     coupled_coefficients(
         &undamped(car),
@@ -117,20 +116,18 @@ fn coupled_frozen(
     g.coupled_family().assemble(&co)
 }
 
-/// Frequencies \[Hz\] of the frozen coupled system ([`coupled_frozen`]), the rigid-body mode of a
-/// free sheave (`K_i = 0`) skipped.
+/// Frequencies \[Hz\] of the frozen coupled system ([`coupled_frozen`]), the drive's rigid-body
+/// modes ([`DriveModel::rigid_body_modes`]: one for a free sheave, `K_i = 0`) skipped.
 fn coupled_hz(
     g: &Galerkin,
     car: &RopeSystem,
     cwt: &RopeSystem,
-    drive: &Drive,
+    drive: &DriveModel,
     l: f64,
     lw: f64,
 ) -> Result<Vec<f64>, SimError> {
     let asm = coupled_frozen(g, car, cwt, drive, l, lw);
-    // A free sheave turns as a rigid body with both spans: one zero mode.
-    let rigid = usize::from(drive.k_i == 0.0);
-    pencil_hz(asm.n, &asm.m, &asm.k, rigid)
+    pencil_hz(asm.n, &asm.m, &asm.k, drive.rigid_body_modes())
 }
 
 /// The lowest [`CAMPBELL_MODES`] natural frequencies \[Hz\] (fewer only if the model has fewer
@@ -170,20 +167,21 @@ pub fn frozen_frequencies(
                 )));
             }
             let l = car.l_top + car.travel - z;
-            let mut f = match (&model.cwt, &model.drive) {
-                (None, None) => span_hz(&g, car, l)?,
-                (None, Some(_)) => {
+            let d = &model.drive;
+            let mut f = match &model.cwt {
+                None if !d.has_rim() => span_hz(&g, car, l)?,
+                None => {
                     return Err(SimError::InvalidSystem(
                         "a coupled drive needs the counterweight side".into(),
                     ))
                 }
-                (Some(w), None) => {
+                Some(w) if d.has_rim() => coupled_hz(&g, car, w, d, l, w.l_top + z)?,
+                Some(w) => {
                     let mut f = span_hz(&g, car, l)?;
                     f.extend(span_hz(&g, w, w.l_top + z)?);
                     f.sort_by(|a, b| a.total_cmp(b));
                     f
                 }
-                (Some(w), Some(d)) => coupled_hz(&g, car, w, d, l, w.l_top + z)?,
             };
             f.truncate(CAMPBELL_MODES);
             Ok(f)
@@ -195,18 +193,6 @@ pub fn frozen_frequencies(
 pub fn travel_positions(travel: f64, count: usize) -> Vec<f64> {
     let n = count.max(2);
     (0..n).map(|i| travel * i as f64 / (n - 1) as f64).collect()
-}
-
-/// One excitation line of the Campbell diagram: a constant frequency at rated speed.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct ExcitationLine {
-    /// Order per sheave revolution `k` [-] (1: the runout; a torque-ripple order otherwise).
-    pub order: f64,
-    /// What excites at this order: `"eccentricity"`, `"ripple"`, or `"rotation"` (order 1 without a
-    /// runout in the model).
-    pub source: &'static str,
-    /// Frequency `k f_rot` \[Hz\].
-    pub frequency_hz: f64,
 }
 
 /// Where a natural frequency equals an excitation frequency.
@@ -229,7 +215,7 @@ pub struct Campbell {
     pub positions_m: Vec<f64>,
     /// The lowest natural frequencies at each position \[Hz\] ([`frozen_frequencies`]).
     pub frequencies_hz: Vec<Vec<f64>>,
-    /// Sheave rotation frequency at rated speed `f_rot = v / (π D)` \[Hz\].
+    /// Sheave rotation frequency at rated speed `f_rot = r v / (π D)` \[Hz\] (roping factor `r`).
     pub rotation_hz: f64,
     /// The excitation lines: order 1 (rotation), then every torque-ripple order of the drive.
     pub excitations: Vec<ExcitationLine>,
@@ -238,21 +224,20 @@ pub struct Campbell {
 }
 
 /// The Campbell diagram of `model` ([`frozen_frequencies`] with `modes` modes per span at
-/// `positions` \[m\], ascending) with the excitation lines at rated speed `speed` [m/s] of a sheave
-/// of pitch diameter `sheave_diameter` \[m\]: order 1 and the torque-ripple orders of the drive (a
-/// rigid sheave has no ripple in the model; its rotation line is still drawn, as the order a runout
-/// would excite).
+/// `positions` \[m\], ascending) with the excitation lines of the sheave turning at `rotation_hz`
+/// \[Hz\] (at rated speed: `Installation::sheave_rotation_hz`, `r v / (π D)`): order 1 and the
+/// torque-ripple orders of the drive ([`DriveModel::excitation_lines`]; a rigid sheave has no ripple
+/// in the model; its rotation line is still drawn, as the order a runout would excite).
 pub fn campbell(
     cache: &ModeCache,
     model: &Model,
     modes: usize,
     positions: &[f64],
-    speed: f64,
-    sheave_diameter: f64,
+    rotation_hz: f64,
 ) -> Result<Campbell, SimError> {
-    if !(speed.is_finite() && speed > 0.0 && sheave_diameter.is_finite() && sheave_diameter > 0.0) {
+    if !(rotation_hz.is_finite() && rotation_hz > 0.0) {
         return Err(SimError::InvalidSettings(format!(
-            "speed {speed} m/s and sheave diameter {sheave_diameter} m: must be positive and finite"
+            "sheave rotation frequency {rotation_hz} Hz: must be positive and finite"
         )));
     }
     if positions.windows(2).any(|p| p[1] <= p[0]) {
@@ -261,28 +246,7 @@ pub fn campbell(
         ));
     }
     let frequencies_hz = frozen_frequencies(cache, model, modes, positions)?;
-    let rotation_hz = speed / (std::f64::consts::PI * sheave_diameter);
-    let eccentric = model.drive.as_ref().is_some_and(|d| d.eccentricity > 0.0);
-    let mut excitations = vec![ExcitationLine {
-        order: 1.0,
-        source: if eccentric {
-            "eccentricity"
-        } else {
-            "rotation"
-        },
-        frequency_hz: rotation_hz,
-    }];
-    if let Some(d) = &model.drive {
-        for r in &d.ripple {
-            if !excitations.iter().any(|e| e.order == r.order) && r.order > 0.0 {
-                excitations.push(ExcitationLine {
-                    order: r.order,
-                    source: "ripple",
-                    frequency_hz: r.order * rotation_hz,
-                });
-            }
-        }
-    }
+    let excitations = model.drive.excitation_lines(rotation_hz);
     let count = frequencies_hz.iter().map(Vec::len).min().unwrap_or(0);
     let mut crossings = Vec::new();
     for mode in 0..count {
@@ -332,6 +296,7 @@ pub fn crossings_of(x: &[f64], y: &[f64], level: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::PiDrive;
 
     #[test]
     fn crossings_interpolate_linearly_and_count_grid_hits_once() {
@@ -368,7 +333,7 @@ mod tests {
         // flexible mode, well above the skipped one.
         let car = seed_like();
         let cwt = car.counterweight_side(360.0, 4.0);
-        let drive = Drive {
+        let drive = DriveModel::SpeedLoop(PiDrive {
             m_s: 61.0,
             k_p: 3000.0,
             k_i: 0.0,
@@ -376,11 +341,11 @@ mod tests {
             eccentricity: 0.0,
             eccentricity_phase: 0.0,
             ripple: vec![],
-        };
+        });
         let free = Model {
             car: car.clone(),
             cwt: Some(cwt.clone()),
-            drive: Some(drive.clone()),
+            drive: drive.clone(),
         };
         let f = frozen_frequencies(&ModeCache::new(), &free, 8, &[50.0]).unwrap();
         assert_eq!(f[0].len(), CAMPBELL_MODES);
@@ -403,7 +368,7 @@ mod tests {
         assert!(frozen_frequencies(&ModeCache::new(), &m, 8, &[108.5]).is_err());
         assert!(frozen_frequencies(&ModeCache::new(), &m, 8, &[f64::NAN]).is_err());
         assert!(frozen_frequencies(&ModeCache::new(), &m, 0, &[1.0]).is_err());
-        assert!(campbell(&ModeCache::new(), &m, 8, &[2.0, 1.0], 6.0, 0.64).is_err());
-        assert!(campbell(&ModeCache::new(), &m, 8, &[1.0, 2.0], 0.0, 0.64).is_err());
+        assert!(campbell(&ModeCache::new(), &m, 8, &[2.0, 1.0], 3.0).is_err());
+        assert!(campbell(&ModeCache::new(), &m, 8, &[1.0, 2.0], 0.0).is_err());
     }
 }

@@ -37,9 +37,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::assembly::{
-    car_tension, coupled_coefficients, sheave_tension, Drive, Excitation, Galerkin, Rim,
-    SheaveSlot, SpanState,
+    car_tension, sheave_tension, span_coefficients, Excitation, Galerkin, Rim, SheaveSlot,
+    SpanState, SPAN_SLOTS,
 };
+use super::drive::PiDrive;
 use super::{Coefficients, GenAlpha, Model, RopeSystem, SimError};
 use super::{TravelDirection, G};
 use crate::motion::Profile;
@@ -243,7 +244,7 @@ struct Stepper<'a> {
     fam: super::Family,
     car: &'a RopeSystem,
     cwt: &'a RopeSystem,
-    drive: &'a Drive,
+    drive: &'a PiDrive,
     /// Sign of the car span's rate in the trip's direction (`+1` down, `−1` up).
     d: f64,
     l0: f64,
@@ -285,7 +286,7 @@ impl Stepper<'_> {
         let (cst, wst) = self.spans(r, rd);
         let exc = self.excitation(r, rd, rdd);
         let mut co = Coefficients::default();
-        coupled_coefficients(self.car, cst, self.cwt, wst, self.drive, exc, 0.0, &mut co);
+        coefficients(self.car, cst, self.cwt, wst, self.drive, exc, &mut co);
         let (kp, ki, load) = match drum {
             Drum::Driven { r, rd, rdd, s } => {
                 // Feed-forward of §8.3 at the commanded state, loop error against the command.
@@ -474,13 +475,30 @@ impl Grid {
     }
 }
 
+/// The coupled family's coefficients of the two sides at `cst`, `wst` (departure points excited by
+/// `exc`) with the speed loop's sheave row ([`PiDrive::sheave_row`], no ripple); the stepper
+/// replaces the sheave row's gains and load by the drum's.
+fn coefficients(
+    car: &RopeSystem,
+    cst: SpanState,
+    cwt: &RopeSystem,
+    wst: SpanState,
+    drive: &PiDrive,
+    exc: Excitation,
+    co: &mut Coefficients,
+) {
+    span_coefficients(car, cst, exc, 0, co);
+    span_coefficients(cwt, wst, exc, SPAN_SLOTS, co);
+    drive.sheave_row(car, cst, cwt, wst, 0.0, co);
+}
+
 /// The model's sides and the drive of a stop run, or the error that forbids one; the input's
 /// settings checked (key, value with unit, rule).
 fn check_input<'a>(
     input: &StopInput<'a>,
-) -> Result<(&'a RopeSystem, &'a Drive, GenAlpha), SimError> {
+) -> Result<(&'a RopeSystem, &'a PiDrive, GenAlpha), SimError> {
     let model = input.model;
-    let (cwt, drive) = match (&model.cwt, &model.drive) {
+    let (cwt, drive) = match (&model.cwt, model.drive.speed_loop()) {
         (Some(w), Some(d)) => (w, d),
         _ => {
             return Err(SimError::InvalidSystem(
@@ -534,7 +552,7 @@ fn check_input<'a>(
 
 /// The stepper of a stop run: the spans of the trip's direction at the departure, the coupled
 /// family and `∂K/∂a`.
-fn stepper<'a>(input: &StopInput<'a>, cwt: &'a RopeSystem, drive: &'a Drive) -> Stepper<'a> {
+fn stepper<'a>(input: &StopInput<'a>, cwt: &'a RopeSystem, drive: &'a PiDrive) -> Stepper<'a> {
     let car = &input.model.car;
     let d = match input.direction {
         TravelDirection::Down => 1.0,
@@ -557,16 +575,7 @@ fn stepper<'a>(input: &StopInput<'a>, cwt: &'a RopeSystem, drive: &'a Drive) -> 
                 v: 0.0,
                 a: -a,
             };
-            coupled_coefficients(
-                car,
-                cst,
-                cwt,
-                wst,
-                drive,
-                Excitation::default(),
-                0.0,
-                &mut co,
-            );
+            coefficients(car, cst, cwt, wst, drive, Excitation::default(), &mut co);
             fam.assemble(&co).k
         };
         let (k1, k0) = (k_at(1.0), k_at(0.0));

@@ -2,7 +2,8 @@
 //! simulated ([`Model`]), and the step loops that drive the solvers through them ([`run_trip`],
 //! [`run_model`]), handing every step's state to an observer ([`StepView`]).
 
-use super::assembly::{self, Drive, Excitation, Galerkin, ModeCache, Rim, SpanState};
+use super::assembly::{self, Excitation, Galerkin, ModeCache, Rim, SpanState};
+use super::drive::{coupled_coefficients, DriveModel};
 use super::integrator::{AdvanceError, Coefficients, GenAlpha, Solver, StepFailure};
 use super::{check_inputs, ModelSettings, RopeSystem, SimError, StepSchedule, TravelDirection};
 use crate::motion::{Kinematics, Phase, Profile};
@@ -184,8 +185,9 @@ pub struct Model {
     pub car: RopeSystem,
     /// Counterweight side (model.md §8.1); `None`: the car side alone (model.md §§1–7).
     pub cwt: Option<RopeSystem>,
-    /// Coupled drive (model.md §8.3); `None`: rigid sheave. Requires `cwt`.
-    pub drive: Option<Drive>,
+    /// The drive at the sheave ([`DriveModel`]); one with a rim unknown (the coupled speed loop,
+    /// model.md §8.3) requires `cwt`.
+    pub drive: DriveModel,
 }
 
 impl Model {
@@ -194,7 +196,7 @@ impl Model {
         Model {
             car: car.clone(),
             cwt: None,
-            drive: None,
+            drive: DriveModel::Rigid,
         }
     }
 }
@@ -227,34 +229,6 @@ pub(super) fn opposite(d: TravelDirection) -> TravelDirection {
     }
 }
 
-fn check_drive(d: &Drive) -> Result<(), SimError> {
-    let pos = [("m_s", d.m_s), ("k_i", d.k_i), ("radius", d.radius)];
-    let nonneg = [("k_p", d.k_p), ("eccentricity", d.eccentricity)];
-    for (name, x) in pos {
-        if !(x.is_finite() && x > 0.0) {
-            return Err(SimError::InvalidSystem(format!(
-                "drive {name} = {x}: must be positive and finite"
-            )));
-        }
-    }
-    for (name, x) in nonneg {
-        if !(x.is_finite() && x >= 0.0) {
-            return Err(SimError::InvalidSystem(format!(
-                "drive {name} = {x}: must be non-negative and finite"
-            )));
-        }
-    }
-    if d.ripple
-        .iter()
-        .any(|r| !(r.order.is_finite() && r.amplitude.is_finite() && r.phase.is_finite()))
-    {
-        return Err(SimError::InvalidSystem(
-            "drive ripple: non-finite harmonic".into(),
-        ));
-    }
-    Ok(())
-}
-
 /// Run a trip of `model` (plus `tail`) and call `observe(k, t, kinematics, view)` after the initial
 /// state (`k = 0`) and after every step. The car side alone runs one `N`-mode solver; with a
 /// counterweight and a rigid sheave the two sides are independent and run two (in lock-step); with
@@ -277,8 +251,9 @@ where
 {
     let params = check_inputs(&model.car, profile, settings, rho_inf)?;
     let car = &model.car;
-    let (cw, dr) = match (&model.cwt, &model.drive) {
-        (None, None) => {
+    let dr = &model.drive;
+    let cw = match &model.cwt {
+        None if !dr.has_rim() => {
             return run_trip(
                 cache,
                 car,
@@ -302,17 +277,15 @@ where
                 },
             )
         }
-        (None, Some(_)) => {
+        None => {
             return Err(SimError::InvalidSystem(
                 "a coupled drive needs the counterweight side".into(),
             ))
         }
-        (Some(cw), dr) => (cw, dr.as_ref()),
+        Some(cw) => cw,
     };
     cw.validate()?;
-    if let Some(d) = dr {
-        check_drive(d)?;
-    }
+    dr.validate()?;
     let n = settings.modes;
     let g = cache.get(n);
     let dirw = opposite(direction);
@@ -333,9 +306,10 @@ where
         c0,
         w0,
     };
-    match dr {
-        None => sides.run_rigid(&mut cursor, &mut observe)?,
-        Some(d) => sides.run_coupled(d, &mut cursor, &mut observe)?,
+    if dr.has_rim() {
+        sides.run_coupled(dr, &mut cursor, &mut observe)?;
+    } else {
+        sides.run_rigid(&mut cursor, &mut observe)?;
     }
     Ok(schedule.steps())
 }
@@ -487,10 +461,11 @@ impl TwoSides<'_> {
         Ok(())
     }
 
-    /// The two sides coupled through the sheave on the drive `d`: one solver of `2N + 1` unknowns.
+    /// The two sides coupled through the sheave on the drive `d` (one with a rim unknown,
+    /// [`DriveModel::has_rim`]): one solver of `2N + 1` unknowns.
     fn run_coupled<F>(
         &self,
-        d: &Drive,
+        d: &DriveModel,
         cursor: &mut ProfileCursor,
         observe: &mut F,
     ) -> Result<(), SimError>
@@ -518,7 +493,7 @@ impl TwoSides<'_> {
         let coupled_into = |kin: &Kinematics, cst, wst, ripple: bool, co: &mut Coefficients| {
             let exc = d.excitation(kin.s, kin.v, kin.a);
             let f_r = if ripple { d.ripple_force(kin.s) } else { 0.0 };
-            assembly::coupled_coefficients(car, cst, cw, wst, d, exc, f_r, co);
+            coupled_coefficients(car, cst, cw, wst, d, exc, f_r, co);
             exc
         };
         let coupled = |kin: &Kinematics, cst, wst, ripple: bool| {

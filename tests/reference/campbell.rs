@@ -4,7 +4,7 @@
 //! along the travel.
 
 use hoistopt::sim::modes::{campbell, frozen_frequencies};
-use hoistopt::sim::{Drive, Model, RippleForce, RopeSystem};
+use hoistopt::sim::{DriveModel, Model, PiDrive, RippleForce, RopeSystem};
 use std::f64::consts::PI;
 
 /// Seed-like per-rope system (108 m travel, l_top 5 m, 390 kg, 0.58 kg/m, 6 MN, compensation of
@@ -114,7 +114,7 @@ fn rigid_two_spans_are_the_union_of_the_two_spectra() {
     let both = Model {
         car: car.clone(),
         cwt: Some(cwt.clone()),
-        drive: None,
+        drive: DriveModel::Rigid,
     };
     let z = [0.0, 40.0, 108.0];
     let f = frozen_frequencies(&hoistopt::sim::ModeCache::new(), &both, 8, &z).unwrap();
@@ -169,8 +169,8 @@ fn span(m: f64, rho: f64, l_top: f64) -> RopeSystem {
     }
 }
 
-fn drive(m_s: f64, k_i: f64) -> Drive {
-    Drive {
+fn drive(m_s: f64, k_i: f64) -> PiDrive {
+    PiDrive {
         m_s,
         k_p: 4000.0,
         k_i,
@@ -204,7 +204,7 @@ fn coupled_sheave_on_the_static_rope_stiffness_matches_the_three_mass_model() {
     let model = Model {
         car,
         cwt: Some(cwt),
-        drive: Some(drive(m_s, k_i)),
+        drive: DriveModel::SpeedLoop(drive(m_s, k_i)),
     };
     // Car at z = 53 m: l = 5 + 108 − 53 = 60 m, l_w = 7 + 53 = 60 m.
     let f = frozen_frequencies(&hoistopt::sim::ModeCache::new(), &model, 1, &[53.0]).unwrap();
@@ -291,7 +291,7 @@ fn coupled_frequencies_match_the_two_span_frequency_equation() {
     let model = Model {
         car: span(420.0, 0.58, 5.0),
         cwt: Some(span(360.0, 0.58, 3.0)),
-        drive: Some(drive(61.0, 5e5)),
+        drive: DriveModel::SpeedLoop(drive(61.0, 5e5)),
     };
     let f = frozen_frequencies(&hoistopt::sim::ModeCache::new(), &model, 8, &[53.0]).unwrap();
     let exact = two_span_roots(6e6, 0.58, [(60.0, 420.0), (56.0, 360.0)], 61.0, 5e5, 20.0);
@@ -327,10 +327,17 @@ fn campbell_lines_and_crossings() {
     let model = Model {
         car,
         cwt: Some(cwt),
-        drive: Some(drive(61.0, 3e5)),
+        drive: DriveModel::SpeedLoop(drive(61.0, 3e5)),
     };
     let z: Vec<f64> = (0..=54).map(|i| 2.0 * i as f64).collect();
-    let c = campbell(&hoistopt::sim::ModeCache::new(), &model, 8, &z, 6.0, 0.64).unwrap();
+    let c = campbell(
+        &hoistopt::sim::ModeCache::new(),
+        &model,
+        8,
+        &z,
+        6.0 / (PI * 0.64),
+    )
+    .unwrap();
     let f_rot = 6.0 / (PI * 0.64);
     assert!((c.rotation_hz - f_rot).abs() < 1e-12);
     assert_eq!(c.excitations.len(), 2);
@@ -359,7 +366,14 @@ fn campbell_lines_and_crossings() {
     // rotation line exactly once, where the closed form (β tan β = rho l / m_e) gives f_rot up to
     // the linear interpolation over 2 m (observed 1.9e-4 relative; tolerance 6e-4).
     let one = Model::car_only(&seed());
-    let c = campbell(&hoistopt::sim::ModeCache::new(), &one, 8, &z, 6.0, 0.64).unwrap();
+    let c = campbell(
+        &hoistopt::sim::ModeCache::new(),
+        &one,
+        8,
+        &z,
+        6.0 / (PI * 0.64),
+    )
+    .unwrap();
     assert_eq!(c.excitations.len(), 1);
     assert_eq!(c.excitations[0].source, "rotation");
     let first: Vec<_> = c.crossings.iter().filter(|x| x.mode == 1).collect();

@@ -4,9 +4,8 @@
 
 use hoistopt::motion::{Jerks, Profile};
 use hoistopt::problem::{ModelSettings, TravelDirection, G};
-use hoistopt::sim::assembly::{
-    self, coupled_coefficients, span_coefficients, symmetric_frequencies,
-};
+use hoistopt::sim::assembly::{self, span_coefficients, symmetric_frequencies};
+use hoistopt::sim::drive::coupled_coefficients;
 use hoistopt::sim::*;
 use std::f64::consts::PI;
 
@@ -28,9 +27,9 @@ fn car(eta: f64) -> RopeSystem {
 
 /// A drive of `m_s` 61 kg per rope with a PI loop of bandwidth `f_b` \[Hz\], damping 0.7, on the
 /// departure masses `m_tot` \[kg\], 0.32 m radius, eccentricity `e` \[m\].
-fn drive(f_b: f64, m_tot: f64, e: f64) -> Drive {
+fn drive(f_b: f64, m_tot: f64, e: f64) -> PiDrive {
     let w = 2.0 * PI * f_b;
-    Drive {
+    PiDrive {
         m_s: 61.0,
         k_p: 2.0 * 0.7 * m_tot * w,
         k_i: m_tot * w * w,
@@ -87,7 +86,7 @@ fn fixed_length_frequencies_match_the_frequency_equation() {
         c_car: 0.0,
     };
     let (c, w) = (side(420.0, 60.0), side(360.0, 56.0));
-    let d = Drive {
+    let d = PiDrive {
         m_s: 61.0,
         k_p: 0.0,
         k_i: 5e5,
@@ -137,7 +136,7 @@ fn fixed_length_frequencies_match_the_frequency_equation() {
         SpanState::at_rest(60.0),
         &w,
         SpanState::at_rest(56.0),
-        &d,
+        &DriveModel::SpeedLoop(d),
         Excitation::default(),
         0.0,
         &mut co,
@@ -182,7 +181,7 @@ fn locked_sheave_reproduces_the_rigid_car_side() {
     let model = Model {
         car: c.clone(),
         cwt: Some(w),
-        drive: Some(drive(200.0, m_tot, 0.0)),
+        drive: DriveModel::SpeedLoop(drive(200.0, m_tot, 0.0)),
     };
     let locked = simulate_model(
         &hoistopt::sim::ModeCache::new(),
@@ -225,7 +224,10 @@ fn static_tensions_are_exact() {
         time_step: 0.002,
         tail: 0.0,
     };
-    for drive in [None, Some(drive(3.0, m_tot, 0.0))] {
+    for drive in [
+        DriveModel::Rigid,
+        DriveModel::SpeedLoop(drive(3.0, m_tot, 0.0)),
+    ] {
         let model = Model {
             car: c.clone(),
             cwt: Some(w.clone()),
@@ -328,12 +330,21 @@ fn energy_of_both_sides_the_sheave_and_the_loop_spring_is_conserved() {
     };
     let w = c.counterweight_side(400.0, 4.0);
     let (cst, wst) = (SpanState::at_rest(60.0), SpanState::at_rest(56.0));
-    let d = Drive {
+    let d = PiDrive {
         k_p: 0.0,
         ..drive(3.0, 1000.0, 0.0)
     };
     let mut co = Coefficients::default();
-    coupled_coefficients(&c, cst, &w, wst, &d, Excitation::default(), 0.0, &mut co);
+    coupled_coefficients(
+        &c,
+        cst,
+        &w,
+        wst,
+        &DriveModel::SpeedLoop(d),
+        Excitation::default(),
+        0.0,
+        &mut co,
+    );
     let fam = Galerkin::new(n).coupled_family();
     let asm = fam.assemble(&co);
     let dim = 2 * n + 1;
@@ -385,7 +396,7 @@ fn coupled_rigid_and_car_only_models_share_the_car_side_when_the_sheave_is_rigid
     let model = Model {
         car: c.clone(),
         cwt: Some(w),
-        drive: None,
+        drive: DriveModel::Rigid,
     };
     let b = simulate_model(
         &hoistopt::sim::ModeCache::new(),

@@ -2573,7 +2573,7 @@ const STOP_RISE_S: f64 = 0.05;
 #[test]
 fn emergency_stop_agrees_with_two_chain_reference() {
     use hoistopt::sim::stop::{cruise_positions, passing_time, simulate_stop, StopEnd, StopInput};
-    use hoistopt::sim::{Drive, Model};
+    use hoistopt::sim::{DriveModel, Model, PiDrive};
     use TravelDirection::{Down, Up};
     let profile = seed_profile();
     let ropes = 6.0;
@@ -2617,7 +2617,7 @@ fn emergency_stop_agrees_with_two_chain_reference() {
         let model = Model {
             cwt: Some(car.counterweight_side(two.cwt.m, two.l_wtop)),
             car,
-            drive: Some(Drive {
+            drive: DriveModel::SpeedLoop(PiDrive {
                 m_s: two.m_s,
                 k_p,
                 k_i,

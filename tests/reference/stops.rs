@@ -6,7 +6,7 @@ use hoistopt::landing::{ring_down, static_shift};
 use hoistopt::motion::{Jerks, Profile};
 use hoistopt::problem::{TravelDirection, G};
 use hoistopt::sim::stop::{passing_time, simulate_stop, StopEnd, StopInput};
-use hoistopt::sim::{modal_frequencies, Drive, Model, RopeSystem};
+use hoistopt::sim::{modal_frequencies, DriveModel, Model, PiDrive, RopeSystem};
 use std::f64::consts::PI;
 
 /// A car side of travel `h` \[m\], full compensation (`rho_c = rho`, so `M_c*` does not change with
@@ -28,9 +28,9 @@ fn car(h: f64, m: f64, ea: f64, eta: f64) -> RopeSystem {
 
 /// A drive with sheave mass `m_s` \[kg\] per rope on a 2 Hz loop (damping 0.7) over the departure
 /// masses, radius 0.32 m, no eccentricity or ripple.
-fn drive(m_s: f64, m_tot: f64) -> Drive {
+fn drive(m_s: f64, m_tot: f64) -> PiDrive {
     let w = 2.0 * PI * 2.0;
-    Drive {
+    PiDrive {
         m_s,
         k_p: 2.0 * 0.7 * m_tot * w,
         k_i: m_tot * w * w,
@@ -108,7 +108,7 @@ fn stiff_rope_stop_is_the_rigid_body_stop() {
         let model = Model {
             car: c.clone(),
             cwt: Some(w.clone()),
-            drive: Some(drive(m_s, m_tot)),
+            drive: DriveModel::SpeedLoop(drive(m_s, m_tot)),
         };
         let t_c = passing_time(&profile, dir, 20.0).unwrap();
         let limit = |_v: f64| 100.0;
@@ -363,7 +363,11 @@ fn seed_stops_slip_where_the_rigid_stop_exceeds_traction() {
         load_fraction: 1.25,
     };
     let m = model_for(&p, &d, &case).unwrap();
-    let (c, w, dr) = (&m.car, m.cwt.as_ref().unwrap(), m.drive.as_ref().unwrap());
+    let (c, w, dr) = (
+        &m.car,
+        m.cwt.as_ref().unwrap(),
+        m.drive.speed_loop().unwrap(),
+    );
     let (l0, lw0) = (c.l_top, w.l_bottom());
     let m_tot = dr.m_s + m_star(c, l0) + m_star(w, lw0);
     let a_g = (m_star(c, l0) - m_star(w, lw0)) * G / m_tot;
@@ -428,7 +432,7 @@ fn brake_work_is_the_loss_of_mechanical_energy_without_damping() {
         let model = Model {
             car: c.clone(),
             cwt: Some(w.clone()),
-            drive: Some(drive(m_s, m_tot)),
+            drive: DriveModel::SpeedLoop(drive(m_s, m_tot)),
         };
         let t_c = passing_time(&profile, dir, 20.0).unwrap();
         let limit = |_v: f64| 100.0;
