@@ -9,6 +9,7 @@ mod hardening;
 mod campbell;
 mod comfort_signals;
 mod coupled_reference;
+mod drive_model;
 mod dynamic_traction;
 mod installation;
 mod lumped_reference;
