@@ -1158,15 +1158,6 @@ fn inputs_md(p: &Problem) -> String {
     o
 }
 
-/// How the drive enters the frozen system, as a clause after "no damping" (empty for a rigid
-/// sheave).
-fn frozen_note(drive: &crate::sim::DriveModel) -> String {
-    match drive.frozen_note() {
-        "" => String::new(),
-        note => format!("; {note}"),
-    }
-}
-
 /// The Campbell section of the report: what the diagram shows, the crossings and the picture.
 fn campbell_md(problem: &Problem, label: &str, r: &Response, c: &crate::sim::Campbell) -> String {
     let mut o = String::new();
@@ -1174,7 +1165,11 @@ fn campbell_md(problem: &Problem, label: &str, r: &Response, c: &crate::sim::Cam
         o,
         "## Natural frequencies along the travel (Campbell diagram)\n"
     );
-
+    // How the drive enters the frozen system, a clause after "no damping".
+    let note = r
+        .drive
+        .frozen_note()
+        .map_or(String::new(), |n| format!("; {n}"));
     let runout = c.excitations.iter().any(|e| e.source == "eccentricity");
     let ripple = c.excitations.iter().any(|e| e.source == "ripple");
     let _ = writeln!(
@@ -1187,7 +1182,7 @@ fn campbell_md(problem: &Problem, label: &str, r: &Response, c: &crate::sim::Cam
          modes meet or veer apart a number passes from one physical mode (car or counterweight bouncing, the \
          sheave) to another.\n",
         crate::report::campbell_model_name(r),
-        frozen_note(&r.drive),
+        note,
         problem.drive.speed,
         problem.installation().sheave_rotation_formula(),
         c.rotation_hz,

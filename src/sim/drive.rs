@@ -329,13 +329,13 @@ impl DriveModel {
         }
     }
 
-    /// How the drive enters the frozen system, in words (empty for a rigid sheave).
-    pub fn frozen_note(&self) -> &'static str {
+    /// How the drive enters the frozen system, in words (`None` for a rigid sheave, which does not).
+    pub fn frozen_note(&self) -> Option<&'static str> {
         match self {
-            DriveModel::Rigid => "",
-            DriveModel::SpeedLoop(_) => {
-                "the speed loop's integral gain is the loop spring, its proportional gain a damper that drops out"
-            }
+            DriveModel::Rigid => None,
+            DriveModel::SpeedLoop(_) => Some(
+                "the speed loop's integral gain is the loop spring, its proportional gain a damper that drops out",
+            ),
         }
     }
 
