@@ -8,19 +8,20 @@ code:
   both two-pole with Q = 1/sqrt(2); a-v transition f3 = f4 = 12.5 Hz, Q4 = 0.63; upward step f5 = 2.37 Hz,
   Q5 = 0.91, f6 = 3.35 Hz, Q6 = 0.91), each section discretised by the bilinear transform at 2048 Hz
   after linear resampling, filters starting at rest;
-- the ISO 18738-1 peak-to-peak values: the peak of each complete half-cycle between two zero
-  crossings, adjacent peaks summed, over the constant-acceleration, cruise and constant-deceleration
-  regions of the motion profile (``hoistopt profile --json``), both peaks inside a region; a zero
-  crossing is the passage of the weighted signal from above +D to below -D or back, D the tool's
-  ``comfort.pp_dead_band`` (0, every sign change, by default), so that a wobble about zero inside the
-  band splits no half-cycle;
+- the ISO 18738-1 peak-to-peak values over the constant-acceleration, cruise and
+  constant-deceleration regions of the motion profile (``hoistopt profile --json``): each region's
+  samples taken as a record of their own, the peak of each half-cycle between two zero crossings and
+  of the two edge segments (region start to first crossing, last crossing to region end), adjacent
+  peaks summed; a zero crossing is the passage of the weighted signal from above +D to below -D or
+  back, D the tool's ``comfort.pp_dead_band`` (0.5 mm/s² by default), so that a wobble about zero
+  inside the band splits no half-cycle;
 - their maximum and A95 (nearest rank: the value of rank ceil(0.95 n) of the n values sorted).
 
-It agrees within 5 % with ``simulation.json`` on a busy ride (``problems/seed-108m.toml``: coupled
-drive, 0.05 mm runout and 1 % ripple) and on a quiet ride (``problems/midrise-60m.toml``: rigid
-sheave, the profile alone), on the maximum and on the A95 of every case, with a 0.5 mm/s² dead band
-(``comfort.pp_dead_band = 0.0005``), the quiet ride's cases whose A95 rests on fewer than 20 values
-included; and on the busy ride without one (the default).
+It agrees with ``simulation.json`` at the tool's default settings on a busy ride
+(``problems/seed-108m.toml``: coupled drive, 0.05 mm runout and 1 % ripple) and on a quiet ride
+(``problems/midrise-60m.toml``: rigid sheave, the profile alone), on the maximum, the A95 and the
+count of every case, the quiet ride's cases whose A95 rests on fewer than 20 values included; and on
+the busy ride without a dead band (``comfort.pp_dead_band = 0``).
 
 The CLI binary is ``$HOISTOPT_BIN`` or ``target/release/hoistopt`` of this repository.
 """
@@ -108,10 +109,10 @@ def weighted(t, a):
     return tg, x
 
 
-def half_cycle_peaks(x, band=DEAD_BAND):
-    """(index, value) of the largest |x| of each complete half-cycle: the samples beyond the band
-    (|x| > band) grouped into runs of one side; a run that begins after a run of the other side
-    begins a half-cycle, and the first and the last run are open (no crossing before or after)."""
+def run_peaks(x, band=DEAD_BAND):
+    """(index, value) of the largest |x| of every run of samples beyond the band (|x| > band) on one
+    side, a run ending where the signal passes beyond the band on the other side: the half-cycles of
+    the record ``x`` and its two open edge segments, in time order."""
     out = np.flatnonzero(np.abs(x) > band)
     if out.size == 0:
         return []
@@ -119,19 +120,26 @@ def half_cycle_peaks(x, band=DEAD_BAND):
     # Positions in `out` where the side flips: each is a crossing, the start of a run.
     starts = np.concatenate(([0], np.flatnonzero(side[1:] != side[:-1]) + 1, [out.size]))
     peaks = []
-    # Runs between two crossings: every run but the first (no crossing before it) and the last.
-    for r0, r1 in zip(starts[1:-2], starts[2:-1]):
+    for r0, r1 in zip(starts[:-1], starts[1:]):
         idx = out[r0:r1]
         k = int(idx[np.argmax(np.abs(x[idx]))])
         peaks.append((k, x[k]))
     return peaks
 
 
+def half_cycle_peaks(x, band=DEAD_BAND):
+    """The peaks of the complete half-cycles of ``x``: every run but the open first and last."""
+    return run_peaks(x, band)[1:-1]
+
+
 def pp_in_regions(tg, x, regions, band):
-    pk = half_cycle_peaks(x, band)
-    inside = lambda k: any(r0 <= tg[k] <= r1 for r0, r1 in regions)
-    same = lambda k1, k2: any(r0 <= tg[k1] <= r1 and r0 <= tg[k2] <= r1 for r0, r1 in regions)
-    return [abs(v1) + abs(v2) for (k1, v1), (k2, v2) in zip(pk[:-1], pk[1:]) if inside(k1) and same(k1, k2)]
+    """p-p values of each region's record (its samples with r0 <= t <= r1), edge segments included."""
+    pp = []
+    for r0, r1 in regions:
+        sel = np.flatnonzero((tg >= r0) & (tg <= r1))
+        pk = run_peaks(x[sel], band)
+        pp += [abs(v1) + abs(v2) for (_, v1), (_, v2) in zip(pk[:-1], pk[1:])]
+    return pp
 
 
 def a95(values):
@@ -146,12 +154,12 @@ def read_csv(path):
     return {h: data[:, i] for i, h in enumerate(head)}
 
 
-def analyse(problem, band=0.0):
+def analyse(problem, band=None):
     """Per case: (label, the analyser's (max, A95, count), the tool's comfort figures), both with
-    the dead band ``band`` [m/s²] (the shipped problems have no ``[comfort]`` table: it is added to a
-    copy)."""
+    the dead band ``band`` [m/s²]: None is the tool's default (the shipped problems have no
+    ``[comfort]`` table), a number is written into a copy's ``[comfort]`` table."""
     out = Path(tempfile.mkdtemp(prefix="hoistopt-ride-"))
-    if band > 0.0:
+    if band is not None:
         text = Path(problem).read_text()
         assert "[comfort]" not in text
         problem = out / Path(problem).name
@@ -164,8 +172,9 @@ def analyse(problem, band=0.0):
     for c in sim["cases"]:
         d = read_csv(out / f"case-{c['label']}.csv")
         assert "car_accel_mps2" in d, "the CSV has the car's acceleration"
+        assert c["comfort"]["settings"]["pp_dead_band_mps2"] == (DEAD_BAND if band is None else band)
         tg, x = weighted(d["t_s"], d["car_accel_mps2"])
-        pp = pp_in_regions(tg, x, regions, band)
+        pp = pp_in_regions(tg, x, regions, DEAD_BAND if band is None else band)
         rows.append((c["label"], (max(pp), a95(pp), len(pp)), c["comfort"]))
     return rows
 
@@ -189,11 +198,24 @@ def test_the_dead_band_keeps_a_sine_and_drops_the_noise():
     assert len(half_cycle_peaks(x, 0.0)) > 10
 
 
+def test_a_region_record_counts_its_clipped_edges():
+    # Closed form: A sin(2 pi t) at 2048 Hz over [0.375, 2.125] s starts at A sin(3 pi/4) = A/sqrt2
+    # falling and ends at A sin(4.25 pi) = A/sqrt2 rising, crossing zero at 0.5, 1, 1.5, 2 s: peaks
+    # A/sqrt2, -A, A, -A, A/sqrt2 and p-p A(1 + 1/sqrt2), 2A, 2A, A(1 + 1/sqrt2).
+    a = 0.05
+    tg = np.arange(int(3 * FS)) / FS
+    x = a * np.sin(2 * math.pi * tg)
+    pp = pp_in_regions(tg, x, [(0.375, 2.125)], DEAD_BAND)
+    e = a / math.sqrt(2.0)
+    want = [a + e, 2 * a, 2 * a, a + e]
+    assert len(pp) == 4 and all(abs(v - w) <= 1e-12 for v, w in zip(pp, want)), pp
+
+
 def test_busy_ride_seed_108m_agrees_within_5_percent():
-    # Observed: the maxima and the A95 of every case agree to 3e-6 (the same signal, two
-    # discretisations of Wk), with the band 103 to 140 p-p values per case, without it 105 to 144;
-    # asserted at 1e-5 (the 5 % asked is far looser).
-    for band in (DEAD_BAND, 0.0):
+    # Observed on the baseline design: the maxima and the A95 of every case agree to 4.2e-6 (the
+    # same signal, two discretisations of Wk), 105 to 142 p-p values per case at the default band,
+    # 107 to 148 without one; asserted at 1e-5 (the 5 % asked is far looser), the counts exactly.
+    for band in (None, 0.0):
         for label, (mx, a, n), c in analyse(ROOT / "problems" / "seed-108m.toml", band):
             assert n >= 20, (label, n)
             assert n == c["vibration_pp_count"], (band, label, n, c["vibration_pp_count"])
@@ -202,15 +224,15 @@ def test_busy_ride_seed_108m_agrees_within_5_percent():
 
 
 def test_quiet_ride_midrise_60m_agrees_within_5_percent():
-    # Every case, the flagged ones included: with the 0.5 mm/s² dead band the µm/s² wobbles about
-    # zero in the cruise split no half-cycle, so both analysers find the same half-cycles. Observed
-    # (tool and this script alike): up-0.00 max 0.1232, A95 0.0933 from 67 values; up-1.00 max
-    # 0.0884, A95 0.0884 from 5 values (flagged; 0.0011 without the band); down-0.00 max 0.1173, A95
-    # 0.1173 from 5 values (flagged; 0.0525 without the band, where the band-less split of the
-    # µm/s² wobbles gave this script 23 values and the tool 89); down-1.00 max 0.0789, A95 0.0789 from
-    # 5 values (flagged; 0.0047 without the band). The two agree to 3e-6 on every figure (2.1e-6 at
-    # most) and on every count. The maximum is asserted at 1e-5, the A95 at the 5 % asked.
-    rows = analyse(ROOT / "problems" / "midrise-60m.toml", DEAD_BAND)
+    # Every case at the tool's default settings, the flagged ones included: with the 0.5 mm/s² dead
+    # band the µm/s² wobbles about zero in the cruise split no half-cycle, so both analysers find the
+    # same half-cycles, and each region's edge segments give a quiet cruise the p-p value of the
+    # transient that reaches into it. Observed on the baseline design (both analysers): up-0.00 max
+    # 0.1926, A95 0.1207 from 72 values; up-1.00 max = A95 = 0.1154 from 9 values; down-0.00 0.1563
+    # from 10; down-1.00 0.1094 from 10 (the last three flagged: fewer than 20 values). The two agree
+    # to 1.3e-6 on every figure and exactly on every count. The maximum is asserted at 1e-5, the A95
+    # at the 5 % asked.
+    rows = analyse(ROOT / "problems" / "midrise-60m.toml")
     assert any(c["vibration_pp_few_peaks"] for _, _, c in rows), "a quiet case is in the set"
     for label, (mx, a, n), c in rows:
         assert n == c["vibration_pp_count"], (label, n, c["vibration_pp_count"])

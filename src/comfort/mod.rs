@@ -18,7 +18,8 @@
 //!    `|v|` and the nearest-rank percentile (V95) of `|v|` over the trip samples.
 //! 3. *Vibration*: the car acceleration `a_car` weighted by ISO 2631-1 `Wk` ([`wk`], bilinear transform
 //!    at the analysis rate); half-cycle peaks and peak-to-peak values ([`peaks`], zero crossings with a
-//!    dead band of `pp_dead_band_mps2`, default 0: every sign change); maximum and A95 of
+//!    dead band of `pp_dead_band_mps2`, default 0.5 mm/s², each region analysed as a record of its
+//!    own, its two edge segments clipped to it counting as half-cycles); maximum and A95 of
 //!    the p-p values over the constant-acceleration regions (profile phases 1, 3, 5 with positive
 //!    duration: constant acceleration, cruise, constant deceleration, [`CONSTANT_REGION_PHASES`]) and,
 //!    for reference, over the whole trip. This is the figure an analyser on the car floor reports: it
@@ -54,8 +55,9 @@
 //! nearest-rank percentile convention, taking the motion phases and constant-acceleration regions
 //! directly from the commanded profile (ISO 18738 finds boundaries from the measured signal; for a car
 //! that follows its command the two differ by the drive's lag and the ride's ripple), overlapping
-//! adjacent p-p pairs, assigning a half-cycle to a region by the time of its peak, the zero crossings'
-//! dead band (a simulated signal has no instrument noise floor to set how small a crossing counts), V95 as a percentile of
+//! adjacent p-p pairs, analysing each region as a record of its own (its edge segments clipped to
+//! it count, as in the open analyser above), the zero crossings' dead band (a simulated signal has
+//! no instrument noise floor to set how small a crossing counts), V95 as a percentile of
 //! `|v|` over the flight, and metrics of an empty region reported as 0.
 
 pub mod filters;
@@ -92,21 +94,24 @@ pub const MIN_PP_VALUES: usize = 20;
 
 /// p-p values below this are counted but not as vibration when judging whether an A95 rests on
 /// enough values [m/s²]: 1/15 of the 0.015 m/s² peak Wk-weighted vertical vibration that half of
-/// alert, fit persons just detect (ISO 2631-1:1997 Annex C.3). On a quiet ride most half-cycles of
-/// the simulated signal in the constant regions are a few µm/s², which dilute the percentile: `midrise-60m`'s empty car going down has 76 p-p values, 73 of them
-/// below 4 µm/s², and an A95 of 4 µm/s² beside a maximum of 0.043 m/s².
+/// alert, fit persons just detect (ISO 2631-1:1997 Annex C.3). Without a dead band most half-cycles
+/// of a quiet ride's simulated signal in the constant regions are a few µm/s², which dilute the
+/// percentile (`midrise-60m`'s empty car going down: 76 p-p values, 73 of them below 4 µm/s², an
+/// A95 of 4 µm/s² beside a maximum of 0.043 m/s²); with [`PP_DEAD_BAND_MPS2`] every p-p value
+/// exceeds 1 mm/s², and the count says how many real half-cycles the A95 rests on.
 pub const PP_NOISE_FLOOR_MPS2: f64 = 1.0e-3;
 
-/// Default dead band of the zero crossings of the p-p analysis [m/s²]: none, every sign change is a
-/// crossing. A band of half of [`PP_NOISE_FLOOR_MPS2`] (0.5 mm/s²) keeps the µm/s² wobbles of a quiet
-/// ride's cruise from splitting half-cycles and makes its A95 a percentile of the ride's real
-/// half-cycles (`midrise-60m` down-0.00: 0.117 m/s² from 5 values instead of 0.052 m/s² from 89),
-/// but a region whose only half-cycle above the band is the tail of the transient a jerk corner
-/// leaves (its neighbours in the jerk phases on either side) then holds no p-p value at all
-/// (`midrise-60m`'s recommended design, down-0.00: a maximum of 0.000 m/s² beside a 0.041 m/s²
-/// peak, 0.043 m/s² without the band): a figure that is not conservative, so the band is not the
-/// default.
-pub const PP_DEAD_BAND_MPS2: f64 = 0.0;
+/// Default dead band of the zero crossings of the p-p analysis [m/s²]: half of
+/// [`PP_NOISE_FLOOR_MPS2`], 1/20 of the 0.01 m/s² to which ride-quality figures are reported and
+/// 1/200 of the smallest shipped limit. It keeps the µm/s² wobbles of a quiet ride's cruise about zero
+/// from splitting half-cycles, so that the A95 is a percentile of the ride's real half-cycles
+/// (`midrise-60m`'s recommended design, empty car going down: 2 p-p values, A95 = max = 0.057 m/s²,
+/// flagged as resting on few values, instead of 0.000 m/s² from 78 values of which 74 are below
+/// 1 mm/s²); each region's edge segments count ([`peaks::region_peaks`]), so a quiet region keeps
+/// the p-p value of the transient that reaches into it. On a busy ride (the seed lift's shipped
+/// design) the band moves no maximum, and an A95 by up to 7 % (full car down, second scenario: 0.049
+/// → 0.052 m/s²) where a dip inside the band had split a half-cycle in two.
+pub const PP_DEAD_BAND_MPS2: f64 = 0.5e-3;
 
 /// Percentile convention used for A95 and V95.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -561,15 +566,16 @@ fn vibration_stats(
     p: f64,
     dead_band: f64,
 ) -> VibrationStats {
-    let pk = peaks::half_cycle_peaks_with_dead_band(a_w, dead_band);
+    let pp_over =
+        |t0: f64, t1: f64| peaks::peak_to_peak(&peaks::region_peaks(a_w, t, t0, t1, dead_band));
     let mut pp_const = Vec::new();
     for &i in &CONSTANT_REGION_PHASES {
         let ph = phases[i];
         if ph.duration > 0.0 {
-            pp_const.extend(peaks::peak_to_peak_in(&pk, t, ph.start, ph.end()));
+            pp_const.extend(pp_over(ph.start, ph.end()));
         }
     }
-    let pp_trip = peaks::peak_to_peak_in(&pk, t, trip.0, trip.1);
+    let pp_trip = pp_over(trip.0, trip.1);
     let (max, a95) = max_and_percentile(&pp_const, p);
     let (max_trip, a95_trip) = max_and_percentile(&pp_trip, p);
     VibrationStats {

@@ -18,8 +18,18 @@
 //! crossings), applied symmetrically about zero.
 //! - A **peak-to-peak value** is `|p_i| + |p_{i+1}|` for two adjacent peaks (always of opposite sign):
 //!   `k` peaks give `k − 1` overlapping values.
-//! - Over a time region, only peaks whose sample time lies in the region count, and pairs are formed
-//!   only between peaks that are adjacent in the whole signal and both in that region.
+//! - **Over a time region** (a constant-acceleration or cruise region, the whole trip) the samples of
+//!   the region are analysed as a record of their own, as an analyser given that stretch of the
+//!   record does: its half-cycles between crossings **and its two edge segments** (from the
+//!   region's start to its first crossing, from its last crossing to the region's end, each clipped
+//!   to the region) give the peaks, and adjacent peaks the p-p values ([`region_peaks`]). A region
+//!   with `k ≥ 1` crossings thus has `k + 1` peaks and `k` p-p values. The edge segments matter on a
+//!   quiet ride: the transient a jerk corner leaves through the `Wk` high-pass is the largest
+//!   motion of a quiet cruise, and it lies at the region's edges; counting only half-cycles complete
+//!   inside the region (with both partners inside) can leave a region with no p-p value at all
+//!   beside a 0.04 m/s² half-cycle. The open ISO 18738 / GB/T 24474 analyser `calculateStats`
+//!   (`mathUtils.ts` of a public lift-vibration tool) slices the record to the boundaries the same
+//!   way and keeps the last open segment's peak.
 //! - **Percentile** (A95 and friends): nearest rank. With the `n` values sorted ascending, the `p`-th
 //!   percentile is the value of rank `⌈p n / 100⌉` (1-based, at least 1): the smallest value that at
 //!   least `p` % of the values do not exceed.
@@ -76,15 +86,42 @@ pub fn half_cycle_peaks_with_dead_band(x: &[f64], dead_band: f64) -> Vec<Peak> {
     peaks
 }
 
-/// Peak-to-peak values `|p_i| + |p_{i+1}|` of adjacent peaks whose sample times `t[index]` both lie in
-/// `[t0, t1]`. `t` is the time of every sample of the signal the peaks come from \[s\].
-pub fn peak_to_peak_in(peaks: &[Peak], t: &[f64], t0: f64, t1: f64) -> Vec<f64> {
-    let inside = |p: &Peak| t.get(p.index).is_some_and(|&tp| tp >= t0 && tp <= t1);
+/// The peaks of the half-cycles of the part of `x` whose sample times `t` lie in `[t0, t1]` \[s\],
+/// analysed as a record of its own: the half-cycles between the region's crossings (dead band
+/// `dead_band` as in [`half_cycle_peaks_with_dead_band`]) **and** the two edge segments, from the
+/// region's start to its first crossing and from its last crossing to the region's end, each clipped
+/// to the region. Indices are those of `x`. `t` must be ascending (the region is one run of samples).
+pub fn region_peaks(x: &[f64], t: &[f64], t0: f64, t1: f64, dead_band: f64) -> Vec<Peak> {
+    let d = if dead_band.is_finite() {
+        dead_band.max(0.0)
+    } else {
+        0.0
+    };
+    let mut peaks = Vec::new();
+    let mut sign = 0.0f64;
+    let mut best = Peak {
+        index: 0,
+        value: 0.0,
+    };
+    for (i, (&v, &ti)) in x.iter().zip(t).enumerate() {
+        if ti < t0 || ti > t1 || !v.is_finite() || v.abs() <= d {
+            continue;
+        }
+        let s = v.signum();
+        if s != sign {
+            if sign != 0.0 {
+                peaks.push(best);
+            }
+            sign = s;
+            best = Peak { index: i, value: v };
+        } else if v.abs() > best.value.abs() {
+            best = Peak { index: i, value: v };
+        }
+    }
+    if sign != 0.0 {
+        peaks.push(best);
+    }
     peaks
-        .windows(2)
-        .filter(|w| inside(&w[0]) && inside(&w[1]))
-        .map(|w| w[0].value.abs() + w[1].value.abs())
-        .collect()
 }
 
 /// Peak-to-peak values of all adjacent peaks.
@@ -127,9 +164,54 @@ mod tests {
             vec![3, 7, 10, 12]
         );
         assert_eq!(peak_to_peak(&p), vec![3.0, 2.5, 3.5]);
-        // Region [0.65, 1.2] with t = index/10 holds peaks at 0.7, 1.0 and 1.2 -> pairs (2, 0.5), (0.5, 3).
+        // The region [0.45, 1.25] with t = index/10 is the record x[5..=12] = [0.4, -0.5, -2.0,
+        // -1.0, 0.2, 0.5, 0.1, -3.0]: edge segment +0.4 (clipped: the +1.0 before it lies outside),
+        // half-cycles -2.0 and +0.5, edge segment -3.0 -> p-p [2.4, 2.5, 3.5].
         let t: Vec<f64> = (0..x.len()).map(|i| i as f64 / 10.0).collect();
-        assert_eq!(peak_to_peak_in(&p, &t, 0.65, 1.2), vec![2.5, 3.5]);
+        let r = region_peaks(&x, &t, 0.45, 1.25, 0.0);
+        assert_eq!(
+            r.iter().map(|p| (p.index, p.value)).collect::<Vec<_>>(),
+            vec![(5, 0.4), (7, -2.0), (10, 0.5), (12, -3.0)]
+        );
+        assert_eq!(peak_to_peak(&r), vec![2.4, 2.5, 3.5]);
+        // A region inside one half-cycle has one peak and no p-p value; an empty region none.
+        assert_eq!(region_peaks(&x, &t, 0.75, 0.85, 0.0).len(), 1);
+        assert!(region_peaks(&x, &t, 5.0, 6.0, 0.0).is_empty());
+    }
+
+    #[test]
+    fn a_region_starting_inside_a_half_cycle_counts_its_clipped_edges() {
+        // x = A sin(2π t) at 512 Hz, region [0.375, 2.125] s. Closed form: the sine crosses zero
+        // at 0.5, 1.0, 1.5 and 2.0 s (4 crossings, 5 peaks). The record starts on a falling
+        // positive half-cycle at A sin(3π/4) = A/√2 and ends on a rising one at A sin(4.25π) =
+        // A/√2: edge peaks A/√2 on the region's first and last samples, interior peaks −A, +A, −A
+        // at 0.75, 1.25, 1.75 s.
+        let (a, fs) = (0.05, 512.0);
+        let t: Vec<f64> = (0..(3.0 * fs) as usize).map(|i| i as f64 / fs).collect();
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&t| a * (2.0 * std::f64::consts::PI * t).sin())
+            .collect();
+        let r = region_peaks(&x, &t, 0.375, 2.125, 0.0);
+        let edge = a * std::f64::consts::FRAC_1_SQRT_2;
+        let want = [edge, -a, a, -a, edge];
+        assert_eq!(r.len(), want.len(), "{r:?}");
+        for (p, w) in r.iter().zip(want) {
+            // Samples fall on t = 0.375, 0.75, ... exactly (multiples of 1/512 s), so each peak is
+            // the closed form to the rounding of sin.
+            assert!((p.value - w).abs() <= 1e-12, "{p:?} against {w}");
+        }
+        assert_eq!(r[0].index, 192);
+        assert_eq!(r[4].index, 1088);
+        let pp = peak_to_peak(&r);
+        let want_pp = [edge + a, 2.0 * a, 2.0 * a, a + edge];
+        for (v, w) in pp.iter().zip(want_pp) {
+            assert!((v - w).abs() <= 2e-12, "{v} against {w}");
+        }
+        // Only complete half-cycles with both partners inside (the whole signal's peaks) would
+        // give 2A twice; the edges add A(1 + 1/√2) at both ends, never more than the largest
+        // complete pair here.
+        assert!(pp.iter().all(|&v| v <= 2.0 * a + 1e-12));
     }
 
     #[test]

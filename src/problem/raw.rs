@@ -523,7 +523,7 @@ pub struct RawComfort {
     pub percentile: Option<f64>,
     /// Dead band of the zero crossings of the peak-to-peak analysis \[m/s²\]: a half-cycle of the
     /// Wk-weighted car acceleration starts when the signal, last beyond one side of ±pp_dead_band,
-    /// passes beyond the other; 0 counts every sign change.
+    /// passes beyond the other (default 0.5 mm/s²); 0 counts every sign change.
     #[schemars(extend(
         "x-unit" = "m/s^2",
         "minimum" = 0.0,

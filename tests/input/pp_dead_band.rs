@@ -1,5 +1,5 @@
 //! `comfort.pp_dead_band`: the dead band of the peak-to-peak analysis' zero crossings [m/s²],
-//! 0 (every sign change) when not given, a negative or non-finite value refused with its key, value,
+//! 0.5 mm/s² (half of the 1 mm/s² noise floor of the few-peaks flag) when not given, a negative or non-finite value refused with its key, value,
 //! unit and rule.
 
 use hoistopt::api::ProblemBuilder;
@@ -10,11 +10,16 @@ fn seed() -> ProblemBuilder {
 }
 
 #[test]
-fn the_dead_band_defaults_to_zero_and_reaches_the_settings() {
+fn the_dead_band_defaults_to_half_a_millimetre_and_reaches_the_settings() {
+    // The default is PP_DEAD_BAND_MPS2 = PP_NOISE_FLOOR_MPS2 / 2 (src/comfort/mod.rs).
     let p = seed().build().unwrap();
+    assert_eq!(p.comfort.pp_dead_band_mps2, 0.5e-3);
+    assert_eq!(
+        p.comfort.pp_dead_band_mps2,
+        hoistopt::comfort::PP_NOISE_FLOOR_MPS2 / 2.0
+    );
+    let p = seed().set("comfort.pp_dead_band", 0.0).build().unwrap();
     assert_eq!(p.comfort.pp_dead_band_mps2, 0.0);
-    let p = seed().set("comfort.pp_dead_band", 5.0e-4).build().unwrap();
-    assert_eq!(p.comfort.pp_dead_band_mps2, 5.0e-4);
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! vibration checks evaluate: its peak-to-peak values over its regions give the checked figures, and
 //! on a steady sine its amplitude is the ISO 2631-1 Wk weight of that frequency.
 
-use hoistopt::comfort::peaks::{half_cycle_peaks, peak_to_peak_in};
+use hoistopt::comfort::peaks::{peak_to_peak, region_peaks};
 use hoistopt::comfort::*;
 use hoistopt::motion::{Jerks, Profile};
 use std::f64::consts::PI;
@@ -51,10 +51,10 @@ fn the_plotted_signal_gives_the_checked_figures() {
         .collect();
     assert_eq!(regions, want);
     // Same chain, same numbers: the largest peak-to-peak value over the regions is the checked one.
-    let pk = half_cycle_peaks(&aw);
+    let band = settings.pp_dead_band_mps2;
     let pp: Vec<f64> = regions
         .iter()
-        .flat_map(|&(a, b)| peak_to_peak_in(&pk, &tw, a, b))
+        .flat_map(|&(a, b)| peak_to_peak(&region_peaks(&aw, &tw, a, b, band)))
         .collect();
     let max = pp.iter().copied().fold(0.0, f64::max);
     assert!(
@@ -66,7 +66,7 @@ fn the_plotted_signal_gives_the_checked_figures() {
     // is 2 A |Wk(1.5 Hz)| (ISO 2631-1 Wk, analog magnitude; the bilinear filter at 2048 Hz is within
     // 1e-4 of it at 1.5 Hz): observed within 0.5 %, asserted within 1.5 %.
     let (c0, c1) = regions[1];
-    let mid = peak_to_peak_in(&pk, &tw, c0 + 0.5 * (c1 - c0), c1);
+    let mid = peak_to_peak(&region_peaks(&aw, &tw, c0 + 0.5 * (c1 - c0), c1, band));
     let want = 2.0 * A_VIB * wk_magnitude_analog(F_VIB);
     let got = mid.iter().copied().fold(0.0, f64::max);
     assert!((got / want - 1.0).abs() < 0.015, "{got} vs {want}");
