@@ -19,8 +19,13 @@
 //! The car's response is linear in each excitation amplitude (the model is linear in the runout
 //! `e` and in the ripple amplitudes, §8.2-8.3), so when a drive excitation gives the largest
 //! share, the amplitude that brings the figure to its limit is first estimated by scaling that
-//! excitation's increment linearly, then checked by re-simulation and corrected by secant steps
-//! on re-simulations until the figure is within [`TO_LIMIT_REL_TOL`] of the limit.
+//! excitation's increment linearly, then checked by re-simulation and corrected by regula-falsi
+//! steps (the Illinois variant) on re-simulations until the figure is within [`TO_LIMIT_REL_TOL`]
+//! of the limit. The response is linear, the figure is not: a maximum of p-p values whose pairs
+//! change as zero crossings move with the amplitude, it need not be monotone in it (0.173 m/s² at
+//! a 0.60 mm runout, 0.149 m/s² at 0.65 mm on one lift), so the search keeps a bracket — an
+//! amplitude below the limit and one above, `0` and the problem's own to begin with — and every
+//! step stays inside it; an open secant could leave it and end at 0.
 //!
 //! The profile-alone figure is not the one of a rigid sheave: the speed loop's compliance is part
 //! of the system that the profile excites (a problem without `[machine]` has an ideal drive).
@@ -34,7 +39,7 @@ use serde::Serialize;
 pub const TO_LIMIT_REL_TOL: f64 = 0.005;
 
 /// Most re-simulations of one search for the amplitude at the limit [-].
-pub const TO_LIMIT_MAX_SIMULATIONS: usize = 8;
+pub const TO_LIMIT_MAX_SIMULATIONS: usize = 12;
 
 /// The ride figures of one set of excitations.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -247,18 +252,35 @@ pub fn excitation_shares(
     if f0 >= limit {
         return Ok(Some(out));
     }
-    // Linear estimate from (0, f0) and (present, total), then secant steps on re-simulations.
+    // Linear estimate from (0, f0) and (present, total), then Illinois regula-falsi steps on
+    // re-simulations inside the bracket [xa below the limit, xb above it].
     let (mut xa, mut fa) = (0.0, f0);
     let (mut xb, mut fb) = (present, total);
+    let (mut x, mut f) = (xb, fb);
     let mut simulations = 1;
-    let mut converged = (fb - limit).abs() <= TO_LIMIT_REL_TOL * limit;
+    let mut converged = (f - limit).abs() <= TO_LIMIT_REL_TOL * limit;
+    // Which end the last two steps kept (the Illinois rule halves the other end's weight).
+    let mut kept: Option<bool> = None;
     while !converged && simulations < TO_LIMIT_MAX_SIMULATIONS && fb != fa {
-        let x = (xb + (limit - fb) * (xb - xa) / (fb - fa)).max(0.0);
-        let f = at(x)?;
+        x = xa + (limit - fa) * (xb - xa) / (fb - fa);
+        f = at(x)?;
         simulations += 1;
-        (xa, fa, xb, fb) = (xb, fb, x, f);
-        converged = (fb - limit).abs() <= TO_LIMIT_REL_TOL * limit;
+        converged = (f - limit).abs() <= TO_LIMIT_REL_TOL * limit;
+        let below = f < limit;
+        if below {
+            (xa, fa) = (x, f);
+            if kept == Some(false) {
+                fb = limit + 0.5 * (fb - limit);
+            }
+        } else {
+            (xb, fb) = (x, f);
+            if kept == Some(true) {
+                fa = limit + 0.5 * (fa - limit);
+            }
+        }
+        kept = Some(below);
     }
+    let (xb, fb) = (x, f);
     out.to_limit = Some(ToLimit {
         excitation,
         amplitude: xb,

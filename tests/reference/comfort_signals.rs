@@ -550,51 +550,33 @@ fn wk_analog_response(fs: f64, n: usize, u: impl Fn(f64) -> f64) -> Vec<f64> {
     out
 }
 
-/// Max and nearest-rank A95 of the half-cycle p-p values of `y` (samples at `k / fs`) whose two peaks
-/// both lie in one of the `regions` [s, s]: the definition in docs/checks.md ("peaks" and "regions" rows),
-/// written out directly: a half-cycle runs between two sign changes, its peak is its largest `|y|`.
+/// Max and nearest-rank A95 of the half-cycle p-p values of `y` (samples at `k / fs`) over the
+/// `regions` [s, s]: the definition in docs/checks.md ("peaks" and "regions" rows), written out
+/// directly. Each region's samples are a record of their own; a sample with `|y| ≤ d` (the default
+/// dead band `d` = 0.5 mm/s²) belongs to no segment, a segment runs while the samples beyond the band
+/// keep one sign, its peak is its largest `|y|`, and the first and last segment of the record count
+/// (clipped to the region).
 fn region_pp(y: &[f64], fs: f64, regions: &[(f64, f64)]) -> (f64, f64) {
-    // (index, value) of the peak of every complete half-cycle.
-    let mut peaks: Vec<(usize, f64)> = Vec::new();
-    let mut seg: Option<(f64, usize, f64, bool)> = None; // (sign, peak index, peak, complete)
-    for (i, &v) in y.iter().enumerate() {
-        if v == 0.0 {
-            continue;
-        }
-        seg = Some(match seg {
-            None => (v.signum(), i, v, false),
-            Some((s, j, p, c)) if s == v.signum() => {
-                if v.abs() > p.abs() {
-                    (s, i, v, c)
-                } else {
-                    (s, j, p, c)
-                }
-            }
-            Some((_, j, p, c)) => {
-                if c {
-                    peaks.push((j, p));
-                }
-                (v.signum(), i, v, true)
-            }
-        });
-    }
-    let inside = |i: usize| {
-        let t = i as f64 / fs;
-        regions.iter().any(|&(a, b)| t >= a && t <= b)
-    };
+    let d = ComfortSettings::default().pp_dead_band_mps2;
     let mut pp: Vec<f64> = Vec::new();
-    for w in peaks.windows(2) {
-        // Both peaks in the same region.
-        let t0 = w[0].0 as f64 / fs;
-        let t1 = w[1].0 as f64 / fs;
-        if inside(w[0].0)
-            && inside(w[1].0)
-            && regions
-                .iter()
-                .any(|&(a, b)| t0 >= a && t0 <= b && t1 >= a && t1 <= b)
-        {
-            pp.push(w[0].1.abs() + w[1].1.abs());
+    for &(a, b) in regions {
+        // The signed peak of each segment of the region's record, in time order.
+        let mut peaks: Vec<f64> = Vec::new();
+        for (i, &v) in y.iter().enumerate() {
+            let t = i as f64 / fs;
+            if t < a || t > b || v.abs() <= d {
+                continue;
+            }
+            match peaks.last_mut() {
+                Some(p) if p.signum() == v.signum() => {
+                    if v.abs() > p.abs() {
+                        *p = v;
+                    }
+                }
+                _ => peaks.push(v),
+            }
         }
+        pp.extend(peaks.windows(2).map(|w| w[0].abs() + w[1].abs()));
     }
     pp.sort_by(|a, b| a.total_cmp(b));
     let max = pp.last().copied().unwrap_or(0.0);
@@ -644,9 +626,9 @@ fn the_vibration_metric_weights_the_car_acceleration_not_the_residual() {
     let r = evaluate(&sig, &prof, &limits(), &ComfortSettings::default()).unwrap();
     let y = wk_analog_response(fs, t.len(), |t| prof.state(t).a);
     let (want_max, want_a95) = region_pp(&y, fs, &regions);
-    // The transients leave few half-cycles in the regions (observed six p-p values): A95 of six
-    // values by nearest rank is the maximum.
-    assert_eq!(r.vibration_pp_count, 6);
+    // The transients leave few half-cycles beyond the 0.5 mm/s² band in the regions (observed three
+    // p-p values, six without the band): the A95 of so few values by nearest rank is the maximum.
+    assert_eq!(r.vibration_pp_count, 3);
     // Order of magnitude: 0.13 m/s^2 from the high-pass times the 0.5 low-frequency gain of the upward
     // step, less the part of the swing before the corner: a few hundredths (observed 0.0488).
     assert!(

@@ -111,10 +111,11 @@ fn profile_alone_matches_the_problem_without_drive_excitations_and_the_runout_ac
 
 #[test]
 fn the_runout_at_the_limit_brings_the_figure_to_the_limit() {
-    // No ripple and a 0.6 mm runout, so that the runout governs; the p-p limit halfway between the
-    // figure without runout and the figure with it, so that a runout between 0 and 0.6 mm brings
-    // the figure to it (the A95 limit out of the way).
-    let e = 6.0e-4;
+    // No ripple and a 1.2 mm runout, so that the runout governs (at 0.6 mm the profile's own
+    // transients at the regions' edges still give the larger share: 0.099 of 0.173 m/s²); the p-p
+    // limit halfway between the figure without runout and the figure with it, so that a runout
+    // between 0 and 1.2 mm brings the figure to it (the A95 limit out of the way).
+    let e = 1.2e-3;
     let base = lift()
         .remove("machine.ripple")
         .set("limits.vibration_a95", 10.0);
