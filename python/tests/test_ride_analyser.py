@@ -10,9 +10,9 @@ code:
   after linear resampling, filters starting at rest;
 - the ISO 18738-1 peak-to-peak values over the constant-acceleration, cruise and
   constant-deceleration regions of the motion profile (``hoistopt profile --json``): each region's
-  samples taken as a record of their own, the peak of each half-cycle between two zero crossings and
-  of the two edge segments (region start to first crossing, last crossing to region end), adjacent
-  peaks summed; a zero crossing is the passage of the weighted signal from above +D to below -D or
+  samples taken as a record of their own (with the signal at the region's start and end, linearly
+  interpolated), the peak of each half-cycle between two zero crossings and of the two edge segments
+  (region start to first crossing, last crossing to region end), adjacent peaks summed; a zero crossing is the passage of the weighted signal from above +D to below -D or
   back, D the tool's ``comfort.pp_dead_band`` (0.5 mm/s² by default), so that a wobble about zero
   inside the band splits no half-cycle;
 - their maximum and A95 (nearest rank: the value of rank ceil(0.95 n) of the n values sorted).
@@ -133,11 +133,14 @@ def half_cycle_peaks(x, band=DEAD_BAND):
 
 
 def pp_in_regions(tg, x, regions, band):
-    """p-p values of each region's record (its samples with r0 <= t <= r1), edge segments included."""
+    """p-p values of each region's record, edge segments included: the signal at r0 (linear
+    interpolation), the samples with r0 <= t <= r1, the signal at r1 (a value on a sample repeats it,
+    which changes no peak)."""
     pp = []
     for r0, r1 in regions:
         sel = np.flatnonzero((tg >= r0) & (tg <= r1))
-        pk = run_peaks(x[sel], band)
+        rec = np.concatenate(([np.interp(r0, tg, x)], x[sel], [np.interp(r1, tg, x)]))
+        pk = run_peaks(rec, band)
         pp += [abs(v1) + abs(v2) for (_, v1), (_, v2) in zip(pk[:-1], pk[1:])]
     return pp
 

@@ -19,7 +19,8 @@
 //! 3. *Vibration*: the car acceleration `a_car` weighted by ISO 2631-1 `Wk` ([`wk`], bilinear transform
 //!    at the analysis rate); half-cycle peaks and peak-to-peak values ([`peaks`], zero crossings with a
 //!    dead band of `pp_dead_band_mps2`, default 0.5 mm/s², each region analysed as a record of its
-//!    own, its two edge segments clipped to it counting as half-cycles); maximum and A95 of
+//!    own, its two edge segments clipped to it counting as half-cycles, the signal at its ends
+//!    interpolated); maximum and A95 of
 //!    the p-p values over the constant-acceleration regions (profile phases 1, 3, 5 with positive
 //!    duration: constant acceleration, cruise, constant deceleration, [`CONSTANT_REGION_PHASES`]) and,
 //!    for reference, over the whole trip. This is the figure an analyser on the car floor reports: it
@@ -108,8 +109,8 @@ pub const PP_NOISE_FLOOR_MPS2: f64 = 1.0e-3;
 /// (`midrise-60m`'s recommended design, empty car going down: 2 p-p values, A95 = max = 0.057 m/s²,
 /// flagged as resting on few values, instead of 0.000 m/s² from 78 values of which 74 are below
 /// 1 mm/s²); each region's edge segments count ([`peaks::region_peaks`]), so a quiet region keeps
-/// the p-p value of the transient that reaches into it. On a busy ride (the seed lift's shipped
-/// design) the band moves no maximum, and an A95 by up to 7 % (full car down, second scenario: 0.049
+/// the p-p value of the transient that reaches into it. On a busy ride (the seed lift, 6 ×
+/// 8x19S-FC-13, 1427 kg, jerk 0.305 m/s³) the band moves no maximum, and an A95 by up to 7 % (full car down, second scenario: 0.049
 /// → 0.052 m/s²) where a dip inside the band had split a half-cycle in two.
 pub const PP_DEAD_BAND_MPS2: f64 = 0.5e-3;
 

@@ -86,25 +86,53 @@ pub fn half_cycle_peaks_with_dead_band(x: &[f64], dead_band: f64) -> Vec<Peak> {
     peaks
 }
 
-/// The peaks of the half-cycles of the part of `x` whose sample times `t` lie in `[t0, t1]` \[s\],
-/// analysed as a record of its own: the half-cycles between the region's crossings (dead band
-/// `dead_band` as in [`half_cycle_peaks_with_dead_band`]) **and** the two edge segments, from the
-/// region's start to its first crossing and from its last crossing to the region's end, each clipped
-/// to the region. Indices are those of `x`. `t` must be ascending (the region is one run of samples).
+/// The peaks of the half-cycles of `x` over `[t0, t1]` \[s\], analysed as a record of its own: the
+/// half-cycles between the region's crossings (dead band `dead_band` as in
+/// [`half_cycle_peaks_with_dead_band`]) **and** the two edge segments, from the region's start to
+/// its first crossing and from its last crossing to the region's end, each clipped to the region.
+/// The record is the samples inside the region with the signal at `t0` and at `t1` added, linearly
+/// interpolated between the samples either side when no sample falls on them, so that an edge
+/// segment's value does not depend on where the sampling grid starts (the search analyses at the
+/// simulator's rate, the report at 2048 Hz). Indices are those of `x` (a boundary value carries the
+/// index of the region's first or last sample). `t` must be ascending.
 pub fn region_peaks(x: &[f64], t: &[f64], t0: f64, t1: f64, dead_band: f64) -> Vec<Peak> {
     let d = if dead_band.is_finite() {
         dead_band.max(0.0)
     } else {
         0.0
     };
+    let n = x.len().min(t.len());
+    let (t, x) = (&t[..n], &x[..n]);
+    let i0 = t.partition_point(|&ti| ti < t0);
+    let i1 = t.partition_point(|&ti| ti <= t1);
+    if i0 >= i1 {
+        return Vec::new();
+    }
+    let lerp = |i: usize, tq: f64| {
+        let w = (tq - t[i - 1]) / (t[i] - t[i - 1]);
+        x[i - 1] + w * (x[i] - x[i - 1])
+    };
+    let first = if i0 > 0 && t[i0] > t0 {
+        lerp(i0, t0)
+    } else {
+        x[i0]
+    };
+    let last = if i1 < n && t[i1 - 1] < t1 {
+        lerp(i1, t1)
+    } else {
+        x[i1 - 1]
+    };
+    let record = std::iter::once((i0, first))
+        .chain((i0..i1).map(|i| (i, x[i])))
+        .chain(std::iter::once((i1 - 1, last)));
     let mut peaks = Vec::new();
     let mut sign = 0.0f64;
     let mut best = Peak {
         index: 0,
         value: 0.0,
     };
-    for (i, (&v, &ti)) in x.iter().zip(t).enumerate() {
-        if ti < t0 || ti > t1 || !v.is_finite() || v.abs() <= d {
+    for (i, v) in record {
+        if !v.is_finite() || v.abs() <= d {
             continue;
         }
         let s = v.signum();
@@ -261,6 +289,32 @@ mod tests {
         assert!(raw_pp.iter().any(|&v| v < 2.0 * eps + 1e-15));
         // A band of 0 is the band-less definition.
         assert_eq!(half_cycle_peaks_with_dead_band(&x, 0.0), raw);
+    }
+
+    #[test]
+    fn a_region_edge_between_samples_takes_the_interpolated_signal() {
+        // x = A sin(2π t) at 512 Hz, region [0.37, 2.13] s: neither end falls on a sample. The record
+        // starts on a falling positive half-cycle, so its first peak is the signal at 0.37 s, linearly
+        // interpolated: A sin(0.74π) within the interpolation error A (2π)² Δt² / 8 = 9.4e-7 (Δt =
+        // 1/512 s); asserted at 3e-6. The same at the other end (rising, A sin(4.26π)).
+        let (a, fs) = (0.05, 512.0);
+        let t: Vec<f64> = (0..(3.0 * fs) as usize).map(|i| i as f64 / fs).collect();
+        let w = 2.0 * std::f64::consts::PI;
+        let x: Vec<f64> = t.iter().map(|&t| a * (w * t).sin()).collect();
+        let r = region_peaks(&x, &t, 0.37, 2.13, 0.0);
+        assert_eq!(r.len(), 5, "{r:?}");
+        assert!(
+            (r[0].value - a * (w * 0.37).sin()).abs() <= 3e-6,
+            "{:?}",
+            r[0]
+        );
+        assert!(
+            (r[4].value - a * (w * 2.13).sin()).abs() <= 3e-6,
+            "{:?}",
+            r[4]
+        );
+        // The boundary values carry the indices of the region's first and last samples.
+        assert_eq!((r[0].index, r[4].index), (190, 1090));
     }
 
     #[test]

@@ -552,7 +552,8 @@ fn wk_analog_response(fs: f64, n: usize, u: impl Fn(f64) -> f64) -> Vec<f64> {
 
 /// Max and nearest-rank A95 of the half-cycle p-p values of `y` (samples at `k / fs`) over the
 /// `regions` [s, s]: the definition in docs/checks.md ("peaks" and "regions" rows), written out
-/// directly. Each region's samples are a record of their own; a sample with `|y| ≤ d` (the default
+/// directly. Each region's samples, with the signal at its two ends linearly interpolated, are a
+/// record of their own; a sample with `|y| ≤ d` (the default
 /// dead band `d` = 0.5 mm/s²) belongs to no segment, a segment runs while the samples beyond the band
 /// keep one sign, its peak is its largest `|y|`, and the first and last segment of the record count
 /// (clipped to the region).
@@ -562,9 +563,23 @@ fn region_pp(y: &[f64], fs: f64, regions: &[(f64, f64)]) -> (f64, f64) {
     for &(a, b) in regions {
         // The signed peak of each segment of the region's record, in time order.
         let mut peaks: Vec<f64> = Vec::new();
-        for (i, &v) in y.iter().enumerate() {
-            let t = i as f64 / fs;
-            if t < a || t > b || v.abs() <= d {
+        // The signal at the region's ends, linearly interpolated, then its samples inside.
+        let at = |tq: f64| {
+            let k = ((tq * fs).floor() as usize).min(y.len() - 2);
+            let w = tq * fs - k as f64;
+            y[k] + w * (y[k + 1] - y[k])
+        };
+        let inside = y
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| (a..=b).contains(&(i as f64 / fs)))
+            .map(|(_, &v)| v);
+        let record: Vec<f64> = std::iter::once(at(a))
+            .chain(inside)
+            .chain(std::iter::once(at(b)))
+            .collect();
+        for v in record {
+            if v.abs() <= d {
                 continue;
             }
             match peaks.last_mut() {

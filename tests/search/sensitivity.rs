@@ -10,7 +10,7 @@ use hoistopt::problem::Problem;
 
 /// The mid-rise shortest-flight problem made cheap: 20 m travel, one rope type, counts 4 to 5 (4 fail
 /// the safety factor, so 5 is the top of the range and recommended), the loaded car up only, no
-/// uncertainty, 3 modes at a 4 ms step, and a p-p limit of 0.09 m/s² that binds (the smoothest jerk
+/// uncertainty, 3 modes at a 4 ms step, and a p-p limit (0.10 m/s² below) that binds (the smoothest jerk
 /// that passes it sets the flight time). `vib` and `frame_lo` set the p-p limit and the frame
 /// mass's lower bound.
 fn problem(vib: f64, frame_lo: f64) -> Problem {
@@ -69,17 +69,19 @@ fn item<'a>(s: &'a Solution, name: &str) -> &'a Sensitivity {
         .unwrap_or_else(|| panic!("no sensitivity {name}: {:?}", s.sensitivities))
 }
 
-/// Observed on this problem: the p-p limit relaxed by 1 % re-solves to -0.002446 s against the
-/// predicted -0.002441 s (0.2 %); the frame bound lowered by 20 kg to -0.006577 s against -0.006232 s
-/// (5.5 %: the re-solve lands on the search's comfort boundary, analysed at 256 Hz, whose difference to
-/// the report's analysis varies by a few 1e-4 relative between designs). About 3x the worse.
-/// (Relaxed by 5 % the p-p limit re-solves to -0.045 s: the jerk jumps past a flat stretch of the
-/// p-p curve, beyond the first-order range.)
+/// Observed on this problem (p-p limit 0.10 m/s²): the p-p limit relaxed by 1 % re-solves to
+/// -0.001773 s against the predicted -0.001687 s (5.1 %: the re-solve lands on the search's comfort
+/// boundary, analysed at the simulator's rate, whose difference to the report's analysis varies by a
+/// few 1e-4 relative between designs); the frame bound lowered by 20 kg to -0.005227 s against
+/// -0.005133 s (1.8 %). About 3x the worse. (At limits of 0.09 and 0.095 m/s² the optimum sits on a
+/// kink of the worst p-p against the jerk, where the largest p-p value passes from one pair of
+/// half-cycles to another, and the price's own step check refuses it: its two steps disagree by 30
+/// and 69 %.)
 const RESOLVE_REL_TOL: f64 = 0.15;
 
 #[test]
 fn prices_agree_with_a_re_solve_with_the_item_relaxed() {
-    let (vib, frame_lo) = (0.09, 300.0);
+    let (vib, frame_lo) = (0.10, 300.0);
     let base = run(&problem(vib, frame_lo));
     let f0 = base.recommended_evaluation().objective;
     assert!(

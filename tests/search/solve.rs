@@ -286,7 +286,7 @@ impl Edit for str {
 fn a_design_on_a_comfort_limit_stays_feasible_in_the_final_run() {
     // Shortest flight with the analyser p-p limit at 0.12 m/s² on the mid-rise problem, one rope and
     // count, frame fixed at 300 kg: simulated, the worst p-p is 0.065 m/s² at jerk 0.4 m/s³ and
-    // 0.140–0.175 at 1.0–1.2, so the fastest admissible profile lies on the limit. The search keeps
+    // 0.227–0.253 at 1.0–1.2, so the fastest admissible profile lies on the limit. The search keeps
     // `SEARCH_COMFORT_MARGIN_REL` (2e-3 relative) from comfort limits, about 3 × the 2–6e-4 by which
     // its analysis rate differs from the final run's (docs/checks.md): the recommendation simulated again at
     // the report's settings must meet every limit, with `vibration_pp` within 1 % of its limit.
