@@ -72,7 +72,7 @@ pub struct RippleHarmonic {
     pub order: f64,
     /// Amplitude as a fraction of the rated torque [-].
     pub amplitude: f64,
-    /// Phase \[rad\].
+    /// Phase \[rad\] (the file gives degrees).
     pub phase: f64,
 }
 
@@ -80,7 +80,7 @@ pub struct RippleHarmonic {
 /// loop, sheave eccentricity and torque ripple.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Machine {
-    /// Sheave + rotor inertia on the sheave shaft `J` \[kg m²\].
+    /// Sheave + rotor inertia on the sheave shaft `J` \[kg m²\] (gearless).
     pub inertia: f64,
     /// Speed-loop bandwidth `f_b` \[Hz\].
     pub speed_loop: f64,
@@ -88,9 +88,9 @@ pub struct Machine {
     pub speed_loop_damping: f64,
     /// Sheave eccentricity / radial runout `e` \[m\].
     pub eccentricity: f64,
-    /// Eccentricity phase `φ_e` \[rad\].
+    /// Eccentricity phase `φ_e` \[rad\] (the file gives degrees).
     pub eccentricity_phase: f64,
-    /// Rated torque `T_rated` \[N m\].
+    /// Rated torque `T_rated` \[N m\] (0 when no ripple is given).
     pub rated_torque: f64,
     /// Torque-ripple harmonics.
     pub ripple: Vec<RippleHarmonic>,

@@ -314,23 +314,7 @@ impl Problem {
             rope_loss_time: self.damping.rope_loss_time,
             car_damper: self.damping.car,
             axial_stiffness_factor: 1.0,
-            machine: self.machine.as_ref().map(|m| crate::installation::Machine {
-                inertia: m.inertia,
-                speed_loop: m.speed_loop,
-                speed_loop_damping: m.speed_loop_damping,
-                eccentricity: m.eccentricity,
-                eccentricity_phase: m.eccentricity_phase,
-                rated_torque: m.rated_torque,
-                ripple: m
-                    .ripple
-                    .iter()
-                    .map(|r| crate::installation::RippleHarmonic {
-                        order: r.order,
-                        amplitude: r.amplitude,
-                        phase: r.phase,
-                    })
-                    .collect(),
-            }),
+            machine: self.machine.clone(),
         }
     }
 

@@ -86,36 +86,10 @@ pub struct RawEmergencyStop {
     pub load_fractions: Option<Vec<f64>>,
 }
 
-/// One torque-ripple harmonic of the machine, `amplitude · T_rated · sin(order · θ + phase)`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Ripple {
-    /// Harmonic order per sheave revolution [-].
-    pub order: f64,
-    /// Amplitude as a fraction of the rated torque [-].
-    pub amplitude: f64,
-    /// Phase \[rad\] (the file gives degrees).
-    pub phase: f64,
-}
-
-/// The traction machine of the coupled drive (model.md section 8): sheave and rotor inertia, speed
-/// loop, sheave eccentricity and torque ripple.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Machine {
-    /// Sheave + rotor inertia on the sheave shaft `J` \[kg m²\] (gearless).
-    pub inertia: f64,
-    /// Speed-loop bandwidth `f_b` \[Hz\].
-    pub speed_loop: f64,
-    /// Speed-loop damping ratio `zeta_b` [-].
-    pub speed_loop_damping: f64,
-    /// Sheave eccentricity / radial runout `e` \[m\].
-    pub eccentricity: f64,
-    /// Eccentricity phase `φ_e` \[rad\] (the file gives degrees).
-    pub eccentricity_phase: f64,
-    /// Rated torque `T_rated` \[N m\] (0 when no ripple is given).
-    pub rated_torque: f64,
-    /// Torque-ripple harmonics.
-    pub ripple: Vec<Ripple>,
-}
+/// The validated machine is the installation's ([`crate::installation::Machine`]: the file's
+/// degrees in radians, the rated torque 0 when no ripple is given); a ripple harmonic is its
+/// [`crate::installation::RippleHarmonic`].
+pub use crate::installation::{Machine, RippleHarmonic as Ripple};
 
 /// The emergency stop of `\[emergency_stop\]` (docs/model.md §11).
 #[derive(Debug, Clone, PartialEq, Serialize)]
