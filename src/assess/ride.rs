@@ -252,15 +252,40 @@ pub fn excitation_shares(
     if f0 >= limit {
         return Ok(Some(out));
     }
-    // Linear estimate from (0, f0) and (present, total), then Illinois regula-falsi steps on
-    // re-simulations inside the bracket [xa below the limit, xb above it].
+    let (amplitude, figure_mps2, simulations, converged) =
+        amplitude_at_limit(at, (f0, present, total), limit)?;
+    out.to_limit = Some(ToLimit {
+        excitation,
+        amplitude,
+        unit,
+        present,
+        figure_mps2,
+        simulations,
+        converged,
+    });
+    Ok(Some(out))
+}
+
+/// The amplitude `x` at which `at(x)`, the governing figure re-simulated [m/s²], reaches `limit`:
+/// from `f0 = at(0) < limit` and `total = at(present) > limit`, the linear estimate, then Illinois
+/// regula-falsi steps inside the bracket [below the limit, above it] until the figure is within
+/// [`TO_LIMIT_REL_TOL`] of the limit or [`TO_LIMIT_MAX_SIMULATIONS`] are spent. Returns the last
+/// amplitude tried, its figure, the simulations counted (the one at `present` included) and
+/// whether it converged.
+fn amplitude_at_limit(
+    mut at: impl FnMut(f64) -> Result<f64, EvalError>,
+    (f0, present, total): (f64, f64, f64),
+    limit: f64,
+) -> Result<(f64, f64, usize, bool), EvalError> {
     let (mut xa, mut fa) = (0.0, f0);
     let (mut xb, mut fb) = (present, total);
     let (mut x, mut f) = (xb, fb);
     let mut simulations = 1;
     let mut converged = (f - limit).abs() <= TO_LIMIT_REL_TOL * limit;
-    // Which end the last two steps kept (the Illinois rule halves the other end's weight).
-    let mut kept: Option<bool> = None;
+    // Whether the previous step replaced the end below the limit; when the same end is replaced
+    // twice in a row, the other end's residual is halved (the Illinois rule), so that a stale end
+    // does not hold the steps to one side.
+    let mut last_below: Option<bool> = None;
     while !converged && simulations < TO_LIMIT_MAX_SIMULATIONS && fb != fa {
         x = xa + (limit - fa) * (xb - xa) / (fb - fa);
         f = at(x)?;
@@ -269,26 +294,16 @@ pub fn excitation_shares(
         let below = f < limit;
         if below {
             (xa, fa) = (x, f);
-            if kept == Some(false) {
+            if last_below == Some(true) {
                 fb = limit + 0.5 * (fb - limit);
             }
         } else {
             (xb, fb) = (x, f);
-            if kept == Some(true) {
+            if last_below == Some(false) {
                 fa = limit + 0.5 * (fa - limit);
             }
         }
-        kept = Some(below);
+        last_below = Some(below);
     }
-    let (xb, fb) = (x, f);
-    out.to_limit = Some(ToLimit {
-        excitation,
-        amplitude: xb,
-        unit,
-        present,
-        figure_mps2: fb,
-        simulations,
-        converged,
-    });
-    Ok(Some(out))
+    Ok((x, f, simulations, converged))
 }

@@ -53,34 +53,38 @@ pub fn half_cycle_peaks(x: &[f64]) -> Vec<Peak> {
 /// beyond `+dead_band` to beyond `−dead_band` or back (`dead_band` in the unit of the signal, m/s²
 /// for vibration, ≥ 0; a negative or non-finite value counts as 0).
 pub fn half_cycle_peaks_with_dead_band(x: &[f64], dead_band: f64) -> Vec<Peak> {
+    let mut peaks = segment_peaks(x.iter().copied().enumerate(), dead_band);
+    // The first and the last segment are open (no crossing before or after): not half-cycles.
+    if peaks.len() < 2 {
+        return Vec::new();
+    }
+    peaks.pop();
+    peaks.remove(0);
+    peaks
+}
+
+/// The peak of every segment of `record` (index, value): a segment runs while the samples beyond
+/// the band `dead_band` (≥ 0; negative or non-finite counts as 0) keep one sign, and ends where
+/// the signal passes beyond the band on the other side; samples inside the band or not finite
+/// belong to no segment. The first and the last segment are included.
+fn segment_peaks(record: impl Iterator<Item = (usize, f64)>, dead_band: f64) -> Vec<Peak> {
     let d = if dead_band.is_finite() {
         dead_band.max(0.0)
     } else {
         0.0
     };
-    let mut peaks = Vec::new();
-    // Side of the current segment (0 before the first sample beyond the band), whether the segment
-    // began at a crossing (complete), and its peak so far.
-    let mut sign = 0.0f64;
-    let mut complete = false;
-    let mut best = Peak {
-        index: 0,
-        value: 0.0,
-    };
-    for (i, &v) in x.iter().enumerate() {
+    let mut peaks: Vec<Peak> = Vec::new();
+    for (i, v) in record {
         if !v.is_finite() || v.abs() <= d {
             continue;
         }
-        let s = v.signum();
-        if s != sign {
-            if sign != 0.0 && complete {
-                peaks.push(best);
+        match peaks.last_mut() {
+            Some(p) if p.value.signum() == v.signum() => {
+                if v.abs() > p.value.abs() {
+                    *p = Peak { index: i, value: v };
+                }
             }
-            complete = sign != 0.0;
-            sign = s;
-            best = Peak { index: i, value: v };
-        } else if v.abs() > best.value.abs() {
-            best = Peak { index: i, value: v };
+            _ => peaks.push(Peak { index: i, value: v }),
         }
     }
     peaks
@@ -96,11 +100,6 @@ pub fn half_cycle_peaks_with_dead_band(x: &[f64], dead_band: f64) -> Vec<Peak> {
 /// simulator's rate, the report at 2048 Hz). Indices are those of `x` (a boundary value carries the
 /// index of the region's first or last sample). `t` must be ascending.
 pub fn region_peaks(x: &[f64], t: &[f64], t0: f64, t1: f64, dead_band: f64) -> Vec<Peak> {
-    let d = if dead_band.is_finite() {
-        dead_band.max(0.0)
-    } else {
-        0.0
-    };
     let n = x.len().min(t.len());
     let (t, x) = (&t[..n], &x[..n]);
     let i0 = t.partition_point(|&ti| ti < t0);
@@ -125,31 +124,7 @@ pub fn region_peaks(x: &[f64], t: &[f64], t0: f64, t1: f64, dead_band: f64) -> V
     let record = std::iter::once((i0, first))
         .chain((i0..i1).map(|i| (i, x[i])))
         .chain(std::iter::once((i1 - 1, last)));
-    let mut peaks = Vec::new();
-    let mut sign = 0.0f64;
-    let mut best = Peak {
-        index: 0,
-        value: 0.0,
-    };
-    for (i, v) in record {
-        if !v.is_finite() || v.abs() <= d {
-            continue;
-        }
-        let s = v.signum();
-        if s != sign {
-            if sign != 0.0 {
-                peaks.push(best);
-            }
-            sign = s;
-            best = Peak { index: i, value: v };
-        } else if v.abs() > best.value.abs() {
-            best = Peak { index: i, value: v };
-        }
-    }
-    if sign != 0.0 {
-        peaks.push(best);
-    }
-    peaks
+    segment_peaks(record, dead_band)
 }
 
 /// Peak-to-peak values of all adjacent peaks.
