@@ -9,7 +9,7 @@ use hoistopt::assess::simulate;
 use hoistopt::problem::Problem;
 
 /// The seed problem file (108 m, 6 m/s, counterweight, coupled drive, baseline design).
-const SEED_TOML: &str = include_str!("../problems/seed-108m.toml");
+const SEED_TOML: &str = include_str!("../../problems/seed-108m.toml");
 
 fn four_cases(p: &Problem) -> f64 {
     let d = p.baseline.clone().expect("the seed problem has a baseline");

@@ -29,7 +29,7 @@ use hoistopt::sim::{
 };
 
 /// The seed problem file (108 m, 6 m/s, 6 ropes of 0.58 kg/m, baseline 540 kg frame, jerk 0.5).
-const SEED_TOML: &str = include_str!("../problems/seed-108m.toml");
+const SEED_TOML: &str = include_str!("../../problems/seed-108m.toml");
 
 /// The seed-like per-rope system of the verification tests (108 m travel, 390 kg per rope).
 fn seed_system() -> RopeSystem {
