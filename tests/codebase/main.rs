@@ -14,6 +14,7 @@ mod no_process_citations;
 mod no_prose_in_optimize;
 mod one_home_constants;
 mod reports_budget;
+mod sizes;
 
 use std::path::{Path, PathBuf};
 
