@@ -295,14 +295,14 @@ pub fn with_values(
 #[derive(Debug, Clone)]
 pub struct Check {
     /// The summary `check` prints (its warnings include the work warnings).
-    pub summary: crate::report::check::CheckSummary,
+    pub summary: crate::assess::check::CheckSummary,
     /// When the work of `solve` or of simulating the baseline is refused: the message.
     pub refused: Option<String>,
 }
 
 /// The summary of a valid problem and the verdict on the work `solve` and `simulate` would take.
 pub fn check(problem: &Problem) -> Result<Check, ApiError> {
-    let mut summary = crate::report::check::summarize(problem)
+    let mut summary = crate::assess::check::summarize(problem)
         .map_err(|e| ApiError::Input(format!("motion profile: {e}")))?;
     let mut verdicts = vec![solve_work(problem)];
     if let Some(b) = &problem.baseline {
@@ -515,8 +515,18 @@ pub fn simulate(
     let comfort = comfort(problem);
     let (ev, responses) = crate::assess::evaluate(problem, design, settings, &comfort)
         .map_err(|e| ApiError::Runtime(format!("simulation failed: {e}")))?;
-    let mut summary =
-        crate::report::simulation_summary(problem, design, settings, &comfort, &ev, &responses);
+    let campbell = crate::assess::campbell::governing_vibration_case(&ev)
+        .and_then(|i| responses.get(i))
+        .and_then(|r| crate::assess::campbell::campbell_of(problem, r, settings.modes));
+    let mut summary = crate::report::simulation_summary(
+        problem,
+        design,
+        settings,
+        &comfort,
+        &ev,
+        &responses,
+        campbell.as_ref(),
+    );
     let stop_files = landing_and_stops(problem, design, &mut summary)?;
     Ok(Simulation {
         evaluation: ev,
@@ -574,7 +584,14 @@ pub fn report_files(
     timing: Option<crate::report::design::Timing>,
     csv: CsvRate,
 ) -> Vec<(String, String)> {
-    crate::report::design::render(problem, label, solution, &comfort(problem), timing, csv)
+    let comfort = comfort(problem);
+    let facts = crate::assess::facts::DesignFacts::of(
+        problem,
+        solution.recommended_evaluation(),
+        &solution.recommended_responses,
+        &comfort,
+    );
+    crate::report::design::render(problem, label, solution, &comfort, timing, csv, &facts)
 }
 
 /// Publish `files` as the output set of `out` (every file or none, with its `.hoistopt-manifest`),

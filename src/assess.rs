@@ -22,7 +22,10 @@ use serde::Serialize;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
+pub mod campbell;
+pub mod check;
 mod constraint;
+pub mod facts;
 pub mod metric;
 mod plant;
 pub mod ride;

@@ -605,7 +605,7 @@ pub fn model_settings(
 /// to stderr, so that `simulate` and `solve` do not run on them silently.
 fn warn_about_inputs(problem: &Problem) {
     // A profile error here is reported by the command itself, with its context.
-    if let Ok(summary) = crate::report::check::summarize(problem) {
+    if let Ok(summary) = crate::assess::check::summarize(problem) {
         for w in &summary.warnings {
             note(&format!("warning: {w}"));
         }

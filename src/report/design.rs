@@ -1,6 +1,7 @@
 //! The design report of `solve`: `report.md`, `report.html` (linking the plots), `results.json`, SVG plots
 //! and the CSV time series of the recommended design.
 
+use crate::assess::facts::DesignFacts;
 use crate::assess::objective_unit;
 use crate::comfort::ComfortSettings;
 use crate::optimize::solve::{Solution, SolveStatus};
@@ -19,7 +20,8 @@ use std::fmt::Write as _;
 
 pub use crate::report::results::Timing;
 
-/// Every file of the report, as (file name, contents); the case CSVs at `csv` ([`CsvRate`]).
+/// Every file of the report, as (file name, contents); the case CSVs at `csv` ([`CsvRate`]);
+/// `facts` are the recommended design's figures beyond its evaluation ([`DesignFacts::of`]).
 pub fn render(
     problem: &Problem,
     problem_file: &str,
@@ -27,7 +29,9 @@ pub fn render(
     comfort: &ComfortSettings,
     timing: Option<Timing>,
     csv: CsvRate,
+    facts: &DesignFacts,
 ) -> Vec<(String, String)> {
+    let campbell = facts.campbell.as_ref();
     let rec = sol.recommended_evaluation();
     let mut files: Vec<(String, String)> = Vec::new();
     let mut svgs: Vec<(String, String)> = Vec::new();
@@ -44,15 +48,14 @@ pub fn render(
         ));
     }
     // Every evaluation has at least one case (validation requires one).
-    let gov = crate::report::governing_vibration_case(rec).unwrap_or(0);
+    let gov = crate::assess::campbell::governing_vibration_case(rec).unwrap_or(0);
     let r = &sol.recommended_responses[gov];
     let label = &rec.cases[gov].label;
     svgs.push((
         "displacement-tension.svg".into(),
         disp_tension_plot(label, r),
     ));
-    let campbell = crate::report::campbell_of(problem, r, problem.model.modes);
-    if let Some(c) = &campbell {
+    if let Some(c) = campbell {
         svgs.push((
             "campbell.svg".into(),
             campbell_plot(label, crate::report::campbell_model_name(r), c),
@@ -70,9 +73,6 @@ pub fn render(
         svgs.push((crate::report::stops::STOP_PLOT.into(), svg));
     }
 
-    let sheet = crate::report::sheet::SheetData::new(problem, sol, comfort);
-    let ride =
-        crate::assess::ride::excitation_shares(problem, &rec.design, rec, &problem.model, comfort);
     let md = report_md(
         problem,
         problem_file,
@@ -80,9 +80,9 @@ pub fn render(
         comfort,
         timing.clone(),
         gov,
-        campbell.as_ref(),
-        &sheet,
-        &ride,
+        campbell,
+        facts,
+        &facts.ride,
     );
     files.push((
         "report.html".into(),
@@ -101,9 +101,9 @@ pub fn render(
             sol,
             comfort,
             timing,
-            crate::report::campbell_json(label, r, campbell.as_ref()),
-            &sheet,
-            &ride,
+            crate::report::campbell_json(label, r, campbell),
+            facts,
+            &facts.ride,
         ),
     ));
     for (i, c) in rec.cases.iter().enumerate() {
@@ -300,7 +300,7 @@ fn report_md(
     timing: Option<Timing>,
     gov: usize,
     campbell: Option<&crate::sim::Campbell>,
-    sheet: &crate::report::sheet::SheetData,
+    sheet: &DesignFacts,
     ride: &crate::report::ride::Ride,
 ) -> String {
     let rec = sol.recommended_evaluation();

@@ -712,20 +712,6 @@ pub fn profile_summary(profile: &Profile, jerks: &crate::motion::Jerks) -> serde
     })
 }
 
-/// Index of the case with the largest constant-region p-p vibration (the first of equals); `None`
-/// without cases.
-pub fn governing_vibration_case(ev: &crate::assess::Evaluation) -> Option<usize> {
-    let mut best: Option<usize> = None;
-    for (i, c) in ev.cases.iter().enumerate() {
-        if best.is_none_or(|b| {
-            c.comfort.vibration_pp_max_mps2 > ev.cases[b].comfort.vibration_pp_max_mps2
-        }) {
-            best = Some(i);
-        }
-    }
-    best
-}
-
 /// `simulation.json`: the design, settings, safety, per-case results and constraints of a simulation,
 /// the drive (`"rigid"` or `"coupled"`), the machine settings ([`machine_summary`]) and the Campbell
 /// diagram of the case with the largest p-p vibration ([`campbell_json`]).
@@ -736,6 +722,7 @@ pub fn simulation_summary(
     comfort: &crate::comfort::ComfortSettings,
     ev: &crate::assess::Evaluation,
     responses: &[crate::sim::Response],
+    campbell: Option<&crate::sim::Campbell>,
 ) -> serde_json::Value {
     let doc = json!({
         "schema_version": SCHEMA_VERSION,
@@ -752,9 +739,9 @@ pub fn simulation_summary(
         "feasible": ev.feasible,
         "drive": responses.first().map_or(crate::sim::DriveModel::Rigid.kind(), |r| r.drive.kind()),
         "machine": machine_summary(problem, ev, responses),
-        "campbell": governing_vibration_case(ev).and_then(|i| {
+        "campbell": crate::assess::campbell::governing_vibration_case(ev).and_then(|i| {
             let r = responses.get(i)?;
-            Some(campbell_json(&ev.cases[i].label, r, campbell_of(problem, r, settings.modes).as_ref()))
+            Some(campbell_json(&ev.cases[i].label, r, campbell))
         }),
     });
     with_scenarios(doc, problem)
@@ -1165,34 +1152,6 @@ pub fn case_table(ev: &crate::assess::Evaluation) -> String {
         if s.pass { "pass" } else { "FAIL" }
     );
     o
-}
-
-/// The Campbell diagram of a simulated case (its car side, counterweight side and drive as
-/// simulated, [`crate::sim::modes::campbell`]) at [`crate::sim::modes::CAMPBELL_POSITIONS`] car
-/// positions over the travel, with `modes` Galerkin modes per span, the rated speed and the
-/// sheave diameter of `problem.drive`. `None` if the frozen system cannot be solved (a mass matrix
-/// that is not positive definite; not reached by a validated problem).
-pub fn campbell_of(
-    problem: &crate::problem::Problem,
-    r: &crate::sim::Response,
-    modes: usize,
-) -> Option<crate::sim::Campbell> {
-    use crate::sim::modes::{campbell, travel_positions, CAMPBELL_POSITIONS};
-    let model = crate::sim::Model {
-        car: r.system.clone(),
-        cwt: r.counterweight.clone(),
-        drive: r.drive.clone(),
-    };
-    campbell(
-        &crate::sim::ModeCache::new(),
-        &model,
-        modes,
-        &travel_positions(problem.hoistway.travel, CAMPBELL_POSITIONS),
-        problem
-            .installation()
-            .sheave_rotation_hz(problem.drive.speed),
-    )
-    .ok()
 }
 
 /// Which frozen system a Campbell diagram of `r` is computed on, in words.

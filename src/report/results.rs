@@ -59,11 +59,11 @@ pub(crate) fn results_json(
     comfort: &ComfortSettings,
     timing: Option<Timing>,
     campbell: serde_json::Value,
-    sheet: &crate::report::sheet::SheetData,
+    sheet: &crate::assess::facts::DesignFacts,
     ride: &crate::report::ride::Ride,
 ) -> String {
     let rec = sol.recommended_evaluation();
-    let (installation, cost_of_mass) = sheet.json();
+    let (installation, cost_of_mass) = crate::report::sheet::json(sheet);
     let candidates: Vec<_> = sol
         .candidates
         .iter()

@@ -2,56 +2,23 @@
 //! (`installation`, `cost_of_mass`): the figures of [`crate::sheet`] for the recommended design, and
 //! what 100 kg of frame buys and costs ([`crate::assess::mass_cost`]).
 
-use crate::assess::{calculation_sheet, mass_cost, sheet_runs, MassCost};
-use crate::comfort::ComfortSettings;
-use crate::optimize::solve::Solution;
+use crate::assess::facts::{DesignFacts, MASS_STEP_KG};
 use crate::problem::Problem;
-use crate::sheet::{Landings, Sheet};
+use crate::sheet::Landings;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 
-/// Frame mass added and removed to price the mass on the car \[kg\].
-pub const MASS_STEP_KG: f64 = 100.0;
-
-/// The sheet of the recommended design and its cost of mass, computed once per report.
-pub struct SheetData {
-    /// The calculation sheet, with a counterweight.
-    pub sheet: Option<Sheet>,
-    /// The cost of mass, or why it could not be evaluated.
-    pub cost: Result<MassCost, String>,
-}
-
-impl SheetData {
-    /// The recommended design's sheet (with its simulated trips) and its cost of mass (two more
-    /// evaluations at ±[`MASS_STEP_KG`]).
-    pub fn new(problem: &Problem, sol: &Solution, comfort: &ComfortSettings) -> SheetData {
-        let rec = sol.recommended_evaluation();
-        let runs = sheet_runs(rec, &sol.recommended_responses);
-        SheetData {
-            sheet: calculation_sheet(problem, &rec.design, &runs),
-            cost: mass_cost(
-                problem,
-                rec,
-                &sol.recommended_responses,
-                MASS_STEP_KG,
-                comfort,
-            )
-            .map_err(|e| e.to_string()),
-        }
-    }
-
-    /// `results.json`'s `installation` and `cost_of_mass`.
-    pub fn json(&self) -> (Value, Value) {
-        let cost = match &self.cost {
-            Ok(c) => json!({
-                "step_kg": MASS_STEP_KG,
-                "method": "re-evaluation of the design at the frame mass minus and plus the step",
-                "at": c,
-            }),
-            Err(e) => json!({ "error": e }),
-        };
-        (json!(self.sheet), cost)
-    }
+/// `results.json`'s `installation` and `cost_of_mass` objects of a design's facts.
+pub fn json(facts: &DesignFacts) -> (Value, Value) {
+    let cost = match &facts.cost {
+        Ok(c) => json!({
+            "step_kg": MASS_STEP_KG,
+            "method": "re-evaluation of the design at the frame mass minus and plus the step",
+            "at": c,
+        }),
+        Err(e) => json!({ "error": e }),
+    };
+    (json!(facts.sheet), cost)
 }
 
 /// `v` to 3 significant figures, trailing zeros kept (`1.40`, `0.120`, `179`) as an engineer writes
@@ -88,7 +55,7 @@ fn change(v: f64, unit: &str) -> String {
 }
 
 /// The `## Calculation sheet` and `## Cost of mass` sections (Markdown).
-pub fn md(problem: &Problem, data: &SheetData) -> String {
+pub fn md(problem: &Problem, data: &DesignFacts) -> String {
     let mut o = String::new();
     let _ = writeln!(o, "## Calculation sheet of the recommended design\n");
     let Some(s) = &data.sheet else {
@@ -221,7 +188,7 @@ pub fn md(problem: &Problem, data: &SheetData) -> String {
     o
 }
 
-fn cost_md(data: &SheetData) -> String {
+fn cost_md(data: &DesignFacts) -> String {
     let mut o = String::new();
     let _ = writeln!(o, "## Cost of mass on the car frame\n");
     let c = match &data.cost {

@@ -57,7 +57,11 @@ fn fn_name(line: &str) -> Option<&str> {
         match w {
             "pub" | "const" | "unsafe" | "async" | "extern" | "\"C\"" => continue,
             w if w.starts_with("pub(") => continue,
-            "fn" => return words.next().map(|n| n.split(['(', '<']).next().unwrap_or(n)),
+            "fn" => {
+                return words
+                    .next()
+                    .map(|n| n.split(['(', '<']).next().unwrap_or(n))
+            }
             _ => return None,
         }
     }
@@ -116,14 +120,24 @@ fn the_scanner_measures_a_known_function_and_ignores_braces_in_literals() {
 #[test]
 fn no_function_or_file_in_src_is_over_the_size_limits() {
     let mut files = Vec::new();
-    super::rust_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"), &mut files);
-    assert!(files.len() > 50, "the source walk found {} files", files.len());
+    super::rust_files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
+        &mut files,
+    );
+    assert!(
+        files.len() > 50,
+        "the source walk found {} files",
+        files.len()
+    );
     let mut over = Vec::new();
     for path in &files {
         let text = std::fs::read_to_string(path).unwrap();
         let (long, len) = measure(&text);
         let name = path.display();
-        over.extend(long.iter().map(|(f, at, n)| format!("{name}:{at} fn {f}: {n} lines")));
+        over.extend(
+            long.iter()
+                .map(|(f, at, n)| format!("{name}:{at} fn {f}: {n} lines")),
+        );
         if len > MAX_FILE_LINES {
             over.push(format!("{name}: {len} lines"));
         }

@@ -118,14 +118,8 @@ fn a_brake_that_slips_the_ropes_refuses_the_design_on_stop_traction() {
 #[test]
 fn the_report_has_a_stops_section_and_the_governing_stop_plot() {
     let (p, s) = solved();
-    let files = hoistopt::report::design::render(
-        p,
-        "p.toml",
-        s,
-        &ComfortSettings::default(),
-        None,
-        hoistopt::report::CsvRate::default(),
-    );
+    let files =
+        hoistopt::api::report_files(p, "p.toml", s, None, hoistopt::report::CsvRate::default());
     let get = |name: &str| {
         files
             .iter()
