@@ -15,8 +15,9 @@ const GRID_HISTORY_PENALTY: f64 = 100.0;
 
 /// Evaluate the full grid and return its best point by the search's ranking. Status: global
 /// `Converged` (complete enumeration) or `Infeasible`; local `Skipped`.
-pub fn grid<E: Evaluator + ?Sized>(
-    eval: &E,
+/// The evaluator is a trait object: the grid is compiled once whatever the callers' types.
+pub fn grid(
+    eval: &dyn Evaluator,
     bounds: &Bounds,
     points_per_axis: usize,
 ) -> Result<SearchResult, OptimizeError> {

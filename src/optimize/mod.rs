@@ -515,8 +515,12 @@ fn finish<E: Evaluator + ?Sized>(
 
 /// Global search then local refinement of one sub-problem (module docs). Never panics; bad
 /// bounds or settings are an [`OptimizeError`].
-pub fn search<E: Evaluator + ?Sized>(
-    eval: &E,
+///
+/// The evaluator is taken as a trait object so that the search is compiled once, in this crate,
+/// whatever the callers' evaluator types (a closure per test or per stage would otherwise each
+/// instantiate the whole global and local stages again); the arithmetic is the same.
+pub fn search(
+    eval: &dyn Evaluator,
     bounds: &Bounds,
     settings: &SearchSettings,
 ) -> Result<SearchResult, OptimizeError> {

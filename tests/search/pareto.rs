@@ -1,5 +1,6 @@
 //! `objective.minimize = "pareto"` end to end on a cheap problem (the shipped mid-rise Pareto problem
-//! cut to 20 m of travel, 3 modes, a 5 ms step and one load case, up at rated load): the front has at least 12 points,
+//! cut to 20 m of travel, 3 modes, a 5 ms step, one load case, up at rated load, and no emergency
+//! stops): the front has at least 12 points,
 //! every one feasible when simulated again from scratch in every scenario and against every limit,
 //! pairwise non-dominated with flight time strictly rising and vibration strictly falling, the knee
 //! (the recommendation) is one of them, and `results.json` and `pareto.svg` carry the front.
@@ -12,12 +13,17 @@ use hoistopt::comfort::ComfortSettings;
 use hoistopt::motion::Jerks;
 use hoistopt::problem::{Design, Problem};
 
-/// The cheap variant of `problems/midrise-60m-pareto.toml`.
+/// The cheap variant of `problems/midrise-60m-pareto.toml`. Without `[emergency_stop]` (and the
+/// `[machine]` inertia that only the stops use) every design is evaluated by its trips alone: the
+/// front's properties (feasible, non-dominated, the knee among its points) hold for whatever
+/// constraints the evaluation has, and the stops in the search are tested by `solve_stops` and
+/// `stop_price`.
 fn cheap_text() -> String {
     let t = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/midrise-60m-pareto.toml"),
     )
     .unwrap();
+    let t = without_table(&without_table(&t, "emergency_stop"), "machine");
     let t = set_line(&t, "travel", "travel = 20.0");
     let t = set_line(&t, "load_fractions", "load_fractions = [1.0]");
     let t = set_line(&t, "directions", "directions = [\"up\"]");
@@ -95,7 +101,7 @@ fn the_front_is_feasible_non_dominated_and_holds_the_knee() {
     );
     assert_eq!(front[k]["knee"], true);
     assert_eq!(doc["recommended"]["design"], front[k]["design"]);
-    // Spread: no gap between neighbours exceeds half the front's normalised extent (observed 0.18,
+    // Spread: no gap between neighbours exceeds half the front's normalised extent (observed 0.37,
     // 17 points, 14 levels).
     assert!(doc["pareto_knee"]["largest_gap"].as_f64().unwrap() < 0.5);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();

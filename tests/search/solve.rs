@@ -1,6 +1,7 @@
-//! `hoistopt solve` end to end: the seed solved from scratch reproduces its shipped recommendation and
-//! every shipped feasible recommendation, simulated again from scratch, meets every limit; the optimiser agrees with the grid on a small space; the result
-//! is deterministic; an infeasible problem exits 1 naming the binding constraints.
+//! `hoistopt solve` end to end: every shipped feasible recommendation, simulated again from scratch,
+//! meets every limit; the optimiser agrees with the grid on a small space; the result is
+//! deterministic; an infeasible problem exits 1 naming the binding constraints, and its solve from
+//! scratch reproduces its shipped recommendation.
 
 use hoistopt::assess::evaluate;
 use hoistopt::comfort::ComfortSettings;
@@ -97,29 +98,17 @@ fn assert_meets_every_limit(p: &Problem, d: &Design) {
 }
 
 #[test]
-fn the_seed_solve_meets_every_limit_and_reproduces_its_shipped_recommendation() {
-    // The paper's lift solved from scratch: its recommendation meets every limit simulated again,
-    // and it is the recommendation of the shipped report (reports/ are written by this solve; the
-    // same input gives the same files, so a difference means a stale report or lost determinism).
-    let path = problem_path("seed-108m.toml");
-    let (code, res, _dir) = solve(&path);
-    assert_eq!(code, 0, "exit code");
-    assert_eq!(res["status"], "feasible");
-    assert_recommendation_meets_every_limit(&path, &res);
-    let shipped = shipped_results("seed-108m");
-    assert_eq!(
-        res["recommended"]["design"], shipped["recommended"]["design"],
-        "the seed's recommendation differs from reports/seed-108m/results.json"
-    );
-}
-
-#[test]
-fn every_other_shipped_recommendation_meets_every_limit() {
-    // Each full solve of these takes 30 s to 2 min on two cores (docs/performance.md), most of this
-    // binary's time; their shipped results.json files are what that solve writes (the reports are
-    // regenerated from the problems, and the seed's test above checks that a solve reproduces its
-    // shipped recommendation), so each recommendation is re-simulated from scratch here instead.
-    for name in ["midrise-60m", "midrise-60m-fast", "highrise-300m"] {
+fn every_shipped_feasible_recommendation_meets_every_limit() {
+    // A full solve of these takes 30 s to 2 min on two cores (docs/performance.md); their shipped
+    // results.json files are what that solve writes (the reports are regenerated from the problems,
+    // and the infeasible-tight test below checks that a solve reproduces its shipped recommendation),
+    // so each recommendation is re-simulated from scratch here instead.
+    for name in [
+        "seed-108m",
+        "midrise-60m",
+        "midrise-60m-fast",
+        "highrise-300m",
+    ] {
         let path = problem_path(&format!("{name}.toml"));
         let res = shipped_results(name);
         assert_eq!(res["status"], "feasible", "{name}");
@@ -160,7 +149,7 @@ fn optimiser_is_within_one_percent_of_the_grid_on_a_small_space() {
     // range lies inside the frame window of 6 x seed-13 at the seed's 1.0 m/s^2 braking: traction
     // minimum 678 kg (braking-loaded-down), safety maximum 1438 kg (the shipped seed report's
     // candidates, `frame_window`).
-    let text = without_machine(&std::fs::read_to_string(problem_path("seed-108m.toml")).unwrap())
+    let text = rigid_nominal(&std::fs::read_to_string(problem_path("seed-108m.toml")).unwrap())
         .edit("rope_count = [4, 8]", "rope_count = [6, 6]")
         .edit(
             "ropes = [\"seed-13\", \"8x19S-FC-12\", \"8x19S-FC-13\"]",
@@ -191,12 +180,23 @@ fn optimiser_is_within_one_percent_of_the_grid_on_a_small_space() {
 }
 
 #[test]
-fn an_infeasible_problem_exits_1_names_the_binding_constraints_and_reruns_byte_identical() {
-    // One pair of solves of infeasible-tight serves both facts: the same seed gives the same files
-    // byte for byte, and an infeasible design space is a result (exit 1, the violated constraints).
+fn an_infeasible_problem_exits_1_reproduces_its_shipped_recommendation_and_reruns_byte_identical() {
+    // One pair of solves of infeasible-tight serves three facts: the same seed gives the same files
+    // byte for byte, an infeasible design space is a result (exit 1, the violated constraints), and
+    // the search from scratch reproduces the shipped recommendation. The last is the one proof that a
+    // solve reproduces a shipped report (reports/ are written by this solve; the same input gives the
+    // same files, so a difference means a stale report or lost determinism). infeasible-tight is the
+    // cheapest shipped problem for it (one rope type, two counts, one load case, rigid sheave: about
+    // 4 s against 30 s for the seed), and its recommendation is a real search result (the frame mass
+    // and jerk found by the optimiser over a continuous range, the least violation of the limits).
     let path = problem_path("infeasible-tight.toml");
     let (code, res, d1) = solve(&path);
     let (_, _, d2) = solve(&path);
+    let shipped = shipped_results("infeasible-tight");
+    assert_eq!(
+        res["recommended"]["design"], shipped["recommended"]["design"],
+        "the recommendation differs from reports/infeasible-tight/results.json"
+    );
     for f in [
         "results.json",
         "report.md",
@@ -230,7 +230,7 @@ fn corner_jerks_never_do_worse_than_one_jerk() {
     // The corner-jerk space contains the uniform-jerk space (j1 = j2 = j3 = j4), and the corner search
     // is warm-started at the uniform optimum: its objective can only be equal or lower. One rope and
     // count: the property holds per combination.
-    let base = without_machine(&std::fs::read_to_string(problem_path("seed-108m.toml")).unwrap())
+    let base = rigid_nominal(&std::fs::read_to_string(problem_path("seed-108m.toml")).unwrap())
         .edit(
             "ropes = [\"seed-13\", \"8x19S-FC-12\", \"8x19S-FC-13\"]",
             "ropes = [\"seed-13\"]",
@@ -255,9 +255,18 @@ fn corner_jerks_never_do_worse_than_one_jerk() {
     assert!(f_c <= f_u, "corners {f_c} worse than uniform {f_u}");
 }
 
-/// The problem text without its `[machine]` table (and ripple harmonics): the rigid sheave. The
-/// optimiser's properties tested with it (grid agreement, corner jerks) do not depend on the drive
-/// model, and the rigid sheave costs about a tenth of the coupled drive per trip (benchmarks).
+/// The problem text without its `[machine]` table (and ripple harmonics): the rigid sheave, and
+/// without its `[uncertainty]` table: the one nominal scenario. The optimiser's properties tested
+/// with it (grid agreement, corner jerks) are about the search over one objective function and do not
+/// depend on the drive model or on how many scenarios enter it; the rigid sheave costs about a tenth
+/// of the coupled drive per trip (benchmarks), and the seed's two loss-time scenarios are each a
+/// simulation of every case.
+fn rigid_nominal(text: &str) -> String {
+    crate::hardening::without_table(&without_machine(text), "uncertainty")
+}
+
+/// The problem text without its `[machine]` table (and ripple harmonics, and the emergency stop
+/// that needs the machine's inertia).
 fn without_machine(text: &str) -> String {
     let start = text
         .find("\n[machine]")
@@ -290,8 +299,16 @@ fn a_design_on_a_comfort_limit_stays_feasible_in_the_final_run() {
     // `SEARCH_COMFORT_MARGIN_REL` (2e-3 relative) from comfort limits, about 3 × the 2–6e-4 by which
     // its analysis rate differs from the final run's (docs/checks.md): the recommendation simulated again at
     // the report's settings must meet every limit, with `vibration_pp` within 1 % of its limit.
+    // Without the emergency stops (and the `[machine]` inertia only they use): the fact is about the
+    // trips' ride, which the stops do not enter, and the stops are most of this problem's cost.
     let limit = 0.12;
-    let mut text = std::fs::read_to_string(problem_path("midrise-60m.toml")).unwrap();
+    let mut text = crate::hardening::without_table(
+        &crate::hardening::without_table(
+            &std::fs::read_to_string(problem_path("midrise-60m.toml")).unwrap(),
+            "emergency_stop",
+        ),
+        "machine",
+    );
     for (from, to) in [
         ("minimize = \"moving_mass\"", "minimize = \"flight_time\""),
         ("vibration_pp = 0.30", "vibration_pp = 0.12"),

@@ -8,12 +8,18 @@ use hoistopt::problem::Problem;
 
 /// The seed problem without compensation ropes (traction then binds in emergency braking of the empty
 /// car going up, whose counterweight side a lighter counterweight relieves), rigid sheave, 6 ropes of
-/// the seed rope, minimum moving mass, one load case, few modes (only the bound matters here).
+/// the seed rope, minimum moving mass, one load case, the one nominal scenario, few modes (only the
+/// traction bound matters here: it is a static condition of the masses and the balance, the same in
+/// every rope-loss scenario and at any number of modes).
 fn problem_with(balance: &str, ratio: f64, n: i64) -> Problem {
     let text = include_str!("../../problems/seed-108m.toml");
     let mut doc: toml::Table = toml::from_str(text).unwrap();
     doc.remove("machine");
     doc.remove("emergency_stop");
+    assert!(
+        doc.remove("uncertainty").is_some(),
+        "the seed has [uncertainty]"
+    );
     let t = |doc: &mut toml::Table, k: &str| doc[k].as_table().unwrap().clone();
     // Emergency braking at EN 81-50 5.11.2.2.2's least retardation, 0.5 m/s^2 (the figures quoted
     // below are at that value; the shipped seed brakes at 1.0).
