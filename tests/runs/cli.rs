@@ -306,12 +306,14 @@ fn simulate_writes_one_csv_per_case_and_the_summary_json() {
 #[test]
 fn simulate_warns_about_an_undamped_rope() {
     // The warning `check` gives (no damping) also reaches `simulate`'s stderr; the run still
-    // succeeds (exit 0): the input is valid, only doubtful.
+    // succeeds (exit 0): the input is valid, only doubtful. The seed's nominal scenario without its
+    // emergency stops: the warning is about `damping.rope_loss_time` alone, and the undamped stops
+    // and the loss-time scenarios were 97 % of this run's cost.
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("undamped.toml");
-    let text = std::fs::read_to_string(problem("seed-108m.toml"))
-        .unwrap()
-        .replace("rope_loss_time = 0.003", "rope_loss_time = 0.0");
+    let text = hardening::without_table(&hardening::seed_nominal_text(), "emergency_stop");
+    assert!(text.contains("rope_loss_time = 0.003"));
+    let text = text.replace("rope_loss_time = 0.003", "rope_loss_time = 0.0");
     std::fs::write(&f, text).unwrap();
     let out = dir.path().join("sim");
     let o = run(&[
