@@ -229,7 +229,8 @@ fn an_infeasible_problem_exits_1_reproduces_its_shipped_recommendation_and_rerun
 fn corner_jerks_never_do_worse_than_one_jerk() {
     // The corner-jerk space contains the uniform-jerk space (j1 = j2 = j3 = j4), and the corner search
     // is warm-started at the uniform optimum: its objective can only be equal or lower. One rope and
-    // count: the property holds per combination.
+    // count: the property holds per combination; four modes instead of eight: it holds for any
+    // objective function, so the model's resolution does not enter it.
     let base = rigid_nominal(&std::fs::read_to_string(problem_path("seed-108m.toml")).unwrap())
         .edit(
             "ropes = [\"seed-13\", \"8x19S-FC-12\", \"8x19S-FC-13\"]",
@@ -237,7 +238,8 @@ fn corner_jerks_never_do_worse_than_one_jerk() {
         )
         .edit("rope_count = [4, 8]", "rope_count = [8, 8]")
         .edit("directions = [\"up\", \"down\"]", "directions = [\"up\"]")
-        .edit("load_fractions = [0.0, 1.0]", "load_fractions = [1.0]");
+        .edit("load_fractions = [0.0, 1.0]", "load_fractions = [1.0]")
+        .edit("modes = 8", "modes = 4");
     let dir = tempfile::tempdir().unwrap();
     let uniform = dir.path().join("uniform.toml");
     let corners = dir.path().join("corners.toml");
