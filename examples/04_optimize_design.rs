@@ -70,6 +70,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if c.pass { "pass" } else { "FAIL" }
         );
     }
-    println!("{} evaluations in all", sol.evaluations);
+    println!("{} evaluations in all", sol.info.evaluations);
     Ok(())
 }

@@ -10,9 +10,7 @@
 use crate::comfort::{self, ComfortError, ComfortReport, ComfortSettings, RideSignal};
 use crate::installation::Installation;
 use crate::motion::Profile;
-use crate::problem::{
-    Case, Design, Limits, ModelSettings, Objective, Problem, TravelDirection, MAX_SCENARIOS,
-};
+use crate::problem::{Case, Design, Limits, ModelSettings, Objective, Problem, TravelDirection};
 use crate::rope::standards::{self, SafetyReport, MIN_D_RATIO, MIN_ROPE_COUNT};
 use crate::rope::Rope;
 use crate::sim::{self, Response, SimError};
@@ -539,7 +537,7 @@ fn worst<F: Fn(&CaseResult) -> f64>(
         })
 }
 
-/// Simulation cost of one scenario, summed since the last [`reset_scenario_costs`].
+/// Simulation cost of one scenario, summed over the runs of one [`SimCosts`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ScenarioCost {
     /// Case simulations run (with their ride-quality analysis) [-].
@@ -548,29 +546,43 @@ pub struct ScenarioCost {
     pub wall_s: f64,
 }
 
-/// Per-scenario counters (simulations, nanoseconds) of [`evaluate`].
-static SCENARIO_COSTS: [(AtomicU64, AtomicU64); MAX_SCENARIOS] =
-    [const { (AtomicU64::new(0), AtomicU64::new(0)) }; MAX_SCENARIOS];
-
-/// Zero the per-scenario cost counters (before a timed run).
-pub fn reset_scenario_costs() {
-    for (n, t) in &SCENARIO_COSTS {
-        n.store(0, Ordering::Relaxed);
-        t.store(0, Ordering::Relaxed);
-    }
+/// The simulation cost of each scenario, accumulated by the runs it is given to
+/// ([`simulate_runs_costed`], [`evaluate_costed`]); owned by its caller (one per solve), shared by
+/// the threads. [`SimCosts::default`] has no scenario and counts nothing.
+#[derive(Debug, Default)]
+pub struct SimCosts {
+    /// Per scenario: (simulations [-], wall time \[ns\]).
+    per_scenario: Vec<(AtomicU64, AtomicU64)>,
 }
 
-/// The cost of each of the first `scenarios` scenarios since [`reset_scenario_costs`] (process-wide:
-/// meaningful for one run at a time, as `solve --timing` is).
-pub fn scenario_costs(scenarios: usize) -> Vec<ScenarioCost> {
-    SCENARIO_COSTS
-        .iter()
-        .take(scenarios)
-        .map(|(n, t)| ScenarioCost {
-            simulations: n.load(Ordering::Relaxed),
-            wall_s: t.load(Ordering::Relaxed) as f64 * 1e-9,
-        })
-        .collect()
+impl SimCosts {
+    /// Zero counters for `scenarios` scenarios (runs of scenarios past these are not counted).
+    pub fn new(scenarios: usize) -> Self {
+        SimCosts {
+            per_scenario: (0..scenarios)
+                .map(|_| (AtomicU64::new(0), AtomicU64::new(0)))
+                .collect(),
+        }
+    }
+
+    /// Count one simulation of scenario `s` that took `wall`.
+    fn add(&self, s: usize, wall: std::time::Duration) {
+        if let Some((n, t)) = self.per_scenario.get(s) {
+            n.fetch_add(1, Ordering::Relaxed);
+            t.fetch_add(wall.as_nanos() as u64, Ordering::Relaxed);
+        }
+    }
+
+    /// The cost of each scenario so far.
+    pub fn totals(&self) -> Vec<ScenarioCost> {
+        self.per_scenario
+            .iter()
+            .map(|(n, t)| ScenarioCost {
+                simulations: n.load(Ordering::Relaxed),
+                wall_s: t.load(Ordering::Relaxed) as f64 * 1e-9,
+            })
+            .collect()
+    }
 }
 
 /// The number of simulated runs of one evaluation: every case of every scenario [-]. Run `j` is
@@ -606,8 +618,25 @@ pub fn evaluate(
     settings: &ModelSettings,
     comfort_settings: &ComfortSettings,
 ) -> Result<(Evaluation, Vec<Response>), EvalError> {
+    evaluate_costed(
+        problem,
+        design,
+        settings,
+        comfort_settings,
+        &SimCosts::default(),
+    )
+}
+
+/// [`evaluate`] with the simulations counted in `costs`.
+pub fn evaluate_costed(
+    problem: &Problem,
+    design: &Design,
+    settings: &ModelSettings,
+    comfort_settings: &ComfortSettings,
+    costs: &SimCosts,
+) -> Result<(Evaluation, Vec<Response>), EvalError> {
     let all: Vec<usize> = (0..run_count(problem)).collect();
-    let runs = simulate_runs(problem, design, settings, comfort_settings, &all)?;
+    let runs = simulate_runs_costed(problem, design, settings, comfort_settings, &all, costs)?;
     let (cases, responses): (Vec<CaseResult>, Vec<Response>) = runs.into_iter().unzip();
     Ok((aggregate(problem, design, cases)?, responses))
 }
@@ -620,6 +649,19 @@ pub fn simulate_runs(
     settings: &ModelSettings,
     comfort_settings: &ComfortSettings,
     runs: &[usize],
+) -> Result<Vec<(CaseResult, Response)>, EvalError> {
+    let none = SimCosts::default();
+    simulate_runs_costed(problem, design, settings, comfort_settings, runs, &none)
+}
+
+/// [`simulate_runs`] with each simulation counted in `costs` under its scenario.
+pub fn simulate_runs_costed(
+    problem: &Problem,
+    design: &Design,
+    settings: &ModelSettings,
+    comfort_settings: &ComfortSettings,
+    runs: &[usize],
+    costs: &SimCosts,
 ) -> Result<Vec<(CaseResult, Response)>, EvalError> {
     let problem = &*problem_for(problem, design);
     // What does not depend on the scenario is built once: the profile, and the Galerkin arrays in
@@ -666,10 +708,7 @@ pub fn simulate_runs(
                 },
                 other => other,
             });
-            if let Some((n, t)) = SCENARIO_COSTS.get(s) {
-                n.fetch_add(1, Ordering::Relaxed);
-                t.fetch_add(start.elapsed().as_nanos() as u64, Ordering::Relaxed);
-            }
+            costs.add(s, start.elapsed());
             r
         })
         .collect();

@@ -689,27 +689,18 @@ fn cmd_solve(
         }
     };
     let start = std::time::Instant::now();
-    let marks = std::sync::Mutex::new(Vec::new());
     let stage = |s: SolveStage| {
-        let at = start.elapsed().as_secs_f64();
-        marks
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .push((s, at));
         if plan.lines {
+            let at = start.elapsed().as_secs_f64();
             let done = searches_done.load(std::sync::atomic::Ordering::Relaxed);
             note(&stage_line(s, at, done, plan.total));
         }
     };
-    crate::assess::reset_scenario_costs();
     let never = std::sync::atomic::AtomicBool::new(false);
     let sol = api::solve(&problem, &progress, &stage, &never)
         .map_err(|e| CliError::Runtime(e.to_string()))?;
     plan.bar.finish_and_clear();
-    let timing = timing.then(|| {
-        let marks = marks.lock().unwrap_or_else(|e| e.into_inner());
-        solve_timing(&problem, &marks, start.elapsed().as_secs_f64())
-    });
+    let timing = timing.then(|| sol.info.timing.clone());
     let file_label = path.display().to_string();
     let files = api::report_files(&problem, &file_label, &sol, timing.clone(), csv);
     api::write_set(&out, &files)?;
@@ -785,39 +776,6 @@ impl SolveProgress {
                 .expect("valid template"),
         );
         SolveProgress { bar, lines, total }
-    }
-}
-
-/// The wall times of `solve --timing` from the moments each stage ended (`marks`) and the total.
-fn solve_timing(
-    problem: &Problem,
-    marks: &[(crate::optimize::solve::SolveStage, f64)],
-    total_s: f64,
-) -> crate::report::design::Timing {
-    use crate::optimize::solve::SolveStage;
-    let at = |s: SolveStage| marks.iter().find(|m| m.0 == s).map_or(0.0, |m| m.1);
-    let (sc, gl, lo, co, pa, fi) = (
-        at(SolveStage::Screening),
-        at(SolveStage::Global),
-        at(SolveStage::Local),
-        at(SolveStage::Corners),
-        at(SolveStage::Pareto),
-        at(SolveStage::Final),
-    );
-    // Stages that did not run (grid: no local stage; uniform: no corner stage; no Pareto front)
-    // take no time.
-    let lo = lo.max(gl);
-    let co = co.max(lo);
-    let pa = pa.max(co);
-    crate::report::design::Timing {
-        total_s,
-        screening_s: sc,
-        global_s: gl - sc,
-        local_s: lo - gl,
-        corners_s: co - lo,
-        pareto_s: pa - co,
-        final_s: fi - pa,
-        scenarios: crate::assess::scenario_costs(problem.scenarios().len()),
     }
 }
 

@@ -788,7 +788,7 @@ fn settings_md(
     let _ = writeln!(
         o,
         "- optimiser: {:?}, seed {}, {} sample points, {} Nelder-Mead starts x {} iterations, {} SQP iterations, at most {} evaluations per combination; {} evaluations in all",
-        ss.method, ss.seed, ss.particles, ss.starts, ss.iterations, ss.local_iterations, ss.max_evaluations, sol.evaluations
+        ss.method, ss.seed, ss.particles, ss.starts, ss.iterations, ss.local_iterations, ss.max_evaluations, sol.info.evaluations
     );
     let _ = writeln!(
         o,

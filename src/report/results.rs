@@ -8,28 +8,7 @@ use crate::problem::Problem;
 use crate::report::{SCHEMA_VERSION, TOOL_VERSION};
 use serde_json::json;
 
-/// Wall-clock split of a solve, reported only when asked (`--timing`): timings differ run to run and
-/// would break the byte-for-byte determinism of the report.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct Timing {
-    /// Screening, search (global + local) and final runs together \[s\].
-    pub total_s: f64,
-    /// Screening by the rope rules \[s\].
-    pub screening_s: f64,
-    /// Global sample and scans of every combination (or the grid) \[s\].
-    pub global_s: f64,
-    /// Refinement of the best combinations \[s\].
-    pub local_s: f64,
-    /// Corner-jerk search of the best combinations (`corners` mode) \[s\].
-    pub corners_s: f64,
-    /// Flight-time ladder of the Pareto front (`objective.minimize = "pareto"`) \[s\].
-    pub pareto_s: f64,
-    /// Final runs, ranking and baseline \[s\].
-    pub final_s: f64,
-    /// Simulation cost of each scenario (one entry without `[uncertainty]`): case simulations and
-    /// their wall time summed over the threads.
-    pub scenarios: Vec<crate::assess::ScenarioCost>,
-}
+pub use crate::optimize::solve::Timing;
 
 /// `emergency_stop` (with `[emergency_stop]`) and `landing` of the recommended design added to
 /// `results.json`, as `simulate` adds them to `simulation.json`.
@@ -106,7 +85,7 @@ pub(crate) fn results_json(
             "method": sol.search_settings.method,
             "seed": sol.search_settings.seed,
             "settings": sol.search_settings,
-            "evaluations": sol.evaluations,
+            "evaluations": sol.info.evaluations,
             "stage_statuses": sol.candidates.iter().filter_map(|c| c.search.as_ref().map(|s| json!({
                 "rope": c.rope, "rope_count": c.rope_count,
                 "global": s.global_status, "local": s.local_status, "evaluations": s.evaluations,

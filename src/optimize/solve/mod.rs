@@ -50,7 +50,8 @@
 //!    recommendation is the first of the ranking (feasible first, objective, then fewer ropes, then
 //!    lighter frame).
 //!
-//! The module never reads the clock or files; the caller times the stages if asked.
+//! The module reads no file; it times its stages and counts the simulations of each scenario, and
+//! returns both with the number of designs searched in [`Solution::info`] (a [`SolveInfo`]).
 
 use super::axes::{Axis, Layout, FRAME, JERK};
 use super::explain::{BoundItem, ScreenReason, Side, WhyLost};
@@ -63,7 +64,6 @@ use crate::comfort::ComfortSettings;
 use crate::motion::Jerks;
 use crate::problem::{Design, JerkMode, ModelSettings, Objective, Problem, SolverMethod};
 use crate::sim::Response;
-use crate::stop::evaluate;
 use serde::Serialize;
 use std::sync::atomic::AtomicBool;
 
@@ -183,8 +183,8 @@ pub struct Solution {
     pub baseline: Option<(Evaluation, Vec<Response>)>,
     /// Settings the search used.
     pub search_settings: SearchSettings,
-    /// Distinct designs simulated by the search (every case each; final runs not counted).
-    pub evaluations: usize,
+    /// What the solve spent: designs searched, stage wall times, simulations per scenario.
+    pub info: SolveInfo,
     /// Names of the constraints that bind (margin below 1 % of the limit, or violated) at the
     /// recommended design.
     pub binding: Vec<String>,
@@ -209,6 +209,89 @@ impl Solution {
             .evaluation
             .as_ref()
             .expect("the recommended candidate is evaluated")
+    }
+}
+
+/// What a solve spent, returned with its [`Solution`]: the count of designs searched (in the report)
+/// and the wall-clock split (shown only when asked: it differs run to run).
+#[derive(Debug, Clone)]
+pub struct SolveInfo {
+    /// Distinct designs simulated by the search (every case each; final runs not counted) [-].
+    pub evaluations: usize,
+    /// Wall time of each stage and the simulation cost of each scenario.
+    pub timing: Timing,
+}
+
+/// Wall-clock split of a solve, reported only when asked (`--timing`): timings differ run to run and
+/// would break the byte-for-byte determinism of the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct Timing {
+    /// Screening, search (global + local) and final runs together \[s\].
+    pub total_s: f64,
+    /// Screening by the rope rules \[s\].
+    pub screening_s: f64,
+    /// Global sample and scans of every combination (or the grid) \[s\].
+    pub global_s: f64,
+    /// Refinement of the best combinations \[s\].
+    pub local_s: f64,
+    /// Corner-jerk search of the best combinations (`corners` mode) \[s\].
+    pub corners_s: f64,
+    /// Flight-time ladder of the Pareto front (`objective.minimize = "pareto"`) \[s\].
+    pub pareto_s: f64,
+    /// Final runs, ranking and baseline \[s\].
+    pub final_s: f64,
+    /// Simulation cost of each scenario (one entry without `[uncertainty]`): case simulations and
+    /// their wall time summed over the threads.
+    pub scenarios: Vec<crate::assess::ScenarioCost>,
+}
+
+/// The moments the stages of one solve ended, from its start \[s\].
+struct StageClock {
+    start: std::time::Instant,
+    marks: std::cell::RefCell<Vec<(SolveStage, f64)>>,
+}
+
+impl StageClock {
+    fn start() -> Self {
+        StageClock {
+            start: std::time::Instant::now(),
+            marks: std::cell::RefCell::new(Vec::new()),
+        }
+    }
+
+    /// Stage `s` has just ended.
+    fn mark(&self, s: SolveStage) {
+        let at = self.start.elapsed().as_secs_f64();
+        self.marks.borrow_mut().push((s, at));
+    }
+
+    /// The wall time of each stage and of the whole solve so far, with the scenarios' costs.
+    fn timing(&self, scenarios: Vec<crate::assess::ScenarioCost>) -> Timing {
+        let marks = self.marks.borrow();
+        let at = |s: SolveStage| marks.iter().find(|m| m.0 == s).map_or(0.0, |m| m.1);
+        let (sc, gl, lo, co, pa, fi) = (
+            at(SolveStage::Screening),
+            at(SolveStage::Global),
+            at(SolveStage::Local),
+            at(SolveStage::Corners),
+            at(SolveStage::Pareto),
+            at(SolveStage::Final),
+        );
+        // Stages that did not run (grid: no local stage; uniform: no corner stage; no Pareto
+        // front) take no time.
+        let lo = lo.max(gl);
+        let co = co.max(lo);
+        let pa = pa.max(co);
+        Timing {
+            total_s: self.start.elapsed().as_secs_f64(),
+            screening_s: sc,
+            global_s: gl - sc,
+            local_s: lo - gl,
+            corners_s: co - lo,
+            pareto_s: pa - co,
+            final_s: fi - pa,
+            scenarios,
+        }
     }
 }
 
@@ -333,7 +416,8 @@ pub(super) fn corner_bounds(problem: &Problem, uniform: &Bounds) -> Bounds {
     Layout::Corners.bounds_from_uniform(uniform, problem.design.jerk)
 }
 
-/// A stage of [`solve`] that has just ended (the caller may time them; this module reads no clock).
+/// A stage of [`solve`] that has just ended (reported to the caller's `stage` callback as it ends;
+/// the solve times them itself in [`SolveInfo::timing`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SolveStage {
@@ -373,6 +457,11 @@ pub fn solve_cancellable(
     stage: &dyn Fn(SolveStage),
     cancel: &AtomicBool,
 ) -> Result<Solution, SolveError> {
+    let clock = StageClock::start();
+    let stage = |s: SolveStage| {
+        clock.mark(s);
+        stage(s)
+    };
     let settings = search_settings(problem);
     let (combos, windows) = screen(problem);
     // When the rope rules close every combination there is nothing to search: each combination is
@@ -388,7 +477,7 @@ pub fn solve_cancellable(
             searched_bounds = bounds;
             (points, vec![false; combos.len()])
         }
-        _ => searched(&s, &settings, progress, stage)?,
+        _ => searched(&s, &settings, progress, &stage)?,
     };
     // The uniform-jerk optimum of each corner-searched combination, as a corner-jerk point.
     let mut uniform_x: Vec<Option<Vec<f64>>> = vec![None; combos.len()];
@@ -427,7 +516,7 @@ pub fn solve_cancellable(
     // Pareto: every level optimum evaluated from scratch; the knee replaces its combination's best.
     let (pareto, knee_combination) = match &front_search {
         Some(f) => {
-            let (front, knee) = pareto_finals(problem, &s.model, comfort, &combos, f)?;
+            let (front, knee) = pareto_finals(&s, comfort, &combos, f)?;
             let combination = knee.map(|(i, x, run)| {
                 if let Some(r) = results[i].as_mut() {
                     r.x = x;
@@ -476,7 +565,7 @@ pub fn solve_cancellable(
         best_x,
         pareto.as_ref(),
     );
-    let baseline = baseline_run(problem, &s.model, comfort)?;
+    let baseline = baseline_run(&s, comfort)?;
     // The price of every binding item of a feasible recommendation (infeasible: no multipliers; a
     // Pareto run has two objectives and its knee is not a constrained optimum of either).
     let sensitivities = match (&searched_bounds[best], best_x, status) {
@@ -505,7 +594,10 @@ pub fn solve_cancellable(
         candidates,
         baseline,
         search_settings: settings,
-        evaluations,
+        info: SolveInfo {
+            evaluations,
+            timing: clock.timing(s.costs.totals()),
+        },
         binding,
         pareto,
         sensitivities,
@@ -516,13 +608,12 @@ pub fn solve_cancellable(
 
 /// The `[baseline]` design with its stops at the final settings, when the problem has one.
 fn baseline_run(
-    problem: &Problem,
-    model: &ModelSettings,
+    s: &stages::SearchState<'_>,
     comfort: &ComfortSettings,
 ) -> Result<Option<(Evaluation, Vec<Response>)>, SolveError> {
-    match &problem.baseline {
+    match &s.problem.baseline {
         Some(b) => {
-            Ok(Some(evaluate(problem, b, model, comfort).map_err(|e| {
+            Ok(Some(s.evaluate(b, comfort).map_err(|e| {
                 SolveError::Evaluation(format!("baseline: {e}"))
             })?))
         }
@@ -671,8 +762,7 @@ where
 /// its combination, variables and final run.
 #[allow(clippy::type_complexity)]
 fn pareto_finals(
-    problem: &Problem,
-    model: &ModelSettings,
+    s: &stages::SearchState<'_>,
     comfort: &ComfortSettings,
     combos: &[Combination],
     search: &super::pareto::FrontSearch,
@@ -684,13 +774,14 @@ fn pareto_finals(
     SolveError,
 > {
     use rayon::prelude::*;
+    let problem = s.problem;
     let runs: Vec<FinalRun> = search
         .front
         .par_iter()
         .map(|p| {
             let c = &combos[p.combination];
             let design = design_at(&c.rope, c.rope_count, c.balance, &p.x);
-            evaluate(problem, &design, model, comfort)
+            s.evaluate(&design, comfort)
                 .map_err(|e| SolveError::Evaluation(e.to_string()))
         })
         .collect::<Result<_, _>>()?;
@@ -718,7 +809,8 @@ fn pareto_finals(
         None
     } else {
         let design = design_at(&c.rope, c.rope_count, c.balance, &xr);
-        let run = evaluate(problem, &design, model, comfort)
+        let run = s
+            .evaluate(&design, comfort)
             .map_err(|e| SolveError::Evaluation(e.to_string()))?;
         run.0.feasible.then_some((xr, run))
     };

@@ -13,7 +13,10 @@ use super::{
     ACTIVE_BOUND_REL_TOL, BINDING_MARGIN_REL, RESUME_CANDIDATES, RESUME_SPREAD, STAGE1_CANDIDATES,
     WORKING_SET_ROUNDS,
 };
-use crate::assess::{aggregate, run_count, simulate_runs, CaseResult, Evaluation};
+use crate::assess::{
+    aggregate, evaluate_costed, run_count, simulate_runs_costed, CaseResult, EvalError, Evaluation,
+    SimCosts,
+};
 use crate::comfort::ComfortSettings;
 use crate::optimize::axes::FRAME;
 use crate::optimize::tracker::Record;
@@ -110,6 +113,9 @@ pub(super) struct SearchState<'a> {
     pub all_runs: Vec<usize>,
     /// The number of trip runs ([`run_count`]); run indices from here on are stops.
     pub trips: usize,
+    /// The trip simulations of the whole solve, per scenario (every evaluation of the solve goes
+    /// through this state).
+    pub costs: SimCosts,
     cancel: &'a AtomicBool,
 }
 
@@ -141,8 +147,27 @@ impl<'a> SearchState<'a> {
                 .collect(),
             all_runs,
             trips,
+            costs: SimCosts::new(problem.scenarios().len()),
             cancel,
         }
+    }
+
+    /// [`crate::stop::evaluate`] of `design` (every trip and every stop) at the ride-quality
+    /// settings `comfort`, its trips counted in [`Self::costs`].
+    pub fn evaluate(
+        &self,
+        design: &Design,
+        comfort: &ComfortSettings,
+    ) -> Result<(Evaluation, Vec<Response>), EvalError> {
+        let (ev, responses) =
+            evaluate_costed(self.problem, design, &self.model, comfort, &self.costs)?;
+        let stops = crate::stop::stops(self.problem, design).map_err(EvalError::Stop)?;
+        let ev = with_stops(
+            self.problem,
+            ev,
+            stops.into_iter().map(|(r, _)| r).collect(),
+        );
+        Ok((ev, responses))
     }
 
     /// The caller's cancel flag is raised.
@@ -176,12 +201,13 @@ impl<'a> SearchState<'a> {
     ) -> Option<(Design, Vec<CaseResult>)> {
         let design = design_at(&c.rope, c.rope_count, c.balance, x);
         let cases = memoised(&self.memos[&memo_key(c)], x, w, |missing| {
-            simulate_runs(
+            simulate_runs_costed(
                 self.problem,
                 &design,
                 &self.model,
                 &self.fast_comfort,
                 missing,
+                &self.costs,
             )
         })?;
         Some((design, cases))
@@ -573,7 +599,7 @@ pub(super) fn final_runs(
     // ride-quality settings, from the search's memo where the verification simulated them.
     let run = |c: &Combination, x: &[f64]| {
         let design = design_at(&c.rope, c.rope_count, c.balance, x);
-        let (ev, responses) = crate::assess::evaluate(problem, &design, &model, comfort)
+        let (ev, responses) = evaluate_costed(problem, &design, &model, comfort, &s.costs)
             .map_err(|e| SolveError::Evaluation(e.to_string()))?;
         let stops = match s.stops_at(c, x, &every_stop) {
             Some(st) => st,
@@ -818,19 +844,21 @@ pub(super) fn prices(
             return None;
         }
         match f {
-            Fidelity::Runs(w) => simulate_runs(problem, d, &model, &s.fast_comfort, w)
-                .ok()
-                .and_then(|r| aggregate(problem, d, r.into_iter().map(|(c, _)| c).collect()).ok()),
+            Fidelity::Runs(w) => {
+                simulate_runs_costed(problem, d, &model, &s.fast_comfort, w, &s.costs)
+                    .ok()
+                    .and_then(|r| {
+                        aggregate(problem, d, r.into_iter().map(|(c, _)| c).collect()).ok()
+                    })
+            }
             // The trips only (a stop costs about ten trips): the neighbouring rope count's search.
-            Fidelity::Search => crate::assess::evaluate(problem, d, &model, &s.fast_comfort)
+            Fidelity::Search => evaluate_costed(problem, d, &model, &s.fast_comfort, &s.costs)
                 .ok()
                 .map(|(e, _)| e),
-            Fidelity::Final => crate::assess::evaluate(problem, d, &model, comfort)
+            Fidelity::Final => evaluate_costed(problem, d, &model, comfort, &s.costs)
                 .ok()
                 .map(|(e, _)| e),
-            Fidelity::FinalWithStops => crate::stop::evaluate(problem, d, &model, comfort)
-                .ok()
-                .map(|(e, _)| e),
+            Fidelity::FinalWithStops => s.evaluate(d, comfort).ok().map(|(e, _)| e),
         }
     };
     sensitivities(problem, rec, best_ev, settings, eval)
