@@ -240,8 +240,11 @@ pub struct AxisBound {
     pub room: Room,
 }
 
-/// The layout of a combination's variable vector.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The layout of a combination's variable vector: what gives each entry its meaning. A vector never
+/// says its layout itself (the numerics see positions only): whoever holds a vector holds its
+/// layout too (the search state's memo keys, the solve's record of each combination's search, the
+/// recommendation priced by the sensitivities).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Layout {
     /// `[frame mass, jerk]`: one jerk for the four corners.
     Uniform,
@@ -264,20 +267,6 @@ const CORNER_AXES: [Axis; 5] = [
 ];
 
 impl Layout {
-    /// The layout of a variable vector, from its length (2 or 5).
-    pub fn of(x: &[f64]) -> Layout {
-        if x.len() == UNIFORM_AXES.len() {
-            Layout::Uniform
-        } else {
-            debug_assert_eq!(
-                x.len(),
-                CORNER_AXES.len(),
-                "a design vector has 2 or 5 entries"
-            );
-            Layout::Corners
-        }
-    }
-
     /// The axes, in the order of the vector's entries.
     pub fn axes(self) -> &'static [Axis] {
         match self {
@@ -303,6 +292,7 @@ impl Layout {
 
     /// The design of a combination (rope, count, balance ratio) at the variables `x`.
     pub fn decode(self, rope: &str, rope_count: u32, balance: Option<f64>, x: &[f64]) -> Design {
+        debug_assert_eq!(x.len(), self.len(), "a {self:?} vector");
         let mut frame_mass = f64::NAN;
         let mut jerks = [f64::NAN; 4];
         for (axis, &v) in self.axes().iter().zip(x) {
@@ -366,8 +356,10 @@ mod tests {
     /// between), and a uniform vector sets the same jerk on the four corners.
     #[test]
     fn decode_and_encode_round_trip() {
-        for x in [vec![812.5, 0.9], vec![640.0, 0.8, 1.1, 0.95, 1.3]] {
-            let layout = Layout::of(&x);
+        for (layout, x) in [
+            (Layout::Uniform, vec![812.5, 0.9]),
+            (Layout::Corners, vec![640.0, 0.8, 1.1, 0.95, 1.3]),
+        ] {
             let d = layout.decode("R", 6, Some(0.45), &x);
             assert_eq!(layout.encode(&d), x, "{layout:?}");
             assert_eq!(d.frame_mass, x[FRAME]);

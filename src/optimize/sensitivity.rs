@@ -769,7 +769,9 @@ pub enum Fidelity<'a> {
 pub struct Recommended<'a> {
     /// Its design.
     pub design: &'a Design,
-    /// Its variables (`[frame, jerk]` or `[frame, j1..j4]`).
+    /// The layout of its variables (the search's uniform one, or the corners').
+    pub layout: Layout,
+    /// Its variables (`[frame, jerk]` or `[frame, j1..j4]`, as `layout` says).
     pub x: &'a [f64],
     /// The box its combination was searched in.
     pub bounds: &'a Bounds,
@@ -819,7 +821,7 @@ where
     let frame_on_traction_min = rec.bounds.lo[FRAME] > d.frame_mass[0] + 1e-9
         && on_bound(rec.bounds, rec.x, FRAME) == Some(Side::Lower);
     // The priced axes: the search's, and the balance ratio when it sits on an end of its range.
-    let layout = Layout::of(rec.x);
+    let layout = rec.layout;
     let mut priced: Vec<DesignAxis> = layout.axes().to_vec();
     let mut x = rec.x.to_vec();
     let mut bounds = rec.bounds.clone();
@@ -834,7 +836,7 @@ where
     let rope = problem.rope(&design.rope);
     let design_of = |v: &[f64]| -> Design {
         let q = balance_at.map_or(design.balance, |k| Some(v[k]));
-        let mut dz = design_at(&design.rope, design.rope_count, q, &v[..nx]);
+        let mut dz = design_at(layout, &design.rope, design.rope_count, q, &v[..nx]);
         if let (true, Some(q0), Some(q), Some(r)) = (
             frame_on_traction_min && balance_axis.is_some(),
             design.balance,

@@ -47,10 +47,16 @@ pub fn balance_values(problem: &Problem) -> Vec<Option<f64>> {
 /// Relative width of the bisection bracket for the flight-time jerk bound [-].
 const JERK_BOUND_REL_TOL: f64 = 1e-12;
 
-/// The design of a combination at the variables `x` (its [`Layout`]: `[frame, jerk]` or
+/// The design of a combination at the variables `x` laid out as `layout` (`[frame, jerk]` or
 /// `[frame, j1, j2, j3, j4]`), with the combination's balance ratio.
-pub fn design_at(rope: &str, rope_count: u32, balance: Option<f64>, x: &[f64]) -> Design {
-    Layout::of(x).decode(rope, rope_count, balance, x)
+pub fn design_at(
+    layout: Layout,
+    rope: &str,
+    rope_count: u32,
+    balance: Option<f64>,
+    x: &[f64],
+) -> Design {
+    layout.decode(rope, rope_count, balance, x)
 }
 
 /// The smallest uniform jerk in `[lo, hi]` whose trip meets `limit` \[s\], if any (bisection on the

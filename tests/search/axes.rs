@@ -50,7 +50,7 @@ fn every_axis_box_lies_inside_the_problem_bounds() {
                 assert_eq!((corners.lo[i], corners.hi[i]), expect, "{axis:?}");
             }
             let mid: Vec<f64> = b.lo.iter().zip(&b.hi).map(|(l, h)| 0.5 * (l + h)).collect();
-            let design = design_at(&c.rope, c.rope_count, c.balance, &mid);
+            let design = design_at(Layout::Uniform, &c.rope, c.rope_count, c.balance, &mid);
             assert_eq!(design.frame_mass, mid[FRAME]);
             assert_eq!(design.jerks.0, [mid[JERK]; 4]);
             assert_eq!(Layout::Uniform.encode(&design), mid);

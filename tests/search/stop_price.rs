@@ -4,6 +4,7 @@
 
 use crate::hardening::seed_nominal_text;
 use hoistopt::comfort::ComfortSettings;
+use hoistopt::optimize::axes::Layout;
 use hoistopt::optimize::sensitivity::{sensitivities, Fidelity, Kind, PriceStatus, Recommended};
 use hoistopt::optimize::solve::frame_window;
 use hoistopt::optimize::{Bounds, SearchSettings};
@@ -77,6 +78,7 @@ fn a_binding_stop_deceleration_is_priced_by_the_envelope_theorem() {
     let window = frame_window(&p, rope, 6, d.balance);
     let rec = Recommended {
         design: &d,
+        layout: Layout::Uniform,
         x: &x,
         bounds: &bounds,
         window: &window,

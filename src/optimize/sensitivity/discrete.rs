@@ -123,7 +123,8 @@ where
         return item;
     };
     // The screen gives the uniform box; the recommendation's layout may be the corners'.
-    let bounds = Layout::of(rec.x).bounds_from_uniform(&bounds, problem.design.jerk);
+    let layout = rec.layout;
+    let bounds = layout.bounds_from_uniform(&bounds, problem.design.jerk);
     let start: Vec<f64> = rec
         .x
         .iter()
@@ -136,25 +137,27 @@ where
     };
     let q = design.balance;
     let rope = &design.rope;
-    let r = working_set_search(&p, &design_at(rope, m, q, &s.initial[0]), &bounds, &s, eval);
+    let start = design_at(layout, rope, m, q, &s.initial[0]);
+    let r = working_set_search(&p, &start, layout, &bounds, &s, eval);
     let Ok(r) = r else {
         item.discrete = Some(Discrete::SearchFailed { more });
         return item;
     };
-    let Some(ev) = eval(&design_at(rope, m, q, &r.x), Fidelity::Final) else {
+    let Some(ev) = eval(&design_at(layout, rope, m, q, &r.x), Fidelity::Final) else {
         item.discrete = Some(Discrete::EvaluationFailed { more });
         return item;
     };
-    verdict(&mut item, &ev, &r, best, unit, more);
+    verdict(&mut item, &ev, layout, &r, best, unit, more);
     item
 }
 
-/// The price of the neighbouring rope count from its re-optimised best design `r` (evaluated as
-/// `ev`, whose design names the rope and the count) against the recommended design's evaluation
-/// `best`; `more`: one rope more (else less).
+/// The price of the neighbouring rope count from its re-optimised best design `r` (laid out as
+/// `layout`, evaluated as `ev`, whose design names the rope and the count) against the recommended
+/// design's evaluation `best`; `more`: one rope more (else less).
 fn verdict(
     item: &mut Sensitivity,
     ev: &Evaluation,
+    layout: Layout,
     r: &SearchResult,
     best: &Evaluation,
     unit: &str,
@@ -171,7 +174,7 @@ fn verdict(
         rope_count: ev.design.rope_count,
         rope: ev.design.rope.clone(),
         frame_kg: r.x[FRAME],
-        jerks: Layout::of(&r.x)
+        jerks: layout
             .axes()
             .iter()
             .zip(&r.x)
@@ -192,12 +195,13 @@ fn verdict(
 }
 
 /// The search of a neighbouring rope count over a working set of runs (those deciding the start
-/// design `start`); it stands when every run agrees with it at its optimum (then it is the optimum
+/// design `start`, its variables laid out as `layout`); it stands when every run agrees with it at its optimum (then it is the optimum
 /// over every run too), else the runs that disagree join and it is searched again, the last time
 /// over every run.
 fn working_set_search<E>(
     p: &Problem,
     start: &Design,
+    layout: Layout,
     bounds: &Bounds,
     s: &SearchSettings,
     eval: &E,
@@ -206,7 +210,7 @@ where
     E: Fn(&Design, Fidelity<'_>) -> Option<Evaluation> + Sync,
 {
     let (rope, m, q) = (&start.rope, start.rope_count, start.balance);
-    let outcome = |v: &[f64], f: Fidelity<'_>| match eval(&design_at(rope, m, q, v), f) {
+    let outcome = |v: &[f64], f: Fidelity<'_>| match eval(&design_at(layout, rope, m, q, v), f) {
         Some(ev) => search_outcome_of(p, &ev, bounds),
         None => Outcome {
             objective: f64::NAN,
@@ -224,7 +228,7 @@ where
             bounds,
             s,
         )?;
-        let d = design_at(rope, m, q, &r.x);
+        let d = design_at(layout, rope, m, q, &r.x);
         let missing = match eval(&d, Fidelity::Search) {
             Some(full) if full.cases.len() == w.len() => return Ok(r),
             Some(full) => working::uncovered_runs(p, &full, &w),

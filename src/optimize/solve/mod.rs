@@ -481,6 +481,8 @@ pub fn solve_cancellable(
     };
     // The uniform-jerk optimum of each corner-searched combination, as a corner-jerk point.
     let mut uniform_x: Vec<Option<Vec<f64>>> = vec![None; combos.len()];
+    // The layout of each combination's result: the corner stage's are the corners'.
+    let mut layouts = vec![Layout::Uniform; combos.len()];
     if problem.design.jerk_mode == JerkMode::Corners
         && settings.method == Method::Search
         && !all_screened
@@ -492,8 +494,11 @@ pub fn solve_cancellable(
                 .as_ref()
                 .expect("ranked combinations have results")
                 .x;
-            uniform_x[i] = Some(vec![x_u[0], x_u[1], x_u[1], x_u[1], x_u[1]]);
+            // The uniform optimum as a corner-jerk point (the same jerk at every corner).
+            let uniform = Layout::Uniform.decode("", 0, None, x_u);
+            uniform_x[i] = Some(Layout::Corners.encode(&uniform));
             results[i] = Some(r?);
+            layouts[i] = Layout::Corners;
             refined[i] = true;
             searched_bounds[i] = Some(b);
         }
@@ -501,7 +506,7 @@ pub fn solve_cancellable(
     }
     let front_search = if problem.objective == Objective::Pareto && !all_screened {
         let cancelled = || s.cancelled();
-        let make_eval = |c: &Combination| s.make_eval(c);
+        let make_eval = |c: &Combination| s.make_eval(c, Layout::Uniform);
         let f = pareto_stage(problem, &combos, &results, make_eval, &settings, &cancelled)?;
         stage(SolveStage::Pareto);
         Some(f)
@@ -512,7 +517,7 @@ pub fn solve_cancellable(
         return Err(SolveError::Cancelled);
     }
     let evaluations = s.simulated_points();
-    let mut finals = stages::final_runs(&s, comfort, &combos, &mut results, &uniform_x)?;
+    let mut finals = stages::final_runs(&s, comfort, &combos, &mut results, &layouts, &uniform_x)?;
     // Pareto: every level optimum evaluated from scratch; the knee replaces its combination's best.
     let (pareto, knee_combination) = match &front_search {
         Some(f) => {
@@ -520,6 +525,8 @@ pub fn solve_cancellable(
             let combination = knee.map(|(i, x, run)| {
                 if let Some(r) = results[i].as_mut() {
                     r.x = x;
+                    // The front's levels search the uniform layout.
+                    layouts[i] = Layout::Uniform;
                 }
                 finals[i] = Some(run);
                 i
@@ -556,7 +563,9 @@ pub fn solve_cancellable(
         &order,
         knee_combination.is_some(),
     );
-    let best_x = results[best].as_ref().map(|r| r.x.as_slice());
+    let best_x = results[best]
+        .as_ref()
+        .map(|r| (layouts[best], r.x.as_slice()));
     let binding = stages::binding(
         problem,
         &best_ev,
@@ -569,9 +578,10 @@ pub fn solve_cancellable(
     // The price of every binding item of a feasible recommendation (infeasible: no multipliers; a
     // Pareto run has two objectives and its knee is not a constrained optimum of either).
     let sensitivities = match (&searched_bounds[best], best_x, status) {
-        (Some(bounds), Some(x), SolveStatus::Feasible) if knee_combination.is_none() => {
+        (Some(bounds), Some((layout, x)), SolveStatus::Feasible) if knee_combination.is_none() => {
             let rec = super::sensitivity::Recommended {
                 design: &best_ev.design,
+                layout,
                 x,
                 bounds,
                 window: &windows[best],
@@ -649,8 +659,13 @@ fn searched(
     let (problem, combos) = (s.problem, s.combos);
     Ok(match settings.method {
         Method::Grid { .. } => {
-            let r = search_all(combos, |c| s.make_eval(c), settings, progress)
-                .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            let r = search_all(
+                combos,
+                |c| s.make_eval(c, Layout::Uniform),
+                settings,
+                progress,
+            )
+            .map_err(|e| SolveError::Optimizer(e.to_string()))?;
             if s.cancelled() {
                 return Err(SolveError::Cancelled);
             }
@@ -732,7 +747,7 @@ where
                 let rho = problem.rope(&c.rope).map_or(0.0, |r| r.linear_density);
                 crate::assess::moving_mass(
                     problem,
-                    &design_at(&c.rope, c.rope_count, c.balance, x),
+                    &design_at(Layout::Uniform, &c.rope, c.rope_count, c.balance, x),
                     rho,
                 )
             };
@@ -780,7 +795,8 @@ fn pareto_finals(
         .par_iter()
         .map(|p| {
             let c = &combos[p.combination];
-            let design = design_at(&c.rope, c.rope_count, c.balance, &p.x);
+            // The front's points are of the uniform layout (the levels search it).
+            let design = design_at(Layout::Uniform, &c.rope, c.rope_count, c.balance, &p.x);
             s.evaluate(&design, comfort)
                 .map_err(|e| SolveError::Evaluation(e.to_string()))
         })
@@ -808,7 +824,7 @@ fn pareto_finals(
     let rounded = if xr == p.x {
         None
     } else {
-        let design = design_at(&c.rope, c.rope_count, c.balance, &xr);
+        let design = design_at(Layout::Uniform, &c.rope, c.rope_count, c.balance, &xr);
         let run = s
             .evaluate(&design, comfort)
             .map_err(|e| SolveError::Evaluation(e.to_string()))?;
@@ -837,15 +853,17 @@ pub(super) fn pareto_why_lost(c: &Candidate) -> WhyLost {
     }
 }
 
-/// The design-space bounds the variables `x` sit on, e.g. `design.jerk (lower bound)`.
+/// The design-space bounds the variables `x` (laid out as `layout`) sit on, e.g.
+/// `design.jerk (lower bound)`.
 pub(super) fn active_bounds(
     problem: &Problem,
     w: &FrameWindow,
     b: &Bounds,
+    layout: Layout,
     x: &[f64],
 ) -> Vec<BoundItem> {
     let mut out = Vec::new();
-    for (i, (&axis, &xi)) in Layout::of(x).axes().iter().zip(x).enumerate() {
+    for (i, (&axis, &xi)) in layout.axes().iter().zip(x).enumerate() {
         let span = (b.hi[i] - b.lo[i]).abs().max(f64::MIN_POSITIVE);
         let [design_lo, design_hi] = axis.typed_bounds(problem).unwrap_or([b.lo[i], b.hi[i]]);
         let (key, corner) = (axis.key(), axis.corner());

@@ -18,7 +18,7 @@ use crate::assess::{
     SimCosts,
 };
 use crate::comfort::ComfortSettings;
-use crate::optimize::axes::FRAME;
+use crate::optimize::axes::{Layout, FRAME};
 use crate::optimize::tracker::Record;
 use crate::optimize::{
     rank_results, search_all, Bounds, Combination, Outcome, SearchResult, SearchSettings,
@@ -35,9 +35,9 @@ use std::sync::Mutex;
 /// A combination's key in the memos and working sets: rope, count, balance ratio (bits).
 type MemoKey = (String, u32, Option<u64>);
 
-/// The simulated runs of each design of one combination: design variables (bits) → run index →
-/// result; `None` when a simulation of that design failed.
-type RunMemo<T> = Mutex<BTreeMap<Vec<u64>, Option<BTreeMap<usize, T>>>>;
+/// The simulated runs of each design of one combination: (layout, design variables (bits)) → run
+/// index → result; `None` when a simulation of that design failed.
+type RunMemo<T> = Mutex<BTreeMap<(Layout, Vec<u64>), Option<BTreeMap<usize, T>>>>;
 
 /// The trips of each design of one combination (run index → case result).
 type Memo = RunMemo<CaseResult>;
@@ -45,16 +45,17 @@ type Memo = RunMemo<CaseResult>;
 /// The emergency stops of each design of one combination (stop index, [`stop_count`] → stop result).
 type StopMemo = RunMemo<StopResult>;
 
-/// The results of the runs `w` of the design `x` from `memo`, simulating with `simulate` (given
+/// The results of the runs `w` of the design `x` (laid out as `layout`) from `memo`, simulating with `simulate` (given
 /// the missing run indices, returning their results in that order) only those it lacks and
 /// storing them; `None` when the design's simulation failed, now or before.
 fn memoised<T: Clone, R, E>(
     memo: &RunMemo<T>,
+    layout: Layout,
     x: &[f64],
     w: &[usize],
     simulate: impl FnOnce(&[usize]) -> Result<Vec<(T, R)>, E>,
 ) -> Option<Vec<T>> {
-    let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+    let key = (layout, x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>());
     let mut have = match unpoisoned(memo).get(&key) {
         Some(None) => return None,
         Some(Some(m)) => m.clone(),
@@ -191,16 +192,17 @@ impl<'a> SearchState<'a> {
         self.memos.values().map(|m| unpoisoned(m).len()).sum()
     }
 
-    /// The case results of the trip runs `w` of a combination's design `x`, simulating those the
-    /// memo lacks; `None` when a simulation failed.
+    /// The case results of the trip runs `w` of a combination's design `x` (laid out as
+    /// `layout`), simulating those the memo lacks; `None` when a simulation failed.
     fn trips_at(
         &self,
         c: &Combination,
+        layout: Layout,
         x: &[f64],
         w: &[usize],
     ) -> Option<(Design, Vec<CaseResult>)> {
-        let design = design_at(&c.rope, c.rope_count, c.balance, x);
-        let cases = memoised(&self.memos[&memo_key(c)], x, w, |missing| {
+        let design = design_at(layout, &c.rope, c.rope_count, c.balance, x);
+        let cases = memoised(&self.memos[&memo_key(c)], layout, x, w, |missing| {
             simulate_runs_costed(
                 self.problem,
                 &design,
@@ -215,12 +217,18 @@ impl<'a> SearchState<'a> {
 
     /// The stop results of the stops `w` (stop indices) of a combination's design `x`, simulating
     /// those the memo lacks; `None` when a stop failed.
-    fn stops_at(&self, c: &Combination, x: &[f64], w: &[usize]) -> Option<Vec<StopResult>> {
+    fn stops_at(
+        &self,
+        c: &Combination,
+        layout: Layout,
+        x: &[f64],
+        w: &[usize],
+    ) -> Option<Vec<StopResult>> {
         if w.is_empty() {
             return Some(Vec::new());
         }
-        memoised(&self.stop_memos[&memo_key(c)], x, w, |missing| {
-            let design = design_at(&c.rope, c.rope_count, c.balance, x);
+        memoised(&self.stop_memos[&memo_key(c)], layout, x, w, |missing| {
+            let design = design_at(layout, &c.rope, c.rope_count, c.balance, x);
             simulate_stops(self.problem, &design, missing)
         })
     }
@@ -230,12 +238,13 @@ impl<'a> SearchState<'a> {
     fn runs_at(
         &self,
         c: &Combination,
+        layout: Layout,
         x: &[f64],
         w: &[usize],
     ) -> Option<(Design, Vec<CaseResult>, Vec<StopResult>)> {
         let (trips, stops) = split_runs(w, self.trips);
-        let (design, cases) = self.trips_at(c, x, &trips)?;
-        let stops = self.stops_at(c, x, &stops)?;
+        let (design, cases) = self.trips_at(c, layout, x, &trips)?;
+        let stops = self.stops_at(c, layout, x, &stops)?;
         Some((design, cases, stops))
     }
 
@@ -251,13 +260,14 @@ impl<'a> SearchState<'a> {
             .map(|ev| with_stops(self.problem, ev, stops))
     }
 
-    /// The whole evaluation of a combination's design `x` over the runs `w`.
+    /// The whole evaluation of a combination's uniform-layout design `x` over the runs `w`.
     fn evaluation_at(&self, c: &Combination, x: &[f64], w: &[usize]) -> Option<Evaluation> {
-        self.runs_at(c, x, w)
+        self.runs_at(c, Layout::Uniform, x, w)
             .and_then(|(d, cases, stops)| self.aggregate(&d, cases, stops))
     }
 
-    /// Up to `k` designs already simulated for a combination, best first by their outcome over the
+    /// Up to `k` uniform-layout designs already simulated for a combination (the global and local
+    /// stages' points; the corner stage's are not candidates), best first by their outcome over the
     /// working set `w` (a lower bound), that rank above `above` (when given), one per
     /// [`RESUME_SPREAD`] neighbourhood and none near a point of `taken`.
     fn promising(
@@ -276,7 +286,9 @@ impl<'a> SearchState<'a> {
             let memo = unpoisoned(&self.memos[&memo_key(c)]);
             let stop_memo = unpoisoned(&self.stop_memos[&memo_key(c)]);
             memo.iter()
-                .filter_map(|(key, runs)| {
+                .filter(|((layout, _), _)| *layout == Layout::Uniform)
+                .filter_map(|(k, runs)| {
+                    let (layout, key) = k;
                     let runs = runs.as_ref()?;
                     let cases = w_trips
                         .iter()
@@ -285,14 +297,14 @@ impl<'a> SearchState<'a> {
                     let stops = if w_stops.is_empty() {
                         Vec::new()
                     } else {
-                        let have = stop_memo.get(key)?.as_ref()?;
+                        let have = stop_memo.get(k)?.as_ref()?;
                         w_stops
                             .iter()
                             .map(|j| have.get(j).cloned())
                             .collect::<Option<Vec<_>>>()?
                     };
                     let x: Vec<f64> = key.iter().map(|&v| f64::from_bits(v)).collect();
-                    let d = design_at(&c.rope, c.rope_count, c.balance, &x);
+                    let d = design_at(*layout, &c.rope, c.rope_count, c.balance, &x);
                     let ev = self.aggregate(&d, cases, stops)?;
                     let rec = Record::new(x, search_outcome_of(self.problem, &ev, b));
                     above.is_none_or(|a| rec.better_than(a)).then_some(rec)
@@ -327,8 +339,13 @@ impl<'a> SearchState<'a> {
         out
     }
 
-    /// The search's evaluator of one combination over its current working set.
-    pub fn make_eval(&self, c: &Combination) -> impl crate::optimize::Evaluator + '_ {
+    /// The search's evaluator of one combination over its current working set, its variables laid
+    /// out as `layout`.
+    pub fn make_eval(
+        &self,
+        c: &Combination,
+        layout: Layout,
+    ) -> impl crate::optimize::Evaluator + '_ {
         let bounds = c.bounds.clone().expect("searched combinations have bounds");
         let w = self.working_of(c);
         let c = c.clone();
@@ -341,7 +358,7 @@ impl<'a> SearchState<'a> {
                 };
             }
             match self
-                .runs_at(&c, x, &w)
+                .runs_at(&c, layout, x, &w)
                 .and_then(|(d, cases, stops)| self.aggregate(&d, cases, stops))
             {
                 Some(ev) => search_outcome_of(self.problem, &ev, &bounds),
@@ -378,13 +395,18 @@ pub(super) fn global(
             // on the dense coupled model), so the stops join a working set only where the
             // verification over every run finds one governing a stop constraint near its limit.
             let trips: Vec<usize> = (0..s.trips).collect();
-            if let Some((d, cases, _)) = s.runs_at(c, &x, &trips) {
+            if let Some((d, cases, _)) = s.runs_at(c, Layout::Uniform, &x, &trips) {
                 *unpoisoned(&s.working[&memo_key(c)]) = working_set(problem, &d, &cases);
             }
         });
     }
-    let mut stage1 =
-        search_all(s.combos, |c| s.make_eval(c), first, progress).map_err(optimizer_error)?;
+    let mut stage1 = search_all(
+        s.combos,
+        |c| s.make_eval(c, Layout::Uniform),
+        first,
+        progress,
+    )
+    .map_err(optimizer_error)?;
     if s.cancelled() {
         return Err(SolveError::Cancelled);
     }
@@ -413,7 +435,7 @@ pub(super) fn global(
                 let mut best: Option<Record> = None;
                 for x in from {
                     if let Some(ev) = s
-                        .runs_at(c, &x, &ranked)
+                        .runs_at(c, Layout::Uniform, &x, &ranked)
                         .and_then(|(d, cases, stops)| s.aggregate(&d, cases, stops))
                     {
                         let rec = Record::new(x, search_outcome_of(problem, &ev, b));
@@ -517,8 +539,13 @@ pub(super) fn local(
             ..c.clone()
         })
         .collect();
-    let mut stage2 =
-        search_all(&only, |c| s.make_eval(c), settings, progress).map_err(optimizer_error)?;
+    let mut stage2 = search_all(
+        &only,
+        |c| s.make_eval(c, Layout::Uniform),
+        settings,
+        progress,
+    )
+    .map_err(optimizer_error)?;
     for round in 0..WORKING_SET_ROUNDS {
         if s.cancelled() || s.all_runs.len() < 2 {
             break;
@@ -533,7 +560,7 @@ pub(super) fn local(
                 let c = &s.combos[i];
                 let b = c.bounds.as_ref().expect("refined combinations have bounds");
                 let r = crate::optimize::search(
-                    &s.make_eval(c),
+                    &s.make_eval(c, Layout::Uniform),
                     b,
                     &super::resume_settings(settings, from),
                 )
@@ -573,8 +600,8 @@ pub(super) fn corners(
                 bounds: Some(bounds.clone()),
                 ..c.clone()
             };
-            let r =
-                crate::optimize::search(&s.make_eval(&c5), &bounds, &s5).map_err(optimizer_error);
+            let r = crate::optimize::search(&s.make_eval(&c5, Layout::Corners), &bounds, &s5)
+                .map_err(optimizer_error);
             (i, r, bounds)
         })
         .collect()
@@ -584,12 +611,14 @@ pub(super) fn corners(
 /// ranks at the search's analysis rate, the final run at the report's: the two differ by a few 1e-6
 /// of the objective, so a corner-jerk winner can lose to its own warm start `uniform_x` at the final
 /// settings. Both are run and the better one kept (its variables written into `results`), so the
-/// corner space never does worse than the uniform one it holds.
+/// corner space never does worse than the uniform one it holds. `layouts[i]` is the layout of
+/// `results[i]`'s variables; each `uniform_x` is laid out as [`Layout::Corners`].
 pub(super) fn final_runs(
     s: &SearchState<'_>,
     comfort: &ComfortSettings,
     combos: &[Combination],
     results: &mut [Option<SearchResult>],
+    layouts: &[Layout],
     uniform_x: &[Option<Vec<f64>>],
 ) -> Result<Vec<Option<FinalRun>>, SolveError> {
     let problem = s.problem;
@@ -597,11 +626,11 @@ pub(super) fn final_runs(
     let every_stop: Vec<usize> = (0..s.all_runs.len() - s.trips).collect();
     // The trips from scratch at the report's settings; the stops, which do not depend on the
     // ride-quality settings, from the search's memo where the verification simulated them.
-    let run = |c: &Combination, x: &[f64]| {
-        let design = design_at(&c.rope, c.rope_count, c.balance, x);
+    let run = |c: &Combination, layout: Layout, x: &[f64]| {
+        let design = design_at(layout, &c.rope, c.rope_count, c.balance, x);
         let (ev, responses) = evaluate_costed(problem, &design, &model, comfort, &s.costs)
             .map_err(|e| SolveError::Evaluation(e.to_string()))?;
-        let stops = match s.stops_at(c, x, &every_stop) {
+        let stops = match s.stops_at(c, layout, x, &every_stop) {
             Some(st) => st,
             None => crate::stop::stops(problem, &design)
                 .map_err(|e| SolveError::Evaluation(format!("emergency stop: {e}")))?
@@ -613,13 +642,13 @@ pub(super) fn final_runs(
     };
     // The design as a drawing states it: the frame mass rounded, re-verified by its own run; when
     // the rounded design fails where the exact one passes, the exact one is kept.
-    let drawing = |c: &Combination, x: &[f64]| {
+    let drawing = |c: &Combination, layout: Layout, x: &[f64]| {
         let xr = drawing_frame(x, c.bounds.as_ref());
-        let rounded = run(c, &xr)?;
+        let rounded = run(c, layout, &xr)?;
         if xr == x || rounded.0.feasible {
             return Ok::<_, SolveError>((rounded, xr));
         }
-        let exact = run(c, x)?;
+        let exact = run(c, layout, x)?;
         Ok(if exact.0.feasible {
             (exact, x.to_vec())
         } else {
@@ -629,14 +658,15 @@ pub(super) fn final_runs(
     let runs: Vec<Option<(FinalRun, Option<Vec<f64>>)>> = combos
         .par_iter()
         .zip(results.par_iter())
+        .zip(layouts.par_iter())
         .zip(uniform_x.par_iter())
-        .map(|((c, r), u)| {
+        .map(|(((c, r), &layout), u)| {
             let Some(r) = r else { return Ok(None) };
-            let (corner, xc) = drawing(c, &r.x)?;
+            let (corner, xc) = drawing(c, layout, &r.x)?;
             let Some(u) = u else {
                 return Ok(Some((corner, Some(xc))));
             };
-            let (uniform, xu) = drawing(c, u)?;
+            let (uniform, xu) = drawing(c, Layout::Corners, u)?;
             // The search's own ranking (feasible first, then objective; violation first when
             // both are infeasible), on the combination's uniform-jerk bounds for both.
             let uniform_better = c.bounds.as_ref().is_some_and(|b| {
@@ -792,7 +822,7 @@ pub(super) fn binding(
     best_ev: &Evaluation,
     bounds: Option<&Bounds>,
     window: &FrameWindow,
-    x: Option<&[f64]>,
+    x: Option<(Layout, &[f64])>,
     pareto: Option<&crate::optimize::pareto::ParetoFront>,
 ) -> Vec<String> {
     let mut binding: Vec<String> = best_ev
@@ -802,9 +832,9 @@ pub(super) fn binding(
         .filter(|c| !c.pass || c.margin.abs() <= BINDING_MARGIN_REL * c.limit.abs().max(1e-12))
         .map(|c| c.name.to_string())
         .collect();
-    if let (Some(b), Some(x)) = (bounds, x) {
+    if let (Some(b), Some((layout, x))) = (bounds, x) {
         binding.extend(
-            active_bounds(problem, window, b, x)
+            active_bounds(problem, window, b, layout, x)
                 .iter()
                 .map(|i| i.name()),
         );
