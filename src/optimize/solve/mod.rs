@@ -265,6 +265,14 @@ impl StageClock {
         self.marks.borrow_mut().push((s, at));
     }
 
+    /// The caller's `stage` callback with each stage's end marked first.
+    fn relay<'a>(&'a self, stage: &'a dyn Fn(SolveStage)) -> impl Fn(SolveStage) + 'a {
+        move |s| {
+            self.mark(s);
+            stage(s)
+        }
+    }
+
     /// The wall time of each stage and of the whole solve so far, with the scenarios' costs.
     fn timing(&self, scenarios: Vec<crate::assess::ScenarioCost>) -> Timing {
         let marks = self.marks.borrow();
@@ -458,10 +466,7 @@ pub fn solve_cancellable(
     cancel: &AtomicBool,
 ) -> Result<Solution, SolveError> {
     let clock = StageClock::start();
-    let stage = |s: SolveStage| {
-        clock.mark(s);
-        stage(s)
-    };
+    let stage = clock.relay(stage);
     let settings = search_settings(problem);
     let (combos, windows) = screen(problem);
     // When the rope rules close every combination there is nothing to search: each combination is
@@ -479,31 +484,11 @@ pub fn solve_cancellable(
         }
         _ => searched(&s, &settings, progress, &stage)?,
     };
-    // The uniform-jerk optimum of each corner-searched combination, as a corner-jerk point.
-    let mut uniform_x: Vec<Option<Vec<f64>>> = vec![None; combos.len()];
-    // The layout of each combination's result: the corner stage's are the corners'.
-    let mut layouts = vec![Layout::Uniform; combos.len()];
-    if problem.design.jerk_mode == JerkMode::Corners
-        && settings.method == Method::Search
-        && !all_screened
-    {
-        let order = rank_results(&combos, &results, RANK_TIE_REL_TOL);
-        let chosen: Vec<usize> = order.into_iter().take(refined_count(problem)).collect();
-        for (i, r, b) in stages::corners(&s, &settings, &chosen, &results) {
-            let x_u = &results[i]
-                .as_ref()
-                .expect("ranked combinations have results")
-                .x;
-            // The uniform optimum as a corner-jerk point (the same jerk at every corner).
-            let uniform = Layout::Uniform.decode("", 0, None, x_u);
-            uniform_x[i] = Some(Layout::Corners.encode(&uniform));
-            results[i] = Some(r?);
-            layouts[i] = Layout::Corners;
-            refined[i] = true;
-            searched_bounds[i] = Some(b);
-        }
-        stage(SolveStage::Corners);
-    }
+    // The layout of each combination's result, and the uniform-jerk optimum of each
+    // corner-searched combination as a corner-jerk point.
+    let searched_state = (&mut results[..], &mut refined[..], &mut searched_bounds[..]);
+    let (uniform_x, mut layouts) =
+        corner_stage(&s, &settings, all_screened, &stage, searched_state)?;
     let front_search = if problem.objective == Objective::Pareto && !all_screened {
         let cancelled = || s.cancelled();
         let make_eval = |c: &Combination| s.make_eval(c, Layout::Uniform);
@@ -614,6 +599,52 @@ pub fn solve_cancellable(
         recommended_stops,
         recommended_landing,
     })
+}
+
+/// The corner-jerk stage ([`stages::corners`]) of the best combinations, with
+/// `design.jerk_mode = "corners"` and the search method (not when `all_screened`): each one's
+/// result, searched bounds and layout become the corner search's, and it counts as refined
+/// (`searched`: results, refined flags, searched bounds); `stage` is told when it ends. Returns,
+/// per combination, its uniform-jerk optimum as a corner-jerk point (`None` when not
+/// corner-searched) and the layout of its result.
+#[allow(clippy::type_complexity)]
+fn corner_stage(
+    s: &stages::SearchState<'_>,
+    settings: &SearchSettings,
+    all_screened: bool,
+    stage: &dyn Fn(SolveStage),
+    (results, refined, searched_bounds): (
+        &mut [Option<SearchResult>],
+        &mut [bool],
+        &mut [Option<Bounds>],
+    ),
+) -> Result<(Vec<Option<Vec<f64>>>, Vec<Layout>), SolveError> {
+    let n = s.combos.len();
+    let mut uniform_x: Vec<Option<Vec<f64>>> = vec![None; n];
+    let mut layouts = vec![Layout::Uniform; n];
+    if s.problem.design.jerk_mode != JerkMode::Corners
+        || settings.method != Method::Search
+        || all_screened
+    {
+        return Ok((uniform_x, layouts));
+    }
+    let order = rank_results(s.combos, results, RANK_TIE_REL_TOL);
+    let chosen: Vec<usize> = order.into_iter().take(refined_count(s.problem)).collect();
+    for (i, r, b) in stages::corners(s, settings, &chosen, results) {
+        let x_u = &results[i]
+            .as_ref()
+            .expect("ranked combinations have results")
+            .x;
+        // The uniform optimum as a corner-jerk point (the same jerk at every corner).
+        let uniform = Layout::Uniform.decode("", 0, None, x_u);
+        uniform_x[i] = Some(Layout::Corners.encode(&uniform));
+        results[i] = Some(r?);
+        layouts[i] = Layout::Corners;
+        refined[i] = true;
+        searched_bounds[i] = Some(b);
+    }
+    stage(SolveStage::Corners);
+    Ok((uniform_x, layouts))
 }
 
 /// The `[baseline]` design with its stops at the final settings, when the problem has one.
