@@ -50,7 +50,8 @@
 //!    recommendation is the first of the ranking (feasible first, objective, then fewer ropes, then
 //!    lighter frame).
 //!
-//! The module never reads the clock or files; the caller times the stages if asked.
+//! The module reads no file; it times its stages and counts the simulations of each scenario, and
+//! returns both with the number of designs searched in [`Solution::info`] (a [`SolveInfo`]).
 
 use super::axes::{Axis, Layout, FRAME, JERK};
 use super::explain::{BoundItem, ScreenReason, Side, WhyLost};
@@ -63,7 +64,6 @@ use crate::comfort::ComfortSettings;
 use crate::motion::Jerks;
 use crate::problem::{Design, JerkMode, ModelSettings, Objective, Problem, SolverMethod};
 use crate::sim::Response;
-use crate::stop::evaluate;
 use serde::Serialize;
 use std::sync::atomic::AtomicBool;
 
@@ -183,8 +183,8 @@ pub struct Solution {
     pub baseline: Option<(Evaluation, Vec<Response>)>,
     /// Settings the search used.
     pub search_settings: SearchSettings,
-    /// Distinct designs simulated by the search (every case each; final runs not counted).
-    pub evaluations: usize,
+    /// What the solve spent: designs searched, stage wall times, simulations per scenario.
+    pub info: SolveInfo,
     /// Names of the constraints that bind (margin below 1 % of the limit, or violated) at the
     /// recommended design.
     pub binding: Vec<String>,
@@ -209,6 +209,97 @@ impl Solution {
             .evaluation
             .as_ref()
             .expect("the recommended candidate is evaluated")
+    }
+}
+
+/// What a solve spent, returned with its [`Solution`]: the count of designs searched (in the report)
+/// and the wall-clock split (shown only when asked: it differs run to run).
+#[derive(Debug, Clone)]
+pub struct SolveInfo {
+    /// Distinct designs simulated by the search (every case each; final runs not counted) [-].
+    pub evaluations: usize,
+    /// Wall time of each stage and the simulation cost of each scenario.
+    pub timing: Timing,
+}
+
+/// Wall-clock split of a solve, reported only when asked (`--timing`): timings differ run to run and
+/// would break the byte-for-byte determinism of the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct Timing {
+    /// Screening, search (global + local) and final runs together \[s\].
+    pub total_s: f64,
+    /// Screening by the rope rules \[s\].
+    pub screening_s: f64,
+    /// Global sample and scans of every combination (or the grid) \[s\].
+    pub global_s: f64,
+    /// Refinement of the best combinations \[s\].
+    pub local_s: f64,
+    /// Corner-jerk search of the best combinations (`corners` mode) \[s\].
+    pub corners_s: f64,
+    /// Flight-time ladder of the Pareto front (`objective.minimize = "pareto"`) \[s\].
+    pub pareto_s: f64,
+    /// Final runs, ranking and baseline \[s\].
+    pub final_s: f64,
+    /// Simulation cost of each scenario (one entry without `[uncertainty]`): case simulations and
+    /// their wall time summed over the threads.
+    pub scenarios: Vec<crate::assess::ScenarioCost>,
+}
+
+/// The moments the stages of one solve ended, from its start \[s\].
+struct StageClock {
+    start: std::time::Instant,
+    marks: std::cell::RefCell<Vec<(SolveStage, f64)>>,
+}
+
+impl StageClock {
+    fn start() -> Self {
+        StageClock {
+            start: std::time::Instant::now(),
+            marks: std::cell::RefCell::new(Vec::new()),
+        }
+    }
+
+    /// Stage `s` has just ended.
+    fn mark(&self, s: SolveStage) {
+        let at = self.start.elapsed().as_secs_f64();
+        self.marks.borrow_mut().push((s, at));
+    }
+
+    /// The caller's `stage` callback with each stage's end marked first.
+    fn relay<'a>(&'a self, stage: &'a dyn Fn(SolveStage)) -> impl Fn(SolveStage) + 'a {
+        move |s| {
+            self.mark(s);
+            stage(s)
+        }
+    }
+
+    /// The wall time of each stage and of the whole solve so far, with the scenarios' costs.
+    fn timing(&self, scenarios: Vec<crate::assess::ScenarioCost>) -> Timing {
+        let marks = self.marks.borrow();
+        let at = |s: SolveStage| marks.iter().find(|m| m.0 == s).map_or(0.0, |m| m.1);
+        let (sc, gl, lo, co, pa, fi) = (
+            at(SolveStage::Screening),
+            at(SolveStage::Global),
+            at(SolveStage::Local),
+            at(SolveStage::Corners),
+            at(SolveStage::Pareto),
+            at(SolveStage::Final),
+        );
+        // Stages that did not run (grid: no local stage; uniform: no corner stage; no Pareto
+        // front) take no time.
+        let lo = lo.max(gl);
+        let co = co.max(lo);
+        let pa = pa.max(co);
+        Timing {
+            total_s: self.start.elapsed().as_secs_f64(),
+            screening_s: sc,
+            global_s: gl - sc,
+            local_s: lo - gl,
+            corners_s: co - lo,
+            pareto_s: pa - co,
+            final_s: fi - pa,
+            scenarios,
+        }
     }
 }
 
@@ -333,7 +424,8 @@ pub(super) fn corner_bounds(problem: &Problem, uniform: &Bounds) -> Bounds {
     Layout::Corners.bounds_from_uniform(uniform, problem.design.jerk)
 }
 
-/// A stage of [`solve`] that has just ended (the caller may time them; this module reads no clock).
+/// A stage of [`solve`] that has just ended (reported to the caller's `stage` callback as it ends;
+/// the solve times them itself in [`SolveInfo::timing`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SolveStage {
@@ -373,6 +465,8 @@ pub fn solve_cancellable(
     stage: &dyn Fn(SolveStage),
     cancel: &AtomicBool,
 ) -> Result<Solution, SolveError> {
+    let clock = StageClock::start();
+    let stage = clock.relay(stage);
     let settings = search_settings(problem);
     let (combos, windows) = screen(problem);
     // When the rope rules close every combination there is nothing to search: each combination is
@@ -388,31 +482,16 @@ pub fn solve_cancellable(
             searched_bounds = bounds;
             (points, vec![false; combos.len()])
         }
-        _ => searched(&s, &settings, progress, stage)?,
+        _ => searched(&s, &settings, progress, &stage)?,
     };
-    // The uniform-jerk optimum of each corner-searched combination, as a corner-jerk point.
-    let mut uniform_x: Vec<Option<Vec<f64>>> = vec![None; combos.len()];
-    if problem.design.jerk_mode == JerkMode::Corners
-        && settings.method == Method::Search
-        && !all_screened
-    {
-        let order = rank_results(&combos, &results, RANK_TIE_REL_TOL);
-        let chosen: Vec<usize> = order.into_iter().take(refined_count(problem)).collect();
-        for (i, r, b) in stages::corners(&s, &settings, &chosen, &results) {
-            let x_u = &results[i]
-                .as_ref()
-                .expect("ranked combinations have results")
-                .x;
-            uniform_x[i] = Some(vec![x_u[0], x_u[1], x_u[1], x_u[1], x_u[1]]);
-            results[i] = Some(r?);
-            refined[i] = true;
-            searched_bounds[i] = Some(b);
-        }
-        stage(SolveStage::Corners);
-    }
+    // The layout of each combination's result, and the uniform-jerk optimum of each
+    // corner-searched combination as a corner-jerk point.
+    let searched_state = (&mut results[..], &mut refined[..], &mut searched_bounds[..]);
+    let (uniform_x, mut layouts) =
+        corner_stage(&s, &settings, all_screened, &stage, searched_state)?;
     let front_search = if problem.objective == Objective::Pareto && !all_screened {
         let cancelled = || s.cancelled();
-        let make_eval = |c: &Combination| s.make_eval(c);
+        let make_eval = |c: &Combination| s.make_eval(c, Layout::Uniform);
         let f = pareto_stage(problem, &combos, &results, make_eval, &settings, &cancelled)?;
         stage(SolveStage::Pareto);
         Some(f)
@@ -423,14 +502,16 @@ pub fn solve_cancellable(
         return Err(SolveError::Cancelled);
     }
     let evaluations = s.simulated_points();
-    let mut finals = stages::final_runs(&s, comfort, &combos, &mut results, &uniform_x)?;
+    let mut finals = stages::final_runs(&s, comfort, &combos, &mut results, &layouts, &uniform_x)?;
     // Pareto: every level optimum evaluated from scratch; the knee replaces its combination's best.
     let (pareto, knee_combination) = match &front_search {
         Some(f) => {
-            let (front, knee) = pareto_finals(problem, &s.model, comfort, &combos, f)?;
+            let (front, knee) = pareto_finals(&s, comfort, &combos, f)?;
             let combination = knee.map(|(i, x, run)| {
                 if let Some(r) = results[i].as_mut() {
                     r.x = x;
+                    // The front's levels search the uniform layout.
+                    layouts[i] = Layout::Uniform;
                 }
                 finals[i] = Some(run);
                 i
@@ -467,7 +548,9 @@ pub fn solve_cancellable(
         &order,
         knee_combination.is_some(),
     );
-    let best_x = results[best].as_ref().map(|r| r.x.as_slice());
+    let best_x = results[best]
+        .as_ref()
+        .map(|r| (layouts[best], r.x.as_slice()));
     let binding = stages::binding(
         problem,
         &best_ev,
@@ -476,13 +559,14 @@ pub fn solve_cancellable(
         best_x,
         pareto.as_ref(),
     );
-    let baseline = baseline_run(problem, &s.model, comfort)?;
+    let baseline = baseline_run(&s, comfort)?;
     // The price of every binding item of a feasible recommendation (infeasible: no multipliers; a
     // Pareto run has two objectives and its knee is not a constrained optimum of either).
     let sensitivities = match (&searched_bounds[best], best_x, status) {
-        (Some(bounds), Some(x), SolveStatus::Feasible) if knee_combination.is_none() => {
+        (Some(bounds), Some((layout, x)), SolveStatus::Feasible) if knee_combination.is_none() => {
             let rec = super::sensitivity::Recommended {
                 design: &best_ev.design,
+                layout,
                 x,
                 bounds,
                 window: &windows[best],
@@ -505,7 +589,10 @@ pub fn solve_cancellable(
         candidates,
         baseline,
         search_settings: settings,
-        evaluations,
+        info: SolveInfo {
+            evaluations,
+            timing: clock.timing(s.costs.totals()),
+        },
         binding,
         pareto,
         sensitivities,
@@ -514,15 +601,60 @@ pub fn solve_cancellable(
     })
 }
 
+/// The corner-jerk stage ([`stages::corners`]) of the best combinations, with
+/// `design.jerk_mode = "corners"` and the search method (not when `all_screened`): each one's
+/// result, searched bounds and layout become the corner search's, and it counts as refined
+/// (`searched`: results, refined flags, searched bounds); `stage` is told when it ends. Returns,
+/// per combination, its uniform-jerk optimum as a corner-jerk point (`None` when not
+/// corner-searched) and the layout of its result.
+#[allow(clippy::type_complexity)]
+fn corner_stage(
+    s: &stages::SearchState<'_>,
+    settings: &SearchSettings,
+    all_screened: bool,
+    stage: &dyn Fn(SolveStage),
+    (results, refined, searched_bounds): (
+        &mut [Option<SearchResult>],
+        &mut [bool],
+        &mut [Option<Bounds>],
+    ),
+) -> Result<(Vec<Option<Vec<f64>>>, Vec<Layout>), SolveError> {
+    let n = s.combos.len();
+    let mut uniform_x: Vec<Option<Vec<f64>>> = vec![None; n];
+    let mut layouts = vec![Layout::Uniform; n];
+    if s.problem.design.jerk_mode != JerkMode::Corners
+        || settings.method != Method::Search
+        || all_screened
+    {
+        return Ok((uniform_x, layouts));
+    }
+    let order = rank_results(s.combos, results, RANK_TIE_REL_TOL);
+    let chosen: Vec<usize> = order.into_iter().take(refined_count(s.problem)).collect();
+    for (i, r, b) in stages::corners(s, settings, &chosen, results) {
+        let x_u = &results[i]
+            .as_ref()
+            .expect("ranked combinations have results")
+            .x;
+        // The uniform optimum as a corner-jerk point (the same jerk at every corner).
+        let uniform = Layout::Uniform.decode("", 0, None, x_u);
+        uniform_x[i] = Some(Layout::Corners.encode(&uniform));
+        results[i] = Some(r?);
+        layouts[i] = Layout::Corners;
+        refined[i] = true;
+        searched_bounds[i] = Some(b);
+    }
+    stage(SolveStage::Corners);
+    Ok((uniform_x, layouts))
+}
+
 /// The `[baseline]` design with its stops at the final settings, when the problem has one.
 fn baseline_run(
-    problem: &Problem,
-    model: &ModelSettings,
+    s: &stages::SearchState<'_>,
     comfort: &ComfortSettings,
 ) -> Result<Option<(Evaluation, Vec<Response>)>, SolveError> {
-    match &problem.baseline {
+    match &s.problem.baseline {
         Some(b) => {
-            Ok(Some(evaluate(problem, b, model, comfort).map_err(|e| {
+            Ok(Some(s.evaluate(b, comfort).map_err(|e| {
                 SolveError::Evaluation(format!("baseline: {e}"))
             })?))
         }
@@ -558,8 +690,13 @@ fn searched(
     let (problem, combos) = (s.problem, s.combos);
     Ok(match settings.method {
         Method::Grid { .. } => {
-            let r = search_all(combos, |c| s.make_eval(c), settings, progress)
-                .map_err(|e| SolveError::Optimizer(e.to_string()))?;
+            let r = search_all(
+                combos,
+                |c| s.make_eval(c, Layout::Uniform),
+                settings,
+                progress,
+            )
+            .map_err(|e| SolveError::Optimizer(e.to_string()))?;
             if s.cancelled() {
                 return Err(SolveError::Cancelled);
             }
@@ -641,7 +778,7 @@ where
                 let rho = problem.rope(&c.rope).map_or(0.0, |r| r.linear_density);
                 crate::assess::moving_mass(
                     problem,
-                    &design_at(&c.rope, c.rope_count, c.balance, x),
+                    &design_at(Layout::Uniform, &c.rope, c.rope_count, c.balance, x),
                     rho,
                 )
             };
@@ -671,8 +808,7 @@ where
 /// its combination, variables and final run.
 #[allow(clippy::type_complexity)]
 fn pareto_finals(
-    problem: &Problem,
-    model: &ModelSettings,
+    s: &stages::SearchState<'_>,
     comfort: &ComfortSettings,
     combos: &[Combination],
     search: &super::pareto::FrontSearch,
@@ -684,13 +820,15 @@ fn pareto_finals(
     SolveError,
 > {
     use rayon::prelude::*;
+    let problem = s.problem;
     let runs: Vec<FinalRun> = search
         .front
         .par_iter()
         .map(|p| {
             let c = &combos[p.combination];
-            let design = design_at(&c.rope, c.rope_count, c.balance, &p.x);
-            evaluate(problem, &design, model, comfort)
+            // The front's points are of the uniform layout (the levels search it).
+            let design = design_at(Layout::Uniform, &c.rope, c.rope_count, c.balance, &p.x);
+            s.evaluate(&design, comfort)
                 .map_err(|e| SolveError::Evaluation(e.to_string()))
         })
         .collect::<Result<_, _>>()?;
@@ -717,8 +855,9 @@ fn pareto_finals(
     let rounded = if xr == p.x {
         None
     } else {
-        let design = design_at(&c.rope, c.rope_count, c.balance, &xr);
-        let run = evaluate(problem, &design, model, comfort)
+        let design = design_at(Layout::Uniform, &c.rope, c.rope_count, c.balance, &xr);
+        let run = s
+            .evaluate(&design, comfort)
             .map_err(|e| SolveError::Evaluation(e.to_string()))?;
         run.0.feasible.then_some((xr, run))
     };
@@ -745,15 +884,17 @@ pub(super) fn pareto_why_lost(c: &Candidate) -> WhyLost {
     }
 }
 
-/// The design-space bounds the variables `x` sit on, e.g. `design.jerk (lower bound)`.
+/// The design-space bounds the variables `x` (laid out as `layout`) sit on, e.g.
+/// `design.jerk (lower bound)`.
 pub(super) fn active_bounds(
     problem: &Problem,
     w: &FrameWindow,
     b: &Bounds,
+    layout: Layout,
     x: &[f64],
 ) -> Vec<BoundItem> {
     let mut out = Vec::new();
-    for (i, (&axis, &xi)) in Layout::of(x).axes().iter().zip(x).enumerate() {
+    for (i, (&axis, &xi)) in layout.axes().iter().zip(x).enumerate() {
         let span = (b.hi[i] - b.lo[i]).abs().max(f64::MIN_POSITIVE);
         let [design_lo, design_hi] = axis.typed_bounds(problem).unwrap_or([b.lo[i], b.hi[i]]);
         let (key, corner) = (axis.key(), axis.corner());
