@@ -87,11 +87,7 @@ impl Axis {
         [box_lo, box_hi]: [f64; 2],
     ) -> (AxisBound, AxisBound) {
         let tol = 1e-9;
-        let named = |item: BoundItem, source, room| AxisBound {
-            name: item.name(),
-            source,
-            room,
-        };
+        let named = |item: BoundItem, source, room| AxisBound { item, source, room };
         let (key, corner) = (self.key(), self.corner());
         let typed = |side| BoundItem::Typed { key, corner, side };
         let [lo, hi] = self.typed_bounds(problem).unwrap_or([box_lo, box_hi]);
@@ -232,8 +228,8 @@ pub enum Room {
 /// One side of an axis' box.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AxisBound {
-    /// Name, as in `Solution::binding` (e.g. `design.frame_mass (lower bound)`).
-    pub name: String,
+    /// Which bound it is (as `Solution::binding` lists it when the design sits on it).
+    pub item: BoundItem,
     /// What sets it (a typed bound, the traction minimum, ...).
     pub source: Source,
     /// How far it may be relaxed for evaluation.

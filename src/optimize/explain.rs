@@ -3,11 +3,13 @@
 //! recommended. Each is a value of facts (which rule, bound or constraint; the value, the limit and
 //! their units); the report writes the sentences (its `explain` module).
 //!
-//! The one exception is [`BoundItem::name`]: a bound's name is the identifier by which the binding
-//! list, the sensitivities and `results.json` refer to it (as a constraint's name is), so it is
+//! The binding list ([`Binding`]) and the priced items ([`Priced`]) are typed: a constraint by its
+//! [`ConstraintId`], a bound by its [`BoundItem`]. The one exception to "facts, not words" is the
+//! names ([`BoundItem::name`], [`Binding::name`], [`Priced::name`]): a name is the identifier by
+//! which `results.json` and the report refer to an item (as a constraint's name is), so it is
 //! written here, once.
 
-use crate::assess::Constraint;
+use crate::assess::{Constraint, ConstraintId};
 use crate::problem::ParetoAgainst;
 use serde::Serialize;
 
@@ -366,5 +368,172 @@ impl BoundItem {
                 ),
             },
         }
+    }
+
+    /// The constraint that sets this bound, when one does: the static traction condition behind a
+    /// traction minimum or maximum of the frame, the rope safety factor behind its largest value,
+    /// the flight-time limit behind the smallest jerk meeting it.
+    pub fn set_by(&self) -> Option<ConstraintId> {
+        match self {
+            BoundItem::TractionMin { condition } | BoundItem::TractionMax { condition } => {
+                ConstraintId::traction(condition)
+            }
+            BoundItem::SafetyMax => Some(ConstraintId::SafetyFactor),
+            BoundItem::FlightTimeJerk { .. } => Some(ConstraintId::FlightTime),
+            BoundItem::Typed { .. } | BoundItem::ParetoLevel { .. } => None,
+        }
+    }
+}
+
+/// One item of the binding list of the recommended design.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Binding {
+    /// A constraint violated or within the binding margin of its limit.
+    Constraint(ConstraintId),
+    /// A bound of the design space the design sits on, set by no constraint of the list.
+    Bound(BoundItem),
+    /// A binding constraint that also sets the bound the design sits on (the frame at the traction
+    /// minimum of `traction:<condition>`, at the safety factor's largest frame, the jerk at the
+    /// flight-time limit): one item, not the constraint and its bound apart.
+    SetsBound {
+        /// The constraint.
+        constraint: ConstraintId,
+        /// The bound it sets ([`BoundItem::set_by`] is `constraint`).
+        bound: BoundItem,
+    },
+}
+
+impl Binding {
+    /// The binding list of `constraints` (those that bind, in their order) and `bounds` (those the
+    /// design sits on, in theirs): a bound set by a listed constraint joins it
+    /// ([`Binding::SetsBound`], at the constraint's place); the other bounds follow. No item is
+    /// listed twice.
+    pub fn list(constraints: &[ConstraintId], bounds: Vec<BoundItem>) -> Vec<Binding> {
+        let mut out: Vec<Binding> = constraints
+            .iter()
+            .map(|&c| Binding::Constraint(c))
+            .collect();
+        for bound in bounds {
+            let at = bound.set_by().and_then(|c| {
+                out.iter()
+                    .position(|b| *b == Binding::Constraint(c))
+                    .map(|i| (i, c))
+            });
+            match at {
+                Some((i, constraint)) => out[i] = Binding::SetsBound { constraint, bound },
+                None if !out.iter().any(|b| b.bound() == Some(&bound)) => {
+                    out.push(Binding::Bound(bound))
+                }
+                None => {}
+            }
+        }
+        out
+    }
+
+    /// The constraint of the item, if it is one.
+    pub fn constraint(&self) -> Option<ConstraintId> {
+        match self {
+            Binding::Constraint(c) | Binding::SetsBound { constraint: c, .. } => Some(*c),
+            Binding::Bound(_) => None,
+        }
+    }
+
+    /// The bound of the item, if it is or sets one.
+    pub fn bound(&self) -> Option<&BoundItem> {
+        match self {
+            Binding::Bound(b) | Binding::SetsBound { bound: b, .. } => Some(b),
+            Binding::Constraint(_) => None,
+        }
+    }
+
+    /// The item's identifier in `results.json`: a constraint's name (also for one that sets a
+    /// bound, so that it joins `constraints[].name`), else the bound's name.
+    pub fn name(&self) -> String {
+        match self {
+            Binding::Constraint(c) | Binding::SetsBound { constraint: c, .. } => c.to_string(),
+            Binding::Bound(b) => b.name(),
+        }
+    }
+}
+
+impl Serialize for Binding {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.name())
+    }
+}
+
+/// What a sensitivity prices.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Priced {
+    /// A bound of a continuous variable, or the rope count at an end of its range.
+    Bound(BoundItem),
+    /// The limit of a constraint.
+    Limit(ConstraintId),
+    /// The list of rope types `design.ropes` (a set of choices, not a bound).
+    RopeTypes,
+}
+
+impl Priced {
+    /// The item's name, as the report's sensitivity table and `results.json` list it.
+    pub fn name(&self) -> String {
+        match self {
+            Priced::Bound(b) => b.name(),
+            Priced::Limit(c) => c.to_string(),
+            Priced::RopeTypes => "design.ropes".into(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::traction::Condition;
+
+    /// Every item of a binding list once: a bound set by a listed constraint ([`BoundItem::set_by`])
+    /// joins it at its place, a bound whose constraint is not listed stays a bound, a bound given
+    /// twice is listed once; the names (the `results.json` identifiers) are distinct.
+    #[test]
+    fn the_binding_list_names_no_item_twice() {
+        let empty_up = ConstraintId::Traction(Condition::BrakingEmptyUp);
+        let jerk_lower = BoundItem::Typed {
+            key: "jerk",
+            corner: None,
+            side: Side::Lower,
+        };
+        let list = Binding::list(
+            &[ConstraintId::VibrationPp, empty_up],
+            vec![
+                BoundItem::TractionMin {
+                    condition: "braking-empty-up".into(),
+                },
+                BoundItem::TractionMax {
+                    condition: "stalled".into(),
+                },
+                jerk_lower.clone(),
+                jerk_lower.clone(),
+            ],
+        );
+        assert_eq!(
+            list,
+            vec![
+                Binding::Constraint(ConstraintId::VibrationPp),
+                Binding::SetsBound {
+                    constraint: empty_up,
+                    bound: BoundItem::TractionMin {
+                        condition: "braking-empty-up".into()
+                    },
+                },
+                Binding::Bound(BoundItem::TractionMax {
+                    condition: "stalled".into()
+                }),
+                Binding::Bound(jerk_lower),
+            ]
+        );
+        let names: Vec<String> = list.iter().map(Binding::name).collect();
+        let mut distinct = names.clone();
+        distinct.sort();
+        distinct.dedup();
+        assert_eq!(distinct.len(), names.len(), "{names:?}");
+        assert_eq!(names[1], "traction:braking-empty-up");
     }
 }

@@ -43,7 +43,7 @@
 //! no clock or file, and returns values.
 
 use super::axes::{Axis as DesignAxis, Layout, FRAME};
-use super::explain::{Discrete, Source};
+use super::explain::{BoundItem, Discrete, Priced, Source};
 use super::space::{design_at, frame_window, FrameWindow};
 use super::{Bounds, Outcome, SearchSettings};
 use crate::assess::{ConstraintId, Evaluation};
@@ -93,8 +93,8 @@ pub use super::axes::{AxisBound, Room};
 /// One continuous variable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
-    /// Variable name (`frame_mass`, `jerk`, ...).
-    pub name: String,
+    /// Which design variable.
+    pub axis: DesignAxis,
     /// Unit of the variable (`kg`, `m/s^3`, `-`).
     pub unit: String,
     /// Natural amount for a sentence, in the variable's unit (100 kg, 0.1 m/s³).
@@ -108,8 +108,8 @@ pub struct Axis {
 /// A constraint of the evaluator's outcome that is priced as a limit when it binds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LimitSpec {
-    /// Constraint name, as in the outcome.
-    pub name: String,
+    /// Which constraint (named so in the outcome).
+    pub id: ConstraintId,
     /// Limit value (unit `unit`).
     pub limit: f64,
     /// Unit of the limit.
@@ -192,8 +192,8 @@ pub struct Check {
 pub struct Sensitivity {
     /// Kind of item.
     pub kind: Kind,
-    /// Item name (as in `Solution::binding` for bounds and limits).
-    pub name: String,
+    /// What it prices.
+    pub item: Priced,
     /// What sets it.
     pub source: Source,
     /// Change of the optimal objective per unit of relaxation (objective unit per `unit`; negative:
@@ -389,7 +389,7 @@ where
         let Some(l) = &lambda else {
             out.push(not_determined(
                 Kind::Bound,
-                &bound.name,
+                Priced::Bound(bound.item.clone()),
                 bound.source.clone(),
                 &axis.unit,
                 axis.natural_step,
@@ -421,7 +421,7 @@ where
         pending.push(Pending {
             item: Sensitivity {
                 kind: Kind::Bound,
-                name: bound.name.clone(),
+                item: Priced::Bound(bound.item.clone()),
                 source: bound.source.clone(),
                 per_unit: Some(per_unit),
                 unit: axis.unit.clone(),
@@ -443,7 +443,7 @@ where
         let Some(l) = &lambda else {
             out.push(not_determined(
                 Kind::Limit,
-                &spec.name,
+                Priced::Limit(spec.id),
                 limit_source(spec),
                 &spec.unit,
                 CHECK_STEP_REL * scale,
@@ -486,7 +486,7 @@ fn limit_source(spec: &LimitSpec) -> Source {
 fn limit_item(spec: &LimitSpec, per_unit: f64, eps: f64, scale: f64, unit: &str) -> Sensitivity {
     Sensitivity {
         kind: Kind::Limit,
-        name: spec.name.clone(),
+        item: Priced::Limit(spec.id),
         source: limit_source(spec),
         per_unit: Some(per_unit),
         unit: spec.unit.clone(),
@@ -505,7 +505,7 @@ fn active_limits<'a>(local: &'a Local, base: &Outcome, v0: &[f64]) -> Vec<(usize
     local
         .limits
         .iter()
-        .filter_map(|l| lookup(base, &l.name).map(|c| (c + 1, l)))
+        .filter_map(|l| lookup(base, l.id.as_str()).map(|c| (c + 1, l)))
         .filter(|(c, _)| v0[*c] >= -super::space::BINDING_MARGIN_REL)
         .collect()
 }
@@ -719,7 +719,7 @@ fn checked(p: Pending, o: &Outcome, f0: f64, zero: f64, stationarity_rel: f64) -
 /// at this vertex are not unique.
 fn not_determined(
     kind: Kind,
-    name: &str,
+    item: Priced,
     source: Source,
     unit: &str,
     step: f64,
@@ -727,7 +727,7 @@ fn not_determined(
 ) -> Sensitivity {
     Sensitivity {
         kind,
-        name: name.to_string(),
+        item,
         source,
         per_unit: None,
         unit: unit.to_string(),
@@ -787,7 +787,7 @@ fn priced_limits(ev: &Evaluation, flight_time_is_bound: bool) -> Vec<LimitSpec> 
         .filter(|c| c.name.priced_as_limit())
         .filter(|c| !(c.name == ConstraintId::FlightTime && flight_time_is_bound))
         .map(|c| LimitSpec {
-            name: c.name.to_string(),
+            id: c.name,
             limit: c.limit,
             unit: c.unit.to_string(),
         })
@@ -892,7 +892,7 @@ where
         .map(|(i, &axis)| {
             let (lower, upper) = axis.bounds_set(problem, rec.window, [bounds.lo[i], bounds.hi[i]]);
             Axis {
-                name: axis.key().into(),
+                axis,
                 unit: axis.unit().into(),
                 natural_step: axis.natural_step(),
                 lower,
@@ -913,7 +913,7 @@ where
     if let (true, Some(limit)) = (flight_time_is_bound, problem.limits.flight_time) {
         let extra: Vec<Sensitivity> = out
             .iter()
-            .filter(|s| s.kind == Kind::Bound && s.name.starts_with("flight_time"))
+            .filter(|s| matches!(s.item, Priced::Bound(BoundItem::FlightTimeJerk { .. })))
             .filter_map(|s| flight_time_price(problem, design, s, limit, &unit))
             .collect();
         out.extend(extra);
@@ -959,7 +959,7 @@ fn flight_time_price(
     }
     Some(Sensitivity {
         kind: Kind::Limit,
-        name: "flight_time".into(),
+        item: Priced::Limit(ConstraintId::FlightTime),
         source: Source::FlightTimeLimit { limit, dtdj },
         per_unit: Some(per_second),
         unit: "s".into(),
@@ -976,9 +976,12 @@ fn flight_time_price(
 mod tests {
     use super::*;
 
-    /// Axes `x0, x1, …` with relaxable (typed) bounds `lo..hi` at `x`, and one limit `name` of value
+    /// The axes standing for the variables `x0, x1` of the closed forms (their meaning is not used).
+    const X: [DesignAxis; 2] = [DesignAxis::FrameMass, DesignAxis::Jerk];
+
+    /// Axes `x0, x1, …` with relaxable (typed) bounds `lo..hi` at `x`, and one limit `id` of value
     /// `limit` (dimensionless objective and limit).
-    fn open_box(x: &[f64], lo: &[f64], hi: &[f64], name: &str, limit: f64) -> Local {
+    fn open_box(x: &[f64], lo: &[f64], hi: &[f64], id: ConstraintId, limit: f64) -> Local {
         Local {
             x: x.to_vec(),
             bounds: Bounds {
@@ -986,10 +989,10 @@ mod tests {
                 hi: hi.to_vec(),
             },
             axes: (0..x.len())
-                .map(|i| axis(&format!("x{i}"), Room::Open, Room::Open))
+                .map(|i| axis(X[i], Room::Open, Room::Open))
                 .collect(),
             limits: vec![LimitSpec {
-                name: name.into(),
+                id,
                 limit,
                 unit: "-".into(),
             }],
@@ -997,28 +1000,47 @@ mod tests {
         }
     }
 
-    fn axis(name: &str, room_lo: Room, room_hi: Room) -> Axis {
+    /// The typed bound on `side` of `axis`.
+    fn typed(axis: DesignAxis, side: Side) -> BoundItem {
+        BoundItem::Typed {
+            key: axis.key(),
+            corner: axis.corner(),
+            side,
+        }
+    }
+
+    /// The typed bound on `side` of `axis` as a priced item.
+    fn bound(axis: DesignAxis, side: Side) -> Priced {
+        Priced::Bound(typed(axis, side))
+    }
+
+    fn axis(axis: DesignAxis, room_lo: Room, room_hi: Room) -> Axis {
         Axis {
-            name: name.into(),
+            axis,
             unit: "-".into(),
             natural_step: 0.1,
             lower: AxisBound {
-                name: format!("{name} (lower bound)"),
+                item: typed(axis, Side::Lower),
                 source: Source::BalanceTyped { value: 0.0 },
                 room: room_lo,
             },
             upper: AxisBound {
-                name: format!("{name} (upper bound)"),
+                item: typed(axis, Side::Upper),
                 source: Source::BalanceTyped { value: 0.0 },
                 room: room_hi,
             },
         }
     }
 
-    fn find<'a>(s: &'a [Sensitivity], name: &str) -> &'a Sensitivity {
+    fn find(s: &[Sensitivity], item: Priced) -> &Sensitivity {
         s.iter()
-            .find(|x| x.name == name)
-            .unwrap_or_else(|| panic!("{name} in {s:?}"))
+            .find(|x| x.item == item)
+            .unwrap_or_else(|| panic!("{item:?} in {s:?}"))
+    }
+
+    /// The outcome's entry of the constraint `id` at the scaled value `g`.
+    fn g(id: ConstraintId, g: f64) -> (String, f64) {
+        (id.to_string(), g)
     }
 
     /// min x0 + x1² s.t. g = (1 - x0 - x1)/1 <= 0 (i.e. x0 + x1 >= 1), 0 <= x <= 2.
@@ -1026,13 +1048,19 @@ mod tests {
     /// (x0 + x1 >= 1 - ε) changes f* by -ε: -1 per unit of the limit, -0.01 per 1 %.
     #[test]
     fn multiplier_of_a_linear_constraint_matches_the_closed_form() {
-        let local = open_box(&[0.5, 0.5], &[0.0, 0.0], &[2.0, 2.0], "sum", 1.0);
+        let local = open_box(
+            &[0.5, 0.5],
+            &[0.0, 0.0],
+            &[2.0, 2.0],
+            ConstraintId::VibrationPp,
+            1.0,
+        );
         let s = continuous(&local, |x| Outcome {
             objective: x[0] + x[1] * x[1],
-            constraints: vec![("sum".into(), 1.0 - x[0] - x[1])],
+            constraints: vec![g(ConstraintId::VibrationPp, 1.0 - x[0] - x[1])],
         });
         assert_eq!(s.len(), 1);
-        let l = find(&s, "sum");
+        let l = find(&s, Priced::Limit(ConstraintId::VibrationPp));
         assert!((l.per_unit.unwrap() + 1.0).abs() < 1e-4, "{l:?}");
         assert!((l.change.unwrap() + 0.01).abs() < 1e-6, "{l:?}");
         let c = l.check.as_ref().unwrap();
@@ -1048,16 +1076,22 @@ mod tests {
     /// to first order (d(x1²)/dx1 = 1 at 0.5).
     #[test]
     fn bound_prices_match_the_closed_form() {
-        let local = open_box(&[1.0, 0.5], &[1.0, 0.5], &[3.0, 2.0], "cap", 10.0);
+        let local = open_box(
+            &[1.0, 0.5],
+            &[1.0, 0.5],
+            &[3.0, 2.0],
+            ConstraintId::Acceleration,
+            10.0,
+        );
         let s = continuous(&local, |x| Outcome {
             objective: x[0] + x[1] * x[1],
-            constraints: vec![("cap".into(), (x[0] + x[1] - 10.0) / 10.0)],
+            constraints: vec![g(ConstraintId::Acceleration, (x[0] + x[1] - 10.0) / 10.0)],
         });
         // The inactive cap is not priced.
         assert_eq!(s.len(), 2, "{s:?}");
-        let b0 = find(&s, "x0 (lower bound)");
+        let b0 = find(&s, bound(X[0], Side::Lower));
         assert!((b0.per_unit.unwrap() + 1.0).abs() < 1e-4, "{b0:?}");
-        let b1 = find(&s, "x1 (lower bound)");
+        let b1 = find(&s, bound(X[1], Side::Lower));
         assert!((b1.per_unit.unwrap() + 1.0).abs() < 1e-4, "{b1:?}");
         // x1's check over 1 % of its range (0.015): f changes by -0.015 + 0.015² = -0.014775.
         let c = b1.check.as_ref().unwrap();
@@ -1071,12 +1105,12 @@ mod tests {
     /// so lowering the bound by δ changes f* by -δ (closed form); 2 % of the range away it is free.
     #[test]
     fn a_variable_within_one_percent_of_its_range_is_on_its_bound_and_priced() {
-        let local = open_box(&[0.801], &[0.8], &[1.5], "cap", 10.0);
+        let local = open_box(&[0.801], &[0.8], &[1.5], ConstraintId::Acceleration, 10.0);
         let s = continuous(&local, |x| Outcome {
             objective: x[0],
-            constraints: vec![("cap".into(), (x[0] - 10.0) / 10.0)],
+            constraints: vec![g(ConstraintId::Acceleration, (x[0] - 10.0) / 10.0)],
         });
-        let b = find(&s, "x0 (lower bound)");
+        let b = find(&s, bound(X[0], Side::Lower));
         assert!((b.per_unit.unwrap() + 1.0).abs() < 1e-4, "{b:?}");
         let b = Bounds {
             lo: vec![0.8],
@@ -1093,14 +1127,23 @@ mod tests {
     /// circle, where -x0 - x1 is stationary; the limit: Δf* = -λ ε = -ε per 1 of scaled relaxation.
     #[test]
     fn bound_and_limit_together_match_the_closed_form() {
-        let local = open_box(&[1.0, 1.0], &[0.0, 0.0], &[1.0, 3.0], "circle", 2.0);
+        let local = open_box(
+            &[1.0, 1.0],
+            &[0.0, 0.0],
+            &[1.0, 3.0],
+            ConstraintId::VibrationA95,
+            2.0,
+        );
         let s = continuous(&local, |x| Outcome {
             objective: -x[0] - x[1],
-            constraints: vec![("circle".into(), (x[0] * x[0] + x[1] * x[1] - 2.0) / 2.0)],
+            constraints: vec![g(
+                ConstraintId::VibrationA95,
+                (x[0] * x[0] + x[1] * x[1] - 2.0) / 2.0,
+            )],
         });
-        let b = find(&s, "x0 (upper bound)");
+        let b = find(&s, bound(X[0], Side::Upper));
         assert!(b.per_unit.unwrap().abs() < 1e-4, "{b:?}");
-        let l = find(&s, "circle");
+        let l = find(&s, Priced::Limit(ConstraintId::VibrationA95));
         // per unit of the limit: -λ/|limit| = -1/2.
         assert!((l.per_unit.unwrap() + 0.5).abs() < 1e-4, "{l:?}");
     }
@@ -1115,7 +1158,7 @@ mod tests {
                 lo: vec![2.0],
                 hi: vec![4.0],
             },
-            axes: vec![axis("x0", Room::Closed, Room::Open)],
+            axes: vec![axis(X[0], Room::Closed, Room::Open)],
             limits: Vec::new(),
             objective_unit: "-".into(),
         };
@@ -1128,7 +1171,7 @@ mod tests {
                 constraints: Vec::new(),
             }
         });
-        let b = find(&s, "x0 (lower bound)");
+        let b = find(&s, bound(X[0], Side::Lower));
         assert_eq!(b.status, PriceStatus::RelaxationInfeasible);
         assert!((b.per_unit.unwrap() + 3.0).abs() < 1e-9, "{b:?}");
     }
@@ -1146,8 +1189,8 @@ mod tests {
                 hi: vec![1.0, 1.0],
             },
             axes: vec![
-                axis("x0", Room::Open, Room::Open),
-                axis("x1", Room::Open, Room::Open),
+                axis(X[0], Room::Open, Room::Open),
+                axis(X[1], Room::Open, Room::Open),
             ],
             limits: Vec::new(),
             objective_unit: "-".into(),
@@ -1156,7 +1199,7 @@ mod tests {
             objective: x[0] + (2.0 * (x[1] - 0.5)).max(-(x[1] - 0.5)),
             constraints: Vec::new(),
         });
-        let b = find(&s, "x0 (lower bound)");
+        let b = find(&s, bound(X[0], Side::Lower));
         assert!((b.per_unit.unwrap() + 1.0).abs() < 1e-9, "{b:?}");
         let c = b.check.as_ref().unwrap();
         assert!(
@@ -1175,9 +1218,9 @@ mod tests {
                 lo: vec![1.0],
                 hi: vec![2.0],
             },
-            axes: vec![axis("x0", Room::Open, Room::Open)],
+            axes: vec![axis(X[0], Room::Open, Room::Open)],
             limits: vec![LimitSpec {
-                name: "g".into(),
+                id: ConstraintId::VibrationPp,
                 limit: 1.0,
                 unit: "-".into(),
             }],
@@ -1185,7 +1228,7 @@ mod tests {
         };
         let s = continuous(&local, |x| Outcome {
             objective: x[0],
-            constraints: vec![("g".into(), 1.0 - x[0])],
+            constraints: vec![g(ConstraintId::VibrationPp, 1.0 - x[0])],
         });
         assert!(
             s.iter().all(|i| i.status == PriceStatus::NotDetermined),

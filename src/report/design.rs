@@ -323,11 +323,7 @@ fn report_md(
         o,
         "Objective: {} ({ounit}). Binding constraints and bounds (margin within 1 % of the limit, violated, or a design variable on its bound): {}.\n",
         objective_name(problem.objective),
-        if sol.binding.is_empty() {
-            "none".to_string()
-        } else {
-            sol.binding.join(", ")
-        }
+        crate::report::explain::binding_list(&sol.binding)
     );
 
     if let Some(f) = &sol.pareto {

@@ -3,7 +3,9 @@
 //! knee of a Pareto front is recommended. The optimiser returns the facts; this module writes them
 //! for a reader (`report.md`, and the strings `results.json` carries).
 
-use crate::optimize::explain::{Discrete, KneeReason, ListEnd, ScreenReason, Source, WhyLost};
+use crate::optimize::explain::{
+    Binding, BoundItem, Discrete, KneeReason, ListEnd, ScreenReason, Source, WhyLost,
+};
 use crate::optimize::sensitivity::{
     Kind, PriceStatus, Sensitivity, STATIONARITY_TOL, STEP_AGREEMENT_TOL,
 };
@@ -205,13 +207,49 @@ fn more_less(more: bool) -> &'static str {
     }
 }
 
+/// One item of the binding list as the report writes it: a constraint or a bound by its name; a
+/// constraint that sets the bound the design sits on once, saying both (e.g.
+/// "traction:braking-empty-up (sets the frame mass's lower bound, EN 81-50 5.11)").
+pub fn binding(b: &Binding) -> String {
+    match b {
+        Binding::Constraint(c) => c.to_string(),
+        Binding::Bound(bound) => bound.name(),
+        Binding::SetsBound { constraint, bound } => {
+            let sets = match bound {
+                BoundItem::TractionMin { .. } => {
+                    "the frame mass's lower bound, EN 81-50 5.11".to_string()
+                }
+                BoundItem::TractionMax { .. } => {
+                    "the frame mass's upper bound, EN 81-50 5.11".to_string()
+                }
+                BoundItem::SafetyMax => "the frame mass's upper bound".to_string(),
+                BoundItem::FlightTimeJerk { corner: None } => "the jerk's lower bound".to_string(),
+                BoundItem::FlightTimeJerk { corner: Some(i) } => {
+                    format!("the lower bound of jerk j{i}")
+                }
+                BoundItem::Typed { .. } | BoundItem::ParetoLevel { .. } => bound.name(),
+            };
+            format!("{constraint} (sets {sets})")
+        }
+    }
+}
+
+/// The binding list as the report writes it: its items' words ([`binding`]), comma-separated,
+/// or "none".
+pub fn binding_list(list: &[Binding]) -> String {
+    if list.is_empty() {
+        return "none".into();
+    }
+    list.iter().map(binding).collect::<Vec<_>>().join(", ")
+}
+
 /// The priced statement of one sensitivity for a reader.
 pub fn sentence(s: &Sensitivity) -> String {
     match &s.discrete {
         Some(d) => discrete(s, d),
         None if s.status == PriceStatus::NotDetermined => format!(
             "{}: not determined (more binding items than free variables: the prices at this vertex are not unique).",
-            s.name
+            s.item.name()
         ),
         None => priced(s),
     }
@@ -219,7 +257,7 @@ pub fn sentence(s: &Sensitivity) -> String {
 
 /// The statement of a discrete item: the neighbouring rope count's best design, or the rope type.
 fn discrete(s: &Sensitivity, d: &Discrete) -> String {
-    let name = &s.name;
+    let name = s.item.name();
     match d {
         Discrete::RopeListEnd { rope, end } => format!(
             "The rope type {rope} is {} of design.ropes; the list is a set of choices, not an ordered range, so it is not a bound and has no price.",
@@ -291,7 +329,7 @@ fn discrete(s: &Sensitivity, d: &Discrete) -> String {
 /// The statement of a bound or limit priced to first order, with its check.
 fn priced(s: &Sensitivity) -> String {
     let Some(change) = s.change else {
-        return format!("{}: not priced.", s.name);
+        return format!("{}: not priced.", s.item.name());
     };
     let amount = if s.kind == Kind::Limit {
         format!(
@@ -335,13 +373,13 @@ fn priced(s: &Sensitivity) -> String {
     match s.status {
         PriceStatus::RelaxationInfeasible => format!(
             "{} is a physical bound and cannot be relaxed; tightening it {amount} costs {} {}{check}.",
-            s.name,
+            s.item.name(),
             sig(-change),
             crate::quantity::unit(&s.objective_unit)
         ),
         _ => format!(
             "Relaxing {} {amount} {verb} {} {}{check}.",
-            s.name,
+            s.item.name(),
             sig(change.abs()),
             crate::quantity::unit(&s.objective_unit)
         ),
@@ -351,6 +389,9 @@ fn priced(s: &Sensitivity) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::assess::ConstraintId;
+    use crate::optimize::explain::Priced;
+    use crate::traction::Condition;
 
     /// Four significant digits: 1234.5678 rounds to 1235, 0.0123456 to 0.01235, and 2.5000 loses
     /// its zeros (rounding to four digits by hand).
@@ -369,7 +410,7 @@ mod tests {
     fn a_negative_change_reads_as_an_improvement() {
         let s = Sensitivity {
             kind: Kind::Limit,
-            name: "vibration_pp".into(),
+            item: Priced::Limit(ConstraintId::VibrationPp),
             source: Source::Limit {
                 limit: 1.2,
                 unit: "m/s^2".into(),
@@ -388,6 +429,42 @@ mod tests {
             "Relaxing vibration_pp by 1 % (0.012 m/s²) improves the objective by 0.024 s."
         );
         assert_eq!(source(&s.source), "limit 1.2 m/s²");
+    }
+
+    /// A static traction condition that sets the frame's lower bound (the frame at the smallest
+    /// mass passing it, EN 81-50 5.11) is written once, saying both; a bound set by no listed
+    /// constraint keeps its own name.
+    #[test]
+    fn a_constraint_setting_a_bound_is_written_once_with_both_facts() {
+        let condition = "braking-empty-up".to_string();
+        let list = Binding::list(
+            &[ConstraintId::Traction(Condition::BrakingEmptyUp)],
+            vec![
+                BoundItem::TractionMin { condition },
+                BoundItem::ParetoLevel {
+                    against: ParetoAgainst::FlightTime,
+                    level: 28.51,
+                },
+            ],
+        );
+        assert_eq!(
+            binding_list(&list),
+            "traction:braking-empty-up (sets the frame mass's lower bound, EN 81-50 5.11), \
+             flight_time <= 28.510 s (the knee's Pareto level: its jerk is the smallest meeting it)"
+        );
+        let list = Binding::list(
+            &[ConstraintId::SafetyFactor],
+            vec![
+                BoundItem::SafetyMax,
+                BoundItem::FlightTimeJerk { corner: Some(2) },
+            ],
+        );
+        assert_eq!(
+            binding_list(&list),
+            "safety_factor (sets the frame mass's upper bound), \
+             flight_time (jerk j2 at the smallest jerk meeting the limit)"
+        );
+        assert_eq!(binding_list(&[]), "none");
     }
 
     /// A screened combination names its rule, value and limit (EN 81-20 5.5.2.3.1: D/d >= 40).

@@ -16,8 +16,8 @@ use std::fmt::Write as _;
 pub struct SensitivityRecord<'a> {
     /// Kind of item.
     pub kind: Kind,
-    /// Item name (as in the binding list).
-    pub name: &'a str,
+    /// Item name ([`crate::optimize::explain::Priced::name`]).
+    pub name: String,
     /// What sets it.
     pub source: String,
     /// Change of the optimal objective per unit of relaxation (objective unit per `unit`).
@@ -43,7 +43,7 @@ pub fn records(list: &[Sensitivity]) -> Vec<SensitivityRecord<'_>> {
     list.iter()
         .map(|s| SensitivityRecord {
             kind: s.kind,
-            name: &s.name,
+            name: s.item.name(),
             source: explain::source(&s.source),
             per_unit: s.per_unit,
             unit: &s.unit,
@@ -143,7 +143,7 @@ pub fn sensitivities_md(sol: &Solution, objective_unit: &str) -> String {
         let _ = writeln!(
             o,
             "| {} | {} | {relax} | {change} | {check} |",
-            s.name,
+            s.item.name(),
             explain::source(&s.source)
         );
     }

@@ -3,7 +3,9 @@
 //! independent method: the whole search again, no multipliers), and a rope count at the top of its
 //! range is priced by the neighbour with one rope more.
 
+use hoistopt::assess::ConstraintId;
 use hoistopt::comfort::ComfortSettings;
+use hoistopt::optimize::explain::{Binding, BoundItem, Priced, Side};
 use hoistopt::optimize::sensitivity::{Kind, PriceStatus, Sensitivity};
 use hoistopt::optimize::solve::{solve, Solution, SolveStatus};
 use hoistopt::problem::Problem;
@@ -62,11 +64,20 @@ fn run(p: &Problem) -> Solution {
     s
 }
 
-fn item<'a>(s: &'a Solution, name: &str) -> &'a Sensitivity {
+fn item(s: &Solution, priced: Priced) -> &Sensitivity {
     s.sensitivities
         .iter()
-        .find(|x| x.name == name)
-        .unwrap_or_else(|| panic!("no sensitivity {name}: {:?}", s.sensitivities))
+        .find(|x| x.item == priced)
+        .unwrap_or_else(|| panic!("no sensitivity {priced:?}: {:?}", s.sensitivities))
+}
+
+/// The typed bound `design.<key>` on `side` (no jerk corner).
+fn typed(key: &'static str, side: Side) -> Priced {
+    Priced::Bound(BoundItem::Typed {
+        key,
+        corner: None,
+        side,
+    })
 }
 
 /// Observed on this problem (p-p limit 0.10 m/s²): the p-p limit relaxed by 1 % re-solves to
@@ -85,13 +96,14 @@ fn prices_agree_with_a_re_solve_with_the_item_relaxed() {
     let base = run(&problem(vib, frame_lo));
     let f0 = base.recommended_evaluation().objective;
     assert!(
-        base.binding.iter().any(|b| b == "vibration_pp"),
+        base.binding
+            .contains(&Binding::Constraint(ConstraintId::VibrationPp)),
         "{:?}",
         base.binding
     );
 
     // The binding p-p limit: change per 1 % of the limit, negative (relaxing shortens the trip).
-    let lim = item(&base, "vibration_pp");
+    let lim = item(&base, Priced::Limit(ConstraintId::VibrationPp));
     assert_eq!((lim.kind, lim.status), (Kind::Limit, PriceStatus::Priced));
     let per_pct = lim.change.unwrap();
     assert!(per_pct < 0.0, "{lim:?}");
@@ -105,7 +117,7 @@ fn prices_agree_with_a_re_solve_with_the_item_relaxed() {
     );
 
     // The frame mass's typed lower bound (the traction minimum is far below): per 100 kg.
-    let b = item(&base, "design.frame_mass (lower bound)");
+    let b = item(&base, typed("frame_mass", Side::Lower));
     assert_eq!((b.kind, b.status), (Kind::Bound, PriceStatus::Priced));
     assert!(b.check.as_ref().unwrap().passed, "{b:?}");
     let per_kg = b.per_unit.unwrap();
@@ -118,10 +130,13 @@ fn prices_agree_with_a_re_solve_with_the_item_relaxed() {
     );
 
     // The rope count sits at the top of [4, 5]: one rope more is listed and priced by its best design.
-    let n = item(&base, "design.rope_count (upper bound)");
+    let n = item(&base, typed("rope_count", Side::Upper));
     assert_eq!(n.kind, Kind::Discrete);
     assert_eq!(base.recommended_evaluation().design.rope_count, 5);
     assert!(n.change.is_some(), "{n:?}");
     // The only rope type is not a bound.
-    assert_eq!(item(&base, "design.ropes").status, PriceStatus::NotABound);
+    assert_eq!(
+        item(&base, Priced::RopeTypes).status,
+        PriceStatus::NotABound
+    );
 }

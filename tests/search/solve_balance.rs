@@ -2,9 +2,12 @@
 //! sets the frame mass, a range of `q` never does worse than a fixed `q` inside it, and the chosen `q`
 //! follows the traction physics.
 
+use hoistopt::assess::ConstraintId;
 use hoistopt::comfort::ComfortSettings;
+use hoistopt::optimize::explain::{Binding, BoundItem, Priced, Side};
 use hoistopt::optimize::solve::{balance_values, frame_window, solve};
 use hoistopt::problem::Problem;
+use hoistopt::traction::Condition;
 
 /// The seed problem without compensation ropes (traction then binds in emergency braking of the empty
 /// car going up, whose counterweight side a lighter counterweight relieves), rigid sheave, 6 ropes of
@@ -112,10 +115,35 @@ fn a_range_of_balance_ratios_never_does_worse_than_a_fixed_one_inside_it() {
     assert!(
         sw.binding
             .iter()
-            .any(|b| b.starts_with("traction:braking-loaded-down")),
+            .any(|b| b.constraint() == Some(ConstraintId::Traction(Condition::BrakingLoadedDown))),
         "{:?}",
         sw.binding
     );
+    // Every item of the binding list once: no constraint and no bound twice, and a bound set by a
+    // listed constraint is one item with it, not a second one.
+    for (i, b) in sw.binding.iter().enumerate() {
+        let before = &sw.binding[..i];
+        assert!(
+            b.constraint()
+                .is_none_or(|c| before.iter().all(|a| a.constraint() != Some(c))),
+            "{:?}",
+            sw.binding
+        );
+        assert!(
+            b.bound()
+                .is_none_or(|x| before.iter().all(|a| a.bound() != Some(x))),
+            "{:?}",
+            sw.binding
+        );
+        if let Binding::Bound(x) = b {
+            let set_by = x.set_by();
+            assert!(
+                set_by.is_none_or(|c| sw.binding.iter().all(|a| a.constraint() != Some(c))),
+                "a bound apart from the constraint that sets it: {:?}",
+                sw.binding
+            );
+        }
+    }
 }
 
 #[test]
@@ -154,7 +182,14 @@ fn a_recommendation_on_a_balance_bound_is_priced() {
     let price = s
         .sensitivities
         .iter()
-        .find(|x| x.name == "design.balance (lower bound)")
+        .find(|x| {
+            x.item
+                == Priced::Bound(BoundItem::Typed {
+                    key: "balance",
+                    corner: None,
+                    side: Side::Lower,
+                })
+        })
         .unwrap_or_else(|| panic!("{:?}", s.sensitivities));
     // Independent value: the objective is the moving mass, frame plus ropes, and along the balance
     // axis the frame follows the traction minimum, so lowering q by one unit changes the objective by

@@ -5,6 +5,7 @@ use crate::hardening;
 use hardening::*;
 use hoistopt::assess::ConstraintId;
 use hoistopt::comfort::ComfortSettings;
+use hoistopt::optimize::explain::Binding;
 use hoistopt::optimize::solve::{solve, Solution, SolveStatus};
 use hoistopt::problem::Problem;
 use std::f64::consts::PI;
@@ -64,7 +65,8 @@ fn a_brake_that_slips_the_ropes_refuses_the_design_on_stop_traction() {
         .expect("stop_traction is a constraint");
     assert!(!c.pass, "{c:?}");
     assert!(
-        s.binding.iter().any(|b| b == "stop_traction"),
+        s.binding
+            .contains(&Binding::Constraint(ConstraintId::StopTraction)),
         "{:?}",
         s.binding
     );

@@ -3,7 +3,9 @@
 //! price of the one-constraint, one-variable envelope theorem, from evaluations with the stops.
 
 use crate::hardening::seed_nominal_text;
+use hoistopt::assess::ConstraintId;
 use hoistopt::comfort::ComfortSettings;
+use hoistopt::optimize::explain::Priced;
 use hoistopt::optimize::sensitivity::{sensitivities, Fidelity, Kind, PriceStatus, Recommended};
 use hoistopt::optimize::solve::frame_window;
 use hoistopt::optimize::{Bounds, SearchSettings};
@@ -84,7 +86,7 @@ fn a_binding_stop_deceleration_is_priced_by_the_envelope_theorem() {
     let prices = sensitivities(&p, &rec, &best, &SearchSettings::default(), eval);
     let s = prices
         .iter()
-        .find(|s| s.kind == Kind::Limit && s.name == "stop_deceleration")
+        .find(|s| s.kind == Kind::Limit && s.item == Priced::Limit(ConstraintId::StopDeceleration))
         .unwrap_or_else(|| panic!("stop_deceleration priced: {prices:?}"));
     assert_eq!(s.status, PriceStatus::Priced, "{s:?}");
     // With one binding constraint V(m) <= V_lim and one free variable m, the moving mass

@@ -5,7 +5,7 @@
 use super::{Fidelity, Kind, PriceStatus, Recommended, Sensitivity};
 use crate::assess::Evaluation;
 use crate::optimize::axes::{Layout, FRAME};
-use crate::optimize::explain::{Discrete, ListEnd, Source};
+use crate::optimize::explain::{BoundItem, Discrete, ListEnd, Priced, Side, Source};
 use crate::optimize::space::{design_at, screen, search_outcome_of};
 use crate::optimize::{
     search, working, Bounds, FnEvaluator, OptimizeError, Outcome, SearchResult, SearchSettings,
@@ -31,13 +31,18 @@ where
     let n = design.rope_count;
     let mut ends = Vec::new();
     if n == d.rope_count[1] {
-        ends.push(("design.rope_count (upper bound)", n + 1));
+        ends.push((Side::Upper, n + 1));
     }
     if n == d.rope_count[0] && n > 1 {
-        ends.push(("design.rope_count (lower bound)", n - 1));
+        ends.push((Side::Lower, n - 1));
     }
-    for (name, m) in ends {
-        out.push(neighbour(problem, rec, best, settings, eval, unit, name, m));
+    for (side, m) in ends {
+        let item = Priced::Bound(BoundItem::Typed {
+            key: "rope_count",
+            corner: None,
+            side,
+        });
+        out.push(neighbour(problem, rec, best, settings, eval, unit, item, m));
     }
     if let Some(pos) = d.ropes.iter().position(|r| *r == design.rope) {
         if pos == 0 || pos + 1 == d.ropes.len() {
@@ -50,7 +55,7 @@ where
             };
             out.push(Sensitivity {
                 kind: Kind::NotABound,
-                name: "design.ropes".into(),
+                item: Priced::RopeTypes,
                 source: Source::RopeListEnd {
                     rope: design.rope.clone(),
                     end,
@@ -82,7 +87,7 @@ fn neighbour<E>(
     settings: &SearchSettings,
     eval: &E,
     unit: &str,
-    name: &str,
+    priced: Priced,
     m: u32,
 ) -> Sensitivity
 where
@@ -98,7 +103,7 @@ where
     let more = m > n;
     let mut item = Sensitivity {
         kind: Kind::Discrete,
-        name: name.into(),
+        item: priced,
         source: Source::RopeCountEnd {
             n,
             top: more,

@@ -185,9 +185,10 @@ pub struct Solution {
     pub search_settings: SearchSettings,
     /// Distinct designs simulated by the search (every case each; final runs not counted).
     pub evaluations: usize,
-    /// Names of the constraints that bind (margin below 1 % of the limit, or violated) at the
-    /// recommended design.
-    pub binding: Vec<String>,
+    /// The items that bind at the recommended design: constraints with a margin below 1 % of the
+    /// limit or violated, the bounds the design sits on, each item once (a bound set by a binding
+    /// constraint joins it).
+    pub binding: Vec<super::explain::Binding>,
     /// The front of vibration against flight time (`objective.minimize = "pareto"` only); its knee
     /// is the recommended design.
     pub pareto: Option<super::pareto::ParetoFront>,

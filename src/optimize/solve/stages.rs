@@ -13,9 +13,10 @@ use super::{
     ACTIVE_BOUND_REL_TOL, BINDING_MARGIN_REL, RESUME_CANDIDATES, RESUME_SPREAD, STAGE1_CANDIDATES,
     WORKING_SET_ROUNDS,
 };
-use crate::assess::{aggregate, run_count, simulate_runs, CaseResult, Evaluation};
+use crate::assess::{aggregate, run_count, simulate_runs, CaseResult, ConstraintId, Evaluation};
 use crate::comfort::ComfortSettings;
 use crate::optimize::axes::FRAME;
+use crate::optimize::explain::{Binding, BoundItem};
 use crate::optimize::tracker::Record;
 use crate::optimize::{
     rank_results, search_all, Bounds, Combination, Outcome, SearchResult, SearchSettings,
@@ -760,7 +761,8 @@ pub(super) fn candidates(
 
 /// The items that bind at the recommended design: constraints violated or within
 /// [`BINDING_MARGIN_REL`] of their limit, the design-space bounds it sits on ([`active_bounds`]),
-/// and the Pareto knee's flight-time level when its jerk is the smallest meeting it.
+/// and the Pareto knee's flight-time level when its jerk is the smallest meeting it; a bound set by a
+/// binding constraint is one item with it ([`Binding::list`]).
 pub(super) fn binding(
     problem: &Problem,
     best_ev: &Evaluation,
@@ -768,21 +770,18 @@ pub(super) fn binding(
     window: &FrameWindow,
     x: Option<&[f64]>,
     pareto: Option<&crate::optimize::pareto::ParetoFront>,
-) -> Vec<String> {
-    let mut binding: Vec<String> = best_ev
+) -> Vec<Binding> {
+    let constraints: Vec<ConstraintId> = best_ev
         .constraints
         .iter()
         .filter(|c| !c.pass || c.name.binds_when_met())
         .filter(|c| !c.pass || c.margin.abs() <= BINDING_MARGIN_REL * c.limit.abs().max(1e-12))
-        .map(|c| c.name.to_string())
+        .map(|c| c.name)
         .collect();
-    if let (Some(b), Some(x)) = (bounds, x) {
-        binding.extend(
-            active_bounds(problem, window, b, x)
-                .iter()
-                .map(|i| i.name()),
-        );
-    }
+    let mut on: Vec<BoundItem> = match (bounds, x) {
+        (Some(b), Some(x)) => active_bounds(problem, window, b, x),
+        _ => Vec::new(),
+    };
     if let Some((p, a)) = pareto.and_then(|f| {
         let a = f.against;
         let span = f.points.last()?.axis(a) - f.points.first()?.axis(a);
@@ -791,15 +790,12 @@ pub(super) fn binding(
             .filter(|p| (p.level - p.axis(a)).abs() <= ACTIVE_BOUND_REL_TOL * span)
             .map(|p| (p, a))
     }) {
-        binding.push(
-            crate::optimize::explain::BoundItem::ParetoLevel {
-                against: a,
-                level: p.level,
-            }
-            .name(),
-        );
+        on.push(BoundItem::ParetoLevel {
+            against: a,
+            level: p.level,
+        });
     }
-    binding
+    Binding::list(&constraints, on)
 }
 
 /// The price of every binding item of the recommended design ([`super::sensitivity`]), evaluated at
