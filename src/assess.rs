@@ -157,9 +157,8 @@ pub enum EvalError {
 pub const TRACTION_POSITIONS: usize = traction::MIN_POSITIONS;
 
 /// The traction check's inputs for a (rope, count, frame mass) of the problem, 1:1 roping, when the
-/// problem has a counterweight: `P` = cabin + frame, `M_cwt` from `[counterweight]` (or from the balance
-/// ratio `balance` when given), compensation `mass_ratio n rho` per metre, the tension device's whole
-/// pull `W` (half on each branch).
+/// problem has a counterweight: [`traction_input_in`] of the problem's installation, with the
+/// balance ratio `balance` setting the counterweight when given ([`Installation::with_balance`]).
 pub fn traction_input(
     problem: &Problem,
     rope: &Rope,
@@ -168,9 +167,28 @@ pub fn traction_input(
     balance: Option<f64>,
 ) -> Option<TractionInput> {
     let inst = problem.installation();
+    let inst = match balance {
+        Some(q) => inst.with_balance(q),
+        None => inst,
+    };
+    traction_input_in(&inst, problem, rope, rope_count, frame_mass)
+}
+
+/// The traction check's inputs for a (rope, count, frame mass) of the installation `inst` (the
+/// problem's, or a design's perturbation of it), when it has a counterweight: `P` = cabin + frame,
+/// `M_cwt` from the installation's counterweight rule, compensation `mass_ratio n rho` per metre,
+/// the tension device's whole pull `W` (half on each branch); the wrap angle, rated speed, braking
+/// deceleration and stall protection from `problem.drive`.
+pub fn traction_input_in(
+    inst: &Installation,
+    problem: &Problem,
+    rope: &Rope,
+    rope_count: u32,
+    frame_mass: f64,
+) -> Option<TractionInput> {
     let cw = inst.counterweight.as_ref()?;
     let wrap = problem.drive.wrap_angle_deg?;
-    let (m_cwt, per_frame) = inst.counterweight_mass(frame_mass, balance)?;
+    let (m_cwt, per_frame) = inst.counterweight_mass(frame_mass, None)?;
     let n = rope_count as f64;
     Some(TractionInput {
         car_mass: inst.cabin_mass + frame_mass,
@@ -352,17 +370,21 @@ pub fn traction_window(
     traction_input(problem, rope, rope_count, 0.0, balance).map(|t| traction::frame_window(&t))
 }
 
-/// The static traction report of a design, `None` without a counterweight.
+/// The static traction report of a design on its installation ([`Problem::design_installation`]),
+/// `None` without a counterweight.
 pub fn traction_report(
     problem: &Problem,
     rope: &Rope,
     design: &Design,
 ) -> Option<Result<TractionReport, traction::TractionError>> {
-    let input = traction_input(problem, rope, design.rope_count, design.frame_mass, None)?;
+    let inst = problem.design_installation(design);
+    let input = traction_input_in(&inst, problem, rope, design.rope_count, design.frame_mass)?;
     let run = || {
         let check = traction::check(&input)?;
-        let window =
-            traction_window(problem, rope, design.rope_count, None).expect("same counterweight")?;
+        let window = traction::frame_window(
+            &traction_input_in(&inst, problem, rope, design.rope_count, 0.0)
+                .expect("same counterweight"),
+        )?;
         let min_frame = if window.lo > window.hi {
             None
         } else {
@@ -405,7 +427,7 @@ pub fn evaluate_case(
             cache: &cache,
             profile: &profile,
         },
-        &problem.installation(),
+        &problem.design_installation(design),
         problem,
         design,
         case,
@@ -579,18 +601,6 @@ pub fn run_count(problem: &Problem) -> usize {
     problem.scenarios().len() * problem.cases.len()
 }
 
-/// The problem an evaluation of `design` sees: with a balance ratio chosen by `solve`, that ratio
-/// replaces the file's counterweight for every check.
-fn problem_for<'p>(problem: &'p Problem, design: &Design) -> std::borrow::Cow<'p, Problem> {
-    match (design.balance, &problem.counterweight) {
-        (Some(q), Some(cw)) => std::borrow::Cow::Owned(Problem {
-            counterweight: Some(cw.with_balance(q)),
-            ..problem.clone()
-        }),
-        _ => std::borrow::Cow::Borrowed(problem),
-    }
-}
-
 /// The design's motion profile (shared by every run), or the error of every case.
 fn design_profile(problem: &Problem, design: &Design) -> Result<Profile, EvalError> {
     profile_for(problem, design.jerks).map_err(|e| EvalError::Sim {
@@ -621,15 +631,15 @@ pub fn simulate_runs(
     comfort_settings: &ComfortSettings,
     runs: &[usize],
 ) -> Result<Vec<(CaseResult, Response)>, EvalError> {
-    let problem = &*problem_for(problem, design);
     // What does not depend on the scenario is built once: the profile, and the Galerkin arrays in
     // one cache shared by the runs.
     let profile = design_profile(problem, design)?;
     let cache = sim::ModeCache::new();
     let scenarios = problem.scenarios();
     let labelled = problem.uncertainty.is_some();
-    // Each scenario is its perturbation of the installation (the balance ratio of `design` in).
-    let installations = problem.scenario_installations();
+    // Each scenario is its perturbation of the design's installation (the balance ratio of
+    // `design` in).
+    let installations = problem.scenario_installations_of(&problem.design_installation(design));
     let n_cases = problem.cases.len();
     let results: Vec<Result<(CaseResult, Response), EvalError>> = runs
         .par_iter()
@@ -685,7 +695,6 @@ pub fn aggregate(
     design: &Design,
     cases: Vec<CaseResult>,
 ) -> Result<Evaluation, EvalError> {
-    let problem = &*problem_for(problem, design);
     let rope = problem
         .rope(&design.rope)
         .ok_or_else(|| EvalError::UnknownRope(design.rope.clone()))?;
@@ -699,7 +708,7 @@ pub fn aggregate(
         worst(&cases, |c| -c.min_tension_n.min(c.min_car_tension_n));
     let min_tension = -neg_min;
     let safety = standards::assess(
-        &problem.rope_safety(),
+        &problem.rope_safety_in(problem.design_installation(design)),
         rope,
         design.rope_count,
         design.frame_mass,
@@ -909,7 +918,7 @@ pub fn estimate_work(
     let mut time_step_s = settings.time_step;
     // Every scenario simulates every case again, with its own step rule (an undamped scenario takes
     // smaller steps).
-    let installations = problem.scenario_installations();
+    let installations = problem.scenario_installations_of(&problem.design_installation(design));
     let cache = sim::ModeCache::new();
     for inst in &installations {
         for case in &problem.cases {
@@ -1185,7 +1194,6 @@ pub fn warnings(problem: &Problem, ev: &Evaluation) -> Vec<Warning> {
         }
     }
     if !problem.limits.groove_pressure {
-        let problem = &*problem_for(problem, &ev.design);
         if let Some(rope) = problem.rope(&ev.design.rope) {
             let (p, p_lim) = groove_pressure(problem, rope, &ev.design);
             if p > p_lim {
@@ -1273,12 +1281,12 @@ pub const GROOVE_PRESSURE_UNIT: &str = "N/mm²";
 
 /// The specific pressure of the ropes in the grooves of a design and its classical limit, both
 /// [N/mm²] ([`crate::sheet`]): `T` is the static force of the car-side ropes with the car at the
-/// bottom landing carrying the rated load, `n` times the rope-safety module's
-/// [`standards::static_rope_force`]; the limit is at the rope speed of 1:1 roping.
+/// bottom landing carrying the rated load on the design's installation, `n` times the rope-safety
+/// module's [`standards::static_rope_force`]; the limit is at the rope speed of 1:1 roping.
 pub fn groove_pressure(problem: &Problem, rope: &Rope, design: &Design) -> (f64, f64) {
     let n = design.rope_count;
-    let t = f64::from(n)
-        * standards::static_rope_force(&problem.rope_safety(), rope, n, design.frame_mass);
+    let safety = problem.rope_safety_in(problem.design_installation(design));
+    let t = f64::from(n) * standards::static_rope_force(&safety, rope, n, design.frame_mass);
     let p = crate::sheet::groove_pressure(
         &problem.drive.groove,
         t,
@@ -1300,12 +1308,12 @@ pub fn calculation_sheet(
     design: &Design,
     runs: &[crate::sheet::Run],
 ) -> Option<crate::sheet::Sheet> {
-    let problem = &*problem_for(problem, design);
     let rope = problem.rope(&design.rope)?;
-    let input = traction_input(problem, rope, design.rope_count, design.frame_mass, None)?;
+    let inst = problem.design_installation(design);
+    let input = traction_input_in(&inst, problem, rope, design.rope_count, design.frame_mass)?;
     let n = design.rope_count;
     let groove_force = f64::from(n)
-        * standards::static_rope_force(&problem.rope_safety(), rope, n, design.frame_mass);
+        * standards::static_rope_force(&problem.rope_safety_in(inst), rope, n, design.frame_mass);
     Some(crate::sheet::sheet(
         &crate::sheet::SheetInput {
             traction: &input,

@@ -96,6 +96,40 @@ pub struct Machine {
     pub ripple: Vec<RippleHarmonic>,
 }
 
+/// Speed-loop bandwidth of the machine an emergency stop runs on when the problem gives the sheave
+/// inertia alone (a `[machine]` table with `inertia` only) \[Hz\]: the top of the plausible 2–10 Hz
+/// range of a lift drive, so that the rim follows the commanded profile closely up to the command
+/// (the trips of such a problem assume ideal speed control); after the command the loop is off and
+/// only the inertia matters.
+pub const INERTIA_ONLY_SPEED_LOOP_HZ: f64 = 10.0;
+
+/// Damping ratio of that speed loop [-] (the default of `machine.speed_loop_damping`).
+pub const INERTIA_ONLY_SPEED_LOOP_DAMPING: f64 = 0.7;
+
+impl Machine {
+    /// The sheave and rotor inertia `inertia` \[kg m²\] alone on a stiff speed loop
+    /// ([`INERTIA_ONLY_SPEED_LOOP_HZ`], [`INERTIA_ONLY_SPEED_LOOP_DAMPING`]): no eccentricity, no
+    /// ripple.
+    pub fn inertia_only(inertia: f64) -> Machine {
+        Machine {
+            inertia,
+            speed_loop: INERTIA_ONLY_SPEED_LOOP_HZ,
+            speed_loop_damping: INERTIA_ONLY_SPEED_LOOP_DAMPING,
+            eccentricity: 0.0,
+            eccentricity_phase: 0.0,
+            rated_torque: 0.0,
+            ripple: Vec::new(),
+        }
+    }
+}
+
+/// Counterweight mass \[kg\] that balances the car and the share `q` [-] of the rated load:
+/// `cabin_mass + frame_mass + q · rated_load` (all \[kg\]); the one formula of the
+/// installation's counterweight and of the problem file's `[counterweight] balance`.
+pub fn counterweight_for_balance(cabin_mass: f64, frame_mass: f64, q: f64, rated_load: f64) -> f64 {
+    cabin_mass + frame_mass + q * rated_load
+}
+
 /// Everything the static rope forces and the simulator's plant depend on besides the rope, the
 /// rope count and the frame mass.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -198,10 +232,30 @@ impl Installation {
         self.compensation_mass_ratio * rope.linear_density
     }
 
+    /// This installation with the counterweight's mass set by the balance ratio `q` [-]
+    /// (`cabin + frame + q · rated_load`, following the frame) whatever the file sets: the
+    /// perturbation of a design that chooses its balance ratio. Without a counterweight, unchanged.
+    pub fn with_balance(mut self, q: f64) -> Installation {
+        if let Some(cw) = self.counterweight.as_mut() {
+            cw.mass = CounterweightRule::Balance { q };
+        }
+        self
+    }
+
+    /// The installation an emergency stop runs on: this one, or, when it has no machine (the trips
+    /// on a rigid sheave) and the sheave inertia `sheave_inertia` \[kg m²\] is given (positive),
+    /// the inertia alone on a stiff speed loop ([`Machine::inertia_only`]).
+    pub fn for_stops(mut self, sheave_inertia: f64) -> Installation {
+        if self.machine.is_none() && sheave_inertia > 0.0 {
+            self.machine = Some(Machine::inertia_only(sheave_inertia));
+        }
+        self
+    }
+
     /// Counterweight mass \[kg\] for a frame mass \[kg\] and a balance ratio `q` [-]:
-    /// `cabin + frame + q · rated_load`.
+    /// `cabin + frame + q · rated_load` ([`counterweight_for_balance`]).
     pub fn counterweight_for_balance(&self, frame_mass: f64, q: f64) -> f64 {
-        self.cabin_mass + frame_mass + q * self.rated_load
+        counterweight_for_balance(self.cabin_mass, frame_mass, q, self.rated_load)
     }
 
     /// The counterweight \[kg\] for a frame mass \[kg\] and, when the design chooses one, a balance
@@ -217,6 +271,35 @@ impl Installation {
             }
             (None, CounterweightRule::Fixed { mass_kg }) => (mass_kg, 0.0),
         })
+    }
+
+    /// Static forces of the whole rope set at the traction sheave \[N\], car at rest at the bottom
+    /// landing with `load_fraction` [-] of the rated load (the longest car-side rope, the
+    /// counterweight at its top): `(T_car, T_cwt)` with
+    /// `T_car = g (cabin + frame + load_fraction · Q + rho (l_top + H) + rho_c l_pit)` and
+    /// `T_cwt = g (M_cwt + rho l_wtop + rho_c (l_pit + H))`, `rho = n rho_1` and
+    /// `rho_c = mass_ratio · rho` per metre of the rope set; the tension device's pull, half on
+    /// each side, is left out of both (1:1 roping). `frame_mass` \[kg\]; `rope_count` `n` [-];
+    /// `None` without a counterweight. The brake's static check (`stop::brake_torque_needed`)
+    /// takes their difference.
+    pub fn static_sheave_forces_at_bottom(
+        &self,
+        rope: &Rope,
+        rope_count: u32,
+        frame_mass: f64,
+        load_fraction: f64,
+    ) -> Option<(f64, f64)> {
+        let cw = self.counterweight.as_ref()?;
+        let (m_cwt, _) = self.counterweight_mass(frame_mass, None)?;
+        let h = self.travel;
+        let rho = rope_count as f64 * rope.linear_density;
+        let rho_c = self.compensation_mass_ratio * rho;
+        let l_car = self.top_span + h;
+        let pit = self.pit_loop;
+        let car = self.cabin_mass + frame_mass + load_fraction * self.rated_load;
+        let t_car = (car + rho * l_car + rho_c * pit) * G;
+        let t_cwt = (m_cwt + rho * cw.top_span + rho_c * (pit + h)) * G;
+        Some((t_car, t_cwt))
     }
 
     /// Largest static force in one rope \[N\] (EN 81 safety factor): car at the bottom landing with

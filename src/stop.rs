@@ -7,10 +7,11 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::assess::{
-    model_for, profile_for, Constraint, ConstraintId, EvalError, Evaluation, Sense,
+    model_in, profile_for, Constraint, ConstraintId, EvalError, Evaluation, Sense,
 };
 use crate::comfort::ComfortSettings;
-use crate::problem::{Case, Design, ModelSettings, Problem, TravelDirection, G};
+use crate::installation::Installation;
+use crate::problem::{Case, Design, ModelSettings, Problem, TravelDirection};
 use crate::sim::stop::{
     cruise_positions, jump_height, passing_time, simulate_stop, StopEnd, StopInput, StopRun,
     HOLD_TIME_S, MAX_STOP_DURATION_S,
@@ -76,47 +77,18 @@ pub fn stop_count(problem: &Problem) -> usize {
     })
 }
 
-/// Speed-loop bandwidth of the drive before the stop command when `[machine]` gives the sheave
-/// inertia alone \[Hz\]: the top of the plausible 2–10 Hz range of a lift drive, so that the rim
-/// follows the commanded profile closely (the trips of such a problem assume ideal speed control);
-/// after the command the loop is off and only the inertia matters.
-pub const INERTIA_ONLY_SPEED_LOOP_HZ: f64 = 10.0;
+pub use crate::installation::{INERTIA_ONLY_SPEED_LOOP_DAMPING, INERTIA_ONLY_SPEED_LOOP_HZ};
 
-/// Damping ratio of that speed loop [-] (the default of `machine.speed_loop_damping`).
-pub const INERTIA_ONLY_SPEED_LOOP_DAMPING: f64 = 0.7;
-
-/// The problem a stop of `design` sees: with a balance ratio chosen by `solve`, that ratio
-/// replaces the file's counterweight (as for the trips); without a coupled drive (a `[machine]`
-/// table with `inertia` alone), the drive is the sheave inertia on a stiff speed loop
-/// ([`INERTIA_ONLY_SPEED_LOOP_HZ`]), no eccentricity and no ripple.
-fn problem_for<'p>(problem: &'p Problem, design: &Design) -> std::borrow::Cow<'p, Problem> {
-    let balanced = match (design.balance, &problem.counterweight) {
-        (Some(q), Some(cw)) => Some(cw.with_balance(q)),
-        _ => None,
-    };
-    let machine = match (&problem.machine, &problem.emergency_stop) {
-        (None, Some(es)) if es.sheave_inertia > 0.0 => Some(crate::problem::Machine {
-            inertia: es.sheave_inertia,
-            speed_loop: INERTIA_ONLY_SPEED_LOOP_HZ,
-            speed_loop_damping: INERTIA_ONLY_SPEED_LOOP_DAMPING,
-            eccentricity: 0.0,
-            eccentricity_phase: 0.0,
-            rated_torque: 0.0,
-            ripple: Vec::new(),
-        }),
-        _ => None,
-    };
-    if balanced.is_none() && machine.is_none() {
-        return std::borrow::Cow::Borrowed(problem);
+/// The installation a stop of `design` runs on: the design's ([`Problem::design_installation`]:
+/// with a balance ratio chosen by `solve`, that ratio sets the counterweight, as for the trips),
+/// with the sheave inertia `emergency_stop.sheave_inertia` on a stiff speed loop when the problem
+/// has no coupled drive ([`Installation::for_stops`]).
+pub fn stop_installation(problem: &Problem, design: &Design) -> Installation {
+    let inst = problem.design_installation(design);
+    match &problem.emergency_stop {
+        Some(es) => inst.for_stops(es.sheave_inertia),
+        None => inst,
     }
-    let mut p = problem.clone();
-    if let Some(cw) = balanced {
-        p.counterweight = Some(cw);
-    }
-    if machine.is_some() {
-        p.machine = machine;
-    }
-    std::borrow::Cow::Owned(p)
 }
 
 /// Simulate every stop of `design` (docs/model.md §11); empty without `[emergency_stop]`.
@@ -140,7 +112,7 @@ pub fn simulate_stops(
     if which.is_empty() {
         return Ok(Vec::new());
     }
-    let problem = &*problem_for(problem, design);
+    let inst = stop_installation(problem, design);
     let wrap = problem.drive.wrap_angle_deg.ok_or(
         "drive.wrap_angle: missing: the emergency stop's traction check needs the wrap angle [deg]",
     )?;
@@ -174,7 +146,7 @@ pub fn simulate_stops(
                 direction,
                 load_fraction,
             };
-            let model = model_for(problem, design, &case).map_err(|e| e.to_string())?;
+            let model = model_in(&inst, problem, design, &case).map_err(|e| e.to_string())?;
             let eff = effective_model_settings(&ModeCache::new(), &model, &profile, &problem.model);
             let t_command = passing_time(&profile, direction, z).ok_or_else(|| {
                 format!("emergency_stop.positions: {z} m is not inside the travel")
@@ -433,24 +405,14 @@ pub fn stop_csv(run: &StopRun) -> String {
 
 /// The brake's static check of EN 81-20 5.9.2.2.2.1: the torque that holds the car with 125 % of the
 /// rated load against the counterweight at the bottom landing (the longest car-side rope) \[N m\],
-/// from the rigid static sheave forces.
+/// from the rigid static sheave forces of the design's installation
+/// ([`Installation::static_sheave_forces_at_bottom`]) times the sheave's pitch radius.
 pub fn brake_torque_needed(problem: &Problem, design: &Design) -> Option<f64> {
-    let cw = problem.counterweight.as_ref()?;
-    let (m_cwt, _) = problem
-        .installation()
-        .counterweight_mass(design.frame_mass, None)?;
+    let inst = problem.design_installation(design);
     let rope = problem.rope(&design.rope)?;
-    let n = design.rope_count as f64;
-    let h = problem.hoistway.travel;
-    let rho = n * rope.linear_density;
-    let rho_c = problem.compensation.mass_ratio * rho;
-    let l_car = problem.hoistway.top_span + h;
-    let l_cwt = cw.top_span;
-    let pit = problem.hoistway.pit_loop;
-    let car = problem.car.cabin_mass + design.frame_mass + 1.25 * problem.car.rated_load;
-    let t_car = (car + rho * l_car + rho_c * pit) * G;
-    let t_cwt = (m_cwt + rho * l_cwt + rho_c * (pit + h)) * G;
-    Some((t_car - t_cwt).abs() * problem.drive.sheave_diameter / 2.0)
+    let (t_car, t_cwt) =
+        inst.static_sheave_forces_at_bottom(rope, design.rope_count, design.frame_mass, 1.25)?;
+    Some((t_car - t_cwt).abs() * inst.sheave.sheave_diameter / 2.0)
 }
 
 #[cfg(test)]

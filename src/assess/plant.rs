@@ -11,14 +11,14 @@ use crate::sim::{
     SimError, DEFAULT_RHO_INF,
 };
 
-/// The per-rope system of a problem, design and load case, from the problem's installation
-/// ([`rope_system_in`] of [`Problem::installation`]).
+/// The per-rope system of a problem, design and load case, from the design's installation
+/// ([`rope_system_in`] of [`Problem::design_installation`]).
 pub fn rope_system(
     problem: &Problem,
     design: &Design,
     case: &Case,
 ) -> Result<RopeSystem, SimError> {
-    rope_system_in(&problem.installation(), problem, design, case)
+    rope_system_in(&problem.design_installation(design), problem, design, case)
 }
 
 /// The per-rope system of an installation `inst`, design and load case: `m` the mass per fall
@@ -98,10 +98,10 @@ fn counterweight_of(inst: &Installation, design: &Design) -> Option<(f64, f64)> 
     inst.counterweight.map(|c| (m, c.top_span))
 }
 
-/// The model of one case of a problem, from its installation ([`model_in`] of
-/// [`Problem::installation`]).
+/// The model of one case of a problem, from the design's installation ([`model_in`] of
+/// [`Problem::design_installation`]: the problem's with the design's balance ratio).
 pub fn model_for(problem: &Problem, design: &Design, case: &Case) -> Result<Model, SimError> {
-    model_in(&problem.installation(), problem, design, case)
+    model_in(&problem.design_installation(design), problem, design, case)
 }
 
 /// The model of one case of an installation `inst` (of `problem`, perhaps perturbed by a
@@ -157,7 +157,7 @@ pub fn simulate(
     let profile = profile_for(problem, design.jerks)?;
     simulate_with_profile(
         &ModeCache::new(),
-        &problem.installation(),
+        &problem.design_installation(design),
         problem,
         design,
         case,

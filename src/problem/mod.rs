@@ -260,11 +260,27 @@ impl Problem {
     /// The installation of every scenario ([`Problem::scenarios`] applied to
     /// [`Problem::installation`]), in the same order.
     pub fn scenario_installations(&self) -> Vec<Installation> {
-        let base = self.installation();
+        self.scenario_installations_of(&self.installation())
+    }
+
+    /// The installation of every scenario ([`Problem::scenarios`]) applied to `base` (this
+    /// problem's installation, perhaps perturbed by a design: [`Problem::design_installation`]),
+    /// in the same order.
+    pub fn scenario_installations_of(&self, base: &Installation) -> Vec<Installation> {
         self.scenarios()
             .iter()
-            .map(|s| s.installation(&base))
+            .map(|s| s.installation(base))
             .collect()
+    }
+
+    /// The installation a design sees: [`Problem::installation`] with the design's balance ratio,
+    /// when it chooses one, setting the counterweight ([`Installation::with_balance`]).
+    pub fn design_installation(&self, design: &Design) -> Installation {
+        let inst = self.installation();
+        match design.balance {
+            Some(q) => inst.with_balance(q),
+            None => inst,
+        }
     }
 
     /// Parse and validate a problem file's text.
@@ -294,7 +310,7 @@ impl Problem {
     /// ([`crate::installation`]), unperturbed (axial stiffness factor 1).
     pub fn installation(&self) -> Installation {
         Installation {
-            roping: crate::traction::Roping::OneToOne,
+            roping: self.drive.roping(),
             cabin_mass: self.car.cabin_mass,
             rated_load: self.car.rated_load,
             travelling_cable: self.car.travelling_cable,
@@ -321,8 +337,14 @@ impl Problem {
     /// The rope-safety parameters of this problem ([`crate::rope::standards`]): the installation
     /// and the required-factor rule.
     pub fn rope_safety(&self) -> RopeSafety {
+        self.rope_safety_in(self.installation())
+    }
+
+    /// The rope-safety parameters of `installation` (this problem's, perhaps perturbed) with this
+    /// problem's required-factor rule.
+    pub fn rope_safety_in(&self, installation: Installation) -> RopeSafety {
         RopeSafety {
-            installation: self.installation(),
+            installation,
             rule: self.limits.safety_factor,
         }
     }
@@ -466,10 +488,13 @@ fn what(s: &serde_json::Value) -> (String, bool) {
 }
 
 /// "; <name> is a key of [design] and [baseline]" for a key given in a table that does not have
-/// it; the one layout that is not modelled (`roping`) says so.
+/// it; a key of a layout that is not modelled (`tables::drive::UNMODELLED_KEYS`) says so.
 fn home_of(schema: &serde_json::Value, table: &[spans::Seg], name: &str) -> String {
-    if name == "roping" {
-        return "; only 1:1 roping is modelled (car and counterweight hang from the sheave directly): remove the key".into();
+    if let Some((_, why)) = tables::drive::UNMODELLED_KEYS
+        .iter()
+        .find(|(k, _)| *k == name)
+    {
+        return format!("; {why}");
     }
     let mut homes = Vec::new();
     spans::tables_with(schema, name, &mut Vec::new(), &mut homes);

@@ -189,6 +189,24 @@ pub struct ExcitationLine {
     pub frequency_hz: f64,
 }
 
+/// What an emergency stop (`super::stop`, docs/model.md §11) needs of the drive: the rim as an
+/// unknown with the sheave's reflected mass, the pitch radius that turns the brake torque into a rim
+/// force, and the loop that drives the rim up to the command (its gains; the stepper writes the
+/// loop's load at the commanded state itself, and the runout and ripple come from
+/// [`DriveModel::excitation`] and [`DriveModel::ripple_force`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BrakedSheave {
+    /// Reflected sheave mass per rope `m_s = J / (n R²)` \[kg\].
+    pub m_s: f64,
+    /// Sheave pitch radius `R` \[m\].
+    pub radius: f64,
+    /// Proportional gain of the loop before the command, per rope `K_p` [N·s/m].
+    pub k_p: f64,
+    /// Integral gain of the loop before the command, per rope `K_i` [N/m] (0: the rim is fixed by
+    /// the departure at rest).
+    pub k_i: f64,
+}
+
 /// What turns the sheave (see the module doc).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum DriveModel {
@@ -206,6 +224,24 @@ impl DriveModel {
         match self {
             DriveModel::Rigid => None,
             DriveModel::SpeedLoop(d) => Some(d),
+        }
+    }
+
+    /// What an emergency stop needs of the drive ([`BrakedSheave`]), or the error that forbids the
+    /// stop: a rigid sheave has no inertia to brake and no rim unknown, so a stop on it is refused
+    /// (the key `machine.inertia` and the rule) rather than run on a sheave that stops at once.
+    pub fn braked_sheave(&self) -> Result<BrakedSheave, SimError> {
+        match self {
+            DriveModel::Rigid => Err(SimError::InvalidSystem(
+                "machine.inertia: missing: an emergency stop brakes the sheave and rotor inertia on the rim; a rigid sheave has none (give [machine] inertia [kg m^2])"
+                    .into(),
+            )),
+            DriveModel::SpeedLoop(d) => Ok(BrakedSheave {
+                m_s: d.m_s,
+                radius: d.radius,
+                k_p: d.k_p,
+                k_i: d.k_i,
+            }),
         }
     }
 

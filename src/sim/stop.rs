@@ -40,7 +40,7 @@ use super::assembly::{
     car_tension, sheave_tension, span_coefficients, Excitation, Galerkin, Rim, SheaveSlot,
     SpanState, SPAN_SLOTS,
 };
-use super::drive::PiDrive;
+use super::drive::{BrakedSheave, DriveModel};
 use super::{Coefficients, GenAlpha, Model, RopeSystem, SimError};
 use super::{TravelDirection, G};
 use crate::motion::Profile;
@@ -53,7 +53,8 @@ pub const MAX_STOP_DURATION_S: f64 = 30.0;
 
 /// What a stop run needs besides the model.
 pub struct StopInput<'a> {
-    /// The coupled model (counterweight side and drive required).
+    /// The coupled model (the counterweight side and a drive with a sheave to brake,
+    /// [`DriveModel::braked_sheave`], required).
     pub model: &'a Model,
     /// The trip's commanded profile.
     pub profile: &'a Profile,
@@ -244,7 +245,10 @@ struct Stepper<'a> {
     fam: super::Family,
     car: &'a RopeSystem,
     cwt: &'a RopeSystem,
-    drive: &'a PiDrive,
+    /// The drive (the runout, the ripple and the sheave row of the coupled family).
+    drive: &'a DriveModel,
+    /// What the stop needs of the drive: the sheave's mass, radius and loop gains.
+    sheave: BrakedSheave,
     /// Sign of the car span's rate in the trip's direction (`+1` down, `−1` up).
     d: f64,
     l0: f64,
@@ -291,19 +295,16 @@ impl Stepper<'_> {
             Drum::Driven { r, rd, rdd, s } => {
                 // Feed-forward of §8.3 at the commanded state, loop error against the command.
                 let (ccmd, wcmd) = self.spans_at(r, rd, rdd);
-                let ff = self.drive.m_s * rdd - super::assembly::quasi_static_load(self.car, ccmd)
+                let sh = &self.sheave;
+                let ff = sh.m_s * rdd - super::assembly::quasi_static_load(self.car, ccmd)
                     + super::assembly::quasi_static_load(self.cwt, wcmd);
                 let fr = self.drive.ripple_force(s);
-                (
-                    self.drive.k_p,
-                    self.drive.k_i,
-                    ff + self.drive.k_p * rd + self.drive.k_i * r + fr,
-                )
+                (sh.k_p, sh.k_i, ff + sh.k_p * rd + sh.k_i * r + fr)
             }
             Drum::Free | Drum::Held => (0.0, 0.0, 0.0),
             Drum::Sliding(f) => (0.0, 0.0, f),
         };
-        co.0[SheaveSlot::Mass as usize] = self.drive.m_s;
+        co.0[SheaveSlot::Mass as usize] = self.sheave.m_s;
         co.0[SheaveSlot::Damp as usize] = kp;
         co.0[SheaveSlot::Stiff as usize] = ki;
         co.0[SheaveSlot::Load as usize] = load;
@@ -476,14 +477,14 @@ impl Grid {
 }
 
 /// The coupled family's coefficients of the two sides at `cst`, `wst` (departure points excited by
-/// `exc`) with the speed loop's sheave row ([`PiDrive::sheave_row`], no ripple); the stepper
+/// `exc`) with the drive's sheave row ([`DriveModel::sheave_row`], no ripple); the stepper
 /// replaces the sheave row's gains and load by the drum's.
 fn coefficients(
     car: &RopeSystem,
     cst: SpanState,
     cwt: &RopeSystem,
     wst: SpanState,
-    drive: &PiDrive,
+    drive: &DriveModel,
     exc: Excitation,
     co: &mut Coefficients,
 ) {
@@ -496,16 +497,15 @@ fn coefficients(
 /// settings checked (key, value with unit, rule).
 fn check_input<'a>(
     input: &StopInput<'a>,
-) -> Result<(&'a RopeSystem, &'a PiDrive, GenAlpha), SimError> {
+) -> Result<(&'a RopeSystem, BrakedSheave, GenAlpha), SimError> {
     let model = input.model;
-    let (cwt, drive) = match (&model.cwt, model.drive.speed_loop()) {
-        (Some(w), Some(d)) => (w, d),
-        _ => {
-            return Err(SimError::InvalidSystem(
-                "an emergency stop needs the counterweight side and the machine".into(),
-            ))
-        }
-    };
+    let cwt = model.cwt.as_ref().ok_or_else(|| {
+        SimError::InvalidSystem(
+            "counterweight: missing: an emergency stop is simulated on the coupled two-span model (add a [counterweight] table)"
+                .into(),
+        )
+    })?;
+    let sheave = model.drive.braked_sheave()?;
     model.car.validate()?;
     cwt.validate()?;
     let gen = GenAlpha::chung_hulbert(input.rho_inf).ok_or_else(|| {
@@ -547,13 +547,14 @@ fn check_input<'a>(
             )));
         }
     }
-    Ok((cwt, drive, gen))
+    Ok((cwt, sheave, gen))
 }
 
 /// The stepper of a stop run: the spans of the trip's direction at the departure, the coupled
 /// family and `∂K/∂a`.
-fn stepper<'a>(input: &StopInput<'a>, cwt: &'a RopeSystem, drive: &'a PiDrive) -> Stepper<'a> {
+fn stepper<'a>(input: &StopInput<'a>, cwt: &'a RopeSystem, sheave: BrakedSheave) -> Stepper<'a> {
     let car = &input.model.car;
+    let drive = &input.model.drive;
     let d = match input.direction {
         TravelDirection::Down => 1.0,
         TravelDirection::Up => -1.0,
@@ -587,6 +588,7 @@ fn stepper<'a>(input: &StopInput<'a>, cwt: &'a RopeSystem, drive: &'a PiDrive) -
         car,
         cwt,
         drive,
+        sheave,
         d,
         l0,
         lw0,
@@ -619,7 +621,7 @@ fn static_state(sp: &Stepper) -> Result<State, SimError> {
     let mut k = st.k.clone();
     let mut f = st.f.clone();
     // Without a loop spring the static rim is fixed by the departure: r = 0.
-    if sp.drive.k_i == 0.0 {
+    if sp.sheave.k_i == 0.0 {
         for c in 0..dim {
             k[ir * dim + c] = 0.0;
         }
@@ -682,7 +684,7 @@ fn record(input: &StopInput, sp: &Stepper, t: f64, s: &State, series: &mut StopS
     let (cst, wst) = sp.spans(s.x[ir], s.xd[ir]);
     let exc = sp.excitation(s.x[ir], s.xd[ir], s.xdd[ir]);
     series.energy.push(
-        0.5 * sp.drive.m_s * s.xd[ir] * s.xd[ir]
+        0.5 * sp.sheave.m_s * s.xd[ir] * s.xd[ir]
             + span_energy(&sp.g, sp.car, cst, exc, &s.x[..n], &s.xd[..n])
             + span_energy(&sp.g, sp.cwt, wst, exc, &s.x[n + 1..], &s.xd[n + 1..]),
     );
@@ -885,10 +887,10 @@ fn end_of_run(
 /// the command at `input.t_command`, the free sheave for the brake delay, then the Coulomb brake with
 /// its torque rising over `input.brake_rise`.
 pub fn simulate_stop(input: &StopInput) -> Result<StopRun, SimError> {
-    let (cwt, drive, gen) = check_input(input)?;
-    let sp = stepper(input, cwt, drive);
+    let (cwt, sheave, gen) = check_input(input)?;
+    let sp = stepper(input, cwt, sheave);
     let (d, ir) = (sp.d, sp.ir);
-    let brake_force = input.brake_torque / (input.ropes * drive.radius);
+    let brake_force = input.brake_torque / (input.ropes * sheave.radius);
     let mut state = static_state(&sp)?;
     let scheme = Scheme {
         am: gen.alpha_m,

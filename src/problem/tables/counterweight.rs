@@ -63,18 +63,15 @@ impl Counterweight {
     }
 
     /// Counterweight mass \[kg\] for a frame mass \[kg\] and a design balance ratio `q` [-]
-    /// (`cabin + frame + q * rated_load`), whatever the file sets: what `solve` uses when `q` is a
-    /// design variable.
+    /// (`cabin + frame + q * rated_load`, the installation's formula
+    /// [`crate::installation::counterweight_for_balance`]), whatever the file sets.
     pub fn mass_for_balance(&self, car: &Car, frame_mass: f64, q: f64) -> f64 {
-        car.cabin_mass + frame_mass + q * car.rated_load
-    }
-
-    /// This counterweight with the balance ratio `q` [-] (counterweight = cabin + frame + q * rated load).
-    pub fn with_balance(&self, q: f64) -> Counterweight {
-        Counterweight {
-            mass: CounterweightMass::Balance { q },
-            ..self.clone()
-        }
+        crate::installation::counterweight_for_balance(
+            car.cabin_mass,
+            frame_mass,
+            q,
+            car.rated_load,
+        )
     }
 
     /// The balance ratio of the file, when the mass is given by one [-].

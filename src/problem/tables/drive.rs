@@ -10,7 +10,9 @@ use crate::problem::defaults::{UNDERCUT_ANGLE_RANGE_DEG, V_ANGLE_RANGE_DEG};
 use crate::problem::errors::{fmt_num, Errs};
 use crate::problem::plausible::range::{hint_in, Range, MM, MM_PER_S2, M_PER_MIN, RAD};
 use crate::problem::{Groove, StallProtection, G};
-use crate::traction::{MAX_UNDERCUT_ANGLE_DEG, MIN_BRAKING_DECELERATION, MIN_SEAT_ANGLE_DEG};
+use crate::traction::{
+    Roping, MAX_UNDERCUT_ANGLE_DEG, MIN_BRAKING_DECELERATION, MIN_SEAT_ANGLE_DEG,
+};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -95,7 +97,20 @@ pub struct Drive {
     pub pulley_diameter: f64,
 }
 
+/// Keys of a layout that is not modelled, with what to do about them: the message for such a key
+/// wherever it is given (a key made real here leaves this list).
+pub(in crate::problem) const UNMODELLED_KEYS: &[(&str, &str)] = &[(
+    "roping",
+    "only 1:1 roping is modelled (car and counterweight hang from the sheave directly): remove the key",
+)];
+
 impl Drive {
+    /// The roping of the installation (`Problem::installation` takes it from here): 1:1, the one
+    /// layout a problem file describes (the car and the counterweight hang from the sheave).
+    pub fn roping(&self) -> Roping {
+        Roping::OneToOne
+    }
+
     /// The sheave and pulley figures of EN 81-50 5.12.
     pub fn sheave(&self) -> Sheave {
         Sheave {
