@@ -127,3 +127,17 @@ fn the_sheave_turns_at_the_rope_speed_over_its_circumference() {
     assert_eq!(inst.roping.to_string(), "2:1");
     assert_eq!(inst.sheave_rotation_formula(), "2 v / (pi D)");
 }
+
+#[test]
+fn an_emergency_stop_needs_a_sheave_to_brake() {
+    // The stop takes the speed loop's sheave mass, radius and gains as they are; a rigid sheave
+    // has no inertia to brake and is refused, naming the key.
+    let d = pi_drive(4000.0, 5e5);
+    let b = DriveModel::SpeedLoop(d.clone()).braked_sheave().unwrap();
+    assert_eq!(
+        (b.m_s, b.radius, b.k_p, b.k_i),
+        (d.m_s, d.radius, d.k_p, d.k_i)
+    );
+    let e = DriveModel::Rigid.braked_sheave().unwrap_err().to_string();
+    assert!(e.contains("machine.inertia"), "{e}");
+}

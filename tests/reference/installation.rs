@@ -94,3 +94,77 @@ fn the_simulator_reads_the_mass_and_pull_per_fall() {
     assert!(close(t.counterweight_mass, want));
     assert_eq!(t.counterweight_per_frame, 1.0);
 }
+
+#[test]
+fn a_design_balance_sets_the_counterweight_of_every_check() {
+    // A design that chooses q = 0.6 replaces the file's 0.45: M_cwt = cabin + frame + 0.6 Q, the
+    // file's balance formula (`Counterweight::mass_for_balance`) to the last bit, following the
+    // frame; the traction check, the plant and the brake check read it from the design's
+    // installation.
+    let p = template();
+    let mut d = p.baseline.clone().unwrap();
+    d.frame_mass = 650.0;
+    d.balance = Some(0.6);
+    let cw = p.counterweight.as_ref().unwrap();
+    let want = cw.mass_for_balance(&p.car, 650.0, 0.6);
+    let inst = p.design_installation(&d);
+    assert_eq!(inst.counterweight_mass(650.0, None), Some((want, 1.0)));
+    assert_eq!(
+        p.installation()
+            .with_balance(0.6)
+            .counterweight_mass(650.0, None),
+        p.installation().counterweight_mass(650.0, Some(0.6))
+    );
+    let rope = p.rope(&d.rope).unwrap().clone();
+    let t = hoistopt::assess::traction_input_in(&inst, &p, &rope, d.rope_count, 650.0).unwrap();
+    assert_eq!(t.counterweight_mass, want);
+    let case = &p.cases[0];
+    let m = hoistopt::assess::model_for(&p, &d, case).unwrap();
+    let n = f64::from(d.rope_count);
+    assert!(close(m.cwt.unwrap().m, want / n));
+    // The brake's static torque (EN 81-20 5.9.2.2.2.1), 125 % load at the bottom landing, in
+    // closed form: the masses differ by (1.25 - q) Q, the rope set's weight by
+    // rho n (l_top + H - l_wtop) and the compensation's by -rho_c H (under the car l_pit, under
+    // the counterweight l_pit + H); the device's pull, half on each side, cancels.
+    let (h, l_top) = (p.hoistway.travel, p.hoistway.top_span);
+    let rho = n * rope.linear_density;
+    let rho_c = p.compensation.mass_ratio * rho;
+    let dt = G
+        * ((1.25 - 0.6) * p.car.rated_load + rho * (l_top + h - cw.top_span) - rho_c * h)
+        * (p.drive.sheave_diameter / 2.0);
+    let t_b = hoistopt::stop::brake_torque_needed(&p, &d).unwrap();
+    // The same sums in another order, their difference a tenth of each: 1e-14 relative, far
+    // above the 1e-16 of the rounding.
+    assert!(
+        (t_b - dt.abs()).abs() <= 1e-14 * dt.abs(),
+        "{t_b} against {dt}"
+    );
+    // The file's balance gives the file's torque: the design's 0.6 moves it by 0.15 Q g R.
+    d.balance = None;
+    let t_file = hoistopt::stop::brake_torque_needed(&p, &d).unwrap();
+    let shift = 0.15 * p.car.rated_load * G * p.drive.sheave_diameter / 2.0;
+    assert!(
+        ((t_file - t_b) - shift).abs() <= 1e-9 * shift,
+        "{t_file} - {t_b}"
+    );
+}
+
+#[test]
+fn the_stops_put_the_sheave_inertia_on_a_stiff_loop_only_without_a_machine() {
+    // Without a coupled drive, the stops' installation carries the sheave inertia on the 10 Hz,
+    // 0.7 loop of `Machine::inertia_only`, nothing else; with one, it is unchanged.
+    let p = template();
+    let rigid = hoistopt::installation::Installation {
+        machine: None,
+        ..p.installation()
+    };
+    let m = rigid.clone().for_stops(15.0).machine.unwrap();
+    assert_eq!(m, hoistopt::installation::Machine::inertia_only(15.0));
+    assert_eq!(
+        (m.inertia, m.speed_loop, m.speed_loop_damping),
+        (15.0, 10.0, 0.7)
+    );
+    assert!(m.ripple.is_empty() && m.eccentricity == 0.0 && m.rated_torque == 0.0);
+    assert_eq!(rigid.clone().for_stops(0.0).machine, None);
+    assert_eq!(p.installation().for_stops(15.0), p.installation());
+}
