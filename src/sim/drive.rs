@@ -218,8 +218,9 @@ pub enum DriveModel {
 }
 
 impl DriveModel {
-    /// The PI speed-loop parameters, `None` for a rigid sheave (the emergency stop and the
-    /// machine's torque need the sheave's inertia, radius and loop).
+    /// The PI speed-loop parameters, `None` for a rigid sheave (the calculation sheet's machine
+    /// torque reads the sheave's reflected mass and radius; the emergency stop asks
+    /// [`DriveModel::braked_sheave`]).
     pub fn speed_loop(&self) -> Option<&PiDrive> {
         match self {
             DriveModel::Rigid => None,

@@ -133,18 +133,18 @@ fn a_design_balance_sets_the_counterweight_of_every_check() {
         * ((1.25 - 0.6) * p.car.rated_load + rho * (l_top + h - cw.top_span) - rho_c * h)
         * (p.drive.sheave_diameter / 2.0);
     let t_b = hoistopt::stop::brake_torque_needed(&p, &d).unwrap();
-    // The same sums in another order, their difference a tenth of each: 1e-14 relative, far
-    // above the 1e-16 of the rounding.
+    // The same sums in another order (rounding only): observed 1.8e-16 relative; about 3x.
     assert!(
-        (t_b - dt.abs()).abs() <= 1e-14 * dt.abs(),
+        (t_b - dt.abs()).abs() <= 6e-16 * dt.abs(),
         "{t_b} against {dt}"
     );
     // The file's balance gives the file's torque: the design's 0.6 moves it by 0.15 Q g R.
     d.balance = None;
     let t_file = hoistopt::stop::brake_torque_needed(&p, &d).unwrap();
     let shift = 0.15 * p.car.rated_load * G * p.drive.sheave_diameter / 2.0;
+    // Rounding only: observed 1.9e-16 relative; about 3x.
     assert!(
-        ((t_file - t_b) - shift).abs() <= 1e-9 * shift,
+        ((t_file - t_b) - shift).abs() <= 6e-16 * shift,
         "{t_file} - {t_b}"
     );
 }
