@@ -14,8 +14,8 @@ use super::{
     WORKING_SET_ROUNDS,
 };
 use crate::assess::{
-    aggregate, evaluate_costed, run_count, simulate_runs_costed, CaseResult, ConstraintId, EvalError,
-    Evaluation, SimCosts,
+    aggregate, evaluate_costed, run_count, simulate_runs_costed, CaseResult, ConstraintId,
+    EvalError, Evaluation, SimCosts,
 };
 use crate::comfort::ComfortSettings;
 use crate::optimize::axes::{Layout, FRAME};
