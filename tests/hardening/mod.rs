@@ -87,3 +87,24 @@ pub fn run_out(command: &str, file: &Path, out: &Path) -> Output {
 pub fn text(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr)
 }
+
+/// `str::replace` that asserts the text to replace is there: a test case built by editing a problem
+/// file's text must not silently stop applying its edit when the file changes.
+pub trait Edit {
+    /// Every occurrence of `from` replaced by `to`; panics when there is none.
+    fn edit(&self, from: &str, to: &str) -> String;
+    /// The first occurrence of `from` replaced by `to`; panics when there is none.
+    fn edit_once(&self, from: &str, to: &str) -> String;
+}
+
+impl Edit for str {
+    fn edit(&self, from: &str, to: &str) -> String {
+        assert!(self.contains(from), "the problem text has no {from:?}");
+        self.replace(from, to)
+    }
+
+    fn edit_once(&self, from: &str, to: &str) -> String {
+        assert!(self.contains(from), "the problem text has no {from:?}");
+        self.replacen(from, to, 1)
+    }
+}

@@ -1,6 +1,7 @@
 //! The problem file from a user's point of view: every shipped problem parses, and each kind of mistake
 //! gets one clear message naming the key, the value with its unit and the rule.
 
+use crate::hardening::Edit;
 use hoistopt::problem::{Problem, ProblemError};
 
 /// A minimal valid problem; tests edit one line at a time.
@@ -233,15 +234,15 @@ fn new_rope_missing_fields_and_negative_stiffness() {
 #[test]
 fn many_errors_are_reported_together() {
     let text = edit("travel", "travel = 0.0")
-        .replace("speed = 6.0", "speed = -1.0")
-        .replace("jerk = 0.5", "jerk = [0.5, 0.5]");
+        .edit("speed = 6.0", "speed = -1.0")
+        .edit("jerk = 0.5", "jerk = [0.5, 0.5]");
     let keys: Vec<String> = errors_of(&text).into_iter().map(|e| e.0).collect();
     assert_eq!(keys, ["hoistway.travel", "drive.speed", "baseline.jerk"]);
 }
 
 #[test]
 fn missing_required_table() {
-    let text = VALID.replace("[car]\ncabin_mass = 800.0\nrated_load = 1000.0\n", "");
+    let text = VALID.edit("[car]\ncabin_mass = 800.0\nrated_load = 1000.0\n", "");
     let keys: Vec<String> = errors_of(&text).into_iter().map(|e| e.0).collect();
     assert_eq!(keys, ["car.cabin_mass", "car.rated_load"]);
 }
@@ -261,7 +262,7 @@ fn a_broken_rope_entry_is_reported_once_not_again_as_unknown_where_it_is_used() 
     let text = format!(
         "{VALID}\n[[rope]]\nid = \"mine\"\ndiameter = 0.012\nlinear_density = 0.0\nbreaking_load = 7e4\naxial_stiffness = 5e6\n"
     )
-    .replace("rope = \"8x19S-FC-13\"", "rope = \"mine\"");
+    .edit("rope = \"8x19S-FC-13\"", "rope = \"mine\"");
     let errs = errors_of(&text);
     assert_eq!(errs.len(), 1, "{errs:?}");
     assert_eq!(errs[0].0, "rope.mine.linear_density");
@@ -270,7 +271,7 @@ fn a_broken_rope_entry_is_reported_once_not_again_as_unknown_where_it_is_used() 
 /// `VALID` with a `[counterweight]` table of the given body appended (and the wrap and seat angles the
 /// traction check then needs).
 fn with_counterweight(body: &str) -> String {
-    let text = VALID.replace(
+    let text = VALID.edit(
         "groove_angle = 95.0",
         "groove_angle = 95.0\nwrap_angle = 180.0\nseat_angle = 30.0",
     );
@@ -337,7 +338,7 @@ fn counterweight_mistakes() {
 /// `VALID` with a counterweight and the traction keys a U-undercut groove needs, plus `extra` lines in
 /// `[drive]`.
 fn with_traction(drive_extra: &str) -> String {
-    let text = VALID.replace(
+    let text = VALID.edit(
         "groove_angle = 95.0",
         &format!("groove_angle = 95.0\nwrap_angle = 180.0\nseat_angle = 30.0\n{drive_extra}"),
     );
@@ -367,17 +368,17 @@ fn traction_keys_are_read_with_their_defaults() {
 #[test]
 fn traction_key_mistakes() {
     // A counterweight needs the wrap angle (no default: it moves the verdict both ways).
-    let no_wrap = with_traction("").replace("wrap_angle = 180.0\n", "");
+    let no_wrap = with_traction("").edit("wrap_angle = 180.0\n", "");
     assert_one(&no_wrap, "drive.wrap_angle", &["missing", "[deg]"]);
-    let no_seat = with_traction("").replace("seat_angle = 30.0\n", "");
+    let no_seat = with_traction("").edit("seat_angle = 30.0\n", "");
     assert_one(&no_seat, "drive.seat_angle", &["missing", "[deg]"]);
     assert_one(
-        &with_traction("").replace("seat_angle = 30.0", "seat_angle = 20.0"),
+        &with_traction("").edit("seat_angle = 30.0", "seat_angle = 20.0"),
         "drive.seat_angle",
         &["20 deg", "at least 25"],
     );
     assert_one(
-        &with_traction("").replace("wrap_angle = 180.0", "wrap_angle = 400.0"),
+        &with_traction("").edit("wrap_angle = 180.0", "wrap_angle = 400.0"),
         "drive.wrap_angle",
         &["400 deg", "(0, 360]"],
     );
@@ -397,23 +398,20 @@ fn traction_key_mistakes() {
         &["\"brake\"", "rope-slip"],
     );
     assert_one(
-        &with_traction("").replace("[car]\n", "[car]\ntravelling_cable = -1.0\n"),
+        &with_traction("").edit("[car]\n", "[car]\ntravelling_cable = -1.0\n"),
         "car.travelling_cable",
         &["-1 kg/m", "negative"],
     );
     // An unhardened V groove must be undercut (EN 81-50 5.11.2.3.1.2).
     let v = with_traction("")
-        .replace("groove = \"u-undercut\"", "groove = \"v\"")
-        .replace("groove_angle = 95.0", "groove_angle = 40.0")
-        .replace("seat_angle = 30.0\n", "");
+        .edit("groove = \"u-undercut\"", "groove = \"v\"")
+        .edit("groove_angle = 95.0", "groove_angle = 40.0")
+        .edit("seat_angle = 30.0\n", "");
     assert_one(&v, "drive.undercut_angle", &["missing", "undercut"]);
     assert!(
-        Problem::from_toml_str(&v.replace("wrap_angle", "undercut_angle = 90.0\nwrap_angle"))
-            .is_ok()
+        Problem::from_toml_str(&v.edit("wrap_angle", "undercut_angle = 90.0\nwrap_angle")).is_ok()
     );
-    assert!(
-        Problem::from_toml_str(&v.replace("wrap_angle", "hardened = true\nwrap_angle")).is_ok()
-    );
+    assert!(Problem::from_toml_str(&v.edit("wrap_angle", "hardened = true\nwrap_angle")).is_ok());
     // Without a counterweight the traction keys are not required.
     assert!(Problem::from_toml_str(VALID).is_ok());
 }
@@ -541,7 +539,7 @@ fn nul_and_lone_carriage_return_are_named() {
     );
     // CRLF line ends are fine.
     assert!(Problem::from_toml_str(&VALID.replace('\n', "\r\n")).is_ok());
-    let m = syntax_error(&VALID.replace("[car]", "[car]\0"));
+    let m = syntax_error(&VALID.edit("[car]", "[car]\0"));
     assert!(m.contains("a NUL byte (0x00)"), "{m}");
     assert!(m.starts_with("line 6, column 6:"), "{m}");
 }
@@ -552,7 +550,7 @@ fn a_huge_list_is_summarised_with_its_count() {
     // its first values and its length.
     let list = vec!["50"; 100_000].join(", ");
     let text = format!("{VALID}\n[cases]\nload_fractions = [{list}]\n")
-        .replace("jerk = [0.3, 1.5]", &format!("jerk = [{list}]"));
+        .edit("jerk = [0.3, 1.5]", &format!("jerk = [{list}]"));
     let errs = errors_of(&text);
     assert!(errs.len() <= 10, "{} messages", errs.len());
     let listed = errs

@@ -5,6 +5,7 @@
 //! where an accepted file must also simulate (exit 0 or 2, never a failure: values no lift can have
 //! are refused by `check`).
 
+use crate::hardening::Edit;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 use std::process::Command;
@@ -144,18 +145,18 @@ const COUPLED_KEYS: &[(&str, f64)] = &[
 fn coupled_text(values: &[f64]) -> String {
     let base: Vec<f64> = KEYS.iter().map(|k| k.2).collect();
     let v = |i: usize| toml_number(values[i]);
-    let text = problem_text(&base).replace(
+    let text = problem_text(&base).edit(
         "sheave_diameter = 0.52",
         &format!(
             "sheave_diameter = 0.52\ngroove = \"u-undercut\"\ngroove_angle = 95.0\nwrap_angle = {}\nseat_angle = {}\nbraking_deceleration = {}",
             v(0), v(1), v(2)
         ),
     );
-    let text = text.replace(
+    let text = text.edit(
         "rated_load = 600.0",
         &format!("rated_load = 600.0\ntravelling_cable = {}", v(3)),
     );
-    let text = text.replace(
+    let text = text.edit(
         "jerk = [0.5, 1.5]",
         &format!(
             "jerk = [0.5, 1.5]\nbalance = [{}, {}]",

@@ -2,6 +2,7 @@
 //! when it is not a boolean, and as a constraint it enters the evaluation, while reported only it
 //! is a warning of the recommendation when exceeded.
 
+use crate::hardening::Edit;
 use hoistopt::assess::{evaluate, warnings, ConstraintId};
 use hoistopt::problem::{Problem, ProblemError};
 
@@ -10,7 +11,7 @@ fn seed_text() -> String {
 }
 
 fn with_limit(line: &str) -> String {
-    seed_text().replacen("[limits]\n", &format!("[limits]\n{line}\n"), 1)
+    seed_text().edit_once("[limits]\n", &format!("[limits]\n{line}\n"))
 }
 
 #[test]

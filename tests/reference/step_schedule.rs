@@ -5,6 +5,7 @@
 //! answer than the uniform rule itself. The schedule must reproduce every case's peak car vibration
 //! acceleration within 0.5 % while taking far fewer steps.
 
+use crate::hardening::Edit;
 use hoistopt::motion::{Jerks, Profile};
 use hoistopt::problem::{ModelSettings, Problem, TravelDirection};
 use hoistopt::sim::{
@@ -20,7 +21,7 @@ fn undamped_seed() -> Problem {
         "/problems/seed-108m.toml"
     ))
     .unwrap();
-    let text = text.replace("rope_loss_time = 0.003", "rope_loss_time = 0.0");
+    let text = text.edit("rope_loss_time = 0.003", "rope_loss_time = 0.0");
     let p = Problem::from_toml_str(&text).unwrap();
     assert_eq!(p.damping.rope_loss_time, 0.0, "the damping was removed");
     p

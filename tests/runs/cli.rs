@@ -1,6 +1,7 @@
 //! End-to-end runs of the `hoistopt` binary in temporary directories: exit codes, messages and files.
 
 use crate::hardening;
+use crate::hardening::Edit;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -47,8 +48,8 @@ fn check_reports_every_error_and_exits_2() {
     let bad = dir.path().join("bad.toml");
     let text = std::fs::read_to_string(problem("seed-108m.toml"))
         .unwrap()
-        .replace("travel = 108.0", "travel = -108.0")
-        .replace("jerk = [0.3, 1.5]", "jerk = [1.5, 0.3]");
+        .edit("travel = 108.0", "travel = -108.0")
+        .edit("jerk = [0.3, 1.5]", "jerk = [1.5, 0.3]");
     std::fs::write(&bad, text).unwrap();
     let o = run(&["check", bad.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
@@ -313,7 +314,7 @@ fn simulate_warns_about_an_undamped_rope() {
     let f = dir.path().join("undamped.toml");
     let text = hardening::without_table(&hardening::seed_nominal_text(), "emergency_stop");
     assert!(text.contains("rope_loss_time = 0.003"));
-    let text = text.replace("rope_loss_time = 0.003", "rope_loss_time = 0.0");
+    let text = text.edit("rope_loss_time = 0.003", "rope_loss_time = 0.0");
     std::fs::write(&f, text).unwrap();
     let out = dir.path().join("sim");
     let o = run(&[

@@ -3,6 +3,7 @@
 //! `sweep.csv` prints them as written, and wrong values end with exit 2 naming the key.
 
 use crate::hardening;
+use crate::hardening::Edit;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -107,9 +108,9 @@ fn hardened_v_groove_is_settable() {
     // traction check (with a counterweight).
     let text = std::fs::read_to_string(seed())
         .unwrap()
-        .replace("groove = \"u-undercut\"", "groove = \"v\"\nhardened = true")
-        .replace("groove_angle = 95.0", "groove_angle = 40.0")
-        .replace("seat_angle = 30.0", "");
+        .edit("groove = \"u-undercut\"", "groove = \"v\"\nhardened = true")
+        .edit("groove_angle = 95.0", "groove_angle = 40.0")
+        .edit("seat_angle = 30.0", "");
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("v.toml");
     std::fs::write(&file, text).unwrap();

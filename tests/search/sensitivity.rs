@@ -3,6 +3,7 @@
 //! independent method: the whole search again, no multipliers), and a rope count at the top of its
 //! range is priced by the neighbour with one rope more.
 
+use crate::hardening::Edit;
 use hoistopt::assess::ConstraintId;
 use hoistopt::comfort::ComfortSettings;
 use hoistopt::optimize::explain::{Binding, BoundItem, Priced, Side};
@@ -50,10 +51,9 @@ fn problem(vib: f64, frame_lo: f64) -> Problem {
         );
         text = text.replacen(from, to, 1);
     }
-    text = text.replacen(
+    text = text.edit_once(
         "[objective]",
         "[model]\nmodes = 3\ntime_step = 0.004\ntail = 1.0\n\n[objective]",
-        1,
     );
     Problem::from_toml_str(&text).unwrap()
 }

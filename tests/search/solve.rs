@@ -3,6 +3,7 @@
 //! deterministic; an infeasible problem exits 1 naming the binding constraints, and its solve from
 //! scratch reproduces its shipped recommendation.
 
+use crate::hardening::Edit;
 use hoistopt::assess::evaluate;
 use hoistopt::comfort::ComfortSettings;
 use hoistopt::problem::{Design, Problem};
@@ -278,19 +279,6 @@ fn without_machine(text: &str) -> String {
             .find("\n[damping]")
             .expect("[damping] follows [machine] in the problem text");
     format!("{}{}", &text[..start], &text[end..])
-}
-
-/// `str::replace` that asserts the text to replace is there: a test case built by editing a shipped
-/// problem file must not silently stop applying its edit when the file changes.
-trait Edit {
-    fn edit(&self, from: &str, to: &str) -> String;
-}
-
-impl Edit for str {
-    fn edit(&self, from: &str, to: &str) -> String {
-        assert!(self.contains(from), "the problem text has no {from:?}");
-        self.replace(from, to)
-    }
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! sets the frame mass, a range of `q` never does worse than a fixed `q` inside it, and the chosen `q`
 //! follows the traction physics.
 
+use crate::hardening::Edit;
 use hoistopt::assess::ConstraintId;
 use hoistopt::comfort::ComfortSettings;
 use hoistopt::optimize::explain::{Binding, BoundItem, Priced, Side};
@@ -47,7 +48,7 @@ fn problem_with(balance: &str, ratio: f64, n: i64) -> Problem {
     o.insert("minimize".into(), "moving_mass".into());
     doc.insert("objective".into(), o.into());
     let text = toml::to_string(&doc).unwrap();
-    let text = text.replacen("[design]\n", &format!("[design]\n{balance}\n"), 1);
+    let text = text.edit_once("[design]\n", &format!("[design]\n{balance}\n"));
     Problem::from_toml_str(&text).unwrap()
 }
 
@@ -157,8 +158,8 @@ fn balance_range_is_validated() {
     let text = include_str!("../../problems/seed-108m.toml");
     let bad = |edit: &str, cw: &str| {
         let t = text
-            .replacen("[design]\n", &format!("[design]\n{edit}\n"), 1)
-            .replacen("balance = 0.45 ", cw, 1);
+            .edit_once("[design]\n", &format!("[design]\n{edit}\n"))
+            .edit_once("balance = 0.45 ", cw);
         Problem::from_toml_str(&t).unwrap_err().to_string()
     };
     let m = bad("balance = [0.5, 0.4]", "balance = 0.45 ");
