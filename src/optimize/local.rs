@@ -16,6 +16,16 @@
 //! `φ = f̃ + rho Σ max(0, g_j + margin)` is at least [`ETA`] of the model's predicted decrease;
 //! the trust region grows on very good steps and shrinks on rejected ones (Nocedal & Wright,
 //! *Numerical Optimization*, 2nd ed., Alg. 4.1 and §18.5 (ℓ1 merit), Powell damping §18.3).
+//!
+//! Why this stage is not an argmin `Solver` run by argmin's `Executor` (the global stage's
+//! Nelder–Mead is): argmin 0.11's problem traits are `CostFunction`, `Gradient`, `Hessian`,
+//! `Jacobian`, `Operator` and `LinearProgram`, with no constraint functions, and it has no SQP or
+//! other constrained solver, so the constraints `g_j`, their forward-difference gradients and the
+//! QP multipliers would pass beside the `State` rather than through it; one simulation gives the
+//! objective and every constraint together, where `CostFunction::cost` returns one number; and
+//! the working-set loop around this stage (`solve/stages.rs`) changes the evaluated runs between
+//! restarts, which an `Executor` over one fixed problem does not model. The termination reason is
+//! still a value ([`StageStatus`]), as argmin's is.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
