@@ -27,6 +27,7 @@ pub mod facts;
 pub mod metric;
 mod plant;
 pub mod ride;
+pub mod sweep;
 pub use constraint::{Constraint, ConstraintId, Sense};
 pub use costs::{ScenarioCost, SimCosts};
 pub use plant::{

@@ -4,10 +4,11 @@
 //! case of its one metric against its limit.
 
 use hoistopt::assess::metric::{by_id, columns, Value, CASE_METRICS};
+use hoistopt::assess::sweep::SweepPoint;
 use hoistopt::assess::{evaluate, Evaluation};
 use hoistopt::comfort::ComfortSettings;
 use hoistopt::problem::Problem;
-use hoistopt::report::sweep::{sweep_csv, PointRecord, SweepPoint};
+use hoistopt::report::sweep::{sweep_csv, PointRecord};
 use std::path::Path;
 
 /// The seed problem's baseline over its first two cases with a short tail (a cheap evaluation;
