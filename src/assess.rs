@@ -191,7 +191,7 @@ pub fn traction_input_in(
 ) -> Option<TractionInput> {
     let cw = inst.counterweight.as_ref()?;
     let wrap = problem.drive.wrap_angle_deg?;
-    let (m_cwt, per_frame) = inst.counterweight_mass(frame_mass, None)?;
+    let (m_cwt, per_frame) = inst.counterweight_mass(frame_mass)?;
     let n = rope_count as f64;
     Some(TractionInput {
         car_mass: inst.cabin_mass + frame_mass,

@@ -258,18 +258,17 @@ impl Installation {
         counterweight_for_balance(self.cabin_mass, frame_mass, q, self.rated_load)
     }
 
-    /// The counterweight \[kg\] for a frame mass \[kg\] and, when the design chooses one, a balance
-    /// ratio [-] (else the counterweight's own rule), with the counterweight mass added per kg of
-    /// frame [-] (1 when it follows the frame through a balance ratio, 0 for a fixed mass); `None`
-    /// without a counterweight.
-    pub fn counterweight_mass(&self, frame_mass: f64, balance: Option<f64>) -> Option<(f64, f64)> {
+    /// The counterweight \[kg\] for a frame mass \[kg\] by the counterweight's rule (a design's
+    /// balance ratio is in it: [`Installation::with_balance`]), with the counterweight mass added
+    /// per kg of frame [-] (1 when it follows the frame through a balance ratio, 0 for a fixed
+    /// mass); `None` without a counterweight.
+    pub fn counterweight_mass(&self, frame_mass: f64) -> Option<(f64, f64)> {
         let cw = self.counterweight.as_ref()?;
-        Some(match (balance, cw.mass) {
-            (Some(q), _) => (self.counterweight_for_balance(frame_mass, q), 1.0),
-            (None, CounterweightRule::Balance { q }) => {
+        Some(match cw.mass {
+            CounterweightRule::Balance { q } => {
                 (self.counterweight_for_balance(frame_mass, q), 1.0)
             }
-            (None, CounterweightRule::Fixed { mass_kg }) => (mass_kg, 0.0),
+            CounterweightRule::Fixed { mass_kg } => (mass_kg, 0.0),
         })
     }
 
@@ -290,7 +289,7 @@ impl Installation {
         load_fraction: f64,
     ) -> Option<(f64, f64)> {
         let cw = self.counterweight.as_ref()?;
-        let (m_cwt, _) = self.counterweight_mass(frame_mass, None)?;
+        let (m_cwt, _) = self.counterweight_mass(frame_mass)?;
         let h = self.travel;
         let rho = rope_count as f64 * rope.linear_density;
         let rho_c = self.compensation_mass_ratio * rho;
@@ -382,11 +381,12 @@ mod tests {
     fn counterweight_is_cabin_frame_and_balance_of_the_load() {
         // M_cwt = cabin + frame + q Q = 1000 + 700 + 0.45 * 800 = 2060 kg, following the frame.
         let i = lift();
-        let (m, per_frame) = i.counterweight_mass(700.0, None).unwrap();
+        let (m, per_frame) = i.counterweight_mass(700.0).unwrap();
         assert!((m - 2060.0).abs() < 1e-9);
         assert_eq!(per_frame, 1.0);
         // A design balance of 0.5 overrides the file's: 1000 + 700 + 400 = 2100 kg.
-        assert!((i.counterweight_mass(700.0, Some(0.5)).unwrap().0 - 2100.0).abs() < 1e-9);
+        let balanced = i.clone().with_balance(0.5);
+        assert!((balanced.counterweight_mass(700.0).unwrap().0 - 2100.0).abs() < 1e-9);
         // A fixed mass does not follow the frame.
         let fixed = Installation {
             counterweight: Some(CounterweightSide {
@@ -395,12 +395,12 @@ mod tests {
             }),
             ..i.clone()
         };
-        assert_eq!(fixed.counterweight_mass(700.0, None), Some((2000.0, 0.0)));
+        assert_eq!(fixed.counterweight_mass(700.0), Some((2000.0, 0.0)));
         let none = Installation {
             counterweight: None,
             ..i
         };
-        assert_eq!(none.counterweight_mass(700.0, None), None);
+        assert_eq!(none.counterweight_mass(700.0), None);
     }
 
     #[test]

@@ -7,7 +7,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::assess::{
-    model_in, profile_for, Constraint, ConstraintId, EvalError, Evaluation, Sense,
+    model_in, profile_for, Constraint, ConstraintId, EvalError, Evaluation, Sense, SimCosts,
 };
 use crate::comfort::ComfortSettings;
 use crate::installation::Installation;
@@ -76,8 +76,6 @@ pub fn stop_count(problem: &Problem) -> usize {
             * es.positions.as_ref().map_or(2, Vec::len)
     })
 }
-
-pub use crate::installation::{INERTIA_ONLY_SPEED_LOOP_DAMPING, INERTIA_ONLY_SPEED_LOOP_HZ};
 
 /// The installation a stop of `design` runs on: the design's ([`Problem::design_installation`]:
 /// with a balance ratio chosen by `solve`, that ratio sets the counterweight, as for the trips),
@@ -278,7 +276,19 @@ pub fn evaluate(
     settings: &ModelSettings,
     comfort: &ComfortSettings,
 ) -> Result<(Evaluation, Vec<Response>), EvalError> {
-    let (ev, responses) = crate::assess::evaluate(problem, design, settings, comfort)?;
+    evaluate_costed(problem, design, settings, comfort, &SimCosts::default())
+}
+
+/// [`evaluate`] with the trips' simulations counted in `costs` ([`crate::assess::evaluate_costed`]).
+pub fn evaluate_costed(
+    problem: &Problem,
+    design: &Design,
+    settings: &ModelSettings,
+    comfort: &ComfortSettings,
+    costs: &SimCosts,
+) -> Result<(Evaluation, Vec<Response>), EvalError> {
+    let (ev, responses) =
+        crate::assess::evaluate_costed(problem, design, settings, comfort, costs)?;
     let stops = stops(problem, design).map_err(EvalError::Stop)?;
     let ev = with_stops(problem, ev, stops.into_iter().map(|(r, _)| r).collect());
     Ok((ev, responses))

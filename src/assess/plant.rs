@@ -94,7 +94,7 @@ pub fn drive_for(
 
 /// The counterweight of an installation for a design: mass `M_cwt` \[kg\] and `l_wtop` \[m\].
 fn counterweight_of(inst: &Installation, design: &Design) -> Option<(f64, f64)> {
-    let (m, _) = inst.counterweight_mass(design.frame_mass, None)?;
+    let (m, _) = inst.counterweight_mass(design.frame_mass)?;
     inst.counterweight.map(|c| (m, c.top_span))
 }
 

@@ -108,13 +108,7 @@ fn a_design_balance_sets_the_counterweight_of_every_check() {
     let cw = p.counterweight.as_ref().unwrap();
     let want = cw.mass_for_balance(&p.car, 650.0, 0.6);
     let inst = p.design_installation(&d);
-    assert_eq!(inst.counterweight_mass(650.0, None), Some((want, 1.0)));
-    assert_eq!(
-        p.installation()
-            .with_balance(0.6)
-            .counterweight_mass(650.0, None),
-        p.installation().counterweight_mass(650.0, Some(0.6))
-    );
+    assert_eq!(inst.counterweight_mass(650.0), Some((want, 1.0)));
     let rope = p.rope(&d.rope).unwrap().clone();
     let t = hoistopt::assess::traction_input_in(&inst, &p, &rope, d.rope_count, 650.0).unwrap();
     assert_eq!(t.counterweight_mass, want);

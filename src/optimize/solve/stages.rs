@@ -161,15 +161,7 @@ impl<'a> SearchState<'a> {
         design: &Design,
         comfort: &ComfortSettings,
     ) -> Result<(Evaluation, Vec<Response>), EvalError> {
-        let (ev, responses) =
-            evaluate_costed(self.problem, design, &self.model, comfort, &self.costs)?;
-        let stops = crate::stop::stops(self.problem, design).map_err(EvalError::Stop)?;
-        let ev = with_stops(
-            self.problem,
-            ev,
-            stops.into_iter().map(|(r, _)| r).collect(),
-        );
-        Ok((ev, responses))
+        crate::stop::evaluate_costed(self.problem, design, &self.model, comfort, &self.costs)
     }
 
     /// The caller's cancel flag is raised.
